@@ -1,0 +1,44 @@
+#pragma once
+// Shared by the rigtransfer-cli command files: a small argument parser and the command table.
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rt::cli {
+
+/// Wrong command line: exit 64 with the command's synopsis.
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// `--name value`, `--flag`, `-o value` and positional arguments.
+class Args {
+public:
+    Args(std::vector<std::string> argv, std::vector<std::string> flags);
+    bool has(const std::string& name) const { return m_options.count(name) > 0; }
+    std::string value(const std::string& name, const std::string& fallback = {}) const;
+    std::vector<std::string> values(const std::string& name) const;
+    double number(const std::string& name, double fallback) const;
+    int integer(const std::string& name, int fallback) const;
+    const std::vector<std::string>& positional() const { return m_positional; }
+
+private:
+    std::map<std::string, std::vector<std::string>> m_options;
+    std::vector<std::string> m_positional;
+};
+
+struct Command {
+    const char* name;
+    const char* synopsis;
+    int (*run)(const Args& args);
+    std::vector<std::string> flags;  ///< options that take no value
+};
+
+/// Every command; defined in cli_main.cpp.
+const std::vector<Command>& commands();
+
+int runInspect(const Args& args);
+
+}  // namespace rt::cli

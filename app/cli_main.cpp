@@ -1,0 +1,148 @@
+// rigtransfer-cli: the batch front end over rigtransfer_core.
+// Exit codes: 0 ok, 1 other error, 2 bad input, 3 solver failure, 130 cancelled, 64 usage.
+#include <csignal>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+#include "app/cli_common.h"
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/io/inspect.h"
+
+namespace rt::cli {
+
+Args::Args(std::vector<std::string> argv, std::vector<std::string> flags) {
+    auto isFlag = [&](const std::string& n) {
+        for (const auto& f : flags)
+            if (f == n) return true;
+        return false;
+    };
+    for (size_t i = 0; i < argv.size(); ++i) {
+        const std::string& a = argv[i];
+        if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+            std::string name = a.substr(a[1] == '-' ? 2 : 1);
+            std::string val;
+            const auto eq = name.find('=');
+            if (eq != std::string::npos) {
+                val = name.substr(eq + 1);
+                name = name.substr(0, eq);
+            } else if (!isFlag(name)) {
+                if (i + 1 >= argv.size()) throw UsageError("option --" + name + " needs a value");
+                val = argv[++i];
+            }
+            m_options[name].push_back(val);
+        } else {
+            m_positional.push_back(a);
+        }
+    }
+}
+
+std::string Args::value(const std::string& name, const std::string& fallback) const {
+    auto it = m_options.find(name);
+    return it == m_options.end() ? fallback : it->second.back();
+}
+
+std::vector<std::string> Args::values(const std::string& name) const {
+    auto it = m_options.find(name);
+    return it == m_options.end() ? std::vector<std::string>{} : it->second;
+}
+
+double Args::number(const std::string& name, double fallback) const {
+    if (!has(name)) return fallback;
+    try {
+        size_t used = 0;
+        const double v = std::stod(value(name), &used);
+        if (used != value(name).size()) throw std::invalid_argument("trailing");
+        return v;
+    } catch (const std::exception&) {
+        throw UsageError("option --" + name + " expects a number, got '" + value(name) + "'");
+    }
+}
+
+int Args::integer(const std::string& name, int fallback) const {
+    const double v = number(name, fallback);
+    if (v != static_cast<int>(v)) throw UsageError("option --" + name + " expects a whole number");
+    return static_cast<int>(v);
+}
+
+int runInspect(const Args& args) {
+    if (args.positional().empty()) throw UsageError("inspect needs a FILE");
+    int rc = 0;
+    for (const auto& file : args.positional()) {
+        const Character ch = loadCharacter(file);
+        std::cout << (args.has("json") ? describeCharacterJson(ch) : describeCharacter(ch));
+    }
+    return rc;
+}
+
+int runConvert(const Args& args) {
+    if (args.positional().size() != 2) throw UsageError("convert needs IN and OUT");
+    ExportOptions options;
+    options.maxInfluences = args.integer("max-influences", options.maxInfluences);
+    if (options.maxInfluences < 1 || options.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
+    const Character ch = loadCharacter(args.positional()[0]);
+    saveCharacter(ch, args.positional()[1], options);
+    std::cout << "wrote " << args.positional()[1] << "\n";
+    return 0;
+}
+
+const std::vector<Command>& commands() {
+    static const std::vector<Command> table = {
+        {"inspect", "inspect FILE... [--json]       meshes, counts, joint tree, influences, clips, bounds", runInspect,
+         {"json"}},
+        {"convert", "convert IN OUT [--max-influences N]   re-export a character (.glb .gltf .dae .obj)", runConvert, {}},
+    };
+    return table;
+}
+
+}  // namespace rt::cli
+
+namespace {
+
+void printHelp(std::ostream& out) {
+    out << "rigtransfer-cli " RT_VERSION " - transfer a character's skeleton, skin and animations to a static mesh\n\n"
+           "usage: rigtransfer-cli COMMAND [options]\n\ncommands:\n";
+    for (const auto& c : rt::cli::commands()) out << "  " << c.synopsis << "\n";
+    out << "\nexit codes: 0 ok, 1 error, 2 bad input, 3 solver failure, 64 usage, 130 cancelled\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+        printHelp(std::cout);
+        return args.empty() ? 64 : 0;
+    }
+    if (args[0] == "--version") {
+        std::cout << "rigtransfer-cli " RT_VERSION "\n";
+        return 0;
+    }
+    for (const auto& cmd : rt::cli::commands()) {
+        if (args[0] != cmd.name) continue;
+        try {
+            const rt::cli::Args parsed(std::vector<std::string>(args.begin() + 1, args.end()), cmd.flags);
+            return cmd.run(parsed);
+        } catch (const rt::cli::UsageError& e) {
+            std::cerr << "usage error: " << e.what() << "\n  " << cmd.synopsis << "\n";
+            return 64;
+        } catch (const rt::InputError& e) {
+            std::cerr << "error: " << e.what() << "\n";
+            return 2;
+        } catch (const rt::SolverError& e) {
+            std::cerr << "error: " << e.what() << "\n";
+            return 3;
+        } catch (const rt::Cancelled&) {
+            std::cerr << "error: cancelled\n";
+            return 130;
+        } catch (const std::exception& e) {
+            std::cerr << "error: " << e.what() << "\n";
+            return 1;
+        }
+    }
+    std::cerr << "error: unknown command '" << args[0] << "'\n\n";
+    printHelp(std::cerr);
+    return 64;
+}

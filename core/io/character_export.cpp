@@ -1,0 +1,129 @@
+// rt::Character → file. glTF and Collada go through RigTransfer's own writers (exact vertex order,
+// every joint in the skin, one clip per animation); OBJ (static) through Assimp's exporter.
+#include <assimp/Exporter.hpp>
+#include <assimp/material.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <random>
+
+#include "core/error.h"
+#include "core/io/assimp_convert.h"
+#include "core/io/character_io.h"
+#include "core/io/collada_writer.h"
+#include "core/io/gltf_writer.h"
+
+namespace rt {
+
+using detail::toAssimp;
+
+namespace {
+
+/// A static aiScene (meshes + materials, no rig) for Assimp's OBJ exporter.
+std::unique_ptr<aiScene> buildStaticScene(const Character& ch, const std::string& outputDir) {
+    auto scene = std::make_unique<aiScene>();
+    const unsigned materialCount = std::max<unsigned>(1, static_cast<unsigned>(ch.materials.size()));
+    scene->mNumMaterials = materialCount;
+    scene->mMaterials = new aiMaterial*[materialCount];
+    for (unsigned i = 0; i < materialCount; ++i) {
+        auto* mat = new aiMaterial();
+        const Material src = i < ch.materials.size() ? ch.materials[i] : Material{"default", {}, Eigen::Vector4d::Ones()};
+        aiString name(src.name.empty() ? "material" + std::to_string(i) : src.name);
+        mat->AddProperty(&name, AI_MATKEY_NAME);
+        aiColor4D color(static_cast<ai_real>(src.baseColor[0]), static_cast<ai_real>(src.baseColor[1]),
+                        static_cast<ai_real>(src.baseColor[2]), static_cast<ai_real>(src.baseColor[3]));
+        mat->AddProperty(&color, 1, AI_MATKEY_COLOR_DIFFUSE);
+        const std::string uri = detail::textureUriFor(ch, src.baseColorTexture, outputDir);
+        if (!uri.empty()) {
+            aiString tex(uri);
+            mat->AddProperty(&tex, AI_MATKEY_TEXTURE(aiTextureType_DIFFUSE, 0));
+        }
+        scene->mMaterials[i] = mat;
+    }
+    scene->mNumMeshes = static_cast<unsigned>(ch.meshes.size());
+    scene->mMeshes = new aiMesh*[scene->mNumMeshes];
+    auto* root = new aiNode("RigTransfer");
+    root->mNumChildren = scene->mNumMeshes;
+    root->mChildren = new aiNode*[root->mNumChildren];
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+        const Mesh& src = ch.meshes[i];
+        auto* m = new aiMesh();
+        m->mName = src.name;
+        m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+        m->mMaterialIndex = src.material >= 0 && src.material < static_cast<int>(materialCount) ? src.material : 0;
+        m->mNumVertices = static_cast<unsigned>(src.vertexCount());
+        m->mVertices = new aiVector3D[m->mNumVertices];
+        for (unsigned v = 0; v < m->mNumVertices; ++v) m->mVertices[v] = toAssimp(Eigen::Vector3d(src.V.row(v).transpose()));
+        if (src.N.rows() == src.V.rows()) {
+            m->mNormals = new aiVector3D[m->mNumVertices];
+            for (unsigned v = 0; v < m->mNumVertices; ++v) m->mNormals[v] = toAssimp(Eigen::Vector3d(src.N.row(v).transpose()));
+        }
+        if (src.UV.rows() == src.V.rows()) {
+            m->mTextureCoords[0] = new aiVector3D[m->mNumVertices];
+            m->mNumUVComponents[0] = 2;
+            for (unsigned v = 0; v < m->mNumVertices; ++v)
+                m->mTextureCoords[0][v] = aiVector3D(static_cast<ai_real>(src.UV(v, 0)), static_cast<ai_real>(src.UV(v, 1)), 0);
+        }
+        m->mNumFaces = static_cast<unsigned>(src.faceCount());
+        m->mFaces = new aiFace[m->mNumFaces];
+        for (unsigned f = 0; f < m->mNumFaces; ++f) {
+            m->mFaces[f].mNumIndices = 3;
+            m->mFaces[f].mIndices = new unsigned[3];
+            for (int k = 0; k < 3; ++k) m->mFaces[f].mIndices[k] = static_cast<unsigned>(src.F(f, k));
+        }
+        scene->mMeshes[i] = m;
+        auto* node = new aiNode(src.name.empty() ? "mesh" + std::to_string(i) : src.name);
+        node->mParent = root;
+        node->mNumMeshes = 1;
+        node->mMeshes = new unsigned[1]{i};
+        root->mChildren[i] = node;
+    }
+    scene->mRootNode = root;
+    return scene;
+}
+
+}  // namespace
+
+void saveCharacter(const Character& character, const std::string& path, const ExportOptions& options) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    std::string ext = target.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".glb" && ext != ".gltf" && ext != ".dae" && ext != ".obj")
+        throw InputError(path, "unsupported export format '" + ext + "' (use .glb, .gltf, .dae or .obj)");
+    if (character.meshes.empty()) throw InputError(path, "nothing to export: the character has no meshes");
+
+    std::error_code ec;
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    if (!fs::is_directory(dir, ec)) throw InputError(path, "folder '" + dir.string() + "' does not exist");
+    // Export into a private folder beside the target, then rename every file into place, so a failed
+    // or interrupted export never leaves a half-written file under the final name.
+    std::random_device rd;
+    const fs::path staging = dir / (".rt-export-" + std::to_string(rd()));
+    if (!fs::create_directory(staging, ec)) throw InputError(path, "cannot write to folder '" + dir.string() + "'");
+    const fs::path staged = staging / target.filename();
+    try {
+        if (ext == ".glb" || ext == ".gltf") {
+            detail::writeGltf(character, staged.string(), dir.string(), ext == ".glb", options);
+        } else if (ext == ".dae") {
+            detail::writeCollada(character, staged.string(), dir.string(), options);
+        } else {
+            std::unique_ptr<aiScene> scene = buildStaticScene(character, dir.string());
+            Assimp::Exporter exporter;
+            if (exporter.Export(scene.get(), "obj", staged.string()) != aiReturn_SUCCESS)
+                throw InputError(path, std::string("export failed: ") + exporter.GetErrorString());
+        }
+        for (const auto& entry : fs::directory_iterator(staging)) {
+            fs::rename(entry.path(), dir / entry.path().filename(), ec);
+            if (ec) throw InputError(path, "cannot move the exported file into place: " + ec.message());
+        }
+    } catch (...) {
+        fs::remove_all(staging, ec);
+        throw;
+    }
+    fs::remove_all(staging, ec);
+}
+
+}  // namespace rt

@@ -1,0 +1,218 @@
+#include "core/mesh/character.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+namespace rt {
+
+void Skin::normalize() {
+    for (auto& list : weights) {
+        double sum = 0;
+        for (const auto& w : list) sum += w.weight;
+        if (sum <= 0) {
+            list.clear();
+            continue;
+        }
+        for (auto& w : list) w.weight /= sum;
+    }
+}
+
+void Skin::limitInfluences(int maxInfluences, double minWeight) {
+    for (auto& list : weights) {
+        // Files may list one joint twice for a vertex: merge those first.
+        std::sort(list.begin(), list.end(), [](const Influence& a, const Influence& b) { return a.joint < b.joint; });
+        size_t out = 0;
+        for (size_t i = 0; i < list.size(); ++i) {
+            if (out > 0 && list[out - 1].joint == list[i].joint) list[out - 1].weight += list[i].weight;
+            else list[out++] = list[i];
+        }
+        list.resize(out);
+        std::sort(list.begin(), list.end(), [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
+        if (static_cast<int>(list.size()) > maxInfluences) list.resize(maxInfluences);
+        list.erase(std::remove_if(list.begin(), list.end(), [&](const Influence& w) { return w.weight <= minWeight; }),
+                   list.end());
+    }
+    normalize();
+}
+
+int Skin::maxInfluenceCount() const {
+    size_t m = 0;
+    for (const auto& list : weights) m = std::max(m, list.size());
+    return static_cast<int>(m);
+}
+
+double Skin::meanInfluenceCount() const {
+    if (weights.empty()) return 0;
+    double sum = 0;
+    for (const auto& list : weights) sum += list.size();
+    return sum / weights.size();
+}
+
+int Skeleton::find(const std::string& name) const {
+    for (int i = 0; i < jointCount(); ++i)
+        if (joints[i].name == name) return i;
+    return -1;
+}
+
+std::vector<int> Skeleton::children(int joint) const {
+    std::vector<int> out;
+    for (int i = 0; i < jointCount(); ++i)
+        if (joints[i].parent == joint) out.push_back(i);
+    return out;
+}
+
+void Skeleton::updateGlobalsFromLocals() {
+    for (auto& j : joints) {
+        const Eigen::Matrix4d& parentGlobal = j.parent >= 0 ? joints[j.parent].globalBind : rootParent;
+        j.globalBind = parentGlobal * j.localBind;
+        j.inverseBind = j.globalBind.inverse();
+    }
+}
+
+void Skeleton::updateLocalsFromGlobals() {
+    for (auto& j : joints) {
+        const Eigen::Matrix4d& parentGlobal = j.parent >= 0 ? joints[j.parent].globalBind : rootParent;
+        j.localBind = parentGlobal.inverse() * j.globalBind;
+        j.inverseBind = j.globalBind.inverse();
+    }
+}
+
+int Skeleton::depth(int joint) const {
+    int d = 0;
+    while (joints[joint].parent >= 0) {
+        joint = joints[joint].parent;
+        ++d;
+    }
+    return d;
+}
+
+int Animation::keyCount() const {
+    int n = 0;
+    for (const auto& t : tracks) n += static_cast<int>(t.translation.size() + t.rotation.size() + t.scale.size());
+    return n;
+}
+
+const JointTrack* Animation::trackOf(int joint) const {
+    for (const auto& t : tracks)
+        if (t.joint == joint) return &t;
+    return nullptr;
+}
+
+bool Character::isRigged() const {
+    if (skeleton.isEmpty()) return false;
+    return std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return !m.skin.isEmpty(); });
+}
+
+int Character::vertexCount() const {
+    int n = 0;
+    for (const auto& m : meshes) n += m.vertexCount();
+    return n;
+}
+
+int Character::faceCount() const {
+    int n = 0;
+    for (const auto& m : meshes) n += m.faceCount();
+    return n;
+}
+
+Eigen::AlignedBox3d Character::bounds() const {
+    Eigen::AlignedBox3d box;
+    for (const auto& m : meshes) box.extend(boundingBox(m.V));
+    return box;
+}
+
+int Character::findAnimation(const std::string& name) const {
+    for (int i = 0; i < static_cast<int>(animations.size()); ++i)
+        if (animations[i].name == name) return i;
+    return -1;
+}
+
+namespace {
+
+struct CellHash {
+    size_t operator()(const std::array<long long, 3>& c) const {
+        return static_cast<size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    }
+};
+
+}  // namespace
+
+WeldedSurface weldSurface(const Character& character, double relTolerance) {
+    WeldedSurface s;
+    int total = 0;
+    for (const auto& m : character.meshes) {
+        s.meshOffset.push_back(total);
+        total += m.vertexCount();
+    }
+    const Eigen::AlignedBox3d box = character.bounds();
+    const double diag = box.isEmpty() ? 0.0 : box.diagonal().norm();
+    const double tol = std::max(relTolerance * diag, 1e-12);
+    const double cell = 2 * tol;
+
+    std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
+    std::vector<Eigen::Vector3d> weldedPos;
+    s.weldedOf.assign(total, -1);
+    int index = 0;
+    for (const auto& m : character.meshes) {
+        for (int v = 0; v < m.vertexCount(); ++v, ++index) {
+            const Eigen::Vector3d p = m.V.row(v).transpose();
+            std::array<long long, 3> c;
+            for (int k = 0; k < 3; ++k) c[k] = static_cast<long long>(std::floor(p[k] / cell));
+            int found = -1;
+            for (int dx = -1; dx <= 1 && found < 0; ++dx)
+                for (int dy = -1; dy <= 1 && found < 0; ++dy)
+                    for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+                        auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                        if (it == grid.end()) continue;
+                        for (int w : it->second)
+                            if ((weldedPos[w] - p).norm() <= tol) {
+                                found = w;
+                                break;
+                            }
+                    }
+            if (found < 0) {
+                found = static_cast<int>(weldedPos.size());
+                weldedPos.push_back(p);
+                s.originalOf.push_back(index);
+                grid[c].push_back(found);
+            }
+            s.weldedOf[index] = found;
+        }
+    }
+    s.mesh.V.resize(static_cast<Eigen::Index>(weldedPos.size()), 3);
+    for (size_t i = 0; i < weldedPos.size(); ++i) s.mesh.V.row(i) = weldedPos[i].transpose();
+
+    std::vector<Eigen::Vector3i> faces;
+    for (size_t mi = 0; mi < character.meshes.size(); ++mi) {
+        const auto& m = character.meshes[mi];
+        for (int f = 0; f < m.faceCount(); ++f) {
+            Eigen::Vector3i t;
+            for (int k = 0; k < 3; ++k) t[k] = s.weldedOf[s.meshOffset[mi] + m.F(f, k)];
+            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+                ++s.droppedFaces;
+                continue;
+            }
+            faces.push_back(t);
+        }
+    }
+    s.mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+    for (size_t i = 0; i < faces.size(); ++i) s.mesh.F.row(i) = faces[i].transpose();
+    return s;
+}
+
+std::vector<std::vector<Influence>> weldedWeights(const Character& character, const WeldedSurface& surface) {
+    std::vector<std::vector<Influence>> out(surface.mesh.vertexCount());
+    for (size_t mi = 0; mi < character.meshes.size(); ++mi) {
+        const auto& m = character.meshes[mi];
+        if (m.skin.isEmpty()) continue;
+        for (int v = 0; v < m.vertexCount(); ++v) {
+            auto& dst = out[surface.weldedOf[surface.meshOffset[mi] + v]];
+            if (dst.empty()) dst = m.skin.weights[v];
+        }
+    }
+    return out;
+}
+
+}  // namespace rt

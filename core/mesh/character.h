@@ -1,0 +1,137 @@
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/mesh/tri_mesh.h"
+
+namespace rt {
+
+/// One joint influence on a vertex.
+struct Influence {
+    int joint = -1;
+    double weight = 0.0;
+};
+
+/// Sparse per-vertex joint weights of one mesh (empty = mesh not skinned).
+struct Skin {
+    std::vector<std::vector<Influence>> weights;  ///< #V lists, each sorted by decreasing weight
+
+    bool isEmpty() const { return weights.empty(); }
+    /// Scales each vertex's weights to sum 1; vertices with no weight stay empty.
+    void normalize();
+    /// Merges repeated joints, keeps at most `maxInfluences` (largest) per vertex, drops weights
+    /// <= `minWeight`, renormalises.
+    void limitInfluences(int maxInfluences, double minWeight = 1e-6);
+    int maxInfluenceCount() const;
+    double meanInfluenceCount() const;
+};
+
+struct Material {
+    std::string name;
+    std::string baseColorTexture;  ///< path as written in the file (relative to it), may be empty
+    Eigen::Vector4d baseColor = Eigen::Vector4d::Ones();
+};
+
+/// A renderable, possibly skinned mesh in character space.
+struct Mesh {
+    std::string name;
+    Eigen::MatrixX3d V;   ///< #V×3 positions (character space, bind pose)
+    Eigen::MatrixX3d N;   ///< #V×3 normals (may be empty)
+    Eigen::MatrixX2d UV;  ///< #V×2 texture coordinates, glTF convention (origin top-left); may be empty
+    Eigen::MatrixX3i F;   ///< #F×3 triangles
+    int material = -1;
+    Skin skin;
+
+    int vertexCount() const { return static_cast<int>(V.rows()); }
+    int faceCount() const { return static_cast<int>(F.rows()); }
+};
+
+struct Joint {
+    std::string name;
+    int parent = -1;                                          ///< index of the parent joint, always < own index
+    Eigen::Matrix4d localBind = Eigen::Matrix4d::Identity();  ///< relative to the parent (or to Skeleton::rootParent)
+    Eigen::Matrix4d globalBind = Eigen::Matrix4d::Identity();   ///< character space
+    Eigen::Matrix4d inverseBind = Eigen::Matrix4d::Identity();  ///< inverse of globalBind
+};
+
+/// Joints in topological order (parents first).
+struct Skeleton {
+    std::vector<Joint> joints;
+    Eigen::Matrix4d rootParent = Eigen::Matrix4d::Identity();  ///< transform above the root joints
+
+    int jointCount() const { return static_cast<int>(joints.size()); }
+    bool isEmpty() const { return joints.empty(); }
+    /// Index of the joint called `name`, or -1.
+    int find(const std::string& name) const;
+    std::vector<int> children(int joint) const;
+    /// Recomputes globalBind and inverseBind from localBind.
+    void updateGlobalsFromLocals();
+    /// Recomputes localBind and inverseBind from globalBind.
+    void updateLocalsFromGlobals();
+    /// Number of edges from the root to `joint`.
+    int depth(int joint) const;
+};
+
+template <typename T>
+struct Key {
+    double time = 0.0;  ///< seconds
+    T value;
+};
+
+struct JointTrack {
+    int joint = -1;
+    std::vector<Key<Eigen::Vector3d>> translation;
+    std::vector<Key<Eigen::Quaterniond>> rotation;
+    std::vector<Key<Eigen::Vector3d>> scale;
+};
+
+/// An animation clip: local joint transforms over time.
+struct Animation {
+    std::string name;
+    double duration = 0.0;         ///< seconds
+    double ticksPerSecond = 30.0;  ///< the file's time base, kept for export
+    std::vector<JointTrack> tracks;
+
+    int keyCount() const;
+    const JointTrack* trackOf(int joint) const;
+};
+
+/// A character: meshes (optionally skinned to one skeleton), materials and animation clips.
+struct Character {
+    std::string sourcePath;
+    std::vector<Mesh> meshes;
+    std::vector<Material> materials;
+    Skeleton skeleton;
+    std::vector<Animation> animations;
+    char upAxis = 'Y';        ///< as declared by the file (geometry is converted to Y-up on import)
+    double unitScale = 1.0;   ///< metres per unit, as declared by the file (1 if unknown)
+    std::vector<std::string> warnings;
+
+    bool isRigged() const;
+    int vertexCount() const;
+    int faceCount() const;
+    Eigen::AlignedBox3d bounds() const;
+    int findAnimation(const std::string& name) const;
+};
+
+/// All meshes of a character as one surface, with split vertices (UV / normal seams, separate
+/// meshes touching) welded by position, and the maps between the two vertex sets.
+struct WeldedSurface {
+    TriMesh mesh;
+    std::vector<int> meshOffset;  ///< first concatenated index of each character mesh
+    std::vector<int> weldedOf;    ///< concatenated original vertex → welded vertex
+    std::vector<int> originalOf;  ///< welded vertex → one concatenated original vertex
+    int droppedFaces = 0;         ///< faces that became degenerate by welding (removed)
+
+    /// Welded index of vertex `v` of character mesh `m`.
+    int welded(int m, int v) const { return weldedOf[meshOffset[m] + v]; }
+};
+
+/// Welds vertices closer than `relTolerance` × bounding-box diagonal.
+WeldedSurface weldSurface(const Character& character, double relTolerance = 1e-7);
+/// Per welded vertex skin weights (taken from one original vertex of each welded vertex).
+std::vector<std::vector<Influence>> weldedWeights(const Character& character, const WeldedSurface& surface);
+
+}  // namespace rt

@@ -1,0 +1,1 @@
+list(APPEND RT_CORE_SOURCES mesh/tri_mesh.cpp mesh/character.cpp)

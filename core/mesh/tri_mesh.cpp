@@ -1,0 +1,117 @@
+#include "core/mesh/tri_mesh.h"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+
+namespace rt {
+
+Eigen::AlignedBox3d boundingBox(const Eigen::MatrixX3d& V) {
+    Eigen::AlignedBox3d box;
+    for (Eigen::Index i = 0; i < V.rows(); ++i) box.extend(V.row(i).transpose());
+    return box;
+}
+
+double boundingBoxDiagonal(const Eigen::MatrixX3d& V) {
+    if (V.rows() == 0) return 0.0;
+    return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+Eigen::MatrixX3d vertexNormals(const TriMesh& mesh) {
+    Eigen::MatrixX3d N = Eigen::MatrixX3d::Zero(mesh.V.rows(), 3);
+    for (int f = 0; f < mesh.faceCount(); ++f) {
+        const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+        const Eigen::Vector3d n = (b - a).cross(c - a);  // length = 2 * area: area weighting
+        for (int k = 0; k < 3; ++k) N.row(mesh.F(f, k)) += n.transpose();
+    }
+    for (Eigen::Index i = 0; i < N.rows(); ++i) {
+        const double len = N.row(i).norm();
+        if (len > 0) N.row(i) /= len;
+    }
+    return N;
+}
+
+Eigen::VectorXd faceAreas(const TriMesh& mesh) {
+    Eigen::VectorXd A(mesh.faceCount());
+    for (int f = 0; f < mesh.faceCount(); ++f) {
+        const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+        A[f] = 0.5 * (b - a).cross(c - a).norm();
+    }
+    return A;
+}
+
+Eigen::Vector3d evaluate(const TriMesh& mesh, const SurfacePoint& p) {
+    const auto f = mesh.F.row(p.face);
+    return p.bary[0] * mesh.V.row(f[0]).transpose() + p.bary[1] * mesh.V.row(f[1]).transpose() +
+           p.bary[2] * mesh.V.row(f[2]).transpose();
+}
+
+std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh) {
+    std::vector<std::vector<int>> adj(mesh.vertexCount());
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+            if (a == b) continue;
+            adj[a].push_back(b);
+            adj[b].push_back(a);
+        }
+    for (auto& n : adj) {
+        std::sort(n.begin(), n.end());
+        n.erase(std::unique(n.begin(), n.end()), n.end());
+    }
+    return adj;
+}
+
+int connectedComponents(const TriMesh& mesh, std::vector<int>& comp) {
+    const int n = mesh.vertexCount();
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 1; k < 3; ++k) {
+            const int a = find(mesh.F(f, 0)), b = find(mesh.F(f, k));
+            if (a != b) parent[a] = b;
+        }
+    comp.assign(n, -1);
+    std::vector<int> idOfRoot(n, -1);
+    int count = 0;
+    for (int v = 0; v < n; ++v) {
+        const int r = find(v);
+        if (idOfRoot[r] < 0) idOfRoot[r] = count++;
+        comp[v] = idOfRoot[r];
+    }
+    return count;
+}
+
+TriMesh subdivideMidpoint(const TriMesh& mesh) {
+    std::map<std::pair<int, int>, int> mid;
+    std::vector<Eigen::RowVector3d> extra;
+    int next = mesh.vertexCount();
+    auto midpoint = [&](int a, int b) {
+        const auto key = std::minmax(a, b);
+        auto it = mid.find(key);
+        if (it != mid.end()) return it->second;
+        extra.push_back(0.5 * (mesh.V.row(a) + mesh.V.row(b)));
+        mid.emplace(key, next);
+        return next++;
+    };
+    TriMesh out;
+    out.F.resize(mesh.faceCount() * 4, 3);
+    for (int f = 0; f < mesh.faceCount(); ++f) {
+        const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+        const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+        out.F.row(4 * f + 0) << a, ab, ca;
+        out.F.row(4 * f + 1) << ab, b, bc;
+        out.F.row(4 * f + 2) << ca, bc, c;
+        out.F.row(4 * f + 3) << ab, bc, ca;
+    }
+    out.V.resize(next, 3);
+    out.V.topRows(mesh.vertexCount()) = mesh.V;
+    for (size_t i = 0; i < extra.size(); ++i) out.V.row(mesh.vertexCount() + i) = extra[i];
+    return out;
+}
+
+}  // namespace rt

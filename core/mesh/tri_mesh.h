@@ -1,0 +1,40 @@
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+namespace rt {
+
+/// An indexed triangle mesh for geometry processing: V is #V×3 positions, F is #F×3 vertex indices.
+struct TriMesh {
+    Eigen::MatrixX3d V;
+    Eigen::MatrixX3i F;
+
+    int vertexCount() const { return static_cast<int>(V.rows()); }
+    int faceCount() const { return static_cast<int>(F.rows()); }
+};
+
+/// A point on a triangle mesh: face index and barycentric coordinates (sum 1).
+struct SurfacePoint {
+    int face = -1;
+    Eigen::Vector3d bary = Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3);
+    bool isValid() const { return face >= 0; }
+};
+
+Eigen::AlignedBox3d boundingBox(const Eigen::MatrixX3d& V);
+/// Length of the bounding-box diagonal (0 for an empty set).
+double boundingBoxDiagonal(const Eigen::MatrixX3d& V);
+/// Area-weighted vertex normals, #V×3, unit length (zero for isolated vertices).
+Eigen::MatrixX3d vertexNormals(const TriMesh& mesh);
+/// Face areas, #F.
+Eigen::VectorXd faceAreas(const TriMesh& mesh);
+/// Position of a surface point.
+Eigen::Vector3d evaluate(const TriMesh& mesh, const SurfacePoint& p);
+/// Vertex → neighbouring vertices (sorted, unique).
+std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh);
+/// Connected component id per vertex (over faces); returns the number of components.
+int connectedComponents(const TriMesh& mesh, std::vector<int>& componentOfVertex);
+/// Loop-free 1:4 midpoint subdivision (each triangle into four); used for large test meshes.
+TriMesh subdivideMidpoint(const TriMesh& mesh);
+
+}  // namespace rt

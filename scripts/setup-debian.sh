@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs everything RigTransfer needs on Debian 12 (run as root). Safe to run again.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev
+  libvtk9-dev libeigen3-dev libcgal-dev libassimp-dev libceres-dev nlohmann-json3-dev
+  xvfb xauth libgl1-mesa-dri assimp-testmodels
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+echo "setup: all packages present"

@@ -1,0 +1,107 @@
+// rigtransfer-cli as a user runs it: exit codes, messages, output.
+#include <QtTest>
+
+namespace {
+
+struct Run {
+    int code;
+    QString out, err;
+};
+
+Run cli(const QStringList& args) {
+    QProcess p;
+    p.start(RT_CLI_PATH, args);
+    p.waitForFinished(120000);
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, QString::fromUtf8(p.readAllStandardOutput()),
+            QString::fromUtf8(p.readAllStandardError())};
+}
+
+}  // namespace
+
+class TestCli : public QObject {
+    Q_OBJECT
+private slots:
+    void helpListsCommands();
+    void inspectPrintsCounts_data();
+    void inspectPrintsCounts();
+    void inspectJson();
+    void badInputExitsTwo_data();
+    void badInputExitsTwo();
+    void usageErrorsExit64();
+    void convertRoundTrips();
+};
+
+void TestCli::helpListsCommands() {
+    const Run r = cli({"--help"});
+    QCOMPARE(r.code, 0);
+    QVERIFY(r.out.contains("inspect"));
+    QCOMPARE(cli({"--version"}).code, 0);
+    QVERIFY(cli({"--version"}).out.contains(RT_VERSION));
+}
+
+void TestCli::inspectPrintsCounts_data() {
+    QTest::addColumn<QString>("file");
+    QTest::addColumn<QString>("expected");
+    QTest::newRow("m_naked") << RT_SAMPLES_DIR "/m_naked.gltf" << "vertices: 616   faces: 830";
+    QTest::newRow("f_dress") << RT_SAMPLES_DIR "/f_dress.gltf" << "vertices: 633   faces: 924";
+    QTest::newRow("m_robe") << RT_SAMPLES_DIR "/m_robe.gltf" << "vertices: 633   faces: 816";
+    QTest::newRow("horse") << RT_SAMPLES_DIR "/horse_celtic.gltf" << "vertices: 1013   faces: 1682";
+    QTest::newRow("horse joints") << RT_SAMPLES_DIR "/horse_celtic.gltf" << "joints:    49 (42 with weights)";
+    QTest::newRow("obj faces") << RT_SAMPLES_DIR "/f_dress.obj" << "faces: 924";
+    QTest::newRow("BCN_Epileptic") << "/usr/share/assimp/models/X/BCN_Epileptic.X" << "vertices: 3014   faces: 5126";
+}
+
+void TestCli::inspectPrintsCounts() {
+    QFETCH(QString, file);
+    QFETCH(QString, expected);
+    const Run r = cli({"inspect", file});
+    QCOMPARE(r.code, 0);
+    QVERIFY2(r.out.contains(expected), qPrintable(r.out));
+}
+
+void TestCli::inspectJson() {
+    const Run r = cli({"inspect", RT_SAMPLES_DIR "/m_robe.gltf", "--json"});
+    QCOMPARE(r.code, 0);
+    const QJsonDocument doc = QJsonDocument::fromJson(r.out.toUtf8());
+    QCOMPARE(doc["faces"].toInt(), 816);
+    QCOMPARE(doc["clips"].toArray().size(), 4);
+}
+
+void TestCli::badInputExitsTwo_data() {
+    QTest::addColumn<QString>("file");
+    QTest::addColumn<QString>("expected");
+    QTest::newRow("missing") << "nope.glb" << "nope.glb: file not found";
+    QTest::newRow("empty") << RT_TEST_DATA_DIR "/bad/empty.obj" << "empty.obj: file is empty";
+    QTest::newRow("unsupported") << RT_TEST_DATA_DIR "/bad/notamesh.xyz" << "unsupported file format";
+    QTest::newRow("corrupt") << RT_TEST_DATA_DIR "/bad/truncated.gltf" << "truncated.gltf:";
+    QTest::newRow("lines") << RT_TEST_DATA_DIR "/bad/lines.obj" << "only points or lines";
+}
+
+void TestCli::badInputExitsTwo() {
+    QFETCH(QString, file);
+    QFETCH(QString, expected);
+    const Run r = cli({"inspect", file});
+    QCOMPARE(r.code, 2);
+    QVERIFY2(r.err.contains("error: ") && r.err.contains(expected), qPrintable(r.err));
+}
+
+void TestCli::usageErrorsExit64() {
+    QCOMPARE(cli({}).code, 64);
+    QCOMPARE(cli({"frobnicate"}).code, 64);
+    QCOMPARE(cli({"inspect"}).code, 64);
+    QCOMPARE(cli({"convert", "a.glb"}).code, 64);
+}
+
+void TestCli::convertRoundTrips() {
+    QTemporaryDir dir;
+    const QString out = dir.filePath("naked.glb");
+    const Run r = cli({"convert", RT_SAMPLES_DIR "/m_naked.gltf", out});
+    QCOMPARE(r.code, 0);
+    const Run i = cli({"inspect", out});
+    QCOMPARE(i.code, 0);
+    QVERIFY(i.out.contains("vertices: 616   faces: 830"));
+    QVERIFY(i.out.contains("joints:    46 (24 with weights)"));
+}
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "test_cli.moc"

@@ -1,0 +1,134 @@
+// The character model: skinning, skeleton bookkeeping, welding, on known shapes and the samples.
+#include <QtTest>
+
+#include "core/io/character_io.h"
+#include "core/rig/skinning.h"
+#include "tests/support/shapes.h"
+
+using namespace rt;
+
+class TestModel : public QObject {
+    Q_OBJECT
+private slots:
+    void bindPoseReproducesRestPositions_data();
+    void bindPoseReproducesRestPositions();
+    void twoBoneBendMovesTipOnly();
+    void sampleInterpolatesBetweenKeys();
+    void localsAndGlobalsAgree();
+    void limitInfluencesKeepsLargestAndNormalises();
+    void weldJoinsSeamVertices();
+    void subdivideQuadruplesFaces();
+};
+
+void TestModel::bindPoseReproducesRestPositions_data() {
+    QTest::addColumn<QString>("file");
+    for (const char* f : {"m_naked.gltf", "f_dress.gltf", "m_robe.gltf", "horse_celtic.gltf"})
+        QTest::newRow(f) << QString(RT_SAMPLES_DIR "/") + f;
+    QTest::newRow("BCN_Epileptic.X") << "/usr/share/assimp/models/X/BCN_Epileptic.X";
+    QTest::newRow("animation_with_skeleton.fbx") << "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+    QTest::newRow("simple_skin.gltf") << "/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf";
+}
+
+void TestModel::bindPoseReproducesRestPositions() {
+    QFETCH(QString, file);
+    const Character ch = loadCharacter(file.toStdString());
+    QVERIFY(ch.isRigged());
+    const double diag = ch.bounds().diagonal().norm();
+    const auto posed = poseCharacter(ch, -1, 0.0);
+    for (size_t m = 0; m < ch.meshes.size(); ++m) {
+        const double err = (posed[m] - ch.meshes[m].V).rowwise().norm().maxCoeff();
+        QVERIFY2(err <= 1e-5 * diag, qPrintable(QString("mesh %1: max error %2, diagonal %3").arg(m).arg(err).arg(diag)));
+    }
+}
+
+void TestModel::twoBoneBendMovesTipOnly() {
+    const Character ch = test::twoBoneCylinder();
+    const auto bent = poseCharacter(ch, 0, 1.0);  // tip rotated 90° about Z around (0, 1, 0)
+    const Mesh& m = ch.meshes[0];
+    int checkedTop = 0, checkedBottom = 0;
+    for (int v = 0; v < m.vertexCount(); ++v) {
+        const Eigen::Vector3d rest = m.V.row(v).transpose();
+        const Eigen::Vector3d now = bent[0].row(v).transpose();
+        if (rest.y() < 0.6) {  // fully on "root": unmoved
+            QVERIFY((now - rest).norm() < 1e-12);
+            ++checkedBottom;
+        } else if (rest.y() > 1.4) {  // fully on "tip": rotated about the joint at y=1
+            const Eigen::Vector3d rel = rest - Eigen::Vector3d(0, 1, 0);
+            const Eigen::Vector3d expected = Eigen::Vector3d(0, 1, 0) + Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) * rel;
+            QVERIFY((now - expected).norm() < 1e-9);
+            ++checkedTop;
+        }
+    }
+    QVERIFY(checkedTop > 10);
+    QVERIFY(checkedBottom > 10);
+}
+
+void TestModel::sampleInterpolatesBetweenKeys() {
+    const Character ch = test::twoBoneCylinder();
+    const auto local = sampleLocalPose(ch.skeleton, ch.animations[0], 0.25);
+    const Eigen::AngleAxisd aa(Eigen::Matrix3d(local[1].block<3, 3>(0, 0)));
+    QCOMPARE(qRound(aa.angle() * 180 / M_PI * 1000), qRound(22.5 * 1000));
+    // Before the first key and after the last, the pose holds.
+    const auto after = sampleLocalPose(ch.skeleton, ch.animations[0], 5.0);
+    QVERIFY(after[1].isApprox(sampleLocalPose(ch.skeleton, ch.animations[0], 1.0)[1]));
+}
+
+void TestModel::localsAndGlobalsAgree() {
+    Character ch = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
+    Skeleton sk = ch.skeleton;
+    sk.updateGlobalsFromLocals();
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        QVERIFY(sk.joints[j].parent < j);
+        QVERIFY((sk.joints[j].globalBind - ch.skeleton.joints[j].globalBind).norm() < 1e-9);
+        QVERIFY((sk.joints[j].globalBind * sk.joints[j].inverseBind - Eigen::Matrix4d::Identity()).norm() < 1e-9);
+    }
+    QCOMPARE(sk.find("hip"), 0);
+    QCOMPARE(sk.find("no such joint"), -1);
+}
+
+void TestModel::limitInfluencesKeepsLargestAndNormalises() {
+    Skin s;
+    s.weights = {{{0, 0.1}, {1, 0.4}, {2, 0.2}, {3, 0.3}}, {}};
+    s.limitInfluences(2);
+    QCOMPARE(int(s.weights[0].size()), 2);
+    QCOMPARE(s.weights[0][0].joint, 1);
+    QCOMPARE(s.weights[0][1].joint, 3);
+    QVERIFY(std::abs(s.weights[0][0].weight - 0.4 / 0.7) < 1e-12);
+    QVERIFY(s.weights[1].empty());
+    QCOMPARE(s.maxInfluenceCount(), 2);
+}
+
+void TestModel::weldJoinsSeamVertices() {
+    // Two triangles sharing an edge but stored with split (duplicated) vertices, as at a UV seam.
+    Character ch;
+    Mesh m;
+    m.V.resize(6, 3);
+    m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+    m.F.resize(2, 3);
+    m.F << 0, 1, 2, 3, 4, 5;
+    ch.meshes.push_back(m);
+    const WeldedSurface s = weldSurface(ch);
+    QCOMPARE(s.mesh.vertexCount(), 4);
+    QCOMPARE(s.mesh.faceCount(), 2);
+    QCOMPARE(s.welded(0, 1), s.welded(0, 3));
+    QCOMPARE(s.welded(0, 2), s.welded(0, 5));
+    for (int v = 0; v < 6; ++v) QVERIFY((s.mesh.V.row(s.welded(0, v)) - m.V.row(v)).norm() == 0);
+    // The samples: welding makes a closed-ish body with fewer vertices and every face kept.
+    const Character naked = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
+    const WeldedSurface ns = weldSurface(naked);
+    QVERIFY(ns.mesh.vertexCount() < naked.vertexCount());
+    QCOMPARE(ns.mesh.faceCount() + ns.droppedFaces, naked.faceCount());
+}
+
+void TestModel::subdivideQuadruplesFaces() {
+    const TriMesh c = test::cylinder(1, 1, 8, 2);
+    const TriMesh s = subdivideMidpoint(c);
+    QCOMPARE(s.faceCount(), 4 * c.faceCount());
+    // Euler characteristic is preserved (closed cylinder = sphere: V - E + F = 2).
+    const int e = (3 * s.faceCount()) / 2;
+    QCOMPARE(s.vertexCount() - e + s.faceCount(), 2);
+    QVERIFY(std::abs(faceAreas(s).sum() - faceAreas(c).sum()) < 1e-9);
+}
+
+QTEST_GUILESS_MAIN(TestModel)
+#include "test_model.moc"
