@@ -1,0 +1,23 @@
+#pragma once
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace rt {
+
+/// One user-chosen correspondence: a vertex of the source's welded surface and one of the target's.
+/// Positions are stored too, so a marker file still applies when indices no longer match.
+struct MarkerPair {
+    int source = -1;
+    int target = -1;
+    Eigen::Vector3d sourcePosition = Eigen::Vector3d::Zero();
+    Eigen::Vector3d targetPosition = Eigen::Vector3d::Zero();
+};
+
+/// Ordered marker pairs (index spaces: WeldedSurface::mesh of source and of target).
+struct MarkerSet {
+    std::vector<MarkerPair> pairs;
+    int size() const { return static_cast<int>(pairs.size()); }
+};
+
+}  // namespace rt
