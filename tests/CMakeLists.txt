@@ -4,6 +4,10 @@ target_include_directories(rt_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 
 rt_add_test(test_model core/test_model.cpp LABELS core)
 rt_add_test(test_io core/test_io.cpp LABELS core)
+rt_add_test(test_robustness core/test_robustness.cpp LABELS core robust)
 rt_add_test(test_cli cli/test_cli.cpp LABELS cli)
 add_dependencies(test_cli rigtransfer-cli)
 
+
+add_test(NAME test_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_package.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(test_package PROPERTIES LABELS "packaging" TIMEOUT 600)
