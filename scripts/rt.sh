@@ -20,6 +20,7 @@ case "${1:-}" in
     ;;
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    bash scripts/sanitize.sh "${build}-asan"   # ASan + UBSan variant on the hostile-input suites
     ;;
   *)
     echo "usage: bash scripts/rt.sh demo|test" >&2
