@@ -11,3 +11,8 @@ add_dependencies(test_cli rigtransfer-cli)
 
 add_test(NAME test_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_package.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(test_package PROPERTIES LABELS "packaging" TIMEOUT 600)
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME test_doc_examples COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_doc_examples.py
+         $<TARGET_FILE:rigtransfer-cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_doc_examples PROPERTIES LABELS "cli;docs" TIMEOUT 900)
