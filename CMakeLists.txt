@@ -54,3 +54,8 @@ if(RT_BUILD_GUI)
   install(TARGETS rigtransfer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 install(DIRECTORY resources/samples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rigtransfer/samples)
+
+option(RT_BUILD_BENCH "Build the benchmark and sample-data tools (not run by ctest)" ON)
+if(RT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -12,6 +12,7 @@ struct MarkerPair {
     int target = -1;
     Eigen::Vector3d sourcePosition = Eigen::Vector3d::Zero();
     Eigen::Vector3d targetPosition = Eigen::Vector3d::Zero();
+    std::string name;  ///< optional label ("head_top", "hand_L", ...), kept in marker files
 };
 
 /// Ordered marker pairs (index spaces: WeldedSurface::mesh of source and of target).

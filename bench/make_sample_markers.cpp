@@ -1,0 +1,206 @@
+// rigtransfer-make-sample-markers: regenerates tests/data/markers/*.json from the sample characters.
+//
+// The samples share one Biped skeleton, frame and proportions, so every landmark is defined by a rule
+// over joint positions that is evaluated on the source and on the target separately (each with its own
+// skeleton and welded surface):
+//   extreme(J, d, r): among the vertices within r of joint J, the one furthest along direction d;
+//   ray(J, d):        the first surface hit of the ray from joint J along d (nearest corner of the hit face).
+// Landmarks whose rule lands on geometry that differs in kind are left out for that pair (a target
+// whose legs are merged into a skirt gets no inner-leg markers; its knees/feet are the skirt front/hem).
+//
+// usage: rigtransfer-make-sample-markers SAMPLES_DIR OUT_DIR
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <optional>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+
+namespace {
+
+struct Body {
+    rt::Character ch;
+    rt::TriMesh mesh;
+};
+
+Body load(const std::string& path) {
+    Body b;
+    b.ch = rt::loadCharacter(path);
+    b.mesh = rt::weldSurface(b.ch).mesh;
+    return b;
+}
+
+Eigen::Vector3d joint(const Body& b, const std::string& name) {
+    const int j = b.ch.skeleton.find(name);
+    if (j < 0) throw std::runtime_error("no joint " + name);
+    return b.ch.skeleton.joints[j].globalBind.block<3, 1>(0, 3);
+}
+
+std::optional<int> extreme(const Body& b, const Eigen::Vector3d& c, const Eigen::Vector3d& d, double r) {
+    int best = -1;
+    double bestS = -std::numeric_limits<double>::infinity();
+    for (int v = 0; v < b.mesh.vertexCount(); ++v) {
+        const Eigen::Vector3d p = b.mesh.V.row(v);
+        if ((p - c).norm() > r) continue;
+        const double s = p.dot(d.normalized());
+        if (s > bestS) {
+            bestS = s;
+            best = v;
+        }
+    }
+    if (best < 0) return std::nullopt;
+    return best;
+}
+
+// Like extreme, but among the vertices within r of the segment [a, b] (keeps to the hand, not the hip).
+std::optional<int> extremeNearSegment(const Body& body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                      const Eigen::Vector3d& d, double r) {
+    int best = -1;
+    double bestS = -std::numeric_limits<double>::infinity();
+    const Eigen::Vector3d ab = b - a;
+    for (int v = 0; v < body.mesh.vertexCount(); ++v) {
+        const Eigen::Vector3d p = body.mesh.V.row(v);
+        const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.5);
+        if ((a + t * ab - p).norm() > r) continue;
+        const double s = p.dot(d.normalized());
+        if (s > bestS) {
+            bestS = s;
+            best = v;
+        }
+    }
+    if (best < 0) return std::nullopt;
+    return best;
+}
+
+std::optional<int> ray(const Body& b, const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
+    const Eigen::Vector3d d = dir.normalized();
+    double bestT = std::numeric_limits<double>::infinity();
+    int bestV = -1;
+    for (int f = 0; f < b.mesh.faceCount(); ++f) {
+        const Eigen::Vector3d a = b.mesh.V.row(b.mesh.F(f, 0)), e1 = Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, 1))) - a,
+                              e2 = Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, 2))) - a;
+        const Eigen::Vector3d p = d.cross(e2);
+        const double det = e1.dot(p);
+        if (std::abs(det) < 1e-14) continue;
+        const Eigen::Vector3d s = o - a;
+        const double u = s.dot(p) / det;
+        if (u < 0 || u > 1) continue;
+        const Eigen::Vector3d q = s.cross(e1);
+        const double v = d.dot(q) / det;
+        if (v < 0 || u + v > 1) continue;
+        const double t = e2.dot(q) / det;
+        if (t <= 1e-9 || t >= bestT) continue;
+        bestT = t;
+        const Eigen::Vector3d hit = o + t * d;
+        double bd = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 3; ++k) {
+            const double dd = (Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, k))) - hit).norm();
+            if (dd < bd) {
+                bd = dd;
+                bestV = b.mesh.F(f, k);
+            }
+        }
+    }
+    if (bestV < 0) return std::nullopt;
+    return bestV;
+}
+
+struct Rule {
+    std::string name;
+    std::function<std::optional<int>(const Body&)> pick;
+    bool legsOnly = false;  ///< only where the target has separate legs
+};
+
+std::vector<Rule> rules() {
+    using V = Eigen::Vector3d;
+    std::vector<Rule> r;
+    auto side = [](const std::string& s) { return s == "L" ? 1.0 : -1.0; };  // *_L is at +X
+    r.push_back({"head_top", [](const Body& b) { return extreme(b, joint(b, "head"), V::UnitY(), 1.0); }});
+    // Face and back of the head: rays from between the neck and head joints (the head's middle).
+    auto headCentre = [](const Body& b) {
+        const V n = joint(b, "neck"), h = joint(b, "head");
+        return V(0, 0.3 * n.y() + 0.7 * h.y(), h.z());
+    };
+    r.push_back({"face", [headCentre](const Body& b) { return ray(b, headCentre(b), V::UnitZ()); }});
+    r.push_back({"head_back", [headCentre](const Body& b) { return ray(b, headCentre(b), -V::UnitZ()); }});
+    r.push_back({"chest", [](const Body& b) { return ray(b, joint(b, "chest"), V::UnitZ()); }});
+    r.push_back({"back", [](const Body& b) { return ray(b, joint(b, "chest"), -V::UnitZ()); }});
+    r.push_back({"belly", [](const Body& b) { return ray(b, joint(b, "spine"), V::UnitZ()); }});
+    r.push_back({"lower_back", [](const Body& b) { return ray(b, joint(b, "spine"), -V::UnitZ()); }});
+    for (std::string s : {"L", "R"}) {
+        const double x = side(s);
+        r.push_back({"shoulder_" + s, [s](const Body& b) { return ray(b, joint(b, "arm_" + s), V::UnitY()); }});
+        r.push_back({"elbow_" + s, [s](const Body& b) { return ray(b, joint(b, "forearm_" + s), -V::UnitZ()); }});
+        r.push_back({"hand_" + s, [s](const Body& b) { return ray(b, joint(b, "hand_" + s), V::UnitY()); }});
+        r.push_back({"fingertip_" + s, [s](const Body& b) {
+                         const V h = joint(b, "hand_" + s), t = joint(b, "fingertip_" + s);
+                         return extremeNearSegment(b, h, t, t - h, 0.12);
+                     }});
+        r.push_back({"hip_" + s, [s, x](const Body& b) { return ray(b, joint(b, "thigh_" + s), V(x, 0, 0)); }});
+        r.push_back({"knee_" + s, [s](const Body& b) { return ray(b, joint(b, "leg_" + s), V::UnitZ()); }});
+        r.push_back({"toe_" + s, [s](const Body& b) {
+                         const V f = joint(b, "foot_" + s);
+                         return extreme(b, f, V(0, -0.3, 1), 0.6);
+                     }});
+        r.push_back({"heel_" + s, [s](const Body& b) {
+                         const V f = joint(b, "foot_" + s);
+                         return extreme(b, f, V(0, -1, -1), 0.4);
+                     }});
+        r.push_back({"knee_back_" + s, [s](const Body& b) { return ray(b, joint(b, "leg_" + s), -V::UnitZ()); }, true});
+    }
+    return r;
+}
+
+void make(const std::string& dir, const std::string& out, const std::string& src, const std::string& tgt,
+          bool targetHasLegs) {
+    const Body s = load(dir + "/" + src + ".gltf"), t = load(dir + "/" + tgt + ".gltf");
+    rt::MarkerSet set;
+    for (const Rule& rule : rules()) {
+        if (rule.legsOnly && !targetHasLegs) continue;
+        const auto a = rule.pick(s), b = rule.pick(t);
+        if (!a || !b) {
+            std::cerr << src << "->" << tgt << ": no vertex for " << rule.name << ", left out\n";
+            continue;
+        }
+        rt::MarkerPair p;
+        p.name = rule.name;
+        p.source = *a;
+        p.target = *b;
+        p.sourcePosition = s.mesh.V.row(*a);
+        p.targetPosition = t.mesh.V.row(*b);
+        set.pairs.push_back(p);
+        std::printf("%-14s src %4d (%6.3f %6.3f %6.3f)  tgt %4d (%6.3f %6.3f %6.3f)  |d| %.3f\n", rule.name.c_str(), *a,
+                    p.sourcePosition.x(), p.sourcePosition.y(), p.sourcePosition.z(), *b, p.targetPosition.x(),
+                    p.targetPosition.y(), p.targetPosition.z(), (p.sourcePosition - p.targetPosition).norm());
+    }
+    rt::MarkerFileInfo info;
+    info.source = src + ".gltf";
+    info.target = tgt + ".gltf";
+    info.comment = "generated by rigtransfer-make-sample-markers (bench/make_sample_markers.cpp) from joint-based "
+                   "landmark rules; indices are welded-surface vertices";
+    rt::saveMarkers(set, out + "/" + src + "_to_" + tgt + ".json", info);
+    std::printf("%s -> %s: %d pairs\n", src.c_str(), tgt.c_str(), set.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 3) {
+        std::cerr << "usage: rigtransfer-make-sample-markers SAMPLES_DIR OUT_DIR\n";
+        return 64;
+    }
+    try {
+        make(argv[1], argv[2], "m_naked", "m_naked", true);
+        make(argv[1], argv[2], "m_naked", "f_dress", false);
+        make(argv[1], argv[2], "m_naked", "m_robe", false);
+    } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

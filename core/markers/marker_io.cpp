@@ -1,0 +1,184 @@
+#include "core/markers/marker_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace rt {
+namespace {
+
+constexpr const char* kFormat = "rigtransfer-markers";
+
+Eigen::Vector3d readPosition(const nlohmann::json& j, const std::string& path, const std::string& what) {
+    if (!j.is_array() || j.size() != 3) throw InputError(path, what + " must be an array of 3 numbers");
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) {
+        if (!j[k].is_number()) throw InputError(path, what + " must be an array of 3 numbers");
+        p[k] = j[k].get<double>();
+        if (!std::isfinite(p[k])) throw InputError(path, what + " is not finite");
+    }
+    return p;
+}
+
+int readIndex(const nlohmann::json& pair, const char* key, const std::string& path, const std::string& what) {
+    if (!pair.contains(key) || pair[key].is_null()) return -1;
+    const auto& j = pair[key];
+    if (!j.is_number_integer()) throw InputError(path, what + " must be an integer vertex index");
+    const long long v = j.get<long long>();
+    if (v < -1 || v > std::numeric_limits<int>::max()) throw InputError(path, what + " is out of range");
+    return static_cast<int>(v);
+}
+
+int nearestVertex(const Eigen::MatrixX3d& V, const Eigen::Vector3d& p) {
+    int best = -1;
+    double bestD = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+        const double d = (V.row(i).transpose() - p).squaredNorm();
+        if (d < bestD) {
+            bestD = d;
+            best = static_cast<int>(i);
+        }
+    }
+    return best;
+}
+
+// Returns true when the index was replaced.
+bool resolveOne(int& index, Eigen::Vector3d& position, bool hasPosition, const Eigen::MatrixX3d& V, double tolerance,
+                const std::string& context, const std::string& label, std::vector<std::string>* warnings) {
+    const bool inRange = index >= 0 && index < V.rows();
+    if (inRange && (!hasPosition || (V.row(index).transpose() - position).norm() <= tolerance)) {
+        position = V.row(index).transpose();
+        return false;
+    }
+    if (!hasPosition) return false;  // caller reports: nothing to fall back on
+    const int old = index;
+    index = nearestVertex(V, position);
+    if (warnings) {
+        std::ostringstream s;
+        s << context << ": " << label << " vertex " << old
+          << (inRange ? " is not at the stored position" : " is out of range") << "; using nearest vertex " << index
+          << " (" << (V.row(index).transpose() - position).norm() << " away)";
+        warnings->push_back(s.str());
+    }
+    position = V.row(index).transpose();
+    return true;
+}
+
+std::string pairLabel(const MarkerPair& p, size_t i) {
+    return "pair " + std::to_string(i) + (p.name.empty() ? std::string() : " '" + p.name + "'");
+}
+
+}  // namespace
+
+MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, "cannot open marker file");
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path, std::string("not a valid JSON marker file (") + e.what() + ")");
+    }
+    if (!j.is_object()) throw InputError(path, "not a marker file (top level is not a JSON object)");
+    if (j.value("format", std::string()) != kFormat)
+        throw InputError(path, std::string("not a marker file (\"format\" is not \"") + kFormat + "\")");
+    if (!j.contains("version") || !j["version"].is_number_integer())
+        throw InputError(path, "marker file has no integer \"version\"");
+    const int version = j["version"].get<int>();
+    if (version < 1 || version > kMarkerFileVersion)
+        throw InputError(path, "unsupported marker file version " + std::to_string(version) + " (this build reads 1.." +
+                                   std::to_string(kMarkerFileVersion) + ")");
+    if (!j.contains("pairs") || !j["pairs"].is_array()) throw InputError(path, "marker file has no \"pairs\" array");
+    if (info) {
+        info->source = j.value("source", std::string());
+        info->target = j.value("target", std::string());
+        info->comment = j.value("comment", std::string());
+    }
+    MarkerSet set;
+    const auto& pairs = j["pairs"];
+    for (size_t i = 0; i < pairs.size(); ++i) {
+        const auto& pj = pairs[i];
+        const std::string what = "pair " + std::to_string(i);
+        if (!pj.is_object()) throw InputError(path, what + " is not an object");
+        MarkerPair p;
+        if (pj.contains("name")) {
+            if (!pj["name"].is_string()) throw InputError(path, what + " name is not a string");
+            p.name = pj["name"].get<std::string>();
+        }
+        p.source = readIndex(pj, "source", path, what + " source");
+        p.target = readIndex(pj, "target", path, what + " target");
+        const bool hasSourcePos = pj.contains("sourcePosition");
+        const bool hasTargetPos = pj.contains("targetPosition");
+        if (hasSourcePos) p.sourcePosition = readPosition(pj["sourcePosition"], path, what + " sourcePosition");
+        if (hasTargetPos) p.targetPosition = readPosition(pj["targetPosition"], path, what + " targetPosition");
+        if (p.source < 0 && !hasSourcePos) throw InputError(path, what + " has neither a source index nor a position");
+        if (p.target < 0 && !hasTargetPos) throw InputError(path, what + " has neither a target index nor a position");
+        if (!hasSourcePos || !hasTargetPos)
+            throw InputError(path, what + " lacks sourcePosition/targetPosition (both are required)");
+        set.pairs.push_back(std::move(p));
+    }
+    return set;
+}
+
+int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& target,
+                   std::vector<std::string>* warnings, const std::string& context) {
+    const double tolS = 1e-4 * std::max(boundingBoxDiagonal(source.V), 1e-12);
+    const double tolT = 1e-4 * std::max(boundingBoxDiagonal(target.V), 1e-12);
+    int changed = 0;
+    for (size_t i = 0; i < markers.pairs.size(); ++i) {
+        MarkerPair& p = markers.pairs[i];
+        const std::string label = pairLabel(p, i);
+        bool c = resolveOne(p.source, p.sourcePosition, true, source.V, tolS, context, label + " source", warnings);
+        c = resolveOne(p.target, p.targetPosition, true, target.V, tolT, context, label + " target", warnings) || c;
+        if (c) ++changed;
+    }
+    return changed;
+}
+
+MarkerSet loadMarkers(const std::string& path, const TriMesh& source, const TriMesh& target,
+                      std::vector<std::string>* warnings, MarkerFileInfo* info) {
+    if (source.vertexCount() == 0 || target.vertexCount() == 0)
+        throw InputError(path, "cannot apply markers to an empty mesh");
+    MarkerSet set = loadMarkers(path, info);
+    resolveMarkers(set, source, target, warnings, path);
+    return set;
+}
+
+void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info) {
+    using nlohmann::json;
+    json j;
+    j["format"] = kFormat;
+    j["version"] = kMarkerFileVersion;
+    if (!info.source.empty()) j["source"] = info.source;
+    if (!info.target.empty()) j["target"] = info.target;
+    if (!info.comment.empty()) j["comment"] = info.comment;
+    json pairs = json::array();
+    for (const MarkerPair& p : markers.pairs) {
+        json pj;
+        if (!p.name.empty()) pj["name"] = p.name;
+        pj["source"] = p.source;
+        pj["sourcePosition"] = {p.sourcePosition.x(), p.sourcePosition.y(), p.sourcePosition.z()};
+        pj["target"] = p.target;
+        pj["targetPosition"] = {p.targetPosition.x(), p.targetPosition.y(), p.targetPosition.z()};
+        pairs.push_back(pj);
+    }
+    j["pairs"] = pairs;
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(path, "cannot write marker file");
+        out << j.dump(1) << "\n";
+        if (!out) throw InputError(path, "cannot write marker file");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw InputError(path, "cannot write marker file (rename failed)");
+    }
+}
+
+}  // namespace rt

@@ -1,0 +1,51 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/markers/marker_set.h"
+#include "core/mesh/tri_mesh.h"
+
+namespace rt {
+
+/// Marker file format version written by saveMarkers (loadMarkers reads versions 1..kMarkerFileVersion).
+constexpr int kMarkerFileVersion = 1;
+
+/// Optional descriptive fields of a marker file (informational only; never used to find files).
+struct MarkerFileInfo {
+    std::string source;  ///< e.g. "m_naked.gltf"
+    std::string target;  ///< e.g. "f_dress.gltf"
+    std::string comment;
+};
+
+/// Reads a marker file without checking it against meshes (indices and positions as stored).
+///
+/// Format (JSON, UTF-8):
+/// \code
+/// { "format": "rigtransfer-markers", "version": 1,
+///   "source": "m_naked.gltf", "target": "f_dress.gltf", "comment": "...",   // optional
+///   "pairs": [ { "name": "head_top",                                       // optional
+///                "source": 123, "sourcePosition": [x, y, z],
+///                "target": 45,  "targetPosition": [x, y, z] }, ... ] }
+/// \endcode
+/// Indices are vertex indices of the welded surfaces (weldSurface(character).mesh); positions are
+/// in character space of each mesh. `source`/`target` may be -1 (or absent) when only a position is known.
+/// \throws InputError naming `path` (missing, unreadable, not JSON, wrong format/version, bad pair).
+MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info = nullptr);
+
+/// Reads a marker file and resolves it against the meshes: an index that is out of range or whose
+/// vertex is not at the stored position (> 1e-4 × bbox diagonal away) is replaced by the vertex
+/// nearest to the stored position, and a warning is appended to `warnings`. Positions are then set
+/// to the vertex positions. \throws InputError naming `path`.
+MarkerSet loadMarkers(const std::string& path, const TriMesh& source, const TriMesh& target,
+                      std::vector<std::string>* warnings = nullptr, MarkerFileInfo* info = nullptr);
+
+/// The index fallback of loadMarkers on an in-memory set; returns the number of pairs changed.
+/// `context` prefixes the warnings (e.g. the file name).
+int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& target,
+                   std::vector<std::string>* warnings = nullptr, const std::string& context = "markers");
+
+/// Writes `markers` (indices and positions) as a version-kMarkerFileVersion marker file, atomically
+/// (written aside, then renamed). \throws InputError naming `path` when it cannot be written.
+void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info = {});
+
+}  // namespace rt
