@@ -7,3 +7,5 @@ rt_add_test(test_io core/test_io.cpp LABELS core)
 rt_add_test(test_cli cli/test_cli.cpp LABELS cli)
 add_dependencies(test_cli rigtransfer-cli)
 
+rt_add_test(test_candidates core/test_candidates.cpp LABELS core)
+rt_add_test(test_correspondence core/test_correspondence.cpp LABELS core)

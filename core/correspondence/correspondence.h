@@ -14,6 +14,14 @@ struct CorrespondenceParams {
     Solver solver = Solver::Cholesky;
     int fairingRounds = 30;     ///< outer fair-and-fit rounds
     double markerWeight = 1e3;  ///< pull of marker pairs against the fairing energy
+    // Added (all lengths are fractions of the target's bounding-box diagonal):
+    double fairingLength = 0.03;    ///< smoothing length of the implicit fairing (detail removed below it)
+    double stiffnessStart = 1.0;    ///< membrane stiffness of the first fitting round ...
+    double stiffnessEnd = 1e-3;     ///< ... decreasing geometrically to this in the last round
+    double maxDistance = 0.1;       ///< closest-point pairs farther apart are rejected
+    double maxNormalAngle = 60.0;   ///< degrees; pairs whose normals disagree more are rejected
+    int maxNodes = 3000;            ///< deformation nodes: every vertex up to this count, else geodesic P-center nodes
+    int maxSamples = 20000;         ///< source vertices used as closest-point data terms per round
 };
 
 struct CorrespondenceResult {
@@ -21,12 +29,17 @@ struct CorrespondenceResult {
     std::vector<double> targetResidual;        ///< #target.V: distance to the source in the common shape (bbox-diag units)
     std::vector<Eigen::Vector3d> sourceOnTarget;  ///< #source.V: position of each source vertex on the target
     Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< similarity taking the source onto the target
-    std::vector<double> markerResidual;        ///< per marker pair after fitting
+    std::vector<double> markerResidual;        ///< per marker pair after fitting (bbox-diag units)
+    std::vector<double> alignmentResidual;     ///< per marker pair after the similarity alignment (bbox-diag units)
+    std::vector<Eigen::Vector3d> fittedSource; ///< #source.V: the fitted source vertex positions (target space)
+    int nodes = 0;                             ///< deformation nodes used
     int rounds = 0;
     double finalEnergy = 0.0;
     std::vector<std::string> warnings;
 };
 
+/// Stages report through `progress` with the step names "alignment", "fairing", "fitting" and
+/// "correspondence" (in that order).
 /// Dense target→source correspondence from marker pairs (fair, fit, read back: method step 2).
 /// \pre triangle meshes; markers.size() >= 3.  \throws InputError, SolverError, Cancelled.
 CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,

@@ -1,0 +1,103 @@
+#include "core/correspondence/closest_point.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <limits>
+#include <vector>
+
+namespace rt {
+namespace {
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Triangle = Kernel::Triangle_3;
+using Iterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, Iterator>;
+using Traits = CGAL::AABB_traits<Kernel, Primitive>;
+using Tree = CGAL::AABB_tree<Traits>;
+}  // namespace
+
+struct ClosestPointTree::Impl {
+    std::vector<Triangle> triangles;
+    std::vector<int> faceOf;  // triangle → mesh face
+    Tree tree;
+    TriMesh mesh;
+};
+
+ClosestPointTree::ClosestPointTree() : m_impl(std::make_unique<Impl>()) {}
+ClosestPointTree::~ClosestPointTree() = default;
+ClosestPointTree::ClosestPointTree(ClosestPointTree&&) noexcept = default;
+ClosestPointTree& ClosestPointTree::operator=(ClosestPointTree&&) noexcept = default;
+
+void ClosestPointTree::build(const TriMesh& mesh) {
+    m_impl = std::make_unique<Impl>();
+    m_impl->mesh = mesh;
+    m_impl->triangles.reserve(mesh.faceCount());
+    for (int f = 0; f < mesh.faceCount(); ++f) {
+        const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+        // Zero-area faces make CGAL's projection degenerate; their neighbours cover the same points.
+        if ((b - a).cross(c - a).squaredNorm() <= 0.0) continue;
+        m_impl->triangles.emplace_back(Point(a.x(), a.y(), a.z()), Point(b.x(), b.y(), b.z()), Point(c.x(), c.y(), c.z()));
+        m_impl->faceOf.push_back(f);
+    }
+    if (m_impl->triangles.empty()) return;
+    m_impl->tree.insert(m_impl->triangles.begin(), m_impl->triangles.end());
+    m_impl->tree.build();
+    m_impl->tree.accelerate_distance_queries();
+}
+
+bool ClosestPointTree::isEmpty() const { return m_impl->triangles.empty(); }
+
+ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p) const {
+    Hit hit;
+    if (isEmpty()) {
+        hit.squaredDistance = std::numeric_limits<double>::infinity();
+        return hit;
+    }
+    const auto [q, it] = m_impl->tree.closest_point_and_primitive(Point(p.x(), p.y(), p.z()));
+    const int f = m_impl->faceOf[it - m_impl->triangles.cbegin()];
+    const TriMesh& m = m_impl->mesh;
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    hit.point.face = f;
+    hit.point.bary = closestBarycentric(a, b, c, Eigen::Vector3d(q.x(), q.y(), q.z()));
+    hit.position = hit.point.bary[0] * a + hit.point.bary[1] * b + hit.point.bary[2] * c;
+    hit.squaredDistance = (hit.position - p).squaredNorm();
+    return hit;
+}
+
+Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                   const Eigen::Vector3d& p) {
+    // Ericson, Real-Time Collision Detection, 5.1.5: region tests, robust for skinny triangles.
+    const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+    const Eigen::Vector3d bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        const double v = d1 / (d1 - d3);
+        return {1 - v, v, 0};
+    }
+    const Eigen::Vector3d cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        const double w = d2 / (d2 - d6);
+        return {1 - w, 0, w};
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return {0, 1 - w, w};
+    }
+    const double denom = va + vb + vc;
+    if (!(denom > 0)) return {1, 0, 0};
+    const double v = vb / denom, w = vc / denom;
+    return {1 - v - w, v, w};
+}
+
+}  // namespace rt

@@ -1,0 +1,38 @@
+#pragma once
+#include <memory>
+
+#include "core/mesh/tri_mesh.h"
+
+namespace rt {
+
+/// Closest-point queries on a triangle mesh through an AABB tree (CGAL, hidden behind a pimpl).
+/// Degenerate faces (zero area) are left out of the tree; everything else is queried exactly.
+class ClosestPointTree {
+public:
+    struct Hit {
+        SurfacePoint point;          ///< face index into the mesh given to build(), barycentrics
+        Eigen::Vector3d position = Eigen::Vector3d::Zero();
+        double squaredDistance = 0;  ///< infinity when the tree is empty
+    };
+
+    ClosestPointTree();
+    ~ClosestPointTree();
+    ClosestPointTree(ClosestPointTree&&) noexcept;
+    ClosestPointTree& operator=(ClosestPointTree&&) noexcept;
+
+    /// (Re)builds the tree over `mesh` (copied; later changes to `mesh` are not seen).
+    void build(const TriMesh& mesh);
+    /// Closest point of the surface to `p`. \pre build() was called.
+    Hit closest(const Eigen::Vector3d& p) const;
+    bool isEmpty() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// Barycentric coordinates of the point of triangle (a, b, c) closest to `p` (clamped to the triangle).
+Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                   const Eigen::Vector3d& p);
+
+}  // namespace rt

@@ -1,0 +1,418 @@
+#include "core/correspondence/correspondence.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "core/correspondence/closest_point.h"
+#include "core/correspondence/fit_solver.h"
+#include "core/error.h"
+#include "core/markers/candidates.h"
+
+namespace rt {
+namespace {
+
+constexpr const char* kInput = "<correspondence input>";
+
+std::vector<std::pair<int, int>> uniqueEdges(const Eigen::MatrixX3i& F) {
+    std::vector<std::pair<int, int>> e;
+    e.reserve(F.rows() * 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int a = F(f, k), b = F(f, (k + 1) % 3);
+            if (a != b) e.emplace_back(std::min(a, b), std::max(a, b));
+        }
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+    return e;
+}
+
+void validate(const TriMesh& m, const char* which) {
+    if (m.vertexCount() == 0 || m.faceCount() == 0)
+        throw InputError(kInput, std::string(which) + " mesh has no triangles");
+    if (!m.V.allFinite()) throw InputError(kInput, std::string(which) + " mesh has non-finite coordinates");
+    if (m.F.minCoeff() < 0 || m.F.maxCoeff() >= m.vertexCount())
+        throw InputError(kInput, std::string(which) + " mesh has face indices out of range");
+}
+
+// Implicit fairing with the markers pulled to common positions:
+//   ((D+I) + t·(D − A) + w·Σ e_m e_mᵀ) X = (D+I) X0 + w·goal,   t = (length / mean edge length)²
+// (uniform graph Laplacian; robust to degenerate triangles, where cotangent weights break).
+Eigen::MatrixX3d fair(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& markerVertex,
+                      const std::vector<Eigen::Vector3d>& goal, double length) {
+    const int n = static_cast<int>(V.rows());
+    const auto edges = uniqueEdges(F);
+    double h = 0;
+    int used = 0;
+    for (const auto& [a, b] : edges) {
+        const double l = (V.row(a) - V.row(b)).norm();
+        if (l > 0) {
+            h += l;
+            ++used;
+        }
+    }
+    if (used == 0 || length <= 0) return V;
+    h /= used;
+    const double t = std::pow(length / h, 2);
+    std::vector<double> degree(n, 0.0);
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(edges.size() * 2 + n + markerVertex.size());
+    for (const auto& [a, b] : edges) {
+        degree[a] += 1;
+        degree[b] += 1;
+        trip.emplace_back(a, b, -t);
+        trip.emplace_back(b, a, -t);
+    }
+    double meanDegree = 0;
+    for (double d : degree) meanDegree += d;
+    meanDegree /= std::max(n, 1);
+    Eigen::MatrixX3d rhs(n, 3);
+    for (int i = 0; i < n; ++i) {
+        trip.emplace_back(i, i, degree[i] + 1 + t * degree[i]);
+        rhs.row(i) = (degree[i] + 1) * V.row(i);
+    }
+    const double w = 1e3 * (1 + t) * (meanDegree + 1);
+    for (size_t m = 0; m < markerVertex.size(); ++m) {
+        trip.emplace_back(markerVertex[m], markerVertex[m], w);
+        rhs.row(markerVertex[m]) += w * goal[m].transpose();
+    }
+    Eigen::SparseMatrix<double> K(n, n);
+    K.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
+    if (ldlt.info() != Eigen::Success) throw SolverError("fairing: factorisation failed");
+    Eigen::MatrixX3d X = ldlt.solve(rhs);
+    if (ldlt.info() != Eigen::Success || !X.allFinite()) throw SolverError("fairing: solve failed");
+    return X;
+}
+
+// Source vertex positions = rest + Σ weight·U[node]: every vertex its own node (small meshes) or a
+// blend of the nearby geodesic P-center nodes (large meshes; the deformation is smooth anyway).
+struct Embedding {
+    int nodes = 0;
+    std::vector<std::array<int, 4>> node;
+    std::vector<std::array<double, 4>> weight;
+    std::vector<int> count;
+    std::vector<std::pair<int, int>> edges;
+};
+
+Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, const Progress& progress) {
+    Embedding e;
+    const int n = mesh.vertexCount();
+    e.node.resize(n);
+    e.weight.resize(n);
+    e.count.assign(n, 1);
+    if (n <= maxNodes) {
+        e.nodes = n;
+        for (int i = 0; i < n; ++i) {
+            e.node[i] = {i, 0, 0, 0};
+            e.weight[i] = {1, 0, 0, 0};
+        }
+        e.edges = uniqueEdges(mesh.F);
+        return e;
+    }
+    CandidateParams cp;
+    cp.count = maxNodes;
+    cp.geodesic = true;
+    cp.seed = 1;
+    const CandidateResult cr = computeCandidates(mesh, cp, progress);
+    e.nodes = static_cast<int>(cr.heads.size());
+    std::vector<std::pair<int, int>> ne;
+    for (const auto& [a, b] : uniqueEdges(mesh.F)) {
+        const int ca = cr.clusterOf[a], cb = cr.clusterOf[b];
+        if (ca != cb) ne.emplace_back(std::min(ca, cb), std::max(ca, cb));
+    }
+    std::sort(ne.begin(), ne.end());
+    ne.erase(std::unique(ne.begin(), ne.end()), ne.end());
+    e.edges = ne;
+    std::vector<std::vector<int>> nbr(e.nodes);
+    for (const auto& [a, b] : ne) {
+        nbr[a].push_back(b);
+        nbr[b].push_back(a);
+    }
+    std::vector<std::pair<double, int>> cand;
+    for (int v = 0; v < n; ++v) {
+        const int c = cr.clusterOf[v];
+        cand.clear();
+        const Eigen::RowVector3d p = mesh.V.row(v);
+        cand.emplace_back((mesh.V.row(cr.heads[c]) - p).norm(), c);
+        for (int o : nbr[c]) cand.emplace_back((mesh.V.row(cr.heads[o]) - p).norm(), o);
+        std::sort(cand.begin(), cand.end());
+        const int k = std::min<int>(4, static_cast<int>(cand.size()));
+        const double dmax = cand.size() > 4 ? cand[4].first : 1.5 * cand[k - 1].first + 1e-12;
+        double sum = 0;
+        e.count[v] = k;
+        for (int a = 0; a < k; ++a) {
+            e.node[v][a] = cand[a].second;
+            e.weight[v][a] = std::pow(std::max(0.0, 1 - cand[a].first / std::max(dmax, 1e-300)), 2);
+            sum += e.weight[v][a];
+        }
+        if (sum <= 0) {
+            e.count[v] = 1;
+            e.node[v] = {c, 0, 0, 0};
+            e.weight[v] = {1, 0, 0, 0};
+        } else {
+            for (int a = 0; a < k; ++a) e.weight[v][a] /= sum;
+        }
+    }
+    return e;
+}
+
+Eigen::MatrixX3d deformed(const Eigen::MatrixX3d& rest, const Embedding& e, const Eigen::VectorXd& U) {
+    Eigen::MatrixX3d Y = rest;
+    for (Eigen::Index i = 0; i < rest.rows(); ++i)
+        for (int a = 0; a < e.count[i]; ++a) Y.row(i) += e.weight[i][a] * U.segment<3>(3 * e.node[i][a]).transpose();
+    return Y;
+}
+
+struct FitTarget {
+    TriMesh mesh;
+    Eigen::MatrixX3d normals;
+    ClosestPointTree tree;
+    std::vector<Eigen::Vector3d> markerGoal;
+};
+
+FitTarget makeTarget(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const MarkerSet& markers) {
+    FitTarget t;
+    t.mesh.V = V;
+    t.mesh.F = F;
+    t.normals = vertexNormals(t.mesh);
+    t.tree.build(t.mesh);
+    for (const MarkerPair& p : markers.pairs) t.markerGoal.push_back(V.row(p.target).transpose());
+    return t;
+}
+
+struct StageSettings {
+    int rounds = 10;
+    double stiffnessStart = 1, stiffnessEnd = 1e-3;
+};
+
+// Rounds of: closest points on the target (with rejection) → linearised energy → solve; stiffness
+// decreasing geometrically.
+double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, const Embedding& emb,
+                const std::vector<int>& samples, const FitTarget& target, const MarkerSet& markers,
+                const CorrespondenceParams& params, const StageSettings& stage, Eigen::VectorXd& U,
+                std::vector<std::string>& warnings, const Progress& progress) {
+    const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+    const double invNs = 1.0 / std::max<size_t>(samples.size(), 1);
+    double energy = 0;
+    bool warnedUnconverged = false;
+    for (int r = 0; r < stage.rounds; ++r) {
+        const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
+        FitProblem fp;
+        fp.nodes = emb.nodes;
+        fp.edges = emb.edges;
+        fp.stiffness = stage.stiffnessStart * std::pow(stage.stiffnessEnd / stage.stiffnessStart, s);
+        const TriMesh current{deformed(rest, emb, U), sourceF};
+        const Eigen::MatrixX3d Ns = vertexNormals(current);
+        fp.terms.reserve(samples.size() + markers.pairs.size());
+        for (int j : samples) {
+            const Eigen::Vector3d y = current.V.row(j);
+            const auto hit = target.tree.closest(y);
+            if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
+            const auto f = target.mesh.F.row(hit.point.face);
+            Eigen::Vector3d nt = hit.point.bary[0] * target.normals.row(f[0]) + hit.point.bary[1] * target.normals.row(f[1]) +
+                                 hit.point.bary[2] * target.normals.row(f[2]);
+            if (nt.squaredNorm() <= 0) continue;
+            nt.normalize();
+            if (Ns.row(j).dot(nt) < cosMax) continue;
+            FitTerm t;
+            t.count = emb.count[j];
+            t.node = emb.node[j];
+            t.weight = emb.weight[j];
+            t.offset = rest.row(j).transpose() - hit.position;
+            t.normal = nt;
+            t.wPlane = invNs;
+            t.wPoint = 0.1 * invNs;
+            fp.terms.push_back(t);
+        }
+        for (size_t m = 0; m < markers.pairs.size(); ++m) {
+            const int v = markers.pairs[m].source;
+            FitTerm t;
+            t.count = emb.count[v];
+            t.node = emb.node[v];
+            t.weight = emb.weight[v];
+            t.offset = rest.row(v).transpose() - target.markerGoal[m];
+            t.wPoint = params.markerWeight * invNs;
+            fp.terms.push_back(t);
+        }
+        const FitSolveStats st = solveFit(fp, params.solver, U, progress.sub(s, s));
+        if (!st.converged && !warnedUnconverged) {
+            warnings.push_back(std::string("fitting (") + solverName(params.solver) +
+                               ") stopped before full convergence in some rounds: " + st.message);
+            warnedUnconverged = true;
+        }
+        energy = st.energy;
+        progress.update(double(r + 1) / stage.rounds, "fitting");
+    }
+    return energy;
+}
+
+Eigen::Matrix4d similarityFromMarkers(const TriMesh& source, const TriMesh& target, const MarkerSet& markers) {
+    const int n = markers.size();
+    Eigen::Matrix3Xd src(3, n), dst(3, n);
+    for (int i = 0; i < n; ++i) {
+        src.col(i) = source.V.row(markers.pairs[i].source).transpose();
+        dst.col(i) = target.V.row(markers.pairs[i].target).transpose();
+    }
+    for (const Eigen::Matrix3Xd* X : {&src, &dst}) {
+        const Eigen::Matrix3Xd c = X->colwise() - X->rowwise().mean();
+        Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(c);
+        const auto sv = svd.singularValues();
+        if (!(sv[0] > 0) || sv[1] < 1e-6 * sv[0])
+            throw InputError("<markers>", "the marker pairs are collinear or coincide; at least 3 pairs spread over the "
+                                          "surface are needed");
+    }
+    Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
+    if (!T.allFinite()) throw SolverError("marker alignment failed (non-finite similarity)");
+    return T;
+}
+
+}  // namespace
+
+CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                           const CorrespondenceParams& params, const Progress& progress) {
+    validate(source, "source");
+    validate(target, "target");
+    if (markers.size() < 3)
+        throw InputError("<markers>", "at least 3 marker pairs are needed, got " + std::to_string(markers.size()));
+    for (int i = 0; i < markers.size(); ++i) {
+        const MarkerPair& p = markers.pairs[i];
+        if (p.source < 0 || p.source >= source.vertexCount() || p.target < 0 || p.target >= target.vertexCount())
+            throw InputError("<markers>", "marker pair " + std::to_string(i) + " refers to a vertex out of range");
+    }
+    if (params.fairingRounds < 1) throw InputError(kInput, "fairingRounds must be at least 1");
+    CorrespondenceResult result;
+
+    // 1. Similarity alignment; everything below runs in target space scaled to unit diagonal.
+    progress.update(0.0, "alignment");
+    result.alignment = similarityFromMarkers(source, target, markers);
+    const double diag = boundingBoxDiagonal(target.V);
+    if (!(diag > 0)) throw InputError(kInput, "target mesh has zero extent");
+    const Eigen::RowVector3d centre = 0.5 * (target.V.colwise().maxCoeff() + target.V.colwise().minCoeff());
+    const Eigen::Matrix3d R = result.alignment.topLeftCorner<3, 3>();
+    const Eigen::RowVector3d tr = result.alignment.topRightCorner<3, 1>().transpose();
+    const Eigen::MatrixX3d Vs = (((source.V * R.transpose()).rowwise() + tr).rowwise() - centre) / diag;
+    const Eigen::MatrixX3d Vt = (target.V.rowwise() - centre) / diag;
+    for (const MarkerPair& p : markers.pairs)
+        result.alignmentResidual.push_back((Vs.row(p.source) - Vt.row(p.target)).norm());
+    progress.update(0.03, "alignment");
+
+    // 2. Fair both meshes into smooth shapes that agree at the markers (their midpoints).
+    const Progress fairP = progress.sub(0.03, 0.15);
+    fairP.update(0.0, "fairing");
+    std::vector<int> srcMarker, tgtMarker;
+    std::vector<Eigen::Vector3d> common;
+    for (const MarkerPair& p : markers.pairs) {
+        srcMarker.push_back(p.source);
+        tgtMarker.push_back(p.target);
+        common.push_back(0.5 * (Vs.row(p.source) + Vt.row(p.target)).transpose());
+    }
+    const Eigen::MatrixX3d VsFair = fair(Vs, source.F, srcMarker, common, params.fairingLength);
+    fairP.update(0.5, "fairing");
+    const Eigen::MatrixX3d VtFair = fair(Vt, target.F, tgtMarker, common, params.fairingLength);
+    fairP.update(1.0, "fairing");
+
+    // 3. Deformation model and data samples of the source.
+    const Progress fitP = progress.sub(0.15, 0.85);
+    fitP.update(0.0, "fitting");
+    const Embedding emb = buildEmbedding(TriMesh{Vs, source.F}, params.maxNodes, Progress());
+    result.nodes = emb.nodes;
+    std::vector<int> samples;
+    {
+        std::vector<char> onFace(source.vertexCount(), 0);
+        const Eigen::VectorXd A = faceAreas(source);
+        for (int f = 0; f < source.faceCount(); ++f)
+            if (A[f] > 0)
+                for (int k = 0; k < 3; ++k) onFace[source.F(f, k)] = 1;
+        for (int v = 0; v < source.vertexCount(); ++v)
+            if (onFace[v]) samples.push_back(v);
+        if (static_cast<int>(samples.size()) > params.maxSamples && params.maxSamples > 0) {
+            std::mt19937 rng(7);
+            std::shuffle(samples.begin(), samples.end(), rng);
+            samples.resize(params.maxSamples);
+            std::sort(samples.begin(), samples.end());
+        }
+    }
+
+    // 4. Fit the faired source onto the faired target, then bring the detail back: each source vertex
+    //    moves to the same face/barycentrics on the original target, and a finishing stage fits there.
+    const int roundsA = std::max(1, (2 * params.fairingRounds) / 3);
+    const int roundsB = std::max(1, params.fairingRounds - roundsA);
+    result.rounds = roundsA + roundsB;
+    StageSettings sa;
+    sa.rounds = roundsA;
+    sa.stiffnessStart = params.stiffnessStart;
+    sa.stiffnessEnd = params.stiffnessEnd;
+    Eigen::VectorXd U = Eigen::VectorXd::Zero(3 * emb.nodes);
+    {
+        const FitTarget faired = makeTarget(VtFair, target.F, markers);
+        runStage(VsFair, source.F, emb, samples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
+        // Bring the detail back: the smooth deformation found between the faired shapes is applied to
+        // the original source (same node displacements) and refined against the original target.
+        fitP.update(0.6, "fitting");
+        StageSettings sb;
+        sb.rounds = roundsB;
+        sb.stiffnessStart = std::min(params.stiffnessStart, 10 * params.stiffnessEnd);
+        sb.stiffnessEnd = params.stiffnessEnd;
+        const FitTarget orig = makeTarget(Vt, target.F, markers);
+        result.finalEnergy =
+            runStage(Vs, source.F, emb, samples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
+        const Eigen::MatrixX3d Y = deformed(Vs, emb, U);
+
+        // 5. Read off the correspondence.
+        const Progress outP = progress.sub(0.85, 1.0);
+        outP.update(0.0, "correspondence");
+        result.fittedSource.resize(Y.rows());
+        result.sourceOnTarget.resize(Y.rows());
+        for (Eigen::Index i = 0; i < Y.rows(); ++i) {
+            result.fittedSource[i] = Y.row(i).transpose() * diag + centre.transpose();
+            result.sourceOnTarget[i] = orig.tree.closest(Y.row(i).transpose()).position * diag + centre.transpose();
+        }
+        outP.update(0.3, "correspondence");
+        for (int m = 0; m < markers.size(); ++m)
+            result.markerResidual.push_back((Y.row(markers.pairs[m].source) - Vt.row(markers.pairs[m].target)).norm());
+        ClosestPointTree fitted;
+        fitted.build(TriMesh{Y, source.F});
+        outP.update(0.5, "correspondence");
+        result.targetToSource.resize(target.vertexCount());
+        result.targetResidual.resize(target.vertexCount());
+        for (int v = 0; v < target.vertexCount(); ++v) {
+            const auto hit = fitted.closest(Vt.row(v).transpose());
+            result.targetToSource[v] = hit.point;
+            result.targetResidual[v] = std::sqrt(hit.squaredDistance);
+            if ((v & 4095) == 4095) outP.update(0.5 + 0.5 * v / target.vertexCount(), "correspondence");
+        }
+        outP.update(1.0, "correspondence");
+    }
+
+    // Inconsistent markers: pairs that the similarity cannot explain and the fit could not close.
+    std::vector<int> order(markers.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return result.alignmentResidual[a] > result.alignmentResidual[b]; });
+    std::vector<double> sorted = result.alignmentResidual;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::ostringstream worst;
+    int listed = 0;
+    for (int m : order) {
+        const bool outlier = result.alignmentResidual[m] > std::max(4 * median, 0.08);
+        const bool unresolved = result.markerResidual[m] > 0.02;
+        if (!outlier && !unresolved) continue;
+        if (listed == 5) break;
+        const MarkerPair& p = markers.pairs[m];
+        worst << (listed ? ", " : "") << "pair " << m << (p.name.empty() ? "" : " '" + p.name + "'")
+              << " (aligned " << result.alignmentResidual[m] << ", fitted " << result.markerResidual[m] << ")";
+        ++listed;
+    }
+    if (listed > 0)
+        result.warnings.push_back("marker pairs look inconsistent (residuals in bbox-diagonal units), worst: " + worst.str());
+    return result;
+}
+
+}  // namespace rt
