@@ -40,5 +40,7 @@ struct Command {
 const std::vector<Command>& commands();
 
 int runInspect(const Args& args);
+int runCandidates(const Args& args);
+int runCorrespond(const Args& args);
 
 }  // namespace rt::cli

@@ -93,6 +93,8 @@ const std::vector<Command>& commands() {
         {"inspect", "inspect FILE... [--json]       meshes, counts, joint tree, influences, clips, bounds", runInspect,
          {"json"}},
         {"convert", "convert IN OUT [--max-influences N]   re-export a character (.glb .gltf .dae .obj)", runConvert, {}},
+        {"candidates", "candidates MESH -k K [--geodesic|--euclidean] [--seed S] -o heads.json   marker candidates", runCandidates, {"geodesic", "euclidean"}},
+        {"correspond", "correspond --source S --target T --markers M.json [--solver cholesky|lbfgs|cg|lm] [--rounds N] -o corr.json", runCorrespond, {}},
     };
     return table;
 }

@@ -9,3 +9,5 @@ add_dependencies(test_cli rigtransfer-cli)
 
 rt_add_test(test_candidates core/test_candidates.cpp LABELS core)
 rt_add_test(test_correspondence core/test_correspondence.cpp LABELS core)
+rt_add_test(test_cli_correspond cli/test_cli_correspond.cpp LABELS cli)
+add_dependencies(test_cli_correspond rigtransfer-cli)
