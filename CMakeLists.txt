@@ -28,7 +28,8 @@ function(rt_warnings target)
 endfunction()
 
 add_subdirectory(core)
-add_executable(rigtransfer-cli app/cli_main.cpp)
+add_executable(rigtransfer-cli app/cli_main.cpp
+  app/cli_correspond.cpp)
 target_link_libraries(rigtransfer-cli PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-cli)
 
@@ -54,3 +55,8 @@ if(RT_BUILD_GUI)
   install(TARGETS rigtransfer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 add_subdirectory(packaging)
+
+option(RT_BUILD_BENCH "Build the benchmark and sample-data tools (not run by ctest)" ON)
+if(RT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -10,9 +10,13 @@ add_dependencies(test_cli rigtransfer-cli)
 
 
 add_test(NAME test_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_package.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(test_package PROPERTIES LABELS "packaging" TIMEOUT 600)
+set_tests_properties(test_package PROPERTIES LABELS "packaging" TIMEOUT 600 RUN_SERIAL TRUE)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME test_doc_examples COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_doc_examples.py
          $<TARGET_FILE:rigtransfer-cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_doc_examples PROPERTIES LABELS "cli;docs" TIMEOUT 900)
+rt_add_test(test_candidates core/test_candidates.cpp LABELS core)
+rt_add_test(test_correspondence core/test_correspondence.cpp LABELS core)
+rt_add_test(test_cli_correspond cli/test_cli_correspond.cpp LABELS cli)
+add_dependencies(test_cli_correspond rigtransfer-cli)
