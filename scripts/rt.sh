@@ -21,6 +21,7 @@ case "${1:-}" in
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"
     bash scripts/sanitize.sh "${build}-asan"   # ASan + UBSan variant on the hostile-input suites
+    bash scripts/fuzz.sh "${RT_FUZZ_SECONDS:-60}"  # libFuzzer on the marker / project file readers
     ;;
   *)
     echo "usage: bash scripts/rt.sh demo|test" >&2

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses with clang and runs each for a bounded time over its corpus
+# (fuzz/corpus/<name>); new inputs go to a scratch folder, crashes fail the run and are saved in
+# build-fuzz/artifacts for adding to tests/data as regression files. Usage: fuzz.sh [SECONDS]
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+seconds="${1:-30}"
+CC=clang CXX=clang++ cmake -S fuzz -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo > build-fuzz.configure.log
+cmake --build build-fuzz -j "$(nproc)"
+mkdir -p build-fuzz/artifacts
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export ASAN_OPTIONS="detect_leaks=1"
+failed=0; passed=0
+for harness in build-fuzz/fuzz_*; do
+  name="$(basename "$harness")"; corpus="fuzz/corpus/${name#fuzz_}"
+  corpus="${corpus%_file}s"
+  [ -d "$corpus" ] || corpus="fuzz/corpus/${name#fuzz_}"
+  scratch="$(mktemp -d)"
+  echo "fuzz: $name for ${seconds}s over $corpus"
+  if "$harness" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
+       "$scratch" "$corpus" > "build-fuzz/$name.log" 2>&1; then
+    passed=$((passed + 1)); tail -n 2 "build-fuzz/$name.log"
+  else
+    failed=$((failed + 1)); tail -n 40 "build-fuzz/$name.log"
+  fi
+  rm -rf "$scratch"
+done
+echo "fuzz: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
