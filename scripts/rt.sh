@@ -19,9 +19,9 @@ case "${1:-}" in
     bash scripts/demo.sh "$build/rigtransfer-cli" resources/samples "$out"
     ;;
   test)
-    ctest --test-dir "$build" --output-on-failure -j "$jobs"
-    bash scripts/sanitize.sh "${build}-asan"   # ASan + UBSan variant on the hostile-input suites
+    bash scripts/sanitize.sh "${build}-asan"       # ASan + UBSan variant on the hostile-input suites
     bash scripts/fuzz.sh "${RT_FUZZ_SECONDS:-60}"  # libFuzzer on the marker / project file readers
+    ctest --test-dir "$build" --output-on-failure -j "$jobs"   # last: its summary closes the run
     ;;
   *)
     echo "usage: bash scripts/rt.sh demo|test" >&2
