@@ -1,14 +1,25 @@
-# rigtransfer_core: the whole pipeline without Qt.  Each module lists its own sources in
-# <module>/sources.cmake (appending to RT_CORE_SOURCES).
+# The core without Qt, as two static libraries:
+#   rigtransfer_base  the character model, import/export and skinning (Eigen + Assimp only)
+#   rigtransfer_core  everything (adds markers, correspondence, rig transfer, project, pipeline: CGAL, Ceres)
+# The split keeps the sanitizer CI variant and the hostile-input suites, which only load files, from
+# compiling the CGAL/Ceres code. Each module lists its sources in <module>/sources.cmake.
 set(RT_CORE_SOURCES progress.cpp)
 foreach(module mesh io markers correspondence rig project pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake)
   endif()
 endforeach()
+set(base_regex "^(progress\\.cpp|mesh/|io/|rig/skinning\\.cpp)")
+set(RT_BASE_SOURCES ${RT_CORE_SOURCES})
+list(FILTER RT_BASE_SOURCES INCLUDE REGEX "${base_regex}")
+list(FILTER RT_CORE_SOURCES EXCLUDE REGEX "${base_regex}")
+
+add_library(rigtransfer_base STATIC ${RT_BASE_SOURCES})
+target_include_directories(rigtransfer_base PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rigtransfer_base PUBLIC Eigen3::Eigen PRIVATE assimp::assimp)
+target_compile_definitions(rigtransfer_base PUBLIC RT_VERSION="${PROJECT_VERSION}")
+rt_warnings(rigtransfer_base)
 
 add_library(rigtransfer_core STATIC ${RT_CORE_SOURCES})
-target_include_directories(rigtransfer_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rigtransfer_core PUBLIC Eigen3::Eigen PRIVATE assimp::assimp CGAL::CGAL Ceres::ceres)
-target_compile_definitions(rigtransfer_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
+target_link_libraries(rigtransfer_core PUBLIC rigtransfer_base Eigen3::Eigen PRIVATE CGAL::CGAL Ceres::ceres)
 rt_warnings(rigtransfer_core)
