@@ -1,0 +1,197 @@
+#include "core/rig/rig_evaluation.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "core/rig/skinning.h"
+
+namespace rt {
+
+namespace {
+
+struct CellHash {
+    size_t operator()(const std::array<long long, 3>& c) const {
+        return static_cast<size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    }
+};
+
+Eigen::MatrixX3d allVertices(const Character& ch) {
+    Eigen::MatrixX3d V(ch.vertexCount(), 3);
+    int row = 0;
+    for (const auto& m : ch.meshes) {
+        V.middleRows(row, m.vertexCount()) = m.V;
+        row += m.vertexCount();
+    }
+    return V;
+}
+
+/// For every row of `query` the nearest row of `data` (grid search with growing rings).
+std::vector<int> nearestRows(const Eigen::MatrixX3d& data, const Eigen::MatrixX3d& query, double cell) {
+    std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
+    auto key = [&](const Eigen::Vector3d& p) {
+        return std::array<long long, 3>{static_cast<long long>(std::floor(p.x() / cell)),
+                                        static_cast<long long>(std::floor(p.y() / cell)),
+                                        static_cast<long long>(std::floor(p.z() / cell))};
+    };
+    for (int i = 0; i < data.rows(); ++i) grid[key(data.row(i).transpose())].push_back(i);
+    std::vector<int> out(query.rows(), -1);
+    for (int q = 0; q < query.rows(); ++q) {
+        const Eigen::Vector3d p = query.row(q).transpose();
+        const auto c = key(p);
+        double best = 1e300;
+        for (int ring = 0; ring < 64; ++ring) {
+            for (long long dx = -ring; dx <= ring; ++dx)
+                for (long long dy = -ring; dy <= ring; ++dy)
+                    for (long long dz = -ring; dz <= ring; ++dz) {
+                        if (std::max({std::llabs(dx), std::llabs(dy), std::llabs(dz)}) != ring) continue;
+                        auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                        if (it == grid.end()) continue;
+                        for (int i : it->second) {
+                            const double d = (data.row(i).transpose() - p).squaredNorm();
+                            if (d < best) best = d, out[q] = i;
+                        }
+                    }
+            // Everything within `ring` cells is searched; a hit closer than that is final.
+            if (out[q] >= 0 && std::sqrt(best) <= ring * cell) break;
+        }
+        if (out[q] < 0)
+            for (int i = 0; i < data.rows(); ++i) {
+                const double d = (data.row(i).transpose() - p).squaredNorm();
+                if (d < best) best = d, out[q] = i;
+            }
+    }
+    return out;
+}
+
+std::vector<std::vector<Influence>> allWeights(const Character& ch) {
+    std::vector<std::vector<Influence>> out;
+    for (const auto& m : ch.meshes)
+        for (int v = 0; v < m.vertexCount(); ++v) out.push_back(m.skin.isEmpty() ? std::vector<Influence>{} : m.skin.weights[v]);
+    return out;
+}
+
+}  // namespace
+
+std::vector<Eigen::MatrixX3d> poseByRotations(const Character& character, const std::vector<int>& jointOfRef,
+                                               const std::vector<Eigen::Quaterniond>& refRotations) {
+    const Skeleton& sk = character.skeleton;
+    Matrix4dList local = bindLocalPose(sk);
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        if (jointOfRef[j] < 0) continue;
+        Eigen::Vector3d t, s;
+        Eigen::Quaterniond r;
+        decompose(local[j], t, r, s);
+        local[j] = compose(t, refRotations[jointOfRef[j]], s);
+    }
+    const Matrix4dList skin = skinningMatrices(sk, globalPose(sk, local));
+    std::vector<Eigen::MatrixX3d> out;
+    for (const auto& m : character.meshes) out.push_back(skinMesh(m, skin));
+    return out;
+}
+
+RigEvaluation evaluateRig(const Character& result, const Character& reference, const RigEvaluationParams& params) {
+    if (!result.isRigged()) throw InputError(result.sourcePath.empty() ? "<result>" : result.sourcePath, "is not rigged");
+    if (!reference.isRigged())
+        throw InputError(reference.sourcePath.empty() ? "<reference>" : reference.sourcePath, "is not rigged");
+    RigEvaluation ev;
+    const Eigen::MatrixX3d Vref = allVertices(reference), Vres = allVertices(result);
+    ev.diagonal = boundingBoxDiagonal(Vref);
+    const double pct = 100.0 / std::max(ev.diagonal, 1e-300);
+
+    // Joints by name.
+    const Skeleton& rs = result.skeleton;
+    const Skeleton& fs = reference.skeleton;
+    std::vector<int> refOfRes(rs.jointCount(), -1), resOfRef(fs.jointCount(), -1);
+    for (int j = 0; j < rs.jointCount(); ++j) {
+        refOfRes[j] = fs.find(rs.joints[j].name);
+        if (refOfRes[j] >= 0) resOfRef[refOfRes[j]] = j;
+    }
+    double sum = 0;
+    for (int j = 0; j < rs.jointCount(); ++j) {
+        if (refOfRes[j] < 0) continue;
+        const double d = (rs.joints[j].globalBind.block<3, 1>(0, 3) - fs.joints[refOfRes[j]].globalBind.block<3, 1>(0, 3)).norm();
+        sum += d;
+        ++ev.matchedJoints;
+        if (d * pct > ev.jointMax) ev.jointMax = d * pct, ev.worstJoint = rs.joints[j].name;
+    }
+    if (ev.matchedJoints == 0) throw InputError(result.sourcePath.empty() ? "<result>" : result.sourcePath,
+                                                "no joint name matches the reference skeleton");
+    ev.jointMean = sum / ev.matchedJoints * pct;
+    if (ev.matchedJoints < fs.jointCount())
+        ev.warnings.push_back(std::to_string(fs.jointCount() - ev.matchedJoints) + " reference joints have no namesake");
+
+    // Vertices by position.
+    const std::vector<int> match = nearestRows(Vres, Vref, std::max(ev.diagonal * 0.01, 1e-9));
+    ev.matchedVertices = static_cast<int>(match.size());
+    for (int i = 0; i < Vref.rows(); ++i)
+        ev.maxVertexMismatch = std::max(ev.maxVertexMismatch, (Vres.row(match[i]) - Vref.row(i)).norm() * pct);
+    if (ev.maxVertexMismatch > 1e-3)
+        ev.warnings.push_back("result and reference vertices differ by up to " + std::to_string(ev.maxVertexMismatch) +
+                              "% of the diagonal: not the same mesh?");
+
+    // Weights by joint name.
+    const auto wRes = allWeights(result), wRef = allWeights(reference);
+    double l1sum = 0;
+    std::vector<double> dense(fs.jointCount());
+    for (int i = 0; i < Vref.rows(); ++i) {
+        std::fill(dense.begin(), dense.end(), 0.0);
+        double unmatched = 0;
+        for (const Influence& w : wRef[i]) dense[w.joint] += w.weight;
+        for (const Influence& w : wRes[match[i]]) {
+            const int k = refOfRes[w.joint];
+            if (k >= 0) dense[k] -= w.weight;
+            else unmatched += w.weight;
+        }
+        double l1 = unmatched;
+        for (double d : dense) l1 += std::abs(d);
+        l1sum += l1;
+        ev.weightL1Max = std::max(ev.weightL1Max, l1);
+    }
+    ev.weightL1 = Vref.rows() > 0 ? l1sum / Vref.rows() : 0.0;
+
+    // Deformation over every frame of the reference clips.
+    double dsum = 0;
+    long long dcount = 0;
+    std::vector<int> identity(fs.jointCount());
+    for (int k = 0; k < fs.jointCount(); ++k) identity[k] = k;
+    for (int c = 0; c < static_cast<int>(reference.animations.size()); ++c) {
+        const Animation& clip = reference.animations[c];
+        if (!params.clip.empty() && clip.name != params.clip) continue;
+        ++ev.clips;
+        const int frames = std::max(1, static_cast<int>(std::round(clip.duration * params.framesPerSecond)) + 1);
+        for (int f = 0; f < frames; ++f) {
+            const double time = std::min(f / params.framesPerSecond, clip.duration);
+            const Matrix4dList local = sampleLocalPose(fs, clip, time);
+            std::vector<Eigen::Quaterniond> rot(fs.jointCount());
+            for (int k = 0; k < fs.jointCount(); ++k) {
+                Eigen::Vector3d t, s;
+                decompose(local[k], t, rot[k], s);
+            }
+            const auto Pref = poseByRotations(reference, identity, rot);
+            const auto Pres = poseByRotations(result, refOfRes, rot);
+            Eigen::MatrixX3d Aref(Vref.rows(), 3), Ares(Vres.rows(), 3);
+            int row = 0;
+            for (const auto& P : Pref) Aref.middleRows(row, P.rows()) = P, row += static_cast<int>(P.rows());
+            row = 0;
+            for (const auto& P : Pres) Ares.middleRows(row, P.rows()) = P, row += static_cast<int>(P.rows());
+            for (int i = 0; i < Vref.rows(); ++i) {
+                const double d = (Ares.row(match[i]) - Aref.row(i)).norm() * pct;
+                if (!std::isfinite(d)) throw SolverError("posed result has non-finite vertex positions");
+                dsum += d;
+                ++dcount;
+                ev.deformMax = std::max(ev.deformMax, d);
+            }
+            ++ev.frames;
+        }
+    }
+    if (!params.clip.empty() && ev.clips == 0)
+        throw InputError(reference.sourcePath.empty() ? "<reference>" : reference.sourcePath,
+                         "has no clip named '" + params.clip + "'");
+    ev.deformMean = dcount > 0 ? dsum / dcount : 0.0;
+    return ev;
+}
+
+}  // namespace rt

@@ -1,0 +1,252 @@
+#include "core/rig/skeleton_transfer.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace rt {
+
+bool fitSimilarity(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
+                   const std::vector<double>& weight, double& scale, Eigen::Matrix3d& rotation,
+                   Eigen::Vector3d& translation) {
+    double sum = 0, sum2 = 0;
+    Eigen::Vector3d mf = Eigen::Vector3d::Zero(), mt = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < from.size(); ++i) {
+        sum += weight[i];
+        sum2 += weight[i] * weight[i];
+        mf += weight[i] * from[i];
+        mt += weight[i] * to[i];
+    }
+    if (sum <= 0 || sum * sum < 3 * sum2) return false;
+    mf /= sum;
+    mt /= sum;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), covFrom = Eigen::Matrix3d::Zero();
+    double varFrom = 0;
+    for (size_t i = 0; i < from.size(); ++i) {
+        const Eigen::Vector3d a = from[i] - mf, b = to[i] - mt;
+        cov += weight[i] * b * a.transpose();
+        covFrom += weight[i] * a * a.transpose();
+        varFrom += weight[i] * a.squaredNorm();
+    }
+    cov /= sum;
+    covFrom /= sum;
+    varFrom /= sum;
+    if (varFrom <= 0) return false;
+    // Collinear samples leave the rotation about their line free.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(covFrom);
+    if (es.eigenvalues()[1] < 1e-6 * es.eigenvalues()[2]) return false;
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+    if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1;
+    rotation = svd.matrixU() * S * svd.matrixV().transpose();
+    scale = (svd.singularValues().asDiagonal() * S).trace() / varFrom;
+    if (!(scale > 0) || !std::isfinite(scale)) return false;
+    translation = mt - scale * rotation * mf;
+    return rotation.allFinite() && translation.allFinite();
+}
+
+namespace {
+
+/// Rotation taking unit vector a onto unit vector b along the shortest arc.
+Eigen::Matrix3d swing(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
+}
+
+Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& H) {
+    // R maximising trace(R^T H)
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+    if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1;
+    return svd.matrixU() * S * svd.matrixV().transpose();
+}
+
+}  // namespace
+
+SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const TriMesh& source,
+                                        const std::vector<std::vector<Influence>>& sourceWeights,
+                                        const TriMesh& target, const CorrespondenceResult& corr,
+                                        const std::vector<double>& reliability, const SkeletonTransferParams& params) {
+    const int J = sourceSkeleton.jointCount();
+    if (J == 0) throw InputError("<source>", "the source has no skeleton");
+    if (static_cast<int>(corr.targetToSource.size()) != target.vertexCount())
+        throw InputError("<correspondence>", "the correspondence does not match the target surface");
+    if (static_cast<int>(sourceWeights.size()) != source.vertexCount())
+        throw InputError("<source>", "skin weights do not match the source surface");
+
+    SkeletonTransferResult out;
+    out.skeleton = sourceSkeleton;
+    out.localScale.assign(J, 1.0);
+    out.placedFromGeometry.assign(J, false);
+
+    // Samples: every trusted target vertex with its source point and the source weights there.
+    std::vector<Eigen::Vector3d> s, x;
+    std::vector<double> r;
+    Eigen::MatrixXd W;  // #samples × J, dense
+    {
+        std::vector<int> used;
+        for (int t = 0; t < target.vertexCount(); ++t) {
+            const double rel = reliability.empty() ? 1.0 : reliability[t];
+            if (rel <= 0 || !corr.targetToSource[t].isValid()) continue;
+            used.push_back(t);
+        }
+        W.setZero(static_cast<Eigen::Index>(used.size()), J);
+        for (size_t i = 0; i < used.size(); ++i) {
+            const int t = used[i];
+            const SurfacePoint& sp = corr.targetToSource[t];
+            s.push_back(evaluate(source, sp));
+            x.push_back(target.V.row(t).transpose());
+            r.push_back(reliability.empty() ? 1.0 : reliability[t]);
+            for (int k = 0; k < 3; ++k)
+                for (const Influence& inf : sourceWeights[source.F(sp.face, k)])
+                    if (inf.joint >= 0 && inf.joint < J) W(i, inf.joint) += sp.bary[k] * inf.weight;
+        }
+    }
+    const int n = static_cast<int>(s.size());
+    if (n == 0) out.warnings.push_back("no trusted correspondence: the skeleton only follows the marker alignment");
+
+    const Eigen::Matrix3d alignLinear = corr.alignment.block<3, 3>(0, 0);
+    const double alignScale = std::cbrt(std::max(alignLinear.determinant(), 1e-300));
+    const Eigen::Matrix3d alignRot = nearestRotation(alignLinear);
+
+    std::vector<Eigen::Vector3d> p(J), q(J);
+    std::vector<Eigen::Matrix3d> dR(J);
+    for (int j = 0; j < J; ++j) p[j] = sourceSkeleton.joints[j].globalBind.block<3, 1>(0, 3);
+    std::vector<std::vector<int>> children(J);
+    for (int j = 0; j < J; ++j)
+        if (sourceSkeleton.joints[j].parent >= 0) children[sourceSkeleton.joints[j].parent].push_back(j);
+
+    std::vector<Eigen::Vector3d> fs, fx;
+    std::vector<double> fw, dist;
+    for (int j = 0; j < J; ++j) {
+        const int parent = sourceSkeleton.joints[j].parent;
+        // Position: a similarity fitted on the samples around the joint (its own, its parent's and its
+        // children's geometry, Gaussian in the distance to the joint).
+        Eigen::VectorXd related = n > 0 ? Eigen::VectorXd(W.col(j)) : Eigen::VectorXd();
+        if (n > 0) {
+            if (parent >= 0) related += W.col(parent);
+            for (int c : children[j]) related += W.col(c);
+        }
+        dist.clear();
+        for (int i = 0; i < n; ++i)
+            if (related[i] > params.minInfluence) dist.push_back((s[i] - p[j]).norm());
+        bool placed = false;
+        double scale = 1;
+        Eigen::Matrix3d R;
+        Eigen::Vector3d t;
+        if (static_cast<int>(dist.size()) >= params.kernelNeighbours) {
+            std::nth_element(dist.begin(), dist.begin() + (params.kernelNeighbours - 1), dist.end());
+            const double sigma = std::max(dist[params.kernelNeighbours - 1], 1e-9);
+            fs.clear();
+            fx.clear();
+            fw.clear();
+            for (int i = 0; i < n; ++i) {
+                if (related[i] <= params.minInfluence) continue;
+                const double d = (s[i] - p[j]).norm();
+                if (d > 3 * sigma) continue;
+                fs.push_back(s[i]);
+                fx.push_back(x[i]);
+                fw.push_back(r[i] * related[i] * std::exp(-0.5 * d * d / (sigma * sigma)));
+            }
+            double sw = 0, sw2 = 0;
+            for (double w : fw) sw += w, sw2 += w * w;
+            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, scale, R, t)) {
+                q[j] = scale * R * p[j] + t;
+                placed = true;
+            }
+        }
+        // Frame: the rotation of the geometry the joint itself drives.
+        bool rotated = false;
+        fs.clear();
+        fx.clear();
+        fw.clear();
+        for (int i = 0; i < n; ++i)
+            if (W(i, j) > params.minInfluence) {
+                fs.push_back(s[i]);
+                fx.push_back(x[i]);
+                fw.push_back(r[i] * W(i, j));
+            }
+        {
+            double sw = 0, sw2 = 0;
+            for (double w : fw) sw += w, sw2 += w * w;
+            double sc;
+            Eigen::Matrix3d Rj;
+            Eigen::Vector3d tj;
+            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, sc, Rj, tj)) {
+                dR[j] = Rj;
+                rotated = true;
+                if (!placed) scale = sc;
+            }
+        }
+        if (!rotated) dR[j] = placed ? R : (parent >= 0 ? dR[parent] : alignRot);
+        if (!placed) {
+            if (parent >= 0) {
+                scale = out.localScale[parent];
+                q[j] = q[parent] + scale * dR[parent] * (p[j] - p[parent]);
+            } else {
+                scale = alignScale;
+                q[j] = alignLinear * p[j] + corr.alignment.block<3, 1>(0, 3);
+            }
+        }
+        out.localScale[j] = scale;
+        out.placedFromGeometry[j] = placed;
+    }
+
+    // Turn each frame so its children stay along their bone axes.
+    for (int j = 0; j < J; ++j) {
+        std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;
+        for (int c : children[j]) {
+            const Eigen::Vector3d a = p[c] - p[j], b = q[c] - q[j];
+            if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
+            dirs.emplace_back(a.normalized(), b.normalized());
+        }
+        if (dirs.size() == 1) {
+            dR[j] = swing(dR[j] * dirs[0].first, dirs[0].second) * dR[j];
+        } else if (dirs.size() > 1) {
+            Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+            for (const auto& d : dirs) H += d.second * d.first.transpose();
+            H += 0.1 * dR[j];  // keeps the twist of the fitted frame
+            dR[j] = nearestRotation(H);
+        }
+    }
+
+    Skeleton& sk = out.skeleton;
+    for (int j = 0; j < J; ++j) {
+        Joint& joint = sk.joints[j];
+        joint.globalBind.block<3, 3>(0, 0) = dR[j] * sourceSkeleton.joints[j].globalBind.block<3, 3>(0, 0);
+        joint.globalBind.block<3, 1>(0, 3) = q[j];
+    }
+    // Above the roots: turned like the first root, placed so its local translation is unchanged, so clips'
+    // root rotations and translations keep their meaning.
+    int root = 0;
+    while (root < J && sourceSkeleton.joints[root].parent >= 0) ++root;
+    if (root < J) {
+        const Eigen::Matrix4d srcLocal = sourceSkeleton.rootParent.inverse() * sourceSkeleton.joints[root].globalBind;
+        Eigen::Matrix4d rp = sourceSkeleton.rootParent;
+        rp.block<3, 3>(0, 0) = dR[root] * sourceSkeleton.rootParent.block<3, 3>(0, 0);
+        rp.block<3, 1>(0, 3) = q[root] - rp.block<3, 3>(0, 0) * srcLocal.block<3, 1>(0, 3);
+        sk.rootParent = rp;
+    }
+    sk.updateLocalsFromGlobals();
+
+    // Leg length ratio: the chain from the root to the lowest joint that drives geometry.
+    int lowest = -1;
+    for (int j = 0; j < J; ++j) {
+        bool drives = false;
+        for (int i = 0; i < n && !drives; ++i) drives = W(i, j) > 0.5;
+        if (drives && (lowest < 0 || p[j].y() < p[lowest].y())) lowest = j;
+    }
+    if (lowest >= 0) {
+        double a = 0, b = 0;
+        for (int j = lowest; sourceSkeleton.joints[j].parent >= 0; j = sourceSkeleton.joints[j].parent) {
+            a += (p[j] - p[sourceSkeleton.joints[j].parent]).norm();
+            b += (q[j] - q[sourceSkeleton.joints[j].parent]).norm();
+        }
+        if (a > 1e-12) out.legLengthRatio = b / a;
+    }
+    return out;
+}
+
+}  // namespace rt

@@ -1,0 +1,46 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/correspondence/correspondence.h"
+#include "core/mesh/character.h"
+
+namespace rt {
+
+struct SkeletonTransferParams {
+    int kernelNeighbours = 16;      ///< a joint's kernel radius is the distance to its k-th nearest related sample
+    double minEffectiveSamples = 6; ///< fewer (weighted) samples: the joint is placed from its parent
+    double minInfluence = 0.02;     ///< a sample counts for a joint when its weight on it exceeds this
+};
+
+struct SkeletonTransferResult {
+    Skeleton skeleton;                    ///< same joints, names, order and hierarchy as the source
+    std::vector<double> localScale;       ///< per joint: scale of the local source→target similarity
+    std::vector<bool> placedFromGeometry; ///< per joint: true if fitted on its own samples, false if from its parent
+    double legLengthRatio = 1.0;          ///< target / source length of the chain root → lowest joint
+    std::vector<std::string> warnings;
+};
+
+/// Re-targets the source skeleton onto the target through a correspondence (method step 3).
+/// Each joint is expressed in the source geometry around it: the target vertices matched to source points
+/// near the joint (weighted by the source skin weights of the joint, its parent and children, a Gaussian
+/// kernel and `reliability`) define a least-squares similarity from source to target; the joint moves by it,
+/// which keeps it inside the limb. Bone frames rotate with the geometry the joint influences and are then
+/// turned so every child stays along its bone axis; joints without samples move with their parent.
+/// globalBind / localBind / inverseBind are consistent (the bind pose reproduces the target rest shape).
+/// \param source, sourceWeights  the source's welded surface and its per-vertex weights
+/// \param target  the target's welded surface; \param corr  targetToSource (#target.V) and alignment
+/// \param reliability  #target.V values in [0,1] (how far each match can be trusted); empty = all 1
+SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const TriMesh& source,
+                                        const std::vector<std::vector<Influence>>& sourceWeights,
+                                        const TriMesh& target, const CorrespondenceResult& corr,
+                                        const std::vector<double>& reliability = {},
+                                        const SkeletonTransferParams& params = {});
+
+/// Weighted least-squares similarity (Umeyama) taking points `from` onto `to`; returns false when the
+/// weighted points are degenerate (fewer than 3 effective, or collinear).
+bool fitSimilarity(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
+                   const std::vector<double>& weight, double& scale, Eigen::Matrix3d& rotation,
+                   Eigen::Vector3d& translation);
+
+}  // namespace rt

@@ -1,0 +1,234 @@
+#include "core/rig/skin_transfer.h"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/error.h"
+
+namespace rt {
+
+namespace {
+
+Eigen::Vector3d faceNormal(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double len = n.norm();
+    return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+}
+
+/// Off-diagonal Laplacian weights (symmetric, non-negative), #V×#V.
+Eigen::SparseMatrix<double> adjacencyWeights(const TriMesh& mesh, bool cotangent) {
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(mesh.faceCount() * 6);
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int i = mesh.F(f, (k + 1) % 3), j = mesh.F(f, (k + 2) % 3), o = mesh.F(f, k);
+            double w = 1.0;
+            if (cotangent) {
+                const Eigen::Vector3d a = mesh.V.row(i) - mesh.V.row(o), b = mesh.V.row(j) - mesh.V.row(o);
+                const double cr = a.cross(b).norm();
+                w = cr > 1e-300 ? 0.5 * a.dot(b) / cr : 0.0;
+            } else {
+                w = 0.5;  // each interior edge is seen twice
+            }
+            trip.emplace_back(i, j, w);
+            trip.emplace_back(j, i, w);
+        }
+    Eigen::SparseMatrix<double> A(mesh.vertexCount(), mesh.vertexCount());
+    A.setFromTriplets(trip.begin(), trip.end());
+    // Clamp: negative cotangent weights (obtuse triangles) break the maximum principle (weights leave [0,1]).
+    double mean = 0;
+    int count = 0;
+    for (int c = 0; c < A.outerSize(); ++c)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
+            if (it.value() > 0) mean += it.value(), ++count;
+    mean = count > 0 ? mean / count : 1.0;
+    for (int c = 0; c < A.outerSize(); ++c)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
+            it.valueRef() = std::max(it.value(), 1e-3 * mean);
+    return A;
+}
+
+}  // namespace
+
+std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
+                                     const SkinTransferParams& params) {
+    const int n = target.vertexCount();
+    std::vector<double> rel(n, 0.0);
+    const Eigen::MatrixX3d Nt = vertexNormals(target);
+    const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
+    const bool haveMoved = static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount();
+    const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+    for (int t = 0; t < n; ++t) {
+        const SurfacePoint& sp = corr.targetToSource[t];
+        if (!sp.isValid()) continue;
+        const double d = t < static_cast<int>(corr.targetResidual.size()) ? corr.targetResidual[t] : 0.0;
+        if (!(d <= params.maxDistance)) continue;
+        const int a = source.F(sp.face, 0), b = source.F(sp.face, 1), c = source.F(sp.face, 2);
+        const Eigen::Vector3d nt = Nt.row(t).transpose();
+        Eigen::Vector3d n1 = A * faceNormal(source.V.row(a), source.V.row(b), source.V.row(c));
+        if (n1.norm() > 0) n1.normalize();
+        bool ok = nt.dot(n1) >= cosMax;
+        if (!ok && haveMoved) {
+            const Eigen::Vector3d n2 = faceNormal(corr.sourceOnTarget[a], corr.sourceOnTarget[b], corr.sourceOnTarget[c]);
+            ok = nt.dot(n2) >= cosMax;
+        }
+        if (ok) rel[t] = 1.0;
+    }
+    return rel;
+}
+
+std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
+                                                       const std::vector<std::vector<Influence>>& sourceWeights,
+                                                       const std::vector<SurfacePoint>& points) {
+    std::vector<std::vector<Influence>> out(points.size());
+    std::map<int, double> acc;
+    for (size_t t = 0; t < points.size(); ++t) {
+        const SurfacePoint& sp = points[t];
+        if (!sp.isValid()) continue;
+        acc.clear();
+        for (int k = 0; k < 3; ++k)
+            for (const Influence& inf : sourceWeights[source.F(sp.face, k)]) acc[inf.joint] += sp.bary[k] * inf.weight;
+        for (const auto& [j, w] : acc)
+            if (w > 0) out[t].push_back({j, w});
+        std::sort(out[t].begin(), out[t].end(), [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
+    }
+    return out;
+}
+
+SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
+                                const TriMesh& target, const CorrespondenceResult& corr,
+                                const SkinTransferParams& params, const Progress& progress) {
+    const int n = target.vertexCount();
+    if (static_cast<int>(corr.targetToSource.size()) != n)
+        throw InputError("<correspondence>", "the correspondence does not match the target surface");
+    if (static_cast<int>(sourceWeights.size()) != source.vertexCount())
+        throw InputError("<source>", "skin weights do not match the source surface");
+    if (params.maxInfluences < 1 || params.maxInfluences > 8)
+        throw InputError("<parameters>", "maxInfluences must be 1..8");
+
+    SkinTransferResult out;
+    const std::vector<std::vector<Influence>> matchedWeights = interpolateWeights(source, sourceWeights, corr.targetToSource);
+    out.reliability = params.inpaint ? matchReliability(source, target, corr, params) : std::vector<double>(n, 1.0);
+    for (int t = 0; t < n; ++t)
+        if (matchedWeights[t].empty()) out.reliability[t] = 0.0;
+    progress.update(0.2, "matching");
+
+    // Components (and isolated vertices) that no trusted match reaches keep their untrusted matches.
+    std::vector<int> comp;
+    const int ncomp = connectedComponents(target, comp);
+    std::vector<int> trustedInComp(ncomp, 0);
+    for (int t = 0; t < n; ++t)
+        if (out.reliability[t] > 0) ++trustedInComp[comp[t]];
+    std::vector<bool> hasFace(n, false);
+    for (int f = 0; f < target.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) hasFace[target.F(f, k)] = true;
+    std::vector<char> fixed(n, 0);
+    for (int t = 0; t < n; ++t) {
+        if (out.reliability[t] > 0) {
+            fixed[t] = 1;
+            ++out.matched;
+        } else if (trustedInComp[comp[t]] == 0 || !hasFace[t]) {
+            fixed[t] = 1;
+            ++out.unreached;
+        }
+    }
+    int unreachedComps = 0;
+    for (int c = 0; c < ncomp; ++c) unreachedComps += trustedInComp[c] == 0;
+    if (unreachedComps > 0 && params.inpaint)
+        out.warnings.push_back(std::to_string(unreachedComps) +
+                               " target component(s) have no trusted match; their weights are copied from the closest matches");
+
+    // Joints present anywhere: the dense working columns.
+    std::map<int, int> column;
+    for (int t = 0; t < n; ++t)
+        for (const Influence& inf : matchedWeights[t]) column.emplace(inf.joint, 0);
+    std::vector<int> jointOf;
+    for (auto& [j, c] : column) {
+        c = static_cast<int>(jointOf.size());
+        jointOf.push_back(j);
+    }
+    const int nj = static_cast<int>(jointOf.size());
+    Eigen::MatrixXd Wd = Eigen::MatrixXd::Zero(n, nj);
+    for (int t = 0; t < n; ++t)
+        if (fixed[t])
+            for (const Influence& inf : matchedWeights[t]) Wd(t, column[inf.joint]) += inf.weight;
+
+    std::vector<int> unknown;
+    std::vector<int> slot(n, -1);
+    for (int t = 0; t < n; ++t)
+        if (!fixed[t]) {
+            slot[t] = static_cast<int>(unknown.size());
+            unknown.push_back(t);
+        }
+    out.inpainted = static_cast<int>(unknown.size());
+
+    if (!unknown.empty()) {
+        const Eigen::SparseMatrix<double> A = adjacencyWeights(target, params.cotangent);
+        Eigen::VectorXd degree = Eigen::VectorXd::Zero(n);
+        for (int c = 0; c < A.outerSize(); ++c)
+            for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) degree[it.row()] += it.value();
+        std::vector<Eigen::Triplet<double>> trip;
+        const int nu = static_cast<int>(unknown.size());
+        Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, nj);
+        for (int c = 0; c < A.outerSize(); ++c) {
+            if (slot[c] < 0) continue;
+            trip.emplace_back(slot[c], slot[c], degree[c]);
+            for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) {
+                const int r = static_cast<int>(it.row());
+                if (slot[r] >= 0) trip.emplace_back(slot[r], slot[c], -it.value());
+                else rhs.row(slot[c]) += it.value() * Wd.row(r);
+            }
+        }
+        Eigen::SparseMatrix<double> L(nu, nu);
+        L.setFromTriplets(trip.begin(), trip.end());
+        progress.update(0.4, "inpainting");
+        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+        if (solver.info() != Eigen::Success) throw SolverError("weight inpainting: the Laplacian system is singular");
+        const Eigen::MatrixXd X = solver.solve(rhs);
+        if (solver.info() != Eigen::Success || !X.allFinite()) throw SolverError("weight inpainting failed to solve");
+        for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = X.row(i);
+        progress.update(0.8, "inpainting");
+
+        if (params.smoothingIterations > 0) {
+            const auto adj = vertexAdjacency(target);
+            Eigen::MatrixXd next = Wd;
+            for (int it = 0; it < params.smoothingIterations; ++it) {
+                for (int t : unknown) {
+                    if (adj[t].empty()) continue;
+                    Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
+                    for (int u : adj[t]) avg += Wd.row(u);
+                    avg /= static_cast<double>(adj[t].size());
+                    next.row(t) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
+                }
+                for (int t : unknown) Wd.row(t) = next.row(t);
+            }
+        }
+    }
+
+    Skin skin;
+    skin.weights.resize(n);
+    for (int t = 0; t < n; ++t)
+        for (int c = 0; c < nj; ++c)
+            if (Wd(t, c) > 1e-9) skin.weights[t].push_back({jointOf[c], Wd(t, c)});
+    skin.limitInfluences(params.maxInfluences);
+    int empty = 0;
+    for (const auto& w : skin.weights) empty += w.empty();
+    if (empty > 0) out.warnings.push_back(std::to_string(empty) + " target vertices received no weights");
+    out.weights = std::move(skin.weights);
+    progress.update(1.0, "weights");
+    return out;
+}
+
+void applyWeldedWeights(Character& character, const WeldedSurface& surface,
+                        const std::vector<std::vector<Influence>>& weights) {
+    for (size_t m = 0; m < character.meshes.size(); ++m) {
+        Mesh& mesh = character.meshes[m];
+        mesh.skin.weights.assign(mesh.vertexCount(), {});
+        for (int v = 0; v < mesh.vertexCount(); ++v) mesh.skin.weights[v] = weights[surface.welded(static_cast<int>(m), v)];
+    }
+}
+
+}  // namespace rt

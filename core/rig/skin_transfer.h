@@ -1,0 +1,55 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/correspondence/correspondence.h"
+#include "core/mesh/character.h"
+#include "core/progress.h"
+
+namespace rt {
+
+struct SkinTransferParams {
+    double maxDistance = 0.02;      ///< a match is trusted within this distance (× target bbox diagonal)
+    double maxNormalAngle = 45.0;   ///< ... and when the normals differ by at most this (degrees)
+    bool inpaint = true;            ///< false: every target vertex copies its match (the closest-point baseline)
+    bool cotangent = true;          ///< cotangent Laplacian (clamped non-negative) or uniform (graph) Laplacian
+    int smoothingIterations = 0;    ///< optional averaging passes over the inpainted vertices afterwards
+    double smoothingStrength = 0.5; ///< blend factor of one averaging pass
+    int maxInfluences = 4;          ///< kept per vertex (1..8), renormalised
+};
+
+struct SkinTransferResult {
+    std::vector<std::vector<Influence>> weights;  ///< #target welded V, sorted by decreasing weight, sum 1
+    std::vector<double> reliability;              ///< #target welded V: 1 trusted match, 0 inpainted
+    int matched = 0;                              ///< trusted vertices (weights interpolated)
+    int inpainted = 0;                            ///< vertices solved by the Laplacian
+    int unreached = 0;                            ///< vertices in components without a trusted match (copied)
+    std::vector<std::string> warnings;
+};
+
+/// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
+/// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face
+/// is taken on the aligned source and on the source moved onto the target (`sourceOnTarget`); either agreeing
+/// is enough.
+std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
+                                     const SkinTransferParams& params = {});
+
+/// Source weights interpolated barycentrically at every target vertex's match.
+std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
+                                                       const std::vector<std::vector<Influence>>& sourceWeights,
+                                                       const std::vector<SurfacePoint>& points);
+
+/// Skin weights for the target's welded surface (method step 4): trusted matches interpolate the source
+/// weights, the rest are inpainted (minimal Laplacian energy with the trusted vertices as Dirichlet
+/// constraints, per joint, one sparse Cholesky factorisation); components no trusted match reaches copy
+/// their (untrusted) matches. Then optional smoothing, normalisation and the influence limit.
+SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
+                                const TriMesh& target, const CorrespondenceResult& corr,
+                                const SkinTransferParams& params = {}, const Progress& progress = {});
+
+/// Writes welded-surface weights onto the character's meshes (every original vertex takes the weights of
+/// its welded vertex).
+void applyWeldedWeights(Character& character, const WeldedSurface& surface,
+                        const std::vector<std::vector<Influence>>& weights);
+
+}  // namespace rt
