@@ -28,7 +28,8 @@ function(rt_warnings target)
 endfunction()
 
 add_subdirectory(core)
-add_executable(rigtransfer-cli app/cli_main.cpp)
+add_executable(rigtransfer-cli app/cli_main.cpp
+  app/cli_transfer.cpp)
 target_link_libraries(rigtransfer-cli PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-cli)
 

@@ -40,5 +40,7 @@ struct Command {
 const std::vector<Command>& commands();
 
 int runInspect(const Args& args);
+int runTransfer(const Args& args);
+int runEvaluate(const Args& args);
 
 }  // namespace rt::cli

@@ -11,7 +11,7 @@ namespace rt {
 
 bool fitSimilarity(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
                    const std::vector<double>& weight, double& scale, Eigen::Matrix3d& rotation,
-                   Eigen::Vector3d& translation) {
+                   Eigen::Vector3d& translation, double fixedScale) {
     double sum = 0, sum2 = 0;
     Eigen::Vector3d mf = Eigen::Vector3d::Zero(), mt = Eigen::Vector3d::Zero();
     for (size_t i = 0; i < from.size(); ++i) {
@@ -42,7 +42,7 @@ bool fitSimilarity(const std::vector<Eigen::Vector3d>& from, const std::vector<E
     Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
     if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1;
     rotation = svd.matrixU() * S * svd.matrixV().transpose();
-    scale = (svd.singularValues().asDiagonal() * S).trace() / varFrom;
+    scale = fixedScale > 0 ? fixedScale : (svd.singularValues().asDiagonal() * S).trace() / varFrom;
     if (!(scale > 0) || !std::isfinite(scale)) return false;
     translation = mt - scale * rotation * mf;
     return rotation.allFinite() && translation.allFinite();
@@ -152,7 +152,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             }
             double sw = 0, sw2 = 0;
             for (double w : fw) sw += w, sw2 += w * w;
-            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, scale, R, t)) {
+            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, scale, R, t, params.localScale ? 0.0 : alignScale)) {
                 q[j] = scale * R * p[j] + t;
                 placed = true;
             }
@@ -174,7 +174,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             double sc;
             Eigen::Matrix3d Rj;
             Eigen::Vector3d tj;
-            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, sc, Rj, tj)) {
+            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, sc, Rj, tj, params.localScale ? 0.0 : alignScale)) {
                 dR[j] = Rj;
                 rotated = true;
                 if (!placed) scale = sc;

@@ -11,6 +11,7 @@ struct SkeletonTransferParams {
     int kernelNeighbours = 16;      ///< a joint's kernel radius is the distance to its k-th nearest related sample
     double minEffectiveSamples = 6; ///< fewer (weighted) samples: the joint is placed from its parent
     double minInfluence = 0.02;     ///< a sample counts for a joint when its weight on it exceeds this
+    bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
 };
 
 struct SkeletonTransferResult {
@@ -41,6 +42,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
 /// weighted points are degenerate (fewer than 3 effective, or collinear).
 bool fitSimilarity(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
                    const std::vector<double>& weight, double& scale, Eigen::Matrix3d& rotation,
-                   Eigen::Vector3d& translation);
+                   Eigen::Vector3d& translation, double fixedScale = 0);
+/// (`fixedScale` > 0: the scale is not fitted but set to it.)
 
 }  // namespace rt

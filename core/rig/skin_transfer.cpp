@@ -58,23 +58,33 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
     const int n = target.vertexCount();
     std::vector<double> rel(n, 0.0);
     const Eigen::MatrixX3d Nt = vertexNormals(target);
+    // Interpolated vertex normals (not face normals): at creases a closest vertex may report any of its faces.
+    const Eigen::MatrixX3d Ns = vertexNormals(source);
     const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
     const bool haveMoved = static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount();
+    Eigen::MatrixX3d Nm;
+    if (haveMoved) {
+        TriMesh moved = source;
+        for (int v = 0; v < source.vertexCount(); ++v) moved.V.row(v) = corr.sourceOnTarget[v].transpose();
+        Nm = vertexNormals(moved);
+    }
     const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+    auto interpolated = [](const Eigen::MatrixX3d& N, const TriMesh& m, const SurfacePoint& sp) {
+        Eigen::Vector3d v = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 3; ++k) v += sp.bary[k] * N.row(m.F(sp.face, k)).transpose();
+        const double len = v.norm();
+        return len > 0 ? Eigen::Vector3d(v / len) : v;
+    };
     for (int t = 0; t < n; ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];
         if (!sp.isValid()) continue;
         const double d = t < static_cast<int>(corr.targetResidual.size()) ? corr.targetResidual[t] : 0.0;
         if (!(d <= params.maxDistance)) continue;
-        const int a = source.F(sp.face, 0), b = source.F(sp.face, 1), c = source.F(sp.face, 2);
         const Eigen::Vector3d nt = Nt.row(t).transpose();
-        Eigen::Vector3d n1 = A * faceNormal(source.V.row(a), source.V.row(b), source.V.row(c));
+        Eigen::Vector3d n1 = A * interpolated(Ns, source, sp);
         if (n1.norm() > 0) n1.normalize();
         bool ok = nt.dot(n1) >= cosMax;
-        if (!ok && haveMoved) {
-            const Eigen::Vector3d n2 = faceNormal(corr.sourceOnTarget[a], corr.sourceOnTarget[b], corr.sourceOnTarget[c]);
-            ok = nt.dot(n2) >= cosMax;
-        }
+        if (!ok && haveMoved) ok = nt.dot(interpolated(Nm, source, sp)) >= cosMax;
         if (ok) rel[t] = 1.0;
     }
     return rel;

@@ -1,0 +1,182 @@
+// rigtransfer-cli transfer / evaluate: the batch transfer and the quality yardstick.
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/cli_common.h"
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/pipeline/transfer_pipeline.h"
+#include "core/rig/rig_evaluation.h"
+
+namespace rt::cli {
+
+namespace {
+
+std::vector<TransferJob> jobsFromFile(const std::string& path, const std::string& defaultSource) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path, "cannot open job list");
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path, std::string("not valid JSON (") + e.what() + ")");
+    }
+    if (j.is_object() && j.contains("jobs")) j = j["jobs"];
+    if (!j.is_array()) throw InputError(path, "a job list is a JSON array (or {\"jobs\": [...]}) of job objects");
+    std::vector<TransferJob> jobs;
+    for (size_t i = 0; i < j.size(); ++i) {
+        const auto& o = j[i];
+        if (!o.is_object()) throw InputError(path, "job " + std::to_string(i) + " is not an object");
+        TransferJob job;
+        job.source = o.value("source", defaultSource);
+        job.target = o.value("target", std::string());
+        job.markers = o.value("markers", std::string());
+        job.output = o.value("output", std::string());
+        if (job.source.empty() || job.target.empty() || job.markers.empty() || job.output.empty())
+            throw InputError(path, "job " + std::to_string(i) + " needs source (or --source), target, markers and output");
+        jobs.push_back(job);
+    }
+    return jobs;
+}
+
+std::string fixed(double v, int digits) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(digits) << v;
+    return s.str();
+}
+
+}  // namespace
+
+int runTransfer(const Args& args) {
+    const std::string source = args.value("source");
+    std::vector<TransferJob> jobs;
+    const auto targets = args.values("target"), markers = args.values("markers");
+    auto outputs = args.values("o");
+    for (const auto& o : args.values("output")) outputs.push_back(o);
+    if (targets.size() != markers.size() || targets.size() != outputs.size())
+        throw UsageError("give one --markers and one -o per --target");
+    if (!targets.empty() && source.empty()) throw UsageError("transfer needs --source");
+    for (size_t i = 0; i < targets.size(); ++i) jobs.push_back({source, targets[i], markers[i], outputs[i]});
+    for (const auto& f : args.values("jobs")) {
+        const auto more = jobsFromFile(f, source);
+        jobs.insert(jobs.end(), more.begin(), more.end());
+    }
+    if (jobs.empty()) throw UsageError("transfer needs --source S --target T --markers M.json -o OUT, or --jobs FILE");
+
+    TransferParams params;
+    params.baseline = args.has("baseline");
+    if (args.has("closest-point")) params.correspondence = CorrespondenceMethod::ClosestPoint;
+    if (args.has("solver")) params.fitting.solver = parseSolver(args.value("solver"));
+    params.skin.maxInfluences = args.integer("max-influences", params.skin.maxInfluences);
+    if (params.skin.maxInfluences < 1 || params.skin.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
+    params.skin.maxDistance = args.number("max-distance", params.skin.maxDistance);
+    params.skin.maxNormalAngle = args.number("max-angle", params.skin.maxNormalAngle);
+    params.skin.smoothingIterations = args.integer("smooth", params.skin.smoothingIterations);
+    const bool quiet = args.has("quiet");
+
+    struct Row {
+        std::string target, output, status;
+        int vertices = 0, matched = 0, inpainted = 0;
+        double seconds = 0;
+        int code = 0;
+    };
+    std::vector<Row> rows;
+    int firstFailure = 0;
+    for (size_t i = 0; i < jobs.size(); ++i) {
+        const TransferJob& job = jobs[i];
+        Row row{job.target, job.output, "ok"};
+        const std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(jobs.size()) + "] ";
+        std::string lastStage;
+        Progress progress([&](double fraction, std::string_view step) {
+            if (quiet || step.empty() || step == lastStage) return;
+            lastStage = std::string(step);
+            std::cout << tag << job.target << ": " << lastStage << " (" << static_cast<int>(fraction * 100) << "%)"
+                      << std::endl;
+        });
+        try {
+            const TransferResult r = runTransferJob(job, params, progress);
+            for (const auto& w : r.warnings) std::cerr << tag << "warning: " << w << "\n";
+            if (!quiet) {
+                std::cout << tag << "stages:";
+                for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
+                std::cout << "\n";
+            }
+            row.vertices = r.targetSurface.mesh.vertexCount();
+            row.matched = r.matchedVertices;
+            row.inpainted = r.inpaintedVertices;
+            row.seconds = r.totalSeconds();
+        } catch (const InputError& e) {
+            row.status = std::string("input error: ") + e.what();
+            row.code = 2;
+        } catch (const SolverError& e) {
+            row.status = std::string("solver error: ") + e.what();
+            row.code = 3;
+        } catch (const Cancelled&) {
+            throw;
+        } catch (const std::exception& e) {
+            row.status = std::string("error: ") + e.what();
+            row.code = 1;
+        }
+        if (row.code != 0) {
+            std::cerr << tag << job.target << ": " << row.status << "\n";
+            if (firstFailure == 0) firstFailure = row.code;
+        }
+        rows.push_back(row);
+    }
+    std::cout << "\n" << std::left << std::setw(4) << "job" << std::setw(40) << "target" << std::right << std::setw(8)
+              << "verts" << std::setw(9) << "matched" << std::setw(10) << "inpainted" << std::setw(9) << "time s"
+              << "  " << std::left << "result\n";
+    for (size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        std::cout << std::left << std::setw(4) << (i + 1) << std::setw(40) << r.target << std::right << std::setw(8)
+                  << r.vertices << std::setw(9) << r.matched << std::setw(10) << r.inpainted << std::setw(9)
+                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output : r.status) << "\n";
+    }
+    int failed = 0;
+    for (const auto& r : rows) failed += r.code != 0;
+    std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
+              << (params.baseline ? " (closest-point baseline)" : "") << "\n";
+    return firstFailure;
+}
+
+int runEvaluate(const Args& args) {
+    std::vector<std::string> results = args.values("result");
+    const std::string reference = args.value("reference");
+    if (results.empty() || reference.empty()) throw UsageError("evaluate needs --result FILE and --reference FILE");
+    const std::vector<std::string> baselines = args.values("baseline");
+    RigEvaluationParams params;
+    params.clip = args.value("clip");
+    const Character ref = loadCharacter(reference);
+    std::vector<std::pair<std::string, RigEvaluation>> cols;
+    for (const auto& f : results) cols.emplace_back(f, evaluateRig(loadCharacter(f), ref, params));
+    for (const auto& f : baselines) cols.emplace_back(f + " (baseline)", evaluateRig(loadCharacter(f), ref, params));
+    if (args.has("json")) {
+        nlohmann::json out = nlohmann::json::array();
+        for (const auto& [name, e] : cols)
+            out.push_back({{"result", name},           {"reference", reference},      {"jointMeanPct", e.jointMean},
+                           {"jointMaxPct", e.jointMax}, {"weightL1", e.weightL1},      {"deformMeanPct", e.deformMean},
+                           {"deformMaxPct", e.deformMax}, {"clips", e.clips},          {"frames", e.frames},
+                           {"matchedJoints", e.matchedJoints}, {"vertices", e.matchedVertices}});
+        std::cout << out.dump(1) << "\n";
+        return 0;
+    }
+    std::cout << "reference " << reference << " (diagonal " << fixed(cols.front().second.diagonal, 3) << ")"
+              << (params.clip.empty() ? "" : ", clip " + params.clip) << "\n";
+    std::cout << std::left << std::setw(44) << "result" << std::right << std::setw(11) << "joint mean" << std::setw(10)
+              << "joint max" << std::setw(10) << "weight L1" << std::setw(12) << "deform mean" << std::setw(11)
+              << "deform max" << std::setw(8) << "frames\n";
+    for (const auto& [name, e] : cols) {
+        std::cout << std::left << std::setw(44) << name << std::right << std::setw(10) << fixed(e.jointMean, 3) << "%"
+                  << std::setw(9) << fixed(e.jointMax, 3) << "%" << std::setw(10) << fixed(e.weightL1, 4) << std::setw(11)
+                  << fixed(e.deformMean, 3) << "%" << std::setw(10) << fixed(e.deformMax, 3) << "%" << std::setw(7)
+                  << e.frames << "\n";
+        for (const auto& w : e.warnings) std::cerr << "warning: " << name << ": " << w << "\n";
+    }
+    return 0;
+}
+
+}  // namespace rt::cli

@@ -1,0 +1,138 @@
+#include "core/pipeline/transfer_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/rig/animation_transfer.h"
+#include "core/rig/closest_point.h"
+
+namespace rt {
+
+namespace {
+
+class StageClock {
+public:
+    explicit StageClock(std::vector<StageTiming>& out) : m_out(out) {}
+    void done(const std::string& stage) {
+        const auto now = std::chrono::steady_clock::now();
+        m_out.push_back({stage, std::chrono::duration<double>(now - m_last).count()});
+        m_last = now;
+    }
+
+private:
+    std::vector<StageTiming>& m_out;
+    std::chrono::steady_clock::time_point m_last = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+double TransferResult::totalSeconds() const {
+    double s = 0;
+    for (const auto& t : timings) s += t.seconds;
+    return s;
+}
+
+Solver parseSolver(const std::string& name) {
+    if (name == "cholesky") return Solver::Cholesky;
+    if (name == "lbfgs") return Solver::LBFGS;
+    if (name == "cg" || name == "ncg") return Solver::ConjugateGradient;
+    if (name == "lm") return Solver::LevenbergMarquardt;
+    throw InputError("--solver", "unknown solver '" + name + "' (cholesky, lbfgs, cg, lm)");
+}
+
+TransferResult transferRig(const Character& source, const Character& target, const MarkerSet& markers,
+                           const TransferParams& params, const Progress& progress) {
+    const std::string srcName = source.sourcePath.empty() ? "<source>" : source.sourcePath;
+    const std::string dstName = target.sourcePath.empty() ? "<target>" : target.sourcePath;
+    if (!source.isRigged()) throw InputError(srcName, "the source is not rigged (no skeleton or no skin weights)");
+    if (target.vertexCount() == 0 || target.faceCount() == 0) throw InputError(dstName, "the target has no triangles");
+    if (markers.size() < 3) throw InputError("<markers>", "at least 3 marker pairs are needed");
+
+    TransferResult out;
+    StageClock clock(out.timings);
+    progress.update(0.0, "weld");
+    const WeldedSurface src = weldSurface(source);
+    out.targetSurface = weldSurface(target);
+    const WeldedSurface& dst = out.targetSurface;
+    const std::vector<std::vector<Influence>> srcWeights = weldedWeights(source, src);
+    for (const MarkerPair& p : markers.pairs)
+        if (p.source >= src.mesh.vertexCount() || p.target >= dst.mesh.vertexCount())
+            throw InputError("<markers>", "a marker index lies outside the welded surfaces");
+    clock.done("weld");
+
+    progress.update(0.02, "correspondence");
+    const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;
+    if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
+    else out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
+    for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
+    clock.done("correspondence");
+
+    // Trust per target vertex: used by both the skeleton fit and the skin.
+    SkinTransferParams skinParams = params.skin;
+    if (params.baseline) skinParams.inpaint = false;
+    out.reliability = skinParams.inpaint ? matchReliability(src.mesh, dst.mesh, out.correspondence, skinParams)
+                                         : std::vector<double>(dst.mesh.vertexCount(), 1.0);
+
+    progress.update(0.7, "skeleton");
+    const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, out.correspondence,
+                                                       out.reliability, params.skeleton);
+    for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
+    out.legLengthRatio = sk.legLengthRatio;
+    out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));
+    clock.done("skeleton");
+
+    progress.update(0.75, "skin");
+    const SkinTransferResult skin = transferSkin(src.mesh, srcWeights, dst.mesh, out.correspondence, skinParams,
+                                                 progress.sub(0.75, 0.95));
+    for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
+    out.matchedVertices = skin.matched;
+    out.inpaintedVertices = skin.inpainted;
+    out.unreachedVertices = skin.unreached;
+    clock.done("skin");
+
+    progress.update(0.95, "clips");
+    Character& ch = out.character;
+    ch.sourcePath = target.sourcePath;
+    ch.meshes = target.meshes;
+    ch.materials = target.materials;
+    ch.upAxis = target.upAxis;
+    ch.unitScale = target.unitScale;
+    ch.skeleton = sk.skeleton;
+    applyWeldedWeights(ch, dst, skin.weights);
+    ch.animations = transferAnimations(source.skeleton, sk.skeleton, source.animations, sk.legLengthRatio);
+    clock.done("clips");
+    progress.update(1.0, "done");
+    return out;
+}
+
+TransferResult runTransferJob(const TransferJob& job, const TransferParams& params, const Progress& progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    progress.update(0.0, "load");
+    const Character source = loadCharacter(job.source);
+    const Character target = loadCharacter(job.target);
+    std::vector<std::string> markerWarnings;
+    // Resolve marker indices against the welded surfaces the transfer uses.
+    const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
+    const MarkerSet markers = loadMarkers(job.markers, src.mesh, dst.mesh, &markerWarnings);
+    const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    TransferResult out = transferRig(source, target, markers, params, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95));
+    out.timings.insert(out.timings.begin(), StageTiming{"load", loadSeconds});
+    out.warnings.insert(out.warnings.begin(), markerWarnings.begin(), markerWarnings.end());
+    if (!job.output.empty()) {
+        const auto t1 = std::chrono::steady_clock::now();
+        progress.update(0.95, "export");
+        ExportOptions options;
+        options.maxInfluences = params.skin.maxInfluences;
+        saveCharacter(out.character, job.output, options);
+        out.timings.push_back({"export", std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count()});
+        progress.update(1.0, "export");
+    }
+    return out;
+}
+
+}  // namespace rt

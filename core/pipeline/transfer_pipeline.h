@@ -1,0 +1,71 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/correspondence/correspondence.h"
+#include "core/mesh/character.h"
+#include "core/progress.h"
+#include "core/rig/skeleton_transfer.h"
+#include "core/rig/skin_transfer.h"
+
+namespace rt {
+
+/// How target vertices find their source points.
+enum class CorrespondenceMethod {
+    Fitted,        ///< computeCorrespondence: fair, fit, read back (the method)
+    ClosestPoint,  ///< closest point after the marker similarity (the baseline's correspondence)
+};
+
+struct TransferParams {
+    CorrespondenceMethod correspondence = CorrespondenceMethod::Fitted;
+    CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
+    SkeletonTransferParams skeleton;
+    SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
+    /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
+    /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.
+    bool baseline = false;
+};
+
+struct StageTiming {
+    std::string stage;
+    double seconds = 0;
+};
+
+struct TransferResult {
+    Character character;                 ///< the rigged, animated target
+    CorrespondenceResult correspondence; ///< on the welded surfaces
+    WeldedSurface targetSurface;
+    std::vector<double> reliability;     ///< #target welded V (1 trusted match, 0 inpainted)
+    int matchedVertices = 0, inpaintedVertices = 0, unreachedVertices = 0;
+    int jointsFromGeometry = 0;          ///< joints fitted on their own samples (others follow their parent)
+    double legLengthRatio = 1.0;
+    std::vector<StageTiming> timings;    ///< per stage, in order
+    std::vector<std::string> warnings;
+
+    double totalSeconds() const;
+};
+
+/// Skeleton, skin and clips of `source` onto the static `target` (method steps 2-4 after the markers):
+/// weld both, correspond, transfer the skeleton, the skin and every clip. Markers index the welded
+/// surfaces (weldSurface) and are resolved against them (nearest-vertex fallback, with a warning).
+/// Progress stages: correspondence 0-70%, skeleton, skin, clips. \throws InputError (source not rigged,
+/// target empty, too few markers), SolverError, Cancelled.
+TransferResult transferRig(const Character& source, const Character& target, const MarkerSet& markers,
+                           const TransferParams& params = {}, const Progress& progress = {});
+
+/// One file-to-file transfer: the batch unit of rigtransfer-cli and the app.
+struct TransferJob {
+    std::string source;   ///< rigged character file
+    std::string target;   ///< static mesh file
+    std::string markers;  ///< marker file (core/markers/marker_io.h)
+    std::string output;   ///< .glb .gltf or .dae; empty: not written
+};
+
+/// Loads, transfers and (if `job.output` is set) exports with `maxInfluences` per vertex. The timings
+/// include "load", ... , "export". \throws like transferRig and loadCharacter/saveCharacter/loadMarkers.
+TransferResult runTransferJob(const TransferJob& job, const TransferParams& params = {}, const Progress& progress = {});
+
+/// Parses a solver name ("cholesky", "lbfgs", "cg", "lm"). \throws InputError for other names.
+Solver parseSolver(const std::string& name);
+
+}  // namespace rt
