@@ -104,6 +104,36 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                     if (inf.joint >= 0 && inf.joint < J) W(i, inf.joint) += sp.bary[k] * inf.weight;
         }
     }
+    // Source vertices where they land on the target: the other direction of the correspondence, which
+    // samples the source's side evenly (closest points from the target alone cluster on convex parts).
+    if (params.bothDirections && static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount()) {
+        TriMesh moved = source;
+        for (int v = 0; v < source.vertexCount(); ++v) moved.V.row(v) = corr.sourceOnTarget[v].transpose();
+        const Eigen::MatrixX3d Ns = vertexNormals(source), Nm = vertexNormals(moved);
+        const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
+        const Eigen::Vector3d At = corr.alignment.block<3, 1>(0, 3);
+        const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
+        const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+        std::vector<int> used;
+        for (int v = 0; v < source.vertexCount(); ++v) {
+            const Eigen::Vector3d aligned = A * source.V.row(v).transpose() + At;
+            if ((aligned - corr.sourceOnTarget[v]).norm() > params.maxDistance * diag) continue;
+            const Eigen::Vector3d n1 = (A * Ns.row(v).transpose()).normalized();
+            if (n1.dot(Nm.row(v).transpose()) < cosMax) continue;
+            used.push_back(v);
+        }
+        const Eigen::Index first = W.rows();
+        W.conservativeResize(first + static_cast<Eigen::Index>(used.size()), J);
+        W.bottomRows(static_cast<Eigen::Index>(used.size())).setZero();
+        for (size_t i = 0; i < used.size(); ++i) {
+            const int v = used[i];
+            s.push_back(source.V.row(v).transpose());
+            x.push_back(corr.sourceOnTarget[v]);
+            r.push_back(1.0);
+            for (const Influence& inf : sourceWeights[v])
+                if (inf.joint >= 0 && inf.joint < J) W(first + i, inf.joint) += inf.weight;
+        }
+    }
     const int n = static_cast<int>(s.size());
     if (n == 0) out.warnings.push_back("no trusted correspondence: the skeleton only follows the marker alignment");
 

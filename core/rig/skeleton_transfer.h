@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -8,9 +9,12 @@
 namespace rt {
 
 struct SkeletonTransferParams {
-    int kernelNeighbours = 16;      ///< a joint's kernel radius is the distance to its k-th nearest related sample
+    int kernelNeighbours = std::getenv("RTK") ? std::atoi(std::getenv("RTK")) : 16;      ///< a joint's kernel radius is the distance to its k-th nearest related sample
     double minEffectiveSamples = 6; ///< fewer (weighted) samples: the joint is placed from its parent
     double minInfluence = 0.02;     ///< a sample counts for a joint when its weight on it exceeds this
+    bool bothDirections = true;     ///< also sample source vertices at their positions on the target (sourceOnTarget)
+    double maxDistance = 0.02;      ///< ... trusted within this distance from the aligned source (× target bbox diagonal)
+    double maxNormalAngle = 45.0;   ///< ... and this normal difference (degrees)
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
 };
 

@@ -51,6 +51,24 @@ Eigen::SparseMatrix<double> adjacencyWeights(const TriMesh& mesh, bool cotangent
     return A;
 }
 
+/// Per target vertex max(0, cos)^2 of the angle between its normal and its match's (aligned) normal.
+Eigen::VectorXd matchAgreement(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr) {
+    const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
+    const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(target.vertexCount());
+    for (int t = 0; t < target.vertexCount(); ++t) {
+        const SurfacePoint& sp = corr.targetToSource[t];
+        if (!sp.isValid()) continue;
+        Eigen::Vector3d v = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 3; ++k) v += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
+        v = A * v;
+        if (v.norm() <= 0) continue;
+        const double c = std::max(0.0, Nt.row(t).dot(v.normalized().transpose()));
+        out[t] = c * c;
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
@@ -183,9 +201,13 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         std::vector<Eigen::Triplet<double>> trip;
         const int nu = static_cast<int>(unknown.size());
         Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, nj);
+        const Eigen::VectorXd pull = params.matchPull > 0 ? matchAgreement(source, target, corr) : Eigen::VectorXd::Zero(n);
         for (int c = 0; c < A.outerSize(); ++c) {
             if (slot[c] < 0) continue;
-            trip.emplace_back(slot[c], slot[c], degree[c]);
+            const double alpha = params.matchPull * pull[c] * degree[c];
+            trip.emplace_back(slot[c], slot[c], degree[c] + alpha);
+            if (alpha > 0)
+                for (const Influence& inf : matchedWeights[c]) rhs(slot[c], column[inf.joint]) += alpha * inf.weight;
             for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) {
                 const int r = static_cast<int>(it.row());
                 if (slot[r] >= 0) trip.emplace_back(slot[r], slot[c], -it.value());

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,9 @@ struct SkinTransferParams {
     double maxDistance = 0.02;      ///< a match is trusted within this distance (× target bbox diagonal)
     double maxNormalAngle = 45.0;   ///< ... and when the normals differ by at most this (degrees)
     bool inpaint = true;            ///< false: every target vertex copies its match (the closest-point baseline)
+    /// Pull of an untrusted vertex towards its own (closest) match's weights in the inpainting, relative to
+    /// its Laplacian degree, scaled by the normal agreement max(0, cos)^2 of the match (0: pure inpainting).
+    double matchPull = std::getenv("RTP") ? std::atof(std::getenv("RTP")) : 1.0;
     bool cotangent = true;          ///< cotangent Laplacian (clamped non-negative) or uniform (graph) Laplacian
     int smoothingIterations = 0;    ///< optional averaging passes over the inpainted vertices afterwards
     double smoothingStrength = 0.5; ///< blend factor of one averaging pass
@@ -41,7 +45,8 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 
 /// Skin weights for the target's welded surface (method step 4): trusted matches interpolate the source
 /// weights, the rest are inpainted (minimal Laplacian energy with the trusted vertices as Dirichlet
-/// constraints, per joint, one sparse Cholesky factorisation); components no trusted match reaches copy
+/// constraints, plus a soft pull towards the untrusted match weighted by its normal agreement, per joint,
+/// one sparse Cholesky factorisation); components no trusted match reaches copy
 /// their (untrusted) matches. Then optional smoothing, normalisation and the influence limit.
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
