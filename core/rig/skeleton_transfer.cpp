@@ -81,6 +81,27 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     out.localScale.assign(J, 1.0);
     out.placedFromGeometry.assign(J, false);
 
+    const Eigen::Matrix3d alignLinear0 = corr.alignment.block<3, 3>(0, 0);
+    const double alignScale0 = std::cbrt(std::max(alignLinear0.determinant(), 1e-300));
+    const bool haveMoved = static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount();
+    std::vector<double> stretchTrust(source.vertexCount(), 1.0);
+    if (haveMoved && params.stretchTolerance > 0) {
+        const auto adj = vertexAdjacency(source);
+        for (int v = 0; v < source.vertexCount(); ++v) {
+            double sum = 0;
+            int cnt = 0;
+            for (int u : adj[v]) {
+                const double a = alignScale0 * (source.V.row(v) - source.V.row(u)).norm();
+                const double b = (corr.sourceOnTarget[v] - corr.sourceOnTarget[u]).norm();
+                if (a <= 0) continue;
+                const double l = std::log(std::max(b, 1e-6 * a) / a);
+                sum += l * l;
+                ++cnt;
+            }
+            const double d = cnt > 0 ? std::sqrt(sum / cnt) : 0.0;
+            stretchTrust[v] = std::exp(-(d * d) / (params.stretchTolerance * params.stretchTolerance));
+        }
+    }
     // Samples: every trusted target vertex with its source point and the source weights there.
     std::vector<Eigen::Vector3d> s, x;
     std::vector<double> r;
@@ -98,7 +119,9 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             const SurfacePoint& sp = corr.targetToSource[t];
             s.push_back(evaluate(source, sp));
             x.push_back(target.V.row(t).transpose());
-            r.push_back(reliability.empty() ? 1.0 : reliability[t]);
+            double st = 0;
+            for (int k = 0; k < 3; ++k) st += sp.bary[k] * stretchTrust[source.F(sp.face, k)];
+            r.push_back((reliability.empty() ? 1.0 : reliability[t]) * st);
             for (int k = 0; k < 3; ++k)
                 for (const Influence& inf : sourceWeights[source.F(sp.face, k)])
                     if (inf.joint >= 0 && inf.joint < J) W(i, inf.joint) += sp.bary[k] * inf.weight;
@@ -129,7 +152,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             const int v = used[i];
             s.push_back(source.V.row(v).transpose());
             x.push_back(corr.sourceOnTarget[v]);
-            r.push_back(1.0);
+            r.push_back(stretchTrust[v]);
             for (const Influence& inf : sourceWeights[v])
                 if (inf.joint >= 0 && inf.joint < J) W(first + i, inf.joint) += inf.weight;
         }
@@ -163,6 +186,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
         for (int i = 0; i < n; ++i)
             if (related[i] > params.minInfluence) dist.push_back((s[i] - p[j]).norm());
         bool placed = false;
+        double confidence = 0;
         double scale = 1;
         Eigen::Matrix3d R;
         Eigen::Vector3d t;
@@ -172,17 +196,23 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             fs.clear();
             fx.clear();
             fw.clear();
+            double all = 0, trusted = 0;
             for (int i = 0; i < n; ++i) {
                 if (related[i] <= params.minInfluence) continue;
                 const double d = (s[i] - p[j]).norm();
                 if (d > 3 * sigma) continue;
+                const double g = related[i] * std::exp(-0.5 * d * d / (sigma * sigma));
+                all += g;
+                trusted += r[i] * g;
                 fs.push_back(s[i]);
                 fx.push_back(x[i]);
-                fw.push_back(r[i] * related[i] * std::exp(-0.5 * d * d / (sigma * sigma)));
+                fw.push_back(r[i] * g);
             }
+            confidence = all > 0 ? trusted / all : 0.0;
             double sw = 0, sw2 = 0;
             for (double w : fw) sw += w, sw2 += w * w;
-            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, scale, R, t, params.localScale ? 0.0 : alignScale)) {
+            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples &&
+                fitSimilarity(fs, fx, fw, scale, R, t, params.localScale ? 0.0 : alignScale)) {
                 q[j] = scale * R * p[j] + t;
                 placed = true;
             }
@@ -219,6 +249,14 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                 scale = alignScale;
                 q[j] = alignLinear * p[j] + corr.alignment.block<3, 1>(0, 3);
             }
+        }
+        // Where most samples around the joint are untrusted (a skirt over the legs), the few trusted ones
+        // may sit on one side: lean on the position predicted from the parent instead.
+        if (placed && parent >= 0 && confidence < 1) {
+            const Eigen::Vector3d predicted = q[parent] + out.localScale[parent] * dR[parent] * (p[j] - p[parent]);
+            const double c = std::pow(confidence, params.confidencePower);
+            q[j] = predicted + c * (q[j] - predicted);
+            if (rotated) dR[j] = Eigen::Quaterniond(dR[parent]).slerp(c, Eigen::Quaterniond(dR[j])).toRotationMatrix();
         }
         out.localScale[j] = scale;
         out.placedFromGeometry[j] = placed;

@@ -1,5 +1,4 @@
 #pragma once
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -9,12 +8,18 @@
 namespace rt {
 
 struct SkeletonTransferParams {
-    int kernelNeighbours = std::getenv("RTK") ? std::atoi(std::getenv("RTK")) : 16;      ///< a joint's kernel radius is the distance to its k-th nearest related sample
+    int kernelNeighbours = 16;      ///< a joint's kernel radius is the distance to its k-th nearest related sample
     double minEffectiveSamples = 6; ///< fewer (weighted) samples: the joint is placed from its parent
     double minInfluence = 0.02;     ///< a sample counts for a joint when its weight on it exceeds this
     bool bothDirections = true;     ///< also sample source vertices at their positions on the target (sourceOnTarget)
     double maxDistance = 0.02;      ///< ... trusted within this distance from the aligned source (× target bbox diagonal)
     double maxNormalAngle = 45.0;   ///< ... and this normal difference (degrees)
+    /// Samples where the correspondence stretches the source (loose clothing over a limb) count less:
+    /// weight exp(-(d/stretchTolerance)^2), d = RMS log edge-length ratio around the source vertex.
+    double stretchTolerance = 0.1;
+    /// A joint with trusted fraction c of its kernel moves c^power of the way from the position predicted
+    /// by its parent to its own fit.
+    double confidencePower = 3.0;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
 };
 

@@ -1,5 +1,4 @@
 #pragma once
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -15,7 +14,7 @@ struct SkinTransferParams {
     bool inpaint = true;            ///< false: every target vertex copies its match (the closest-point baseline)
     /// Pull of an untrusted vertex towards its own (closest) match's weights in the inpainting, relative to
     /// its Laplacian degree, scaled by the normal agreement max(0, cos)^2 of the match (0: pure inpainting).
-    double matchPull = std::getenv("RTP") ? std::atof(std::getenv("RTP")) : 1.0;
+    double matchPull = 1.0;
     bool cotangent = true;          ///< cotangent Laplacian (clamped non-negative) or uniform (graph) Laplacian
     int smoothingIterations = 0;    ///< optional averaging passes over the inpainted vertices afterwards
     double smoothingStrength = 0.5; ///< blend factor of one averaging pass
