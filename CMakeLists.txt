@@ -60,3 +60,7 @@ option(RT_BUILD_BENCH "Build the benchmark and sample-data tools (not run by cte
 if(RT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+add_executable(rigtransfer-make-targets tools/make_targets.cpp)
+target_link_libraries(rigtransfer-make-targets PRIVATE rigtransfer_core)
+rt_warnings(rigtransfer-make-targets)

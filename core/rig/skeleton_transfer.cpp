@@ -175,11 +175,10 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     std::vector<double> fw, dist;
     for (int j = 0; j < J; ++j) {
         const int parent = sourceSkeleton.joints[j].parent;
-        // Position: a similarity fitted on the samples around the joint (its own, its parent's and its
-        // children's geometry, Gaussian in the distance to the joint).
+        // Position: a rigid fit on the samples around the joint (its own and its children's geometry, which
+        // move with the joint; Gaussian in the distance to the joint).
         Eigen::VectorXd related = n > 0 ? Eigen::VectorXd(W.col(j)) : Eigen::VectorXd();
         if (n > 0) {
-            if (parent >= 0) related += W.col(parent);
             for (int c : children[j]) related += W.col(c);
         }
         dist.clear();

@@ -16,10 +16,10 @@ struct SkeletonTransferParams {
     double maxNormalAngle = 45.0;   ///< ... and this normal difference (degrees)
     /// Samples where the correspondence stretches the source (loose clothing over a limb) count less:
     /// weight exp(-(d/stretchTolerance)^2), d = RMS log edge-length ratio around the source vertex.
-    double stretchTolerance = 0.1;
+    double stretchTolerance = 0.3;
     /// A joint with trusted fraction c of its kernel moves c^power of the way from the position predicted
     /// by its parent to its own fit.
-    double confidencePower = 3.0;
+    double confidencePower = 2.0;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
 };
 

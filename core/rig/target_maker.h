@@ -1,0 +1,37 @@
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/markers/marker_set.h"
+#include "core/mesh/character.h"
+
+namespace rt {
+
+/// A world-space rotation of one joint (and everything below it) about the joint's own position.
+struct JointTurn {
+    std::string joint;
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+    double degrees = 0;
+};
+
+/// The character re-posed by its own rig: the turns are applied in order, the mesh follows by linear
+/// blend skinning and the posed skeleton becomes the new bind pose (weights and clips unchanged).
+/// This is a target with a known answer: the result is the reference rig, staticCopy of it the target.
+/// \throws InputError if the character is not rigged or a joint name is unknown.
+Character reposeCharacter(const Character& character, const std::vector<JointTurn>& turns);
+
+/// The character with bone lengths changed: for every (joint, factor) the joint's offset from its parent
+/// is scaled by `factor` (so the bone *ending* at `joint` changes length); the mesh follows by linear
+/// blend skinning and the new skeleton becomes the bind pose.
+Character rescaleBones(const Character& character, const std::vector<std::pair<std::string, double>>& factors);
+
+/// The standard known-answer targets of the quality table.
+std::vector<JointTurn> standardReposeTurns();                            ///< arms lowered 15°, legs apart 12°
+std::vector<std::pair<std::string, double>> standardBoneFactors();        ///< limbs 0.8-1.3
+
+/// Moves the target side of `markers` with a deformation of the target: each target index keeps its
+/// index, its position becomes `movedTarget`'s vertex (same welded vertex set, moved).
+MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget);
+
+}  // namespace rt
