@@ -261,22 +261,42 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
         out.placedFromGeometry[j] = placed;
     }
 
-    // Turn each frame so its children stay along their bone axes.
+    // Turn each frame so its children stay along their bone axes. Without geometric twist, a frame starts
+    // from its parent's turn (the root's from the alignment) and only swings: a fitted twist about the
+    // bone is noisy, and any error there turns the whole limb once clips play.
     for (int j = 0; j < J; ++j) {
+        if (!params.twistFromGeometry) {
+            const int parent = sourceSkeleton.joints[j].parent;
+            dR[j] = parent >= 0 ? dR[parent] : alignRot;
+        }
         std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;
         for (int c : children[j]) {
             const Eigen::Vector3d a = p[c] - p[j], b = q[c] - q[j];
             if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
             dirs.emplace_back(a.normalized(), b.normalized());
         }
+        Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
         if (dirs.size() == 1) {
-            dR[j] = swing(dR[j] * dirs[0].first, dirs[0].second) * dR[j];
+            turn = swing(dR[j] * dirs[0].first, dirs[0].second);
         } else if (dirs.size() > 1) {
             Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-            for (const auto& d : dirs) H += d.second * d.first.transpose();
-            H += 0.1 * dR[j];  // keeps the twist of the fitted frame
-            dR[j] = nearestRotation(H);
+            for (const auto& d : dirs) H += d.second * (dR[j] * d.first).transpose();
+            H += 0.1 * Eigen::Matrix3d::Identity();  // keeps the twist of the starting frame
+            turn = nearestRotation(H);
         }
+        // Turns of a few degrees are mostly joint-placement noise, and a turned frame turns the whole limb
+        // under every clip: shrink small turns smoothly (angle a → a·a²/(a² + a0²)); large ones stay.
+        Eigen::AngleAxisd aa(turn);
+        const double a0 = params.swingDeadZone * M_PI / 180.0;
+        if (a0 > 0 && aa.angle() > 0) aa.angle() = aa.angle() * aa.angle() * aa.angle() / (aa.angle() * aa.angle() + a0 * a0);
+        dR[j] = aa.toRotationMatrix() * dR[j];
+        // A single child then sits exactly on the (shrunk-turned) bone axis, at its fitted distance.
+        if (dirs.size() == 1 && params.snapChildren)
+            for (int c : children[j]) {
+                const Eigen::Vector3d a = p[c] - p[j];
+                if (a.norm() < 1e-9) continue;
+                q[c] = q[j] + (q[c] - q[j]).norm() * (dR[j] * a.normalized());
+            }
     }
 
     Skeleton& sk = out.skeleton;

@@ -20,6 +20,13 @@ struct SkeletonTransferParams {
     /// A joint with trusted fraction c of its kernel moves c^power of the way from the position predicted
     /// by its parent to its own fit.
     double confidencePower = 2.0;
+    /// Take each bone's twist from a rigid fit of the geometry it drives (else: inherited from the parent,
+    /// frames only swing to follow their children).
+    bool twistFromGeometry = false;
+    /// Frame turns of about this angle (degrees) and below are shrunk (see transferSkeleton).
+    double swingDeadZone = 3.0;
+    /// Move a single child onto its parent's bone axis after the shrunk turn (so it stays exactly along it).
+    bool snapChildren = true;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
 };
 
@@ -32,11 +39,13 @@ struct SkeletonTransferResult {
 };
 
 /// Re-targets the source skeleton onto the target through a correspondence (method step 3).
-/// Each joint is expressed in the source geometry around it: the target vertices matched to source points
-/// near the joint (weighted by the source skin weights of the joint, its parent and children, a Gaussian
-/// kernel and `reliability`) define a least-squares similarity from source to target; the joint moves by it,
-/// which keeps it inside the limb. Bone frames rotate with the geometry the joint influences and are then
-/// turned so every child stays along its bone axis; joints without samples move with their parent.
+/// Each joint is expressed in the source geometry around it: the correspondence pairs near the joint (target
+/// vertices with their source points, and source vertices with their positions on the target), weighted by
+/// the source skin weights of the joint and its children, a Gaussian kernel, `reliability` and a stretch
+/// trust, define a least-squares rigid motion (at the alignment's scale); the joint moves by it, which keeps
+/// it inside the limb. Where few samples around a joint are trusted, the joint leans on the position its
+/// parent predicts; joints without samples move with their parent. Bone frames start from the parent's
+/// turn and swing so a single child stays exactly along the bone axis (small turns shrunk as noise).
 /// globalBind / localBind / inverseBind are consistent (the bind pose reproduces the target rest shape).
 /// \param source, sourceWeights  the source's welded surface and its per-vertex weights
 /// \param target  the target's welded surface; \param corr  targetToSource (#target.V) and alignment
