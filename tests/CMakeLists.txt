@@ -9,3 +9,4 @@ add_dependencies(test_cli rigtransfer-cli)
 
 rt_add_test(test_candidates core/test_candidates.cpp LABELS core)
 rt_add_test(test_correspondence core/test_correspondence.cpp LABELS core)
+rt_add_test(test_transfer core/test_transfer.cpp LABELS core)

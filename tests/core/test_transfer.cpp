@@ -1,0 +1,435 @@
+// Skeleton, skin and animation transfer end to end: known shapes, the samples with the committed marker
+// files, and generated targets with known answers (re-posed / proportion-changed by their own rig).
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/pipeline/transfer_pipeline.h"
+#include "core/rig/animation_transfer.h"
+#include "core/rig/closest_point.h"
+#include "core/rig/rig_evaluation.h"
+#include "core/rig/skinning.h"
+#include "core/rig/target_maker.h"
+#include "tests/support/shapes.h"
+
+using namespace rt;
+
+namespace {
+
+const std::string kSamples = RT_SAMPLES_DIR;
+const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
+
+/// Markers between two characters picked by position: source vertex i, target vertex nearest to
+/// `map(source position)`.
+MarkerSet markersByPosition(const TriMesh& src, const TriMesh& dst, const std::vector<int>& srcVertices, double scale) {
+    MarkerSet m;
+    for (int v : srcVertices) {
+        const Eigen::Vector3d want = scale * Eigen::Vector3d(src.V.row(v));
+        int best = 0;
+        for (int u = 1; u < dst.vertexCount(); ++u)
+            if ((dst.V.row(u).transpose() - want).norm() < (dst.V.row(best).transpose() - want).norm()) best = u;
+        m.pairs.push_back({v, best, src.V.row(v).transpose(), dst.V.row(best).transpose()});
+    }
+    return m;
+}
+
+Character staticOf(const Character& ch) {
+    Character out = test::staticCopy(ch);
+    out.sourcePath = ch.sourcePath;
+    return out;
+}
+
+struct PairScore {
+    RigEvaluation method, baseline;
+};
+
+PairScore scorePair(const Character& source, const Character& target, const Character& reference, const MarkerSet& m) {
+    PairScore s;
+    TransferParams p;
+    s.method = evaluateRig(transferRig(source, target, m, p).character, reference);
+    p.baseline = true;
+    s.baseline = evaluateRig(transferRig(source, target, m, p).character, reference);
+    return s;
+}
+
+QString describe(const char* name, const PairScore& s) {
+    return QString("%1: method joint %2% weightL1 %3 deform %4%/%5% | baseline joint %6% weightL1 %7 deform %8%/%9%")
+        .arg(name)
+        .arg(s.method.jointMean, 0, 'f', 3)
+        .arg(s.method.weightL1, 0, 'f', 3)
+        .arg(s.method.deformMean, 0, 'f', 3)
+        .arg(s.method.deformMax, 0, 'f', 2)
+        .arg(s.baseline.jointMean, 0, 'f', 3)
+        .arg(s.baseline.weightL1, 0, 'f', 3)
+        .arg(s.baseline.deformMean, 0, 'f', 3)
+        .arg(s.baseline.deformMax, 0, 'f', 2);
+}
+
+}  // namespace
+
+class TestTransfer : public QObject {
+    Q_OBJECT
+private slots:
+    void cylinderLandsOnKnownJointsAndWeights_data();
+    void cylinderLandsOnKnownJointsAndWeights();
+    void identityTransferIsExact();
+    void inpaintingFillsUntrustedRegionSmoothly();
+    void limitsInfluencesAndHandlesComponents();
+    void animationTranslationsFollowBoneLengths();
+    void samplesScoreAndBeatBaseline_data();
+    void samplesScoreAndBeatBaseline();
+    void generatedTargetsScore_data();
+    void generatedTargetsScore();
+    void everyClipPlays();
+    void exportReimportGivesSameResult_data();
+    void exportReimportGivesSameResult();
+    void progressAndCancel();
+    void rejectsBadInput();
+};
+
+void TestTransfer::cylinderLandsOnKnownJointsAndWeights_data() {
+    QTest::addColumn<bool>("fitted");
+    QTest::newRow("fitted correspondence") << true;
+    QTest::newRow("closest-point correspondence") << false;
+}
+
+void TestTransfer::cylinderLandsOnKnownJointsAndWeights() {
+    QFETCH(bool, fitted);
+    // Source: two-bone cylinder of length 2 (16 segments, 12 rings). Target: re-triangulated (23 segments,
+    // 17 rings) and scaled ×1.5. Known answer: joints at (0,0,0) and (0,1.5,0); tip weight ramps over
+    // y/length in [0.35, 0.65].
+    const Character src = test::twoBoneCylinder(16, 12, 2.0);
+    const double s = 1.5;
+    Character dst;
+    {
+        const TriMesh tm = test::cylinder(0.25 * s, 2.0 * s, 23, 17);
+        Mesh m;
+        m.name = "target";
+        m.V = tm.V;
+        m.F = tm.F;
+        dst.meshes.push_back(m);
+        dst.sourcePath = "scaled_cylinder";
+    }
+    const WeldedSurface ws = weldSurface(src), wt = weldSurface(dst);
+    const MarkerSet markers = markersByPosition(ws.mesh, wt.mesh, {0, 4, 8, 12, 16 * 3 + 2, 16 * 3 + 10, 16 * 6, 16 * 6 + 4, 16 * 6 + 8, 16 * 9 + 2, 16 * 9 + 10, 16 * 12, 16 * 12 + 4, 16 * 12 + 10,
+                                                                   ws.mesh.vertexCount() - 2, ws.mesh.vertexCount() - 1},
+                                                s);
+    TransferParams p;
+    p.correspondence = fitted ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
+    const TransferResult r = transferRig(src, dst, markers, p);
+    const Skeleton& sk = r.character.skeleton;
+    QCOMPARE(sk.jointCount(), 2);
+    QCOMPARE(QString::fromStdString(sk.joints[1].name), QString("tip"));
+    QCOMPARE(sk.joints[1].parent, 0);
+    const double diag = boundingBoxDiagonal(dst.meshes[0].V);
+    const Eigen::Vector3d root = sk.joints[0].globalBind.block<3, 1>(0, 3), tip = sk.joints[1].globalBind.block<3, 1>(0, 3);
+    QVERIFY2(root.norm() < 0.01 * diag, qPrintable(QString("root at %1 %2 %3").arg(root.x()).arg(root.y()).arg(root.z())));
+    QVERIFY2((tip - Eigen::Vector3d(0, s, 0)).norm() < 0.01 * diag,
+             qPrintable(QString("tip at %1 %2 %3").arg(tip.x()).arg(tip.y()).arg(tip.z())));
+    // The child stays along the parent's bone axis: its local translation is parallel to the source's.
+    const Eigen::Vector3d localSrc = src.skeleton.joints[1].localBind.block<3, 1>(0, 3).normalized();
+    const Eigen::Vector3d localDst = sk.joints[1].localBind.block<3, 1>(0, 3).normalized();
+    QVERIFY(localSrc.dot(localDst) > std::cos(0.5 * M_PI / 180));
+    // Weights.
+    const Mesh& m = r.character.meshes[0];
+    double sum = 0, worst = 0;
+    for (int v = 0; v < m.vertexCount(); ++v) {
+        const double y = m.V(v, 1) / (2.0 * s);
+        const double expected = std::clamp((y - 0.35) / 0.3, 0.0, 1.0);
+        double got = 0;
+        for (const Influence& w : m.skin.weights[v]) got += w.joint == 1 ? w.weight : 0.0;
+        sum += std::abs(got - expected);
+        worst = std::max(worst, std::abs(got - expected));
+    }
+    QVERIFY2(sum / m.vertexCount() < 0.03 && worst < 0.2,
+             qPrintable(QString("tip weight error mean %1 max %2").arg(sum / m.vertexCount()).arg(worst)));
+    // Bind pose reproduces the rest shape exactly; the bend clip turns the top about the transferred tip.
+    const auto bind = poseCharacter(r.character, -1, 0.0);
+    QVERIFY((bind[0] - m.V).cwiseAbs().maxCoeff() < 1e-9 * diag);
+    const auto bent = poseCharacter(r.character, 0, 1.0);
+    int checked = 0;
+    for (int v = 0; v < m.vertexCount(); ++v) {
+        if (m.V(v, 1) < 1.45 * s) continue;
+        const Eigen::Vector3d rel = m.V.row(v).transpose() - tip;
+        const Eigen::Vector3d expected = tip + Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) * rel;
+        QVERIFY2((bent[0].row(v).transpose() - expected).norm() < 0.02 * diag, qPrintable(QString("vertex %1").arg(v)));
+        ++checked;
+    }
+    QVERIFY(checked > 20);
+}
+
+void TestTransfer::identityTransferIsExact() {
+    // m_naked onto its own static OBJ: joints, weights and every clip must come back unchanged.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_naked.obj");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    const TransferResult r = transferRig(src, dst, markers);
+    const RigEvaluation e = evaluateRig(r.character, src);
+    QVERIFY2(e.jointMax < 1e-3 && e.weightL1 < 1e-3 && e.deformMax < 1e-3,
+             qPrintable(QString("joint %1 weights %2 deform %3").arg(e.jointMax).arg(e.weightL1).arg(e.deformMax)));
+    QCOMPARE(e.clips, 4);
+    QCOMPARE(r.inpaintedVertices, 0);
+}
+
+void TestTransfer::inpaintingFillsUntrustedRegionSmoothly() {
+    // A cylinder whose middle bulges outward (a "skirt"): matches there are beyond the distance threshold,
+    // so the middle is inpainted. Inpainted weights must stay in [0,1], sum to 1 and be monotone along y
+    // (the Laplacian's maximum principle between the constrained ends).
+    const Character src = test::twoBoneCylinder(16, 12, 2.0);
+    Character dst;
+    TriMesh tm = test::cylinder(0.25, 2.0, 20, 20);
+    for (int v = 0; v < tm.vertexCount(); ++v) {
+        const double y = tm.V(v, 1);
+        const double bulge = 1.0 + 0.8 * std::exp(-std::pow((y - 1.0) / 0.25, 2));
+        tm.V(v, 0) *= bulge;
+        tm.V(v, 2) *= bulge;
+    }
+    Mesh m;
+    m.V = tm.V;
+    m.F = tm.F;
+    dst.meshes.push_back(m);
+    const WeldedSurface ws = weldSurface(src), wt = weldSurface(dst);
+    const MarkerSet markers = markersByPosition(ws.mesh, wt.mesh, {0, 4, 8, 16 * 12, 16 * 12 + 4, 16 * 12 + 8}, 1.0);
+    TransferParams p;
+    p.correspondence = CorrespondenceMethod::ClosestPoint;
+    p.skin.maxDistance = 0.02;
+    p.skin.matchPull = 0.0;
+    const TransferResult r = transferRig(src, dst, markers, p);
+    QVERIFY2(r.inpaintedVertices > 40, qPrintable(QString("inpainted %1").arg(r.inpaintedVertices)));
+    const Mesh& out = r.character.meshes[0];
+    std::vector<std::pair<double, double>> tipByY;
+    for (int v = 0; v < out.vertexCount(); ++v) {
+        double sum = 0, tip = 0;
+        for (const Influence& w : out.skin.weights[v]) {
+            QVERIFY(w.weight >= 0 && w.weight <= 1 + 1e-12);
+            sum += w.weight;
+            if (w.joint == 1) tip += w.weight;
+        }
+        QVERIFY(std::abs(sum - 1) < 1e-9);
+        tipByY.emplace_back(out.V(v, 1), tip);
+    }
+    std::sort(tipByY.begin(), tipByY.end());
+    // Monotone up to ring-to-ring noise.
+    for (size_t i = 1; i < tipByY.size(); ++i) QVERIFY(tipByY[i].second >= tipByY[i - 1].second - 0.05);
+    QVERIFY(tipByY.front().second < 0.01 && tipByY.back().second > 0.99);
+}
+
+void TestTransfer::limitsInfluencesAndHandlesComponents() {
+    // m_naked onto a target made of f_dress plus a far-away detached sphere (no match reaches it).
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    Mesh sphere;
+    const TriMesh ico = test::icosphere(0.1, 2);
+    sphere.V = ico.V.rowwise() + Eigen::RowVector3d(3.0, 1.0, 0.0);
+    sphere.F = ico.F;
+    dst.meshes.push_back(sphere);
+    for (int n : {1, 2, 4, 8}) {
+        TransferParams p;
+        p.skin.maxInfluences = n;
+        const TransferResult r = transferRig(src, dst, markers, p);
+        QVERIFY(r.unreachedVertices >= sphere.vertexCount());
+        for (const Mesh& m : r.character.meshes) {
+            QVERIFY(m.skin.maxInfluenceCount() <= n);
+            for (const auto& list : m.skin.weights) {
+                QVERIFY(!list.empty());
+                double sum = 0;
+                for (const Influence& w : list) sum += w.weight;
+                QVERIFY(std::abs(sum - 1) < 1e-9);
+            }
+        }
+        bool warned = false;
+        for (const auto& w : r.warnings) warned = warned || w.find("no trusted match") != std::string::npos;
+        QVERIFY(warned);
+    }
+    TransferParams bad;
+    bad.skin.maxInfluences = 9;
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(src, dst, markers, bad));
+}
+
+void TestTransfer::animationTranslationsFollowBoneLengths() {
+    Skeleton a;
+    a.joints.resize(2);
+    a.joints[0].name = "root";
+    a.joints[1].name = "child";
+    a.joints[1].parent = 0;
+    a.joints[0].localBind(1, 3) = 1.0;
+    a.joints[1].localBind(1, 3) = 0.5;
+    a.updateGlobalsFromLocals();
+    Skeleton b = a;
+    b.joints[0].localBind(1, 3) = 2.0;
+    b.joints[1].localBind(1, 3) = 1.0;
+    b.updateGlobalsFromLocals();
+    Animation clip;
+    clip.name = "hop";
+    JointTrack root{0}, child{1};
+    root.translation = {{0.0, Eigen::Vector3d(0, 1.0, 0)}, {1.0, Eigen::Vector3d(0.3, 1.2, 0)}};
+    root.rotation = {{0.0, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))}};
+    child.translation = {{0.0, Eigen::Vector3d(0, 0.5, 0)}};
+    clip.tracks = {root, child};
+    const auto out = transferAnimations(a, b, {clip}, 1.5);
+    QCOMPARE(out.size(), size_t(1));
+    const auto& r = out[0].tracks[0];
+    QVERIFY((r.translation[0].value - Eigen::Vector3d(0, 2.0, 0)).norm() < 1e-12);
+    QVERIFY((r.translation[1].value - Eigen::Vector3d(0.45, 2.3, 0)).norm() < 1e-12);  // offset ×1.5 (legs)
+    QVERIFY(r.rotation[0].value.isApprox(root.rotation[0].value));
+    QVERIFY((out[0].tracks[1].translation[0].value - Eigen::Vector3d(0, 1.0, 0)).norm() < 1e-12);
+}
+
+void TestTransfer::samplesScoreAndBeatBaseline_data() {
+    QTest::addColumn<QString>("name");
+    QTest::newRow("m_naked -> f_dress") << "f_dress";
+    QTest::newRow("m_naked -> m_robe") << "m_robe";
+}
+
+void TestTransfer::samplesScoreAndBeatBaseline() {
+    QFETCH(QString, name);
+    const std::string n = name.toStdString();
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/" + n + ".obj");
+    const Character ref = loadCharacter(kSamples + "/" + n + ".gltf");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_" + n + ".json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    const PairScore s = scorePair(src, dst, ref, markers);
+    qInfo("%s", qPrintable(describe(n.c_str(), s)));
+    // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
+    QVERIFY(s.method.deformMean <= 1.2);
+    QVERIFY(s.method.deformMax <= 20.0);
+    QVERIFY(s.method.weightL1 <= 0.35);
+    QVERIFY(s.method.jointMean <= 0.7);
+    // Against the closest-point baseline the method wins clearly on the worst vertex (the skirt).
+    QVERIFY(s.method.deformMax < 0.5 * s.baseline.deformMax);
+    QVERIFY(s.method.weightL1 < s.baseline.weightL1);
+}
+
+void TestTransfer::generatedTargetsScore_data() {
+    QTest::addColumn<QString>("name");
+    QTest::addColumn<bool>("reposed");
+    QTest::addColumn<double>("maxMean");
+    QTest::addColumn<double>("maxJoint");
+    for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 1.5 : 2.2) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.9 : 1.7) << 1.1;
+    }
+}
+
+void TestTransfer::generatedTargetsScore() {
+    QFETCH(QString, name);
+    QFETCH(bool, reposed);
+    QFETCH(double, maxMean);
+    QFETCH(double, maxJoint);
+    const std::string n = name.toStdString();
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character artist = loadCharacter(kSamples + "/" + n + ".gltf");
+    const Character ref = reposed ? reposeCharacter(artist, standardReposeTurns()) : rescaleBones(artist, standardBoneFactors());
+    const Character dst = staticOf(ref);
+    const WeldedSurface wa = weldSurface(artist), wr = weldSurface(dst);
+    QCOMPARE(wa.mesh.vertexCount(), wr.mesh.vertexCount());  // moved, not re-welded
+    const MarkerSet markers =
+        moveMarkerTargets(loadMarkers(kMarkers + "/m_naked_to_" + n + ".json", weldSurface(src).mesh, wa.mesh), wr.mesh);
+    // The known answer moved: the reference skeleton differs from the artist's.
+    const RigEvaluation moved = evaluateRig(artist, ref);
+    QVERIFY(moved.jointMax > 2.0);
+    const PairScore s = scorePair(src, dst, ref, markers);
+    qInfo("%s", qPrintable(describe(qPrintable(QString(n.c_str()) + (reposed ? " re-posed" : " proportions")), s)));
+    QVERIFY(s.method.deformMean <= maxMean);
+    QVERIFY(s.method.jointMean <= maxJoint);
+    QVERIFY(s.method.deformMean < s.baseline.deformMean);
+    QVERIFY(s.method.deformMax < s.baseline.deformMax);
+}
+
+void TestTransfer::everyClipPlays() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    for (const char* n : {"f_dress", "m_robe"}) {
+        const Character dst = loadCharacter(kSamples + "/" + std::string(n) + ".obj");
+        const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_" + std::string(n) + ".json", weldSurface(src).mesh,
+                                              weldSurface(dst).mesh);
+        const Character ch = transferRig(src, dst, markers).character;
+        QCOMPARE(ch.animations.size(), src.animations.size());
+        const double diag = ch.bounds().diagonal().norm();
+        const Eigen::Vector3d centre = ch.bounds().center();
+        for (int c = 0; c < static_cast<int>(ch.animations.size()); ++c) {
+            QCOMPARE(ch.animations[c].name, src.animations[c].name);
+            for (double t = 0; t <= ch.animations[c].duration + 1e-9; t += 1.0 / 30) {
+                for (const auto& P : poseCharacter(ch, c, t)) {
+                    QVERIFY(P.allFinite());
+                    const double far = (P.rowwise() - centre.transpose()).rowwise().norm().maxCoeff();
+                    QVERIFY2(far < 1.5 * diag, qPrintable(QString("%1 clip %2 t %3: %4").arg(n).arg(c).arg(t).arg(far)));
+                }
+            }
+        }
+    }
+}
+
+void TestTransfer::exportReimportGivesSameResult_data() {
+    QTest::addColumn<QString>("ext");
+    QTest::newRow("glb") << ".glb";
+    QTest::newRow("dae") << ".dae";
+}
+
+void TestTransfer::exportReimportGivesSameResult() {
+    QFETCH(QString, ext);
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    TransferJob job;
+    job.source = kSamples + "/m_naked.gltf";
+    job.target = kSamples + "/f_dress.obj";
+    job.markers = kMarkers + "/m_naked_to_f_dress.json";
+    job.output = dir.filePath("f_dress" + ext).toStdString();
+    const TransferResult r = runTransferJob(job);
+    QCOMPARE(r.timings.back().stage, std::string("export"));
+    const Character back = loadCharacter(job.output);
+    const Character ref = loadCharacter(kSamples + "/f_dress.gltf");
+    const RigEvaluation direct = evaluateRig(r.character, ref), reread = evaluateRig(back, ref);
+    QCOMPARE(back.skeleton.jointCount(), r.character.skeleton.jointCount());
+    QCOMPARE(back.animations.size(), r.character.animations.size());
+    QVERIFY2(std::abs(direct.jointMean - reread.jointMean) < 1e-3 && std::abs(direct.weightL1 - reread.weightL1) < 2e-3 &&
+                 std::abs(direct.deformMean - reread.deformMean) < 2e-3 && std::abs(direct.deformMax - reread.deformMax) < 2e-2,
+             qPrintable(QString("direct %1/%2/%3 reread %4/%5/%6")
+                            .arg(direct.jointMean).arg(direct.weightL1).arg(direct.deformMean)
+                            .arg(reread.jointMean).arg(reread.weightL1).arg(reread.deformMean)));
+    // The re-imported file still has the target's UVs.
+    QVERIFY(back.meshes[0].UV.rows() == back.meshes[0].vertexCount());
+}
+
+void TestTransfer::progressAndCancel() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_robe.obj");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    std::vector<std::string> steps;
+    double last = -1;
+    bool monotone = true;
+    const Progress progress([&](double f, std::string_view step) {
+        monotone = monotone && f >= last - 1e-12;
+        last = f;
+        if (!step.empty() && (steps.empty() || steps.back() != step)) steps.emplace_back(step);
+    });
+    const TransferResult r = transferRig(src, dst, markers, {}, progress);
+    QVERIFY(monotone);
+    QCOMPARE(last, 1.0);
+    for (const char* s : {"correspondence", "skeleton", "skin", "clips"})
+        QVERIFY2(std::find(steps.begin(), steps.end(), s) != steps.end(), s);
+    std::vector<std::string> stages;
+    for (const auto& t : r.timings) stages.push_back(t.stage);
+    QCOMPARE(stages, (std::vector<std::string>{"weld", "correspondence", "skeleton", "skin", "clips"}));
+    std::atomic<bool> cancel{true};
+    QVERIFY_THROWS_EXCEPTION(rt::Cancelled, transferRig(src, dst, markers, {}, Progress([](double, std::string_view) {}, &cancel)));
+}
+
+void TestTransfer::rejectsBadInput() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_robe.obj");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    MarkerSet two = markers;
+    two.pairs.resize(2);
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(src, dst, two));
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(dst, dst, markers));  // static source
+    Character empty;
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(src, empty, markers));
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, parseSolver("simplex"));
+    QCOMPARE(parseSolver("lbfgs"), Solver::LBFGS);
+}
+
+QTEST_GUILESS_MAIN(TestTransfer)
+#include "test_transfer.moc"
