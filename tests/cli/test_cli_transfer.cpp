@@ -1,0 +1,117 @@
+// rigtransfer-cli transfer / evaluate as a user runs them: exit codes, batch behaviour, tables.
+#include <QTemporaryDir>
+#include <QtTest>
+
+namespace {
+
+struct Run {
+    int code;
+    QString out, err;
+};
+
+Run cli(const QStringList& args) {
+    QProcess p;
+    p.start(RT_CLI_PATH, args);
+    p.waitForFinished(300000);
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, QString::fromUtf8(p.readAllStandardOutput()),
+            QString::fromUtf8(p.readAllStandardError())};
+}
+
+const QString kSamples = RT_SAMPLES_DIR;
+const QString kMarkers = RT_TEST_DATA_DIR "/markers";
+
+}  // namespace
+
+class TestCliTransfer : public QObject {
+    Q_OBJECT
+private slots:
+    void transferWritesGlbAndEvaluates();
+    void batchWithBadJobFailsButWritesOthers();
+    void jobListFile();
+    void usageAndInputErrors();
+};
+
+void TestCliTransfer::transferWritesGlbAndEvaluates() {
+    QTemporaryDir dir;
+    const QString out = dir.filePath("f_dress.glb"), base = dir.filePath("f_dress_base.dae");
+    Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
+                 kMarkers + "/m_naked_to_f_dress.json", "-o", out, "--max-influences", "4"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    for (const char* stage : {"correspondence", "skeleton", "skin", "export"}) QVERIFY2(r.out.contains(stage), stage);
+    QVERIFY(r.out.contains("1 of 1 jobs succeeded"));
+    QVERIFY(QFileInfo(out).size() > 10000);
+    r = cli({"transfer", "--baseline", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
+             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", base});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY(r.out.contains("baseline"));
+    r = cli({"inspect", out});
+    QVERIFY(r.out.contains("joints:    46"));
+    QVERIFY(r.out.contains("influences max 4"));
+    r = cli({"evaluate", "--result", out, "--baseline", base, "--reference", kSamples + "/f_dress.gltf"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY(r.out.contains("joint mean") && r.out.contains("deform max") && r.out.contains("(baseline)"));
+    r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "walk", "--json"});
+    QCOMPARE(r.code, 0);
+    const QJsonArray rows = QJsonDocument::fromJson(r.out.toUtf8()).array();
+    QCOMPARE(rows.size(), 1);
+    const QJsonObject e = rows[0].toObject();
+    QCOMPARE(e["clips"].toInt(), 1);
+    QVERIFY(e["deformMeanPct"].toDouble() > 0 && e["deformMeanPct"].toDouble() < 2.0);
+    QVERIFY(e["weightL1"].toDouble() < 0.5);
+    r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "moonwalk"});
+    QCOMPARE(r.code, 2);
+    QVERIFY(r.err.contains("moonwalk"));
+}
+
+void TestCliTransfer::batchWithBadJobFailsButWritesOthers() {
+    QTemporaryDir dir;
+    const QString a = dir.filePath("dress.glb"), b = dir.filePath("missing.glb"), c = dir.filePath("robe.dae");
+    const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf",                                  //
+                       "--target", kSamples + "/f_dress.obj", "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", a,  //
+                       "--target", dir.filePath("nope.obj"), "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", b,   //
+                       "--target", kSamples + "/m_robe.obj", "--markers", kMarkers + "/m_naked_to_m_robe.json", "-o", c});
+    QCOMPARE(r.code, 2);
+    QVERIFY(QFileInfo::exists(a));
+    QVERIFY(!QFileInfo::exists(b));
+    QVERIFY(QFileInfo::exists(c));
+    QVERIFY(r.out.contains("2 of 3 jobs succeeded"));
+    QVERIFY2(r.err.contains("nope.obj"), qPrintable(r.err));
+    QVERIFY(r.out.contains("[3/3]"));
+}
+
+void TestCliTransfer::jobListFile() {
+    QTemporaryDir dir;
+    QFile jobs(dir.filePath("jobs.json"));
+    QVERIFY(jobs.open(QIODevice::WriteOnly));
+    const QString json = QString(R"({"jobs": [
+        {"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/robe.glb"},
+        {"target": "%1/f_dress.obj", "markers": "%2/bad/truncated.json", "output": "%3/dress.glb"}]})")
+                             .arg(kSamples, kMarkers, dir.path());
+    jobs.write(json.toUtf8());
+    jobs.close();
+    const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", jobs.fileName(), "--quiet"});
+    QCOMPARE(r.code, 2);
+    QVERIFY(QFileInfo::exists(dir.filePath("robe.glb")));
+    QVERIFY(!QFileInfo::exists(dir.filePath("dress.glb")));
+    QVERIFY(r.out.contains("1 of 2 jobs succeeded"));
+}
+
+void TestCliTransfer::usageAndInputErrors() {
+    QCOMPARE(cli({"transfer"}).code, 64);
+    QCOMPARE(cli({"transfer", "--source", "a.gltf", "--target", "b.obj", "-o", "c.glb"}).code, 64);  // no markers
+    QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
+                  kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--max-influences", "9"})
+                 .code,
+             64);
+    const Run solver = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
+                            "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--solver", "simplex"});
+    QCOMPARE(solver.code, 2);
+    QVERIFY(solver.err.contains("simplex"));
+    QCOMPARE(cli({"evaluate", "--result", "x.glb"}).code, 64);
+    const Run staticRef = cli({"evaluate", "--result", kSamples + "/f_dress.gltf", "--reference", kSamples + "/f_dress.obj"});
+    QCOMPARE(staticRef.code, 2);
+    QVERIFY(staticRef.err.contains("not rigged"));
+}
+
+QTEST_GUILESS_MAIN(TestCliTransfer)
+#include "test_cli_transfer.moc"
