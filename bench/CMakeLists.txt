@@ -1,3 +1,10 @@
 add_executable(rigtransfer-make-sample-markers make_sample_markers.cpp)
 target_link_libraries(rigtransfer-make-sample-markers PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-make-sample-markers)
+
+add_executable(rigtransfer-bench-corr bench_correspondence.cpp)
+target_link_libraries(rigtransfer-bench-corr PRIVATE rigtransfer_core)
+target_compile_definitions(rigtransfer-bench-corr PRIVATE
+  RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples"
+  RT_BENCH_MARKERS="${PROJECT_SOURCE_DIR}/tests/data/markers")
+rt_warnings(rigtransfer-bench-corr)

@@ -22,6 +22,7 @@ using Tree = CGAL::AABB_tree<Traits>;
 struct ClosestPointTree::Impl {
     std::vector<Triangle> triangles;
     std::vector<int> faceOf;  // triangle → mesh face
+    std::vector<int> triangleOf;  // mesh face → triangle or -1
     Tree tree;
     TriMesh mesh;
 };
@@ -35,11 +36,13 @@ void ClosestPointTree::build(const TriMesh& mesh) {
     m_impl = std::make_unique<Impl>();
     m_impl->mesh = mesh;
     m_impl->triangles.reserve(mesh.faceCount());
+    m_impl->triangleOf.assign(mesh.faceCount(), -1);
     for (int f = 0; f < mesh.faceCount(); ++f) {
         const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
         // Zero-area faces make CGAL's projection degenerate; their neighbours cover the same points.
         if ((b - a).cross(c - a).squaredNorm() <= 0.0) continue;
         m_impl->triangles.emplace_back(Point(a.x(), a.y(), a.z()), Point(b.x(), b.y(), b.z()), Point(c.x(), c.y(), c.z()));
+        m_impl->triangleOf[f] = static_cast<int>(m_impl->faceOf.size());
         m_impl->faceOf.push_back(f);
     }
     if (m_impl->triangles.empty()) return;
@@ -50,13 +53,26 @@ void ClosestPointTree::build(const TriMesh& mesh) {
 
 bool ClosestPointTree::isEmpty() const { return m_impl->triangles.empty(); }
 
-ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p) const {
+ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p) const { return closest(p, -1); }
+
+ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p, int hintFace) const {
     Hit hit;
     if (isEmpty()) {
         hit.squaredDistance = std::numeric_limits<double>::infinity();
         return hit;
     }
-    const auto [q, it] = m_impl->tree.closest_point_and_primitive(Point(p.x(), p.y(), p.z()));
+    const Point query(p.x(), p.y(), p.z());
+    const int hintTri = hintFace >= 0 && hintFace < static_cast<int>(m_impl->triangleOf.size()) ? m_impl->triangleOf[hintFace] : -1;
+    Tree::Point_and_primitive_id found;
+    if (hintTri >= 0) {
+        // The hint only bounds the search: any point of a primitive is a valid start.
+        const Iterator it = m_impl->triangles.cbegin() + hintTri;
+        found = m_impl->tree.closest_point_and_primitive(query, Tree::Point_and_primitive_id(it->vertex(0), it));
+    } else {
+        found = m_impl->tree.closest_point_and_primitive(query);
+    }
+    const auto& q = found.first;
+    const auto& it = found.second;
     const int f = m_impl->faceOf[it - m_impl->triangles.cbegin()];
     const TriMesh& m = m_impl->mesh;
     const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));

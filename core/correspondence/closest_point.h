@@ -24,6 +24,8 @@ public:
     void build(const TriMesh& mesh);
     /// Closest point of the surface to `p`. \pre build() was called.
     Hit closest(const Eigen::Vector3d& p) const;
+    /// Same, with a face expected to be near the answer (e.g. last round's); speeds up the search.
+    Hit closest(const Eigen::Vector3d& p, int hintFace) const;
     bool isEmpty() const;
 
 private:

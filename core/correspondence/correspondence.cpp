@@ -202,6 +202,7 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
     const double invNs = 1.0 / std::max<size_t>(samples.size(), 1);
     double energy = 0;
     bool warnedUnconverged = false;
+    std::vector<int> hint(rest.rows(), -1);  // last round's closest face per sample
     for (int r = 0; r < stage.rounds; ++r) {
         const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
         FitProblem fp;
@@ -213,7 +214,8 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
         fp.terms.reserve(samples.size() + markers.pairs.size());
         for (int j : samples) {
             const Eigen::Vector3d y = current.V.row(j);
-            const auto hit = target.tree.closest(y);
+            const auto hit = target.tree.closest(y, hint[j]);
+            hint[j] = hit.point.face;
             if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
             const auto f = target.mesh.F.row(hit.point.face);
             Eigen::Vector3d nt = hit.point.bary[0] * target.normals.row(f[0]) + hit.point.bary[1] * target.normals.row(f[1]) +
