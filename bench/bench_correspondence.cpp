@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -96,6 +97,9 @@ Row measure(const std::string& samples, const std::string& markers, const Level&
     };
     rt::CorrespondenceParams params;
     params.solver = solver;
+    if (const char* e = std::getenv("RT_BENCH_SAMPLES_N")) params.maxSamples = std::atoi(e);
+    if (const char* e = std::getenv("RT_BENCH_NODES")) params.reducedNodes = std::atoi(e);
+    if (const char* e = std::getenv("RT_BENCH_ROUNDS")) params.fairingRounds = std::atoi(e);
     const rt::CorrespondenceResult r = rt::computeCorrespondence(s, t, m, params, rt::Progress(sink));
     const auto end = Clock::now();
     if (slot) *slot += std::chrono::duration<double>(end - mark).count();
@@ -121,11 +125,12 @@ int main(int argc, char** argv) {
         samples = pos[0];
         markers = pos[1];
     }
-    const std::vector<Level> levels = {{"2k", 0, 1}, {"25k", 2, 1}, {"100k", 2, 2}, {"250k", 2, 3}};
+    // 1:4 midpoint levels 1, 3, 4 of f_dress (1.9k, 30k, 119k) and level 3 + two 1:3 splits (266k).
+    const std::vector<Level> levels = {{"2k", 1, 0}, {"25k", 3, 0}, {"100k", 4, 0}, {"250k", 3, 2}};
     const std::vector<std::pair<rt::Solver, const char*>> solvers = {
         {rt::Solver::Cholesky, "cholesky"}, {rt::Solver::LBFGS, "lbfgs"}, {rt::Solver::ConjugateGradient, "cg"},
         {rt::Solver::LevenbergMarquardt, "lm"}};
-    std::printf("m_naked -> f_dress, default parameters (30 rounds, <= 1000 nodes, <= 8000 samples), 1 thread\n");
+    std::printf("m_naked -> f_dress, default parameters (30 rounds, per-vertex up to 5000 source vertices else 600 nodes, <= 2500 samples), 1 thread\n");
     std::printf("| target V | source V | solver   | candidates k=100 (s) | alignment (s) | fairing (s) | fitting (s) | correspondence (s) | total corr. (s) | peak RSS (MiB) | mean residual |\n");
     std::printf("|---------:|---------:|----------|------:|------:|------:|------:|------:|------:|------:|------:|\n");
     std::fflush(stdout);

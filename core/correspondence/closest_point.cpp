@@ -83,6 +83,42 @@ ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p, int hi
     return hit;
 }
 
+ClosestPointTree::Hit ClosestPointTree::closestWithin(const Eigen::Vector3d& p, double maxDistance, int hintFace) const {
+    Hit hit;
+    hit.squaredDistance = std::numeric_limits<double>::infinity();
+    if (isEmpty()) return hit;
+    const Point query(p.x(), p.y(), p.z());
+    // The search starts from the hint's distance: a hint face within range, else a sentinel point at
+    // exactly maxDistance (returned unchanged when nothing is closer).
+    const int hintTri = hintFace >= 0 && hintFace < static_cast<int>(m_impl->triangleOf.size()) ? m_impl->triangleOf[hintFace] : -1;
+    Point start(p.x() + maxDistance, p.y(), p.z());
+    Iterator startIt = m_impl->triangles.cbegin();
+    bool sentinel = true;
+    if (hintTri >= 0) {
+        const Triangle& t = m_impl->triangles[hintTri];
+        const auto toE = [](const Point& q) { return Eigen::Vector3d(q.x(), q.y(), q.z()); };
+        const Eigen::Vector3d a = toE(t.vertex(0)), b = toE(t.vertex(1)), c = toE(t.vertex(2));
+        const Eigen::Vector3d bc = closestBarycentric(a, b, c, p);
+        const Eigen::Vector3d q = bc[0] * a + bc[1] * b + bc[2] * c;
+        if ((q - p).norm() < maxDistance) {
+            start = Point(q.x(), q.y(), q.z());
+            startIt = m_impl->triangles.cbegin() + hintTri;
+            sentinel = false;
+        }
+    }
+    const auto found = m_impl->tree.closest_point_and_primitive(query, Tree::Point_and_primitive_id(start, startIt));
+    if (sentinel && found.first == start) return hit;
+    const int f = m_impl->faceOf[found.second - m_impl->triangles.cbegin()];
+    const TriMesh& m = m_impl->mesh;
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    hit.point.face = f;
+    hit.point.bary = closestBarycentric(a, b, c, p);
+    hit.position = hit.point.bary[0] * a + hit.point.bary[1] * b + hit.point.bary[2] * c;
+    hit.squaredDistance = (hit.position - p).squaredNorm();
+    if (hit.squaredDistance > maxDistance * maxDistance) hit.squaredDistance = std::numeric_limits<double>::infinity();
+    return hit;
+}
+
 Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                                    const Eigen::Vector3d& p) {
     // Ericson, Real-Time Collision Detection, 5.1.5: region tests, robust for skinny triangles.

@@ -26,6 +26,9 @@ public:
     Hit closest(const Eigen::Vector3d& p) const;
     /// Same, with a face expected to be near the answer (e.g. last round's); speeds up the search.
     Hit closest(const Eigen::Vector3d& p, int hintFace) const;
+    /// Closest point within `maxDistance` of `p` (squaredDistance = infinity when there is none);
+    /// much faster than closest() for points far from the surface.
+    Hit closestWithin(const Eigen::Vector3d& p, double maxDistance, int hintFace = -1) const;
     bool isEmpty() const;
 
 private:

@@ -20,8 +20,9 @@ struct CorrespondenceParams {
     double stiffnessEnd = 1e-3;     ///< ... decreasing geometrically to this in the last round
     double maxDistance = 0.1;       ///< closest-point pairs farther apart are rejected
     double maxNormalAngle = 60.0;   ///< degrees; pairs whose normals disagree more are rejected
-    int maxNodes = 1000;            ///< deformation nodes: every vertex up to this count, else geodesic P-center nodes
-    int maxSamples = 8000;          ///< source vertices used as closest-point data terms per round
+    int maxNodes = 5000;            ///< sources up to this many vertices deform per vertex (sparse, exact) ...
+    int reducedNodes = 600;         ///< ... larger ones through this many geodesic P-center nodes (smooth blend)
+    int maxSamples = 2500;          ///< source vertices used as closest-point data terms per round
 };
 
 struct CorrespondenceResult {

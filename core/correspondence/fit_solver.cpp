@@ -5,6 +5,7 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -26,38 +27,111 @@ Eigen::Matrix3d termMatrix(const FitTerm& t) {
     return t.wPlane * t.normal * t.normal.transpose() + t.wPoint * Eigen::Matrix3d::Identity();
 }
 
-Quadratic assemble(const FitProblem& p) {
-    const int n = 3 * p.nodes;
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(p.terms.size() * 9 * 4 + p.edges.size() * 12 + n);
+}  // namespace
+
+// Block sparsity pattern of A (3×3 blocks per node pair), values refilled every round.
+struct FitCache::Impl {
+    int nodes = -1;
+    std::vector<int> colStart;  // per block column b: range in rowNode/blockBase
+    std::vector<int> rowNode;
+    std::vector<std::array<int, 3>> blockBase;  // value index of row 3a in columns 3b, 3b+1, 3b+2
     Quadratic q;
-    q.b = Eigen::VectorXd::Zero(n);
-    for (const FitTerm& t : p.terms) {
-        const Eigen::Matrix3d P = termMatrix(t);
-        const Eigen::Vector3d Po = P * t.offset;
-        q.c += t.offset.dot(Po);
-        for (int a = 0; a < t.count; ++a) {
-            q.b.segment<3>(3 * t.node[a]) -= t.weight[a] * Po;
-            for (int bb = 0; bb < t.count; ++bb) {
-                const double w = t.weight[a] * t.weight[bb];
-                for (int i = 0; i < 3; ++i)
-                    for (int j = 0; j < 3; ++j)
-                        if (P(i, j) != 0.0) trip.emplace_back(3 * t.node[a] + i, 3 * t.node[bb] + j, w * P(i, j));
+    Eigen::SimplicialLDLT<SpMat> ldlt;
+    bool analyzed = false;
+
+    int find(int a, int b) const {
+        const auto first = rowNode.begin() + colStart[b], last = rowNode.begin() + colStart[b + 1];
+        const auto it = std::lower_bound(first, last, a);
+        return it != last && *it == a ? static_cast<int>(it - rowNode.begin()) : -1;
+    }
+
+    void buildPattern(const FitProblem& p) {
+        nodes = p.nodes;
+        analyzed = false;
+        std::vector<std::vector<int>> rows(p.nodes);
+        for (int a = 0; a < p.nodes; ++a) rows[a].push_back(a);
+        for (const FitTerm& t : p.terms)
+            for (int a = 0; a < t.count; ++a)
+                for (int b = 0; b < t.count; ++b) rows[t.node[b]].push_back(t.node[a]);
+        for (const auto& [a, b] : p.edges) {
+            rows[b].push_back(a);
+            rows[a].push_back(b);
+        }
+        colStart.assign(p.nodes + 1, 0);
+        rowNode.clear();
+        for (int b = 0; b < p.nodes; ++b) {
+            auto& r = rows[b];
+            std::sort(r.begin(), r.end());
+            r.erase(std::unique(r.begin(), r.end()), r.end());
+            rowNode.insert(rowNode.end(), r.begin(), r.end());
+            colStart[b + 1] = static_cast<int>(rowNode.size());
+        }
+        const int n = 3 * p.nodes;
+        SpMat& A = q.A;
+        A.resize(n, n);
+        A.reserve(Eigen::VectorXi::Constant(n, 0));
+        std::vector<int> outer(n + 1, 0);
+        for (int b = 0; b < p.nodes; ++b)
+            for (int j = 0; j < 3; ++j) outer[3 * b + j + 1] = outer[3 * b + j] + 3 * (colStart[b + 1] - colStart[b]);
+        std::vector<int> inner(outer[n]);
+        blockBase.assign(rowNode.size(), {0, 0, 0});
+        for (int b = 0; b < p.nodes; ++b)
+            for (int j = 0; j < 3; ++j) {
+                int at = outer[3 * b + j];
+                for (int k = colStart[b]; k < colStart[b + 1]; ++k) {
+                    blockBase[k][j] = at;
+                    for (int i = 0; i < 3; ++i) inner[at++] = 3 * rowNode[k] + i;
+                }
+            }
+        A = Eigen::Map<const SpMat>(n, n, outer[n], outer.data(), inner.data(), std::vector<double>(outer[n], 0.0).data());
+        A.makeCompressed();
+    }
+
+    bool covers(const FitProblem& p) const {
+        if (nodes != p.nodes) return false;
+        for (const FitTerm& t : p.terms)
+            for (int a = 0; a < t.count; ++a)
+                for (int b = 0; b < t.count; ++b)
+                    if (find(t.node[a], t.node[b]) < 0) return false;
+        return true;
+    }
+
+    void fill(const FitProblem& p) {
+        if (!covers(p)) buildPattern(p);
+        double* val = q.A.valuePtr();
+        std::fill(val, val + q.A.nonZeros(), 0.0);
+        q.b = Eigen::VectorXd::Zero(3 * p.nodes);
+        q.c = 0;
+        auto add = [&](int a, int b, const Eigen::Matrix3d& M) {
+            const int k = find(a, b);
+            for (int j = 0; j < 3; ++j)
+                for (int i = 0; i < 3; ++i) val[blockBase[k][j] + i] += M(i, j);
+        };
+        for (const FitTerm& t : p.terms) {
+            const Eigen::Matrix3d P = termMatrix(t);
+            const Eigen::Vector3d Po = P * t.offset;
+            q.c += t.offset.dot(Po);
+            for (int a = 0; a < t.count; ++a) {
+                q.b.segment<3>(3 * t.node[a]) -= t.weight[a] * Po;
+                for (int b = 0; b < t.count; ++b) add(t.node[a], t.node[b], t.weight[a] * t.weight[b] * P);
             }
         }
-    }
-    for (const auto& [a, b] : p.edges)
-        for (int k = 0; k < 3; ++k) {
-            trip.emplace_back(3 * a + k, 3 * a + k, p.stiffness);
-            trip.emplace_back(3 * b + k, 3 * b + k, p.stiffness);
-            trip.emplace_back(3 * a + k, 3 * b + k, -p.stiffness);
-            trip.emplace_back(3 * b + k, 3 * a + k, -p.stiffness);
+        const Eigen::Matrix3d S = p.stiffness * Eigen::Matrix3d::Identity();
+        for (const auto& [a, b] : p.edges) {
+            add(a, a, S);
+            add(b, b, S);
+            add(a, b, -S);
+            add(b, a, -S);
         }
-    for (int i = 0; i < n; ++i) trip.emplace_back(i, i, p.ridge);
-    q.A.resize(n, n);
-    q.A.setFromTriplets(trip.begin(), trip.end());
-    return q;
-}
+        const Eigen::Matrix3d Rg = p.ridge * Eigen::Matrix3d::Identity();
+        for (int a = 0; a < p.nodes; ++a) add(a, a, Rg);
+    }
+};
+
+FitCache::FitCache() : impl(std::make_unique<Impl>()) {}
+FitCache::~FitCache() = default;
+
+namespace {
 
 void checkFinite(const Eigen::VectorXd& U, Solver s) {
     if (!U.allFinite()) throw SolverError(std::string("correspondence fitting (") + solverName(s) + ") produced non-finite values");
@@ -93,8 +167,10 @@ private:
     const Progress& m_p;
 };
 
-FitSolveStats solveFirstOrder(const FitProblem& p, Solver solver, Eigen::VectorXd& U, const Progress& progress) {
-    const Quadratic q = assemble(p);
+FitSolveStats solveFirstOrder(const FitProblem& p, Solver solver, Eigen::VectorXd& U, const Progress& progress,
+                              FitCache::Impl& cache) {
+    cache.fill(p);
+    const Quadratic& q = cache.q;
     Eigen::VectorXd scale(q.A.rows());
     const Eigen::VectorXd d = q.A.diagonal();
     for (Eigen::Index i = 0; i < d.size(); ++i) scale[i] = d[i] > 0 ? 1.0 / std::sqrt(d[i]) : 1.0;
@@ -276,18 +352,25 @@ double fitEnergy(const FitProblem& p, const Eigen::VectorXd& U) {
     return e + p.ridge * U.squaredNorm();
 }
 
-FitSolveStats solveFit(const FitProblem& p, Solver solver, Eigen::VectorXd& U, const Progress& progress) {
+FitSolveStats solveFit(const FitProblem& p, Solver solver, Eigen::VectorXd& U, const Progress& progress,
+                       FitCache* cache) {
+    FitCache local;
+    FitCache::Impl& c = cache ? *cache->impl : *local.impl;
     // Ceres logs every nonlinear-CG restart through glog; those are expected here, not warnings for the user.
     if (FLAGS_minloglevel < google::GLOG_ERROR) FLAGS_minloglevel = google::GLOG_ERROR;
     if (U.size() != 3 * p.nodes) U = Eigen::VectorXd::Zero(3 * p.nodes);
     if (p.nodes == 0) return {};
     switch (solver) {
         case Solver::Cholesky: {
-            const Quadratic q = assemble(p);
-            Eigen::SimplicialLDLT<SpMat> ldlt(q.A);
-            if (ldlt.info() != Eigen::Success) throw SolverError("correspondence fitting (cholesky): factorisation failed");
-            U = ldlt.solve(q.b);
-            if (ldlt.info() != Eigen::Success) throw SolverError("correspondence fitting (cholesky): solve failed");
+            c.fill(p);
+            if (!c.analyzed) {
+                c.ldlt.analyzePattern(c.q.A);
+                c.analyzed = true;
+            }
+            c.ldlt.factorize(c.q.A);
+            if (c.ldlt.info() != Eigen::Success) throw SolverError("correspondence fitting (cholesky): factorisation failed");
+            U = c.ldlt.solve(c.q.b);
+            if (c.ldlt.info() != Eigen::Success) throw SolverError("correspondence fitting (cholesky): solve failed");
             checkFinite(U, solver);
             FitSolveStats st;
             st.iterations = 1;
@@ -295,7 +378,7 @@ FitSolveStats solveFit(const FitProblem& p, Solver solver, Eigen::VectorXd& U, c
             return st;
         }
         case Solver::LBFGS:
-        case Solver::ConjugateGradient: return solveFirstOrder(p, solver, U, progress);
+        case Solver::ConjugateGradient: return solveFirstOrder(p, solver, U, progress, c);
         case Solver::LevenbergMarquardt: return solveLM(p, U, progress);
     }
     return {};

@@ -3,6 +3,7 @@
 // (internal to the correspondence module; Ceres stays in fit_solver.cpp).
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,9 +42,19 @@ struct FitSolveStats {
 
 double fitEnergy(const FitProblem& problem, const Eigen::VectorXd& U);
 
+/// Reusable state across the rounds of one stage (sparsity pattern, symbolic factorisation).
+class FitCache {
+public:
+    FitCache();
+    ~FitCache();
+    struct Impl;
+    std::unique_ptr<Impl> impl;
+};
+
 /// Minimises `problem` with `solver`, starting from (and writing to) U (3·nodes).
 /// \throws SolverError when the solver genuinely fails (non-finite, numerical breakdown), Cancelled.
-FitSolveStats solveFit(const FitProblem& problem, Solver solver, Eigen::VectorXd& U, const Progress& progress = {});
+FitSolveStats solveFit(const FitProblem& problem, Solver solver, Eigen::VectorXd& U, const Progress& progress = {},
+                       FitCache* cache = nullptr);
 
 const char* solverName(Solver solver);
 

@@ -110,7 +110,8 @@ void TestCorrespondence::knownDeformationLargeReducedModel() {
     k.target = t;
     for (MarkerPair& p : k.markers.pairs) p.targetPosition = k.target.V.row(p.target).transpose();
     CorrespondenceParams params;
-    params.maxNodes = 1000;
+    params.maxNodes = 1000;  // the 1691-vertex source goes through 1000 P-center nodes
+    params.reducedNodes = 1000;
     const CorrespondenceResult r = computeCorrespondence(k.source, k.target, k.markers, params);
     QCOMPARE(r.nodes, 1000);
     const MapError e = knownError(k, r);
