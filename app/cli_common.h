@@ -40,12 +40,9 @@ struct Command {
 const std::vector<Command>& commands();
 
 int runInspect(const Args& args);
-<<<<<<< HEAD
 int runTransfer(const Args& args);
 int runEvaluate(const Args& args);
-=======
 int runCandidates(const Args& args);
 int runCorrespond(const Args& args);
->>>>>>> corr
 
 }  // namespace rt::cli
