@@ -8,3 +8,10 @@ target_compile_definitions(rigtransfer-bench-corr PRIVATE
   RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples"
   RT_BENCH_MARKERS="${PROJECT_SOURCE_DIR}/tests/data/markers")
 rt_warnings(rigtransfer-bench-corr)
+
+add_executable(rigtransfer-bench-transfer bench_transfer.cpp)
+target_link_libraries(rigtransfer-bench-transfer PRIVATE rigtransfer_core)
+target_compile_definitions(rigtransfer-bench-transfer PRIVATE
+  RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples"
+  RT_BENCH_MARKERS="${PROJECT_SOURCE_DIR}/tests/data/markers")
+rt_warnings(rigtransfer-bench-transfer)
