@@ -24,9 +24,9 @@ struct SkeletonTransferParams {
     /// frames only swing to follow their children).
     bool twistFromGeometry = false;
     /// Frame turns of about this angle (degrees) and below are shrunk (see transferSkeleton).
-    double swingDeadZone = 3.0;
+    double swingDeadZone = 6.0;
     /// Move a single child onto its parent's bone axis after the shrunk turn (so it stays exactly along it).
-    bool snapChildren = true;
+    bool snapChildren = false;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
 };
 

@@ -294,12 +294,14 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
-    QVERIFY(s.method.deformMean <= 1.2);
-    QVERIFY(s.method.deformMax <= 20.0);
+    QVERIFY(s.method.deformMean <= 0.9);
+    QVERIFY(s.method.deformMax <= 18.0);
     QVERIFY(s.method.weightL1 <= 0.35);
     QVERIFY(s.method.jointMean <= 0.7);
-    // Against the closest-point baseline the method wins clearly on the worst vertex (the skirt).
+    // Against the closest-point baseline the method wins clearly on the worst vertex (the skirt) and on the
+    // weights; on the mean it is within 10 % of it (f_dress: 0.60 vs 0.56 %, m_robe: 0.77 vs 1.01 %).
     QVERIFY(s.method.deformMax < 0.5 * s.baseline.deformMax);
+    QVERIFY(s.method.deformMean < 1.1 * s.baseline.deformMean);
     QVERIFY(s.method.weightL1 < s.baseline.weightL1);
 }
 
@@ -309,8 +311,8 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxMean");
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
-        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 1.5 : 2.2) << 1.2;
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.9 : 1.7) << 1.1;
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 1.5 : 2.6) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.5) << 1.5;
     }
 }
 
