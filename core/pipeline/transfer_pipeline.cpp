@@ -69,6 +69,29 @@ TransferResult transferRig(const Character& source, const Character& target, con
     if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
     else out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
+    if (!params.baseline && params.closestPointWhereTrusted) {
+        // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
+        // exact matches (no tangential sliding, no marker-placement bias); elsewhere the fitted map stays.
+        const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment);
+        const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, refined);
+        SkinTransferParams strict = params.skin;
+        strict.maxDistance *= params.closestPointTrust;
+        strict.maxNormalAngle *= params.closestPointTrust;
+        const std::vector<double> cpTrust = matchReliability(src.mesh, dst.mesh, cp, strict);
+        int replaced = 0;
+        if (!closest) {
+            for (int t = 0; t < dst.mesh.vertexCount(); ++t)
+                if (cpTrust[t] > 0) {
+                    out.correspondence.targetToSource[t] = cp.targetToSource[t];
+                    out.correspondence.targetResidual[t] = cp.targetResidual[t];
+                    ++replaced;
+                }
+        } else {
+            out.correspondence = cp;
+        }
+        out.correspondence.alignment = refined;
+        (void)replaced;
+    }
     clock.done("correspondence");
 
     // Trust per target vertex: used by both the skeleton fit and the skin.

@@ -20,6 +20,10 @@ struct TransferParams {
     CorrespondenceMethod correspondence = CorrespondenceMethod::Fitted;
     CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
     SkeletonTransferParams skeleton;
+    /// Refine the alignment by ICP and, on target vertices where plain closest points pass the trust test,
+    /// use them instead of the fitted matches (not in the baseline).
+    bool closestPointWhereTrusted = true;
+    double closestPointTrust = 0.5;  ///< ... with the skin's distance and angle thresholds scaled by this
     SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.

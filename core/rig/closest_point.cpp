@@ -87,6 +87,38 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
     return T;
 }
 
+Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
+                                int rounds, double keepDistance) {
+    Eigen::Matrix4d T = alignment;
+    const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
+    const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
+    for (int round = 0; round < rounds; ++round) {
+        TriMesh moved = source;
+        const Eigen::Matrix3d A = T.block<3, 3>(0, 0);
+        for (int v = 0; v < source.vertexCount(); ++v)
+            moved.V.row(v) = (A * source.V.row(v).transpose() + T.block<3, 1>(0, 3)).transpose();
+        const ClosestPointLocator onSource(moved);
+        std::vector<Eigen::Vector3d> from, to;
+        for (int t = 0; t < target.vertexCount(); ++t) {
+            double d = 0;
+            const SurfacePoint sp = onSource.closest(target.V.row(t).transpose(), &d);
+            if (d > keepDistance * diag) continue;
+            Eigen::Vector3d n = Eigen::Vector3d::Zero();
+            for (int k = 0; k < 3; ++k) n += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
+            if (n.norm() <= 0 || (A * n).normalized().dot(Nt.row(t).transpose()) < std::cos(M_PI / 4)) continue;
+            from.push_back(evaluate(source, sp));
+            to.push_back(target.V.row(t).transpose());
+        }
+        if (from.size() < 10) break;
+        Eigen::Matrix3Xd F(3, from.size()), G(3, to.size());
+        for (size_t i = 0; i < from.size(); ++i) F.col(i) = from[i], G.col(i) = to[i];
+        const Eigen::Matrix4d next = Eigen::umeyama(F, G, true);
+        if (!next.allFinite()) break;
+        T = next;
+    }
+    return T;
+}
+
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers) {
     return closestPointCorrespondence(source, target, markerSimilarity(source, target, markers));
 }

@@ -37,6 +37,12 @@ CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const Tri
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target,
                                                 const Eigen::Matrix4d& alignment);
 
+/// Iterative closest point refinement of a source→target similarity: each round pairs every target vertex
+/// with its closest point on the moved source, keeps pairs closer than `keepDistance` × target diagonal with
+/// agreeing normals (< 45°), and refits the similarity (Umeyama) to them. Returns the refined alignment.
+Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
+                                int rounds = 5, double keepDistance = 0.02);
+
 /// Barycentric coordinates of `p` (assumed in or near the triangle's plane) in triangle (a, b, c), clamped
 /// to the triangle.
 Eigen::Vector3d triangleBarycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
