@@ -5,6 +5,7 @@
 // Each measurement runs in a forked child so its peak RSS (VmHWM) is its own.
 //
 // usage: rigtransfer-bench-corr [SAMPLES_DIR MARKERS_DIR] [--quick]
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -64,7 +65,14 @@ struct Row {
     int sourceV = 0, targetV = 0;
     double candidates = 0, alignment = 0, fairing = 0, fitting = 0, correspondence = 0, total = 0, peak = 0;
     double meanResidual = 0;
+    double cpu = 0;  // user+sys seconds of the correspondence run
 };
+
+double cpuSeconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 Row measure(const std::string& samples, const std::string& markers, const Level& level, rt::Solver solver,
             bool withCandidates) {
@@ -83,6 +91,7 @@ Row measure(const std::string& samples, const std::string& markers, const Level&
         row.candidates = std::chrono::duration<double>(Clock::now() - c0).count();
     }
     std::string step;
+    const double cpu0 = cpuSeconds();
     auto mark = Clock::now();
     const auto start = mark;
     double* slot = nullptr;
@@ -104,6 +113,7 @@ Row measure(const std::string& samples, const std::string& markers, const Level&
     const auto end = Clock::now();
     if (slot) *slot += std::chrono::duration<double>(end - mark).count();
     row.total = std::chrono::duration<double>(end - start).count();
+    row.cpu = cpuSeconds() - cpu0;
     for (double d : r.targetResidual) row.meanResidual += d;
     row.meanResidual /= r.targetResidual.size();
     row.peak = peakMiB();
@@ -130,9 +140,12 @@ int main(int argc, char** argv) {
     const std::vector<std::pair<rt::Solver, const char*>> solvers = {
         {rt::Solver::Cholesky, "cholesky"}, {rt::Solver::LBFGS, "lbfgs"}, {rt::Solver::ConjugateGradient, "cg"},
         {rt::Solver::LevenbergMarquardt, "lm"}};
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) < 0) load[0] = -1;
+    std::printf("load average at start: %.2f (2-core machine; wall times grow with other load, CPU times less so)\n", load[0]);
     std::printf("m_naked -> f_dress, default parameters (30 rounds, per-vertex up to 5000 source vertices else 600 nodes, <= 2500 samples), 1 thread\n");
-    std::printf("| target V | source V | solver   | candidates k=100 (s) | alignment (s) | fairing (s) | fitting (s) | correspondence (s) | total corr. (s) | peak RSS (MiB) | mean residual |\n");
-    std::printf("|---------:|---------:|----------|------:|------:|------:|------:|------:|------:|------:|------:|\n");
+    std::printf("| target V | source V | solver   | candidates k=100 (s) | alignment (s) | fairing (s) | fitting (s) | correspondence (s) | total corr. wall (s) | total corr. CPU (s) | peak RSS (MiB) | mean residual |\n");
+    std::printf("|---------:|---------:|----------|------:|------:|------:|------:|------:|------:|------:|------:|------:|\n");
     std::fflush(stdout);
     for (size_t li = 0; li < levels.size(); ++li) {
         if (quick && li > 1) break;
@@ -166,9 +179,9 @@ int main(int argc, char** argv) {
             }
             char cand[32] = "";
             if (si == 0) std::snprintf(cand, sizeof cand, "%.3f", row.candidates);
-            std::printf("| %d | %d | %-8s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.4f |\n", row.targetV,
+            std::printf("| %d | %d | %-8s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.4f |\n", row.targetV,
                         row.sourceV, solvers[si].second, cand, row.alignment, row.fairing, row.fitting,
-                        row.correspondence, row.total, row.peak, row.meanResidual);
+                        row.correspondence, row.total, row.cpu, row.peak, row.meanResidual);
             std::fflush(stdout);
         }
     }

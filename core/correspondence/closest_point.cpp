@@ -48,7 +48,7 @@ void ClosestPointTree::build(const TriMesh& mesh) {
     if (m_impl->triangles.empty()) return;
     m_impl->tree.insert(m_impl->triangles.begin(), m_impl->triangles.end());
     m_impl->tree.build();
-    m_impl->tree.accelerate_distance_queries();
+    // The KD-tree behind unhinted queries is built lazily (on the first such query).
 }
 
 bool ClosestPointTree::isEmpty() const { return m_impl->triangles.empty(); }

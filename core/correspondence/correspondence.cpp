@@ -216,6 +216,22 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
     double energy = 0;
     bool warnedUnconverged = false;
     std::vector<int> hint(rest.rows(), -1);  // last round's closest face per sample
+    // Only the samples and their 1-rings are evaluated per round (not the whole, possibly huge, mesh).
+    std::vector<std::vector<int>> facesOf(rest.rows());
+    {
+        std::vector<char> isSample(rest.rows(), 0);
+        for (int j : samples) isSample[j] = 1;
+        for (Eigen::Index f = 0; f < sourceF.rows(); ++f)
+            for (int k = 0; k < 3; ++k)
+                if (isSample[sourceF(f, k)]) facesOf[sourceF(f, k)].push_back(static_cast<int>(f));
+    }
+    std::vector<int> ring;
+    for (int j : samples)
+        for (int f : facesOf[j])
+            for (int k = 0; k < 3; ++k) ring.push_back(sourceF(f, k));
+    std::sort(ring.begin(), ring.end());
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    Eigen::MatrixX3d Y = rest;
     FitCache cache;                          // sparsity pattern and symbolic factorisation, reused
     for (int r = 0; r < stage.rounds; ++r) {
         const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
@@ -223,11 +239,19 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
         fp.nodes = emb.nodes;
         fp.edges = emb.edges;
         fp.stiffness = stage.stiffnessStart * std::pow(stage.stiffnessEnd / stage.stiffnessStart, s);
-        const TriMesh current{deformed(rest, emb, U), sourceF};
-        const Eigen::MatrixX3d Ns = vertexNormals(current);
+        for (int i : ring) {
+            Y.row(i) = rest.row(i);
+            for (int a = 0; a < emb.count[i]; ++a) Y.row(i) += emb.weight[i][a] * U.segment<3>(3 * emb.node[i][a]).transpose();
+        }
         fp.terms.reserve(samples.size() + markers.pairs.size());
         for (int j : samples) {
-            const Eigen::Vector3d y = current.V.row(j);
+            const Eigen::Vector3d y = Y.row(j);
+            Eigen::Vector3d ns = Eigen::Vector3d::Zero();
+            for (int f : facesOf[j]) {
+                const Eigen::Vector3d a = Y.row(sourceF(f, 0)), b = Y.row(sourceF(f, 1)), c = Y.row(sourceF(f, 2));
+                ns += (b - a).cross(c - a);
+            }
+            if (ns.squaredNorm() > 0) ns.normalize();
             const auto hit = target.tree.closestWithin(y, params.maxDistance, hint[j]);
             hint[j] = hit.point.face;
             if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
@@ -236,7 +260,7 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
                                  hit.point.bary[2] * target.normals.row(f[2]);
             if (nt.squaredNorm() <= 0) continue;
             nt.normalize();
-            if (Ns.row(j).dot(nt) < cosMax) continue;
+            if (ns.dot(nt) < cosMax) continue;
             FitTerm t;
             t.count = emb.count[j];
             t.node = emb.node[j];
@@ -388,9 +412,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         result.sourceOnTarget.resize(Y.rows());
         for (Eigen::Index i = 0; i < Y.rows(); ++i) {
             result.fittedSource[i] = Y.row(i).transpose() * diag + centre.transpose();
-            auto hit = orig.tree.closestWithin(Y.row(i).transpose(), 0.02);
-            if (!std::isfinite(hit.squaredDistance)) hit = orig.tree.closest(Y.row(i).transpose());
-            result.sourceOnTarget[i] = hit.position * diag + centre.transpose();
+            result.sourceOnTarget[i] = orig.tree.closest(Y.row(i).transpose()).position * diag + centre.transpose();
         }
         outP.update(0.3, "correspondence");
         for (int m = 0; m < markers.size(); ++m)
@@ -401,9 +423,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         result.targetToSource.resize(target.vertexCount());
         result.targetResidual.resize(target.vertexCount());
         for (int v = 0; v < target.vertexCount(); ++v) {
-            // Most target vertices lie on the fitted source: a bounded search first, the full one if needed.
-            auto hit = fitted.closestWithin(Vt.row(v).transpose(), 0.02);
-            if (!std::isfinite(hit.squaredDistance)) hit = fitted.closest(Vt.row(v).transpose());
+            const auto hit = fitted.closest(Vt.row(v).transpose());
             result.targetToSource[v] = hit.point;
             result.targetResidual[v] = std::sqrt(hit.squaredDistance);
             if ((v & 4095) == 4095) outP.update(0.5 + 0.5 * v / target.vertexCount(), "correspondence");
