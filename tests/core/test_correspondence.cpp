@@ -82,6 +82,7 @@ private slots:
     void samples();
     void solversAgree();
     void robustToDuplicatesAndDegenerateFaces();
+    void robustToHolesAndOpenBoundaries();
     void inconsistentMarkerIsReported();
     void rejectsBadInput();
     void cancels();
@@ -221,6 +222,47 @@ void TestCorrespondence::robustToDuplicatesAndDegenerateFaces() {
     double mean = 0;
     for (int v = 0; v < n; ++v) mean += (evaluate(k.source, r.targetToSource[v]) - k.truth[v]).norm();
     mean /= n * boundingBoxDiagonal(k.source.V);
+    QVERIFY2(mean < 0.01, qPrintable(QString::number(mean)));
+}
+
+// Target with holes (faces removed on the belly and the back: open boundaries) and a source made of
+// two components (the mesh split at the waist by duplicating the waist vertices).
+void TestCorrespondence::robustToHolesAndOpenBoundaries() {
+    KnownPair k = makeKnownPair();
+    std::vector<int> keep;
+    for (int f = 0; f < k.target.faceCount(); ++f) {
+        const Eigen::Vector3d c = (k.truth[k.target.F(f, 0)] + k.truth[k.target.F(f, 1)] + k.truth[k.target.F(f, 2)]) / 3;
+        const bool belly = c.y() > 2.3 && c.y() < 2.5 && c.z() > 0.1 && std::abs(c.x()) < 0.15;
+        const bool back = c.y() > 2.6 && c.y() < 2.8 && c.z() < -0.1 && std::abs(c.x()) < 0.2;
+        if (!belly && !back) keep.push_back(f);
+    }
+    QVERIFY(int(keep.size()) < k.target.faceCount() - 10);
+    Eigen::MatrixX3i F(keep.size(), 3);
+    for (size_t i = 0; i < keep.size(); ++i) F.row(i) = k.target.F.row(keep[i]);
+    k.target.F = F;
+    // Split the source into two components: faces below the waist get their own copies of the vertices.
+    TriMesh s = k.source;
+    const int n = s.vertexCount();
+    s.V.conservativeResize(2 * n, 3);
+    s.V.bottomRows(n) = k.source.V;
+    for (int f = 0; f < s.faceCount(); ++f) {
+        const double y = (s.V(s.F(f, 0), 1) + s.V(s.F(f, 1), 1) + s.V(s.F(f, 2), 1)) / 3;
+        if (y < 2.0) s.F.row(f) = s.F.row(f).array() + n;
+    }
+    std::vector<int> comp;
+    QVERIFY(connectedComponents(s, comp) >= 2);
+    const TriMesh original = k.source;
+    k.source = s;
+    const CorrespondenceResult r = computeCorrespondence(k.source, k.target, k.markers);
+    double mean = 0;
+    int counted = 0;
+    for (int v = 0; v < k.target.vertexCount(); ++v) {
+        if (!r.targetToSource[v].isValid()) continue;
+        mean += (evaluate(k.source, r.targetToSource[v]) - k.truth[v]).norm();
+        ++counted;
+    }
+    mean /= counted * boundingBoxDiagonal(original.V);
+    qInfo("holes + two source components: mean error %.4f", mean);
     QVERIFY2(mean < 0.01, qPrintable(QString::number(mean)));
 }
 
