@@ -178,6 +178,7 @@ Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, int reducedNodes, co
 
 Eigen::MatrixX3d deformed(const Eigen::MatrixX3d& rest, const Embedding& e, const Eigen::VectorXd& U) {
     Eigen::MatrixX3d Y = rest;
+    std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
     for (Eigen::Index i = 0; i < rest.rows(); ++i)
         for (int a = 0; a < e.count[i]; ++a) Y.row(i) += e.weight[i][a] * U.segment<3>(3 * e.node[i][a]).transpose();
     return Y;
@@ -208,7 +209,7 @@ struct StageSettings {
 // Rounds of: closest points on the target (with rejection) → linearised energy → solve; stiffness
 // decreasing geometrically.
 double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, const Embedding& emb,
-                const std::vector<int>& samples, const FitTarget& target, const MarkerSet& markers,
+                const std::vector<int>& samples, const std::vector<int>& targetSamples, const FitTarget& target, const MarkerSet& markers,
                 const CorrespondenceParams& params, const StageSettings& stage, Eigen::VectorXd& U,
                 std::vector<std::string>& warnings, const Progress& progress) {
     const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
@@ -232,6 +233,7 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
     std::sort(ring.begin(), ring.end());
     ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
     Eigen::MatrixX3d Y = rest;
+    std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
     FitCache cache;                          // sparsity pattern and symbolic factorisation, reused
     for (int r = 0; r < stage.rounds; ++r) {
         const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
@@ -252,6 +254,7 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
                 ns += (b - a).cross(c - a);
             }
             if (ns.squaredNorm() > 0) ns.normalize();
+            sampleNormal[j] = ns;
             const auto hit = target.tree.closestWithin(y, params.maxDistance, hint[j]);
             hint[j] = hit.point.face;
             if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
@@ -270,6 +273,35 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
             t.wPlane = invNs;
             t.wPoint = 0.1 * invNs;
             fp.terms.push_back(t);
+        }
+        // Coverage (target → source): target samples pull the nearest source sample, so parts of the
+        // target without an obvious counterpart (a skirt between the legs) still get covered.
+        if (!targetSamples.empty() && params.coverageWeight > 0) {
+            const double wCover = params.coverageWeight / targetSamples.size();
+            for (int t : targetSamples) {
+                const Eigen::Vector3d q = target.mesh.V.row(t);
+                int best = -1;
+                double bestD = params.maxDistance * params.maxDistance;
+                for (int j : samples) {
+                    const double d = (Y.row(j).transpose() - q).squaredNorm();
+                    if (d < bestD) {
+                        bestD = d;
+                        best = j;
+                    }
+                }
+                if (best < 0) continue;
+                const Eigen::Vector3d nt = target.normals.row(t);
+                if (nt.squaredNorm() <= 0 || sampleNormal[best].dot(nt) < cosMax) continue;
+                FitTerm term;
+                term.count = emb.count[best];
+                term.node = emb.node[best];
+                term.weight = emb.weight[best];
+                term.offset = rest.row(best).transpose() - q;
+                term.normal = nt;
+                term.wPlane = wCover;
+                term.wPoint = 0.1 * wCover;
+                fp.terms.push_back(term);
+            }
         }
         for (size_t m = 0; m < markers.pairs.size(); ++m) {
             const int v = markers.pairs[m].source;
@@ -380,6 +412,24 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         }
     }
 
+    std::vector<int> targetSamples;
+    {
+        std::vector<char> onFace(target.vertexCount(), 0);
+        const Eigen::VectorXd A = faceAreas(target);
+        for (int f = 0; f < target.faceCount(); ++f)
+            if (A[f] > 0)
+                for (int k = 0; k < 3; ++k) onFace[target.F(f, k)] = 1;
+        for (int v = 0; v < target.vertexCount(); ++v)
+            if (onFace[v]) targetSamples.push_back(v);
+        const int cap = std::max(0, params.coverageSamples);
+        if (static_cast<int>(targetSamples.size()) > cap) {
+            std::mt19937 rng(11);
+            std::shuffle(targetSamples.begin(), targetSamples.end(), rng);
+            targetSamples.resize(cap);
+            std::sort(targetSamples.begin(), targetSamples.end());
+        }
+    }
+
     // 4. Fit the faired source onto the faired target, then bring the detail back: each source vertex
     //    moves to the same face/barycentrics on the original target, and a finishing stage fits there.
     const int roundsA = std::max(1, (2 * params.fairingRounds) / 3);
@@ -392,7 +442,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
     Eigen::VectorXd U = Eigen::VectorXd::Zero(3 * emb.nodes);
     {
         const FitTarget faired = makeTarget(VtFair, target.F, markers);
-        runStage(VsFair, source.F, emb, samples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
+        runStage(VsFair, source.F, emb, samples, targetSamples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
         // Bring the detail back: the smooth deformation found between the faired shapes is applied to
         // the original source (same node displacements) and refined against the original target.
         fitP.update(0.6, "fitting");
@@ -402,7 +452,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         sb.stiffnessEnd = params.stiffnessEnd;
         const FitTarget orig = makeTarget(Vt, target.F, markers);
         result.finalEnergy =
-            runStage(Vs, source.F, emb, samples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
+            runStage(Vs, source.F, emb, samples, targetSamples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
         const Eigen::MatrixX3d Y = deformed(Vs, emb, U);
 
         // 5. Read off the correspondence.

@@ -23,6 +23,8 @@ struct CorrespondenceParams {
     int maxNodes = 5000;            ///< sources up to this many vertices deform per vertex (sparse, exact) ...
     int reducedNodes = 600;         ///< ... larger ones through this many geodesic P-center nodes (smooth blend)
     int maxSamples = 2500;          ///< source vertices used as closest-point data terms per round
+    double coverageWeight = 1.0;    ///< target→source term (target samples pull the nearest source sample); 0 = off
+    int coverageSamples = 1000;     ///< target vertices used by the coverage term per round
 };
 
 struct CorrespondenceResult {

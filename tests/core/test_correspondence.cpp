@@ -128,7 +128,7 @@ void TestCorrespondence::samples_data() {
     // Mean distance of the target's vertices from the fitted source: the robe's wide skirt and sleeves
     // have no counterpart on the naked body, so its residual is larger.
     QTest::newRow("f_dress") << "f_dress" << 0.01;
-    QTest::newRow("m_robe") << "m_robe" << 0.02;
+    QTest::newRow("m_robe") << "m_robe" << 0.015;
 }
 
 // m_naked onto the clothed samples with the committed marker files: the fitted source lies on the target,
