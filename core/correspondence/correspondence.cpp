@@ -8,7 +8,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <set>
+#include <unordered_map>
 #include <sstream>
 
 #include "core/correspondence/closest_point.h"
@@ -278,17 +278,33 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
         // target without an obvious counterpart (a skirt between the legs) still get covered.
         if (!targetSamples.empty() && params.coverageWeight > 0) {
             const double wCover = params.coverageWeight / targetSamples.size();
+            // Uniform grid (cell = maxDistance) over the current sample positions: 27 cells per query.
+            const double cell = std::max(params.maxDistance, 1e-6);
+            auto key = [cell](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+                const long long x = static_cast<long long>(std::floor(p.x() / cell)) + dx + (1 << 20);
+                const long long y = static_cast<long long>(std::floor(p.y() / cell)) + dy + (1 << 20);
+                const long long z = static_cast<long long>(std::floor(p.z() / cell)) + dz + (1 << 20);
+                return (x << 42) | (y << 21) | z;
+            };
+            std::unordered_map<long long, std::vector<int>> grid;
+            for (int j : samples) grid[key(Y.row(j).transpose(), 0, 0, 0)].push_back(j);
             for (int t : targetSamples) {
                 const Eigen::Vector3d q = target.mesh.V.row(t);
                 int best = -1;
                 double bestD = params.maxDistance * params.maxDistance;
-                for (int j : samples) {
-                    const double d = (Y.row(j).transpose() - q).squaredNorm();
-                    if (d < bestD) {
-                        bestD = d;
-                        best = j;
-                    }
-                }
+                for (int dx = -1; dx <= 1; ++dx)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dz = -1; dz <= 1; ++dz) {
+                            const auto it = grid.find(key(q, dx, dy, dz));
+                            if (it == grid.end()) continue;
+                            for (int j : it->second) {
+                                const double d = (Y.row(j).transpose() - q).squaredNorm();
+                                if (d < bestD) {
+                                    bestD = d;
+                                    best = j;
+                                }
+                            }
+                        }
                 if (best < 0) continue;
                 const Eigen::Vector3d nt = target.normals.row(t);
                 if (nt.squaredNorm() <= 0 || sampleNormal[best].dot(nt) < cosMax) continue;
