@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
     double load[3] = {0, 0, 0};
     if (getloadavg(load, 3) < 0) load[0] = -1;
     std::printf("load average at start: %.2f (2-core machine; wall times grow with other load, CPU times less so)\n", load[0]);
-    std::printf("m_naked -> f_dress, default parameters (30 rounds, per-vertex up to 5000 source vertices else 600 nodes, <= 2500 samples), 1 thread\n");
+    std::printf("m_naked -> f_dress, default parameters (20 rounds, per-vertex up to 5000 source vertices else 600 nodes, <= 2500 samples), 1 thread\n");
     std::printf("| target V | source V | solver   | candidates k=100 (s) | alignment (s) | fairing (s) | fitting (s) | correspondence (s) | total corr. wall (s) | total corr. CPU (s) | peak RSS (MiB) | mean residual |\n");
     std::printf("|---------:|---------:|----------|------:|------:|------:|------:|------:|------:|------:|------:|------:|\n");
     std::fflush(stdout);

@@ -12,7 +12,7 @@ enum class Solver { Cholesky, LBFGS, ConjugateGradient, LevenbergMarquardt };
 
 struct CorrespondenceParams {
     Solver solver = Solver::Cholesky;
-    int fairingRounds = 30;     ///< outer fair-and-fit rounds
+    int fairingRounds = 20;     ///< outer fair-and-fit rounds
     double markerWeight = 1e3;  ///< pull of marker pairs against the fairing energy
     // Added (all lengths are fractions of the target's bounding-box diagonal):
     double fairingLength = 0.03;    ///< smoothing length of the implicit fairing (detail removed below it)
