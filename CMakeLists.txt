@@ -29,6 +29,7 @@ endfunction()
 
 add_subdirectory(core)
 add_executable(rigtransfer-cli app/cli_main.cpp
+  app/cli_transfer.cpp
   app/cli_correspond.cpp)
 target_link_libraries(rigtransfer-cli PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-cli)
@@ -60,3 +61,7 @@ option(RT_BUILD_BENCH "Build the benchmark and sample-data tools (not run by cte
 if(RT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+add_executable(rigtransfer-make-targets tools/make_targets.cpp)
+target_link_libraries(rigtransfer-make-targets PRIVATE rigtransfer_core)
+rt_warnings(rigtransfer-make-targets)

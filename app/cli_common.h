@@ -40,6 +40,8 @@ struct Command {
 const std::vector<Command>& commands();
 
 int runInspect(const Args& args);
+int runTransfer(const Args& args);
+int runEvaluate(const Args& args);
 int runCandidates(const Args& args);
 int runCorrespond(const Args& args);
 

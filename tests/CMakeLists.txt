@@ -18,5 +18,8 @@ add_test(NAME test_doc_examples COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOU
 set_tests_properties(test_doc_examples PROPERTIES LABELS "cli;docs" TIMEOUT 900)
 rt_add_test(test_candidates core/test_candidates.cpp LABELS core)
 rt_add_test(test_correspondence core/test_correspondence.cpp LABELS core)
+rt_add_test(test_transfer core/test_transfer.cpp LABELS core)
+rt_add_test(test_cli_transfer cli/test_cli_transfer.cpp LABELS cli)
+add_dependencies(test_cli_transfer rigtransfer-cli)
 rt_add_test(test_cli_correspond cli/test_cli_correspond.cpp LABELS cli)
 add_dependencies(test_cli_correspond rigtransfer-cli)

@@ -22,6 +22,7 @@ using Tree = CGAL::AABB_tree<Traits>;
 struct ClosestPointTree::Impl {
     std::vector<Triangle> triangles;
     std::vector<int> faceOf;  // triangle → mesh face
+    std::vector<int> triangleOf;  // mesh face → triangle or -1
     Tree tree;
     TriMesh mesh;
 };
@@ -35,28 +36,43 @@ void ClosestPointTree::build(const TriMesh& mesh) {
     m_impl = std::make_unique<Impl>();
     m_impl->mesh = mesh;
     m_impl->triangles.reserve(mesh.faceCount());
+    m_impl->triangleOf.assign(mesh.faceCount(), -1);
     for (int f = 0; f < mesh.faceCount(); ++f) {
         const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
         // Zero-area faces make CGAL's projection degenerate; their neighbours cover the same points.
         if ((b - a).cross(c - a).squaredNorm() <= 0.0) continue;
         m_impl->triangles.emplace_back(Point(a.x(), a.y(), a.z()), Point(b.x(), b.y(), b.z()), Point(c.x(), c.y(), c.z()));
+        m_impl->triangleOf[f] = static_cast<int>(m_impl->faceOf.size());
         m_impl->faceOf.push_back(f);
     }
     if (m_impl->triangles.empty()) return;
     m_impl->tree.insert(m_impl->triangles.begin(), m_impl->triangles.end());
     m_impl->tree.build();
-    m_impl->tree.accelerate_distance_queries();
+    // The KD-tree behind unhinted queries is built lazily (on the first such query).
 }
 
 bool ClosestPointTree::isEmpty() const { return m_impl->triangles.empty(); }
 
-ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p) const {
+ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p) const { return closest(p, -1); }
+
+ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p, int hintFace) const {
     Hit hit;
     if (isEmpty()) {
         hit.squaredDistance = std::numeric_limits<double>::infinity();
         return hit;
     }
-    const auto [q, it] = m_impl->tree.closest_point_and_primitive(Point(p.x(), p.y(), p.z()));
+    const Point query(p.x(), p.y(), p.z());
+    const int hintTri = hintFace >= 0 && hintFace < static_cast<int>(m_impl->triangleOf.size()) ? m_impl->triangleOf[hintFace] : -1;
+    Tree::Point_and_primitive_id found;
+    if (hintTri >= 0) {
+        // The hint only bounds the search: any point of a primitive is a valid start.
+        const Iterator it = m_impl->triangles.cbegin() + hintTri;
+        found = m_impl->tree.closest_point_and_primitive(query, Tree::Point_and_primitive_id(it->vertex(0), it));
+    } else {
+        found = m_impl->tree.closest_point_and_primitive(query);
+    }
+    const auto& q = found.first;
+    const auto& it = found.second;
     const int f = m_impl->faceOf[it - m_impl->triangles.cbegin()];
     const TriMesh& m = m_impl->mesh;
     const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
@@ -64,6 +80,42 @@ ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p) const 
     hit.point.bary = closestBarycentric(a, b, c, Eigen::Vector3d(q.x(), q.y(), q.z()));
     hit.position = hit.point.bary[0] * a + hit.point.bary[1] * b + hit.point.bary[2] * c;
     hit.squaredDistance = (hit.position - p).squaredNorm();
+    return hit;
+}
+
+ClosestPointTree::Hit ClosestPointTree::closestWithin(const Eigen::Vector3d& p, double maxDistance, int hintFace) const {
+    Hit hit;
+    hit.squaredDistance = std::numeric_limits<double>::infinity();
+    if (isEmpty()) return hit;
+    const Point query(p.x(), p.y(), p.z());
+    // The search starts from the hint's distance: a hint face within range, else a sentinel point at
+    // exactly maxDistance (returned unchanged when nothing is closer).
+    const int hintTri = hintFace >= 0 && hintFace < static_cast<int>(m_impl->triangleOf.size()) ? m_impl->triangleOf[hintFace] : -1;
+    Point start(p.x() + maxDistance, p.y(), p.z());
+    Iterator startIt = m_impl->triangles.cbegin();
+    bool sentinel = true;
+    if (hintTri >= 0) {
+        const Triangle& t = m_impl->triangles[hintTri];
+        const auto toE = [](const Point& q) { return Eigen::Vector3d(q.x(), q.y(), q.z()); };
+        const Eigen::Vector3d a = toE(t.vertex(0)), b = toE(t.vertex(1)), c = toE(t.vertex(2));
+        const Eigen::Vector3d bc = closestBarycentric(a, b, c, p);
+        const Eigen::Vector3d q = bc[0] * a + bc[1] * b + bc[2] * c;
+        if ((q - p).norm() < maxDistance) {
+            start = Point(q.x(), q.y(), q.z());
+            startIt = m_impl->triangles.cbegin() + hintTri;
+            sentinel = false;
+        }
+    }
+    const auto found = m_impl->tree.closest_point_and_primitive(query, Tree::Point_and_primitive_id(start, startIt));
+    if (sentinel && found.first == start) return hit;
+    const int f = m_impl->faceOf[found.second - m_impl->triangles.cbegin()];
+    const TriMesh& m = m_impl->mesh;
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    hit.point.face = f;
+    hit.point.bary = closestBarycentric(a, b, c, p);
+    hit.position = hit.point.bary[0] * a + hit.point.bary[1] * b + hit.point.bary[2] * c;
+    hit.squaredDistance = (hit.position - p).squaredNorm();
+    if (hit.squaredDistance > maxDistance * maxDistance) hit.squaredDistance = std::numeric_limits<double>::infinity();
     return hit;
 }
 

@@ -1,13 +1,14 @@
 #include "core/correspondence/correspondence.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <set>
+#include <unordered_map>
 #include <sstream>
 
 #include "core/correspondence/closest_point.h"
@@ -84,10 +85,22 @@ Eigen::MatrixX3d fair(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, cons
     }
     Eigen::SparseMatrix<double> K(n, n);
     K.setFromTriplets(trip.begin(), trip.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
-    if (ldlt.info() != Eigen::Success) throw SolverError("fairing: factorisation failed");
-    Eigen::MatrixX3d X = ldlt.solve(rhs);
-    if (ldlt.info() != Eigen::Success || !X.allFinite()) throw SolverError("fairing: solve failed");
+    // K is symmetric and diagonally dominant: Jacobi-preconditioned CG from the unfaired positions
+    // converges in a few hundred iterations even at 250k vertices, far cheaper than a factorisation.
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg(K);
+    cg.setTolerance(1e-7);
+    cg.setMaxIterations(2000);
+    Eigen::MatrixX3d X(n, 3);
+    for (int k = 0; k < 3; ++k) {
+        X.col(k) = cg.solveWithGuess(rhs.col(k), V.col(k));
+        if (cg.info() != Eigen::Success && cg.error() > 1e-4) {
+            Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);  // slow but certain
+            if (ldlt.info() != Eigen::Success) throw SolverError("fairing: factorisation failed");
+            X = ldlt.solve(rhs);
+            break;
+        }
+    }
+    if (!X.allFinite()) throw SolverError("fairing: solve failed");
     return X;
 }
 
@@ -101,7 +114,7 @@ struct Embedding {
     std::vector<std::pair<int, int>> edges;
 };
 
-Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, const Progress& progress) {
+Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, int reducedNodes, const Progress& progress) {
     Embedding e;
     const int n = mesh.vertexCount();
     e.node.resize(n);
@@ -117,7 +130,7 @@ Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, const Progress& prog
         return e;
     }
     CandidateParams cp;
-    cp.count = maxNodes;
+    cp.count = std::max(1, std::min(reducedNodes, maxNodes));
     cp.geodesic = true;
     cp.seed = 1;
     const CandidateResult cr = computeCandidates(mesh, cp, progress);
@@ -165,6 +178,7 @@ Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, const Progress& prog
 
 Eigen::MatrixX3d deformed(const Eigen::MatrixX3d& rest, const Embedding& e, const Eigen::VectorXd& U) {
     Eigen::MatrixX3d Y = rest;
+    std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
     for (Eigen::Index i = 0; i < rest.rows(); ++i)
         for (int a = 0; a < e.count[i]; ++a) Y.row(i) += e.weight[i][a] * U.segment<3>(3 * e.node[i][a]).transpose();
     return Y;
@@ -195,32 +209,61 @@ struct StageSettings {
 // Rounds of: closest points on the target (with rejection) → linearised energy → solve; stiffness
 // decreasing geometrically.
 double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, const Embedding& emb,
-                const std::vector<int>& samples, const FitTarget& target, const MarkerSet& markers,
+                const std::vector<int>& samples, const std::vector<int>& targetSamples, const FitTarget& target, const MarkerSet& markers,
                 const CorrespondenceParams& params, const StageSettings& stage, Eigen::VectorXd& U,
                 std::vector<std::string>& warnings, const Progress& progress) {
     const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
     const double invNs = 1.0 / std::max<size_t>(samples.size(), 1);
     double energy = 0;
     bool warnedUnconverged = false;
+    std::vector<int> hint(rest.rows(), -1);  // last round's closest face per sample
+    // Only the samples and their 1-rings are evaluated per round (not the whole, possibly huge, mesh).
+    std::vector<std::vector<int>> facesOf(rest.rows());
+    {
+        std::vector<char> isSample(rest.rows(), 0);
+        for (int j : samples) isSample[j] = 1;
+        for (Eigen::Index f = 0; f < sourceF.rows(); ++f)
+            for (int k = 0; k < 3; ++k)
+                if (isSample[sourceF(f, k)]) facesOf[sourceF(f, k)].push_back(static_cast<int>(f));
+    }
+    std::vector<int> ring;
+    for (int j : samples)
+        for (int f : facesOf[j])
+            for (int k = 0; k < 3; ++k) ring.push_back(sourceF(f, k));
+    std::sort(ring.begin(), ring.end());
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    Eigen::MatrixX3d Y = rest;
+    std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
+    FitCache cache;                          // sparsity pattern and symbolic factorisation, reused
     for (int r = 0; r < stage.rounds; ++r) {
         const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
         FitProblem fp;
         fp.nodes = emb.nodes;
         fp.edges = emb.edges;
         fp.stiffness = stage.stiffnessStart * std::pow(stage.stiffnessEnd / stage.stiffnessStart, s);
-        const TriMesh current{deformed(rest, emb, U), sourceF};
-        const Eigen::MatrixX3d Ns = vertexNormals(current);
+        for (int i : ring) {
+            Y.row(i) = rest.row(i);
+            for (int a = 0; a < emb.count[i]; ++a) Y.row(i) += emb.weight[i][a] * U.segment<3>(3 * emb.node[i][a]).transpose();
+        }
         fp.terms.reserve(samples.size() + markers.pairs.size());
         for (int j : samples) {
-            const Eigen::Vector3d y = current.V.row(j);
-            const auto hit = target.tree.closest(y);
+            const Eigen::Vector3d y = Y.row(j);
+            Eigen::Vector3d ns = Eigen::Vector3d::Zero();
+            for (int f : facesOf[j]) {
+                const Eigen::Vector3d a = Y.row(sourceF(f, 0)), b = Y.row(sourceF(f, 1)), c = Y.row(sourceF(f, 2));
+                ns += (b - a).cross(c - a);
+            }
+            if (ns.squaredNorm() > 0) ns.normalize();
+            sampleNormal[j] = ns;
+            const auto hit = target.tree.closestWithin(y, params.maxDistance, hint[j]);
+            hint[j] = hit.point.face;
             if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
             const auto f = target.mesh.F.row(hit.point.face);
             Eigen::Vector3d nt = hit.point.bary[0] * target.normals.row(f[0]) + hit.point.bary[1] * target.normals.row(f[1]) +
                                  hit.point.bary[2] * target.normals.row(f[2]);
             if (nt.squaredNorm() <= 0) continue;
             nt.normalize();
-            if (Ns.row(j).dot(nt) < cosMax) continue;
+            if (ns.dot(nt) < cosMax) continue;
             FitTerm t;
             t.count = emb.count[j];
             t.node = emb.node[j];
@@ -230,6 +273,51 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
             t.wPlane = invNs;
             t.wPoint = 0.1 * invNs;
             fp.terms.push_back(t);
+        }
+        // Coverage (target → source): target samples pull the nearest source sample, so parts of the
+        // target without an obvious counterpart (a skirt between the legs) still get covered.
+        if (!targetSamples.empty() && params.coverageWeight > 0) {
+            const double wCover = params.coverageWeight / targetSamples.size();
+            // Uniform grid (cell = maxDistance) over the current sample positions: 27 cells per query.
+            const double cell = std::max(params.maxDistance, 1e-6);
+            auto key = [cell](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+                const long long x = static_cast<long long>(std::floor(p.x() / cell)) + dx + (1 << 20);
+                const long long y = static_cast<long long>(std::floor(p.y() / cell)) + dy + (1 << 20);
+                const long long z = static_cast<long long>(std::floor(p.z() / cell)) + dz + (1 << 20);
+                return (x << 42) | (y << 21) | z;
+            };
+            std::unordered_map<long long, std::vector<int>> grid;
+            for (int j : samples) grid[key(Y.row(j).transpose(), 0, 0, 0)].push_back(j);
+            for (int t : targetSamples) {
+                const Eigen::Vector3d q = target.mesh.V.row(t);
+                int best = -1;
+                double bestD = params.maxDistance * params.maxDistance;
+                for (int dx = -1; dx <= 1; ++dx)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dz = -1; dz <= 1; ++dz) {
+                            const auto it = grid.find(key(q, dx, dy, dz));
+                            if (it == grid.end()) continue;
+                            for (int j : it->second) {
+                                const double d = (Y.row(j).transpose() - q).squaredNorm();
+                                if (d < bestD) {
+                                    bestD = d;
+                                    best = j;
+                                }
+                            }
+                        }
+                if (best < 0) continue;
+                const Eigen::Vector3d nt = target.normals.row(t);
+                if (nt.squaredNorm() <= 0 || sampleNormal[best].dot(nt) < cosMax) continue;
+                FitTerm term;
+                term.count = emb.count[best];
+                term.node = emb.node[best];
+                term.weight = emb.weight[best];
+                term.offset = rest.row(best).transpose() - q;
+                term.normal = nt;
+                term.wPlane = wCover;
+                term.wPoint = 0.1 * wCover;
+                fp.terms.push_back(term);
+            }
         }
         for (size_t m = 0; m < markers.pairs.size(); ++m) {
             const int v = markers.pairs[m].source;
@@ -241,7 +329,7 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
             t.wPoint = params.markerWeight * invNs;
             fp.terms.push_back(t);
         }
-        const FitSolveStats st = solveFit(fp, params.solver, U, progress.sub(s, s));
+        const FitSolveStats st = solveFit(fp, params.solver, U, progress.sub(s, s), &cache);
         if (!st.converged && !warnedUnconverged) {
             warnings.push_back(std::string("fitting (") + solverName(params.solver) +
                                ") stopped before full convergence in some rounds: " + st.message);
@@ -321,7 +409,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
     // 3. Deformation model and data samples of the source.
     const Progress fitP = progress.sub(0.15, 0.85);
     fitP.update(0.0, "fitting");
-    const Embedding emb = buildEmbedding(TriMesh{Vs, source.F}, params.maxNodes, Progress());
+    const Embedding emb = buildEmbedding(TriMesh{Vs, source.F}, params.maxNodes, params.reducedNodes, Progress());
     result.nodes = emb.nodes;
     std::vector<int> samples;
     {
@@ -340,6 +428,24 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         }
     }
 
+    std::vector<int> targetSamples;
+    {
+        std::vector<char> onFace(target.vertexCount(), 0);
+        const Eigen::VectorXd A = faceAreas(target);
+        for (int f = 0; f < target.faceCount(); ++f)
+            if (A[f] > 0)
+                for (int k = 0; k < 3; ++k) onFace[target.F(f, k)] = 1;
+        for (int v = 0; v < target.vertexCount(); ++v)
+            if (onFace[v]) targetSamples.push_back(v);
+        const int cap = std::max(0, params.coverageSamples);
+        if (static_cast<int>(targetSamples.size()) > cap) {
+            std::mt19937 rng(11);
+            std::shuffle(targetSamples.begin(), targetSamples.end(), rng);
+            targetSamples.resize(cap);
+            std::sort(targetSamples.begin(), targetSamples.end());
+        }
+    }
+
     // 4. Fit the faired source onto the faired target, then bring the detail back: each source vertex
     //    moves to the same face/barycentrics on the original target, and a finishing stage fits there.
     const int roundsA = std::max(1, (2 * params.fairingRounds) / 3);
@@ -352,7 +458,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
     Eigen::VectorXd U = Eigen::VectorXd::Zero(3 * emb.nodes);
     {
         const FitTarget faired = makeTarget(VtFair, target.F, markers);
-        runStage(VsFair, source.F, emb, samples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
+        runStage(VsFair, source.F, emb, samples, targetSamples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
         // Bring the detail back: the smooth deformation found between the faired shapes is applied to
         // the original source (same node displacements) and refined against the original target.
         fitP.update(0.6, "fitting");
@@ -362,7 +468,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         sb.stiffnessEnd = params.stiffnessEnd;
         const FitTarget orig = makeTarget(Vt, target.F, markers);
         result.finalEnergy =
-            runStage(Vs, source.F, emb, samples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
+            runStage(Vs, source.F, emb, samples, targetSamples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
         const Eigen::MatrixX3d Y = deformed(Vs, emb, U);
 
         // 5. Read off the correspondence.

@@ -12,7 +12,7 @@ enum class Solver { Cholesky, LBFGS, ConjugateGradient, LevenbergMarquardt };
 
 struct CorrespondenceParams {
     Solver solver = Solver::Cholesky;
-    int fairingRounds = 30;     ///< outer fair-and-fit rounds
+    int fairingRounds = 20;     ///< outer fair-and-fit rounds
     double markerWeight = 1e3;  ///< pull of marker pairs against the fairing energy
     // Added (all lengths are fractions of the target's bounding-box diagonal):
     double fairingLength = 0.03;    ///< smoothing length of the implicit fairing (detail removed below it)
@@ -20,8 +20,11 @@ struct CorrespondenceParams {
     double stiffnessEnd = 1e-3;     ///< ... decreasing geometrically to this in the last round
     double maxDistance = 0.1;       ///< closest-point pairs farther apart are rejected
     double maxNormalAngle = 60.0;   ///< degrees; pairs whose normals disagree more are rejected
-    int maxNodes = 3000;            ///< deformation nodes: every vertex up to this count, else geodesic P-center nodes
-    int maxSamples = 20000;         ///< source vertices used as closest-point data terms per round
+    int maxNodes = 5000;            ///< sources up to this many vertices deform per vertex (sparse, exact) ...
+    int reducedNodes = 600;         ///< ... larger ones through this many geodesic P-center nodes (smooth blend)
+    int maxSamples = 2500;          ///< source vertices used as closest-point data terms per round
+    double coverageWeight = 1.0;    ///< target→source term (target samples pull the nearest source sample); 0 = off
+    int coverageSamples = 1000;     ///< target vertices used by the coverage term per round
 };
 
 struct CorrespondenceResult {

@@ -1,0 +1,1 @@
+list(APPEND RT_CORE_SOURCES pipeline/transfer_pipeline.cpp)
