@@ -41,8 +41,17 @@ struct CorrespondenceResult {
     std::vector<std::string> warnings;
 };
 
+/// Method (ElastiFace-style, Zell & Botsch 2013): (1) similarity from the marker pairs (Umeyama, with
+/// scale); (2) both meshes faired (implicit graph-Laplacian smoothing, length `fairingLength`) with the
+/// marker vertices pulled to the pairs' midpoints, so the smooth shapes agree at the markers; (3) the faired
+/// source fitted onto the faired target in rounds of closest points (CGAL AABB tree; pairs rejected by
+/// distance and normal angle) + point-to-plane/point-to-point + marker + coverage terms, with a membrane
+/// regulariser whose stiffness decreases geometrically; (4) the same node displacements applied to the
+/// original source and refined against the original target (detail back); (5) read-off by closest points.
+/// The linearised energy of each round is minimised by `params.solver`.
 /// Stages report through `progress` with the step names "alignment", "fairing", "fitting" and
-/// "correspondence" (in that order).
+/// "correspondence" (in that order); cancellation is checked throughout.
+/// A warning lists the worst marker pairs when some look inconsistent.
 /// Dense target→source correspondence from marker pairs (fair, fit, read back: method step 2).
 /// \pre triangle meshes; markers.size() >= 3.  \throws InputError, SolverError, Cancelled.
 CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
