@@ -313,13 +313,19 @@ void TestCorrespondence::closestPointTree() {
     const TriMesh sphere = test::icosphere(1.0, 3);
     ClosestPointTree tree;
     tree.build(sphere);
-    for (const Eigen::Vector3d p : {Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(0, 1.3, 0.2), Eigen::Vector3d(-1, 1, 1)}) {
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(0, 1.3, 0.2), Eigen::Vector3d(-1, 1, 1)}) {
         const auto hit = tree.closest(p);
         QVERIFY(hit.point.isValid());
         QVERIFY(std::abs(hit.position.norm() - 1) < 0.02);
         QVERIFY2((hit.position - p.normalized()).norm() < 0.05,
                  qPrintable(QString("%1 %2 %3").arg(hit.position.x()).arg(hit.position.y()).arg(hit.position.z())));
         QVERIFY((evaluate(sphere, hit.point) - hit.position).norm() < 1e-12);
+        // Bounded queries agree within range (with and without a hint) and report none beyond it.
+        const double d = std::sqrt(hit.squaredDistance);
+        const auto within = tree.closestWithin(p, d + 0.01, 7);
+        QVERIFY(std::abs(std::sqrt(within.squaredDistance) - d) < 1e-12);
+        QVERIFY(std::abs(std::sqrt(tree.closestWithin(p, d + 0.01).squaredDistance) - d) < 1e-12);
+        QVERIFY(!std::isfinite(tree.closestWithin(p, 0.9 * d).squaredDistance));
     }
 }
 
