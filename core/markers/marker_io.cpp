@@ -85,19 +85,22 @@ MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info) {
         throw InputError(path, std::string("not a valid JSON marker file (") + e.what() + ")");
     }
     if (!j.is_object()) throw InputError(path, "not a marker file (top level is not a JSON object)");
-    if (j.value("format", std::string()) != kFormat)
+    auto text = [&](const char* key) {
+        return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+    };
+    if (text("format") != kFormat)
         throw InputError(path, std::string("not a marker file (\"format\" is not \"") + kFormat + "\")");
     if (!j.contains("version") || !j["version"].is_number_integer())
         throw InputError(path, "marker file has no integer \"version\"");
-    const int version = j["version"].get<int>();
+    const long long version = j["version"].get<long long>();
     if (version < 1 || version > kMarkerFileVersion)
         throw InputError(path, "unsupported marker file version " + std::to_string(version) + " (this build reads 1.." +
                                    std::to_string(kMarkerFileVersion) + ")");
     if (!j.contains("pairs") || !j["pairs"].is_array()) throw InputError(path, "marker file has no \"pairs\" array");
     if (info) {
-        info->source = j.value("source", std::string());
-        info->target = j.value("target", std::string());
-        info->comment = j.value("comment", std::string());
+        info->source = text("source");
+        info->target = text("target");
+        info->comment = text("comment");
     }
     MarkerSet set;
     const auto& pairs = j["pairs"];

@@ -218,6 +218,7 @@ void TestCandidates::loadRejectsBadFiles_data() {
     QTest::newRow("truncated") << "truncated.json" << "not a valid JSON";
     QTest::newRow("array") << "array.json" << "not a marker file";
     QTest::newRow("wrong format") << "wrong_format.json" << "not a marker file";
+    QTest::newRow("format not a string") << "format_number.json" << "not a marker file";
     QTest::newRow("future version") << "future_version.json" << "unsupported marker file version 99";
     QTest::newRow("no pairs") << "no_pairs.json" << "no \"pairs\"";
     QTest::newRow("bad position") << "bad_position.json" << "pair 0 sourcePosition";
