@@ -5,6 +5,10 @@ install(FILES rigtransfer-mime.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/mime/pac
 install(FILES ${PROJECT_SOURCE_DIR}/resources/icons/rigtransfer.svg
         DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/resources/samples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rigtransfer/samples)
+install(FILES ${PROJECT_SOURCE_DIR}/tests/data/markers/m_naked_to_f_dress.json
+              ${PROJECT_SOURCE_DIR}/tests/data/markers/m_naked_to_m_robe.json
+              ${PROJECT_SOURCE_DIR}/tests/data/markers/m_naked_to_m_naked.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/rigtransfer/samples/markers)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rigtransfer)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rigtransfer)
 

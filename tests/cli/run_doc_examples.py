@@ -17,7 +17,7 @@ import tempfile
 
 
 def main():
-    cli, source = sys.argv[1], sys.argv[2]
+    cli, source = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
     doc = os.path.join(source, "docs", "cli.md")
     examples = []
     in_block = False

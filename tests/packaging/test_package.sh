@@ -23,6 +23,11 @@ if [ -e "$build/rigtransfer" ]; then
 fi
 out="$("$root/bin/rigtransfer-cli" inspect "$root/share/rigtransfer/samples/m_naked.gltf")"
 case "$out" in *"vertices: 616   faces: 830"*) ;; *) echo "FAIL: installed CLI output:"; echo "$out"; exit 1 ;; esac
+# The installed CLI runs a whole transfer from the installed samples and marker files.
+s="$root/share/rigtransfer/samples"
+"$root/bin/rigtransfer-cli" transfer --quiet --source "$s/m_naked.gltf" --target "$s/f_dress.obj" \
+  --markers "$s/markers/m_naked_to_f_dress.json" -o "$scratch/dress.glb" > /dev/null
+[ -s "$scratch/dress.glb" ] || { echo "FAIL: installed transfer wrote nothing"; exit 1; }
 man="$(zcat "$root/share/man/man1/rigtransfer-cli.1.gz")"
 case "$man" in *".SH NAME"*) ;; *) echo "FAIL: man page"; exit 1 ;; esac
 if command -v desktop-file-validate > /dev/null; then desktop-file-validate "$root/share/applications/rigtransfer.desktop"; fi
