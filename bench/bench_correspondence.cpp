@@ -4,7 +4,9 @@
 // centroid splits (same surface; original vertex indices and so the marker files stay valid).
 // Each measurement runs in a forked child so its peak RSS (VmHWM) is its own.
 //
-// usage: rigtransfer-bench-corr [SAMPLES_DIR MARKERS_DIR] [--quick]
+// usage: rigtransfer-bench-corr [SAMPLES_DIR MARKERS_DIR] [--quick] [--cholesky-only] [--huge]
+// --huge: only the large-input check, a 1.2M-triangle target (f_dress, two 1:4 and four 1:3 splits)
+// against the 250k-vertex source, Cholesky only.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -59,10 +61,11 @@ rt::TriMesh refine(rt::TriMesh m, int midpoint, int centroid) {
 struct Level {
     const char* label;
     int midpoint, centroid;
+    int targetMidpoint = -1, targetCentroid = -1;  ///< -1: as the source
 };
 
 struct Row {
-    int sourceV = 0, targetV = 0;
+    int sourceV = 0, targetV = 0, targetF = 0;
     double candidates = 0, alignment = 0, fairing = 0, fitting = 0, correspondence = 0, total = 0, peak = 0;
     double meanResidual = 0;
     double cpu = 0;  // user+sys seconds of the correspondence run
@@ -79,10 +82,13 @@ Row measure(const std::string& samples, const std::string& markers, const Level&
     const rt::TriMesh s0 = rt::weldSurface(rt::loadCharacter(samples + "/m_naked.gltf")).mesh;
     const rt::TriMesh t0 = rt::weldSurface(rt::loadCharacter(samples + "/f_dress.gltf")).mesh;
     const rt::MarkerSet m = rt::loadMarkers(markers + "/m_naked_to_f_dress.json", s0, t0);
-    const rt::TriMesh s = refine(s0, level.midpoint, level.centroid), t = refine(t0, level.midpoint, level.centroid);
+    const rt::TriMesh s = refine(s0, level.midpoint, level.centroid);
+    const rt::TriMesh t = level.targetMidpoint < 0 ? refine(t0, level.midpoint, level.centroid)
+                                                   : refine(t0, level.targetMidpoint, level.targetCentroid);
     Row row;
     row.sourceV = s.vertexCount();
     row.targetV = t.vertexCount();
+    row.targetF = t.faceCount();
     if (withCandidates) {
         const auto c0 = Clock::now();
         rt::CandidateParams cp;
@@ -124,11 +130,12 @@ Row measure(const std::string& samples, const std::string& markers, const Level&
 
 int main(int argc, char** argv) {
     std::string samples = RT_BENCH_SAMPLES, markers = RT_BENCH_MARKERS;
-    bool quick = false, cholOnly = false;
+    bool quick = false, cholOnly = false, huge = false;
     std::vector<std::string> pos;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--quick") == 0) quick = true;
         else if (std::strcmp(argv[i], "--cholesky-only") == 0) cholOnly = true;
+        else if (std::strcmp(argv[i], "--huge") == 0) huge = cholOnly = true;
         else pos.emplace_back(argv[i]);
     }
     if (pos.size() == 2) {
@@ -136,7 +143,8 @@ int main(int argc, char** argv) {
         markers = pos[1];
     }
     // 1:4 midpoint levels 1, 3, 4 of f_dress (1.9k, 30k, 119k) and level 3 + two 1:3 splits (266k).
-    const std::vector<Level> levels = {{"2k", 1, 0}, {"25k", 3, 0}, {"100k", 4, 0}, {"250k", 3, 2}};
+    std::vector<Level> levels = {{"2k", 1, 0}, {"25k", 3, 0}, {"100k", 4, 0}, {"250k", 3, 2}};
+    if (huge) levels = {{"1.2M triangles", 3, 2, 2, 4}};
     const std::vector<std::pair<rt::Solver, const char*>> solvers = {
         {rt::Solver::Cholesky, "cholesky"}, {rt::Solver::LBFGS, "lbfgs"}, {rt::Solver::ConjugateGradient, "cg"},
         {rt::Solver::LevenbergMarquardt, "lm"}};
@@ -144,7 +152,7 @@ int main(int argc, char** argv) {
     if (getloadavg(load, 3) < 0) load[0] = -1;
     std::printf("load average at start: %.2f (2-core machine; wall times grow with other load, CPU times less so)\n", load[0]);
     std::printf("m_naked -> f_dress, default parameters (20 rounds, per-vertex up to 5000 source vertices else 600 nodes, <= 2500 samples), 1 thread\n");
-    std::printf("| target V | source V | solver   | candidates k=100 (s) | alignment (s) | fairing (s) | fitting (s) | correspondence (s) | total corr. wall (s) | total corr. CPU (s) | peak RSS (MiB) | mean residual |\n");
+    std::printf("| target V (F) | source V | solver   | candidates k=100 (s) | alignment (s) | fairing (s) | fitting (s) | correspondence (s) | total corr. wall (s) | total corr. CPU (s) | peak RSS (MiB) | mean residual |\n");
     std::printf("|---------:|---------:|----------|------:|------:|------:|------:|------:|------:|------:|------:|------:|\n");
     std::fflush(stdout);
     for (size_t li = 0; li < levels.size(); ++li) {
@@ -179,8 +187,8 @@ int main(int argc, char** argv) {
             }
             char cand[32] = "";
             if (si == 0) std::snprintf(cand, sizeof cand, "%.3f", row.candidates);
-            std::printf("| %d | %d | %-8s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.4f |\n", row.targetV,
-                        row.sourceV, solvers[si].second, cand, row.alignment, row.fairing, row.fitting,
+            std::printf("| %d (%d) | %d | %-8s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.4f |\n", row.targetV,
+                        row.targetF, row.sourceV, solvers[si].second, cand, row.alignment, row.fairing, row.fitting,
                         row.correspondence, row.total, row.cpu, row.peak, row.meanResidual);
             std::fflush(stdout);
         }
