@@ -35,7 +35,7 @@ rt_warnings(rigtransfer-cli)
 if(RT_BUILD_GUI)
   find_package(VTK REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersGeneral
-    RenderingCore RenderingOpenGL2 RenderingFreeType InteractionStyle IOImage)
+    RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle IOImage)
   add_subdirectory(ui)
   add_executable(rigtransfer app/gui_main.cpp)
   target_link_libraries(rigtransfer PRIVATE rigtransfer_ui)

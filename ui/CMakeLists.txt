@@ -1,6 +1,12 @@
 # rigtransfer_ui: Qt6 Widgets + VTK (VTK stays in viewports/).
 set(RT_UI_SOURCES
-  main_window.cpp main_window.h
+  main_window.cpp main_window.h screenshot_tour.cpp
+  document.cpp document.h
+  commands/commands.cpp commands/commands.h
+  models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h
+  panels/character_panel.cpp panels/character_panel.h
+  workers/stage_worker.cpp workers/stage_worker.h
+  viewports/vtk_viewport.cpp viewports/vtk_viewport.h
 )
 add_library(rigtransfer_ui STATIC ${RT_UI_SOURCES})
 set_target_properties(rigtransfer_ui PROPERTIES AUTOMOC ON AUTORCC ON)
@@ -9,3 +15,13 @@ target_link_libraries(rigtransfer_ui PUBLIC rigtransfer_core Qt6::Widgets Qt6::O
                                      PRIVATE ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS rigtransfer_ui MODULES ${VTK_LIBRARIES})
 rt_warnings(rigtransfer_ui)
+# Stages are wired in only once their implementation is part of the core library.
+if(EXISTS ${PROJECT_SOURCE_DIR}/core/markers/candidates.cpp)
+  target_compile_definitions(rigtransfer_ui PRIVATE RT_HAVE_CANDIDATES=1)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/core/correspondence/correspondence.cpp)
+  target_compile_definitions(rigtransfer_ui PRIVATE RT_HAVE_CORRESPONDENCE=1)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/core/pipeline/pipeline.cpp)
+  target_compile_definitions(rigtransfer_ui PRIVATE RT_HAVE_TRANSFER=1)
+endif()

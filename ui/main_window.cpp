@@ -1,13 +1,1283 @@
 #include "ui/main_window.h"
 
+#include <QAction>
+#include <QApplication>
+#include <QCheckBox>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDir>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QHeaderView>
 #include <QLabel>
+#include <QLineEdit>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <QSplitter>
+#include <QStackedWidget>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QTableView>
+#include <QTimer>
+#include <QToolButton>
+#include <QUndoView>
+#include <QVBoxLayout>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/rig/skinning.h"
+#include "ui/commands/commands.h"
+#include "ui/document.h"
+#include "ui/models/marker_colors.h"
+#include "ui/models/marker_table_model.h"
+#include "ui/panels/character_panel.h"
+#include "ui/viewports/vtk_viewport.h"
+#include "ui/workers/stage_worker.h"
+#ifdef RT_HAVE_CANDIDATES
+#include "core/markers/candidates.h"
+#endif
+#ifdef RT_HAVE_CORRESPONDENCE
+#include "core/correspondence/correspondence.h"
+#endif
+#ifdef RT_HAVE_TRANSFER
+#include "core/pipeline/pipeline.h"
+#endif
 
 namespace rt::ui {
 
+namespace {
+
+const char* kStepTitles[MainWindow::kStepCount] = {"Load", "Candidates", "Pair markers", "Correspondence",
+                                                  "Skeleton && skin", "Preview", "Export"};
+
+Eigen::MatrixX3d concatenated(const std::vector<Eigen::MatrixX3d>& parts) {
+    Eigen::Index n = 0;
+    for (const auto& p : parts) n += p.rows();
+    Eigen::MatrixX3d V(n, 3);
+    Eigen::Index o = 0;
+    for (const auto& p : parts) {
+        V.middleRows(o, p.rows()) = p;
+        o += p.rows();
+    }
+    return V;
+}
+
+ViewportSurface surfaceOf(const LoadedCharacter& lc) {
+    const Character& c = lc.character;
+    ViewportSurface s;
+    std::vector<Eigen::MatrixX3d> parts;
+    Eigen::Index nf = 0;
+    bool allUV = true;
+    for (const auto& m : c.meshes) {
+        parts.push_back(m.V);
+        nf += m.F.rows();
+        allUV = allUV && m.UV.rows() == m.V.rows();
+    }
+    s.V = concatenated(parts);
+    s.F.resize(nf, 3);
+    if (allUV) s.UV.resize(s.V.rows(), 2);
+    Eigen::Index vo = 0, fo = 0;
+    for (const auto& m : c.meshes) {
+        s.F.middleRows(fo, m.F.rows()) = m.F.array() + static_cast<int>(vo);
+        if (allUV) s.UV.middleRows(vo, m.V.rows()) = m.UV;
+        vo += m.V.rows();
+        fo += m.F.rows();
+    }
+    for (const auto& m : c.meshes) {
+        if (m.material < 0 || m.material >= static_cast<int>(c.materials.size())) continue;
+        const std::string& tex = c.materials[m.material].baseColorTexture;
+        if (tex.empty()) continue;
+        const QDir dir = QFileInfo(QString::fromStdString(lc.path)).absoluteDir();
+        s.texturePath = dir.absoluteFilePath(QString::fromStdString(tex));
+        break;
+    }
+    s.weldedOf = lc.welded.weldedOf;
+    s.weldedV = lc.welded.mesh.V;
+    return s;
+}
+
+std::shared_ptr<const LoadedCharacter> loadOne(const QString& path, const rt::Progress& progress) {
+    progress.update(0.0, "reading " + QFileInfo(path).fileName().toStdString());
+    QElapsedTimer t;
+    t.start();
+    auto lc = std::make_shared<LoadedCharacter>();
+    lc->path = QFileInfo(path).absoluteFilePath().toStdString();
+    lc->character = loadCharacter(lc->path);
+    progress.update(0.7, "welding");
+    lc->welded = weldSurface(lc->character);
+    lc->loadMs = t.nsecsElapsed() / 1e6;
+    return lc;
+}
+
+Eigen::MatrixX3d jointPositions(const Skeleton& sk, const Matrix4dList& global) {
+    Eigen::MatrixX3d J(sk.jointCount(), 3);
+    for (int j = 0; j < sk.jointCount(); ++j) J.row(j) = global[j].block<3, 1>(0, 3).transpose();
+    return J;
+}
+
+std::vector<int> parentsOf(const Skeleton& sk) {
+    std::vector<int> p;
+    for (const auto& j : sk.joints) p.push_back(j.parent);
+    return p;
+}
+
+}  // namespace
+
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
-    setWindowTitle("RigTransfer");
-    setCentralWidget(new QLabel(tr("RigTransfer"), this));
-    resize(1280, 800);
+    setObjectName("MainWindow");
+    m_doc = new Document(this);
+    m_worker = new StageWorker(this);
+    m_markerModel = new MarkerTableModel(m_doc, this);
+    buildUi();
+    buildMenus();
+
+    connect(m_doc, &Document::inputsChanged, this, [this] {
+        m_pendingSource = m_pendingTarget = -1;
+        refreshViews();
+    });
+    connect(m_doc, &Document::markersChanged, this, &MainWindow::refreshMarkers);
+    connect(m_doc, &Document::selectionChanged, this, [this](int row) {
+        refreshMarkers();
+        if (row >= 0 && m_markerTable->currentIndex().row() != row) m_markerTable->selectRow(row);
+    });
+    connect(m_doc, &Document::candidatesChanged, this, &MainWindow::refreshCandidates);
+    connect(m_doc, &Document::correspondenceChanged, this, [this] {
+        refreshHeat();
+        refreshStepBar();
+    });
+    connect(m_doc, &Document::transferChanged, this, [this] {
+        refreshSkeletons();
+        refreshHeat();
+        applyPose();
+    });
+    connect(m_doc, &Document::staleChanged, this, &MainWindow::refreshStepBar);
+    connect(m_doc, &Document::parametersChanged, this, [this] {
+        const Project& p = m_doc->project();
+        const QSignalBlocker b1(m_k), b2(m_distance), b3(m_seed), b4(m_solver), b5(m_rounds), b6(m_markerWeight),
+            b7(m_maxInfluences), b8(m_format), b9(m_exportPath);
+        m_k->setValue(p.candidateParams.count);
+        m_distance->setCurrentIndex(p.candidateParams.geodesic ? 0 : 1);
+        m_seed->setValue(static_cast<int>(p.candidateParams.seed));
+        m_solver->setCurrentIndex(static_cast<int>(p.correspondenceParams.solver));
+        m_rounds->setValue(p.correspondenceParams.fairingRounds);
+        m_markerWeight->setValue(p.correspondenceParams.markerWeight);
+        m_maxInfluences->setValue(p.exportSettings.maxInfluences);
+        m_format->setCurrentText(QString::fromStdString(p.exportSettings.format));
+        m_exportPath->setText(QString::fromStdString(p.exportSettings.path));
+    });
+    connect(m_doc->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::refreshTitle);
+    connect(m_doc, &Document::filePathChanged, this, &MainWindow::refreshTitle);
+
+    connect(m_worker, &StageWorker::started, this, [this](const QString& s) {
+        log(tr("%1: started").arg(s));
+        m_progress->setValue(0);
+        m_progressLabel->setText(s);
+        m_cancel->setEnabled(true);
+        refreshStepBar();
+    });
+    connect(m_worker, &StageWorker::progress, this, [this](const QString& s, double f, const QString& step) {
+        m_progress->setValue(static_cast<int>(f * 1000));
+        m_progressLabel->setText(step.isEmpty() ? s : s + ": " + step);
+    });
+    connect(m_worker, &StageWorker::finished, this, [this](const QString& s, double ms) {
+        log(tr("%1: finished in %2 ms").arg(s).arg(ms, 0, 'f', 0));
+        m_progress->setValue(1000);
+        m_progressLabel->setText(tr("%1 done").arg(s));
+        m_cancel->setEnabled(false);
+        refreshStepBar();
+    });
+    connect(m_worker, &StageWorker::failed, this, [this](const QString& s, const QString& msg) {
+        m_cancel->setEnabled(false);
+        m_progressLabel->setText(tr("%1 failed").arg(s));
+        reportFailure(s, msg);
+        refreshStepBar();
+    });
+    connect(m_worker, &StageWorker::cancelled, this, [this](const QString& s) {
+        log(tr("%1: cancelled (project unchanged)").arg(s));
+        m_cancel->setEnabled(false);
+        m_progressLabel->setText(tr("%1 cancelled").arg(s));
+        refreshStepBar();
+    });
+
+    m_autosave = new QTimer(this);
+    m_autosave->setInterval(3 * 60 * 1000);
+    connect(m_autosave, &QTimer::timeout, this, &MainWindow::autosave);
+    m_autosave->start();
+    m_playTimer = new QTimer(this);
+    m_playTimer->setInterval(33);
+    connect(m_playTimer, &QTimer::timeout, this, [this] {
+        const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
+        if (!c || m_clipIndex < 0 || m_clipIndex >= static_cast<int>(c->animations.size())) return;
+        const double d = std::max(1e-3, c->animations[m_clipIndex].duration);
+        setPlaybackTime(std::fmod(m_time + 0.033 * m_speedFactor, d));
+    });
+
+    QSettings settings;
+    restoreGeometry(settings.value("window/geometry").toByteArray());
+    restoreState(settings.value("window/state").toByteArray());
+    refreshViews();
+    refreshTitle();
+    goToStep(0);
+}
+
+MainWindow::~MainWindow() {
+    m_worker->cancel();
+    m_worker->waitForDone();
+}
+
+bool MainWindow::hasCandidatesStage() const {
+#ifdef RT_HAVE_CANDIDATES
+    return true;
+#else
+    return false;
+#endif
+}
+bool MainWindow::hasCorrespondenceStage() const {
+#ifdef RT_HAVE_CORRESPONDENCE
+    return true;
+#else
+    return false;
+#endif
+}
+bool MainWindow::hasTransferStage() const {
+#ifdef RT_HAVE_TRANSFER
+    return true;
+#else
+    return false;
+#endif
+}
+
+// ---- layout ------------------------------------------------------------------------------------
+
+QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLabel** label) {
+    auto* pane = new QWidget;
+    auto* v = new QVBoxLayout(pane);
+    v->setContentsMargins(2, 2, 2, 2);
+    auto* bar = new QHBoxLayout;
+    *label = new QLabel(title);
+    (*label)->setStyleSheet("font-weight: bold");
+    bar->addWidget(*label, 1);
+    auto button = [&](const QString& text, const QString& tip, auto fn) {
+        auto* b = new QToolButton;
+        b->setText(text);
+        b->setToolTip(tip);
+        connect(b, &QToolButton::clicked, view, fn);
+        bar->addWidget(b);
+        return b;
+    };
+    button(tr("Reset"), tr("Reset view (R)"), [view] { view->resetView(); });
+    button(tr("Front"), tr("Front view (F)"), [view] { view->setViewDirection(VtkViewport::ViewDirection::Front); });
+    button(tr("Side"), tr("Side view (S)"), [view] { view->setViewDirection(VtkViewport::ViewDirection::Side); });
+    button(tr("Top"), tr("Top view (T)"), [view] { view->setViewDirection(VtkViewport::ViewDirection::Top); });
+    auto* wire = button(tr("Wire"), tr("Wireframe (W)"), [] {});
+    wire->setCheckable(true);
+    connect(wire, &QToolButton::toggled, view, [view](bool on) { view->setWireframe(on); });
+    auto* mode = new QComboBox;
+    mode->addItems({tr("Shaded"), tr("Textured"), tr("Clusters"), tr("Heat map")});
+    mode->setToolTip(tr("Colouring"));
+    connect(mode, &QComboBox::currentIndexChanged, view, [view](int i) { view->setColorMode(static_cast<VtkViewport::ColorMode>(i)); });
+    bar->addWidget(mode);
+    v->addLayout(bar);
+    v->addWidget(view, 1);
+    return pane;
+}
+
+void MainWindow::buildUi() {
+    auto* central = new QWidget;
+    auto* col = new QVBoxLayout(central);
+    col->setContentsMargins(4, 4, 4, 4);
+
+    auto* stepBar = new QHBoxLayout;
+    for (int i = 0; i < kStepCount; ++i) {
+        auto* b = new QToolButton;
+        b->setText(QString("%1 %2").arg(i + 1).arg(tr(kStepTitles[i])));
+        b->setCheckable(true);
+        b->setAutoRaise(true);
+        b->setToolTip(tr("Go to step %1 (Alt+%1)").arg(i + 1));
+        connect(b, &QToolButton::clicked, this, [this, i] { goToStep(i); });
+        m_stepButtons << b;
+        stepBar->addWidget(b);
+        if (i + 1 < kStepCount) stepBar->addWidget(new QLabel("›"));
+    }
+    stepBar->addStretch(1);
+    col->addLayout(stepBar);
+
+    m_sourceView = new VtkViewport;
+    m_sourceView->setObjectName("sourceView");
+    m_targetView = new VtkViewport;
+    m_targetView->setObjectName("targetView");
+    auto* split = new QSplitter(Qt::Horizontal);
+    split->addWidget(buildViewPane(m_sourceView, tr("Source"), &m_sourceLabel));
+    split->addWidget(buildViewPane(m_targetView, tr("Target"), &m_targetLabel));
+    col->addWidget(split, 1);
+    connect(m_sourceView, &VtkViewport::vertexPicked, this, [this](int v, bool any) { onPicked(0, v, any); });
+    connect(m_targetView, &VtkViewport::vertexPicked, this, [this](int v, bool any) { onPicked(1, v, any); });
+    connect(m_sourceView, &VtkViewport::filesDropped, this, [this](const QStringList& p) {
+        if (p.size() >= 2) loadInputs(p[0], p[1]);
+        else if (p[0].endsWith(".rtproj")) { if (maybeSave()) openProject(p[0]); }
+        else loadInput(0, p[0]);
+    });
+    connect(m_targetView, &VtkViewport::filesDropped, this, [this](const QStringList& p) {
+        if (p[0].endsWith(".rtproj")) { if (maybeSave()) openProject(p[0]); }
+        else loadInput(1, p[0]);
+    });
+
+    m_pages = new QStackedWidget;
+    for (int i = 0; i < kStepCount; ++i) m_pages->addWidget(buildStepPage(i));
+    auto* bottom = new QHBoxLayout;
+    bottom->addWidget(m_pages, 1);
+    auto* nav = new QVBoxLayout;
+    m_back = new QPushButton(tr("‹ Back"));
+    m_back->setShortcut(QKeySequence("Alt+Left"));
+    m_next = new QPushButton(tr("Next ›"));
+    m_next->setShortcut(QKeySequence("Alt+Right"));
+    m_reason = new QLabel;
+    m_reason->setWordWrap(true);
+    m_reason->setStyleSheet("color: #b05000");
+    m_reason->setMaximumWidth(260);
+    connect(m_back, &QPushButton::clicked, this, [this] { goToStep(m_step - 1); });
+    connect(m_next, &QPushButton::clicked, this, [this] { if (nextBlockedReason().isEmpty()) goToStep(m_step + 1); });
+    auto* navRow = new QHBoxLayout;
+    navRow->addWidget(m_back);
+    navRow->addWidget(m_next);
+    nav->addLayout(navRow);
+    nav->addWidget(m_reason);
+    nav->addStretch(1);
+    bottom->addLayout(nav);
+    auto* bottomW = new QWidget;
+    bottomW->setLayout(bottom);
+    bottomW->setMaximumHeight(190);
+    col->addWidget(bottomW);
+    setCentralWidget(central);
+
+    auto dock = [this](const QString& title, const QString& name, QWidget* w, Qt::DockWidgetArea area) {
+        auto* d = new QDockWidget(title, this);
+        d->setObjectName(name);
+        d->setWidget(w);
+        addDockWidget(area, d);
+        return d;
+    };
+    m_sourcePanel = new CharacterPanel(tr("source"));
+    m_targetPanel = new CharacterPanel(tr("target"));
+    auto* ds = dock(tr("Source"), "sourceDock", m_sourcePanel, Qt::LeftDockWidgetArea);
+    auto* dt = dock(tr("Target"), "targetDock", m_targetPanel, Qt::LeftDockWidgetArea);
+    tabifyDockWidget(ds, dt);
+    ds->raise();
+    connect(m_sourcePanel, &CharacterPanel::jointSelected, this, [this](int j) { setHeatJoint(j); });
+    connect(m_targetPanel, &CharacterPanel::jointSelected, this, [this](int j) { setHeatJoint(j); });
+
+    m_markerTable = new QTableView;
+    m_markerTable->setModel(m_markerModel);
+    m_markerTable->setSelectionBehavior(QAbstractItemView::SelectRows);
+    m_markerTable->setSelectionMode(QAbstractItemView::ExtendedSelection);
+    m_markerTable->setDragDropMode(QAbstractItemView::InternalMove);
+    m_markerTable->setDragEnabled(true);
+    m_markerTable->setDropIndicatorShown(true);
+    m_markerTable->verticalHeader()->hide();
+    m_markerTable->horizontalHeader()->setStretchLastSection(true);
+    connect(m_markerTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
+            [this](const QModelIndex& cur) { m_doc->selectPair(cur.isValid() ? cur.row() : -1); });
+    connect(m_markerTable, &QTableView::doubleClicked, this, [this](const QModelIndex& i) {
+        // Jump to: centre both views on the pair.
+        if (!i.isValid() || i.column() == MarkerTableModel::SourceVertex || i.column() == MarkerTableModel::TargetVertex) return;
+        m_doc->selectPair(i.row());
+    });
+    auto* markerBox = new QWidget;
+    auto* mv = new QVBoxLayout(markerBox);
+    mv->setContentsMargins(0, 0, 0, 0);
+    mv->addWidget(m_markerTable);
+    auto* mb = new QHBoxLayout;
+    auto* del = new QPushButton(tr("Delete"));
+    auto* up = new QPushButton(tr("Up"));
+    auto* down = new QPushButton(tr("Down"));
+    mb->addWidget(del);
+    mb->addWidget(up);
+    mb->addWidget(down);
+    mb->addStretch(1);
+    mv->addLayout(mb);
+    connect(del, &QPushButton::clicked, this, [this] {
+        std::vector<int> rows;
+        for (const auto& i : m_markerTable->selectionModel()->selectedRows()) rows.push_back(i.row());
+        commands::removeMarkerPairs(*m_doc, rows);
+    });
+    connect(up, &QPushButton::clicked, this, [this] {
+        const int r = m_doc->selectedPair();
+        if (r > 0) { commands::reorderMarkerPair(*m_doc, r, r - 1); m_doc->selectPair(r - 1); }
+    });
+    connect(down, &QPushButton::clicked, this, [this] {
+        const int r = m_doc->selectedPair();
+        if (r >= 0 && r + 1 < m_doc->project().markers.size()) { commands::reorderMarkerPair(*m_doc, r, r + 1); m_doc->selectPair(r + 1); }
+    });
+    dock(tr("Markers"), "markerDock", markerBox, Qt::RightDockWidgetArea);
+
+    auto* logBox = new QWidget;
+    auto* lv = new QVBoxLayout(logBox);
+    lv->setContentsMargins(0, 0, 0, 0);
+    auto* pr = new QHBoxLayout;
+    m_progressLabel = new QLabel(tr("idle"));
+    m_progress = new QProgressBar;
+    m_progress->setRange(0, 1000);
+    m_cancel = new QPushButton(tr("Cancel"));
+    m_cancel->setEnabled(false);
+    m_cancel->setShortcut(QKeySequence("Esc"));
+    connect(m_cancel, &QPushButton::clicked, m_worker, &StageWorker::cancel);
+    pr->addWidget(m_progressLabel);
+    pr->addWidget(m_progress, 1);
+    pr->addWidget(m_cancel);
+    lv->addLayout(pr);
+    m_log = new QPlainTextEdit;
+    m_log->setReadOnly(true);
+    m_log->setMaximumBlockCount(5000);
+    lv->addWidget(m_log);
+    dock(tr("Log"), "logDock", logBox, Qt::BottomDockWidgetArea);
+
+    auto* undoView = new QUndoView(m_doc->undoStack());
+    undoView->setEmptyLabel(tr("<project opened>"));
+    dock(tr("History"), "historyDock", undoView, Qt::RightDockWidgetArea);
+    resize(1500, 950);
+}
+
+QWidget* MainWindow::buildStepPage(int step) {
+    auto* page = new QWidget;
+    auto* form = new QFormLayout(page);
+    auto* title = new QLabel(QString("<b>%1. %2</b>").arg(step + 1).arg(tr(kStepTitles[step])));
+    form->addRow(title);
+    m_stageNote[step] = new QLabel;
+    m_stageNote[step]->setWordWrap(true);
+    switch (step) {
+        case 0: {
+            auto* row = new QHBoxLayout;
+            auto* s = new QPushButton(tr("Load source…"));
+            auto* t = new QPushButton(tr("Load target…"));
+            connect(s, &QPushButton::clicked, this, [this] {
+                const QString p = QFileDialog::getOpenFileName(this, tr("Rigged source character"), {}, tr("Characters (*.gltf *.glb *.dae *.fbx *.obj);;All files (*)"));
+                if (!p.isEmpty()) loadInput(0, p);
+            });
+            connect(t, &QPushButton::clicked, this, [this] {
+                const QString p = QFileDialog::getOpenFileName(this, tr("Static target mesh"), {}, tr("Meshes (*.obj *.gltf *.glb *.dae *.fbx);;All files (*)"));
+                if (!p.isEmpty()) loadInput(1, p);
+            });
+            row->addWidget(s);
+            row->addWidget(t);
+            row->addStretch(1);
+            form->addRow(row);
+            m_loadSummary = new QLabel(tr("Drop a rigged character on the left view and a static mesh on the right one."));
+            form->addRow(m_loadSummary);
+            break;
+        }
+        case 1: {
+            m_k = new QSpinBox;
+            m_k->setRange(3, 500);
+            m_k->setValue(CandidateParams{}.count);
+            m_distance = new QComboBox;
+            m_distance->addItems({tr("geodesic"), tr("Euclidean")});
+            m_seed = new QSpinBox;
+            m_seed->setRange(0, 1 << 30);
+            m_seed->setValue(1);
+            auto push = [this] {
+                CandidateParams p;
+                p.count = m_k->value();
+                p.geodesic = m_distance->currentIndex() == 0;
+                p.seed = static_cast<unsigned>(m_seed->value());
+                commands::setCandidateParams(*m_doc, p);
+            };
+            connect(m_k, &QSpinBox::valueChanged, this, push);
+            connect(m_distance, &QComboBox::currentIndexChanged, this, push);
+            connect(m_seed, &QSpinBox::valueChanged, this, push);
+            auto* row = new QHBoxLayout;
+            row->addWidget(new QLabel(tr("k (target; source gets 2k)")));
+            row->addWidget(m_k);
+            row->addWidget(new QLabel(tr("distance")));
+            row->addWidget(m_distance);
+            row->addWidget(new QLabel(tr("seed")));
+            row->addWidget(m_seed);
+            m_runCandidates = new QPushButton(tr("Compute candidates (Ctrl+R)"));
+            m_runCandidates->setShortcut(QKeySequence("Ctrl+R"));
+            connect(m_runCandidates, &QPushButton::clicked, this, &MainWindow::runCandidates);
+            row->addWidget(m_runCandidates);
+            m_clusterColors = new QCheckBox(tr("colour clusters"));
+            connect(m_clusterColors, &QCheckBox::toggled, this, [this](bool on) {
+                for (auto* v : {m_sourceView, m_targetView}) v->setColorMode(on ? VtkViewport::ColorMode::Clusters : VtkViewport::ColorMode::Shaded);
+            });
+            row->addWidget(m_clusterColors);
+            row->addStretch(1);
+            form->addRow(row);
+            break;
+        }
+        case 2: {
+            m_pairSummary = new QLabel;
+            m_pairSummary->setWordWrap(true);
+            form->addRow(new QLabel(tr("Click a candidate in the source view, then the matching one in the target view (either order). "
+                                       "Ctrl+click picks any vertex; Alt+click moves the selected pair's marker; Delete removes the selected pairs.")));
+            form->addRow(m_pairSummary);
+            break;
+        }
+        case 3: {
+            m_solver = new QComboBox;
+            m_solver->addItems({"cholesky", "lbfgs", "cg", "lm"});
+            m_rounds = new QSpinBox;
+            m_rounds->setRange(1, 1000);
+            m_rounds->setValue(CorrespondenceParams{}.fairingRounds);
+            m_markerWeight = new QDoubleSpinBox;
+            m_markerWeight->setRange(1, 1e7);
+            m_markerWeight->setDecimals(0);
+            m_markerWeight->setValue(CorrespondenceParams{}.markerWeight);
+            auto push = [this] {
+                CorrespondenceParams p;
+                p.solver = static_cast<Solver>(m_solver->currentIndex());
+                p.fairingRounds = m_rounds->value();
+                p.markerWeight = m_markerWeight->value();
+                commands::setCorrespondenceParams(*m_doc, p);
+            };
+            connect(m_solver, &QComboBox::currentIndexChanged, this, push);
+            connect(m_rounds, &QSpinBox::valueChanged, this, push);
+            connect(m_markerWeight, &QDoubleSpinBox::valueChanged, this, push);
+            auto* row = new QHBoxLayout;
+            row->addWidget(new QLabel(tr("solver")));
+            row->addWidget(m_solver);
+            row->addWidget(new QLabel(tr("rounds")));
+            row->addWidget(m_rounds);
+            row->addWidget(new QLabel(tr("marker weight")));
+            row->addWidget(m_markerWeight);
+            m_runCorr = new QPushButton(tr("Compute correspondence (Ctrl+R)"));
+            connect(m_runCorr, &QPushButton::clicked, this, &MainWindow::runCorrespondence);
+            row->addWidget(m_runCorr);
+            m_residualHeat = new QCheckBox(tr("residual heat map"));
+            connect(m_residualHeat, &QCheckBox::toggled, this, &MainWindow::setResidualHeat);
+            row->addWidget(m_residualHeat);
+            row->addStretch(1);
+            form->addRow(row);
+            break;
+        }
+        case 4: {
+            m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+R)"));
+            connect(m_runTransfer, &QPushButton::clicked, this, &MainWindow::runTransfer);
+            m_transferSummary = new QLabel;
+            form->addRow(m_runTransfer);
+            form->addRow(m_transferSummary);
+            break;
+        }
+        case 5: {
+            m_clip = new QComboBox;
+            connect(m_clip, &QComboBox::currentIndexChanged, this, [this](int i) { setClip(i - 1); });
+            m_play = new QPushButton(tr("Play (Space)"));
+            m_play->setCheckable(true);
+            m_play->setShortcut(QKeySequence(Qt::Key_Space));
+            connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
+            m_scrub = new QSlider(Qt::Horizontal);
+            m_scrub->setRange(0, 1000);
+            connect(m_scrub, &QSlider::sliderMoved, this, [this](int v) {
+                const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
+                if (c && m_clipIndex >= 0) setPlaybackTime(v / 1000.0 * c->animations[m_clipIndex].duration);
+            });
+            m_speed = new QComboBox;
+            m_speed->addItems({"0.25×", "0.5×", "1×", "2×"});
+            m_speed->setCurrentIndex(2);
+            connect(m_speed, &QComboBox::currentIndexChanged, this, [this](int i) { m_speedFactor = std::pow(2.0, i - 2); });
+            m_heatJoint = new QComboBox;
+            connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { setHeatJoint(i - 1); });
+            auto* row = new QHBoxLayout;
+            row->addWidget(new QLabel(tr("clip")));
+            row->addWidget(m_clip);
+            row->addWidget(m_play);
+            row->addWidget(m_scrub, 1);
+            row->addWidget(new QLabel(tr("speed")));
+            row->addWidget(m_speed);
+            row->addWidget(new QLabel(tr("weights of joint")));
+            row->addWidget(m_heatJoint);
+            form->addRow(row);
+            break;
+        }
+        case 6: {
+            m_format = new QComboBox;
+            m_format->addItems({"glb", "gltf", "dae"});
+            m_maxInfluences = new QSpinBox;
+            m_maxInfluences->setRange(1, 8);
+            m_maxInfluences->setValue(4);
+            m_exportPath = new QLineEdit;
+            auto push = [this] {
+                ExportSettings e;
+                e.format = m_format->currentText().toStdString();
+                e.maxInfluences = m_maxInfluences->value();
+                e.path = m_exportPath->text().toStdString();
+                commands::setExportSettings(*m_doc, e);
+            };
+            connect(m_format, &QComboBox::currentIndexChanged, this, push);
+            connect(m_maxInfluences, &QSpinBox::valueChanged, this, push);
+            connect(m_exportPath, &QLineEdit::editingFinished, this, push);
+            auto* browse = new QPushButton(tr("…"));
+            connect(browse, &QPushButton::clicked, this, [this] {
+                const QString p = QFileDialog::getSaveFileName(this, tr("Export rigged target"), m_exportPath->text(),
+                                                               tr("glTF (*.glb *.gltf);;Collada (*.dae)"));
+                if (!p.isEmpty()) { m_exportPath->setText(p); emit m_exportPath->editingFinished(); }
+            });
+            m_exportButton = new QPushButton(tr("Export (Ctrl+E)"));
+            m_exportButton->setShortcut(QKeySequence("Ctrl+E"));
+            connect(m_exportButton, &QPushButton::clicked, this, [this] { exportResult(m_exportPath->text()); });
+            auto* row = new QHBoxLayout;
+            row->addWidget(new QLabel(tr("format")));
+            row->addWidget(m_format);
+            row->addWidget(new QLabel(tr("max influences")));
+            row->addWidget(m_maxInfluences);
+            row->addWidget(m_exportPath, 1);
+            row->addWidget(browse);
+            row->addWidget(m_exportButton);
+            form->addRow(row);
+            break;
+        }
+    }
+    form->addRow(m_stageNote[step]);
+    return page;
+}
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    file->addAction(tr("&New project"), QKeySequence::New, this, [this] {
+        if (!maybeSave()) return;
+        m_doc->reset(DocState{}, {});
+    });
+    file->addAction(tr("&Open project…"), QKeySequence::Open, this, [this] {
+        if (!maybeSave()) return;
+        const QString p = QFileDialog::getOpenFileName(this, tr("Open project"), {}, tr("RigTransfer projects (*.rtproj)"));
+        if (!p.isEmpty()) openProject(p);
+    });
+    m_recentMenu = file->addMenu(tr("Open &recent"));
+    rebuildRecentMenu();
+    file->addAction(tr("&Save"), QKeySequence::Save, this, [this] { save(); });
+    file->addAction(tr("Save &as…"), QKeySequence::SaveAs, this, [this] { saveAs(); });
+    file->addSeparator();
+    file->addAction(tr("Load &source…"), this, [this] { goToStep(0); m_pages->currentWidget()->findChildren<QPushButton*>().value(0)->click(); });
+    file->addAction(tr("Load &target…"), this, [this] { goToStep(0); m_pages->currentWidget()->findChildren<QPushButton*>().value(1)->click(); });
+    file->addSeparator();
+    file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
+
+    QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+    QAction* undo = m_doc->undoStack()->createUndoAction(this, tr("&Undo"));
+    undo->setShortcut(QKeySequence("Ctrl+Z"));
+    QAction* redo = m_doc->undoStack()->createRedoAction(this, tr("&Redo"));
+    redo->setShortcuts({QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")});
+    edit->addAction(undo);
+    edit->addAction(redo);
+    edit->addSeparator();
+    QAction* del = edit->addAction(tr("&Delete selected pairs"), this, [this] {
+        std::vector<int> rows;
+        for (const auto& i : m_markerTable->selectionModel()->selectedRows()) rows.push_back(i.row());
+        if (rows.empty() && m_doc->selectedPair() >= 0) rows.push_back(m_doc->selectedPair());
+        commands::removeMarkerPairs(*m_doc, rows);
+    });
+    del->setShortcut(QKeySequence::Delete);
+    edit->addAction(tr("Clear pending pick"), QKeySequence("Ctrl+Backspace"), this, [this] {
+        m_pendingSource = m_pendingTarget = -1;
+        refreshMarkers();
+    });
+
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    QAction* link = view->addAction(tr("&Link cameras"));
+    link->setCheckable(true);
+    link->setShortcut(QKeySequence("Ctrl+L"));
+    connect(link, &QAction::toggled, this, [this](bool on) { m_sourceView->linkCamera(on ? m_targetView : nullptr); });
+    QAction* skel = view->addAction(tr("&Skeleton overlay"));
+    skel->setCheckable(true);
+    skel->setChecked(true);
+    skel->setShortcut(QKeySequence("Ctrl+K"));
+    connect(skel, &QAction::toggled, this, [this](bool on) { m_sourceView->setSkeletonVisible(on); m_targetView->setSkeletonVisible(on); });
+    QAction* cand = view->addAction(tr("&Candidates"));
+    cand->setCheckable(true);
+    cand->setChecked(true);
+    connect(cand, &QAction::toggled, this, [this](bool on) { m_sourceView->setCandidatesVisible(on); m_targetView->setCandidatesVisible(on); });
+    view->addAction(tr("&Reset both views"), QKeySequence("Ctrl+0"), this, [this] { m_sourceView->resetView(); m_targetView->resetView(); });
+    view->addSeparator();
+    for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+
+    QMenu* steps = menuBar()->addMenu(tr("&Steps"));
+    for (int i = 0; i < kStepCount; ++i)
+        steps->addAction(QString("&%1 %2").arg(i + 1).arg(tr(kStepTitles[i])), QKeySequence(QString("Alt+%1").arg(i + 1)), this,
+                         [this, i] { goToStep(i); });
+    steps->addSeparator();
+    steps->addAction(tr("Run this step's stage"), QKeySequence("Ctrl+Return"), this, [this] {
+        if (m_step == 1) runCandidates();
+        else if (m_step == 3) runCorrespondence();
+        else if (m_step == 4) runTransfer();
+    });
+    steps->addAction(tr("Cancel the running stage"), this, [this] { m_worker->cancel(); });
+}
+
+// ---- refresh -----------------------------------------------------------------------------------
+
+void MainWindow::refreshViews() {
+    const LoadedCharacter* s = m_doc->source();
+    const LoadedCharacter* t = m_doc->target();
+    if (s) m_sourceView->setSurface(surfaceOf(*s)); else m_sourceView->clear();
+    if (t) m_targetView->setSurface(surfaceOf(*t)); else m_targetView->clear();
+    m_sourceLabel->setText(s ? tr("Source — %1").arg(QFileInfo(QString::fromStdString(s->path)).fileName()) : tr("Source (drop a rigged character here)"));
+    m_targetLabel->setText(t ? tr("Target — %1").arg(QFileInfo(QString::fromStdString(t->path)).fileName()) : tr("Target (drop a static mesh here)"));
+    m_sourcePanel->setCharacter(s);
+    m_targetPanel->setCharacter(t);
+    m_loadSummary->setText(tr("Source: %1\nTarget: %2")
+                               .arg(s ? tr("%1 (%2 welded vertices, %3 joints, %4 clips)").arg(QString::fromStdString(s->path)).arg(s->welded.mesh.vertexCount()).arg(s->character.skeleton.jointCount()).arg(s->character.animations.size()) : tr("not loaded"))
+                               .arg(t ? tr("%1 (%2 welded vertices)").arg(QString::fromStdString(t->path)).arg(t->welded.mesh.vertexCount()) : tr("not loaded")));
+    {
+        const QSignalBlocker b(m_clip), b2(m_heatJoint);
+        m_clip->clear();
+        m_clip->addItem(tr("(bind pose)"));
+        m_heatJoint->clear();
+        m_heatJoint->addItem(tr("(none)"));
+        if (s) {
+            for (const auto& a : s->character.animations) m_clip->addItem(QString::fromStdString(a.name));
+            for (const auto& j : s->character.skeleton.joints) m_heatJoint->addItem(QString::fromStdString(j.name));
+        }
+    }
+    m_clipIndex = -1;
+    m_heatJointIndex = -1;
+    m_time = 0;
+    setPlaying(false);
+    refreshCandidates();
+    refreshMarkers();
+    refreshSkeletons();
+    refreshHeat();
+    refreshStepBar();
+    m_sourceView->update();
+    m_targetView->update();
+}
+
+void MainWindow::refreshCandidates() {
+    const Project& p = m_doc->project();
+    m_sourceView->setCandidates(p.sourceCandidates.heads);
+    m_targetView->setCandidates(p.targetCandidates.heads);
+    m_sourceView->setClusters(p.sourceCandidates.clusterOf);
+    m_targetView->setClusters(p.targetCandidates.clusterOf);
+    if (m_clusterColors && m_clusterColors->isChecked())
+        for (auto* v : {m_sourceView, m_targetView}) v->setColorMode(VtkViewport::ColorMode::Clusters);
+    refreshStepBar();
+}
+
+void MainWindow::refreshMarkers() {
+    std::vector<ViewportMarker> src, tgt;
+    const auto& pairs = m_doc->project().markers.pairs;
+    for (int i = 0; i < static_cast<int>(pairs.size()); ++i) {
+        const bool sel = i == m_doc->selectedPair();
+        src.push_back({pairs[i].source, i + 1, markerColor(i), sel});
+        tgt.push_back({pairs[i].target, i + 1, markerColor(i), sel});
+    }
+    const int next = static_cast<int>(pairs.size()) + 1;
+    if (m_pendingSource >= 0) src.push_back({m_pendingSource, next, QColor(255, 255, 255), true});
+    if (m_pendingTarget >= 0) tgt.push_back({m_pendingTarget, next, QColor(255, 255, 255), true});
+    m_sourceView->setMarkers(src);
+    m_targetView->setMarkers(tgt);
+    if (m_pairSummary) {
+        QString pend;
+        if (m_pendingSource >= 0) pend = tr(" — source vertex %1 waits for its target").arg(m_pendingSource);
+        if (m_pendingTarget >= 0) pend = tr(" — target vertex %1 waits for its source").arg(m_pendingTarget);
+        m_pairSummary->setText(tr("%1 pairs%2").arg(pairs.size()).arg(pend));
+    }
+    refreshStepBar();
+}
+
+void MainWindow::refreshSkeletons() {
+    const LoadedCharacter* s = m_doc->source();
+    if (s && !s->character.skeleton.isEmpty()) {
+        const Skeleton& sk = s->character.skeleton;
+        const Matrix4dList g = m_clipIndex >= 0 ? globalPose(sk, sampleLocalPose(sk, s->character.animations[m_clipIndex], m_time))
+                                                : globalPose(sk, bindLocalPose(sk));
+        m_sourceView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
+    } else {
+        m_sourceView->setSkeleton({}, {});
+    }
+    const auto& tr = m_doc->state().transferred;
+    if (tr && !tr->skeleton.isEmpty()) {
+        const Skeleton& sk = tr->skeleton;
+        const int clip = s && m_clipIndex >= 0 ? tr->findAnimation(s->character.animations[m_clipIndex].name) : -1;
+        const Matrix4dList g = clip >= 0 ? globalPose(sk, sampleLocalPose(sk, tr->animations[clip], m_time)) : globalPose(sk, bindLocalPose(sk));
+        m_targetView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
+    } else {
+        m_targetView->setSkeleton({}, {});
+    }
+}
+
+void MainWindow::refreshHeat() {
+    const LoadedCharacter* s = m_doc->source();
+    const LoadedCharacter* t = m_doc->target();
+    const Project& p = m_doc->project();
+    // Target: residual heat map (after correspondence) or the transferred weights of the chosen joint.
+    auto jointHeat = [](const Character& c, const WeldedSurface& w, int joint) {
+        std::vector<double> h(w.mesh.vertexCount(), 0.0);
+        const auto weights = weldedWeights(c, w);
+        for (size_t v = 0; v < weights.size() && v < h.size(); ++v)
+            for (const auto& inf : weights[v])
+                if (inf.joint == joint) h[v] = inf.weight;
+        return h;
+    };
+    if (s && m_heatJointIndex >= 0 && m_heatJointIndex < s->character.skeleton.jointCount()) {
+        const QString name = QString::fromStdString(s->character.skeleton.joints[m_heatJointIndex].name);
+        m_sourceView->setHeatField(jointHeat(s->character, s->welded, m_heatJointIndex), 0, 1, name);
+        m_sourceView->setColorMode(VtkViewport::ColorMode::Heat);
+    } else {
+        m_sourceView->setHeatField({}, 0, 1, {});
+    }
+    const auto& rig = m_doc->state().transferred;
+    if (t && m_residual && p.hasCorrespondence && static_cast<int>(p.correspondence.targetResidual.size()) == t->welded.mesh.vertexCount()) {
+        const auto& r = p.correspondence.targetResidual;
+        double hi = 0;
+        for (double x : r) hi = std::max(hi, x);
+        m_targetView->setHeatField(r, 0, hi > 0 ? hi : 1, tr("residual"));
+        m_targetView->setColorMode(VtkViewport::ColorMode::Heat);
+    } else if (t && rig && m_heatJointIndex >= 0 && m_heatJointIndex < rig->skeleton.jointCount() &&
+               rig->vertexCount() == t->character.vertexCount()) {
+        m_targetView->setHeatField(jointHeat(*rig, t->welded, m_heatJointIndex), 0, 1,
+                                   QString::fromStdString(rig->skeleton.joints[m_heatJointIndex].name));
+        m_targetView->setColorMode(VtkViewport::ColorMode::Heat);
+    } else {
+        m_targetView->setHeatField({}, 0, 1, {});
+    }
+}
+
+QString MainWindow::nextBlockedReason() const {
+    const Document& d = *m_doc;
+    if (m_worker->isRunning()) return tr("Wait for “%1” to finish (or cancel it).").arg(m_worker->currentStage());
+    switch (m_step) {
+        case 0:
+            if (!d.source()) return tr("Load a rigged source character.");
+            if (d.source()->character.skeleton.isEmpty()) return tr("The source has no skeleton: it must be rigged.");
+            if (!d.target()) return tr("Load a target mesh.");
+            return {};
+        case 1:
+            if (!hasCandidatesStage()) return {};  // pairs can still be picked on any vertex (Ctrl+click)
+            if (!d.hasResult(Stage::Candidates)) return tr("Compute the marker candidates first.");
+            if (d.isStale(Stage::Candidates)) return tr("Settings changed: recompute the candidates.");
+            return {};
+        case 2: {
+            if (d.project().markers.size() < 3) return tr("Pair at least 3 markers (%1 so far).").arg(d.project().markers.size());
+            return {};
+        }
+        case 3:
+            if (!hasCorrespondenceStage()) return tr("The correspondence stage is not part of this build yet.");
+            if (!d.hasResult(Stage::Correspondence)) return tr("Compute the correspondence first.");
+            if (d.isStale(Stage::Correspondence)) return tr("Markers or settings changed: recompute the correspondence.");
+            return {};
+        case 4:
+            if (!hasTransferStage()) return tr("The transfer stage is not part of this build yet.");
+            if (!d.hasResult(Stage::Transfer)) return tr("Run the transfer first.");
+            if (d.isStale(Stage::Transfer)) return tr("An earlier result changed: run the transfer again.");
+            return {};
+        case 5: return {};
+        default: return tr("This is the last step.");
+    }
+}
+
+void MainWindow::refreshStepBar() {
+    for (int i = 0; i < kStepCount; ++i) {
+        auto* b = m_stepButtons[i];
+        b->setChecked(i == m_step);
+        const Stage st = i == 1 ? Stage::Candidates : i == 3 ? Stage::Correspondence : i == 4 ? Stage::Transfer : Stage::Count;
+        QString mark;
+        if (st != Stage::Count && m_doc->hasResult(st)) mark = m_doc->isStale(st) ? " ⚠" : " ✓";
+        b->setText(QString("%1 %2%3").arg(i + 1).arg(tr(kStepTitles[i])).arg(mark));
+        b->setToolTip(m_doc->isStale(st) ? tr("Result is stale: an earlier input changed") : tr("Go to step %1 (Alt+%1)").arg(i + 1));
+    }
+    const QString why = nextBlockedReason();
+    m_next->setEnabled(why.isEmpty() && m_step + 1 < kStepCount);
+    m_reason->setText(why);
+    m_back->setEnabled(m_step > 0);
+    const bool busy = m_worker->isRunning();
+    const bool loaded = m_doc->source() && m_doc->target();
+    m_runCandidates->setEnabled(!busy && loaded && hasCandidatesStage());
+    m_runCorr->setEnabled(!busy && loaded && hasCorrespondenceStage() && m_doc->project().markers.size() >= 3);
+    m_runTransfer->setEnabled(!busy && hasTransferStage() && m_doc->hasResult(Stage::Correspondence));
+    m_exportButton->setEnabled(!busy && m_doc->hasResult(Stage::Transfer));
+    m_stageNote[1]->setText(hasCandidatesStage() ? QString() : tr("The candidate stage is not part of this build yet: Ctrl+click any vertex to pair."));
+    m_stageNote[3]->setText(hasCorrespondenceStage() ? (m_doc->isStale(Stage::Correspondence) ? tr("Result is stale.") : QString())
+                                                     : tr("The correspondence stage is not part of this build yet."));
+    m_stageNote[4]->setText(hasTransferStage() ? (m_doc->isStale(Stage::Transfer) ? tr("Result is stale.") : QString())
+                                               : tr("The skeleton and skin transfer stage is not part of this build yet."));
+    if (m_transferSummary) {
+        const auto& r = m_doc->state().transferred;
+        m_transferSummary->setText(r ? tr("Rigged target: %1 joints, %2 clips").arg(r->skeleton.jointCount()).arg(r->animations.size()) : tr("No transfer yet."));
+    }
+}
+
+void MainWindow::refreshTitle() {
+    const QString name = m_doc->filePath().isEmpty() ? tr("Untitled") : QFileInfo(m_doc->filePath()).fileName();
+    setWindowTitle(QString("%1%2 — RigTransfer").arg(name).arg(m_doc->isDirty() ? " *" : ""));
+    setWindowModified(m_doc->isDirty());
+}
+
+void MainWindow::goToStep(int step) {
+    step = std::clamp(step, 0, kStepCount - 1);
+    m_step = step;
+    m_pages->setCurrentIndex(step);
+    refreshStepBar();
+}
+
+void MainWindow::log(const QString& msg) {
+    m_log->appendPlainText(QTime::currentTime().toString("HH:mm:ss.zzz ") + msg);
+}
+
+void MainWindow::reportFailure(const QString& stage, const QString& msg) {
+    m_lastError = msg;
+    log(tr("%1: FAILED: %2").arg(stage, msg));
+    if (!m_quiet) QMessageBox::critical(this, tr("%1 failed").arg(stage), msg + tr("\n\nThe project was left as it was."));
+}
+
+// ---- picking -----------------------------------------------------------------------------------
+
+void MainWindow::onPicked(int side, int vertex, bool anyVertex) {
+    if (!m_doc->source() || !m_doc->target()) return;
+    const auto& pairs = m_doc->project().markers.pairs;
+    if (QApplication::keyboardModifiers() & Qt::AltModifier && m_doc->selectedPair() >= 0) {
+        commands::moveMarker(*m_doc, m_doc->selectedPair(), side, vertex);
+        return;
+    }
+    // Clicking an existing marker selects its pair.
+    for (int i = 0; i < static_cast<int>(pairs.size()); ++i)
+        if ((side == 0 ? pairs[i].source : pairs[i].target) == vertex && (side == 0 ? m_pendingTarget : m_pendingSource) < 0) {
+            m_doc->selectPair(i);
+            return;
+        }
+    (side == 0 ? m_pendingSource : m_pendingTarget) = vertex;
+    log(tr("picked %1 vertex %2%3").arg(side == 0 ? "source" : "target").arg(vertex).arg(anyVertex ? " (any vertex)" : ""));
+    if (m_pendingSource >= 0 && m_pendingTarget >= 0) {
+        MarkerPair p;
+        p.source = m_pendingSource;
+        p.target = m_pendingTarget;
+        m_pendingSource = m_pendingTarget = -1;
+        commands::addMarkerPair(*m_doc, p);
+        m_doc->selectPair(m_doc->project().markers.size() - 1);
+    } else {
+        refreshMarkers();
+    }
+}
+
+// ---- stages ------------------------------------------------------------------------------------
+
+bool MainWindow::startLoad(const QString& source, const QString& target,
+                           std::function<void(std::shared_ptr<const LoadedCharacter>, std::shared_ptr<const LoadedCharacter>)> apply) {
+    return m_worker->start(tr("Load"), [source, target, apply](const rt::Progress& pr) -> std::function<void()> {
+        std::shared_ptr<const LoadedCharacter> s, t;
+        if (!source.isEmpty()) s = loadOne(source, pr.sub(0, 0.5));
+        if (!target.isEmpty()) t = loadOne(target, pr.sub(0.5, 1.0));
+        pr.update(1.0, "done");
+        return [apply, s, t] { apply(s, t); };
+    });
+}
+
+bool MainWindow::loadInput(int side, const QString& path) {
+    return startLoad(side == 0 ? path : QString(), side == 1 ? path : QString(), [this, side](auto s, auto t) {
+        auto lc = side == 0 ? s : t;
+        commands::setInput(*m_doc, side, lc);
+        log(tr("loaded %1: %2 vertices, %3 triangles, %4 joints (%5 ms)")
+                .arg(QString::fromStdString(lc->path)).arg(lc->character.vertexCount()).arg(lc->character.faceCount())
+                .arg(lc->character.skeleton.jointCount()).arg(lc->loadMs, 0, 'f', 0));
+        for (const auto& w : lc->character.warnings) log(tr("  import warning: %1").arg(QString::fromStdString(w)));
+    });
+}
+
+bool MainWindow::loadInputs(const QString& source, const QString& target) {
+    return startLoad(source, target, [this](auto s, auto t) {
+        m_doc->undoStack()->beginMacro(tr("Load source and target"));
+        commands::setInput(*m_doc, 0, s);
+        commands::setInput(*m_doc, 1, t);
+        m_doc->undoStack()->endMacro();
+        for (auto& lc : {s, t}) {
+            log(tr("loaded %1: %2 vertices, %3 triangles, %4 joints, %5 clips (%6 ms)")
+                    .arg(QString::fromStdString(lc->path)).arg(lc->character.vertexCount()).arg(lc->character.faceCount())
+                    .arg(lc->character.skeleton.jointCount()).arg(lc->character.animations.size()).arg(lc->loadMs, 0, 'f', 0));
+            for (const auto& w : lc->character.warnings) log(tr("  import warning: %1").arg(QString::fromStdString(w)));
+        }
+    });
+}
+
+bool MainWindow::runCandidates() {
+#ifdef RT_HAVE_CANDIDATES
+    if (!m_doc->source() || !m_doc->target()) return false;
+    const TriMesh src = m_doc->source()->welded.mesh;
+    const TriMesh tgt = m_doc->target()->welded.mesh;
+    CandidateParams ps = m_doc->project().candidateParams;
+    CandidateParams pt = ps;
+    ps.count = 2 * pt.count;  // method: the source gets 2k candidates, the target k
+    const quint64 basis = m_doc->currentBasis(Stage::Candidates);
+    Document* doc = m_doc;
+    return m_worker->start(tr("Candidates"), [=](const rt::Progress& pr) -> std::function<void()> {
+        CandidateResult rs = computeCandidates(src, ps, pr.sub(0, 0.66));
+        CandidateResult rt = computeCandidates(tgt, pt, pr.sub(0.66, 1.0));
+        return [doc, rs, rt, basis] { commands::applyCandidates(*doc, rs, rt, basis); };
+    });
+#else
+    reportFailure(tr("Candidates"), tr("The candidate stage is not part of this build yet."));
+    return false;
+#endif
+}
+
+bool MainWindow::runCorrespondence() {
+#ifdef RT_HAVE_CORRESPONDENCE
+    if (!m_doc->source() || !m_doc->target()) return false;
+    const TriMesh src = m_doc->source()->welded.mesh;
+    const TriMesh tgt = m_doc->target()->welded.mesh;
+    const MarkerSet markers = m_doc->project().markers;
+    const CorrespondenceParams params = m_doc->project().correspondenceParams;
+    const quint64 basis = m_doc->currentBasis(Stage::Correspondence);
+    Document* doc = m_doc;
+    return m_worker->start(tr("Correspondence"), [=](const rt::Progress& pr) -> std::function<void()> {
+        CorrespondenceResult r = computeCorrespondence(src, tgt, markers, params, pr);
+        return [doc, r, basis] { commands::applyCorrespondence(*doc, r, basis); };
+    });
+#else
+    reportFailure(tr("Correspondence"), tr("The correspondence stage is not part of this build yet."));
+    return false;
+#endif
+}
+
+bool MainWindow::runTransfer() {
+#ifdef RT_HAVE_TRANSFER
+    return false;
+#else
+    reportFailure(tr("Transfer"), tr("The skeleton and skin transfer stage is not part of this build yet."));
+    return false;
+#endif
+}
+
+bool MainWindow::exportResult(const QString& path) {
+    const auto rig = m_doc->state().transferred;
+    if (!rig) {
+        reportFailure(tr("Export"), tr("Nothing to export: run the transfer first."));
+        return false;
+    }
+    if (path.isEmpty()) {
+        reportFailure(tr("Export"), tr("Choose an export path."));
+        return false;
+    }
+    ExportOptions opt;
+    opt.maxInfluences = m_doc->project().exportSettings.maxInfluences;
+    const std::string p = path.toStdString();
+    return m_worker->start(tr("Export"), [rig, opt, p, this](const rt::Progress& pr) -> std::function<void()> {
+        pr.update(0.1, "writing");
+        saveCharacter(*rig, p, opt);
+        const QString qp = QString::fromStdString(p);
+        return [this, qp] { log(tr("exported %1").arg(qp)); };
+    });
+}
+
+// ---- preview -----------------------------------------------------------------------------------
+
+void MainWindow::setClip(int clip) {
+    const LoadedCharacter* s = m_doc->source();
+    m_clipIndex = (s && clip >= 0 && clip < static_cast<int>(s->character.animations.size())) ? clip : -1;
+    {
+        const QSignalBlocker b(m_clip);
+        m_clip->setCurrentIndex(m_clipIndex + 1);
+    }
+    m_time = 0;
+    applyPose();
+}
+
+void MainWindow::setPlaying(bool on) {
+    if (on && m_clipIndex < 0) on = false;
+    if (on) m_playTimer->start(); else m_playTimer->stop();
+    const QSignalBlocker b(m_play);
+    m_play->setChecked(on);
+    m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));
+}
+
+bool MainWindow::isPlaying() const { return m_playTimer->isActive(); }
+
+void MainWindow::setPlaybackTime(double seconds) {
+    m_time = std::max(0.0, seconds);
+    applyPose();
+}
+
+void MainWindow::applyPose() {
+    const LoadedCharacter* s = m_doc->source();
+    if (!s) return;
+    if (m_clipIndex >= 0) {
+        const double d = s->character.animations[m_clipIndex].duration;
+        const QSignalBlocker b(m_scrub);
+        m_scrub->setValue(d > 0 ? static_cast<int>(1000 * m_time / d) : 0);
+    }
+    m_sourceView->setPositions(concatenated(poseCharacter(s->character, m_clipIndex, m_time)));
+    const auto& rig = m_doc->state().transferred;
+    const LoadedCharacter* t = m_doc->target();
+    if (rig && t && rig->vertexCount() == t->character.vertexCount()) {
+        const int clip = m_clipIndex >= 0 ? rig->findAnimation(s->character.animations[m_clipIndex].name) : -1;
+        m_targetView->setPositions(concatenated(poseCharacter(*rig, clip, m_time)));
+    }
+    refreshSkeletons();
+}
+
+void MainWindow::setHeatJoint(int joint) {
+    m_heatJointIndex = joint;
+    {
+        const QSignalBlocker b(m_heatJoint);
+        m_heatJoint->setCurrentIndex(joint + 1);
+    }
+    if (joint < 0) {
+        m_sourceView->setColorMode(VtkViewport::ColorMode::Shaded);
+    }
+    refreshHeat();
+}
+
+void MainWindow::setResidualHeat(bool on) {
+    m_residual = on;
+    if (!on) m_targetView->setColorMode(VtkViewport::ColorMode::Shaded);
+    refreshHeat();
+}
+
+// ---- files -------------------------------------------------------------------------------------
+
+bool MainWindow::openProject(const QString& path) {
+    Project p;
+    try {
+        p = loadProject(path.toStdString());
+    } catch (const std::exception& e) {
+        reportFailure(tr("Open project"), QString::fromUtf8(e.what()));
+        return false;
+    }
+    // Inputs that moved: ask the user where they are now.
+    for (std::string* input : {&p.sourcePath, &p.targetPath}) {
+        if (input->empty() || std::filesystem::exists(*input)) continue;
+        if (m_quiet) {
+            reportFailure(tr("Open project"), tr("input file is missing: %1").arg(QString::fromStdString(*input)));
+            return false;
+        }
+        const QString found = QFileDialog::getOpenFileName(
+            this, tr("Locate %1").arg(QFileInfo(QString::fromStdString(*input)).fileName()),
+            QFileInfo(path).absolutePath(), QString("%1;;All files (*)").arg(QFileInfo(QString::fromStdString(*input)).fileName()));
+        if (found.isEmpty()) {
+            reportFailure(tr("Open project"), tr("input file is missing: %1").arg(QString::fromStdString(*input)));
+            return false;
+        }
+        *input = found.toStdString();
+    }
+    const QString abs = QFileInfo(path).absoluteFilePath();
+    return startLoad(QString::fromStdString(p.sourcePath), QString::fromStdString(p.targetPath), [this, p, abs](auto s, auto t) {
+        DocState st;
+        st.project = p;
+        st.source = s;
+        st.target = t;
+        // Cached results must still fit the meshes (a changed file invalidates them).
+        auto fits = [](const CandidateResult& c, const LoadedCharacter* lc) {
+            if (!lc) return c.heads.empty();
+            const int n = lc->welded.mesh.vertexCount();
+            for (int h : c.heads) if (h < 0 || h >= n) return false;
+            return c.clusterOf.empty() || static_cast<int>(c.clusterOf.size()) == n;
+        };
+        if (!fits(st.project.sourceCandidates, s.get()) || !fits(st.project.targetCandidates, t.get())) {
+            log(tr("cached candidates do not fit the meshes any more: dropped"));
+            st.project.sourceCandidates = {};
+            st.project.targetCandidates = {};
+        }
+        if (st.project.hasCorrespondence && (!t || static_cast<int>(st.project.correspondence.targetToSource.size()) != t->welded.mesh.vertexCount())) {
+            log(tr("cached correspondence does not fit the target any more: dropped"));
+            st.project.hasCorrespondence = false;
+            st.project.correspondence = {};
+        }
+        st.candidatesStamp = st.candidatesBasis = 1;
+        st.correspondenceStamp = st.correspondenceBasis = 2;
+        m_doc->reset(st, abs);
+        addRecent(abs);
+        goToStep(p.wizardStep);
+        log(tr("opened %1").arg(abs));
+    });
+}
+
+bool MainWindow::saveProjectAs(const QString& path) {
+    try {
+        const_cast<Project&>(m_doc->project()).wizardStep = m_step;  // UI position only, not an undoable edit
+        m_doc->save(QFileInfo(path).absoluteFilePath());
+        addRecent(QFileInfo(path).absoluteFilePath());
+        QFile::remove(autosavePath());
+        log(tr("saved %1").arg(path));
+        return true;
+    } catch (const std::exception& e) {
+        reportFailure(tr("Save"), QString::fromUtf8(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::save() { return m_doc->filePath().isEmpty() ? saveAs() : saveProjectAs(m_doc->filePath()); }
+
+bool MainWindow::saveAs() {
+    QString p = QFileDialog::getSaveFileName(this, tr("Save project"), m_doc->filePath(), tr("RigTransfer projects (*.rtproj)"));
+    if (p.isEmpty()) return false;
+    if (!p.endsWith(".rtproj")) p += ".rtproj";
+    return saveProjectAs(p);
+}
+
+bool MainWindow::maybeSave() {
+    if (!m_doc->isDirty() || m_quiet) return true;
+    const auto r = QMessageBox::warning(this, tr("Unsaved changes"), tr("The project has unsaved changes. Save them?"),
+                                        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+    if (r == QMessageBox::Save) return save();
+    return r == QMessageBox::Discard;
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+    if (!maybeSave()) {
+        e->ignore();
+        return;
+    }
+    m_worker->cancel();
+    m_worker->waitForDone();
+    QSettings settings;
+    settings.setValue("window/geometry", saveGeometry());
+    settings.setValue("window/state", saveState());
+    QFile::remove(autosavePath());
+    e->accept();
+}
+
+void MainWindow::addRecent(const QString& path) {
+    QSettings s;
+    QStringList r = s.value("recentFiles").toStringList();
+    r.removeAll(path);
+    r.prepend(path);
+    while (r.size() > 8) r.removeLast();
+    s.setValue("recentFiles", r);
+    rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+    m_recentMenu->clear();
+    const QStringList r = QSettings().value("recentFiles").toStringList();
+    for (const QString& p : r)
+        m_recentMenu->addAction(QFileInfo(p).fileName(), this, [this, p] { if (maybeSave()) openProject(p); })->setToolTip(p);
+    m_recentMenu->setEnabled(!r.isEmpty());
+}
+
+QString MainWindow::autosavePath() const {
+    const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation);
+    QDir().mkpath(dir);
+    return dir + "/autosave.rtproj";
+}
+
+void MainWindow::autosave() {
+    if (!m_doc->isDirty()) return;
+    try {
+        m_doc->saveCopy(autosavePath());
+        QSettings().setValue("autosave/original", m_doc->filePath());
+        log(tr("autosaved to %1").arg(autosavePath()));
+    } catch (const std::exception& e) {
+        log(tr("autosave failed: %1").arg(QString::fromUtf8(e.what())));
+    }
+}
+
+void MainWindow::offerRecovery() {
+    const QString p = autosavePath();
+    if (!QFileInfo::exists(p)) return;
+    const auto r = QMessageBox::question(this, tr("Recover unsaved work?"),
+                                         tr("RigTransfer did not close normally. Recover the autosaved project from %1?")
+                                             .arg(QFileInfo(p).lastModified().toString()));
+    if (r == QMessageBox::Yes) openProject(p);
+    else QFile::remove(p);
 }
 
 }  // namespace rt::ui

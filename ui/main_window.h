@@ -1,13 +1,169 @@
 #pragma once
 #include <QMainWindow>
+#include <QStringList>
+#include <memory>
+
+class QLabel;
+class QPushButton;
+class QStackedWidget;
+class QSpinBox;
+class QDoubleSpinBox;
+class QComboBox;
+class QCheckBox;
+class QSlider;
+class QProgressBar;
+class QPlainTextEdit;
+class QTableView;
+class QTimer;
+class QToolButton;
+class QLineEdit;
+class QMenu;
 
 namespace rt::ui {
 
-/// The application window (grows into the wizard, docks and viewports of the desktop app).
+class Document;
+class VtkViewport;
+class StageWorker;
+class MarkerTableModel;
+class CharacterPanel;
+struct LoadedCharacter;
+
+/// The application window: step bar + two viewports + step page, dock panels, menus.
 class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
+    static constexpr int kStepCount = 7;
     explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    Document* document() const { return m_doc; }
+    VtkViewport* sourceView() const { return m_sourceView; }
+    VtkViewport* targetView() const { return m_targetView; }
+    StageWorker* worker() const { return m_worker; }
+    MarkerTableModel* markerModel() const { return m_markerModel; }
+    QTableView* markerTable() const { return m_markerTable; }
+    int currentStep() const { return m_step; }
+    /// Empty when the current step's Next is allowed, otherwise why not.
+    QString nextBlockedReason() const;
+    QString lastError() const { return m_lastError; }
+    bool quietDialogs() const { return m_quiet; }
+    /// Tests and the screenshot tour: failures go to the log (and lastError) instead of modal dialogs.
+    void setQuietDialogs(bool q) { m_quiet = q; }
+
+    // Actions (also reached from menus / buttons). Stages are asynchronous: watch worker().
+    bool loadInputs(const QString& source, const QString& target);
+    bool loadInput(int side, const QString& path);
+    bool openProject(const QString& path);
+    bool saveProjectAs(const QString& path);
+    bool runCandidates();
+    bool runCorrespondence();
+    bool runTransfer();
+    bool exportResult(const QString& path);
+    void goToStep(int step);
+    bool hasCandidatesStage() const;
+    bool hasCorrespondenceStage() const;
+    bool hasTransferStage() const;
+
+    // Preview.
+    void setClip(int clip);
+    void setPlaying(bool on);
+    bool isPlaying() const;
+    void setPlaybackTime(double seconds);
+    double playbackTime() const { return m_time; }
+    void setHeatJoint(int joint);
+    void setResidualHeat(bool on);
+
+    /// Offers to recover the autosave left by a crashed session (called at startup).
+    void offerRecovery();
+    /// Saves screenshots of a whole transfer to `dir` (hidden --screenshot-tour); returns false on failure.
+    bool runScreenshotTour(const QString& dir, const QString& source, const QString& target);
+
+protected:
+    void closeEvent(QCloseEvent* e) override;
+
+private:
+    void buildUi();
+    void buildMenus();
+    QWidget* buildStepPage(int step);
+    QWidget* buildViewPane(VtkViewport* view, const QString& title, QLabel** label);
+    void refreshViews();
+    void refreshMarkers();
+    void refreshCandidates();
+    void refreshSkeletons();
+    void refreshHeat();
+    void refreshStepBar();
+    void refreshTitle();
+    void onPicked(int side, int vertex, bool anyVertex);
+    void applyPose();
+    void log(const QString& msg);
+    void reportFailure(const QString& stage, const QString& msg);
+    bool maybeSave();
+    bool save();
+    bool saveAs();
+    void addRecent(const QString& path);
+    void rebuildRecentMenu();
+    void autosave();
+    QString autosavePath() const;
+    bool startLoad(const QString& source, const QString& target, std::function<void(std::shared_ptr<const LoadedCharacter>, std::shared_ptr<const LoadedCharacter>)> apply);
+
+    Document* m_doc = nullptr;
+    StageWorker* m_worker = nullptr;
+    MarkerTableModel* m_markerModel = nullptr;
+    VtkViewport* m_sourceView = nullptr;
+    VtkViewport* m_targetView = nullptr;
+    QLabel* m_sourceLabel = nullptr;
+    QLabel* m_targetLabel = nullptr;
+    CharacterPanel* m_sourcePanel = nullptr;
+    CharacterPanel* m_targetPanel = nullptr;
+    QTableView* m_markerTable = nullptr;
+    QPlainTextEdit* m_log = nullptr;
+    QProgressBar* m_progress = nullptr;
+    QPushButton* m_cancel = nullptr;
+    QLabel* m_progressLabel = nullptr;
+    QStackedWidget* m_pages = nullptr;
+    QList<QToolButton*> m_stepButtons;
+    QPushButton* m_back = nullptr;
+    QPushButton* m_next = nullptr;
+    QLabel* m_reason = nullptr;
+    QMenu* m_recentMenu = nullptr;
+    QTimer* m_autosave = nullptr;
+    QTimer* m_playTimer = nullptr;
+    int m_step = 0;
+    bool m_quiet = false;
+    QString m_lastError;
+    int m_pendingSource = -1, m_pendingTarget = -1;
+
+    // Step widgets.
+    QLabel* m_loadSummary = nullptr;
+    QSpinBox* m_k = nullptr;
+    QComboBox* m_distance = nullptr;
+    QSpinBox* m_seed = nullptr;
+    QPushButton* m_runCandidates = nullptr;
+    QCheckBox* m_clusterColors = nullptr;
+    QLabel* m_pairSummary = nullptr;
+    QComboBox* m_solver = nullptr;
+    QSpinBox* m_rounds = nullptr;
+    QDoubleSpinBox* m_markerWeight = nullptr;
+    QPushButton* m_runCorr = nullptr;
+    QPushButton* m_runTransfer = nullptr;
+    QLabel* m_transferSummary = nullptr;
+    QComboBox* m_clip = nullptr;
+    QPushButton* m_play = nullptr;
+    QSlider* m_scrub = nullptr;
+    QComboBox* m_speed = nullptr;
+    QComboBox* m_heatJoint = nullptr;
+    QCheckBox* m_residualHeat = nullptr;
+    QComboBox* m_format = nullptr;
+    QSpinBox* m_maxInfluences = nullptr;
+    QLineEdit* m_exportPath = nullptr;
+    QPushButton* m_exportButton = nullptr;
+    QLabel* m_stageNote[kStepCount] = {};
+
+    int m_clipIndex = -1;
+    double m_time = 0;
+    double m_speedFactor = 1.0;
+    int m_heatJointIndex = -1;
+    bool m_residual = false;
 };
 
 }  // namespace rt::ui

@@ -1,0 +1,220 @@
+#include "core/project/project.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace rt {
+
+namespace {
+
+std::string relativeTo(const std::string& p, const fs::path& base) {
+    if (p.empty()) return {};
+    std::error_code ec;
+    const fs::path rel = fs::relative(fs::absolute(p), base, ec);
+    return (ec || rel.empty()) ? fs::absolute(p).generic_string() : rel.generic_string();
+}
+
+std::string resolve(const std::string& p, const fs::path& base) {
+    if (p.empty()) return {};
+    const fs::path q(p);
+    return (q.is_absolute() ? q : (base / q)).lexically_normal().string();
+}
+
+json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+Eigen::Vector3d vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+json candidatesToJson(const CandidateResult& c) {
+    return {{"heads", c.heads}, {"clusterOf", c.clusterOf}, {"coverageRadius", c.coverageRadius}};
+}
+CandidateResult candidatesFromJson(const json& j) {
+    CandidateResult c;
+    c.heads = j.value("heads", std::vector<int>{});
+    c.clusterOf = j.value("clusterOf", std::vector<int>{});
+    c.coverageRadius = j.value("coverageRadius", 0.0);
+    return c;
+}
+
+json correspondenceToJson(const CorrespondenceResult& r) {
+    json faces = json::array(), bary = json::array();
+    for (const auto& sp : r.targetToSource) {
+        faces.push_back(sp.face);
+        bary.push_back(vec3(sp.bary));
+    }
+    json sot = json::array();
+    for (const auto& p : r.sourceOnTarget) sot.push_back(vec3(p));
+    json align = json::array();
+    for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 4; ++k) align.push_back(r.alignment(i, k));
+    return {{"faces", faces}, {"bary", bary}, {"targetResidual", r.targetResidual}, {"sourceOnTarget", sot},
+            {"alignment", align}, {"markerResidual", r.markerResidual}, {"rounds", r.rounds},
+            {"finalEnergy", r.finalEnergy}, {"warnings", r.warnings}};
+}
+CorrespondenceResult correspondenceFromJson(const json& j) {
+    CorrespondenceResult r;
+    const auto& faces = j.at("faces");
+    const auto& bary = j.at("bary");
+    if (faces.size() != bary.size()) throw std::runtime_error("correspondence: faces and bary differ in length");
+    for (size_t i = 0; i < faces.size(); ++i) r.targetToSource.push_back({faces[i].get<int>(), vec3(bary[i])});
+    r.targetResidual = j.value("targetResidual", std::vector<double>{});
+    for (const auto& p : j.value("sourceOnTarget", json::array())) r.sourceOnTarget.push_back(vec3(p));
+    const auto align = j.value("alignment", json::array());
+    if (align.size() == 16)
+        for (int i = 0; i < 4; ++i)
+            for (int k = 0; k < 4; ++k) r.alignment(i, k) = align[i * 4 + k].get<double>();
+    r.markerResidual = j.value("markerResidual", std::vector<double>{});
+    r.rounds = j.value("rounds", 0);
+    r.finalEnergy = j.value("finalEnergy", 0.0);
+    r.warnings = j.value("warnings", std::vector<std::string>{});
+    return r;
+}
+
+}  // namespace
+
+std::string solverName(Solver s) {
+    switch (s) {
+        case Solver::Cholesky: return "cholesky";
+        case Solver::LBFGS: return "lbfgs";
+        case Solver::ConjugateGradient: return "cg";
+        case Solver::LevenbergMarquardt: return "lm";
+    }
+    return "cholesky";
+}
+
+Solver solverFromName(const std::string& name) {
+    for (Solver s : {Solver::Cholesky, Solver::LBFGS, Solver::ConjugateGradient, Solver::LevenbergMarquardt})
+        if (solverName(s) == name) return s;
+    throw InputError("<input>", "unknown solver '" + name + "' (cholesky, lbfgs, cg, lm)");
+}
+
+void saveProject(const Project& p, const std::string& path) {
+    const fs::path file = fs::absolute(path);
+    const fs::path base = file.parent_path();
+    json markers = json::array();
+    for (const auto& m : p.markers.pairs)
+        markers.push_back({{"source", m.source}, {"target", m.target}, {"sourcePosition", vec3(m.sourcePosition)},
+                           {"targetPosition", vec3(m.targetPosition)}});
+    json j = {
+        {"format", "rigtransfer-project"},
+        {"version", Project::kFormatVersion},
+        {"inputs", {{"source", relativeTo(p.sourcePath, base)}, {"target", relativeTo(p.targetPath, base)}}},
+        {"candidates", {{"count", p.candidateParams.count}, {"geodesic", p.candidateParams.geodesic},
+                        {"seed", p.candidateParams.seed}}},
+        {"correspondence", {{"solver", solverName(p.correspondenceParams.solver)},
+                            {"fairingRounds", p.correspondenceParams.fairingRounds},
+                            {"markerWeight", p.correspondenceParams.markerWeight}}},
+        {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
+                    {"path", relativeTo(p.exportSettings.path, base)}}},
+        {"markers", markers},
+        {"wizardStep", p.wizardStep},
+    };
+    json results = json::object();
+    if (!p.sourceCandidates.heads.empty()) results["sourceCandidates"] = candidatesToJson(p.sourceCandidates);
+    if (!p.targetCandidates.heads.empty()) results["targetCandidates"] = candidatesToJson(p.targetCandidates);
+    if (p.hasCorrespondence) results["correspondence"] = correspondenceToJson(p.correspondence);
+    j["results"] = results;
+
+    // Write aside in the same folder (same file system), then rename over the old file.
+    const fs::path tmp = file.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(file.string(), "cannot write (folder missing or not writable)");
+        out << j.dump(1) << '\n';
+        out.flush();
+        if (!out) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw InputError(file.string(), "write failed (disk full?)");
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, file, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw InputError(file.string(), "cannot replace the file: " + ec.message());
+    }
+}
+
+Project loadProject(const std::string& path) {
+    const fs::path file = fs::absolute(path);
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw InputError(file.string(), "cannot open the project file (missing or unreadable)");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    json j;
+    try {
+        j = json::parse(ss.str());
+    } catch (const json::parse_error& e) {
+        throw InputError(file.string(), std::string("not a valid project file (JSON error: ") + e.what() + ")");
+    }
+    if (!j.is_object() || j.value("format", std::string()) != "rigtransfer-project")
+        throw InputError(file.string(), "not a RigTransfer project (missing \"format\": \"rigtransfer-project\")");
+    const int version = j.value("version", 0);
+    if (version < 1 || version > Project::kFormatVersion)
+        throw InputError(file.string(), "project format version " + std::to_string(version) +
+                                            " is not supported (this build reads version 1 to " +
+                                            std::to_string(Project::kFormatVersion) + ")");
+    const fs::path base = file.parent_path();
+    Project p;
+    try {
+        const auto& inputs = j.at("inputs");
+        p.sourcePath = resolve(inputs.value("source", std::string()), base);
+        p.targetPath = resolve(inputs.value("target", std::string()), base);
+        if (j.contains("candidates")) {
+            const auto& c = j["candidates"];
+            p.candidateParams.count = c.value("count", p.candidateParams.count);
+            p.candidateParams.geodesic = c.value("geodesic", p.candidateParams.geodesic);
+            p.candidateParams.seed = c.value("seed", p.candidateParams.seed);
+        }
+        if (j.contains("correspondence")) {
+            const auto& c = j["correspondence"];
+            p.correspondenceParams.solver = solverFromName(c.value("solver", std::string("cholesky")));
+            p.correspondenceParams.fairingRounds = c.value("fairingRounds", p.correspondenceParams.fairingRounds);
+            p.correspondenceParams.markerWeight = c.value("markerWeight", p.correspondenceParams.markerWeight);
+        }
+        if (j.contains("export")) {
+            const auto& e = j["export"];
+            p.exportSettings.format = e.value("format", p.exportSettings.format);
+            p.exportSettings.maxInfluences = e.value("maxInfluences", p.exportSettings.maxInfluences);
+            p.exportSettings.path = resolve(e.value("path", std::string()), base);
+        }
+        for (const auto& m : j.value("markers", json::array())) {
+            MarkerPair pair;
+            pair.source = m.at("source").get<int>();
+            pair.target = m.at("target").get<int>();
+            if (m.contains("sourcePosition")) pair.sourcePosition = vec3(m["sourcePosition"]);
+            if (m.contains("targetPosition")) pair.targetPosition = vec3(m["targetPosition"]);
+            p.markers.pairs.push_back(pair);
+        }
+        p.wizardStep = j.value("wizardStep", 0);
+        if (j.contains("results")) {
+            const auto& r = j["results"];
+            if (r.contains("sourceCandidates")) p.sourceCandidates = candidatesFromJson(r["sourceCandidates"]);
+            if (r.contains("targetCandidates")) p.targetCandidates = candidatesFromJson(r["targetCandidates"]);
+            if (r.contains("correspondence")) {
+                p.correspondence = correspondenceFromJson(r["correspondence"]);
+                p.hasCorrespondence = true;
+            }
+        }
+    } catch (const InputError& e) {
+        throw InputError(file.string(), e.problem());
+    } catch (const std::exception& e) {
+        throw InputError(file.string(), std::string("bad field: ") + e.what());
+    }
+    return p;
+}
+
+std::vector<std::string> missingInputs(const Project& p) {
+    std::vector<std::string> out;
+    for (const auto& s : {p.sourcePath, p.targetPath})
+        if (!s.empty() && !fs::exists(s)) out.push_back(s);
+    return out;
+}
+
+}  // namespace rt

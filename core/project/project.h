@@ -1,0 +1,51 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/correspondence/correspondence.h"
+#include "core/markers/candidates.h"
+#include "core/markers/marker_set.h"
+
+namespace rt {
+
+/// Export step settings.
+struct ExportSettings {
+    std::string format = "glb";  ///< glb, gltf, dae
+    int maxInfluences = 4;
+    std::string path;            ///< absolute in memory, relative to the project file on disk
+};
+
+/// Everything a `.rtproj` file holds: inputs, user choices and cached stage results.
+/// Paths are absolute in memory; saveProject writes them relative to the project file.
+struct Project {
+    static constexpr int kFormatVersion = 1;
+
+    std::string sourcePath;
+    std::string targetPath;
+    CandidateParams candidateParams;
+    CorrespondenceParams correspondenceParams;
+    ExportSettings exportSettings;
+    MarkerSet markers;
+    int wizardStep = 0;  ///< 0-based step the user was on
+
+    // Cached results (empty = not computed). Index spaces: welded surfaces of source/target.
+    CandidateResult sourceCandidates;
+    CandidateResult targetCandidates;
+    bool hasCorrespondence = false;
+    CorrespondenceResult correspondence;
+};
+
+/// Writes `project` as versioned JSON, atomically (temporary file in the same folder, then rename).
+/// \throws InputError when the location is not writable.
+void saveProject(const Project& project, const std::string& path);
+/// Reads a `.rtproj`; input paths come back absolute (resolved against the project's folder).
+/// \throws InputError naming the file and the problem (missing, not JSON, newer version, bad field).
+Project loadProject(const std::string& path);
+/// Input files of `project` that do not exist (source first, then target).
+std::vector<std::string> missingInputs(const Project& project);
+/// Solver name as written in project files and shown in the UI ("cholesky", "lbfgs", "cg", "lm").
+std::string solverName(Solver s);
+/// Inverse of solverName. \throws InputError("<input>", ...) for an unknown name.
+Solver solverFromName(const std::string& name);
+
+}  // namespace rt

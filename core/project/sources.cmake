@@ -1,0 +1,1 @@
+list(APPEND RT_CORE_SOURCES project/project.cpp)

@@ -1,0 +1,175 @@
+#include "ui/commands/commands.h"
+
+#include <QUndoCommand>
+#include <algorithm>
+
+namespace rt::ui::commands {
+
+namespace {
+
+enum MergeId { kNoMerge = -1, kMoveMarker = 1, kCandidateParams = 2, kCorrespondenceParams = 3, kExportSettings = 4 };
+
+class StateCommand : public QUndoCommand {
+public:
+    StateCommand(Document& doc, const QString& text, DocState after, int mergeId = kNoMerge, int mergeKey = 0)
+        : QUndoCommand(text), m_doc(doc), m_before(doc.state()), m_after(std::move(after)), m_id(mergeId),
+          m_key(mergeKey) {}
+    void redo() override { m_doc.setState(m_after); }
+    void undo() override { m_doc.setState(m_before); }
+    int id() const override { return m_id; }
+    bool mergeWith(const QUndoCommand* other) override {
+        auto* o = static_cast<const StateCommand*>(other);
+        if (o->m_id != m_id || o->m_key != m_key) return false;
+        m_after = o->m_after;
+        return true;
+    }
+
+private:
+    Document& m_doc;
+    DocState m_before, m_after;
+    int m_id, m_key;
+};
+
+void push(Document& doc, const QString& text, DocState after, int mergeId = kNoMerge, int key = 0) {
+    doc.undoStack()->push(new StateCommand(doc, text, std::move(after), mergeId, key));
+}
+
+void touch(Document& doc, DocState& s, Stage stage) { s.touched[static_cast<int>(stage)] = doc.nextSerial(); }
+
+Eigen::Vector3d weldedPos(const LoadedCharacter* c, int v) {
+    if (!c || v < 0 || v >= c->welded.mesh.vertexCount()) return Eigen::Vector3d::Zero();
+    return c->welded.mesh.V.row(v).transpose();
+}
+
+}  // namespace
+
+void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded) {
+    DocState s = doc.state();
+    (side == 0 ? s.source : s.target) = loaded;
+    (side == 0 ? s.project.sourcePath : s.project.targetPath) = loaded ? loaded->path : std::string();
+    // Markers and results index the old surface: they go (undo brings them back).
+    s.project.markers.pairs.clear();
+    s.project.sourceCandidates = {};
+    s.project.targetCandidates = {};
+    s.project.hasCorrespondence = false;
+    s.project.correspondence = {};
+    s.transferred = nullptr;
+    touch(doc, s, Stage::Load);
+    const QString name = loaded ? QString::fromStdString(loaded->path).section('/', -1) : QString("none");
+    push(doc, (side == 0 ? QObject::tr("Load source %1") : QObject::tr("Load target %1")).arg(name), std::move(s));
+}
+
+void addMarkerPair(Document& doc, const MarkerPair& pair, int row) {
+    DocState s = doc.state();
+    MarkerPair p = pair;
+    p.sourcePosition = weldedPos(doc.source(), p.source);
+    p.targetPosition = weldedPos(doc.target(), p.target);
+    auto& v = s.project.markers.pairs;
+    if (row < 0 || row > static_cast<int>(v.size())) row = static_cast<int>(v.size());
+    v.insert(v.begin() + row, p);
+    touch(doc, s, Stage::Markers);
+    push(doc, QObject::tr("Add marker pair %1 (%2 ↔ %3)").arg(row + 1).arg(p.source).arg(p.target), std::move(s));
+}
+
+void removeMarkerPairs(Document& doc, std::vector<int> rows) {
+    DocState s = doc.state();
+    auto& v = s.project.markers.pairs;
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    int removed = 0;
+    for (auto it = rows.rbegin(); it != rows.rend(); ++it)
+        if (*it >= 0 && *it < static_cast<int>(v.size())) v.erase(v.begin() + *it), ++removed;
+    if (removed == 0) return;
+    touch(doc, s, Stage::Markers);
+    push(doc, removed == 1 ? QObject::tr("Remove marker pair %1").arg(rows.front() + 1)
+                           : QObject::tr("Remove %1 marker pairs").arg(removed),
+         std::move(s));
+}
+
+void moveMarker(Document& doc, int row, int side, int vertex) {
+    DocState s = doc.state();
+    auto& v = s.project.markers.pairs;
+    if (row < 0 || row >= static_cast<int>(v.size())) return;
+    if (side == 0) {
+        if (v[row].source == vertex) return;
+        v[row].source = vertex;
+        v[row].sourcePosition = weldedPos(doc.source(), vertex);
+    } else {
+        if (v[row].target == vertex) return;
+        v[row].target = vertex;
+        v[row].targetPosition = weldedPos(doc.target(), vertex);
+    }
+    touch(doc, s, Stage::Markers);
+    push(doc, QObject::tr("Move %1 marker of pair %2 to vertex %3").arg(side == 0 ? "source" : "target").arg(row + 1).arg(vertex),
+         std::move(s), kMoveMarker, row * 2 + side);
+}
+
+void reorderMarkerPair(Document& doc, int from, int to) {
+    DocState s = doc.state();
+    auto& v = s.project.markers.pairs;
+    const int n = static_cast<int>(v.size());
+    if (from < 0 || from >= n || to < 0 || to >= n || from == to) return;
+    const MarkerPair p = v[from];
+    v.erase(v.begin() + from);
+    v.insert(v.begin() + to, p);
+    touch(doc, s, Stage::Markers);
+    push(doc, QObject::tr("Move marker pair %1 to position %2").arg(from + 1).arg(to + 1), std::move(s));
+}
+
+void setCandidateParams(Document& doc, const CandidateParams& p) {
+    const auto& c = doc.project().candidateParams;
+    if (c.count == p.count && c.geodesic == p.geodesic && c.seed == p.seed) return;
+    DocState s = doc.state();
+    s.project.candidateParams = p;
+    touch(doc, s, Stage::Candidates);
+    push(doc, QObject::tr("Candidate settings (k=%1, %2, seed %3)").arg(p.count).arg(p.geodesic ? "geodesic" : "Euclidean").arg(p.seed),
+         std::move(s), kCandidateParams);
+}
+
+void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p) {
+    const auto& c = doc.project().correspondenceParams;
+    if (c.solver == p.solver && c.fairingRounds == p.fairingRounds && c.markerWeight == p.markerWeight) return;
+    DocState s = doc.state();
+    s.project.correspondenceParams = p;
+    touch(doc, s, Stage::Correspondence);
+    push(doc, QObject::tr("Correspondence settings (%1, %2 rounds, weight %3)")
+                  .arg(QString::fromStdString(solverName(p.solver))).arg(p.fairingRounds).arg(p.markerWeight),
+         std::move(s), kCorrespondenceParams);
+}
+
+void setExportSettings(Document& doc, const ExportSettings& e) {
+    const auto& c = doc.project().exportSettings;
+    if (c.format == e.format && c.maxInfluences == e.maxInfluences && c.path == e.path) return;
+    DocState s = doc.state();
+    s.project.exportSettings = e;
+    push(doc, QObject::tr("Export settings"), std::move(s), kExportSettings);
+}
+
+void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis) {
+    DocState s = doc.state();
+    s.project.sourceCandidates = source;
+    s.project.targetCandidates = target;
+    s.candidatesBasis = basis;
+    s.candidatesStamp = doc.nextSerial();
+    push(doc, QObject::tr("Compute marker candidates (%1 source, %2 target)").arg(source.heads.size()).arg(target.heads.size()),
+         std::move(s));
+}
+
+void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis) {
+    DocState s = doc.state();
+    s.project.correspondence = result;
+    s.project.hasCorrespondence = true;
+    s.correspondenceBasis = basis;
+    s.correspondenceStamp = doc.nextSerial();
+    push(doc, QObject::tr("Compute correspondence (%1 rounds)").arg(result.rounds), std::move(s));
+}
+
+void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis) {
+    DocState s = doc.state();
+    s.transferred = std::move(rigged);
+    s.transferBasis = basis;
+    s.transferStamp = doc.nextSerial();
+    push(doc, QObject::tr("Transfer skeleton and skin"), std::move(s));
+}
+
+}  // namespace rt::ui::commands

@@ -1,0 +1,27 @@
+#pragma once
+// One QUndoCommand per user action. Each holds the document state before and after (heavy parts are
+// shared pointers, so this is cheap); marker drags/moves of the same pair merge via id()/mergeWith().
+#include <QString>
+#include <memory>
+#include <vector>
+
+#include "ui/document.h"
+
+namespace rt::ui::commands {
+
+/// Sets the source (side 0) or target (side 1) input; clears markers and results that referred to it.
+void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
+void addMarkerPair(Document& doc, const MarkerPair& pair, int row = -1);
+void removeMarkerPairs(Document& doc, std::vector<int> rows);
+/// Moves one end (side 0 source, 1 target) of pair `row` to welded vertex `vertex`.
+void moveMarker(Document& doc, int row, int side, int vertex);
+void reorderMarkerPair(Document& doc, int from, int to);
+void setCandidateParams(Document& doc, const CandidateParams& p);
+void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p);
+void setExportSettings(Document& doc, const ExportSettings& e);
+/// Applies finished stage results; `basis` is Document::currentBasis() when the stage started.
+void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis);
+void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis);
+void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis);
+
+}  // namespace rt::ui::commands

@@ -1,0 +1,88 @@
+#pragma once
+// The open project: rt::Project plus the loaded characters and stage results, and the undo stack.
+#include <QObject>
+#include <QString>
+#include <QUndoStack>
+#include <array>
+#include <memory>
+
+#include "core/mesh/character.h"
+#include "core/project/project.h"
+
+namespace rt::ui {
+
+/// A loaded input: the character and its welded surface (the marker/correspondence index space).
+struct LoadedCharacter {
+    std::string path;
+    Character character;
+    WeldedSurface welded;
+    double loadMs = 0;
+};
+
+enum class Stage { Load = 0, Candidates = 1, Markers = 2, Correspondence = 3, Transfer = 4, Count = 5 };
+
+/// Everything an undo step can restore. Heavy parts are shared (immutable once made).
+struct DocState {
+    Project project;
+    std::shared_ptr<const LoadedCharacter> source, target;
+    std::shared_ptr<const Character> transferred;  ///< the rigged target after step 5
+    std::array<quint64, 5> touched{};               ///< serial of the last input change per stage
+    quint64 candidatesBasis = 0, correspondenceBasis = 0, transferBasis = 0;  ///< basis a result was computed on
+    quint64 candidatesStamp = 0, correspondenceStamp = 0, transferStamp = 0;  ///< when each result was applied
+};
+
+/// Owns the project state and the QUndoStack; signals changes to models, panels and viewports.
+/// Only commands (ui/commands) change the state.
+class Document : public QObject {
+    Q_OBJECT
+public:
+    explicit Document(QObject* parent = nullptr);
+
+    const DocState& state() const { return m_state; }
+    const Project& project() const { return m_state.project; }
+    const LoadedCharacter* source() const { return m_state.source.get(); }
+    const LoadedCharacter* target() const { return m_state.target.get(); }
+    QUndoStack* undoStack() { return &m_undo; }
+
+    /// Replaces the state (called by commands only); emits the signals for what differs.
+    void setState(const DocState& s);
+    quint64 nextSerial() { return ++m_serial; }
+    /// The basis a result of `stage` would be computed on now.
+    quint64 currentBasis(Stage stage) const;
+    bool hasResult(Stage stage) const;
+    /// A result exists but an earlier input changed since it was computed.
+    bool isStale(Stage stage) const;
+
+    QString filePath() const { return m_path; }
+    void setFilePath(const QString& p);
+    bool isDirty() const { return !m_undo.isClean(); }
+    /// Saves to `path` (atomically) and marks the stack clean. \throws rt::Error.
+    void save(const QString& path);
+    /// Writes a recovery copy without touching the clean state or the path. \throws rt::Error.
+    void saveCopy(const QString& path) const;
+    /// Starts fresh from a loaded project (clears undo history); characters are attached by the caller.
+    void reset(const DocState& s, const QString& path);
+
+    int selectedPair() const { return m_selected; }
+    void selectPair(int row);
+
+signals:
+    void inputsChanged();
+    void markersChanged();
+    void candidatesChanged();
+    void correspondenceChanged();
+    void transferChanged();
+    void parametersChanged();
+    void selectionChanged(int row);
+    void filePathChanged(const QString& path);
+    void staleChanged();
+
+private:
+    DocState m_state;
+    QUndoStack m_undo;
+    QString m_path;
+    int m_selected = -1;
+    quint64 m_serial = 0;
+};
+
+}  // namespace rt::ui

@@ -1,0 +1,24 @@
+#pragma once
+#include <QTreeWidget>
+
+namespace rt::ui {
+struct LoadedCharacter;
+
+/// Source or target summary: file, counts, meshes, skeleton tree, clips, import warnings.
+/// Selecting a joint emits jointSelected (for the weight heat map).
+class CharacterPanel : public QTreeWidget {
+    Q_OBJECT
+public:
+    explicit CharacterPanel(const QString& role, QWidget* parent = nullptr);
+    void setCharacter(const LoadedCharacter* c, const QString& extraNote = {});
+    int jointCount() const { return m_jointCount; }
+
+signals:
+    void jointSelected(int joint);
+
+private:
+    QString m_role;
+    int m_jointCount = 0;
+};
+
+}  // namespace rt::ui

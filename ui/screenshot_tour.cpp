@@ -1,0 +1,116 @@
+// The hidden `--screenshot-tour DIR` option: drives the real window through a transfer on the given
+// files and saves a grab of the window after each step (used by scripts/screenshots.sh for the docs).
+#include <QApplication>
+#include <QCheckBox>
+#include <QDir>
+#include <QElapsedTimer>
+#include <QTableView>
+#include <QThread>
+#include <cstdio>
+
+#include "ui/document.h"
+#include "ui/main_window.h"
+#include "ui/viewports/vtk_viewport.h"
+#include "ui/workers/stage_worker.h"
+
+namespace rt::ui {
+
+namespace {
+
+void settle(int ms = 300) {
+    QElapsedTimer t;
+    t.start();
+    while (t.elapsed() < ms) {
+        QApplication::processEvents(QEventLoop::AllEvents, 20);
+        QThread::msleep(5);
+    }
+}
+
+bool waitForWorker(StageWorker* w, int timeoutMs) {
+    QElapsedTimer t;
+    t.start();
+    while (w->isRunning() && t.elapsed() < timeoutMs) {
+        QApplication::processEvents(QEventLoop::AllEvents, 20);
+        QThread::msleep(10);
+    }
+    settle(100);
+    return !w->isRunning();
+}
+
+}  // namespace
+
+bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, const QString& target) {
+    QDir().mkpath(dir);
+    resize(1500, 950);
+    settle(500);
+    int shot = 0;
+    auto grabTo = [&](const QString& name) {
+        settle(300);
+        m_sourceView->renderNow();
+        m_targetView->renderNow();
+        const QString p = QDir(dir).filePath(QString("%1-%2.png").arg(++shot, 2, 10, QChar('0')).arg(name));
+        const bool ok = grab().save(p);
+        std::printf("%s %s\n", ok ? "saved" : "FAILED", qPrintable(p));
+        return ok;
+    };
+    if (!loadInputs(source, target) || !waitForWorker(m_worker, 120000) || !m_doc->target()) return false;
+    goToStep(0);
+    if (!grabTo("load")) return false;
+    goToStep(1);
+    if (hasCandidatesStage()) {
+        if (!runCandidates() || !waitForWorker(m_worker, 300000)) return false;
+        m_clusterColors->setChecked(true);
+    }
+    if (!grabTo("candidates")) return false;
+    m_clusterColors->setChecked(false);
+    goToStep(2);
+    // Pair candidates the way a user would: click them in both views, in order of height (a crude but
+    // deterministic stand-in for a user's judgement on the bundled, equally-proportioned samples).
+    const auto& pc = m_doc->project();
+    auto byHeight = [](const std::vector<int>& heads, const VtkViewport* v) {
+        std::vector<int> h = heads;
+        std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
+        return h;
+    };
+    std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
+    std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
+    const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
+    for (int i = 0; i < pairs; ++i) {
+        // Nearest source candidate to the chosen target candidate (same frame and proportions).
+        const Eigen::Vector3d x = m_targetView->weldedPosition(t[i * static_cast<int>(t.size()) / pairs]);
+        int best = s.front();
+        for (int c : s)
+            if ((m_sourceView->weldedPosition(c) - x).norm() < (m_sourceView->weldedPosition(best) - x).norm()) best = c;
+        onPicked(0, best, false);
+        onPicked(1, t[i * static_cast<int>(t.size()) / pairs], false);
+    }
+    if (m_doc->project().markers.size() > 0) m_doc->selectPair(0);
+    if (!grabTo("pairs")) return false;
+    goToStep(3);
+    if (hasCorrespondenceStage() && m_doc->project().markers.size() >= 3) {
+        if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence)
+            m_residualHeat->setChecked(true);
+    }
+    if (!grabTo("correspondence")) return false;
+    m_residualHeat->setChecked(false);
+    goToStep(4);
+    if (hasTransferStage() && m_doc->project().hasCorrespondence) {
+        runTransfer();
+        waitForWorker(m_worker, 600000);
+    }
+    if (!grabTo("transfer")) return false;
+    goToStep(5);
+    if (m_doc->source() && !m_doc->source()->character.animations.empty()) {
+        setClip(0);
+        setPlaybackTime(m_doc->source()->character.animations[0].duration * 0.4);
+    }
+    const int spine = m_doc->source() ? m_doc->source()->character.skeleton.find("spine1") : -1;
+    setHeatJoint(spine >= 0 ? spine : 1);
+    if (!grabTo("preview")) return false;
+    setHeatJoint(-1);
+    goToStep(6);
+    if (!grabTo("export")) return false;
+    return true;
+}
+
+}  // namespace rt::ui

@@ -1,0 +1,960 @@
+// vtk_glew.h must come before any Qt OpenGL header (they hide GLEW's macros).
+#include <vtk_glew.h>
+
+#include "ui/viewports/vtk_viewport.h"
+
+#include <Eigen/Geometry>
+
+#include <vtkActor.h>
+#include <vtkBillboardTextActor3D.h>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellPicker.h>
+#include <vtkFloatArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkImageReader2.h>
+#include <vtkImageReader2Factory.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkLookupTable.h>
+#include <vtkNew.h>
+#include <vtkOpenGLFramebufferObject.h>
+#include <vtkOpenGLState.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkPolyDataNormals.h>
+#include <vtkProperty.h>
+#include <vtkQuadricDecimation.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSmartPointer.h>
+#include <vtkSphereSource.h>
+#include <vtkTextProperty.h>
+#include <vtkTexture.h>
+#include <vtkTubeFilter.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <QDragEnterEvent>
+#include <QDropEvent>
+#include <QFileInfo>
+#include <QMimeData>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLExtraFunctions>
+#include <QWheelEvent>
+#include <QOpenGLFunctions>
+#include <QUrl>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace rt::ui {
+
+namespace {
+
+// Above this many triangles the view keeps a decimated stand-in for camera interaction.
+constexpr int kLodThreshold = 40000;
+constexpr int kLodTargetTriangles = 12000;
+
+QColor clusterColor(int c) {
+    // Golden-angle hues: neighbouring cluster indices get clearly different colours.
+    const double h = std::fmod(c * 0.618033988749895, 1.0);
+    return QColor::fromHsvF(h, 0.55, 0.95);
+}
+
+vtkSmartPointer<vtkPoints> toPoints(const Eigen::MatrixX3d& V) {
+    auto pts = vtkSmartPointer<vtkPoints>::New();
+    pts->SetDataTypeToFloat();
+    pts->SetNumberOfPoints(V.rows());
+    for (Eigen::Index i = 0; i < V.rows(); ++i) pts->SetPoint(i, V(i, 0), V(i, 1), V(i, 2));
+    return pts;
+}
+
+}  // namespace
+
+struct VtkViewport::Scene {
+    vtkNew<vtkGenericOpenGLRenderWindow> window;
+    vtkNew<vtkGenericRenderWindowInteractor> interactor;
+    vtkNew<vtkInteractorStyleTrackballCamera> style;
+    vtkNew<vtkRenderer> renderer;
+    vtkNew<vtkRenderer> overlay;  // layer 1: skeleton and labels, drawn over the mesh
+
+    ViewportSurface surface;
+    vtkNew<vtkPolyData> mesh;
+    vtkNew<vtkPolyDataMapper> meshMapper;
+    vtkNew<vtkActor> meshActor;
+    vtkSmartPointer<vtkTexture> texture;
+    vtkSmartPointer<vtkPolyData> lod;
+    vtkNew<vtkPolyDataMapper> lodMapper;
+    vtkNew<vtkActor> lodActor;
+    bool lodStale = false;  // positions changed since the stand-in was computed
+
+    vtkNew<vtkSphereSource> sphere;
+    vtkNew<vtkPolyData> candidatePoints;
+    vtkNew<vtkGlyph3DMapper> candidateMapper;
+    vtkNew<vtkActor> candidateActor;
+    vtkNew<vtkPolyData> markerPoints;
+    vtkNew<vtkGlyph3DMapper> markerMapper;
+    vtkNew<vtkActor> markerActor;
+    std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> labels;
+
+    vtkNew<vtkPolyData> bones;
+    vtkNew<vtkTubeFilter> boneTubes;
+    vtkNew<vtkPolyDataMapper> boneMapper;
+    vtkNew<vtkActor> boneActor;
+    vtkNew<vtkGlyph3DMapper> jointMapper;
+    vtkNew<vtkActor> jointActor;
+
+    vtkNew<vtkLookupTable> heatTable;
+    vtkNew<vtkScalarBarActor> heatBar;
+    vtkNew<vtkCellPicker> picker;
+};
+
+VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::make_unique<Scene>()) {
+    setUpdateBehavior(QOpenGLWidget::NoPartialUpdate);
+    setMouseTracking(true);
+    setFocusPolicy(Qt::StrongFocus);
+    setAcceptDrops(true);
+    setMinimumSize(200, 150);
+    Scene& s = *m_scene;
+
+    s.window->SetReadyForRendering(false);  // before Initialize(), which renders
+    s.window->SetFrameBlitModeToNoBlit();
+    s.window->SetNumberOfLayers(2);
+    s.window->AddRenderer(s.renderer);
+    s.window->AddRenderer(s.overlay);
+    s.overlay->SetLayer(1);
+    s.overlay->InteractiveOff();
+    s.overlay->SetActiveCamera(s.renderer->GetActiveCamera());
+    s.window->SetInteractor(s.interactor);
+    s.interactor->SetRenderWindow(s.window);
+    s.interactor->Initialize();
+    s.interactor->SetInteractorStyle(s.style);
+    s.style->SetDefaultRenderer(s.renderer);
+
+    auto makeCurrent = vtkSmartPointer<vtkCallbackCommand>::New();
+    makeCurrent->SetClientData(this);
+    makeCurrent->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+        auto* v = static_cast<VtkViewport*>(self);
+        // The trap: QOpenGLWidget::makeCurrent() would also bind Qt's framebuffer behind VTK's back.
+        if (v->context() && v->m_surface) v->context()->makeCurrent(v->m_surface);
+    });
+    s.window->AddObserver(vtkCommand::WindowMakeCurrentEvent, makeCurrent);
+    auto isCurrent = vtkSmartPointer<vtkCallbackCommand>::New();
+    isCurrent->SetClientData(this);
+    isCurrent->SetCallback([](vtkObject*, unsigned long, void* self, void* call) {
+        auto* v = static_cast<VtkViewport*>(self);
+        QOpenGLContext* cur = QOpenGLContext::currentContext();
+        *static_cast<bool*>(call) = cur && cur == v->context() && cur->surface() == v->m_surface;
+    });
+    s.window->AddObserver(vtkCommand::WindowIsCurrentEvent, isCurrent);
+    auto frame = vtkSmartPointer<vtkCallbackCommand>::New();
+    frame->SetClientData(this);
+    frame->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+        auto* v = static_cast<VtkViewport*>(self);
+        v->m_needsRender = false;
+        if (!v->m_inPaint) v->update();
+    });
+    s.window->AddObserver(vtkCommand::WindowFrameEvent, frame);
+
+    s.renderer->SetBackground(m_background.redF(), m_background.greenF(), m_background.blueF());
+    s.meshMapper->SetInputData(s.mesh);
+    s.meshActor->SetMapper(s.meshMapper);
+    s.meshActor->GetProperty()->SetColor(0.82, 0.80, 0.76);
+    s.meshActor->GetProperty()->SetSpecular(0.15);
+    s.meshActor->GetProperty()->SetSpecularPower(20);
+    s.lodActor->SetMapper(s.lodMapper);
+    s.lodActor->GetProperty()->SetColor(0.82, 0.80, 0.76);
+    s.lodActor->SetVisibility(false);
+    s.lodActor->PickableOff();
+    s.renderer->AddActor(s.meshActor);
+    s.renderer->AddActor(s.lodActor);
+
+    s.sphere->SetThetaResolution(12);
+    s.sphere->SetPhiResolution(8);
+    s.sphere->SetRadius(1.0);
+    s.candidateMapper->SetSourceConnection(s.sphere->GetOutputPort());
+    s.candidateMapper->SetInputData(s.candidatePoints);
+    s.candidateMapper->SetScaleModeToNoDataScaling();
+    s.candidateMapper->SetColorModeToDirectScalars();
+    s.candidateActor->SetMapper(s.candidateMapper);
+    s.candidateActor->PickableOff();
+    s.renderer->AddActor(s.candidateActor);
+    s.markerMapper->SetSourceConnection(s.sphere->GetOutputPort());
+    s.markerMapper->SetInputData(s.markerPoints);
+    s.markerMapper->SetScaleModeToScaleByMagnitude();
+    s.markerMapper->SetScaleArray("scale");
+    s.markerMapper->SetColorModeToDirectScalars();
+    s.markerMapper->SetScalarModeToUsePointFieldData();
+    s.markerMapper->SelectColorArray("color");
+    s.markerActor->SetMapper(s.markerMapper);
+    s.markerActor->PickableOff();
+    s.renderer->AddActor(s.markerActor);
+
+    s.boneTubes->SetInputData(s.bones);
+    s.boneTubes->SetNumberOfSides(6);
+    s.boneMapper->SetInputConnection(s.boneTubes->GetOutputPort());
+    s.boneActor->SetMapper(s.boneMapper);
+    s.boneActor->GetProperty()->SetColor(1.0, 0.62, 0.15);
+    s.jointMapper->SetSourceConnection(s.sphere->GetOutputPort());
+    s.jointMapper->SetInputData(s.bones);
+    s.jointMapper->SetScaleModeToNoDataScaling();
+    s.jointMapper->ScalarVisibilityOff();
+    s.jointActor->SetMapper(s.jointMapper);
+    s.jointActor->GetProperty()->SetColor(1.0, 0.85, 0.3);
+    s.boneActor->SetVisibility(false);
+    s.jointActor->SetVisibility(false);
+    s.overlay->AddActor(s.boneActor);
+    s.overlay->AddActor(s.jointActor);
+
+    s.heatTable->SetHueRange(0.667, 0.0);  // blue (low) to red (high)
+    s.heatTable->SetNumberOfTableValues(256);
+    s.heatTable->Build();
+    s.heatBar->SetLookupTable(s.heatTable);
+    s.heatBar->SetNumberOfLabels(3);
+    s.heatBar->SetMaximumWidthInPixels(70);
+    s.heatBar->SetMaximumHeightInPixels(260);
+    s.heatBar->SetVisibility(false);
+    s.renderer->AddViewProp(s.heatBar);
+
+    s.picker->SetTolerance(0.0005);
+    s.picker->PickFromListOn();
+    s.picker->AddPickList(s.meshActor);
+
+    m_fullDetailTimer.setSingleShot(true);
+    m_fullDetailTimer.setInterval(250);
+    connect(&m_fullDetailTimer, &QTimer::timeout, this, [this] {
+        if (m_pressed) return;
+        setInteractiveLod(false);
+        update();
+    });
+}
+
+VtkViewport::~VtkViewport() {
+    // Disconnect first, or the context's destruction would call into a half-destroyed widget.
+    disconnect(m_ctxConnection);
+    if (m_linked) m_linked->m_linked = nullptr;
+    makeCurrent();
+    m_scene->window->Finalize();
+    m_scene->window->SetReadyForRendering(false);
+    doneCurrent();
+}
+
+void VtkViewport::initializeGL() {
+    Scene& s = *m_scene;
+    m_surface = context()->surface();
+    if (auto* st = s.window->GetState()) {
+        st->Reset();
+        st->vtkglDepthFunc(GL_LEQUAL);
+    }
+    s.window->SetForceMaximumHardwareLineWidth(1);
+    s.window->SetReadyForRendering(true);
+    s.window->SetOwnContext(false);
+    s.window->OpenGLInitContext();
+    m_ctxConnection = connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
+        m_scene->window->Finalize();
+        m_scene->window->SetReadyForRendering(false);
+    });
+    markNeedsRender();
+}
+
+void VtkViewport::resizeGL(int w, int h) {
+    const double dpr = devicePixelRatioF();
+    const int W = static_cast<int>(w * dpr), H = static_cast<int>(h * dpr);
+    m_scene->interactor->UpdateSize(W, H);
+    m_scene->window->SetScreenSize(W, H);
+    markNeedsRender();
+}
+
+void VtkViewport::paintGL() {
+    Scene& s = *m_scene;
+    if (!s.window->GetReadyForRendering()) return;
+    m_inPaint = true;
+    vtkOpenGLState* st = s.window->GetState();
+    st->Reset();
+    st->Push();
+    st->vtkglDepthFunc(GL_LEQUAL);
+    if (m_needsRender) s.interactor->Render();
+    makeCurrent();  // Qt's framebuffer for the blit
+    QOpenGLExtraFunctions* f = context()->extraFunctions();
+    f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
+    const GLenum buf = GL_COLOR_ATTACHMENT0;
+    f->glDrawBuffers(1, &buf);
+    if (f->glIsEnabled(GL_SCISSOR_TEST)) f->glDisable(GL_SCISSOR_TEST);
+    int last[2] = {0, 0};
+    s.window->GetRenderFramebuffer()->GetLastSize(last);
+    const double dpr = devicePixelRatioF();
+    const int W = static_cast<int>(width() * dpr), H = static_cast<int>(height() * dpr);
+    s.window->BlitDisplayFramebuffer(0, 0, 0, last[0], last[1], 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    // VTK leaves alpha as rendered; Qt composes the widget with it, so make the frame opaque.
+    f->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+    f->glClearColor(0, 0, 0, 1);
+    f->glClear(GL_COLOR_BUFFER_BIT);
+    f->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    st->Pop();
+    m_inPaint = false;
+}
+
+void VtkViewport::markNeedsRender() {
+    m_needsRender = true;
+    update();
+}
+
+double VtkViewport::renderNow() {
+    markNeedsRender();
+    const auto t0 = std::chrono::steady_clock::now();
+    repaint();
+    if (context()) {
+        makeCurrent();
+        context()->functions()->glFinish();
+        doneCurrent();
+    }
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// ---- scene content ----------------------------------------------------------------------------
+
+bool VtkViewport::hasSurface() const { return m_scene->surface.V.rows() > 0; }
+
+double VtkViewport::meshScale() const {
+    const auto& V = m_scene->surface.V;
+    if (V.rows() == 0) return 1.0;
+    return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+void VtkViewport::clear() {
+    setSurface(ViewportSurface{});
+    setCandidates({});
+    setClusters({});
+    setMarkers({});
+    setSkeleton({}, {});
+}
+
+void VtkViewport::setSurface(const ViewportSurface& surface) {
+    Scene& s = *m_scene;
+    s.surface = surface;
+    const int n = static_cast<int>(surface.V.rows());
+    if (s.surface.weldedOf.empty()) {
+        s.surface.weldedOf.resize(n);
+        for (int i = 0; i < n; ++i) s.surface.weldedOf[i] = i;
+    }
+    if (s.surface.weldedV.rows() == 0) s.surface.weldedV = surface.V;
+
+    s.mesh->Initialize();
+    s.mesh->SetPoints(toPoints(surface.V));
+    vtkNew<vtkCellArray> polys;
+    for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+        const vtkIdType ids[3] = {surface.F(f, 0), surface.F(f, 1), surface.F(f, 2)};
+        polys->InsertNextCell(3, ids);
+    }
+    s.mesh->SetPolys(polys);
+    if (surface.UV.rows() == n && n > 0) {
+        vtkNew<vtkFloatArray> tc;
+        tc->SetNumberOfComponents(2);
+        tc->SetNumberOfTuples(n);
+        for (int i = 0; i < n; ++i) tc->SetTuple2(i, surface.UV(i, 0), 1.0 - surface.UV(i, 1));  // VTK: origin bottom-left
+        tc->SetName("uv");
+        s.mesh->GetPointData()->SetTCoords(tc);
+    }
+    setPositions(surface.V);  // normals
+
+    s.texture = nullptr;
+    if (!surface.texturePath.isEmpty() && QFileInfo::exists(surface.texturePath)) {
+        vtkNew<vtkImageReader2Factory> factory;
+        vtkSmartPointer<vtkImageReader2> reader;
+        reader.TakeReference(factory->CreateImageReader2(surface.texturePath.toLocal8Bit().constData()));
+        if (reader) {
+            reader->SetFileName(surface.texturePath.toLocal8Bit().constData());
+            reader->Update();
+            s.texture = vtkSmartPointer<vtkTexture>::New();
+            s.texture->SetInputConnection(reader->GetOutputPort());
+            s.texture->InterpolateOn();
+            s.texture->MipmapOn();
+        }
+    }
+
+    // The decimated stand-in, computed once per mesh.
+    s.lod = nullptr;
+    s.lodStale = false;
+    if (surface.F.rows() > kLodThreshold) {
+        vtkNew<vtkPolyData> plain;
+        plain->SetPoints(s.mesh->GetPoints());
+        plain->SetPolys(s.mesh->GetPolys());
+        vtkNew<vtkQuadricDecimation> dec;
+        dec->SetInputData(plain);
+        dec->SetTargetReduction(1.0 - double(kLodTargetTriangles) / surface.F.rows());
+        dec->VolumePreservationOn();
+        vtkNew<vtkPolyDataNormals> normals;
+        normals->SetInputConnection(dec->GetOutputPort());
+        normals->SplittingOff();
+        normals->ConsistencyOff();
+        normals->Update();
+        s.lod = normals->GetOutput();
+        s.lodMapper->SetInputData(s.lod);
+    }
+    setInteractiveLod(false);
+    rebuildColors();
+    resetView();
+}
+
+void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
+    Scene& s = *m_scene;
+    if (V.rows() != s.surface.V.rows()) return;
+    s.surface.V = V;
+    const int n = static_cast<int>(V.rows());
+    auto* pts = s.mesh->GetPoints();
+    if (pts && pts->GetNumberOfPoints() == n) {
+        for (int i = 0; i < n; ++i) pts->SetPoint(i, V(i, 0), V(i, 1), V(i, 2));
+        pts->Modified();
+    }
+    // Smooth normals across UV seams: accumulate face normals per welded vertex, then spread back.
+    const auto& wo = s.surface.weldedOf;
+    int w = 0;
+    for (int x : wo) w = std::max(w, x + 1);
+    Eigen::MatrixX3d acc = Eigen::MatrixX3d::Zero(w, 3);
+    Eigen::MatrixX3d welded = Eigen::MatrixX3d::Zero(w, 3);
+    for (int i = 0; i < n; ++i) welded.row(wo[i]) = V.row(i);
+    s.surface.weldedV = welded;
+    const auto& F = s.surface.F;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+        const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+        const Eigen::Vector3d nf = (b - a).cross(c - a);
+        for (int k = 0; k < 3; ++k) acc.row(wo[F(f, k)]) += nf.transpose();
+    }
+    vtkNew<vtkFloatArray> normals;
+    normals->SetNumberOfComponents(3);
+    normals->SetNumberOfTuples(n);
+    for (int i = 0; i < n; ++i) {
+        Eigen::Vector3d nv = acc.row(wo[i]);
+        const double len = nv.norm();
+        if (len > 0) nv /= len;
+        normals->SetTuple3(i, nv.x(), nv.y(), nv.z());
+    }
+    s.mesh->GetPointData()->SetNormals(normals);
+    s.mesh->Modified();
+    if (s.lod) s.lodStale = true;
+    // Markers and candidates follow the posed surface.
+    if (!m_candidates.empty()) rebuildCandidateGlyphs();
+    if (!m_markers.empty()) rebuildMarkers();
+    markNeedsRender();
+}
+
+Eigen::Vector3d VtkViewport::weldedPosition(int v) const {
+    const auto& W = m_scene->surface.weldedV;
+    if (v < 0 || v >= W.rows()) return Eigen::Vector3d::Zero();
+    return W.row(v).transpose();
+}
+
+void VtkViewport::setCandidates(const std::vector<int>& weldedVertices) {
+    m_candidates = weldedVertices;
+    rebuildCandidateGlyphs();
+    markNeedsRender();
+}
+
+void VtkViewport::rebuildCandidateGlyphs() {
+    Scene& s = *m_scene;
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkUnsignedCharArray> colors;
+    colors->SetNumberOfComponents(3);
+    colors->SetName("color");
+    for (size_t i = 0; i < m_candidates.size(); ++i) {
+        const Eigen::Vector3d p = weldedPosition(m_candidates[i]);
+        pts->InsertNextPoint(p.x(), p.y(), p.z());
+        const QColor c = m_clusters.empty() ? QColor(250, 215, 60) : clusterColor(static_cast<int>(i));
+        colors->InsertNextTuple3(c.red(), c.green(), c.blue());
+    }
+    s.candidatePoints->Initialize();
+    s.candidatePoints->SetPoints(pts);
+    s.candidatePoints->GetPointData()->SetScalars(colors);
+    s.candidateMapper->SetScaleFactor(0.006 * meshScale());
+}
+
+void VtkViewport::setCandidatesVisible(bool on) {
+    m_scene->candidateActor->SetVisibility(on);
+    markNeedsRender();
+}
+
+void VtkViewport::setClusters(const std::vector<int>& clusterOfWelded) {
+    m_clusters = clusterOfWelded;
+    if (m_clusters.empty() && m_colorMode == ColorMode::Clusters) m_colorMode = ColorMode::Shaded;
+    rebuildCandidateGlyphs();
+    rebuildColors();
+}
+
+void VtkViewport::setHeatField(const std::vector<double>& weldedValues, double lo, double hi, const QString& title) {
+    m_heat = weldedValues;
+    m_heatLo = lo;
+    m_heatHi = hi > lo ? hi : lo + 1.0;
+    m_scene->heatBar->SetTitle(title.toUtf8().constData());
+    if (m_heat.empty() && m_colorMode == ColorMode::Heat) m_colorMode = ColorMode::Shaded;
+    rebuildColors();
+}
+
+void VtkViewport::setColorMode(ColorMode mode) {
+    m_colorMode = mode;
+    rebuildColors();
+}
+
+bool VtkViewport::hasTexture() const { return m_scene->texture != nullptr; }
+
+void VtkViewport::rebuildColors() {
+    Scene& s = *m_scene;
+    const auto& wo = s.surface.weldedOf;
+    const int n = static_cast<int>(wo.size());
+    auto* pd = s.mesh->GetPointData();
+    pd->RemoveArray("cluster");
+    pd->RemoveArray("heat");
+    s.meshActor->SetTexture(nullptr);
+    s.meshMapper->ScalarVisibilityOff();
+    s.heatBar->SetVisibility(false);
+    ColorMode mode = m_colorMode;
+    if (mode == ColorMode::Clusters && m_clusters.empty()) mode = ColorMode::Shaded;
+    if (mode == ColorMode::Heat && m_heat.empty()) mode = ColorMode::Shaded;
+    if (mode == ColorMode::Textured && !s.texture) mode = ColorMode::Shaded;
+    if (mode == ColorMode::Textured) {
+        s.meshActor->SetTexture(s.texture);
+        s.meshActor->GetProperty()->SetColor(1, 1, 1);
+    } else {
+        s.meshActor->GetProperty()->SetColor(0.82, 0.80, 0.76);
+    }
+    if (mode == ColorMode::Clusters) {
+        vtkNew<vtkUnsignedCharArray> colors;
+        colors->SetNumberOfComponents(3);
+        colors->SetName("cluster");
+        colors->SetNumberOfTuples(n);
+        for (int i = 0; i < n; ++i) {
+            const int w = wo[i];
+            const QColor c = w < static_cast<int>(m_clusters.size()) && m_clusters[w] >= 0 ? clusterColor(m_clusters[w])
+                                                                                        : QColor(200, 200, 200);
+            colors->SetTuple3(i, c.red(), c.green(), c.blue());
+        }
+        pd->AddArray(colors);
+        s.meshMapper->SetColorModeToDirectScalars();
+        s.meshMapper->SetScalarModeToUsePointFieldData();
+        s.meshMapper->SelectColorArray("cluster");
+        s.meshMapper->ScalarVisibilityOn();
+    } else if (mode == ColorMode::Heat) {
+        vtkNew<vtkFloatArray> heat;
+        heat->SetName("heat");
+        heat->SetNumberOfTuples(n);
+        for (int i = 0; i < n; ++i) {
+            const int w = wo[i];
+            heat->SetValue(i, w < static_cast<int>(m_heat.size()) ? m_heat[w] : m_heatLo);
+        }
+        pd->AddArray(heat);
+        s.heatTable->SetTableRange(m_heatLo, m_heatHi);
+        s.meshMapper->SetLookupTable(s.heatTable);
+        s.meshMapper->SetColorModeToMapScalars();
+        s.meshMapper->SetScalarModeToUsePointFieldData();
+        s.meshMapper->SelectColorArray("heat");
+        s.meshMapper->SetScalarRange(m_heatLo, m_heatHi);
+        s.meshMapper->UseLookupTableScalarRangeOff();
+        s.meshMapper->ScalarVisibilityOn();
+        s.heatBar->SetVisibility(true);
+    }
+    s.mesh->Modified();
+    markNeedsRender();
+}
+
+void VtkViewport::setMarkers(const std::vector<ViewportMarker>& markers) {
+    m_markers = markers;
+    rebuildMarkers();
+    markNeedsRender();
+}
+
+void VtkViewport::rebuildMarkers() {
+    Scene& s = *m_scene;
+    for (auto& l : s.labels) s.overlay->RemoveActor(l);
+    s.labels.clear();
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkUnsignedCharArray> colors;
+    colors->SetNumberOfComponents(3);
+    colors->SetName("color");
+    vtkNew<vtkFloatArray> scale;
+    scale->SetName("scale");
+    const double r = 0.009 * meshScale();
+    for (const auto& m : m_markers) {
+        if (m.vertex < 0 || m.vertex >= s.surface.weldedV.rows()) continue;
+        const Eigen::Vector3d p = weldedPosition(m.vertex);
+        pts->InsertNextPoint(p.x(), p.y(), p.z());
+        const QColor c = m.selected ? m.color.lighter(140) : m.color;
+        colors->InsertNextTuple3(c.red(), c.green(), c.blue());
+        scale->InsertNextValue(float(m.selected ? 1.8 * r : r));
+        auto label = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+        label->SetInput(QString::number(m.number).toUtf8().constData());
+        label->SetPosition(p.x(), p.y(), p.z());
+        label->SetDisplayOffset(8, 6);
+        label->GetTextProperty()->SetFontSize(m.selected ? 20 : 15);
+        label->GetTextProperty()->SetBold(true);
+        label->GetTextProperty()->SetColor(m.color.redF(), m.color.greenF(), m.color.blueF());
+        label->GetTextProperty()->SetBackgroundColor(0, 0, 0);
+        label->GetTextProperty()->SetBackgroundOpacity(m.selected ? 0.8 : 0.45);
+        label->PickableOff();
+        s.overlay->AddActor(label);
+        s.labels.push_back(label);
+    }
+    s.markerPoints->Initialize();
+    s.markerPoints->SetPoints(pts);
+    s.markerPoints->GetPointData()->AddArray(colors);
+    s.markerPoints->GetPointData()->AddArray(scale);
+    s.markerMapper->SetScaleFactor(1.0);
+}
+
+void VtkViewport::setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<int>& parents) {
+    Scene& s = *m_scene;
+    s.bones->Initialize();
+    const bool any = joints.rows() > 0;
+    if (any) {
+        s.bones->SetPoints(toPoints(joints));
+        vtkNew<vtkCellArray> lines;
+        for (Eigen::Index j = 0; j < joints.rows(); ++j) {
+            const int p = j < static_cast<Eigen::Index>(parents.size()) ? parents[j] : -1;
+            if (p < 0) continue;
+            const vtkIdType ids[2] = {p, j};
+            lines->InsertNextCell(2, ids);
+        }
+        s.bones->SetLines(lines);
+        const double scale = meshScale() > 0 ? meshScale() : 1.0;
+        s.boneTubes->SetRadius(0.0035 * scale);
+        s.jointMapper->SetScaleFactor(0.006 * scale);
+    }
+    s.bones->Modified();
+    s.boneActor->SetVisibility(any);
+    s.jointActor->SetVisibility(any);
+    markNeedsRender();
+}
+
+void VtkViewport::setSkeletonVisible(bool on) {
+    const bool any = m_scene->bones->GetNumberOfPoints() > 0;
+    m_scene->boneActor->SetVisibility(on && any);
+    m_scene->jointActor->SetVisibility(on && any);
+    markNeedsRender();
+}
+
+void VtkViewport::setWireframe(bool on) {
+    m_wireframe = on;
+    auto rep = [on](vtkActor* a) {
+        if (on)
+            a->GetProperty()->SetRepresentationToWireframe();
+        else
+            a->GetProperty()->SetRepresentationToSurface();
+    };
+    rep(m_scene->meshActor);
+    rep(m_scene->lodActor);
+    markNeedsRender();
+}
+
+void VtkViewport::setBackground(const QColor& c) {
+    m_background = c;
+    m_scene->renderer->SetBackground(c.redF(), c.greenF(), c.blueF());
+    markNeedsRender();
+}
+
+// ---- level of detail ---------------------------------------------------------------------------
+
+void VtkViewport::setInteractiveLod(bool on) {
+    Scene& s = *m_scene;
+    const bool use = on && s.lod && !s.lodStale;
+    if (use == m_lodActive) return;
+    m_lodActive = use;
+    s.meshActor->SetVisibility(!use);
+    s.lodActor->SetVisibility(use);
+    markNeedsRender();
+}
+
+void VtkViewport::scheduleFullDetail() {
+    if (m_lodActive) m_fullDetailTimer.start();
+}
+
+int VtkViewport::displayedTriangleCount() const {
+    if (m_lodActive) return static_cast<int>(m_scene->lod->GetNumberOfPolys());
+    return static_cast<int>(m_scene->surface.F.rows());
+}
+
+int VtkViewport::lodTriangleCount() const {
+    return m_scene->lod ? static_cast<int>(m_scene->lod->GetNumberOfPolys()) : 0;
+}
+
+// ---- camera ------------------------------------------------------------------------------------
+
+void VtkViewport::resetView() { setViewDirection(ViewDirection::Front); }
+
+void VtkViewport::setViewDirection(ViewDirection d) {
+    Scene& s = *m_scene;
+    vtkCamera* cam = s.renderer->GetActiveCamera();
+    cam->SetFocalPoint(0, 0, 0);
+    switch (d) {
+        case ViewDirection::Front: cam->SetPosition(0, 0, 1); cam->SetViewUp(0, 1, 0); break;
+        case ViewDirection::Side: cam->SetPosition(1, 0, 0); cam->SetViewUp(0, 1, 0); break;
+        case ViewDirection::Top: cam->SetPosition(0, 1, 0); cam->SetViewUp(0, 0, -1); break;
+    }
+    s.renderer->ResetCamera();
+    markNeedsRender();
+    if (m_linked) m_linked->markNeedsRender();
+    emit cameraChanged();
+}
+
+void VtkViewport::linkCamera(VtkViewport* other) {
+    Scene& s = *m_scene;
+    if (other == m_linked) return;
+    if (m_linked) {
+        // Unlink: both keep a copy of the shared camera.
+        VtkViewport* old = m_linked;
+        m_linked = nullptr;
+        old->m_linked = nullptr;
+        vtkNew<vtkCamera> own;
+        own->DeepCopy(s.renderer->GetActiveCamera());
+        old->m_scene->renderer->SetActiveCamera(own);
+        old->m_scene->overlay->SetActiveCamera(own);
+        old->markNeedsRender();
+    }
+    if (other) {
+        if (other->m_linked) other->linkCamera(nullptr);
+        m_linked = other;
+        other->m_linked = this;
+        vtkCamera* cam = s.renderer->GetActiveCamera();
+        other->m_scene->renderer->SetActiveCamera(cam);
+        other->m_scene->overlay->SetActiveCamera(cam);
+        other->m_scene->renderer->ResetCameraClippingRange();
+        other->markNeedsRender();
+    }
+    markNeedsRender();
+}
+
+void VtkViewport::orbit(double azimuthDeg, double elevationDeg) {
+    vtkCamera* cam = m_scene->renderer->GetActiveCamera();
+    cam->Azimuth(azimuthDeg);
+    cam->Elevation(elevationDeg);
+    cam->OrthogonalizeViewUp();
+    m_scene->renderer->ResetCameraClippingRange();
+    markNeedsRender();
+    if (m_linked) m_linked->markNeedsRender();
+    emit cameraChanged();
+}
+
+void VtkViewport::zoom(double factor) {
+    m_scene->renderer->GetActiveCamera()->Dolly(factor);
+    m_scene->renderer->ResetCameraClippingRange();
+    markNeedsRender();
+    if (m_linked) m_linked->markNeedsRender();
+    emit cameraChanged();
+}
+
+// ---- picking -----------------------------------------------------------------------------------
+
+QPoint VtkViewport::pixelOf(const Eigen::Vector3d& x) {
+    vtkRenderer* ren = m_scene->renderer;
+    ren->SetWorldPoint(x.x(), x.y(), x.z(), 1.0);
+    ren->WorldToDisplay();
+    double d[3];
+    ren->GetDisplayPoint(d);
+    const double dpr = devicePixelRatioF();
+    const int H = static_cast<int>(height() * dpr);
+    return QPoint(static_cast<int>(std::lround(d[0] / dpr)), static_cast<int>(std::lround((H - 1 - d[1]) / dpr)));
+}
+
+QRect VtkViewport::projectedBounds() {
+    const auto& V = m_scene->surface.V;
+    if (V.rows() == 0) return {};
+    const Eigen::Vector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -(1 << 30), y1 = -(1 << 30);
+    for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+        const QPoint q = pixelOf(p);
+        x0 = std::min(x0, q.x()); y0 = std::min(y0, q.y());
+        x1 = std::max(x1, q.x()); y1 = std::max(y1, q.y());
+    }
+    return QRect(QPoint(x0, y0), QPoint(x1, y1)).intersected(rect());
+}
+
+int VtkViewport::pickAt(const QPoint& p, bool anyVertex) {
+    Scene& s = *m_scene;
+    if (!hasSurface()) return -1;
+    setInteractiveLod(false);  // cell ids must refer to the full mesh
+    const double dpr = devicePixelRatioF();
+    const int H = static_cast<int>(height() * dpr);
+    const double dx = p.x() * dpr, dy = H - 1 - p.y() * dpr;  // VTK display y is flipped
+    vtkCamera* cam = s.renderer->GetActiveCamera();
+    Eigen::Vector3d eye;
+    cam->GetPosition(eye.data());
+
+    if (anyVertex) {
+        if (!s.picker->Pick(dx, dy, 0, s.renderer)) return -1;
+        const vtkIdType cell = s.picker->GetCellId();
+        if (cell < 0 || cell >= s.surface.F.rows()) return -1;
+        Eigen::Vector3d hit;
+        s.picker->GetPickPosition(hit.data());
+        int best = -1;
+        double bestD = 1e300;
+        for (int k = 0; k < 3; ++k) {
+            const int v = s.surface.F(cell, k);
+            const double d = (s.surface.V.row(v).transpose() - hit).squaredNorm();
+            if (d < bestD) bestD = d, best = v;
+        }
+        return best >= 0 ? s.surface.weldedOf[best] : -1;
+    }
+
+    // Nearest candidate on screen among those not hidden behind the surface.
+    const double radius = 0.006 * meshScale();
+    const double tolerance = 14.0;  // pixels
+    std::vector<std::pair<double, int>> near;
+    for (int c : m_candidates) {
+        const QPoint q = pixelOf(weldedPosition(c));
+        const double d = std::hypot(q.x() - p.x(), q.y() - p.y());
+        if (d <= tolerance) near.emplace_back(d, c);
+    }
+    std::sort(near.begin(), near.end());
+    for (const auto& [d, c] : near) {
+        const Eigen::Vector3d x = weldedPosition(c);
+        const QPoint q = pixelOf(x);
+        const double qx = q.x() * dpr, qy = H - 1 - q.y() * dpr;
+        if (s.picker->Pick(qx, qy, 0, s.renderer)) {
+            Eigen::Vector3d hit;
+            s.picker->GetPickPosition(hit.data());
+            if ((x - eye).norm() > (hit - eye).norm() + 3 * radius) continue;  // occluded
+        }
+        return c;
+    }
+    return -1;
+}
+
+// ---- events ------------------------------------------------------------------------------------
+
+void VtkViewport::forwardMouse(QMouseEvent* e, unsigned long vtkEvent) {
+    auto* iren = m_scene->interactor.Get();
+    const double dpr = devicePixelRatioF();
+    const QPointF pos = e->position();
+    iren->SetEventInformationFlipY(static_cast<int>(pos.x() * dpr), static_cast<int>(pos.y() * dpr),
+                                   (e->modifiers() & Qt::ControlModifier) ? 1 : 0,
+                                   (e->modifiers() & Qt::ShiftModifier) ? 1 : 0, 0,
+                                   e->type() == QEvent::MouseButtonDblClick ? 1 : 0);
+    iren->SetAltKey((e->modifiers() & Qt::AltModifier) ? 1 : 0);
+    iren->InvokeEvent(vtkEvent, e);
+}
+
+void VtkViewport::mousePressEvent(QMouseEvent* e) {
+    m_pressPos = e->position().toPoint();
+    m_pressed = true;
+    m_dragged = false;
+    m_fullDetailTimer.stop();
+    setInteractiveLod(true);
+    if (m_linked) m_linked->setInteractiveLod(true);
+    unsigned long ev = vtkCommand::LeftButtonPressEvent;
+    if (e->button() == Qt::MiddleButton) ev = vtkCommand::MiddleButtonPressEvent;
+    if (e->button() == Qt::RightButton) ev = vtkCommand::RightButtonPressEvent;
+    // Ctrl+left would spin in VTK's trackball style; here Ctrl marks a vertex pick, so rotate instead.
+    forwardMouse(e, ev);
+}
+
+void VtkViewport::mouseMoveEvent(QMouseEvent* e) {
+    if (m_pressed && (e->position().toPoint() - m_pressPos).manhattanLength() > 3) m_dragged = true;
+    forwardMouse(e, vtkCommand::MouseMoveEvent);
+    if (m_pressed && m_linked) {
+        m_linked->markNeedsRender();
+        m_linked->update();
+    }
+    if (m_pressed) emit cameraChanged();
+}
+
+void VtkViewport::mouseReleaseEvent(QMouseEvent* e) {
+    unsigned long ev = vtkCommand::LeftButtonReleaseEvent;
+    if (e->button() == Qt::MiddleButton) ev = vtkCommand::MiddleButtonReleaseEvent;
+    if (e->button() == Qt::RightButton) ev = vtkCommand::RightButtonReleaseEvent;
+    forwardMouse(e, ev);
+    m_pressed = false;
+    if (!m_dragged && e->button() == Qt::LeftButton) {
+        const bool anyVertex = e->modifiers() & Qt::ControlModifier;
+        const int v = pickAt(e->position().toPoint(), anyVertex);
+        if (m_linked) m_linked->setInteractiveLod(false);
+        markNeedsRender();
+        if (v >= 0) emit vertexPicked(v, anyVertex);
+        return;
+    }
+    scheduleFullDetail();
+    if (m_linked) m_linked->scheduleFullDetail();
+}
+
+void VtkViewport::wheelEvent(QWheelEvent* e) {
+    m_fullDetailTimer.stop();
+    setInteractiveLod(true);
+    if (m_linked) m_linked->setInteractiveLod(true);
+    const double steps = e->angleDelta().y() / 120.0;
+    if (steps != 0) zoom(std::pow(1.1, steps));
+    scheduleFullDetail();
+    if (m_linked) m_linked->scheduleFullDetail();
+    e->accept();
+}
+
+void VtkViewport::keyPressEvent(QKeyEvent* e) {
+    const bool shift = e->modifiers() & Qt::ShiftModifier;
+    auto interactive = [this](auto&& f) {
+        m_fullDetailTimer.stop();
+        setInteractiveLod(true);
+        if (m_linked) m_linked->setInteractiveLod(true);
+        f();
+        scheduleFullDetail();
+        if (m_linked) m_linked->scheduleFullDetail();
+    };
+    auto pan = [this](double rx, double ry) {
+        vtkCamera* cam = m_scene->renderer->GetActiveCamera();
+        Eigen::Vector3d pos, fp, up;
+        cam->GetPosition(pos.data());
+        cam->GetFocalPoint(fp.data());
+        cam->GetViewUp(up.data());
+        const Eigen::Vector3d dir = (fp - pos).normalized();
+        const Eigen::Vector3d right = dir.cross(up).normalized();
+        const double dist = (fp - pos).norm() * 0.05;
+        const Eigen::Vector3d delta = (right * rx + up * ry) * dist;
+        const Eigen::Vector3d np = pos + delta, nf = fp + delta;
+        cam->SetPosition(np.data());
+        cam->SetFocalPoint(nf.data());
+        markNeedsRender();
+        if (m_linked) m_linked->markNeedsRender();
+    };
+    switch (e->key()) {
+        case Qt::Key_Left: interactive([&] { shift ? pan(-1, 0) : orbit(-10, 0); }); break;
+        case Qt::Key_Right: interactive([&] { shift ? pan(1, 0) : orbit(10, 0); }); break;
+        case Qt::Key_Up: interactive([&] { shift ? pan(0, 1) : orbit(0, 10); }); break;
+        case Qt::Key_Down: interactive([&] { shift ? pan(0, -1) : orbit(0, -10); }); break;
+        case Qt::Key_Plus:
+        case Qt::Key_Equal: interactive([&] { zoom(1.15); }); break;
+        case Qt::Key_Minus: interactive([&] { zoom(1.0 / 1.15); }); break;
+        case Qt::Key_R: resetView(); break;
+        case Qt::Key_F: setViewDirection(ViewDirection::Front); break;
+        case Qt::Key_S: setViewDirection(ViewDirection::Side); break;
+        case Qt::Key_T: setViewDirection(ViewDirection::Top); break;
+        case Qt::Key_W: setWireframe(!m_wireframe); break;
+        default: QOpenGLWidget::keyPressEvent(e); return;
+    }
+    e->accept();
+}
+
+void VtkViewport::enterEvent(QEnterEvent* e) {
+    m_scene->interactor->InvokeEvent(vtkCommand::EnterEvent, e);
+    QOpenGLWidget::enterEvent(e);
+}
+
+void VtkViewport::leaveEvent(QEvent* e) {
+    m_scene->interactor->InvokeEvent(vtkCommand::LeaveEvent, e);
+    QOpenGLWidget::leaveEvent(e);
+}
+
+void VtkViewport::dragEnterEvent(QDragEnterEvent* e) {
+    if (e->mimeData()->hasUrls()) e->acceptProposedAction();
+}
+
+void VtkViewport::dropEvent(QDropEvent* e) {
+    QStringList paths;
+    for (const QUrl& u : e->mimeData()->urls())
+        if (u.isLocalFile()) paths << u.toLocalFile();
+    if (!paths.isEmpty()) {
+        e->acceptProposedAction();
+        emit filesDropped(paths);
+    }
+}
+
+}  // namespace rt::ui

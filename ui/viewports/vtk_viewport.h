@@ -1,0 +1,151 @@
+#pragma once
+// A VTK 9.1 render window hosted in a Qt 6 QOpenGLWidget (see docs/architecture.md, "Viewports").
+// VTK types stay out of this header: the scene lives in a private implementation.
+#include <Eigen/Core>
+#include <QColor>
+#include <QOpenGLWidget>
+#include <QSurface>
+#include <QString>
+#include <QTimer>
+#include <memory>
+#include <vector>
+
+namespace rt::ui {
+
+/// What one viewport shows: a surface (the character's meshes concatenated, so UVs survive), with a map
+/// from each displayed vertex to the welded vertex all markers and fields are expressed in.
+struct ViewportSurface {
+    Eigen::MatrixX3d V;            ///< #n×3 displayed positions
+    Eigen::MatrixX3i F;            ///< #f×3 triangles into V
+    Eigen::MatrixX2d UV;           ///< #n×2 (glTF convention, origin top-left) or empty
+    QString texturePath;           ///< base colour texture (absolute); used only if it exists
+    std::vector<int> weldedOf;     ///< #n: welded vertex of each displayed vertex (empty = identity)
+    Eigen::MatrixX3d weldedV;      ///< #w×3 welded positions (what candidates and markers refer to)
+};
+
+/// A marker to draw: a welded vertex with a pair number and colour.
+struct ViewportMarker {
+    int vertex = -1;
+    int number = 0;  ///< shown as a label (1-based pair number)
+    QColor color;
+    bool selected = false;
+};
+
+/// QOpenGLWidget owning a vtkGenericOpenGLRenderWindow + vtkGenericRenderWindowInteractor.
+/// Left drag orbits, middle drag (or Shift+left) pans, right drag / wheel zooms; a click without a drag
+/// picks (nearest candidate, or any vertex with Ctrl). Keys: arrows orbit, Shift+arrows pan, +/- zoom,
+/// R reset, F/S/T front/side/top, W wireframe.
+class VtkViewport : public QOpenGLWidget {
+    Q_OBJECT
+public:
+    enum class ViewDirection { Front, Side, Top };
+    enum class ColorMode { Shaded, Textured, Clusters, Heat };
+
+    explicit VtkViewport(QWidget* parent = nullptr);
+    ~VtkViewport() override;
+
+    /// Replaces the mesh; precomputes the decimated interaction stand-in; resets the camera.
+    void setSurface(const ViewportSurface& surface);
+    /// New positions for the same topology (animation playback); #n×3.
+    void setPositions(const Eigen::MatrixX3d& V);
+    bool hasSurface() const;
+    void clear();
+
+    /// Candidate spheres at welded vertices (radius relative to the mesh size).
+    void setCandidates(const std::vector<int>& weldedVertices);
+    const std::vector<int>& candidates() const { return m_candidates; }
+    void setCandidatesVisible(bool on);
+    /// Per-welded-vertex cluster index (for cluster colouring); empty clears.
+    void setClusters(const std::vector<int>& clusterOfWelded);
+    void setMarkers(const std::vector<ViewportMarker>& markers);
+    /// Joint positions (#J×3) and parent indices (-1 = root); empty hides the overlay.
+    void setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<int>& parents);
+    void setSkeletonVisible(bool on);
+    /// Per-welded-vertex values in [lo, hi] shown as a heat map (ColorMode::Heat).
+    void setHeatField(const std::vector<double>& weldedValues, double lo, double hi, const QString& title);
+    void setColorMode(ColorMode mode);
+    ColorMode colorMode() const { return m_colorMode; }
+    bool hasTexture() const;
+    void setWireframe(bool on);
+    bool isWireframe() const { return m_wireframe; }
+    void setBackground(const QColor& c);
+    QColor background() const { return m_background; }
+
+    void resetView();
+    void setViewDirection(ViewDirection d);
+    /// Shares one camera between this view and `other` (nullptr unlinks).
+    void linkCamera(VtkViewport* other);
+    void orbit(double azimuthDeg, double elevationDeg);
+    void zoom(double factor);
+
+    /// Welded vertex under Qt pixel `p`: nearest candidate sphere (within a few pixels) or, with
+    /// `anyVertex`, the nearest vertex of the picked triangle. -1 if nothing.
+    int pickAt(const QPoint& p, bool anyVertex);
+    /// Qt pixel where world point `x` is drawn (for tests and tours); (-1,-1) before the first render.
+    QPoint pixelOf(const Eigen::Vector3d& x);
+    /// Position of welded vertex `v` as currently displayed (posed during playback).
+    Eigen::Vector3d weldedPosition(int v) const;
+    /// World-space box of the displayed surface projected to a Qt-pixel rectangle.
+    QRect projectedBounds();
+
+    /// Renders a frame now (synchronously) and returns the VTK render time in ms.
+    double renderNow();
+    /// Use the decimated stand-in (true) or full detail (false); normally driven by interaction.
+    void setInteractiveLod(bool on);
+    bool isLodActive() const { return m_lodActive; }
+    int displayedTriangleCount() const;
+    int lodTriangleCount() const;
+
+signals:
+    /// A click picked welded vertex `vertex` (`anyVertex`: Ctrl was held).
+    void vertexPicked(int vertex, bool anyVertex);
+    /// Files were dropped on the view.
+    void filesDropped(const QStringList& paths);
+    void cameraChanged();
+
+protected:
+    void initializeGL() override;
+    void paintGL() override;
+    void resizeGL(int w, int h) override;
+    void mousePressEvent(QMouseEvent* e) override;
+    void mouseReleaseEvent(QMouseEvent* e) override;
+    void mouseMoveEvent(QMouseEvent* e) override;
+    void wheelEvent(QWheelEvent* e) override;
+    void keyPressEvent(QKeyEvent* e) override;
+    void enterEvent(QEnterEvent* e) override;
+    void leaveEvent(QEvent* e) override;
+    void dragEnterEvent(QDragEnterEvent* e) override;
+    void dropEvent(QDropEvent* e) override;
+
+private:
+    struct Scene;
+    void markNeedsRender();
+    void forwardMouse(QMouseEvent* e, unsigned long vtkEvent);
+    void rebuildColors();
+    void rebuildMarkers();
+    void rebuildCandidateGlyphs();
+    void scheduleFullDetail();
+    double meshScale() const;
+
+    std::unique_ptr<Scene> m_scene;
+    QSurface* m_surface = nullptr;
+    bool m_inPaint = false;
+    bool m_needsRender = true;
+    bool m_lodActive = false;
+    bool m_wireframe = false;
+    ColorMode m_colorMode = ColorMode::Shaded;
+    QColor m_background{46, 52, 64};
+    QTimer m_fullDetailTimer;
+    QPoint m_pressPos;
+    bool m_pressed = false;
+    bool m_dragged = false;
+    std::vector<int> m_candidates;
+    std::vector<int> m_clusters;
+    std::vector<ViewportMarker> m_markers;
+    std::vector<double> m_heat;
+    double m_heatLo = 0, m_heatHi = 1;
+    VtkViewport* m_linked = nullptr;
+    QMetaObject::Connection m_ctxConnection;
+};
+
+}  // namespace rt::ui

@@ -1,0 +1,84 @@
+#include "ui/workers/stage_worker.h"
+
+#include <QPointer>
+#include <QtConcurrent/QtConcurrentRun>
+#include <chrono>
+#include <mutex>
+
+#include "core/error.h"
+
+namespace rt::ui {
+
+StageWorker::StageWorker(QObject* parent) : QObject(parent) {}
+
+StageWorker::~StageWorker() {
+    cancel();
+    waitForDone();
+}
+
+bool StageWorker::start(const QString& name, StageJob job) {
+    if (m_running) return false;
+    m_running = true;
+    m_name = name;
+    m_cancel = std::make_shared<std::atomic<bool>>(false);
+    m_clock.start();
+    delete m_watcher;
+    m_watcher = new QFutureWatcher<Outcome>(this);
+    connect(m_watcher, &QFutureWatcher<Outcome>::finished, this, [this] {
+        Outcome o = m_watcher->result();
+        const QString name = m_name;
+        const double ms = static_cast<double>(m_clock.nsecsElapsed()) / 1e6;
+        m_running = false;
+        if (o.cancelled) {
+            emit cancelled(name);
+        } else if (!o.error.isEmpty()) {
+            emit failed(name, o.error);
+        } else {
+            if (o.apply) o.apply();
+            emit finished(name, ms);
+        }
+    });
+
+    // Progress comes from the worker thread; throttle there, deliver queued on the GUI thread.
+    QPointer<StageWorker> self(this);
+    auto lastEmit = std::make_shared<std::atomic<long long>>(0);
+    auto sink = [self, name, lastEmit](double f, std::string_view step) {
+        using namespace std::chrono;
+        const long long now = duration_cast<milliseconds>(steady_clock::now().time_since_epoch()).count();
+        long long prev = lastEmit->load();
+        if (f < 1.0 && now - prev < 100) return;
+        if (!lastEmit->compare_exchange_strong(prev, now)) return;
+        const QString s = QString::fromUtf8(step.data(), static_cast<int>(step.size()));
+        QMetaObject::invokeMethod(
+            self.data(), [self, name, f, s] { if (self) emit self->progress(name, f, s); }, Qt::QueuedConnection);
+    };
+    rt::Progress progress(sink, m_cancel.get());
+    auto cancelFlag = m_cancel;  // keeps the flag alive for the job
+    m_watcher->setFuture(QtConcurrent::run([job = std::move(job), progress, cancelFlag]() -> Outcome {
+        Outcome o;
+        try {
+            o.apply = job(progress);
+            if (cancelFlag->load()) o.cancelled = true;
+        } catch (const rt::Cancelled&) {
+            o.cancelled = true;
+        } catch (const std::exception& e) {
+            o.error = QString::fromUtf8(e.what());
+            if (o.error.isEmpty()) o.error = QStringLiteral("unknown error");
+        } catch (...) {
+            o.error = QStringLiteral("unknown error");
+        }
+        return o;
+    }));
+    emit started(name);
+    return true;
+}
+
+void StageWorker::cancel() {
+    if (m_cancel) m_cancel->store(true);
+}
+
+void StageWorker::waitForDone() {
+    if (m_watcher) m_watcher->waitForFinished();
+}
+
+}  // namespace rt::ui
