@@ -452,7 +452,7 @@ void MainWindow::buildUi() {
 QWidget* MainWindow::buildStepPage(int step) {
     auto* page = new QWidget;
     auto* form = new QFormLayout(page);
-    auto* title = new QLabel(QString("<b>%1. %2</b>").arg(step + 1).arg(tr(kStepTitles[step])));
+    auto* title = new QLabel(QString("<b>%1. %2</b>").arg(step + 1).arg(tr(kStepTitles[step]).replace("&&", "&amp;")));
     form->addRow(title);
     m_stageNote[step] = new QLabel;
     m_stageNote[step]->setWordWrap(true);
