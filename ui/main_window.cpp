@@ -37,6 +37,7 @@
 
 #include "core/error.h"
 #include "core/io/character_io.h"
+#include "core/rig/closest_point.h"
 #include "core/rig/skinning.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
@@ -52,7 +53,7 @@
 #include "core/correspondence/correspondence.h"
 #endif
 #ifdef RT_HAVE_TRANSFER
-#include "core/pipeline/pipeline.h"
+#include "core/pipeline/transfer_pipeline.h"
 #endif
 
 namespace rt::ui {
@@ -165,6 +166,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_doc, &Document::staleChanged, this, &MainWindow::refreshStepBar);
     connect(m_doc, &Document::parametersChanged, this, [this] {
         const Project& p = m_doc->project();
+        const QSignalBlocker b0(m_method);
+        const int mi = m_method->findData(QString::fromStdString(p.correspondenceMethod));
+        if (mi >= 0) m_method->setCurrentIndex(mi);
         const QSignalBlocker b1(m_k), b2(m_distance), b3(m_seed), b4(m_solver), b5(m_rounds), b6(m_markerWeight),
             b7(m_maxInfluences), b8(m_format), b9(m_exportPath);
         m_k->setValue(p.candidateParams.count);
@@ -525,6 +529,9 @@ QWidget* MainWindow::buildStepPage(int step) {
             break;
         }
         case 3: {
+            m_method = new QComboBox;
+            m_method->addItem(tr("closest point after marker alignment (baseline)"), "closest");
+            if (hasCorrespondenceStage()) m_method->insertItem(0, tr("fitted (fair, fit, read back)"), "fitted");
             m_solver = new QComboBox;
             m_solver->addItems({"cholesky", "lbfgs", "cg", "lm"});
             m_rounds = new QSpinBox;
@@ -539,12 +546,15 @@ QWidget* MainWindow::buildStepPage(int step) {
                 p.solver = static_cast<Solver>(m_solver->currentIndex());
                 p.fairingRounds = m_rounds->value();
                 p.markerWeight = m_markerWeight->value();
-                commands::setCorrespondenceParams(*m_doc, p);
+                commands::setCorrespondenceParams(*m_doc, p, m_method->currentData().toString().toStdString());
             };
+            connect(m_method, &QComboBox::currentIndexChanged, this, push);
             connect(m_solver, &QComboBox::currentIndexChanged, this, push);
             connect(m_rounds, &QSpinBox::valueChanged, this, push);
             connect(m_markerWeight, &QDoubleSpinBox::valueChanged, this, push);
             auto* row = new QHBoxLayout;
+            row->addWidget(new QLabel(tr("method")));
+            row->addWidget(m_method);
             row->addWidget(new QLabel(tr("solver")));
             row->addWidget(m_solver);
             row->addWidget(new QLabel(tr("rounds")));
@@ -862,7 +872,6 @@ QString MainWindow::nextBlockedReason() const {
             return {};
         }
         case 3:
-            if (!hasCorrespondenceStage()) return tr("The correspondence stage is not part of this build yet.");
             if (!d.hasResult(Stage::Correspondence)) return tr("Compute the correspondence first.");
             if (d.isStale(Stage::Correspondence)) return tr("Markers or settings changed: recompute the correspondence.");
             return {};
@@ -893,12 +902,12 @@ void MainWindow::refreshStepBar() {
     const bool busy = m_worker->isRunning();
     const bool loaded = m_doc->source() && m_doc->target();
     m_runCandidates->setEnabled(!busy && loaded && hasCandidatesStage());
-    m_runCorr->setEnabled(!busy && loaded && hasCorrespondenceStage() && m_doc->project().markers.size() >= 3);
+    m_runCorr->setEnabled(!busy && loaded && m_doc->project().markers.size() >= 3);
     m_runTransfer->setEnabled(!busy && hasTransferStage() && m_doc->hasResult(Stage::Correspondence));
     m_exportButton->setEnabled(!busy && m_doc->hasResult(Stage::Transfer));
     m_stageNote[1]->setText(hasCandidatesStage() ? QString() : tr("The candidate stage is not part of this build yet: Ctrl+click any vertex to pair."));
-    m_stageNote[3]->setText(hasCorrespondenceStage() ? (m_doc->isStale(Stage::Correspondence) ? tr("Result is stale.") : QString())
-                                                     : tr("The correspondence stage is not part of this build yet."));
+    m_stageNote[3]->setText((m_doc->isStale(Stage::Correspondence) ? tr("Result is stale. ") : QString()) +
+                            (hasCorrespondenceStage() ? QString() : tr("The fitted correspondence is not part of this build yet: the closest-point baseline is used.")));
     m_stageNote[4]->setText(hasTransferStage() ? (m_doc->isStale(Stage::Transfer) ? tr("Result is stale.") : QString())
                                                : tr("The skeleton and skin transfer stage is not part of this build yet."));
     if (m_transferSummary) {
@@ -1019,28 +1028,64 @@ bool MainWindow::runCandidates() {
 #endif
 }
 
+std::string MainWindow::effectiveCorrespondenceMethod() const {
+    return hasCorrespondenceStage() && m_doc->project().correspondenceMethod == "fitted" ? "fitted" : "closest";
+}
+
 bool MainWindow::runCorrespondence() {
-#ifdef RT_HAVE_CORRESPONDENCE
     if (!m_doc->source() || !m_doc->target()) return false;
     const TriMesh src = m_doc->source()->welded.mesh;
     const TriMesh tgt = m_doc->target()->welded.mesh;
     const MarkerSet markers = m_doc->project().markers;
     const CorrespondenceParams params = m_doc->project().correspondenceParams;
+    const bool fitted = effectiveCorrespondenceMethod() == "fitted";
     const quint64 basis = m_doc->currentBasis(Stage::Correspondence);
     Document* doc = m_doc;
     return m_worker->start(tr("Correspondence"), [=](const rt::Progress& pr) -> std::function<void()> {
-        CorrespondenceResult r = computeCorrespondence(src, tgt, markers, params, pr);
+        CorrespondenceResult r;
+        if (fitted) {
+#ifdef RT_HAVE_CORRESPONDENCE
+            r = computeCorrespondence(src, tgt, markers, params, pr);
+#endif
+        } else {
+            pr.update(0.05, "closest points");
+            r = closestPointCorrespondence(src, tgt, markers);
+        }
+        if (r.markerResidual.empty()) {
+            // Marker residual: distance of each aligned source marker from its target marker (bbox-diag units).
+            const double diag = std::max(1e-12, boundingBoxDiagonal(tgt.V));
+            for (const auto& m : markers.pairs) {
+                const Eigen::Vector4d x = r.alignment * src.V.row(m.source).transpose().homogeneous();
+                r.markerResidual.push_back((x.head<3>() - tgt.V.row(m.target).transpose()).norm() / diag);
+            }
+        }
+        pr.update(1.0, "done");
         return [doc, r, basis] { commands::applyCorrespondence(*doc, r, basis); };
     });
-#else
-    reportFailure(tr("Correspondence"), tr("The correspondence stage is not part of this build yet."));
-    return false;
-#endif
 }
 
 bool MainWindow::runTransfer() {
 #ifdef RT_HAVE_TRANSFER
-    return false;
+    if (!m_doc->source() || !m_doc->target()) return false;
+    const auto src = m_doc->state().source;  // shared, immutable: no copy needed
+    const auto tgt = m_doc->state().target;
+    const MarkerSet markers = m_doc->project().markers;
+    TransferParams params;
+    params.correspondence = effectiveCorrespondenceMethod() == "fitted" ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
+    params.fitting = m_doc->project().correspondenceParams;
+    const quint64 basis = m_doc->currentBasis(Stage::Transfer);
+    Document* doc = m_doc;
+    return m_worker->start(tr("Transfer"), [=](const rt::Progress& pr) -> std::function<void()> {
+        auto res = std::make_shared<TransferResult>(transferRig(src->character, tgt->character, markers, params, pr));
+        auto rig = std::make_shared<const Character>(res->character);
+        return [this, doc, rig, res, basis] {
+            for (const auto& t : res->timings) log(tr("  %1: %2 s").arg(QString::fromStdString(t.stage)).arg(t.seconds, 0, 'f', 3));
+            for (const auto& w : res->warnings) log(tr("  warning: %1").arg(QString::fromStdString(w)));
+            log(tr("  %1 matched, %2 inpainted, %3 unreached vertices; %4 joints fitted on geometry")
+                    .arg(res->matchedVertices).arg(res->inpaintedVertices).arg(res->unreachedVertices).arg(res->jointsFromGeometry));
+            commands::applyTransfer(*doc, rig, basis);
+        };
+    });
 #else
     reportFailure(tr("Transfer"), tr("The skeleton and skin transfer stage is not part of this build yet."));
     return false;

@@ -63,6 +63,8 @@ public:
     bool hasCandidatesStage() const;
     bool hasCorrespondenceStage() const;
     bool hasTransferStage() const;
+    /// "fitted" when computeCorrespondence is built in and chosen, else "closest" (the baseline).
+    std::string effectiveCorrespondenceMethod() const;
 
     // Preview.
     void setClip(int clip);
@@ -141,6 +143,7 @@ private:
     QPushButton* m_runCandidates = nullptr;
     QCheckBox* m_clusterColors = nullptr;
     QLabel* m_pairSummary = nullptr;
+    QComboBox* m_method = nullptr;
     QComboBox* m_solver = nullptr;
     QSpinBox* m_rounds = nullptr;
     QDoubleSpinBox* m_markerWeight = nullptr;

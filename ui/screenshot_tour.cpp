@@ -87,7 +87,7 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     if (m_doc->project().markers.size() > 0) m_doc->selectPair(0);
     if (!grabTo("pairs")) return false;
     goToStep(3);
-    if (hasCorrespondenceStage() && m_doc->project().markers.size() >= 3) {
+    if (m_doc->project().markers.size() >= 3) {
         if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence)
             m_residualHeat->setChecked(true);
     }

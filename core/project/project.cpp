@@ -106,7 +106,8 @@ void saveProject(const Project& p, const std::string& path) {
         {"inputs", {{"source", relativeTo(p.sourcePath, base)}, {"target", relativeTo(p.targetPath, base)}}},
         {"candidates", {{"count", p.candidateParams.count}, {"geodesic", p.candidateParams.geodesic},
                         {"seed", p.candidateParams.seed}}},
-        {"correspondence", {{"solver", solverName(p.correspondenceParams.solver)},
+        {"correspondence", {{"method", p.correspondenceMethod},
+                            {"solver", solverName(p.correspondenceParams.solver)},
                             {"fairingRounds", p.correspondenceParams.fairingRounds},
                             {"markerWeight", p.correspondenceParams.markerWeight}}},
         {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
@@ -174,6 +175,9 @@ Project loadProject(const std::string& path) {
         }
         if (j.contains("correspondence")) {
             const auto& c = j["correspondence"];
+            p.correspondenceMethod = c.value("method", p.correspondenceMethod);
+            if (p.correspondenceMethod != "fitted" && p.correspondenceMethod != "closest")
+                throw InputError("<input>", "unknown correspondence method '" + p.correspondenceMethod + "' (fitted, closest)");
             p.correspondenceParams.solver = solverFromName(c.value("solver", std::string("cholesky")));
             p.correspondenceParams.fairingRounds = c.value("fairingRounds", p.correspondenceParams.fairingRounds);
             p.correspondenceParams.markerWeight = c.value("markerWeight", p.correspondenceParams.markerWeight);

@@ -24,6 +24,7 @@ struct Project {
     std::string targetPath;
     CandidateParams candidateParams;
     CorrespondenceParams correspondenceParams;
+    std::string correspondenceMethod = "fitted";  ///< "fitted" (computeCorrespondence) or "closest" (baseline)
     ExportSettings exportSettings;
     MarkerSet markers;
     int wizardStep = 0;  ///< 0-based step the user was on

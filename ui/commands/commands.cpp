@@ -126,14 +126,17 @@ void setCandidateParams(Document& doc, const CandidateParams& p) {
          std::move(s), kCandidateParams);
 }
 
-void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p) {
+void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const std::string& method) {
     const auto& c = doc.project().correspondenceParams;
-    if (c.solver == p.solver && c.fairingRounds == p.fairingRounds && c.markerWeight == p.markerWeight) return;
+    if (c.solver == p.solver && c.fairingRounds == p.fairingRounds && c.markerWeight == p.markerWeight &&
+        doc.project().correspondenceMethod == method)
+        return;
     DocState s = doc.state();
     s.project.correspondenceParams = p;
+    s.project.correspondenceMethod = method;
     touch(doc, s, Stage::Correspondence);
-    push(doc, QObject::tr("Correspondence settings (%1, %2 rounds, weight %3)")
-                  .arg(QString::fromStdString(solverName(p.solver))).arg(p.fairingRounds).arg(p.markerWeight),
+    push(doc, QObject::tr("Correspondence settings (%1, %2, %3 rounds, weight %4)")
+                  .arg(QString::fromStdString(method)).arg(QString::fromStdString(solverName(p.solver))).arg(p.fairingRounds).arg(p.markerWeight),
          std::move(s), kCorrespondenceParams);
 }
 

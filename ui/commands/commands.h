@@ -17,7 +17,7 @@ void removeMarkerPairs(Document& doc, std::vector<int> rows);
 void moveMarker(Document& doc, int row, int side, int vertex);
 void reorderMarkerPair(Document& doc, int from, int to);
 void setCandidateParams(Document& doc, const CandidateParams& p);
-void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p);
+void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const std::string& method);
 void setExportSettings(Document& doc, const ExportSettings& e);
 /// Applies finished stage results; `basis` is Document::currentBasis() when the stage started.
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis);
