@@ -5,22 +5,10 @@
 #include <cstdio>
 
 #include "ui/main_window.h"
+#include "ui/viewports/gl_format.h"
 
 int main(int argc, char** argv) {
-    // What VTK's own Qt widget asks for (see docs/architecture.md): GL 3.2 core, no multisampling.
-    QSurfaceFormat fmt;
-    fmt.setRenderableType(QSurfaceFormat::OpenGL);
-    fmt.setVersion(3, 2);
-    fmt.setProfile(QSurfaceFormat::CoreProfile);
-    fmt.setSwapBehavior(QSurfaceFormat::DoubleBuffer);
-    fmt.setRedBufferSize(8);
-    fmt.setGreenBufferSize(8);
-    fmt.setBlueBufferSize(8);
-    fmt.setAlphaBufferSize(8);
-    fmt.setDepthBufferSize(8);
-    fmt.setStencilBufferSize(0);
-    fmt.setSamples(0);
-    QSurfaceFormat::setDefaultFormat(fmt);
+    rt::ui::setDefaultSurfaceFormat();  // before QApplication (see ui/viewports/gl_format.h)
 
     QApplication app(argc, argv);
     QApplication::setApplicationName("RigTransfer");

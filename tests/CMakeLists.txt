@@ -7,3 +7,9 @@ rt_add_test(test_io core/test_io.cpp LABELS core)
 rt_add_test(test_cli cli/test_cli.cpp LABELS cli)
 add_dependencies(test_cli rigtransfer-cli)
 
+
+if(RT_BUILD_GUI)
+  rt_add_test(test_ui ui/test_ui.cpp LABELS ui LINK rigtransfer_ui XVFB)
+  rt_add_test(test_render ui/test_render.cpp LABELS render LINK rigtransfer_ui XVFB)
+endif()
+rt_add_test(test_project ui/test_project.cpp LABELS core)

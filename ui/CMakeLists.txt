@@ -6,7 +6,7 @@ set(RT_UI_SOURCES
   models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h
   panels/character_panel.cpp panels/character_panel.h
   workers/stage_worker.cpp workers/stage_worker.h
-  viewports/vtk_viewport.cpp viewports/vtk_viewport.h
+  viewports/vtk_viewport.cpp viewports/vtk_viewport.h viewports/gl_format.h
 )
 add_library(rigtransfer_ui STATIC ${RT_UI_SOURCES})
 set_target_properties(rigtransfer_ui PROPERTIES AUTOMOC ON AUTORCC ON)

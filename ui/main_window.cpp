@@ -225,7 +225,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
         if (!c || m_clipIndex < 0 || m_clipIndex >= static_cast<int>(c->animations.size())) return;
         const double d = std::max(1e-3, c->animations[m_clipIndex].duration);
-        setPlaybackTime(std::fmod(m_time + 0.033 * m_speedFactor, d));
+        // Real time, not ticks: a slow frame (software GL) must not slow the clip down.
+        const double dt = std::min(0.25, m_playClock.restart() / 1000.0) * m_speedFactor;
+        m_played += dt;
+        setPlaybackTime(std::fmod(m_time + dt, d));
     });
 
     QSettings settings;
@@ -919,7 +922,6 @@ void MainWindow::refreshStepBar() {
 void MainWindow::refreshTitle() {
     const QString name = m_doc->filePath().isEmpty() ? tr("Untitled") : QFileInfo(m_doc->filePath()).fileName();
     setWindowTitle(QString("%1%2 — RigTransfer").arg(name).arg(m_doc->isDirty() ? " *" : ""));
-    setWindowModified(m_doc->isDirty());
 }
 
 void MainWindow::goToStep(int step) {
@@ -1128,7 +1130,12 @@ void MainWindow::setClip(int clip) {
 
 void MainWindow::setPlaying(bool on) {
     if (on && m_clipIndex < 0) on = false;
-    if (on) m_playTimer->start(); else m_playTimer->stop();
+    if (on) {
+        m_playClock.start();
+        m_playTimer->start();
+    } else {
+        m_playTimer->stop();
+    }
     const QSignalBlocker b(m_play);
     m_play->setChecked(on);
     m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));

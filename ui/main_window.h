@@ -1,5 +1,6 @@
 #pragma once
 #include <QMainWindow>
+#include <QElapsedTimer>
 #include <QStringList>
 #include <memory>
 
@@ -72,6 +73,8 @@ public:
     bool isPlaying() const;
     void setPlaybackTime(double seconds);
     double playbackTime() const { return m_time; }
+    /// Clip seconds played since the start of the session (not wrapped at the clip's end).
+    double playedSeconds() const { return m_played; }
     void setHeatJoint(int joint);
     void setResidualHeat(bool on);
 
@@ -164,6 +167,8 @@ private:
 
     int m_clipIndex = -1;
     double m_time = 0;
+    double m_played = 0;
+    QElapsedTimer m_playClock;
     double m_speedFactor = 1.0;
     int m_heatJointIndex = -1;
     bool m_residual = false;

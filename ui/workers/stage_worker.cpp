@@ -29,7 +29,8 @@ bool StageWorker::start(const QString& name, StageJob job) {
         const QString name = m_name;
         const double ms = static_cast<double>(m_clock.nsecsElapsed()) / 1e6;
         m_running = false;
-        if (o.cancelled) {
+        // Cancel pressed before the result reached the GUI thread: drop it, the user asked to stop.
+        if (o.cancelled || (m_cancel && m_cancel->load())) {
             emit cancelled(name);
         } else if (!o.error.isEmpty()) {
             emit failed(name, o.error);

@@ -1,0 +1,134 @@
+// .rtproj files: round trip, relative paths, atomic replacement, clear errors for broken files.
+#include <QTemporaryDir>
+#include <QtTest>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/project/project.h"
+
+using namespace rt;
+
+class TestProject : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_tmp;
+
+    std::string path(const char* name) const { return m_tmp.filePath(name).toStdString(); }
+    void write(const std::string& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+private slots:
+    void roundTrip() {
+        Project p;
+        p.sourcePath = RT_SAMPLES_DIR "/m_naked.gltf";
+        p.targetPath = RT_SAMPLES_DIR "/f_dress.obj";
+        p.candidateParams.count = 17;
+        p.candidateParams.geodesic = false;
+        p.candidateParams.seed = 9;
+        p.correspondenceParams.solver = Solver::LBFGS;
+        p.correspondenceParams.fairingRounds = 12;
+        p.correspondenceMethod = "closest";
+        p.exportSettings.maxInfluences = 3;
+        p.exportSettings.path = m_tmp.filePath("out/walker.glb").toStdString();
+        p.markers.pairs.push_back({3, 5, {1, 2, 3}, {4, 5, 6}});
+        p.markers.pairs.push_back({7, 11, {0.5, 0, 0}, {0, 0.25, 0}});
+        p.sourceCandidates.heads = {1, 2, 3};
+        p.sourceCandidates.clusterOf = {0, 0, 1, 2};
+        p.hasCorrespondence = true;
+        p.correspondence.targetToSource = {{4, {0.2, 0.3, 0.5}}, {9, {1, 0, 0}}};
+        p.correspondence.targetResidual = {0.01, 0.02};
+        p.correspondence.alignment(0, 3) = 2.5;
+        p.correspondence.markerResidual = {0.1, 0.2};
+        p.wizardStep = 3;
+        const std::string file = path("a.rtproj");
+        saveProject(p, file);
+        QVERIFY(!std::filesystem::exists(file + ".tmp"));
+        const Project q = loadProject(file);
+        QCOMPARE(q.sourcePath, std::filesystem::path(p.sourcePath).lexically_normal().string());
+        QCOMPARE(q.targetPath, std::filesystem::path(p.targetPath).lexically_normal().string());
+        QCOMPARE(q.exportSettings.path, p.exportSettings.path);
+        QCOMPARE(q.candidateParams.count, 17);
+        QCOMPARE(q.candidateParams.geodesic, false);
+        QCOMPARE(q.candidateParams.seed, 9u);
+        QVERIFY(q.correspondenceParams.solver == Solver::LBFGS);
+        QCOMPARE(q.correspondenceParams.fairingRounds, 12);
+        QCOMPARE(q.correspondenceMethod, std::string("closest"));
+        QCOMPARE(q.exportSettings.maxInfluences, 3);
+        QCOMPARE(q.markers.size(), 2);
+        QCOMPARE(q.markers.pairs[1].target, 11);
+        QCOMPARE(q.markers.pairs[0].targetPosition.z(), 6.0);
+        QCOMPARE(q.sourceCandidates.heads, p.sourceCandidates.heads);
+        QCOMPARE(q.sourceCandidates.clusterOf, p.sourceCandidates.clusterOf);
+        QVERIFY(q.hasCorrespondence);
+        QCOMPARE(q.correspondence.targetToSource[0].face, 4);
+        QCOMPARE(q.correspondence.targetToSource[0].bary.z(), 0.5);
+        QCOMPARE(q.correspondence.alignment(0, 3), 2.5);
+        QCOMPARE(q.wizardStep, 3);
+        QVERIFY(missingInputs(q).empty());
+    }
+
+    void pathsAreRelativeToTheProject() {
+        QDir(m_tmp.path()).mkpath("proj/inputs");
+        write(path("proj/inputs/s.obj"), "v 0 0 0\n");
+        Project p;
+        p.sourcePath = path("proj/inputs/s.obj");
+        p.targetPath = path("proj/inputs/t.obj");  // does not exist
+        saveProject(p, path("proj/p.rtproj"));
+        std::ifstream in(path("proj/p.rtproj"));
+        const std::string text((std::istreambuf_iterator<char>(in)), {});
+        QVERIFY2(text.find("\"inputs/s.obj\"") != std::string::npos, text.c_str());
+        // Move the whole folder: the project still finds its inputs.
+        std::filesystem::rename(path("proj"), path("moved"));
+        const Project q = loadProject(path("moved/p.rtproj"));
+        QCOMPARE(q.sourcePath, path("moved/inputs/s.obj"));
+        const auto missing = missingInputs(q);
+        QCOMPARE(missing.size(), size_t(1));
+        QCOMPARE(missing[0], path("moved/inputs/t.obj"));
+    }
+
+    void saveReplacesAtomically() {
+        const std::string file = path("b.rtproj");
+        Project p;
+        p.wizardStep = 1;
+        saveProject(p, file);
+        p.wizardStep = 2;
+        saveProject(p, file);
+        QCOMPARE(loadProject(file).wizardStep, 2);
+        QVERIFY(!std::filesystem::exists(file + ".tmp"));
+        QVERIFY_THROWS_EXCEPTION(InputError, saveProject(p, path("no/such/folder/c.rtproj")));
+    }
+
+    void loadRejectsBadFiles_data() {
+        QTest::addColumn<QString>("content");
+        QTest::addColumn<QString>("expected");
+        QTest::newRow("empty") << "" << "not a valid project file";
+        QTest::newRow("truncated") << "{\"format\": \"rigtransfer-project\", \"vers" << "not a valid project file";
+        QTest::newRow("other json") << "{\"hello\": 1}" << "not a RigTransfer project";
+        QTest::newRow("newer version") << "{\"format\": \"rigtransfer-project\", \"version\": 99, \"inputs\": {}}" << "version 99";
+        QTest::newRow("no inputs") << "{\"format\": \"rigtransfer-project\", \"version\": 1}" << "bad field";
+        QTest::newRow("bad marker") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": \"x\"}]}"
+                                    << "bad field";
+        QTest::newRow("bad solver") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"correspondence\": {\"solver\": \"magic\"}}"
+                                    << "unknown solver 'magic'";
+    }
+    void loadRejectsBadFiles() {
+        QFETCH(QString, content);
+        QFETCH(QString, expected);
+        const std::string file = path("bad.rtproj");
+        write(file, content.toStdString());
+        try {
+            loadProject(file);
+            QFAIL("no error");
+        } catch (const InputError& e) {
+            const QString what = QString::fromStdString(e.what());
+            QVERIFY2(what.contains("bad.rtproj"), qPrintable(what));
+            QVERIFY2(what.contains(expected), qPrintable(what));
+        }
+    }
+
+    void missingProjectFile() {
+        QVERIFY_THROWS_EXCEPTION(InputError, loadProject(path("nothing.rtproj")));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestProject)
+#include "test_project.moc"

@@ -1,0 +1,194 @@
+// Rendering: each viewport's framebuffer holds the mesh (not only the background), overlays and heat
+// maps change the picture, wireframe thins it, the decimated stand-in still covers the silhouette.
+#include <QHBoxLayout>
+#include <QtTest>
+
+#include "core/io/character_io.h"
+#include "tests/support/shapes.h"
+#include "tests/ui/ui_test_support.h"
+#include "ui/viewports/vtk_viewport.h"
+
+using namespace rt;
+using namespace rt::ui;
+
+namespace {
+
+ViewportSurface surfaceOf(const Character& c) {
+    const WeldedSurface w = weldSurface(c);
+    ViewportSurface s;
+    Eigen::Index nv = 0, nf = 0;
+    for (const auto& m : c.meshes) nv += m.V.rows(), nf += m.F.rows();
+    s.V.resize(nv, 3);
+    s.F.resize(nf, 3);
+    Eigen::Index vo = 0, fo = 0;
+    for (const auto& m : c.meshes) {
+        s.V.middleRows(vo, m.V.rows()) = m.V;
+        s.F.middleRows(fo, m.F.rows()) = m.F.array() + static_cast<int>(vo);
+        vo += m.V.rows();
+        fo += m.F.rows();
+    }
+    s.weldedOf = w.weldedOf;
+    s.weldedV = w.mesh.V;
+    return s;
+}
+
+struct Coverage {
+    int differing = 0;  ///< pixels in the rect differing from the background
+    int area = 0;
+    int outside = 0;    ///< differing pixels outside the rect (should be none: labels/overlays off)
+    double fraction() const { return area ? double(differing) / area : 0; }
+};
+
+/// Pixels differing from `bg` by more than 40 (sum of |ΔR|+|ΔG|+|ΔB|) inside / outside `r`.
+Coverage coverage(const QImage& img, const QRect& r, const QColor& bg) {
+    Coverage c;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) {
+            const QColor p = img.pixelColor(x, y);
+            const bool diff = std::abs(p.red() - bg.red()) + std::abs(p.green() - bg.green()) + std::abs(p.blue() - bg.blue()) > 40;
+            if (r.contains(x, y)) {
+                ++c.area;
+                c.differing += diff;
+            } else {
+                c.outside += diff;
+            }
+        }
+    return c;
+}
+
+}  // namespace
+
+class TestRender : public QObject {
+    Q_OBJECT
+    QWidget m_host;
+    VtkViewport* m_a = nullptr;
+    VtkViewport* m_b = nullptr;
+
+private slots:
+    void initTestCase() {
+        auto* lay = new QHBoxLayout(&m_host);
+        m_a = new VtkViewport;
+        m_b = new VtkViewport;
+        m_a->setFixedSize(400, 300);
+        m_b->setFixedSize(400, 300);
+        lay->addWidget(m_a);
+        lay->addWidget(m_b);
+        m_a->setSurface(surfaceOf(loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf")));
+        m_b->setSurface(surfaceOf(loadCharacter(RT_SAMPLES_DIR "/horse_celtic.obj")));
+        m_host.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&m_host));
+        m_a->renderNow();
+        m_b->renderNow();
+    }
+
+    // Threshold: a standing human covers about 25-35% of its projected bounding box in a front view,
+    // a horse about 35-50% in a side view; require 12% (and at most 1% of stray pixels outside).
+    void meshPixelsAreThere_data() {
+        QTest::addColumn<int>("view");
+        QTest::newRow("human, front") << 0;
+        QTest::newRow("horse, side") << 1;
+    }
+    void meshPixelsAreThere() {
+        QFETCH(int, view);
+        VtkViewport* v = view == 0 ? m_a : m_b;
+        if (view == 1) v->setViewDirection(VtkViewport::ViewDirection::Side);
+        v->renderNow();
+        const QImage img = v->grabFramebuffer();
+        QCOMPARE(img.size(), QSize(400, 300));
+        const QRect r = v->projectedBounds();
+        QVERIFY2(r.width() > 40 && r.height() > 40, "the mesh projects to a sizeable rectangle");
+        const Coverage c = coverage(img, r, v->background());
+        qInfo("view %d: %d of %d pixels in the projected box differ from the background (%.1f%%), %d outside", view,
+              c.differing, c.area, 100 * c.fraction(), c.outside);
+        QVERIFY2(c.fraction() > 0.12, "mesh pixels present in the projected area");
+        QVERIFY2(c.outside < 0.01 * img.width() * img.height(), "nothing drawn outside the mesh's box");
+        // The background really is the background: a corner pixel.
+        QCOMPARE(img.pixelColor(2, 2).rgb(), v->background().rgb());
+    }
+
+    void wireframeThinsThePicture() {
+        m_a->setViewDirection(VtkViewport::ViewDirection::Front);
+        m_a->renderNow();
+        const QRect r = m_a->projectedBounds();
+        const Coverage solid = coverage(m_a->grabFramebuffer(), r, m_a->background());
+        m_a->setWireframe(true);
+        m_a->renderNow();
+        const Coverage wire = coverage(m_a->grabFramebuffer(), r, m_a->background());
+        m_a->setWireframe(false);
+        QVERIFY(wire.differing > 0);
+        QVERIFY2(wire.differing < solid.differing, "wireframe draws fewer pixels than the shaded surface");
+    }
+
+    void heatMapColoursTheMesh() {
+        m_a->renderNow();
+        const QRect r = m_a->projectedBounds();
+        auto redPixels = [&] {
+            const QImage img = m_a->grabFramebuffer();
+            int n = 0;
+            for (int y = r.top(); y <= r.bottom(); ++y)
+                for (int x = r.left(); x <= r.right(); ++x) {
+                    const QColor p = img.pixelColor(x, y);
+                    n += p.red() > 150 && p.green() < 90 && p.blue() < 90;
+                }
+            return n;
+        };
+        const int before = redPixels();
+        std::vector<double> field;
+        const int nw = static_cast<int>(surfaceOf(loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf")).weldedV.rows());
+        for (int i = 0; i < nw; ++i) field.push_back(m_a->weldedPosition(i).y());  // height: feet blue, head red
+        m_a->setHeatField(field, 0, 3.9, "height");
+        m_a->setColorMode(VtkViewport::ColorMode::Heat);
+        m_a->renderNow();
+        const int after = redPixels();
+        m_a->setColorMode(VtkViewport::ColorMode::Shaded);
+        qInfo("red pixels: shaded %d, heat map %d", before, after);
+        QVERIFY(before < 20);
+        QVERIFY2(after > 200, "the upper body turns red in a height heat map");
+    }
+
+    void skeletonOverlayDrawsOverTheMesh() {
+        m_a->renderNow();
+        const QImage plain = m_a->grabFramebuffer();
+        Eigen::MatrixX3d J(2, 3);
+        J << 0.6, 0.5, 0.05, 0.6, 3.0, 0.05;  // a long vertical bone beside the spine (inside the mesh's depth range)
+        m_a->setSkeleton(J, {-1, 0});
+        m_a->renderNow();
+        const QImage withBones = m_a->grabFramebuffer();
+        m_a->setSkeleton({}, {});
+        int orange = 0;
+        for (int y = 0; y < withBones.height(); ++y)
+            for (int x = 0; x < withBones.width(); ++x) {
+                const QColor p = withBones.pixelColor(x, y), q = plain.pixelColor(x, y);
+                orange += p != q && p.red() > 120 && p.red() > p.green() && p.green() > p.blue() + 20;  // orange-ish
+            }
+        QVERIFY2(orange > 30, "bone pixels drawn");
+    }
+
+    void lodStandInCoversTheSilhouette() {
+        // Icosphere with 6 subdivisions: 81920 triangles, above the stand-in threshold.
+        ViewportSurface s;
+        const TriMesh m = test::icosphere(1.0, 6);
+        s.V = m.V;
+        s.F = m.F;
+        m_b->setSurface(s);
+        QVERIFY(m_b->lodTriangleCount() > 0);
+        QVERIFY(m_b->lodTriangleCount() < m.faceCount() / 4);
+        m_b->renderNow();
+        const QRect r = m_b->projectedBounds();
+        const Coverage full = coverage(m_b->grabFramebuffer(), r, m_b->background());
+        m_b->setInteractiveLod(true);
+        QVERIFY(m_b->isLodActive());
+        m_b->renderNow();
+        const Coverage lod = coverage(m_b->grabFramebuffer(), r, m_b->background());
+        m_b->setInteractiveLod(false);
+        qInfo("sphere: full %d px, stand-in %d px", full.differing, lod.differing);
+        // A sphere covers pi/4 of its silhouette's box, less of the perspective-projected 3D box: require 45%.
+        // The stand-in must match the full mesh within 3%.
+        qInfo("sphere covers %.1f%% of its projected box", 100 * full.fraction());
+        QVERIFY(full.fraction() > 0.45);
+        QVERIFY(std::abs(lod.differing - full.differing) < 0.03 * full.differing);
+    }
+};
+
+QTEST_MAIN(TestRender)
+#include "test_render.moc"

@@ -1,0 +1,329 @@
+// The desktop application driven like a user: load the samples, compute candidates, pair markers by
+// clicking in both viewports, undo/redo, save and reopen, run correspondence and transfer in the worker,
+// cancel, fail, play a clip.
+#include <QTableView>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "core/io/character_io.h"
+#include "tests/ui/ui_test_support.h"
+#include "ui/commands/commands.h"
+#include "ui/document.h"
+#include "ui/main_window.h"
+#include "ui/models/marker_table_model.h"
+#include "ui/viewports/vtk_viewport.h"
+
+using namespace rt;
+using namespace rt::ui;
+
+class TestUi : public QObject {
+    Q_OBJECT
+    std::unique_ptr<MainWindow> m_win;
+    QTemporaryDir m_tmp;
+    std::vector<std::pair<int, int>> m_clicked;  // (source, target) pairs created by clicks
+
+    static QString sample(const char* name) { return QString(RT_SAMPLES_DIR) + "/" + name; }
+
+    /// Candidates of `view` whose own pixel picks them (visible, not hidden behind the surface).
+    static std::vector<int> visibleCandidates(VtkViewport* view) {
+        std::vector<int> out;
+        for (int c : view->candidates())
+            if (view->pickAt(view->pixelOf(view->weldedPosition(c)), false) == c) out.push_back(c);
+        return out;
+    }
+
+    void clickAt(VtkViewport* view, int vertex, Qt::KeyboardModifiers mods = Qt::NoModifier) {
+        const QPoint p = view->pixelOf(view->weldedPosition(vertex));
+        QVERIFY2(view->rect().contains(p), "the vertex projects inside the view");
+        QTest::mouseClick(view, Qt::LeftButton, mods, p);
+    }
+
+private slots:
+    void initTestCase() {
+        QVERIFY(m_tmp.isValid());
+        m_win = std::make_unique<MainWindow>();
+        m_win->setQuietDialogs(true);
+        m_win->resize(1400, 900);
+        m_win->show();
+        QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
+        m_win->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+    }
+
+    void nextIsBlockedBeforeLoading() {
+        QCOMPARE(m_win->currentStep(), 0);
+        QVERIFY(m_win->nextBlockedReason().contains("source"));
+    }
+
+    void loadFailureLeavesProjectUnchanged() {
+        QSignalSpy failed(m_win->worker(), &StageWorker::failed);
+        const int undoCount = m_win->document()->undoStack()->count();
+        QVERIFY(m_win->loadInput(0, "/nonexistent/walker.gltf"));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(failed.count(), 1);
+        QVERIFY2(m_win->lastError().contains("walker.gltf"), qPrintable(m_win->lastError()));
+        QVERIFY(m_win->document()->source() == nullptr);
+        QCOMPARE(m_win->document()->undoStack()->count(), undoCount);
+    }
+
+    void loadSamples() {
+        QSignalSpy finished(m_win->worker(), &StageWorker::finished);
+        QVERIFY(m_win->loadInputs(sample("m_naked.gltf"), sample("f_dress.obj")));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(finished.count(), 1);
+        const Document* d = m_win->document();
+        QVERIFY(d->source() && d->target());
+        const Character ref = loadCharacter(sample("m_naked.gltf").toStdString());
+        QCOMPARE(d->source()->character.vertexCount(), ref.vertexCount());
+        QCOMPARE(d->source()->character.skeleton.jointCount(), 46);
+        QCOMPARE(d->target()->character.faceCount(), 924);
+        QVERIFY(m_win->nextBlockedReason().isEmpty());
+        QVERIFY(m_win->sourceView()->hasSurface() && m_win->targetView()->hasSurface());
+        QVERIFY(m_win->windowTitle().contains("*"));  // dirty
+    }
+
+    void computeCandidatesInWorker() {
+        m_win->goToStep(1);
+        QVERIFY(!m_win->nextBlockedReason().isEmpty());
+        QSignalSpy progress(m_win->worker(), &StageWorker::progress);
+        QSignalSpy finished(m_win->worker(), &StageWorker::finished);
+        QVERIFY(m_win->runCandidates());
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(finished.count(), 1);
+        QVERIFY(progress.count() >= 1);
+        const Project& p = m_win->document()->project();
+        QCOMPARE(static_cast<int>(p.sourceCandidates.heads.size()), 2 * p.candidateParams.count);
+        QCOMPARE(static_cast<int>(p.targetCandidates.heads.size()), p.candidateParams.count);
+        QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates.heads.size());
+        QVERIFY(m_win->nextBlockedReason().isEmpty());
+    }
+
+    void cancelLeavesProjectUnchanged() {
+        const auto before = m_win->document()->project().sourceCandidates.heads;
+        const int undoCount = m_win->document()->undoStack()->count();
+        QSignalSpy cancelled(m_win->worker(), &StageWorker::cancelled);
+        QSignalSpy finished(m_win->worker(), &StageWorker::finished);
+        commands::setCandidateParams(*m_win->document(), {30, true, 7});
+        QVERIFY(m_win->runCandidates());
+        m_win->worker()->cancel();
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(cancelled.count(), 1);
+        QCOMPARE(finished.count(), 0);
+        QCOMPARE(m_win->document()->project().sourceCandidates.heads, before);
+        QCOMPARE(m_win->document()->undoStack()->count(), undoCount + 1);  // only the parameter change
+        QVERIFY(m_win->document()->isStale(Stage::Candidates));
+        m_win->document()->undoStack()->undo();  // back to the settings the candidates were computed with
+        QVERIFY(!m_win->document()->isStale(Stage::Candidates));
+    }
+
+    void pairMarkersByClicking() {
+        m_win->goToStep(2);
+        VtkViewport* sv = m_win->sourceView();
+        VtkViewport* tv = m_win->targetView();
+        sv->renderNow();
+        tv->renderNow();
+        const std::vector<int> vs = visibleCandidates(sv);
+        const std::vector<int> vt = visibleCandidates(tv);
+        QVERIFY2(vs.size() >= 4 && vt.size() >= 4, "enough visible candidates in the front views");
+        // Same frame and proportions: pair each visible target candidate with the nearest visible source one.
+        m_clicked.clear();
+        for (int i = 0; i < 4; ++i) {
+            const int t = vt[i * vt.size() / 4];
+            int s = vs.front();
+            for (int c : vs)
+                if ((sv->weldedPosition(c) - tv->weldedPosition(t)).norm() < (sv->weldedPosition(s) - tv->weldedPosition(t)).norm()) s = c;
+            bool used = false;
+            for (auto& pr : m_clicked) used = used || pr.first == s;
+            if (used) continue;
+            clickAt(sv, s);
+            clickAt(tv, t);
+            m_clicked.emplace_back(s, t);
+        }
+        QVERIFY(m_clicked.size() >= 3);
+        const auto& pairs = m_win->document()->project().markers.pairs;
+        QCOMPARE(pairs.size(), m_clicked.size());
+        for (size_t i = 0; i < pairs.size(); ++i) {
+            QCOMPARE(pairs[i].source, m_clicked[i].first);
+            QCOMPARE(pairs[i].target, m_clicked[i].second);
+        }
+        QCOMPARE(m_win->markerModel()->rowCount(), static_cast<int>(pairs.size()));
+        QVERIFY(m_win->nextBlockedReason().isEmpty());
+
+        // Ctrl+click picks any vertex (the nearest vertex of the clicked triangle): target first this time.
+        const int n = static_cast<int>(pairs.size());
+        const QPoint ps = sv->projectedBounds().center();
+        const QPoint pt = tv->projectedBounds().center();
+        QTest::mouseClick(tv, Qt::LeftButton, Qt::ControlModifier, pt);
+        QTest::mouseClick(sv, Qt::LeftButton, Qt::ControlModifier, ps);
+        QCOMPARE(m_win->document()->project().markers.size(), n + 1);
+        const auto& last = m_win->document()->project().markers.pairs.back();
+        const QPoint back = sv->pixelOf(sv->weldedPosition(last.source));
+        QVERIFY2((back - ps).manhattanLength() < 40, "picked vertex is under the cursor");
+
+        // Clicking a paired marker selects its pair in the table.
+        clickAt(sv, m_clicked[1].first);
+        QCOMPARE(m_win->document()->selectedPair(), 1);
+        QCOMPARE(m_win->markerTable()->currentIndex().row(), 1);
+    }
+
+    void undoRedoPairs() {
+        QUndoStack* st = m_win->document()->undoStack();
+        const int n = m_win->document()->project().markers.size();
+        st->undo();
+        QCOMPARE(m_win->document()->project().markers.size(), n - 1);
+        st->undo();
+        QCOMPARE(m_win->document()->project().markers.size(), n - 2);
+        QCOMPARE(m_win->markerModel()->rowCount(), n - 2);
+        st->redo();
+        st->redo();
+        QCOMPARE(m_win->document()->project().markers.size(), n);
+        QCOMPARE(m_win->document()->project().markers.pairs[0].source, m_clicked[0].first);
+        // Ctrl+Z through the Edit menu shortcut.
+        QTest::keyClick(m_win.get(), Qt::Key_Z, Qt::ControlModifier);
+        QCOMPARE(m_win->document()->project().markers.size(), n - 1);
+        QTest::keyClick(m_win.get(), Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+        QCOMPARE(m_win->document()->project().markers.size(), n);
+        // Removing the Ctrl+clicked pair for the rest of the run (an undoable delete).
+        commands::removeMarkerPairs(*m_win->document(), {n - 1});
+        QCOMPARE(m_win->document()->project().markers.size(), n - 1);
+    }
+
+    void tableEditGoesThroughUndo() {
+        MarkerTableModel* m = m_win->markerModel();
+        const int before = m_win->document()->project().markers.pairs[0].source;
+        const int count = m_win->document()->undoStack()->count();
+        QVERIFY(m->setData(m->index(0, MarkerTableModel::SourceVertex), before + 1, Qt::EditRole));
+        QCOMPARE(m_win->document()->project().markers.pairs[0].source, before + 1);
+        QCOMPARE(m_win->document()->undoStack()->count(), count + 1);
+        QVERIFY(!m->setData(m->index(0, MarkerTableModel::SourceVertex), 1 << 28, Qt::EditRole));  // no such vertex
+        m_win->document()->undoStack()->undo();
+        QCOMPARE(m_win->document()->project().markers.pairs[0].source, before);
+        // Reorder and back.
+        const auto p0 = m_win->document()->project().markers.pairs[0].source;
+        commands::reorderMarkerPair(*m_win->document(), 0, 2);
+        QCOMPARE(m_win->document()->project().markers.pairs[2].source, p0);
+        m_win->document()->undoStack()->undo();
+        QCOMPARE(m_win->document()->project().markers.pairs[0].source, p0);
+    }
+
+    void correspondenceAndTransferInWorker() {
+        m_win->goToStep(3);
+        QVERIFY(!m_win->nextBlockedReason().isEmpty());
+        QSignalSpy progress(m_win->worker(), &StageWorker::progress);
+        QSignalSpy finished(m_win->worker(), &StageWorker::finished);
+        QVERIFY(m_win->runCorrespondence());
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(finished.count(), 1);
+        QVERIFY(progress.count() >= 1);
+        const Project& p = m_win->document()->project();
+        QVERIFY(p.hasCorrespondence);
+        QCOMPARE(static_cast<int>(p.correspondence.targetToSource.size()), m_win->document()->target()->welded.mesh.vertexCount());
+        QCOMPARE(p.correspondence.markerResidual.size(), p.markers.pairs.size());
+        QVERIFY(m_win->nextBlockedReason().isEmpty());
+
+        // Undo of a stage restores the previous (absent) result; redo brings it back.
+        m_win->document()->undoStack()->undo();
+        QVERIFY(!m_win->document()->project().hasCorrespondence);
+        m_win->document()->undoStack()->redo();
+        QVERIFY(m_win->document()->project().hasCorrespondence);
+
+        m_win->goToStep(4);
+        progress.clear();
+        finished.clear();
+        int ticks = 0;  // the event loop keeps turning while the stage runs
+        QTimer ticker;
+        connect(&ticker, &QTimer::timeout, [&] { ++ticks; });
+        ticker.start(5);
+        QVERIFY(m_win->runTransfer());
+        QVERIFY(m_win->worker()->isRunning());
+        QVERIFY(test::waitForStage(m_win->worker()));
+        ticker.stop();
+        QCOMPARE(finished.count(), 1);
+        QVERIFY(progress.count() >= 1);
+        QVERIFY(ticks > 0);
+        const auto rig = m_win->document()->state().transferred;
+        QVERIFY(rig);
+        QCOMPARE(rig->skeleton.jointCount(), m_win->document()->source()->character.skeleton.jointCount());
+        QCOMPARE(rig->vertexCount(), m_win->document()->target()->character.vertexCount());
+        QCOMPARE(rig->animations.size(), m_win->document()->source()->character.animations.size());
+        QVERIFY(m_win->nextBlockedReason().isEmpty());
+
+        // Changing an earlier input marks the later results stale.
+        CorrespondenceParams cp = p.correspondenceParams;
+        cp.markerWeight *= 2;
+        commands::setCorrespondenceParams(*m_win->document(), cp, p.correspondenceMethod);
+        QVERIFY(m_win->document()->isStale(Stage::Correspondence));
+        QVERIFY(m_win->document()->isStale(Stage::Transfer));
+        m_win->goToStep(3);
+        QVERIFY(m_win->nextBlockedReason().contains("recompute"));
+        m_win->document()->undoStack()->undo();
+        QVERIFY(!m_win->document()->isStale(Stage::Transfer));
+    }
+
+    void playClip() {
+        m_win->goToStep(5);
+        VtkViewport* sv = m_win->sourceView();
+        VtkViewport* tv = m_win->targetView();
+        const int v = m_clicked[0].first;
+        const Eigen::Vector3d bindS = sv->weldedPosition(v);
+        const Eigen::Vector3d bindT = tv->weldedPosition(m_clicked[0].second);
+        const int walk = m_win->document()->source()->character.findAnimation("walk");
+        QVERIFY(walk >= 0);
+        m_win->setClip(walk);
+        const double played = m_win->playedSeconds();
+        m_win->setPlaying(true);
+        QVERIFY(m_win->isPlaying());
+        QTest::qWait(600);
+        m_win->setPlaying(false);
+        qInfo("played %.2f s of clip in 0.6 s", m_win->playedSeconds() - played);
+        QVERIFY2(m_win->playedSeconds() - played > 0.3, "the clip advanced in real time while playing");
+        m_win->setPlaybackTime(0.45);
+        QVERIFY((sv->weldedPosition(v) - bindS).norm() > 1e-3 || (tv->weldedPosition(m_clicked[0].second) - bindT).norm() > 1e-3);
+        // Both characters move (the target with its transferred rig).
+        double movedT = 0;
+        const Eigen::MatrixX3d& Vt = m_win->document()->target()->welded.mesh.V;
+        for (int i = 0; i < Vt.rows(); ++i) movedT = std::max(movedT, (tv->weldedPosition(i) - Vt.row(i).transpose()).norm());
+        QVERIFY2(movedT > 0.01, "the target is posed by the clip");
+        m_win->setClip(-1);
+        QVERIFY((sv->weldedPosition(v) - bindS).norm() < 1e-6);
+    }
+
+    void saveAndReopen() {
+        const QString path = m_tmp.filePath("walker.rtproj");
+        QVERIFY(m_win->saveProjectAs(path));
+        QVERIFY(!m_win->windowTitle().contains("*"));
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QByteArray json = f.readAll();
+        QVERIFY(json.contains("\"version\": 1"));
+        QVERIFY2(!json.contains("\"source\": \"/"), "input paths are stored relative to the project");
+
+        MainWindow w2;
+        w2.setQuietDialogs(true);
+        w2.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w2));
+        QVERIFY(w2.openProject(path));
+        QVERIFY(test::waitForStage(w2.worker()));
+        const Project& a = m_win->document()->project();
+        const Project& b = w2.document()->project();
+        QCOMPARE(b.sourcePath, a.sourcePath);
+        QCOMPARE(b.targetPath, a.targetPath);
+        QCOMPARE(b.markers.size(), a.markers.size());
+        for (int i = 0; i < a.markers.size(); ++i) {
+            QCOMPARE(b.markers.pairs[i].source, a.markers.pairs[i].source);
+            QCOMPARE(b.markers.pairs[i].target, a.markers.pairs[i].target);
+        }
+        QCOMPARE(b.candidateParams.count, a.candidateParams.count);
+        QCOMPARE(b.sourceCandidates.heads, a.sourceCandidates.heads);
+        QCOMPARE(b.hasCorrespondence, a.hasCorrespondence);
+        QCOMPARE(b.correspondence.targetToSource.size(), a.correspondence.targetToSource.size());
+        QCOMPARE(w2.sourceView()->candidates().size(), a.sourceCandidates.heads.size());
+        QVERIFY(!w2.document()->isDirty());
+        QCOMPARE(w2.currentStep(), m_win->currentStep());
+    }
+
+    void cleanupTestCase() { m_win.reset(); }
+};
+
+QTEST_MAIN(TestUi)
+#include "test_ui.moc"

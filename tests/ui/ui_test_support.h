@@ -1,0 +1,28 @@
+#pragma once
+// Shared by the ui/render tests: GL format before QApplication, waiting for stages.
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QtTest>
+
+#include "ui/viewports/gl_format.h"
+#include "ui/workers/stage_worker.h"
+
+namespace rt::test {
+
+// QTEST_MAIN constructs the QApplication in main(); this runs before it.
+inline const bool kGlFormatSet = [] {
+    rt::ui::setDefaultSurfaceFormat();
+    QStandardPaths::setTestModeEnabled(true);  // QSettings/autosave go to a test location
+    return true;
+}();
+
+/// Waits until the worker has ended (finished, failed or cancelled); returns false on timeout.
+inline bool waitForStage(rt::ui::StageWorker* w, int timeoutMs = 120000) {
+    QElapsedTimer t;
+    t.start();
+    while (w->isRunning() && t.elapsed() < timeoutMs) QTest::qWait(10);
+    QTest::qWait(20);
+    return !w->isRunning();
+}
+
+}  // namespace rt::test
