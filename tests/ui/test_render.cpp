@@ -171,6 +171,7 @@ private slots:
         s.V = m.V;
         s.F = m.F;
         m_b->setSurface(s);
+        QVERIFY(m_b->waitForLod());
         QVERIFY(m_b->lodTriangleCount() > 0);
         QVERIFY(m_b->lodTriangleCount() < m.faceCount() / 4);
         m_b->renderNow();

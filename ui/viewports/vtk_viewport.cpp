@@ -46,6 +46,10 @@
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
 #include <QWheelEvent>
+#include <QCoreApplication>
+#include <QElapsedTimer>
+#include <QFutureWatcher>
+#include <QtConcurrent/QtConcurrentRun>
 #include <QOpenGLFunctions>
 #include <QUrl>
 #include <algorithm>
@@ -264,21 +268,30 @@ void VtkViewport::initializeGL() {
 
 void VtkViewport::resizeGL(int w, int h) {
     const double dpr = devicePixelRatioF();
-    const int W = static_cast<int>(w * dpr), H = static_cast<int>(h * dpr);
-    m_scene->interactor->UpdateSize(W, H);
-    m_scene->window->SetScreenSize(W, H);
+    m_scene->window->SetScreenSize(static_cast<int>(w * dpr), static_cast<int>(h * dpr));
+    applyRenderSize();
+}
+
+void VtkViewport::applyRenderSize() {
+    const double f = devicePixelRatioF() * m_renderScale;
+    m_scene->interactor->UpdateSize(std::max(1, static_cast<int>(width() * f)), std::max(1, static_cast<int>(height() * f)));
     markNeedsRender();
 }
 
 void VtkViewport::paintGL() {
     Scene& s = *m_scene;
     if (!s.window->GetReadyForRendering()) return;
+    const auto paintStart = std::chrono::steady_clock::now();
     m_inPaint = true;
     vtkOpenGLState* st = s.window->GetState();
     st->Reset();
     st->Push();
     st->vtkglDepthFunc(GL_LEQUAL);
-    if (m_needsRender) s.interactor->Render();
+    if (m_needsRender) {
+        const auto t0 = std::chrono::steady_clock::now();
+        s.interactor->Render();
+        m_lastVtkMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
     makeCurrent();  // Qt's framebuffer for the blit
     QOpenGLExtraFunctions* f = context()->extraFunctions();
     f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
@@ -297,6 +310,7 @@ void VtkViewport::paintGL() {
     f->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     st->Pop();
     m_inPaint = false;
+    m_lastPaintMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - paintStart).count();
 }
 
 void VtkViewport::markNeedsRender() {
@@ -377,24 +391,38 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
         }
     }
 
-    // The decimated stand-in, computed once per mesh.
+    // The decimated stand-in, computed once per mesh on a worker thread (seconds for 250k triangles):
+    // until it is ready, interaction uses the full mesh at reduced resolution.
+    setInteractiveLod(false);
     s.lod = nullptr;
     s.lodStale = false;
+    const quint64 generation = ++m_lodGeneration;
     if (surface.F.rows() > kLodThreshold) {
-        vtkNew<vtkPolyData> plain;
-        plain->SetPoints(s.mesh->GetPoints());
-        plain->SetPolys(s.mesh->GetPolys());
-        vtkNew<vtkQuadricDecimation> dec;
-        dec->SetInputData(plain);
-        dec->SetTargetReduction(1.0 - double(kLodTargetTriangles) / surface.F.rows());
-        dec->VolumePreservationOn();
-        vtkNew<vtkPolyDataNormals> normals;
-        normals->SetInputConnection(dec->GetOutputPort());
-        normals->SplittingOff();
-        normals->ConsistencyOff();
-        normals->Update();
-        s.lod = normals->GetOutput();
-        s.lodMapper->SetInputData(s.lod);
+        auto plain = vtkSmartPointer<vtkPolyData>::New();
+        plain->DeepCopy(s.mesh);
+        plain->GetPointData()->Initialize();
+        const double reduction = 1.0 - double(kLodTargetTriangles) / surface.F.rows();
+        auto future = QtConcurrent::run([plain, reduction]() -> vtkSmartPointer<vtkPolyData> {
+            vtkNew<vtkQuadricDecimation> dec;
+            dec->SetInputData(plain);
+            dec->SetTargetReduction(reduction);
+            dec->VolumePreservationOn();
+            vtkNew<vtkPolyDataNormals> normals;
+            normals->SetInputConnection(dec->GetOutputPort());
+            normals->SplittingOff();
+            normals->ConsistencyOff();
+            normals->Update();
+            vtkSmartPointer<vtkPolyData> out = normals->GetOutput();
+            return out;
+        });
+        auto* watcher = new QFutureWatcher<vtkSmartPointer<vtkPolyData>>(this);
+        connect(watcher, &QFutureWatcherBase::finished, this, [this, watcher, generation] {
+            watcher->deleteLater();
+            if (generation != m_lodGeneration) return;  // the mesh changed meanwhile
+            m_scene->lod = watcher->result();
+            m_scene->lodMapper->SetInputData(m_scene->lod);
+        });
+        watcher->setFuture(future);
     }
     setInteractiveLod(false);
     rebuildColors();
@@ -656,18 +684,31 @@ void VtkViewport::setBackground(const QColor& c) {
 
 // ---- level of detail ---------------------------------------------------------------------------
 
+bool VtkViewport::waitForLod(int timeoutMs) {
+    QElapsedTimer t;
+    t.start();
+    while (hasSurface() && m_scene->surface.F.rows() > kLodThreshold && !m_scene->lod && t.elapsed() < timeoutMs)
+        QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    return m_scene->lod != nullptr;
+}
+
 void VtkViewport::setInteractiveLod(bool on) {
     Scene& s = *m_scene;
+    on = on && m_lodEnabled;
     const bool use = on && s.lod && !s.lodStale;
-    if (use == m_lodActive) return;
+    if (on == m_interactive && use == m_lodActive) return;
+    m_interactive = on;
     m_lodActive = use;
     s.meshActor->SetVisibility(!use);
     s.lodActor->SetVisibility(use);
-    markNeedsRender();
+    // Software GL is fill-bound: while the camera moves, render a quarter of the pixels and let the
+    // blit into Qt's framebuffer scale them up (GL_LINEAR); the still frame is full resolution again.
+    m_renderScale = on ? 0.5 : 1.0;
+    applyRenderSize();
 }
 
 void VtkViewport::scheduleFullDetail() {
-    if (m_lodActive) m_fullDetailTimer.start();
+    if (m_interactive) m_fullDetailTimer.start();
 }
 
 int VtkViewport::displayedTriangleCount() const {
@@ -752,8 +793,8 @@ QPoint VtkViewport::pixelOf(const Eigen::Vector3d& x) {
     ren->WorldToDisplay();
     double d[3];
     ren->GetDisplayPoint(d);
-    const double dpr = devicePixelRatioF();
-    const int H = static_cast<int>(height() * dpr);
+    const double dpr = devicePixelRatioF() * m_renderScale;
+    const int H = std::max(1, static_cast<int>(height() * dpr));
     return QPoint(static_cast<int>(std::lround(d[0] / dpr)), static_cast<int>(std::lround((H - 1 - d[1]) / dpr)));
 }
 
@@ -826,7 +867,7 @@ int VtkViewport::pickAt(const QPoint& p, bool anyVertex) {
 
 void VtkViewport::forwardMouse(QMouseEvent* e, unsigned long vtkEvent) {
     auto* iren = m_scene->interactor.Get();
-    const double dpr = devicePixelRatioF();
+    const double dpr = devicePixelRatioF() * m_renderScale;
     const QPointF pos = e->position();
     iren->SetEventInformationFlipY(static_cast<int>(pos.x() * dpr), static_cast<int>(pos.y() * dpr),
                                    (e->modifiers() & Qt::ControlModifier) ? 1 : 0,
@@ -852,7 +893,9 @@ void VtkViewport::mousePressEvent(QMouseEvent* e) {
 
 void VtkViewport::mouseMoveEvent(QMouseEvent* e) {
     if (m_pressed && (e->position().toPoint() - m_pressPos).manhattanLength() > 3) m_dragged = true;
+    const auto t0 = std::chrono::steady_clock::now();
     forwardMouse(e, vtkCommand::MouseMoveEvent);
+    if (m_pressed) m_lastVtkMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (m_pressed && m_linked) {
         m_linked->markNeedsRender();
         m_linked->update();

@@ -93,7 +93,15 @@ public:
     /// Use the decimated stand-in (true) or full detail (false); normally driven by interaction.
     void setInteractiveLod(bool on);
     bool isLodActive() const { return m_lodActive; }
+    /// Allows the stand-in at all (on by default; the benchmark turns it off for comparison).
+    /// Waits (processing events) until the stand-in of a big mesh is ready; false if none.
+    bool waitForLod(int timeoutMs = 60000);
+    void setLodEnabled(bool on) { m_lodEnabled = on; if (!on) setInteractiveLod(false); }
     int displayedTriangleCount() const;
+    /// Time of the last VTK render (ms), measured around vtkRenderWindowInteractor::Render or the style's render.
+    double lastVtkRenderMs() const { return m_lastVtkMs; }
+    /// Time of the last paintGL (VTK render if pending + blit into Qt's framebuffer), ms.
+    double lastPaintMs() const { return m_lastPaintMs; }
     int lodTriangleCount() const;
 
 signals:
@@ -125,6 +133,7 @@ private:
     void rebuildMarkers();
     void rebuildCandidateGlyphs();
     void scheduleFullDetail();
+    void applyRenderSize();
     double meshScale() const;
 
     std::unique_ptr<Scene> m_scene;
@@ -132,6 +141,12 @@ private:
     bool m_inPaint = false;
     bool m_needsRender = true;
     bool m_lodActive = false;
+    bool m_interactive = false;  // camera moving: reduced resolution (+ stand-in when ready)
+    quint64 m_lodGeneration = 0;
+    bool m_lodEnabled = true;
+    double m_lastVtkMs = 0;
+    double m_renderScale = 1.0;  // VTK renders at this fraction of the widget's pixels (0.5 while interacting on big meshes)
+    double m_lastPaintMs = 0;
     bool m_wireframe = false;
     ColorMode m_colorMode = ColorMode::Shaded;
     QColor m_background{46, 52, 64};

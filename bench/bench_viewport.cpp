@@ -1,0 +1,177 @@
+// rigtransfer-bench-viewport: frame times of the VTK viewport while the camera moves, with and without
+// the decimated interaction stand-in. Run under Xvfb:
+//   xvfb-run -a -s "-screen 0 1700x700x24" build/rigtransfer-bench-viewport
+// Prints a Markdown table (docs/performance.md, section "Viewport").
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QHBoxLayout>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLFunctions>
+#include <QThread>
+#include <QWheelEvent>
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "core/io/character_io.h"
+#include "ui/viewports/gl_format.h"
+#include "ui/viewports/vtk_viewport.h"
+
+using rt::ui::VtkViewport;
+
+namespace {
+
+std::vector<double> g_vtkMs;  // VTK's share of each measured frame
+std::vector<double> g_paintMs;  // paintGL's share (VTK render if pending + blit)
+
+struct Stats {
+    double mean = 0, median = 0, p95 = 0, max = 0;
+};
+
+Stats stats(std::vector<double> v) {
+    Stats s;
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    s.mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    s.median = v[v.size() / 2];
+    s.p95 = v[std::min(v.size() - 1, static_cast<size_t>(0.95 * v.size()))];
+    s.max = v.back();
+    return s;
+}
+
+void finish(VtkViewport* v) {
+    v->makeCurrent();
+    v->context()->functions()->glFinish();
+    v->doneCurrent();
+}
+
+/// One orbit drag of `moves` steps on `a`; each frame = mouse move → VTK render → blit → glFinish (of
+/// every view that repaints). Returns per-frame ms.
+std::vector<double> dragFrames(VtkViewport* a, VtkViewport* b, int moves, bool linked) {
+    std::vector<double> ms;
+    g_vtkMs.clear();
+    g_paintMs.clear();
+    const QPointF c(a->width() / 2.0, a->height() / 2.0);
+    QMouseEvent press(QEvent::MouseButtonPress, c, a->mapToGlobal(c), Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(a, &press);
+    for (int i = 1; i <= moves; ++i) {
+        const QPointF p = c + QPointF(6.0 * i, 2.0 * std::sin(i * 0.3));
+        QElapsedTimer t;
+        t.start();
+        QMouseEvent move(QEvent::MouseMove, p, a->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+        QApplication::sendEvent(a, &move);
+        a->repaint();
+        finish(a);
+        if (linked) {
+            b->repaint();
+            finish(b);
+        }
+        ms.push_back(t.nsecsElapsed() / 1e6);
+        g_vtkMs.push_back(a->lastVtkRenderMs());
+        g_paintMs.push_back(a->lastPaintMs());
+    }
+    const QPointF e = c + QPointF(6.0 * moves, 0);
+    QMouseEvent release(QEvent::MouseButtonRelease, e, a->mapToGlobal(e), Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(a, &release);
+    return ms;
+}
+
+std::vector<double> stillFrames(VtkViewport* a, int n) {
+    std::vector<double> ms;
+    g_vtkMs.clear();
+    g_paintMs.clear();
+    for (int i = 0; i < n; ++i) {
+        ms.push_back(a->renderNow());
+        g_vtkMs.push_back(a->lastVtkRenderMs());
+        g_paintMs.push_back(a->lastPaintMs());
+    }
+    return ms;
+}
+
+void settle(int ms) {
+    QElapsedTimer t;
+    t.start();
+    while (t.elapsed() < ms) {
+        QApplication::processEvents();
+        QThread::msleep(5);
+    }
+}
+
+rt::ui::ViewportSurface subdivided(const std::string& path, int times, std::string& label) {
+    const rt::Character c = rt::loadCharacter(path);
+    rt::TriMesh m = rt::weldSurface(c).mesh;
+    const int f0 = m.faceCount();
+    for (int i = 0; i < times; ++i) m = rt::subdivideMidpoint(m);
+    label = path.substr(path.find_last_of('/') + 1) + " (" + std::to_string(f0) + " tris) subdivided " + std::to_string(times) + "×";
+    rt::ui::ViewportSurface s;
+    s.V = m.V;
+    s.F = m.F;
+    return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    rt::ui::setDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    const std::string samples = argc > 1 ? argv[1] : RT_SAMPLES_DIR;
+    const int moves = 40;
+    const bool quick = qEnvironmentVariableIsSet("RT_BENCH_QUICK");
+
+    QWidget host;
+    auto* lay = new QHBoxLayout(&host);
+    auto* a = new VtkViewport;
+    auto* b = new VtkViewport;
+    a->setFixedSize(800, 600);
+    b->setFixedSize(800, 600);
+    lay->addWidget(a);
+    lay->addWidget(b);
+    host.show();
+    settle(300);
+
+    const struct {
+        const char* file;
+        int times;
+    } meshes[] = {{"f_dress.obj", 0}, {"f_dress.obj", 4}, {"horse_celtic.obj", 4}};
+
+    std::printf("| mesh (each view, 800×600) | triangles | stand-in | setup ms | mode | mean ms | median | p95 | max | VTK render median | paintGL median |\n");
+    std::printf("| --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    for (const auto& m : meshes) {
+        std::string label;
+        const auto surf = subdivided(samples + "/" + m.file, m.times, label);
+        QElapsedTimer t;
+        t.start();
+        a->setSurface(surf);
+        b->setSurface(surf);
+        a->waitForLod();
+        b->waitForLod();
+        const double setupMs = t.nsecsElapsed() / 1e6 / 2;  // per view, including the stand-in (worker thread)
+        settle(200);
+        stillFrames(a, 2);  // warm up (shader compile, buffer upload)
+        stillFrames(b, 2);
+        auto row = [&](const char* mode, const std::vector<double>& ms) {
+            const Stats s = stats(ms);
+            const Stats v = stats(g_vtkMs);
+            const Stats pg = stats(g_paintMs);
+            std::printf("| %s | %d | %d | %.0f | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", label.c_str(), static_cast<int>(surf.F.rows()),
+                        a->lodTriangleCount(), setupMs, mode, s.mean, s.median, s.p95, s.max, v.median, pg.median);
+            std::fflush(stdout);
+        };
+        row("still frame, full detail", stillFrames(a, quick ? 2 : 8));
+        a->setLodEnabled(false);
+        if (!quick || surf.F.rows() < 10000) row("orbit, full detail (no stand-in)", dragFrames(a, b, quick ? 5 : 15, false));
+        a->setLodEnabled(true);
+        dragFrames(a, b, 3, false);  // warm up the stand-in's buffers
+        row("orbit, stand-in", dragFrames(a, b, moves, false));
+        a->linkCamera(b);
+        dragFrames(a, b, 3, true);
+        row("orbit, stand-in, linked cameras (both views)", dragFrames(a, b, moves, true));
+        a->linkCamera(nullptr);
+        settle(400);  // full detail comes back after the drag
+        row("first frame after release (full detail)", stillFrames(a, 1));
+    }
+    return 0;
+}
