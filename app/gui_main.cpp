@@ -28,12 +28,12 @@ int main(int argc, char** argv) {
     rt::ui::MainWindow window;
     window.show();
     if (parser.isSet(tour)) {
-        if (files.size() != 2) {
-            std::fprintf(stderr, "error: --screenshot-tour needs SOURCE TARGET\n");
+        if (files.size() != 2 && files.size() != 3) {
+            std::fprintf(stderr, "error: --screenshot-tour needs SOURCE TARGET [MARKERS]\n");
             return 64;
         }
         window.setQuietDialogs(true);
-        return window.runScreenshotTour(parser.value(tour), files[0], files[1]) ? 0 : 1;
+        return window.runScreenshotTour(parser.value(tour), files[0], files[1], files.value(2)) ? 0 : 1;
     }
     if (files.size() == 1) {
         window.openProject(files[0]);

@@ -37,6 +37,7 @@
 
 #include "core/error.h"
 #include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
 #include "core/rig/closest_point.h"
 #include "core/rig/skinning.h"
 #include "ui/commands/commands.h"
@@ -232,6 +233,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     });
 
     QSettings settings;
+    m_defaultState = saveState();
+    resetLayout();
     restoreGeometry(settings.value("window/geometry").toByteArray());
     restoreState(settings.value("window/state").toByteArray());
     refreshViews();
@@ -242,6 +245,19 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 MainWindow::~MainWindow() {
     m_worker->cancel();
     m_worker->waitForDone();
+}
+
+void MainWindow::resetLayout() {
+    restoreState(m_defaultState);
+    QList<QDockWidget*> left, right;
+    for (auto* d : findChildren<QDockWidget*>()) {
+        d->show();
+        if (dockWidgetArea(d) == Qt::LeftDockWidgetArea) left << d;
+        if (dockWidgetArea(d) == Qt::RightDockWidgetArea) right << d;
+    }
+    resizeDocks(left, QList<int>(left.size(), 300), Qt::Horizontal);
+    resizeDocks(right, QList<int>(right.size(), 380), Qt::Horizontal);
+    if (auto* log = findChild<QDockWidget*>("logDock")) resizeDocks({log}, {150}, Qt::Vertical);
 }
 
 bool MainWindow::hasCandidatesStage() const {
@@ -378,6 +394,8 @@ void MainWindow::buildUi() {
     };
     m_sourcePanel = new CharacterPanel(tr("source"));
     m_targetPanel = new CharacterPanel(tr("target"));
+    m_sourcePanel->setMinimumWidth(270);
+    m_targetPanel->setMinimumWidth(270);
     auto* ds = dock(tr("Source"), "sourceDock", m_sourcePanel, Qt::LeftDockWidgetArea);
     auto* dt = dock(tr("Target"), "targetDock", m_targetPanel, Qt::LeftDockWidgetArea);
     tabifyDockWidget(ds, dt);
@@ -394,6 +412,7 @@ void MainWindow::buildUi() {
     m_markerTable->setDropIndicatorShown(true);
     m_markerTable->verticalHeader()->hide();
     m_markerTable->horizontalHeader()->setStretchLastSection(true);
+    m_markerTable->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
     connect(m_markerTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
             [this](const QModelIndex& cur) { m_doc->selectPair(cur.isValid() ? cur.row() : -1); });
     connect(m_markerTable, &QTableView::doubleClicked, this, [this](const QModelIndex& i) {
@@ -402,6 +421,7 @@ void MainWindow::buildUi() {
         m_doc->selectPair(i.row());
     });
     auto* markerBox = new QWidget;
+    markerBox->setMinimumWidth(340);
     auto* mv = new QVBoxLayout(markerBox);
     mv->setContentsMargins(0, 0, 0, 0);
     mv->addWidget(m_markerTable);
@@ -510,8 +530,10 @@ QWidget* MainWindow::buildStepPage(int step) {
             row->addWidget(m_distance);
             row->addWidget(new QLabel(tr("seed")));
             row->addWidget(m_seed);
-            m_runCandidates = new QPushButton(tr("Compute candidates (Ctrl+R)"));
-            m_runCandidates->setShortcut(QKeySequence("Ctrl+R"));
+            row->addStretch(1);
+            form->addRow(row);
+            row = new QHBoxLayout;
+            m_runCandidates = new QPushButton(tr("Compute candidates (Ctrl+Return)"));
             connect(m_runCandidates, &QPushButton::clicked, this, &MainWindow::runCandidates);
             row->addWidget(m_runCandidates);
             m_clusterColors = new QCheckBox(tr("colour clusters"));
@@ -558,13 +580,19 @@ QWidget* MainWindow::buildStepPage(int step) {
             auto* row = new QHBoxLayout;
             row->addWidget(new QLabel(tr("method")));
             row->addWidget(m_method);
+            row->addStretch(1);
+            form->addRow(row);
+            row = new QHBoxLayout;
             row->addWidget(new QLabel(tr("solver")));
             row->addWidget(m_solver);
             row->addWidget(new QLabel(tr("rounds")));
             row->addWidget(m_rounds);
             row->addWidget(new QLabel(tr("marker weight")));
             row->addWidget(m_markerWeight);
-            m_runCorr = new QPushButton(tr("Compute correspondence (Ctrl+R)"));
+            row->addStretch(1);
+            form->addRow(row);
+            row = new QHBoxLayout;
+            m_runCorr = new QPushButton(tr("Compute correspondence (Ctrl+Return)"));
             connect(m_runCorr, &QPushButton::clicked, this, &MainWindow::runCorrespondence);
             row->addWidget(m_runCorr);
             m_residualHeat = new QCheckBox(tr("residual heat map"));
@@ -575,7 +603,7 @@ QWidget* MainWindow::buildStepPage(int step) {
             break;
         }
         case 4: {
-            m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+R)"));
+            m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+Return)"));
             connect(m_runTransfer, &QPushButton::clicked, this, &MainWindow::runTransfer);
             m_transferSummary = new QLabel;
             form->addRow(m_runTransfer);
@@ -674,6 +702,15 @@ void MainWindow::buildMenus() {
     file->addAction(tr("Load &source…"), this, [this] { goToStep(0); m_pages->currentWidget()->findChildren<QPushButton*>().value(0)->click(); });
     file->addAction(tr("Load &target…"), this, [this] { goToStep(0); m_pages->currentWidget()->findChildren<QPushButton*>().value(1)->click(); });
     file->addSeparator();
+    file->addAction(tr("&Import markers…"), this, [this] {
+        const QString p = QFileDialog::getOpenFileName(this, tr("Import marker pairs"), {}, tr("Marker files (*.json);;All files (*)"));
+        if (!p.isEmpty()) importMarkers(p);
+    });
+    file->addAction(tr("E&xport markers…"), this, [this] {
+        const QString p = QFileDialog::getSaveFileName(this, tr("Export marker pairs"), {}, tr("Marker files (*.json)"));
+        if (!p.isEmpty()) exportMarkers(p);
+    });
+    file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
 
     QMenu* edit = menuBar()->addMenu(tr("&Edit"));
@@ -713,6 +750,7 @@ void MainWindow::buildMenus() {
     view->addAction(tr("&Reset both views"), QKeySequence("Ctrl+0"), this, [this] { m_sourceView->resetView(); m_targetView->resetView(); });
     view->addSeparator();
     for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+    view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
 
     QMenu* steps = menuBar()->addMenu(tr("&Steps"));
     for (int i = 0; i < kStepCount; ++i)
@@ -1113,6 +1151,40 @@ bool MainWindow::exportResult(const QString& path) {
         const QString qp = QString::fromStdString(p);
         return [this, qp] { log(tr("exported %1").arg(qp)); };
     });
+}
+
+bool MainWindow::importMarkers(const QString& path) {
+    if (!m_doc->source() || !m_doc->target()) {
+        reportFailure(tr("Import markers"), tr("Load the source and the target first."));
+        return false;
+    }
+    try {
+        std::vector<std::string> warnings;
+        const MarkerSet m = loadMarkers(path.toStdString(), m_doc->source()->welded.mesh, m_doc->target()->welded.mesh, &warnings);
+        for (const auto& w : warnings) log(tr("  %1").arg(QString::fromStdString(w)));
+        m_pendingSource = m_pendingTarget = -1;
+        commands::setMarkers(*m_doc, m, tr("Import %1 marker pairs from %2").arg(m.size()).arg(QFileInfo(path).fileName()));
+        log(tr("imported %1 marker pairs from %2").arg(m.size()).arg(path));
+        return true;
+    } catch (const std::exception& e) {
+        reportFailure(tr("Import markers"), QString::fromUtf8(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::exportMarkers(const QString& path) {
+    try {
+        MarkerFileInfo info;
+        if (m_doc->source()) info.source = QFileInfo(QString::fromStdString(m_doc->source()->path)).fileName().toStdString();
+        if (m_doc->target()) info.target = QFileInfo(QString::fromStdString(m_doc->target()->path)).fileName().toStdString();
+        info.comment = "written by RigTransfer";
+        saveMarkers(m_doc->project().markers, path.toStdString(), info);
+        log(tr("exported %1 marker pairs to %2").arg(m_doc->project().markers.size()).arg(path));
+        return true;
+    } catch (const std::exception& e) {
+        reportFailure(tr("Export markers"), QString::fromUtf8(e.what()));
+        return false;
+    }
 }
 
 // ---- preview -----------------------------------------------------------------------------------

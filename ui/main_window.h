@@ -60,6 +60,9 @@ public:
     bool runCorrespondence();
     bool runTransfer();
     bool exportResult(const QString& path);
+    /// Marker files (core/markers/marker_io.h): import replaces the pairs (one undoable step).
+    bool importMarkers(const QString& path);
+    bool exportMarkers(const QString& path);
     void goToStep(int step);
     bool hasCandidatesStage() const;
     bool hasCorrespondenceStage() const;
@@ -80,8 +83,10 @@ public:
 
     /// Offers to recover the autosave left by a crashed session (called at startup).
     void offerRecovery();
+    /// Default dock layout (also View ▸ Reset layout).
+    void resetLayout();
     /// Saves screenshots of a whole transfer to `dir` (hidden --screenshot-tour); returns false on failure.
-    bool runScreenshotTour(const QString& dir, const QString& source, const QString& target);
+    bool runScreenshotTour(const QString& dir, const QString& source, const QString& target, const QString& markers = {});
 
 protected:
     void closeEvent(QCloseEvent* e) override;
@@ -165,6 +170,7 @@ private:
     QPushButton* m_exportButton = nullptr;
     QLabel* m_stageNote[kStepCount] = {};
 
+    QByteArray m_defaultState;
     int m_clipIndex = -1;
     double m_time = 0;
     double m_played = 0;

@@ -39,9 +39,10 @@ bool waitForWorker(StageWorker* w, int timeoutMs) {
 
 }  // namespace
 
-bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, const QString& target) {
+bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, const QString& target, const QString& markers) {
     QDir().mkpath(dir);
     resize(1500, 950);
+    resetLayout();
     settle(500);
     int shot = 0;
     auto grabTo = [&](const QString& name) {
@@ -64,25 +65,29 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     if (!grabTo("candidates")) return false;
     m_clusterColors->setChecked(false);
     goToStep(2);
-    // Pair candidates the way a user would: click them in both views, in order of height (a crude but
-    // deterministic stand-in for a user's judgement on the bundled, equally-proportioned samples).
-    const auto& pc = m_doc->project();
-    auto byHeight = [](const std::vector<int>& heads, const VtkViewport* v) {
-        std::vector<int> h = heads;
-        std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
-        return h;
-    };
-    std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
-    std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
-    const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
-    for (int i = 0; i < pairs; ++i) {
-        // Nearest source candidate to the chosen target candidate (same frame and proportions).
-        const Eigen::Vector3d x = m_targetView->weldedPosition(t[i * static_cast<int>(t.size()) / pairs]);
-        int best = s.front();
-        for (int c : s)
-            if ((m_sourceView->weldedPosition(c) - x).norm() < (m_sourceView->weldedPosition(best) - x).norm()) best = c;
-        onPicked(0, best, false);
-        onPicked(1, t[i * static_cast<int>(t.size()) / pairs], false);
+    if (!markers.isEmpty()) {
+        // The landmark pairs of a marker file (what a user would have clicked; File > Import markers).
+        if (!importMarkers(markers)) return false;
+    } else {
+        // Pair candidates by height order: a crude stand-in for a user's choice on equally-proportioned samples.
+        const auto& pc = m_doc->project();
+        auto byHeight = [](const std::vector<int>& heads, const VtkViewport* v) {
+            std::vector<int> h = heads;
+            std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
+            return h;
+        };
+        std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
+        std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
+        const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
+        for (int i = 0; i < pairs; ++i) {
+            const int tv = t[i * static_cast<int>(t.size()) / pairs];
+            const Eigen::Vector3d x = m_targetView->weldedPosition(tv);
+            int best = s.front();
+            for (int c : s)
+                if ((m_sourceView->weldedPosition(c) - x).norm() < (m_sourceView->weldedPosition(best) - x).norm()) best = c;
+            onPicked(0, best, false);
+            onPicked(1, tv, false);
+        }
     }
     if (m_doc->project().markers.size() > 0) m_doc->selectPair(0);
     if (!grabTo("pairs")) return false;

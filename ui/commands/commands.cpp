@@ -71,6 +71,13 @@ void addMarkerPair(Document& doc, const MarkerPair& pair, int row) {
     push(doc, QObject::tr("Add marker pair %1 (%2 ↔ %3)").arg(row + 1).arg(p.source).arg(p.target), std::move(s));
 }
 
+void setMarkers(Document& doc, const MarkerSet& markers, const QString& text) {
+    DocState s = doc.state();
+    s.project.markers = markers;
+    touch(doc, s, Stage::Markers);
+    push(doc, text, std::move(s));
+}
+
 void removeMarkerPairs(Document& doc, std::vector<int> rows) {
     DocState s = doc.state();
     auto& v = s.project.markers.pairs;

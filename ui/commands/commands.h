@@ -12,6 +12,8 @@ namespace rt::ui::commands {
 /// Sets the source (side 0) or target (side 1) input; clears markers and results that referred to it.
 void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
 void addMarkerPair(Document& doc, const MarkerPair& pair, int row = -1);
+/// Replaces all marker pairs (marker file import).
+void setMarkers(Document& doc, const MarkerSet& markers, const QString& text);
 void removeMarkerPairs(Document& doc, std::vector<int> rows);
 /// Moves one end (side 0 source, 1 target) of pair `row` to welded vertex `vertex`.
 void moveMarker(Document& doc, int row, int side, int vertex);

@@ -310,6 +310,7 @@ void VtkViewport::paintGL() {
     f->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     st->Pop();
     m_inPaint = false;
+    ++m_paintCount;
     m_lastPaintMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - paintStart).count();
 }
 
@@ -321,7 +322,10 @@ void VtkViewport::markNeedsRender() {
 double VtkViewport::renderNow() {
     markNeedsRender();
     const auto t0 = std::chrono::steady_clock::now();
+    const quint64 before = m_paintCount;
     repaint();
+    // repaint() can be deferred (e.g. right after heavy uploads); make sure a frame was really painted.
+    for (int i = 0; i < 200 && m_paintCount == before && isVisible(); ++i) QCoreApplication::processEvents(QEventLoop::AllEvents, 10);
     if (context()) {
         makeCurrent();
         context()->functions()->glFinish();

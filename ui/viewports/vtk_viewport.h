@@ -147,6 +147,7 @@ private:
     double m_lastVtkMs = 0;
     double m_renderScale = 1.0;  // VTK renders at this fraction of the widget's pixels (0.5 while interacting on big meshes)
     double m_lastPaintMs = 0;
+    quint64 m_paintCount = 0;
     bool m_wireframe = false;
     ColorMode m_colorMode = ColorMode::Shaded;
     QColor m_background{46, 52, 64};
