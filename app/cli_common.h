@@ -42,5 +42,7 @@ const std::vector<Command>& commands();
 int runInspect(const Args& args);
 int runTransfer(const Args& args);
 int runEvaluate(const Args& args);
+int runCandidates(const Args& args);
+int runCorrespond(const Args& args);
 
 }  // namespace rt::cli

@@ -97,6 +97,8 @@ const std::vector<Command>& commands() {
          {"baseline", "closest-point", "quiet"}},
         {"evaluate", "evaluate --result OUT.glb --reference REF.gltf [--baseline B.glb] [--clip NAME] [--json]   joint, weight, deformation error", runEvaluate,
          {"json"}},
+        {"candidates", "candidates MESH -k K [--geodesic|--euclidean] [--seed S] -o heads.json   marker candidates", runCandidates, {"geodesic", "euclidean"}},
+        {"correspond", "correspond --source S --target T --markers M.json [--solver cholesky|lbfgs|cg|lm] [--rounds N] -o corr.json", runCorrespond, {}},
     };
     return table;
 }
