@@ -345,8 +345,8 @@ void MainWindow::buildUi() {
     split->addWidget(buildViewPane(m_sourceView, tr("Source"), &m_sourceLabel));
     split->addWidget(buildViewPane(m_targetView, tr("Target"), &m_targetLabel));
     col->addWidget(split, 1);
-    connect(m_sourceView, &VtkViewport::vertexPicked, this, [this](int v, bool any) { onPicked(0, v, any); });
-    connect(m_targetView, &VtkViewport::vertexPicked, this, [this](int v, bool any) { onPicked(1, v, any); });
+    connect(m_sourceView, &VtkViewport::vertexPicked, this, [this](int v, Qt::KeyboardModifiers m) { onPicked(0, v, m); });
+    connect(m_targetView, &VtkViewport::vertexPicked, this, [this](int v, Qt::KeyboardModifiers m) { onPicked(1, v, m); });
     connect(m_sourceView, &VtkViewport::filesDropped, this, [this](const QStringList& p) {
         if (p.size() >= 2) loadInputs(p[0], p[1]);
         else if (p[0].endsWith(".rtproj")) { if (maybeSave()) openProject(p[0]); }
@@ -981,10 +981,11 @@ void MainWindow::reportFailure(const QString& stage, const QString& msg) {
 
 // ---- picking -----------------------------------------------------------------------------------
 
-void MainWindow::onPicked(int side, int vertex, bool anyVertex) {
+void MainWindow::onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers) {
     if (!m_doc->source() || !m_doc->target()) return;
+    const bool anyVertex = modifiers & Qt::ControlModifier;
     const auto& pairs = m_doc->project().markers.pairs;
-    if (QApplication::keyboardModifiers() & Qt::AltModifier && m_doc->selectedPair() >= 0) {
+    if ((modifiers & Qt::AltModifier) && m_doc->selectedPair() >= 0) {
         commands::moveMarker(*m_doc, m_doc->selectedPair(), side, vertex);
         return;
     }

@@ -103,7 +103,7 @@ private:
     void refreshHeat();
     void refreshStepBar();
     void refreshTitle();
-    void onPicked(int side, int vertex, bool anyVertex);
+    void onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers);
     void applyPose();
     void log(const QString& msg);
     void reportFailure(const QString& stage, const QString& msg);

@@ -85,8 +85,8 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
             int best = s.front();
             for (int c : s)
                 if ((m_sourceView->weldedPosition(c) - x).norm() < (m_sourceView->weldedPosition(best) - x).norm()) best = c;
-            onPicked(0, best, false);
-            onPicked(1, tv, false);
+            onPicked(0, best, Qt::NoModifier);
+            onPicked(1, tv, Qt::NoModifier);
         }
     }
     if (m_doc->project().markers.size() > 0) m_doc->selectPair(0);

@@ -1,7 +1,9 @@
 // The desktop application driven like a user: load the samples, compute candidates, pair markers by
 // clicking in both viewports, undo/redo, save and reopen, run correspondence and transfer in the worker,
 // cancel, fail, play a clip.
+#include <QMimeData>
 #include <QTableView>
+#include <QUrl>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -164,6 +166,20 @@ private slots:
         clickAt(sv, m_clicked[1].first);
         QCOMPARE(m_win->document()->selectedPair(), 1);
         QCOMPARE(m_win->markerTable()->currentIndex().row(), 1);
+
+        // Alt+click moves the selected pair's target marker to another visible candidate (one undo step).
+        int other = -1;
+        for (int c : vt) {
+            bool used = false;
+            for (const auto& pr : m_win->document()->project().markers.pairs) used = used || pr.target == c;
+            if (!used) { other = c; break; }
+        }
+        QVERIFY(other >= 0);
+        clickAt(tv, other, Qt::AltModifier);
+        QCOMPARE(m_win->document()->project().markers.pairs[1].target, other);
+        QCOMPARE(m_win->document()->project().markers.size(), n + 1);
+        m_win->document()->undoStack()->undo();
+        QCOMPARE(m_win->document()->project().markers.pairs[1].target, m_clicked[1].second);
     }
 
     void undoRedoPairs() {
@@ -286,6 +302,46 @@ private slots:
         QVERIFY2(movedT > 0.01, "the target is posed by the clip");
         m_win->setClip(-1);
         QVERIFY((sv->weldedPosition(v) - bindS).norm() < 1e-6);
+    }
+
+    void exportWritesRiggedTarget() {
+        m_win->goToStep(6);
+        const QString out = m_tmp.filePath("f_dress_rigged.glb");
+        QSignalSpy finished(m_win->worker(), &StageWorker::finished);
+        QVERIFY(m_win->exportResult(out));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(finished.count(), 1);
+        const Character back = loadCharacter(out.toStdString());
+        QCOMPARE(back.skeleton.jointCount(), 46);
+        QCOMPARE(back.animations.size(), m_win->document()->source()->character.animations.size());
+        QCOMPARE(back.faceCount(), m_win->document()->target()->character.faceCount());
+        QVERIFY(back.isRigged());
+    }
+
+    void dropFilesOnViewports() {
+        MainWindow w;
+        w.setQuietDialogs(true);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        auto drop = [](VtkViewport* v, const QString& file) {
+            QMimeData mime;
+            mime.setUrls({QUrl::fromLocalFile(file)});
+            const QPointF p(v->width() / 2.0, v->height() / 2.0);
+            QDragEnterEvent enter(p.toPoint(), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+            QApplication::sendEvent(v, &enter);
+            QVERIFY(enter.isAccepted());
+            QDropEvent dropEv(p, Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+            QApplication::sendEvent(v, &dropEv);
+            QVERIFY(dropEv.isAccepted());
+        };
+        drop(w.sourceView(), sample("m_robe.gltf"));
+        QVERIFY(test::waitForStage(w.worker()));
+        drop(w.targetView(), sample("horse_celtic.obj"));
+        QVERIFY(test::waitForStage(w.worker()));
+        QVERIFY(w.document()->source() && w.document()->target());
+        QVERIFY(QString::fromStdString(w.document()->source()->path).endsWith("m_robe.gltf"));
+        QVERIFY(QString::fromStdString(w.document()->target()->path).endsWith("horse_celtic.obj"));
+        QVERIFY(w.targetView()->hasSurface());
     }
 
     void saveAndReopen() {

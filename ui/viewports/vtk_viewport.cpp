@@ -918,7 +918,7 @@ void VtkViewport::mouseReleaseEvent(QMouseEvent* e) {
         const int v = pickAt(e->position().toPoint(), anyVertex);
         if (m_linked) m_linked->setInteractiveLod(false);
         markNeedsRender();
-        if (v >= 0) emit vertexPicked(v, anyVertex);
+        if (v >= 0) emit vertexPicked(v, e->modifiers());
         return;
     }
     scheduleFullDetail();

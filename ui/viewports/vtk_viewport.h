@@ -105,8 +105,8 @@ public:
     int lodTriangleCount() const;
 
 signals:
-    /// A click picked welded vertex `vertex` (`anyVertex`: Ctrl was held).
-    void vertexPicked(int vertex, bool anyVertex);
+    /// A click picked welded vertex `vertex`; `modifiers` as held (Ctrl: any vertex was allowed).
+    void vertexPicked(int vertex, Qt::KeyboardModifiers modifiers);
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
