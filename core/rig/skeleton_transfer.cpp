@@ -81,6 +81,27 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     out.localScale.assign(J, 1.0);
     out.placedFromGeometry.assign(J, false);
 
+    const Eigen::Matrix3d alignLinear0 = corr.alignment.block<3, 3>(0, 0);
+    const double alignScale0 = std::cbrt(std::max(alignLinear0.determinant(), 1e-300));
+    const bool haveMoved = static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount();
+    std::vector<double> stretchTrust(source.vertexCount(), 1.0);
+    if (haveMoved && params.stretchTolerance > 0) {
+        const auto adj = vertexAdjacency(source);
+        for (int v = 0; v < source.vertexCount(); ++v) {
+            double sum = 0;
+            int cnt = 0;
+            for (int u : adj[v]) {
+                const double a = alignScale0 * (source.V.row(v) - source.V.row(u)).norm();
+                const double b = (corr.sourceOnTarget[v] - corr.sourceOnTarget[u]).norm();
+                if (a <= 0) continue;
+                const double l = std::log(std::max(b, 1e-6 * a) / a);
+                sum += l * l;
+                ++cnt;
+            }
+            const double d = cnt > 0 ? std::sqrt(sum / cnt) : 0.0;
+            stretchTrust[v] = std::exp(-(d * d) / (params.stretchTolerance * params.stretchTolerance));
+        }
+    }
     // Samples: every trusted target vertex with its source point and the source weights there.
     std::vector<Eigen::Vector3d> s, x;
     std::vector<double> r;
@@ -98,10 +119,42 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             const SurfacePoint& sp = corr.targetToSource[t];
             s.push_back(evaluate(source, sp));
             x.push_back(target.V.row(t).transpose());
-            r.push_back(reliability.empty() ? 1.0 : reliability[t]);
+            double st = 0;
+            for (int k = 0; k < 3; ++k) st += sp.bary[k] * stretchTrust[source.F(sp.face, k)];
+            r.push_back((reliability.empty() ? 1.0 : reliability[t]) * st);
             for (int k = 0; k < 3; ++k)
                 for (const Influence& inf : sourceWeights[source.F(sp.face, k)])
                     if (inf.joint >= 0 && inf.joint < J) W(i, inf.joint) += sp.bary[k] * inf.weight;
+        }
+    }
+    // Source vertices where they land on the target: the other direction of the correspondence, which
+    // samples the source's side evenly (closest points from the target alone cluster on convex parts).
+    if (params.bothDirections && static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount()) {
+        TriMesh moved = source;
+        for (int v = 0; v < source.vertexCount(); ++v) moved.V.row(v) = corr.sourceOnTarget[v].transpose();
+        const Eigen::MatrixX3d Ns = vertexNormals(source), Nm = vertexNormals(moved);
+        const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
+        const Eigen::Vector3d At = corr.alignment.block<3, 1>(0, 3);
+        const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
+        const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+        std::vector<int> used;
+        for (int v = 0; v < source.vertexCount(); ++v) {
+            const Eigen::Vector3d aligned = A * source.V.row(v).transpose() + At;
+            if ((aligned - corr.sourceOnTarget[v]).norm() > params.maxDistance * diag) continue;
+            const Eigen::Vector3d n1 = (A * Ns.row(v).transpose()).normalized();
+            if (n1.dot(Nm.row(v).transpose()) < cosMax) continue;
+            used.push_back(v);
+        }
+        const Eigen::Index first = W.rows();
+        W.conservativeResize(first + static_cast<Eigen::Index>(used.size()), J);
+        W.bottomRows(static_cast<Eigen::Index>(used.size())).setZero();
+        for (size_t i = 0; i < used.size(); ++i) {
+            const int v = used[i];
+            s.push_back(source.V.row(v).transpose());
+            x.push_back(corr.sourceOnTarget[v]);
+            r.push_back(stretchTrust[v]);
+            for (const Influence& inf : sourceWeights[v])
+                if (inf.joint >= 0 && inf.joint < J) W(first + i, inf.joint) += inf.weight;
         }
     }
     const int n = static_cast<int>(s.size());
@@ -122,17 +175,17 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     std::vector<double> fw, dist;
     for (int j = 0; j < J; ++j) {
         const int parent = sourceSkeleton.joints[j].parent;
-        // Position: a similarity fitted on the samples around the joint (its own, its parent's and its
-        // children's geometry, Gaussian in the distance to the joint).
+        // Position: a rigid fit on the samples around the joint (its own and its children's geometry, which
+        // move with the joint; Gaussian in the distance to the joint).
         Eigen::VectorXd related = n > 0 ? Eigen::VectorXd(W.col(j)) : Eigen::VectorXd();
         if (n > 0) {
-            if (parent >= 0) related += W.col(parent);
             for (int c : children[j]) related += W.col(c);
         }
         dist.clear();
         for (int i = 0; i < n; ++i)
             if (related[i] > params.minInfluence) dist.push_back((s[i] - p[j]).norm());
         bool placed = false;
+        double confidence = 0;
         double scale = 1;
         Eigen::Matrix3d R;
         Eigen::Vector3d t;
@@ -142,17 +195,23 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             fs.clear();
             fx.clear();
             fw.clear();
+            double all = 0, trusted = 0;
             for (int i = 0; i < n; ++i) {
                 if (related[i] <= params.minInfluence) continue;
                 const double d = (s[i] - p[j]).norm();
                 if (d > 3 * sigma) continue;
+                const double g = related[i] * std::exp(-0.5 * d * d / (sigma * sigma));
+                all += g;
+                trusted += r[i] * g;
                 fs.push_back(s[i]);
                 fx.push_back(x[i]);
-                fw.push_back(r[i] * related[i] * std::exp(-0.5 * d * d / (sigma * sigma)));
+                fw.push_back(r[i] * g);
             }
+            confidence = all > 0 ? trusted / all : 0.0;
             double sw = 0, sw2 = 0;
             for (double w : fw) sw += w, sw2 += w * w;
-            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples && fitSimilarity(fs, fx, fw, scale, R, t, params.localScale ? 0.0 : alignScale)) {
+            if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples &&
+                fitSimilarity(fs, fx, fw, scale, R, t, params.localScale ? 0.0 : alignScale)) {
                 q[j] = scale * R * p[j] + t;
                 placed = true;
             }
@@ -190,26 +249,54 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                 q[j] = alignLinear * p[j] + corr.alignment.block<3, 1>(0, 3);
             }
         }
+        // Where most samples around the joint are untrusted (a skirt over the legs), the few trusted ones
+        // may sit on one side: lean on the position predicted from the parent instead.
+        if (placed && parent >= 0 && confidence < 1) {
+            const Eigen::Vector3d predicted = q[parent] + out.localScale[parent] * dR[parent] * (p[j] - p[parent]);
+            const double c = std::pow(confidence, params.confidencePower);
+            q[j] = predicted + c * (q[j] - predicted);
+            if (rotated) dR[j] = Eigen::Quaterniond(dR[parent]).slerp(c, Eigen::Quaterniond(dR[j])).toRotationMatrix();
+        }
         out.localScale[j] = scale;
         out.placedFromGeometry[j] = placed;
     }
 
-    // Turn each frame so its children stay along their bone axes.
+    // Turn each frame so its children stay along their bone axes. Without geometric twist, a frame starts
+    // from its parent's turn (the root's from the alignment) and only swings: a fitted twist about the
+    // bone is noisy, and any error there turns the whole limb once clips play.
     for (int j = 0; j < J; ++j) {
+        if (!params.twistFromGeometry) {
+            const int parent = sourceSkeleton.joints[j].parent;
+            dR[j] = parent >= 0 ? dR[parent] : alignRot;
+        }
         std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;
         for (int c : children[j]) {
             const Eigen::Vector3d a = p[c] - p[j], b = q[c] - q[j];
             if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
             dirs.emplace_back(a.normalized(), b.normalized());
         }
+        Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
         if (dirs.size() == 1) {
-            dR[j] = swing(dR[j] * dirs[0].first, dirs[0].second) * dR[j];
+            turn = swing(dR[j] * dirs[0].first, dirs[0].second);
         } else if (dirs.size() > 1) {
             Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-            for (const auto& d : dirs) H += d.second * d.first.transpose();
-            H += 0.1 * dR[j];  // keeps the twist of the fitted frame
-            dR[j] = nearestRotation(H);
+            for (const auto& d : dirs) H += d.second * (dR[j] * d.first).transpose();
+            H += 0.1 * Eigen::Matrix3d::Identity();  // keeps the twist of the starting frame
+            turn = nearestRotation(H);
         }
+        // Turns of a few degrees are mostly joint-placement noise, and a turned frame turns the whole limb
+        // under every clip: shrink small turns smoothly (angle a → a·a²/(a² + a0²)); large ones stay.
+        Eigen::AngleAxisd aa(turn);
+        const double a0 = params.swingDeadZone * M_PI / 180.0;
+        if (a0 > 0 && aa.angle() > 0) aa.angle() = aa.angle() * aa.angle() * aa.angle() / (aa.angle() * aa.angle() + a0 * a0);
+        dR[j] = aa.toRotationMatrix() * dR[j];
+        // A single child then sits exactly on the (shrunk-turned) bone axis, at its fitted distance.
+        if (dirs.size() == 1 && params.snapChildren)
+            for (int c : children[j]) {
+                const Eigen::Vector3d a = p[c] - p[j];
+                if (a.norm() < 1e-9) continue;
+                q[c] = q[j] + (q[c] - q[j]).norm() * (dR[j] * a.normalized());
+            }
     }
 
     Skeleton& sk = out.skeleton;
