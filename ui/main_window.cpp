@@ -1309,9 +1309,17 @@ bool MainWindow::openProject(const QString& path) {
         st.candidatesStamp = st.candidatesBasis = 1;
         st.correspondenceStamp = st.correspondenceBasis = 2;
         m_doc->reset(st, abs);
-        addRecent(abs);
+        if (abs == QFileInfo(autosavePath()).absoluteFilePath()) {
+            // A recovered autosave: it belongs to the original project (if any) and is unsaved work.
+            m_doc->setFilePath(QSettings().value("autosave/original").toString());
+            m_doc->undoStack()->resetClean();
+            refreshTitle();
+            log(tr("recovered unsaved work from %1").arg(abs));
+        } else {
+            addRecent(abs);
+            log(tr("opened %1").arg(abs));
+        }
         goToStep(p.wizardStep);
-        log(tr("opened %1").arg(abs));
     });
 }
 

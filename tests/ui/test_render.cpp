@@ -1,6 +1,7 @@
 // Rendering: each viewport's framebuffer holds the mesh (not only the background), overlays and heat
 // maps change the picture, wireframe thins it, the decimated stand-in still covers the silhouette.
 #include <QHBoxLayout>
+#include <QTemporaryDir>
 #include <QtTest>
 
 #include "core/io/character_io.h"
@@ -162,6 +163,46 @@ private slots:
                 orange += p != q && p.red() > 120 && p.red() > p.green() && p.green() > p.blue() + 20;  // orange-ish
             }
         QVERIFY2(orange > 30, "bone pixels drawn");
+    }
+
+    void textureIsShownWhenItExists() {
+        // A sphere whose UVs map the whole surface into a pure red texture written to a temporary PNG.
+        QTemporaryDir tmp;
+        const QString png = tmp.filePath("red.png");
+        QImage tex(64, 64, QImage::Format_RGB32);
+        tex.fill(QColor(255, 0, 0));
+        QVERIFY(tex.save(png));
+        const TriMesh m = test::icosphere(1.0, 3);
+        ViewportSurface s;
+        s.V = m.V;
+        s.F = m.F;
+        s.UV.resize(m.vertexCount(), 2);
+        for (int i = 0; i < m.vertexCount(); ++i) s.UV.row(i) << 0.5 + 0.4 * m.V(i, 0), 0.5 + 0.4 * m.V(i, 1);
+        s.texturePath = tmp.filePath("missing.png");
+        m_b->setSurface(s);
+        QVERIFY(!m_b->hasTexture());  // a texture file that does not exist is ignored
+        s.texturePath = png;
+        m_b->setSurface(s);
+        QVERIFY(m_b->hasTexture());
+        auto reddish = [&] {
+            m_b->renderNow();
+            const QImage img = m_b->grabFramebuffer();
+            int n = 0;
+            for (int y = 0; y < img.height(); ++y)
+                for (int x = 0; x < img.width(); ++x) {
+                    const QColor p = img.pixelColor(x, y);
+                    n += p.red() > 120 && p.green() < 60 && p.blue() < 60;
+                }
+            return n;
+        };
+        m_b->setColorMode(VtkViewport::ColorMode::Shaded);
+        const int shaded = reddish();
+        m_b->setColorMode(VtkViewport::ColorMode::Textured);
+        const int textured = reddish();
+        m_b->setColorMode(VtkViewport::ColorMode::Shaded);
+        qInfo("red pixels: shaded %d, textured %d", shaded, textured);
+        QCOMPARE(shaded, 0);
+        QVERIFY2(textured > 5000, "the textured sphere is red");
     }
 
     void lodStandInCoversTheSilhouette() {

@@ -378,6 +378,19 @@ private slots:
         QCOMPARE(w2.currentStep(), m_win->currentStep());
     }
 
+    void openProjectWithMissingInput() {
+        Project p;
+        p.sourcePath = m_tmp.filePath("moved_away.gltf").toStdString();
+        p.targetPath = sample("f_dress.obj").toStdString();
+        const QString path = m_tmp.filePath("missing.rtproj");
+        saveProject(p, path.toStdString());
+        MainWindow w;
+        w.setQuietDialogs(true);  // with dialogs the window asks where the file is now
+        QVERIFY(!w.openProject(path));
+        QVERIFY2(w.lastError().contains("moved_away.gltf"), qPrintable(w.lastError()));
+        QVERIFY(w.document()->source() == nullptr);
+    }
+
     void cleanupTestCase() { m_win.reset(); }
 };
 
