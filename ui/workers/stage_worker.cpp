@@ -50,8 +50,10 @@ bool StageWorker::start(const QString& name, StageJob job) {
         if (f < 1.0 && now - prev < 100) return;
         if (!lastEmit->compare_exchange_strong(prev, now)) return;
         const QString s = QString::fromUtf8(step.data(), static_cast<int>(step.size()));
+        QObject* target = self.data();
+        if (!target) return;  // the worker is gone (window closing); the job still ends normally
         QMetaObject::invokeMethod(
-            self.data(), [self, name, f, s] { if (self) emit self->progress(name, f, s); }, Qt::QueuedConnection);
+            target, [self, name, f, s] { if (self) emit self->progress(name, f, s); }, Qt::QueuedConnection);
     };
     rt::Progress progress(sink, m_cancel.get());
     auto cancelFlag = m_cancel;  // keeps the flag alive for the job
