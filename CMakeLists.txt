@@ -37,11 +37,15 @@ rt_warnings(rigtransfer-cli)
 if(RT_BUILD_GUI)
   find_package(VTK REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersGeneral
-    RenderingCore RenderingOpenGL2 RenderingFreeType InteractionStyle IOImage)
+    RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle IOImage)
   add_subdirectory(ui)
   add_executable(rigtransfer app/gui_main.cpp)
   target_link_libraries(rigtransfer PRIVATE rigtransfer_ui)
   rt_warnings(rigtransfer)
+  add_executable(rigtransfer-bench-viewport bench/bench_viewport.cpp)
+  target_link_libraries(rigtransfer-bench-viewport PRIVATE rigtransfer_ui)
+  target_compile_definitions(rigtransfer-bench-viewport PRIVATE RT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/resources/samples")
+  rt_warnings(rigtransfer-bench-viewport)
 endif()
 
 if(RT_BUILD_TESTS)
