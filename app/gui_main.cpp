@@ -3,11 +3,27 @@
 #include <QCommandLineParser>
 #include <QSurfaceFormat>
 #include <cstdio>
+#include <cstring>
 
 #include "ui/main_window.h"
 #include "ui/viewports/gl_format.h"
 
 int main(int argc, char** argv) {
+    // --version and --help answer without a display (QApplication needs one), e.g. on a build server.
+    for (int i = 1; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--version") == 0 || std::strcmp(argv[i], "-v") == 0) {
+            std::printf("rigtransfer " RT_VERSION "\n");
+            return 0;
+        }
+        if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+            std::printf("usage: rigtransfer [PROJECT.rtproj | SOURCE TARGET]\n\n"
+                        "Transfer a character's skeleton, skin and animations to a static mesh.\n"
+                        "  PROJECT.rtproj   open a saved project\n"
+                        "  SOURCE TARGET    start a project on a rigged SOURCE and a static TARGET\n"
+                        "  -h, --help       this help\n  -v, --version    the version\n");
+            return 0;
+        }
+    }
     rt::ui::setDefaultSurfaceFormat();  // before QApplication (see ui/viewports/gl_format.h)
 
     QApplication app(argc, argv);

@@ -20,7 +20,10 @@ for f in bin/rigtransfer-cli share/applications/rigtransfer.desktop share/mime/p
 done
 if [ -e "$build/rigtransfer" ]; then
   [ -e "$root/bin/rigtransfer" ] || { echo "FAIL: package lacks bin/rigtransfer"; exit 1; }
+  version="$(env -u DISPLAY "$root/bin/rigtransfer" --version)"   # answers without a display
+  case "$version" in "rigtransfer "[0-9]*) ;; *) echo "FAIL: rigtransfer --version said: $version"; exit 1 ;; esac
 fi
+case "$("$root/bin/rigtransfer-cli" --help)" in *transfer*evaluate*) ;; *) echo "FAIL: rigtransfer-cli --help"; exit 1 ;; esac
 out="$("$root/bin/rigtransfer-cli" inspect "$root/share/rigtransfer/samples/m_naked.gltf")"
 case "$out" in *"vertices: 616   faces: 830"*) ;; *) echo "FAIL: installed CLI output:"; echo "$out"; exit 1 ;; esac
 # The installed CLI runs a whole transfer from the installed samples and marker files.
