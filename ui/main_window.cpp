@@ -1409,8 +1409,13 @@ void MainWindow::offerRecovery() {
     const auto r = QMessageBox::question(this, tr("Recover unsaved work?"),
                                          tr("RigTransfer did not close normally. Recover the autosaved project from %1?")
                                              .arg(QFileInfo(p).lastModified().toString()));
-    if (r == QMessageBox::Yes) openProject(p);
+    if (r == QMessageBox::Yes) recoverAutosave();
     else QFile::remove(p);
+}
+
+bool MainWindow::recoverAutosave() {
+    const QString p = autosavePath();
+    return QFileInfo::exists(p) && openProject(p);
 }
 
 }  // namespace rt::ui

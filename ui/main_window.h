@@ -83,6 +83,11 @@ public:
 
     /// Offers to recover the autosave left by a crashed session (called at startup).
     void offerRecovery();
+    /// Opens the autosave as unsaved work of its original project; false if there is none.
+    bool recoverAutosave();
+    /// Writes the recovery copy now if there are unsaved changes (the timer calls it every 3 minutes).
+    void autosave();
+    QString autosavePath() const;
     /// Default dock layout (also View ▸ Reset layout).
     void resetLayout();
     /// Saves screenshots of a whole transfer to `dir` (hidden --screenshot-tour); returns false on failure.
@@ -112,8 +117,6 @@ private:
     bool saveAs();
     void addRecent(const QString& path);
     void rebuildRecentMenu();
-    void autosave();
-    QString autosavePath() const;
     bool startLoad(const QString& source, const QString& target, std::function<void(std::shared_ptr<const LoadedCharacter>, std::shared_ptr<const LoadedCharacter>)> apply);
 
     Document* m_doc = nullptr;

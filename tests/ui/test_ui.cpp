@@ -378,6 +378,41 @@ private slots:
         QCOMPARE(w2.currentStep(), m_win->currentStep());
     }
 
+    void autosaveRecoversMarkersAndParameters() {
+        // Unsaved edits: a changed parameter and one pair fewer, then the autosave a crash would leave.
+        Document& doc = *m_win->document();
+        CandidateParams cp = doc.project().candidateParams;
+        cp.count += 3;
+        cp.seed = 11;
+        commands::setCandidateParams(doc, cp);
+        QVERIFY(doc.project().markers.size() >= 2);
+        commands::removeMarkerPairs(doc, {0});
+        QVERIFY(doc.isDirty());
+        QFile::remove(m_win->autosavePath());
+        m_win->autosave();
+        QVERIFY(QFileInfo::exists(m_win->autosavePath()));
+
+        MainWindow w3;  // the next session, after the crash
+        w3.setQuietDialogs(true);
+        w3.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w3));
+        QVERIFY(w3.recoverAutosave());
+        QVERIFY(test::waitForStage(w3.worker()));
+        const Project& a = doc.project();
+        const Project& b = w3.document()->project();
+        QCOMPARE(b.candidateParams.count, a.candidateParams.count);
+        QCOMPARE(b.candidateParams.seed, a.candidateParams.seed);
+        QCOMPARE(b.correspondenceParams.solver, a.correspondenceParams.solver);
+        QCOMPARE(b.markers.size(), a.markers.size());
+        for (int i = 0; i < a.markers.size(); ++i) {
+            QCOMPARE(b.markers.pairs[i].source, a.markers.pairs[i].source);
+            QCOMPARE(b.markers.pairs[i].target, a.markers.pairs[i].target);
+        }
+        QVERIFY2(w3.document()->isDirty(), "recovered work is unsaved work");
+        QCOMPARE(w3.document()->filePath(), doc.filePath());  // belongs to the original project
+        QFile::remove(m_win->autosavePath());
+    }
+
     void openProjectWithMissingInput() {
         Project p;
         p.sourcePath = m_tmp.filePath("moved_away.gltf").toStdString();
