@@ -22,6 +22,4 @@ function(rt_add_fuzzer name)
 endfunction()
 
 rt_add_fuzzer(fuzz_marker_file fuzz_marker_file.cpp ${top}/core/markers/marker_io.cpp ${top}/core/mesh/tri_mesh.cpp)
-if(EXISTS ${top}/core/project/project.cpp)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/project_fuzzer.cmake OPTIONAL)
-endif()
+rt_add_fuzzer(fuzz_project_file fuzz_project_file.cpp ${top}/core/project/project.cpp)

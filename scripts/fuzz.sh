@@ -13,6 +13,8 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export ASAN_OPTIONS="detect_leaks=1"
 failed=0; passed=0
 for harness in build-fuzz/fuzz_*; do
+  case "$harness" in *.log) continue ;; esac
+  [ -f "$harness" ] && [ -x "$harness" ] || continue
   name="$(basename "$harness")"; corpus="fuzz/corpus/${name#fuzz_}"
   corpus="${corpus%_file}s"
   [ -d "$corpus" ] || corpus="fuzz/corpus/${name#fuzz_}"
@@ -23,6 +25,7 @@ for harness in build-fuzz/fuzz_*; do
     passed=$((passed + 1)); tail -n 2 "build-fuzz/$name.log"
   else
     failed=$((failed + 1)); tail -n 40 "build-fuzz/$name.log"
+    echo "fuzz: $name found a failure: add the input from build-fuzz/artifacts to tests/data as a regression file"
   fi
   rm -rf "$scratch"
 done
