@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/markers/marker_io.h"
+#include "fuzz/fuzz_support.h"
 
 namespace {
 
@@ -23,14 +24,9 @@ rt::TriMesh tetrahedron() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const std::string path = "/tmp/rt-fuzz-markers-" + std::to_string(getpid()) + ".json";
     static const rt::TriMesh mesh = tetrahedron();
-    if (FILE* f = std::fopen(path.c_str(), "wb")) {
-        std::fwrite(data, 1, size, f);
-        std::fclose(f);
-    } else {
-        return 0;
-    }
+    const std::string path = rt::fuzz::writeInput("markers", ".json", data, size);
+    if (path.empty()) return 0;
     try {
         std::vector<std::string> warnings;
         const rt::MarkerSet set = rt::loadMarkers(path, mesh, mesh, &warnings);

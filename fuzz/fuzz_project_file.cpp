@@ -11,18 +11,14 @@
 
 #include "core/error.h"
 #include "core/project/project.h"
+#include "fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static const std::string dir = "/tmp/rt-fuzz-project-" + std::to_string(getpid());
     static const bool made = [] { return mkdir(dir.c_str(), 0700) == 0 || errno == EEXIST; }();
     if (!made) return 0;
-    const std::string path = dir + "/fuzz.rtproj";
-    if (FILE* f = std::fopen(path.c_str(), "wb")) {
-        std::fwrite(data, 1, size, f);
-        std::fclose(f);
-    } else {
-        return 0;
-    }
+    const std::string path = rt::fuzz::writeInput("project", ".rtproj", data, size);
+    if (path.empty()) return 0;
     try {
         const rt::Project p = rt::loadProject(path);
         const std::string again = dir + "/again.rtproj";

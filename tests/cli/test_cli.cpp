@@ -1,20 +1,13 @@
 // rigtransfer-cli as a user runs it: exit codes, messages, output.
 #include <QtTest>
 
+#include "tests/support/cli_runner.h"
+
 namespace {
 
-struct Run {
-    int code;
-    QString out, err;
-};
+using Run = rt::test::CliRun;
 
-Run cli(const QStringList& args) {
-    QProcess p;
-    p.start(RT_CLI_PATH, args);
-    p.waitForFinished(120000);
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, QString::fromUtf8(p.readAllStandardOutput()),
-            QString::fromUtf8(p.readAllStandardError())};
-}
+Run cli(const QStringList& args) { return rt::test::runCli(args); }
 
 }  // namespace
 

@@ -1,6 +1,8 @@
 // rigtransfer-cli candidates / correspond: exit codes, messages, output files.
 #include <QtTest>
 
+#include "tests/support/cli_runner.h"
+
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -8,18 +10,9 @@
 
 namespace {
 
-struct Run {
-    int code;
-    QString out, err;
-};
+using Run = rt::test::CliRun;
 
-Run cli(const QStringList& args) {
-    QProcess p;
-    p.start(RT_CLI_PATH, args);
-    p.waitForFinished(120000);
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, QString::fromUtf8(p.readAllStandardOutput()),
-            QString::fromUtf8(p.readAllStandardError())};
-}
+Run cli(const QStringList& args) { return rt::test::runCli(args); }
 
 QJsonObject readJson(const QString& path) {
     QFile f(path);
