@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/io/assimp_convert.h"
 #include "core/io/character_io.h"
+#include "core/io/obj_reader.h"
 
 namespace rt {
 
@@ -431,6 +432,7 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
         if (!probe.get(c)) throw InputError(path, "file is empty");
     }
     const std::string ext = lowerExtension(path);
+    if (ext == ".obj") return detail::readObj(path);  // keeps the file's vertices and their order
     checkDeclaredCounts(path, ext);
     Assimp::Importer importer;
     if (ext.empty() || !importer.IsExtensionSupported(ext))

@@ -140,6 +140,7 @@ private slots:
     void exportWritesEightInfluences();
     void exportObjIsStatic();
     void quadsAreTriangulated();
+    void objKeepsTheFilesVertexOrder();
     void loadRejectsBadFiles_data();
     void loadRejectsBadFiles();
     void assimpInvalidCorpusNeverCrashes();
@@ -161,7 +162,9 @@ void TestIo::importCounts_data() {
     QTest::newRow("f_dress") << RT_SAMPLES_DIR "/f_dress.gltf" << 633 << 924 << 46 << 24 << 4;
     QTest::newRow("m_robe") << RT_SAMPLES_DIR "/m_robe.gltf" << 633 << 816 << 46 << 24 << 4;
     QTest::newRow("horse") << RT_SAMPLES_DIR "/horse_celtic.gltf" << 1013 << 1682 << 49 << 42 << 4;
-    QTest::newRow("m_naked.obj") << RT_SAMPLES_DIR "/m_naked.obj" << -1 << 830 << 0 << 0 << 0;
+    QTest::newRow("m_naked.obj") << RT_SAMPLES_DIR "/m_naked.obj" << 616 << 830 << 0 << 0 << 0;
+    QTest::newRow("f_dress.obj") << RT_SAMPLES_DIR "/f_dress.obj" << 633 << 924 << 0 << 0 << 0;
+    QTest::newRow("horse.obj") << RT_SAMPLES_DIR "/horse_celtic.obj" << 1013 << 1682 << 0 << 0 << 0;
     QTest::newRow("BCN_Epileptic.X") << QString(kAssimpModels) + "/X/BCN_Epileptic.X" << 3014 << 5126 << 54 << 54 << 1;
 }
 
@@ -259,6 +262,30 @@ void TestIo::quadsAreTriangulated() {
     const Character ch = loadCharacter(RT_TEST_DATA_DIR "/quads.obj");
     QCOMPARE(ch.faceCount(), 4);
     QCOMPARE(ch.vertexCount(), 6);
+}
+
+void TestIo::objKeepsTheFilesVertexOrder() {
+    // NAME.obj is the bind-pose mesh of NAME.gltf with the same vertex order (resources/samples/manifest.json).
+    for (const char* name : {"m_naked", "m_robe", "horse_celtic"}) {
+        const Character obj = loadCharacter(QString(RT_SAMPLES_DIR "/%1.obj").arg(name).toStdString());
+        const Character gltf = loadCharacter(QString(RT_SAMPLES_DIR "/%1.gltf").arg(name).toStdString());
+        QCOMPARE(obj.meshes.size(), size_t(1));
+        QCOMPARE(obj.meshes[0].vertexCount(), gltf.meshes[0].vertexCount());
+        QVERIFY((obj.meshes[0].V - gltf.meshes[0].V).cwiseAbs().maxCoeff() < 1e-5);
+        QVERIFY(obj.meshes[0].F == gltf.meshes[0].F);
+        QVERIFY((obj.meshes[0].UV - gltf.meshes[0].UV).cwiseAbs().maxCoeff() < 1e-5);  // both bottom-left origin
+    }
+    // A file whose corners index v, vt, vn differently gets one vertex per distinct triple.
+    QTemporaryDir dir;
+    const QString path = dir.filePath("split.obj");
+    QFile f(path);
+    QVERIFY(f.open(QIODevice::WriteOnly));
+    f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvt 0.5 0.5\n"
+            "f 1/1 2/2 3/3\nf 2/5 4/4 3/3\n");
+    f.close();
+    const Character split = loadCharacter(path.toStdString());
+    QCOMPARE(split.vertexCount(), 5);  // vertex 2 appears with two UVs
+    QCOMPARE(weldSurface(split).mesh.vertexCount(), 4);
 }
 
 void TestIo::loadRejectsBadFiles_data() {
