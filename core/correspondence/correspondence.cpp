@@ -341,12 +341,18 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
     return energy;
 }
 
-Eigen::Matrix4d similarityFromMarkers(const TriMesh& source, const TriMesh& target, const MarkerSet& markers) {
+}  // namespace
+
+Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, const MarkerSet& markers) {
     const int n = markers.size();
+    if (n < 3) throw InputError("<markers>", "at least 3 marker pairs are needed for the alignment, got " + std::to_string(n));
     Eigen::Matrix3Xd src(3, n), dst(3, n);
     for (int i = 0; i < n; ++i) {
-        src.col(i) = source.V.row(markers.pairs[i].source).transpose();
-        dst.col(i) = target.V.row(markers.pairs[i].target).transpose();
+        const MarkerPair& p = markers.pairs[i];
+        src.col(i) = p.source >= 0 && p.source < source.vertexCount() ? Eigen::Vector3d(source.V.row(p.source))
+                                                                        : p.sourcePosition;
+        dst.col(i) = p.target >= 0 && p.target < target.vertexCount() ? Eigen::Vector3d(target.V.row(p.target))
+                                                                        : p.targetPosition;
     }
     for (const Eigen::Matrix3Xd* X : {&src, &dst}) {
         const Eigen::Matrix3Xd c = X->colwise() - X->rowwise().mean();
@@ -360,8 +366,6 @@ Eigen::Matrix4d similarityFromMarkers(const TriMesh& source, const TriMesh& targ
     if (!T.allFinite()) throw SolverError("marker alignment failed (non-finite similarity)");
     return T;
 }
-
-}  // namespace
 
 CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
                                            const CorrespondenceParams& params, const Progress& progress) {
@@ -379,7 +383,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
 
     // 1. Similarity alignment; everything below runs in target space scaled to unit diagonal.
     progress.update(0.0, "alignment");
-    result.alignment = similarityFromMarkers(source, target, markers);
+    result.alignment = markerSimilarity(source, target, markers);
     const double diag = boundingBoxDiagonal(target.V);
     if (!(diag > 0)) throw InputError(kInput, "target mesh has zero extent");
     const Eigen::RowVector3d centre = 0.5 * (target.V.colwise().maxCoeff() + target.V.colwise().minCoeff());
