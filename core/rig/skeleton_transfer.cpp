@@ -264,10 +264,20 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     // Turn each frame so its children stay along their bone axes. Without geometric twist, a frame starts
     // from its parent's turn (the root's from the alignment) and only swings: a fitted twist about the
     // bone is noisy, and any error there turns the whole limb once clips play.
+    // The root starts from the alignment's rotation, shrunk like every other turn (a whole-body turn of a
+    // degree from the marker/ICP fit would otherwise swing every limb under every clip).
+    const auto shrinkTurn = [&](const Eigen::Matrix3d& turn, double zone) -> Eigen::Matrix3d {
+        Eigen::AngleAxisd aa(turn);
+        const double a0 = zone * M_PI / 180.0;
+        const double pw = params.swingDeadZoneSharpness;
+        if (a0 > 0 && aa.angle() > 0) { const double r = std::pow(aa.angle() / a0, pw); aa.angle() = aa.angle() * r / (1 + r); }
+        return aa.toRotationMatrix();
+    };
+    const Eigen::Matrix3d rootTurn = shrinkTurn(alignRot, params.swingDeadZone);
     for (int j = 0; j < J; ++j) {
         if (!params.twistFromGeometry) {
             const int parent = sourceSkeleton.joints[j].parent;
-            dR[j] = parent >= 0 ? dR[parent] : alignRot;
+            dR[j] = parent >= 0 ? dR[parent] : rootTurn;
         }
         std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;
         for (int c : children[j]) {
@@ -285,11 +295,9 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             turn = nearestRotation(H);
         }
         // Turns of a few degrees are mostly joint-placement noise, and a turned frame turns the whole limb
-        // under every clip: shrink small turns smoothly (angle a → a·a²/(a² + a0²)); large ones stay.
-        Eigen::AngleAxisd aa(turn);
-        const double a0 = params.swingDeadZone * M_PI / 180.0;
-        if (a0 > 0 && aa.angle() > 0) aa.angle() = aa.angle() * aa.angle() * aa.angle() / (aa.angle() * aa.angle() + a0 * a0);
-        dR[j] = aa.toRotationMatrix() * dR[j];
+        // under every clip: shrink small turns (angle a → a·r/(1 + r), r = (a/a0)^k, k = swingDeadZoneSharpness);
+        // large ones stay.
+        dR[j] = shrinkTurn(turn, params.swingDeadZone) * dR[j];
         // A single child then sits exactly on the (shrunk-turned) bone axis, at its fitted distance.
         if (dirs.size() == 1 && params.snapChildren)
             for (int c : children[j]) {

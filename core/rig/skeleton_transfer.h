@@ -25,6 +25,9 @@ struct SkeletonTransferParams {
     bool twistFromGeometry = false;
     /// Frame turns of about this angle (degrees) and below are shrunk (see transferSkeleton).
     double swingDeadZone = 6.0;
+    /// How sharp the shrinkage is: a turn of angle a becomes a·r/(1 + r), r = (a/swingDeadZone)^k. Large k
+    /// keeps the source's frames below the zone and turns fully above it (k = 2 was the earlier soft form).
+    double swingDeadZoneSharpness = 16.0;
     /// Move a single child onto its parent's bone axis after the shrunk turn (so it stays exactly along it).
     bool snapChildren = false;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)

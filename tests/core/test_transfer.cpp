@@ -294,7 +294,7 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
-    QVERIFY(s.method.deformMean <= 0.85);
+    QVERIFY(s.method.deformMean <= 0.65);
     QVERIFY(s.method.deformMax <= 17.5);
     QVERIFY(s.method.weightL1 <= 0.35);
     QVERIFY(s.method.jointMean <= 0.5);
@@ -310,8 +310,8 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxMean");
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
-        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 1.5 : 2.6) << 1.2;
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.5) << 1.5;
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.45 : 1.6) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.35) << 1.5;
     }
 }
 
