@@ -16,7 +16,7 @@ struct SkinTransferParams {
     /// its Laplacian degree, scaled by the normal agreement max(0, cos)^2 of the match (0: pure inpainting).
     double matchPull = 1.0;
     bool cotangent = true;          ///< cotangent Laplacian (clamped non-negative) or uniform (graph) Laplacian
-    int smoothingIterations = 0;    ///< optional averaging passes over the inpainted vertices afterwards
+    int smoothingIterations = 1;    ///< averaging passes over the inpainted vertices afterwards (0 = none)
     double smoothingStrength = 0.5; ///< blend factor of one averaging pass
     int maxInfluences = 4;          ///< kept per vertex (1..8), renormalised
 };

@@ -295,7 +295,7 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
     QVERIFY(s.method.deformMean <= 0.65);
-    QVERIFY(s.method.deformMax <= 17.5);
+    QVERIFY(s.method.deformMax <= 15.0);
     QVERIFY(s.method.weightL1 <= 0.35);
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
