@@ -10,7 +10,12 @@ deb="$(ls "$scratch"/pkg/*.deb)"
 echo "package: $deb"
 info="$(dpkg-deb --info "$deb")"
 echo "$info" | grep -E "Package|Depends"
-case "$info" in *Depends:*libassimp*libqt6*) ;; *) echo "FAIL: no runtime library dependencies"; exit 1 ;; esac
+# The Qt runtime is a dependency only when the desktop app is built (RT_BUILD_GUI=ON).
+if [ -e "$build/rigtransfer" ]; then
+  case "$info" in *Depends:*libassimp*libqt6*) ;; *) echo "FAIL: no runtime library dependencies (assimp, Qt 6)"; exit 1 ;; esac
+else
+  case "$info" in *Depends:*libassimp*) ;; *) echo "FAIL: no runtime library dependencies (assimp)"; exit 1 ;; esac
+fi
 dpkg-deb -x "$deb" "$scratch/root"
 root="$scratch/root/usr"
 for f in bin/rigtransfer-cli share/applications/rigtransfer.desktop share/mime/packages/rigtransfer.xml \
