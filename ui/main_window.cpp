@@ -416,9 +416,9 @@ void MainWindow::buildUi() {
     connect(m_markerTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
             [this](const QModelIndex& cur) { m_doc->selectPair(cur.isValid() ? cur.row() : -1); });
     connect(m_markerTable, &QTableView::doubleClicked, this, [this](const QModelIndex& i) {
-        // Jump to: centre both views on the pair.
+        // Jump to: centre both views on the pair (the vertex columns are edited on double-click instead).
         if (!i.isValid() || i.column() == MarkerTableModel::SourceVertex || i.column() == MarkerTableModel::TargetVertex) return;
-        m_doc->selectPair(i.row());
+        jumpToPair(i.row());
     });
     auto* markerBox = new QWidget;
     markerBox->setMinimumWidth(340);
@@ -1411,6 +1411,15 @@ void MainWindow::offerRecovery() {
                                              .arg(QFileInfo(p).lastModified().toString()));
     if (r == QMessageBox::Yes) recoverAutosave();
     else QFile::remove(p);
+}
+
+void MainWindow::jumpToPair(int row) {
+    const MarkerSet& markers = m_doc->project().markers;
+    if (row < 0 || row >= markers.size()) return;
+    m_doc->selectPair(row);
+    const MarkerPair& p = markers.pairs[row];
+    if (m_sourceView->hasSurface() && p.source >= 0) m_sourceView->centerOn(m_sourceView->weldedPosition(p.source));
+    if (m_targetView->hasSurface() && p.target >= 0) m_targetView->centerOn(m_targetView->weldedPosition(p.target));
 }
 
 bool MainWindow::recoverAutosave() {

@@ -81,6 +81,8 @@ public:
     void setHeatJoint(int joint);
     void setResidualHeat(bool on);
 
+    /// Selects marker pair `row` and centres both views on its vertices (marker table double-click).
+    void jumpToPair(int row);
     /// Offers to recover the autosave left by a crashed session (called at startup).
     void offerRecovery();
     /// Opens the autosave as unsaved work of its original project; false if there is none.

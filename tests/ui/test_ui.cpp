@@ -378,6 +378,22 @@ private slots:
         QCOMPARE(w2.currentStep(), m_win->currentStep());
     }
 
+    void jumpToCentresBothViews() {
+        const MarkerSet& markers = m_win->document()->project().markers;
+        QVERIFY(markers.size() >= 2);
+        const int row = markers.size() - 1;
+        m_win->jumpToPair(row);
+        const Eigen::Vector3d s = m_win->sourceView()->weldedPosition(markers.pairs[row].source);
+        const Eigen::Vector3d t = m_win->targetView()->weldedPosition(markers.pairs[row].target);
+        QVERIFY((m_win->sourceView()->focalPoint() - s).norm() < 1e-9);
+        QVERIFY((m_win->targetView()->focalPoint() - t).norm() < 1e-9);
+        // The marker is drawn at the centre of the view now.
+        QTest::qWait(50);
+        const QPoint c = m_win->targetView()->pixelOf(t);
+        QVERIFY2(std::abs(c.x() - m_win->targetView()->width() / 2) <= 2 && std::abs(c.y() - m_win->targetView()->height() / 2) <= 2,
+                 qPrintable(QString("marker at %1,%2").arg(c.x()).arg(c.y())));
+    }
+
     void autosaveRecoversMarkersAndParameters() {
         // Unsaved edits: a changed parameter and one pair fewer, then the autosave a crash would leave.
         Document& doc = *m_win->document();

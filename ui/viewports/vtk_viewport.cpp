@@ -789,6 +789,25 @@ void VtkViewport::zoom(double factor) {
     emit cameraChanged();
 }
 
+void VtkViewport::centerOn(const Eigen::Vector3d& x) {
+    vtkCamera* cam = m_scene->renderer->GetActiveCamera();
+    double f[3], p[3];
+    cam->GetFocalPoint(f);
+    cam->GetPosition(p);
+    cam->SetFocalPoint(x.x(), x.y(), x.z());
+    cam->SetPosition(p[0] + x.x() - f[0], p[1] + x.y() - f[1], p[2] + x.z() - f[2]);
+    m_scene->renderer->ResetCameraClippingRange();
+    markNeedsRender();
+    if (m_linked) m_linked->markNeedsRender();
+    emit cameraChanged();
+}
+
+Eigen::Vector3d VtkViewport::focalPoint() const {
+    double f[3];
+    m_scene->renderer->GetActiveCamera()->GetFocalPoint(f);
+    return {f[0], f[1], f[2]};
+}
+
 // ---- picking -----------------------------------------------------------------------------------
 
 QPoint VtkViewport::pixelOf(const Eigen::Vector3d& x) {

@@ -77,6 +77,10 @@ public:
     void linkCamera(VtkViewport* other);
     void orbit(double azimuthDeg, double elevationDeg);
     void zoom(double factor);
+    /// Moves the camera (same direction and distance) so that world point `x` is at the centre.
+    void centerOn(const Eigen::Vector3d& x);
+    /// World point at the centre of the view (the camera's focal point).
+    Eigen::Vector3d focalPoint() const;
 
     /// Welded vertex under Qt pixel `p`: nearest candidate sphere (within a few pixels) or, with
     /// `anyVertex`, the nearest vertex of the picked triangle. -1 if nothing.
