@@ -401,6 +401,13 @@ void MainWindow::buildUi() {
     tabifyDockWidget(ds, dt);
     ds->raise();
     connect(m_sourcePanel, &CharacterPanel::jointSelected, this, [this](int j) { setHeatJoint(j); });
+    // Shift+click on a bone in either view shows that joint's weights (the skeletons share joint order).
+    for (VtkViewport* v : {m_sourceView, m_targetView})
+        connect(v, &VtkViewport::bonePicked, this, [this](int j) {
+            setHeatJoint(j);
+            if (m_doc->source() && j < m_doc->source()->character.skeleton.jointCount())
+                log(tr("weights of joint %1").arg(QString::fromStdString(m_doc->source()->character.skeleton.joints[j].name)));
+        });
     connect(m_targetPanel, &CharacterPanel::jointSelected, this, [this](int j) { setHeatJoint(j); });
 
     m_markerTable = new QTableView;

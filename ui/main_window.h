@@ -79,6 +79,7 @@ public:
     /// Clip seconds played since the start of the session (not wrapped at the clip's end).
     double playedSeconds() const { return m_played; }
     void setHeatJoint(int joint);
+    int heatJoint() const { return m_heatJointIndex; }
     void setResidualHeat(bool on);
 
     /// Selects marker pair `row` and centres both views on its vertices (marker table double-click).

@@ -378,6 +378,34 @@ private slots:
         QCOMPARE(w2.currentStep(), m_win->currentStep());
     }
 
+    void shiftClickOnBoneShowsItsWeights() {
+        m_win->goToStep(5);
+        m_win->setPlaybackTime(0.0);
+        QTest::qWait(50);
+        for (VtkViewport* view : {m_win->sourceView(), m_win->targetView()}) {
+            const Eigen::MatrixX3d& J = view->skeletonJoints();
+            const std::vector<int>& parents = view->skeletonParents();
+            QVERIFY2(J.rows() > 10, "the skeleton overlay is shown in the preview");
+            // The longest bone on screen, clicked at its middle.
+            int bone = -1;
+            double longest = 0;
+            for (Eigen::Index j = 0; j < J.rows(); ++j) {
+                if (parents[j] < 0) continue;
+                const double len = QLineF(view->pixelOf(J.row(parents[j]).transpose()), view->pixelOf(J.row(j).transpose())).length();
+                if (len > longest) longest = len, bone = int(j);
+            }
+            QVERIFY(bone >= 0 && longest > 20);
+            const QPoint mid = (view->pixelOf(J.row(parents[bone]).transpose()) + view->pixelOf(J.row(bone).transpose())) / 2;
+            m_win->setHeatJoint(-1);
+            QTest::mouseClick(view, Qt::LeftButton, Qt::ShiftModifier, mid);
+            QCOMPARE(m_win->heatJoint(), parents[bone]);
+            // Far from every bone: nothing changes.
+            QTest::mouseClick(view, Qt::LeftButton, Qt::ShiftModifier, QPoint(2, 2));
+            QCOMPARE(m_win->heatJoint(), parents[bone]);
+        }
+        m_win->setHeatJoint(-1);
+    }
+
     void jumpToCentresBothViews() {
         const MarkerSet& markers = m_win->document()->project().markers;
         QVERIFY(markers.size() >= 2);

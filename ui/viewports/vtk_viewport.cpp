@@ -637,6 +637,8 @@ void VtkViewport::rebuildMarkers() {
 }
 
 void VtkViewport::setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<int>& parents) {
+    m_skeletonJoints = joints;
+    m_skeletonParents = parents;
     Scene& s = *m_scene;
     s.bones->Initialize();
     const bool any = joints.rows() > 0;
@@ -658,6 +660,29 @@ void VtkViewport::setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<
     s.boneActor->SetVisibility(any);
     s.jointActor->SetVisibility(any);
     markNeedsRender();
+}
+
+int VtkViewport::pickBone(const QPoint& p, double maxPixels) {
+    if (!m_scene->boneActor->GetVisibility() || m_skeletonJoints.rows() == 0) return -1;
+    const Eigen::Vector2d q(p.x(), p.y());
+    int best = -1;
+    double bestDist = maxPixels;
+    for (Eigen::Index j = 0; j < m_skeletonJoints.rows(); ++j) {
+        const int parent = j < static_cast<Eigen::Index>(m_skeletonParents.size()) ? m_skeletonParents[j] : -1;
+        if (parent < 0) continue;
+        const QPoint a = pixelOf(m_skeletonJoints.row(parent).transpose());
+        const QPoint b = pixelOf(m_skeletonJoints.row(j).transpose());
+        const Eigen::Vector2d A(a.x(), a.y()), B(b.x(), b.y());
+        const Eigen::Vector2d d = B - A;
+        const double len2 = d.squaredNorm();
+        const double u = len2 > 0 ? std::clamp((q - A).dot(d) / len2, 0.0, 1.0) : 0.0;
+        const double dist = (A + u * d - q).norm();
+        if (dist < bestDist) {
+            bestDist = dist;
+            best = parent;
+        }
+    }
+    return best;
 }
 
 void VtkViewport::setSkeletonVisible(bool on) {
@@ -933,6 +958,11 @@ void VtkViewport::mouseReleaseEvent(QMouseEvent* e) {
     forwardMouse(e, ev);
     m_pressed = false;
     if (!m_dragged && e->button() == Qt::LeftButton) {
+        if (e->modifiers() & Qt::ShiftModifier) {  // Shift+click: a bone of the skeleton overlay
+            const int joint = pickBone(e->position().toPoint());
+            if (joint >= 0) emit bonePicked(joint);
+            return;
+        }
         const bool anyVertex = e->modifiers() & Qt::ControlModifier;
         const int v = pickAt(e->position().toPoint(), anyVertex);
         if (m_linked) m_linked->setInteractiveLod(false);

@@ -61,6 +61,11 @@ public:
     /// Joint positions (#J×3) and parent indices (-1 = root); empty hides the overlay.
     void setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<int>& parents);
     void setSkeletonVisible(bool on);
+    /// The joint whose bone (joint → child segment of the overlay) is drawn nearest to Qt pixel `p`,
+    /// within `maxPixels`; -1 if none or the overlay is hidden. Shift+click emits bonePicked with it.
+    int pickBone(const QPoint& p, double maxPixels = 8);
+    const Eigen::MatrixX3d& skeletonJoints() const { return m_skeletonJoints; }
+    const std::vector<int>& skeletonParents() const { return m_skeletonParents; }
     /// Per-welded-vertex values in [lo, hi] shown as a heat map (ColorMode::Heat).
     void setHeatField(const std::vector<double>& weldedValues, double lo, double hi, const QString& title);
     void setColorMode(ColorMode mode);
@@ -111,6 +116,8 @@ public:
 signals:
     /// A click picked welded vertex `vertex`; `modifiers` as held (Ctrl: any vertex was allowed).
     void vertexPicked(int vertex, Qt::KeyboardModifiers modifiers);
+    /// Shift+click on a bone of the skeleton overlay picked `joint` (the bone's parent end).
+    void bonePicked(int joint);
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
@@ -166,6 +173,8 @@ private:
     double m_heatLo = 0, m_heatHi = 1;
     VtkViewport* m_linked = nullptr;
     QMetaObject::Connection m_ctxConnection;
+    Eigen::MatrixX3d m_skeletonJoints;   // overlay as last set (for bone picking)
+    std::vector<int> m_skeletonParents;
 };
 
 }  // namespace rt::ui
