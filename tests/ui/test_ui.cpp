@@ -6,6 +6,7 @@
 #include <QUrl>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <QDockWidget>
 
 #include "core/io/character_io.h"
 #include "tests/ui/ui_test_support.h"
@@ -420,6 +421,35 @@ private slots:
         const QPoint c = m_win->targetView()->pixelOf(t);
         QVERIFY2(std::abs(c.x() - m_win->targetView()->width() / 2) <= 2 && std::abs(c.y() - m_win->targetView()->height() / 2) <= 2,
                  qPrintable(QString("marker at %1,%2").arg(c.x()).arg(c.y())));
+    }
+
+    void dockLayoutIsRemembered() {
+        QString dockName;
+        {
+            MainWindow w;
+            w.setQuietDialogs(true);
+            w.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&w));
+            const auto docks = w.findChildren<QDockWidget*>();
+            QVERIFY(docks.size() >= 4);
+            QDockWidget* d = docks.front();
+            dockName = d->objectName();
+            QVERIFY(!dockName.isEmpty() && d->isVisible());
+            d->hide();  // the user closes a panel ...
+            QVERIFY(w.close());  // ... and quits
+        }
+        {
+            MainWindow w;  // next start: the panel stays closed
+            w.setQuietDialogs(true);
+            w.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&w));
+            QDockWidget* d = w.findChild<QDockWidget*>(dockName);
+            QVERIFY(d);
+            QVERIFY2(!d->isVisible(), qPrintable(dockName + " should have stayed closed"));
+            w.resetLayout();  // View > Reset layout brings it back
+            QVERIFY(d->isVisible());
+            QVERIFY(w.close());
+        }
     }
 
     void autosaveRecoversMarkersAndParameters() {
