@@ -1277,13 +1277,16 @@ bool MainWindow::openProject(const QString& path) {
     // Inputs that moved: ask the user where they are now.
     for (std::string* input : {&p.sourcePath, &p.targetPath}) {
         if (input->empty() || std::filesystem::exists(*input)) continue;
-        if (m_quiet) {
-            reportFailure(tr("Open project"), tr("input file is missing: %1").arg(QString::fromStdString(*input)));
+        const QString missing = QString::fromStdString(*input);
+        if (m_quiet && !m_locator) {
+            reportFailure(tr("Open project"), tr("input file is missing: %1").arg(missing));
             return false;
         }
-        const QString found = QFileDialog::getOpenFileName(
-            this, tr("Locate %1").arg(QFileInfo(QString::fromStdString(*input)).fileName()),
-            QFileInfo(path).absolutePath(), QString("%1;;All files (*)").arg(QFileInfo(QString::fromStdString(*input)).fileName()));
+        const QString found = m_locator ? m_locator(missing, QFileInfo(path).absolutePath())
+                                        : QFileDialog::getOpenFileName(
+                                              this, tr("Locate %1").arg(QFileInfo(missing).fileName()),
+                                              QFileInfo(path).absolutePath(),
+                                              QString("%1;;All files (*)").arg(QFileInfo(missing).fileName()));
         if (found.isEmpty()) {
             reportFailure(tr("Open project"), tr("input file is missing: %1").arg(QString::fromStdString(*input)));
             return false;

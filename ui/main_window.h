@@ -1,4 +1,5 @@
 #pragma once
+#include <functional>
 #include <QMainWindow>
 #include <QElapsedTimer>
 #include <QStringList>
@@ -50,6 +51,9 @@ public:
     bool quietDialogs() const { return m_quiet; }
     /// Tests and the screenshot tour: failures go to the log (and lastError) instead of modal dialogs.
     void setQuietDialogs(bool q) { m_quiet = q; }
+    /// Asks where a project's missing input file is now (default: a file dialog); returns "" to give up.
+    using FileLocator = std::function<QString(const QString& missingFile, const QString& startDir)>;
+    void setFileLocator(FileLocator locator) { m_locator = std::move(locator); }
 
     // Actions (also reached from menus / buttons). Stages are asynchronous: watch worker().
     bool loadInputs(const QString& source, const QString& target);
@@ -146,6 +150,7 @@ private:
     QTimer* m_playTimer = nullptr;
     int m_step = 0;
     bool m_quiet = false;
+    FileLocator m_locator;
     QString m_lastError;
     int m_pendingSource = -1, m_pendingTarget = -1;
 

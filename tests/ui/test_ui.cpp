@@ -498,6 +498,30 @@ private slots:
         QVERIFY(!w.openProject(path));
         QVERIFY2(w.lastError().contains("moved_away.gltf"), qPrintable(w.lastError()));
         QVERIFY(w.document()->source() == nullptr);
+
+        // The user locates the moved file: the project opens with the new path.
+        MainWindow w2;
+        w2.setQuietDialogs(true);
+        QString asked;
+        w2.setFileLocator([&](const QString& missing, const QString&) {
+            asked = missing;
+            return sample("m_naked.gltf");
+        });
+        w2.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w2));
+        QVERIFY(w2.openProject(path));
+        QVERIFY(test::waitForStage(w2.worker()));
+        QVERIFY(asked.endsWith("moved_away.gltf"));
+        QVERIFY(w2.document()->source());
+        QCOMPARE(QString::fromStdString(w2.document()->project().sourcePath), sample("m_naked.gltf"));
+        QCOMPARE(w2.document()->source()->character.skeleton.jointCount(), 46);
+
+        // Giving up (empty answer) leaves the window as it was.
+        MainWindow w3;
+        w3.setQuietDialogs(true);
+        w3.setFileLocator([](const QString&, const QString&) { return QString(); });
+        QVERIFY(!w3.openProject(path));
+        QVERIFY(w3.document()->source() == nullptr);
     }
 
     void cleanupTestCase() { m_win.reset(); }
