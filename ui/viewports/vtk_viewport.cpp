@@ -63,6 +63,8 @@ namespace {
 // Above this many triangles the view keeps a decimated stand-in for camera interaction.
 constexpr int kLodThreshold = 40000;
 constexpr int kLodTargetTriangles = 12000;
+// Fraction of the resolution while the camera moves (0.4: 16 % of the pixels; measured in docs/performance.md).
+constexpr double kInteractionRenderScale = 0.4;
 
 QColor clusterColor(int c) {
     // Golden-angle hues: neighbouring cluster indices get clearly different colours.
@@ -730,9 +732,9 @@ void VtkViewport::setInteractiveLod(bool on) {
     m_lodActive = use;
     s.meshActor->SetVisibility(!use);
     s.lodActor->SetVisibility(use);
-    // Software GL is fill-bound: while the camera moves, render a quarter of the pixels and let the
+    // Software GL is fill-bound: while the camera moves, render a sixth of the pixels and let the
     // blit into Qt's framebuffer scale them up (GL_LINEAR); the still frame is full resolution again.
-    m_renderScale = on ? 0.5 : 1.0;
+    m_renderScale = on ? kInteractionRenderScale : 1.0;
     applyRenderSize();
 }
 
@@ -959,6 +961,9 @@ void VtkViewport::mouseReleaseEvent(QMouseEvent* e) {
     m_pressed = false;
     if (!m_dragged && e->button() == Qt::LeftButton) {
         if (e->modifiers() & Qt::ShiftModifier) {  // Shift+click: a bone of the skeleton overlay
+            setInteractiveLod(false);  // a click is no camera move: back to full detail at once
+            if (m_linked) m_linked->setInteractiveLod(false);
+            markNeedsRender();
             const int joint = pickBone(e->position().toPoint());
             if (joint >= 0) emit bonePicked(joint);
             return;
