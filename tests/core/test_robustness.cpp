@@ -31,6 +31,15 @@ QString tryLoad(const QString& path) {
     }
 }
 
+/// Writes `bytes` to `path` and loads it: "" on success, "error: ..." for a clean InputError, else the defect.
+QString writeAndLoad(const QString& path, const QByteArray& bytes) {
+    QFile out(path);
+    if (!out.open(QIODevice::WriteOnly)) return "cannot write " + path;
+    out.write(bytes);
+    out.close();
+    return tryLoad(path);
+}
+
 QStringList sampleFiles() {
     QStringList out;
     for (const char* f : {"m_naked.gltf", "horse_celtic.obj", "f_dress.gltf"}) out << QString(RT_SAMPLES_DIR "/") + f;
@@ -70,11 +79,7 @@ void TestRobustness::truncatedCopies() {
         const QByteArray all = in.readAll();
         for (int k = 1; k < 16; ++k) {
             const QString path = tmp.filePath(QString("cut%1_").arg(k) + QFileInfo(src).fileName());
-            QFile out(path);
-            QVERIFY(out.open(QIODevice::WriteOnly));
-            out.write(all.left(all.size() * k / 16));
-            out.close();
-            const QString r = tryLoad(path);
+            const QString r = writeAndLoad(path, all.left(all.size() * k / 16));
             QVERIFY2(r.isEmpty() || r.startsWith("error: "), qPrintable(path + ": " + r));
             failures += !r.isEmpty();
             ++loads;
@@ -95,11 +100,7 @@ void TestRobustness::bitFlippedCopies() {
             std::uniform_int_distribution<int> pos(0, bytes.size() - 1), bit(0, 7);
             for (int flips = 0; flips < 1 + k * 3; ++flips) bytes[pos(rng)] = char(bytes[pos(rng)] ^ (1 << bit(rng)));
             const QString path = tmp.filePath(QString("flip%1_").arg(k) + QFileInfo(src).fileName());
-            QFile out(path);
-            QVERIFY(out.open(QIODevice::WriteOnly));
-            out.write(bytes);
-            out.close();
-            const QString r = tryLoad(path);
+            const QString r = writeAndLoad(path, bytes);
             QVERIFY2(r.isEmpty() || r.startsWith("error: "), qPrintable(path + ": " + r));
         }
     }
@@ -122,11 +123,7 @@ void TestRobustness::exportedFilesSurviveCorruption() {
             if (k % 2 == 0)
                 for (int f = 0; f < 4; ++f) bytes[pos(rng)] = char(rng());
             const QString path = tmp.filePath(QString("bad%1").arg(k) + ext);
-            QFile out(path);
-            QVERIFY(out.open(QIODevice::WriteOnly));
-            out.write(bytes);
-            out.close();
-            const QString r = tryLoad(path);
+            const QString r = writeAndLoad(path, bytes);
             QVERIFY2(r.isEmpty() || r.startsWith("error: "), qPrintable(path + ": " + r));
         }
     }
