@@ -20,7 +20,7 @@ for harness in build-fuzz/fuzz_*; do
   [ -d "$corpus" ] || corpus="fuzz/corpus/${name#fuzz_}"
   scratch="$(mktemp -d)"
   echo "fuzz: $name for ${seconds}s over $corpus"
-  if "$harness" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
+  if "$harness" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
        "$scratch" "$corpus" > "build-fuzz/$name.log" 2>&1; then
     passed=$((passed + 1)); tail -n 2 "build-fuzz/$name.log"
   else

@@ -142,7 +142,9 @@ void saveProject(const Project& p, const std::string& path) {
     }
 }
 
-Project loadProject(const std::string& path) {
+namespace {
+
+Project loadProjectFields(const std::string& path) {
     const fs::path file = fs::absolute(path);
     std::ifstream in(file, std::ios::binary);
     if (!in) throw InputError(file.string(), "cannot open the project file (missing or unreadable)");
@@ -212,6 +214,17 @@ Project loadProject(const std::string& path) {
         throw InputError(file.string(), std::string("bad field: ") + e.what());
     }
     return p;
+}
+
+}  // namespace
+
+Project loadProject(const std::string& path) {
+    try {
+        return loadProjectFields(path);
+    } catch (const json::exception& e) {
+        // A field of the wrong type ("format": 2, "markers": {}) is bad input, not a crash (found by fuzzing).
+        throw InputError(fs::absolute(path).string(), std::string("a field has the wrong type or value (") + e.what() + ")");
+    }
 }
 
 std::vector<std::string> missingInputs(const Project& p) {

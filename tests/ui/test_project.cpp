@@ -109,6 +109,13 @@ private slots:
                                     << "bad field";
         QTest::newRow("bad solver") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"correspondence\": {\"solver\": \"magic\"}}"
                                     << "unknown solver 'magic'";
+        // Regression files: found by fuzz/fuzz_project_file (a number where a string belongs crashed the reader).
+        auto file = [](const char* name) {
+            QFile f(QString(RT_TEST_DATA_DIR "/projects/") + name);
+            return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString("missing test file");
+        };
+        QTest::newRow("fuzz: format is a number") << file("fuzz_format_number.rtproj") << "wrong type";
+        QTest::newRow("wrong field types") << file("wrong_types.rtproj") << "bad field";
     }
     void loadRejectsBadFiles() {
         QFETCH(QString, content);
