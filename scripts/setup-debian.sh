@@ -6,7 +6,7 @@ packages=(
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev
   libvtk9-dev libeigen3-dev libcgal-dev libassimp-dev libceres-dev nlohmann-json3-dev
   xvfb xauth libgl1-mesa-dri assimp-testmodels
-  clang-14 libclang-rt-14-dev desktop-file-utils dpkg-dev file
+  clang clang-14 libclang-rt-14-dev desktop-file-utils dpkg-dev file python3 gzip
 )
 missing=()
 for p in "${packages[@]}"; do
