@@ -26,6 +26,7 @@ namespace {
 
 std::vector<double> g_vtkMs;  // VTK's share of each measured frame
 std::vector<double> g_paintMs;  // paintGL's share (VTK render if pending + blit)
+int g_shownTriangles = 0;       // triangles the dragged view showed at the end of the last drag
 
 struct Stats {
     double mean = 0, median = 0, p95 = 0, max = 0;
@@ -48,34 +49,45 @@ void finish(VtkViewport* v) {
     v->doneCurrent();
 }
 
-/// One orbit drag of `moves` steps on `a`; each frame = mouse move → VTK render → blit → glFinish (of
-/// every view that repaints). Returns per-frame ms.
-std::vector<double> dragFrames(VtkViewport* a, VtkViewport* b, int moves, bool linked) {
-    std::vector<double> ms;
+/// One orbit drag of `frames` shown frames on `a`, as a user drags: the event loop runs freely and each
+/// time Qt has put a frame of `a` on screen (frameSwapped) the mouse moves on. A frame's time is the
+/// interval between two swaps: mouse move → camera → VTK render (paintGL) → blit → Qt's compose and
+/// swap of the window, plus Qt's own update scheduling. With `linked`, `b` shows the same camera and is
+/// redrawn in the same frames. Returns per-frame ms.
+std::vector<double> dragFrames(VtkViewport* a, VtkViewport* b, int frames, bool linked) {
+    (void)b;
+    (void)linked;  // the link itself makes b repaint with a
+    std::vector<double> swaps;
     g_vtkMs.clear();
     g_paintMs.clear();
     const QPointF c(a->width() / 2.0, a->height() / 2.0);
     QMouseEvent press(QEvent::MouseButtonPress, c, a->mapToGlobal(c), Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
     QApplication::sendEvent(a, &press);
-    for (int i = 1; i <= moves; ++i) {
-        const QPointF p = c + QPointF(6.0 * i, 2.0 * std::sin(i * 0.3));
-        QElapsedTimer t;
-        t.start();
-        QMouseEvent move(QEvent::MouseMove, p, a->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
-        QApplication::sendEvent(a, &move);
-        a->repaint();
-        finish(a);
-        if (linked) {
-            b->repaint();
-            finish(b);
-        }
-        ms.push_back(t.nsecsElapsed() / 1e6);
+    QElapsedTimer clock;
+    int moved = 0;
+    auto moveOn = [&] {
+        ++moved;
+        const QPointF p = c + QPointF(6.0 * moved, 2.0 * std::sin(moved * 0.3));
+        QCoreApplication::postEvent(a, new QMouseEvent(QEvent::MouseMove, p, a->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, Qt::NoModifier));
+    };
+    const auto conn = QObject::connect(a, &QOpenGLWidget::frameSwapped, a, [&] {
+        swaps.push_back(clock.nsecsElapsed() / 1e6);
         g_vtkMs.push_back(a->lastVtkRenderMs());
         g_paintMs.push_back(a->lastPaintMs());
-    }
-    const QPointF e = c + QPointF(6.0 * moves, 0);
+        if (static_cast<int>(swaps.size()) <= frames) moveOn();
+    });
+    clock.start();
+    moveOn();
+    while (static_cast<int>(swaps.size()) <= frames && clock.elapsed() < 120000) QCoreApplication::processEvents(QEventLoop::WaitForMoreEvents);
+    QObject::disconnect(conn);
+    g_shownTriangles = a->displayedTriangleCount();
+    const QPointF e = c + QPointF(6.0 * moved, 0);
     QMouseEvent release(QEvent::MouseButtonRelease, e, a->mapToGlobal(e), Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
     QApplication::sendEvent(a, &release);
+    std::vector<double> ms;
+    for (size_t i = 1; i < swaps.size(); ++i) ms.push_back(swaps[i] - swaps[i - 1]);
+    if (qEnvironmentVariableIsSet("RT_TRACE"))
+        for (double m : ms) std::fprintf(stderr, "frame %.1f\n", m);
     return ms;
 }
 
@@ -88,6 +100,7 @@ std::vector<double> stillFrames(VtkViewport* a, int n) {
         g_vtkMs.push_back(a->lastVtkRenderMs());
         g_paintMs.push_back(a->lastPaintMs());
     }
+    g_shownTriangles = a->displayedTriangleCount();
     return ms;
 }
 
@@ -137,8 +150,8 @@ int main(int argc, char** argv) {
         int times;
     } meshes[] = {{"f_dress.obj", 0}, {"f_dress.obj", 4}, {"horse_celtic.obj", 4}};
 
-    std::printf("| mesh (each view, 800×600) | triangles | stand-in | setup ms | mode | mean ms | median | p95 | max | VTK render median | paintGL median |\n");
-    std::printf("| --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    std::printf("| mesh (each view, 800×600) | triangles | stand-ins | setup ms | mode | shown at end | mean ms | median | p95 | max | VTK render median | paintGL median |\n");
+    std::printf("| --- | ---: | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     for (const auto& m : meshes) {
         std::string label;
         const auto surf = subdivided(samples + "/" + m.file, m.times, label);
@@ -156,19 +169,25 @@ int main(int argc, char** argv) {
             const Stats s = stats(ms);
             const Stats v = stats(g_vtkMs);
             const Stats pg = stats(g_paintMs);
-            std::printf("| %s | %d | %d | %.0f | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", label.c_str(), static_cast<int>(surf.F.rows()),
-                        a->lodTriangleCount(), setupMs, mode, s.mean, s.median, s.p95, s.max, v.median, pg.median);
+            std::string levels;
+            for (int i = 0; i < a->lodLevelCount(); ++i) levels += (i ? "/" : "") + std::to_string(a->lodTriangleCount(i));
+            if (levels.empty()) levels = "none";
+            std::printf("| %s | %d | %s | %.0f | %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", label.c_str(), static_cast<int>(surf.F.rows()),
+                        levels.c_str(), setupMs, mode, g_shownTriangles, s.mean, s.median, s.p95, s.max, v.median, pg.median);
             std::fflush(stdout);
         };
         row("still frame, full detail", stillFrames(a, quick ? 2 : 8));
         a->setLodEnabled(false);
         if (!quick || surf.F.rows() < 10000) row("orbit, full detail (no stand-in)", dragFrames(a, b, quick ? 5 : 15, false));
         a->setLodEnabled(true);
-        dragFrames(a, b, 3, false);  // warm up the stand-in's buffers
-        row("orbit, stand-in", dragFrames(a, b, moves, false));
+        a->setLodStep(0);
+        row("orbit, stand-in, first drag (ladder starts at the finest level)", dragFrames(a, b, moves, false));
+        row("orbit, stand-in, next drag (level kept)", dragFrames(a, b, moves, false));
         a->linkCamera(b);
-        dragFrames(a, b, 3, true);
-        row("orbit, stand-in, linked cameras (both views)", dragFrames(a, b, moves, true));
+        a->setLodStep(0);
+        b->setLodStep(0);
+        dragFrames(a, b, moves, true);  // both views find their level
+        row("orbit, stand-in, linked cameras (both views), next drag", dragFrames(a, b, moves, true));
         a->linkCamera(nullptr);
         settle(400);  // full detail comes back after the drag
         row("first frame after release (full detail)", stillFrames(a, 1));

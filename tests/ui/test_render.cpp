@@ -230,6 +230,54 @@ private slots:
         QVERIFY(full.fraction() > 0.45);
         QVERIFY(std::abs(lod.differing - full.differing) < 0.03 * full.differing);
     }
+
+    /// Drags on `v` as a user does: the event loop runs and the mouse moves on after each frame Qt
+    /// shows (frameSwapped), `frames` times.
+    static void drag(VtkViewport* v, int frames) {
+        const QPoint c(v->width() / 2, v->height() / 2);
+        QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, c);
+        int shown = 0;
+        const auto conn = connect(v, &VtkViewport::frameSwapped, v, [&] { ++shown; });
+        for (int i = 1; i <= frames; ++i) {
+            const int before = shown;
+            QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(4 * i, 0)), v->mapToGlobal(QPointF(c + QPoint(4 * i, 0))), Qt::NoButton,
+                             Qt::LeftButton, Qt::NoModifier);
+            QApplication::sendEvent(v, &move);
+            QTRY_VERIFY_WITH_TIMEOUT(shown > before, 5000);
+        }
+        disconnect(conn);
+        QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, c + QPoint(4 * frames, 0));
+    }
+
+    void standInLadderFollowsTheFrameBudget() {
+        // A 81920-triangle sphere gets a ladder of stand-ins, each coarser than the one before.
+        ViewportSurface s;
+        const TriMesh m = test::icosphere(1.0, 6);
+        s.V = m.V;
+        s.F = m.F;
+        m_b->setSurface(s);
+        QVERIFY(m_b->waitForLod());
+        QCOMPARE(m_b->lodLevelCount(), VtkViewport::kMaxLodLevels);
+        for (int i = 1; i < m_b->lodLevelCount(); ++i) QVERIFY(m_b->lodTriangleCount(i) < m_b->lodTriangleCount(i - 1) / 2);
+        QVERIFY(m_b->lodTriangleCount(m_b->lodLevelCount() - 1) > 200);
+        QCOMPARE(m_b->lodStep(), 0);
+        // No frame fits a 0.01 ms budget: the drag walks down to the coarsest level (two frames per
+        // step, one skipped after each switch) and shows it.
+        m_b->setInteractionBudgetMs(0.01);
+        drag(m_b, 14);
+        QCOMPARE(m_b->lodStep(), m_b->lodLevelCount() - 1);
+        QVERIFY(m_b->lastInteractionFrameMs() > 0);
+        // The level is kept for the next interaction ...
+        m_b->setInteractiveLod(true);
+        QCOMPARE(m_b->displayedTriangleCount(), m_b->lodTriangleCount(m_b->lodLevelCount() - 1));
+        m_b->setInteractiveLod(false);
+        QCOMPARE(m_b->displayedTriangleCount(), m.faceCount());  // still frames are full detail
+        // ... and every frame fits a 10 s budget: six frames per step climb back to the finest.
+        m_b->setInteractionBudgetMs(10000);
+        drag(m_b, 30);
+        QCOMPARE(m_b->lodStep(), 0);
+        m_b->setInteractionBudgetMs(25);
+    }
 };
 
 QTEST_MAIN(TestRender)

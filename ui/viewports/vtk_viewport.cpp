@@ -53,6 +53,7 @@
 #include <QOpenGLFunctions>
 #include <QUrl>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -60,11 +61,16 @@ namespace rt::ui {
 
 namespace {
 
-// Above this many triangles the view keeps a decimated stand-in for camera interaction.
-constexpr int kLodThreshold = 40000;
-constexpr int kLodTargetTriangles = 12000;
+// Above this many triangles the view keeps decimated stand-ins for camera interaction: a ladder of
+// ever coarser meshes, each decimated from the previous one. llvmpipe's cost is per triangle (vertex
+// processing and binning run on the calling thread), so the triangle count is what the ladder trades.
+constexpr int kLodThreshold = 20000;
+constexpr std::array<int, VtkViewport::kMaxLodLevels> kLodTriangles = {12000, 5000, 2000, 800};
 // Fraction of the resolution while the camera moves (0.4: 16 % of the pixels; measured in docs/performance.md).
 constexpr double kInteractionRenderScale = 0.4;
+// Interaction frame budget (render start to swap), below the 33 ms a fluid orbit needs: frames over
+// it step down the ladder, frames far under it step back up (docs/performance.md, "Viewport").
+constexpr double kDefaultInteractionBudgetMs = 25.0;
 
 QColor clusterColor(int c) {
     // Golden-angle hues: neighbouring cluster indices get clearly different colours.
@@ -94,10 +100,14 @@ struct VtkViewport::Scene {
     vtkNew<vtkPolyDataMapper> meshMapper;
     vtkNew<vtkActor> meshActor;
     vtkSmartPointer<vtkTexture> texture;
-    vtkSmartPointer<vtkPolyData> lod;
-    vtkNew<vtkPolyDataMapper> lodMapper;
-    vtkNew<vtkActor> lodActor;
-    bool lodStale = false;  // positions changed since the stand-in was computed
+    struct LodLevel {
+        vtkSmartPointer<vtkPolyData> mesh;
+        vtkNew<vtkPolyDataMapper> mapper;
+        vtkNew<vtkActor> actor;
+    };
+    std::array<LodLevel, kMaxLodLevels> lods;  // finest first
+    int lodCount = 0;                          // levels computed for the current mesh
+    bool lodStale = false;  // positions changed since the stand-ins were computed
 
     vtkNew<vtkSphereSource> sphere;
     vtkNew<vtkPolyData> candidatePoints;
@@ -130,6 +140,10 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
 
     s.window->SetReadyForRendering(false);  // before Initialize(), which renders
     s.window->SetFrameBlitModeToNoBlit();
+    // Still frames are anti-aliased (multisampled render target); while the camera moves the
+    // multisampling is off: on llvmpipe 8× samples cost 2-3× the frame (docs/performance.md).
+    m_stillMultiSamples = s.window->GetMultiSamples();
+    s.window->SetMultiSamples(m_stillMultiSamples);
     s.window->SetNumberOfLayers(2);
     s.window->AddRenderer(s.renderer);
     s.window->AddRenderer(s.overlay);
@@ -139,6 +153,9 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
     s.window->SetInteractor(s.interactor);
     s.interactor->SetRenderWindow(s.window);
     s.interactor->Initialize();
+    // The interactor style would render on every mouse move, also when Qt presents only one frame of
+    // several moves; instead a camera change marks the view and paintGL renders once per shown frame.
+    s.interactor->EnableRenderOff();
     s.interactor->SetInteractorStyle(s.style);
     s.style->SetDefaultRenderer(s.renderer);
 
@@ -166,6 +183,21 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
         if (!v->m_inPaint) v->update();
     });
     s.window->AddObserver(vtkCommand::WindowFrameEvent, frame);
+    // Interaction frame time: from the first render of a frame to Qt's swap of the window.
+    auto renderStart = vtkSmartPointer<vtkCallbackCommand>::New();
+    renderStart->SetClientData(this);
+    renderStart->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+        auto* v = static_cast<VtkViewport*>(self);
+        if (v->m_interactive && !v->m_frameClock.isValid()) v->m_frameClock.start();
+    });
+    s.window->AddObserver(vtkCommand::StartEvent, renderStart);
+    connect(this, &QOpenGLWidget::frameSwapped, this, [this] {
+        if (!m_frameClock.isValid()) return;
+        const double ms = m_frameClock.nsecsElapsed() / 1e6;
+        m_frameClock.invalidate();
+        if (m_interactive) adaptInteraction(ms);
+    });
+    m_interactionBudgetMs = kDefaultInteractionBudgetMs;
 
     s.renderer->SetBackground(m_background.redF(), m_background.greenF(), m_background.blueF());
     s.meshMapper->SetInputData(s.mesh);
@@ -173,12 +205,14 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
     s.meshActor->GetProperty()->SetColor(0.82, 0.80, 0.76);
     s.meshActor->GetProperty()->SetSpecular(0.15);
     s.meshActor->GetProperty()->SetSpecularPower(20);
-    s.lodActor->SetMapper(s.lodMapper);
-    s.lodActor->GetProperty()->SetColor(0.82, 0.80, 0.76);
-    s.lodActor->SetVisibility(false);
-    s.lodActor->PickableOff();
     s.renderer->AddActor(s.meshActor);
-    s.renderer->AddActor(s.lodActor);
+    for (auto& l : s.lods) {
+        l.actor->SetMapper(l.mapper);
+        l.actor->GetProperty()->SetColor(0.82, 0.80, 0.76);
+        l.actor->SetVisibility(false);
+        l.actor->PickableOff();
+        s.renderer->AddActor(l.actor);
+    }
 
     s.sphere->SetThetaResolution(12);
     s.sphere->SetPhiResolution(8);
@@ -234,7 +268,7 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
     m_fullDetailTimer.setSingleShot(true);
     m_fullDetailTimer.setInterval(250);
     connect(&m_fullDetailTimer, &QTimer::timeout, this, [this] {
-        if (m_pressed) return;
+        if (m_pressed || (m_linked && m_linked->m_pressed)) return;  // still dragging here or in the linked view
         setInteractiveLod(false);
         update();
     });
@@ -291,7 +325,7 @@ void VtkViewport::paintGL() {
     st->vtkglDepthFunc(GL_LEQUAL);
     if (m_needsRender) {
         const auto t0 = std::chrono::steady_clock::now();
-        s.interactor->Render();
+        s.window->Render();
         m_lastVtkMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
     makeCurrent();  // Qt's framebuffer for the blit
@@ -397,36 +431,55 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
         }
     }
 
-    // The decimated stand-in, computed once per mesh on a worker thread (seconds for 250k triangles):
-    // until it is ready, interaction uses the full mesh at reduced resolution.
+    // The decimated stand-ins, computed once per mesh on a worker thread (seconds for 250k triangles),
+    // each level from the previous one: until they are ready, interaction uses the full mesh at reduced
+    // resolution.
     setInteractiveLod(false);
-    s.lod = nullptr;
+    for (auto& l : s.lods) {
+        l.mesh = nullptr;
+        l.actor->SetVisibility(false);
+    }
+    s.lodCount = 0;
     s.lodStale = false;
+    m_lodStep = 0;
     const quint64 generation = ++m_lodGeneration;
     if (surface.F.rows() > kLodThreshold) {
         auto plain = vtkSmartPointer<vtkPolyData>::New();
         plain->DeepCopy(s.mesh);
         plain->GetPointData()->Initialize();
-        const double reduction = 1.0 - double(kLodTargetTriangles) / surface.F.rows();
-        auto future = QtConcurrent::run([plain, reduction]() -> vtkSmartPointer<vtkPolyData> {
-            vtkNew<vtkQuadricDecimation> dec;
-            dec->SetInputData(plain);
-            dec->SetTargetReduction(reduction);
-            dec->VolumePreservationOn();
-            vtkNew<vtkPolyDataNormals> normals;
-            normals->SetInputConnection(dec->GetOutputPort());
-            normals->SplittingOff();
-            normals->ConsistencyOff();
-            normals->Update();
-            vtkSmartPointer<vtkPolyData> out = normals->GetOutput();
+        using Levels = std::vector<vtkSmartPointer<vtkPolyData>>;
+        auto future = QtConcurrent::run([plain]() -> Levels {
+            Levels out;
+            vtkSmartPointer<vtkPolyData> from = plain;
+            for (int target : kLodTriangles) {
+                const vtkIdType have = from->GetNumberOfPolys();
+                if (target * 3 > have * 2) continue;  // less than a third fewer: not worth a level
+                vtkNew<vtkQuadricDecimation> dec;
+                dec->SetInputData(from);
+                dec->SetTargetReduction(1.0 - double(target) / have);
+                dec->VolumePreservationOn();
+                vtkNew<vtkPolyDataNormals> normals;
+                normals->SetInputConnection(dec->GetOutputPort());
+                normals->SplittingOff();
+                normals->ConsistencyOff();
+                normals->Update();
+                vtkSmartPointer<vtkPolyData> level = normals->GetOutput();
+                out.push_back(level);
+                from = level;
+            }
             return out;
         });
-        auto* watcher = new QFutureWatcher<vtkSmartPointer<vtkPolyData>>(this);
+        auto* watcher = new QFutureWatcher<Levels>(this);
         connect(watcher, &QFutureWatcherBase::finished, this, [this, watcher, generation] {
             watcher->deleteLater();
             if (generation != m_lodGeneration) return;  // the mesh changed meanwhile
-            m_scene->lod = watcher->result();
-            m_scene->lodMapper->SetInputData(m_scene->lod);
+            const Levels levels = watcher->result();
+            Scene& sc = *m_scene;
+            sc.lodCount = static_cast<int>(std::min<size_t>(levels.size(), sc.lods.size()));
+            for (int i = 0; i < sc.lodCount; ++i) {
+                sc.lods[i].mesh = levels[i];
+                sc.lods[i].mapper->SetInputData(levels[i]);
+            }
         });
         watcher->setFuture(future);
     }
@@ -470,7 +523,7 @@ void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
     }
     s.mesh->GetPointData()->SetNormals(normals);
     s.mesh->Modified();
-    if (s.lod) s.lodStale = true;
+    if (s.lodCount > 0) s.lodStale = true;
     // Markers and candidates follow the posed surface.
     if (!m_candidates.empty()) rebuildCandidateGlyphs();
     if (!m_markers.empty()) rebuildMarkers();
@@ -703,7 +756,7 @@ void VtkViewport::setWireframe(bool on) {
             a->GetProperty()->SetRepresentationToSurface();
     };
     rep(m_scene->meshActor);
-    rep(m_scene->lodActor);
+    for (auto& l : m_scene->lods) rep(l.actor);
     markNeedsRender();
 }
 
@@ -718,24 +771,60 @@ void VtkViewport::setBackground(const QColor& c) {
 bool VtkViewport::waitForLod(int timeoutMs) {
     QElapsedTimer t;
     t.start();
-    while (hasSurface() && m_scene->surface.F.rows() > kLodThreshold && !m_scene->lod && t.elapsed() < timeoutMs)
+    while (hasSurface() && m_scene->surface.F.rows() > kLodThreshold && m_scene->lodCount == 0 && t.elapsed() < timeoutMs)
         QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
-    return m_scene->lod != nullptr;
+    return m_scene->lodCount > 0;
 }
 
 void VtkViewport::setInteractiveLod(bool on) {
     Scene& s = *m_scene;
     on = on && m_lodEnabled;
-    const bool use = on && s.lod && !s.lodStale;
+    const bool use = on && s.lodCount > 0 && !s.lodStale;
     if (on == m_interactive && use == m_lodActive) return;
+    if (on && !m_interactive) {
+        m_frameClock.invalidate();
+        m_stepFrames.clear();
+    }
     m_interactive = on;
     m_lodActive = use;
-    s.meshActor->SetVisibility(!use);
-    s.lodActor->SetVisibility(use);
-    // Software GL is fill-bound: while the camera moves, render a sixth of the pixels and let the
-    // blit into Qt's framebuffer scale them up (GL_LINEAR); the still frame is full resolution again.
+    m_lodStep = std::clamp(m_lodStep, 0, std::max(0, s.lodCount - 1));
+    showLodStep();
+    // While the camera moves, render 16 % of the pixels and let the blit into Qt's framebuffer scale
+    // them up (GL_LINEAR); the still frame is full resolution again.
     m_renderScale = on ? kInteractionRenderScale : 1.0;
+    s.window->SetMultiSamples(on ? 0 : m_stillMultiSamples);
     applyRenderSize();
+}
+
+void VtkViewport::showLodStep() {
+    Scene& s = *m_scene;
+    s.meshActor->SetVisibility(!m_lodActive);
+    for (int i = 0; i < static_cast<int>(s.lods.size()); ++i) s.lods[i].actor->SetVisibility(m_lodActive && i == m_lodStep);
+}
+
+void VtkViewport::adaptInteraction(double frameMs) {
+    // The ladder: two frames in a row over the budget step to the next coarser stand-in; six frames
+    // under a third of it step back to the finer one (a level has about 2.5× the triangles of the next,
+    // so the finer one then still fits). The step is kept for the next interaction.
+    if (!m_lodActive) return;
+    if (m_skipFrames > 0) {  // the first frame of a new level pays its buffer upload
+        --m_skipFrames;
+        return;
+    }
+    m_lastInteractionMs = frameMs;
+    m_stepFrames.push_back(frameMs);
+    const int n = static_cast<int>(m_stepFrames.size());
+    int step = m_lodStep;
+    if (n >= 2 && m_stepFrames[n - 1] > m_interactionBudgetMs && m_stepFrames[n - 2] > m_interactionBudgetMs)
+        step = std::min(m_lodStep + 1, m_scene->lodCount - 1);
+    else if (n >= 6 && std::all_of(m_stepFrames.end() - 6, m_stepFrames.end(), [this](double ms) { return ms < m_interactionBudgetMs / 3; }))
+        step = std::max(m_lodStep - 1, 0);
+    if (step == m_lodStep) return;
+    m_lodStep = step;
+    m_stepFrames.clear();
+    m_skipFrames = 1;
+    showLodStep();
+    markNeedsRender();
 }
 
 void VtkViewport::scheduleFullDetail() {
@@ -743,12 +832,23 @@ void VtkViewport::scheduleFullDetail() {
 }
 
 int VtkViewport::displayedTriangleCount() const {
-    if (m_lodActive) return static_cast<int>(m_scene->lod->GetNumberOfPolys());
+    if (m_lodActive) return static_cast<int>(m_scene->lods[m_lodStep].mesh->GetNumberOfPolys());
     return static_cast<int>(m_scene->surface.F.rows());
 }
 
-int VtkViewport::lodTriangleCount() const {
-    return m_scene->lod ? static_cast<int>(m_scene->lod->GetNumberOfPolys()) : 0;
+int VtkViewport::lodTriangleCount(int level) const {
+    const Scene& s = *m_scene;
+    if (level < 0 || level >= s.lodCount) return 0;
+    return static_cast<int>(s.lods[level].mesh->GetNumberOfPolys());
+}
+
+int VtkViewport::lodLevelCount() const { return m_scene->lodCount; }
+
+void VtkViewport::setLodStep(int level) {
+    m_lodStep = std::clamp(level, 0, std::max(0, m_scene->lodCount - 1));
+    m_stepFrames.clear();
+    showLodStep();
+    markNeedsRender();
 }
 
 // ---- camera ------------------------------------------------------------------------------------
@@ -933,7 +1033,10 @@ void VtkViewport::mousePressEvent(QMouseEvent* e) {
     m_dragged = false;
     m_fullDetailTimer.stop();
     setInteractiveLod(true);
-    if (m_linked) m_linked->setInteractiveLod(true);
+    if (m_linked) {
+        m_linked->m_fullDetailTimer.stop();
+        m_linked->setInteractiveLod(true);
+    }
     unsigned long ev = vtkCommand::LeftButtonPressEvent;
     if (e->button() == Qt::MiddleButton) ev = vtkCommand::MiddleButtonPressEvent;
     if (e->button() == Qt::RightButton) ev = vtkCommand::RightButtonPressEvent;
@@ -943,9 +1046,8 @@ void VtkViewport::mousePressEvent(QMouseEvent* e) {
 
 void VtkViewport::mouseMoveEvent(QMouseEvent* e) {
     if (m_pressed && (e->position().toPoint() - m_pressPos).manhattanLength() > 3) m_dragged = true;
-    const auto t0 = std::chrono::steady_clock::now();
     forwardMouse(e, vtkCommand::MouseMoveEvent);
-    if (m_pressed) m_lastVtkMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (m_pressed) markNeedsRender();  // the style moved the camera; paintGL renders it
     if (m_pressed && m_linked) {
         m_linked->markNeedsRender();
         m_linked->update();

@@ -3,6 +3,7 @@
 // VTK types stay out of this header: the scene lives in a private implementation.
 #include <Eigen/Core>
 #include <QColor>
+#include <QElapsedTimer>
 #include <QOpenGLWidget>
 #include <QSurface>
 #include <QString>
@@ -99,6 +100,8 @@ public:
 
     /// Renders a frame now (synchronously) and returns the VTK render time in ms.
     double renderNow();
+    /// Most stand-in levels a big mesh gets (finest 12k triangles, then about 2.5× fewer each).
+    static constexpr int kMaxLodLevels = 4;
     /// Use the decimated stand-in (true) or full detail (false); normally driven by interaction.
     void setInteractiveLod(bool on);
     bool isLodActive() const { return m_lodActive; }
@@ -111,7 +114,18 @@ public:
     double lastVtkRenderMs() const { return m_lastVtkMs; }
     /// Time of the last paintGL (VTK render if pending + blit into Qt's framebuffer), ms.
     double lastPaintMs() const { return m_lastPaintMs; }
-    int lodTriangleCount() const;
+    /// Triangles of stand-in `level` (0 = finest), 0 if there is no such level (yet).
+    int lodTriangleCount(int level = 0) const;
+    int lodLevelCount() const;
+    /// The stand-in level interaction uses now; it adapts to the measured frame time (budget below)
+    /// and is kept from one interaction to the next.
+    int lodStep() const { return m_lodStep; }
+    void setLodStep(int level);
+    /// Frame budget while the camera moves, ms (render start to the window's swap; default 25).
+    void setInteractionBudgetMs(double ms) { m_interactionBudgetMs = ms; }
+    double interactionBudgetMs() const { return m_interactionBudgetMs; }
+    /// Last measured interaction frame (render start to swap), ms; 0 before the first.
+    double lastInteractionFrameMs() const { return m_lastInteractionMs; }
 
 signals:
     /// A click picked welded vertex `vertex`; `modifiers` as held (Ctrl: any vertex was allowed).
@@ -145,6 +159,8 @@ private:
     void rebuildCandidateGlyphs();
     void scheduleFullDetail();
     void applyRenderSize();
+    void showLodStep();
+    void adaptInteraction(double frameMs);
     double meshScale() const;
 
     std::unique_ptr<Scene> m_scene;
@@ -155,7 +171,14 @@ private:
     bool m_interactive = false;  // camera moving: reduced resolution (+ stand-in when ready)
     quint64 m_lodGeneration = 0;
     bool m_lodEnabled = true;
+    int m_lodStep = 0;                 // stand-in level used while interacting
+    double m_interactionBudgetMs = 25;
+    double m_lastInteractionMs = 0;
+    QElapsedTimer m_frameClock;        // valid from an interaction frame's first render to its swap
+    std::vector<double> m_stepFrames;  // frame times measured at the current step
+    int m_skipFrames = 0;
     double m_lastVtkMs = 0;
+    int m_stillMultiSamples = 8;       // anti-aliasing of still frames (none while interacting)
     double m_renderScale = 1.0;  // VTK renders at this fraction of the widget's pixels (0.5 while interacting on big meshes)
     double m_lastPaintMs = 0;
     quint64 m_paintCount = 0;
