@@ -70,7 +70,7 @@ std::vector<double> dragFrames(VtkViewport* a, VtkViewport* b, int frames, bool 
         const QPointF p = c + QPointF(6.0 * moved, 2.0 * std::sin(moved * 0.3));
         QCoreApplication::postEvent(a, new QMouseEvent(QEvent::MouseMove, p, a->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, Qt::NoModifier));
     };
-    const auto conn = QObject::connect(a, &QOpenGLWidget::frameSwapped, a, [&] {
+    const auto conn = QObject::connect(a, &VtkViewport::frameSwapped, a, [&] {
         swaps.push_back(clock.nsecsElapsed() / 1e6);
         g_vtkMs.push_back(a->lastVtkRenderMs());
         g_paintMs.push_back(a->lastPaintMs());

@@ -3,6 +3,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QDir>
+#include <QScreen>
 #include <QElapsedTimer>
 #include <QTableView>
 #include <QThread>
@@ -50,7 +51,8 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
         m_sourceView->renderNow();
         m_targetView->renderNow();
         const QString p = QDir(dir).filePath(QString("%1-%2.png").arg(++shot, 2, 10, QChar('0')).arg(name));
-        const bool ok = grab().save(p);
+        // The screen's pixels: the views are native child windows, which QWidget::grab() cannot see.
+        const bool ok = screen()->grabWindow(winId()).save(p);
         std::printf("%s %s\n", ok ? "saved" : "FAILED", qPrintable(p));
         return ok;
     };

@@ -1,6 +1,7 @@
 // Rendering: each viewport's framebuffer holds the mesh (not only the background), overlays and heat
 // maps change the picture, wireframe thins it, the decimated stand-in still covers the silhouette.
 #include <QHBoxLayout>
+#include <QScreen>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -105,6 +106,31 @@ private slots:
         QVERIFY2(c.outside < 0.01 * img.width() * img.height(), "nothing drawn outside the mesh's box");
         // The background really is the background: a corner pixel.
         QCOMPARE(img.pixelColor(2, 2).rgb(), v->background().rgb());
+    }
+
+    void meshPixelsReachTheScreen() {
+        // What the X server shows (the native child window's swapped frame), read back from the screen.
+        m_a->setViewDirection(VtkViewport::ViewDirection::Front);
+        m_a->renderNow();
+        QTest::qWait(50);
+        const QPoint origin = m_a->mapTo(&m_host, QPoint(0, 0));
+        const QImage img = m_host.screen()->grabWindow(m_host.winId(), origin.x(), origin.y(), m_a->width(), m_a->height()).toImage();
+        QCOMPARE(img.size(), m_a->size());
+        const QRect r = m_a->projectedBounds();
+        const Coverage c = coverage(img, r, m_a->background());
+        qInfo("on screen: %d of %d pixels in the projected box differ from the background (%.1f%%), %d outside", c.differing, c.area,
+              100 * c.fraction(), c.outside);
+        QVERIFY2(c.fraction() > 0.12, "mesh pixels on the screen in the projected area");
+        QVERIFY2(c.outside < 0.01 * img.width() * img.height(), "nothing drawn outside the mesh's box");
+        QCOMPARE(img.pixelColor(2, 2).rgb(), m_a->background().rgb());
+        // And it is the same picture as the back buffer read: at most 1 % of the pixels differ.
+        const QImage back = m_a->grabFramebuffer().convertToFormat(QImage::Format_RGB32);
+        const QImage front = img.convertToFormat(QImage::Format_RGB32);
+        int differ = 0;
+        for (int y = 0; y < front.height(); ++y)
+            for (int x = 0; x < front.width(); ++x) differ += (front.pixel(x, y) & 0xffffff) != (back.pixel(x, y) & 0xffffff);
+        qInfo("screen vs back buffer: %d pixels differ", differ);
+        QVERIFY(differ < 0.01 * front.width() * front.height());
     }
 
     void wireframeThinsThePicture() {

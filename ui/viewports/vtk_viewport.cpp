@@ -45,6 +45,8 @@
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
+#include <QOpenGLWindow>
+#include <QVBoxLayout>
 #include <QWheelEvent>
 #include <QCoreApplication>
 #include <QElapsedTimer>
@@ -130,12 +132,52 @@ struct VtkViewport::Scene {
     vtkNew<vtkCellPicker> picker;
 };
 
-VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::make_unique<Scene>()) {
-    setUpdateBehavior(QOpenGLWidget::NoPartialUpdate);
+/// The native OpenGL window the view renders into. It paints straight into its own default framebuffer
+/// and swaps only itself; everything else (input, focus, drops) belongs to the VtkViewport widget.
+class VtkViewport::GlWindow : public QOpenGLWindow {
+public:
+    explicit GlWindow(VtkViewport* owner) : QOpenGLWindow(QOpenGLWindow::NoPartialUpdate), m_owner(owner) {
+        // Keyboard focus stays with the widget (so keys and the main window's shortcuts work).
+        setFlag(Qt::WindowDoesNotAcceptFocus);
+    }
+
+protected:
+    void initializeGL() override { m_owner->initializeGL(); }
+    void paintGL() override { m_owner->paintGL(); }
+    void resizeGL(int w, int h) override { m_owner->resizeGL(w, h); }
+    // The window fills the widget at (0, 0): event positions are the widget's own.
+    void mousePressEvent(QMouseEvent* e) override {
+        m_owner->setFocus(Qt::MouseFocusReason);
+        m_owner->mousePressEvent(e);
+    }
+    void mouseReleaseEvent(QMouseEvent* e) override { m_owner->mouseReleaseEvent(e); }
+    void mouseMoveEvent(QMouseEvent* e) override { m_owner->mouseMoveEvent(e); }
+    void mouseDoubleClickEvent(QMouseEvent* e) override { m_owner->mousePressEvent(e); }
+    void wheelEvent(QWheelEvent* e) override { m_owner->wheelEvent(e); }
+    void keyPressEvent(QKeyEvent* e) override { m_owner->keyPressEvent(e); }
+    bool event(QEvent* e) override {
+        if (e->type() == QEvent::Enter) m_owner->enterEvent(static_cast<QEnterEvent*>(e));
+        if (e->type() == QEvent::Leave) m_owner->leaveEvent(e);
+        return QOpenGLWindow::event(e);
+    }
+
+private:
+    VtkViewport* m_owner;
+};
+
+VtkViewport::VtkViewport(QWidget* parent) : QWidget(parent), m_scene(std::make_unique<Scene>()) {
     setMouseTracking(true);
     setFocusPolicy(Qt::StrongFocus);
     setAcceptDrops(true);
     setMinimumSize(200, 150);
+    m_window = new GlWindow(this);
+    QWidget* container = QWidget::createWindowContainer(m_window, this);
+    container->setFocusPolicy(Qt::NoFocus);
+    container->setAcceptDrops(false);  // drops find this widget (the nearest parent that accepts them)
+    auto* lay = new QVBoxLayout(this);
+    lay->setContentsMargins(0, 0, 0, 0);
+    lay->addWidget(container);
+    connect(m_window, &QOpenGLWindow::frameSwapped, this, &VtkViewport::frameSwapped);
     Scene& s = *m_scene;
 
     s.window->SetReadyForRendering(false);  // before Initialize(), which renders
@@ -163,7 +205,7 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
     makeCurrent->SetClientData(this);
     makeCurrent->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
         auto* v = static_cast<VtkViewport*>(self);
-        // The trap: QOpenGLWidget::makeCurrent() would also bind Qt's framebuffer behind VTK's back.
+        // The trap: QOpenGLWindow::makeCurrent() would also bind Qt's framebuffer behind VTK's back.
         if (v->context() && v->m_surface) v->context()->makeCurrent(v->m_surface);
     });
     s.window->AddObserver(vtkCommand::WindowMakeCurrentEvent, makeCurrent);
@@ -180,7 +222,7 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
     frame->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
         auto* v = static_cast<VtkViewport*>(self);
         v->m_needsRender = false;
-        if (!v->m_inPaint) v->update();
+        if (!v->m_inPaint) v->requestFrame();
     });
     s.window->AddObserver(vtkCommand::WindowFrameEvent, frame);
     // Interaction frame time: from the first render of a frame to Qt's swap of the window.
@@ -191,7 +233,7 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
         if (v->m_interactive && !v->m_frameClock.isValid()) v->m_frameClock.start();
     });
     s.window->AddObserver(vtkCommand::StartEvent, renderStart);
-    connect(this, &QOpenGLWidget::frameSwapped, this, [this] {
+    connect(m_window, &QOpenGLWindow::frameSwapped, this, [this] {
         if (!m_frameClock.isValid()) return;
         const double ms = m_frameClock.nsecsElapsed() / 1e6;
         m_frameClock.invalidate();
@@ -270,7 +312,7 @@ VtkViewport::VtkViewport(QWidget* parent) : QOpenGLWidget(parent), m_scene(std::
     connect(&m_fullDetailTimer, &QTimer::timeout, this, [this] {
         if (m_pressed || (m_linked && m_linked->m_pressed)) return;  // still dragging here or in the linked view
         setInteractiveLod(false);
-        update();
+        requestFrame();
     });
 }
 
@@ -284,9 +326,17 @@ VtkViewport::~VtkViewport() {
     doneCurrent();
 }
 
+QOpenGLContext* VtkViewport::context() const { return m_window->context(); }
+
+void VtkViewport::makeCurrent() { m_window->makeCurrent(); }
+
+void VtkViewport::doneCurrent() { m_window->doneCurrent(); }
+
+void VtkViewport::requestFrame() { m_window->update(); }
+
 void VtkViewport::initializeGL() {
     Scene& s = *m_scene;
-    m_surface = context()->surface();
+    m_surface = m_window;
     if (auto* st = s.window->GetState()) {
         st->Reset();
         st->vtkglDepthFunc(GL_LEQUAL);
@@ -328,10 +378,11 @@ void VtkViewport::paintGL() {
         s.window->Render();
         m_lastVtkMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
-    makeCurrent();  // Qt's framebuffer for the blit
+    makeCurrent();  // the window's own framebuffer for the blit
     QOpenGLExtraFunctions* f = context()->extraFunctions();
-    f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
-    const GLenum buf = GL_COLOR_ATTACHMENT0;
+    const GLuint fbo = m_window->defaultFramebufferObject();
+    f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    const GLenum buf = fbo ? GL_COLOR_ATTACHMENT0 : GL_BACK_LEFT;
     f->glDrawBuffers(1, &buf);
     if (f->glIsEnabled(GL_SCISSOR_TEST)) f->glDisable(GL_SCISSOR_TEST);
     int last[2] = {0, 0};
@@ -339,7 +390,7 @@ void VtkViewport::paintGL() {
     const double dpr = devicePixelRatioF();
     const int W = static_cast<int>(width() * dpr), H = static_cast<int>(height() * dpr);
     s.window->BlitDisplayFramebuffer(0, 0, 0, last[0], last[1], 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_LINEAR);
-    // VTK leaves alpha as rendered; Qt composes the widget with it, so make the frame opaque.
+    // VTK leaves alpha as rendered; make the frame opaque (grabs and any compositor use it).
     f->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
     f->glClearColor(0, 0, 0, 1);
     f->glClear(GL_COLOR_BUFFER_BIT);
@@ -352,15 +403,18 @@ void VtkViewport::paintGL() {
 
 void VtkViewport::markNeedsRender() {
     m_needsRender = true;
-    update();
+    requestFrame();
 }
 
 double VtkViewport::renderNow() {
     markNeedsRender();
     const auto t0 = std::chrono::steady_clock::now();
     const quint64 before = m_paintCount;
-    repaint();
-    // repaint() can be deferred (e.g. right after heavy uploads); make sure a frame was really painted.
+    if (m_window->isExposed()) {
+        QEvent paint(QEvent::UpdateRequest);  // QPaintDeviceWindow paints and swaps at once
+        QCoreApplication::sendEvent(m_window, &paint);
+    }
+    // Not exposed yet (just shown): wait for the first frame.
     for (int i = 0; i < 200 && m_paintCount == before && isVisible(); ++i) QCoreApplication::processEvents(QEventLoop::AllEvents, 10);
     if (context()) {
         makeCurrent();
@@ -368,6 +422,16 @@ double VtkViewport::renderNow() {
         doneCurrent();
     }
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+QImage VtkViewport::grabFramebuffer() {
+    if (!context() || !m_window->isExposed()) return {};
+    // Render into the back buffer and read it back before any swap (what the next frame would show).
+    m_needsRender = true;
+    paintGL();
+    QImage img = m_window->grabFramebuffer();
+    requestFrame();  // and show it
+    return img;
 }
 
 // ---- scene content ----------------------------------------------------------------------------
@@ -1050,7 +1114,6 @@ void VtkViewport::mouseMoveEvent(QMouseEvent* e) {
     if (m_pressed) markNeedsRender();  // the style moved the camera; paintGL renders it
     if (m_pressed && m_linked) {
         m_linked->markNeedsRender();
-        m_linked->update();
     }
     if (m_pressed) emit cameraChanged();
 }
@@ -1131,19 +1194,19 @@ void VtkViewport::keyPressEvent(QKeyEvent* e) {
         case Qt::Key_S: setViewDirection(ViewDirection::Side); break;
         case Qt::Key_T: setViewDirection(ViewDirection::Top); break;
         case Qt::Key_W: setWireframe(!m_wireframe); break;
-        default: QOpenGLWidget::keyPressEvent(e); return;
+        default: QWidget::keyPressEvent(e); return;
     }
     e->accept();
 }
 
 void VtkViewport::enterEvent(QEnterEvent* e) {
     m_scene->interactor->InvokeEvent(vtkCommand::EnterEvent, e);
-    QOpenGLWidget::enterEvent(e);
+    QWidget::enterEvent(e);
 }
 
 void VtkViewport::leaveEvent(QEvent* e) {
     m_scene->interactor->InvokeEvent(vtkCommand::LeaveEvent, e);
-    QOpenGLWidget::leaveEvent(e);
+    QWidget::leaveEvent(e);
 }
 
 void VtkViewport::dragEnterEvent(QDragEnterEvent* e) {

@@ -1,10 +1,12 @@
 #pragma once
-// A VTK 9.1 render window hosted in a Qt 6 QOpenGLWidget (see docs/architecture.md, "Viewports").
+// A VTK 9.1 render window hosted in a native Qt 6 OpenGL window inside a widget (see docs/architecture.md,
+// "Viewports").
 // VTK types stay out of this header: the scene lives in a private implementation.
 #include <Eigen/Core>
 #include <QColor>
 #include <QElapsedTimer>
-#include <QOpenGLWidget>
+#include <QImage>
+#include <QWidget>
 #include <QSurface>
 #include <QString>
 #include <QTimer>
@@ -32,11 +34,16 @@ struct ViewportMarker {
     bool selected = false;
 };
 
-/// QOpenGLWidget owning a vtkGenericOpenGLRenderWindow + vtkGenericRenderWindowInteractor.
+/// A widget hosting a native OpenGL child window (QOpenGLWindow in a window container) that owns a
+/// vtkGenericOpenGLRenderWindow + vtkGenericRenderWindowInteractor. Native, because a QOpenGLWidget's
+/// frame is composed by Qt into the whole top-level window before the swap: on software GL that alone
+/// costs more than a decimated orbit frame (docs/performance.md, "Viewport"). The child window takes
+/// no keyboard focus; its mouse events are handled by this widget, so keys, shortcuts, drops and
+/// synthetic test events all go through the widget.
 /// Left drag orbits, middle drag (or Shift+left) pans, right drag / wheel zooms; a click without a drag
 /// picks (nearest candidate, or any vertex with Ctrl). Keys: arrows orbit, Shift+arrows pan, +/- zoom,
 /// R reset, F/S/T front/side/top, W wireframe.
-class VtkViewport : public QOpenGLWidget {
+class VtkViewport : public QWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Side, Top };
@@ -98,8 +105,14 @@ public:
     /// World-space box of the displayed surface projected to a Qt-pixel rectangle.
     QRect projectedBounds();
 
-    /// Renders a frame now (synchronously) and returns the VTK render time in ms.
+    /// Renders and shows a frame now (synchronously); returns its time in ms.
     double renderNow();
+    /// The picture as rendered into the window's back buffer (renders a frame first, without showing it).
+    QImage grabFramebuffer();
+    /// The native window's GL context (null before it was first shown) and making it current.
+    QOpenGLContext* context() const;
+    void makeCurrent();
+    void doneCurrent();
     /// Most stand-in levels a big mesh gets (finest 12k triangles, then about 2.5× fewer each).
     static constexpr int kMaxLodLevels = 4;
     /// Use the decimated stand-in (true) or full detail (false); normally driven by interaction.
@@ -135,11 +148,10 @@ signals:
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
+    /// A frame of this view reached the screen (the native window swapped its buffers).
+    void frameSwapped();
 
 protected:
-    void initializeGL() override;
-    void paintGL() override;
-    void resizeGL(int w, int h) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseReleaseEvent(QMouseEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
@@ -152,6 +164,12 @@ protected:
 
 private:
     struct Scene;
+    class GlWindow;
+    friend class GlWindow;
+    void initializeGL();
+    void paintGL();
+    void resizeGL(int w, int h);
+    void requestFrame();
     void markNeedsRender();
     void forwardMouse(QMouseEvent* e, unsigned long vtkEvent);
     void rebuildColors();
@@ -164,6 +182,7 @@ private:
     double meshScale() const;
 
     std::unique_ptr<Scene> m_scene;
+    GlWindow* m_window = nullptr;  // owned by its container, a child of this widget
     QSurface* m_surface = nullptr;
     bool m_inPaint = false;
     bool m_needsRender = true;
