@@ -12,7 +12,7 @@ cmake --build "$build" --target rigtransfer
 # A private settings folder, so the user's saved window layout does not change the pictures.
 export XDG_CONFIG_HOME="$(mktemp -d)"
 export XDG_DATA_HOME="$XDG_CONFIG_HOME"
-xvfb-run -a -s "-screen 0 1600x1000x24" "$build/rigtransfer" --screenshot-tour "$out" \
+xvfb-run -a -s "-screen 0 1920x1080x24" "$build/rigtransfer" --screenshot-tour "$out" \
   "$here/resources/samples/m_naked.gltf" "$here/resources/samples/f_dress.obj" \
   "$here/tests/data/markers/m_naked_to_f_dress.json"
 rm -rf "$XDG_CONFIG_HOME"

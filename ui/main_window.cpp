@@ -25,6 +25,7 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QScrollArea>
 #include <QStackedWidget>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -291,7 +292,10 @@ QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLab
     auto* bar = new QHBoxLayout;
     *label = new QLabel(title);
     (*label)->setStyleSheet("font-weight: bold");
-    bar->addWidget(*label, 1);
+    // On its own row, and a long file name is cut, not a reason for a wider window.
+    (*label)->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+    v->addWidget(*label);
+    bar->addStretch(1);
     auto button = [&](const QString& text, const QString& tip, auto fn) {
         auto* b = new QToolButton;
         b->setText(text);
@@ -360,7 +364,12 @@ void MainWindow::buildUi() {
     m_pages = new QStackedWidget;
     for (int i = 0; i < kStepCount; ++i) m_pages->addWidget(buildStepPage(i));
     auto* bottom = new QHBoxLayout;
-    bottom->addWidget(m_pages, 1);
+    // The step pages scroll rather than widen the window (it must fit a 1440-pixel screen with its docks).
+    auto* pageScroll = new QScrollArea;
+    pageScroll->setWidget(m_pages);
+    pageScroll->setWidgetResizable(true);
+    pageScroll->setFrameShape(QFrame::NoFrame);
+    bottom->addWidget(pageScroll, 1);
     auto* nav = new QVBoxLayout;
     m_back = new QPushButton(tr("‹ Back"));
     m_back->setShortcut(QKeySequence("Alt+Left"));
@@ -381,7 +390,7 @@ void MainWindow::buildUi() {
     bottom->addLayout(nav);
     auto* bottomW = new QWidget;
     bottomW->setLayout(bottom);
-    bottomW->setMaximumHeight(190);
+    bottomW->setMaximumHeight(215);
     col->addWidget(bottomW);
     setCentralWidget(central);
 
@@ -394,8 +403,8 @@ void MainWindow::buildUi() {
     };
     m_sourcePanel = new CharacterPanel(tr("source"));
     m_targetPanel = new CharacterPanel(tr("target"));
-    m_sourcePanel->setMinimumWidth(270);
-    m_targetPanel->setMinimumWidth(270);
+    m_sourcePanel->setMinimumWidth(230);
+    m_targetPanel->setMinimumWidth(230);
     auto* ds = dock(tr("Source"), "sourceDock", m_sourcePanel, Qt::LeftDockWidgetArea);
     auto* dt = dock(tr("Target"), "targetDock", m_targetPanel, Qt::LeftDockWidgetArea);
     tabifyDockWidget(ds, dt);
@@ -636,16 +645,21 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_speed, &QComboBox::currentIndexChanged, this, [this](int i) { m_speedFactor = std::pow(2.0, i - 2); });
             m_heatJoint = new QComboBox;
             connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { setHeatJoint(i - 1); });
+            m_heatJoint->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+            m_heatJoint->setMinimumContentsLength(14);
             auto* row = new QHBoxLayout;
             row->addWidget(new QLabel(tr("clip")));
             row->addWidget(m_clip);
             row->addWidget(m_play);
             row->addWidget(m_scrub, 1);
-            row->addWidget(new QLabel(tr("speed")));
-            row->addWidget(m_speed);
-            row->addWidget(new QLabel(tr("weights of joint")));
-            row->addWidget(m_heatJoint);
             form->addRow(row);
+            auto* row2 = new QHBoxLayout;
+            row2->addWidget(new QLabel(tr("speed")));
+            row2->addWidget(m_speed);
+            row2->addWidget(new QLabel(tr("weights of joint")));
+            row2->addWidget(m_heatJoint);
+            row2->addStretch(1);
+            form->addRow(row2);
             break;
         }
         case 6: {
@@ -973,6 +987,11 @@ void MainWindow::goToStep(int step) {
     step = std::clamp(step, 0, kStepCount - 1);
     m_step = step;
     m_pages->setCurrentIndex(step);
+    // Only the shown page counts for the page area's size (a stack sizes itself to its largest page).
+    for (int i = 0; i < m_pages->count(); ++i)
+        m_pages->widget(i)->setSizePolicy(i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored,
+                                          i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored);
+    m_pages->adjustSize();
     refreshStepBar();
 }
 

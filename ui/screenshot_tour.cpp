@@ -42,7 +42,7 @@ bool waitForWorker(StageWorker* w, int timeoutMs) {
 
 bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, const QString& target, const QString& markers) {
     QDir().mkpath(dir);
-    resize(1500, 950);
+    resize(1700, 1000);
     resetLayout();
     settle(500);
     int shot = 0;

@@ -53,6 +53,15 @@ private slots:
         QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
     }
 
+    void windowFitsACommonScreen() {
+        // With both dock columns and the wizard page shown, the window still fits a 1440×900 screen (it was
+        // 2045 pixels wide when the page area sized itself to the widest of all pages).
+        const QSize min = m_win->minimumSizeHint();
+        qInfo("minimum size %d × %d", min.width(), min.height());
+        QVERIFY(min.width() <= 1440);
+        QVERIFY(min.height() <= 900);
+    }
+
     void nextIsBlockedBeforeLoading() {
         QCOMPARE(m_win->currentStep(), 0);
         QVERIFY(m_win->nextBlockedReason().contains("source"));
