@@ -133,6 +133,46 @@ private slots:
         QVERIFY(differ < 0.01 * front.width() * front.height());
     }
 
+    void nativeWindowInputReachesTheView() {
+        // Real mouse input lands on the native child window; it must pick, orbit and give the widget focus.
+        m_a->setViewDirection(VtkViewport::ViewDirection::Front);
+        m_a->renderNow();
+        QWindow* w = m_a->nativeWindow();
+        QVERIFY(w && w->isExposed());
+        QCOMPARE(w->size(), m_a->size());
+        // The vertex nearest to the view centre, as a candidate: a click on its pixel picks it.
+        const Eigen::MatrixX3d& V = surfaceOf(loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf")).weldedV;
+        const QPoint centre(m_a->width() / 2, m_a->height() / 2);
+        int best = -1;
+        double bestD = 1e9;
+        for (Eigen::Index i = 0; i < V.rows(); ++i) {
+            const QPoint p = m_a->pixelOf(V.row(i).transpose());
+            const double d = (p - centre).manhattanLength();
+            if (d < bestD && m_a->pickAt(p, true) == i) bestD = d, best = static_cast<int>(i);
+        }
+        QVERIFY(best >= 0);
+        m_a->setCandidates({best});
+        m_a->renderNow();
+        QSignalSpy picked(m_a, &VtkViewport::vertexPicked);
+        m_host.activateWindow();
+        QTest::mouseClick(w, Qt::LeftButton, Qt::NoModifier, m_a->pixelOf(V.row(best).transpose()));
+        QTRY_COMPARE(picked.count(), 1);
+        QCOMPARE(picked.at(0).at(0).toInt(), best);
+        QVERIFY(m_a->hasFocus() || !m_host.isActiveWindow());
+        // A drag on the native window orbits the camera: the vertex moves on screen.
+        const QPoint before = m_a->pixelOf(V.row(best).transpose());
+        QSignalSpy moved(m_a, &VtkViewport::cameraChanged);
+        QTest::mousePress(w, Qt::LeftButton, Qt::NoModifier, centre);
+        for (int i = 1; i <= 10; ++i) QTest::mouseMove(w, centre + QPoint(8 * i, 0));
+        QTest::mouseRelease(w, Qt::LeftButton, Qt::NoModifier, centre + QPoint(80, 0));
+        QVERIFY(moved.count() > 0);
+        m_a->setInteractiveLod(false);  // full detail now, not after the quarter-second timer
+        m_a->renderNow();
+        QVERIFY((m_a->pixelOf(V.row(best).transpose()) - before).manhattanLength() > 5);
+        m_a->setCandidates({});
+        m_a->setViewDirection(VtkViewport::ViewDirection::Front);
+    }
+
     void wireframeThinsThePicture() {
         m_a->setViewDirection(VtkViewport::ViewDirection::Front);
         m_a->renderNow();

@@ -332,6 +332,8 @@ void VtkViewport::makeCurrent() { m_window->makeCurrent(); }
 
 void VtkViewport::doneCurrent() { m_window->doneCurrent(); }
 
+QWindow* VtkViewport::nativeWindow() const { return m_window; }
+
 void VtkViewport::requestFrame() { m_window->update(); }
 
 void VtkViewport::initializeGL() {

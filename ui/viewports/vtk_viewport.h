@@ -113,6 +113,8 @@ public:
     QOpenGLContext* context() const;
     void makeCurrent();
     void doneCurrent();
+    /// The native window the view renders into (it forwards its mouse input to this widget).
+    QWindow* nativeWindow() const;
     /// Most stand-in levels a big mesh gets (finest 12k triangles, then about 2.5× fewer each).
     static constexpr int kMaxLodLevels = 4;
     /// Use the decimated stand-in (true) or full detail (false); normally driven by interaction.
