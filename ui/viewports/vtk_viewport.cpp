@@ -152,7 +152,8 @@ protected:
     }
     void mouseReleaseEvent(QMouseEvent* e) override { m_owner->mouseReleaseEvent(e); }
     void mouseMoveEvent(QMouseEvent* e) override { m_owner->mouseMoveEvent(e); }
-    void mouseDoubleClickEvent(QMouseEvent* e) override { m_owner->mousePressEvent(e); }
+    // A plain QWindow gets the second click of a double click as a press too: nothing more to do.
+    void mouseDoubleClickEvent(QMouseEvent* e) override { e->accept(); }
     void wheelEvent(QWheelEvent* e) override { m_owner->wheelEvent(e); }
     void keyPressEvent(QKeyEvent* e) override { m_owner->keyPressEvent(e); }
     bool event(QEvent* e) override {
