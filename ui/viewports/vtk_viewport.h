@@ -200,7 +200,7 @@ private:
     int m_skipFrames = 0;
     double m_lastVtkMs = 0;
     int m_stillMultiSamples = 8;       // anti-aliasing of still frames (none while interacting)
-    double m_renderScale = 1.0;  // VTK renders at this fraction of the widget's pixels (0.5 while interacting on big meshes)
+    double m_renderScale = 1.0;  // VTK renders at this fraction of the widget's pixels (0.4 while the camera moves)
     double m_lastPaintMs = 0;
     quint64 m_paintCount = 0;
     bool m_wireframe = false;
