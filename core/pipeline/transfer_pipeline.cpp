@@ -72,7 +72,11 @@ TransferResult transferRig(const Character& source, const Character& target, con
     if (!params.baseline && params.closestPointWhereTrusted) {
         // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
         // exact matches (no tangential sliding, no marker-placement bias); elsewhere the fitted map stays.
-        const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment);
+        Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment);
+        if (params.tightAlignment.rounds > 0) {
+            const Eigen::Matrix4d tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment);
+            if (surfaceOverlap(src.mesh, dst.mesh, tight, params.tightOverlapTolerance) >= params.tightMinOverlap) refined = tight;
+        }
         const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, refined);
         SkinTransferParams strict = params.skin;
         strict.maxDistance *= params.closestPointTrust;

@@ -5,6 +5,7 @@
 #include "core/correspondence/correspondence.h"
 #include "core/mesh/character.h"
 #include "core/progress.h"
+#include "core/rig/closest_point.h"
 #include "core/rig/skeleton_transfer.h"
 #include "core/rig/skin_transfer.h"
 
@@ -24,6 +25,13 @@ struct TransferParams {
     /// use them instead of the fitted matches (not in the baseline).
     bool closestPointWhereTrusted = true;
     double closestPointTrust = 0.5;  ///< ... with the skin's distance and angle thresholds scaled by this
+    /// Then a second, trimmed point-to-plane refinement (both directions, kept distance 2 % halving to 0.1 %)
+    /// replaces it when afterwards at least `tightMinOverlap` of both surfaces lie within
+    /// `tightOverlapTolerance` (× diagonal) of each other. Off by default (`tightAlignment.rounds = 0`):
+    /// measured in docs/quality.md (better weights and joints where bodies coincide, worse deformation).
+    AlignmentRefinement tightAlignment{0, 0.02, 0.001, 0.5, 45.0, true, true, 0.1};
+    double tightOverlapTolerance = 0.0025;
+    double tightMinOverlap = 0.35;
     SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.

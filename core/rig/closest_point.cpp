@@ -20,35 +20,105 @@ ClosestPointTree treeOver(const TriMesh& mesh) {
 }  // namespace
 
 Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
-                                int rounds, double keepDistance) {
+                                const AlignmentRefinement& params) {
     Eigen::Matrix4d T = alignment;
     const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
     const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
-    for (int round = 0; round < rounds; ++round) {
+    const ClosestPointTree onTarget = treeOver(target);
+    const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+    // The kept distance shrinks each round (trimmed ICP): loose clothing near the body pulls the fit
+    // outwards at first, then drops out once the shapes agree where they really coincide.
+    double keep = params.keepDistance;
+    for (int round = 0; round < params.rounds; ++round) {
         TriMesh moved = source;
         const Eigen::Matrix3d A = T.block<3, 3>(0, 0);
         for (int v = 0; v < source.vertexCount(); ++v)
             moved.V.row(v) = (A * source.V.row(v).transpose() + T.block<3, 1>(0, 3)).transpose();
         const ClosestPointTree onSource = treeOver(moved);
-        std::vector<Eigen::Vector3d> from, to;
+        std::vector<Eigen::Vector3d> from, to, normal;  // from: on the moved source; normal: of the target
+        // Target vertices on the moved source ...
         for (int t = 0; t < target.vertexCount(); ++t) {
             const ClosestPointTree::Hit hit = onSource.closest(target.V.row(t).transpose());
             const SurfacePoint& sp = hit.point;
-            if (std::sqrt(hit.squaredDistance) > keepDistance * diag) continue;
+            if (std::sqrt(hit.squaredDistance) > keep * diag) continue;
             Eigen::Vector3d n = Eigen::Vector3d::Zero();
             for (int k = 0; k < 3; ++k) n += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
-            if (n.norm() <= 0 || (A * n).normalized().dot(Nt.row(t).transpose()) < std::cos(M_PI / 4)) continue;
-            from.push_back(evaluate(source, sp));
+            if (n.norm() <= 0 || (A * n).normalized().dot(Nt.row(t).transpose()) < cosMax) continue;
+            from.push_back(evaluate(moved, sp));
             to.push_back(target.V.row(t).transpose());
+            normal.push_back(Nt.row(t).transpose());
+        }
+        // ... and source vertices on the target (both shapes sampled evenly).
+        if (params.bothDirections) {
+            for (int v = 0; v < source.vertexCount(); ++v) {
+                const ClosestPointTree::Hit hit = onTarget.closest(moved.V.row(v).transpose());
+                if (std::sqrt(hit.squaredDistance) > keep * diag) continue;
+                Eigen::Vector3d n = Eigen::Vector3d::Zero();
+                for (int k = 0; k < 3; ++k) n += hit.point.bary[k] * Nt.row(target.F(hit.point.face, k)).transpose();
+                if (n.norm() <= 0 || (A * Ns.row(v).transpose()).normalized().dot(n.normalized()) < cosMax) continue;
+                from.push_back(moved.V.row(v).transpose());
+                to.push_back(evaluate(target, hit.point));
+                normal.push_back(n.normalized());
+            }
         }
         if (from.size() < 10) break;
-        Eigen::Matrix3Xd F(3, from.size()), G(3, to.size());
-        for (size_t i = 0; i < from.size(); ++i) F.col(i) = from[i], G.col(i) = to[i];
-        const Eigen::Matrix4d next = Eigen::umeyama(F, G, true);
-        if (!next.allFinite()) break;
-        T = next;
+        Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
+        if (params.pointToPlane) {
+            // Linearised point-to-plane similarity about the centroid c: m' = c + (1 + σ)(m - c) + ω × (m - c) + δ,
+            // with a small point-to-point share that keeps the tangential directions determined.
+            Eigen::Vector3d c = Eigen::Vector3d::Zero();
+            for (const auto& m : from) c += m;
+            c /= static_cast<double>(from.size());
+            Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
+            Eigen::Matrix<double, 7, 1> g = Eigen::Matrix<double, 7, 1>::Zero();
+            const double mu = params.pointWeight;
+            for (size_t i = 0; i < from.size(); ++i) {
+                const Eigen::Vector3d d = from[i] - c, e = from[i] - to[i], n = normal[i];
+                Eigen::Matrix<double, 7, 1> a;
+                a << d.cross(n), n.dot(d), n;
+                H += a * a.transpose();
+                g += a * n.dot(e);
+                if (mu > 0) {
+                    // Point-to-point rows: J = [-[d]x, d, I] (3×7).
+                    Eigen::Matrix<double, 3, 7> J;
+                    J << 0, d.z(), -d.y(), d.x(), 1, 0, 0,
+                        -d.z(), 0, d.x(), d.y(), 0, 1, 0,
+                        d.y(), -d.x(), 0, d.z(), 0, 0, 1;
+                    H += mu * J.transpose() * J;
+                    g += mu * J.transpose() * e;
+                }
+            }
+            const Eigen::Matrix<double, 7, 1> x = H.ldlt().solve(-g);
+            if (!x.allFinite()) break;
+            const Eigen::Vector3d w = x.head<3>();
+            const Eigen::Matrix3d R = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+                                                   : Eigen::Matrix3d::Identity();
+            step.block<3, 3>(0, 0) = (1 + x[3]) * R;
+            step.block<3, 1>(0, 3) = c + x.tail<3>() - step.block<3, 3>(0, 0) * c;
+            T = step * T;
+        } else {
+            Eigen::Matrix3Xd F(3, from.size()), G(3, to.size());
+            for (size_t i = 0; i < from.size(); ++i) F.col(i) = from[i], G.col(i) = to[i];
+            step = Eigen::umeyama(F, G, true);
+            if (!step.allFinite()) break;
+            T = step * T;
+        }
+        if (params.minKeepDistance > 0) keep = std::max(params.shrink * keep, params.minKeepDistance);
     }
     return T;
+}
+
+double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment, double tolerance) {
+    TriMesh moved = source;
+    const Eigen::Matrix3d A = alignment.block<3, 3>(0, 0);
+    for (int v = 0; v < source.vertexCount(); ++v)
+        moved.V.row(v) = (A * source.V.row(v).transpose() + alignment.block<3, 1>(0, 3)).transpose();
+    const double tol = tolerance * std::max(boundingBoxDiagonal(target.V), 1e-12);
+    const ClosestPointTree onSource = treeOver(moved), onTarget = treeOver(target);
+    int a = 0, b = 0;
+    for (int t = 0; t < target.vertexCount(); ++t) a += onSource.closest(target.V.row(t).transpose()).squaredDistance <= tol * tol;
+    for (int v = 0; v < moved.vertexCount(); ++v) b += onTarget.closest(moved.V.row(v).transpose()).squaredDistance <= tol * tol;
+    return 0.5 * (a / std::max(1.0, double(target.vertexCount())) + b / std::max(1.0, double(moved.vertexCount())));
 }
 
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers) {

@@ -15,10 +15,27 @@ CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const Tri
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target,
                                                 const Eigen::Matrix4d& alignment);
 
+/// How refineAlignment pairs and fits.
+struct AlignmentRefinement {
+    int rounds = 5;
+    double keepDistance = 0.02;    ///< pairs closer than this (× target diagonal) are kept in the first round
+    double minKeepDistance = 0;    ///< > 0: trimmed ICP, the kept distance shrinks by `shrink` per round down to this
+    double shrink = 0.5;
+    double maxNormalAngle = 45.0;  ///< degrees; pairs whose normals disagree more are dropped
+    bool bothDirections = false;   ///< also pair every source vertex with its closest point on the target
+    bool pointToPlane = false;     ///< point-to-plane steps (plus `pointWeight` × point-to-point), else Umeyama
+    double pointWeight = 0.1;
+};
+
 /// Iterative closest point refinement of a source→target similarity: each round pairs every target vertex
-/// with its closest point on the moved source, keeps pairs closer than `keepDistance` × target diagonal with
-/// agreeing normals (< 45°), and refits the similarity (Umeyama) to them. Returns the refined alignment.
+/// with its closest point on the moved source (and, optionally, every source vertex with the target), keeps
+/// pairs closer than the kept distance with agreeing normals, and refits the similarity. Returns the refined
+/// alignment.
 Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
-                                int rounds = 5, double keepDistance = 0.02);
+                                const AlignmentRefinement& params = {});
+
+/// Fraction of both surfaces (mean of: target vertices near the moved source, moved source vertices near the
+/// target) within `tolerance` × target diagonal of the other under `alignment`.
+double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment, double tolerance);
 
 }  // namespace rt

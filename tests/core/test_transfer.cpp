@@ -82,6 +82,7 @@ private slots:
     void samplesScoreAndBeatBaseline();
     void generatedTargetsScore_data();
     void generatedTargetsScore();
+    void trimmedAlignmentFindsCoincidentBodies();
     void everyClipPlays();
     void exportReimportGivesSameResult_data();
     void exportReimportGivesSameResult();
@@ -294,9 +295,9 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
-    QVERIFY(s.method.deformMean <= 0.65);
+    QVERIFY(s.method.deformMean <= 0.56);
     QVERIFY(s.method.deformMax <= 15.0);
-    QVERIFY(s.method.weightL1 <= 0.35);
+    QVERIFY(s.method.weightL1 <= 0.29);
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
     QVERIFY(s.method.deformMax < 0.5 * s.baseline.deformMax);
@@ -338,6 +339,40 @@ void TestTransfer::generatedTargetsScore() {
     QVERIFY(s.method.jointMean <= maxJoint);
     QVERIFY(s.method.deformMean < s.baseline.deformMean);
     QVERIFY(s.method.deformMax < s.baseline.deformMax);
+}
+
+void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
+    // m_robe shares most of m_naked's body vertices exactly (same frame): the right similarity is the identity.
+    // The trimmed point-to-plane refinement finds it from the biased marker similarity (scale 1.014, 0.9°).
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_robe.obj");
+    const Character ref = loadCharacter(kSamples + "/m_robe.gltf");
+    const TriMesh s = weldSurface(src).mesh, t = weldSurface(dst).mesh;
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", s, t);
+    const Eigen::Matrix4d start = markerSimilarity(s, t, markers);
+    AlignmentRefinement tight;
+    tight.rounds = 20;
+    tight.minKeepDistance = 0.001;
+    tight.bothDirections = true;
+    tight.pointToPlane = true;
+    const Eigen::Matrix4d A = refineAlignment(s, t, start, tight);
+    const double scale = std::cbrt(A.block<3, 3>(0, 0).determinant());
+    const double angle = Eigen::AngleAxisd(Eigen::Matrix3d(A.block<3, 3>(0, 0) / scale)).angle() * 180 / M_PI;
+    const double diag = boundingBoxDiagonal(t.V);
+    qInfo("trimmed ICP: scale %.5f, rotation %.4f deg, translation %.5f diag", scale, angle, A.col(3).head<3>().norm() / diag);
+    QVERIFY(std::abs(scale - 1) < 1e-3);
+    QVERIFY(angle < 0.05);
+    const double offset = A.block<3, 1>(0, 3).norm();
+    QVERIFY(offset < 1e-3 * diag);
+    const double before = surfaceOverlap(s, t, start, 0.0025), after = surfaceOverlap(s, t, A, 0.0025);
+    QVERIFY(after > before + 0.1);
+    // In the pipeline (opt-in): the coincident body then copies the source's weights exactly.
+    TransferParams p;
+    p.tightAlignment.rounds = 20;
+    const RigEvaluation e = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    qInfo("m_robe with the trimmed alignment: joint %.3f%%, weight L1 %.4f, deform %.3f%%", e.jointMean, e.weightL1, e.deformMean);
+    QVERIFY(e.weightL1 <= 0.215);
+    QVERIFY(e.jointMean <= 0.33);
 }
 
 void TestTransfer::everyClipPlays() {
