@@ -224,20 +224,33 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = X.row(i);
         progress.update(0.8, "inpainting");
 
-        if (params.smoothingIterations > 0) {
-            const auto adj = vertexAdjacency(target);
-            Eigen::MatrixXd next = Wd;
-            for (int it = 0; it < params.smoothingIterations; ++it) {
-                for (int t : unknown) {
-                    if (adj[t].empty()) continue;
-                    Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
-                    for (int u : adj[t]) avg += Wd.row(u);
-                    avg /= static_cast<double>(adj[t].size());
-                    next.row(t) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
-                }
-                for (int t : unknown) Wd.row(t) = next.row(t);
+        // Averaging passes, then a sharpening of the inpainted weights (w^p, renormalised) for vertices far
+        // from the source surface: loose clothing follows its dominant bone more than the smooth blend of
+        // the inpainting suggests.
+        const auto adj = vertexAdjacency(target);
+        const double power = params.sharpenPower, d0 = params.sharpenDistance;
+        Eigen::MatrixXd next = Wd;
+        for (int it = 0; it < params.smoothingIterations; ++it) {
+            for (int t : unknown) {
+                if (adj[t].empty()) continue;
+                Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
+                for (int u : adj[t]) avg += Wd.row(u);
+                avg /= static_cast<double>(adj[t].size());
+                next.row(t) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
             }
+            for (int t : unknown) Wd.row(t) = next.row(t);
         }
+        if (power != 1.0)
+            for (int t : unknown) {
+                const double d = t < static_cast<int>(corr.targetResidual.size()) ? corr.targetResidual[t] : 0.0;
+                const double g = 1 + (power - 1) * (d0 > 0 ? std::clamp(d / d0 - 1, 0.0, 1.0) : 1.0);
+                double sum = 0;
+                for (int c = 0; c < nj; ++c) {
+                    Wd(t, c) = std::pow(std::max(0.0, Wd(t, c)), g);
+                    sum += Wd(t, c);
+                }
+                if (sum > 0) Wd.row(t) /= sum;
+            }
     }
 
     Skin skin;

@@ -16,8 +16,14 @@ struct SkinTransferParams {
     /// its Laplacian degree, scaled by the normal agreement max(0, cos)^2 of the match (0: pure inpainting).
     double matchPull = 1.0;
     bool cotangent = true;          ///< cotangent Laplacian (clamped non-negative) or uniform (graph) Laplacian
-    int smoothingIterations = 1;    ///< averaging passes over the inpainted vertices afterwards (0 = none)
+    int smoothingIterations = 16;   ///< averaging passes over the inpainted vertices afterwards (0 = none)
     double smoothingStrength = 0.5; ///< blend factor of one averaging pass
+    /// After the averaging, inpainted weights are raised to this power and renormalised (1 = off; loose
+    /// clothing follows one bone more than a smooth blend) ...
+    double sharpenPower = 2.5;
+    /// ... fully where the match is at least 2 × this far from the source (× diagonal), not at all closer
+    /// than this, linearly between (0: everywhere)
+    double sharpenDistance = 0.0025;
     int maxInfluences = 4;          ///< kept per vertex (1..8), renormalised
 };
 
@@ -46,7 +52,7 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 /// weights, the rest are inpainted (minimal Laplacian energy with the trusted vertices as Dirichlet
 /// constraints, plus a soft pull towards the untrusted match weighted by its normal agreement, per joint,
 /// one sparse Cholesky factorisation); components no trusted match reaches copy
-/// their (untrusted) matches. Then optional smoothing, normalisation and the influence limit.
+/// their (untrusted) matches. Then optional smoothing and sharpening, normalisation and the influence limit.
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
                                 const SkinTransferParams& params = {}, const Progress& progress = {});

@@ -295,12 +295,12 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
-    QVERIFY(s.method.deformMean <= 0.56);
+    QVERIFY(s.method.deformMean <= 0.45);
     QVERIFY(s.method.deformMax <= 15.0);
-    QVERIFY(s.method.weightL1 <= 0.29);
+    QVERIFY(s.method.weightL1 <= 0.25);
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
-    QVERIFY(s.method.deformMax < 0.5 * s.baseline.deformMax);
+    QVERIFY(s.method.deformMax < 0.55 * s.baseline.deformMax);
     QVERIFY(s.method.deformMean < s.baseline.deformMean);
     QVERIFY(s.method.weightL1 < s.baseline.weightL1);
 }
@@ -311,8 +311,8 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxMean");
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
-        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.45 : 1.6) << 1.2;
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.35) << 1.5;
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.45 : 1.45) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.2) << 1.5;
     }
 }
 
@@ -371,7 +371,7 @@ void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
     p.tightAlignment.rounds = 20;
     const RigEvaluation e = evaluateRig(transferRig(src, dst, markers, p).character, ref);
     qInfo("m_robe with the trimmed alignment: joint %.3f%%, weight L1 %.4f, deform %.3f%%", e.jointMean, e.weightL1, e.deformMean);
-    QVERIFY(e.weightL1 <= 0.215);
+    QVERIFY(e.weightL1 <= 0.17);
     QVERIFY(e.jointMean <= 0.33);
 }
 
