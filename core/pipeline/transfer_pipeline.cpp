@@ -69,32 +69,48 @@ TransferResult transferRig(const Character& source, const Character& target, con
     if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
     else out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
-    if (!params.baseline && params.closestPointWhereTrusted) {
-        // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
-        // exact matches (no tangential sliding, no marker-placement bias); elsewhere the fitted map stays.
-        Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment);
-        if (params.tightAlignment.rounds > 0) {
-            const Eigen::Matrix4d tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment);
-            if (surfaceOverlap(src.mesh, dst.mesh, tight, params.tightOverlapTolerance) >= params.tightMinOverlap) refined = tight;
-        }
-        const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, refined);
+    // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
+    // exact matches (no tangential sliding, no marker-placement bias); elsewhere the fitted map stays.
+    ClosestPointTree targetTree;
+    const auto closestWhereTrusted = [&](const CorrespondenceResult& fitted, const Eigen::Matrix4d& alignment) {
+        CorrespondenceResult c = fitted;
+        const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, alignment, &targetTree);
         SkinTransferParams strict = params.skin;
         strict.maxDistance *= params.closestPointTrust;
         strict.maxNormalAngle *= params.closestPointTrust;
         const std::vector<double> cpTrust = matchReliability(src.mesh, dst.mesh, cp, strict);
-        int replaced = 0;
         if (!closest) {
             for (int t = 0; t < dst.mesh.vertexCount(); ++t)
                 if (cpTrust[t] > 0) {
-                    out.correspondence.targetToSource[t] = cp.targetToSource[t];
-                    out.correspondence.targetResidual[t] = cp.targetResidual[t];
-                    ++replaced;
+                    c.targetToSource[t] = cp.targetToSource[t];
+                    c.targetResidual[t] = cp.targetResidual[t];
                 }
         } else {
-            out.correspondence = cp;
+            c = cp;
         }
-        out.correspondence.alignment = refined;
-        (void)replaced;
+        c.alignment = alignment;
+        return c;
+    };
+    // The skeleton's correspondence (the tight alignment, when taken, serves the weights only: see docs/quality.md).
+    CorrespondenceResult skeletonCorr;
+    bool separateSkeletonCorr = false;
+    if (!params.baseline && params.closestPointWhereTrusted) {
+        targetTree.build(dst.mesh);
+        if (targetTree.isEmpty()) throw InputError(dstName, "the target has no non-degenerate triangle");
+        const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment, {}, &targetTree);
+        Eigen::Matrix4d skinAlignment = refined;
+        if (params.tightAlignment.rounds > 0) {
+            const Eigen::Matrix4d tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment, &targetTree);
+            const int samples = params.tightAlignment.maxTargetSamples;
+            const double before = surfaceOverlap(src.mesh, dst.mesh, refined, params.tightOverlapTolerance, samples, &targetTree);
+            const double after = surfaceOverlap(src.mesh, dst.mesh, tight, params.tightOverlapTolerance, samples, &targetTree);
+            if (after >= params.tightMinOverlap && after - before >= params.tightMinOverlapGain) skinAlignment = tight;
+        }
+        if (skinAlignment != refined && params.tightForSkinOnly) {
+            skeletonCorr = closestWhereTrusted(out.correspondence, refined);
+            separateSkeletonCorr = true;
+        }
+        out.correspondence = closestWhereTrusted(out.correspondence, skinAlignment);
     }
     clock.done("correspondence");
 
@@ -103,10 +119,13 @@ TransferResult transferRig(const Character& source, const Character& target, con
     if (params.baseline) skinParams.inpaint = false;
     out.reliability = skinParams.inpaint ? matchReliability(src.mesh, dst.mesh, out.correspondence, skinParams)
                                          : std::vector<double>(dst.mesh.vertexCount(), 1.0);
+    const CorrespondenceResult& skCorr = separateSkeletonCorr ? skeletonCorr : out.correspondence;
+    const std::vector<double> skReliability =
+        separateSkeletonCorr ? matchReliability(src.mesh, dst.mesh, skeletonCorr, skinParams) : out.reliability;
 
     progress.update(0.7, "skeleton");
-    const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, out.correspondence,
-                                                       out.reliability, params.skeleton);
+    const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr,
+                                                       skReliability, params.skeleton);
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
     out.legLengthRatio = sk.legLengthRatio;
     out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));

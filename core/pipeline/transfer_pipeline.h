@@ -25,13 +25,15 @@ struct TransferParams {
     /// use them instead of the fitted matches (not in the baseline).
     bool closestPointWhereTrusted = true;
     double closestPointTrust = 0.5;  ///< ... with the skin's distance and angle thresholds scaled by this
-    /// Then a second, trimmed point-to-plane refinement (both directions, kept distance 2 % halving to 0.1 %)
-    /// replaces it when afterwards at least `tightMinOverlap` of both surfaces lie within
-    /// `tightOverlapTolerance` (× diagonal) of each other. Off by default (`tightAlignment.rounds = 0`):
-    /// measured in docs/quality.md (better weights and joints where bodies coincide, worse deformation).
-    AlignmentRefinement tightAlignment{0, 0.02, 0.001, 0.5, 45.0, true, true, 0.1};
+    /// Then a second, trimmed point-to-plane refinement (both directions, kept distance 2 % halving to 0.1 %);
+    /// its closest points serve the weights when afterwards at least `tightMinOverlap` of both surfaces lie
+    /// within `tightOverlapTolerance` (× diagonal) of each other and that fraction grew by `tightMinOverlapGain`
+    /// (bodies that coincide exactly, which the first refinement missed; measured in docs/quality.md).
+    AlignmentRefinement tightAlignment{20, 0.02, 0.001, 0.5, 45.0, true, true, 0.1, 4000};
     double tightOverlapTolerance = 0.0025;
     double tightMinOverlap = 0.35;
+    double tightMinOverlapGain = 0.15;
+    bool tightForSkinOnly = true;     ///< the skeleton keeps the first refinement's matches
     SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.

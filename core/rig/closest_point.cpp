@@ -20,15 +20,19 @@ ClosestPointTree treeOver(const TriMesh& mesh) {
 }  // namespace
 
 Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
-                                const AlignmentRefinement& params) {
+                                const AlignmentRefinement& params, const ClosestPointTree* targetTree) {
     Eigen::Matrix4d T = alignment;
     const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
     const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
-    const ClosestPointTree onTarget = treeOver(target);
+    ClosestPointTree ownTree;
+    if (params.bothDirections && !targetTree) ownTree = treeOver(target);
+    const ClosestPointTree& onTarget = targetTree ? *targetTree : ownTree;
     const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
     // The kept distance shrinks each round (trimmed ICP): loose clothing near the body pulls the fit
     // outwards at first, then drops out once the shapes agree where they really coincide.
     double keep = params.keepDistance;
+    // Large targets: every stride-th target vertex (the fit has 7 unknowns).
+    const int stride = params.maxTargetSamples > 0 ? std::max(1, (target.vertexCount() + params.maxTargetSamples - 1) / params.maxTargetSamples) : 1;
     for (int round = 0; round < params.rounds; ++round) {
         TriMesh moved = source;
         const Eigen::Matrix3d A = T.block<3, 3>(0, 0);
@@ -37,10 +41,10 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
         const ClosestPointTree onSource = treeOver(moved);
         std::vector<Eigen::Vector3d> from, to, normal;  // from: on the moved source; normal: of the target
         // Target vertices on the moved source ...
-        for (int t = 0; t < target.vertexCount(); ++t) {
-            const ClosestPointTree::Hit hit = onSource.closest(target.V.row(t).transpose());
+        for (int t = 0; t < target.vertexCount(); t += stride) {
+            const ClosestPointTree::Hit hit = onSource.closestWithin(target.V.row(t).transpose(), keep * diag);
             const SurfacePoint& sp = hit.point;
-            if (std::sqrt(hit.squaredDistance) > keep * diag) continue;
+            if (!sp.isValid() || !(std::sqrt(hit.squaredDistance) <= keep * diag)) continue;
             Eigen::Vector3d n = Eigen::Vector3d::Zero();
             for (int k = 0; k < 3; ++k) n += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
             if (n.norm() <= 0 || (A * n).normalized().dot(Nt.row(t).transpose()) < cosMax) continue;
@@ -51,8 +55,8 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
         // ... and source vertices on the target (both shapes sampled evenly).
         if (params.bothDirections) {
             for (int v = 0; v < source.vertexCount(); ++v) {
-                const ClosestPointTree::Hit hit = onTarget.closest(moved.V.row(v).transpose());
-                if (std::sqrt(hit.squaredDistance) > keep * diag) continue;
+                const ClosestPointTree::Hit hit = onTarget.closestWithin(moved.V.row(v).transpose(), keep * diag);
+                if (!hit.point.isValid() || !(std::sqrt(hit.squaredDistance) <= keep * diag)) continue;
                 Eigen::Vector3d n = Eigen::Vector3d::Zero();
                 for (int k = 0; k < 3; ++k) n += hit.point.bary[k] * Nt.row(target.F(hit.point.face, k)).transpose();
                 if (n.norm() <= 0 || (A * Ns.row(v).transpose()).normalized().dot(n.normalized()) < cosMax) continue;
@@ -108,17 +112,23 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
     return T;
 }
 
-double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment, double tolerance) {
+double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment, double tolerance,
+                      int maxSamples, const ClosestPointTree* targetTree) {
     TriMesh moved = source;
     const Eigen::Matrix3d A = alignment.block<3, 3>(0, 0);
     for (int v = 0; v < source.vertexCount(); ++v)
         moved.V.row(v) = (A * source.V.row(v).transpose() + alignment.block<3, 1>(0, 3)).transpose();
     const double tol = tolerance * std::max(boundingBoxDiagonal(target.V), 1e-12);
-    const ClosestPointTree onSource = treeOver(moved), onTarget = treeOver(target);
-    int a = 0, b = 0;
-    for (int t = 0; t < target.vertexCount(); ++t) a += onSource.closest(target.V.row(t).transpose()).squaredDistance <= tol * tol;
-    for (int v = 0; v < moved.vertexCount(); ++v) b += onTarget.closest(moved.V.row(v).transpose()).squaredDistance <= tol * tol;
-    return 0.5 * (a / std::max(1.0, double(target.vertexCount())) + b / std::max(1.0, double(moved.vertexCount())));
+    const ClosestPointTree onSource = treeOver(moved);
+    ClosestPointTree ownTree;
+    if (!targetTree) ownTree = treeOver(target);
+    const ClosestPointTree& onTarget = targetTree ? *targetTree : ownTree;
+    const auto strideOf = [&](int n) { return maxSamples > 0 ? std::max(1, (n + maxSamples - 1) / maxSamples) : 1; };
+    const int st = strideOf(target.vertexCount()), ss = strideOf(moved.vertexCount());
+    int a = 0, na = 0, b = 0, nb = 0;
+    for (int t = 0; t < target.vertexCount(); t += st, ++na) a += onSource.closestWithin(target.V.row(t).transpose(), tol).squaredDistance <= tol * tol;
+    for (int v = 0; v < moved.vertexCount(); v += ss, ++nb) b += onTarget.closestWithin(moved.V.row(v).transpose(), tol).squaredDistance <= tol * tol;
+    return 0.5 * (a / std::max(1.0, double(na)) + b / std::max(1.0, double(nb)));
 }
 
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers) {
@@ -126,7 +136,7 @@ CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const Tri
 }
 
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target,
-                                                const Eigen::Matrix4d& alignment) {
+                                                const Eigen::Matrix4d& alignment, const ClosestPointTree* targetTree) {
     CorrespondenceResult r;
     r.alignment = alignment;
     TriMesh aligned = source;
@@ -144,7 +154,9 @@ CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const Tri
             r.targetResidual[v] = std::sqrt(hit.squaredDistance) / diag;
         }
     }
-    const ClosestPointTree onTarget = treeOver(target);
+    ClosestPointTree ownTree;
+    if (!targetTree) ownTree = treeOver(target);
+    const ClosestPointTree& onTarget = targetTree ? *targetTree : ownTree;
     r.sourceOnTarget.resize(source.vertexCount());
     for (int v = 0; v < source.vertexCount(); ++v) {
         r.sourceOnTarget[v] = evaluate(target, onTarget.closest(aligned.V.row(v).transpose()).point);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "core/correspondence/closest_point.h"
 #include "core/correspondence/correspondence.h"
 #include "core/markers/marker_set.h"
 #include "core/mesh/tri_mesh.h"
@@ -12,8 +13,9 @@ namespace rt {
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers);
 
 /// Same with an explicit source→target similarity `alignment`.
+/// (`targetTree`: a tree already built over `target`, reused.)
 CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const TriMesh& target,
-                                                const Eigen::Matrix4d& alignment);
+                                                const Eigen::Matrix4d& alignment, const ClosestPointTree* targetTree = nullptr);
 
 /// How refineAlignment pairs and fits.
 struct AlignmentRefinement {
@@ -25,6 +27,7 @@ struct AlignmentRefinement {
     bool bothDirections = false;   ///< also pair every source vertex with its closest point on the target
     bool pointToPlane = false;     ///< point-to-plane steps (plus `pointWeight` × point-to-point), else Umeyama
     double pointWeight = 0.1;
+    int maxTargetSamples = 4000;   ///< larger targets pair every k-th vertex only (0 = all)
 };
 
 /// Iterative closest point refinement of a source→target similarity: each round pairs every target vertex
@@ -32,10 +35,12 @@ struct AlignmentRefinement {
 /// pairs closer than the kept distance with agreeing normals, and refits the similarity. Returns the refined
 /// alignment.
 Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
-                                const AlignmentRefinement& params = {});
+                                const AlignmentRefinement& params = {}, const ClosestPointTree* targetTree = nullptr);
 
 /// Fraction of both surfaces (mean of: target vertices near the moved source, moved source vertices near the
 /// target) within `tolerance` × target diagonal of the other under `alignment`.
-double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment, double tolerance);
+/// Large surfaces are sampled (every k-th vertex, at most `maxSamples` each; 0 = all).
+double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment, double tolerance,
+                      int maxSamples = 4000, const ClosestPointTree* targetTree = nullptr);
 
 }  // namespace rt

@@ -366,13 +366,17 @@ void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
     QVERIFY(offset < 1e-3 * diag);
     const double before = surfaceOverlap(s, t, start, 0.0025), after = surfaceOverlap(s, t, A, 0.0025);
     QVERIFY(after > before + 0.1);
-    // In the pipeline (opt-in): the coincident body then copies the source's weights exactly.
+    // In the pipeline (by default, the overlap grew from ~0.30 to ~0.50): the coincident body then copies the
+    // source's weights; the skeleton keeps the first refinement, so its joints do not move.
     TransferParams p;
-    p.tightAlignment.rounds = 20;
     const RigEvaluation e = evaluateRig(transferRig(src, dst, markers, p).character, ref);
-    qInfo("m_robe with the trimmed alignment: joint %.3f%%, weight L1 %.4f, deform %.3f%%", e.jointMean, e.weightL1, e.deformMean);
+    p.tightAlignment.rounds = 0;
+    const RigEvaluation off = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    qInfo("m_robe weight L1 %.4f with the trimmed alignment, %.4f without; deform %.3f / %.3f%%", e.weightL1, off.weightL1,
+          e.deformMean, off.deformMean);
     QVERIFY(e.weightL1 <= 0.17);
-    QVERIFY(e.jointMean <= 0.33);
+    QVERIFY(e.weightL1 < off.weightL1 - 0.03);
+    QVERIFY(std::abs(e.jointMean - off.jointMean) < 1e-9);
 }
 
 void TestTransfer::everyClipPlays() {
