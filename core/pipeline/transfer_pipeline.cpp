@@ -132,8 +132,9 @@ TransferResult transferRig(const Character& source, const Character& target, con
     clock.done("skeleton");
 
     progress.update(0.75, "skin");
+    const WeightSymmetry symmetry = params.mirrorWeights ? findWeightSymmetry(dst.mesh, sk.skeleton) : WeightSymmetry{};
     const SkinTransferResult skin = transferSkin(src.mesh, srcWeights, dst.mesh, out.correspondence, skinParams,
-                                                 progress.sub(0.75, 0.95));
+                                                 progress.sub(0.75, 0.95), &symmetry);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
     out.matchedVertices = skin.matched;
     out.inpaintedVertices = skin.inpainted;

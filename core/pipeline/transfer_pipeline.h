@@ -35,6 +35,9 @@ struct TransferParams {
     double tightMinOverlapGain = 0.15;
     bool tightForSkinOnly = true;     ///< the skeleton keeps the first refinement's matches
     SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
+    /// On a bilaterally symmetric target (findWeightSymmetry), inpainted weights are averaged with their
+    /// mirror vertices' (left/right joints swapped) before the sharpening.
+    bool mirrorWeights = true;
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.
     bool baseline = false;

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <string>
 
+#include "core/correspondence/closest_point.h"
 #include "core/error.h"
 
 namespace rt {
@@ -128,7 +130,8 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
-                                const SkinTransferParams& params, const Progress& progress) {
+                                const SkinTransferParams& params, const Progress& progress,
+                                const WeightSymmetry* symmetry) {
     const int n = target.vertexCount();
     if (static_cast<int>(corr.targetToSource.size()) != n)
         throw InputError("<correspondence>", "the correspondence does not match the target surface");
@@ -240,6 +243,22 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
             }
             for (int t : unknown) Wd.row(t) = next.row(t);
         }
+        // Mirror vertices of a symmetric target get mirrored weights (the inpainting leans to whichever side
+        // has more trusted matches; on a centre line that tips a 50/50 blend to one leg).
+        if (symmetry && !symmetry->isEmpty()) {
+            std::vector<int> mirrorColumn(nj);
+            for (int c = 0; c < nj; ++c) {
+                const int j = jointOf[c], mj = j < static_cast<int>(symmetry->jointMirror.size()) ? symmetry->jointMirror[j] : j;
+                const auto it = column.find(mj);
+                mirrorColumn[c] = it != column.end() ? it->second : c;
+            }
+            const Eigen::MatrixXd before = Wd;
+            for (int t : unknown) {
+                const int m = symmetry->vertexMirror[t];
+                if (m < 0) continue;
+                for (int c = 0; c < nj; ++c) Wd(t, mirrorColumn[c]) = 0.5 * (before(t, mirrorColumn[c]) + before(m, c));
+            }
+        }
         if (power != 1.0)
             for (int t : unknown) {
                 const double d = t < static_cast<int>(corr.targetResidual.size()) ? corr.targetResidual[t] : 0.0;
@@ -264,6 +283,72 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     if (empty > 0) out.warnings.push_back(std::to_string(empty) + " target vertices received no weights");
     out.weights = std::move(skin.weights);
     progress.update(1.0, "weights");
+    return out;
+}
+
+namespace {
+std::string mirrorName(const std::string& n) {
+    static const std::vector<std::pair<std::string, std::string>> suffix = {
+        {"_L", "_R"}, {".L", ".R"}, {"_l", "_r"}, {".l", ".r"}, {"Left", "Right"}, {"left", "right"}, {"LEFT", "RIGHT"}};
+    for (const auto& [a, b] : suffix) {
+        for (int k = 0; k < 2; ++k) {
+            const std::string& from = k == 0 ? a : b;
+            const std::string& to = k == 0 ? b : a;
+            if (n.size() >= from.size() && n.compare(n.size() - from.size(), from.size(), from) == 0)
+                return n.substr(0, n.size() - from.size()) + to;
+            const size_t at = n.find(from);
+            if (from.size() > 2 && at != std::string::npos) return n.substr(0, at) + to + n.substr(at + from.size());
+        }
+    }
+    return n;
+}
+}  // namespace
+
+WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance, double minFraction) {
+    WeightSymmetry out;
+    const int J = skeleton.jointCount();
+    std::vector<int> jm(J);
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero(), mid = Eigen::Vector3d::Zero();
+    int pairs = 0;
+    for (int j = 0; j < J; ++j) {
+        const std::string m = mirrorName(skeleton.joints[j].name);
+        jm[j] = m == skeleton.joints[j].name ? j : skeleton.find(m);
+        if (jm[j] < 0) jm[j] = j;
+        if (jm[j] == j) continue;
+        const Eigen::Vector3d a = skeleton.joints[j].globalBind.block<3, 1>(0, 3), b = skeleton.joints[jm[j]].globalBind.block<3, 1>(0, 3);
+        // Orient every pair the same way (the first pair's direction).
+        Eigen::Vector3d d = a - b;
+        if (pairs > 0 && d.dot(axis) < 0) d = -d;
+        axis += d;
+        mid += 0.5 * (a + b);
+        ++pairs;
+    }
+    if (pairs == 0 || axis.norm() <= 0 || mesh.vertexCount() == 0) return out;
+    axis.normalize();
+    mid /= pairs;
+    ClosestPointTree tree;
+    tree.build(mesh);
+    if (tree.isEmpty()) return out;
+    const double tol = tolerance * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+    std::vector<int> vm(mesh.vertexCount(), -1);
+    int found = 0;
+    for (int v = 0; v < mesh.vertexCount(); ++v) {
+        const Eigen::Vector3d x = mesh.V.row(v).transpose();
+        const Eigen::Vector3d y = x - 2 * (x - mid).dot(axis) * axis;
+        const ClosestPointTree::Hit hit = tree.closestWithin(y, tol);
+        if (!hit.point.isValid()) continue;
+        int best = -1;
+        double bd = tol;
+        for (int k = 0; k < 3; ++k) {
+            const int u = mesh.F(hit.point.face, k);
+            const double d = (mesh.V.row(u).transpose() - y).norm();
+            if (d <= bd) bd = d, best = u;
+        }
+        if (best >= 0) vm[v] = best, ++found;
+    }
+    if (found < minFraction * mesh.vertexCount()) return out;
+    out.vertexMirror = std::move(vm);
+    out.jointMirror = std::move(jm);
     return out;
 }
 

@@ -16,14 +16,14 @@ struct SkinTransferParams {
     /// its Laplacian degree, scaled by the normal agreement max(0, cos)^2 of the match (0: pure inpainting).
     double matchPull = 1.0;
     bool cotangent = true;          ///< cotangent Laplacian (clamped non-negative) or uniform (graph) Laplacian
-    int smoothingIterations = 16;   ///< averaging passes over the inpainted vertices afterwards (0 = none)
+    int smoothingIterations = 8;    ///< averaging passes over the inpainted vertices afterwards (0 = none)
     double smoothingStrength = 0.5; ///< blend factor of one averaging pass
     /// After the averaging, inpainted weights are raised to this power and renormalised (1 = off; loose
     /// clothing follows one bone more than a smooth blend) ...
-    double sharpenPower = 2.5;
+    double sharpenPower = 3.0;
     /// ... fully where the match is at least 2 × this far from the source (× diagonal), not at all closer
     /// than this, linearly between (0: everywhere)
-    double sharpenDistance = 0.0025;
+    double sharpenDistance = 0.001;
     int maxInfluences = 4;          ///< kept per vertex (1..8), renormalised
 };
 
@@ -35,6 +35,21 @@ struct SkinTransferResult {
     int unreached = 0;                            ///< vertices in components without a trusted match (copied)
     std::vector<std::string> warnings;
 };
+
+/// A bilateral symmetry of the target: each vertex's mirror vertex (-1: none) and each joint's mirror joint
+/// (by name: _L/_R, .L/.R, Left/Right; itself when it has none). Empty when the mesh is not symmetric.
+struct WeightSymmetry {
+    std::vector<int> vertexMirror;
+    std::vector<int> jointMirror;
+    bool isEmpty() const { return vertexMirror.empty(); }
+};
+
+/// The mirror plane is the one between the skeleton's left/right joint pairs (normal: their mean
+/// left − right direction, through their mean midpoint); a vertex's mirror is the vertex within
+/// `tolerance` × diagonal of its mirrored position. Symmetric when at least `minFraction` of the vertices
+/// have one.
+WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance = 0.005,
+                                  double minFraction = 0.9);
 
 /// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
 /// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face
@@ -52,10 +67,12 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 /// weights, the rest are inpainted (minimal Laplacian energy with the trusted vertices as Dirichlet
 /// constraints, plus a soft pull towards the untrusted match weighted by its normal agreement, per joint,
 /// one sparse Cholesky factorisation); components no trusted match reaches copy
-/// their (untrusted) matches. Then optional smoothing and sharpening, normalisation and the influence limit.
+/// their (untrusted) matches. Then optional smoothing, symmetrisation of the inpainted weights with their
+/// mirror vertices (`symmetry`, if given and not empty), sharpening, normalisation and the influence limit.
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
-                                const SkinTransferParams& params = {}, const Progress& progress = {});
+                                const SkinTransferParams& params = {}, const Progress& progress = {},
+                                const WeightSymmetry* symmetry = nullptr);
 
 /// Writes welded-surface weights onto the character's meshes (every original vertex takes the weights of
 /// its welded vertex).

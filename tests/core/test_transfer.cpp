@@ -83,6 +83,7 @@ private slots:
     void generatedTargetsScore_data();
     void generatedTargetsScore();
     void trimmedAlignmentFindsCoincidentBodies();
+    void mirrorsWeightsOnSymmetricTargets();
     void everyClipPlays();
     void exportReimportGivesSameResult_data();
     void exportReimportGivesSameResult();
@@ -295,12 +296,12 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
-    QVERIFY(s.method.deformMean <= 0.45);
-    QVERIFY(s.method.deformMax <= 15.0);
-    QVERIFY(s.method.weightL1 <= 0.25);
+    QVERIFY(s.method.deformMean <= 0.4);
+    QVERIFY(s.method.deformMax <= 10.0);
+    QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.245));
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
-    QVERIFY(s.method.deformMax < 0.55 * s.baseline.deformMax);
+    QVERIFY(s.method.deformMax < 0.4 * s.baseline.deformMax);
     QVERIFY(s.method.deformMean < s.baseline.deformMean);
     QVERIFY(s.method.weightL1 < s.baseline.weightL1);
 }
@@ -377,6 +378,49 @@ void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
     QVERIFY(e.weightL1 <= 0.17);
     QVERIFY(e.weightL1 < off.weightL1 - 0.03);
     QVERIFY(std::abs(e.jointMean - off.jointMean) < 1e-9);
+}
+
+void TestTransfer::mirrorsWeightsOnSymmetricTargets() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const WeldedSurface wd = weldSurface(dst);
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, wd.mesh);
+    TransferParams p;
+    p.skin.maxInfluences = 8;  // (with 4, a tie between left and right may lose one of the pair)
+    const TransferResult r = transferRig(src, dst, markers, p);
+    const Skeleton& sk = r.character.skeleton;
+    const WeightSymmetry sym = findWeightSymmetry(wd.mesh, sk);
+    QVERIFY(!sym.isEmpty());
+    int mirrored = 0, onPlane = 0;
+    for (int v = 0; v < wd.mesh.vertexCount(); ++v) {
+        mirrored += sym.vertexMirror[v] >= 0;
+        onPlane += sym.vertexMirror[v] == v;
+    }
+    qInfo("f_dress: %d of %d vertices mirrored, %d on the plane", mirrored, wd.mesh.vertexCount(), onPlane);
+    QVERIFY(mirrored >= 0.9 * wd.mesh.vertexCount());
+    QVERIFY(onPlane > 10);
+    QCOMPARE(sym.jointMirror[sk.find("thigh_L")], sk.find("thigh_R"));
+    QCOMPARE(sym.jointMirror[sk.find("spine")], sk.find("spine"));
+    // Inpainted vertices on the plane (the skirt's centre line) weigh left and right legs equally.
+    const auto w = weldedWeights(r.character, wd);
+    int checked = 0;
+    for (int v = 0; v < wd.mesh.vertexCount(); ++v) {
+        if (sym.vertexMirror[v] != v || r.reliability[v] > 0) continue;
+        double left = 0, right = 0;
+        for (const Influence& inf : w[v]) {
+            const std::string& n = sk.joints[inf.joint].name;
+            if (n == "thigh_L" || n == "leg_L") left += inf.weight;
+            if (n == "thigh_R" || n == "leg_R") right += inf.weight;
+        }
+        QVERIFY2(std::abs(left - right) < 1e-6, qPrintable(QString("vertex %1: %2 vs %3").arg(v).arg(left).arg(right)));
+        ++checked;
+    }
+    QVERIFY(checked > 3);
+    // A target made asymmetric (one side pushed out) is left alone.
+    TriMesh bent = wd.mesh;
+    for (int v = 0; v < bent.vertexCount(); ++v)
+        if (bent.V(v, 0) > 0.05) bent.V(v, 2) += 0.1;
+    QVERIFY(findWeightSymmetry(bent, sk).isEmpty());
 }
 
 void TestTransfer::everyClipPlays() {
