@@ -132,7 +132,14 @@ TransferResult transferRig(const Character& source, const Character& target, con
     clock.done("skeleton");
 
     progress.update(0.75, "skin");
-    const WeightSymmetry symmetry = params.mirrorWeights ? findWeightSymmetry(dst.mesh, sk.skeleton) : WeightSymmetry{};
+    // Mirrors are needed for the vertices the skin inpaints (untrusted ones) only.
+    std::vector<int> untrusted;
+    for (int t = 0; t < dst.mesh.vertexCount(); ++t)
+        if (out.reliability[t] <= 0) untrusted.push_back(t);
+    const WeightSymmetry symmetry =
+        params.mirrorWeights && skinParams.inpaint && !untrusted.empty()
+            ? findWeightSymmetry(dst.mesh, sk.skeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted)
+            : WeightSymmetry{};
     const SkinTransferResult skin = transferSkin(src.mesh, srcWeights, dst.mesh, out.correspondence, skinParams,
                                                  progress.sub(0.75, 0.95), &symmetry);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);

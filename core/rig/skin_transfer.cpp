@@ -304,7 +304,8 @@ std::string mirrorName(const std::string& n) {
 }
 }  // namespace
 
-WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance, double minFraction) {
+WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance, double minFraction,
+                                  const ClosestPointTree* sharedTree, const std::vector<int>* vertices) {
     WeightSymmetry out;
     const int J = skeleton.jointCount();
     std::vector<int> jm(J);
@@ -326,17 +327,16 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     if (pairs == 0 || axis.norm() <= 0 || mesh.vertexCount() == 0) return out;
     axis.normalize();
     mid /= pairs;
-    ClosestPointTree tree;
-    tree.build(mesh);
+    ClosestPointTree ownTree;
+    if (!sharedTree) ownTree.build(mesh);
+    const ClosestPointTree& tree = sharedTree ? *sharedTree : ownTree;
     if (tree.isEmpty()) return out;
     const double tol = tolerance * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
-    std::vector<int> vm(mesh.vertexCount(), -1);
-    int found = 0;
-    for (int v = 0; v < mesh.vertexCount(); ++v) {
+    const auto mirrorOf = [&](int v) {
         const Eigen::Vector3d x = mesh.V.row(v).transpose();
         const Eigen::Vector3d y = x - 2 * (x - mid).dot(axis) * axis;
         const ClosestPointTree::Hit hit = tree.closestWithin(y, tol);
-        if (!hit.point.isValid()) continue;
+        if (!hit.point.isValid()) return -1;
         int best = -1;
         double bd = tol;
         for (int k = 0; k < 3; ++k) {
@@ -344,9 +344,19 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
             const double d = (mesh.V.row(u).transpose() - y).norm();
             if (d <= bd) bd = d, best = u;
         }
-        if (best >= 0) vm[v] = best, ++found;
+        return best;
+    };
+    const int stride = std::max(1, (mesh.vertexCount() + 1999) / 2000);
+    int found = 0, tested = 0;
+    for (int v = 0; v < mesh.vertexCount(); v += stride, ++tested) found += mirrorOf(v) >= 0;
+    if (found < minFraction * tested) return out;
+    std::vector<int> vm(mesh.vertexCount(), -1);
+    if (vertices) {
+        for (int v : *vertices)
+            if (v >= 0 && v < mesh.vertexCount()) vm[v] = mirrorOf(v);
+    } else {
+        for (int v = 0; v < mesh.vertexCount(); ++v) vm[v] = mirrorOf(v);
     }
-    if (found < minFraction * mesh.vertexCount()) return out;
     out.vertexMirror = std::move(vm);
     out.jointMirror = std::move(jm);
     return out;

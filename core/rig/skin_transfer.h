@@ -48,8 +48,11 @@ struct WeightSymmetry {
 /// left − right direction, through their mean midpoint); a vertex's mirror is the vertex within
 /// `tolerance` × diagonal of its mirrored position. Symmetric when at least `minFraction` of the vertices
 /// have one.
+/// The test looks at up to 2 000 vertices (every k-th); mirrors are then found for `vertices` only (all when
+/// null; the others get -1). (`tree`: one already built over `mesh`, reused.)
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance = 0.005,
-                                  double minFraction = 0.9);
+                                  double minFraction = 0.9, const class ClosestPointTree* tree = nullptr,
+                                  const std::vector<int>* vertices = nullptr);
 
 /// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
 /// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face
