@@ -70,7 +70,7 @@ TransferResult transferRig(const Character& source, const Character& target, con
     else out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
     // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
-    // exact matches (no tangential sliding, no marker-placement bias); elsewhere the fitted map stays.
+    // exact matches (no marker-placement bias); elsewhere the fitted map stays.
     ClosestPointTree targetTree;
     const auto closestWhereTrusted = [&](const CorrespondenceResult& fitted, const Eigen::Matrix4d& alignment) {
         CorrespondenceResult c = fitted;
@@ -91,26 +91,34 @@ TransferResult transferRig(const Character& source, const Character& target, con
         c.alignment = alignment;
         return c;
     };
-    // The skeleton's correspondence (the tight alignment, when taken, serves the weights only: see docs/quality.md).
+    // The skeleton fits on closest points where trusted (after the first refinement); the weights keep the
+    // fitted matches (closest points slide along limbs whose proportions differ and copy the wrong body's
+    // paint where the shapes differ), except where the tight alignment finds exactly coinciding bodies.
     CorrespondenceResult skeletonCorr;
     bool separateSkeletonCorr = false;
     if (!params.baseline && params.closestPointWhereTrusted) {
         targetTree.build(dst.mesh);
         if (targetTree.isEmpty()) throw InputError(dstName, "the target has no non-degenerate triangle");
         const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment, {}, &targetTree);
-        Eigen::Matrix4d skinAlignment = refined;
+        bool tightTaken = false;
+        Eigen::Matrix4d tight = refined;
         if (params.tightAlignment.rounds > 0) {
-            const Eigen::Matrix4d tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment, &targetTree);
+            tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment, &targetTree);
             const int samples = params.tightAlignment.maxTargetSamples;
             const double before = surfaceOverlap(src.mesh, dst.mesh, refined, params.tightOverlapTolerance, samples, &targetTree);
             const double after = surfaceOverlap(src.mesh, dst.mesh, tight, params.tightOverlapTolerance, samples, &targetTree);
-            if (after >= params.tightMinOverlap && after - before >= params.tightMinOverlapGain) skinAlignment = tight;
+            tightTaken = after >= params.tightMinOverlap && after - before >= params.tightMinOverlapGain;
         }
-        if (skinAlignment != refined && params.tightForSkinOnly) {
-            skeletonCorr = closestWhereTrusted(out.correspondence, refined);
-            separateSkeletonCorr = true;
+        skeletonCorr = closestWhereTrusted(out.correspondence, tightTaken && !params.tightForSkinOnly ? tight : refined);
+        separateSkeletonCorr = true;
+        if (tightTaken) {
+            out.correspondence = closestWhereTrusted(out.correspondence, tight);
+        } else if (params.closestPointForSkin || closest) {
+            out.correspondence = skeletonCorr;
+            separateSkeletonCorr = false;
+        } else {
+            out.correspondence.alignment = refined;
         }
-        out.correspondence = closestWhereTrusted(out.correspondence, skinAlignment);
     }
     clock.done("correspondence");
 

@@ -22,8 +22,11 @@ struct TransferParams {
     CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
     SkeletonTransferParams skeleton;
     /// Refine the alignment by ICP and, on target vertices where plain closest points pass the trust test,
-    /// use them instead of the fitted matches (not in the baseline).
+    /// use them instead of the fitted matches for the skeleton fit (not in the baseline) ...
     bool closestPointWhereTrusted = true;
+    /// ... and for the weights too (else the weights keep the fitted matches unless the tight alignment below
+    /// is taken; measured in docs/quality.md).
+    bool closestPointForSkin = false;
     double closestPointTrust = 0.5;  ///< ... with the skin's distance and angle thresholds scaled by this
     /// Then a second, trimmed point-to-plane refinement (both directions, kept distance 2 % halving to 0.1 %);
     /// its closest points serve the weights when afterwards at least `tightMinOverlap` of both surfaces lie

@@ -298,7 +298,7 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
     QVERIFY(s.method.deformMean <= 0.4);
     QVERIFY(s.method.deformMax <= 10.0);
-    QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.245));
+    QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.22));
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
     QVERIFY(s.method.deformMax < 0.4 * s.baseline.deformMax);
@@ -312,8 +312,8 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxMean");
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
-        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.45 : 1.45) << 1.2;
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.2) << 1.5;
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.35 : 1.45) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.78 : 1.2) << 1.5;
     }
 }
 
