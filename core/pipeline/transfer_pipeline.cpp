@@ -69,28 +69,56 @@ TransferResult transferRig(const Character& source, const Character& target, con
     if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
     else out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
-    if (!params.baseline && params.closestPointWhereTrusted) {
-        // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
-        // exact matches (no tangential sliding, no marker-placement bias); elsewhere the fitted map stays.
-        const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment);
-        const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, refined);
+    // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
+    // exact matches (no marker-placement bias); elsewhere the fitted map stays.
+    ClosestPointTree targetTree;
+    const auto closestWhereTrusted = [&](const CorrespondenceResult& fitted, const Eigen::Matrix4d& alignment) {
+        CorrespondenceResult c = fitted;
+        const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, alignment, &targetTree);
         SkinTransferParams strict = params.skin;
         strict.maxDistance *= params.closestPointTrust;
         strict.maxNormalAngle *= params.closestPointTrust;
         const std::vector<double> cpTrust = matchReliability(src.mesh, dst.mesh, cp, strict);
-        int replaced = 0;
         if (!closest) {
             for (int t = 0; t < dst.mesh.vertexCount(); ++t)
                 if (cpTrust[t] > 0) {
-                    out.correspondence.targetToSource[t] = cp.targetToSource[t];
-                    out.correspondence.targetResidual[t] = cp.targetResidual[t];
-                    ++replaced;
+                    c.targetToSource[t] = cp.targetToSource[t];
+                    c.targetResidual[t] = cp.targetResidual[t];
                 }
         } else {
-            out.correspondence = cp;
+            c = cp;
         }
-        out.correspondence.alignment = refined;
-        (void)replaced;
+        c.alignment = alignment;
+        return c;
+    };
+    // The skeleton fits on closest points where trusted (after the first refinement); the weights keep the
+    // fitted matches (closest points slide along limbs whose proportions differ and copy the wrong body's
+    // paint where the shapes differ), except where the tight alignment finds exactly coinciding bodies.
+    CorrespondenceResult skeletonCorr;
+    bool separateSkeletonCorr = false;
+    if (!params.baseline && params.closestPointWhereTrusted) {
+        targetTree.build(dst.mesh);
+        if (targetTree.isEmpty()) throw InputError(dstName, "the target has no non-degenerate triangle");
+        const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment, {}, &targetTree);
+        bool tightTaken = false;
+        Eigen::Matrix4d tight = refined;
+        if (params.tightAlignment.rounds > 0) {
+            tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment, &targetTree);
+            const int samples = params.tightAlignment.maxTargetSamples;
+            const double before = surfaceOverlap(src.mesh, dst.mesh, refined, params.tightOverlapTolerance, samples, &targetTree);
+            const double after = surfaceOverlap(src.mesh, dst.mesh, tight, params.tightOverlapTolerance, samples, &targetTree);
+            tightTaken = after >= params.tightMinOverlap && after - before >= params.tightMinOverlapGain;
+        }
+        skeletonCorr = closestWhereTrusted(out.correspondence, tightTaken && !params.tightForSkinOnly ? tight : refined);
+        separateSkeletonCorr = true;
+        if (tightTaken) {
+            out.correspondence = closestWhereTrusted(out.correspondence, tight);
+        } else if (params.closestPointForSkin || closest) {
+            out.correspondence = skeletonCorr;
+            separateSkeletonCorr = false;
+        } else {
+            out.correspondence.alignment = refined;
+        }
     }
     clock.done("correspondence");
 
@@ -99,18 +127,29 @@ TransferResult transferRig(const Character& source, const Character& target, con
     if (params.baseline) skinParams.inpaint = false;
     out.reliability = skinParams.inpaint ? matchReliability(src.mesh, dst.mesh, out.correspondence, skinParams)
                                          : std::vector<double>(dst.mesh.vertexCount(), 1.0);
+    const CorrespondenceResult& skCorr = separateSkeletonCorr ? skeletonCorr : out.correspondence;
+    const std::vector<double> skReliability =
+        separateSkeletonCorr ? matchReliability(src.mesh, dst.mesh, skeletonCorr, skinParams) : out.reliability;
 
     progress.update(0.7, "skeleton");
-    const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, out.correspondence,
-                                                       out.reliability, params.skeleton);
+    const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr,
+                                                       skReliability, params.skeleton);
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
     out.legLengthRatio = sk.legLengthRatio;
     out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));
     clock.done("skeleton");
 
     progress.update(0.75, "skin");
+    // Mirrors are needed for the vertices the skin inpaints (untrusted ones) only.
+    std::vector<int> untrusted;
+    for (int t = 0; t < dst.mesh.vertexCount(); ++t)
+        if (out.reliability[t] <= 0) untrusted.push_back(t);
+    const WeightSymmetry symmetry =
+        params.mirrorWeights && skinParams.inpaint && !untrusted.empty()
+            ? findWeightSymmetry(dst.mesh, sk.skeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted)
+            : WeightSymmetry{};
     const SkinTransferResult skin = transferSkin(src.mesh, srcWeights, dst.mesh, out.correspondence, skinParams,
-                                                 progress.sub(0.75, 0.95));
+                                                 progress.sub(0.75, 0.95), &symmetry);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
     out.matchedVertices = skin.matched;
     out.inpaintedVertices = skin.inpainted;

@@ -5,6 +5,7 @@
 #include "core/correspondence/correspondence.h"
 #include "core/mesh/character.h"
 #include "core/progress.h"
+#include "core/rig/closest_point.h"
 #include "core/rig/skeleton_transfer.h"
 #include "core/rig/skin_transfer.h"
 
@@ -21,10 +22,25 @@ struct TransferParams {
     CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
     SkeletonTransferParams skeleton;
     /// Refine the alignment by ICP and, on target vertices where plain closest points pass the trust test,
-    /// use them instead of the fitted matches (not in the baseline).
+    /// use them instead of the fitted matches for the skeleton fit (not in the baseline) ...
     bool closestPointWhereTrusted = true;
+    /// ... and for the weights too (else the weights keep the fitted matches unless the tight alignment below
+    /// is taken; measured in docs/quality.md).
+    bool closestPointForSkin = false;
     double closestPointTrust = 0.5;  ///< ... with the skin's distance and angle thresholds scaled by this
+    /// Then a second, trimmed point-to-plane refinement (both directions, kept distance 2 % halving to 0.1 %);
+    /// its closest points serve the weights when afterwards at least `tightMinOverlap` of both surfaces lie
+    /// within `tightOverlapTolerance` (× diagonal) of each other and that fraction grew by `tightMinOverlapGain`
+    /// (bodies that coincide exactly, which the first refinement missed; measured in docs/quality.md).
+    AlignmentRefinement tightAlignment{20, 0.02, 0.001, 0.5, 45.0, true, true, 0.1, 4000};
+    double tightOverlapTolerance = 0.0025;
+    double tightMinOverlap = 0.35;
+    double tightMinOverlapGain = 0.15;
+    bool tightForSkinOnly = true;     ///< the skeleton keeps the first refinement's matches
     SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
+    /// On a bilaterally symmetric target (findWeightSymmetry), inpainted weights are averaged with their
+    /// mirror vertices' (left/right joints swapped) before the sharpening.
+    bool mirrorWeights = true;
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.
     bool baseline = false;

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <string>
 
+#include "core/correspondence/closest_point.h"
 #include "core/error.h"
 
 namespace rt {
@@ -128,7 +130,8 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
-                                const SkinTransferParams& params, const Progress& progress) {
+                                const SkinTransferParams& params, const Progress& progress,
+                                const WeightSymmetry* symmetry) {
     const int n = target.vertexCount();
     if (static_cast<int>(corr.targetToSource.size()) != n)
         throw InputError("<correspondence>", "the correspondence does not match the target surface");
@@ -224,20 +227,49 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = X.row(i);
         progress.update(0.8, "inpainting");
 
-        if (params.smoothingIterations > 0) {
-            const auto adj = vertexAdjacency(target);
-            Eigen::MatrixXd next = Wd;
-            for (int it = 0; it < params.smoothingIterations; ++it) {
-                for (int t : unknown) {
-                    if (adj[t].empty()) continue;
-                    Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
-                    for (int u : adj[t]) avg += Wd.row(u);
-                    avg /= static_cast<double>(adj[t].size());
-                    next.row(t) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
-                }
-                for (int t : unknown) Wd.row(t) = next.row(t);
+        // Averaging passes, then a sharpening of the inpainted weights (w^p, renormalised) for vertices far
+        // from the source surface: loose clothing follows its dominant bone more than the smooth blend of
+        // the inpainting suggests.
+        const auto adj = vertexAdjacency(target);
+        const double power = params.sharpenPower, d0 = params.sharpenDistance;
+        Eigen::MatrixXd next = Wd;
+        for (int it = 0; it < params.smoothingIterations; ++it) {
+            for (int t : unknown) {
+                if (adj[t].empty()) continue;
+                Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
+                for (int u : adj[t]) avg += Wd.row(u);
+                avg /= static_cast<double>(adj[t].size());
+                next.row(t) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
+            }
+            for (int t : unknown) Wd.row(t) = next.row(t);
+        }
+        // Mirror vertices of a symmetric target get mirrored weights (the inpainting leans to whichever side
+        // has more trusted matches; on a centre line that tips a 50/50 blend to one leg).
+        if (symmetry && !symmetry->isEmpty()) {
+            std::vector<int> mirrorColumn(nj);
+            for (int c = 0; c < nj; ++c) {
+                const int j = jointOf[c], mj = j < static_cast<int>(symmetry->jointMirror.size()) ? symmetry->jointMirror[j] : j;
+                const auto it = column.find(mj);
+                mirrorColumn[c] = it != column.end() ? it->second : c;
+            }
+            const Eigen::MatrixXd before = Wd;
+            for (int t : unknown) {
+                const int m = symmetry->vertexMirror[t];
+                if (m < 0) continue;
+                for (int c = 0; c < nj; ++c) Wd(t, mirrorColumn[c]) = 0.5 * (before(t, mirrorColumn[c]) + before(m, c));
             }
         }
+        if (power != 1.0)
+            for (int t : unknown) {
+                const double d = t < static_cast<int>(corr.targetResidual.size()) ? corr.targetResidual[t] : 0.0;
+                const double g = 1 + (power - 1) * (d0 > 0 ? std::clamp(d / d0 - 1, 0.0, 1.0) : 1.0);
+                double sum = 0;
+                for (int c = 0; c < nj; ++c) {
+                    Wd(t, c) = std::pow(std::max(0.0, Wd(t, c)), g);
+                    sum += Wd(t, c);
+                }
+                if (sum > 0) Wd.row(t) /= sum;
+            }
     }
 
     Skin skin;
@@ -251,6 +283,82 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     if (empty > 0) out.warnings.push_back(std::to_string(empty) + " target vertices received no weights");
     out.weights = std::move(skin.weights);
     progress.update(1.0, "weights");
+    return out;
+}
+
+namespace {
+std::string mirrorName(const std::string& n) {
+    static const std::vector<std::pair<std::string, std::string>> suffix = {
+        {"_L", "_R"}, {".L", ".R"}, {"_l", "_r"}, {".l", ".r"}, {"Left", "Right"}, {"left", "right"}, {"LEFT", "RIGHT"}};
+    for (const auto& [a, b] : suffix) {
+        for (int k = 0; k < 2; ++k) {
+            const std::string& from = k == 0 ? a : b;
+            const std::string& to = k == 0 ? b : a;
+            if (n.size() >= from.size() && n.compare(n.size() - from.size(), from.size(), from) == 0)
+                return n.substr(0, n.size() - from.size()) + to;
+            const size_t at = n.find(from);
+            if (from.size() > 2 && at != std::string::npos) return n.substr(0, at) + to + n.substr(at + from.size());
+        }
+    }
+    return n;
+}
+}  // namespace
+
+WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance, double minFraction,
+                                  const ClosestPointTree* sharedTree, const std::vector<int>* vertices) {
+    WeightSymmetry out;
+    const int J = skeleton.jointCount();
+    std::vector<int> jm(J);
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero(), mid = Eigen::Vector3d::Zero();
+    int pairs = 0;
+    for (int j = 0; j < J; ++j) {
+        const std::string m = mirrorName(skeleton.joints[j].name);
+        jm[j] = m == skeleton.joints[j].name ? j : skeleton.find(m);
+        if (jm[j] < 0) jm[j] = j;
+        if (jm[j] == j) continue;
+        const Eigen::Vector3d a = skeleton.joints[j].globalBind.block<3, 1>(0, 3), b = skeleton.joints[jm[j]].globalBind.block<3, 1>(0, 3);
+        // Orient every pair the same way (the first pair's direction).
+        Eigen::Vector3d d = a - b;
+        if (pairs > 0 && d.dot(axis) < 0) d = -d;
+        axis += d;
+        mid += 0.5 * (a + b);
+        ++pairs;
+    }
+    if (pairs == 0 || axis.norm() <= 0 || mesh.vertexCount() == 0) return out;
+    axis.normalize();
+    mid /= pairs;
+    ClosestPointTree ownTree;
+    if (!sharedTree) ownTree.build(mesh);
+    const ClosestPointTree& tree = sharedTree ? *sharedTree : ownTree;
+    if (tree.isEmpty()) return out;
+    const double tol = tolerance * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+    const auto mirrorOf = [&](int v) {
+        const Eigen::Vector3d x = mesh.V.row(v).transpose();
+        const Eigen::Vector3d y = x - 2 * (x - mid).dot(axis) * axis;
+        const ClosestPointTree::Hit hit = tree.closestWithin(y, tol);
+        if (!hit.point.isValid()) return -1;
+        int best = -1;
+        double bd = tol;
+        for (int k = 0; k < 3; ++k) {
+            const int u = mesh.F(hit.point.face, k);
+            const double d = (mesh.V.row(u).transpose() - y).norm();
+            if (d <= bd) bd = d, best = u;
+        }
+        return best;
+    };
+    const int stride = std::max(1, (mesh.vertexCount() + 1999) / 2000);
+    int found = 0, tested = 0;
+    for (int v = 0; v < mesh.vertexCount(); v += stride, ++tested) found += mirrorOf(v) >= 0;
+    if (found < minFraction * tested) return out;
+    std::vector<int> vm(mesh.vertexCount(), -1);
+    if (vertices) {
+        for (int v : *vertices)
+            if (v >= 0 && v < mesh.vertexCount()) vm[v] = mirrorOf(v);
+    } else {
+        for (int v = 0; v < mesh.vertexCount(); ++v) vm[v] = mirrorOf(v);
+    }
+    out.vertexMirror = std::move(vm);
+    out.jointMirror = std::move(jm);
     return out;
 }
 

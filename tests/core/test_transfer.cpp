@@ -82,6 +82,8 @@ private slots:
     void samplesScoreAndBeatBaseline();
     void generatedTargetsScore_data();
     void generatedTargetsScore();
+    void trimmedAlignmentFindsCoincidentBodies();
+    void mirrorsWeightsOnSymmetricTargets();
     void everyClipPlays();
     void exportReimportGivesSameResult_data();
     void exportReimportGivesSameResult();
@@ -294,12 +296,12 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
     // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
-    QVERIFY(s.method.deformMean <= 0.65);
-    QVERIFY(s.method.deformMax <= 15.0);
-    QVERIFY(s.method.weightL1 <= 0.35);
+    QVERIFY(s.method.deformMean <= 0.4);
+    QVERIFY(s.method.deformMax <= 10.0);
+    QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.22));
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
-    QVERIFY(s.method.deformMax < 0.5 * s.baseline.deformMax);
+    QVERIFY(s.method.deformMax < 0.4 * s.baseline.deformMax);
     QVERIFY(s.method.deformMean < s.baseline.deformMean);
     QVERIFY(s.method.weightL1 < s.baseline.weightL1);
 }
@@ -310,8 +312,8 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxMean");
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
-        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.45 : 1.6) << 1.2;
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.8 : 1.35) << 1.5;
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.35 : 1.45) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.78 : 1.2) << 1.5;
     }
 }
 
@@ -338,6 +340,87 @@ void TestTransfer::generatedTargetsScore() {
     QVERIFY(s.method.jointMean <= maxJoint);
     QVERIFY(s.method.deformMean < s.baseline.deformMean);
     QVERIFY(s.method.deformMax < s.baseline.deformMax);
+}
+
+void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
+    // m_robe shares most of m_naked's body vertices exactly (same frame): the right similarity is the identity.
+    // The trimmed point-to-plane refinement finds it from the biased marker similarity (scale 1.014, 0.9°).
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_robe.obj");
+    const Character ref = loadCharacter(kSamples + "/m_robe.gltf");
+    const TriMesh s = weldSurface(src).mesh, t = weldSurface(dst).mesh;
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", s, t);
+    const Eigen::Matrix4d start = markerSimilarity(s, t, markers);
+    AlignmentRefinement tight;
+    tight.rounds = 20;
+    tight.minKeepDistance = 0.001;
+    tight.bothDirections = true;
+    tight.pointToPlane = true;
+    const Eigen::Matrix4d A = refineAlignment(s, t, start, tight);
+    const double scale = std::cbrt(A.block<3, 3>(0, 0).determinant());
+    const double angle = Eigen::AngleAxisd(Eigen::Matrix3d(A.block<3, 3>(0, 0) / scale)).angle() * 180 / M_PI;
+    const double diag = boundingBoxDiagonal(t.V);
+    qInfo("trimmed ICP: scale %.5f, rotation %.4f deg, translation %.5f diag", scale, angle, A.col(3).head<3>().norm() / diag);
+    QVERIFY(std::abs(scale - 1) < 1e-3);
+    QVERIFY(angle < 0.05);
+    const double offset = A.block<3, 1>(0, 3).norm();
+    QVERIFY(offset < 1e-3 * diag);
+    const double before = surfaceOverlap(s, t, start, 0.0025), after = surfaceOverlap(s, t, A, 0.0025);
+    QVERIFY(after > before + 0.1);
+    // In the pipeline (by default, the overlap grew from ~0.30 to ~0.50): the coincident body then copies the
+    // source's weights; the skeleton keeps the first refinement, so its joints do not move.
+    TransferParams p;
+    const RigEvaluation e = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    p.tightAlignment.rounds = 0;
+    const RigEvaluation off = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    qInfo("m_robe weight L1 %.4f with the trimmed alignment, %.4f without; deform %.3f / %.3f%%", e.weightL1, off.weightL1,
+          e.deformMean, off.deformMean);
+    QVERIFY(e.weightL1 <= 0.17);
+    QVERIFY(e.weightL1 < off.weightL1 - 0.03);
+    QVERIFY(std::abs(e.jointMean - off.jointMean) < 1e-9);
+}
+
+void TestTransfer::mirrorsWeightsOnSymmetricTargets() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const WeldedSurface wd = weldSurface(dst);
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, wd.mesh);
+    TransferParams p;
+    p.skin.maxInfluences = 8;  // (with 4, a tie between left and right may lose one of the pair)
+    const TransferResult r = transferRig(src, dst, markers, p);
+    const Skeleton& sk = r.character.skeleton;
+    const WeightSymmetry sym = findWeightSymmetry(wd.mesh, sk);
+    QVERIFY(!sym.isEmpty());
+    int mirrored = 0, onPlane = 0;
+    for (int v = 0; v < wd.mesh.vertexCount(); ++v) {
+        mirrored += sym.vertexMirror[v] >= 0;
+        onPlane += sym.vertexMirror[v] == v;
+    }
+    qInfo("f_dress: %d of %d vertices mirrored, %d on the plane", mirrored, wd.mesh.vertexCount(), onPlane);
+    QVERIFY(mirrored >= 0.9 * wd.mesh.vertexCount());
+    QVERIFY(onPlane > 10);
+    QCOMPARE(sym.jointMirror[sk.find("thigh_L")], sk.find("thigh_R"));
+    QCOMPARE(sym.jointMirror[sk.find("spine")], sk.find("spine"));
+    // Inpainted vertices on the plane (the skirt's centre line) weigh left and right legs equally.
+    const auto w = weldedWeights(r.character, wd);
+    int checked = 0;
+    for (int v = 0; v < wd.mesh.vertexCount(); ++v) {
+        if (sym.vertexMirror[v] != v || r.reliability[v] > 0) continue;
+        double left = 0, right = 0;
+        for (const Influence& inf : w[v]) {
+            const std::string& n = sk.joints[inf.joint].name;
+            if (n == "thigh_L" || n == "leg_L") left += inf.weight;
+            if (n == "thigh_R" || n == "leg_R") right += inf.weight;
+        }
+        QVERIFY2(std::abs(left - right) < 1e-6, qPrintable(QString("vertex %1: %2 vs %3").arg(v).arg(left).arg(right)));
+        ++checked;
+    }
+    QVERIFY(checked > 3);
+    // A target made asymmetric (one side pushed out) is left alone.
+    TriMesh bent = wd.mesh;
+    for (int v = 0; v < bent.vertexCount(); ++v)
+        if (bent.V(v, 0) > 0.05) bent.V(v, 2) += 0.1;
+    QVERIFY(findWeightSymmetry(bent, sk).isEmpty());
 }
 
 void TestTransfer::everyClipPlays() {
