@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <sstream>
 
 #include "app/cli_common.h"
@@ -161,6 +162,11 @@ int runEvaluate(const Args& args) {
                            {"jointMaxPct", e.jointMax}, {"weightL1", e.weightL1},      {"deformMeanPct", e.deformMean},
                            {"deformMaxPct", e.deformMax}, {"clips", e.clips},          {"frames", e.frames},
                            {"matchedJoints", e.matchedJoints}, {"vertices", e.matchedVertices}});
+        for (size_t i = 0; i < cols.size(); ++i) {
+            nlohmann::json joints = nlohmann::json::object();
+            for (const auto& [jn, err] : cols[i].second.jointErrors) joints[jn] = err;
+            out[i]["jointErrorPct"] = joints;
+        }
         std::cout << out.dump(1) << "\n";
         return 0;
     }
@@ -175,6 +181,21 @@ int runEvaluate(const Args& args) {
                   << fixed(e.deformMean, 3) << "%" << std::setw(10) << fixed(e.deformMax, 3) << "%" << std::setw(7)
                   << e.frames << "\n";
         for (const auto& w : e.warnings) std::cerr << "warning: " << name << ": " << w << "\n";
+    }
+    if (args.has("joints")) {  // the worst joints of each result, worst first
+        int n = 0;
+        try {
+            n = std::stoi(args.value("joints"));
+        } catch (const std::exception&) {
+        }
+        if (n <= 0) throw UsageError("--joints needs a positive number of joints");
+        for (const auto& [name, e] : cols) {
+            auto errs = e.jointErrors;
+            std::sort(errs.begin(), errs.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+            std::cout << "worst joints of " << name << ":";
+            for (int i = 0; i < n && i < static_cast<int>(errs.size()); ++i) std::cout << " " << errs[i].first << " " << fixed(errs[i].second, 3) << "%";
+            std::cout << "\n";
+        }
     }
     return 0;
 }

@@ -80,8 +80,12 @@ TransferResult transferRig(const Character& source, const Character& target, con
         strict.maxNormalAngle *= params.closestPointTrust;
         const std::vector<double> cpTrust = matchReliability(src.mesh, dst.mesh, cp, strict);
         if (!closest) {
+            // ... and only where they agree with the fitted map: a closest point that slid along a limb
+            // of other proportions (a longer thigh) is near the surface but far from the fitted match.
+            const double agree = params.closestPointAgreement * boundingBoxDiagonal(src.mesh.V);
             for (int t = 0; t < dst.mesh.vertexCount(); ++t)
-                if (cpTrust[t] > 0) {
+                if (cpTrust[t] > 0 && (!fitted.targetToSource[t].isValid() ||
+                                       (evaluate(src.mesh, cp.targetToSource[t]) - evaluate(src.mesh, fitted.targetToSource[t])).norm() <= agree)) {
                     c.targetToSource[t] = cp.targetToSource[t];
                     c.targetResidual[t] = cp.targetResidual[t];
                 }

@@ -28,6 +28,9 @@ struct TransferParams {
     /// is taken; measured in docs/quality.md).
     bool closestPointForSkin = false;
     double closestPointTrust = 0.5;  ///< ... with the skin's distance and angle thresholds scaled by this
+    /// ... and where the closest point lies within this fraction of the source's bounding-box diagonal of
+    /// the fitted match (else it slid along a limb whose proportions differ; docs/quality.md)
+    double closestPointAgreement = 0.02;
     /// Then a second, trimmed point-to-plane refinement (both directions, kept distance 2 % halving to 0.1 %);
     /// its closest points serve the weights when afterwards at least `tightMinOverlap` of both surfaces lie
     /// within `tightOverlapTolerance` (× diagonal) of each other and that fraction grew by `tightMinOverlapGain`

@@ -115,6 +115,7 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
         const double d = (rs.joints[j].globalBind.block<3, 1>(0, 3) - fs.joints[refOfRes[j]].globalBind.block<3, 1>(0, 3)).norm();
         sum += d;
         ++ev.matchedJoints;
+        ev.jointErrors.emplace_back(rs.joints[j].name, d * pct);
         if (d * pct > ev.jointMax) ev.jointMax = d * pct, ev.worstJoint = rs.joints[j].name;
     }
     if (ev.matchedJoints == 0) throw InputError(result.sourcePath.empty() ? "<result>" : result.sourcePath,

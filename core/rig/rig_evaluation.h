@@ -18,6 +18,8 @@ struct RigEvaluation {
     int matchedJoints = 0;
     double jointMean = 0, jointMax = 0;        ///< |joint position difference| (% of diagonal)
     std::string worstJoint;
+    /// Per matched joint (result's order): name and position error (% of diagonal).
+    std::vector<std::pair<std::string, double>> jointErrors;
     int matchedVertices = 0;
     double maxVertexMismatch = 0;              ///< largest distance of a matched vertex pair (% of diagonal)
     double weightL1 = 0;                       ///< mean per-vertex sum |w_result - w_reference| (0..2)

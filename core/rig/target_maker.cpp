@@ -7,10 +7,11 @@ namespace rt {
 
 namespace {
 
-/// Rebinds `character` to the new global joint transforms: mesh posed by LBS, skeleton rebound.
-Character rebind(const Character& character, const Matrix4dList& global) {
+/// Rebinds `character` to the new global joint transforms: mesh posed by LBS with `skinGlobal` (the
+/// joints' transforms as they deform the mesh, possibly with a stretch), skeleton rebound to `global`.
+Character rebind(const Character& character, const Matrix4dList& global, const Matrix4dList& skinGlobal) {
     Character out = character;
-    const Matrix4dList skin = skinningMatrices(character.skeleton, global);
+    const Matrix4dList skin = skinningMatrices(character.skeleton, skinGlobal);
     for (size_t m = 0; m < out.meshes.size(); ++m) {
         Mesh& mesh = out.meshes[m];
         mesh.V = skinMesh(character.meshes[m], skin);
@@ -29,6 +30,8 @@ Character rebind(const Character& character, const Matrix4dList& global) {
     out.skeleton.updateLocalsFromGlobals();
     return out;
 }
+
+Character rebind(const Character& character, const Matrix4dList& global) { return rebind(character, global, global); }
 
 std::vector<bool> subtree(const Skeleton& sk, int root) {
     std::vector<bool> in(sk.jointCount(), false);
@@ -61,16 +64,35 @@ Character reposeCharacter(const Character& character, const std::vector<JointTur
 
 Character rescaleBones(const Character& character, const std::vector<std::pair<std::string, double>>& factors) {
     if (!character.isRigged()) throw InputError(character.sourcePath, "is not rigged");
-    Skeleton sk = character.skeleton;
+    const Skeleton& bind = character.skeleton;
+    Skeleton sk = bind;
+    // The stretch of each changed bone, in bind space: a scale by f along the bone's axis, about its
+    // parent joint. The parent's own vertices get it (a longer thigh is a longer thigh, not a stretched
+    // knee), and at the child joint it agrees with the child's translation, so the blend stays seamless.
+    std::vector<Eigen::Matrix4d> stretch(bind.jointCount(), Eigen::Matrix4d::Identity());
     for (const auto& [name, f] : factors) {
         const int j = sk.find(name);
         if (j < 0) throw InputError(character.sourcePath, "has no joint '" + name + "'");
         sk.joints[j].localBind.block<3, 1>(0, 3) *= f;
+        const int p = bind.joints[j].parent;
+        if (p < 0) continue;
+        const Eigen::Vector3d a = bind.joints[p].globalBind.block<3, 1>(0, 3);
+        const Eigen::Vector3d d = bind.joints[j].globalBind.block<3, 1>(0, 3) - a;
+        if (d.norm() <= 0) continue;
+        const Eigen::Vector3d u = d.normalized();
+        Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+        S.block<3, 3>(0, 0) += (f - 1.0) * u * u.transpose();
+        S.block<3, 1>(0, 3) = a - S.block<3, 3>(0, 0) * a;
+        stretch[p] = S * stretch[p];
     }
     sk.updateGlobalsFromLocals();
-    Matrix4dList global;
-    for (const auto& j : sk.joints) global.push_back(j.globalBind);
-    return rebind(character, global);
+    Matrix4dList global, skinGlobal;
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        global.push_back(sk.joints[j].globalBind);
+        // Moved rigidly with the joint, after the bind-space stretch: G' · B⁻¹ · S · B.
+        skinGlobal.push_back(sk.joints[j].globalBind * bind.joints[j].globalBind.inverse() * stretch[j] * bind.joints[j].globalBind);
+    }
+    return rebind(character, global, skinGlobal);
 }
 
 std::vector<JointTurn> standardReposeTurns() {

@@ -22,8 +22,10 @@ struct JointTurn {
 Character reposeCharacter(const Character& character, const std::vector<JointTurn>& turns);
 
 /// The character with bone lengths changed: for every (joint, factor) the joint's offset from its parent
-/// is scaled by `factor` (so the bone *ending* at `joint` changes length); the mesh follows by linear
-/// blend skinning and the new skeleton becomes the bind pose.
+/// is scaled by `factor` (so the bone *ending* at `joint` changes length). The mesh follows by linear
+/// blend skinning, with the parent joint's own vertices stretched by `factor` along the bone (scaled about
+/// the parent joint), so the limb's geometry changes length with its bone; the new skeleton (rigid, no
+/// scale) becomes the bind pose. Meant for limb bones, whose parent has that one child.
 Character rescaleBones(const Character& character, const std::vector<std::pair<std::string, double>>& factors);
 
 /// The standard known-answer targets of the quality table.

@@ -80,6 +80,7 @@ private slots:
     void animationTranslationsFollowBoneLengths();
     void samplesScoreAndBeatBaseline_data();
     void samplesScoreAndBeatBaseline();
+    void rescaledBonesStretchTheirGeometry();
     void generatedTargetsScore_data();
     void generatedTargetsScore();
     void trimmedAlignmentFindsCoincidentBodies();
@@ -306,6 +307,49 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     QVERIFY(s.method.weightL1 < s.baseline.weightL1);
 }
 
+void TestTransfer::rescaledBonesStretchTheirGeometry() {
+    // Known answer: a vertex bound only to the thigh moves by the stretch along the thigh (about the hip,
+    // factor 1.2); one bound only to the shin moves rigidly with the knee; the bind pose of the new rig
+    // reproduces the moved mesh.
+    const Character c = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character r = rescaleBones(c, {{"leg_L", 1.2}});
+    const Skeleton& sk = c.skeleton;
+    const int thigh = sk.find("thigh_L"), knee = sk.find("leg_L");
+    QVERIFY(thigh >= 0 && knee >= 0 && sk.joints[knee].parent == thigh);
+    const Eigen::Vector3d hip = sk.joints[thigh].globalBind.block<3, 1>(0, 3);
+    const Eigen::Vector3d k0 = sk.joints[knee].globalBind.block<3, 1>(0, 3);
+    const Eigen::Vector3d k1 = r.skeleton.joints[knee].globalBind.block<3, 1>(0, 3);
+    QVERIFY(((k1 - hip) - 1.2 * (k0 - hip)).norm() < 1e-9);
+    const Eigen::Vector3d u = (k0 - hip).normalized();
+    int onThigh = 0, onShin = 0;
+    const Mesh& m0 = c.meshes[0];
+    const Mesh& m1 = r.meshes[0];
+    for (int v = 0; v < m0.vertexCount(); ++v) {
+        const auto& w = m0.skin.weights[v];
+        if (w.size() != 1 || w[0].weight < 1 - 1e-9) continue;
+        const Eigen::Vector3d p0 = m0.V.row(v).transpose(), p1 = m1.V.row(v).transpose();
+        if (w[0].joint == thigh) {
+            const Eigen::Vector3d d = p0 - hip;
+            const Eigen::Vector3d want = hip + d + 0.2 * u.dot(d) * u;
+            QVERIFY2((p1 - want).norm() < 1e-6, "thigh vertex stretched along the bone");
+            ++onThigh;
+        } else if (w[0].joint == sk.find("foot_L") || w[0].joint == knee) {
+            QVERIFY2(((p1 - p0) - (k1 - k0)).norm() < 1e-6, "shin vertex moved with the knee");
+            ++onShin;
+        }
+    }
+    qInfo("%d thigh-only and %d shin-only vertices checked", onThigh, onShin);
+    QVERIFY(onThigh >= 5 && onShin >= 5);
+    // The rebound joints keep their orientation and scale (the stretch is in the mesh, not the rig) and
+    // the bind pose gives the moved mesh.
+    Matrix4dList bindGlobal;
+    for (int j = 0; j < r.skeleton.jointCount(); ++j) {
+        bindGlobal.push_back(r.skeleton.joints[j].globalBind);
+        QVERIFY((r.skeleton.joints[j].globalBind.block<3, 3>(0, 0) - sk.joints[j].globalBind.block<3, 3>(0, 0)).norm() < 1e-9);
+    }
+    QVERIFY((skinMesh(m1, skinningMatrices(r.skeleton, bindGlobal)) - m1.V).cwiseAbs().maxCoeff() < 1e-9);
+}
+
 void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<QString>("name");
     QTest::addColumn<bool>("reposed");
@@ -313,7 +357,9 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
         QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.35 : 1.45) << 1.2;
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.78 : 1.2) << 1.5;
+        // Under the dress and the robe the knees are hidden: their bones' lengths cannot be read off the
+        // surface (docs/quality.md), so those stay above the 0.8 %.
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.7 : 1.2) << 1.0;
     }
 }
 
