@@ -51,6 +51,17 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QCOMPARE(e["clips"].toInt(), 1);
     QVERIFY(e["deformMeanPct"].toDouble() > 0 && e["deformMeanPct"].toDouble() < 2.0);
     QVERIFY(e["weightL1"].toDouble() < 0.5);
+    // Every joint's error is in the JSON; its max is the table's joint max.
+    const QJsonObject joints = e["jointErrorPct"].toObject();
+    QCOMPARE(joints.size(), 46);
+    double worst = 0;
+    for (const auto& v : joints) worst = std::max(worst, v.toDouble());
+    QVERIFY(std::abs(worst - e["jointMaxPct"].toDouble()) < 1e-9);
+    r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "3"});
+    QCOMPARE(r.code, 0);
+    const QString worstLine = r.out.section('\n', -2, -2);
+    QVERIFY2(worstLine.startsWith("worst joints of ") && worstLine.count('%') == 3, qPrintable(r.out));
+    QCOMPARE(cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "many"}).code, 64);
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "moonwalk"});
     QCOMPARE(r.code, 2);
     QVERIFY(r.err.contains("moonwalk"));
