@@ -1140,6 +1140,8 @@ bool MainWindow::runTransfer() {
     TransferParams params;
     params.correspondence = effectiveCorrespondenceMethod() == "fitted" ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
     params.fitting = m_doc->project().correspondenceParams;
+    // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
+    if (m_doc->project().hasCorrespondence && !m_doc->isStale(Stage::Correspondence)) params.givenCorrespondence = m_doc->project().correspondence;
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);
     Document* doc = m_doc;
     return m_worker->start(tr("Transfer"), [=](const rt::Progress& pr) -> std::function<void()> {

@@ -67,7 +67,19 @@ TransferResult transferRig(const Character& source, const Character& target, con
     progress.update(0.02, "correspondence");
     const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;
     if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
-    else out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
+    else if (params.givenCorrespondence) {
+        const CorrespondenceResult& g = *params.givenCorrespondence;
+        bool fits = static_cast<int>(g.targetToSource.size()) == dst.mesh.vertexCount() &&
+                    static_cast<int>(g.targetResidual.size()) == dst.mesh.vertexCount() &&
+                    static_cast<int>(g.sourceOnTarget.size()) == src.mesh.vertexCount();
+        for (const SurfacePoint& p : g.targetToSource) fits = fits && p.face < src.mesh.faceCount();
+        if (!fits)
+            throw InputError("<correspondence>", "was computed for other meshes (" + std::to_string(g.targetToSource.size()) +
+                                                     " target vertices; the target has " + std::to_string(dst.mesh.vertexCount()) + ")");
+        out.correspondence = g;
+    } else {
+        out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
+    }
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
     // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
     // exact matches (no marker-placement bias); elsewhere the fitted map stays.

@@ -1,4 +1,5 @@
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ enum class CorrespondenceMethod {
 struct TransferParams {
     CorrespondenceMethod correspondence = CorrespondenceMethod::Fitted;
     CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
+    /// A fitted correspondence already computed on these welded surfaces (the app's step 4): used instead
+    /// of computing it again. Must match the surfaces' vertex and face counts (else InputError).
+    std::optional<CorrespondenceResult> givenCorrespondence;
     SkeletonTransferParams skeleton;
     /// Refine the alignment by ICP and, on target vertices where plain closest points pass the trust test,
     /// use them instead of the fitted matches for the skeleton fit (not in the baseline) ...

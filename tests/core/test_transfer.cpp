@@ -89,6 +89,7 @@ private slots:
     void exportReimportGivesSameResult_data();
     void exportReimportGivesSameResult();
     void progressAndCancel();
+    void givenCorrespondenceIsUsed();
     void rejectsBadInput();
 };
 
@@ -545,6 +546,28 @@ void TestTransfer::progressAndCancel() {
     QCOMPARE(stages, (std::vector<std::string>{"weld", "correspondence", "skeleton", "skin", "clips"}));
     std::atomic<bool> cancel{true};
     QVERIFY_THROWS_EXCEPTION(rt::Cancelled, transferRig(src, dst, markers, {}, Progress([](double, std::string_view) {}, &cancel)));
+}
+
+void TestTransfer::givenCorrespondenceIsUsed() {
+    // The app's step 5 passes the correspondence of step 4: same rig as computing it again, no second
+    // computation; one computed for other meshes is refused.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const TriMesh s = weldSurface(src).mesh, t = weldSurface(dst).mesh;
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", s, t);
+    const TransferResult computed = transferRig(src, dst, markers);
+    TransferParams given;
+    given.givenCorrespondence = computeCorrespondence(s, t, markers, given.fitting);
+    given.givenCorrespondence->rounds = 12345;  // a marker: the result's correspondence starts from this one
+    const TransferResult reused = transferRig(src, dst, markers, given);
+    QCOMPARE(reused.correspondence.rounds, 12345);
+    const RigEvaluation e = evaluateRig(reused.character, computed.character);
+    QVERIFY2(e.jointMax < 1e-9 && e.weightL1 < 1e-9 && e.deformMax < 1e-9, "the same rig");
+    TransferParams other;
+    const Character robe = loadCharacter(kSamples + "/m_robe.obj");
+    other.givenCorrespondence = given.givenCorrespondence;
+    const MarkerSet robeMarkers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", s, weldSurface(robe).mesh);
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(src, robe, robeMarkers, other));
 }
 
 void TestTransfer::rejectsBadInput() {
