@@ -71,7 +71,7 @@ TransferResult transferRig(const Character& source, const Character& target, con
         const CorrespondenceResult& g = *params.givenCorrespondence;
         bool fits = static_cast<int>(g.targetToSource.size()) == dst.mesh.vertexCount() &&
                     static_cast<int>(g.targetResidual.size()) == dst.mesh.vertexCount() &&
-                    static_cast<int>(g.sourceOnTarget.size()) == src.mesh.vertexCount();
+                    (g.sourceOnTarget.empty() || static_cast<int>(g.sourceOnTarget.size()) == src.mesh.vertexCount());
         for (const SurfacePoint& p : g.targetToSource) fits = fits && p.face < src.mesh.faceCount();
         if (!fits)
             throw InputError("<correspondence>", "was computed for other meshes (" + std::to_string(g.targetToSource.size()) +

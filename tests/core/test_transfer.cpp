@@ -563,6 +563,10 @@ void TestTransfer::givenCorrespondenceIsUsed() {
     QCOMPARE(reused.correspondence.rounds, 12345);
     const RigEvaluation e = evaluateRig(reused.character, computed.character);
     QVERIFY2(e.jointMax < 1e-9 && e.weightL1 < 1e-9 && e.deformMax < 1e-9, "the same rig");
+    // As read from an older project file, without the source-on-target positions: still accepted.
+    TransferParams old = given;
+    old.givenCorrespondence->sourceOnTarget.clear();
+    QCOMPARE(transferRig(src, dst, markers, old).character.skeleton.jointCount(), src.skeleton.jointCount());
     TransferParams other;
     const Character robe = loadCharacter(kSamples + "/m_robe.obj");
     other.givenCorrespondence = given.givenCorrespondence;
