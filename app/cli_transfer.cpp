@@ -195,6 +195,13 @@ int runEvaluate(const Args& args) {
             std::cout << "worst joints of " << name << ":";
             for (int i = 0; i < n && i < static_cast<int>(errs.size()); ++i) std::cout << " " << errs[i].first << " " << fixed(errs[i].second, 3) << "%";
             std::cout << "\n";
+            auto regions = e.weightL1ByJoint;
+            std::sort(regions.begin(), regions.end(), [](const auto& a, const auto& b) { return a.l1Sum > b.l1Sum; });
+            std::cout << "weight L1 by region (dominant joint: share of the mean, vertices) of " << name << ":";
+            const double nv = std::max(1, e.matchedVertices);
+            for (int i = 0; i < n && i < static_cast<int>(regions.size()) && regions[i].l1Sum > 0; ++i)
+                std::cout << " " << regions[i].joint << " " << fixed(regions[i].l1Sum / nv, 4) << " (" << regions[i].vertices << ")";
+            std::cout << "\n";
         }
     }
     return 0;

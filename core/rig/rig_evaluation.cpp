@@ -137,6 +137,8 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
     const auto wRes = allWeights(result), wRef = allWeights(reference);
     double l1sum = 0;
     std::vector<double> dense(fs.jointCount());
+    ev.weightL1ByJoint.resize(fs.jointCount());
+    for (int k = 0; k < fs.jointCount(); ++k) ev.weightL1ByJoint[k].joint = fs.joints[k].name;
     for (int i = 0; i < Vref.rows(); ++i) {
         std::fill(dense.begin(), dense.end(), 0.0);
         double unmatched = 0;
@@ -150,6 +152,14 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
         for (double d : dense) l1 += std::abs(d);
         l1sum += l1;
         ev.weightL1Max = std::max(ev.weightL1Max, l1);
+        int dominant = -1;
+        double best = 0;
+        for (const Influence& w : wRef[i])
+            if (w.weight > best) best = w.weight, dominant = w.joint;
+        if (dominant >= 0) {
+            ev.weightL1ByJoint[dominant].l1Sum += l1;
+            ++ev.weightL1ByJoint[dominant].vertices;
+        }
     }
     ev.weightL1 = Vref.rows() > 0 ? l1sum / Vref.rows() : 0.0;
 

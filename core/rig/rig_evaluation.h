@@ -24,6 +24,15 @@ struct RigEvaluation {
     double maxVertexMismatch = 0;              ///< largest distance of a matched vertex pair (% of diagonal)
     double weightL1 = 0;                       ///< mean per-vertex sum |w_result - w_reference| (0..2)
     double weightL1Max = 0;
+    /// Weight error by region: per reference joint, the sum of the L1 of the vertices it dominates (its
+    /// largest reference weight) and how many they are. Sum / reference vertices = the region's share of
+    /// weightL1.
+    struct RegionError {
+        std::string joint;
+        double l1Sum = 0;
+        int vertices = 0;
+    };
+    std::vector<RegionError> weightL1ByJoint;
     int clips = 0, frames = 0;
     double deformMean = 0, deformMax = 0;      ///< posed vertex distance over all frames (% of diagonal)
     std::vector<std::string> warnings;

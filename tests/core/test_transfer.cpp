@@ -297,7 +297,13 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_" + n + ".json", weldSurface(src).mesh, weldSurface(dst).mesh);
     const PairScore s = scorePair(src, dst, ref, markers);
     qInfo("%s", qPrintable(describe(n.c_str(), s)));
-    // Measured levels (docs/quality.md); the 0.4% / 15% / 0.2 / 0.5% targets are not all reached.
+    // The weight error by region adds up to the weight error, over every reference vertex.
+    double regions = 0;
+    int counted = 0;
+    for (const auto& r : s.method.weightL1ByJoint) regions += r.l1Sum, counted += r.vertices;
+    QCOMPARE(counted, s.method.matchedVertices);
+    QVERIFY(std::abs(regions / s.method.matchedVertices - s.method.weightL1) < 1e-9);
+    // Measured levels (docs/quality.md); the weight L1 ≤ 0.2 is not reached on f_dress.
     QVERIFY(s.method.deformMean <= 0.4);
     QVERIFY(s.method.deformMax <= 10.0);
     QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.22));
