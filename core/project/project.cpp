@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -27,6 +28,27 @@ std::string resolve(const std::string& p, const fs::path& base) {
     return (q.is_absolute() ? q : (base / q)).lexically_normal().string();
 }
 
+/// An integer field: a JSON integer within [lo, hi]. A float or an out-of-range number is bad input;
+/// nlohmann's get<int>() would cast it (undefined behaviour for 1e78, found by fuzzing).
+long long integer(const json& v, const char* what, long long lo, long long hi) {
+    if (!v.is_number_integer()) throw InputError("<input>", std::string(what) + " must be an integer");
+    const bool tooBig = v.is_number_unsigned() && v.get<unsigned long long>() > static_cast<unsigned long long>(hi);
+    if (tooBig || v.get<long long>() < lo || v.get<long long>() > hi) throw InputError("<input>", std::string(what) + " is out of range");
+    return v.get<long long>();
+}
+int intField(const json& obj, const char* key, int fallback, int lo = std::numeric_limits<int>::min(), int hi = std::numeric_limits<int>::max()) {
+    return obj.contains(key) ? static_cast<int>(integer(obj[key], key, lo, hi)) : fallback;
+}
+std::vector<int> intArray(const json& obj, const char* key, int lo) {
+    std::vector<int> out;
+    if (!obj.contains(key)) return out;
+    const json& a = obj[key];
+    if (!a.is_array()) throw InputError("<input>", std::string(key) + " must be an array");
+    out.reserve(a.size());
+    for (const auto& v : a) out.push_back(static_cast<int>(integer(v, key, lo, std::numeric_limits<int>::max())));
+    return out;
+}
+
 json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 Eigen::Vector3d vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
 
@@ -35,8 +57,8 @@ json candidatesToJson(const CandidateResult& c) {
 }
 CandidateResult candidatesFromJson(const json& j) {
     CandidateResult c;
-    c.heads = j.value("heads", std::vector<int>{});
-    c.clusterOf = j.value("clusterOf", std::vector<int>{});
+    c.heads = intArray(j, "heads", 0);
+    c.clusterOf = intArray(j, "clusterOf", -1);
     c.coverageRadius = j.value("coverageRadius", 0.0);
     return c;
 }
@@ -61,7 +83,8 @@ CorrespondenceResult correspondenceFromJson(const json& j) {
     const auto& faces = j.at("faces");
     const auto& bary = j.at("bary");
     if (faces.size() != bary.size()) throw std::runtime_error("correspondence: faces and bary differ in length");
-    for (size_t i = 0; i < faces.size(); ++i) r.targetToSource.push_back({faces[i].get<int>(), vec3(bary[i])});
+    for (size_t i = 0; i < faces.size(); ++i)
+        r.targetToSource.push_back({static_cast<int>(integer(faces[i], "faces", -1, std::numeric_limits<int>::max())), vec3(bary[i])});
     r.targetResidual = j.value("targetResidual", std::vector<double>{});
     for (const auto& p : j.value("sourceOnTarget", json::array())) r.sourceOnTarget.push_back(vec3(p));
     const auto align = j.value("alignment", json::array());
@@ -69,7 +92,7 @@ CorrespondenceResult correspondenceFromJson(const json& j) {
         for (int i = 0; i < 4; ++i)
             for (int k = 0; k < 4; ++k) r.alignment(i, k) = align[i * 4 + k].get<double>();
     r.markerResidual = j.value("markerResidual", std::vector<double>{});
-    r.rounds = j.value("rounds", 0);
+    r.rounds = intField(j, "rounds", 0, 0);
     r.finalEnergy = j.value("finalEnergy", 0.0);
     r.warnings = j.value("warnings", std::vector<std::string>{});
     return r;
@@ -158,7 +181,12 @@ Project loadProjectFields(const std::string& path) {
     }
     if (!j.is_object() || j.value("format", std::string()) != "rigtransfer-project")
         throw InputError(file.string(), "not a RigTransfer project (missing \"format\": \"rigtransfer-project\")");
-    const int version = j.value("version", 0);
+    int version = 0;
+    try {
+        version = intField(j, "version", 0);
+    } catch (const InputError&) {
+        throw InputError(file.string(), "the project format version is not a supported integer");
+    }
     if (version < 1 || version > Project::kFormatVersion)
         throw InputError(file.string(), "project format version " + std::to_string(version) +
                                             " is not supported (this build reads version 1 to " +
@@ -171,9 +199,10 @@ Project loadProjectFields(const std::string& path) {
         p.targetPath = resolve(inputs.value("target", std::string()), base);
         if (j.contains("candidates")) {
             const auto& c = j["candidates"];
-            p.candidateParams.count = c.value("count", p.candidateParams.count);
+            p.candidateParams.count = intField(c, "count", p.candidateParams.count, 1);
             p.candidateParams.geodesic = c.value("geodesic", p.candidateParams.geodesic);
-            p.candidateParams.seed = c.value("seed", p.candidateParams.seed);
+            p.candidateParams.seed = static_cast<unsigned>(c.contains("seed") ? integer(c["seed"], "seed", 0, std::numeric_limits<unsigned>::max())
+                                                                              : p.candidateParams.seed);
         }
         if (j.contains("correspondence")) {
             const auto& c = j["correspondence"];
@@ -181,24 +210,24 @@ Project loadProjectFields(const std::string& path) {
             if (p.correspondenceMethod != "fitted" && p.correspondenceMethod != "closest")
                 throw InputError("<input>", "unknown correspondence method '" + p.correspondenceMethod + "' (fitted, closest)");
             p.correspondenceParams.solver = solverFromName(c.value("solver", std::string("cholesky")));
-            p.correspondenceParams.fairingRounds = c.value("fairingRounds", p.correspondenceParams.fairingRounds);
+            p.correspondenceParams.fairingRounds = intField(c, "fairingRounds", p.correspondenceParams.fairingRounds, 0);
             p.correspondenceParams.markerWeight = c.value("markerWeight", p.correspondenceParams.markerWeight);
         }
         if (j.contains("export")) {
             const auto& e = j["export"];
             p.exportSettings.format = e.value("format", p.exportSettings.format);
-            p.exportSettings.maxInfluences = e.value("maxInfluences", p.exportSettings.maxInfluences);
+            p.exportSettings.maxInfluences = intField(e, "maxInfluences", p.exportSettings.maxInfluences, 1, 8);
             p.exportSettings.path = resolve(e.value("path", std::string()), base);
         }
         for (const auto& m : j.value("markers", json::array())) {
             MarkerPair pair;
-            pair.source = m.at("source").get<int>();
-            pair.target = m.at("target").get<int>();
+            pair.source = static_cast<int>(integer(m.at("source"), "marker source", -1, std::numeric_limits<int>::max()));
+            pair.target = static_cast<int>(integer(m.at("target"), "marker target", -1, std::numeric_limits<int>::max()));
             if (m.contains("sourcePosition")) pair.sourcePosition = vec3(m["sourcePosition"]);
             if (m.contains("targetPosition")) pair.targetPosition = vec3(m["targetPosition"]);
             p.markers.pairs.push_back(pair);
         }
-        p.wizardStep = j.value("wizardStep", 0);
+        p.wizardStep = intField(j, "wizardStep", 0, 0, 6);
         if (j.contains("results")) {
             const auto& r = j["results"];
             if (r.contains("sourceCandidates")) p.sourceCandidates = candidatesFromJson(r["sourceCandidates"]);

@@ -106,16 +106,27 @@ private slots:
         QTest::newRow("newer version") << "{\"format\": \"rigtransfer-project\", \"version\": 99, \"inputs\": {}}" << "version 99";
         QTest::newRow("no inputs") << "{\"format\": \"rigtransfer-project\", \"version\": 1}" << "bad field";
         QTest::newRow("bad marker") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": \"x\"}]}"
-                                    << "bad field";
+                                    << "marker source must be an integer";
         QTest::newRow("bad solver") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"correspondence\": {\"solver\": \"magic\"}}"
                                     << "unknown solver 'magic'";
-        // Regression files: found by fuzz/fuzz_project_file (a number where a string belongs crashed the reader).
+        // Regression files: found by fuzz/fuzz_project_file (a number where a string belongs crashed the reader;
+        // a huge number where an integer belongs was cast with undefined behaviour).
         auto file = [](const char* name) {
             QFile f(QString(RT_TEST_DATA_DIR "/projects/") + name);
             return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString("missing test file");
         };
         QTest::newRow("fuzz: format is a number") << file("fuzz_format_number.rtproj") << "wrong type";
         QTest::newRow("wrong field types") << file("wrong_types.rtproj") << "bad field";
+        // A number far outside int ("version": 7.7e78) was cast, undefined behaviour (fuzz, UBSan).
+        QTest::newRow("fuzz: huge version") << file("fuzz_huge_version.rtproj") << "version is not a supported integer";
+        QTest::newRow("float index") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": 1e30, \"target\": 2}]}"
+                                     << "marker source must be an integer";
+        QTest::newRow("huge index") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": 1, \"target\": 99999999999}]}"
+                                    << "marker target is out of range";
+        QTest::newRow("negative seed") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"candidates\": {\"seed\": -5}}"
+                                       << "seed is out of range";
+        QTest::newRow("float face") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"results\": {\"correspondence\": {\"faces\": [2.5e40], \"bary\": [[1, 0, 0]]}}}"
+                                    << "faces must be an integer";
     }
     void loadRejectsBadFiles() {
         QFETCH(QString, content);
