@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses with clang and runs each for a bounded time over its corpus
-# (fuzz/corpus/<name>); new inputs go to a scratch folder, crashes fail the run and are saved in
-# build-fuzz/artifacts for adding to tests/data as regression files. Usage: fuzz.sh [SECONDS]
+# Builds the libFuzzer harnesses with clang and runs each for a fixed number of inputs over its corpus
+# (fuzz/corpus/<name>), with a fixed seed: the same inputs on every machine, so a CI run tests exactly
+# what a local run tested (a time limit would explore further on a faster machine). New inputs go to a
+# scratch folder; crashes fail the run and are saved in build-fuzz/artifacts for adding to tests/data as
+# regression files. Usage: fuzz.sh [RUNS] (default 150000, about a minute per harness here).
+# For open-ended exploration run a harness by hand with -max_total_time instead.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
-seconds="${1:-30}"
+runs="${1:-150000}"
 CC=clang CXX=clang++ cmake -S fuzz -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo > build-fuzz.configure.log
 cmake --build build-fuzz -j "$(nproc)"
 mkdir -p build-fuzz/artifacts
@@ -19,8 +22,8 @@ for harness in build-fuzz/fuzz_*; do
   corpus="${corpus%_file}s"
   [ -d "$corpus" ] || corpus="fuzz/corpus/${name#fuzz_}"
   scratch="$(mktemp -d)"
-  echo "fuzz: $name for ${seconds}s over $corpus"
-  if "$harness" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
+  echo "fuzz: $name, $runs inputs over $corpus"
+  if "$harness" -seed=1 -runs="$runs" -max_total_time=900 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
        "$scratch" "$corpus" > "build-fuzz/$name.log" 2>&1; then
     passed=$((passed + 1)); tail -n 2 "build-fuzz/$name.log"
   else

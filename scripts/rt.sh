@@ -20,7 +20,7 @@ case "${1:-}" in
     ;;
   test)
     bash scripts/sanitize.sh "${build}-asan"       # ASan + UBSan variant on the hostile-input suites
-    bash scripts/fuzz.sh "${RT_FUZZ_SECONDS:-60}"  # libFuzzer on the marker / project file readers
+    bash scripts/fuzz.sh "${RT_FUZZ_RUNS:-150000}"  # libFuzzer on the marker / project file readers (fixed inputs)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"   # last: its summary closes the run
     ;;
   *)
