@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses with clang and runs each for a fixed number of inputs over its corpus
-# (fuzz/corpus/<name>), with a fixed seed: the same inputs on every machine, so a CI run tests exactly
-# what a local run tested (a time limit would explore further on a faster machine). New inputs go to a
+# (fuzz/corpus/<name>), with a fixed seed: a CI run does the same amount of work as a local one, however
+# fast the machine (a time limit would explore further on a faster machine and fail there first). New
+# inputs go to a
 # scratch folder; crashes fail the run and are saved in build-fuzz/artifacts for adding to tests/data as
 # regression files. Usage: fuzz.sh [RUNS] (default 150000, about a minute per harness here).
 # For open-ended exploration run a harness by hand with -max_total_time instead.

@@ -59,8 +59,12 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QVERIFY(std::abs(worst - e["jointMaxPct"].toDouble()) < 1e-9);
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "3"});
     QCOMPARE(r.code, 0);
-    const QString worstLine = r.out.section('\n', -2, -2);
-    QVERIFY2(worstLine.startsWith("worst joints of ") && worstLine.count('%') == 3, qPrintable(r.out));
+    // Two lines per result: the 3 worst joints (each with its %), the 3 regions with the most weight error.
+    const QStringList lines = r.out.split('\n', Qt::SkipEmptyParts);
+    QVERIFY2(lines.size() >= 2, qPrintable(r.out));
+    const QString worstJoints = lines[lines.size() - 2], worstRegions = lines.last();
+    QVERIFY2(worstJoints.startsWith("worst joints of ") && worstJoints.count('%') == 3, qPrintable(r.out));
+    QVERIFY2(worstRegions.startsWith("weight L1 by region") && worstRegions.count('(') == 4, qPrintable(r.out));
     QCOMPARE(cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "many"}).code, 64);
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "moonwalk"});
     QCOMPARE(r.code, 2);
