@@ -6,8 +6,6 @@
 #include <QElapsedTimer>
 #include <QHBoxLayout>
 #include <QMouseEvent>
-#include <QOpenGLContext>
-#include <QOpenGLFunctions>
 #include <QThread>
 #include <QWheelEvent>
 #include <algorithm>
@@ -43,20 +41,12 @@ Stats stats(std::vector<double> v) {
     return s;
 }
 
-void finish(VtkViewport* v) {
-    v->makeCurrent();
-    v->context()->functions()->glFinish();
-    v->doneCurrent();
-}
-
 /// One orbit drag of `frames` shown frames on `a`, as a user drags: the event loop runs freely and each
 /// time Qt has put a frame of `a` on screen (frameSwapped) the mouse moves on. A frame's time is the
 /// interval between two swaps: mouse move → camera → VTK render (paintGL) → blit → Qt's compose and
-/// swap of the window, plus Qt's own update scheduling. With `linked`, `b` shows the same camera and is
-/// redrawn in the same frames. Returns per-frame ms.
-std::vector<double> dragFrames(VtkViewport* a, VtkViewport* b, int frames, bool linked) {
-    (void)b;
-    (void)linked;  // the link itself makes b repaint with a
+/// swap of the window, plus Qt's own update scheduling. A view linked to `a` redraws in the same frames.
+/// Returns per-frame ms.
+std::vector<double> dragFrames(VtkViewport* a, int frames) {
     std::vector<double> swaps;
     g_vtkMs.clear();
     g_paintMs.clear();
@@ -178,16 +168,16 @@ int main(int argc, char** argv) {
         };
         row("still frame, full detail", stillFrames(a, quick ? 2 : 8));
         a->setLodEnabled(false);
-        if (!quick || surf.F.rows() < 10000) row("orbit, full detail (no stand-in)", dragFrames(a, b, quick ? 5 : 15, false));
+        if (!quick || surf.F.rows() < 10000) row("orbit, full detail (no stand-in)", dragFrames(a, quick ? 5 : 15));
         a->setLodEnabled(true);
         a->setLodStep(0);
-        row("orbit, stand-in, first drag (ladder starts at the finest level)", dragFrames(a, b, moves, false));
-        row("orbit, stand-in, next drag (level kept)", dragFrames(a, b, moves, false));
+        row("orbit, stand-in, first drag (ladder starts at the finest level)", dragFrames(a, moves));
+        row("orbit, stand-in, next drag (level kept)", dragFrames(a, moves));
         a->linkCamera(b);
         a->setLodStep(0);
         b->setLodStep(0);
-        dragFrames(a, b, moves, true);  // both views find their level
-        row("orbit, stand-in, linked cameras (both views), next drag", dragFrames(a, b, moves, true));
+        dragFrames(a, moves);  // both views find their level
+        row("orbit, stand-in, linked cameras (both views), next drag", dragFrames(a, moves));
         a->linkCamera(nullptr);
         settle(400);  // full detail comes back after the drag
         row("first frame after release (full detail)", stillFrames(a, 1));

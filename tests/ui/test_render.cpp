@@ -34,6 +34,14 @@ ViewportSurface surfaceOf(const Character& c) {
     return s;
 }
 
+/// A plain mesh as a view surface (no UVs, welded = displayed).
+ViewportSurface surfaceOf(const TriMesh& m) {
+    ViewportSurface s;
+    s.V = m.V;
+    s.F = m.F;
+    return s;
+}
+
 struct Coverage {
     int differing = 0;  ///< pixels in the rect differing from the background
     int area = 0;
@@ -273,11 +281,8 @@ private slots:
 
     void lodStandInCoversTheSilhouette() {
         // Icosphere with 6 subdivisions: 81920 triangles, above the stand-in threshold.
-        ViewportSurface s;
         const TriMesh m = test::icosphere(1.0, 6);
-        s.V = m.V;
-        s.F = m.F;
-        m_b->setSurface(s);
+        m_b->setSurface(surfaceOf(m));
         QVERIFY(m_b->waitForLod());
         QVERIFY(m_b->lodTriangleCount() > 0);
         QVERIFY(m_b->lodTriangleCount() < m.faceCount() / 4);
@@ -317,11 +322,8 @@ private slots:
 
     void standInLadderFollowsTheFrameBudget() {
         // A 81920-triangle sphere gets a ladder of stand-ins, each coarser than the one before.
-        ViewportSurface s;
         const TriMesh m = test::icosphere(1.0, 6);
-        s.V = m.V;
-        s.F = m.F;
-        m_b->setSurface(s);
+        m_b->setSurface(surfaceOf(m));
         QVERIFY(m_b->waitForLod());
         QCOMPARE(m_b->lodLevelCount(), VtkViewport::kMaxLodLevels);
         for (int i = 1; i < m_b->lodLevelCount(); ++i) QVERIFY(m_b->lodTriangleCount(i) < m_b->lodTriangleCount(i - 1) / 2);

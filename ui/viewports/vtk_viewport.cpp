@@ -880,6 +880,7 @@ void VtkViewport::adaptInteraction(double frameMs) {
     }
     m_lastInteractionMs = frameMs;
     m_stepFrames.push_back(frameMs);
+    if (m_stepFrames.size() > 6) m_stepFrames.erase(m_stepFrames.begin());  // the rules look back six frames
     const int n = static_cast<int>(m_stepFrames.size());
     int step = m_lodStep;
     if (n >= 2 && m_stepFrames[n - 1] > m_interactionBudgetMs && m_stepFrames[n - 2] > m_interactionBudgetMs)
