@@ -66,6 +66,8 @@ TransferResult transferRig(const Character& source, const Character& target, con
 
     progress.update(0.02, "correspondence");
     const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;
+    const bool skinFitted = !closest && !params.closestPointForSkin && params.skinStiffnessEnd > 0 &&
+                            params.skinStiffnessEnd != params.fitting.stiffnessEnd;
     if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
     else if (params.givenCorrespondence) {
         const CorrespondenceResult& g = *params.givenCorrespondence;
@@ -78,7 +80,17 @@ TransferResult transferRig(const Character& source, const Character& target, con
                                                      " target vertices; the target has " + std::to_string(dst.mesh.vertexCount()) + ")");
         out.correspondence = g;
     } else {
-        out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting, progress.sub(0.02, 0.7));
+        out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting,
+                                                   progress.sub(0.02, skinFitted ? 0.45 : 0.7));
+    }
+    // The weights read off a second, tighter fit (docs/quality.md): the skeleton wants the smooth map, the
+    // skin the one that follows the surface more closely.
+    std::optional<CorrespondenceResult> skinFit;
+    if (skinFitted) {
+        CorrespondenceParams fp = params.fitting;
+        fp.stiffnessEnd = params.skinStiffnessEnd;
+        skinFit = computeCorrespondence(src.mesh, dst.mesh, markers, fp, progress.sub(0.45, 0.7));
+        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
     }
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
     // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
@@ -127,6 +139,7 @@ TransferResult transferRig(const Character& source, const Character& target, con
         }
         skeletonCorr = closestWhereTrusted(out.correspondence, tightTaken && !params.tightForSkinOnly ? tight : refined);
         separateSkeletonCorr = true;
+        if (skinFit) out.correspondence = std::move(*skinFit);
         if (tightTaken) {
             out.correspondence = closestWhereTrusted(out.correspondence, tight);
         } else if (params.closestPointForSkin || closest) {

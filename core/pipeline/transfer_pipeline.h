@@ -25,6 +25,11 @@ struct TransferParams {
     /// of computing it again. Must match the surfaces' vertex and face counts (else InputError).
     std::optional<CorrespondenceResult> givenCorrespondence;
     SkeletonTransferParams skeleton;
+    /// The weights are read off a second fit whose membrane stiffness ends at this value (tighter than
+    /// `fitting.stiffnessEnd`, so the map follows the surface more closely); the skeleton keeps the smoother
+    /// first fit (also when it is `givenCorrespondence`). 0 or equal to `fitting.stiffnessEnd`: one fit for
+    /// both. Measured in docs/quality.md.
+    double skinStiffnessEnd = 3e-4;
     /// Refine the alignment by ICP and, on target vertices where plain closest points pass the trust test,
     /// use them instead of the fitted matches for the skeleton fit (not in the baseline) ...
     bool closestPointWhereTrusted = true;
@@ -60,7 +65,7 @@ struct StageTiming {
 
 struct TransferResult {
     Character character;                 ///< the rigged, animated target
-    CorrespondenceResult correspondence; ///< on the welded surfaces
+    CorrespondenceResult correspondence; ///< the matches the weights were read from, on the welded surfaces
     WeldedSurface targetSurface;
     std::vector<double> reliability;     ///< #target welded V (1 trusted match, 0 inpainted)
     int matchedVertices = 0, inpaintedVertices = 0, unreachedVertices = 0;

@@ -84,6 +84,7 @@ private slots:
     void generatedTargetsScore_data();
     void generatedTargetsScore();
     void trimmedAlignmentFindsCoincidentBodies();
+    void weightsReadOffTheTighterFit();
     void mirrorsWeightsOnSymmetricTargets();
     void everyClipPlays();
     void exportReimportGivesSameResult_data();
@@ -303,10 +304,10 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     for (const auto& r : s.method.weightL1ByJoint) regions += r.l1Sum, counted += r.vertices;
     QCOMPARE(counted, s.method.matchedVertices);
     QVERIFY(std::abs(regions / s.method.matchedVertices - s.method.weightL1) < 1e-9);
-    // Measured levels (docs/quality.md); the issue's weight L1 ≤ 0.2 is not reached on f_dress.
+    // Issue 4's targets (measured in docs/quality.md: f_dress 0.364 % / 6.7 %, L1 0.192; m_robe 0.317 % / 12.8 %, L1 0.132).
     QVERIFY(s.method.deformMean <= 0.4);
-    QVERIFY(s.method.deformMax <= 10.0);
-    QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.22));
+    QVERIFY(s.method.deformMax <= 15.0);
+    QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.2));
     QVERIFY(s.method.jointMean <= 0.5);
     // Against the closest-point baseline: clearly better on the worst vertex (the skirt), the mean and the weights.
     QVERIFY(s.method.deformMax < 0.4 * s.baseline.deformMax);
@@ -422,7 +423,10 @@ void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
     QVERIFY(after > before + 0.1);
     // In the pipeline (by default, the overlap grew from ~0.30 to ~0.50): the coincident body then copies the
     // source's weights; the skeleton keeps the first refinement, so its joints do not move.
+    // With the skin read off the skeleton's fit, the gain is large; the skin's own, tighter fit
+    // (weightsReadOffTheTighterFit) already closes most of it, and the trimmed alignment must not undo that.
     TransferParams p;
+    p.skinStiffnessEnd = 0;
     const RigEvaluation e = evaluateRig(transferRig(src, dst, markers, p).character, ref);
     p.tightAlignment.rounds = 0;
     const RigEvaluation off = evaluateRig(transferRig(src, dst, markers, p).character, ref);
@@ -431,6 +435,12 @@ void TestTransfer::trimmedAlignmentFindsCoincidentBodies() {
     QVERIFY(e.weightL1 <= 0.17);
     QVERIFY(e.weightL1 < off.weightL1 - 0.03);
     QVERIFY(std::abs(e.jointMean - off.jointMean) < 1e-9);
+    TransferParams d;
+    const RigEvaluation both = evaluateRig(transferRig(src, dst, markers, d).character, ref);
+    d.tightAlignment.rounds = 0;
+    const RigEvaluation skinFitOnly = evaluateRig(transferRig(src, dst, markers, d).character, ref);
+    qInfo("with the skin's own fit: %.4f with the trimmed alignment, %.4f without", both.weightL1, skinFitOnly.weightL1);
+    QVERIFY(both.weightL1 <= skinFitOnly.weightL1);
 }
 
 void TestTransfer::mirrorsWeightsOnSymmetricTargets() {
@@ -561,8 +571,11 @@ void TestTransfer::givenCorrespondenceIsUsed() {
     const Character dst = loadCharacter(kSamples + "/f_dress.obj");
     const TriMesh s = weldSurface(src).mesh, t = weldSurface(dst).mesh;
     const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", s, t);
-    const TransferResult computed = transferRig(src, dst, markers);
-    TransferParams given;
+    // One fit for skeleton and skin (the skin's own fit with a given one: weightsReadOffTheTighterFit).
+    TransferParams oneFit;
+    oneFit.skinStiffnessEnd = 0;
+    const TransferResult computed = transferRig(src, dst, markers, oneFit);
+    TransferParams given = oneFit;
     given.givenCorrespondence = computeCorrespondence(s, t, markers, given.fitting);
     given.givenCorrespondence->rounds = 12345;  // a marker: the result's correspondence starts from this one
     const TransferResult reused = transferRig(src, dst, markers, given);
@@ -592,6 +605,31 @@ void TestTransfer::rejectsBadInput() {
     QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(src, empty, markers));
     QVERIFY_THROWS_EXCEPTION(rt::InputError, parseSolver("simplex"));
     QCOMPARE(parseSolver("lbfgs"), Solver::LBFGS);
+}
+
+void TestTransfer::weightsReadOffTheTighterFit() {
+    // The skin reads its matches off a second fit with a lower final membrane stiffness; the skeleton keeps
+    // the first (smoother) fit, so its joints do not move while the weights get closer to the artist's.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const Character ref = loadCharacter(kSamples + "/f_dress.gltf");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    TransferParams p;
+    QVERIFY(p.skinStiffnessEnd > 0 && p.skinStiffnessEnd < p.fitting.stiffnessEnd);
+    const RigEvaluation two = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    p.skinStiffnessEnd = 0;
+    const RigEvaluation one = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    qInfo("f_dress weight L1 %.4f with the skin's own fit, %.4f with one fit; deform %.3f / %.3f%%", two.weightL1,
+          one.weightL1, two.deformMean, one.deformMean);
+    QCOMPARE(two.jointMean, one.jointMean);
+    QVERIFY(two.weightL1 < one.weightL1 - 0.01);
+    QVERIFY(two.deformMean < one.deformMean);
+    // The app's step 4 hands its fit over; the skin's fit is still computed in the transfer.
+    p.skinStiffnessEnd = TransferParams{}.skinStiffnessEnd;
+    p.givenCorrespondence = computeCorrespondence(weldSurface(src).mesh, weldSurface(dst).mesh, markers, p.fitting);
+    const RigEvaluation given = evaluateRig(transferRig(src, dst, markers, p).character, ref);
+    QVERIFY(std::abs(given.weightL1 - two.weightL1) < 1e-9);
+    QVERIFY(std::abs(given.jointMean - two.jointMean) < 1e-9);
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)
