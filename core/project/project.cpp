@@ -1,9 +1,12 @@
 #include "core/project/project.h"
 
+#include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
 #include "core/error.h"
@@ -144,8 +147,13 @@ void saveProject(const Project& p, const std::string& path) {
     if (p.hasCorrespondence) results["correspondence"] = correspondenceToJson(p.correspondence);
     j["results"] = results;
 
-    // Write aside in the same folder (same file system), then rename over the old file.
-    const fs::path tmp = file.string() + ".tmp";
+    // Write aside in the same folder (same file system), then rename over the old file. The aside name is
+    // unique, so two saves at once (the app's autosave and a batch job, say) cannot write into one file.
+    static std::atomic<unsigned> saves{0};
+    std::random_device entropy;
+    char suffix[40];
+    std::snprintf(suffix, sizeof suffix, ".tmp-%08x%04x", entropy(), saves.fetch_add(1) & 0xffffu);
+    const fs::path tmp = file.string() + suffix;
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         if (!out) throw InputError(file.string(), "cannot write (folder missing or not writable)");

@@ -1,8 +1,11 @@
 // .rtproj files: round trip, relative paths, atomic replacement, clear errors for broken files.
 #include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "core/error.h"
 #include "core/project/project.h"
@@ -15,6 +18,15 @@ class TestProject : public QObject {
 
     std::string path(const char* name) const { return m_tmp.filePath(name).toStdString(); }
     void write(const std::string& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+    /// Names in the file's folder that start with its name: the file and anything written aside of it.
+    static std::vector<std::string> filesBeside(const std::string& file) {
+        const std::filesystem::path f(file);
+        std::vector<std::string> names;
+        for (const auto& e : std::filesystem::directory_iterator(f.parent_path()))
+            if (e.path().filename().string().rfind(f.filename().string(), 0) == 0) names.push_back(e.path().filename().string());
+        std::sort(names.begin(), names.end());
+        return names;
+    }
 
 private slots:
     void roundTrip() {
@@ -41,7 +53,7 @@ private slots:
         p.wizardStep = 3;
         const std::string file = path("a.rtproj");
         saveProject(p, file);
-        QVERIFY(!std::filesystem::exists(file + ".tmp"));
+        QCOMPARE(filesBeside(file), std::vector<std::string>{"a.rtproj"});  // nothing written aside is left
         const Project q = loadProject(file);
         QCOMPARE(q.sourcePath, std::filesystem::path(p.sourcePath).lexically_normal().string());
         QCOMPARE(q.targetPath, std::filesystem::path(p.targetPath).lexically_normal().string());
@@ -93,8 +105,36 @@ private slots:
         p.wizardStep = 2;
         saveProject(p, file);
         QCOMPARE(loadProject(file).wizardStep, 2);
-        QVERIFY(!std::filesystem::exists(file + ".tmp"));
+        QCOMPARE(filesBeside(file), std::vector<std::string>{"b.rtproj"});
         QVERIFY_THROWS_EXCEPTION(InputError, saveProject(p, path("no/such/folder/c.rtproj")));
+    }
+
+    void simultaneousSavesDoNotCollide() {
+        // The app's autosave and another save of the same file at once: each writes its own aside file, so
+        // the result is always one whole version, never a mix, and no save fails for the other's rename.
+        QDir(m_tmp.path()).mkpath("both");
+        const std::string file = path("both/p.rtproj");
+        std::atomic<int> failures{0};
+        auto saver = [&](int step) {
+            Project p;
+            p.wizardStep = step;
+            for (int i = 0; i < 40; ++i) {
+                p.markers.pairs.assign(50 * step, {1, 2, {1, 2, 3}, {4, 5, 6}});
+                try {
+                    saveProject(p, file);
+                } catch (const std::exception&) {
+                    ++failures;
+                }
+            }
+        };
+        std::thread a(saver, 1), b(saver, 2);
+        a.join();
+        b.join();
+        QCOMPARE(failures.load(), 0);
+        const Project q = loadProject(file);
+        QVERIFY(q.wizardStep == 1 || q.wizardStep == 2);
+        QCOMPARE(q.markers.size(), 50 * q.wizardStep);
+        QCOMPARE(filesBeside(file), std::vector<std::string>{"p.rtproj"});
     }
 
     void loadRejectsBadFiles_data() {
