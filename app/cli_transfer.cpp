@@ -1,10 +1,11 @@
 // rigtransfer-cli transfer / evaluate: the batch transfer and the quality yardstick.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <algorithm>
 #include <sstream>
 
 #include "app/cli_common.h"
@@ -77,6 +78,9 @@ int runTransfer(const Args& args) {
     params.skin.maxDistance = args.number("max-distance", params.skin.maxDistance);
     params.skin.maxNormalAngle = args.number("max-angle", params.skin.maxNormalAngle);
     params.skin.smoothingIterations = args.integer("smooth", params.skin.smoothingIterations);
+    params.skinStiffnessEnd = args.number("skin-stiffness", params.skinStiffnessEnd);
+    if (!(params.skinStiffnessEnd >= 0) || !std::isfinite(params.skinStiffnessEnd))
+        throw UsageError("--skin-stiffness must be 0 (one fit for skeleton and skin) or a positive stiffness");
     const bool quiet = args.has("quiet");
 
     struct Row {

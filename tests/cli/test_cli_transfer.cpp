@@ -66,6 +66,17 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QVERIFY2(worstJoints.startsWith("worst joints of ") && worstJoints.count('%') == 3, qPrintable(r.out));
     QVERIFY2(worstRegions.startsWith("weight L1 by region") && worstRegions.count('(') == 4, qPrintable(r.out));
     QCOMPARE(cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "many"}).code, 64);
+    // --skin-stiffness 0: one fit for skeleton and skin, as before the skin had its own (docs/quality.md).
+    const QString oneFit = dir.filePath("f_dress_one_fit.glb");
+    r = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
+             kMarkers + "/m_naked_to_f_dress.json", "-o", oneFit, "--skin-stiffness", "0"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const auto l1 = [&](const QString& file) {
+        const Run e = cli({"evaluate", "--result", file, "--reference", kSamples + "/f_dress.gltf", "--json"});
+        return QJsonDocument::fromJson(e.out.toUtf8()).array()[0].toObject()["weightL1"].toDouble();
+    };
+    const double twoFits = l1(out), single = l1(oneFit);
+    QVERIFY2(twoFits <= 0.2 && single > twoFits + 0.01, qPrintable(QString("%1 %2").arg(twoFits).arg(single)));
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "moonwalk"});
     QCOMPARE(r.code, 2);
     QVERIFY(r.err.contains("moonwalk"));
@@ -109,6 +120,10 @@ void TestCliTransfer::usageAndInputErrors() {
     QCOMPARE(cli({"transfer", "--source", "a.gltf", "--target", "b.obj", "-o", "c.glb"}).code, 64);  // no markers
     QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
                   kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--max-influences", "9"})
+                 .code,
+             64);
+    QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
+                  kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--skin-stiffness", "-1"})
                  .code,
              64);
     const Run solver = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
