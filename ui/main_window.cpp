@@ -172,13 +172,18 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         const int mi = m_method->findData(QString::fromStdString(p.correspondenceMethod));
         if (mi >= 0) m_method->setCurrentIndex(mi);
         const QSignalBlocker b1(m_k), b2(m_distance), b3(m_seed), b4(m_solver), b5(m_rounds), b6(m_markerWeight),
-            b7(m_maxInfluences), b8(m_format), b9(m_exportPath);
+            b7(m_maxInfluences), b8(m_format), b9(m_exportPath), b10(m_matchDistance), b11(m_matchAngle), b12(m_smoothing),
+            b13(m_skinStiffness);
         m_k->setValue(p.candidateParams.count);
         m_distance->setCurrentIndex(p.candidateParams.geodesic ? 0 : 1);
         m_seed->setValue(static_cast<int>(p.candidateParams.seed));
         m_solver->setCurrentIndex(static_cast<int>(p.correspondenceParams.solver));
         m_rounds->setValue(p.correspondenceParams.fairingRounds);
         m_markerWeight->setValue(p.correspondenceParams.markerWeight);
+        m_matchDistance->setValue(100 * p.transferSettings.maxDistance);
+        m_matchAngle->setValue(p.transferSettings.maxNormalAngle);
+        m_smoothing->setValue(p.transferSettings.smoothingIterations);
+        m_skinStiffness->setValue(p.transferSettings.skinStiffness);
         m_maxInfluences->setValue(p.exportSettings.maxInfluences);
         m_format->setCurrentText(QString::fromStdString(p.exportSettings.format));
         m_exportPath->setText(QString::fromStdString(p.exportSettings.path));
@@ -619,6 +624,58 @@ QWidget* MainWindow::buildStepPage(int step) {
             break;
         }
         case 4: {
+            const TransferSettings defaults;
+            m_matchDistance = new QDoubleSpinBox;
+            m_matchDistance->setObjectName("matchDistance");
+            m_matchDistance->setRange(0.1, 20);
+            m_matchDistance->setDecimals(2);
+            m_matchDistance->setSuffix(tr(" %"));
+            m_matchDistance->setValue(100 * defaults.maxDistance);
+            m_matchDistance->setToolTip(tr("A match is trusted within this share of the target's bounding-box diagonal; "
+                                           "the weights of the others are inpainted"));
+            m_matchAngle = new QDoubleSpinBox;
+            m_matchAngle->setObjectName("matchAngle");
+            m_matchAngle->setRange(1, 180);
+            m_matchAngle->setDecimals(0);
+            m_matchAngle->setSuffix(tr("°"));
+            m_matchAngle->setValue(defaults.maxNormalAngle);
+            m_matchAngle->setToolTip(tr("... and where the normals agree within this angle"));
+            m_smoothing = new QSpinBox;
+            m_smoothing->setObjectName("smoothing");
+            m_smoothing->setRange(0, 100);
+            m_smoothing->setValue(defaults.smoothingIterations);
+            m_smoothing->setToolTip(tr("Averaging passes over the inpainted weights"));
+            m_skinStiffness = new QDoubleSpinBox;
+            m_skinStiffness->setObjectName("skinStiffness");
+            m_skinStiffness->setRange(0, 0.01);
+            m_skinStiffness->setDecimals(5);
+            m_skinStiffness->setSingleStep(0.0001);
+            m_skinStiffness->setSpecialValueText(tr("one fit"));
+            m_skinStiffness->setValue(defaults.skinStiffness);
+            m_skinStiffness->setToolTip(tr("The weights are read off a second fit that ends at this stiffness "
+                                           "(lower follows the surface more closely); \"one fit\" uses the skeleton's"));
+            auto push = [this] {
+                TransferSettings t;
+                t.maxDistance = m_matchDistance->value() / 100.0;
+                t.maxNormalAngle = m_matchAngle->value();
+                t.smoothingIterations = m_smoothing->value();
+                t.skinStiffness = m_skinStiffness->value();
+                commands::setTransferSettings(*m_doc, t);
+            };
+            connect(m_matchDistance, &QDoubleSpinBox::valueChanged, this, push);
+            connect(m_matchAngle, &QDoubleSpinBox::valueChanged, this, push);
+            connect(m_smoothing, &QSpinBox::valueChanged, this, push);
+            connect(m_skinStiffness, &QDoubleSpinBox::valueChanged, this, push);
+            auto* row = new QHBoxLayout;
+            row->addWidget(new QLabel(tr("trusted match within")));
+            row->addWidget(m_matchDistance);
+            row->addWidget(m_matchAngle);
+            row->addWidget(new QLabel(tr("smoothing")));
+            row->addWidget(m_smoothing);
+            row->addWidget(new QLabel(tr("skin fit stiffness")));
+            row->addWidget(m_skinStiffness);
+            row->addStretch(1);
+            form->addRow(row);
             m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+Return)"));
             connect(m_runTransfer, &QPushButton::clicked, this, &MainWindow::runTransfer);
             m_transferSummary = new QLabel;
@@ -1140,6 +1197,11 @@ bool MainWindow::runTransfer() {
     TransferParams params;
     params.correspondence = effectiveCorrespondenceMethod() == "fitted" ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
     params.fitting = m_doc->project().correspondenceParams;
+    const TransferSettings& ts = m_doc->project().transferSettings;
+    params.skin.maxDistance = ts.maxDistance;
+    params.skin.maxNormalAngle = ts.maxNormalAngle;
+    params.skin.smoothingIterations = ts.smoothingIterations;
+    params.skinStiffnessEnd = ts.skinStiffness;
     // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
     if (m_doc->project().hasCorrespondence && !m_doc->isStale(Stage::Correspondence)) params.givenCorrespondence = m_doc->project().correspondence;
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);

@@ -166,6 +166,10 @@ private:
     QComboBox* m_solver = nullptr;
     QSpinBox* m_rounds = nullptr;
     QDoubleSpinBox* m_markerWeight = nullptr;
+    QDoubleSpinBox* m_matchDistance = nullptr;  ///< % of the target's bbox diagonal
+    QDoubleSpinBox* m_matchAngle = nullptr;
+    QSpinBox* m_smoothing = nullptr;
+    QDoubleSpinBox* m_skinStiffness = nullptr;
     QPushButton* m_runCorr = nullptr;
     QPushButton* m_runTransfer = nullptr;
     QLabel* m_transferSummary = nullptr;

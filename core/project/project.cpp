@@ -1,6 +1,7 @@
 #include "core/project/project.h"
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -41,6 +42,15 @@ long long integer(const json& v, const char* what, long long lo, long long hi) {
 }
 int intField(const json& obj, const char* key, int fallback, int lo = std::numeric_limits<int>::min(), int hi = std::numeric_limits<int>::max()) {
     return obj.contains(key) ? static_cast<int>(integer(obj[key], key, lo, hi)) : fallback;
+}
+/// A real field: a finite JSON number within [lo, hi].
+double numberField(const json& obj, const char* key, double fallback, double lo, double hi) {
+    if (!obj.contains(key)) return fallback;
+    const json& v = obj[key];
+    if (!v.is_number()) throw InputError("<input>", std::string(key) + " must be a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi) throw InputError("<input>", std::string(key) + " is out of range");
+    return x;
 }
 std::vector<int> intArray(const json& obj, const char* key, int lo) {
     std::vector<int> out;
@@ -136,6 +146,8 @@ void saveProject(const Project& p, const std::string& path) {
                             {"solver", solverName(p.correspondenceParams.solver)},
                             {"fairingRounds", p.correspondenceParams.fairingRounds},
                             {"markerWeight", p.correspondenceParams.markerWeight}}},
+        {"transfer", {{"maxDistance", p.transferSettings.maxDistance}, {"maxNormalAngle", p.transferSettings.maxNormalAngle},
+                      {"smoothing", p.transferSettings.smoothingIterations}, {"skinStiffness", p.transferSettings.skinStiffness}}},
         {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
                     {"path", relativeTo(p.exportSettings.path, base)}}},
         {"markers", markers},
@@ -220,6 +232,14 @@ Project loadProjectFields(const std::string& path) {
             p.correspondenceParams.solver = solverFromName(c.value("solver", std::string("cholesky")));
             p.correspondenceParams.fairingRounds = intField(c, "fairingRounds", p.correspondenceParams.fairingRounds, 0);
             p.correspondenceParams.markerWeight = c.value("markerWeight", p.correspondenceParams.markerWeight);
+        }
+        if (j.contains("transfer")) {
+            const auto& t = j["transfer"];
+            TransferSettings& ts = p.transferSettings;
+            ts.maxDistance = numberField(t, "maxDistance", ts.maxDistance, 1e-6, 1.0);
+            ts.maxNormalAngle = numberField(t, "maxNormalAngle", ts.maxNormalAngle, 0.1, 180.0);
+            ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
+            ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
         }
         if (j.contains("export")) {
             const auto& e = j["export"];

@@ -15,6 +15,15 @@ struct ExportSettings {
     std::string path;            ///< absolute in memory, relative to the project file on disk
 };
 
+/// Transfer step settings (step 5). Defaults are TransferParams' (core/pipeline/transfer_pipeline.h; a test
+/// keeps them equal).
+struct TransferSettings {
+    double maxDistance = 0.02;     ///< a match is trusted within this × the target's bbox diagonal ...
+    double maxNormalAngle = 45.0;  ///< ... and this normal angle (degrees); others are inpainted
+    int smoothingIterations = 8;   ///< averaging passes over the inpainted weights
+    double skinStiffness = 3e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)
+};
+
 /// Everything a `.rtproj` file holds: inputs, user choices and cached stage results.
 /// Paths are absolute in memory; saveProject writes them relative to the project file.
 struct Project {
@@ -25,6 +34,7 @@ struct Project {
     CandidateParams candidateParams;
     CorrespondenceParams correspondenceParams;
     std::string correspondenceMethod = "fitted";  ///< "fitted" (computeCorrespondence) or "closest" (baseline)
+    TransferSettings transferSettings;
     ExportSettings exportSettings;
     MarkerSet markers;
     int wizardStep = 0;  ///< 0-based step the user was on

@@ -7,6 +7,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
+#include "core/project/project.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/closest_point.h"
 #include "core/rig/rig_evaluation.h"
@@ -624,6 +625,13 @@ void TestTransfer::weightsReadOffTheTighterFit() {
     QCOMPARE(two.jointMean, one.jointMean);
     QVERIFY(two.weightL1 < one.weightL1 - 0.01);
     QVERIFY(two.deformMean < one.deformMean);
+    // The project's transfer settings (the app's step 5) start at the pipeline's defaults.
+    const TransferSettings ts;
+    const TransferParams tp;
+    QCOMPARE(ts.maxDistance, tp.skin.maxDistance);
+    QCOMPARE(ts.maxNormalAngle, tp.skin.maxNormalAngle);
+    QCOMPARE(ts.smoothingIterations, tp.skin.smoothingIterations);
+    QCOMPARE(ts.skinStiffness, tp.skinStiffnessEnd);
     // The app's step 4 hands its fit over; the skin's fit is still computed in the transfer.
     p.skinStiffnessEnd = TransferParams{}.skinStiffnessEnd;
     p.givenCorrespondence = computeCorrespondence(weldSurface(src).mesh, weldSurface(dst).mesh, markers, p.fitting);

@@ -51,6 +51,7 @@ private slots:
         p.correspondence.alignment(0, 3) = 2.5;
         p.correspondence.markerResidual = {0.1, 0.2};
         p.wizardStep = 3;
+        p.transferSettings = {0.015, 30.0, 4, 0.0};
         const std::string file = path("a.rtproj");
         saveProject(p, file);
         QCOMPARE(filesBeside(file), std::vector<std::string>{"a.rtproj"});  // nothing written aside is left
@@ -75,6 +76,10 @@ private slots:
         QCOMPARE(q.correspondence.targetToSource[0].bary.z(), 0.5);
         QCOMPARE(q.correspondence.alignment(0, 3), 2.5);
         QCOMPARE(q.wizardStep, 3);
+        QCOMPARE(q.transferSettings.maxDistance, 0.015);
+        QCOMPARE(q.transferSettings.maxNormalAngle, 30.0);
+        QCOMPARE(q.transferSettings.smoothingIterations, 4);
+        QCOMPARE(q.transferSettings.skinStiffness, 0.0);
         QVERIFY(missingInputs(q).empty());
     }
 
@@ -165,6 +170,12 @@ private slots:
                                     << "marker target is out of range";
         QTest::newRow("negative seed") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"candidates\": {\"seed\": -5}}"
                                        << "seed is out of range";
+        QTest::newRow("negative match distance") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"maxDistance\": -0.1}}"
+                                                 << "maxDistance is out of range";
+        QTest::newRow("text stiffness") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"skinStiffness\": \"low\"}}"
+                                        << "skinStiffness must be a number";
+        QTest::newRow("float smoothing") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"smoothing\": 2.5}}"
+                                         << "smoothing must be an integer";
         QTest::newRow("float face") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"results\": {\"correspondence\": {\"faces\": [2.5e40], \"bary\": [[1, 0, 0]]}}}"
                                     << "faces must be an integer";
     }

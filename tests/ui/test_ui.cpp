@@ -5,6 +5,8 @@
 #include <QTableView>
 #include <QUrl>
 #include <QTemporaryDir>
+#include <QDoubleSpinBox>
+#include <QSpinBox>
 #include <QtTest>
 #include <QDockWidget>
 
@@ -273,6 +275,31 @@ private slots:
         QCOMPARE(rig->vertexCount(), m_win->document()->target()->character.vertexCount());
         QCOMPARE(rig->animations.size(), m_win->document()->source()->character.animations.size());
         QVERIFY(m_win->nextBlockedReason().isEmpty());
+
+        // Step 5's settings: a change marks the transfer stale, the next transfer uses it, undo restores it.
+        auto* stiffness = m_win->findChild<QDoubleSpinBox*>("skinStiffness");
+        QVERIFY(stiffness && m_win->findChild<QDoubleSpinBox*>("matchDistance") && m_win->findChild<QSpinBox*>("smoothing"));
+        QCOMPARE(stiffness->value(), TransferSettings{}.skinStiffness);
+        stiffness->setValue(0);  // one fit for skeleton and skin
+        QCOMPARE(m_win->document()->project().transferSettings.skinStiffness, 0.0);
+        QVERIFY(m_win->document()->isStale(Stage::Transfer));
+        QVERIFY(m_win->runTransfer());
+        QVERIFY(test::waitForStage(m_win->worker()));
+        const auto oneFit = m_win->document()->state().transferred;
+        QVERIFY(oneFit && oneFit != rig);
+        double changed = 0;
+        for (size_t m = 0; m < rig->meshes.size(); ++m)
+            for (int v = 0; v < rig->meshes[m].vertexCount(); ++v) {
+                const auto& a = rig->meshes[m].skin.weights[v];
+                const auto& b = oneFit->meshes[m].skin.weights[v];
+                changed += a.size() != b.size() || (!a.empty() && std::abs(a[0].weight - b[0].weight) > 1e-6);
+            }
+        QVERIFY2(changed > 10, "the weights come from the other fit");
+        m_win->document()->undoStack()->undo();  // the transfer
+        m_win->document()->undoStack()->undo();  // the setting
+        QCOMPARE(stiffness->value(), TransferSettings{}.skinStiffness);
+        QCOMPARE(m_win->document()->state().transferred, rig);
+        QVERIFY(!m_win->document()->isStale(Stage::Transfer));
 
         // Changing an earlier input marks the later results stale.
         CorrespondenceParams cp = p.correspondenceParams;

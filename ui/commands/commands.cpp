@@ -7,7 +7,7 @@ namespace rt::ui::commands {
 
 namespace {
 
-enum MergeId { kNoMerge = -1, kMoveMarker = 1, kCandidateParams = 2, kCorrespondenceParams = 3, kExportSettings = 4 };
+enum MergeId { kNoMerge = -1, kMoveMarker = 1, kCandidateParams = 2, kCorrespondenceParams = 3, kExportSettings = 4, kTransferSettings = 5 };
 
 class StateCommand : public QUndoCommand {
 public:
@@ -145,6 +145,19 @@ void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const
     push(doc, QObject::tr("Correspondence settings (%1, %2, %3 rounds, weight %4)")
                   .arg(QString::fromStdString(method)).arg(QString::fromStdString(solverName(p.solver))).arg(p.fairingRounds).arg(p.markerWeight),
          std::move(s), kCorrespondenceParams);
+}
+
+void setTransferSettings(Document& doc, const TransferSettings& t) {
+    const auto& c = doc.project().transferSettings;
+    if (c.maxDistance == t.maxDistance && c.maxNormalAngle == t.maxNormalAngle &&
+        c.smoothingIterations == t.smoothingIterations && c.skinStiffness == t.skinStiffness)
+        return;
+    DocState s = doc.state();
+    s.project.transferSettings = t;
+    touch(doc, s, Stage::Transfer);
+    push(doc, QObject::tr("Transfer settings (match within %1 %, %2°, %3 smoothing passes, skin stiffness %4)")
+                  .arg(100 * t.maxDistance).arg(t.maxNormalAngle).arg(t.smoothingIterations).arg(t.skinStiffness),
+         std::move(s), kTransferSettings);
 }
 
 void setExportSettings(Document& doc, const ExportSettings& e) {

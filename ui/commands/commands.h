@@ -20,6 +20,8 @@ void moveMarker(Document& doc, int row, int side, int vertex);
 void reorderMarkerPair(Document& doc, int from, int to);
 void setCandidateParams(Document& doc, const CandidateParams& p);
 void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const std::string& method);
+/// Transfer step settings; the transfer result becomes stale.
+void setTransferSettings(Document& doc, const TransferSettings& t);
 void setExportSettings(Document& doc, const ExportSettings& e);
 /// Applies finished stage results; `basis` is Document::currentBasis() when the stage started.
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis);
