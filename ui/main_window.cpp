@@ -161,6 +161,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         refreshStepBar();
     });
     connect(m_doc, &Document::transferChanged, this, [this] {
+        refreshJointEditor();
         refreshSkeletons();
         refreshHeat();
         applyPose();
@@ -676,11 +677,44 @@ QWidget* MainWindow::buildStepPage(int step) {
             row->addWidget(m_skinStiffness);
             row->addStretch(1);
             form->addRow(row);
+            // Placing a joint by hand (after the transfer): the rig changes at once, the clips follow, and the
+            // placement is kept for the next transfers.
+            m_placeJoint = new QComboBox;
+            m_placeJoint->setObjectName("placeJoint");
+            m_placeJoint->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+            m_placeJoint->setMinimumContentsLength(12);
+            m_placeJoint->setToolTip(tr("A joint of the transferred skeleton to place by hand"));
+            connect(m_placeJoint, &QComboBox::currentIndexChanged, this, [this] { refreshJointEditor(); });
+            auto* jointRow = new QHBoxLayout;
+            jointRow->addWidget(new QLabel(tr("place joint")));
+            jointRow->addWidget(m_placeJoint);
+            const char* axes[3] = {"x", "y", "z"};
+            for (int k = 0; k < 3; ++k) {
+                m_jointPos[k] = new QDoubleSpinBox;
+                m_jointPos[k]->setObjectName(QString("jointPos") + axes[k]);
+                m_jointPos[k]->setRange(-1e5, 1e5);
+                m_jointPos[k]->setDecimals(3);
+                m_jointPos[k]->setSingleStep(0.01);
+                m_jointPos[k]->setPrefix(QString(axes[k]) + " ");
+                connect(m_jointPos[k], &QDoubleSpinBox::valueChanged, this, [this, k](double v) {
+                    // Only the edited axis changes (the others keep their unrounded values).
+                    const auto& rig = m_doc->state().transferred;
+                    const int j = rig ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+                    if (j < 0) return;
+                    Eigen::Vector3d position = rig->skeleton.joints[j].globalBind.block<3, 1>(0, 3);
+                    position[k] = v;
+                    commands::placeJoint(*m_doc, rig->skeleton.joints[j].name, position);
+                });
+                jointRow->addWidget(m_jointPos[k]);
+            }
+            jointRow->addStretch(1);
             m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+Return)"));
             connect(m_runTransfer, &QPushButton::clicked, this, &MainWindow::runTransfer);
             m_transferSummary = new QLabel;
             form->addRow(m_runTransfer);
             form->addRow(m_transferSummary);
+            form->addRow(jointRow);
+            refreshJointEditor();
             break;
         }
         case 5: {
@@ -1188,6 +1222,33 @@ bool MainWindow::runCorrespondence() {
     });
 }
 
+void MainWindow::refreshJointEditor() {
+    if (!m_placeJoint) return;
+    const auto& rig = m_doc->state().transferred;
+    const QString current = m_placeJoint->currentText();
+    {
+        const QSignalBlocker block(m_placeJoint);
+        QStringList names;
+        if (rig)
+            for (const Joint& j : rig->skeleton.joints) names << QString::fromStdString(j.name);
+        QStringList shown;
+        for (int i = 0; i < m_placeJoint->count(); ++i) shown << m_placeJoint->itemText(i);
+        if (shown != names) {
+            m_placeJoint->clear();
+            m_placeJoint->addItems(names);
+            const int keep = names.indexOf(current);
+            m_placeJoint->setCurrentIndex(keep >= 0 ? keep : (names.isEmpty() ? -1 : 0));
+        }
+    }
+    const int j = rig ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+    m_placeJoint->setEnabled(rig != nullptr);
+    for (int k = 0; k < 3; ++k) {
+        const QSignalBlocker block(m_jointPos[k]);
+        m_jointPos[k]->setEnabled(j >= 0);
+        m_jointPos[k]->setValue(j >= 0 ? rig->skeleton.joints[j].globalBind(k, 3) : 0.0);
+    }
+}
+
 bool MainWindow::runTransfer() {
 #ifdef RT_HAVE_TRANSFER
     if (!m_doc->source() || !m_doc->target()) return false;
@@ -1202,6 +1263,7 @@ bool MainWindow::runTransfer() {
     params.skin.maxNormalAngle = ts.maxNormalAngle;
     params.skin.smoothingIterations = ts.smoothingIterations;
     params.skinStiffnessEnd = ts.skinStiffness;
+    params.jointPlacements = m_doc->project().jointPlacements;
     // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
     if (m_doc->project().hasCorrespondence && !m_doc->isStale(Stage::Correspondence)) params.givenCorrespondence = m_doc->project().correspondence;
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);

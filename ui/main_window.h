@@ -1,6 +1,7 @@
 #pragma once
 #include <functional>
 #include <QMainWindow>
+#include <array>
 #include <QElapsedTimer>
 #include <QStringList>
 #include <memory>
@@ -170,6 +171,9 @@ private:
     QDoubleSpinBox* m_matchAngle = nullptr;
     QSpinBox* m_smoothing = nullptr;
     QDoubleSpinBox* m_skinStiffness = nullptr;
+    QComboBox* m_placeJoint = nullptr;                ///< step 5: the joint placed by hand ...
+    std::array<QDoubleSpinBox*, 3> m_jointPos{};      ///< ... and its bind position
+    void refreshJointEditor();
     QPushButton* m_runCorr = nullptr;
     QPushButton* m_runTransfer = nullptr;
     QLabel* m_transferSummary = nullptr;

@@ -195,6 +195,10 @@ TransferResult transferRig(const Character& source, const Character& target, con
     ch.skeleton = sk.skeleton;
     applyWeldedWeights(ch, dst, skin.weights);
     ch.animations = transferAnimations(source.skeleton, sk.skeleton, source.animations, sk.legLengthRatio);
+    if (!params.jointPlacements.empty()) {
+        ch = placeJoints(ch, source, params.jointPlacements);
+        out.legLengthRatio = legLengthRatio(source.skeleton, ch.skeleton, source);
+    }
     clock.done("clips");
     progress.update(1.0, "done");
     return out;

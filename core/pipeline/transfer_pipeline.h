@@ -7,6 +7,7 @@
 #include "core/mesh/character.h"
 #include "core/progress.h"
 #include "core/rig/closest_point.h"
+#include "core/rig/joint_placement.h"
 #include "core/rig/skeleton_transfer.h"
 #include "core/rig/skin_transfer.h"
 
@@ -53,6 +54,8 @@ struct TransferParams {
     /// On a bilaterally symmetric target (findWeightSymmetry), inpainted weights are averaged with their
     /// mirror vertices' (left/right joints swapped) before the sharpening.
     bool mirrorWeights = true;
+    /// Joints placed by hand (the app's step 5), applied to the transferred rig at the end (placeJoints).
+    std::vector<JointPlacement> jointPlacements;
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.
     bool baseline = false;

@@ -65,6 +65,12 @@ std::vector<int> intArray(const json& obj, const char* key, int lo) {
 json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 Eigen::Vector3d vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
 
+json placementsToJson(const std::vector<JointPlacement>& placements) {
+    json a = json::array();
+    for (const JointPlacement& p : placements) a.push_back({{"joint", p.joint}, {"position", vec3(p.position)}});
+    return a;
+}
+
 json candidatesToJson(const CandidateResult& c) {
     return {{"heads", c.heads}, {"clusterOf", c.clusterOf}, {"coverageRadius", c.coverageRadius}};
 }
@@ -148,6 +154,7 @@ void saveProject(const Project& p, const std::string& path) {
                             {"markerWeight", p.correspondenceParams.markerWeight}}},
         {"transfer", {{"maxDistance", p.transferSettings.maxDistance}, {"maxNormalAngle", p.transferSettings.maxNormalAngle},
                       {"smoothing", p.transferSettings.smoothingIterations}, {"skinStiffness", p.transferSettings.skinStiffness}}},
+        {"jointPlacements", placementsToJson(p.jointPlacements)},
         {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
                     {"path", relativeTo(p.exportSettings.path, base)}}},
         {"markers", markers},
@@ -240,6 +247,20 @@ Project loadProjectFields(const std::string& path) {
             ts.maxNormalAngle = numberField(t, "maxNormalAngle", ts.maxNormalAngle, 0.1, 180.0);
             ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
             ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
+        }
+        if (j.contains("jointPlacements")) {
+            const json& a = j["jointPlacements"];
+            if (!a.is_array()) throw InputError("<input>", "jointPlacements must be an array");
+            for (const json& e : a) {
+                if (!e.is_object() || !e.contains("joint") || !e["joint"].is_string())
+                    throw InputError("<input>", "a joint placement needs a joint name");
+                const json& pos = e.value("position", json());
+                if (!pos.is_array() || pos.size() != 3 || !pos[0].is_number() || !pos[1].is_number() || !pos[2].is_number())
+                    throw InputError("<input>", "joint placement '" + e["joint"].get<std::string>() + "' needs a position of 3 numbers");
+                JointPlacement jp{e["joint"].get<std::string>(), vec3(pos)};
+                if (!jp.position.allFinite()) throw InputError("<input>", "joint placement '" + jp.joint + "' is not finite");
+                p.jointPlacements.push_back(jp);
+            }
         }
         if (j.contains("export")) {
             const auto& e = j["export"];

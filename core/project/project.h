@@ -5,6 +5,7 @@
 #include "core/correspondence/correspondence.h"
 #include "core/markers/candidates.h"
 #include "core/markers/marker_set.h"
+#include "core/rig/joint_placement.h"
 
 namespace rt {
 
@@ -35,6 +36,8 @@ struct Project {
     CorrespondenceParams correspondenceParams;
     std::string correspondenceMethod = "fitted";  ///< "fitted" (computeCorrespondence) or "closest" (baseline)
     TransferSettings transferSettings;
+    /// Step 5: joints the user placed by hand (bind positions), applied after every transfer.
+    std::vector<JointPlacement> jointPlacements;
     ExportSettings exportSettings;
     MarkerSet markers;
     int wizardStep = 0;  ///< 0-based step the user was on

@@ -10,6 +10,7 @@
 #include "core/project/project.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/closest_point.h"
+#include "core/rig/joint_placement.h"
 #include "core/rig/rig_evaluation.h"
 #include "core/rig/skinning.h"
 #include "core/rig/target_maker.h"
@@ -86,6 +87,7 @@ private slots:
     void generatedTargetsScore();
     void trimmedAlignmentFindsCoincidentBodies();
     void weightsReadOffTheTighterFit();
+    void placedJointsMoveAloneAndKeepTheRestShape();
     void mirrorsWeightsOnSymmetricTargets();
     void everyClipPlays();
     void exportReimportGivesSameResult_data();
@@ -638,6 +640,49 @@ void TestTransfer::weightsReadOffTheTighterFit() {
     const RigEvaluation given = evaluateRig(transferRig(src, dst, markers, p).character, ref);
     QVERIFY(std::abs(given.weightL1 - two.weightL1) < 1e-9);
     QVERIFY(std::abs(given.jointMean - two.jointMean) < 1e-9);
+}
+
+void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    const Character rig = transferRig(src, dst, markers).character;
+    // Nothing placed: the same clips (the leg length ratio is found the same way as in the transfer).
+    const Character same = placeJoints(rig, src, {});
+    for (size_t c = 0; c < rig.animations.size(); ++c)
+        for (size_t t = 0; t < rig.animations[c].tracks.size(); ++t)
+            for (size_t k = 0; k < rig.animations[c].tracks[t].translation.size(); ++k)
+                QVERIFY(((rig.animations[c].tracks[t].translation[k].value - same.animations[c].tracks[t].translation[k].value).norm() < 1e-12));
+    // The left knee 0.1 lower: only it moves; the bind pose still gives the rest mesh; its bone and the
+    // shin's clip translations follow the new lengths.
+    const int knee = rig.skeleton.find("leg_L"), thigh = rig.skeleton.joints[knee].parent;
+    const Eigen::Vector3d to = rig.skeleton.joints[knee].globalBind.block<3, 1>(0, 3) + Eigen::Vector3d(0, -0.1, 0);
+    const Character moved = placeJoints(rig, src, {{"leg_L", to}});
+    for (int j = 0; j < rig.skeleton.jointCount(); ++j) {
+        const Eigen::Vector3d a = rig.skeleton.joints[j].globalBind.block<3, 1>(0, 3), b = moved.skeleton.joints[j].globalBind.block<3, 1>(0, 3);
+        QVERIFY2(j == knee ? (b - to).norm() < 1e-12 : (a - b).norm() < 1e-12, rig.skeleton.joints[j].name.c_str());
+        const Eigen::Matrix3d ra = rig.skeleton.joints[j].globalBind.topLeftCorner<3, 3>(), rb = moved.skeleton.joints[j].globalBind.topLeftCorner<3, 3>();
+        QVERIFY((ra - rb).cwiseAbs().maxCoeff() < 1e-12);
+    }
+    const auto rest = poseCharacter(moved, -1, 0.0);
+    for (size_t m = 0; m < rest.size(); ++m) QVERIFY((rest[m] - moved.meshes[m].V).cwiseAbs().maxCoeff() < 1e-9);
+    const double before = rig.skeleton.joints[knee].localBind.block<3, 1>(0, 3).norm();
+    const double after = moved.skeleton.joints[knee].localBind.block<3, 1>(0, 3).norm();
+    QVERIFY(after > before + 0.05);
+    const int walk = moved.findAnimation("walk");
+    QVERIFY(walk >= 0);
+    const JointTrack* track = moved.animations[walk].trackOf(knee);
+    QVERIFY(track && !track->translation.empty());
+    QVERIFY(std::abs(track->translation[0].value.norm() - after) < 0.05 * after);  // the clip keeps the new thigh length
+    QVERIFY(thigh >= 0);
+    // In the pipeline: placements are applied after the transfer (the app's step 5 keeps them in the project).
+    TransferParams p;
+    p.jointPlacements = {{"leg_L", to}};
+    const Character piped = transferRig(src, dst, markers, p).character;
+    QVERIFY((piped.skeleton.joints[knee].globalBind.block<3, 1>(0, 3) - to).norm() < 1e-12);
+    const std::vector<JointPlacement> unknown{{"no_such_joint", to}}, nonFinite{{"leg_L", Eigen::Vector3d(0, std::nan(""), 0)}};
+    QVERIFY_THROWS_EXCEPTION(InputError, placeJoints(rig, src, unknown));
+    QVERIFY_THROWS_EXCEPTION(InputError, placeJoints(rig, src, nonFinite));
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)

@@ -52,6 +52,7 @@ private slots:
         p.correspondence.markerResidual = {0.1, 0.2};
         p.wizardStep = 3;
         p.transferSettings = {0.015, 30.0, 4, 0.0};
+        p.jointPlacements = {{"leg_L", {0.3, 1.05, -0.04}}, {"hip", {0, 2.3, 0.01}}};
         const std::string file = path("a.rtproj");
         saveProject(p, file);
         QCOMPARE(filesBeside(file), std::vector<std::string>{"a.rtproj"});  // nothing written aside is left
@@ -80,6 +81,10 @@ private slots:
         QCOMPARE(q.transferSettings.maxNormalAngle, 30.0);
         QCOMPARE(q.transferSettings.smoothingIterations, 4);
         QCOMPARE(q.transferSettings.skinStiffness, 0.0);
+        QCOMPARE(q.jointPlacements.size(), size_t(2));
+        QCOMPARE(q.jointPlacements[0].joint, std::string("leg_L"));
+        QCOMPARE(q.jointPlacements[0].position.y(), 1.05);
+        QCOMPARE(q.jointPlacements[1].position.z(), 0.01);
         QVERIFY(missingInputs(q).empty());
     }
 
@@ -176,6 +181,10 @@ private slots:
                                         << "skinStiffness must be a number";
         QTest::newRow("float smoothing") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"smoothing\": 2.5}}"
                                          << "smoothing must be an integer";
+        QTest::newRow("placement without name") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"jointPlacements\": [{\"position\": [0, 1, 2]}]}"
+                                                << "needs a joint name";
+        QTest::newRow("placement short position") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"jointPlacements\": [{\"joint\": \"hip\", \"position\": [0, 1]}]}"
+                                                  << "'hip' needs a position of 3 numbers";
         QTest::newRow("float face") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"results\": {\"correspondence\": {\"faces\": [2.5e40], \"bary\": [[1, 0, 0]]}}}"
                                     << "faces must be an integer";
     }

@@ -5,6 +5,7 @@
 #include <QTableView>
 #include <QUrl>
 #include <QTemporaryDir>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QSpinBox>
 #include <QtTest>
@@ -300,6 +301,35 @@ private slots:
         QCOMPARE(stiffness->value(), TransferSettings{}.skinStiffness);
         QCOMPARE(m_win->document()->state().transferred, rig);
         QVERIFY(!m_win->document()->isStale(Stage::Transfer));
+
+        // Placing a joint by hand: the rig changes at once (not stale), undo restores it, the next transfer
+        // keeps the placement.
+        auto* joint = m_win->findChild<QComboBox*>("placeJoint");
+        auto* y = m_win->findChild<QDoubleSpinBox*>("jointPosy");
+        QVERIFY(joint && y && joint->isEnabled());
+        joint->setCurrentIndex(joint->findText("leg_L"));
+        const int knee = rig->skeleton.find("leg_L");
+        const double kneeY = rig->skeleton.joints[knee].globalBind(1, 3);
+        QCOMPARE(y->value(), std::round(kneeY * 1000) / 1000);
+        y->setValue(kneeY - 0.1);
+        y->setValue(kneeY - 0.15);  // a second edit of the same joint: one undo step
+        auto placed = m_win->document()->state().transferred;
+        QVERIFY(placed != rig);
+        QVERIFY(std::abs(placed->skeleton.joints[knee].globalBind(1, 3) - (kneeY - 0.15)) < 1e-3);  // 3 decimals shown
+        QCOMPARE(placed->skeleton.joints[knee].globalBind(0, 3), rig->skeleton.joints[knee].globalBind(0, 3));  // x untouched
+        QVERIFY(!m_win->document()->isStale(Stage::Transfer));
+        QCOMPARE(m_win->document()->project().jointPlacements.size(), size_t(1));
+        m_win->document()->undoStack()->undo();
+        QCOMPARE(m_win->document()->state().transferred, rig);
+        QVERIFY(m_win->document()->project().jointPlacements.empty());
+        QVERIFY(std::abs(y->value() - kneeY) < 1e-3);
+        m_win->document()->undoStack()->redo();
+        QVERIFY(m_win->runTransfer());
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(m_win->document()->state().transferred->skeleton.joints[knee].globalBind(1, 3), placed->skeleton.joints[knee].globalBind(1, 3));
+        m_win->document()->undoStack()->undo();  // the transfer
+        m_win->document()->undoStack()->undo();  // the placement
+        QCOMPARE(m_win->document()->state().transferred, rig);
 
         // Changing an earlier input marks the later results stale.
         CorrespondenceParams cp = p.correspondenceParams;

@@ -7,7 +7,7 @@ namespace rt::ui::commands {
 
 namespace {
 
-enum MergeId { kNoMerge = -1, kMoveMarker = 1, kCandidateParams = 2, kCorrespondenceParams = 3, kExportSettings = 4, kTransferSettings = 5 };
+enum MergeId { kNoMerge = -1, kMoveMarker = 1, kCandidateParams = 2, kCorrespondenceParams = 3, kExportSettings = 4, kTransferSettings = 5, kPlaceJoint = 6 };
 
 class StateCommand : public QUndoCommand {
 public:
@@ -53,6 +53,7 @@ void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> lo
     s.project.targetCandidates = {};
     s.project.hasCorrespondence = false;
     s.project.correspondence = {};
+    s.project.jointPlacements.clear();  // positions on the old target / joints of the old source
     s.transferred = nullptr;
     touch(doc, s, Stage::Load);
     const QString name = loaded ? QString::fromStdString(loaded->path).section('/', -1) : QString("none");
@@ -166,6 +167,22 @@ void setExportSettings(Document& doc, const ExportSettings& e) {
     DocState s = doc.state();
     s.project.exportSettings = e;
     push(doc, QObject::tr("Export settings"), std::move(s), kExportSettings);
+}
+
+void placeJoint(Document& doc, const std::string& joint, const Eigen::Vector3d& position) {
+    DocState s = doc.state();
+    if (!s.transferred || !s.source) return;
+    const int j = s.transferred->skeleton.find(joint);
+    if (j < 0) return;
+    if ((s.transferred->skeleton.joints[j].globalBind.block<3, 1>(0, 3) - position).norm() < 1e-12) return;
+    auto& list = s.project.jointPlacements;
+    auto it = std::find_if(list.begin(), list.end(), [&](const JointPlacement& p) { return p.joint == joint; });
+    if (it != list.end()) it->position = position;
+    else list.push_back({joint, position});
+    s.transferred = std::make_shared<const Character>(placeJoints(*s.transferred, s.source->character, {{joint, position}}));
+    push(doc, QObject::tr("Place joint %1 at (%2, %3, %4)").arg(QString::fromStdString(joint))
+                  .arg(position.x(), 0, 'f', 3).arg(position.y(), 0, 'f', 3).arg(position.z(), 0, 'f', 3),
+         std::move(s), kPlaceJoint, j);
 }
 
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis) {

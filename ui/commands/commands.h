@@ -23,6 +23,10 @@ void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const
 /// Transfer step settings; the transfer result becomes stale.
 void setTransferSettings(Document& doc, const TransferSettings& t);
 void setExportSettings(Document& doc, const ExportSettings& e);
+/// Places a joint of the transferred rig by hand (bind position, character space): the rig changes at once
+/// (placeJoints, the clips follow), and the placement is kept in the project for the next transfers.
+/// Consecutive edits of one joint merge into one undo step. No-op without a rig or source.
+void placeJoint(Document& doc, const std::string& joint, const Eigen::Vector3d& position);
 /// Applies finished stage results; `basis` is Document::currentBasis() when the stage started.
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis);
 void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis);
