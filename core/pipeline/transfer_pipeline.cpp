@@ -215,7 +215,9 @@ TransferResult runTransferJob(const TransferJob& job, const TransferParams& para
     const MarkerSet markers = loadMarkers(job.markers, src.mesh, dst.mesh, &markerWarnings);
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    TransferResult out = transferRig(source, target, markers, params, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95));
+    TransferParams jobParams = params;
+    jobParams.jointPlacements.insert(jobParams.jointPlacements.end(), job.jointPlacements.begin(), job.jointPlacements.end());
+    TransferResult out = transferRig(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95));
     out.timings.insert(out.timings.begin(), StageTiming{"load", loadSeconds});
     out.warnings.insert(out.warnings.begin(), markerWarnings.begin(), markerWarnings.end());
     if (!job.output.empty()) {

@@ -94,6 +94,8 @@ struct TransferJob {
     std::string target;   ///< static mesh file
     std::string markers;  ///< marker file (core/markers/marker_io.h)
     std::string output;   ///< .glb .gltf or .dae; empty: not written
+    /// Joints placed by hand, added to TransferParams::jointPlacements for this job.
+    std::vector<JointPlacement> jointPlacements;
 };
 
 /// Loads, transfers and (if `job.output` is set) exports with `maxInfluences` per vertex. The timings

@@ -113,6 +113,34 @@ void TestCliTransfer::jobListFile() {
     QVERIFY(QFileInfo::exists(dir.filePath("robe.glb")));
     QVERIFY(!QFileInfo::exists(dir.filePath("dress.glb")));
     QVERIFY(r.out.contains("1 of 2 jobs succeeded"));
+
+    // A job with a joint placed by hand: the exported rig has the joint there.
+    QFile placed(dir.filePath("placed.json"));
+    QVERIFY(placed.open(QIODevice::WriteOnly));
+    placed.write(QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/robe_knee.glb",
+        "jointPlacements": [{"joint": "leg_L", "position": [0.3, 1.0, -0.05]}]}])")
+                     .arg(kSamples, kMarkers, dir.path())
+                     .toUtf8());
+    placed.close();
+    QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", placed.fileName(), "--quiet"}).code, 0);
+    const Run info = cli({"inspect", "--json", dir.filePath("robe_knee.glb")});
+    QCOMPARE(info.code, 0);
+    QJsonArray kneeAt;
+    for (const auto& j : QJsonDocument::fromJson(info.out.toUtf8()).object()["joints"].toArray())
+        if (j.toObject()["name"].toString() == "leg_L") kneeAt = j.toObject()["position"].toArray();
+    QCOMPARE(kneeAt.size(), 3);
+    QVERIFY(std::abs(kneeAt[0].toDouble() - 0.3) < 1e-5 && std::abs(kneeAt[1].toDouble() - 1.0) < 1e-5 &&
+            std::abs(kneeAt[2].toDouble() + 0.05) < 1e-5);
+    QFile bad(dir.filePath("bad_placement.json"));
+    QVERIFY(bad.open(QIODevice::WriteOnly));
+    bad.write(QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/x.glb",
+        "jointPlacements": [{"joint": "leg_L", "position": [0.3]}]}])")
+                  .arg(kSamples, kMarkers, dir.path())
+                  .toUtf8());
+    bad.close();
+    const Run badRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", bad.fileName(), "--quiet"});
+    QCOMPARE(badRun.code, 2);
+    QVERIFY2(badRun.err.contains("bad_placement.json") && badRun.err.contains("needs a position of 3 numbers"), qPrintable(badRun.err));
 }
 
 void TestCliTransfer::usageAndInputErrors() {
