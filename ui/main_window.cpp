@@ -420,6 +420,7 @@ void MainWindow::buildUi() {
     for (VtkViewport* v : {m_sourceView, m_targetView})
         connect(v, &VtkViewport::bonePicked, this, [this](int j) {
             setHeatJoint(j);
+            if (m_placeJoint && j >= 0 && j < m_placeJoint->count()) m_placeJoint->setCurrentIndex(j);  // step 5's editor
             if (m_doc->source() && j < m_doc->source()->character.skeleton.jointCount())
                 log(tr("weights of joint %1").arg(QString::fromStdString(m_doc->source()->character.skeleton.joints[j].name)));
         });

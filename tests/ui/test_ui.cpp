@@ -307,8 +307,9 @@ private slots:
         auto* joint = m_win->findChild<QComboBox*>("placeJoint");
         auto* y = m_win->findChild<QDoubleSpinBox*>("jointPosy");
         QVERIFY(joint && y && joint->isEnabled());
-        joint->setCurrentIndex(joint->findText("leg_L"));
         const int knee = rig->skeleton.find("leg_L");
+        emit m_win->targetView()->bonePicked(knee);  // Shift+click on a bone picks the joint to place
+        QCOMPARE(joint->currentText(), QString("leg_L"));
         const double kneeY = rig->skeleton.joints[knee].globalBind(1, 3);
         QCOMPARE(y->value(), std::round(kneeY * 1000) / 1000);
         y->setValue(kneeY - 0.1);
