@@ -1084,6 +1084,7 @@ void MainWindow::goToStep(int step) {
         m_pages->widget(i)->setSizePolicy(i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored,
                                           i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored);
     m_pages->adjustSize();
+    refreshJointEditor();
     refreshStepBar();
 }
 
@@ -1243,6 +1244,7 @@ void MainWindow::refreshJointEditor() {
     }
     const int j = rig ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
     m_placeJoint->setEnabled(rig != nullptr);
+    m_targetView->setHighlightedJoint(m_step == 4 ? j : -1);  // the joint being placed, on step 5
     for (int k = 0; k < 3; ++k) {
         const QSignalBlocker block(m_jointPos[k]);
         m_jointPos[k]->setEnabled(j >= 0);

@@ -310,6 +310,12 @@ private slots:
         const int knee = rig->skeleton.find("leg_L");
         emit m_win->targetView()->bonePicked(knee);  // Shift+click on a bone picks the joint to place
         QCOMPARE(joint->currentText(), QString("leg_L"));
+        QCOMPARE(m_win->targetView()->highlightedJoint(), knee);  // drawn as a larger sphere on step 5 ...
+        QVERIFY(m_win->targetView()->isHighlightShown());
+        m_win->goToStep(5);
+        QVERIFY(!m_win->targetView()->isHighlightShown());  // ... and only there
+        m_win->goToStep(4);
+        QVERIFY(m_win->targetView()->isHighlightShown());
         const double kneeY = rig->skeleton.joints[knee].globalBind(1, 3);
         QCOMPARE(y->value(), std::round(kneeY * 1000) / 1000);
         y->setValue(kneeY - 0.1);

@@ -126,6 +126,9 @@ struct VtkViewport::Scene {
     vtkNew<vtkActor> boneActor;
     vtkNew<vtkGlyph3DMapper> jointMapper;
     vtkNew<vtkActor> jointActor;
+    vtkNew<vtkSphereSource> highlightSphere;
+    vtkNew<vtkPolyDataMapper> highlightMapper;
+    vtkNew<vtkActor> highlightActor;
 
     vtkNew<vtkLookupTable> heatTable;
     vtkNew<vtkScalarBarActor> heatBar;
@@ -293,6 +296,14 @@ VtkViewport::VtkViewport(QWidget* parent) : QWidget(parent), m_scene(std::make_u
     s.jointActor->SetVisibility(false);
     s.overlay->AddActor(s.boneActor);
     s.overlay->AddActor(s.jointActor);
+    s.highlightSphere->SetThetaResolution(16);
+    s.highlightSphere->SetPhiResolution(12);
+    s.highlightMapper->SetInputConnection(s.highlightSphere->GetOutputPort());
+    s.highlightActor->SetMapper(s.highlightMapper);
+    s.highlightActor->GetProperty()->SetColor(0.2, 0.9, 1.0);
+    s.highlightActor->PickableOff();
+    s.highlightActor->SetVisibility(false);
+    s.overlay->AddActor(s.highlightActor);
 
     s.heatTable->SetHueRange(0.667, 0.0);  // blue (low) to red (high)
     s.heatTable->SetNumberOfTableValues(256);
@@ -781,7 +792,28 @@ void VtkViewport::setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<
     s.bones->Modified();
     s.boneActor->SetVisibility(any);
     s.jointActor->SetVisibility(any);
+    updateHighlight();
     markNeedsRender();
+}
+
+void VtkViewport::setHighlightedJoint(int joint) {
+    if (joint == m_highlightedJoint) return;
+    m_highlightedJoint = joint;
+    updateHighlight();
+    markNeedsRender();
+}
+
+bool VtkViewport::isHighlightShown() const { return m_scene->highlightActor->GetVisibility() != 0; }
+
+void VtkViewport::updateHighlight() {
+    Scene& s = *m_scene;
+    const bool on = s.boneActor->GetVisibility() && m_highlightedJoint >= 0 && m_highlightedJoint < m_skeletonJoints.rows();
+    if (on) {
+        const Eigen::RowVector3d c = m_skeletonJoints.row(m_highlightedJoint);
+        s.highlightSphere->SetCenter(c.x(), c.y(), c.z());
+        s.highlightSphere->SetRadius(0.012 * (meshScale() > 0 ? meshScale() : 1.0));
+    }
+    s.highlightActor->SetVisibility(on);
 }
 
 int VtkViewport::pickBone(const QPoint& p, double maxPixels) {
@@ -811,6 +843,7 @@ void VtkViewport::setSkeletonVisible(bool on) {
     const bool any = m_scene->bones->GetNumberOfPoints() > 0;
     m_scene->boneActor->SetVisibility(on && any);
     m_scene->jointActor->SetVisibility(on && any);
+    updateHighlight();
     markNeedsRender();
 }
 

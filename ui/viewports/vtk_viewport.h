@@ -69,6 +69,10 @@ public:
     /// Joint positions (#J×3) and parent indices (-1 = root); empty hides the overlay.
     void setSkeleton(const Eigen::MatrixX3d& joints, const std::vector<int>& parents);
     void setSkeletonVisible(bool on);
+    /// A joint of the overlay drawn as a larger cyan sphere (the one being placed); -1: none.
+    void setHighlightedJoint(int joint);
+    int highlightedJoint() const { return m_highlightedJoint; }
+    bool isHighlightShown() const;
     /// The joint whose bone (joint → child segment of the overlay) is drawn nearest to Qt pixel `p`,
     /// within `maxPixels`; -1 if none or the overlay is hidden. Shift+click emits bonePicked with it.
     int pickBone(const QPoint& p, double maxPixels = 8);
@@ -219,6 +223,8 @@ private:
     QMetaObject::Connection m_ctxConnection;
     Eigen::MatrixX3d m_skeletonJoints;   // overlay as last set (for bone picking)
     std::vector<int> m_skeletonParents;
+    int m_highlightedJoint = -1;
+    void updateHighlight();
 };
 
 }  // namespace rt::ui
