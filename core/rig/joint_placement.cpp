@@ -29,12 +29,14 @@ Character placeJoints(const Character& rig, const Character& source, const std::
     if (rig.skeleton.jointCount() != source.skeleton.jointCount())
         throw InputError("<rig>", "the rig's skeleton does not match the source's (" + std::to_string(rig.skeleton.jointCount()) +
                                       " joints against " + std::to_string(source.skeleton.jointCount()) + ")");
+    // Placements name the source's joints: errors name the source file.
+    const std::string where = source.sourcePath.empty() ? "<rig>" : source.sourcePath;
     Character out = rig;
     Skeleton& sk = out.skeleton;
     for (const JointPlacement& p : placements) {
         const int j = sk.find(p.joint);
-        if (j < 0) throw InputError("<rig>", "no joint named '" + p.joint + "' to place");
-        if (!p.position.allFinite()) throw InputError("<rig>", "joint '" + p.joint + "' placed at a non-finite position");
+        if (j < 0) throw InputError(where, "has no joint named '" + p.joint + "' to place");
+        if (!p.position.allFinite()) throw InputError(where, "joint '" + p.joint + "' placed at a non-finite position");
         const Eigen::Vector3d delta = p.position - sk.joints[j].globalBind.block<3, 1>(0, 3);
         sk.joints[j].globalBind.block<3, 1>(0, 3) = p.position;
         // A root moves its frame above along, so the clips' root translations keep their meaning.

@@ -56,6 +56,7 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QCOMPARE(joints.size(), 46);
     double worst = 0;
     for (const auto& v : joints) worst = std::max(worst, v.toDouble());
+    QVERIFY(worst > 0);  // (a missing or non-numeric entry reads as 0)
     QVERIFY(std::abs(worst - e["jointMaxPct"].toDouble()) < 1e-9);
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "3"});
     QCOMPARE(r.code, 0);
@@ -71,11 +72,14 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     r = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
              kMarkers + "/m_naked_to_f_dress.json", "-o", oneFit, "--skin-stiffness", "0"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto l1 = [&](const QString& file) {
+    const auto l1 = [&](const QString& file) {  // -1 if evaluate failed or printed no weight error
         const Run e = cli({"evaluate", "--result", file, "--reference", kSamples + "/f_dress.gltf", "--json"});
-        return QJsonDocument::fromJson(e.out.toUtf8()).array()[0].toObject()["weightL1"].toDouble();
+        const QJsonArray a = QJsonDocument::fromJson(e.out.toUtf8()).array();
+        if (e.code != 0 || a.size() != 1 || !a[0].toObject()["weightL1"].isDouble()) return -1.0;
+        return a[0].toObject()["weightL1"].toDouble();
     };
     const double twoFits = l1(out), single = l1(oneFit);
+    QVERIFY2(twoFits > 0 && single > 0, "evaluate printed both weight errors");
     QVERIFY2(twoFits <= 0.2 && single > twoFits + 0.01, qPrintable(QString("%1 %2").arg(twoFits).arg(single)));
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "moonwalk"});
     QCOMPARE(r.code, 2);
@@ -138,6 +142,17 @@ void TestCliTransfer::jobListFile() {
                   .arg(kSamples, kMarkers, dir.path())
                   .toUtf8());
     bad.close();
+    QFile unknown(dir.filePath("unknown_joint.json"));
+    QVERIFY(unknown.open(QIODevice::WriteOnly));
+    unknown.write(QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/y.glb",
+        "jointPlacements": [{"joint": "kneee_L", "position": [0.3, 1.0, -0.05]}]}])")
+                      .arg(kSamples, kMarkers, dir.path())
+                      .toUtf8());
+    unknown.close();
+    const Run unknownRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", unknown.fileName()});
+    QCOMPARE(unknownRun.code, 2);
+    QVERIFY2(unknownRun.err.contains("m_naked.gltf: has no joint named 'kneee_L'"), qPrintable(unknownRun.err));
+    QVERIFY(!QFileInfo::exists(dir.filePath("y.glb")));
     const Run badRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", bad.fileName(), "--quiet"});
     QCOMPARE(badRun.code, 2);
     QVERIFY2(badRun.err.contains("bad_placement.json") && badRun.err.contains("needs a position of 3 numbers"), qPrintable(badRun.err));
