@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/pipeline/transfer_pipeline.h"
+#include "core/project/project.h"
 #include "core/rig/rig_evaluation.h"
 
 namespace rt::cli {
@@ -40,18 +41,12 @@ std::vector<TransferJob> jobsFromFile(const std::string& path, const std::string
         job.output = o.value("output", std::string());
         if (job.source.empty() || job.target.empty() || job.markers.empty() || job.output.empty())
             throw InputError(path, "job " + std::to_string(i) + " needs source (or --source), target, markers and output");
-        // Joints placed by hand (as the app's step 5 saves them): [{"joint": NAME, "position": [x, y, z]}].
+        // Joints placed by hand, as the app's step 5 saves them (the project file's reader checks them).
         if (o.contains("jointPlacements")) {
-            const auto& a = o["jointPlacements"];
-            const std::string where = "job " + std::to_string(i) + ": ";
-            if (!a.is_array()) throw InputError(path, where + "jointPlacements must be an array");
-            for (const auto& e : a) {
-                if (!e.is_object() || !e.contains("joint") || !e["joint"].is_string())
-                    throw InputError(path, where + "a joint placement needs a joint name");
-                const auto& pos = e.value("position", nlohmann::json());
-                if (!pos.is_array() || pos.size() != 3 || !pos[0].is_number() || !pos[1].is_number() || !pos[2].is_number())
-                    throw InputError(path, where + "joint placement '" + e["joint"].get<std::string>() + "' needs a position of 3 numbers");
-                job.jointPlacements.push_back({e["joint"].get<std::string>(), {pos[0].get<double>(), pos[1].get<double>(), pos[2].get<double>()}});
+            try {
+                job.jointPlacements = jointPlacementsFromJson(o["jointPlacements"].dump());
+            } catch (const InputError& e) {
+                throw InputError(path, "job " + std::to_string(i) + ": " + e.problem());
             }
         }
         jobs.push_back(job);

@@ -71,6 +71,22 @@ json placementsToJson(const std::vector<JointPlacement>& placements) {
     return a;
 }
 
+std::vector<JointPlacement> placementsFromJson(const json& a) {
+    if (!a.is_array()) throw InputError("<input>", "jointPlacements must be an array");
+    std::vector<JointPlacement> out;
+    for (const json& e : a) {
+        if (!e.is_object() || !e.contains("joint") || !e["joint"].is_string())
+            throw InputError("<input>", "a joint placement needs a joint name");
+        const json& pos = e.value("position", json());
+        if (!pos.is_array() || pos.size() != 3 || !pos[0].is_number() || !pos[1].is_number() || !pos[2].is_number())
+            throw InputError("<input>", "joint placement '" + e["joint"].get<std::string>() + "' needs a position of 3 numbers");
+        JointPlacement jp{e["joint"].get<std::string>(), vec3(pos)};
+        if (!jp.position.allFinite()) throw InputError("<input>", "joint placement '" + jp.joint + "' is not finite");
+        out.push_back(jp);
+    }
+    return out;
+}
+
 json candidatesToJson(const CandidateResult& c) {
     return {{"heads", c.heads}, {"clusterOf", c.clusterOf}, {"coverageRadius", c.coverageRadius}};
 }
@@ -248,20 +264,7 @@ Project loadProjectFields(const std::string& path) {
             ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
             ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
         }
-        if (j.contains("jointPlacements")) {
-            const json& a = j["jointPlacements"];
-            if (!a.is_array()) throw InputError("<input>", "jointPlacements must be an array");
-            for (const json& e : a) {
-                if (!e.is_object() || !e.contains("joint") || !e["joint"].is_string())
-                    throw InputError("<input>", "a joint placement needs a joint name");
-                const json& pos = e.value("position", json());
-                if (!pos.is_array() || pos.size() != 3 || !pos[0].is_number() || !pos[1].is_number() || !pos[2].is_number())
-                    throw InputError("<input>", "joint placement '" + e["joint"].get<std::string>() + "' needs a position of 3 numbers");
-                JointPlacement jp{e["joint"].get<std::string>(), vec3(pos)};
-                if (!jp.position.allFinite()) throw InputError("<input>", "joint placement '" + jp.joint + "' is not finite");
-                p.jointPlacements.push_back(jp);
-            }
-        }
+        if (j.contains("jointPlacements")) p.jointPlacements = placementsFromJson(j["jointPlacements"]);
         if (j.contains("export")) {
             const auto& e = j["export"];
             p.exportSettings.format = e.value("format", p.exportSettings.format);
@@ -310,6 +313,16 @@ std::vector<std::string> missingInputs(const Project& p) {
     for (const auto& s : {p.sourcePath, p.targetPath})
         if (!s.empty() && !fs::exists(s)) out.push_back(s);
     return out;
+}
+
+std::vector<JointPlacement> jointPlacementsFromJson(const std::string& text) {
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::exception& e) {
+        throw InputError("<input>", std::string("jointPlacements is not valid JSON (") + e.what() + ")");
+    }
+    return placementsFromJson(j);
 }
 
 }  // namespace rt

@@ -148,6 +148,10 @@ private slots:
     }
 
     void loadRejectsBadFiles_data() {
+        // A version-1 project with empty inputs and the given further fields.
+        const auto withInputs = [](const char* fields) {
+            return QString(R"({"format": "rigtransfer-project", "version": 1, "inputs": {}, %1})").arg(fields);
+        };
         QTest::addColumn<QString>("content");
         QTest::addColumn<QString>("expected");
         QTest::newRow("empty") << "" << "not a valid project file";
@@ -155,9 +159,9 @@ private slots:
         QTest::newRow("other json") << "{\"hello\": 1}" << "not a RigTransfer project";
         QTest::newRow("newer version") << "{\"format\": \"rigtransfer-project\", \"version\": 99, \"inputs\": {}}" << "version 99";
         QTest::newRow("no inputs") << "{\"format\": \"rigtransfer-project\", \"version\": 1}" << "bad field";
-        QTest::newRow("bad marker") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": \"x\"}]}"
+        QTest::newRow("bad marker") << withInputs("\"markers\": [{\"source\": \"x\"}]")
                                     << "marker source must be an integer";
-        QTest::newRow("bad solver") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"correspondence\": {\"solver\": \"magic\"}}"
+        QTest::newRow("bad solver") << withInputs("\"correspondence\": {\"solver\": \"magic\"}")
                                     << "unknown solver 'magic'";
         // Regression files: found by fuzz/fuzz_project_file (a number where a string belongs crashed the reader;
         // a huge number where an integer belongs was cast with undefined behaviour).
@@ -169,23 +173,23 @@ private slots:
         QTest::newRow("wrong field types") << file("wrong_types.rtproj") << "bad field";
         // A number far outside int ("version": 7.7e78) was cast, undefined behaviour (fuzz, UBSan).
         QTest::newRow("fuzz: huge version") << file("fuzz_huge_version.rtproj") << "version is not a supported integer";
-        QTest::newRow("float index") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": 1e30, \"target\": 2}]}"
+        QTest::newRow("float index") << withInputs("\"markers\": [{\"source\": 1e30, \"target\": 2}]")
                                      << "marker source must be an integer";
-        QTest::newRow("huge index") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"markers\": [{\"source\": 1, \"target\": 99999999999}]}"
+        QTest::newRow("huge index") << withInputs("\"markers\": [{\"source\": 1, \"target\": 99999999999}]")
                                     << "marker target is out of range";
-        QTest::newRow("negative seed") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"candidates\": {\"seed\": -5}}"
+        QTest::newRow("negative seed") << withInputs("\"candidates\": {\"seed\": -5}")
                                        << "seed is out of range";
-        QTest::newRow("negative match distance") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"maxDistance\": -0.1}}"
+        QTest::newRow("negative match distance") << withInputs("\"transfer\": {\"maxDistance\": -0.1}")
                                                  << "maxDistance is out of range";
-        QTest::newRow("text stiffness") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"skinStiffness\": \"low\"}}"
+        QTest::newRow("text stiffness") << withInputs("\"transfer\": {\"skinStiffness\": \"low\"}")
                                         << "skinStiffness must be a number";
-        QTest::newRow("float smoothing") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"transfer\": {\"smoothing\": 2.5}}"
+        QTest::newRow("float smoothing") << withInputs("\"transfer\": {\"smoothing\": 2.5}")
                                          << "smoothing must be an integer";
-        QTest::newRow("placement without name") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"jointPlacements\": [{\"position\": [0, 1, 2]}]}"
+        QTest::newRow("placement without name") << withInputs("\"jointPlacements\": [{\"position\": [0, 1, 2]}]")
                                                 << "needs a joint name";
-        QTest::newRow("placement short position") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"jointPlacements\": [{\"joint\": \"hip\", \"position\": [0, 1]}]}"
+        QTest::newRow("placement short position") << withInputs("\"jointPlacements\": [{\"joint\": \"hip\", \"position\": [0, 1]}]")
                                                   << "'hip' needs a position of 3 numbers";
-        QTest::newRow("float face") << "{\"format\": \"rigtransfer-project\", \"version\": 1, \"inputs\": {}, \"results\": {\"correspondence\": {\"faces\": [2.5e40], \"bary\": [[1, 0, 0]]}}}"
+        QTest::newRow("float face") << withInputs("\"results\": {\"correspondence\": {\"faces\": [2.5e40], \"bary\": [[1, 0, 0]]}}")
                                     << "faces must be an integer";
     }
     void loadRejectsBadFiles() {
