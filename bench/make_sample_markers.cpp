@@ -4,7 +4,9 @@
 // over joint positions that is evaluated on the source and on the target separately (each with its own
 // skeleton and welded surface):
 //   extreme(J, d, r): among the vertices within r of joint J, the one furthest along direction d;
-//   ray(J, d):        the first surface hit of the ray from joint J along d (nearest corner of the hit face).
+//   ray(J, d):        the first surface hit of the ray from joint J along d (nearest corner of the hit face;
+//                     where source and target corners lie on different sides of their hits, the nearby pair
+//                     that agrees best, see consistentPair).
 // Landmarks whose rule lands on geometry that differs in kind are left out for that pair (a target
 // whose legs are merged into a skirt gets no inner-leg markers; its knees/feet are the skirt front/hem).
 //
@@ -16,6 +18,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/io/character_io.h"
@@ -77,10 +80,16 @@ std::optional<int> extremeNearSegment(const Body& body, const Eigen::Vector3d& a
     return best;
 }
 
-std::optional<int> ray(const Body& b, const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
+struct Hit {
+    int vertex = -1;        ///< nearest corner of the hit face
+    Eigen::Vector3d point;  ///< the hit itself
+};
+
+// The first surface hit of the ray from o along dir.
+std::optional<Hit> rayHit(const Body& b, const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
     const Eigen::Vector3d d = dir.normalized();
     double bestT = std::numeric_limits<double>::infinity();
-    int bestV = -1;
+    Hit best;
     for (int f = 0; f < b.mesh.faceCount(); ++f) {
         const Eigen::Vector3d a = b.mesh.V.row(b.mesh.F(f, 0)), e1 = Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, 1))) - a,
                               e2 = Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, 2))) - a;
@@ -96,23 +105,62 @@ std::optional<int> ray(const Body& b, const Eigen::Vector3d& o, const Eigen::Vec
         const double t = e2.dot(q) / det;
         if (t <= 1e-9 || t >= bestT) continue;
         bestT = t;
-        const Eigen::Vector3d hit = o + t * d;
+        best.point = o + t * d;
         double bd = std::numeric_limits<double>::infinity();
         for (int k = 0; k < 3; ++k) {
-            const double dd = (Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, k))) - hit).norm();
+            const double dd = (Eigen::Vector3d(b.mesh.V.row(b.mesh.F(f, k))) - best.point).norm();
             if (dd < bd) {
                 bd = dd;
-                bestV = b.mesh.F(f, k);
+                best.vertex = b.mesh.F(f, k);
             }
         }
     }
-    if (bestV < 0) return std::nullopt;
-    return bestV;
+    if (best.vertex < 0) return std::nullopt;
+    return best;
 }
+
+// On coarse meshes the nearest corners of the two hits may lie on different sides of the landmark (a skirt
+// with vertex rings 0.12 above and 0.13 below the knee, against a vertex at the knee on the source): the pair
+// would then say the surfaces differ where they do not. When the corners' offsets from their own hits
+// disagree across the ray by more than `tolerance`, pick instead, among the vertices near each hit, the pair
+// whose offsets agree best across the ray (the depth along it is the bodies' real difference), preferring
+// vertices near the hits.
+std::pair<int, int> consistentPair(const Body& s, const Hit& hs, const Body& t, const Hit& ht, const Eigen::Vector3d& d) {
+    constexpr double radius = 0.2, depth = 0.1, nearWeight = 0.3, tolerance = 0.07;
+    const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - d * d.transpose();
+    const auto offset = [](const Body& b, int v, const Hit& h) { return Eigen::Vector3d(Eigen::Vector3d(b.mesh.V.row(v)) - h.point); };
+    std::pair<int, int> best{hs.vertex, ht.vertex};
+    if ((across * (offset(s, hs.vertex, hs) - offset(t, ht.vertex, ht))).norm() <= tolerance) return best;
+    const auto near = [&](const Body& b, const Hit& h) {
+        std::vector<int> out;
+        for (int v = 0; v < b.mesh.vertexCount(); ++v) {
+            const Eigen::Vector3d o = offset(b, v, h);
+            if (o.norm() <= radius && std::abs(o.dot(d)) <= depth) out.push_back(v);
+        }
+        return out;
+    };
+    double bestScore = std::numeric_limits<double>::infinity();
+    for (int a : near(s, hs))
+        for (int b : near(t, ht)) {
+            const Eigen::Vector3d os = offset(s, a, hs), ot = offset(t, b, ht);
+            const double score =
+                (across * (os - ot)).norm() + nearWeight * std::max((across * os).norm(), (across * ot).norm());
+            if (score < bestScore) {
+                bestScore = score;
+                best = {a, b};
+            }
+        }
+    return best;
+}
+
+struct Ray {
+    Eigen::Vector3d origin, direction;
+};
 
 struct Rule {
     std::string name;
-    std::function<std::optional<int>(const Body&)> pick;
+    std::function<std::optional<int>(const Body&)> pick;  ///< a feature vertex (extremes), or
+    std::function<Ray(const Body&)> ray = nullptr;         ///< a ray from the joints (pairs made consistent)
     bool legsOnly = false;  ///< only where the target has separate legs
 };
 
@@ -126,23 +174,23 @@ std::vector<Rule> rules() {
         const V n = joint(b, "neck"), h = joint(b, "head");
         return V(0, 0.3 * n.y() + 0.7 * h.y(), h.z());
     };
-    r.push_back({"face", [headCentre](const Body& b) { return ray(b, headCentre(b), V::UnitZ()); }});
-    r.push_back({"head_back", [headCentre](const Body& b) { return ray(b, headCentre(b), -V::UnitZ()); }});
-    r.push_back({"chest", [](const Body& b) { return ray(b, joint(b, "chest"), V::UnitZ()); }});
-    r.push_back({"back", [](const Body& b) { return ray(b, joint(b, "chest"), -V::UnitZ()); }});
-    r.push_back({"belly", [](const Body& b) { return ray(b, joint(b, "spine"), V::UnitZ()); }});
-    r.push_back({"lower_back", [](const Body& b) { return ray(b, joint(b, "spine"), -V::UnitZ()); }});
+    r.push_back({"face", nullptr, [headCentre](const Body& b) { return Ray{headCentre(b), V::UnitZ()}; }});
+    r.push_back({"head_back", nullptr, [headCentre](const Body& b) { return Ray{headCentre(b), -V::UnitZ()}; }});
+    r.push_back({"chest", nullptr, [](const Body& b) { return Ray{joint(b, "chest"), V::UnitZ()}; }});
+    r.push_back({"back", nullptr, [](const Body& b) { return Ray{joint(b, "chest"), -V::UnitZ()}; }});
+    r.push_back({"belly", nullptr, [](const Body& b) { return Ray{joint(b, "spine"), V::UnitZ()}; }});
+    r.push_back({"lower_back", nullptr, [](const Body& b) { return Ray{joint(b, "spine"), -V::UnitZ()}; }});
     for (std::string s : {"L", "R"}) {
         const double x = side(s);
-        r.push_back({"shoulder_" + s, [s](const Body& b) { return ray(b, joint(b, "arm_" + s), V::UnitY()); }});
-        r.push_back({"elbow_" + s, [s](const Body& b) { return ray(b, joint(b, "forearm_" + s), -V::UnitZ()); }});
-        r.push_back({"hand_" + s, [s](const Body& b) { return ray(b, joint(b, "hand_" + s), V::UnitY()); }});
+        r.push_back({"shoulder_" + s, nullptr, [s](const Body& b) { return Ray{joint(b, "arm_" + s), V::UnitY()}; }});
+        r.push_back({"elbow_" + s, nullptr, [s](const Body& b) { return Ray{joint(b, "forearm_" + s), -V::UnitZ()}; }});
+        r.push_back({"hand_" + s, nullptr, [s](const Body& b) { return Ray{joint(b, "hand_" + s), V::UnitY()}; }});
         r.push_back({"fingertip_" + s, [s](const Body& b) {
                          const V h = joint(b, "hand_" + s), t = joint(b, "fingertip_" + s);
                          return extremeNearSegment(b, h, t, t - h, 0.12);
                      }});
-        r.push_back({"hip_" + s, [s, x](const Body& b) { return ray(b, joint(b, "thigh_" + s), V(x, 0, 0)); }});
-        r.push_back({"knee_" + s, [s](const Body& b) { return ray(b, joint(b, "leg_" + s), V::UnitZ()); }});
+        r.push_back({"hip_" + s, nullptr, [s, x](const Body& b) { return Ray{joint(b, "thigh_" + s), V(x, 0, 0)}; }});
+        r.push_back({"knee_" + s, nullptr, [s](const Body& b) { return Ray{joint(b, "leg_" + s), V::UnitZ()}; }});
         r.push_back({"toe_" + s, [s](const Body& b) {
                          const V f = joint(b, "foot_" + s);
                          return extreme(b, f, V(0, -0.3, 1), 0.6);
@@ -151,7 +199,7 @@ std::vector<Rule> rules() {
                          const V f = joint(b, "foot_" + s);
                          return extreme(b, f, V(0, -1, -1), 0.4);
                      }});
-        r.push_back({"knee_back_" + s, [s](const Body& b) { return ray(b, joint(b, "leg_" + s), -V::UnitZ()); }, true});
+        r.push_back({"knee_back_" + s, nullptr, [s](const Body& b) { return Ray{joint(b, "leg_" + s), -V::UnitZ()}; }, true});
     }
     return r;
 }
@@ -162,7 +210,15 @@ void make(const std::string& dir, const std::string& out, const std::string& src
     rt::MarkerSet set;
     for (const Rule& rule : rules()) {
         if (rule.legsOnly && !targetHasLegs) continue;
-        const auto a = rule.pick(s), b = rule.pick(t);
+        std::optional<int> a, b;
+        if (rule.pick) {
+            a = rule.pick(s);
+            b = rule.pick(t);
+        } else {
+            const Ray rs = rule.ray(s), rtg = rule.ray(t);
+            const auto hs = rayHit(s, rs.origin, rs.direction), ht = rayHit(t, rtg.origin, rtg.direction);
+            if (hs && ht) std::tie(a, b) = consistentPair(s, *hs, t, *ht, rs.direction.normalized());
+        }
         if (!a || !b) {
             std::cerr << src << "->" << tgt << ": no vertex for " << rule.name << ", left out\n";
             continue;

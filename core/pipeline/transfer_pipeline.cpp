@@ -162,7 +162,7 @@ TransferResult transferRig(const Character& source, const Character& target, con
 
     progress.update(0.7, "skeleton");
     const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr,
-                                                       skReliability, params.skeleton);
+                                                       skReliability, params.skeleton, &markers);
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
     out.legLengthRatio = sk.legLengthRatio;
     out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));

@@ -30,7 +30,7 @@ struct TransferParams {
     /// `fitting.stiffnessEnd`, so the map follows the surface more closely); the skeleton keeps the smoother
     /// first fit (also when it is `givenCorrespondence`). 0 or equal to `fitting.stiffnessEnd`: one fit for
     /// both. Measured in docs/quality.md.
-    double skinStiffnessEnd = 3e-4;
+    double skinStiffnessEnd = 1e-4;
     /// Refine the alignment by ICP and, on target vertices where plain closest points pass the trust test,
     /// use them instead of the fitted matches for the skeleton fit (not in the baseline) ...
     bool closestPointWhereTrusted = true;

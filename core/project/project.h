@@ -22,7 +22,7 @@ struct TransferSettings {
     double maxDistance = 0.02;     ///< a match is trusted within this × the target's bbox diagonal ...
     double maxNormalAngle = 45.0;  ///< ... and this normal angle (degrees); others are inpainted
     int smoothingIterations = 8;   ///< averaging passes over the inpainted weights
-    double skinStiffness = 3e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)
+    double skinStiffness = 1e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)
 };
 
 /// Everything a `.rtproj` file holds: inputs, user choices and cached stage results.

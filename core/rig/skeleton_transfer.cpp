@@ -68,7 +68,8 @@ Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& H) {
 SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const TriMesh& source,
                                         const std::vector<std::vector<Influence>>& sourceWeights,
                                         const TriMesh& target, const CorrespondenceResult& corr,
-                                        const std::vector<double>& reliability, const SkeletonTransferParams& params) {
+                                        const std::vector<double>& reliability, const SkeletonTransferParams& params,
+                                        const MarkerSet* markers) {
     const int J = sourceSkeleton.jointCount();
     if (J == 0) throw InputError("<source>", "the source has no skeleton");
     if (static_cast<int>(corr.targetToSource.size()) != target.vertexCount())
@@ -171,6 +172,21 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     for (int j = 0; j < J; ++j)
         if (sourceSkeleton.joints[j].parent >= 0) children[sourceSkeleton.joints[j].parent].push_back(j);
 
+    // The user's marker pairs: source point, target point and normal, source vertex (for its weights).
+    struct Marker {
+        Eigen::Vector3d s, x, n;
+        int vertex;
+    };
+    std::vector<Marker> marks;
+    if (markers && params.markerPull > 0) {
+        const Eigen::MatrixX3d Nt = vertexNormals(target);
+        for (const MarkerPair& m : markers->pairs)
+            if (m.source >= 0 && m.source < source.vertexCount() && m.target >= 0 && m.target < target.vertexCount())
+                marks.push_back({source.V.row(m.source).transpose(), target.V.row(m.target).transpose(),
+                                 Nt.row(m.target).transpose().normalized(), m.source});
+    }
+    const double markerSigma = params.markerRadius * std::max(boundingBoxDiagonal(target.V), 1e-12);
+
     std::vector<Eigen::Vector3d> fs, fx;
     std::vector<double> fw, dist;
     for (int j = 0; j < J; ++j) {
@@ -256,6 +272,32 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             const double c = std::pow(confidence, params.confidencePower);
             q[j] = predicted + c * (q[j] - predicted);
             if (rotated) dR[j] = Eigen::Quaterniond(dR[parent]).slerp(c, Eigen::Quaterniond(dR[j])).toRotationMatrix();
+        }
+        // Where the geometry around the joint is untrusted (a knee under a robe), the surface cannot say
+        // where along its bone the joint lies; the user's markers near it can. Each marker the joint (or a
+        // child) drives is predicted by the joint's motion; the residual, without its part along the target
+        // normal (the clothing's depth), slides the joint along its bone.
+        if (!marks.empty() && parent >= 0) {
+            const double pull = params.markerPull * (1.0 - (placed ? std::pow(confidence, params.confidencePower) : 0.0));
+            const Eigen::Vector3d bone = q[j] - q[parent];
+            if (pull > 0 && bone.norm() > 1e-12) {
+                const Eigen::Vector3d axis = bone.normalized();
+                double slide = 0, sw = 0;
+                for (const Marker& m : marks) {
+                    double rel = 0;
+                    for (const Influence& inf : sourceWeights[m.vertex])
+                        if (inf.joint == j || (inf.joint >= 0 && inf.joint < J && sourceSkeleton.joints[inf.joint].parent == j))
+                            rel += inf.weight;
+                    if (rel <= params.minInfluence) continue;
+                    const double d = alignScale * (m.s - p[j]).norm();
+                    if (d > 2 * markerSigma) continue;
+                    const double w = rel * std::exp(-0.5 * d * d / (markerSigma * markerSigma));
+                    const Eigen::Vector3d res = m.x - (q[j] + scale * dR[j] * (m.s - p[j]));
+                    slide += w * (res - res.dot(m.n) * m.n).dot(axis);
+                    sw += w;
+                }
+                if (sw > 0) q[j] += pull * (slide / sw) * axis;
+            }
         }
         out.localScale[j] = scale;
         out.placedFromGeometry[j] = placed;

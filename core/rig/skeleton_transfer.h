@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "core/correspondence/correspondence.h"
+#include "core/markers/marker_set.h"
 #include "core/mesh/character.h"
 
 namespace rt {
@@ -31,6 +32,11 @@ struct SkeletonTransferParams {
     /// Move a single child onto its parent's bone axis after the shrunk turn (so it stays exactly along it).
     bool snapChildren = false;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
+    /// Where a joint's geometry is untrusted (a knee under a robe), the user's marker pairs near it say how
+    /// far along its bone it went: the joint slides along the bone by (1 − c^confidencePower) × markerPull
+    /// of the markers' residual (less its part along the target normal, the clothing's depth); c as above.
+    double markerPull = 1.0;
+    double markerRadius = 0.05;     ///< Gaussian radius (× target bbox diagonal) of a marker's pull on a joint
 };
 
 struct SkeletonTransferResult {
@@ -53,11 +59,13 @@ struct SkeletonTransferResult {
 /// \param source, sourceWeights  the source's welded surface and its per-vertex weights
 /// \param target  the target's welded surface; \param corr  targetToSource (#target.V) and alignment
 /// \param reliability  #target.V values in [0,1] (how far each match can be trusted); empty = all 1
+/// \param markers  the marker pairs (welded-surface indices), or null: see `SkeletonTransferParams::markerPull`
 SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const TriMesh& source,
                                         const std::vector<std::vector<Influence>>& sourceWeights,
                                         const TriMesh& target, const CorrespondenceResult& corr,
                                         const std::vector<double>& reliability = {},
-                                        const SkeletonTransferParams& params = {});
+                                        const SkeletonTransferParams& params = {},
+                                        const MarkerSet* markers = nullptr);
 
 /// Weighted least-squares similarity (Umeyama) taking points `from` onto `to`; returns false when the
 /// weighted points are degenerate (fewer than 3 effective, or collinear).

@@ -87,6 +87,7 @@ private slots:
     void generatedTargetsScore();
     void trimmedAlignmentFindsCoincidentBodies();
     void weightsReadOffTheTighterFit();
+    void markersPlaceHiddenKnees();
     void placedJointsMoveAloneAndKeepTheRestShape();
     void mirrorsWeightsOnSymmetricTargets();
     void everyClipPlays();
@@ -307,7 +308,7 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     for (const auto& r : s.method.weightL1ByJoint) regions += r.l1Sum, counted += r.vertices;
     QCOMPARE(counted, s.method.matchedVertices);
     QVERIFY(std::abs(regions / s.method.matchedVertices - s.method.weightL1) < 1e-9);
-    // Issue 4's targets (measured in docs/quality.md: f_dress 0.364 % / 6.7 %, L1 0.192; m_robe 0.317 % / 12.8 %, L1 0.132).
+    // Issue 4's targets (measured in docs/quality.md: f_dress 0.377 % / 8.3 %, L1 0.199; m_robe 0.316 % / 12.9 %, L1 0.128).
     QVERIFY(s.method.deformMean <= 0.4);
     QVERIFY(s.method.deformMax <= 15.0);
     QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.2));
@@ -367,10 +368,11 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxMean");
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
-        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.35 : 1.45) << 1.2;
-        // Under the dress and the robe the knees are hidden: their bones' lengths cannot be read off the
-        // surface (docs/quality.md), so those stay above the issue's 0.8 %.
-        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << (QString(n) == "m_naked" ? 0.7 : 1.2) << 1.0;
+        // Issue 4's targets: re-posed mean ≤ 1.5 %, proportions ≤ 0.8 %, joints ≤ 1.5 % (measured in
+        // docs/quality.md: re-posed 0.27 / 1.41 / 0.71 %, proportions 0.54 / 0.75 / 0.65 %; under the dress
+        // and the robe the knees follow the markers, SkeletonTransferParams::markerPull).
+        QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.35 : 1.5) << 1.2;
+        QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << 0.8 << 1.0;
     }
 }
 
@@ -640,6 +642,56 @@ void TestTransfer::weightsReadOffTheTighterFit() {
     const RigEvaluation given = evaluateRig(transferRig(src, dst, markers, p).character, ref);
     QVERIFY(std::abs(given.weightL1 - two.weightL1) < 1e-9);
     QVERIFY(std::abs(given.jointMean - two.jointMean) < 1e-9);
+}
+
+void TestTransfer::markersPlaceHiddenKnees() {
+    // Under the robe of the rescaled m_robe (thighs ×1.2, shins ×0.85) the surface cannot say where along
+    // the leg the knee went; the knee markers, moved with the robe, can (SkeletonTransferParams::markerPull).
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character artist = loadCharacter(kSamples + "/m_robe.gltf");
+    const Character ref = rescaleBones(artist, standardBoneFactors());
+    const Character dst = staticOf(ref);
+    const MarkerSet markers = moveMarkerTargets(
+        loadMarkers(kMarkers + "/m_naked_to_m_robe.json", weldSurface(src).mesh, weldSurface(artist).mesh), weldSurface(dst).mesh);
+    TransferParams p;
+    QVERIFY(p.skeleton.markerPull > 0);
+    const TransferResult pulled = transferRig(src, dst, markers, p);
+    p.skeleton.markerPull = 0;
+    const TransferResult off = transferRig(src, dst, markers, p);
+    const RigEvaluation e = evaluateRig(pulled.character, ref), e0 = evaluateRig(off.character, ref);
+    const auto at = [](const Character& c, const std::string& joint) -> Eigen::Vector3d {
+        const int j = c.skeleton.find(joint);
+        return j >= 0 ? Eigen::Vector3d(c.skeleton.joints[j].globalBind.block<3, 1>(0, 3)) : Eigen::Vector3d::Constant(1e9);
+    };
+    for (const std::string side : {"L", "R"}) {
+        const std::string knee = "leg_" + side, hip = "thigh_" + side;
+        // The error along the artist's thigh (the knee's height on the leg; across it the robe hides the leg).
+        const Eigen::Vector3d axis = (at(ref, knee) - at(ref, hip)).normalized();
+        const double along = std::abs((at(pulled.character, knee) - at(ref, knee)).dot(axis)),
+                     along0 = std::abs((at(off.character, knee) - at(ref, knee)).dot(axis));
+        qInfo("%s: %.4f off along the thigh with the markers' pull, %.4f without", knee.c_str(), along, along0);
+        QVERIFY(along0 > 0.1);
+        QVERIFY(along < 0.5 * along0);
+        // The knee slid along its thigh (down the longer bone), nothing else.
+        const Eigen::Vector3d move = at(pulled.character, knee) - at(off.character, knee),
+                              thigh = at(off.character, knee) - at(off.character, hip);
+        QVERIFY(move.norm() > 0.05);
+        QVERIFY(move.normalized().dot(thigh.normalized()) > 0.95);
+    }
+    qInfo("m_robe proportions: deform %.3f %% with the pull, %.3f %% without", e.deformMean, e0.deformMean);
+    QVERIFY(e.deformMean < e0.deformMean - 0.15);
+    // Where the geometry is trusted (bare legs) the pull leaves the joints where the surface puts them.
+    const Character naked = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character nakedDst = staticOf(rescaleBones(naked, standardBoneFactors()));
+    const MarkerSet nakedMarkers = moveMarkerTargets(
+        loadMarkers(kMarkers + "/m_naked_to_m_naked.json", weldSurface(src).mesh, weldSurface(naked).mesh), weldSurface(nakedDst).mesh);
+    const Character a = transferRig(src, nakedDst, nakedMarkers, TransferParams{}).character;
+    const Character b = transferRig(src, nakedDst, nakedMarkers, p).character;
+    double largest = 0;
+    for (int j = 0; j < a.skeleton.jointCount(); ++j)
+        largest = std::max(largest, (a.skeleton.joints[j].globalBind.block<3, 1>(0, 3) - b.skeleton.joints[j].globalBind.block<3, 1>(0, 3)).norm());
+    qInfo("bare legs: largest joint move by the pull %.4f", largest);
+    QVERIFY(largest < 0.05);
 }
 
 void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {
