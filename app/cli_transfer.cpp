@@ -90,6 +90,9 @@ int runTransfer(const Args& args) {
     params.skinStiffnessEnd = args.number("skin-stiffness", params.skinStiffnessEnd);
     if (!(params.skinStiffnessEnd >= 0) || !std::isfinite(params.skinStiffnessEnd))
         throw UsageError("--skin-stiffness must be 0 (one fit for skeleton and skin) or a positive stiffness");
+    params.skeleton.markerPull = args.number("marker-pull", params.skeleton.markerPull);
+    if (!(params.skeleton.markerPull >= 0 && params.skeleton.markerPull <= 1))
+        throw UsageError("--marker-pull must be in 0..1 (0: markers do not move joints)");
     const bool quiet = args.has("quiet");
 
     struct Row {

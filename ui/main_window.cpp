@@ -174,7 +174,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         if (mi >= 0) m_method->setCurrentIndex(mi);
         const QSignalBlocker b1(m_k), b2(m_distance), b3(m_seed), b4(m_solver), b5(m_rounds), b6(m_markerWeight),
             b7(m_maxInfluences), b8(m_format), b9(m_exportPath), b10(m_matchDistance), b11(m_matchAngle), b12(m_smoothing),
-            b13(m_skinStiffness);
+            b13(m_skinStiffness), b14(m_markerPull);
         m_k->setValue(p.candidateParams.count);
         m_distance->setCurrentIndex(p.candidateParams.geodesic ? 0 : 1);
         m_seed->setValue(static_cast<int>(p.candidateParams.seed));
@@ -185,6 +185,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         m_matchAngle->setValue(p.transferSettings.maxNormalAngle);
         m_smoothing->setValue(p.transferSettings.smoothingIterations);
         m_skinStiffness->setValue(p.transferSettings.skinStiffness);
+        m_markerPull->setValue(p.transferSettings.markerPull);
         m_maxInfluences->setValue(p.exportSettings.maxInfluences);
         m_format->setCurrentText(QString::fromStdString(p.exportSettings.format));
         m_exportPath->setText(QString::fromStdString(p.exportSettings.path));
@@ -656,18 +657,29 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_skinStiffness->setValue(defaults.skinStiffness);
             m_skinStiffness->setToolTip(tr("The weights are read off a second fit that ends at this stiffness "
                                            "(lower follows the surface more closely); \"one fit\" uses the skeleton's"));
+            m_markerPull = new QDoubleSpinBox;
+            m_markerPull->setObjectName("markerPull");
+            m_markerPull->setRange(0, 1);
+            m_markerPull->setDecimals(2);
+            m_markerPull->setSingleStep(0.1);
+            m_markerPull->setSpecialValueText(tr("off"));
+            m_markerPull->setValue(defaults.markerPull);
+            m_markerPull->setToolTip(tr("Where the surface around a joint is untrusted (a knee under a robe), the markers "
+                                        "near it slide it along its bone, by this share; \"off\" keeps the surface's placement"));
             auto push = [this] {
                 TransferSettings t;
                 t.maxDistance = m_matchDistance->value() / 100.0;
                 t.maxNormalAngle = m_matchAngle->value();
                 t.smoothingIterations = m_smoothing->value();
                 t.skinStiffness = m_skinStiffness->value();
+                t.markerPull = m_markerPull->value();
                 commands::setTransferSettings(*m_doc, t);
             };
             connect(m_matchDistance, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_matchAngle, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_smoothing, &QSpinBox::valueChanged, this, push);
             connect(m_skinStiffness, &QDoubleSpinBox::valueChanged, this, push);
+            connect(m_markerPull, &QDoubleSpinBox::valueChanged, this, push);
             auto* row = new QHBoxLayout;
             row->addWidget(new QLabel(tr("trusted match within")));
             row->addWidget(m_matchDistance);
@@ -676,6 +688,8 @@ QWidget* MainWindow::buildStepPage(int step) {
             row->addWidget(m_smoothing);
             row->addWidget(new QLabel(tr("skin fit stiffness")));
             row->addWidget(m_skinStiffness);
+            row->addWidget(new QLabel(tr("marker pull")));
+            row->addWidget(m_markerPull);
             row->addStretch(1);
             form->addRow(row);
             // Placing a joint by hand (after the transfer): the rig changes at once, the clips follow, and the
@@ -1266,6 +1280,7 @@ bool MainWindow::runTransfer() {
     params.skin.maxNormalAngle = ts.maxNormalAngle;
     params.skin.smoothingIterations = ts.smoothingIterations;
     params.skinStiffnessEnd = ts.skinStiffness;
+    params.skeleton.markerPull = ts.markerPull;
     params.jointPlacements = m_doc->project().jointPlacements;
     // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
     if (m_doc->project().hasCorrespondence && !m_doc->isStale(Stage::Correspondence)) params.givenCorrespondence = m_doc->project().correspondence;

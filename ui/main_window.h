@@ -171,6 +171,7 @@ private:
     QDoubleSpinBox* m_matchAngle = nullptr;
     QSpinBox* m_smoothing = nullptr;
     QDoubleSpinBox* m_skinStiffness = nullptr;
+    QDoubleSpinBox* m_markerPull = nullptr;
     QComboBox* m_placeJoint = nullptr;                ///< step 5: the joint placed by hand ...
     std::array<QDoubleSpinBox*, 3> m_jointPos{};      ///< ... and its bind position
     void refreshJointEditor();

@@ -169,7 +169,8 @@ void saveProject(const Project& p, const std::string& path) {
                             {"fairingRounds", p.correspondenceParams.fairingRounds},
                             {"markerWeight", p.correspondenceParams.markerWeight}}},
         {"transfer", {{"maxDistance", p.transferSettings.maxDistance}, {"maxNormalAngle", p.transferSettings.maxNormalAngle},
-                      {"smoothing", p.transferSettings.smoothingIterations}, {"skinStiffness", p.transferSettings.skinStiffness}}},
+                      {"smoothing", p.transferSettings.smoothingIterations}, {"skinStiffness", p.transferSettings.skinStiffness},
+                      {"markerPull", p.transferSettings.markerPull}}},
         {"jointPlacements", placementsToJson(p.jointPlacements)},
         {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
                     {"path", relativeTo(p.exportSettings.path, base)}}},
@@ -263,6 +264,7 @@ Project loadProjectFields(const std::string& path) {
             ts.maxNormalAngle = numberField(t, "maxNormalAngle", ts.maxNormalAngle, 0.1, 180.0);
             ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
             ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
+            ts.markerPull = numberField(t, "markerPull", ts.markerPull, 0.0, 1.0);
         }
         if (j.contains("jointPlacements")) p.jointPlacements = placementsFromJson(j["jointPlacements"]);
         if (j.contains("export")) {

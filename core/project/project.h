@@ -23,6 +23,7 @@ struct TransferSettings {
     double maxNormalAngle = 45.0;  ///< ... and this normal angle (degrees); others are inpainted
     int smoothingIterations = 8;   ///< averaging passes over the inpainted weights
     double skinStiffness = 1e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)
+    double markerPull = 1.0;       ///< how far markers move joints whose geometry is untrusted (0..1; 0: off)
 };
 
 /// Everything a `.rtproj` file holds: inputs, user choices and cached stage results.

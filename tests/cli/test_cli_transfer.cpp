@@ -81,6 +81,19 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     const double twoFits = l1(out), single = l1(oneFit);
     QVERIFY2(twoFits > 0 && single > 0, "evaluate printed both weight errors");
     QVERIFY2(twoFits <= 0.2 && single > twoFits + 0.01, qPrintable(QString("%1 %2").arg(twoFits).arg(single)));
+    // --marker-pull 0: the robe's knees stay where the surface puts them (further from the artist's).
+    const auto knee = [&](const QString& pull) {  // leg_L's error in %, or -1
+        const QString file = dir.filePath("robe_pull_" + pull + ".glb");
+        const Run t = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/m_robe.obj",
+                           "--markers", kMarkers + "/m_naked_to_m_robe.json", "-o", file, "--marker-pull", pull});
+        const Run e = cli({"evaluate", "--result", file, "--reference", kSamples + "/m_robe.gltf", "--json"});
+        const QJsonArray a = QJsonDocument::fromJson(e.out.toUtf8()).array();
+        if (t.code != 0 || e.code != 0 || a.size() != 1) return -1.0;
+        const QJsonValue v = a[0].toObject()["jointErrorPct"].toObject()["leg_L"];
+        return v.isDouble() ? v.toDouble() : -1.0;
+    };
+    const double pulled = knee("1"), kept = knee("0");
+    QVERIFY2(pulled > 0 && kept > pulled + 0.02, qPrintable(QString("%1 %2").arg(pulled).arg(kept)));
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--clip", "moonwalk"});
     QCOMPARE(r.code, 2);
     QVERIFY(r.err.contains("moonwalk"));
@@ -169,6 +182,11 @@ void TestCliTransfer::usageAndInputErrors() {
                   kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--skin-stiffness", "-1"})
                  .code,
              64);
+    for (const char* pull : {"1.5", "-0.1", "nan", "strong"})
+        QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
+                      kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--marker-pull", pull})
+                     .code,
+                 64);
     const Run solver = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
                             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--solver", "simplex"});
     QCOMPARE(solver.code, 2);

@@ -51,7 +51,7 @@ private slots:
         p.correspondence.alignment(0, 3) = 2.5;
         p.correspondence.markerResidual = {0.1, 0.2};
         p.wizardStep = 3;
-        p.transferSettings = {0.015, 30.0, 4, 0.0};
+        p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5};
         p.jointPlacements = {{"leg_L", {0.3, 1.05, -0.04}}, {"hip", {0, 2.3, 0.01}}};
         const std::string file = path("a.rtproj");
         saveProject(p, file);
@@ -81,6 +81,7 @@ private slots:
         QCOMPARE(q.transferSettings.maxNormalAngle, 30.0);
         QCOMPARE(q.transferSettings.smoothingIterations, 4);
         QCOMPARE(q.transferSettings.skinStiffness, 0.0);
+        QCOMPARE(q.transferSettings.markerPull, 0.5);
         QCOMPARE(q.jointPlacements.size(), size_t(2));
         QCOMPARE(q.jointPlacements[0].joint, std::string("leg_L"));
         QCOMPARE(q.jointPlacements[0].position.y(), 1.05);
@@ -183,6 +184,8 @@ private slots:
                                                  << "maxDistance is out of range";
         QTest::newRow("text stiffness") << withInputs("\"transfer\": {\"skinStiffness\": \"low\"}")
                                         << "skinStiffness must be a number";
+        QTest::newRow("marker pull above 1") << withInputs("\"transfer\": {\"markerPull\": 2}")
+                                             << "markerPull is out of range";
         QTest::newRow("float smoothing") << withInputs("\"transfer\": {\"smoothing\": 2.5}")
                                          << "smoothing must be an integer";
         QTest::newRow("placement without name") << withInputs("\"jointPlacements\": [{\"position\": [0, 1, 2]}]")

@@ -301,6 +301,15 @@ private slots:
         QCOMPARE(stiffness->value(), TransferSettings{}.skinStiffness);
         QCOMPARE(m_win->document()->state().transferred, rig);
         QVERIFY(!m_win->document()->isStale(Stage::Transfer));
+        auto* pull = m_win->findChild<QDoubleSpinBox*>("markerPull");
+        QVERIFY(pull);
+        QCOMPARE(pull->value(), TransferSettings{}.markerPull);
+        pull->setValue(0);  // markers do not move joints
+        QCOMPARE(m_win->document()->project().transferSettings.markerPull, 0.0);
+        QVERIFY(m_win->document()->isStale(Stage::Transfer));
+        m_win->document()->undoStack()->undo();
+        QCOMPARE(pull->value(), TransferSettings{}.markerPull);
+        QVERIFY(!m_win->document()->isStale(Stage::Transfer));
 
         // Placing a joint by hand: the rig changes at once (not stale), undo restores it, the next transfer
         // keeps the placement.

@@ -151,13 +151,14 @@ void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const
 void setTransferSettings(Document& doc, const TransferSettings& t) {
     const auto& c = doc.project().transferSettings;
     if (c.maxDistance == t.maxDistance && c.maxNormalAngle == t.maxNormalAngle &&
-        c.smoothingIterations == t.smoothingIterations && c.skinStiffness == t.skinStiffness)
+        c.smoothingIterations == t.smoothingIterations && c.skinStiffness == t.skinStiffness &&
+        c.markerPull == t.markerPull)
         return;
     DocState s = doc.state();
     s.project.transferSettings = t;
     touch(doc, s, Stage::Transfer);
-    push(doc, QObject::tr("Transfer settings (match within %1 %, %2°, %3 smoothing passes, skin stiffness %4)")
-                  .arg(100 * t.maxDistance).arg(t.maxNormalAngle).arg(t.smoothingIterations).arg(t.skinStiffness),
+    push(doc, QObject::tr("Transfer settings (match within %1 %, %2°, %3 smoothing passes, skin stiffness %4, marker pull %5)")
+                  .arg(100 * t.maxDistance).arg(t.maxNormalAngle).arg(t.smoothingIterations).arg(t.skinStiffness).arg(t.markerPull),
          std::move(s), kTransferSettings);
 }
 
