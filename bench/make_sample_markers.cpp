@@ -5,8 +5,8 @@
 // skeleton and welded surface):
 //   extreme(J, d, r): among the vertices within r of joint J, the one furthest along direction d;
 //   ray(J, d):        the first surface hit of the ray from joint J along d (nearest corner of the hit face;
-//                     where source and target corners lie on different sides of their hits, the nearby pair
-//                     that agrees best, see consistentPair).
+//                     where the two corners' offsets from their hits disagree across the ray by more than
+//                     0.07, the nearby pair that agrees best, see consistentPair).
 // Landmarks whose rule lands on geometry that differs in kind are left out for that pair (a target
 // whose legs are merged into a skirt gets no inner-leg markers; its knees/feet are the skirt front/hem).
 //
@@ -122,9 +122,10 @@ std::optional<Hit> rayHit(const Body& b, const Eigen::Vector3d& o, const Eigen::
 // On coarse meshes the nearest corners of the two hits may lie on different sides of the landmark (a skirt
 // with vertex rings 0.12 above and 0.13 below the knee, against a vertex at the knee on the source): the pair
 // would then say the surfaces differ where they do not. When the corners' offsets from their own hits
-// disagree across the ray by more than `tolerance`, pick instead, among the vertices near each hit, the pair
-// whose offsets agree best across the ray (the depth along it is the bodies' real difference), preferring
-// vertices near the hits.
+// disagree across the ray by more than `tolerance`, pick instead, among the vertices within `radius` of each
+// hit and within `depth` of it along the ray (either side), the pair whose offsets agree best across the ray,
+// preferring vertices near the hits. Depth is not compared: along the ray the hits differ by the bodies' real
+// difference (a skirt in front of the knee); the chosen vertices may also lie up to `depth` behind the hits.
 std::pair<int, int> consistentPair(const Body& s, const Hit& hs, const Body& t, const Hit& ht, const Eigen::Vector3d& d) {
     constexpr double radius = 0.2, depth = 0.1, nearWeight = 0.3, tolerance = 0.07;
     const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - d * d.transpose();

@@ -277,7 +277,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
         // where along its bone the joint lies; the user's markers near it can. Each marker the joint (or a
         // child) drives is predicted by the joint's motion; the residual, without its part along the target
         // normal (the clothing's depth), slides the joint along its bone.
-        if (!marks.empty() && parent >= 0) {
+        if (!marks.empty() && parent >= 0 && markerSigma > 0) {
             const double pull = params.markerPull * (1.0 - (placed ? std::pow(confidence, params.confidencePower) : 0.0));
             const Eigen::Vector3d bone = q[j] - q[parent];
             if (pull > 0 && bone.norm() > 1e-12) {
@@ -296,7 +296,9 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                     slide += w * (res - res.dot(m.n) * m.n).dot(axis);
                     sw += w;
                 }
-                if (sw > 0) q[j] += pull * (slide / sw) * axis;
+                // At most half the bone: one wrong pair must not fold the bone back over its parent.
+                const double limit = params.markerMaxSlide * bone.norm();
+                if (sw > 0) q[j] += pull * std::clamp(slide / sw, -limit, limit) * axis;
             }
         }
         out.localScale[j] = scale;

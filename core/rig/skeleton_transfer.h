@@ -33,10 +33,14 @@ struct SkeletonTransferParams {
     bool snapChildren = false;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
     /// Where a joint's geometry is untrusted (a knee under a robe), the user's marker pairs near it say how
-    /// far along its bone it went: the joint slides along the bone by (1 − c^confidencePower) × markerPull
-    /// of the markers' residual (less its part along the target normal, the clothing's depth); c as above.
+    /// far along its bone it went: the joint slides along the bone from its parent by (1 − c^confidencePower)
+    /// × markerPull of the markers' mean residual (less its part along the target normal, the clothing's
+    /// depth), c as above (0 for a joint placed from its parent: the full pull); the root is not moved.
     double markerPull = 1.0;
-    double markerRadius = 0.05;     ///< Gaussian radius (× target bbox diagonal) of a marker's pull on a joint
+    /// Gaussian radius (× target bbox diagonal) of a marker's pull on a joint; markers beyond twice this, or
+    /// driven by neither the joint nor its children (weight ≤ minInfluence), do not count.
+    double markerRadius = 0.05;
+    double markerMaxSlide = 0.5;    ///< the slide is at most this × the bone's length
 };
 
 struct SkeletonTransferResult {

@@ -693,6 +693,26 @@ void TestTransfer::markersPlaceHiddenKnees() {
         largest = std::max(largest, (a.skeleton.joints[j].globalBind.block<3, 1>(0, 3) - b.skeleton.joints[j].globalBind.block<3, 1>(0, 3)).norm());
     qInfo("bare legs: largest joint move by the pull %.4f", largest);
     QVERIFY(largest < 0.05);
+    // A wrong pair (the left knee's target moved to the heel) slides the knee by at most half its bone: the
+    // same correspondence for both runs (step 4's, handed over), so only the pull differs.
+    MarkerSet wrong = markers;
+    int kneeMarker = -1, heelMarker = -1;
+    for (int m = 0; m < wrong.size(); ++m) {
+        if (wrong.pairs[m].name == "knee_L") kneeMarker = m;
+        if (wrong.pairs[m].name == "heel_L") heelMarker = m;
+    }
+    QVERIFY(kneeMarker >= 0 && heelMarker >= 0);
+    wrong.pairs[kneeMarker].target = wrong.pairs[heelMarker].target;
+    TransferParams given;
+    given.givenCorrespondence = computeCorrespondence(weldSurface(src).mesh, weldSurface(dst).mesh, markers, given.fitting);
+    const Character folded = transferRig(src, dst, wrong, given).character;
+    given.skeleton.markerPull = 0;
+    const Character kept = transferRig(src, dst, wrong, given).character;
+    const double slide = (at(folded, "leg_L") - at(kept, "leg_L")).norm(),
+                 bone = (at(kept, "leg_L") - at(kept, "thigh_L")).norm();
+    qInfo("wrong knee pair: slide %.3f of a %.3f bone", slide, bone);
+    QVERIFY(slide > 0.25 * bone);
+    QVERIFY(slide <= 0.5 * bone + 1e-9);
 }
 
 void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {

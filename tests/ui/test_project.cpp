@@ -186,6 +186,10 @@ private slots:
                                         << "skinStiffness must be a number";
         QTest::newRow("marker pull above 1") << withInputs("\"transfer\": {\"markerPull\": 2}")
                                              << "markerPull is out of range";
+        QTest::newRow("negative marker pull") << withInputs("\"transfer\": {\"markerPull\": -0.5}")
+                                              << "markerPull is out of range";
+        QTest::newRow("text marker pull") << withInputs("\"transfer\": {\"markerPull\": \"strong\"}")
+                                          << "markerPull must be a number";
         QTest::newRow("float smoothing") << withInputs("\"transfer\": {\"smoothing\": 2.5}")
                                          << "smoothing must be an integer";
         QTest::newRow("placement without name") << withInputs("\"jointPlacements\": [{\"position\": [0, 1, 2]}]")
