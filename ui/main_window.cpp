@@ -426,6 +426,19 @@ void MainWindow::buildUi() {
                 log(tr("weights of joint %1").arg(QString::fromStdString(m_doc->source()->character.skeleton.joints[j].name)));
         });
     connect(m_targetPanel, &CharacterPanel::jointSelected, this, [this](int j) { setHeatJoint(j); });
+    // Ctrl+Shift+click inside a limb of the target (step 5): the joint being placed goes to the limb's middle
+    // under the cursor (between where the view ray enters and leaves the surface).
+    connect(m_targetView, &VtkViewport::insidePicked, this, [this](const Eigen::Vector3d& x) {
+        const auto& rig = m_doc->state().transferred;
+        const int j = rig && m_placeJoint && m_step == 4 ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+        if (j < 0) {
+            log(tr("Ctrl+Shift+click places a joint on step 5, after a transfer"));
+            return;
+        }
+        commands::placeJoint(*m_doc, rig->skeleton.joints[j].name, x);
+        log(tr("placed joint %1 at (%2, %3, %4)").arg(QString::fromStdString(rig->skeleton.joints[j].name))
+                .arg(x.x(), 0, 'f', 3).arg(x.y(), 0, 'f', 3).arg(x.z(), 0, 'f', 3));
+    });
 
     m_markerTable = new QTableView;
     m_markerTable->setModel(m_markerModel);

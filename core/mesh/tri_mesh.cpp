@@ -1,6 +1,7 @@
 #include "core/mesh/tri_mesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
 
@@ -112,6 +113,37 @@ TriMesh subdivideMidpoint(const TriMesh& mesh) {
     out.V.topRows(mesh.vertexCount()) = mesh.V;
     for (size_t i = 0; i < extra.size(); ++i) out.V.row(mesh.vertexCount() + i) = extra[i];
     return out;
+}
+
+std::optional<Eigen::Vector3d> insideMidpoint(const TriMesh& mesh, const Eigen::Vector3d& origin,
+                                              const Eigen::Vector3d& direction) {
+    const double len = direction.norm();
+    if (!(len > 0) || !origin.allFinite() || !direction.allFinite()) return std::nullopt;
+    const Eigen::Vector3d d = direction / len;
+    std::vector<double> hits;  // Möller–Trumbore, both sides of every triangle
+    for (int f = 0; f < mesh.faceCount(); ++f) {
+        const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0));
+        const Eigen::Vector3d e1 = Eigen::Vector3d(mesh.V.row(mesh.F(f, 1))) - a, e2 = Eigen::Vector3d(mesh.V.row(mesh.F(f, 2))) - a;
+        const Eigen::Vector3d p = d.cross(e2);
+        const double det = e1.dot(p);
+        if (std::abs(det) < 1e-300) continue;
+        const Eigen::Vector3d s = origin - a;
+        const double u = s.dot(p) / det;
+        if (u < 0 || u > 1) continue;
+        const Eigen::Vector3d q = s.cross(e1);
+        const double v = d.dot(q) / det;
+        if (v < 0 || u + v > 1) continue;
+        const double t = e2.dot(q) / det;
+        if (t > 0 && std::isfinite(t)) hits.push_back(t);
+    }
+    if (hits.empty()) return std::nullopt;
+    std::sort(hits.begin(), hits.end());
+    // A ray through an edge or a vertex hits the neighbouring triangles at the same depth: those count once.
+    const double same = 1e-9 * std::max({1.0, hits.back(), boundingBoxDiagonal(mesh.V)});
+    const double entry = hits.front();
+    for (double t : hits)
+        if (t > entry + same) return Eigen::Vector3d(origin + 0.5 * (entry + t) * d);
+    return Eigen::Vector3d(origin + entry * d);
 }
 
 }  // namespace rt

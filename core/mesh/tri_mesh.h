@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <vector>
 
 namespace rt {
@@ -36,5 +37,10 @@ std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh);
 int connectedComponents(const TriMesh& mesh, std::vector<int>& componentOfVertex);
 /// Loop-free 1:4 midpoint subdivision (each triangle into four); used for large test meshes.
 TriMesh subdivideMidpoint(const TriMesh& mesh);
+/// Where the ray from `origin` along `direction` first passes through the solid: the middle between its
+/// first surface hit and the next one beyond it (a limb's entry and exit). Only one hit (an open mesh seen
+/// from inside, a single sheet): that hit. None: nullopt. Used to put a joint inside the limb under a click.
+std::optional<Eigen::Vector3d> insideMidpoint(const TriMesh& mesh, const Eigen::Vector3d& origin,
+                                              const Eigen::Vector3d& direction);
 
 }  // namespace rt

@@ -18,6 +18,7 @@ private slots:
     void limitInfluencesKeepsLargestAndNormalises();
     void weldJoinsSeamVertices();
     void subdivideQuadruplesFaces();
+    void insideMidpointIsTheMiddleOfTheChord();
 };
 
 void TestModel::bindPoseReproducesRestPositions_data() {
@@ -131,4 +132,28 @@ void TestModel::subdivideQuadruplesFaces() {
 }
 
 QTEST_GUILESS_MAIN(TestModel)
+void TestModel::insideMidpointIsTheMiddleOfTheChord() {
+    // A cylinder of radius 0.5 along +Y (y 0..4). A ray along -Z from the front passes through it: the point
+    // is the middle of the chord, on the axis plane z = 0, at the ray's x and y.
+    const TriMesh c = test::cylinder(0.5, 4, 64, 8);
+    const auto mid = insideMidpoint(c, Eigen::Vector3d(0.2, 1.3, 5), Eigen::Vector3d(0, 0, -2));
+    QVERIFY(mid);
+    QVERIFY(std::abs(mid->z()) < 1e-3);  // the polygon is symmetric about z = 0 (64 segments)
+    QVERIFY(std::abs(mid->x() - 0.2) < 1e-12 && std::abs(mid->y() - 1.3) < 1e-12);
+    // Through a vertex ring and exactly through vertices (edges shared by triangles): counted once.
+    const auto ring = insideMidpoint(c, Eigen::Vector3d(0, 2, 5), Eigen::Vector3d(0, 0, -1));
+    QVERIFY(ring && std::abs(ring->z()) < 1e-3 && std::abs(ring->y() - 2) < 1e-12);
+    // Along the axis from below: entry at the bottom cap, exit at the top: the middle is y = 2.
+    const auto axis = insideMidpoint(c, Eigen::Vector3d(0.1, -3, 0.05), Eigen::Vector3d(0, 1, 0));
+    QVERIFY(axis && std::abs(axis->y() - 2) < 1e-9);
+    // From inside: the one hit ahead.
+    const auto inside = insideMidpoint(c, Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0, 0));
+    QVERIFY(inside && std::abs(inside->x() - 0.5) < 0.01);
+    // Missing it, or a bad ray: nothing.
+    QVERIFY(!insideMidpoint(c, Eigen::Vector3d(2, 1, 5), Eigen::Vector3d(0, 0, -1)));
+    QVERIFY(!insideMidpoint(c, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, 0)));
+    QVERIFY(!insideMidpoint(c, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, std::nan(""))));
+    QVERIFY(!insideMidpoint(TriMesh{}, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, -1)));
+}
+
 #include "test_model.moc"

@@ -11,6 +11,7 @@
 #include <QtTest>
 #include <QDockWidget>
 
+#include "core/correspondence/closest_point.h"
 #include "core/io/character_io.h"
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
@@ -345,6 +346,32 @@ private slots:
         QCOMPARE(m_win->document()->state().transferred->skeleton.joints[knee].globalBind(1, 3), placed->skeleton.joints[knee].globalBind(1, 3));
         m_win->document()->undoStack()->undo();  // the transfer
         m_win->document()->undoStack()->undo();  // the placement
+        QCOMPARE(m_win->document()->state().transferred, rig);
+
+        // Ctrl+Shift+click in the target view: the joint goes inside the limb under the cursor (the middle of
+        // the view ray's way through it), so it is drawn where it was clicked.
+        VtkViewport* view = m_win->targetView();
+        view->renderNow();
+        const Eigen::Vector3d kneeAt = rig->skeleton.joints[knee].globalBind.block<3, 1>(0, 3);
+        const QPoint click = view->pixelOf(kneeAt) + QPoint(0, 6);  // a little below the knee on screen
+        QVERIFY(view->rect().contains(click));
+        QTest::mouseClick(view, Qt::LeftButton, Qt::ControlModifier | Qt::ShiftModifier, click);
+        const auto clicked = m_win->document()->state().transferred;
+        QVERIFY(clicked != rig);
+        const Eigen::Vector3d kneeNow = clicked->skeleton.joints[knee].globalBind.block<3, 1>(0, 3);
+        QVERIFY((view->pixelOf(kneeNow) - click).manhattanLength() <= 2);
+        QVERIFY((kneeNow - kneeAt).norm() < 0.25);  // inside the same leg, not on the far side of the body
+        QVERIFY(kneeNow.y() < kneeAt.y());
+        ClosestPointTree surface;  // inside: away from the surface (a first-hit pick would lie on it)
+        surface.build(m_win->document()->target()->welded.mesh);
+        const double toSurface = (surface.closest(kneeNow).position - kneeNow).norm();
+        qInfo("clicked knee %.3f from the target surface", toSurface);
+        QVERIFY(toSurface > 0.05);
+        QCOMPARE(m_win->document()->project().jointPlacements.size(), size_t(1));
+        // A click beside the body (no surface under it) places nothing.
+        QTest::mouseClick(view, Qt::LeftButton, Qt::ControlModifier | Qt::ShiftModifier, QPoint(2, 2));
+        QCOMPARE(m_win->document()->state().transferred, clicked);
+        m_win->document()->undoStack()->undo();
         QCOMPARE(m_win->document()->state().transferred, rig);
 
         // Changing an earlier input marks the later results stale.

@@ -2,6 +2,7 @@
 #include <vtk_glew.h>
 
 #include "ui/viewports/vtk_viewport.h"
+#include "core/mesh/tri_mesh.h"
 
 #include <Eigen/Geometry>
 
@@ -1114,6 +1115,29 @@ int VtkViewport::pickAt(const QPoint& p, bool anyVertex) {
     return -1;
 }
 
+std::optional<Eigen::Vector3d> VtkViewport::pickInside(const QPoint& p) {
+    Scene& s = *m_scene;
+    if (!hasSurface()) return std::nullopt;
+    // The view ray through the pixel: its points on the near and the far clipping plane.
+    vtkRenderer* ren = s.renderer;
+    const double dpr = devicePixelRatioF() * m_renderScale;
+    const int H = std::max(1, static_cast<int>(height() * dpr));
+    const double dx = p.x() * dpr, dy = H - 1 - p.y() * dpr;
+    Eigen::Vector3d ends[2];
+    for (int k = 0; k < 2; ++k) {
+        ren->SetDisplayPoint(dx, dy, k);
+        ren->DisplayToWorld();
+        double w[4];
+        ren->GetWorldPoint(w);
+        if (w[3] == 0) return std::nullopt;
+        ends[k] = Eigen::Vector3d(w[0], w[1], w[2]) / w[3];
+    }
+    TriMesh mesh;
+    mesh.V = s.surface.V;
+    mesh.F = s.surface.F;
+    return insideMidpoint(mesh, ends[0], ends[1] - ends[0]);
+}
+
 // ---- events ------------------------------------------------------------------------------------
 
 void VtkViewport::forwardMouse(QMouseEvent* e, unsigned long vtkEvent) {
@@ -1162,6 +1186,13 @@ void VtkViewport::mouseReleaseEvent(QMouseEvent* e) {
     forwardMouse(e, ev);
     m_pressed = false;
     if (!m_dragged && e->button() == Qt::LeftButton) {
+        if ((e->modifiers() & Qt::ShiftModifier) && (e->modifiers() & Qt::ControlModifier)) {  // the point inside
+            setInteractiveLod(false);
+            if (m_linked) m_linked->setInteractiveLod(false);
+            markNeedsRender();
+            if (const auto x = pickInside(e->position().toPoint())) emit insidePicked(*x);
+            return;
+        }
         if (e->modifiers() & Qt::ShiftModifier) {  // Shift+click: a bone of the skeleton overlay
             setInteractiveLod(false);  // a click is no camera move: back to full detail at once
             if (m_linked) m_linked->setInteractiveLod(false);

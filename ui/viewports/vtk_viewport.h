@@ -11,6 +11,7 @@
 #include <QString>
 #include <QTimer>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace rt::ui {
@@ -41,7 +42,7 @@ struct ViewportMarker {
 /// no keyboard focus; its mouse events are handled by this widget, so keys, shortcuts, drops and
 /// synthetic test events all go through the widget.
 /// Left drag orbits, middle drag (or Shift+left) pans, right drag / wheel zooms; a click without a drag
-/// picks (nearest candidate, or any vertex with Ctrl). Keys: arrows orbit, Shift+arrows pan, +/- zoom,
+/// picks (nearest candidate, or any vertex with Ctrl; Shift: a bone; Ctrl+Shift: the point inside). Keys: arrows orbit, Shift+arrows pan, +/- zoom,
 /// R reset, F/S/T front/side/top, W wireframe.
 class VtkViewport : public QWidget {
     Q_OBJECT
@@ -76,6 +77,10 @@ public:
     /// The joint whose bone (joint → child segment of the overlay) is drawn nearest to Qt pixel `p`,
     /// within `maxPixels`; -1 if none or the overlay is hidden. Shift+click emits bonePicked with it.
     int pickBone(const QPoint& p, double maxPixels = 8);
+    /// The point inside the displayed surface under Qt pixel `p`: the middle between where the view ray
+    /// enters it and where it leaves again (inside the limb under the cursor); nullopt if the ray misses.
+    /// Ctrl+Shift+click emits insidePicked with it.
+    std::optional<Eigen::Vector3d> pickInside(const QPoint& p);
     const Eigen::MatrixX3d& skeletonJoints() const { return m_skeletonJoints; }
     const std::vector<int>& skeletonParents() const { return m_skeletonParents; }
     /// Per-welded-vertex values in [lo, hi] shown as a heat map (ColorMode::Heat).
@@ -151,6 +156,8 @@ signals:
     void vertexPicked(int vertex, Qt::KeyboardModifiers modifiers);
     /// Shift+click on a bone of the skeleton overlay picked `joint` (the bone's parent end).
     void bonePicked(int joint);
+    /// Ctrl+Shift+click on the surface: `point` is inside it, under the cursor (see pickInside).
+    void insidePicked(const Eigen::Vector3d& point);
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
