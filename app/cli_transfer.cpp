@@ -121,6 +121,11 @@ int runTransfer(const Args& args) {
                 std::cout << tag << "stages:";
                 for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
                 std::cout << "\n";
+                if (!r.markerSlides.empty()) {
+                    std::cout << tag << "slid along their bones by the markers:";
+                    for (const auto& [name, d] : r.markerSlides) std::cout << " " << name << " " << fixed(d, 3);
+                    std::cout << "\n";
+                }
             }
             row.vertices = r.targetSurface.mesh.vertexCount();
             row.matched = r.matchedVertices;

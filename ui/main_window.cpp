@@ -1307,6 +1307,11 @@ bool MainWindow::runTransfer() {
             for (const auto& w : res->warnings) log(tr("  warning: %1").arg(QString::fromStdString(w)));
             log(tr("  %1 matched, %2 inpainted, %3 unreached vertices; %4 joints fitted on geometry")
                     .arg(res->matchedVertices).arg(res->inpaintedVertices).arg(res->unreachedVertices).arg(res->jointsFromGeometry));
+            if (!res->markerSlides.empty()) {
+                QStringList moved;
+                for (const auto& [name, d] : res->markerSlides) moved << tr("%1 %2").arg(QString::fromStdString(name)).arg(d, 0, 'f', 3);
+                log(tr("  slid along their bones by the markers (marker pull): %1").arg(moved.join(", ")));
+            }
             commands::applyTransfer(*doc, rig, basis);
         };
     });

@@ -166,6 +166,13 @@ TransferResult transferRig(const Character& source, const Character& target, con
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
     out.legLengthRatio = sk.legLengthRatio;
     out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));
+    {
+        const double noticeable = 1e-3 * boundingBoxDiagonal(dst.mesh.V);
+        for (int j = 0; j < static_cast<int>(sk.markerSlide.size()); ++j)
+            if (std::abs(sk.markerSlide[j]) > noticeable) out.markerSlides.emplace_back(source.skeleton.joints[j].name, sk.markerSlide[j]);
+        std::sort(out.markerSlides.begin(), out.markerSlides.end(),
+                  [](const auto& a, const auto& b) { return std::abs(a.second) > std::abs(b.second); });
+    }
     clock.done("skeleton");
 
     progress.update(0.75, "skin");

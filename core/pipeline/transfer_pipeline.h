@@ -73,6 +73,9 @@ struct TransferResult {
     std::vector<double> reliability;     ///< #target welded V (1 trusted match, 0 inpainted)
     int matchedVertices = 0, inpaintedVertices = 0, unreachedVertices = 0;
     int jointsFromGeometry = 0;          ///< joints fitted on their own samples (others follow their parent)
+    /// Joints the markers slid along their bones by more than 0.1 % of the target's diagonal, largest
+    /// first: name and distance (target units; SkeletonTransferParams::markerPull).
+    std::vector<std::pair<std::string, double>> markerSlides;
     double legLengthRatio = 1.0;
     std::vector<StageTiming> timings;    ///< per stage, in order
     std::vector<std::string> warnings;

@@ -81,6 +81,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     out.skeleton = sourceSkeleton;
     out.localScale.assign(J, 1.0);
     out.placedFromGeometry.assign(J, false);
+    out.markerSlide.assign(J, 0.0);
 
     const Eigen::Matrix3d alignLinear0 = corr.alignment.block<3, 3>(0, 0);
     const double alignScale0 = std::cbrt(std::max(alignLinear0.determinant(), 1e-300));
@@ -298,7 +299,10 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                 }
                 // At most half the bone: one wrong pair must not fold the bone back over its parent.
                 const double limit = params.markerMaxSlide * bone.norm();
-                if (sw > 0) q[j] += pull * std::clamp(slide / sw, -limit, limit) * axis;
+                if (sw > 0) {
+                    out.markerSlide[j] = pull * std::clamp(slide / sw, -limit, limit);
+                    q[j] += out.markerSlide[j] * axis;
+                }
             }
         }
         out.localScale[j] = scale;

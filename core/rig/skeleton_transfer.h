@@ -47,6 +47,7 @@ struct SkeletonTransferResult {
     Skeleton skeleton;                    ///< same joints, names, order and hierarchy as the source
     std::vector<double> localScale;       ///< per joint: scale of the local source→target similarity
     std::vector<bool> placedFromGeometry; ///< per joint: true if fitted on its own samples, false if from its parent
+    std::vector<double> markerSlide;      ///< per joint: how far the markers slid it along its bone (target units, ± away from / towards the parent)
     double legLengthRatio = 1.0;          ///< target / source length of the chain root → lowest joint
     std::vector<std::string> warnings;
 };

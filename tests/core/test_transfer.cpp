@@ -679,6 +679,15 @@ void TestTransfer::markersPlaceHiddenKnees() {
         QVERIFY(move.norm() > 0.05);
         QVERIFY(move.normalized().dot(thigh.normalized()) > 0.95);
     }
+    // The result lists what the markers moved, largest first: the knees, down their longer thighs.
+    QVERIFY(off.markerSlides.empty());
+    QVERIFY(pulled.markerSlides.size() >= 2);
+    for (int k = 0; k < 2; ++k) {
+        QVERIFY(pulled.markerSlides[k].first == "leg_L" || pulled.markerSlides[k].first == "leg_R");
+        QVERIFY(pulled.markerSlides[k].second > 0.05);
+    }
+    for (size_t k = 1; k < pulled.markerSlides.size(); ++k)
+        QVERIFY(std::abs(pulled.markerSlides[k].second) <= std::abs(pulled.markerSlides[k - 1].second));
     qInfo("m_robe proportions: deform %.3f %% with the pull, %.3f %% without", e.deformMean, e0.deformMean);
     QVERIFY(e.deformMean < e0.deformMean - 0.15);
     // Where the geometry is trusted (bare legs) the pull leaves the joints where the surface puts them.
