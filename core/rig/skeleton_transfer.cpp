@@ -189,7 +189,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     const double markerSigma = params.markerRadius * std::max(boundingBoxDiagonal(target.V), 1e-12);
 
     std::vector<Eigen::Vector3d> fs, fx;
-    std::vector<double> fw, dist;
+    std::vector<double> fw, dist, conf(J, 1.0);
     for (int j = 0; j < J; ++j) {
         const int parent = sourceSkeleton.joints[j].parent;
         // Position: a rigid fit on the samples around the joint (its own and its children's geometry, which
@@ -306,8 +306,29 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             }
         }
         out.localScale[j] = scale;
+        conf[j] = placed ? confidence : 0.0;
         out.placedFromGeometry[j] = placed;
     }
+
+    // A joint less trusted than both its parent and its single child (a knee under a robe, between a hip
+    // and a foot that show) is placed across the line between them as in the source: the fit of its few
+    // trusted samples drifts sideways with the clothing; its place along the line is kept (markers, fit).
+    if (params.chainConfidencePower > 0)
+        for (int j = 0; j < J; ++j) {
+            const int P = sourceSkeleton.joints[j].parent;
+            if (P < 0) continue;
+            int C = -1, count = 0;
+            for (int c : children[j])
+                if (n > 0 && W.col(c).sum() > 0) C = c, ++count;
+            if (count != 1 || !(conf[j] < conf[P] && conf[j] < conf[C])) continue;
+            const Eigen::Vector3d a = p[P], b = p[C], A = q[P], B = q[C];
+            if ((b - a).norm() < 1e-9 || (B - A).norm() < 1e-9) continue;
+            const Eigen::Vector3d across = p[j] - (a + (p[j] - a).dot(b - a) / (b - a).squaredNorm() * (b - a));
+            const double along = (q[j] - A).dot(B - A) / (B - A).squaredNorm();
+            const Eigen::Vector3d sourceLike =
+                A + along * (B - A) + out.localScale[j] * swing((b - a).normalized(), (B - A).normalized()) * across;
+            q[j] += (1.0 - std::pow(conf[j], params.chainConfidencePower)) * (sourceLike - q[j]);
+        }
 
     // Turn each frame so its children stay along their bone axes. Without geometric twist, a frame starts
     // from its parent's turn (the root's from the alignment) and only swings: a fitted twist about the

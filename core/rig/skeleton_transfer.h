@@ -41,6 +41,10 @@ struct SkeletonTransferParams {
     /// driven by neither the joint nor its children (weight ≤ minInfluence), do not count.
     double markerRadius = 0.05;
     double markerMaxSlide = 0.5;    ///< the slide is at most this × the bone's length
+    /// A joint less trusted than both its parent and its single child (trusted fractions c as above) moves
+    /// (1 − c^this) of the way to the source's offset across the line between them, keeping its place
+    /// along it; 0: off. (Sweep in docs/quality.md, session 4.)
+    double chainConfidencePower = 4.0;
 };
 
 struct SkeletonTransferResult {

@@ -88,6 +88,7 @@ private slots:
     void trimmedAlignmentFindsCoincidentBodies();
     void weightsReadOffTheTighterFit();
     void markersPlaceHiddenKnees();
+    void hiddenKneesStayInLineWithTheLeg();
     void placedJointsMoveAloneAndKeepTheRestShape();
     void mirrorsWeightsOnSymmetricTargets();
     void everyClipPlays();
@@ -722,6 +723,45 @@ void TestTransfer::markersPlaceHiddenKnees() {
     qInfo("wrong knee pair: slide %.3f of a %.3f bone", slide, bone);
     QVERIFY(slide > 0.25 * bone);
     QVERIFY(slide <= 0.5 * bone + 1e-9);
+}
+
+void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
+    // m_robe's knees: few trusted samples under the robe, whose fit drifts out sideways with the cloth (0.14
+    // outwards); hip and foot show. The knee keeps the source's offset across the hip–foot line.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_robe.obj");
+    const Character ref = loadCharacter(kSamples + "/m_robe.gltf");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    TransferParams p;
+    QVERIFY(p.skeleton.chainConfidencePower > 0);
+    const Character on = transferRig(src, dst, markers, p).character;
+    p.skeleton.chainConfidencePower = 0;
+    const Character off = transferRig(src, dst, markers, p).character;
+    const auto at = [](const Character& c, const std::string& joint) -> Eigen::Vector3d {
+        const int j = c.skeleton.find(joint);
+        return j >= 0 ? Eigen::Vector3d(c.skeleton.joints[j].globalBind.block<3, 1>(0, 3)) : Eigen::Vector3d::Constant(1e9);
+    };
+    for (const std::string side : {"L", "R"}) {
+        const std::string knee = "leg_" + side;
+        const double e = (at(on, knee) - at(ref, knee)).norm(), e0 = (at(off, knee) - at(ref, knee)).norm();
+        qInfo("%s: %.3f from the artist's knee, %.3f without the chain prior", knee.c_str(), e, e0);
+        QVERIFY(e0 > 0.1);
+        QVERIFY(e < 0.5 * e0);
+        // Only across the hip–foot line: the place along it is kept.
+        const Eigen::Vector3d hip = at(on, "thigh_" + side), foot = at(on, "foot_" + side), axis = (foot - hip).normalized();
+        QVERIFY(std::abs((at(on, knee) - at(off, knee)).dot(axis)) < 0.01);
+    }
+    const RigEvaluation e = evaluateRig(on, ref), e0 = evaluateRig(off, ref);
+    qInfo("m_robe: deform %.3f %% with the chain prior, %.3f %% without", e.deformMean, e0.deformMean);
+    QVERIFY(e.deformMean < e0.deformMean);
+    // Bare legs: the knee is as trusted as hip and foot, nothing moves.
+    const Character naked = loadCharacter(kSamples + "/m_naked.obj");
+    const MarkerSet self = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", weldSurface(src).mesh, weldSurface(naked).mesh);
+    TransferParams d;
+    const Character a = transferRig(src, naked, self, d).character;
+    d.skeleton.chainConfidencePower = 0;
+    const Character b = transferRig(src, naked, self, d).character;
+    for (const std::string knee : {"leg_L", "leg_R"}) QVERIFY((at(a, knee) - at(b, knee)).norm() < 1e-9);
 }
 
 void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {
