@@ -309,7 +309,7 @@ void TestTransfer::samplesScoreAndBeatBaseline() {
     for (const auto& r : s.method.weightL1ByJoint) regions += r.l1Sum, counted += r.vertices;
     QCOMPARE(counted, s.method.matchedVertices);
     QVERIFY(std::abs(regions / s.method.matchedVertices - s.method.weightL1) < 1e-9);
-    // Issue 4's targets (measured in docs/quality.md: f_dress 0.377 % / 8.3 %, L1 0.199; m_robe 0.316 % / 12.9 %, L1 0.128).
+    // Issue 4's targets (measured in docs/quality.md: f_dress 0.375 % / 8.3 %, L1 0.199; m_robe 0.276 % / 13.0 %, L1 0.128).
     QVERIFY(s.method.deformMean <= 0.4);
     QVERIFY(s.method.deformMax <= 15.0);
     QVERIFY(s.method.weightL1 <= (n == "m_robe" ? 0.15 : 0.2));
@@ -370,7 +370,7 @@ void TestTransfer::generatedTargetsScore_data() {
     QTest::addColumn<double>("maxJoint");
     for (const char* n : {"m_naked", "f_dress", "m_robe"}) {
         // Issue 4's targets: re-posed mean ≤ 1.5 %, proportions ≤ 0.8 %, joints ≤ 1.5 % (measured in
-        // docs/quality.md: re-posed 0.27 / 1.41 / 0.71 %, proportions 0.54 / 0.75 / 0.65 %; under the dress
+        // docs/quality.md: re-posed 0.27 / 1.40 / 0.65 %, proportions 0.54 / 0.75 / 0.59 %; under the dress
         // and the robe the knees follow the markers, SkeletonTransferParams::markerPull).
         QTest::newRow(qPrintable(QString(n) + " re-posed")) << QString(n) << true << (QString(n) == "m_naked" ? 0.35 : 1.5) << 1.2;
         QTest::newRow(qPrintable(QString(n) + " proportions")) << QString(n) << false << 0.8 << 1.0;
