@@ -428,11 +428,17 @@ void MainWindow::buildUi() {
     connect(m_targetPanel, &CharacterPanel::jointSelected, this, [this](int j) { setHeatJoint(j); });
     // Ctrl+Shift+click inside a limb of the target (step 5): the joint being placed goes to the limb's middle
     // under the cursor (between where the view ray enters and leaves the surface).
+    connect(m_sourceView, &VtkViewport::insidePicked, this,
+            [this] { log(tr("Ctrl+Shift+click in the target view places step 5's joint")); });
     connect(m_targetView, &VtkViewport::insidePicked, this, [this](const Eigen::Vector3d& x) {
         const auto& rig = m_doc->state().transferred;
         const int j = rig && m_placeJoint && m_step == 4 ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
         if (j < 0) {
             log(tr("Ctrl+Shift+click places a joint on step 5, after a transfer"));
+            return;
+        }
+        if (m_clipIndex >= 0) {  // the view shows a clip's pose, and the placement is a bind position
+            log(tr("Ctrl+Shift+click places joints in the bind pose: choose \"(bind pose)\" in the preview first"));
             return;
         }
         commands::placeJoint(*m_doc, rig->skeleton.joints[j].name, x);

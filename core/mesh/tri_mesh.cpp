@@ -120,30 +120,48 @@ std::optional<Eigen::Vector3d> insideMidpoint(const TriMesh& mesh, const Eigen::
     const double len = direction.norm();
     if (!(len > 0) || !origin.allFinite() || !direction.allFinite()) return std::nullopt;
     const Eigen::Vector3d d = direction / len;
-    std::vector<double> hits;  // Möller–Trumbore, both sides of every triangle
+    struct Hit {
+        double t;
+        int side;  ///< +1 entering (the face looks at the ray's origin), -1 leaving
+    };
+    std::vector<Hit> hits;  // Möller–Trumbore, both sides of every triangle
+    constexpr double kEdge = 1e-12;  // barycentric slack: a ray along a shared edge hits both triangles
     for (int f = 0; f < mesh.faceCount(); ++f) {
         const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0));
         const Eigen::Vector3d e1 = Eigen::Vector3d(mesh.V.row(mesh.F(f, 1))) - a, e2 = Eigen::Vector3d(mesh.V.row(mesh.F(f, 2))) - a;
         const Eigen::Vector3d p = d.cross(e2);
-        const double det = e1.dot(p);
-        if (std::abs(det) < 1e-300) continue;
+        const double det = e1.dot(p);  // = -d · (e1 × e2)
+        if (!(std::abs(det) > 1e-12 * e1.cross(e2).norm())) continue;  // degenerate, or seen edge-on
         const Eigen::Vector3d s = origin - a;
         const double u = s.dot(p) / det;
-        if (u < 0 || u > 1) continue;
+        if (u < -kEdge || u > 1 + kEdge) continue;
         const Eigen::Vector3d q = s.cross(e1);
         const double v = d.dot(q) / det;
-        if (v < 0 || u + v > 1) continue;
+        if (v < -kEdge || u + v > 1 + kEdge) continue;
         const double t = e2.dot(q) / det;
-        if (t > 0 && std::isfinite(t)) hits.push_back(t);
+        if (t > 0 && std::isfinite(t)) hits.push_back({t, det > 0 ? 1 : -1});
     }
     if (hits.empty()) return std::nullopt;
-    std::sort(hits.begin(), hits.end());
+    std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t < y.t; });
     // A ray through an edge or a vertex hits the neighbouring triangles at the same depth: those count once.
-    const double same = 1e-9 * std::max({1.0, hits.back(), boundingBoxDiagonal(mesh.V)});
-    const double entry = hits.front();
-    for (double t : hits)
-        if (t > entry + same) return Eigen::Vector3d(origin + 0.5 * (entry + t) * d);
-    return Eigen::Vector3d(origin + entry * d);
+    const double same = 1e-9 * std::max({1.0, hits.back().t, boundingBoxDiagonal(mesh.V)});
+    std::vector<Hit> unique;
+    for (const Hit& h : hits)
+        if (unique.empty() || h.t > unique.back().t + same) unique.push_back(h);
+    // Outward-facing triangles (consistent winding): walk in and out, and take the first stretch where the
+    // ray is nested deepest (a leg inside a robe: the leg, not the gap between cloth and skin).
+    int depth = 0, deepest = 0, from = -1;
+    bool consistent = true;
+    for (size_t i = 0; i < unique.size() && consistent; ++i) {
+        depth += unique[i].side;
+        if (depth < 0) consistent = false;
+        if (depth > deepest) deepest = depth, from = static_cast<int>(i);
+    }
+    if (consistent && depth == 0 && from >= 0)
+        return Eigen::Vector3d(origin + 0.5 * (unique[from].t + unique[from + 1].t) * d);
+    // Otherwise (open or inconsistently wound meshes, a ray from inside): the first hit and the next one.
+    if (unique.size() >= 2) return Eigen::Vector3d(origin + 0.5 * (unique[0].t + unique[1].t) * d);
+    return Eigen::Vector3d(origin + unique[0].t * d);
 }
 
 }  // namespace rt

@@ -37,9 +37,11 @@ std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh);
 int connectedComponents(const TriMesh& mesh, std::vector<int>& componentOfVertex);
 /// Loop-free 1:4 midpoint subdivision (each triangle into four); used for large test meshes.
 TriMesh subdivideMidpoint(const TriMesh& mesh);
-/// Where the ray from `origin` along `direction` first passes through the solid: the middle between its
-/// first surface hit and the next one beyond it (a limb's entry and exit). Only one hit (an open mesh seen
-/// from inside, a single sheet): that hit. None: nullopt. Used to put a joint inside the limb under a click.
+/// Where the ray from `origin` along `direction` passes through the solid: with outward-facing triangles,
+/// the middle of the first stretch where the ray is nested deepest (a limb's entry and exit; inside a robe
+/// around the leg, the leg); otherwise (open or inconsistently wound meshes) the middle between the first hit
+/// and the next one. Only one hit (a single sheet, a ray from inside): that hit. None: nullopt. Hits at the
+/// same depth (a shared edge) count once. Used to put a joint inside the limb under a click.
 std::optional<Eigen::Vector3d> insideMidpoint(const TriMesh& mesh, const Eigen::Vector3d& origin,
                                               const Eigen::Vector3d& direction);
 

@@ -325,9 +325,23 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             if ((b - a).norm() < 1e-9 || (B - A).norm() < 1e-9) continue;
             const Eigen::Vector3d across = p[j] - (a + (p[j] - a).dot(b - a) / (b - a).squaredNorm() * (b - a));
             const double along = (q[j] - A).dot(B - A) / (B - A).squaredNorm();
-            const Eigen::Vector3d sourceLike =
-                A + along * (B - A) + out.localScale[j] * swing((b - a).normalized(), (B - A).normalized()) * across;
-            q[j] += (1.0 - std::pow(conf[j], params.chainConfidencePower)) * (sourceLike - q[j]);
+            // The offset turns with the whole body (the alignment: a target facing another way), then onto the
+            // line; not with the limb's own fitted twist, which is noise (see the frames below).
+            const Eigen::Matrix3d turn = swing((alignRot * (b - a)).normalized(), (B - A).normalized()) * alignRot;
+            const Eigen::Vector3d sourceLike = A + along * (B - A) + alignScale * (turn * across);
+            const Eigen::Vector3d delta = (1.0 - std::pow(conf[j], params.chainConfidencePower)) * (sourceLike - q[j]);
+            q[j] += delta;
+            // Joints without geometry below it (props, helpers) were placed from it: they move along.
+            std::vector<int> stack;
+            for (int c : children[j])
+                if (c != C) stack.push_back(c);
+            while (!stack.empty()) {
+                const int k = stack.back();
+                stack.pop_back();
+                if (out.placedFromGeometry[k]) continue;
+                q[k] += delta;
+                for (int c : children[k]) stack.push_back(c);
+            }
         }
 
     // Turn each frame so its children stay along their bone axes. Without geometric twist, a frame starts

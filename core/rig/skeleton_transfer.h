@@ -41,9 +41,11 @@ struct SkeletonTransferParams {
     /// driven by neither the joint nor its children (weight ≤ minInfluence), do not count.
     double markerRadius = 0.05;
     double markerMaxSlide = 0.5;    ///< the slide is at most this × the bone's length
-    /// A joint less trusted than both its parent and its single child (trusted fractions c as above) moves
-    /// (1 − c^this) of the way to the source's offset across the line between them, keeping its place
-    /// along it; 0: off. (Sweep in docs/quality.md, session 4.)
+    /// A joint less trusted than both its parent and its single child with geometry (trusted fractions c as
+    /// above, 0 for a joint placed from its parent) moves (1 − c^this) of the way to the source's offset
+    /// across the line between them (turned and scaled like the whole body by the alignment), keeping
+    /// its place along it; joints without geometry below it move along. 0: off. (Sweep in docs/quality.md,
+    /// session 4.)
     double chainConfidencePower = 4.0;
 };
 
@@ -62,7 +64,8 @@ struct SkeletonTransferResult {
 /// the source skin weights of the joint and its children, a Gaussian kernel, `reliability` and a stretch
 /// trust, define a least-squares rigid motion (at the alignment's scale); the joint moves by it, which keeps
 /// it inside the limb. Where few samples around a joint are trusted, the joint leans on the position its
-/// parent predicts; joints without samples move with their parent. Bone frames start from the parent's
+/// parent predicts, follows the user's markers along its bone (markerPull) and keeps the source's offset
+/// from its parent–child line (chainConfidencePower); joints without samples move with their parent. Bone frames start from the parent's
 /// turn and swing so a single child stays exactly along the bone axis (small turns shrunk as noise).
 /// globalBind / localBind / inverseBind are consistent (the bind pose reproduces the target rest shape).
 /// \param source, sourceWeights  the source's welded surface and its per-vertex weights

@@ -149,6 +149,32 @@ void TestModel::insideMidpointIsTheMiddleOfTheChord() {
     // From inside: the one hit ahead.
     const auto inside = insideMidpoint(c, Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0, 0));
     QVERIFY(inside && std::abs(inside->x() - 0.5) < 0.01);
+    // Two legs on one ray: the first one's middle (not between the legs, not the far leg).
+    const auto shifted = [](TriMesh m, const Eigen::Vector3d& by) {
+        m.V.rowwise() += by.transpose();
+        return m;
+    };
+    const auto merged = [](const TriMesh& a, const TriMesh& b) {
+        TriMesh m;
+        m.V.resize(a.vertexCount() + b.vertexCount(), 3);
+        m.V << a.V, b.V;
+        m.F.resize(a.faceCount() + b.faceCount(), 3);
+        m.F << a.F, (b.F.array() + a.vertexCount()).matrix();
+        return m;
+    };
+    const TriMesh legs = merged(c, shifted(c, Eigen::Vector3d(0, 0, -3)));
+    const auto first = insideMidpoint(legs, Eigen::Vector3d(0.1, 1, 5), Eigen::Vector3d(0, 0, -1));
+    QVERIFY(first && std::abs(first->z()) < 1e-3);
+    // A leg (radius 0.5) inside a robe (radius 1.5, centred 0.6 behind it): the leg's middle, not the
+    // middle of the gap between cloth and skin nor of the robe.
+    const TriMesh robe = merged(shifted(test::cylinder(1.5, 4, 64, 8), Eigen::Vector3d(0, 0, -0.6)), c);
+    const auto leg = insideMidpoint(robe, Eigen::Vector3d(0.1, 1.5, 5), Eigen::Vector3d(0, 0, -1));
+    QVERIFY(leg && std::abs(leg->z()) < 1e-3);
+    // Inward-facing triangles (inconsistent with a solid): the first hit and the next one.
+    TriMesh flipped = c;
+    flipped.F.col(1).swap(flipped.F.col(2));
+    const auto back = insideMidpoint(flipped, Eigen::Vector3d(0.2, 1.3, 5), Eigen::Vector3d(0, 0, -2));
+    QVERIFY(back && std::abs(back->z()) < 1e-3);
     // Missing it, or a bad ray: nothing.
     QVERIFY(!insideMidpoint(c, Eigen::Vector3d(2, 1, 5), Eigen::Vector3d(0, 0, -1)));
     QVERIFY(!insideMidpoint(c, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, 0)));

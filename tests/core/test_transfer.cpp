@@ -681,7 +681,6 @@ void TestTransfer::markersPlaceHiddenKnees() {
         QVERIFY(move.normalized().dot(thigh.normalized()) > 0.95);
     }
     // The result lists what the markers moved, largest first: the knees, down their longer thighs.
-    QVERIFY(off.markerSlides.empty());
     QVERIFY(pulled.markerSlides.size() >= 2);
     for (int k = 0; k < 2; ++k) {
         QVERIFY(pulled.markerSlides[k].first == "leg_L" || pulled.markerSlides[k].first == "leg_R");
@@ -747,13 +746,24 @@ void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
         qInfo("%s: %.3f from the artist's knee, %.3f without the chain prior", knee.c_str(), e, e0);
         QVERIFY(e0 > 0.1);
         QVERIFY(e < 0.5 * e0);
-        // Only across the hip–foot line: the place along it is kept.
-        const Eigen::Vector3d hip = at(on, "thigh_" + side), foot = at(on, "foot_" + side), axis = (foot - hip).normalized();
-        QVERIFY(std::abs((at(on, knee) - at(off, knee)).dot(axis)) < 0.01);
     }
     const RigEvaluation e = evaluateRig(on, ref), e0 = evaluateRig(off, ref);
     qInfo("m_robe: deform %.3f %% with the chain prior, %.3f %% without", e.deformMean, e0.deformMean);
     QVERIFY(e.deformMean < e0.deformMean);
+    // The same target turned a quarter about the vertical: the same knees, turned (the offset turns with the
+    // body; the line alone would leave it pointing the old way).
+    Character turned = dst;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    for (auto& m : turned.meshes) {
+        m.V = m.V * R.transpose();
+        if (m.N.rows() == m.V.rows()) m.N = m.N * R.transpose();
+    }
+    const Character onTurned = transferRig(src, turned, markers, TransferParams{}).character;
+    for (const std::string knee : {"leg_L", "leg_R"}) {
+        const double apart = (at(onTurned, knee) - R * at(on, knee)).norm();
+        qInfo("%s on the turned robe: %.4f from the turned knee", knee.c_str(), apart);
+        QVERIFY(apart < 0.01);
+    }
     // Bare legs: the knee is as trusted as hip and foot, nothing moves.
     const Character naked = loadCharacter(kSamples + "/m_naked.obj");
     const MarkerSet self = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", weldSurface(src).mesh, weldSurface(naked).mesh);

@@ -368,9 +368,13 @@ private slots:
         qInfo("clicked knee %.3f from the target surface", toSurface);
         QVERIFY(toSurface > 0.05);
         QCOMPARE(m_win->document()->project().jointPlacements.size(), size_t(1));
-        // A click beside the body (no surface under it) places nothing.
+        // A click beside the body (no surface under it) places nothing; nor does one on another step.
         QTest::mouseClick(view, Qt::LeftButton, Qt::ControlModifier | Qt::ShiftModifier, QPoint(2, 2));
         QCOMPARE(m_win->document()->state().transferred, clicked);
+        m_win->goToStep(5);
+        QTest::mouseClick(view, Qt::LeftButton, Qt::ControlModifier | Qt::ShiftModifier, click);
+        QCOMPARE(m_win->document()->state().transferred, clicked);
+        m_win->goToStep(4);
         m_win->document()->undoStack()->undo();
         QCOMPARE(m_win->document()->state().transferred, rig);
 
