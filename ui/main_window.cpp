@@ -432,7 +432,7 @@ void MainWindow::buildUi() {
             [this] { log(tr("Ctrl+Shift+click in the target view places step 5's joint")); });
     connect(m_targetView, &VtkViewport::insidePicked, this, [this](const Eigen::Vector3d& x) {
         const auto& rig = m_doc->state().transferred;
-        const int j = rig && m_placeJoint && m_step == 4 ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+        const int j = m_step == 4 ? jointBeingPlaced() : -1;
         if (j < 0) {
             log(tr("Ctrl+Shift+click places a joint on step 5, after a transfer"));
             return;
@@ -733,7 +733,7 @@ QWidget* MainWindow::buildStepPage(int step) {
                 connect(m_jointPos[k], &QDoubleSpinBox::valueChanged, this, [this, k](double v) {
                     // Only the edited axis changes (the others keep their unrounded values).
                     const auto& rig = m_doc->state().transferred;
-                    const int j = rig ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+                    const int j = jointBeingPlaced();
                     if (j < 0) return;
                     Eigen::Vector3d position = rig->skeleton.joints[j].globalBind.block<3, 1>(0, 3);
                     position[k] = v;
@@ -1257,6 +1257,11 @@ bool MainWindow::runCorrespondence() {
     });
 }
 
+int MainWindow::jointBeingPlaced() const {
+    const auto& rig = m_doc->state().transferred;
+    return rig && m_placeJoint ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+}
+
 void MainWindow::refreshJointEditor() {
     if (!m_placeJoint) return;
     const auto& rig = m_doc->state().transferred;
@@ -1275,7 +1280,7 @@ void MainWindow::refreshJointEditor() {
             m_placeJoint->setCurrentIndex(keep >= 0 ? keep : (names.isEmpty() ? -1 : 0));
         }
     }
-    const int j = rig ? rig->skeleton.find(m_placeJoint->currentText().toStdString()) : -1;
+    const int j = jointBeingPlaced();
     m_placeJoint->setEnabled(rig != nullptr);
     m_targetView->setHighlightedJoint(m_step == 4 ? j : -1);  // the joint being placed, on step 5
     for (int k = 0; k < 3; ++k) {

@@ -175,6 +175,8 @@ private:
     QComboBox* m_placeJoint = nullptr;                ///< step 5: the joint placed by hand ...
     std::array<QDoubleSpinBox*, 3> m_jointPos{};      ///< ... and its bind position
     void refreshJointEditor();
+    /// Step 5's joint being placed: its index in the transferred rig, -1 if none (no rig, no editor).
+    int jointBeingPlaced() const;
     QPushButton* m_runCorr = nullptr;
     QPushButton* m_runTransfer = nullptr;
     QLabel* m_transferSummary = nullptr;

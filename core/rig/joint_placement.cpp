@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/rig/animation_transfer.h"
+#include "core/rig/skeleton_transfer.h"
 
 namespace rt {
 
@@ -12,17 +13,7 @@ double legLengthRatio(const Skeleton& source, const Skeleton& target, const Char
         for (const auto& w : m.skin.weights)
             for (const Influence& inf : w)
                 if (inf.joint >= 0 && inf.joint < J && inf.weight > 0.5) drives[inf.joint] = true;
-    int lowest = -1;
-    for (int j = 0; j < J; ++j)
-        if (drives[j] && (lowest < 0 || source.joints[j].globalBind(1, 3) < source.joints[lowest].globalBind(1, 3))) lowest = j;
-    if (lowest < 0) return 1.0;
-    double a = 0, b = 0;
-    for (int j = lowest; source.joints[j].parent >= 0; j = source.joints[j].parent) {
-        const int p = source.joints[j].parent;
-        a += (source.joints[j].globalBind.block<3, 1>(0, 3) - source.joints[p].globalBind.block<3, 1>(0, 3)).norm();
-        b += (target.joints[j].globalBind.block<3, 1>(0, 3) - target.joints[p].globalBind.block<3, 1>(0, 3)).norm();
-    }
-    return a > 1e-12 ? b / a : 1.0;
+    return chainLengthRatio(source, target, drives);
 }
 
 Character placeJoints(const Character& rig, const Character& source, const std::vector<JointPlacement>& placements) {

@@ -410,21 +410,27 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     sk.updateLocalsFromGlobals();
 
     // Leg length ratio: the chain from the root to the lowest joint that drives geometry.
-    int lowest = -1;
-    for (int j = 0; j < J; ++j) {
-        bool drives = false;
-        for (int i = 0; i < n && !drives; ++i) drives = W(i, j) > 0.5;
-        if (drives && (lowest < 0 || p[j].y() < p[lowest].y())) lowest = j;
-    }
-    if (lowest >= 0) {
-        double a = 0, b = 0;
-        for (int j = lowest; sourceSkeleton.joints[j].parent >= 0; j = sourceSkeleton.joints[j].parent) {
-            a += (p[j] - p[sourceSkeleton.joints[j].parent]).norm();
-            b += (q[j] - q[sourceSkeleton.joints[j].parent]).norm();
-        }
-        if (a > 1e-12) out.legLengthRatio = b / a;
-    }
+    std::vector<bool> drives(J, false);
+    for (int j = 0; j < J; ++j)
+        for (int i = 0; i < n && !drives[j]; ++i) drives[j] = W(i, j) > 0.5;
+    out.legLengthRatio = chainLengthRatio(sourceSkeleton, sk, drives);
     return out;
+}
+
+double chainLengthRatio(const Skeleton& source, const Skeleton& target, const std::vector<bool>& drives) {
+    const int J = source.jointCount();
+    const auto at = [](const Skeleton& s, int j) { return Eigen::Vector3d(s.joints[j].globalBind.block<3, 1>(0, 3)); };
+    int lowest = -1;
+    for (int j = 0; j < J && j < static_cast<int>(drives.size()); ++j)
+        if (drives[j] && (lowest < 0 || at(source, j).y() < at(source, lowest).y())) lowest = j;
+    if (lowest < 0 || target.jointCount() != J) return 1.0;
+    double a = 0, b = 0;
+    for (int j = lowest; source.joints[j].parent >= 0; j = source.joints[j].parent) {
+        const int p = source.joints[j].parent;
+        a += (at(source, j) - at(source, p)).norm();
+        b += (at(target, j) - at(target, p)).norm();
+    }
+    return a > 1e-12 ? b / a : 1.0;
 }
 
 }  // namespace rt

@@ -79,6 +79,10 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                                         const SkeletonTransferParams& params = {},
                                         const MarkerSet* markers = nullptr);
 
+/// Target / source length of the chain from the root to the lowest source joint with `drives[j]` (it
+/// dominates some geometry): the root translation scale of transferAnimations. 1 if there is none.
+double chainLengthRatio(const Skeleton& source, const Skeleton& target, const std::vector<bool>& drives);
+
 /// Weighted least-squares similarity (Umeyama) taking points `from` onto `to`; returns false when the
 /// weighted points are degenerate (fewer than 3 effective, or collinear).
 bool fitSimilarity(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,

@@ -13,6 +13,22 @@ Run cli(const QStringList& args) { return rt::test::runCli(args); }
 const QString kSamples = RT_SAMPLES_DIR;
 const QString kMarkers = RT_TEST_DATA_DIR "/markers";
 
+/// `evaluate --json` of one result: its row, or an empty object if evaluate failed.
+QJsonObject evaluated(const QString& result, const QString& reference) {
+    const Run e = cli({"evaluate", "--result", result, "--reference", reference, "--json"});
+    const QJsonArray a = QJsonDocument::fromJson(e.out.toUtf8()).array();
+    return e.code == 0 && a.size() == 1 ? a[0].toObject() : QJsonObject();
+}
+
+/// A number of that row, or -1 if missing (so a failed evaluate cannot pass a bound).
+double numberOr(const QJsonValue& v) { return v.isDouble() ? v.toDouble() : -1.0; }
+
+/// A job list for `transfer --jobs`.
+bool writeJobs(const QString& path, const QString& json) {
+    QFile f(path);
+    return f.open(QIODevice::WriteOnly) && f.write(json.toUtf8()) == json.toUtf8().size();
+}
+
 }  // namespace
 
 class TestCliTransfer : public QObject {
@@ -72,12 +88,7 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     r = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
              kMarkers + "/m_naked_to_f_dress.json", "-o", oneFit, "--skin-stiffness", "0"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto l1 = [&](const QString& file) {  // -1 if evaluate failed or printed no weight error
-        const Run e = cli({"evaluate", "--result", file, "--reference", kSamples + "/f_dress.gltf", "--json"});
-        const QJsonArray a = QJsonDocument::fromJson(e.out.toUtf8()).array();
-        if (e.code != 0 || a.size() != 1 || !a[0].toObject()["weightL1"].isDouble()) return -1.0;
-        return a[0].toObject()["weightL1"].toDouble();
-    };
+    const auto l1 = [&](const QString& file) { return numberOr(evaluated(file, kSamples + "/f_dress.gltf")["weightL1"]); };
     const double twoFits = l1(out), single = l1(oneFit);
     QVERIFY2(twoFits > 0 && single > 0, "evaluate printed both weight errors");
     QVERIFY2(twoFits <= 0.2 && single > twoFits + 0.01, qPrintable(QString("%1 %2").arg(twoFits).arg(single)));
@@ -86,11 +97,8 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
         const QString file = dir.filePath("robe_pull_" + pull + ".glb");
         const Run t = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/m_robe.obj",
                            "--markers", kMarkers + "/m_naked_to_m_robe.json", "-o", file, "--marker-pull", pull});
-        const Run e = cli({"evaluate", "--result", file, "--reference", kSamples + "/m_robe.gltf", "--json"});
-        const QJsonArray a = QJsonDocument::fromJson(e.out.toUtf8()).array();
-        if (t.code != 0 || e.code != 0 || a.size() != 1) return -1.0;
-        const QJsonValue v = a[0].toObject()["jointErrorPct"].toObject()["leg_L"];
-        return v.isDouble() ? v.toDouble() : -1.0;
+        if (t.code != 0) return -1.0;
+        return numberOr(evaluated(file, kSamples + "/m_robe.gltf")["jointErrorPct"].toObject()["leg_L"]);
     };
     const double pulled = knee("1"), kept = knee("0");
     QVERIFY2(pulled > 0 && kept > pulled + 0.02, qPrintable(QString("%1 %2").arg(pulled).arg(kept)));
@@ -117,56 +125,43 @@ void TestCliTransfer::batchWithBadJobFailsButWritesOthers() {
 
 void TestCliTransfer::jobListFile() {
     QTemporaryDir dir;
-    QFile jobs(dir.filePath("jobs.json"));
-    QVERIFY(jobs.open(QIODevice::WriteOnly));
-    const QString json = QString(R"({"jobs": [
+    const QString jobs = dir.filePath("jobs.json");
+    QVERIFY(writeJobs(jobs, QString(R"({"jobs": [
         {"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/robe.glb"},
         {"target": "%1/f_dress.obj", "markers": "%2/bad/truncated.json", "output": "%3/dress.glb"}]})")
-                             .arg(kSamples, kMarkers, dir.path());
-    jobs.write(json.toUtf8());
-    jobs.close();
-    const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", jobs.fileName(), "--quiet"});
+                                .arg(kSamples, kMarkers, dir.path())));
+    const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", jobs, "--quiet"});
     QCOMPARE(r.code, 2);
     QVERIFY(QFileInfo::exists(dir.filePath("robe.glb")));
     QVERIFY(!QFileInfo::exists(dir.filePath("dress.glb")));
     QVERIFY(r.out.contains("1 of 2 jobs succeeded"));
 
     // A job with a joint placed by hand: the exported rig has the joint there.
-    QFile placed(dir.filePath("placed.json"));
-    QVERIFY(placed.open(QIODevice::WriteOnly));
-    placed.write(QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/robe_knee.glb",
+    const QString placed = dir.filePath("placed.json");
+    QVERIFY(writeJobs(placed, QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/robe_knee.glb",
         "jointPlacements": [{"joint": "leg_L", "position": [0.3, 1.0, -0.05]}]}])")
-                     .arg(kSamples, kMarkers, dir.path())
-                     .toUtf8());
-    placed.close();
-    QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", placed.fileName(), "--quiet"}).code, 0);
+                                  .arg(kSamples, kMarkers, dir.path())));
+    QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", placed, "--quiet"}).code, 0);
     const Run info = cli({"inspect", "--json", dir.filePath("robe_knee.glb")});
     QCOMPARE(info.code, 0);
     QJsonArray kneeAt;
     for (const auto& j : QJsonDocument::fromJson(info.out.toUtf8()).object()["joints"].toArray())
         if (j.toObject()["name"].toString() == "leg_L") kneeAt = j.toObject()["position"].toArray();
-    QCOMPARE(kneeAt.size(), 3);
-    QVERIFY(std::abs(kneeAt[0].toDouble() - 0.3) < 1e-5 && std::abs(kneeAt[1].toDouble() - 1.0) < 1e-5 &&
-            std::abs(kneeAt[2].toDouble() + 0.05) < 1e-5);
-    QFile bad(dir.filePath("bad_placement.json"));
-    QVERIFY(bad.open(QIODevice::WriteOnly));
-    bad.write(QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/x.glb",
+    QCOMPARE(kneeAt.size(), 3);  // (missing: 0 entries)
+    const double placedAt[3] = {0.3, 1.0, -0.05};
+    for (int k = 0; k < 3; ++k) QVERIFY2(std::abs(numberOr(kneeAt[k]) - placedAt[k]) < 1e-5, qPrintable(QString::number(k)));
+    const QString bad = dir.filePath("bad_placement.json"), unknown = dir.filePath("unknown_joint.json");
+    QVERIFY(writeJobs(bad, QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/x.glb",
         "jointPlacements": [{"joint": "leg_L", "position": [0.3]}]}])")
-                  .arg(kSamples, kMarkers, dir.path())
-                  .toUtf8());
-    bad.close();
-    QFile unknown(dir.filePath("unknown_joint.json"));
-    QVERIFY(unknown.open(QIODevice::WriteOnly));
-    unknown.write(QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/y.glb",
+                               .arg(kSamples, kMarkers, dir.path())));
+    QVERIFY(writeJobs(unknown, QString(R"([{"target": "%1/m_robe.obj", "markers": "%2/m_naked_to_m_robe.json", "output": "%3/y.glb",
         "jointPlacements": [{"joint": "kneee_L", "position": [0.3, 1.0, -0.05]}]}])")
-                      .arg(kSamples, kMarkers, dir.path())
-                      .toUtf8());
-    unknown.close();
-    const Run unknownRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", unknown.fileName()});
+                                   .arg(kSamples, kMarkers, dir.path())));
+    const Run unknownRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", unknown});
     QCOMPARE(unknownRun.code, 2);
     QVERIFY2(unknownRun.err.contains("m_naked.gltf: has no joint named 'kneee_L'"), qPrintable(unknownRun.err));
     QVERIFY(!QFileInfo::exists(dir.filePath("y.glb")));
-    const Run badRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", bad.fileName(), "--quiet"});
+    const Run badRun = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--jobs", bad, "--quiet"});
     QCOMPARE(badRun.code, 2);
     QVERIFY2(badRun.err.contains("bad_placement.json") && badRun.err.contains("needs a position of 3 numbers"), qPrintable(badRun.err));
 }

@@ -43,6 +43,27 @@ Character staticOf(const Character& ch) {
     return out;
 }
 
+/// A committed sample pair: m_naked (source), NAME.obj (target), NAME.gltf (the artist's rig) and the markers.
+struct SamplePair {
+    Character source, target, reference;
+    MarkerSet markers;
+};
+
+SamplePair loadSamplePair(const std::string& name) {
+    SamplePair s;
+    s.source = loadCharacter(kSamples + "/m_naked.gltf");
+    s.target = loadCharacter(kSamples + "/" + name + ".obj");
+    s.reference = loadCharacter(kSamples + "/" + name + ".gltf");
+    s.markers = loadMarkers(kMarkers + "/m_naked_to_" + name + ".json", weldSurface(s.source).mesh, weldSurface(s.target).mesh);
+    return s;
+}
+
+/// A joint's bind position, far away if the character has no such joint.
+Eigen::Vector3d jointAt(const Character& c, const std::string& joint) {
+    const int j = c.skeleton.find(joint);
+    return j >= 0 ? Eigen::Vector3d(c.skeleton.joints[j].globalBind.block<3, 1>(0, 3)) : Eigen::Vector3d::Constant(1e9);
+}
+
 struct PairScore {
     RigEvaluation method, baseline;
 };
@@ -616,10 +637,9 @@ void TestTransfer::rejectsBadInput() {
 void TestTransfer::weightsReadOffTheTighterFit() {
     // The skin reads its matches off a second fit with a lower final membrane stiffness; the skeleton keeps
     // the first (smoother) fit, so its joints do not move while the weights get closer to the artist's.
-    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
-    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
-    const Character ref = loadCharacter(kSamples + "/f_dress.gltf");
-    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    const SamplePair pair = loadSamplePair("f_dress");
+    const Character &src = pair.source, &dst = pair.target, &ref = pair.reference;
+    const MarkerSet& markers = pair.markers;
     TransferParams p;
     QVERIFY(p.skinStiffnessEnd > 0 && p.skinStiffnessEnd < p.fitting.stiffnessEnd);
     const RigEvaluation two = evaluateRig(transferRig(src, dst, markers, p).character, ref);
@@ -661,22 +681,18 @@ void TestTransfer::markersPlaceHiddenKnees() {
     p.skeleton.markerPull = 0;
     const TransferResult off = transferRig(src, dst, markers, p);
     const RigEvaluation e = evaluateRig(pulled.character, ref), e0 = evaluateRig(off.character, ref);
-    const auto at = [](const Character& c, const std::string& joint) -> Eigen::Vector3d {
-        const int j = c.skeleton.find(joint);
-        return j >= 0 ? Eigen::Vector3d(c.skeleton.joints[j].globalBind.block<3, 1>(0, 3)) : Eigen::Vector3d::Constant(1e9);
-    };
     for (const std::string side : {"L", "R"}) {
         const std::string knee = "leg_" + side, hip = "thigh_" + side;
         // The error along the artist's thigh (the knee's height on the leg; across it the robe hides the leg).
-        const Eigen::Vector3d axis = (at(ref, knee) - at(ref, hip)).normalized();
-        const double along = std::abs((at(pulled.character, knee) - at(ref, knee)).dot(axis)),
-                     along0 = std::abs((at(off.character, knee) - at(ref, knee)).dot(axis));
+        const Eigen::Vector3d axis = (jointAt(ref, knee) - jointAt(ref, hip)).normalized();
+        const double along = std::abs((jointAt(pulled.character, knee) - jointAt(ref, knee)).dot(axis)),
+                     along0 = std::abs((jointAt(off.character, knee) - jointAt(ref, knee)).dot(axis));
         qInfo("%s: %.4f off along the thigh with the markers' pull, %.4f without", knee.c_str(), along, along0);
         QVERIFY(along0 > 0.1);
         QVERIFY(along < 0.5 * along0);
         // The knee slid along its thigh (down the longer bone), nothing else.
-        const Eigen::Vector3d move = at(pulled.character, knee) - at(off.character, knee),
-                              thigh = at(off.character, knee) - at(off.character, hip);
+        const Eigen::Vector3d move = jointAt(pulled.character, knee) - jointAt(off.character, knee),
+                              thigh = jointAt(off.character, knee) - jointAt(off.character, hip);
         QVERIFY(move.norm() > 0.05);
         QVERIFY(move.normalized().dot(thigh.normalized()) > 0.95);
     }
@@ -717,8 +733,8 @@ void TestTransfer::markersPlaceHiddenKnees() {
     const Character folded = transferRig(src, dst, wrong, given).character;
     given.skeleton.markerPull = 0;
     const Character kept = transferRig(src, dst, wrong, given).character;
-    const double slide = (at(folded, "leg_L") - at(kept, "leg_L")).norm(),
-                 bone = (at(kept, "leg_L") - at(kept, "thigh_L")).norm();
+    const double slide = (jointAt(folded, "leg_L") - jointAt(kept, "leg_L")).norm(),
+                 bone = (jointAt(kept, "leg_L") - jointAt(kept, "thigh_L")).norm();
     qInfo("wrong knee pair: slide %.3f of a %.3f bone", slide, bone);
     QVERIFY(slide > 0.25 * bone);
     QVERIFY(slide <= 0.5 * bone + 1e-9);
@@ -727,22 +743,17 @@ void TestTransfer::markersPlaceHiddenKnees() {
 void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
     // m_robe's knees: few trusted samples under the robe, whose fit drifts out sideways with the cloth (0.14
     // outwards); hip and foot show. The knee keeps the source's offset across the hip–foot line.
-    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
-    const Character dst = loadCharacter(kSamples + "/m_robe.obj");
-    const Character ref = loadCharacter(kSamples + "/m_robe.gltf");
-    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    const SamplePair pair = loadSamplePair("m_robe");
+    const Character &src = pair.source, &dst = pair.target, &ref = pair.reference;
+    const MarkerSet& markers = pair.markers;
     TransferParams p;
     QVERIFY(p.skeleton.chainConfidencePower > 0);
     const Character on = transferRig(src, dst, markers, p).character;
     p.skeleton.chainConfidencePower = 0;
     const Character off = transferRig(src, dst, markers, p).character;
-    const auto at = [](const Character& c, const std::string& joint) -> Eigen::Vector3d {
-        const int j = c.skeleton.find(joint);
-        return j >= 0 ? Eigen::Vector3d(c.skeleton.joints[j].globalBind.block<3, 1>(0, 3)) : Eigen::Vector3d::Constant(1e9);
-    };
     for (const std::string side : {"L", "R"}) {
         const std::string knee = "leg_" + side;
-        const double e = (at(on, knee) - at(ref, knee)).norm(), e0 = (at(off, knee) - at(ref, knee)).norm();
+        const double e = (jointAt(on, knee) - jointAt(ref, knee)).norm(), e0 = (jointAt(off, knee) - jointAt(ref, knee)).norm();
         qInfo("%s: %.3f from the artist's knee, %.3f without the chain prior", knee.c_str(), e, e0);
         QVERIFY(e0 > 0.1);
         QVERIFY(e < 0.5 * e0);
@@ -760,7 +771,7 @@ void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
     }
     const Character onTurned = transferRig(src, turned, markers, TransferParams{}).character;
     for (const std::string knee : {"leg_L", "leg_R"}) {
-        const double apart = (at(onTurned, knee) - R * at(on, knee)).norm();
+        const double apart = (jointAt(onTurned, knee) - R * jointAt(on, knee)).norm();
         qInfo("%s on the turned robe: %.4f from the turned knee", knee.c_str(), apart);
         QVERIFY(apart < 0.01);
     }
@@ -771,7 +782,7 @@ void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
     const Character a = transferRig(src, naked, self, d).character;
     d.skeleton.chainConfidencePower = 0;
     const Character b = transferRig(src, naked, self, d).character;
-    for (const std::string knee : {"leg_L", "leg_R"}) QVERIFY((at(a, knee) - at(b, knee)).norm() < 1e-9);
+    for (const std::string knee : {"leg_L", "leg_R"}) QVERIFY((jointAt(a, knee) - jointAt(b, knee)).norm() < 1e-9);
 }
 
 void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {
