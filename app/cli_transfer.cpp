@@ -1,4 +1,5 @@
 // rigtransfer-cli transfer / evaluate: the batch transfer and the quality yardstick.
+#include <map>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -62,6 +63,36 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
+/// `--param NAME=VALUE`: the pose fit's constants, for the sweeps in docs/quality.md.
+void setTransferParam(TransferParams& params, const std::string& assignment) {
+    const size_t eq = assignment.find('=');
+    const std::string name = assignment.substr(0, eq);
+    ArticulatedPrefitParams& f = params.prefit;
+    const std::map<std::string, double*> numbers = {
+        {"prefit.bindPrior", &f.bindPrior},           {"prefit.bindPriorStart", &f.bindPriorStart},
+        {"prefit.selectionPrior", &f.selectionPrior}, {"prefit.selectionZone", &f.selectionZone},
+        {"prefit.twistPrior", &f.twistPrior},         {"prefit.markerWeight", &f.markerWeight},
+        {"prefit.robustScale", &f.robustScale},       {"prefit.maxNormalAngle", &f.maxNormalAngle},
+        {"prefit.minTrusted", &f.minTrusted},         {"prefit.trustDistance", &f.trustDistance},
+        {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone}};
+    const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
+                                                {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};
+    if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
+    const std::string text = assignment.substr(eq + 1);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(value) || value < 0)
+        throw UsageError("--param " + name + " needs a non-negative number, got '" + text + "'");
+    if (auto it = numbers.find(name); it != numbers.end()) *it->second = value;
+    else if (auto jt = flags.find(name); jt != flags.end()) *jt->second = value != 0;
+    else {
+        std::string known;
+        for (const auto& [n, _] : numbers) known += " " + n;
+        for (const auto& [n, _] : flags) known += " " + n;
+        throw UsageError("unknown --param '" + name + "' (known:" + known + ")");
+    }
+}
+
 int runTransfer(const Args& args) {
     const std::string source = args.value("source");
     std::vector<TransferJob> jobs;
@@ -93,6 +124,8 @@ int runTransfer(const Args& args) {
     params.skeleton.markerPull = args.number("marker-pull", params.skeleton.markerPull);
     if (!(params.skeleton.markerPull >= 0 && params.skeleton.markerPull <= 1))
         throw UsageError("--marker-pull must be in 0..1 (0: markers do not move joints)");
+    if (args.has("no-pose-fit")) params.prefit.enabled = false;
+    for (const auto& p : args.values("param")) setTransferParam(params, p);
     const bool quiet = args.has("quiet");
 
     struct Row {
@@ -121,6 +154,13 @@ int runTransfer(const Args& args) {
                 std::cout << tag << "stages:";
                 for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
                 std::cout << "\n";
+                if (r.prefit.posed) {
+                    std::cout << tag << "posed the source by its skeleton (degrees):";
+                    for (size_t j = 0; j < r.prefit.turnDegrees.size(); ++j)
+                        if (r.prefit.turnDegrees[j] > 0)
+                            std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.turnDegrees[j], 1);
+                    std::cout << "\n";
+                }
                 if (!r.markerSlides.empty()) {
                     std::cout << tag << "slid along their bones by the markers:";
                     for (const auto& [name, d] : r.markerSlides) std::cout << " " << name << " " << fixed(d, 3);

@@ -44,25 +44,58 @@ Solver parseSolver(const std::string& name) {
     throw InputError("--solver", "unknown solver '" + name + "' (cholesky, lbfgs, cg, lm)");
 }
 
-TransferResult transferRig(const Character& source, const Character& target, const MarkerSet& markers,
+PreparedSource prepareSource(const Character& source, const WeldedSurface& sourceSurface,
+                             const std::vector<std::vector<Influence>>& sourceWeights, const TriMesh& target,
+                             const MarkerSet& markers, const TransferParams& params, const Progress& progress) {
+    PreparedSource out;
+    out.surface = sourceSurface;
+    if (!params.prefit.enabled || params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint) {
+        out.character = source;
+        return out;
+    }
+    out.prefit = fitArticulatedPose(source.skeleton, sourceSurface.mesh, sourceWeights, target, markers, params.prefit, progress);
+    if (!out.prefit.posed) {
+        out.character = source;
+        return out;
+    }
+    out.character = poseCharacterBind(source, out.prefit.motion);
+    for (int w = 0; w < out.surface.mesh.vertexCount(); ++w) {
+        const int o = out.surface.originalOf[w];
+        const auto m = std::upper_bound(out.surface.meshOffset.begin(), out.surface.meshOffset.end(), o) - out.surface.meshOffset.begin() - 1;
+        out.surface.mesh.V.row(w) = out.character.meshes[m].V.row(o - out.surface.meshOffset[m]);
+    }
+    return out;
+}
+
+TransferResult transferRig(const Character& originalSource, const Character& target, const MarkerSet& markers,
                            const TransferParams& params, const Progress& progress) {
-    const std::string srcName = source.sourcePath.empty() ? "<source>" : source.sourcePath;
+
+    const std::string srcName = originalSource.sourcePath.empty() ? "<source>" : originalSource.sourcePath;
     const std::string dstName = target.sourcePath.empty() ? "<target>" : target.sourcePath;
-    if (!source.isRigged()) throw InputError(srcName, "the source is not rigged (no skeleton or no skin weights)");
+    if (!originalSource.isRigged()) throw InputError(srcName, "the source is not rigged (no skeleton or no skin weights)");
     if (target.vertexCount() == 0 || target.faceCount() == 0) throw InputError(dstName, "the target has no triangles");
     if (markers.size() < 3) throw InputError("<markers>", "at least 3 marker pairs are needed");
 
     TransferResult out;
     StageClock clock(out.timings);
     progress.update(0.0, "weld");
-    const WeldedSurface src = weldSurface(source);
+    const WeldedSurface unposed = weldSurface(originalSource);
     out.targetSurface = weldSurface(target);
     const WeldedSurface& dst = out.targetSurface;
-    const std::vector<std::vector<Influence>> srcWeights = weldedWeights(source, src);
+    const std::vector<std::vector<Influence>> srcWeights = weldedWeights(originalSource, unposed);
     for (const MarkerPair& p : markers.pairs)
-        if (p.source >= src.mesh.vertexCount() || p.target >= dst.mesh.vertexCount())
+        if (p.source >= unposed.mesh.vertexCount() || p.target >= dst.mesh.vertexCount())
             throw InputError("<markers>", "a marker index lies outside the welded surfaces");
     clock.done("weld");
+
+    // The source posed onto the target by its own skeleton: from here on it is "the source".
+    progress.update(0.01, "pose fit");
+    PreparedSource prepared = prepareSource(originalSource, unposed, srcWeights, dst.mesh, markers, params, progress.sub(0.01, 0.02));
+    out.prefit = prepared.prefit;
+    for (const auto& w : prepared.prefit.warnings) out.warnings.push_back("pose fit: " + w);
+    const Character& source = prepared.character;
+    const WeldedSurface& src = prepared.surface;
+    clock.done("pose fit");
 
     progress.update(0.02, "correspondence");
     const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;

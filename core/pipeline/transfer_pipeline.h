@@ -6,6 +6,7 @@
 #include "core/correspondence/correspondence.h"
 #include "core/mesh/character.h"
 #include "core/progress.h"
+#include "core/rig/articulated_prefit.h"
 #include "core/rig/closest_point.h"
 #include "core/rig/joint_placement.h"
 #include "core/rig/skeleton_transfer.h"
@@ -22,6 +23,9 @@ enum class CorrespondenceMethod {
 struct TransferParams {
     CorrespondenceMethod correspondence = CorrespondenceMethod::Fitted;
     CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
+    /// The source posed by its own skeleton onto the target first (fitArticulatedPose); everything after
+    /// (correspondence, trust tests, skeleton, skin, clips) works from the posed source. Not in the baseline.
+    ArticulatedPrefitParams prefit;
     /// A fitted correspondence already computed on these welded surfaces (the app's step 4): used instead
     /// of computing it again. Must match the surfaces' vertex and face counts (else InputError).
     std::optional<CorrespondenceResult> givenCorrespondence;
@@ -77,6 +81,7 @@ struct TransferResult {
     /// first: name and distance (target units; SkeletonTransferParams::markerPull).
     std::vector<std::pair<std::string, double>> markerSlides;
     double legLengthRatio = 1.0;
+    ArticulatedPrefitResult prefit;      ///< the source's pose fit (prefit.posed: the source was re-posed)
     std::vector<StageTiming> timings;    ///< per stage, in order
     std::vector<std::string> warnings;
 
@@ -90,6 +95,18 @@ struct TransferResult {
 /// target empty, too few markers), SolverError, Cancelled.
 TransferResult transferRig(const Character& source, const Character& target, const MarkerSet& markers,
                            const TransferParams& params = {}, const Progress& progress = {});
+
+/// The source as the transfer uses it: posed onto the target by its own skeleton (fitArticulatedPose)
+/// when `params.prefit.enabled` and not the baseline, else as it is. `surface` is `sourceSurface` with the
+/// posed positions (same vertex order and faces; markers keep their indices).
+struct PreparedSource {
+    Character character;
+    WeldedSurface surface;
+    ArticulatedPrefitResult prefit;
+};
+PreparedSource prepareSource(const Character& source, const WeldedSurface& sourceSurface,
+                             const std::vector<std::vector<Influence>>& sourceWeights, const TriMesh& target,
+                             const MarkerSet& markers, const TransferParams& params, const Progress& progress = {});
 
 /// One file-to-file transfer: the batch unit of rigtransfer-cli and the app.
 struct TransferJob {

@@ -582,11 +582,11 @@ void TestTransfer::progressAndCancel() {
     const TransferResult r = transferRig(src, dst, markers, {}, progress);
     QVERIFY(monotone);
     QCOMPARE(last, 1.0);
-    for (const char* s : {"correspondence", "skeleton", "skin", "clips"})
+    for (const char* s : {"pose fit", "correspondence", "skeleton", "skin", "clips"})
         QVERIFY2(std::find(steps.begin(), steps.end(), s) != steps.end(), s);
     std::vector<std::string> stages;
     for (const auto& t : r.timings) stages.push_back(t.stage);
-    QCOMPARE(stages, (std::vector<std::string>{"weld", "correspondence", "skeleton", "skin", "clips"}));
+    QCOMPARE(stages, (std::vector<std::string>{"weld", "pose fit", "correspondence", "skeleton", "skin", "clips"}));
     std::atomic<bool> cancel{true};
     QVERIFY_THROWS_EXCEPTION(rt::Cancelled, transferRig(src, dst, markers, {}, Progress([](double, std::string_view) {}, &cancel)));
 }

@@ -1,0 +1,95 @@
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/markers/marker_set.h"
+#include "core/mesh/character.h"
+#include "core/progress.h"
+#include "core/rig/skinning.h"
+
+namespace rt {
+
+struct ArticulatedPrefitParams {
+    bool enabled = true;
+    /// Prior towards the bind pose: a joint turned by θ radians costs `bindPrior` θ² in units of the mean
+    /// squared residual (× target diagonal)². A joint whose geometry moves little when it turns (a short
+    /// bone, a prop joint) stays at its bind rotation; a limb whose surface disagrees turns.
+    double bindPrior = 1e-6;
+    /// Extra prior on the twist part of a turn (about the bone towards the joint's child, or the joint's
+    /// own axis when it has none): a round limb says little about its twist.
+    double twistPrior = 1e-3;
+    bool twistOnlyWhileSelecting = false; ///< true: the refinement of the selected joints leaves the twist free (drifts on other bodies: docs/quality.md)
+    bool targetToSource = true;     ///< also the target samples → posed source term
+    /// Weight of the marker term against each surface term (both are means over their residuals).
+    double markerWeight = 1.0;
+    /// Robust scale of the closest-point residuals (× target diagonal): a residual r counts with weight
+    /// 1/(1 + (r/σ)²)².
+    double robustScale = 0.02;
+    /// Closest-point pairs whose normals differ by more than this are not used (degrees).
+    double maxNormalAngle = 60.0;
+    /// After the fit a joint keeps its turn only when at least this weighted fraction of its own samples
+    /// lies within trustDistance (× target diagonal) of the target with normals within trustAngle; else it
+    /// goes back to its bind rotation (all or nothing: a part turn would leave frames the later stages
+    /// cannot tell from noise). 0: off.
+    double minTrusted = 0.7;
+    double trustDistance = 0.02;
+    double trustAngle = 45.0;
+    int maxSamples = 2000;          ///< per direction (source vertices, target vertices), evenly strided
+    /// The prior starts at this and falls geometrically to `bindPrior` over the annealing rounds: the
+    /// turns the data ask for most come first, and the fit stays on the branch that starts at the bind
+    /// pose (no chain of turns that cancel out).
+    double bindPriorStart = 1e-2;
+    /// ... down to this, where the joints that still turned beyond the dead zone are selected; only those
+    /// are then refined, at `bindPrior` (a weak prior: a real change of pose is recovered without bias).
+    double selectionPrior = 1e-2;
+    double selectionZone = 6.0;     ///< ... turns beyond about this angle (degrees) select the joint
+    int globalIterations = 4;       ///< rounds (closest points, then one Levenberg–Marquardt step) with the similarity only
+    int annealIterations = 16;      ///< ... then with every joint free, the prior falling
+    int finalIterations = 10;       ///< ... then the selected joints at the final prior
+    /// Turns below about this angle (degrees) are dropped as noise (shrunk a·r/(1 + r), r = (a/zone)^k,
+    /// the same shrinkage as the skeleton transfer's frames, SkeletonTransferParams::swingDeadZone); 0: off.
+    double deadZone = 6.0;
+    double deadZoneSharpness = 16.0;
+};
+
+struct ArticulatedPrefitResult {
+    /// Per source joint: the rigid motion of the joint (and of the vertices it drives) from the source's
+    /// bind pose to the fitted pose, in the source's own space (the similarity is not part of it).
+    /// Identity for a joint that keeps its bind rotation relative to its parent.
+    Matrix4dList motion;
+    std::vector<double> turnDegrees;   ///< per joint: its turn relative to its parent (after the dead zone)
+    Eigen::Matrix4d similarity = Eigen::Matrix4d::Identity();  ///< posed source → target
+    double rmsBefore = 0, rmsAfter = 0;  ///< RMS closest-point + marker residual (× target diagonal)
+    int iterations = 0;
+    bool posed = false;                ///< some joint turned (else the source is used as it is)
+    std::vector<std::string> warnings;
+};
+
+/// Articulated pre-fit (issue 12; after kinematic ICP, Fechteler & Eisert, and FAKIR, Fu et al. 2019):
+/// poses the skinned source by its own skeleton onto the target, so that the later stages compare the
+/// target with the source *as it stands there*. Unknowns: a similarity and one turn per joint that moves
+/// geometry (the roots' turns are the similarity's). Energy: the mean squared marker residual, robust
+/// point-to-plane closest-point residuals both ways (source samples → target surface, target samples →
+/// posed source samples) and a prior towards the bind pose (plus one on twist). Each round finds the
+/// closest points anew and takes one Levenberg–Marquardt step on the dense normal equations (7 + 3 per
+/// joint), accepted only if it lowers that round's energy.
+/// Schedule (docs/quality.md): the similarity alone; then every joint with a prior falling from
+/// `bindPriorStart` to `selectionPrior` (the turns the data ask for most come first; no chains of turns
+/// that cancel); the joints still turned beyond `selectionZone` are selected and refined alone at the weak
+/// `bindPrior` (no bias on a real change of pose); a selected joint whose own geometry does not then lie
+/// on the target (`minTrusted`: a knee under a robe) goes back to its bind rotation; the dead zone last.
+/// \param source, weights  the source's welded surface (#V×3, source space) and its per-vertex weights
+/// \param target  the target's welded surface; \param markers  pairs on the two welded surfaces (>= 3)
+/// \throws InputError for fewer than 3 usable markers or sizes that do not match; Cancelled.
+ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMesh& source,
+                                           const std::vector<std::vector<Influence>>& weights,
+                                           const TriMesh& target, const MarkerSet& markers,
+                                           const ArticulatedPrefitParams& params = {},
+                                           const Progress& progress = {});
+
+/// The character posed by per-joint motions (ArticulatedPrefitResult::motion), the posed pose becoming its
+/// bind pose: meshes skinned (normals turned), joints' global binds = motion × bind; weights and clips
+/// unchanged (clips hold local rotations, so the character moves as before, from another rest pose).
+Character poseCharacterBind(const Character& character, const Matrix4dList& motion);
+
+}  // namespace rt
