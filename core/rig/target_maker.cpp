@@ -1,5 +1,7 @@
 #include "core/rig/target_maker.h"
 
+#include <cmath>
+
 #include "core/error.h"
 #include "core/rig/skinning.h"
 
@@ -109,6 +111,144 @@ std::vector<std::pair<std::string, double>> standardBoneFactors() {
             {"hand_L", 0.85},    {"hand_R", 0.85},     // forearms
             {"leg_L", 1.2},      {"leg_R", 1.2},       // thighs
             {"foot_L", 0.85},    {"foot_R", 0.85}};    // shins
+}
+
+Eigen::Matrix4d similarityTransform(double scale, const Eigen::Vector3d& axis, double degrees,
+                                    const Eigen::Vector3d& translation) {
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    const Eigen::Vector3d a = axis.norm() > 0 ? axis.normalized() : Eigen::Vector3d::UnitY();
+    M.block<3, 3>(0, 0) = scale * Eigen::AngleAxisd(degrees * M_PI / 180.0, a).toRotationMatrix();
+    M.block<3, 1>(0, 3) = translation;
+    return M;
+}
+
+Character transformCharacter(const Character& character, const Eigen::Matrix4d& similarity) {
+    const Eigen::Matrix3d A = similarity.block<3, 3>(0, 0);
+    const double det = A.determinant();
+    if (!(det > 0)) throw InputError(character.sourcePath, "the transform is not a similarity with positive scale");
+    const double s = std::cbrt(det);
+    const Eigen::Matrix3d R = A / s;
+    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6)
+        throw InputError(character.sourcePath, "the transform is not a similarity (shear or unequal scales)");
+    const Eigen::Vector3d t = similarity.block<3, 1>(0, 3);
+    Character out = character;
+    for (Mesh& m : out.meshes) {
+        for (int v = 0; v < m.vertexCount(); ++v) m.V.row(v) = (A * m.V.row(v).transpose() + t).transpose();
+        if (m.N.rows() == m.V.rows())
+            for (int v = 0; v < m.vertexCount(); ++v) m.N.row(v) = (R * m.N.row(v).transpose()).transpose();
+    }
+    if (out.skeleton.isEmpty()) return out;
+    // Frames stay rigid: G' = [R·G_rot, s·R·G_pos + t]. With S = diag(s, s, s, 1) that is [R t]·S·G·S⁻¹,
+    // so every local translation scales by s and a root's local becomes C·(S·L·S⁻¹), C = P⁻¹·[R t]·S·P·S⁻¹
+    // (P = rootParent), which is rigid: the clips' keys follow the same way.
+    Eigen::Matrix4d Rt = Eigen::Matrix4d::Identity(), S = Eigen::Matrix4d::Identity();
+    Rt.block<3, 3>(0, 0) = R;
+    Rt.block<3, 1>(0, 3) = t;
+    S.block<3, 3>(0, 0) *= s;
+    const Eigen::Matrix4d& P = character.skeleton.rootParent;
+    const Eigen::Matrix4d C = P.inverse() * Rt * S * P * S.inverse();
+    for (Joint& j : out.skeleton.joints) {
+        const Eigen::Matrix4d G = j.globalBind;
+        j.globalBind.block<3, 3>(0, 0) = R * G.block<3, 3>(0, 0);
+        j.globalBind.block<3, 1>(0, 3) = s * R * G.block<3, 1>(0, 3) + t;
+    }
+    out.skeleton.updateLocalsFromGlobals();
+    const Eigen::Quaterniond qC(C.block<3, 3>(0, 0));
+    for (Animation& clip : out.animations)
+        for (JointTrack& track : clip.tracks) {
+            if (track.joint < 0 || track.joint >= out.skeleton.jointCount()) continue;
+            const bool root = out.skeleton.joints[track.joint].parent < 0;
+            for (auto& k : track.translation) {
+                k.value *= s;
+                if (root) k.value = C.block<3, 3>(0, 0) * k.value + C.block<3, 1>(0, 3);
+            }
+            if (root)
+                for (auto& k : track.rotation) k.value = (qC * k.value).normalized();
+        }
+    return out;
+}
+
+Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots) {
+    if (!character.isRigged()) throw InputError(character.sourcePath, "is not rigged");
+    const Skeleton& sk = character.skeleton;
+    std::vector<bool> inPart(sk.jointCount(), false);
+    for (const std::string& name : partRoots) {
+        const int j = sk.find(name);
+        if (j < 0) throw InputError(character.sourcePath, "has no joint '" + name + "'");
+        const std::vector<bool> sub = subtree(sk, j);
+        for (int k = 0; k < sk.jointCount(); ++k) inPart[k] = inPart[k] || sub[k];
+    }
+    Character out = character;
+    out.meshes.clear();
+    for (const Mesh& mesh : character.meshes) {
+        std::vector<bool> vertexInPart(mesh.vertexCount(), false);
+        if (!mesh.skin.isEmpty())
+            for (int v = 0; v < mesh.vertexCount(); ++v) {
+                int best = -1;
+                double bw = -1;
+                for (const Influence& w : mesh.skin.weights[v])
+                    if (w.weight > bw) bw = w.weight, best = w.joint;
+                vertexInPart[v] = best >= 0 && inPart[best];
+            }
+        std::vector<int> faceOf[2];
+        for (int f = 0; f < mesh.faceCount(); ++f) {
+            int n = 0;
+            for (int k = 0; k < 3; ++k) n += vertexInPart[mesh.F(f, k)];
+            faceOf[n >= 2 ? 1 : 0].push_back(f);
+        }
+        if (faceOf[0].empty() || faceOf[1].empty()) {
+            out.meshes.push_back(mesh);
+            continue;
+        }
+        for (int part = 0; part < 2; ++part) {
+            std::vector<int> newIndex(mesh.vertexCount(), -1), old;
+            for (int f : faceOf[part])
+                for (int k = 0; k < 3; ++k)
+                    if (newIndex[mesh.F(f, k)] < 0) newIndex[mesh.F(f, k)] = static_cast<int>(old.size()), old.push_back(mesh.F(f, k));
+            Mesh m;
+            m.name = mesh.name + "." + std::to_string(part + 1);
+            m.material = mesh.material;
+            const int n = static_cast<int>(old.size());
+            m.V.resize(n, 3);
+            if (mesh.N.rows() == mesh.vertexCount()) m.N.resize(n, 3);
+            if (mesh.UV.rows() == mesh.vertexCount()) m.UV.resize(n, 2);
+            if (!mesh.skin.isEmpty()) m.skin.weights.resize(n);
+            for (int i = 0; i < n; ++i) {
+                m.V.row(i) = mesh.V.row(old[i]);
+                if (m.N.rows() == n) m.N.row(i) = mesh.N.row(old[i]);
+                if (m.UV.rows() == n) m.UV.row(i) = mesh.UV.row(old[i]);
+                if (!mesh.skin.isEmpty()) m.skin.weights[i] = mesh.skin.weights[old[i]];
+            }
+            m.F.resize(static_cast<int>(faceOf[part].size()), 3);
+            for (size_t i = 0; i < faceOf[part].size(); ++i)
+                for (int k = 0; k < 3; ++k) m.F(static_cast<int>(i), k) = newIndex[mesh.F(faceOf[part][i], k)];
+            out.meshes.push_back(std::move(m));
+        }
+    }
+    return out;
+}
+
+std::vector<JointTurn> tPoseTurns(const Character& biped) {
+    const Skeleton& sk = biped.skeleton;
+    const auto position = [&](const std::string& name) -> Eigen::Vector3d {
+        const int j = sk.find(name);
+        if (j < 0) throw InputError(biped.sourcePath, "has no joint '" + name + "'");
+        return sk.joints[j].globalBind.block<3, 1>(0, 3);
+    };
+    // Angle below the horizontal, in the frontal (XY) plane, of the bone a → b on the side whose outward
+    // direction is x (+1 left, −1 right).
+    const auto below = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double x) {
+        return std::atan2(a.y() - b.y(), x * (b.x() - a.x())) * 180.0 / M_PI;
+    };
+    std::vector<JointTurn> turns;
+    for (const auto& [side, x] : {std::pair<std::string, double>{"L", 1.0}, {"R", -1.0}}) {
+        const Eigen::Vector3d arm = position("arm_" + side), fore = position("forearm_" + side), hand = position("hand_" + side);
+        const double upper = below(arm, fore, x), lower = below(fore, hand, x);
+        // The left arm rises by turning about +Z, the right about −Z; the forearm then lies at lower − upper.
+        turns.push_back({"arm_" + side, Eigen::Vector3d::UnitZ(), x * upper});
+        turns.push_back({"forearm_" + side, Eigen::Vector3d::UnitZ(), x * (lower - upper)});
+    }
+    return turns;
 }
 
 MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget) {

@@ -32,6 +32,28 @@ Character rescaleBones(const Character& character, const std::vector<std::pair<s
 std::vector<JointTurn> standardReposeTurns();                            ///< arms lowered 15°, legs apart 12°
 std::vector<std::pair<std::string, double>> standardBoneFactors();        ///< limbs 0.8-1.3
 
+/// A similarity x → s·R·x + t as a 4×4 matrix ([s·R t; 0 1]); `axis` need not be unit length.
+Eigen::Matrix4d similarityTransform(double scale, const Eigen::Vector3d& axis, double degrees,
+                                    const Eigen::Vector3d& translation);
+
+/// The whole character moved by `similarity` ([s·R t; 0 1], s > 0): mesh positions and normals, the
+/// skeleton (joint frames stay rigid: positions move by the similarity, orientations turn by R; every
+/// bone length scales by s) and the clips (translation keys scaled by s, the roots' keys moved with the
+/// character). Skin weights are unchanged. A turned, moved or rescaled copy with a known answer.
+/// \throws InputError if the matrix is not a similarity with positive scale.
+Character transformCharacter(const Character& character, const Eigen::Matrix4d& similarity);
+
+/// Every mesh split in two along a seam: a face goes to the second part when most of its corners have
+/// their dominant joint (largest weight) in the subtree of one of `partRoots`; each part is its own mesh
+/// ("NAME.1", "NAME.2") with its own copy of the vertices it uses, so the seam's vertices are in both
+/// (same position, normal, UV and weights). Meshes with one part left stay whole.
+/// \throws InputError if the character is not rigged or a joint name is unknown.
+Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots);
+
+/// The turns that bring a Biped's upper arms and forearms level (T-pose), measured on `biped`'s own rest
+/// pose (arm_L → forearm_L → hand_L and the right side) in the frontal plane.
+std::vector<JointTurn> tPoseTurns(const Character& biped);
+
 /// Moves the target side of `markers` with a deformation of the target: each target index keeps its
 /// index, its position becomes `movedTarget`'s vertex (same welded vertex set, moved).
 MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget);

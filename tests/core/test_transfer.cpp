@@ -118,6 +118,7 @@ private slots:
     void progressAndCancel();
     void givenCorrespondenceIsUsed();
     void rejectsBadInput();
+    void splitCharacterDuplicatesTheSeam();
 };
 
 void TestTransfer::cylinderLandsOnKnownJointsAndWeights_data() {
@@ -826,6 +827,17 @@ void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {
     const std::vector<JointPlacement> unknown{{"no_such_joint", to}}, nonFinite{{"leg_L", Eigen::Vector3d(0, std::nan(""), 0)}};
     QVERIFY_THROWS_EXCEPTION(InputError, placeJoints(rig, src, unknown));
     QVERIFY_THROWS_EXCEPTION(InputError, placeJoints(rig, src, nonFinite));
+}
+
+void TestTransfer::splitCharacterDuplicatesTheSeam() {
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character split = splitCharacter(src, {"thigh_L", "thigh_R"});
+    QCOMPARE(static_cast<int>(split.meshes.size()), static_cast<int>(src.meshes.size()) + 1);
+    QCOMPARE(split.faceCount(), src.faceCount());
+    QVERIFY(split.vertexCount() > src.vertexCount());  // the seam is in both parts
+    QCOMPARE(weldSurface(split).mesh.vertexCount(), weldSurface(src).mesh.vertexCount());
+    const RigEvaluation e = evaluateRig(split, src);
+    QVERIFY2(e.weightL1 < 1e-9 && e.deformMax < 1e-9, qPrintable(QString("weights %1 deform %2").arg(e.weightL1).arg(e.deformMax)));
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)
