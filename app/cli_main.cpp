@@ -93,7 +93,7 @@ const std::vector<Command>& commands() {
         {"inspect", "inspect FILE... [--json]       meshes, counts, joint tree, influences, clips, bounds", runInspect,
          {"json"}},
         {"convert", "convert IN OUT [--max-influences N]   re-export a character (.glb .gltf .dae .obj)", runConvert, {}},
-        {"transfer", "transfer --source S --target T --markers M.json -o OUT.glb [more --target/--markers/-o] [--jobs J.json] [--solver NAME] [--max-influences N] [--baseline] [--closest-point] [--max-distance F] [--max-angle DEG] [--smooth N] [--skin-stiffness S] [--marker-pull F] [--quiet]", runTransfer,
+        {"transfer", "transfer --source S --target T --markers M.json -o OUT.glb [more --target/--markers/-o] [--jobs J.json] [--solver NAME] [--max-influences N] [--baseline [nearest]] [--closest-point] [--max-distance F] [--max-angle DEG] [--smooth N] [--skin-stiffness S] [--marker-pull F] [--quiet]", runTransfer,
          {"baseline", "closest-point", "quiet"}},
         {"evaluate", "evaluate --result OUT.glb --reference REF.gltf [--baseline B.glb] [--clip NAME] [--joints N] [--json]   joint, weight, deformation error", runEvaluate,
          {"json"}},

@@ -79,7 +79,18 @@ int runTransfer(const Args& args) {
     if (jobs.empty()) throw UsageError("transfer needs --source S --target T --markers M.json -o OUT, or --jobs FILE");
 
     TransferParams params;
-    params.baseline = args.has("baseline");
+    // --baseline (closest point), --baseline nearest or --baseline=nearest (the nearest-vertex copy that keeps
+    // the source skeleton), --baseline=closest. "baseline" is a flag, so a separate word arrives positional.
+    std::string baselineKind = args.value("baseline");
+    for (const auto& word : args.positional()) {
+        if (!args.has("baseline") || !baselineKind.empty() || (word != "nearest" && word != "closest"))
+            throw UsageError("unexpected argument '" + word + "'");
+        baselineKind = word;
+    }
+    if (baselineKind != "" && baselineKind != "closest" && baselineKind != "nearest")
+        throw UsageError("--baseline takes no value (closest point), 'closest' or 'nearest'");
+    params.baseline = args.has("baseline") && baselineKind != "nearest";
+    params.nearestCopyBaseline = baselineKind == "nearest";
     if (args.has("closest-point")) params.correspondence = CorrespondenceMethod::ClosestPoint;
     if (args.has("solver")) params.fitting.solver = parseSolver(args.value("solver"));
     params.skin.maxInfluences = args.integer("max-influences", params.skin.maxInfluences);
@@ -161,7 +172,8 @@ int runTransfer(const Args& args) {
     int failed = 0;
     for (const auto& r : rows) failed += r.code != 0;
     std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
-              << (params.baseline ? " (closest-point baseline)" : "") << "\n";
+              << (params.baseline ? " (closest-point baseline)" : params.nearestCopyBaseline ? " (nearest-copy baseline)" : "")
+              << "\n";
     return firstFailure;
 }
 

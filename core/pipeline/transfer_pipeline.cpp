@@ -9,6 +9,7 @@
 #include "core/markers/marker_io.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/closest_point.h"
+#include "core/rig/nearest_copy.h"
 
 namespace rt {
 
@@ -28,6 +29,23 @@ private:
     std::chrono::steady_clock::time_point m_last = std::chrono::steady_clock::now();
 };
 
+/// The nearest-copy baseline as a TransferResult (every copied vertex counts as matched).
+TransferResult nearestCopyResult(const Character& source, const Character& target, const MarkerSet& markers,
+                                 const Progress& progress) {
+    TransferResult out;
+    StageClock clock(out.timings);
+    progress.update(0.0, "nearest copy");
+    NearestCopyResult r = nearestCopyTransfer(source, target, markers);
+    out.character = std::move(r.character);
+    out.targetSurface = weldSurface(target);
+    out.correspondence.alignment = r.alignment;
+    out.matchedVertices = r.copiedVertices;
+    out.reliability.assign(out.targetSurface.mesh.vertexCount(), 1.0);
+    clock.done("nearest copy");
+    progress.update(1.0, "done");
+    return out;
+}
+
 }  // namespace
 
 double TransferResult::totalSeconds() const {
@@ -46,6 +64,7 @@ Solver parseSolver(const std::string& name) {
 
 TransferResult transferRig(const Character& source, const Character& target, const MarkerSet& markers,
                            const TransferParams& params, const Progress& progress) {
+    if (params.nearestCopyBaseline) return nearestCopyResult(source, target, markers, progress);
     const std::string srcName = source.sourcePath.empty() ? "<source>" : source.sourcePath;
     const std::string dstName = target.sourcePath.empty() ? "<target>" : target.sourcePath;
     if (!source.isRigged()) throw InputError(srcName, "the source is not rigged (no skeleton or no skin weights)");

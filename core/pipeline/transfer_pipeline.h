@@ -59,6 +59,10 @@ struct TransferParams {
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's
     /// weights (no trust test, no inpainting). Overrides `correspondence` and `skin.inpaint`.
     bool baseline = false;
+    /// The nearest-copy baseline (issue 12; core/rig/nearest_copy.h): the source skeleton moved by the marker
+    /// similarity only, every target vertex copies the nearest aligned source vertex's weights. Overrides
+    /// everything else.
+    bool nearestCopyBaseline = false;
 };
 
 struct StageTiming {

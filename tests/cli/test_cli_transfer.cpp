@@ -53,6 +53,24 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
              "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", base});
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY(r.out.contains("baseline"));
+    // The nearest-copy baseline: onto the source's own OBJ it gives the source's rig back (to the float
+    // precision of the written file: 1e-6 of the diagonal).
+    const QString nearest = dir.filePath("m_naked_nearest.glb");
+    r = cli({"transfer", "--baseline", "nearest", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/m_naked.obj",
+             "--markers", kMarkers + "/m_naked_to_m_naked.json", "-o", nearest});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY(r.out.contains("(nearest-copy baseline)"));
+    const QJsonObject self = evaluated(nearest, kSamples + "/m_naked.gltf");
+    QVERIFY(numberOr(self["jointMaxPct"]) >= 0 && numberOr(self["jointMaxPct"]) < 1e-4);
+    QVERIFY(numberOr(self["weightL1"]) >= 0 && numberOr(self["weightL1"]) < 1e-6);
+    QVERIFY(numberOr(self["deformMaxPct"]) >= 0 && numberOr(self["deformMaxPct"]) < 1e-4);
+    r = cli({"transfer", "--baseline=nearest", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
+             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", nearest});
+    QVERIFY2(r.code == 0 && r.out.contains("(nearest-copy baseline)"), qPrintable(r.err));
+    r = cli({"transfer", "--baseline", "farthest", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
+             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", nearest});
+    QCOMPARE(r.code, 64);
+    QVERIFY(r.err.contains("farthest"));
     r = cli({"inspect", out});
     QVERIFY(r.out.contains("joints:    46"));
     QVERIFY(r.out.contains("influences max 4"));

@@ -118,6 +118,7 @@ private slots:
     void progressAndCancel();
     void givenCorrespondenceIsUsed();
     void rejectsBadInput();
+    void nearestCopyKeepsTheSkeletonUnderASimilarity();
     void splitCharacterDuplicatesTheSeam();
 };
 
@@ -827,6 +828,33 @@ void TestTransfer::placedJointsMoveAloneAndKeepTheRestShape() {
     const std::vector<JointPlacement> unknown{{"no_such_joint", to}}, nonFinite{{"leg_L", Eigen::Vector3d(0, std::nan(""), 0)}};
     QVERIFY_THROWS_EXCEPTION(InputError, placeJoints(rig, src, unknown));
     QVERIFY_THROWS_EXCEPTION(InputError, placeJoints(rig, src, nonFinite));
+}
+
+void TestTransfer::nearestCopyKeepsTheSkeletonUnderASimilarity() {
+    // The whole character turned about a tilted axis, moved and scaled ×100 (transformCharacter) is its own
+    // known answer: the nearest-copy baseline on its static copy must give it back exactly.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character moved = transformCharacter(src, similarityTransform(100.0, {1, 1, 0.3}, 137.0, {150, -20, 300}));
+    const int hand = src.skeleton.find("hand_L");
+    QVERIFY(hand >= 0);
+    const Eigen::Vector3d want = similarityTransform(100.0, {1, 1, 0.3}, 137.0, {150, -20, 300}).block<3, 3>(0, 0) *
+                                     src.skeleton.joints[hand].globalBind.block<3, 1>(0, 3) + Eigen::Vector3d(150, -20, 300);
+    QVERIFY((moved.skeleton.joints[hand].globalBind.block<3, 1>(0, 3) - want).norm() < 1e-9 * want.norm());
+    const Character dst = staticOf(moved);
+    const MarkerSet markers = moveMarkerTargets(
+        loadMarkers(kMarkers + "/m_naked_to_m_naked.json", weldSurface(src).mesh, weldSurface(src).mesh), weldSurface(dst).mesh);
+    TransferParams p;
+    p.nearestCopyBaseline = true;
+    const TransferResult r = transferRig(src, dst, markers, p);
+    QCOMPARE(r.matchedVertices, weldSurface(dst).mesh.vertexCount());
+    const RigEvaluation e = evaluateRig(r.character, moved);
+    QVERIFY2(e.jointMax < 1e-6 && e.weightL1 < 1e-9 && e.deformMax < 1e-6,
+             qPrintable(QString("joint %1 weights %2 deform %3").arg(e.jointMax).arg(e.weightL1).arg(e.deformMax)));
+    QCOMPARE(e.clips, 4);
+    // Moved back by the inverse, the rig (skeleton, weights, every clip frame) is the original again.
+    const Eigen::Matrix4d inverse = similarityTransform(100.0, {1, 1, 0.3}, 137.0, {150, -20, 300}).inverse();
+    const RigEvaluation back = evaluateRig(transformCharacter(moved, inverse), src);
+    QVERIFY2(back.deformMax < 1e-6, qPrintable(QString("deform %1").arg(back.deformMax)));
 }
 
 void TestTransfer::splitCharacterDuplicatesTheSeam() {
