@@ -69,6 +69,6 @@ if(RT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-add_executable(rigtransfer-make-targets tools/make_targets.cpp)
+add_executable(rigtransfer-make-targets tools/make_targets.cpp tools/test_set.cpp)
 target_link_libraries(rigtransfer-make-targets PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-make-targets)

@@ -3,7 +3,12 @@
 // 0.8-1.3), each as NAME_X.gltf (the artist rig moved the same way: the reference), NAME_X.obj (the
 // static target) and m_naked_to_NAME_X.json (the sample's marker file with the target side moved).
 // usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]
+//
+// With --set (issue 12): rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR writes the whole test
+// set (tools/test_set.h) into OUT_DIR and the list of its cases, OUT_DIR/cases.tsv (scripts/quality_set.sh).
 #include <iostream>
+
+#include "tools/test_set.h"
 
 #include "core/error.h"
 #include "core/io/character_io.h"
@@ -50,8 +55,23 @@ void writeTarget(const Character& moved, const MarkerSet& markers, const std::st
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 5 && std::string(argv[1]) == "--set") {
+        try {
+            const auto cases = rt::tools::writeTestSet(argv[2], argv[3], argv[4]);
+            rt::tools::writeCaseTable(cases, std::string(argv[4]) + "/cases.tsv");
+            std::cout << cases.size() << " cases, listed in " << argv[4] << "/cases.tsv\n";
+        } catch (const InputError& e) {
+            std::cerr << "error: " << e.what() << "\n";
+            return 2;
+        } catch (const std::exception& e) {
+            std::cerr << "error: " << e.what() << "\n";
+            return 1;
+        }
+        return 0;
+    }
     if (argc < 4) {
-        std::cerr << "usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]\n";
+        std::cerr << "usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]\n"
+                     "       rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR\n";
         return 64;
     }
     const std::string samples = argv[1], markerDir = argv[2], out = argv[3];

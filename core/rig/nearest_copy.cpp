@@ -28,7 +28,8 @@ NearestCopyResult nearestCopyTransfer(const Character& source, const Character& 
     Eigen::MatrixX3d aligned(src.mesh.vertexCount(), 3);
     const Eigen::Matrix3d A = out.alignment.block<3, 3>(0, 0);
     const Eigen::Vector3d t = out.alignment.block<3, 1>(0, 3);
-    for (int v = 0; v < src.mesh.vertexCount(); ++v) aligned.row(v) = (A * src.mesh.V.row(v).transpose() + t).transpose();
+    for (int v = 0; v < src.mesh.vertexCount(); ++v)
+        aligned.row(v) = (A * src.mesh.V.row(v).transpose() + t).transpose();
     std::vector<std::vector<Influence>> weights(dst.mesh.vertexCount());
     for (int v = 0; v < dst.mesh.vertexCount(); ++v) {
         int best = -1;

@@ -168,7 +168,7 @@ Character transformCharacter(const Character& character, const Eigen::Matrix4d& 
     return out;
 }
 
-Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots) {
+Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots, bool ownSideWeights) {
     if (!character.isRigged()) throw InputError(character.sourcePath, "is not rigged");
     const Skeleton& sk = character.skeleton;
     std::vector<bool> inPart(sk.jointCount(), false);
@@ -217,8 +217,15 @@ Character splitCharacter(const Character& character, const std::vector<std::stri
                 m.V.row(i) = mesh.V.row(old[i]);
                 if (m.N.rows() == n) m.N.row(i) = mesh.N.row(old[i]);
                 if (m.UV.rows() == n) m.UV.row(i) = mesh.UV.row(old[i]);
-                if (!mesh.skin.isEmpty()) m.skin.weights[i] = mesh.skin.weights[old[i]];
+                if (mesh.skin.isEmpty()) continue;
+                m.skin.weights[i] = mesh.skin.weights[old[i]];
+                if (!ownSideWeights) continue;
+                std::vector<Influence> own;
+                for (const Influence& w : m.skin.weights[i])
+                    if (inPart[w.joint] == (part == 1)) own.push_back(w);
+                if (!own.empty()) m.skin.weights[i] = own;
             }
+            if (ownSideWeights) m.skin.normalize();
             m.F.resize(static_cast<int>(faceOf[part].size()), 3);
             for (size_t i = 0; i < faceOf[part].size(); ++i)
                 for (int k = 0; k < 3; ++k) m.F(static_cast<int>(i), k) = newIndex[mesh.F(faceOf[part][i], k)];

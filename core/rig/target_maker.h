@@ -46,9 +46,13 @@ Character transformCharacter(const Character& character, const Eigen::Matrix4d& 
 /// Every mesh split in two along a seam: a face goes to the second part when most of its corners have
 /// their dominant joint (largest weight) in the subtree of one of `partRoots`; each part is its own mesh
 /// ("NAME.1", "NAME.2") with its own copy of the vertices it uses, so the seam's vertices are in both
-/// (same position, normal, UV and weights). Meshes with one part left stay whole.
+/// (same position, normal, UV and weights). Meshes with one part left stay whole. With `ownSideWeights`,
+/// every vertex of a part keeps only the weights of the joints on its own side (renormalised; one with no
+/// weight on its side keeps all), so the seam's two copies differ in weight: touching parts whose
+/// coincident vertices have different weights, as in layered or box characters.
 /// \throws InputError if the character is not rigged or a joint name is unknown.
-Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots);
+Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots,
+                         bool ownSideWeights = false);
 
 /// The turns that bring a Biped's upper arms and forearms level (T-pose), measured on `biped`'s own rest
 /// pose (arm_L → forearm_L → hand_L and the right side) in the frontal plane.

@@ -866,6 +866,27 @@ void TestTransfer::splitCharacterDuplicatesTheSeam() {
     QCOMPARE(weldSurface(split).mesh.vertexCount(), weldSurface(src).mesh.vertexCount());
     const RigEvaluation e = evaluateRig(split, src);
     QVERIFY2(e.weightL1 < 1e-9 && e.deformMax < 1e-9, qPrintable(QString("weights %1 deform %2").arg(e.weightL1).arg(e.deformMax)));
+    // With own-side weights the parts' weights no longer mix leg and upper joints, so the seam's two copies
+    // differ (coincident vertices with different weights).
+    const Character parts = splitCharacter(src, {"thigh_L", "thigh_R"}, true);
+    QCOMPARE(parts.vertexCount(), split.vertexCount());
+    const auto isLeg = [&](int j) {
+        for (int k = j; k >= 0; k = src.skeleton.joints[k].parent)
+            if (src.skeleton.joints[k].name == "thigh_L" || src.skeleton.joints[k].name == "thigh_R") return true;
+        return false;
+    };
+    const auto mixedVertices = [&](const Character& c) {
+        int n = 0;
+        for (const Mesh& m : c.meshes)
+            for (const auto& list : m.skin.weights) {
+                bool leg = false, other = false;
+                for (const Influence& w : list) (isLeg(w.joint) ? leg : other) = true;
+                n += leg && other;
+            }
+        return n;
+    };
+    QVERIFY(mixedVertices(split) > 0);
+    QCOMPARE(mixedVertices(parts), 0);
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)

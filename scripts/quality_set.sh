@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Issue 12's whole test set in one table: every case (tools/test_set.cpp, written by
+# `rigtransfer-make-targets --set`) transferred by the method, the closest-point baseline (`--baseline`) and
+# the nearest-copy baseline (`--baseline nearest`), each scored against the case's reference by
+# `rigtransfer-cli evaluate --json`. Prints a markdown table, a row per case, whose last column says whether
+# the case meets the issue's bounds (or which it misses), then the count and the wall time.
+# Usage: scripts/quality_set.sh BUILD_DIR OUT_DIR
+# RT_TRANSFER_OPTS: extra options for the method's transfer (not the baselines'), e.g. "--skin-stiffness 5e-4".
+# RT_SET_FILTER: only the cases whose name matches this extended regular expression (default: all).
+set -euo pipefail
+build="${1:-build}"; out="${2:-/tmp/rt-quality-set}"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cli="$build/rigtransfer-cli"; samples="$root/resources/samples"; markers="$root/tests/data/markers"
+mkdir -p "$out/targets" "$out/results"
+start=$(date +%s)
+"$build/rigtransfer-make-targets" --set "$samples" "$markers" "$out/targets" >"$out/make_targets.log"
+cases="$out/targets/cases.tsv"
+
+# One transfer; a failure leaves no result file and the message in RESULT.log (the table says "failed").
+transfer() {  # output log source target markers [options...]
+  local o="$1" log="$2" s="$3" t="$4" m="$5"; shift 5
+  rm -f "$o"
+  "$cli" transfer --quiet --source "$s" --target "$t" --markers "$m" -o "$o" "$@" >"$log" 2>&1 || true
+}
+score() {  # result reference json
+  rm -f "$3"
+  if [ -f "$1" ]; then "$cli" evaluate --json --result "$1" --reference "$2" >"$3" 2>>"$3.log" || rm -f "$3"; fi
+}
+
+tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how; do
+  if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
+  r="$out/results/$name"
+  # shellcheck disable=SC2086  # RT_TRANSFER_OPTS is a list of options
+  transfer "$r.glb" "$r.log" "$src" "$tgt" "$mk" ${RT_TRANSFER_OPTS:-}
+  transfer "$r.closest.glb" "$r.closest.log" "$src" "$tgt" "$mk" --baseline
+  transfer "$r.nearest.glb" "$r.nearest.log" "$src" "$tgt" "$mk" --baseline nearest
+  score "$r.glb" "$ref" "$r.json"
+  score "$r.closest.glb" "$ref" "$r.closest.json"
+  score "$r.nearest.glb" "$ref" "$r.nearest.json"
+done
+
+python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'EOF'
+import json, os, re, sys
+cases, results, seconds, flt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)[0]
+    except (OSError, ValueError, IndexError):
+        return None
+# Issue 12, "Done when": every case mean <= 0.5 %, max <= 5 %, joint mean <= 0.5 %, weight L1 <= 0.15, and the
+# method beats both baselines in mean and max; the invariance cases also joints <= 1e-4 of the diagonal
+# (0.01 %), weight L1 <= 0.01, deformation max <= 0.05 % (the 0.1 deg frame bound is not measured by evaluate).
+# "Beats": strictly lower, or both within 1e-3 % (equal to the float precision of the written files).
+def beats(m, b):
+    return m < b or (m <= 1e-3 and b <= 1e-3)
+def misses(group, m, c, n):
+    if m is None: return ["method failed"]
+    out = []
+    if m["deformMeanPct"] > 0.5: out.append("mean")
+    if m["deformMaxPct"] > 5.0: out.append("max")
+    if m["jointMeanPct"] > 0.5: out.append("joint")
+    if m["weightL1"] > 0.15: out.append("L1")
+    if group == "invariance":
+        if m["jointMaxPct"] > 0.01: out.append("inv-joint")
+        if m["weightL1"] > 0.01: out.append("inv-L1")
+        if m["deformMaxPct"] > 0.05: out.append("inv-max")
+    for tag, b in (("closest", c), ("nearest", n)):
+        if b is None: continue
+        if not beats(m["deformMeanPct"], b["deformMeanPct"]): out.append("mean>=" + tag)
+        if not beats(m["deformMaxPct"], b["deformMaxPct"]): out.append("max>=" + tag)
+    return out
+f = lambda e, k, d=3: "failed" if e is None else ("%.*f" % (d, e[k]))
+print("| case | group | deform mean % | deform max % | joint mean % | weight L1 | closest mean % | closest max % | nearest mean % | nearest max % | bounds |")
+print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
+rows = met = 0
+groups = {}
+with open(cases) as tsv:
+    next(tsv)
+    for line in tsv:
+        name, group = line.rstrip("\n").split("\t")[:2]
+        if flt and not re.search(flt, name): continue
+        m, c, n = (load(os.path.join(results, name + s + ".json")) for s in ("", ".closest", ".nearest"))
+        miss = misses(group, m, c, n)
+        rows += 1; met += not miss
+        g = groups.setdefault(group, [0, 0]); g[0] += 1; g[1] += not miss
+        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, group, f(m, "deformMeanPct"), f(m, "deformMaxPct"),
+              f(m, "jointMeanPct"), f(m, "weightL1"), f(c, "deformMeanPct"), f(c, "deformMaxPct"), f(n, "deformMeanPct"),
+              f(n, "deformMaxPct"), "ok" if not miss else "misses: " + ", ".join(miss)))
+print()
+print("%d of %d cases meet every bound (%s); %d s" % (met, rows, ", ".join("%s %d/%d" % (k, v[1], v[0]) for k, v in groups.items()), seconds))
+EOF

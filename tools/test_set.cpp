@@ -1,0 +1,300 @@
+// Issue 12's test set (see test_set.h). Axes of both skeletons: the character faces +Z, its left (*_L, l_*)
+// is +X, Y is up. Signs, checked on the samples: about +Z the left arm rises (the right one about −Z); about
+// +X a knee bends (the shin swings back), the spine bends forward, a horse's leg swings back and its neck and
+// tail go down/back; about +Y the head turns to the character's left.
+#include "tools/test_set.h"
+
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/rig/target_maker.h"
+
+namespace rt::tools {
+
+namespace {
+
+using V = Eigen::Vector3d;
+using Factors = std::vector<std::pair<std::string, double>>;
+
+Character staticOf(const Character& ch) {
+    Character out;
+    out.sourcePath = ch.sourcePath;
+    out.meshes = ch.meshes;
+    for (auto& m : out.meshes) m.skin = Skin{};
+    out.materials = ch.materials;
+    return out;
+}
+
+std::vector<JointTurn> both(const std::string& left, const std::string& right, const V& axis, double leftDegrees,
+                            double rightDegrees) {
+    return {{left, axis, leftDegrees}, {right, axis, rightDegrees}};
+}
+
+std::vector<JointTurn> operator+(std::vector<JointTurn> a, const std::vector<JointTurn>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+
+Factors scaled(const std::vector<std::string>& joints, double f) {
+    Factors out;
+    for (const auto& j : joints) out.emplace_back(j, f);
+    return out;
+}
+
+// The Biped's turns (0 A.D. names).
+std::vector<JointTurn> armsRaised(double deg) { return both("arm_L", "arm_R", V::UnitZ(), deg, -deg); }
+std::vector<JointTurn> armsForward(double deg) { return both("arm_L", "arm_R", V::UnitX(), -deg, -deg); }
+std::vector<JointTurn> legsApart(double deg) { return both("thigh_L", "thigh_R", V::UnitZ(), deg, -deg); }
+std::vector<JointTurn> kneeBent(double deg) { return {{"leg_L", V::UnitX(), deg}}; }
+std::vector<JointTurn> spineForward(double deg) {  // spread over the three spine joints
+    return {{"spine", V::UnitX(), deg / 3}, {"spine1", V::UnitX(), deg / 3}, {"chest", V::UnitX(), deg / 3}};
+}
+std::vector<JointTurn> headTurned(double deg) { return {{"head", V::UnitY(), deg}}; }
+// Proportions: the factor applies to the bone ending at the named joint.
+const std::vector<std::string> kBipedArms = {"forearm_L", "forearm_R", "hand_L", "hand_R"};
+const std::vector<std::string> kBipedLegs = {"leg_L", "leg_R", "foot_L", "foot_R"};
+const std::vector<std::string> kBipedTorso = {"spine1", "chest"};
+// The horse's.
+const std::vector<std::string> kHorseLegs = {"l_arm", "l_forearm", "l_hand", "r_arm", "r_forearm", "r_hand",
+                                             "l_leg", "l_shin",    "l_foot", "r_leg", "r_shin",    "r_foot"};
+const std::vector<std::string> kHorseNeck = {"neck1", "neck2", "head"};
+
+Factors bipedProportions(double f) {
+    Factors out = scaled(kBipedArms, f), legs = scaled(kBipedLegs, f), torso = scaled(kBipedTorso, f);
+    out.insert(out.end(), legs.begin(), legs.end());
+    out.insert(out.end(), torso.begin(), torso.end());
+    return out;
+}
+
+Factors horseProportions(double f) {
+    Factors out = scaled(kHorseLegs, f), neck = scaled(kHorseNeck, f);
+    out.insert(out.end(), neck.begin(), neck.end());
+    return out;
+}
+
+/// The joint renames of issue 12 (hook). core/rig/joint_renaming.{h,cpp} (renameJoints(Character,
+/// NamingStyle), styles SuffixUnderscore, PrefixLower, SuffixDot, Rigify, LeftRightWord, Mixamo, Biped) is
+/// being written on another branch; once it is on main, each style becomes a case here: the source and the
+/// reference renamed alike (evaluate matches joints by name), e.g. m_naked renamed onto m_naked_arms_up45
+/// and horse_celtic renamed onto horse_celtic_front_fwd30. Until then the list is empty on purpose.
+const std::vector<std::string> kRenameStylesPending = {"SuffixUnderscore", "PrefixLower", "SuffixDot", "Rigify",
+                                                       "LeftRightWord",    "Mixamo",      "Biped"};
+
+class SetWriter {
+public:
+    SetWriter(std::string samples, std::string markers, std::string out)
+        : m_samples(std::move(samples)), m_markers(std::move(markers)), m_out(std::move(out)) {}
+
+    const Character& sample(const std::string& name) {
+        auto it = m_loaded.find(name);
+        if (it == m_loaded.end()) it = m_loaded.emplace(name, loadCharacter(m_samples + "/" + name + ".gltf")).first;
+        return it->second;
+    }
+
+    /// The committed marker file SOURCE_to_TARGET.json on the two samples' welded surfaces.
+    MarkerSet markers(const std::string& source, const std::string& target) {
+        return loadMarkers(markerFile(source, target), weldSurface(sample(source)).mesh,
+                           weldSurface(sample(target)).mesh);
+    }
+
+    std::string markerFile(const std::string& source, const std::string& target) const {
+        return m_markers + "/" + source + "_to_" + target + ".json";
+    }
+
+    /// A committed pair: source sample onto the target sample's OBJ, its glTF the reference.
+    void committed(const std::string& group, const std::string& source, const std::string& target,
+                   const std::string& how) {
+        const std::string name = source == target ? target + "_self" : target;
+        m_cases.push_back({name, group, m_samples + "/" + source + ".gltf", m_samples + "/" + target + ".obj",
+                           m_samples + "/" + target + ".gltf", markerFile(source, target), how});
+    }
+
+    /// A generated target: `moved` is the reference, its static copy the target; `markers` (target side moved
+    /// along) are resolved against the written OBJ as it loads again.
+    void generated(const std::string& group, const std::string& source, const std::string& name, const Character& moved,
+                   const MarkerSet& markers, const std::string& how) {
+        const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
+        saveCharacter(moved, gltf);
+        saveCharacter(staticOf(moved), obj);
+        const WeldedSurface target = weldSurface(loadCharacter(obj));
+        MarkerSet m = markers;
+        for (MarkerPair& p : m.pairs) {
+            int best = 0;
+            double bd = 1e300;
+            for (int v = 0; v < target.mesh.vertexCount(); ++v) {
+                const double d = (target.mesh.V.row(v).transpose() - p.targetPosition).squaredNorm();
+                if (d < bd) bd = d, best = v;
+            }
+            p.target = best;
+            p.targetPosition = target.mesh.V.row(best).transpose();
+        }
+        MarkerFileInfo info;
+        info.source = source + ".gltf";
+        info.target = name + ".obj";
+        info.comment = "generated by rigtransfer-make-targets --set (tools/test_set.cpp): " + how;
+        const std::string markerPath = m_out + "/" + source + "_to_" + name + ".json";
+        saveMarkers(m, markerPath, info);
+        m_cases.push_back({name, group, m_samples + "/" + source + ".gltf", obj, gltf, markerPath, how});
+        std::cout << "wrote " << name << ": " << how << "\n";
+    }
+
+    /// Re-posed by its own rig; markers moved with the mesh.
+    void reposed(const std::string& group, const std::string& source, const std::string& target, const std::string& tag,
+                 const std::vector<JointTurn>& turns, const std::string& how) {
+        const Character moved = reposeCharacter(sample(target), turns);
+        generated(group, source, target + "_" + tag, moved,
+                  moveMarkerTargets(markers(source, target), weldSurface(moved).mesh), how);
+    }
+
+    void rescaled(const std::string& group, const std::string& source, const std::string& target,
+                  const std::string& tag, const Factors& factors, const std::string& how) {
+        const Character moved = rescaleBones(sample(target), factors);
+        generated(group, source, target + "_" + tag, moved,
+                  moveMarkerTargets(markers(source, target), weldSurface(moved).mesh), how);
+    }
+
+    /// The whole target under a similarity (a multiple of its own diagonal for the move).
+    void transformed(const std::string& source, const std::string& target, const std::string& tag, double scale,
+                     const V& axis, double degrees, const V& moveByDiagonal, const std::string& how) {
+        const Character& ch = sample(target);
+        const double diag = ch.bounds().diagonal().norm();
+        const Character moved =
+            transformCharacter(ch, similarityTransform(scale, axis, degrees, moveByDiagonal * diag));
+        generated("invariance", source, target + "_" + tag, moved,
+                  moveMarkerTargets(markers(source, target), weldSurface(moved).mesh), how);
+    }
+
+    /// Split into two meshes; positions do not move, the markers keep theirs.
+    void split(const std::string& source, const std::string& target, const std::string& tag,
+               const std::vector<std::string>& partRoots, bool ownSideWeights, const std::string& how) {
+        generated("multi-part", source, target + "_" + tag, splitCharacter(sample(target), partRoots, ownSideWeights),
+                  markers(source, target), how);
+    }
+
+    std::vector<SetCase> cases() const { return m_cases; }
+
+private:
+    std::string m_samples, m_markers, m_out;
+    std::map<std::string, Character> m_loaded;
+    std::vector<SetCase> m_cases;
+};
+
+void humanCases(SetWriter& w) {
+    const std::vector<JointTurn> tpose = tPoseTurns(w.sample("m_naked"));
+    const auto lowered = [](const std::vector<JointTurn>& level, double deg) { return level + armsRaised(-deg); };
+    const std::string h = "human";
+    w.reposed(h, "m_naked", "m_naked", "arms_up45", armsRaised(45), "arm_L/arm_R raised 45 deg in the frontal plane");
+    w.reposed(h, "m_naked", "m_naked", "tpose", tpose,
+              "T-pose: upper arms and forearms turned level (measured rest: upper arm 70 deg below level)");
+    w.reposed(h, "m_naked", "m_naked", "arms_down60", lowered(tpose, 60),
+              "arms 60 deg below level, straight (from the T-pose; the rest pose is 70 deg below, so lowering it "
+              "by 60 would put the arms through the body)");
+    w.reposed(h, "m_naked", "m_naked", "arms_fwd60", armsForward(60), "arm_L/arm_R swung 60 deg forward");
+    w.reposed(h, "m_naked", "m_naked", "legs_apart30", legsApart(30), "thigh_L/thigh_R each 30 deg outward");
+    w.reposed(h, "m_naked", "m_naked", "knee45", kneeBent(45), "left knee (leg_L) bent 45 deg");
+    w.reposed(h, "m_naked", "m_naked", "spine_fwd30", spineForward(30), "spine, spine1, chest 10 deg forward each");
+    w.reposed(h, "m_naked", "m_naked", "head45", headTurned(45), "head turned 45 deg to its left");
+    w.reposed(h, "m_naked", "m_naked", "combo_a", armsRaised(45) + kneeBent(45) + headTurned(45),
+              "arms raised 45 + left knee 45 + head 45");
+    w.reposed(h, "m_naked", "m_naked", "combo_b", tpose + legsApart(30) + spineForward(30),
+              "T-pose + legs apart 30 each + spine forward 30");
+    w.rescaled(h, "m_naked", "m_naked", "prop07", bipedProportions(0.7),
+               "upper arms, forearms, thighs, shins, spine1, chest x0.7");
+    w.rescaled(h, "m_naked", "m_naked", "prop14", bipedProportions(1.4),
+               "upper arms, forearms, thighs, shins, spine1, chest x1.4");
+    for (const char* t : {"f_dress", "m_robe"}) {
+        const std::string c = "human-clothed";
+        w.reposed(c, "m_naked", t, "arms_up45", armsRaised(45),
+                  "arm_L/arm_R raised 45 deg (sample markers moved along)");
+        w.reposed(c, "m_naked", t, "tpose", tPoseTurns(w.sample(t)), "T-pose, measured on this sample's own arms");
+        w.reposed(c, "m_naked", t, "spine_fwd30", spineForward(30), "spine, spine1, chest 10 deg forward each");
+        w.rescaled(c, "m_naked", t, "prop07", bipedProportions(0.7), "arms, legs, torso bones x0.7");
+        w.rescaled(c, "m_naked", t, "prop14", bipedProportions(1.4), "arms, legs, torso bones x1.4");
+    }
+}
+
+/// Issue 4's targets (rigtransfer-make-targets without --set, scripts/quality.sh), so the set shows that
+/// they keep their numbers.
+void issue4Cases(SetWriter& w) {
+    for (const char* t : {"m_naked", "f_dress", "m_robe"}) {
+        w.reposed("issue4", "m_naked", t, "reposed", standardReposeTurns(),
+                  "issue 4: arms lowered 15 deg, legs apart 12 deg each");
+        w.rescaled("issue4", "m_naked", t, "proportions", standardBoneFactors(), "issue 4: limb bones x0.85-1.25");
+    }
+}
+
+void horseCases(SetWriter& w) {
+    const std::string h = "horse", s = "horse_celtic";
+    w.reposed(h, s, s, "front_fwd30", both("l_upperarm", "r_upperarm", V::UnitX(), -30, -30),
+              "front legs swung 30 deg forward (l/r_upperarm)");
+    w.reposed(h, s, s, "hind_back30", both("l_thigh", "r_thigh", V::UnitX(), 30, 30),
+              "hind legs swung 30 deg back (l/r_thigh)");
+    w.reposed(h, s, s, "neck_up30", {{"neck", V::UnitX(), -30}}, "neck raised 30 deg (at the neck joint)");
+    w.reposed(h, s, s, "neck_down30", {{"neck", V::UnitX(), 30}}, "neck lowered 30 deg");
+    w.reposed(h, s, s, "tail_up45", {{"tail_base", V::UnitX(), 45}}, "tail raised 45 deg (at tail_base)");
+    w.rescaled(h, s, s, "prop07", horseProportions(0.7),
+               "leg bones (3 per leg) and neck bones (neck1, neck2, head) x0.7");
+    w.rescaled(h, s, s, "prop14", horseProportions(1.4),
+               "leg bones (3 per leg) and neck bones (neck1, neck2, head) x1.4");
+}
+
+void invarianceCases(SetWriter& w) {
+    for (const char* n : {"m_naked", "f_dress", "m_robe", "f_armor_dress", "m_hero_tunic", "m_pants", "horse_celtic",
+                          "horse_tessalian"})
+        w.committed("invariance", n, n, "the sample onto its own OBJ (markers NAME_to_NAME.json)");
+    for (const char* n : {"m_naked", "horse_celtic"}) {
+        w.transformed(n, n, "turn90", 1.0, V::UnitY(), 90, V::Zero(), "whole character turned 90 deg about Y");
+        w.transformed(n, n, "turn137_moved", 1.0, V::UnitY(), 137, V(0.6, 0.1, -0.4),
+                      "turned 137 deg about Y, moved by (0.6, 0.1, -0.4) x diagonal");
+        w.transformed(n, n, "tilted_moved", 1.0, V(1, 2, 0.5), 60, V(-0.3, 0.5, 0.2),
+                      "turned 60 deg about the tilted axis (1, 2, 0.5), moved by (-0.3, 0.5, 0.2) x diagonal");
+        w.transformed(n, n, "scale001", 0.01, V::UnitY(), 0, V::Zero(),
+                      "whole character x0.01 (meshes, skeleton, clip translations)");
+        w.transformed(n, n, "scale100", 100.0, V::UnitY(), 0, V::Zero(), "whole character x100");
+    }
+}
+
+}  // namespace
+
+std::vector<SetCase> writeTestSet(const std::string& samplesDir, const std::string& markersDir,
+                                  const std::string& outDir) {
+    SetWriter w(samplesDir, markersDir, outDir);
+    issue4Cases(w);
+    humanCases(w);
+    horseCases(w);
+    invarianceCases(w);
+    w.split("m_naked", "m_naked", "split", {"thigh_L", "thigh_R"}, false,
+            "two meshes split at the hips by dominant joint (legs: thigh_L/R subtrees), seam vertices in both");
+    w.split("m_naked", "m_naked", "parts", {"thigh_L", "thigh_R"}, true,
+            "split at the hips as m_naked_split, each part weighted by its own side's joints only (the seam's copies "
+            "differ)");
+    w.split("horse_celtic", "horse_celtic", "split", {"neck"}, false,
+            "two meshes split at the neck by dominant joint (neck subtree), seam vertices in both");
+    w.split("horse_celtic", "horse_celtic", "parts", {"neck"}, true,
+            "split at the neck as horse_celtic_split, each part weighted by its own side's joints only (the seam's "
+            "copies differ)");
+    for (const char* t : {"f_dress", "m_robe", "f_armor_dress", "m_hero_tunic", "m_pants"})
+        w.committed("real", "m_naked", t, "artist-rigged sample (0 A.D.), committed Biped-rule markers");
+    w.committed("real", "horse_celtic", "horse_tessalian",
+                "artist-rigged breed (0 A.D.), committed horse-rule markers");
+    if (!kRenameStylesPending.empty())
+        std::cout << "joint renames: " << kRenameStylesPending.size()
+                  << " styles pending core/rig/joint_renaming (not on main yet), no cases\n";
+    return w.cases();
+}
+
+void writeCaseTable(const std::vector<SetCase>& cases, const std::string& path) {
+    std::ofstream out(path);
+    if (!out) throw InputError(path, "cannot write the case table");
+    out << "name\tgroup\tsource\ttarget\treference\tmarkers\thow\n";
+    for (const SetCase& c : cases)
+        out << c.name << "\t" << c.group << "\t" << c.source << "\t" << c.target << "\t" << c.reference << "\t"
+            << c.markers << "\t" << c.how << "\n";
+    if (!out) throw InputError(path, "write failed");
+}
+
+}  // namespace rt::tools
