@@ -138,33 +138,24 @@ Character transformCharacter(const Character& character, const Eigen::Matrix4d& 
             for (int v = 0; v < m.vertexCount(); ++v) m.N.row(v) = (R * m.N.row(v).transpose()).transpose();
     }
     if (out.skeleton.isEmpty()) return out;
-    // Frames stay rigid: G' = [R·G_rot, s·R·G_pos + t]. With S = diag(s, s, s, 1) that is [R t]·S·G·S⁻¹,
-    // so every local translation scales by s and a root's local becomes C·(S·L·S⁻¹), C = P⁻¹·[R t]·S·P·S⁻¹
-    // (P = rootParent), which is rigid: the clips' keys follow the same way.
+    // Frames stay rigid: G' = [R·G_rot, s·R·G_pos + t]. With S = diag(s, s, s, 1) that is [R t]·S·G·S⁻¹ =
+    // P'·(S·L·S⁻¹) for a root (G = P·L, P = rootParent) with P' = [R t]·S·P·S⁻¹, which is rigid: the turn and
+    // the move go above the skeleton, as the skeleton transfer puts the alignment, so every local keeps its
+    // rotation and scales its translation by s, and the clips' keys do the same.
     Eigen::Matrix4d Rt = Eigen::Matrix4d::Identity(), S = Eigen::Matrix4d::Identity();
     Rt.block<3, 3>(0, 0) = R;
     Rt.block<3, 1>(0, 3) = t;
     S.block<3, 3>(0, 0) *= s;
-    const Eigen::Matrix4d& P = character.skeleton.rootParent;
-    const Eigen::Matrix4d C = P.inverse() * Rt * S * P * S.inverse();
+    out.skeleton.rootParent = Rt * S * character.skeleton.rootParent * S.inverse();
     for (Joint& j : out.skeleton.joints) {
         const Eigen::Matrix4d G = j.globalBind;
         j.globalBind.block<3, 3>(0, 0) = R * G.block<3, 3>(0, 0);
         j.globalBind.block<3, 1>(0, 3) = s * R * G.block<3, 1>(0, 3) + t;
     }
     out.skeleton.updateLocalsFromGlobals();
-    const Eigen::Quaterniond qC(C.block<3, 3>(0, 0));
     for (Animation& clip : out.animations)
-        for (JointTrack& track : clip.tracks) {
-            if (track.joint < 0 || track.joint >= out.skeleton.jointCount()) continue;
-            const bool root = out.skeleton.joints[track.joint].parent < 0;
-            for (auto& k : track.translation) {
-                k.value *= s;
-                if (root) k.value = C.block<3, 3>(0, 0) * k.value + C.block<3, 1>(0, 3);
-            }
-            if (root)
-                for (auto& k : track.rotation) k.value = (qC * k.value).normalized();
-        }
+        for (JointTrack& track : clip.tracks)
+            for (auto& k : track.translation) k.value *= s;
     return out;
 }
 

@@ -38,8 +38,9 @@ Eigen::Matrix4d similarityTransform(double scale, const Eigen::Vector3d& axis, d
 
 /// The whole character moved by `similarity` ([s·R t; 0 1], s > 0): mesh positions and normals, the
 /// skeleton (joint frames stay rigid: positions move by the similarity, orientations turn by R; every
-/// bone length scales by s) and the clips (translation keys scaled by s, the roots' keys moved with the
-/// character). Skin weights are unchanged. A turned, moved or rescaled copy with a known answer.
+/// bone length scales by s; the turn and the move go into Skeleton::rootParent, so every local joint
+/// transform keeps its rotation) and the clips (translation keys scaled by s). Skin weights are unchanged.
+/// A turned, moved or rescaled copy with a known answer.
 /// \throws InputError if the matrix is not a similarity with positive scale.
 Character transformCharacter(const Character& character, const Eigen::Matrix4d& similarity);
 
