@@ -3,3 +3,4 @@ list(APPEND RT_CORE_SOURCES rig/closest_point.cpp rig/skeleton_transfer.cpp rig/
 list(APPEND RT_CORE_SOURCES rig/animation_transfer.cpp rig/rig_evaluation.cpp)
 list(APPEND RT_CORE_SOURCES rig/target_maker.cpp rig/joint_placement.cpp)
 list(APPEND RT_CORE_SOURCES rig/articulated_prefit.cpp)
+list(APPEND RT_CORE_SOURCES rig/nearest_copy.cpp)
