@@ -76,6 +76,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.minTrusted", &f.minTrusted},         {"prefit.trustDistance", &f.trustDistance},
         {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
+                                                {"skeleton.swingFrames", &params.skeleton.swingFrames},
+                                                {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};
     if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
     const std::string text = assignment.substr(eq + 1);

@@ -212,8 +212,10 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
         separateSkeletonCorr ? matchReliability(src.mesh, dst.mesh, skeletonCorr, skinParams) : out.reliability;
 
     progress.update(0.7, "skeleton");
+    SkeletonTransferParams skeletonParams = params.skeleton;
+    if (params.settleFramesByPoseFit) skeletonParams.settledFrames = prepared.prefit.frameTrusted;
     const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr,
-                                                       skReliability, params.skeleton, &markers);
+                                                       skReliability, skeletonParams, &markers);
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
     out.legLengthRatio = sk.legLengthRatio;
     out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));

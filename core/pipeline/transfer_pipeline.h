@@ -26,6 +26,9 @@ struct TransferParams {
     /// The source posed by its own skeleton onto the target first (fitArticulatedPose); everything after
     /// (correspondence, trust tests, skeleton, skin, clips) works from the posed source. Not in the baseline.
     ArticulatedPrefitParams prefit;
+    /// Frames whose geometry the pose fit found on the target keep its orientation in the skeleton transfer
+    /// (SkeletonTransferParams::settledFrames); the others still swing towards their children.
+    bool settleFramesByPoseFit = true;
     /// A fitted correspondence already computed on these welded surfaces (the app's step 4): used instead
     /// of computing it again. Must match the surfaces' vertex and face counts (else InputError).
     std::optional<CorrespondenceResult> givenCorrespondence;

@@ -480,9 +480,10 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
         ++out.iterations;
     }
 
-    // Trust: a joint turns as far as its own geometry now lies on the target (a knee under a robe does
-    // not: the robe is not the leg). c = weighted fraction of the joint's samples within trustDistance of
-    // the target with agreeing normals; the turn is scaled to c^trustPower of its angle.
+    // Trust: a joint keeps its turn only where its own geometry now lies on the target (a knee under a
+    // robe does not: the robe is not the leg). c = weighted fraction of the joint's samples within
+    // trustDistance of the target with agreeing normals. Trusted joints' frames are settled (turned or not).
+    out.frameTrusted.assign(J, false);
     if (params.minTrusted > 0) {
         setModel(state);
         std::vector<double> trusted(J, 0.0), all(J, 0.0);
@@ -505,7 +506,8 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
         for (int j : model.freeJoints()) {
             if (all[j] <= 0) continue;  // no geometry of its own: its children's turns say it all
             const double c = trusted[j] / all[j];
-            if (c < params.minTrusted) state.turns[j] = Eigen::Matrix3d::Identity();
+            out.frameTrusted[j] = c >= params.minTrusted;
+            if (!out.frameTrusted[j]) state.turns[j] = Eigen::Matrix3d::Identity();
         }
     }
 

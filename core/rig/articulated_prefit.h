@@ -58,6 +58,9 @@ struct ArticulatedPrefitResult {
     /// Identity for a joint that keeps its bind rotation relative to its parent.
     Matrix4dList motion;
     std::vector<double> turnDegrees;   ///< per joint: its turn relative to its parent (after the dead zone)
+    /// Per joint: its own geometry lies on the target after the fit (ArticulatedPrefitParams::minTrusted),
+    /// so its frame is the fitted one, turned or not; false for joints without geometry of their own.
+    std::vector<bool> frameTrusted;
     Eigen::Matrix4d similarity = Eigen::Matrix4d::Identity();  ///< posed source → target
     double rmsBefore = 0, rmsAfter = 0;  ///< RMS closest-point + marker residual (× target diagonal)
     int iterations = 0;

@@ -363,18 +363,27 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
             dR[j] = parent >= 0 ? dR[parent] : rootTurn;
         }
         std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;
+        std::vector<double> lengths;
         for (int c : children[j]) {
+            if (!params.swingFrames || (j < static_cast<int>(params.settledFrames.size()) && params.settledFrames[j])) break;
             const Eigen::Vector3d a = p[c] - p[j], b = q[c] - q[j];
             if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
             dirs.emplace_back(a.normalized(), b.normalized());
+            lengths.push_back(std::sqrt(a.norm() * b.norm()));
         }
         Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
         if (dirs.size() == 1) {
             turn = swing(dR[j] * dirs[0].first, dirs[0].second);
         } else if (dirs.size() > 1) {
+            // Each child counts by its bone's length: a zero-length helper bone (a horse's femur at its
+            // spine) only carries placement noise in its direction.
             Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-            for (const auto& d : dirs) H += d.second * (dR[j] * d.first).transpose();
-            H += 0.1 * Eigen::Matrix3d::Identity();  // keeps the twist of the starting frame
+            double total = 0;
+            for (size_t k = 0; k < dirs.size(); ++k) {
+                H += lengths[k] * dirs[k].second * (dR[j] * dirs[k].first).transpose();
+                total += lengths[k];
+            }
+            H += 0.1 * total / dirs.size() * Eigen::Matrix3d::Identity();  // keeps the twist of the starting frame
             turn = nearestRotation(H);
         }
         // Turns of a few degrees are mostly joint-placement noise, and a turned frame turns the whole limb

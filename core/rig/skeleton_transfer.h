@@ -29,6 +29,13 @@ struct SkeletonTransferParams {
     /// How sharp the shrinkage is: a turn of angle a becomes a·r/(1 + r), r = (a/swingDeadZone)^k. Large k
     /// keeps the source's frames below the zone and turns fully above it (k = 2 was the earlier soft form).
     double swingDeadZoneSharpness = 16.0;
+    /// Turn each frame so its children's bones point where they went (else the frames keep the source's
+    /// orientation, turned only like the whole body; with the articulated pre-fit the source already
+    /// stands like the target, and the bones' remaining differences of direction are shape, not pose).
+    bool swingFrames = true;
+    /// Per joint (empty: none): frames already settled by the articulated pre-fit
+    /// (ArticulatedPrefitResult::frameTrusted); they keep the source's orientation and do not swing.
+    std::vector<bool> settledFrames;
     /// Move a single child onto its parent's bone axis after the shrunk turn (so it stays exactly along it).
     bool snapChildren = false;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
