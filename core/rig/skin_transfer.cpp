@@ -9,6 +9,7 @@
 
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
+#include "core/rig/joint_symmetry.h"
 
 namespace rt {
 
@@ -286,47 +287,13 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     return out;
 }
 
-namespace {
-std::string mirrorName(const std::string& n) {
-    static const std::vector<std::pair<std::string, std::string>> suffix = {
-        {"_L", "_R"}, {".L", ".R"}, {"_l", "_r"}, {".l", ".r"}, {"Left", "Right"}, {"left", "right"}, {"LEFT", "RIGHT"}};
-    for (const auto& [a, b] : suffix) {
-        for (int k = 0; k < 2; ++k) {
-            const std::string& from = k == 0 ? a : b;
-            const std::string& to = k == 0 ? b : a;
-            if (n.size() >= from.size() && n.compare(n.size() - from.size(), from.size(), from) == 0)
-                return n.substr(0, n.size() - from.size()) + to;
-            const size_t at = n.find(from);
-            if (from.size() > 2 && at != std::string::npos) return n.substr(0, at) + to + n.substr(at + from.size());
-        }
-    }
-    return n;
-}
-}  // namespace
-
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance, double minFraction,
                                   const ClosestPointTree* sharedTree, const std::vector<int>* vertices) {
     WeightSymmetry out;
-    const int J = skeleton.jointCount();
-    std::vector<int> jm(J);
-    Eigen::Vector3d axis = Eigen::Vector3d::Zero(), mid = Eigen::Vector3d::Zero();
-    int pairs = 0;
-    for (int j = 0; j < J; ++j) {
-        const std::string m = mirrorName(skeleton.joints[j].name);
-        jm[j] = m == skeleton.joints[j].name ? j : skeleton.find(m);
-        if (jm[j] < 0) jm[j] = j;
-        if (jm[j] == j) continue;
-        const Eigen::Vector3d a = skeleton.joints[j].globalBind.block<3, 1>(0, 3), b = skeleton.joints[jm[j]].globalBind.block<3, 1>(0, 3);
-        // Orient every pair the same way (the first pair's direction).
-        Eigen::Vector3d d = a - b;
-        if (pairs > 0 && d.dot(axis) < 0) d = -d;
-        axis += d;
-        mid += 0.5 * (a + b);
-        ++pairs;
-    }
-    if (pairs == 0 || axis.norm() <= 0 || mesh.vertexCount() == 0) return out;
-    axis.normalize();
-    mid /= pairs;
+    // Sides from the skeleton's own mirror symmetry, not from joint names (Rigify, Mixamo, Biped, l_/r_ ...).
+    const JointSymmetry joints = findJointSymmetry(skeleton);
+    if (!joints.found || mesh.vertexCount() == 0) return out;
+    const std::vector<int>& jm = joints.mirror;
     ClosestPointTree ownTree;
     if (!sharedTree) ownTree.build(mesh);
     const ClosestPointTree& tree = sharedTree ? *sharedTree : ownTree;
@@ -334,7 +301,7 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     const double tol = tolerance * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
     const auto mirrorOf = [&](int v) {
         const Eigen::Vector3d x = mesh.V.row(v).transpose();
-        const Eigen::Vector3d y = x - 2 * (x - mid).dot(axis) * axis;
+        const Eigen::Vector3d y = joints.reflect(x);
         const ClosestPointTree::Hit hit = tree.closestWithin(y, tol);
         if (!hit.point.isValid()) return -1;
         int best = -1;
@@ -358,7 +325,7 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
         for (int v = 0; v < mesh.vertexCount(); ++v) vm[v] = mirrorOf(v);
     }
     out.vertexMirror = std::move(vm);
-    out.jointMirror = std::move(jm);
+    out.jointMirror = jm;
     return out;
 }
 

@@ -37,15 +37,16 @@ struct SkinTransferResult {
 };
 
 /// A bilateral symmetry of the target: each vertex's mirror vertex (-1: none) and each joint's mirror joint
-/// (by name: _L/_R, .L/.R, Left/Right; itself when it has none). Empty when the mesh is not symmetric.
+/// (by the skeleton's mirror symmetry, findJointSymmetry, whatever the names; itself on the plane or when it
+/// has none). Empty when the skeleton or the mesh is not symmetric.
 struct WeightSymmetry {
     std::vector<int> vertexMirror;
     std::vector<int> jointMirror;
     bool isEmpty() const { return vertexMirror.empty(); }
 };
 
-/// The mirror plane is the one between the skeleton's left/right joint pairs (normal: their mean
-/// left − right direction, through their mean midpoint); a vertex's mirror is the vertex within
+/// The mirror plane is the one between the skeleton's left/right joint pairs found by findJointSymmetry
+/// (normal: their mean left − right direction, through their mean midpoint); a vertex's mirror is the vertex within
 /// `tolerance` × diagonal of its mirrored position. Symmetric when at least `minFraction` of the vertices
 /// have one.
 /// The test looks at up to 2 000 vertices (every k-th); mirrors are then found for `vertices` only (all when

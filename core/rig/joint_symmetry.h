@@ -1,0 +1,52 @@
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/mesh/character.h"
+
+namespace rt {
+
+struct JointSymmetryParams {
+    /// Two joints are mirrors when one lies within `boneTolerance` × their reference length (the longest bone
+    /// at either joint: to its parent or to a child) ...
+    double boneTolerance = 0.1;
+    /// ... plus `sizeTolerance` × the skeleton's size (bounding-box diagonal of the joints) of the other's
+    /// mirrored position; a joint is on the plane when it is its own mirror by the same test.
+    double sizeTolerance = 0.005;
+    /// A symmetry needs at least this fraction of the joints paired or on the plane (and one pair).
+    double minMatchedFraction = 0.5;
+    /// With a surface: at least `minSurfaceFraction` of its vertices (up to 2 000, every k-th) must have their
+    /// mirrored position within `surfaceTolerance` × its bounding-box diagonal of the surface.
+    double surfaceTolerance = 0.01;
+    double minSurfaceFraction = 0.8;
+};
+
+/// A bilateral (mirror) symmetry of a skeleton: the plane and every joint's mirror joint.
+struct JointSymmetry {
+    std::vector<int> mirror;                            ///< #joints: mirror joint; itself on the plane or unpaired
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< unit normal of the mirror plane
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();    ///< on the plane: the mean midpoint of the pairs
+    bool found = false;                                 ///< false: no plane; every joint its own mirror
+    int pairs = 0;                                      ///< left/right pairs, each counted once
+    int onPlane = 0;                                    ///< joints that are their own mirror on the plane
+    double surfaceFraction = 0.0;                       ///< with a surface: fraction of vertices mirrored onto it
+
+    /// `x` reflected in the plane.
+    Eigen::Vector3d reflect(const Eigen::Vector3d& x) const { return x - 2 * (x - point).dot(normal) * normal; }
+    bool isPaired(int joint) const { return mirror[joint] != joint; }
+};
+
+/// Pairs left and right joints by the mirror symmetry of the skeleton's bind pose, not by their names.
+/// Plane hypotheses come from joints of equal depth and similar bone length (normal along their difference,
+/// through their midpoint); for each, the hierarchy is matched from the roots down: the children of a joint
+/// on the plane are paired among themselves (or with themselves, on the plane), the children of a pair with
+/// the children of its mirror, each child with the one nearest its mirrored position within the tolerance,
+/// greedily by matched subtree size then error. The plane of the most pairs is refitted to them (normal:
+/// mean left − right direction, through the mean midpoint) and matched again until the pairs settle.
+/// Joints without a mirror (asymmetric props, a bent or missing limb and all below it) are their own mirror.
+/// All tolerances are relative (× bone length, × skeleton size): any scale, orientation and position.
+/// `surface` (optional, character space): the plane must also mirror it (`minSurfaceFraction`).
+JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface = nullptr,
+                                const JointSymmetryParams& params = {});
+
+}  // namespace rt
