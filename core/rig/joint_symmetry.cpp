@@ -28,7 +28,9 @@ struct Score {
     }
 };
 
-bool isBetter(const Score& a, const Score& b) { return a.matched != b.matched ? a.matched > b.matched : a.error < b.error; }
+bool isBetter(const Score& a, const Score& b) {
+    return a.matched != b.matched ? a.matched > b.matched : a.error < b.error;
+}
 
 /// One plane's pairing of the hierarchy: mirror per joint (-1: unmatched) and its totals.
 struct Match {
@@ -117,7 +119,8 @@ public:
                 if (std::abs(m_bone[a] - m_bone[b]) > 0.25 * std::max(m_bone[a], m_bone[b]) + slack) continue;
                 Plane p{d.normalized(), 0.5 * (m_pos[a] + m_pos[b])};
                 const bool seen = std::any_of(out.begin(), out.end(), [&](const Plane& q) {
-                    return std::abs(q.normal.dot(p.normal)) > cosSame && std::abs((p.point - q.point).dot(q.normal)) < slack;
+                    return std::abs(q.normal.dot(p.normal)) > cosSame &&
+                           std::abs((p.point - q.point).dot(q.normal)) < slack;
                 });
                 if (!seen) out.push_back(p);
             }
@@ -251,7 +254,8 @@ JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface
     const size_t kRefined = 8;
     if (tried.size() > kRefined) tried.resize(kRefined);
     for (auto& t : tried) t = refine(matcher, t.first, t.second);
-    std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return isBetter(a.second, b.second); });
+    std::stable_sort(tried.begin(), tried.end(),
+                     [](const auto& a, const auto& b) { return isBetter(a.second, b.second); });
 
     for (const auto& [plane, match] : tried) {
         if (match.pairs < 1 || match.matched < params.minMatchedFraction * n) break;
