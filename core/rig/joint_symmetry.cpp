@@ -258,7 +258,8 @@ JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface
                      [](const auto& a, const auto& b) { return isBetter(a.second, b.second); });
 
     for (const auto& [plane, match] : tried) {
-        if (match.pairs < 1 || match.matched < params.minMatchedFraction * n) break;
+        if (match.pairs < 1 || match.matched < params.minMatchedFraction * n) continue;
+        if (match.error > params.maxMeanError * match.matched) continue;
         double surfaceFraction = 0.0;
         if (surface) {
             surfaceFraction = surfaceMirrorFraction(*surface, plane, params.surfaceTolerance);
@@ -269,6 +270,7 @@ JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface
         out.point = plane.point;
         out.pairs = match.pairs;
         out.onPlane = match.onPlane;
+        out.meanError = match.error / match.matched;
         out.surfaceFraction = surfaceFraction;
         for (int j = 0; j < n; ++j) out.mirror[j] = match.mirror[j] >= 0 ? match.mirror[j] : j;
         break;

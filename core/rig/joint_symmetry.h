@@ -13,8 +13,11 @@ struct JointSymmetryParams {
     /// ... plus `sizeTolerance` × the skeleton's size (bounding-box diagonal of the joints) of the other's
     /// mirrored position; a joint is on the plane when it is its own mirror by the same test.
     double sizeTolerance = 0.005;
-    /// A symmetry needs at least this fraction of the joints paired or on the plane (and one pair).
+    /// A symmetry needs at least this fraction of the joints paired or on the plane (and one pair) ...
     double minMatchedFraction = 0.5;
+    /// ... matched with a mean error of at most this × their tolerance (joints paired by chance, as in a cloud
+    /// of random points, scatter over the whole tolerance: mean about 0.75; modelled or transferred rigs < 0.1).
+    double maxMeanError = 0.35;
     /// With a surface: at least `minSurfaceFraction` of its vertices (up to 2 000, every k-th) must have their
     /// mirrored position within `surfaceTolerance` × its bounding-box diagonal of the surface.
     double surfaceTolerance = 0.01;
@@ -29,6 +32,7 @@ struct JointSymmetry {
     bool found = false;                                 ///< false: no plane; every joint its own mirror
     int pairs = 0;                                      ///< left/right pairs, each counted once
     int onPlane = 0;                                    ///< joints that are their own mirror on the plane
+    double meanError = 0.0;                             ///< of the matched joints, × their tolerance
     double surfaceFraction = 0.0;                       ///< with a surface: fraction of vertices mirrored onto it
 
     /// `x` reflected in the plane.
