@@ -1,0 +1,429 @@
+// Left/right joints from the skeleton's mirror symmetry (findJointSymmetry), whatever their names: the samples
+// under every naming style, turned, moved and scaled; skeletons without a mirror; findWeightSymmetry and a
+// whole transfer unchanged by renaming; the renaming helper.
+#include <QtTest>
+#include <map>
+#include <random>
+#include <set>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/pipeline/transfer_pipeline.h"
+#include "core/rig/joint_renaming.h"
+#include "core/rig/joint_symmetry.h"
+#include "core/rig/skin_transfer.h"
+
+using namespace rt;
+
+Q_DECLARE_METATYPE(rt::NamingStyle)
+
+namespace {
+
+const std::string kSamples = RT_SAMPLES_DIR;
+const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
+
+/// The known answer: the pairs the sample's own names state (`_L`/`_R` suffixes on the bipeds, `l_`/`r_`
+/// prefixes on the horse); joints without a counterpart are their own mirror.
+std::vector<int> pairsByOriginalNames(const Skeleton& sk) {
+    std::vector<int> out(sk.jointCount());
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        const std::string& n = sk.joints[j].name;
+        std::string other = n;
+        const size_t e = n.size();
+        if (e > 2 && n[e - 2] == '_' && (n[e - 1] == 'L' || n[e - 1] == 'R'))
+            other[e - 1] = n[e - 1] == 'L' ? 'R' : 'L';
+        else if (e > 2 && n[1] == '_' && (n[0] == 'l' || n[0] == 'r'))
+            other[0] = n[0] == 'l' ? 'r' : 'l';
+        const int k = other == n ? -1 : sk.find(other);
+        out[j] = k >= 0 ? k : j;
+    }
+    return out;
+}
+
+int pairCount(const std::vector<int>& mirror) {
+    int n = 0;
+    for (int j = 0; j < static_cast<int>(mirror.size()); ++j) n += mirror[j] > j;
+    return n;
+}
+
+/// "" when equal, else the joints whose mirrors differ ("name: got X, expected Y").
+QString mirrorMismatch(const Skeleton& sk, const std::vector<int>& got, const std::vector<int>& want) {
+    if (got.size() != want.size()) return QString("%1 mirrors for %2 joints").arg(got.size()).arg(want.size());
+    QStringList bad;
+    for (size_t j = 0; j < got.size(); ++j)
+        if (got[j] != want[j])
+            bad << QString("%1: got %2, expected %3")
+                       .arg(QString::fromStdString(sk.joints[j].name), QString::fromStdString(sk.joints[got[j]].name),
+                            QString::fromStdString(sk.joints[want[j]].name));
+    return bad.join("; ");
+}
+
+/// The skeleton moved by the transform `T` (a similarity: turned, scaled, translated).
+Skeleton transformed(const Skeleton& sk, const Eigen::Matrix4d& T) {
+    Skeleton out = sk;
+    out.rootParent = T * sk.rootParent;
+    for (Joint& j : out.joints) j.globalBind = T * j.globalBind;
+    out.updateLocalsFromGlobals();
+    return out;
+}
+
+Eigen::Matrix4d similarity(double scale, const Eigen::Vector3d& axis, double degrees, const Eigen::Vector3d& shift) {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.topLeftCorner<3, 3>() = scale * Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).toRotationMatrix();
+    T.topRightCorner<3, 1>() = shift;
+    return T;
+}
+
+/// The skeleton without `joint` and everything below it.
+Skeleton withoutSubtree(const Skeleton& sk, int joint) {
+    Skeleton out;
+    out.rootParent = sk.rootParent;
+    std::vector<int> newIndex(sk.jointCount(), -1);
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        const int p = sk.joints[j].parent;
+        if (j == joint || (p >= 0 && newIndex[p] < 0)) continue;
+        Joint copy = sk.joints[j];
+        copy.parent = p >= 0 ? newIndex[p] : -1;
+        newIndex[j] = out.jointCount();
+        out.joints.push_back(copy);
+    }
+    out.updateLocalsFromGlobals();
+    return out;
+}
+
+std::vector<int> subtreeOf(const Skeleton& sk, int joint) {
+    std::vector<int> out{joint};
+    for (int j = joint + 1; j < sk.jointCount(); ++j)
+        if (std::find(out.begin(), out.end(), sk.joints[j].parent) != out.end()) out.push_back(j);
+    return out;
+}
+
+/// `joint` and everything below it turned by `degrees` about `axis` through its parent.
+Skeleton bent(const Skeleton& sk, int joint, const Eigen::Vector3d& axis, double degrees) {
+    Skeleton out = sk;
+    const Eigen::Vector3d pivot = sk.joints[sk.joints[joint].parent].globalBind.block<3, 1>(0, 3);
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).toRotationMatrix();
+    T.topRightCorner<3, 1>() = pivot - T.topLeftCorner<3, 3>() * pivot;
+    for (int j : subtreeOf(sk, joint)) out.joints[j].globalBind = T * sk.joints[j].globalBind;
+    out.updateLocalsFromGlobals();
+    return out;
+}
+
+double skeletonSize(const Skeleton& sk) {
+    Eigen::AlignedBox3d box;
+    for (const Joint& j : sk.joints) box.extend(Eigen::Vector3d(j.globalBind.block<3, 1>(0, 3)));
+    return box.diagonal().norm();
+}
+
+}  // namespace
+
+class TestJointSymmetry : public QObject {
+    Q_OBJECT
+private slots:
+    void samplesPairAsTheirNamesSay_data();
+    void samplesPairAsTheirNamesSay();
+    void pairsSurviveTurningMovingAndScaling_data();
+    void pairsSurviveTurningMovingAndScaling();
+    void bentOrMissingLimbsStayUnpaired();
+    void noSymmetryNoPairs();
+    void surfaceMustBeSymmetricToo();
+    void weightSymmetryIgnoresNames();
+    void transferIgnoresNames();
+    void renamesIntoEveryStyle();
+    void parsesStyleNames();
+};
+
+void TestJointSymmetry::samplesPairAsTheirNamesSay_data() {
+    QTest::addColumn<QString>("sample");
+    QTest::addColumn<rt::NamingStyle>("style");
+    QTest::addColumn<int>("pairs");
+    for (const auto& [sample, pairs] : {std::pair<const char*, int>{"m_naked", 15}, {"horse_celtic", 14}})
+        for (NamingStyle style : allNamingStyles())
+            QTest::newRow((std::string(sample) + " " + namingStyleName(style)).c_str()) << sample << style << pairs;
+}
+
+void TestJointSymmetry::samplesPairAsTheirNamesSay() {
+    QFETCH(QString, sample);
+    QFETCH(rt::NamingStyle, style);
+    QFETCH(int, pairs);
+    const Character original = loadCharacter(kSamples + "/" + sample.toStdString() + ".gltf");
+    const std::vector<int> expected = pairsByOriginalNames(original.skeleton);
+    QCOMPARE(pairCount(expected), pairs);  // the known answer itself: every _L/_R (l_/r_) joint has its namesake
+    const Character renamed = renameJoints(original, style);
+    QCOMPARE(renamed.skeleton.jointCount(), original.skeleton.jointCount());
+    const JointSymmetry sym = findJointSymmetry(renamed.skeleton);
+    QVERIFY(sym.found);
+    const QString bad = mirrorMismatch(original.skeleton, sym.mirror, expected);
+    QVERIFY2(bad.isEmpty(), qPrintable(bad));
+    QCOMPARE(sym.pairs, pairs);
+    // Both samples are modelled symmetric about x = 0.
+    QVERIFY2(std::abs(sym.normal.x()) > 0.9999, qPrintable(QString("normal x %1").arg(sym.normal.x())));
+    QVERIFY(std::abs(sym.point.x()) < 1e-3 * skeletonSize(original.skeleton));
+    // A paired joint's mirrored position lands on its pair.
+    for (int j = 0; j < renamed.skeleton.jointCount(); ++j) {
+        const Eigen::Vector3d p = renamed.skeleton.joints[j].globalBind.block<3, 1>(0, 3);
+        const Eigen::Vector3d q = renamed.skeleton.joints[sym.mirror[j]].globalBind.block<3, 1>(0, 3);
+        if (sym.isPaired(j)) QVERIFY((sym.reflect(p) - q).norm() < 0.01 * skeletonSize(original.skeleton));
+    }
+}
+
+void TestJointSymmetry::pairsSurviveTurningMovingAndScaling_data() {
+    QTest::addColumn<QString>("sample");
+    QTest::addColumn<double>("scale");
+    QTest::addColumn<double>("degrees");
+    for (const char* sample : {"m_naked", "horse_celtic"})
+        for (double scale : {0.01, 1.0, 100.0})
+            for (double degrees : {37.0, 123.0, -90.0})
+                QTest::newRow(QString("%1 x%2 %3 deg").arg(sample).arg(scale).arg(degrees).toUtf8().constData())
+                    << sample << scale << degrees;
+}
+
+void TestJointSymmetry::pairsSurviveTurningMovingAndScaling() {
+    QFETCH(QString, sample);
+    QFETCH(double, scale);
+    QFETCH(double, degrees);
+    const Character original = loadCharacter(kSamples + "/" + sample.toStdString() + ".gltf");
+    const std::vector<int> expected = pairsByOriginalNames(original.skeleton);
+    const Eigen::Vector3d axis(0.3, -0.8, 0.52), shift(12.5, -3.0, 70.0);
+    const Eigen::Matrix4d T = similarity(scale, axis, degrees, scale * shift);
+    const Character renamed = renameJoints(original, NamingStyle::Rigify);
+    const JointSymmetry sym = findJointSymmetry(transformed(renamed.skeleton, T));
+    QVERIFY(sym.found);
+    const QString bad = mirrorMismatch(original.skeleton, sym.mirror, expected);
+    QVERIFY2(bad.isEmpty(), qPrintable(bad));
+    // The plane turned with the skeleton: its normal is the turned x axis, its point on the turned plane x = 0.
+    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>() / scale;
+    QVERIFY2(std::abs(sym.normal.dot(R.col(0))) > 0.9999,
+             qPrintable(QString("normal . Rx = %1").arg(sym.normal.dot(R.col(0)))));
+    const Eigen::Vector3d back = (T.inverse() * sym.point.homogeneous()).head<3>();
+    QVERIFY(std::abs(back.x()) < 1e-3 * skeletonSize(original.skeleton));
+}
+
+void TestJointSymmetry::bentOrMissingLimbsStayUnpaired() {
+    // Known answer: the name pairs, except that the joints of the broken limb and their counterparts have no
+    // mirror (their own); everything else keeps its pair.
+    struct Case {
+        const char* sample;
+        const char* joint;
+        bool remove;  // else bent by 70 degrees about the forward axis
+    };
+    for (const Case& c :
+         {Case{"m_naked", "arm_L", false}, Case{"m_naked", "thigh_R", true}, Case{"m_naked", "shoulder_L", true},
+          Case{"horse_celtic", "l_femur", true}, Case{"horse_celtic", "r_upperarm", false}}) {
+        const Character ch =
+            renameJoints(loadCharacter(kSamples + "/" + c.sample + ".gltf"), NamingStyle::SuffixUnderscore);
+        const Skeleton& sk = ch.skeleton;
+        const int j = sk.find(renamedJoint(c.joint, NamingStyle::SuffixUnderscore));
+        QVERIFY(j >= 0);
+        const Skeleton broken = c.remove ? withoutSubtree(sk, j) : bent(sk, j, Eigen::Vector3d::UnitZ(), 70.0);
+        std::vector<int> expected = pairsByOriginalNames(broken);
+        if (!c.remove) {
+            const std::vector<int> names = pairsByOriginalNames(sk);
+            for (int k : subtreeOf(sk, j)) expected[k] = k, expected[names[k]] = names[k];
+        }
+        QVERIFY(pairCount(expected) >= 7);  // the rest of the skeleton still pairs
+        const JointSymmetry sym = findJointSymmetry(broken);
+        QVERIFY(sym.found);
+        const QString bad = mirrorMismatch(broken, sym.mirror, expected);
+        QVERIFY2(bad.isEmpty(), qPrintable(QString("%1 without %2: %3").arg(c.sample, c.joint, bad)));
+    }
+}
+
+void TestJointSymmetry::noSymmetryNoPairs() {
+    // A random tree (fixed seed): no plane, every joint its own mirror.
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    Skeleton sk;
+    for (int j = 0; j < 40; ++j) {
+        Joint joint;
+        joint.name = "joint_" + std::to_string(j) + (j % 2 ? "_L" : "_R");  // names that would pair
+        joint.parent = j == 0 ? -1 : static_cast<int>(rng() % j);
+        joint.globalBind.block<3, 1>(0, 3) = Eigen::Vector3d(u(rng), u(rng), u(rng));
+        sk.joints.push_back(joint);
+    }
+    sk.updateLocalsFromGlobals();
+    const JointSymmetry sym = findJointSymmetry(sk);
+    QVERIFY(!sym.found);
+    QCOMPARE(sym.pairs, 0);
+    for (int j = 0; j < sk.jointCount(); ++j) QCOMPARE(sym.mirror[j], j);
+    // A cloud of random points under one root: mirrored points land near others by chance, but not closely.
+    Skeleton cloud;
+    for (int j = 0; j < 200; ++j) {
+        Joint joint;
+        joint.parent = j == 0 ? -1 : 0;
+        joint.globalBind.block<3, 1>(0, 3) = Eigen::Vector3d(u(rng), u(rng), u(rng));
+        cloud.joints.push_back(joint);
+    }
+    cloud.updateLocalsFromGlobals();
+    QVERIFY(!findJointSymmetry(cloud).found);
+    // Halves that disagree (the upper body turned about the hip, leg chains and props moved apart): whatever
+    // pairs are found are true ones.
+    const Character ch = loadCharacter(kSamples + "/m_naked.gltf");
+    Skeleton crooked = bent(ch.skeleton, ch.skeleton.find("spine"), Eigen::Vector3d(0.2, 0.3, 1.0), 65.0);
+    for (const char* side : {"thigh_L", "thigh_R", "sheath_01_R", "sheath_02_R", "quiver_R", "knee_L", "elbow_L"}) {
+        const int k = crooked.find(side);
+        Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+        T.block<3, 1>(0, 3) = Eigen::Vector3d(0.37, -0.6, 0.45) * (1 + k % 3);
+        for (int d : subtreeOf(crooked, k)) crooked.joints[d].globalBind = T * crooked.joints[d].globalBind;
+    }
+    crooked.updateLocalsFromGlobals();
+    const JointSymmetry none = findJointSymmetry(crooked);
+    const std::vector<int> names = pairsByOriginalNames(crooked);
+    for (int j = 0; j < crooked.jointCount(); ++j)
+        QVERIFY2(none.mirror[j] == j || none.mirror[j] == names[j],
+                 qPrintable(QString("%1 paired with %2")
+                                .arg(QString::fromStdString(crooked.joints[j].name),
+                                     QString::fromStdString(crooked.joints[none.mirror[j]].name))));
+    // Degenerate skeletons.
+    QVERIFY(findJointSymmetry(Skeleton{}).mirror.empty());
+    Skeleton one;
+    one.joints.resize(1);
+    QCOMPARE(findJointSymmetry(one).mirror, std::vector<int>{0});
+    QVERIFY(!findJointSymmetry(one).found);
+}
+
+void TestJointSymmetry::surfaceMustBeSymmetricToo() {
+    const Character ch = loadCharacter(kSamples + "/m_naked.gltf");
+    const TriMesh surface = weldSurface(ch).mesh;
+    const JointSymmetry with = findJointSymmetry(ch.skeleton, &surface);
+    QVERIFY(with.found);
+    QVERIFY2(with.surfaceFraction > 0.9, qPrintable(QString("surface mirrored %1").arg(with.surfaceFraction)));
+    QCOMPARE(with.mirror, findJointSymmetry(ch.skeleton).mirror);
+    TriMesh lopsided = surface;
+    for (int v = 0; v < lopsided.vertexCount(); ++v)
+        if (lopsided.V(v, 0) > 0.05) lopsided.V(v, 2) += 0.1;
+    const JointSymmetry without = findJointSymmetry(ch.skeleton, &lopsided);
+    QVERIFY(!without.found);
+    QCOMPARE(without.pairs, 0);
+}
+
+void TestJointSymmetry::weightSymmetryIgnoresNames() {
+    const Character original = loadCharacter(kSamples + "/m_naked.gltf");
+    const TriMesh mesh = weldSurface(original).mesh;
+    const WeightSymmetry byOriginal = findWeightSymmetry(mesh, original.skeleton);
+    QVERIFY(!byOriginal.isEmpty());
+    int mirrored = 0;
+    for (int m : byOriginal.vertexMirror) mirrored += m >= 0;
+    QVERIFY2(mirrored >= 0.9 * mesh.vertexCount(),
+             qPrintable(QString("%1 of %2").arg(mirrored).arg(mesh.vertexCount())));
+    QCOMPARE(byOriginal.jointMirror, pairsByOriginalNames(original.skeleton));
+    for (NamingStyle style : {NamingStyle::Rigify, NamingStyle::PrefixLower, NamingStyle::Biped}) {
+        const WeightSymmetry renamed = findWeightSymmetry(mesh, renameJoints(original, style).skeleton);
+        QCOMPARE(renamed.vertexMirror, byOriginal.vertexMirror);
+        QCOMPARE(renamed.jointMirror, byOriginal.jointMirror);
+    }
+}
+
+void TestJointSymmetry::transferIgnoresNames() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character target = loadCharacter(kSamples + "/f_dress.obj");
+    const MarkerSet markers =
+        loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(source).mesh, weldSurface(target).mesh);
+    const TransferResult byOriginal = transferRig(source, target, markers);
+    QVERIFY(byOriginal.inpaintedVertices > 10);  // the mirroring has vertices to act on
+    const auto weights = weldedWeights(byOriginal.character, byOriginal.targetSurface);
+    const auto maxDifference = [&](const TransferResult& r) {
+        const auto w = weldedWeights(r.character, r.targetSurface);
+        if (w.size() != weights.size()) return 1e9;
+        double worst = 0;
+        for (size_t v = 0; v < w.size(); ++v) {
+            std::map<int, double> diff;
+            for (const Influence& i : weights[v]) diff[i.joint] += i.weight;
+            for (const Influence& i : w[v]) diff[i.joint] -= i.weight;
+            for (const auto& [joint, d] : diff) worst = std::max(worst, std::abs(d));
+        }
+        return worst;
+    };
+    // Without the mirroring the weights differ: the comparison below can see a lost symmetry.
+    TransferParams unmirrored;
+    unmirrored.mirrorWeights = false;
+    const double mirroring = maxDifference(transferRig(source, target, markers, unmirrored));
+    QVERIFY2(mirroring > 1e-3, qPrintable(QString("mirroring changed weights by %1").arg(mirroring)));
+    for (NamingStyle style : {NamingStyle::Rigify, NamingStyle::Mixamo}) {
+        const TransferResult renamed = transferRig(renameJoints(source, style), target, markers);
+        QCOMPARE(renamed.character.skeleton.joints[source.skeleton.find("arm_L")].name, renamedJoint("arm_L", style));
+        const double d = maxDifference(renamed);
+        QVERIFY2(
+            d <= 1e-9,
+            qPrintable(QString("%1: weights differ by %2").arg(QString::fromStdString(namingStyleName(style))).arg(d)));
+    }
+}
+
+void TestJointSymmetry::renamesIntoEveryStyle() {
+    const std::vector<std::pair<NamingStyle, std::vector<std::string>>> known = {
+        // arm_L, l_upperarm, sheath_01_R, spine1, weapon_bow
+        {NamingStyle::SuffixUnderscore, {"arm_L", "upperarm_L", "sheath_01_R", "spine1", "weapon_bow"}},
+        {NamingStyle::PrefixLower, {"l_arm", "l_upperarm", "r_sheath_01", "spine1", "weapon_bow"}},
+        {NamingStyle::SuffixDot, {"Arm.L", "Upperarm.L", "Sheath_01.R", "Spine1", "Weapon_bow"}},
+        {NamingStyle::Rigify, {"arm.L.01", "upperarm.L.01", "sheath_01.R.01", "spine1", "weapon_bow"}},
+        {NamingStyle::LeftRightWord, {"LeftArm", "LeftUpperarm", "RightSheath01", "Spine1", "WeaponBow"}},
+        {NamingStyle::Mixamo,
+         {"mixamorig:LeftArm", "mixamorig:LeftUpperarm", "mixamorig:RightSheath01", "mixamorig:Spine1",
+          "mixamorig:WeaponBow"}},
+        {NamingStyle::Biped,
+         {"Bip01 L Arm", "Bip01 L Upperarm", "Bip01 R Sheath01", "Bip01 Spine1", "Bip01 WeaponBow"}}};
+    const std::vector<std::string> names = {"arm_L", "l_upperarm", "sheath_01_R", "spine1", "weapon_bow"};
+    for (const auto& [style, want] : known)
+        for (size_t i = 0; i < names.size(); ++i) QCOMPARE(renamedJoint(names[i], style), want[i]);
+    // Other rigs' names are read too: their side survives a rename.
+    QCOMPARE(renamedJoint("upper_arm.L.01", NamingStyle::SuffixUnderscore), std::string("upper_arm_L"));
+    QCOMPARE(renamedJoint("thigh.R.001", NamingStyle::PrefixLower), std::string("r_thigh"));
+    QCOMPARE(renamedJoint("mixamorig:LeftUpLeg", NamingStyle::SuffixUnderscore), std::string("up_leg_L"));
+    QCOMPARE(renamedJoint("Bip01 R UpperArm", NamingStyle::Rigify), std::string("upper_arm.R.01"));
+    QCOMPARE(renamedJoint("Leftover", NamingStyle::SuffixUnderscore), std::string("leftover"));
+
+    // Whole characters: every style and back to _L/_R keeps each side (the pairs of the names), the indices,
+    // the skins and the clips; names stay unique.
+    for (const char* sample : {"m_naked", "horse_celtic"}) {
+        const Character original = loadCharacter(kSamples + "/" + sample + ".gltf");
+        const std::vector<int> expected =
+            pairsByOriginalNames(renameJoints(original, NamingStyle::SuffixUnderscore).skeleton);
+        QCOMPARE(pairCount(expected), pairCount(pairsByOriginalNames(original.skeleton)));
+        for (NamingStyle style : allNamingStyles()) {
+            const Character renamed = renameJoints(original, style);
+            std::set<std::string> unique;
+            for (int j = 0; j < renamed.skeleton.jointCount(); ++j) {
+                unique.insert(renamed.skeleton.joints[j].name);
+                QCOMPARE(renamed.skeleton.joints[j].parent, original.skeleton.joints[j].parent);
+                QVERIFY(renamed.skeleton.joints[j].globalBind == original.skeleton.joints[j].globalBind);
+            }
+            QCOMPARE(static_cast<int>(unique.size()), original.skeleton.jointCount());
+            QCOMPARE(pairsByOriginalNames(renameJoints(renamed, NamingStyle::SuffixUnderscore).skeleton), expected);
+            QCOMPARE(renamed.animations.size(), original.animations.size());
+            for (size_t a = 0; a < renamed.animations.size(); ++a)
+                for (size_t t = 0; t < renamed.animations[a].tracks.size(); ++t)
+                    QCOMPARE(renamed.animations[a].tracks[t].joint, original.animations[a].tracks[t].joint);
+            QCOMPARE(renamed.meshes.size(), original.meshes.size());
+            for (size_t m = 0; m < renamed.meshes.size(); ++m)
+                QCOMPARE(renamed.meshes[m].skin.weights.size(), original.meshes[m].skin.weights.size());
+        }
+    }
+    // Two names that become one: the second gets a number.
+    Character twins;
+    twins.skeleton.joints.resize(2);
+    twins.skeleton.joints[0].name = "arm_L";
+    twins.skeleton.joints[1].name = "arm.L";
+    const Character renamed = renameJoints(twins, NamingStyle::Mixamo);
+    QCOMPARE(renamed.skeleton.joints[0].name, std::string("mixamorig:LeftArm"));
+    QCOMPARE(renamed.skeleton.joints[1].name, std::string("mixamorig:LeftArm_2"));
+}
+
+void TestJointSymmetry::parsesStyleNames() {
+    for (NamingStyle style : allNamingStyles()) QCOMPARE(parseNamingStyle(namingStyleName(style)), style);
+    QCOMPARE(parseNamingStyle("Rigify"), NamingStyle::Rigify);
+    QCOMPARE(parseNamingStyle("MIXAMO"), NamingStyle::Mixamo);
+    QCOMPARE(parseNamingStyle("left-right-word"), NamingStyle::LeftRightWord);
+    QCOMPARE(parseNamingStyle("biped"), NamingStyle::Biped);
+    try {
+        parseNamingStyle("klingon");
+        QFAIL("no error for an unknown style");
+    } catch (const InputError& e) {
+        QVERIFY(std::string(e.what()).find("klingon") != std::string::npos);
+        QVERIFY(std::string(e.what()).find("rigify") != std::string::npos);
+    }
+}
+
+QTEST_GUILESS_MAIN(TestJointSymmetry)
+#include "test_joint_symmetry.moc"
