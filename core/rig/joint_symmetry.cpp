@@ -165,6 +165,7 @@ private:
 
     /// Pairs `ca` with `cb` (`self`: the same list under a joint on the plane, where a joint may also be its
     /// own mirror) greedily, best matched subtree first; with `mirror`, writes the chosen pairs and recurses.
+    /// (Children of a pair that find no partner are unpaired with all below them: one side's props.)
     Score matchChildren(const std::vector<int>& ca, const std::vector<int>& cb, bool self, std::vector<int>* mirror) {
         struct Candidate {
             int a, b;
@@ -189,7 +190,23 @@ private:
             total += best->score;
             if (mirror) assign(best->a, best->b, *mirror);
         }
+        // A joint off the plane without a mirror among its siblings (a root at the file's origin, a helper
+        // placed at an odd spot) is unpaired, but what hangs below it may still be symmetric about the plane.
+        if (self)
+            for (int a : ca)
+                if (!isUsed(a)) total += below(a, mirror);
         return total;
+    }
+
+    /// The children of the unpaired `a` matched among themselves, as under a joint on the plane.
+    Score below(int a, std::vector<int>* mirror) {
+        if (mirror) return matchChildren(m_children[a], m_children[a], true, mirror);
+        const long long key = static_cast<long long>(jointCount()) * jointCount() + a;
+        const auto it = m_memo.find(key);
+        if (it != m_memo.end()) return it->second;
+        const Score s = matchChildren(m_children[a], m_children[a], true, nullptr);
+        m_memo.emplace(key, s);
+        return s;
     }
 
     void assign(int a, int b, std::vector<int>& mirror) {

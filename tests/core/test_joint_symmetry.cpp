@@ -111,6 +111,22 @@ Skeleton bent(const Skeleton& sk, int joint, const Eigen::Vector3d& axis, double
     return out;
 }
 
+/// The skeleton under a new root joint "offset_root" at `at` (every old root becomes its child).
+Skeleton underRootAt(const Skeleton& sk, const Eigen::Vector3d& at) {
+    Skeleton out;
+    out.rootParent = sk.rootParent;
+    Joint root;
+    root.name = "offset_root";
+    root.globalBind.block<3, 1>(0, 3) = at;
+    out.joints.push_back(root);
+    for (Joint j : sk.joints) {
+        j.parent = j.parent >= 0 ? j.parent + 1 : 0;
+        out.joints.push_back(j);
+    }
+    out.updateLocalsFromGlobals();
+    return out;
+}
+
 double skeletonSize(const Skeleton& sk) {
     Eigen::AlignedBox3d box;
     for (const Joint& j : sk.joints) box.extend(Eigen::Vector3d(j.globalBind.block<3, 1>(0, 3)));
@@ -127,6 +143,7 @@ private slots:
     void pairsSurviveTurningMovingAndScaling_data();
     void pairsSurviveTurningMovingAndScaling();
     void bentOrMissingLimbsStayUnpaired();
+    void jointsOffThePlaneDoNotHideWhatIsBelow();
     void noSymmetryNoPairs();
     void surfaceMustBeSymmetricToo();
     void weightSymmetryIgnoresNames();
@@ -228,6 +245,30 @@ void TestJointSymmetry::bentOrMissingLimbsStayUnpaired() {
         QVERIFY(sym.found);
         const QString bad = mirrorMismatch(broken, sym.mirror, expected);
         QVERIFY2(bad.isEmpty(), qPrintable(QString("%1 without %2: %3").arg(c.sample, c.joint, bad)));
+    }
+}
+
+void TestJointSymmetry::jointsOffThePlaneDoNotHideWhatIsBelow() {
+    // A root at the file's origin beside the character, the hip pushed sideways alone: both are unpaired, all
+    // else pairs as the names say.
+    for (const char* sample : {"m_naked", "horse_celtic"}) {
+        const Character ch = renameJoints(loadCharacter(kSamples + "/" + sample + ".gltf"), NamingStyle::Mixamo);
+        const double size = skeletonSize(ch.skeleton);
+        Skeleton pushed = ch.skeleton;
+        pushed.joints[0].globalBind(0, 3) += 0.2 * size;
+        pushed.updateLocalsFromGlobals();
+        for (const Skeleton& sk : {underRootAt(ch.skeleton, size * Eigen::Vector3d(0.6, -0.1, 0.3)), pushed}) {
+            Character named;
+            named.skeleton = sk;
+            const std::vector<int> expected =
+                pairsByOriginalNames(renameJoints(named, NamingStyle::SuffixUnderscore).skeleton);
+            const JointSymmetry sym = findJointSymmetry(sk);
+            QVERIFY(sym.found);
+            const QString bad = mirrorMismatch(sk, sym.mirror, expected);
+            QVERIFY2(bad.isEmpty(), qPrintable(QString("%1: %2").arg(sample, bad)));
+            QCOMPARE(sym.pairs,
+                     pairCount(pairsByOriginalNames(loadCharacter(kSamples + "/" + sample + ".gltf").skeleton)));
+        }
     }
 }
 
