@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "core/correspondence/closest_point.h"
@@ -36,7 +37,9 @@ bool isBetter(const Score& a, const Score& b) {
 struct Match {
     std::vector<int> mirror;
     int pairs = 0, onPlane = 0, matched = 0;
-    double error = 0.0;
+    double error = 0.0;        // sum over the matched joints of error / candidate tolerance
+    double meanError = 0.0;    // of the matched joints, absolute
+    double medianError = 0.0;  // of the matched joints, absolute
 };
 
 // Most pairs first (a plane through a flat skeleton has every joint on it and no pair), then most matched.
@@ -95,6 +98,20 @@ public:
         m_depth.assign(n, 0);
         for (int j = 0; j < n; ++j) m_depth[j] = sk.depth(j);
         m_size = n > 0 ? box.diagonal().norm() : 0.0;
+        // Typical spacing: the median distance from a joint to its nearest other one (coincident ones aside).
+        std::vector<double> nearest;
+        for (int a = 0; a < n; ++a) {
+            double d = std::numeric_limits<double>::infinity();
+            for (int b = 0; b < n; ++b) {
+                const double ab = (m_pos[a] - m_pos[b]).norm();
+                if (b != a && ab > params.minTolerance * m_size) d = std::min(d, ab);
+            }
+            if (std::isfinite(d)) nearest.push_back(d);
+        }
+        if (!nearest.empty()) {
+            std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+            m_spacing = nearest[nearest.size() / 2];
+        }
     }
 
     int jointCount() const { return static_cast<int>(m_pos.size()); }
@@ -103,13 +120,13 @@ public:
     /// Candidate planes: between two joints of equal depth and similar bone length, near-duplicates dropped.
     std::vector<Plane> hypotheses() const {
         std::vector<Plane> out;
-        const double slack = m_params.sizeTolerance * m_size;
+        const double slack = m_params.minTolerance * m_size;
         const double cosSame = std::cos(2.0 * M_PI / 180.0);
         // Shallow joints first (hips, clavicles: a skeleton's first pairs), at most kMaxPlanes planes.
         std::vector<int> order(jointCount());
         for (int j = 0; j < jointCount(); ++j) order[j] = j;
         std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return m_depth[a] < m_depth[b]; });
-        const size_t kMaxPlanes = 1000;
+        const size_t kMaxPlanes = 400;
         for (size_t i = 0; i < order.size() && out.size() < kMaxPlanes; ++i)
             for (size_t k = i + 1; k < order.size() && out.size() < kMaxPlanes; ++k) {
                 const int a = order[i], b = order[k];
@@ -133,23 +150,40 @@ public:
         Match out;
         out.mirror.assign(jointCount(), -1);
         matchChildren(m_roots, m_roots, true, &out.mirror);
+        std::vector<double> errors;
         for (int j = 0; j < jointCount(); ++j) {
             const int m = out.mirror[j];
             if (m < 0) continue;
             ++out.matched;
             if (m == j) ++out.onPlane;
             if (m > j) ++out.pairs;
-            out.error += error(j, m) / tolerance(j, m);
+            out.error += error(j, m) / candidateTolerance(j, m);
+            errors.push_back(error(j, m));
+        }
+        if (!errors.empty()) {
+            for (double e : errors) out.meanError += e / errors.size();
+            std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+            out.medianError = errors[errors.size() / 2];
         }
         return out;
     }
 
+    /// Matches from now on need an error of at most `cap` + minBoneTolerance × reference length too
+    /// (infinity: the candidate tolerance alone).
+    void setCap(double cap) { m_cap = cap; }
+    double size() const { return m_size; }
+    double spacing() const { return m_spacing; }
+
 private:
     double error(int a, int b) const { return (m_plane.reflect(m_pos[a]) - m_pos[b]).norm(); }
-    double tolerance(int a, int b) const {
+    double candidateTolerance(int a, int b) const {
         // The size term keeps zero-length bones and coincident helper joints matchable (and > 0).
         return m_params.boneTolerance * std::max(m_reference[a], m_reference[b]) +
                std::max(m_params.sizeTolerance * m_size, 1e-12);
+    }
+    double tolerance(int a, int b) const {
+        return std::min(candidateTolerance(a, b),
+                        m_cap + m_params.minBoneTolerance * std::max(m_reference[a], m_reference[b]));
     }
 
     /// `a` paired with `b` (`a == b`: on the plane) and the best matching of their children.
@@ -177,18 +211,18 @@ private:
                 const int a = ca[i], b = cb[k];
                 if (error(a, b) <= tolerance(a, b)) candidates.push_back({a, b, subtree(a, b)});
             }
+        // Greedy: the best candidate whose joints are both still free, then the next (ties: list order).
+        std::stable_sort(candidates.begin(), candidates.end(),
+                         [](const Candidate& x, const Candidate& y) { return isBetter(x.score, y.score); });
         Score total;
         std::vector<int> used;
         const auto isUsed = [&](int j) { return std::find(used.begin(), used.end(), j) != used.end(); };
-        while (true) {
-            const Candidate* best = nullptr;
-            for (const Candidate& c : candidates)
-                if (!isUsed(c.a) && !isUsed(c.b) && (!best || isBetter(c.score, best->score))) best = &c;
-            if (!best) break;
-            used.push_back(best->a);
-            used.push_back(best->b);
-            total += best->score;
-            if (mirror) assign(best->a, best->b, *mirror);
+        for (const Candidate& c : candidates) {
+            if (isUsed(c.a) || isUsed(c.b)) continue;
+            used.push_back(c.a);
+            used.push_back(c.b);
+            total += c.score;
+            if (mirror) assign(c.a, c.b, *mirror);
         }
         // A joint off the plane without a mirror among its siblings (a root at the file's origin, a helper
         // placed at an odd spot) is unpaired, but what hangs below it may still be symmetric about the plane.
@@ -222,22 +256,30 @@ private:
     std::vector<double> m_bone;       // length of the bone to the parent (0 for roots)
     std::vector<double> m_reference;  // longest bone at the joint (to its parent or a child)
     double m_size = 0.0;
+    double m_spacing = 0.0;  // median nearest-neighbour distance of the joints
+    double m_cap = std::numeric_limits<double>::infinity();
     Plane m_plane;
     std::unordered_map<long long, Score> m_memo;
 };
 
-/// Refits the plane to the pairs and matches again until the pairs settle.
-std::pair<Plane, Match> refine(HierarchyMatcher& matcher, Plane plane, Match match) {
-    for (int round = 0; round < 8; ++round) {
+/// Refits the plane to the pairs and matches again, with the tolerance tightened to the spread of the matched
+/// joints, until the pairs settle.
+std::pair<Plane, Match> refine(HierarchyMatcher& matcher, const JointSymmetryParams& params, Plane plane, Match match) {
+    double cap = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < 12; ++round) {
         Plane next;
         if (!fitPlane(matcher.positions(), match.mirror, next)) break;
+        const double nextCap = std::max(params.noiseFactor * match.medianError, params.minTolerance * matcher.size());
+        matcher.setCap(nextCap);
         Match again = matcher.match(next);
-        const bool settled = again.mirror == match.mirror;
-        if (!settled && isBetter(match, again)) break;  // the refit lost pairs: keep what we had
+        // Settled when the pairs and the tolerance stay (a tolerance still shrinking may drop a pair yet).
+        const bool settled = again.mirror == match.mirror && std::abs(nextCap - cap) <= 0.01 * nextCap;
         plane = next;
         match = std::move(again);
+        cap = nextCap;
         if (settled) break;
     }
+    matcher.setCap(std::numeric_limits<double>::infinity());
     return {plane, match};
 }
 
@@ -270,13 +312,14 @@ JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface
     // The best few are refined (a hypothesis from a prop pair is off; its refit from the limbs is not).
     const size_t kRefined = 8;
     if (tried.size() > kRefined) tried.resize(kRefined);
-    for (auto& t : tried) t = refine(matcher, t.first, t.second);
+    for (auto& t : tried) t = refine(matcher, params, t.first, t.second);
     std::stable_sort(tried.begin(), tried.end(),
                      [](const auto& a, const auto& b) { return isBetter(a.second, b.second); });
 
     for (const auto& [plane, match] : tried) {
         if (match.pairs < 1 || match.matched < params.minMatchedFraction * n) continue;
         if (match.error > params.maxMeanError * match.matched) continue;
+        if (match.meanError > params.maxSpacingError * matcher.spacing()) continue;
         double surfaceFraction = 0.0;
         if (surface) {
             surfaceFraction = surfaceMirrorFraction(*surface, plane, params.surfaceTolerance);

@@ -7,17 +7,28 @@
 namespace rt {
 
 struct JointSymmetryParams {
-    /// Two joints are mirrors when one lies within `boneTolerance` × their reference length (the longest bone
-    /// at either joint: to its parent or to a child) ...
-    double boneTolerance = 0.1;
-    /// ... plus `sizeTolerance` × the skeleton's size (bounding-box diagonal of the joints) of the other's
-    /// mirrored position; a joint is on the plane when it is its own mirror by the same test.
-    double sizeTolerance = 0.005;
+    /// Two joints are mirror candidates when one lies within `boneTolerance` × their reference length (the
+    /// longest bone at either joint: to its parent or to a child) plus `sizeTolerance` × the skeleton's size
+    /// (bounding-box diagonal of the joints) of the other's mirrored position; a joint is on the plane when it
+    /// is its own mirror by the same test ...
+    double boneTolerance = 0.25;
+    double sizeTolerance = 0.02;
+    /// ... and, once a plane is found, when it lies within `noiseFactor` × the median error of the matched
+    /// joints (the rig's own asymmetry), but at least `minTolerance` × size, plus `minBoneTolerance` × the
+    /// reference length (one joint placed a little off keeps its pair): a prop on one hand is not paired with
+    /// a different prop on the other.
+    double noiseFactor = 3.0;
+    double minTolerance = 0.004;
+    double minBoneTolerance = 0.05;
     /// A symmetry needs at least this fraction of the joints paired or on the plane (and one pair) ...
     double minMatchedFraction = 0.5;
-    /// ... matched with a mean error of at most this × their tolerance (joints paired by chance, as in a cloud
-    /// of random points, scatter over the whole tolerance: mean about 0.75; modelled or transferred rigs < 0.1).
+    /// ... matched with a mean error of at most this × their candidate tolerance (joints paired by chance, as in
+    /// a cloud of random points, scatter over the whole tolerance: mean about 0.75; the samples' rigs < 0.01).
     double maxMeanError = 0.35;
+    /// ... and of at most this × the joints' typical spacing (median distance to the nearest other joint): in a
+    /// dense crowd of joints a mirrored position always lands near some joint (600 random sibling joints: 1.2;
+    /// the samples: < 0.02, with every joint moved at random by 0.5 % of the size: up to 0.5).
+    double maxSpacingError = 0.6;
     /// With a surface: at least `minSurfaceFraction` of its vertices (up to 2 000, every k-th) must have their
     /// mirrored position within `surfaceTolerance` × its bounding-box diagonal of the surface.
     double surfaceTolerance = 0.01;
@@ -32,7 +43,7 @@ struct JointSymmetry {
     bool found = false;                                 ///< false: no plane; every joint its own mirror
     int pairs = 0;                                      ///< left/right pairs, each counted once
     int onPlane = 0;                                    ///< joints that are their own mirror on the plane
-    double meanError = 0.0;                             ///< of the matched joints, × their tolerance
+    double meanError = 0.0;                             ///< of the matched joints, × their candidate tolerance
     double surfaceFraction = 0.0;                       ///< with a surface: fraction of vertices mirrored onto it
 
     /// `x` reflected in the plane.

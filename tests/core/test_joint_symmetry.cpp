@@ -142,6 +142,7 @@ private slots:
     void samplesPairAsTheirNamesSay();
     void pairsSurviveTurningMovingAndScaling_data();
     void pairsSurviveTurningMovingAndScaling();
+    void approximateSymmetryIsEnough();
     void bentOrMissingLimbsStayUnpaired();
     void jointsOffThePlaneDoNotHideWhatIsBelow();
     void noSymmetryNoPairs();
@@ -216,6 +217,30 @@ void TestJointSymmetry::pairsSurviveTurningMovingAndScaling() {
              qPrintable(QString("normal . Rx = %1").arg(sym.normal.dot(R.col(0)))));
     const Eigen::Vector3d back = (T.inverse() * sym.point.homogeneous()).head<3>();
     QVERIFY(std::abs(back.x()) < 1e-3 * skeletonSize(original.skeleton));
+}
+
+void TestJointSymmetry::approximateSymmetryIsEnough() {
+    // Every joint moved at random (normal, per coordinate, × skeleton size; 10 seeds), then one knee placed 1 %
+    // of the size off: the pairs stay those of the names.
+    for (const auto& [sample, sigma] : {std::pair<const char*, double>{"m_naked", 0.0005}, {"horse_celtic", 0.002}}) {
+        const Character ch = loadCharacter(kSamples + "/" + sample + ".gltf");
+        const std::vector<int> expected = pairsByOriginalNames(ch.skeleton);
+        const double size = skeletonSize(ch.skeleton);
+        for (int seed = 0; seed < 10; ++seed) {
+            std::mt19937 rng(seed);
+            std::normal_distribution<double> g(0.0, sigma * size);
+            Skeleton sk = ch.skeleton;
+            for (Joint& j : sk.joints) j.globalBind.block<3, 1>(0, 3) += Eigen::Vector3d(g(rng), g(rng), g(rng));
+            const int knee = sk.find(std::string(sample) == "m_naked" ? "leg_L" : "l_leg");
+            sk.joints[knee].globalBind.block<3, 1>(0, 3) += 0.01 * size * Eigen::Vector3d(0.6, 0.0, 0.8);
+            sk.updateLocalsFromGlobals();
+            const JointSymmetry sym =
+                findJointSymmetry(transformed(sk, similarity(0.01, {1, 2, 3}, 71.0, {0.1, 0, 0})));
+            QVERIFY(sym.found);
+            const QString bad = mirrorMismatch(sk, sym.mirror, expected);
+            QVERIFY2(bad.isEmpty(), qPrintable(QString("%1 seed %2: %3").arg(sample).arg(seed).arg(bad)));
+        }
+    }
 }
 
 void TestJointSymmetry::bentOrMissingLimbsStayUnpaired() {
