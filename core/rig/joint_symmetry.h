@@ -56,11 +56,14 @@ struct JointSymmetry {
 /// through their midpoint); for each, the hierarchy is matched from the roots down: the children of a joint
 /// on the plane are paired among themselves (or with themselves, on the plane), the children of a pair with
 /// the children of its mirror, each child with the one nearest its mirrored position within the tolerance,
-/// greedily by matched subtree size then error. The plane of the most pairs is refitted to them (normal:
-/// mean left − right direction, through the mean midpoint) and matched again until the pairs settle.
-/// Joints without a mirror (asymmetric props, a bent or missing limb and all below it) are their own mirror.
-/// All tolerances are relative (× bone length, × skeleton size): any scale, orientation and position.
-/// `surface` (optional, character space): the plane must also mirror it (`minSurfaceFraction`).
+/// greedily by matched subtree size then error (so coincident joints, as a horse's shoulders at its neck,
+/// pair by what hangs below them). The best planes are refitted to their pairs (normal: mean left − right
+/// direction, through the mean midpoint) and matched again with the tightened tolerance until the pairs
+/// settle; the one with the most pairs that passes the checks below wins.
+/// Joints without a mirror (asymmetric props, a bent or missing limb and all below it) are their own mirror;
+/// below a joint off the plane without a mirror (a root beside the character) the children are still matched
+/// among themselves. All tolerances are relative (× bone length, × skeleton size, × the rig's own spread):
+/// any scale, orientation and position. `surface` (optional, character space): the plane must also mirror it.
 JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface = nullptr,
                                 const JointSymmetryParams& params = {});
 
