@@ -380,6 +380,16 @@ void TestJointSymmetry::weightSymmetryIgnoresNames() {
         QCOMPARE(renamed.vertexMirror, byOriginal.vertexMirror);
         QCOMPARE(renamed.jointMirror, byOriginal.jointMirror);
     }
+    // The horse's l_/r_ names were never read as sides: now its skin mirrors too.
+    const Character horse = loadCharacter(kSamples + "/horse_celtic.gltf");
+    const TriMesh horseMesh = weldSurface(horse).mesh;
+    const WeightSymmetry horseSymmetry = findWeightSymmetry(horseMesh, horse.skeleton);
+    QVERIFY(!horseSymmetry.isEmpty());
+    QCOMPARE(horseSymmetry.jointMirror, pairsByOriginalNames(horse.skeleton));
+    mirrored = 0;
+    for (int m : horseSymmetry.vertexMirror) mirrored += m >= 0;
+    QVERIFY2(mirrored >= 0.9 * horseMesh.vertexCount(),
+             qPrintable(QString("horse: %1 of %2").arg(mirrored).arg(horseMesh.vertexCount())));
 }
 
 void TestJointSymmetry::transferIgnoresNames() {
