@@ -4,6 +4,7 @@ target_include_directories(rt_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 
 rt_add_test(test_model core/test_model.cpp LABELS core BASE_ONLY)
 rt_add_test(test_io core/test_io.cpp LABELS core BASE_ONLY)
+rt_add_test(test_mesh_parts core/test_mesh_parts.cpp LABELS core BASE_ONLY)
 rt_add_test(test_robustness core/test_robustness.cpp LABELS core robust BASE_ONLY)
 rt_add_test(test_cli cli/test_cli.cpp LABELS cli)
 add_dependencies(test_cli rigtransfer-cli)

@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <unordered_map>
+#include <utility>
+
+#include "core/mesh/mesh_parts.h"
 
 namespace rt {
 
@@ -139,13 +142,10 @@ struct CellHash {
 
 }  // namespace
 
-WeldedSurface weldSurface(const Character& character, double relTolerance) {
-    WeldedSurface s;
-    int total = 0;
-    for (const auto& m : character.meshes) {
-        s.meshOffset.push_back(total);
-        total += m.vertexCount();
-    }
+namespace {
+
+/// Welds by position alone: `weldedOf` and `originalOf` of `s` (clusters in order of their first vertex).
+void weldByPosition(const Character& character, double relTolerance, WeldedSurface& s) {
     const Eigen::AlignedBox3d box = character.bounds();
     const double diag = box.isEmpty() ? 0.0 : box.diagonal().norm();
     const double tol = std::max(relTolerance * diag, 1e-12);
@@ -153,7 +153,6 @@ WeldedSurface weldSurface(const Character& character, double relTolerance) {
 
     std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
     std::vector<Eigen::Vector3d> weldedPos;
-    s.weldedOf.assign(total, -1);
     int index = 0;
     for (const auto& m : character.meshes) {
         for (int v = 0; v < m.vertexCount(); ++v, ++index) {
@@ -181,8 +180,71 @@ WeldedSurface weldSurface(const Character& character, double relTolerance) {
             s.weldedOf[index] = found;
         }
     }
-    s.mesh.V.resize(static_cast<Eigen::Index>(weldedPos.size()), 3);
-    for (size_t i = 0; i < weldedPos.size(); ++i) s.mesh.V.row(i) = weldedPos[i].transpose();
+}
+
+/// Splits the position clusters by part: (cluster, part) pairs in order of their first vertex. A vertex no
+/// face uses joins its cluster's first part. Unchanged when no cluster holds two parts.
+void splitByPart(const MeshParts& parts, WeldedSurface& s) {
+    const int clusters = static_cast<int>(s.originalOf.size());
+    std::vector<int> firstPart(clusters, -1);
+    bool mixed = false;
+    for (size_t v = 0; v < s.weldedOf.size(); ++v) {
+        const int part = parts.partOfVertex[v];
+        if (part < 0) continue;
+        int& fp = firstPart[s.weldedOf[v]];
+        if (fp < 0) fp = part;
+        else mixed = mixed || fp != part;
+    }
+    s.partOf = firstPart;
+    if (!mixed) return;
+    std::vector<std::vector<std::pair<int, int>>> splitOf(clusters);  // cluster → (part, welded vertex)
+    std::vector<int> originalOf, partOf;
+    for (size_t v = 0; v < s.weldedOf.size(); ++v) {
+        const int cluster = s.weldedOf[v];
+        const int part = parts.partOfVertex[v] >= 0 ? parts.partOfVertex[v] : firstPart[cluster];
+        auto& list = splitOf[cluster];
+        auto it = std::find_if(list.begin(), list.end(), [&](const auto& e) { return e.first == part; });
+        if (it == list.end()) {
+            list.emplace_back(part, static_cast<int>(originalOf.size()));
+            originalOf.push_back(static_cast<int>(v));
+            partOf.push_back(part);
+            it = list.end() - 1;
+        }
+        s.weldedOf[v] = it->second;
+    }
+    s.keptApart = static_cast<int>(originalOf.size()) - clusters;
+    s.originalOf = std::move(originalOf);
+    s.partOf = std::move(partOf);
+}
+
+}  // namespace
+
+WeldedSurface weldSurface(const Character& character, double relTolerance) {
+    WeldedSurface s;
+    int total = 0, totalFaces = 0;
+    for (const auto& m : character.meshes) {
+        s.meshOffset.push_back(total);
+        total += m.vertexCount();
+        totalFaces += m.faceCount();
+    }
+    s.weldedOf.assign(total, -1);
+    weldByPosition(character, relTolerance, s);
+
+    Eigen::MatrixX3i all(totalFaces, 3);
+    for (size_t mi = 0, row = 0; mi < character.meshes.size(); ++mi) {
+        const auto& m = character.meshes[mi];
+        for (int f = 0; f < m.faceCount(); ++f, ++row) all.row(row) = m.F.row(f).array() + s.meshOffset[mi];
+    }
+    const MeshParts parts = findMeshParts(all, s.weldedOf);
+    s.partCount = parts.count;
+    splitByPart(parts, s);
+
+    // The first vertex of each welded vertex gives its position (as the position weld always did).
+    Eigen::MatrixX3d allV(total, 3);
+    for (size_t mi = 0; mi < character.meshes.size(); ++mi)
+        allV.middleRows(s.meshOffset[mi], character.meshes[mi].vertexCount()) = character.meshes[mi].V;
+    s.mesh.V.resize(static_cast<Eigen::Index>(s.originalOf.size()), 3);
+    for (size_t i = 0; i < s.originalOf.size(); ++i) s.mesh.V.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
 
     std::vector<Eigen::Vector3i> faces;
     for (size_t mi = 0; mi < character.meshes.size(); ++mi) {

@@ -116,20 +116,27 @@ struct Character {
     int findAnimation(const std::string& name) const;
 };
 
-/// All meshes of a character as one surface, with split vertices (UV / normal seams, separate
-/// meshes touching) welded by position, and the maps between the two vertex sets.
+/// All meshes of a character as one surface for geometry processing, with split vertices (UV / normal
+/// seams, meshes continuing one another) welded by position, and the maps between the two vertex sets.
+/// Vertices are welded only inside a part (findMeshParts over all meshes, core/mesh/mesh_parts.h): where
+/// separate parts touch (a sleeve end on an arm, the boxes of a box character), their coincident vertices
+/// stay apart, so each keeps its own weights. A character whose parts touch nowhere welds purely by
+/// position (as before parts existed: marker files of such characters keep their indices).
 struct WeldedSurface {
     TriMesh mesh;
     std::vector<int> meshOffset;  ///< first concatenated index of each character mesh
     std::vector<int> weldedOf;    ///< concatenated original vertex → welded vertex
-    std::vector<int> originalOf;  ///< welded vertex → one concatenated original vertex
+    std::vector<int> originalOf;  ///< welded vertex → one concatenated original vertex (its first)
+    std::vector<int> partOf;      ///< welded vertex → part (-1: no face uses it)
+    int partCount = 0;            ///< parts of the character (MeshParts::count)
     int droppedFaces = 0;         ///< faces that became degenerate by welding (removed)
+    int keptApart = 0;            ///< welded vertices more than a pure position weld gives (touching parts)
 
     /// Welded index of vertex `v` of character mesh `m`.
     int welded(int m, int v) const { return weldedOf[meshOffset[m] + v]; }
 };
 
-/// Welds vertices closer than `relTolerance` × bounding-box diagonal.
+/// Welds vertices closer than `relTolerance` × bounding-box diagonal that belong to the same part.
 WeldedSurface weldSurface(const Character& character, double relTolerance = 1e-7);
 /// Per welded vertex skin weights (taken from one original vertex of each welded vertex).
 std::vector<std::vector<Influence>> weldedWeights(const Character& character, const WeldedSurface& surface);
