@@ -1,0 +1,276 @@
+// Parts stay apart in a transfer (issue 12, point 4): a sample split along a seam transfers like the
+// whole, and touching parts rigid to different bones keep their own weights and separate when posed.
+#include <QtTest>
+
+#include <functional>
+
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/pipeline/transfer_pipeline.h"
+#include "core/rig/rig_evaluation.h"
+#include "core/rig/skinning.h"
+#include "tests/support/shapes.h"
+
+using namespace rt;
+
+namespace {
+
+const std::string kSamples = RT_SAMPLES_DIR;
+const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
+
+/// A one-mesh character split into two meshes by a face predicate (true: second mesh); each mesh keeps
+/// its own copy of the vertices it uses (seam vertices duplicated). `originalOf[m][v]`: the vertex it copies.
+Character splitCharacter(const Character& ch, const std::function<bool(int face)>& second,
+                         std::vector<std::vector<int>>& originalOf) {
+    const Mesh& whole = ch.meshes.at(0);
+    Character out = ch;
+    out.meshes.clear();
+    originalOf.assign(2, {});
+    for (int part = 0; part < 2; ++part) {
+        std::vector<int> newOf(whole.vertexCount(), -1);
+        std::vector<Eigen::Vector3i> faces;
+        for (int f = 0; f < whole.faceCount(); ++f) {
+            if (second(f) != (part == 1)) continue;
+            Eigen::Vector3i t;
+            for (int k = 0; k < 3; ++k) {
+                int& n = newOf[whole.F(f, k)];
+                if (n < 0) {
+                    n = static_cast<int>(originalOf[part].size());
+                    originalOf[part].push_back(whole.F(f, k));
+                }
+                t[k] = n;
+            }
+            faces.push_back(t);
+        }
+        Mesh m = whole;
+        m.name = whole.name + (part ? "_lower" : "_upper");
+        const auto& keep = originalOf[part];
+        m.V.resize(static_cast<Eigen::Index>(keep.size()), 3);
+        if (whole.N.rows()) m.N.resize(m.V.rows(), 3);
+        if (whole.UV.rows()) m.UV.resize(m.V.rows(), 2);
+        m.skin.weights.clear();
+        for (size_t i = 0; i < keep.size(); ++i) {
+            m.V.row(i) = whole.V.row(keep[i]);
+            if (whole.N.rows()) m.N.row(i) = whole.N.row(keep[i]);
+            if (whole.UV.rows()) m.UV.row(i) = whole.UV.row(keep[i]);
+            if (!whole.skin.isEmpty()) m.skin.weights.push_back(whole.skin.weights[keep[i]]);
+        }
+        m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+        for (size_t i = 0; i < faces.size(); ++i) m.F.row(i) = faces[i].transpose();
+        out.meshes.push_back(m);
+    }
+    return out;
+}
+
+Character staticOf(const Character& ch) {
+    Character out = test::staticCopy(ch);
+    out.sourcePath = ch.sourcePath;
+    return out;
+}
+
+double weightOf(const std::vector<Influence>& list, int joint) {
+    double w = 0;
+    for (const Influence& i : list) w += i.joint == joint ? i.weight : 0.0;
+    return w;
+}
+
+/// Σ |a − b| over joints (0..2).
+double weightL1(const std::vector<Influence>& a, const std::vector<Influence>& b, int joints) {
+    double d = 0;
+    for (int j = 0; j < joints; ++j) d += std::abs(weightOf(a, j) - weightOf(b, j));
+    return d;
+}
+
+/// The welded vertex nearest to `p`.
+int nearestVertex(const TriMesh& mesh, const Eigen::Vector3d& p) {
+    int best = 0;
+    for (int v = 1; v < mesh.vertexCount(); ++v)
+        if ((mesh.V.row(v).transpose() - p).norm() < (mesh.V.row(best).transpose() - p).norm()) best = v;
+    return best;
+}
+
+/// Two closed cylinders of radius 0.25 stacked at y = 1 (a box character's upper and lower arm): the
+/// lower one (mesh 0) rigid to "root", the upper one (mesh 1) rigid to "tip"; the skeleton and the
+/// "bend" clip of test::twoBoneCylinder (tip turns 90° about Z around (0, 1, 0)). The lower part's top cap
+/// and ring coincide with the upper part's bottom cap and ring.
+Character touchingCylinders() {
+    Character ch = test::twoBoneCylinder(16, 12, 2.0);
+    ch.sourcePath = "touching_cylinders";
+    ch.meshes.clear();
+    for (int part = 0; part < 2; ++part) {
+        const TriMesh tm = test::cylinder(0.25, 1.0, 16, 6);
+        Mesh m;
+        m.name = part ? "upper" : "lower";
+        m.V = tm.V;
+        m.V.col(1).array() += part;
+        m.F = tm.F;
+        m.N = vertexNormals(tm);
+        m.skin.weights.assign(m.V.rows(), {Influence{part, 1.0}});
+        ch.meshes.push_back(m);
+    }
+    return ch;
+}
+
+}  // namespace
+
+class TestPartsTransfer : public QObject {
+    Q_OBJECT
+private slots:
+    void sampleSplitAtTheWaistTransfersLikeTheWhole_data();
+    void sampleSplitAtTheWaistTransfersLikeTheWhole();
+    void touchingPartsKeepTheirOwnWeights_data();
+    void touchingPartsKeepTheirOwnWeights();
+};
+
+void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
+    QTest::addColumn<QString>("name");
+    QTest::addColumn<double>("maxWeightL1");  // against the artist's rig, as on the whole target
+    QTest::newRow("m_naked onto itself") << "m_naked" << 0.01;
+    QTest::newRow("m_naked onto f_dress") << "f_dress" << 0.25;
+}
+
+void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole() {
+    QFETCH(QString, name);
+    QFETCH(double, maxWeightL1);
+    // The artist-rigged sample split into upper and lower body by the dominant joint of each face (hip and legs below);
+    // the seam's vertices are duplicated, as a file with two meshes stores them. The seam joins (each of
+    // its edges has two faces): one part, welded exactly as the whole, and the transfer onto the split
+    // target gives every vertex the weights it gets on the whole target.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = loadCharacter(kSamples + "/" + name.toStdString() + ".gltf");
+    const Character whole = staticOf(reference);  // the same geometry as the split (the OBJ rounds positions)
+    const Mesh& body = reference.meshes[0];
+    const Skeleton& sk = reference.skeleton;
+    std::vector<bool> lowerJoint(sk.jointCount(), false);
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        const std::string& n = sk.joints[j].name;
+        const int p = sk.joints[j].parent;
+        lowerJoint[j] = n == "hip" || n.rfind("thigh_", 0) == 0 || (p >= 0 && lowerJoint[p] && n != "spine");
+    }
+    const auto lowerVertex = [&](int v) { return lowerJoint[body.skin.weights[v].front().joint]; };
+    const auto lowerFace = [&](int f) { return lowerVertex(body.F(f, 0)) + lowerVertex(body.F(f, 1)) + lowerVertex(body.F(f, 2)) >= 2; };
+    std::vector<std::vector<int>> originalOf;
+    const Character splitRef = splitCharacter(reference, lowerFace, originalOf);
+    const Character splitDst = staticOf(splitRef);
+    QCOMPARE(splitDst.meshes.size(), size_t(2));
+    const WeldedSurface ww = weldSurface(whole), ws = weldSurface(splitDst);
+    // The seam: welded vertices both meshes use (most of the waist line already was a UV seam).
+    std::vector<int> usedBy(ws.mesh.vertexCount(), 0);
+    for (int m = 0; m < 2; ++m)
+        for (int v = 0; v < splitDst.meshes[m].vertexCount(); ++v) usedBy[ws.welded(m, v)] |= 1 << m;
+    const int seam = static_cast<int>(std::count(usedBy.begin(), usedBy.end(), 3));
+    qInfo("split: %d + %d vertices (whole %d), seam %d welded vertices", splitDst.meshes[0].vertexCount(),
+          splitDst.meshes[1].vertexCount(), whole.vertexCount(), seam);
+    QVERIFY(seam >= 8);  // the low-poly waist ring
+    QCOMPARE(ws.partCount, 1);
+    QCOMPARE(ws.keptApart, 0);
+    QCOMPARE(ws.mesh.vertexCount(), ww.mesh.vertexCount());
+    QCOMPARE(ws.mesh.faceCount(), ww.mesh.faceCount());
+
+    // The committed markers, moved to the split surface's vertex at the same position (its order differs).
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_" + name.toStdString() + ".json", weldSurface(src).mesh, ww.mesh);
+    MarkerSet splitMarkers = markers;
+    for (MarkerPair& p : splitMarkers.pairs) {
+        p.target = nearestVertex(ws.mesh, p.targetPosition);
+        QCOMPARE((ws.mesh.V.row(p.target).transpose() - p.targetPosition).norm(), 0.0);
+    }
+    const TransferResult rw = transferRig(src, whole, markers);
+    const TransferResult rs = transferRig(src, splitDst, splitMarkers);
+    QCOMPARE(rs.character.meshes.size(), size_t(2));
+    const int joints = src.skeleton.jointCount();
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int m = 0; m < 2; ++m) {
+        QCOMPARE(rs.character.meshes[m].vertexCount(), splitDst.meshes[m].vertexCount());
+        QCOMPARE(rs.character.meshes[m].name, splitDst.meshes[m].name);
+        for (int v = 0; v < rs.character.meshes[m].vertexCount(); ++v, ++n) {
+            const double d = weightL1(rs.character.meshes[m].skin.weights[v], rw.character.meshes[0].skin.weights[originalOf[m][v]], joints);
+            sum += d;
+            worst = std::max(worst, d);
+        }
+    }
+    qInfo("split vs whole target: weight L1 mean %.2e max %.2e over %d vertices", sum / n, worst, n);
+    QVERIFY2(sum / n < 1e-3 && worst < 0.05, qPrintable(QString("L1 mean %1 max %2").arg(sum / n).arg(worst)));
+    // Against the artist's rig, the split scores as the whole (scored over the unsplit reference's vertices:
+    // against the split one, the seam's copies would count twice).
+    const RigEvaluation ew = evaluateRig(rw.character, reference), es = evaluateRig(rs.character, reference);
+    qInfo("weight L1 vs reference: whole %.4f, split %.4f; deform mean %.4f / %.4f %%", ew.weightL1, es.weightL1,
+          ew.deformMean, es.deformMean);
+    QVERIFY(std::abs(es.weightL1 - ew.weightL1) < 1e-3);
+    QVERIFY(es.weightL1 < maxWeightL1);
+    QVERIFY(std::abs(es.deformMean - ew.deformMean) < 1e-3);
+    QVERIFY(std::abs(es.jointMax - ew.jointMax) < 1e-3);
+}
+
+void TestPartsTransfer::touchingPartsKeepTheirOwnWeights_data() {
+    QTest::addColumn<double>("scale");
+    QTest::addColumn<double>("shift");
+    QTest::newRow("own copy") << 1.0 << 0.0;
+    QTest::newRow("copy scaled x100, moved") << 100.0 << 7.0;
+    QTest::newRow("copy scaled x0.01") << 0.01 << 0.0;
+}
+
+void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
+    QFETCH(double, scale);
+    QFETCH(double, shift);
+    // Two touching closed parts rigid to different bones, transferred onto their own static copy. Known
+    // answer: every vertex keeps its part's weights (a weld across the contact would give the coincident
+    // ring and cap vertices one weight set and glue the parts), and the bent pose opens the contact as the
+    // reference does.
+    const Character src = touchingCylinders();
+    Character dst = staticOf(src);
+    const Eigen::Vector3d offset(shift, -shift, 2 * shift);
+    for (Mesh& m : dst.meshes) m.V = ((scale * m.V).rowwise() + offset.transpose()).eval();
+    const WeldedSurface ws = weldSurface(src), wd = weldSurface(dst);
+    QCOMPARE(ws.partCount, 2);
+    QCOMPARE(ws.keptApart, 16 + 1);  // the contact ring and the cap centre
+    MarkerSet markers;
+    for (double y : {0.0, 0.3, 0.7, 1.3, 1.7, 2.0})
+        for (int a = 0; a < 3; ++a) {
+            const double t = 2 * M_PI * a / 3 + y;
+            const Eigen::Vector3d p(0.25 * std::cos(t), y, 0.25 * std::sin(t));
+            const int s = nearestVertex(ws.mesh, p), d = nearestVertex(wd.mesh, scale * p + offset);
+            markers.pairs.push_back({s, d, ws.mesh.V.row(s).transpose(), wd.mesh.V.row(d).transpose(), {}});
+        }
+    const TransferResult r = transferRig(src, dst, markers);
+    QCOMPARE(r.character.meshes.size(), size_t(2));
+    const int joints = src.skeleton.jointCount();
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int m = 0; m < 2; ++m)
+        for (int v = 0; v < src.meshes[m].vertexCount(); ++v, ++n) {
+            const double d = weightL1(r.character.meshes[m].skin.weights[v], src.meshes[m].skin.weights[v], joints);
+            sum += d;
+            worst = std::max(worst, d);
+        }
+    qInfo("touching parts: weight L1 mean %.2e max %.2e", sum / n, worst);
+    QVERIFY2(sum / n < 0.01 && worst < 0.1, qPrintable(QString("L1 mean %1 max %2").arg(sum / n).arg(worst)));
+    // Coincident vertices: the lower part's top ring and cap centre against the upper part's bottom ones.
+    const Mesh& lower = r.character.meshes[0];
+    const Mesh& upper = r.character.meshes[1];
+    int coincident = 0;
+    const auto bentResult = poseCharacter(r.character, 0, 1.0), bentReference = poseCharacter(src, 0, 1.0);
+    const double diag = boundingBoxDiagonal(dst.meshes[0].V);
+    for (int a = 0; a < lower.vertexCount(); ++a)
+        for (int b = 0; b < upper.vertexCount(); ++b) {
+            if ((lower.V.row(a) - upper.V.row(b)).norm() > 1e-12) continue;
+            ++coincident;
+            QVERIFY2(weightOf(lower.skin.weights[a], 0) > 0.95 && weightOf(upper.skin.weights[b], 1) > 0.95,
+                     qPrintable(QString("contact vertex %1/%2 shares weights").arg(a).arg(b)));
+            const double gap = (bentResult[0].row(a) - bentResult[1].row(b)).norm() / scale;
+            const double gapRef = (bentReference[0].row(a) - bentReference[1].row(b)).norm();
+            QVERIFY2(std::abs(gap - gapRef) < 1e-3 * diag / scale, qPrintable(QString("gap %1, reference %2").arg(gap).arg(gapRef)));
+        }
+    QCOMPARE(coincident, 16 + 1);
+    // Every vertex posed where the reference's is (the reference moved like the target); the joints too.
+    for (int m = 0; m < 2; ++m) {
+        const Eigen::MatrixX3d want = (scale * bentReference[m]).rowwise() + offset.transpose();
+        const double err = (bentResult[m] - want).rowwise().norm().maxCoeff();
+        QVERIFY2(err < 1e-3 * diag, qPrintable(QString("mesh %1: posed %2 from the reference").arg(m).arg(err)));
+    }
+    const Eigen::Vector3d tip = r.character.skeleton.joints[1].globalBind.block<3, 1>(0, 3);
+    QVERIFY((tip - (scale * Eigen::Vector3d(0, 1, 0) + offset)).norm() < 1e-3 * diag);
+}
+
+QTEST_GUILESS_MAIN(TestPartsTransfer)
+#include "test_parts_transfer.moc"
