@@ -235,14 +235,16 @@ WeldedSurface weldSurface(const Character& character, double relTolerance) {
         const auto& m = character.meshes[mi];
         for (int f = 0; f < m.faceCount(); ++f, ++row) all.row(row) = m.F.row(f).array() + s.meshOffset[mi];
     }
-    const MeshParts parts = findMeshParts(all, s.weldedOf);
-    s.partCount = parts.count;
-    splitByPart(parts, s);
-
     // The first vertex of each welded vertex gives its position (as the position weld always did).
     Eigen::MatrixX3d allV(total, 3);
     for (size_t mi = 0; mi < character.meshes.size(); ++mi)
         allV.middleRows(s.meshOffset[mi], character.meshes[mi].vertexCount()) = character.meshes[mi].V;
+    Eigen::MatrixX3d clusterV(static_cast<Eigen::Index>(s.originalOf.size()), 3);
+    for (size_t i = 0; i < s.originalOf.size(); ++i) clusterV.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
+    const MeshParts parts = findMeshParts(all, s.weldedOf, clusterV);
+    s.partCount = parts.count;
+    splitByPart(parts, s);
+
     s.mesh.V.resize(static_cast<Eigen::Index>(s.originalOf.size()), 3);
     for (size_t i = 0; i < s.originalOf.size(); ++i) s.mesh.V.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
 

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <numeric>
 #include <tuple>
+
+#include <Eigen/Geometry>
 
 namespace rt {
 
@@ -30,10 +33,11 @@ struct EdgeUse {
     int a, b, third;
     bool forward;  ///< the face runs a → b
     int face;
+    double angle = 0;  ///< of the third position around the edge (a → b as axis)
 };
 
-/// Joins the faces of one position edge (uses [first, last), sorted by `third`) by the rule of the header.
-void joinAcrossEdge(const std::vector<EdgeUse>& uses, size_t first, size_t last, UnionFind& faces) {
+/// Joins the faces of one position edge (uses [first, last)) by the rule of the header.
+void joinAcrossEdge(std::vector<EdgeUse>& uses, size_t first, size_t last, const Eigen::MatrixX3d& P, UnionFind& faces) {
     if (last - first == 2) {
         // A seam, or the rim of a double-sided sheet (coincident, opposite winding); the same face twice
         // (a layer lying on a sheet) joins nothing.
@@ -41,27 +45,37 @@ void joinAcrossEdge(const std::vector<EdgeUse>& uses, size_t first, size_t last,
         if (x.third != y.third || x.forward != y.forward) faces.join(x.face, y.face);
         return;
     }
-    size_t split = first + 1;
-    while (split < last && uses[split].third == uses[first].third) ++split;
-    if (split == last) return;  // one class: coincident faces only
-    for (size_t i = split + 1; i < last; ++i)
-        if (uses[i].third != uses[split].third) return;  // three or more classes: faces meet along a rim
-    // Two classes of coincident faces: pair each face with the opposite-running faces of the other class.
-    std::vector<std::array<size_t, 2>> pairs;
-    std::vector<int> partners(last - first, 0);
-    for (size_t i = first; i < split; ++i)
-        for (size_t j = split; j < last; ++j)
-            if (uses[i].forward != uses[j].forward) {
-                pairs.push_back({i, j});
-                ++partners[i - first], ++partners[j - first];
-            }
-    if (std::any_of(partners.begin(), partners.end(), [](int n) { return n != 1; })) return;  // ambiguous
-    for (const auto& p : pairs) faces.join(uses[p[0]].face, uses[p[1]].face);
+    // Three or more faces: sort them around the edge. A face running a → b faces towards increasing
+    // angle (its normal is ∝ axis × its direction from the edge). The wedge between a face facing back
+    // and the next face facing on is inside one solid: those two are joined.
+    const Eigen::Vector3d pa = P.row(uses[first].a).transpose(), axis = (P.row(uses[first].b).transpose() - pa).normalized();
+    Eigen::Index k;
+    axis.cwiseAbs().minCoeff(&k);
+    const Eigen::Vector3d u = axis.cross(Eigen::Vector3d::Unit(k)).normalized(), v = axis.cross(u);
+    for (size_t i = first; i < last; ++i) {
+        const Eigen::Vector3d w = P.row(uses[i].third).transpose() - pa;
+        const Eigen::Vector3d across = w - w.dot(axis) * axis;
+        if (!(across.norm() > 1e-9 * w.norm())) return;  // a sliver along the edge: no direction to sort by
+        uses[i].angle = std::atan2(across.dot(v), across.dot(u));
+    }
+    // Coincident faces (equal angle) facing on come before those facing back: touching solids leave an
+    // empty wedge between their coincident faces. Two coincident faces facing the same way (a layer lying
+    // on a surface) cannot be told apart: nothing is joined.
+    std::sort(uses.begin() + first, uses.begin() + last, [](const EdgeUse& x, const EdgeUse& y) {
+        return x.angle != y.angle ? x.angle < y.angle : x.forward > y.forward;
+    });
+    for (size_t i = first + 1; i < last; ++i)
+        if (uses[i].angle == uses[i - 1].angle && uses[i].forward == uses[i - 1].forward) return;
+    for (size_t i = first; i < last; ++i) {
+        const EdgeUse& x = uses[i];
+        const EdgeUse& y = uses[i + 1 < last ? i + 1 : first];
+        if (!x.forward && y.forward) faces.join(x.face, y.face);
+    }
 }
 
 }  // namespace
 
-MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& positionOf) {
+MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& positionOf, const Eigen::MatrixX3d& P) {
     const int nf = static_cast<int>(std::max<Eigen::Index>(F.rows(), 0));
     const int nv = static_cast<int>(positionOf.size());
     UnionFind faces(std::max(nf, 1));
@@ -83,7 +97,7 @@ MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& posit
         if (p[0] == p[1] || p[1] == p[2] || p[0] == p[2]) continue;  // degenerate by position
         for (int k = 0; k < 3; ++k) {
             const int u = p[k], v = p[(k + 1) % 3], w = p[(k + 2) % 3];
-            uses.push_back({std::min(u, v), std::max(u, v), w, u < v, f});
+            uses.push_back({std::min(u, v), std::max(u, v), w, u < v, f, 0.0});
         }
     }
     std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
@@ -92,7 +106,7 @@ MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& posit
     for (size_t first = 0; first < uses.size();) {
         size_t last = first + 1;
         while (last < uses.size() && uses[last].a == uses[first].a && uses[last].b == uses[first].b) ++last;
-        joinAcrossEdge(uses, first, last, faces);
+        joinAcrossEdge(uses, first, last, P, faces);
         first = last;
     }
 

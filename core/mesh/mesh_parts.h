@@ -13,16 +13,18 @@ struct MeshParts {
 };
 
 /// Two faces are in one part when they share a vertex index (one vertex has one weight set), or share an
-/// edge by position (`positionOf` equal at both ends) that is manifold by position: exactly two faces use
-/// it (a seam; also the rim of a zero-thickness double-sided sheet, but not one face lying on another with
-/// the same winding). Coincident duplicate faces (same three
-/// positions) count once: an edge used by exactly two such classes joins the faces of one with the faces of
-/// the other that run along it the opposite way, when that pairs every face with exactly one other (the two
-/// sides of a double-sided sheet across a seam; not two coincident caps of touching boxes, whose windings
-/// are opposite). An edge with three or more classes (a rim touching a surface), or faces sharing only a
-/// position vertex, join nothing. Faces degenerate by position join by index only. Scale-free: only
-/// `positionOf` (a weld) decides what coincides.
-/// \pre F is #F×3 indices into 0..#positionOf-1.
-MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& positionOf);
+/// edge by position (`positionOf` equal at both ends) where they bound the same surface:
+/// - exactly two faces use the edge (a seam; also the rim of a zero-thickness double-sided sheet, but not
+///   one face lying on another with the same winding): they are joined;
+/// - three or more (touching solids, a rim on a surface, coincident caps of touching boxes): sorted around
+///   the edge, two neighbours are joined when the wedge between them is inside one solid by their winding
+///   (each faces away from it). Coincident faces of opposite winding leave an empty wedge between them
+///   (two boxes face to face stay apart, each keeping its own cap; a double-sided sheet's two sides pair
+///   with their own sides across a seam). Coincident faces of the same winding (a layer lying on a
+///   surface) cannot be told apart: that edge joins nothing, nor does one whose faces are slivers along it.
+/// Faces sharing only a position (not an edge) are not joined; faces degenerate by position join by index
+/// only. Scale-free: `positionOf` (a weld) decides what coincides; angles need no tolerance.
+/// \pre F is #F×3 indices into 0..#positionOf-1; P is #positions×3, P.row(positionOf[v]) vertex v's position.
+MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& positionOf, const Eigen::MatrixX3d& P);
 
 }  // namespace rt

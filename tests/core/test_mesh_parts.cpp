@@ -94,9 +94,12 @@ void TestMeshParts::partsOfSmallSoups_data() {
     QTest::newRow("seam: shared edge by position") << quad + "; 1 0 0; 0 1 0" << "0 1 2; 4 3 5" << 1;
     QTest::newRow("shared vertex position only") << quad + "; 1 0 0; 2 0 0; 2 1 0" << "0 1 2; 4 5 6" << 2;
     QTest::newRow("shared vertex index only") << quad + "; 2 0 0; 2 1 0" << "0 1 2; 1 4 5" << 1;
-    // A fin on a seam: three faces by position on one edge (a rim touching a surface).
-    QTest::newRow("three faces on an edge") << quad + "; 1 0 0; 0 1 0; 1 0 0; 0 1 0; 0 0 1"
-                                            << "0 1 2; 4 3 5; 6 8 7" << 3;
+    // A fin standing on a seam (a rim touching a surface): three faces by position on one edge. Around
+    // the edge the sheet's two faces enclose the wedge below (both face away from it) and join; the fin,
+    // either way round, joins neither.
+    const QString fin = quad + "; 1 0 0; 0 1 0; 1 0 0; 0 1 0; 0 0 1";
+    QTest::newRow("fin on a seam") << fin << "0 1 2; 4 3 5; 6 8 7" << 2;
+    QTest::newRow("fin on a seam, turned") << fin << "0 1 2; 4 3 5; 6 7 8" << 2;
     // Two coincident sheets with the same winding (a layer lying on a body): the edge pairing is ambiguous.
     QTest::newRow("coincident layer") << quad + "; 0 0 0; 1 0 0; 0 1 0; 1 1 0" << "0 1 2; 1 3 2; 4 5 6; 5 7 6" << 2;
     QTest::newRow("degenerate by position joins by index")
@@ -111,13 +114,18 @@ void TestMeshParts::partsOfSmallSoups() {
     std::map<QString, int> posId;
     std::vector<int> positionOf;
     for (const QString& p : V.split(';')) positionOf.push_back(posId.emplace(p.simplified(), static_cast<int>(posId.size())).first->second);
+    Eigen::MatrixX3d P(static_cast<Eigen::Index>(posId.size()), 3);
+    for (const auto& [text, id] : posId) {
+        const QStringList c = text.split(' ');
+        P.row(id) << c[0].toDouble(), c[1].toDouble(), c[2].toDouble();
+    }
     const QStringList faces = F.split(';');
     Eigen::MatrixX3i T(faces.size(), 3);
     for (int f = 0; f < faces.size(); ++f) {
         const QStringList c = faces[f].simplified().split(' ');
         for (int k = 0; k < 3; ++k) T(f, k) = c[k].toInt();
     }
-    const MeshParts mp = findMeshParts(T, positionOf);
+    const MeshParts mp = findMeshParts(T, positionOf, P);
     QCOMPARE(mp.count, parts);
     QCOMPARE(mp.partOfFace.size(), size_t(faces.size()));
     QCOMPARE(mp.partOfFace[0], 0);
@@ -141,18 +149,15 @@ void TestMeshParts::touchingBoxesStayApart() {
         for (int w = 0; w < s.mesh.vertexCount(); ++w) QCOMPARE(s.weldedOf[s.originalOf[w]], w);
     }
     // Flat-shaded, each square has its own vertices: a box is joined across its hard edges (two faces
-    // each), but the contact caps touch their boxes only along the four-face edges, so each is a part of
-    // its own (4 parts). Still no welded vertex holds both boxes.
-    const Mesh flatLower = box({0, 0, 0}, {1, 1, 1}), flatUpper = box({0, 1, 0}, {1, 2, 1});
-    const Character flat = characterOf({flatLower, flatUpper});
-    const WeldedSurface f = weldSurface(flat);
-    QCOMPARE(f.partCount, 4);
-    QCOMPARE(f.mesh.vertexCount(), 4 + 4 * 4 + 4);
-    std::vector<int> meshOfWelded(f.mesh.vertexCount(), -1);
-    for (int v = 0; v < flat.vertexCount(); ++v) {
-        int& m = meshOfWelded[f.weldedOf[v]];
-        QVERIFY(m < 0 || m == v / 24);
-        m = v / 24;
+    // each), and its contact cap to its own sides around the four-face edges of the contact (the wedge
+    // inside the box), not to the other box's cap (coincident, opposite winding: the wedge between is empty).
+    for (const Character& ch : {characterOf({box({0, 0, 0}, {1, 1, 1}), box({0, 1, 0}, {1, 2, 1})}),
+                                characterOf({box({0, 1, 0}, {1, 2, 1}), box({0, 0, 0}, {1, 1, 1})})}) {
+        const WeldedSurface s = weldSurface(ch);
+        QCOMPARE(s.partCount, 2);
+        QCOMPARE(s.mesh.vertexCount(), 16);
+        QCOMPARE(s.keptApart, 4);
+        for (int v = 0; v < ch.vertexCount(); ++v) QCOMPARE(s.partOf[s.weldedOf[v]], v / 24);
     }
     // Shifted apart by a hair more than the weld tolerance, the boxes are two parts that never touched.
     Mesh apart = upper;

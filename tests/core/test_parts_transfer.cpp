@@ -92,13 +92,25 @@ int nearestVertex(const TriMesh& mesh, const Eigen::Vector3d& p) {
 /// Two closed cylinders of radius 0.25 stacked at y = 1 (a box character's upper and lower arm): the
 /// lower one (mesh 0) rigid to "root", the upper one (mesh 1) rigid to "tip"; the skeleton and the
 /// "bend" clip of test::twoBoneCylinder (tip turns 90° about Z around (0, 1, 0)). The lower part's top cap
-/// and ring coincide with the upper part's bottom cap and ring.
-Character touchingCylinders() {
+/// and ring coincide with the upper part's bottom cap and ring. `flatCaps`: the caps have their own ring
+/// vertices (a hard edge, as flat-shaded exports store it).
+Character touchingCylinders(bool flatCaps, int segments = 16, int rings = 6) {
     Character ch = test::twoBoneCylinder(16, 12, 2.0);
     ch.sourcePath = "touching_cylinders";
     ch.meshes.clear();
     for (int part = 0; part < 2; ++part) {
-        const TriMesh tm = test::cylinder(0.25, 1.0, 16, 6);
+        TriMesh tm = test::cylinder(0.25, 1.0, segments, rings);
+        if (flatCaps) {
+            const int sideFaces = 2 * rings * segments, n = tm.vertexCount();
+            tm.V.conservativeResize(n + 2 * segments, 3);
+            for (int cap = 0; cap < 2; ++cap)
+                for (int s = 0; s < segments; ++s) tm.V.row(n + cap * segments + s) = tm.V.row(cap * rings * segments + s);
+            for (int f = sideFaces; f < tm.faceCount(); ++f) {
+                const int cap = (f - sideFaces) % 2;  // faces alternate bottom, top
+                for (int k = 0; k < 3; ++k)
+                    if (tm.F(f, k) < n - 2) tm.F(f, k) = n + cap * segments + tm.F(f, k) % segments;
+            }
+        }
         Mesh m;
         m.name = part ? "upper" : "lower";
         m.V = tm.V;
@@ -203,27 +215,40 @@ void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole() {
 }
 
 void TestPartsTransfer::touchingPartsKeepTheirOwnWeights_data() {
+    QTest::addColumn<bool>("flatCaps");
     QTest::addColumn<double>("scale");
     QTest::addColumn<double>("shift");
-    QTest::newRow("own copy") << 1.0 << 0.0;
-    QTest::newRow("copy scaled x100, moved") << 100.0 << 7.0;
-    QTest::newRow("copy scaled x0.01") << 0.01 << 0.0;
+    for (bool flat : {false, true}) {
+        const QString kind = flat ? "flat caps: " : "smooth: ";
+        QTest::newRow(qPrintable(kind + "own copy")) << flat << 1.0 << 0.0;
+        QTest::newRow(qPrintable(kind + "copy scaled x100, moved")) << flat << 100.0 << 7.0;
+        QTest::newRow(qPrintable(kind + "copy scaled x0.01")) << flat << 0.01 << 0.0;
+        QTest::newRow(qPrintable(kind + "retessellated")) << flat << -1.0 << 0.0;
+    }
 }
 
 void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
+    QFETCH(bool, flatCaps);
     QFETCH(double, scale);
     QFETCH(double, shift);
     // Two touching closed parts rigid to different bones, transferred onto their own static copy. Known
     // answer: every vertex keeps its part's weights (a weld across the contact would give the coincident
     // ring and cap vertices one weight set and glue the parts), and the bent pose opens the contact as the
     // reference does.
-    const Character src = touchingCylinders();
-    Character dst = staticOf(src);
+    const Character src = touchingCylinders(flatCaps);
+    // Retessellated (23 segments, 6 → 9 rings per part): the reference is the same build at that
+    // resolution; the fit is no identity, so joints and poses are allowed 1 % of the diagonal.
+    const bool retessellated = scale < 0;
+    if (retessellated) scale = 1;
+    const int segments = retessellated ? 23 : 16;
+    const double tolerance = retessellated ? 1e-2 : 1e-3;
+    const Character reference = retessellated ? touchingCylinders(flatCaps, segments, 9) : src;
+    Character dst = staticOf(reference);
     const Eigen::Vector3d offset(shift, -shift, 2 * shift);
     for (Mesh& m : dst.meshes) m.V = ((scale * m.V).rowwise() + offset.transpose()).eval();
     const WeldedSurface ws = weldSurface(src), wd = weldSurface(dst);
     QCOMPARE(ws.partCount, 2);
-    QCOMPARE(ws.keptApart, 16 + 1);  // the contact ring and the cap centre
+    QCOMPARE(ws.keptApart, 16 + 1);  // the contact ring and the cap centre (flat: a cap welds to its side)
     MarkerSet markers;
     for (double y : {0.0, 0.3, 0.7, 1.3, 1.7, 2.0})
         for (int a = 0; a < 3; ++a) {
@@ -238,8 +263,8 @@ void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
     double sum = 0, worst = 0;
     int n = 0;
     for (int m = 0; m < 2; ++m)
-        for (int v = 0; v < src.meshes[m].vertexCount(); ++v, ++n) {
-            const double d = weightL1(r.character.meshes[m].skin.weights[v], src.meshes[m].skin.weights[v], joints);
+        for (int v = 0; v < reference.meshes[m].vertexCount(); ++v, ++n) {
+            const double d = weightL1(r.character.meshes[m].skin.weights[v], reference.meshes[m].skin.weights[v], joints);
             sum += d;
             worst = std::max(worst, d);
         }
@@ -249,7 +274,7 @@ void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
     const Mesh& lower = r.character.meshes[0];
     const Mesh& upper = r.character.meshes[1];
     int coincident = 0;
-    const auto bentResult = poseCharacter(r.character, 0, 1.0), bentReference = poseCharacter(src, 0, 1.0);
+    const auto bentResult = poseCharacter(r.character, 0, 1.0), bentReference = poseCharacter(reference, 0, 1.0);
     const double diag = boundingBoxDiagonal(dst.meshes[0].V);
     for (int a = 0; a < lower.vertexCount(); ++a)
         for (int b = 0; b < upper.vertexCount(); ++b) {
@@ -259,17 +284,18 @@ void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
                      qPrintable(QString("contact vertex %1/%2 shares weights").arg(a).arg(b)));
             const double gap = (bentResult[0].row(a) - bentResult[1].row(b)).norm() / scale;
             const double gapRef = (bentReference[0].row(a) - bentReference[1].row(b)).norm();
-            QVERIFY2(std::abs(gap - gapRef) < 1e-3 * diag / scale, qPrintable(QString("gap %1, reference %2").arg(gap).arg(gapRef)));
+            QVERIFY2(std::abs(gap - gapRef) < tolerance * diag / scale, qPrintable(QString("gap %1, reference %2").arg(gap).arg(gapRef)));
         }
-    QCOMPARE(coincident, 16 + 1);
+    QCOMPARE(coincident, flatCaps ? 4 * segments + 1 : segments + 1);  // flat: each ring twice (side, cap) in each part
     // Every vertex posed where the reference's is (the reference moved like the target); the joints too.
     for (int m = 0; m < 2; ++m) {
         const Eigen::MatrixX3d want = (scale * bentReference[m]).rowwise() + offset.transpose();
         const double err = (bentResult[m] - want).rowwise().norm().maxCoeff();
-        QVERIFY2(err < 1e-3 * diag, qPrintable(QString("mesh %1: posed %2 from the reference").arg(m).arg(err)));
+        qInfo("mesh %d posed %.2e x diagonal from the reference", m, err / diag);
+        QVERIFY2(err < tolerance * diag, qPrintable(QString("mesh %1: posed %2 from the reference").arg(m).arg(err)));
     }
     const Eigen::Vector3d tip = r.character.skeleton.joints[1].globalBind.block<3, 1>(0, 3);
-    QVERIFY((tip - (scale * Eigen::Vector3d(0, 1, 0) + offset)).norm() < 1e-3 * diag);
+    QVERIFY((tip - (scale * Eigen::Vector3d(0, 1, 0) + offset)).norm() < tolerance * diag);
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)
