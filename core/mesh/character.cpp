@@ -140,10 +140,6 @@ struct CellHash {
     }
 };
 
-}  // namespace
-
-namespace {
-
 /// Welds by position alone: `weldedOf` and `originalOf` of `s` (clusters in order of their first vertex).
 void weldByPosition(const Character& character, double relTolerance, WeldedSurface& s) {
     const Eigen::AlignedBox3d box = character.bounds();

@@ -138,7 +138,8 @@ struct WeldedSurface {
 
 /// Welds vertices closer than `relTolerance` × bounding-box diagonal that belong to the same part.
 WeldedSurface weldSurface(const Character& character, double relTolerance = 1e-7);
-/// Per welded vertex skin weights (taken from one original vertex of each welded vertex).
+/// Per welded vertex skin weights (taken from one original vertex of each welded vertex: the first that has weights;
+/// all of them lie in one part, so touching parts keep their own).
 std::vector<std::vector<Influence>> weldedWeights(const Character& character, const WeldedSurface& surface);
 
 }  // namespace rt
