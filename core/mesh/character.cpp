@@ -236,13 +236,15 @@ WeldedSurface weldSurface(const Character& character, double relTolerance) {
     for (size_t mi = 0; mi < character.meshes.size(); ++mi)
         allV.middleRows(s.meshOffset[mi], character.meshes[mi].vertexCount()) = character.meshes[mi].V;
     Eigen::MatrixX3d clusterV(static_cast<Eigen::Index>(s.originalOf.size()), 3);
-    for (size_t i = 0; i < s.originalOf.size(); ++i) clusterV.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
+    for (size_t i = 0; i < s.originalOf.size(); ++i)
+        clusterV.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
     const MeshParts parts = findMeshParts(all, s.weldedOf, clusterV);
     s.partCount = parts.count;
     splitByPart(parts, s);
 
     s.mesh.V.resize(static_cast<Eigen::Index>(s.originalOf.size()), 3);
-    for (size_t i = 0; i < s.originalOf.size(); ++i) s.mesh.V.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
+    for (size_t i = 0; i < s.originalOf.size(); ++i)
+        s.mesh.V.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
 
     std::vector<Eigen::Vector3i> faces;
     for (size_t mi = 0; mi < character.meshes.size(); ++mi) {

@@ -1,12 +1,11 @@
 #include "core/mesh/mesh_parts.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numeric>
 #include <tuple>
-
-#include <Eigen/Geometry>
 
 namespace rt {
 
@@ -37,7 +36,8 @@ struct EdgeUse {
 };
 
 /// Joins the faces of one position edge (uses [first, last)) by the rule of the header.
-void joinAcrossEdge(std::vector<EdgeUse>& uses, size_t first, size_t last, const Eigen::MatrixX3d& P, UnionFind& faces) {
+void joinAcrossEdge(std::vector<EdgeUse>& uses, size_t first, size_t last, const Eigen::MatrixX3d& P,
+                    UnionFind& faces) {
     if (last - first == 2) {
         // A seam, or the rim of a double-sided sheet (coincident, opposite winding); the same face twice
         // (a layer lying on a sheet) joins nothing.
@@ -48,7 +48,8 @@ void joinAcrossEdge(std::vector<EdgeUse>& uses, size_t first, size_t last, const
     // Three or more faces: sort them around the edge. A face running a → b faces towards increasing
     // angle (its normal is ∝ axis × its direction from the edge). The wedge between a face facing back
     // and the next face facing on is inside one solid: those two are joined.
-    const Eigen::Vector3d pa = P.row(uses[first].a).transpose(), axis = (P.row(uses[first].b).transpose() - pa).normalized();
+    const Eigen::Vector3d pa = P.row(uses[first].a).transpose(),
+                          axis = (P.row(uses[first].b).transpose() - pa).normalized();
     Eigen::Index k;
     axis.cwiseAbs().minCoeff(&k);
     const Eigen::Vector3d u = axis.cross(Eigen::Vector3d::Unit(k)).normalized(), v = axis.cross(u);
@@ -85,8 +86,10 @@ MeshParts findMeshParts(const Eigen::MatrixX3i& F, const std::vector<int>& posit
     for (int f = 0; f < nf; ++f)
         for (int k = 0; k < 3; ++k) {
             int& first = firstFaceOf[F(f, k)];
-            if (first < 0) first = f;
-            else faces.join(first, f);
+            if (first < 0)
+                first = f;
+            else
+                faces.join(first, f);
         }
 
     // Faces sharing a manifold edge by position.

@@ -1,6 +1,5 @@
 // Parts of a character (core/mesh/mesh_parts.h) and the weld inside parts, on known shapes and the samples.
 #include <QtTest>
-
 #include <map>
 #include <tuple>
 
@@ -30,8 +29,10 @@ Mesh box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, bool smooth = fal
                 m.V.row(v + k) = p.transpose();
             }
             // (a, b, axis) is right-handed: corners 0,1,2,3 run counter-clockwise seen from +axis.
-            if (side) m.F.row(f++) << v, v + 1, v + 2, m.F.row(f++) << v, v + 2, v + 3;
-            else m.F.row(f++) << v, v + 2, v + 1, m.F.row(f++) << v, v + 3, v + 2;
+            if (side)
+                m.F.row(f++) << v, v + 1, v + 2, m.F.row(f++) << v, v + 2, v + 3;
+            else
+                m.F.row(f++) << v, v + 2, v + 1, m.F.row(f++) << v, v + 3, v + 2;
             v += 4;
         }
     if (!smooth) return m;
@@ -91,9 +92,12 @@ void TestMeshParts::partsOfSmallSoups_data() {
     QTest::addColumn<int>("parts");
     const QString quad = "0 0 0; 1 0 0; 0 1 0; 1 1 0";
     QTest::newRow("shared edge by index") << quad << "0 1 2; 1 3 2" << 1;
-    QTest::newRow("seam: shared edge by position") << quad + "; 1 0 0; 0 1 0" << "0 1 2; 4 3 5" << 1;
-    QTest::newRow("shared vertex position only") << quad + "; 1 0 0; 2 0 0; 2 1 0" << "0 1 2; 4 5 6" << 2;
-    QTest::newRow("shared vertex index only") << quad + "; 2 0 0; 2 1 0" << "0 1 2; 1 4 5" << 1;
+    QTest::newRow("seam: shared edge by position") << quad + "; 1 0 0; 0 1 0"
+                                                   << "0 1 2; 4 3 5" << 1;
+    QTest::newRow("shared vertex position only") << quad + "; 1 0 0; 2 0 0; 2 1 0"
+                                                 << "0 1 2; 4 5 6" << 2;
+    QTest::newRow("shared vertex index only") << quad + "; 2 0 0; 2 1 0"
+                                              << "0 1 2; 1 4 5" << 1;
     // A fin standing on a seam (a rim touching a surface): three faces by position on one edge. Around
     // the edge the sheet's two faces enclose the wedge below (both face away from it) and join; the fin,
     // either way round, joins neither.
@@ -101,9 +105,10 @@ void TestMeshParts::partsOfSmallSoups_data() {
     QTest::newRow("fin on a seam") << fin << "0 1 2; 4 3 5; 6 8 7" << 2;
     QTest::newRow("fin on a seam, turned") << fin << "0 1 2; 4 3 5; 6 7 8" << 2;
     // Two coincident sheets with the same winding (a layer lying on a body): the edge pairing is ambiguous.
-    QTest::newRow("coincident layer") << quad + "; 0 0 0; 1 0 0; 0 1 0; 1 1 0" << "0 1 2; 1 3 2; 4 5 6; 5 7 6" << 2;
-    QTest::newRow("degenerate by position joins by index")
-        << quad + "; 5 5 5; 5 5 5" << "0 1 2; 1 3 2; 3 4 5" << 1;
+    QTest::newRow("coincident layer") << quad + "; 0 0 0; 1 0 0; 0 1 0; 1 1 0"
+                                      << "0 1 2; 1 3 2; 4 5 6; 5 7 6" << 2;
+    QTest::newRow("degenerate by position joins by index") << quad + "; 5 5 5; 5 5 5"
+                                                           << "0 1 2; 1 3 2; 3 4 5" << 1;
 }
 
 void TestMeshParts::partsOfSmallSoups() {
@@ -113,7 +118,8 @@ void TestMeshParts::partsOfSmallSoups() {
     // Positions are given exactly, so equal text is the weld.
     std::map<QString, int> posId;
     std::vector<int> positionOf;
-    for (const QString& p : V.split(';')) positionOf.push_back(posId.emplace(p.simplified(), static_cast<int>(posId.size())).first->second);
+    for (const QString& p : V.split(';'))
+        positionOf.push_back(posId.emplace(p.simplified(), static_cast<int>(posId.size())).first->second);
     Eigen::MatrixX3d P(static_cast<Eigen::Index>(posId.size()), 3);
     for (const auto& [text, id] : posId) {
         const QStringList c = text.split(' ');
@@ -189,8 +195,8 @@ void TestMeshParts::doubleSidedSheetIsOnePart() {
     // coincident classes, the rim two faces. One part, welded into the sheet's 4 corners.
     Mesh m;
     m.V.resize(12, 3);
-    m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0,  0, 0, 0, 1, 1, 0, 0, 1, 0,  // front, seam on 0-2
-        0, 0, 0, 1, 0, 0, 1, 1, 0,  0, 0, 0, 1, 1, 0, 0, 1, 0;     // back
+    m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0,  // front, seam on 0-2
+        0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0;     // back
     m.F.resize(4, 3);
     m.F << 0, 1, 2, 3, 4, 5, 6, 8, 7, 9, 11, 10;
     const WeldedSurface s = weldSurface(characterOf({m}));

@@ -1,7 +1,6 @@
 // Parts stay apart in a transfer (issue 12, point 4): a sample split along a seam transfers like the
 // whole, and touching parts rigid to different bones keep their own weights and separate when posed.
 #include <QtTest>
-
 #include <functional>
 
 #include "core/io/character_io.h"
@@ -104,7 +103,8 @@ Character touchingCylinders(bool flatCaps, int segments = 16, int rings = 6) {
             const int sideFaces = 2 * rings * segments, n = tm.vertexCount();
             tm.V.conservativeResize(n + 2 * segments, 3);
             for (int cap = 0; cap < 2; ++cap)
-                for (int s = 0; s < segments; ++s) tm.V.row(n + cap * segments + s) = tm.V.row(cap * rings * segments + s);
+                for (int s = 0; s < segments; ++s)
+                    tm.V.row(n + cap * segments + s) = tm.V.row(cap * rings * segments + s);
             for (int f = sideFaces; f < tm.faceCount(); ++f) {
                 const int cap = (f - sideFaces) % 2;  // faces alternate bottom, top
                 for (int k = 0; k < 3; ++k)
@@ -160,7 +160,9 @@ void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole() {
         lowerJoint[j] = n == "hip" || n.rfind("thigh_", 0) == 0 || (p >= 0 && lowerJoint[p] && n != "spine");
     }
     const auto lowerVertex = [&](int v) { return lowerJoint[body.skin.weights[v].front().joint]; };
-    const auto lowerFace = [&](int f) { return lowerVertex(body.F(f, 0)) + lowerVertex(body.F(f, 1)) + lowerVertex(body.F(f, 2)) >= 2; };
+    const auto lowerFace = [&](int f) {
+        return lowerVertex(body.F(f, 0)) + lowerVertex(body.F(f, 1)) + lowerVertex(body.F(f, 2)) >= 2;
+    };
     std::vector<std::vector<int>> originalOf;
     const Character splitRef = splitCharacter(reference, lowerFace, originalOf);
     const Character splitDst = staticOf(splitRef);
@@ -180,7 +182,8 @@ void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole() {
     QCOMPARE(ws.mesh.faceCount(), ww.mesh.faceCount());
 
     // The committed markers, moved to the split surface's vertex at the same position (its order differs).
-    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_" + name.toStdString() + ".json", weldSurface(src).mesh, ww.mesh);
+    const MarkerSet markers =
+        loadMarkers(kMarkers + "/m_naked_to_" + name.toStdString() + ".json", weldSurface(src).mesh, ww.mesh);
     MarkerSet splitMarkers = markers;
     for (MarkerPair& p : splitMarkers.pairs) {
         p.target = nearestVertex(ws.mesh, p.targetPosition);
@@ -196,7 +199,8 @@ void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole() {
         QCOMPARE(rs.character.meshes[m].vertexCount(), splitDst.meshes[m].vertexCount());
         QCOMPARE(rs.character.meshes[m].name, splitDst.meshes[m].name);
         for (int v = 0; v < rs.character.meshes[m].vertexCount(); ++v, ++n) {
-            const double d = weightL1(rs.character.meshes[m].skin.weights[v], rw.character.meshes[0].skin.weights[originalOf[m][v]], joints);
+            const double d = weightL1(rs.character.meshes[m].skin.weights[v],
+                                      rw.character.meshes[0].skin.weights[originalOf[m][v]], joints);
             sum += d;
             worst = std::max(worst, d);
         }
@@ -264,7 +268,8 @@ void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
     int n = 0;
     for (int m = 0; m < 2; ++m)
         for (int v = 0; v < reference.meshes[m].vertexCount(); ++v, ++n) {
-            const double d = weightL1(r.character.meshes[m].skin.weights[v], reference.meshes[m].skin.weights[v], joints);
+            const double d =
+                weightL1(r.character.meshes[m].skin.weights[v], reference.meshes[m].skin.weights[v], joints);
             sum += d;
             worst = std::max(worst, d);
         }
@@ -284,7 +289,8 @@ void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
                      qPrintable(QString("contact vertex %1/%2 shares weights").arg(a).arg(b)));
             const double gap = (bentResult[0].row(a) - bentResult[1].row(b)).norm() / scale;
             const double gapRef = (bentReference[0].row(a) - bentReference[1].row(b)).norm();
-            QVERIFY2(std::abs(gap - gapRef) < tolerance * diag / scale, qPrintable(QString("gap %1, reference %2").arg(gap).arg(gapRef)));
+            QVERIFY2(std::abs(gap - gapRef) < tolerance * diag / scale,
+                     qPrintable(QString("gap %1, reference %2").arg(gap).arg(gapRef)));
         }
     QCOMPARE(coincident, flatCaps ? 4 * segments + 1 : segments + 1);  // flat: each ring twice (side, cap) in each part
     // Every vertex posed where the reference's is (the reference moved like the target); the joints too.
