@@ -74,8 +74,10 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.twistPrior", &f.twistPrior},         {"prefit.markerWeight", &f.markerWeight},
         {"prefit.robustScale", &f.robustScale},       {"prefit.maxNormalAngle", &f.maxNormalAngle},
         {"prefit.minTrusted", &f.minTrusted},         {"prefit.trustDistance", &f.trustDistance},
-        {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone}};
+        {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone},
+        {"prefit.lengthZone", &f.lengthZone},         {"prefit.lengthSelection", &f.lengthSelection}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
+                                                {"prefit.fitLengths", &f.fitLengths},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};
@@ -85,12 +87,18 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
     const double value = std::strtod(text.c_str(), &end);
     if (text.empty() || *end != '\0' || !std::isfinite(value) || value < 0)
         throw UsageError("--param " + name + " needs a non-negative number, got '" + text + "'");
+    const std::map<std::string, int*> counts = {{"prefit.globalIterations", &f.globalIterations},
+                                                {"prefit.annealIterations", &f.annealIterations},
+                                                {"prefit.finalIterations", &f.finalIterations},
+                                                {"prefit.maxSamples", &f.maxSamples}};
     if (auto it = numbers.find(name); it != numbers.end()) *it->second = value;
+    else if (auto ct = counts.find(name); ct != counts.end()) *ct->second = static_cast<int>(value);
     else if (auto jt = flags.find(name); jt != flags.end()) *jt->second = value != 0;
     else {
         std::string known;
         for (const auto& [n, _] : numbers) known += " " + n;
         for (const auto& [n, _] : flags) known += " " + n;
+        for (const auto& [n, _] : counts) known += " " + n;
         throw UsageError("unknown --param '" + name + "' (known:" + known + ")");
     }
 }
@@ -173,6 +181,14 @@ int runTransfer(const Args& args) {
                         if (r.prefit.turnDegrees[j] > 0)
                             std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.turnDegrees[j], 1);
                     std::cout << "\n";
+                    bool any = false;
+                    for (size_t j = 0; j < r.prefit.lengthFactor.size(); ++j)
+                        if (r.prefit.lengthFactor[j] != 1.0) {
+                            if (!any) std::cout << tag << "changed bone lengths (fitted / source):";
+                            any = true;
+                            std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.lengthFactor[j], 3);
+                        }
+                    if (any) std::cout << "\n";
                 }
                 if (!r.markerSlides.empty()) {
                     std::cout << tag << "slid along their bones by the markers:";

@@ -76,7 +76,7 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
         out.character = source;
         return out;
     }
-    out.character = poseCharacterBind(source, out.prefit.motion);
+    out.character = poseCharacterBind(source, out.prefit.motion, out.prefit.skinning);
     for (int w = 0; w < out.surface.mesh.vertexCount(); ++w) {
         const int o = out.surface.originalOf[w];
         const auto m = std::upper_bound(out.surface.meshOffset.begin(), out.surface.meshOffset.end(), o) - out.surface.meshOffset.begin() - 1;
@@ -254,10 +254,14 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     ch.unitScale = target.unitScale;
     ch.skeleton = sk.skeleton;
     applyWeldedWeights(ch, dst, skin.weights);
-    ch.animations = transferAnimations(source.skeleton, sk.skeleton, source.animations, sk.legLengthRatio);
+    // Clip translations keep the source's units: bone-length ratios against the source as it came (the
+    // pose fit may have changed its bone lengths).
+    const double rootRatio = prepared.prefit.posed ? legLengthRatio(originalSource.skeleton, sk.skeleton, originalSource) : sk.legLengthRatio;
+    ch.animations = transferAnimations(originalSource.skeleton, sk.skeleton, source.animations, rootRatio);
+    out.legLengthRatio = rootRatio;
     if (!params.jointPlacements.empty()) {
         ch = placeJoints(ch, source, params.jointPlacements);
-        out.legLengthRatio = legLengthRatio(source.skeleton, ch.skeleton, source);
+        out.legLengthRatio = legLengthRatio(originalSource.skeleton, ch.skeleton, originalSource);
     }
     clock.done("clips");
     progress.update(1.0, "done");

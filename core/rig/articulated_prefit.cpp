@@ -62,17 +62,27 @@ private:
     std::unordered_map<long long, std::vector<int>> m_cells;
 };
 
-/// The pose: a similarity and, per joint, a turn D_j about its bind position relative to its parent. The
-/// joint's rigid motion is E_j = E_parent ∘ Rot_{c_j}(D_j); it is also the joint's skinning matrix.
+/// The pose: per joint a turn D_j about its bind position c_j (relative to its parent) and a length factor
+/// f_j = e^ℓ_j of the bone from its parent. The joint's rigid motion is E_j = E_p ∘ T_j ∘ Rot_{c_j}(D_j), T_j
+/// the translation by (f_j − 1)(c_j − c_p); its skinning matrix is M_j = E_j ∘ St_j, St_j the stretch of the
+/// joint's own vertices along each child bone by that child's factor, about c_j (the model of rescaleBones,
+/// core/rig/target_maker.h).
 class PoseModel {
 public:
-    PoseModel(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights)
+    PoseModel(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+              bool lengths)
         : m_sk(sk), m_source(source), m_weights(weights) {
         const int J = sk.jointCount();
         m_turn.assign(J, Eigen::Matrix3d::Identity());
+        m_logLen.assign(J, 0.0);
         m_motion.assign(J, Eigen::Matrix4d::Identity());
+        m_skin.assign(J, Eigen::Matrix4d::Identity());
         m_bindPos.resize(J);
-        for (int j = 0; j < J; ++j) m_bindPos[j] = sk.joints[j].globalBind.block<3, 1>(0, 3);
+        m_children.assign(J, {});
+        for (int j = 0; j < J; ++j) {
+            m_bindPos[j] = sk.joints[j].globalBind.block<3, 1>(0, 3);
+            if (sk.joints[j].parent >= 0) m_children[sk.joints[j].parent].push_back(j);
+        }
         // A joint is free when geometry moves with it (some weight in its subtree) and it is not a root.
         std::vector<double> mass(J, 0.0);
         for (const auto& list : weights)
@@ -80,56 +90,76 @@ public:
                 if (inf.joint >= 0 && inf.joint < J) mass[inf.joint] += inf.weight;
         for (int j = J - 1; j >= 0; --j)
             if (sk.joints[j].parent >= 0) mass[sk.joints[j].parent] += mass[j];
+        double size = 0;
+        for (int j = 0; j < J; ++j) size = std::max(size, (m_bindPos[j] - m_bindPos[0]).norm());
         m_var.assign(J, -1);
-        for (int j = 0; j < J; ++j)
-            if (sk.joints[j].parent >= 0 && mass[j] > 0) {
-                m_var[j] = m_freeCount++;
-                m_freeJoints.push_back(j);
-            }
+        m_lenVar.assign(J, -1);
+        for (int j = 0; j < J; ++j) {
+            const int p = sk.joints[j].parent;
+            if (p < 0 || mass[j] <= 0) continue;
+            m_var[j] = m_freeCount++;
+            m_freeJoints.push_back(j);
+            if (lengths && (m_bindPos[j] - m_bindPos[p]).norm() > 1e-6 * size) m_lenVar[j] = m_lengthCount++;
+        }
         update();
     }
 
     int freeCount() const { return m_freeCount; }
+    int lengthCount() const { return m_lengthCount; }
     const std::vector<int>& freeJoints() const { return m_freeJoints; }
     int varOf(int joint) const { return m_var[joint]; }
+    int lengthVarOf(int joint) const { return m_lenVar[joint]; }
     const Matrix4dList& motion() const { return m_motion; }
-    const Eigen::Matrix3d& turn(int j) const { return m_turn[j]; }
-    void setTurn(int j, const Eigen::Matrix3d& R) { m_turn[j] = R; }
-
-    void update() {
-        for (int j = 0; j < m_sk.jointCount(); ++j) {
-            const int p = m_sk.joints[j].parent;
-            Eigen::Matrix4d local = Eigen::Matrix4d::Identity();
-            local.block<3, 3>(0, 0) = m_turn[j];
-            local.block<3, 1>(0, 3) = m_bindPos[j] - m_turn[j] * m_bindPos[j];
-            m_motion[j] = (p >= 0 ? m_motion[p] : Eigen::Matrix4d::Identity()) * local;
-        }
+    const Matrix4dList& skinning() const { return m_skin; }
+    void set(const std::vector<Eigen::Matrix3d>& turns, const std::vector<double>& logLengths) {
+        m_turn = turns;
+        m_logLen = logLengths;
+        update();
     }
-    /// Posed position (source space) of vertex v and, per free ancestor of its joints, y_k = Σ_{j ∈ sub(k)}
-    /// w_j (E_j v − c'_k): the vertex moves by ω × y_k when joint k turns by ω (posed space).
-    Eigen::Vector3d pose(int v, std::vector<std::pair<int, Eigen::Vector3d>>* lever) const {
-        const Eigen::Vector4d h(m_source.V(v, 0), m_source.V(v, 1), m_source.V(v, 2), 1.0);
+
+    /// Posed position (source space) of vertex v and its lever arms: per free ancestor k of its joints
+    /// y_k = Σ_{j ∈ sub(k)} w_j (M_j v − c'_k) (the vertex moves by ω × y_k when joint k turns by ω) and per
+    /// bone with a length unknown the motion z_k per unit of ℓ_k (posed space).
+    Eigen::Vector3d pose(int v, std::vector<std::pair<int, Eigen::Vector3d>>* lever,
+                         std::vector<std::pair<int, Eigen::Vector3d>>* lengthLever = nullptr) const {
+        const Eigen::Vector3d p0 = m_source.V.row(v).transpose();
+        const Eigen::Vector4d h(p0.x(), p0.y(), p0.z(), 1.0);
         Eigen::Vector3d x = Eigen::Vector3d::Zero();
         double sum = 0;
         if (lever) lever->clear();
+        if (lengthLever) lengthLever->clear();
+        const auto accumulate = [](std::vector<std::pair<int, Eigen::Vector3d>>& list, int key, const Eigen::Vector3d& y) {
+            auto it = std::find_if(list.begin(), list.end(), [&](const auto& e) { return e.first == key; });
+            if (it == list.end()) list.emplace_back(key, y);
+            else it->second += y;
+        };
         for (const Influence& inf : m_weights[v]) {
-            if (inf.joint < 0 || inf.joint >= m_sk.jointCount() || inf.weight <= 0) continue;
-            const Eigen::Vector3d xj = (m_motion[inf.joint] * h).head<3>();
+            const int j = inf.joint;
+            if (j < 0 || j >= m_sk.jointCount() || inf.weight <= 0) continue;
+            const Eigen::Vector3d xj = (m_skin[j] * h).head<3>();
             x += inf.weight * xj;
             sum += inf.weight;
-            if (!lever) continue;
-            for (int k = inf.joint; k >= 0; k = m_sk.joints[k].parent) {
-                if (m_var[k] < 0) continue;
-                const Eigen::Vector3d ck = m_motion[k].block<3, 1>(0, 3) + m_motion[k].block<3, 3>(0, 0) * m_bindPos[k];
-                const Eigen::Vector3d y = inf.weight * (xj - ck);
-                auto it = std::find_if(lever->begin(), lever->end(), [&](const auto& e) { return e.first == m_var[k]; });
-                if (it == lever->end()) lever->emplace_back(m_var[k], y);
-                else it->second += y;
+            if (lever)
+                for (int k = j; k >= 0; k = m_sk.joints[k].parent)
+                    if (m_var[k] >= 0) accumulate(*lever, m_var[k], inf.weight * (xj - posedJoint(k)));
+            if (!lengthLever) continue;
+            for (int k = j; k >= 0; k = m_sk.joints[k].parent) {
+                if (m_lenVar[k] < 0) continue;
+                const int p = m_sk.joints[k].parent;
+                const Eigen::Vector3d bone = m_bindPos[k] - m_bindPos[p];
+                accumulate(*lengthLever, m_lenVar[k], inf.weight * std::exp(m_logLen[k]) * (rotationOfMotion(p) * bone));
+            }
+            for (int c : m_children[j]) {
+                if (m_lenVar[c] < 0) continue;
+                const Eigen::Vector3d u = (m_bindPos[c] - m_bindPos[j]).normalized();
+                accumulate(*lengthLever, m_lenVar[c],
+                           inf.weight * std::exp(m_logLen[c]) * u.dot(p0 - m_bindPos[j]) * (rotationOfMotion(j) * u));
             }
         }
-        if (sum <= 0) return m_source.V.row(v).transpose();
-        if (lever)
-            for (auto& e : *lever) e.second /= sum;
+        if (sum <= 0) return p0;
+        for (auto* list : {lever, lengthLever})
+            if (list)
+                for (auto& e : *list) e.second /= sum;
         return x / sum;
     }
     Eigen::Matrix3d blendedRotation(int v) const {
@@ -141,18 +171,46 @@ public:
     /// Rotation part of the parent's motion (the frame in which a joint's turn is expressed).
     Eigen::Matrix3d parentRotation(int j) const {
         const int p = m_sk.joints[j].parent;
-        return p >= 0 ? Eigen::Matrix3d(m_motion[p].block<3, 3>(0, 0)) : Eigen::Matrix3d::Identity();
+        return p >= 0 ? rotationOfMotion(p) : Eigen::Matrix3d::Identity();
     }
 
 private:
+    Eigen::Matrix3d rotationOfMotion(int j) const { return m_motion[j].block<3, 3>(0, 0); }
+    Eigen::Vector3d posedJoint(int j) const { return m_motion[j].block<3, 3>(0, 0) * m_bindPos[j] + m_motion[j].block<3, 1>(0, 3); }
+    void update() {
+        const int J = m_sk.jointCount();
+        for (int j = 0; j < J; ++j) {
+            const int p = m_sk.joints[j].parent;
+            Eigen::Matrix4d local = Eigen::Matrix4d::Identity();
+            local.block<3, 3>(0, 0) = m_turn[j];
+            local.block<3, 1>(0, 3) = m_bindPos[j] - m_turn[j] * m_bindPos[j];
+            if (p >= 0) local.block<3, 1>(0, 3) += (std::exp(m_logLen[j]) - 1.0) * (m_bindPos[j] - m_bindPos[p]);
+            m_motion[j] = (p >= 0 ? m_motion[p] : Eigen::Matrix4d::Identity()) * local;
+        }
+        for (int j = 0; j < J; ++j) {
+            Eigen::Matrix4d stretch = Eigen::Matrix4d::Identity();
+            for (int c : m_children[j]) {
+                if (m_lenVar[c] < 0 || m_logLen[c] == 0.0) continue;
+                const Eigen::Vector3d u = (m_bindPos[c] - m_bindPos[j]).normalized();
+                Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+                S.block<3, 3>(0, 0) += (std::exp(m_logLen[c]) - 1.0) * u * u.transpose();
+                S.block<3, 1>(0, 3) = m_bindPos[j] - S.block<3, 3>(0, 0) * m_bindPos[j];
+                stretch = S * stretch;
+            }
+            m_skin[j] = m_motion[j] * stretch;
+        }
+    }
+
     const Skeleton& m_sk;
     const TriMesh& m_source;
     const std::vector<std::vector<Influence>>& m_weights;
     std::vector<Eigen::Matrix3d> m_turn;
-    Matrix4dList m_motion;
+    std::vector<double> m_logLen;
+    Matrix4dList m_motion, m_skin;
     std::vector<Eigen::Vector3d> m_bindPos;
-    std::vector<int> m_var, m_freeJoints;
-    int m_freeCount = 0;
+    std::vector<std::vector<int>> m_children;
+    std::vector<int> m_var, m_lenVar, m_freeJoints;
+    int m_freeCount = 0, m_lengthCount = 0;
 };
 
 std::vector<int> strided(int count, int maxSamples) {
@@ -162,34 +220,25 @@ std::vector<int> strided(int count, int maxSamples) {
     return out;
 }
 
-/// Accumulates the normal equations of the linearised energy. Unknowns: 7 for the similarity
-/// (rotation ω_g about the centre, log-scale σ, translation) then 3 per free joint.
+/// Normal equations of the linearised energy over the unknowns: 7 for the similarity (rotation about the
+/// centre, log-scale, translation), 3 per free joint's turn, 1 per bone length.
 class NormalEquations {
 public:
-    explicit NormalEquations(int freeJoints) : m_n(7 + 3 * freeJoints) {
+    explicit NormalEquations(int unknowns) : m_n(unknowns) {
         H.setZero(m_n, m_n);
         g.setZero(m_n);
     }
-    /// One scalar residual r with gradient rows: global part (1×7) and per-joint 1×3 blocks.
-    void add(double weight, double r, const Eigen::Matrix<double, 1, 7>& global,
-             const std::vector<std::pair<int, Eigen::RowVector3d>>& joints) {
+    /// One scalar residual r and its gradient as sparse (column, value) entries.
+    void add(double weight, double r, const std::vector<std::pair<int, double>>& row) {
         if (weight <= 0) return;
-        H.topLeftCorner<7, 7>().noalias() += weight * global.transpose() * global;
-        g.head<7>() += weight * r * global.transpose();
-        for (const auto& [k, a] : joints) {
-            const int ok = 7 + 3 * k;
-            H.block<7, 3>(0, ok).noalias() += weight * global.transpose() * a;
-            g.segment<3>(ok) += weight * r * a.transpose();
-            for (const auto& [l, b] : joints) {
-                if (l < k) continue;
-                H.block<3, 3>(ok, 7 + 3 * l).noalias() += weight * a.transpose() * b;
-            }
+        for (const auto& [a, va] : row) {
+            g[a] += weight * r * va;
+            for (const auto& [b, vb] : row)
+                if (b >= a) H(a, b) += weight * va * vb;
         }
-        energy += weight * r * r;
     }
     /// (H + μ diag(H) + ε) δ = −g with the inactive unknowns pinned at 0.
     Eigen::VectorXd solve(const std::vector<bool>& active, double mu) const {
-        // Mirror the upper blocks, pin the inactive unknowns, damp a little for the flat directions.
         Eigen::MatrixXd A = H.selfadjointView<Eigen::Upper>();
         Eigen::VectorXd b = -g;
         for (int i = 0; i < m_n; ++i) {
@@ -205,7 +254,6 @@ public:
     }
     Eigen::MatrixXd H;
     Eigen::VectorXd g;
-    double energy = 0;
 
 private:
     int m_n;
@@ -219,12 +267,365 @@ struct Residual {
     double weight;
 };
 
-/// The pose state: similarity x = s R v' + t and the joints' turns.
+/// The pose state: similarity x = s R v' + t, the joints' turns and log bone lengths.
 struct PoseState {
     double s = 1;
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
     Eigen::Vector3d t = Eigen::Vector3d::Zero();
     std::vector<Eigen::Matrix3d> turns;
+    std::vector<double> logLengths;
+};
+
+/// Shrinks a value a ≥ 0 below about `zone`: a·r/(1 + r), r = (a/zone)^k.
+double shrinkValue(double a, double zone, double sharpness) {
+    if (zone <= 0 || a <= 0) return a;
+    const double r = std::pow(a / zone, sharpness);
+    return a * r / (1 + r);
+}
+
+/// The fit (see fitArticulatedPose): state, schedule and the steps of one round.
+class PoseFitter {
+public:
+    PoseFitter(const Skeleton& skeleton, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+               const TriMesh& target, const std::vector<const MarkerPair*>& marks, const ArticulatedPrefitParams& params)
+        : m_sk(skeleton), m_source(source), m_weights(weights), m_target(target), m_marks(marks), m_params(params),
+          m_model(skeleton, source, weights, params.fitLengths), m_J(skeleton.jointCount()) {
+        m_diag = boundingBoxDiagonal(target.V);
+        m_tree.build(target);
+        m_targetFaceN.resize(target.faceCount(), 3);
+        for (int f = 0; f < target.faceCount(); ++f) {
+            const Eigen::Vector3d a = target.V.row(target.F(f, 0)), b = target.V.row(target.F(f, 1)), c = target.V.row(target.F(f, 2));
+            const Eigen::Vector3d n = (b - a).cross(c - a);
+            m_targetFaceN.row(f) = (n.norm() > 0 ? n.normalized() : n).transpose();
+        }
+        m_sourceN = vertexNormals(source);
+        m_targetN = vertexNormals(target);
+        m_srcSamples = strided(source.vertexCount(), params.maxSamples);
+        m_dstSamples = strided(target.vertexCount(), params.maxSamples);
+        m_unknowns = 7 + 3 * m_model.freeCount() + m_model.lengthCount();
+        m_boneAxis = boneAxes();
+        m_selected.assign(m_J, true);
+        m_lengthSelected.assign(m_J, true);
+    }
+    bool usable() const { return m_diag > 0 && !m_tree.isEmpty(); }
+
+    ArticulatedPrefitResult run(const Eigen::Matrix4d& start, const Progress& progress) {
+        ArticulatedPrefitResult out;
+        m_state.s = std::cbrt(start.block<3, 3>(0, 0).determinant());
+        m_state.R = start.block<3, 3>(0, 0) / m_state.s;
+        m_state.t = start.block<3, 1>(0, 3);
+        m_state.turns.assign(m_J, Eigen::Matrix3d::Identity());
+        m_state.logLengths.assign(m_J, 0.0);
+        const int selectRound = m_params.globalIterations + m_params.annealIterations;
+        const int total = selectRound + m_params.finalIterations;
+        double firstRms = -1, rms = 0;
+        for (int round = 0; round < total; ++round) {
+            progress.update(static_cast<double>(round) / total, "pose fit");
+            if (round == selectRound && !select()) break;
+            rms = findResiduals();
+            if (firstRms < 0) firstRms = rms;
+            step(round >= m_params.globalIterations, priorOf(round), round >= selectRound);
+            ++out.iterations;
+        }
+        // The model is chosen (trust); the kept unknowns are refined once more without those dropped, so a
+        // turn does not keep what it made up for a dropped length (or the other way round).
+        m_mu = 1e-4;
+        if (decide(out))
+            for (int round = 0; round < m_params.finalIterations; ++round) {
+                rms = findResiduals();
+                step(true, m_params.bindPrior, true);
+                ++out.iterations;
+            }
+        finish(out);
+        out.rmsBefore = std::max(firstRms, 0.0);
+        out.rmsAfter = rms;
+        progress.update(1.0, "pose fit");
+        return out;
+    }
+
+private:
+    double priorOf(int round) const {
+        const int selectRound = m_params.globalIterations + m_params.annealIterations;
+        if (round >= selectRound) return m_params.bindPrior;
+        const int k = round - m_params.globalIterations;
+        const int n = m_params.annealIterations;
+        const double f = n > 1 ? static_cast<double>(std::max(k, 0)) / (n - 1) : 1.0;
+        return m_params.bindPriorStart * std::pow(m_params.selectionPrior / m_params.bindPriorStart, std::min(f, 1.0));
+    }
+    Eigen::Vector3d place(const PoseState& st, int v) const { return st.s * st.R * m_model.pose(v, nullptr) + st.t; }
+
+    /// Each free joint's bone axis (bind space): towards its child with the most geometry below it, else
+    /// from its parent. Its twist about that axis gets the extra prior.
+    std::vector<Eigen::Vector3d> boneAxes() const {
+        std::vector<Eigen::Vector3d> axis(m_J, Eigen::Vector3d::Zero());
+        std::vector<double> below(m_J, 0.0);
+        for (const auto& list : m_weights)
+            for (const Influence& inf : list)
+                if (inf.joint >= 0 && inf.joint < m_J) below[inf.joint] += inf.weight;
+        for (int j = m_J - 1; j >= 0; --j)
+            if (m_sk.joints[j].parent >= 0) below[m_sk.joints[j].parent] += below[j];
+        const auto pos = [&](int j) { return Eigen::Vector3d(m_sk.joints[j].globalBind.block<3, 1>(0, 3)); };
+        for (int j = 0; j < m_J; ++j) {
+            int best = -1;
+            for (int c : m_sk.children(j))
+                if ((pos(c) - pos(j)).norm() > 0 && (best < 0 || below[c] > below[best])) best = c;
+            const int p = m_sk.joints[j].parent;
+            const Eigen::Vector3d d = best >= 0 ? Eigen::Vector3d(pos(best) - pos(j))
+                                                : (p >= 0 ? Eigen::Vector3d(pos(j) - pos(p)) : Eigen::Vector3d::Zero());
+            if (d.norm() > 0) axis[j] = d.normalized();
+        }
+        return axis;
+    }
+
+    /// This round's closest points at the current pose (both directions) and the markers; returns the RMS
+    /// distance (× diagonal).
+    double findResiduals() {
+        m_model.set(m_state.turns, m_state.logLengths);
+        const size_t n = m_srcSamples.size();
+        m_posed.resize(n);
+        m_posedN.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+            const int v = m_srcSamples[i];
+            m_posed[i] = place(m_state, v);
+            m_posedN[i] = (m_state.R * m_model.blendedRotation(v) * m_sourceN.row(v).transpose()).normalized();
+        }
+        m_residuals.clear();
+        const double cosMax = std::cos(m_params.maxNormalAngle * M_PI / 180.0);
+        const auto robust = [&](double r) {
+            const double u = r / m_params.robustScale;
+            return 1.0 / ((1 + u * u) * (1 + u * u));
+        };
+        double sumSq = 0;
+        int counted = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const ClosestPointTree::Hit hit = m_tree.closest(m_posed[i]);
+            if (!hit.point.isValid()) continue;
+            const Eigen::Vector3d nt = m_targetFaceN.row(hit.point.face);
+            if (nt.dot(m_posedN[i]) < cosMax) continue;
+            const double dist = std::sqrt(hit.squaredDistance) / m_diag;
+            sumSq += dist * dist;
+            ++counted;
+            m_residuals.push_back({m_srcSamples[i], nt, hit.position, robust(dist) / n});
+        }
+        if (m_params.targetToSource) {
+            m_grid.build(m_posed, std::max(0.02 * m_diag, 1e-12));
+            for (int v : m_dstSamples) {
+                const Eigen::Vector3d y = m_target.V.row(v).transpose();
+                const int i = m_grid.nearest(y, 0.1 * m_diag);
+                if (i < 0 || m_posedN[i].dot(m_targetN.row(v).transpose()) < cosMax) continue;
+                const double dist = (m_posed[i] - y).norm() / m_diag;
+                sumSq += dist * dist;
+                ++counted;
+                m_residuals.push_back({m_srcSamples[i], m_posedN[i], y, robust(dist) / m_dstSamples.size()});
+            }
+        }
+        for (const MarkerPair* m : m_marks) {
+            const Eigen::Vector3d y = m_target.V.row(m->target).transpose();
+            sumSq += (place(m_state, m->source) - y).squaredNorm() / (m_diag * m_diag);
+            ++counted;
+            for (int a = 0; a < 3; ++a)
+                m_residuals.push_back({m->source, Eigen::Vector3d::Unit(a), y, m_params.markerWeight / m_marks.size()});
+        }
+        m_centre = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3d& p : m_posed) m_centre += p;
+        m_centre /= std::max<size_t>(1, n);
+        return counted > 0 ? std::sqrt(sumSq / counted) : 0.0;
+    }
+
+    double priorEnergy(const PoseState& st, double lambda, double twist) const {
+        double e = 0;
+        for (int j : m_model.freeJoints()) {
+            const Eigen::AngleAxisd aa(st.turns[j]);
+            const Eigen::Vector3d theta = aa.angle() * aa.axis();
+            e += lambda * theta.squaredNorm() + twist * std::pow(m_boneAxis[j].dot(theta), 2) +
+                 lambda * st.logLengths[j] * st.logLengths[j];
+        }
+        return e;
+    }
+    double energyOf(const PoseState& st, double lambda, double twist) {
+        m_model.set(st.turns, st.logLengths);
+        double e = 0;
+        for (const Residual& r : m_residuals) {
+            const double d = r.dir.dot(place(st, r.vertex) - r.y) / m_diag;
+            e += r.weight * d * d;
+        }
+        return e + priorEnergy(st, lambda, twist);
+    }
+
+    /// One Levenberg–Marquardt step on this round's residuals, taken only when it lowers the energy.
+    void step(bool jointsFree, double lambda, bool refining) {
+        const double twist = refining && m_params.twistOnlyWhileSelecting ? 0.0 : m_params.twistPrior;
+        m_model.set(m_state.turns, m_state.logLengths);
+        const int K = m_model.freeCount();
+        const auto lenIndex = [&](int j) { return 7 + 3 * K + m_model.lengthVarOf(j); };
+        NormalEquations ne(m_unknowns);
+        std::vector<std::pair<int, Eigen::Vector3d>> lever, lengthLever;
+        std::vector<std::pair<int, double>> row;
+        for (const Residual& r : m_residuals) {
+            const Eigen::Vector3d x = m_state.s * m_state.R * m_model.pose(r.vertex, &lever, &lengthLever) + m_state.t;
+            const Eigen::Vector3d rel = (x - m_centre) / m_diag;
+            row.clear();
+            const Eigen::Vector3d rot = rel.cross(r.dir);
+            for (int a = 0; a < 3; ++a) row.emplace_back(a, rot[a]);
+            row.emplace_back(3, r.dir.dot(rel));
+            for (int a = 0; a < 3; ++a) row.emplace_back(4 + a, r.dir[a]);
+            const Eigen::Vector3d d = m_state.s * m_state.R.transpose() * r.dir;
+            for (const auto& [k, y] : lever) {
+                const Eigen::Vector3d c = y.cross(d) / m_diag;
+                for (int a = 0; a < 3; ++a) row.emplace_back(7 + 3 * k + a, c[a]);
+            }
+            for (const auto& [m, z] : lengthLever) row.emplace_back(7 + 3 * K + m, d.dot(z) / m_diag);
+            ne.add(r.weight, r.dir.dot(x - r.y) / m_diag, row);
+        }
+        // The priors: θ_j = log D_j changes by R_pᵀ ω under a turn ω; ℓ_j by δℓ.
+        std::vector<Eigen::Matrix3d> parentRot(m_J, Eigen::Matrix3d::Identity());
+        for (int j : m_model.freeJoints()) {
+            parentRot[j] = m_model.parentRotation(j);
+            const Eigen::AngleAxisd aa(m_state.turns[j]);
+            const Eigen::Vector3d theta = aa.angle() * aa.axis();
+            const int ok = 7 + 3 * m_model.varOf(j);
+            const Eigen::Vector3d a = parentRot[j] * m_boneAxis[j];
+            ne.H.block<3, 3>(ok, ok) += lambda * Eigen::Matrix3d::Identity() + twist * a * a.transpose();
+            ne.g.segment<3>(ok) += lambda * parentRot[j] * theta + twist * a * m_boneAxis[j].dot(theta);
+            if (m_model.lengthVarOf(j) >= 0) {
+                ne.H(lenIndex(j), lenIndex(j)) += lambda;
+                ne.g[lenIndex(j)] += lambda * m_state.logLengths[j];
+            }
+        }
+        std::vector<bool> active(m_unknowns, true);
+        for (int j : m_model.freeJoints()) {
+            const bool turnFree = jointsFree && m_selected[j];
+            for (int a = 0; a < 3; ++a) active[7 + 3 * m_model.varOf(j) + a] = turnFree;
+            if (m_model.lengthVarOf(j) >= 0) active[lenIndex(j)] = jointsFree && m_lengthSelected[j];
+        }
+        const double e0 = energyOf(m_state, lambda, twist);
+        for (int attempt = 0; attempt < 8; ++attempt) {
+            const Eigen::VectorXd delta = ne.solve(active, m_mu);
+            if (!delta.allFinite()) return;
+            PoseState next = m_state;
+            const Eigen::Matrix3d Rg = rotationOf(delta.head<3>());
+            const double es = std::exp(std::clamp(delta[3], -0.5, 0.5));
+            next.t = es * Rg * (m_state.t - m_centre) + m_centre + delta.segment<3>(4) * m_diag;
+            next.R = Rg * m_state.R;
+            next.s = m_state.s * es;
+            for (int j : m_model.freeJoints()) {
+                next.turns[j] = rotationOf(parentRot[j].transpose() * delta.segment<3>(7 + 3 * m_model.varOf(j))) * m_state.turns[j];
+                if (m_model.lengthVarOf(j) >= 0) next.logLengths[j] += std::clamp(delta[lenIndex(j)], -0.3, 0.3);
+            }
+            const double e1 = energyOf(next, lambda, twist);
+            if (e1 < e0) {
+                m_state = std::move(next);
+                m_mu = std::max(m_mu / 3, 1e-9);
+                return;
+            }
+            m_mu *= 4;
+        }
+    }
+
+    /// Selection: a turn (a length change) within its dead zone under the strong prior is the bodies'
+    /// difference in shape; it goes back to the bind pose. The others are refined at the weak prior.
+    bool select() {
+        bool any = false;
+        for (int j : m_model.freeJoints()) {
+            const Eigen::AngleAxisd aa(m_state.turns[j]);
+            m_selected[j] = shrinkValue(aa.angle(), m_params.selectionZone * M_PI / 180.0, m_params.deadZoneSharpness) > 1e-9;
+            if (!m_selected[j]) m_state.turns[j] = Eigen::Matrix3d::Identity();
+            const double zone = std::log1p(m_params.lengthZone);
+            m_lengthSelected[j] = std::abs(m_state.logLengths[j]) > zone * m_params.lengthSelection;
+            if (!m_lengthSelected[j]) m_state.logLengths[j] = 0.0;
+            any = any || m_selected[j] || m_lengthSelected[j];
+        }
+        return any;
+    }
+
+    /// Per joint: the weighted fraction of its own samples that lie on the target (distance and normals).
+    std::vector<double> trustedFraction() {
+        m_model.set(m_state.turns, m_state.logLengths);
+        std::vector<double> trusted(m_J, 0.0), all(m_J, 0.0);
+        const double cosMax = std::cos(m_params.trustAngle * M_PI / 180.0);
+        for (int v : m_srcSamples) {
+            const ClosestPointTree::Hit hit = m_tree.closest(place(m_state, v));
+            const Eigen::Vector3d n = (m_state.R * m_model.blendedRotation(v) * m_sourceN.row(v).transpose()).normalized();
+            bool ok = hit.point.isValid() && std::sqrt(hit.squaredDistance) <= m_params.trustDistance * m_diag;
+            if (ok) {
+                Eigen::Vector3d nt = Eigen::Vector3d::Zero();
+                for (int k = 0; k < 3; ++k) nt += hit.point.bary[k] * m_targetN.row(m_target.F(hit.point.face, k)).transpose();
+                ok = nt.norm() > 0 && nt.normalized().dot(n) >= cosMax;
+            }
+            for (const Influence& inf : m_weights[v])
+                if (inf.joint >= 0 && inf.joint < m_J) {
+                    all[inf.joint] += inf.weight;
+                    if (ok) trusted[inf.joint] += inf.weight;
+                }
+        }
+        std::vector<double> c(m_J, -1.0);  // -1: no geometry of its own
+        for (int j = 0; j < m_J; ++j)
+            if (all[j] > 0) c[j] = trusted[j] / all[j];
+        return c;
+    }
+
+    /// Trust: a joint keeps its turn only where its own geometry now lies on the target (a knee under a robe
+    /// does not: the robe is not the leg); a bone its length only where both ends' geometry does. Trusted
+    /// joints' frames are settled (turned or not). Returns whether any unknown is kept.
+    bool decide(ArticulatedPrefitResult& out) {
+        out.frameTrusted.assign(m_J, false);
+        const std::vector<double> c = m_params.minTrusted > 0 ? trustedFraction() : std::vector<double>(m_J, 1.0);
+        const auto trustedJoint = [&](int j) { return c[j] < 0 || c[j] >= m_params.minTrusted; };
+        bool any = false;
+        for (int j : m_model.freeJoints()) {
+            out.frameTrusted[j] = c[j] >= m_params.minTrusted;
+            if (c[j] >= 0 && !out.frameTrusted[j]) m_selected[j] = false;
+            if (!m_selected[j]) m_state.turns[j] = Eigen::Matrix3d::Identity();
+            if (!trustedJoint(j) || !trustedJoint(m_sk.joints[j].parent)) m_lengthSelected[j] = false;
+            if (!m_lengthSelected[j]) m_state.logLengths[j] = 0.0;
+            any = any || m_selected[j] || m_lengthSelected[j];
+        }
+        return any;
+    }
+
+    /// The dead zones, then the result.
+    void finish(ArticulatedPrefitResult& out) {
+        out.turnDegrees.assign(m_J, 0.0);
+        out.lengthFactor.assign(m_J, 1.0);
+        for (int j : m_model.freeJoints()) {
+            if (!m_selected[j]) m_state.turns[j] = Eigen::Matrix3d::Identity();
+            if (!m_lengthSelected[j]) m_state.logLengths[j] = 0.0;
+            Eigen::AngleAxisd aa(m_state.turns[j]);
+            aa.angle() = shrinkValue(aa.angle(), m_params.deadZone * M_PI / 180.0, m_params.deadZoneSharpness);
+            m_state.turns[j] = aa.toRotationMatrix();
+            const double l = m_state.logLengths[j];
+            m_state.logLengths[j] = std::copysign(shrinkValue(std::abs(l), std::log1p(m_params.lengthZone), m_params.deadZoneSharpness), l);
+            out.turnDegrees[j] = aa.angle() * 180.0 / M_PI;
+            out.lengthFactor[j] = std::exp(m_state.logLengths[j]);
+            out.posed = out.posed || aa.angle() > 1e-9 || std::abs(m_state.logLengths[j]) > 1e-9;
+        }
+        m_model.set(m_state.turns, m_state.logLengths);
+        out.motion = m_model.motion();
+        out.skinning = m_model.skinning();
+        out.similarity.setIdentity();
+        out.similarity.block<3, 3>(0, 0) = m_state.s * m_state.R;
+        out.similarity.block<3, 1>(0, 3) = m_state.t;
+    }
+
+    const Skeleton& m_sk;
+    const TriMesh& m_source;
+    const std::vector<std::vector<Influence>>& m_weights;
+    const TriMesh& m_target;
+    const std::vector<const MarkerPair*>& m_marks;
+    const ArticulatedPrefitParams& m_params;
+    PoseModel m_model;
+    int m_J;
+    double m_diag = 0, m_mu = 1e-4;
+    int m_unknowns = 0;
+    ClosestPointTree m_tree;
+    Eigen::MatrixX3d m_targetFaceN, m_sourceN, m_targetN;
+    std::vector<int> m_srcSamples, m_dstSamples;
+    std::vector<Eigen::Vector3d> m_boneAxis, m_posed, m_posedN;
+    Eigen::Vector3d m_centre = Eigen::Vector3d::Zero();
+    std::vector<Residual> m_residuals;
+    std::vector<bool> m_selected, m_lengthSelected;
+    PointGrid m_grid;
+    PoseState m_state;
 };
 
 }  // namespace
@@ -238,311 +639,34 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
         throw InputError("<source>", "skin weights do not match the source surface");
     ArticulatedPrefitResult out;
     out.motion.assign(J, Eigen::Matrix4d::Identity());
+    out.skinning = out.motion;
     out.turnDegrees.assign(J, 0.0);
+    out.lengthFactor.assign(J, 1.0);
     std::vector<const MarkerPair*> marks;
     for (const MarkerPair& m : markers.pairs)
         if (m.source >= 0 && m.source < source.vertexCount() && m.target >= 0 && m.target < target.vertexCount())
             marks.push_back(&m);
     if (marks.size() < 3) throw InputError("<markers>", "at least 3 marker pairs are needed for the pose fit");
     if (J == 0 || target.faceCount() == 0 || source.faceCount() == 0) return out;
-
-    const double diag = boundingBoxDiagonal(target.V);
-    if (!(diag > 0)) return out;
-    PoseModel model(skeleton, source, weights);
-    const int K = model.freeCount();
-
-    PoseState state;
-    {
-        const Eigen::Matrix4d T0 = markerSimilarity(source, target, markers);
-        state.s = std::cbrt(T0.block<3, 3>(0, 0).determinant());
-        state.R = T0.block<3, 3>(0, 0) / state.s;
-        state.t = T0.block<3, 1>(0, 3);
-        state.turns.assign(J, Eigen::Matrix3d::Identity());
-    }
-
-    ClosestPointTree targetTree;
-    targetTree.build(target);
-    if (targetTree.isEmpty()) return out;
-    Eigen::MatrixX3d targetFaceN(target.faceCount(), 3);
-    for (int f = 0; f < target.faceCount(); ++f) {
-        const Eigen::Vector3d a = target.V.row(target.F(f, 0)), b = target.V.row(target.F(f, 1)), c = target.V.row(target.F(f, 2));
-        const Eigen::Vector3d n = (b - a).cross(c - a);
-        targetFaceN.row(f) = (n.norm() > 0 ? n.normalized() : n).transpose();
-    }
-    const Eigen::MatrixX3d sourceN = vertexNormals(source), targetN = vertexNormals(target);
-    const std::vector<int> srcSamples = strided(source.vertexCount(), params.maxSamples);
-    const std::vector<int> dstSamples = strided(target.vertexCount(), params.maxSamples);
-    const double sigma = params.robustScale;  // in diagonal units
-    const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
-    const auto robust = [&](double r) {
-        const double u = r / sigma;
-        return 1.0 / ((1 + u * u) * (1 + u * u));
-    };
-
-    // Each free joint's bone axis (bind space): towards its child with the most geometry below it, else
-    // from its parent. Its twist about that axis gets the extra prior.
-    std::vector<Eigen::Vector3d> boneAxis(J, Eigen::Vector3d::Zero());
-    {
-        std::vector<double> below(J, 0.0);
-        for (const auto& list : weights)
-            for (const Influence& inf : list)
-                if (inf.joint >= 0 && inf.joint < J) below[inf.joint] += inf.weight;
-        for (int j = J - 1; j >= 0; --j)
-            if (skeleton.joints[j].parent >= 0) below[skeleton.joints[j].parent] += below[j];
-        const auto pos = [&](int j) { return Eigen::Vector3d(skeleton.joints[j].globalBind.block<3, 1>(0, 3)); };
-        for (int j = 0; j < J; ++j) {
-            int best = -1;
-            for (int c : skeleton.children(j))
-                if ((pos(c) - pos(j)).norm() > 0 && (best < 0 || below[c] > below[best])) best = c;
-            const int p = skeleton.joints[j].parent;
-            const Eigen::Vector3d d = best >= 0 ? Eigen::Vector3d(pos(best) - pos(j)) : (p >= 0 ? Eigen::Vector3d(pos(j) - pos(p)) : Eigen::Vector3d::Zero());
-            if (d.norm() > 0) boneAxis[j] = d.normalized();
-        }
-    }
-    // Rounds: the similarity alone; then every joint, the prior falling from bindPriorStart to
-    // selectionPrior; then only the joints that turned beyond the dead zone there, at bindPrior.
-    const int selectRound = params.globalIterations + params.annealIterations;
-    const int totalRounds = selectRound + params.finalIterations;
-    const auto priorOf = [&](int round) {
-        if (round >= selectRound) return params.bindPrior;
-        const int k = round - params.globalIterations;
-        const double f = params.annealIterations > 1 ? static_cast<double>(std::max(k, 0)) / (params.annealIterations - 1) : 1.0;
-        return params.bindPriorStart * std::pow(params.selectionPrior / params.bindPriorStart, std::min(f, 1.0));
-    };
-    double lambda = priorOf(0), twist = params.twistPrior;
-    std::vector<bool> selected(J, true);
-    const auto shrink = [&](Eigen::Matrix3d& turn, double zone) {
-        Eigen::AngleAxisd aa(turn);
-        const double a0 = zone * M_PI / 180.0;
-        if (a0 > 0 && aa.angle() > 0) {
-            const double r = std::pow(aa.angle() / a0, params.deadZoneSharpness);
-            aa.angle() = aa.angle() * r / (1 + r);
-        }
-        turn = aa.toRotationMatrix();
-        return aa.angle();
-    };
-
-    const auto setModel = [&](const PoseState& st) {
-        for (int j = 0; j < J; ++j) model.setTurn(j, st.turns[j]);
-        model.update();
-    };
-    const auto priorEnergy = [&](const PoseState& st) {
-        double e = 0;
-        for (int j : model.freeJoints()) {
-            const Eigen::AngleAxisd aa(st.turns[j]);
-            const Eigen::Vector3d theta = aa.angle() * aa.axis();
-            e += lambda * theta.squaredNorm() + twist * std::pow(boneAxis[j].dot(theta), 2);
-        }
-        return e;
-    };
-    // The energy of `st` for this round's fixed residuals.
-    std::vector<Residual> residuals;
-    const auto energyOf = [&](const PoseState& st) {
-        setModel(st);
-        double e = 0;
-        for (const Residual& r : residuals) {
-            const Eigen::Vector3d x = st.s * st.R * model.pose(r.vertex, nullptr) + st.t;
-            const double d = r.dir.dot(x - r.y) / diag;
-            e += r.weight * d * d;
-        }
-        return e + priorEnergy(st);
-    };
-
-    std::vector<std::pair<int, Eigen::Vector3d>> lever;
-    std::vector<std::pair<int, Eigen::RowVector3d>> rows;
-    std::vector<Eigen::Vector3d> posedSamples, posedNormals;
-    PointGrid grid;
-    double firstRms = -1, lastRms = 0, mu = 1e-4;
-    for (int round = 0; round < totalRounds; ++round) {
-        progress.update(static_cast<double>(round) / totalRounds, "pose fit");
-        const bool jointsFree = round >= params.globalIterations;
-        lambda = priorOf(round);
-        twist = round >= selectRound && params.twistOnlyWhileSelecting ? 0.0 : params.twistPrior;
-        if (round == selectRound) {
-            // Selection: a turn within the dead zone under the strong prior is the bodies' difference in
-            // shape; the joint stays at its bind rotation. The others are refined at the weak prior.
-            bool any = false;
-            for (int j : model.freeJoints()) {
-                Eigen::Matrix3d t = state.turns[j];
-                selected[j] = shrink(t, params.selectionZone) > 1e-9;
-                if (!selected[j]) state.turns[j] = Eigen::Matrix3d::Identity();
-                any = any || selected[j];
-            }
-            if (!any) break;
-        }
-        // This round's closest points, at the current pose.
-        setModel(state);
-        posedSamples.resize(srcSamples.size());
-        posedNormals.resize(srcSamples.size());
-        for (size_t i = 0; i < srcSamples.size(); ++i) {
-            const int v = srcSamples[i];
-            posedSamples[i] = state.s * state.R * model.pose(v, nullptr) + state.t;
-            posedNormals[i] = (state.R * model.blendedRotation(v) * sourceN.row(v).transpose()).normalized();
-        }
-        residuals.clear();
-        double sumSq = 0;
-        int counted = 0;
-        const double wSrc = 1.0 / std::max<size_t>(1, srcSamples.size());
-        for (size_t i = 0; i < srcSamples.size(); ++i) {
-            const ClosestPointTree::Hit hit = targetTree.closest(posedSamples[i]);
-            if (!hit.point.isValid()) continue;
-            const Eigen::Vector3d n = targetFaceN.row(hit.point.face);
-            if (n.dot(posedNormals[i]) < cosMax) continue;
-            const double dist = std::sqrt(hit.squaredDistance) / diag;
-            sumSq += dist * dist;
-            ++counted;
-            residuals.push_back({srcSamples[i], n, hit.position, wSrc * robust(dist)});
-        }
-        grid.build(posedSamples, std::max(0.02 * diag, 1e-12));
-        const double wDst = 1.0 / std::max<size_t>(1, dstSamples.size());
-        for (int v : dstSamples) {
-            if (!params.targetToSource) break;
-            const Eigen::Vector3d y = target.V.row(v).transpose();
-            const int i = grid.nearest(y, 0.1 * diag);
-            if (i < 0) continue;
-            const Eigen::Vector3d n = posedNormals[i];
-            if (n.dot(targetN.row(v).transpose()) < cosMax) continue;
-            const double dist = (posedSamples[i] - y).norm() / diag;
-            sumSq += dist * dist;
-            ++counted;
-            residuals.push_back({srcSamples[i], n, y, wDst * robust(dist)});
-        }
-        const double wMark = params.markerWeight / marks.size();
-        for (const MarkerPair* m : marks) {
-            const Eigen::Vector3d x = state.s * state.R * model.pose(m->source, nullptr) + state.t;
-            const Eigen::Vector3d y = target.V.row(m->target).transpose();
-            sumSq += (x - y).squaredNorm() / (diag * diag);
-            ++counted;
-            for (int a = 0; a < 3; ++a) residuals.push_back({m->source, Eigen::Vector3d::Unit(a), y, wMark});
-        }
-        lastRms = counted > 0 ? std::sqrt(sumSq / counted) : 0.0;
-        if (firstRms < 0) firstRms = lastRms;
-
-        // Linearise: unknowns ω_g (about the centre), log-scale, translation (diagonal units), ω per joint.
-        setModel(state);
-        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-        for (const Eigen::Vector3d& p : posedSamples) centre += p;
-        centre /= std::max<size_t>(1, posedSamples.size());
-        NormalEquations ne(K);
-        Eigen::Matrix<double, 1, 7> gl;
-        for (const Residual& r : residuals) {
-            const Eigen::Vector3d x = state.s * state.R * model.pose(r.vertex, &lever) + state.t;
-            const Eigen::Vector3d rel = (x - centre) / diag;
-            gl.block<1, 3>(0, 0) = rel.cross(r.dir).transpose();
-            gl(0, 3) = r.dir.dot(rel);
-            gl.block<1, 3>(0, 4) = r.dir.transpose();
-            rows.clear();
-            const Eigen::Vector3d d = state.s * state.R.transpose() * r.dir;
-            for (const auto& [k, y] : lever) rows.emplace_back(k, (y.cross(d) / diag).transpose());
-            ne.add(r.weight, r.dir.dot(x - r.y) / diag, gl, rows);
-        }
-        // The prior towards the bind pose: θ_j = log D_j; a turn ω of joint j changes it by R_pᵀ ω.
-        for (int j : model.freeJoints()) {
-            const Eigen::AngleAxisd aa(state.turns[j]);
-            const int ok = 7 + 3 * model.varOf(j);
-            ne.H.block<3, 3>(ok, ok) += lambda * Eigen::Matrix3d::Identity();
-            const Eigen::Vector3d theta = aa.angle() * aa.axis();
-            ne.g.segment<3>(ok) += lambda * model.parentRotation(j) * theta;
-            const Eigen::Vector3d a = model.parentRotation(j) * boneAxis[j];
-            ne.H.block<3, 3>(ok, ok) += twist * a * a.transpose();
-            ne.g.segment<3>(ok) += twist * a * boneAxis[j].dot(theta);
-        }
-        std::vector<bool> active(7 + 3 * K, true);
-        for (int j : model.freeJoints())
-            if (!jointsFree || !selected[j])
-                for (int a = 0; a < 3; ++a) active[7 + 3 * model.varOf(j) + a] = false;
-        // Levenberg–Marquardt on this round's residuals: a step is taken only when it lowers the energy.
-        const double e0 = energyOf(state);
-        setModel(state);
-        std::vector<Eigen::Matrix3d> parentRot(J);
-        for (int j : model.freeJoints()) parentRot[j] = model.parentRotation(j);
-        bool accepted = false;
-        for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
-            const Eigen::VectorXd delta = ne.solve(active, mu);
-            if (!delta.allFinite()) break;
-            PoseState next = state;
-            const Eigen::Matrix3d Rg = rotationOf(delta.head<3>());
-            const double es = std::exp(std::clamp(delta[3], -0.5, 0.5));
-            next.t = es * Rg * (state.t - centre) + centre + delta.segment<3>(4) * diag;
-            next.R = Rg * state.R;
-            next.s = state.s * es;
-            for (int j : model.freeJoints())
-                next.turns[j] = rotationOf(parentRot[j].transpose() * delta.segment<3>(7 + 3 * model.varOf(j))) * state.turns[j];
-            const double e1 = energyOf(next);
-            if (e1 < e0) {
-                state = std::move(next);
-                mu = std::max(mu / 3, 1e-9);
-                accepted = true;
-            } else {
-                mu *= 4;
-            }
-        }
-        ++out.iterations;
-    }
-
-    // Trust: a joint keeps its turn only where its own geometry now lies on the target (a knee under a
-    // robe does not: the robe is not the leg). c = weighted fraction of the joint's samples within
-    // trustDistance of the target with agreeing normals. Trusted joints' frames are settled (turned or not).
-    out.frameTrusted.assign(J, false);
-    if (params.minTrusted > 0) {
-        setModel(state);
-        std::vector<double> trusted(J, 0.0), all(J, 0.0);
-        for (int v : srcSamples) {
-            const Eigen::Vector3d x = state.s * state.R * model.pose(v, nullptr) + state.t;
-            const ClosestPointTree::Hit hit = targetTree.closest(x);
-            const Eigen::Vector3d n = (state.R * model.blendedRotation(v) * sourceN.row(v).transpose()).normalized();
-            bool ok = hit.point.isValid() && std::sqrt(hit.squaredDistance) <= params.trustDistance * diag;
-            if (ok) {
-                Eigen::Vector3d nt = Eigen::Vector3d::Zero();
-                for (int k = 0; k < 3; ++k) nt += hit.point.bary[k] * targetN.row(target.F(hit.point.face, k)).transpose();
-                ok = nt.norm() > 0 && nt.normalized().dot(n) >= std::cos(params.trustAngle * M_PI / 180.0);
-            }
-            for (const Influence& inf : weights[v])
-                if (inf.joint >= 0 && inf.joint < J) {
-                    all[inf.joint] += inf.weight;
-                    if (ok) trusted[inf.joint] += inf.weight;
-                }
-        }
-        for (int j : model.freeJoints()) {
-            if (all[j] <= 0) continue;  // no geometry of its own: its children's turns say it all
-            const double c = trusted[j] / all[j];
-            out.frameTrusted[j] = c >= params.minTrusted;
-            if (!out.frameTrusted[j]) state.turns[j] = Eigen::Matrix3d::Identity();
-        }
-    }
-
-    // The dead zone again on the refined turns.
-    for (int j : model.freeJoints()) {
-        if (!selected[j]) state.turns[j] = Eigen::Matrix3d::Identity();
-        const double a = shrink(state.turns[j], params.deadZone);
-        out.turnDegrees[j] = a * 180.0 / M_PI;
-        out.posed = out.posed || a > 1e-9;
-    }
-    setModel(state);
-    out.motion = model.motion();
-    out.rmsBefore = firstRms < 0 ? 0 : firstRms;
-    out.rmsAfter = lastRms;
-    Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
-    S.block<3, 3>(0, 0) = state.s * state.R;
-    S.block<3, 1>(0, 3) = state.t;
-    out.similarity = S;
-    progress.update(1.0, "pose fit");
-    return out;
+    PoseFitter fitter(skeleton, source, weights, target, marks, params);
+    if (!fitter.usable()) return out;
+    return fitter.run(markerSimilarity(source, target, markers), progress);
 }
 
-Character poseCharacterBind(const Character& character, const Matrix4dList& motion) {
+Character poseCharacterBind(const Character& character, const Matrix4dList& motion, const Matrix4dList& skinning) {
     Character out = character;
     const int J = character.skeleton.jointCount();
-    if (static_cast<int>(motion.size()) != J) throw InputError(character.sourcePath, "pose does not match the skeleton");
+    if (static_cast<int>(motion.size()) != J || static_cast<int>(skinning.size()) != J)
+        throw InputError(character.sourcePath, "pose does not match the skeleton");
     for (Mesh& mesh : out.meshes) {
         if (mesh.skin.isEmpty()) continue;
-        mesh.V = skinMesh(mesh, motion);
+        mesh.V = skinMesh(mesh, skinning);
         if (mesh.N.rows() != mesh.V.rows()) continue;
         for (int v = 0; v < mesh.vertexCount(); ++v) {
             Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
             for (const Influence& w : mesh.skin.weights[v])
-                if (w.joint >= 0 && w.joint < J) L += w.weight * motion[w.joint].block<3, 3>(0, 0);
-            if (L.norm() <= 0) continue;
+                if (w.joint >= 0 && w.joint < J) L += w.weight * skinning[w.joint].block<3, 3>(0, 0);
+            if (std::abs(L.determinant()) <= 1e-300) continue;
             const Eigen::Vector3d n = L.inverse().transpose() * mesh.N.row(v).transpose();
             if (n.norm() > 0) mesh.N.row(v) = n.normalized().transpose();
         }

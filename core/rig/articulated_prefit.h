@@ -20,6 +20,10 @@ struct ArticulatedPrefitParams {
     double twistPrior = 1e-3;
     bool twistOnlyWhileSelecting = false; ///< true: the refinement of the selected joints leaves the twist free (drifts on other bodies: docs/quality.md)
     bool targetToSource = true;     ///< also the target samples → posed source term
+    /// Bone lengths are unknowns too (one factor per bone from its parent; the parent's own vertices stretch
+    /// along it, as rescaleBones does): a longer or shorter limb is not mistaken for a bent one.
+    bool fitLengths = true;
+    double lengthZone = 0.05;       ///< length changes below about this fraction are dropped like small turns
     /// Weight of the marker term against each surface term (both are means over their residuals).
     double markerWeight = 1.0;
     /// Robust scale of the closest-point residuals (× target diagonal): a residual r counts with weight
@@ -43,6 +47,9 @@ struct ArticulatedPrefitParams {
     /// are then refined, at `bindPrior` (a weak prior: a real change of pose is recovered without bias).
     double selectionPrior = 1e-2;
     double selectionZone = 6.0;     ///< ... turns beyond about this angle (degrees) select the joint
+    /// A bone length is refined only when the strong-prior stage changed it by more than this × lengthZone
+    /// (the global scale and a uniform change of all bones trade off freely: small changes are that trade).
+    double lengthSelection = 2.0;
     int globalIterations = 4;       ///< rounds (closest points, then one Levenberg–Marquardt step) with the similarity only
     int annealIterations = 16;      ///< ... then with every joint free, the prior falling
     int finalIterations = 10;       ///< ... then the selected joints at the final prior
@@ -57,6 +64,10 @@ struct ArticulatedPrefitResult {
     /// bind pose to the fitted pose, in the source's own space (the similarity is not part of it).
     /// Identity for a joint that keeps its bind rotation relative to its parent.
     Matrix4dList motion;
+    /// Per source joint: its skinning matrix in the fitted pose (motion, after the stretch of the joint's own
+    /// vertices along the bones whose length changed).
+    Matrix4dList skinning;
+    std::vector<double> lengthFactor;  ///< per joint: length of the bone from its parent, fitted / source
     std::vector<double> turnDegrees;   ///< per joint: its turn relative to its parent (after the dead zone)
     /// Per joint: its own geometry lies on the target after the fit (ArticulatedPrefitParams::minTrusted),
     /// so its frame is the fitted one, turned or not; false for joints without geometry of their own.
@@ -90,9 +101,10 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
                                            const ArticulatedPrefitParams& params = {},
                                            const Progress& progress = {});
 
-/// The character posed by per-joint motions (ArticulatedPrefitResult::motion), the posed pose becoming its
-/// bind pose: meshes skinned (normals turned), joints' global binds = motion × bind; weights and clips
-/// unchanged (clips hold local rotations, so the character moves as before, from another rest pose).
-Character poseCharacterBind(const Character& character, const Matrix4dList& motion);
+/// The character posed by per-joint motions and skinning matrices (ArticulatedPrefitResult), the posed pose
+/// becoming its bind pose: meshes skinned by `skinning` (normals turned), joints' global binds = motion ×
+/// bind; weights and clips unchanged (clips hold local rotations, so the character moves as before, from
+/// another rest pose).
+Character poseCharacterBind(const Character& character, const Matrix4dList& motion, const Matrix4dList& skinning);
 
 }  // namespace rt

@@ -81,7 +81,7 @@ void TestPrefit::recoversKnownPoses() {
     QVERIFY(fit.posed);
     // The posed source lies on the target: every joint where the reference has it.
     const double diag = boundingBoxDiagonal(dst.mesh.V);
-    const Character posed = poseCharacterBind(c.source, fit.motion);
+    const Character posed = poseCharacterBind(c.source, fit.motion, fit.skinning);
     double worst = 0;
     std::string worstJoint;
     for (int j = 0; j < posed.skeleton.jointCount(); ++j) {
