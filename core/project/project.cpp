@@ -52,6 +52,13 @@ double numberField(const json& obj, const char* key, double fallback, double lo,
     if (!std::isfinite(x) || x < lo || x > hi) throw InputError("<input>", std::string(key) + " is out of range");
     return x;
 }
+/// A true/false field: a JSON boolean (a number or a string is bad input).
+bool boolField(const json& obj, const char* key, bool fallback) {
+    if (!obj.contains(key)) return fallback;
+    const json& v = obj[key];
+    if (!v.is_boolean()) throw InputError("<input>", std::string(key) + " must be true or false");
+    return v.get<bool>();
+}
 std::vector<int> intArray(const json& obj, const char* key, int lo) {
     std::vector<int> out;
     if (!obj.contains(key)) return out;
@@ -170,7 +177,7 @@ void saveProject(const Project& p, const std::string& path) {
                             {"markerWeight", p.correspondenceParams.markerWeight}}},
         {"transfer", {{"maxDistance", p.transferSettings.maxDistance}, {"maxNormalAngle", p.transferSettings.maxNormalAngle},
                       {"smoothing", p.transferSettings.smoothingIterations}, {"skinStiffness", p.transferSettings.skinStiffness},
-                      {"markerPull", p.transferSettings.markerPull}}},
+                      {"markerPull", p.transferSettings.markerPull}, {"poseFit", p.transferSettings.poseFit}}},
         {"jointPlacements", placementsToJson(p.jointPlacements)},
         {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
                     {"path", relativeTo(p.exportSettings.path, base)}}},
@@ -265,6 +272,7 @@ Project loadProjectFields(const std::string& path) {
             ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
             ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
             ts.markerPull = numberField(t, "markerPull", ts.markerPull, 0.0, 1.0);
+            ts.poseFit = boolField(t, "poseFit", ts.poseFit);
         }
         if (j.contains("jointPlacements")) p.jointPlacements = placementsFromJson(j["jointPlacements"]);
         if (j.contains("export")) {

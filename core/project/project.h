@@ -24,6 +24,7 @@ struct TransferSettings {
     int smoothingIterations = 8;   ///< averaging passes over the inpainted weights
     double skinStiffness = 1e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)
     double markerPull = 1.0;       ///< how far markers move joints whose geometry is untrusted (0..1; 0: off)
+    bool poseFit = true;           ///< pose the source by its own skeleton onto the target first (TransferParams::prefit)
 };
 
 /// Everything a `.rtproj` file holds: inputs, user choices and cached stage results.

@@ -51,7 +51,7 @@ private slots:
         p.correspondence.alignment(0, 3) = 2.5;
         p.correspondence.markerResidual = {0.1, 0.2};
         p.wizardStep = 3;
-        p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5};
+        p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5, false};
         p.jointPlacements = {{"leg_L", {0.3, 1.05, -0.04}}, {"hip", {0, 2.3, 0.01}}};
         const std::string file = path("a.rtproj");
         saveProject(p, file);
@@ -82,6 +82,7 @@ private slots:
         QCOMPARE(q.transferSettings.smoothingIterations, 4);
         QCOMPARE(q.transferSettings.skinStiffness, 0.0);
         QCOMPARE(q.transferSettings.markerPull, 0.5);
+        QCOMPARE(q.transferSettings.poseFit, false);
         QCOMPARE(q.jointPlacements.size(), size_t(2));
         QCOMPARE(q.jointPlacements[0].joint, std::string("leg_L"));
         QCOMPARE(q.jointPlacements[0].position.y(), 1.05);
@@ -106,6 +107,19 @@ private slots:
         const auto missing = missingInputs(q);
         QCOMPARE(missing.size(), size_t(1));
         QCOMPARE(missing[0], path("moved/inputs/t.obj"));
+    }
+
+    void olderProjectsPoseTheSource() {
+        // A project written before the pose fit had its setting: the transfer poses the source (the default).
+        const std::string file = path("old.rtproj");
+        write(file, R"({"format": "rigtransfer-project", "version": 1, "inputs": {},
+                        "transfer": {"maxDistance": 0.02, "maxNormalAngle": 45.0, "smoothing": 8, "markerPull": 0.5}})");
+        const Project q = loadProject(file);
+        QCOMPARE(q.transferSettings.markerPull, 0.5);
+        QCOMPARE(q.transferSettings.poseFit, true);
+        QVERIFY(TransferSettings{}.poseFit);
+        write(file, R"({"format": "rigtransfer-project", "version": 1, "inputs": {}, "transfer": {"poseFit": false}})");
+        QCOMPARE(loadProject(file).transferSettings.poseFit, false);
     }
 
     void saveReplacesAtomically() {
@@ -190,6 +204,10 @@ private slots:
                                               << "markerPull is out of range";
         QTest::newRow("text marker pull") << withInputs("\"transfer\": {\"markerPull\": \"strong\"}")
                                           << "markerPull must be a number";
+        QTest::newRow("numeric pose fit") << withInputs("\"transfer\": {\"poseFit\": 1}")
+                                          << "poseFit must be true or false";
+        QTest::newRow("text pose fit") << withInputs("\"transfer\": {\"poseFit\": \"yes\"}")
+                                       << "poseFit must be true or false";
         QTest::newRow("float smoothing") << withInputs("\"transfer\": {\"smoothing\": 2.5}")
                                          << "smoothing must be an integer";
         QTest::newRow("placement without name") << withInputs("\"jointPlacements\": [{\"position\": [0, 1, 2]}]")
