@@ -26,6 +26,10 @@ struct DocState {
     Project project;
     std::shared_ptr<const LoadedCharacter> source, target;
     std::shared_ptr<const Character> transferred;  ///< the rigged target after step 5
+    /// The source as step 4 posed it onto the target (prepareSource; the correspondence indexes its welded
+    /// surface, which has the source's vertex order); null when the pose fit kept the source as it is, was
+    /// off, or step 4 has not run in this session (a reopened project's correspondence keeps its result).
+    std::shared_ptr<const Character> posedSource;
     std::array<quint64, 5> touched{};               ///< serial of the last input change per stage
     quint64 candidatesBasis = 0, correspondenceBasis = 0, transferBasis = 0;  ///< basis a result was computed on
     quint64 candidatesStamp = 0, correspondenceStamp = 0, transferStamp = 0;  ///< when each result was applied

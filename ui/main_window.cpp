@@ -136,6 +136,40 @@ std::vector<int> parentsOf(const Skeleton& sk) {
     return p;
 }
 
+#ifdef RT_HAVE_TRANSFER
+/// The transfer's parameters from the project's settings (steps 4 and 5). Step 4 poses the source with
+/// them (prepareSource), so its correspondence is the one transferRig would compute itself.
+TransferParams transferParamsOf(const Project& project, bool fitted) {
+    TransferParams params;
+    params.correspondence = fitted ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
+    params.fitting = project.correspondenceParams;
+    const TransferSettings& ts = project.transferSettings;
+    params.prefit.enabled = ts.poseFit;
+    params.skin.maxDistance = ts.maxDistance;
+    params.skin.maxNormalAngle = ts.maxNormalAngle;
+    params.skin.smoothingIterations = ts.smoothingIterations;
+    params.skinStiffnessEnd = ts.skinStiffness;
+    params.skeleton.markerPull = ts.markerPull;
+    params.jointPlacements = project.jointPlacements;
+    return params;
+}
+#endif
+
+/// "posed the source: arm_L 45.0°, arm_R 45.0°" (largest turn first), or why it was not posed.
+QString poseFitSummary(const ArticulatedPrefitResult& fit, const Skeleton& skeleton, bool enabled) {
+    if (!enabled) return QObject::tr("pose fit off: the source keeps its own pose");
+    std::vector<std::pair<double, int>> turned;
+    for (int j = 0; j < static_cast<int>(fit.turnDegrees.size()) && j < skeleton.jointCount(); ++j)
+        if (std::abs(fit.turnDegrees[j]) >= 0.05) turned.push_back({std::abs(fit.turnDegrees[j]), j});
+    if (!fit.posed || turned.empty())
+        return QObject::tr("pose fit: the source already stands like the target (no joint turned)");
+    std::sort(turned.begin(), turned.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    QStringList parts;
+    for (const auto& [deg, j] : turned)
+        parts << QString("%1 %2°").arg(QString::fromStdString(skeleton.joints[j].name)).arg(deg, 0, 'f', 1);
+    return QObject::tr("posed the source: %1").arg(parts.join(", "));
+}
+
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -159,6 +193,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_doc, &Document::correspondenceChanged, this, [this] {
         refreshHeat();
         refreshStepBar();
+        applyPose();  // step 4 shows the posed source
     });
     connect(m_doc, &Document::transferChanged, this, [this] {
         refreshJointEditor();
@@ -173,8 +208,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         const int mi = m_method->findData(QString::fromStdString(p.correspondenceMethod));
         if (mi >= 0) m_method->setCurrentIndex(mi);
         const QSignalBlocker b1(m_k), b2(m_distance), b3(m_seed), b4(m_solver), b5(m_rounds), b6(m_markerWeight),
-            b7(m_maxInfluences), b8(m_format), b9(m_exportPath), b10(m_matchDistance), b11(m_matchAngle), b12(m_smoothing),
-            b13(m_skinStiffness), b14(m_markerPull);
+            b7(m_maxInfluences), b8(m_format), b9(m_exportPath), b10(m_matchDistance), b11(m_matchAngle),
+            b12(m_smoothing), b13(m_skinStiffness), b14(m_markerPull), b15(m_poseFit);
         m_k->setValue(p.candidateParams.count);
         m_distance->setCurrentIndex(p.candidateParams.geodesic ? 0 : 1);
         m_seed->setValue(static_cast<int>(p.candidateParams.seed));
@@ -186,6 +221,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         m_smoothing->setValue(p.transferSettings.smoothingIterations);
         m_skinStiffness->setValue(p.transferSettings.skinStiffness);
         m_markerPull->setValue(p.transferSettings.markerPull);
+        m_poseFit->setChecked(p.transferSettings.poseFit);
         m_maxInfluences->setValue(p.exportSettings.maxInfluences);
         m_format->setCurrentText(QString::fromStdString(p.exportSettings.format));
         m_exportPath->setText(QString::fromStdString(p.exportSettings.path));
@@ -685,8 +721,16 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_markerPull->setValue(defaults.markerPull);
             m_markerPull->setToolTip(tr("Where the surface around a joint is untrusted (a knee under a robe), the markers "
                                         "near it slide it along its bone, by this share; \"off\" keeps the surface's placement"));
+            m_poseFit = new QCheckBox(tr("pose fit"));
+            m_poseFit->setObjectName("poseFit");
+            m_poseFit->setChecked(defaults.poseFit);
+            m_poseFit->setToolTip(
+                tr("First pose the source by its own skeleton onto the target (an arm raised, a leg apart), "
+                   "so that everything after compares the target with the source standing like it; "
+                   "changing it makes step 4's correspondence stale"));
             auto push = [this] {
                 TransferSettings t;
+                t.poseFit = m_poseFit->isChecked();
                 t.maxDistance = m_matchDistance->value() / 100.0;
                 t.maxNormalAngle = m_matchAngle->value();
                 t.smoothingIterations = m_smoothing->value();
@@ -699,6 +743,7 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_smoothing, &QSpinBox::valueChanged, this, push);
             connect(m_skinStiffness, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_markerPull, &QDoubleSpinBox::valueChanged, this, push);
+            connect(m_poseFit, &QCheckBox::toggled, this, push);
             auto* row = new QHBoxLayout;
             row->addWidget(new QLabel(tr("trusted match within")));
             row->addWidget(m_matchDistance);
@@ -709,6 +754,10 @@ QWidget* MainWindow::buildStepPage(int step) {
             row->addWidget(m_skinStiffness);
             row->addWidget(new QLabel(tr("marker pull")));
             row->addWidget(m_markerPull);
+            row->addStretch(1);
+            form->addRow(row);
+            row = new QHBoxLayout;  // its own line: the settings row is already wide
+            row->addWidget(m_poseFit);
             row->addStretch(1);
             form->addRow(row);
             // Placing a joint by hand (after the transfer): the rig changes at once, the clips follow, and the
@@ -985,7 +1034,7 @@ void MainWindow::refreshMarkers() {
 void MainWindow::refreshSkeletons() {
     const LoadedCharacter* s = m_doc->source();
     if (s && !s->character.skeleton.isEmpty()) {
-        const Skeleton& sk = s->character.skeleton;
+        const Skeleton& sk = shownSource().skeleton;
         const Matrix4dList g = m_clipIndex >= 0 ? globalPose(sk, sampleLocalPose(sk, s->character.animations[m_clipIndex], m_time))
                                                 : globalPose(sk, bindLocalPose(sk));
         m_sourceView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
@@ -1119,6 +1168,7 @@ void MainWindow::goToStep(int step) {
     m_pages->adjustSize();
     refreshJointEditor();
     refreshStepBar();
+    applyPose();  // the source stands posed on step 4 only
 }
 
 void MainWindow::log(const QString& msg) {
@@ -1227,21 +1277,43 @@ std::string MainWindow::effectiveCorrespondenceMethod() const {
 
 bool MainWindow::runCorrespondence() {
     if (!m_doc->source() || !m_doc->target()) return false;
-    const TriMesh src = m_doc->source()->welded.mesh;
+    const auto source = m_doc->state().source;  // shared, immutable: no copy needed
     const TriMesh tgt = m_doc->target()->welded.mesh;
     const MarkerSet markers = m_doc->project().markers;
     const CorrespondenceParams params = m_doc->project().correspondenceParams;
     const bool fitted = effectiveCorrespondenceMethod() == "fitted";
+#ifdef RT_HAVE_TRANSFER
+    const TransferParams transfer = transferParamsOf(m_doc->project(), fitted);
+#endif
     const quint64 basis = m_doc->currentBasis(Stage::Correspondence);
     Document* doc = m_doc;
     return m_worker->start(tr("Correspondence"), [=](const rt::Progress& pr) -> std::function<void()> {
+        // The source posed onto the target first, as the transfer will pose it (same parameters): the
+        // correspondence handed to step 5 is then the one transferRig would compute itself.
+        TriMesh src = source->welded.mesh;
+        std::shared_ptr<const Character> posed;
+        QString poseNote;
+#ifdef RT_HAVE_TRANSFER
+        if (fitted && source->character.isRigged()) {  // the baseline never poses the source
+            pr.update(0.0, "pose fit");
+            PreparedSource prepared =
+                prepareSource(source->character, source->welded, weldedWeights(source->character, source->welded), tgt,
+                              markers, transfer, pr.sub(0.0, 0.1));
+            src = prepared.surface.mesh;
+            if (prepared.prefit.posed) posed = std::make_shared<const Character>(std::move(prepared.character));
+            poseNote = poseFitSummary(prepared.prefit, source->character.skeleton, transfer.prefit.enabled);
+            for (const auto& w : prepared.prefit.warnings)
+                poseNote += QObject::tr("\n  pose fit warning: %1").arg(QString::fromStdString(w));
+        }
+#endif
+        const rt::Progress rest = pr.sub(poseNote.isEmpty() ? 0.0 : 0.1, 1.0);
         CorrespondenceResult r;
         if (fitted) {
 #ifdef RT_HAVE_CORRESPONDENCE
-            r = computeCorrespondence(src, tgt, markers, params, pr);
+            r = computeCorrespondence(src, tgt, markers, params, rest);
 #endif
         } else {
-            pr.update(0.05, "closest points");
+            rest.update(0.05, "closest points");
             r = closestPointCorrespondence(src, tgt, markers);
         }
         if (r.markerResidual.empty()) {
@@ -1253,7 +1325,10 @@ bool MainWindow::runCorrespondence() {
             }
         }
         pr.update(1.0, "done");
-        return [doc, r, basis] { commands::applyCorrespondence(*doc, r, basis); };
+        return [this, doc, r, basis, posed, poseNote] {
+            if (!poseNote.isEmpty()) log(tr("  %1").arg(poseNote));
+            commands::applyCorrespondence(*doc, r, basis, posed);
+        };
     });
 }
 
@@ -1296,31 +1371,26 @@ bool MainWindow::runTransfer() {
     const auto src = m_doc->state().source;  // shared, immutable: no copy needed
     const auto tgt = m_doc->state().target;
     const MarkerSet markers = m_doc->project().markers;
-    TransferParams params;
-    params.correspondence = effectiveCorrespondenceMethod() == "fitted" ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
-    params.fitting = m_doc->project().correspondenceParams;
-    const TransferSettings& ts = m_doc->project().transferSettings;
-    params.skin.maxDistance = ts.maxDistance;
-    params.skin.maxNormalAngle = ts.maxNormalAngle;
-    params.skin.smoothingIterations = ts.smoothingIterations;
-    params.skinStiffnessEnd = ts.skinStiffness;
-    params.skeleton.markerPull = ts.markerPull;
-    params.jointPlacements = m_doc->project().jointPlacements;
+    TransferParams params = transferParamsOf(m_doc->project(), effectiveCorrespondenceMethod() == "fitted");
     // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
     if (m_doc->project().hasCorrespondence && !m_doc->isStale(Stage::Correspondence)) params.givenCorrespondence = m_doc->project().correspondence;
+    const bool poseFitOn = params.prefit.enabled && params.correspondence == CorrespondenceMethod::Fitted;
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);
     Document* doc = m_doc;
     return m_worker->start(tr("Transfer"), [=](const rt::Progress& pr) -> std::function<void()> {
         auto res = std::make_shared<TransferResult>(transferRig(src->character, tgt->character, markers, params, pr));
         auto rig = std::make_shared<const Character>(res->character);
-        return [this, doc, rig, res, basis] {
-            for (const auto& t : res->timings) log(tr("  %1: %2 s").arg(QString::fromStdString(t.stage)).arg(t.seconds, 0, 'f', 3));
+        return [this, doc, rig, res, basis, src, poseFitOn] {
+            for (const auto& t : res->timings)
+                log(tr("  %1: %2 s").arg(QString::fromStdString(t.stage)).arg(t.seconds, 0, 'f', 3));
             for (const auto& w : res->warnings) log(tr("  warning: %1").arg(QString::fromStdString(w)));
             log(tr("  %1 matched, %2 inpainted, %3 unreached vertices; %4 joints fitted on geometry")
                     .arg(res->matchedVertices).arg(res->inpaintedVertices).arg(res->unreachedVertices).arg(res->jointsFromGeometry));
+            log(tr("  %1").arg(poseFitSummary(res->prefit, src->character.skeleton, poseFitOn)));
             if (!res->markerSlides.empty()) {
                 QStringList moved;
-                for (const auto& [name, d] : res->markerSlides) moved << tr("%1 %2").arg(QString::fromStdString(name)).arg(d, 0, 'f', 3);
+                for (const auto& [name, d] : res->markerSlides)
+                    moved << tr("%1 %2").arg(QString::fromStdString(name)).arg(d, 0, 'f', 3);
                 log(tr("  slid along their bones by the markers (marker pull): %1").arg(moved.join(", ")));
             }
             commands::applyTransfer(*doc, rig, basis);
@@ -1428,7 +1498,7 @@ void MainWindow::applyPose() {
         const QSignalBlocker b(m_scrub);
         m_scrub->setValue(d > 0 ? static_cast<int>(1000 * m_time / d) : 0);
     }
-    m_sourceView->setPositions(concatenated(poseCharacter(s->character, m_clipIndex, m_time)));
+    m_sourceView->setPositions(concatenated(poseCharacter(shownSource(), m_clipIndex, m_time)));
     const auto& rig = m_doc->state().transferred;
     const LoadedCharacter* t = m_doc->target();
     if (rig && t && rig->vertexCount() == t->character.vertexCount()) {
@@ -1436,6 +1506,14 @@ void MainWindow::applyPose() {
         m_targetView->setPositions(concatenated(poseCharacter(*rig, clip, m_time)));
     }
     refreshSkeletons();
+}
+
+const Character& MainWindow::shownSource() const {
+    // Step 4 shows the source as it posed it onto the target (the correspondence's source surface).
+    const auto& posed = m_doc->state().posedSource;
+    if (m_step == 3 && posed && m_doc->source() && posed->vertexCount() == m_doc->source()->character.vertexCount())
+        return *posed;
+    return m_doc->source()->character;
 }
 
 void MainWindow::setHeatJoint(int joint) {

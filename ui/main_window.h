@@ -22,6 +22,10 @@ class QToolButton;
 class QLineEdit;
 class QMenu;
 
+namespace rt {
+struct Character;
+}
+
 namespace rt::ui {
 
 class Document;
@@ -118,6 +122,8 @@ private:
     void refreshTitle();
     void onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers);
     void applyPose();
+    /// The source as the views show it: posed onto the target on step 4 (DocState::posedSource), else as loaded.
+    const Character& shownSource() const;
     void log(const QString& msg);
     void reportFailure(const QString& stage, const QString& msg);
     bool maybeSave();
@@ -172,6 +178,7 @@ private:
     QSpinBox* m_smoothing = nullptr;
     QDoubleSpinBox* m_skinStiffness = nullptr;
     QDoubleSpinBox* m_markerPull = nullptr;
+    QCheckBox* m_poseFit = nullptr;
     QComboBox* m_placeJoint = nullptr;                ///< step 5: the joint placed by hand ...
     std::array<QDoubleSpinBox*, 3> m_jointPos{};      ///< ... and its bind position
     void refreshJointEditor();

@@ -1,18 +1,26 @@
 // The desktop application driven like a user: load the samples, compute candidates, pair markers by
 // clicking in both viewports, undo/redo, save and reopen, run correspondence and transfer in the worker,
 // cancel, fail, play a clip.
-#include <QMimeData>
-#include <QTableView>
-#include <QUrl>
-#include <QTemporaryDir>
+#include <QCheckBox>
 #include <QComboBox>
-#include <QDoubleSpinBox>
-#include <QSpinBox>
-#include <QtTest>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QMimeData>
+#include <QPlainTextEdit>
+#include <QRegularExpression>
+#include <QSpinBox>
+#include <QTableView>
+#include <QTemporaryDir>
+#include <QUrl>
+#include <QtTest>
+#include <map>
 
 #include "core/correspondence/closest_point.h"
 #include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/pipeline/transfer_pipeline.h"
+#include "core/rig/target_maker.h"
+#include "tests/support/shapes.h"
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
@@ -635,6 +643,144 @@ private slots:
         w3.setFileLocator([](const QString&, const QString&) { return QString(); });
         QVERIFY(!w3.openProject(path));
         QVERIFY(w3.document()->source() == nullptr);
+    }
+
+    /// Largest difference of joint positions and of skin weights between two rigs of the same target.
+    static std::pair<double, double> rigDifference(const Character& a, const Character& b) {
+        double joints = 0, weights = 0;
+        if (a.skeleton.jointCount() != b.skeleton.jointCount() || a.meshes.size() != b.meshes.size()) return {1e9, 1e9};
+        for (int j = 0; j < a.skeleton.jointCount(); ++j)
+            joints = std::max(
+                joints, (a.skeleton.joints[j].globalBind - b.skeleton.joints[j].globalBind).cwiseAbs().maxCoeff());
+        for (size_t m = 0; m < a.meshes.size(); ++m)
+            for (int v = 0; v < a.meshes[m].vertexCount(); ++v) {
+                std::map<int, double> w;  // joint → weight difference (an influence only one has counts fully)
+                for (const auto& i : a.meshes[m].skin.weights[v]) w[i.joint] += i.weight;
+                for (const auto& i : b.meshes[m].skin.weights[v]) w[i.joint] -= i.weight;
+                for (const auto& [joint, d] : w) weights = std::max(weights, std::abs(d));
+            }
+        return {joints, weights};
+    }
+
+    /// RMS distance of the source view's welded vertices from `reference` (same welded vertex order).
+    static double viewDistance(VtkViewport* view, const TriMesh& reference) {
+        double sum = 0;
+        for (int v = 0; v < reference.vertexCount(); ++v)
+            sum += (view->weldedPosition(v) - reference.V.row(v).transpose()).squaredNorm();
+        return std::sqrt(sum / std::max(1, reference.vertexCount()));
+    }
+
+    void stepFourPosesTheSource() {
+        // m_naked re-posed with its arms raised 45° (a known answer). Step 4 poses the source onto it first,
+        // with the transfer's own parameters, so the correspondence it hands to step 5 is the one the
+        // transfer would compute itself: the rig is the same as the transfer's alone.
+        const Character naked = loadCharacter(sample("m_naked.gltf").toStdString());
+        const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+        const Character raised = reposeCharacter(naked, {{"arm_L", z, 45}, {"arm_R", z, -45}});
+        const QString file = m_tmp.filePath("arms_raised.glb");
+        saveCharacter(test::staticCopy(raised), file.toStdString());
+        QVERIFY(m_win->loadInputs(sample("m_naked.gltf"), file));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        Document* doc = m_win->document();
+        commands::setCorrespondenceParams(*doc, CorrespondenceParams{}, "fitted");
+        commands::setTransferSettings(*doc, TransferSettings{});  // the pipeline's defaults (test_transfer)
+        const TriMesh src = doc->source()->welded.mesh;
+        const TriMesh tgt = doc->target()->welded.mesh;
+        QCOMPARE(tgt.vertexCount(), src.vertexCount());
+        const MarkerSet self = loadMarkers(RT_TEST_DATA_DIR "/markers/m_naked_to_m_naked.json", src, src);
+        commands::setMarkers(*doc, moveMarkerTargets(self, tgt), "self markers, moved with the arms");
+        m_win->goToStep(3);
+        auto* log = m_win->findChild<QPlainTextEdit*>();
+        QVERIFY(log);
+        log->clear();
+        QVERIFY(m_win->runCorrespondence());
+        QVERIFY(test::waitForStage(m_win->worker(), 300000));
+        QVERIFY(doc->project().hasCorrespondence);
+        QVERIFY(doc->state().posedSource);
+
+        // The log names the turns, largest first; both arms are found near their 45°.
+        QString text = log->toPlainText();
+        qInfo("%s", qPrintable(text));
+        for (const char* arm : {"arm_L", "arm_R"}) {
+            const auto m = QRegularExpression(QString("posed the source: .*%1 ([0-9.]+)°").arg(arm)).match(text);
+            QVERIFY2(m.hasMatch(), qPrintable(text));
+            QVERIFY2(std::abs(m.captured(1).toDouble() - 45) < 5, qPrintable(m.captured(0)));
+        }
+        // Step 4 shows the posed source: it stands like the target (the same vertices, arms raised); the
+        // marker residuals are measured on it. Other steps show it as loaded.
+        const double posedGap = viewDistance(m_win->sourceView(), tgt), loadedGap = [&] {
+            double sum = 0;
+            for (int v = 0; v < src.vertexCount(); ++v) sum += (src.V.row(v) - tgt.V.row(v)).squaredNorm();
+            return std::sqrt(sum / src.vertexCount());
+        }();
+        qInfo("step 4's source view: RMS %.4f from the target (the loaded source %.4f)", posedGap, loadedGap);
+        QVERIFY(posedGap < 0.2 * loadedGap);
+        double worst = 0;
+        for (double r : doc->project().correspondence.markerResidual) worst = std::max(worst, r);
+        qInfo("largest marker residual %.4f", worst);
+        QVERIFY(worst < 0.02);
+        m_win->goToStep(2);
+        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-9);
+
+        // Step 5 with step 4's correspondence gives the rig the transfer computes on its own.
+        m_win->goToStep(4);
+        log->clear();
+        QVERIFY(m_win->runTransfer());
+        QVERIFY(test::waitForStage(m_win->worker(), 300000));
+        const auto rig = doc->state().transferred;
+        QVERIFY(rig);
+        text = log->toPlainText();
+        QVERIFY2(text.contains(QRegularExpression("posed the source: .*arm_L")),
+                 qPrintable(text));  // the transfer's turns
+        const TransferResult alone =
+            transferRig(doc->source()->character, doc->target()->character, doc->project().markers);
+        QVERIFY(alone.prefit.posed);
+        const auto [joints, weights] = rigDifference(*rig, alone.character);
+        qInfo("step 5 with step 4's correspondence vs the transfer alone: joints %.3g, weights %.3g", joints, weights);
+        QVERIFY(joints < 1e-9);
+        QVERIFY(weights < 1e-9);
+        // (The correspondence on the unposed source, which step 4 handed over before, gives another rig.)
+        TransferParams unposedGiven;
+        unposedGiven.givenCorrespondence =
+            computeCorrespondence(src, tgt, doc->project().markers, unposedGiven.fitting);
+        const Character old =
+            transferRig(doc->source()->character, doc->target()->character, doc->project().markers, unposedGiven)
+                .character;
+        qInfo("... with the unposed source's correspondence: weights differ by up to %.3g",
+              rigDifference(old, alone.character).second);
+        QVERIFY(rigDifference(old, alone.character).second > 1e-3);
+
+        // The "pose fit" setting: on by default, undoable; turning it off makes step 4 and step 5 stale.
+        auto* poseFit = m_win->findChild<QCheckBox*>("poseFit");
+        QVERIFY(poseFit);
+        QVERIFY(poseFit->isChecked());
+        poseFit->setChecked(false);
+        QCOMPARE(doc->project().transferSettings.poseFit, false);
+        QVERIFY(doc->isStale(Stage::Transfer));
+        QVERIFY(doc->isStale(Stage::Correspondence));  // it was computed on the posed source
+        doc->undoStack()->undo();
+        QVERIFY(poseFit->isChecked());
+        QVERIFY(doc->project().transferSettings.poseFit);
+        QVERIFY(!doc->isStale(Stage::Transfer));
+        QVERIFY(!doc->isStale(Stage::Correspondence));
+        doc->undoStack()->redo();
+        QVERIFY(!poseFit->isChecked());
+        // Off: step 4 works on the source as loaded, and so does the transfer.
+        m_win->goToStep(3);
+        log->clear();
+        QVERIFY(m_win->runCorrespondence());
+        QVERIFY(test::waitForStage(m_win->worker(), 300000));
+        QVERIFY(!doc->state().posedSource);
+        QVERIFY(log->toPlainText().contains("pose fit off"));
+        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-9);
+        m_win->goToStep(4);
+        log->clear();
+        QVERIFY(m_win->runTransfer());
+        QVERIFY(test::waitForStage(m_win->worker(), 300000));
+        QVERIFY(log->toPlainText().contains("pose fit off"));
+        const auto unposed = doc->state().transferred;
+        QVERIFY(unposed && unposed != rig);
+        QVERIFY(rigDifference(*unposed, *rig).first > 1e-3);  // the arms' joints land elsewhere
     }
 
     void cleanupTestCase() { m_win.reset(); }

@@ -53,6 +53,7 @@ void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> lo
     s.project.targetCandidates = {};
     s.project.hasCorrespondence = false;
     s.project.correspondence = {};
+    s.posedSource = nullptr;
     s.project.jointPlacements.clear();  // positions on the old target / joints of the old source
     s.transferred = nullptr;
     touch(doc, s, Stage::Load);
@@ -152,13 +153,22 @@ void setTransferSettings(Document& doc, const TransferSettings& t) {
     const auto& c = doc.project().transferSettings;
     if (c.maxDistance == t.maxDistance && c.maxNormalAngle == t.maxNormalAngle &&
         c.smoothingIterations == t.smoothingIterations && c.skinStiffness == t.skinStiffness &&
-        c.markerPull == t.markerPull)
+        c.markerPull == t.markerPull && c.poseFit == t.poseFit)
         return;
     DocState s = doc.state();
+    // Step 4 computes its correspondence on the posed source: turning the pose fit on or off makes it stale.
+    if (c.poseFit != t.poseFit) touch(doc, s, Stage::Correspondence);
     s.project.transferSettings = t;
     touch(doc, s, Stage::Transfer);
-    push(doc, QObject::tr("Transfer settings (match within %1 %, %2°, %3 smoothing passes, skin stiffness %4, marker pull %5)")
-                  .arg(100 * t.maxDistance).arg(t.maxNormalAngle).arg(t.smoothingIterations).arg(t.skinStiffness).arg(t.markerPull),
+    push(doc,
+         QObject::tr("Transfer settings (match within %1 %, %2°, %3 smoothing passes, skin stiffness %4, marker pull "
+                     "%5, pose fit %6)")
+             .arg(100 * t.maxDistance)
+             .arg(t.maxNormalAngle)
+             .arg(t.smoothingIterations)
+             .arg(t.skinStiffness)
+             .arg(t.markerPull)
+             .arg(t.poseFit ? QObject::tr("on") : QObject::tr("off")),
          std::move(s), kTransferSettings);
 }
 
@@ -196,9 +206,11 @@ void applyCandidates(Document& doc, const CandidateResult& source, const Candida
          std::move(s));
 }
 
-void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis) {
+void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
+                         std::shared_ptr<const Character> posedSource) {
     DocState s = doc.state();
     s.project.correspondence = result;
+    s.posedSource = std::move(posedSource);
     s.project.hasCorrespondence = true;
     s.correspondenceBasis = basis;
     s.correspondenceStamp = doc.nextSerial();

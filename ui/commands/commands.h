@@ -20,7 +20,8 @@ void moveMarker(Document& doc, int row, int side, int vertex);
 void reorderMarkerPair(Document& doc, int from, int to);
 void setCandidateParams(Document& doc, const CandidateParams& p);
 void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const std::string& method);
-/// Transfer step settings; the transfer result becomes stale.
+/// Transfer step settings; the transfer result becomes stale (and step 4's too when the pose fit is turned
+/// on or off: step 4 computes on the posed source).
 void setTransferSettings(Document& doc, const TransferSettings& t);
 void setExportSettings(Document& doc, const ExportSettings& e);
 /// Places a joint of the transferred rig by hand (bind position, character space): the rig changes at once
@@ -29,7 +30,9 @@ void setExportSettings(Document& doc, const ExportSettings& e);
 void placeJoint(Document& doc, const std::string& joint, const Eigen::Vector3d& position);
 /// Applies finished stage results; `basis` is Document::currentBasis() when the stage started.
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis);
-void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis);
+/// `posedSource`: the source as step 4 posed it (null: not posed), shown on step 4.
+void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
+                         std::shared_ptr<const Character> posedSource = nullptr);
 void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis);
 
 }  // namespace rt::ui::commands
