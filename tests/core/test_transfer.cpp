@@ -660,6 +660,7 @@ void TestTransfer::weightsReadOffTheTighterFit() {
     QCOMPARE(ts.smoothingIterations, tp.skin.smoothingIterations);
     QCOMPARE(ts.skinStiffness, tp.skinStiffnessEnd);
     QCOMPARE(ts.markerPull, tp.skeleton.markerPull);
+    QCOMPARE(ts.poseFit, tp.prefit.enabled);
     // The app's step 4 hands its fit over; the skin's fit is still computed in the transfer.
     p.skinStiffnessEnd = TransferParams{}.skinStiffnessEnd;
     p.givenCorrespondence = computeCorrespondence(weldSurface(src).mesh, weldSurface(dst).mesh, markers, p.fitting);
