@@ -1,13 +1,31 @@
 #include "core/rig/target_maker.h"
 
+#include <cctype>
 #include <cmath>
 
 #include "core/error.h"
+#include "core/rig/joint_renaming.h"
 #include "core/rig/skinning.h"
 
 namespace rt {
 
 namespace {
+
+/// A name's side and words, separators and case dropped: "arm_L", "Arm.L", "arm.L.01", "LeftArm",
+/// "mixamorig:LeftArm" and "Bip01 L Arm" all read "leftarm" (and "sheath_01_R" as "rightsheath01", as
+/// Mixamo's "RightSheath01" does).
+std::string styleFreeKey(const std::string& name) {
+    std::string key = renamedJoint(name, NamingStyle::LeftRightWord);
+    for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return key;
+}
+
+/// The joint `name` of `character` (any style), or InputError naming the character.
+int jointOf(const Character& character, const std::string& name) {
+    const int j = findJointInAnyStyle(character.skeleton, name, character.sourcePath);
+    if (j < 0) throw InputError(character.sourcePath, "has no joint '" + name + "'");
+    return j;
+}
 
 /// Rebinds `character` to the new global joint transforms: mesh posed by LBS with `skinGlobal` (the
 /// joints' transforms as they deform the mesh, possibly with a stretch), skeleton rebound to `global`.
@@ -45,14 +63,28 @@ std::vector<bool> subtree(const Skeleton& sk, int root) {
 
 }  // namespace
 
+int findJointInAnyStyle(const Skeleton& skeleton, const std::string& name, const std::string& path) {
+    const int exact = skeleton.find(name);
+    if (exact >= 0) return exact;
+    const std::string key = styleFreeKey(name);
+    int found = -1;
+    for (int j = 0; j < skeleton.jointCount(); ++j) {
+        if (styleFreeKey(skeleton.joints[j].name) != key) continue;
+        if (found >= 0)
+            throw InputError(path, "joints '" + skeleton.joints[found].name + "' and '" + skeleton.joints[j].name +
+                                       "' both read as '" + name + "'");
+        found = j;
+    }
+    return found;
+}
+
 Character reposeCharacter(const Character& character, const std::vector<JointTurn>& turns) {
     if (!character.isRigged()) throw InputError(character.sourcePath, "is not rigged");
     const Skeleton& sk = character.skeleton;
     Matrix4dList global;
     for (const auto& j : sk.joints) global.push_back(j.globalBind);
     for (const JointTurn& turn : turns) {
-        const int j = sk.find(turn.joint);
-        if (j < 0) throw InputError(character.sourcePath, "has no joint '" + turn.joint + "'");
+        const int j = jointOf(character, turn.joint);
         const Eigen::Vector3d pivot = global[j].block<3, 1>(0, 3);
         Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
         M.block<3, 3>(0, 0) = Eigen::AngleAxisd(turn.degrees * M_PI / 180.0, turn.axis.normalized()).toRotationMatrix();
@@ -73,8 +105,7 @@ Character rescaleBones(const Character& character, const std::vector<std::pair<s
     // knee), and at the child joint it agrees with the child's translation, so the blend stays seamless.
     std::vector<Eigen::Matrix4d> stretch(bind.jointCount(), Eigen::Matrix4d::Identity());
     for (const auto& [name, f] : factors) {
-        const int j = sk.find(name);
-        if (j < 0) throw InputError(character.sourcePath, "has no joint '" + name + "'");
+        const int j = jointOf(character, name);
         sk.joints[j].localBind.block<3, 1>(0, 3) *= f;
         const int p = bind.joints[j].parent;
         if (p < 0) continue;
@@ -164,8 +195,7 @@ Character splitCharacter(const Character& character, const std::vector<std::stri
     const Skeleton& sk = character.skeleton;
     std::vector<bool> inPart(sk.jointCount(), false);
     for (const std::string& name : partRoots) {
-        const int j = sk.find(name);
-        if (j < 0) throw InputError(character.sourcePath, "has no joint '" + name + "'");
+        const int j = jointOf(character, name);
         const std::vector<bool> sub = subtree(sk, j);
         for (int k = 0; k < sk.jointCount(); ++k) inPart[k] = inPart[k] || sub[k];
     }
@@ -229,10 +259,9 @@ Character splitCharacter(const Character& character, const std::vector<std::stri
 std::vector<JointTurn> tPoseTurns(const Character& biped) {
     const Skeleton& sk = biped.skeleton;
     const auto position = [&](const std::string& name) -> Eigen::Vector3d {
-        const int j = sk.find(name);
-        if (j < 0) throw InputError(biped.sourcePath, "has no joint '" + name + "'");
-        return sk.joints[j].globalBind.block<3, 1>(0, 3);
+        return sk.joints[jointOf(biped, name)].globalBind.block<3, 1>(0, 3);
     };
+    const auto own = [&](const std::string& name) { return sk.joints[jointOf(biped, name)].name; };
     // Angle below the horizontal, in the frontal (XY) plane, of the bone a → b on the side whose outward
     // direction is x (+1 left, −1 right).
     const auto below = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double x) {
@@ -243,8 +272,8 @@ std::vector<JointTurn> tPoseTurns(const Character& biped) {
         const Eigen::Vector3d arm = position("arm_" + side), fore = position("forearm_" + side), hand = position("hand_" + side);
         const double upper = below(arm, fore, x), lower = below(fore, hand, x);
         // The left arm rises by turning about +Z, the right about −Z; the forearm then lies at lower − upper.
-        turns.push_back({"arm_" + side, Eigen::Vector3d::UnitZ(), x * upper});
-        turns.push_back({"forearm_" + side, Eigen::Vector3d::UnitZ(), x * (lower - upper)});
+        turns.push_back({own("arm_" + side), Eigen::Vector3d::UnitZ(), x * upper});
+        turns.push_back({own("forearm_" + side), Eigen::Vector3d::UnitZ(), x * (lower - upper)});
     }
     return turns;
 }

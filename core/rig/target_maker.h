@@ -8,6 +8,13 @@
 
 namespace rt {
 
+/// The joint called `name` in `skeleton`, in any naming style (core/rig/joint_renaming.h): the joint of
+/// that exact name, else the one joint whose name reads the same side and words (`arm_L` finds `arm.L.01`,
+/// `mixamorig:LeftArm`, `Bip01 L Arm`; `sheath_01_R` finds `mixamorig:RightSheath01`). So the makers'
+/// tables, written in one style, apply to a renamed character. -1 when none.
+/// \throws InputError (naming `path`) when several joints read alike.
+int findJointInAnyStyle(const Skeleton& skeleton, const std::string& name, const std::string& path = "<skeleton>");
+
 /// A world-space rotation of one joint (and everything below it) about the joint's own position.
 struct JointTurn {
     std::string joint;
@@ -18,6 +25,7 @@ struct JointTurn {
 /// The character re-posed by its own rig: the turns are applied in order, the mesh follows by linear
 /// blend skinning and the posed skeleton becomes the new bind pose (weights and clips unchanged).
 /// This is a target with a known answer: the result is the reference rig, staticCopy of it the target.
+/// Joints are found by findJointInAnyStyle, so the turns may name them in another style.
 /// \throws InputError if the character is not rigged or a joint name is unknown.
 Character reposeCharacter(const Character& character, const std::vector<JointTurn>& turns);
 
@@ -25,10 +33,11 @@ Character reposeCharacter(const Character& character, const std::vector<JointTur
 /// is scaled by `factor` (so the bone *ending* at `joint` changes length). The mesh follows by linear
 /// blend skinning, with the parent joint's own vertices stretched by `factor` along the bone (scaled about
 /// the parent joint), so the limb's geometry changes length with its bone; the new skeleton (rigid, no
-/// scale) becomes the bind pose. Meant for limb bones, whose parent has that one child.
+/// scale) becomes the bind pose. Meant for limb bones, whose parent has that one child. Joints are found
+/// by findJointInAnyStyle. \throws InputError if the character is not rigged or a joint name is unknown.
 Character rescaleBones(const Character& character, const std::vector<std::pair<std::string, double>>& factors);
 
-/// The standard known-answer targets of the quality table.
+/// The standard known-answer targets of the quality table (Biped names, any style: findJointInAnyStyle).
 std::vector<JointTurn> standardReposeTurns();                            ///< arms lowered 15°, legs apart 12°
 std::vector<std::pair<std::string, double>> standardBoneFactors();        ///< limbs 0.8-1.3
 
@@ -51,12 +60,14 @@ Character transformCharacter(const Character& character, const Eigen::Matrix4d& 
 /// every vertex of a part keeps only the weights of the joints on its own side (renormalised; one with no
 /// weight on its side keeps all), so the seam's two copies differ in weight: touching parts whose
 /// coincident vertices have different weights, as in layered or box characters.
+/// Joints are found by findJointInAnyStyle.
 /// \throws InputError if the character is not rigged or a joint name is unknown.
 Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots,
                          bool ownSideWeights = false);
 
 /// The turns that bring a Biped's upper arms and forearms level (T-pose), measured on `biped`'s own rest
-/// pose (arm_L → forearm_L → hand_L and the right side) in the frontal plane.
+/// pose (arm_L → forearm_L → hand_L and the right side, in any naming style) in the frontal plane; the
+/// turns name `biped`'s own joints.
 std::vector<JointTurn> tPoseTurns(const Character& biped);
 
 /// Moves the target side of `markers` with a deformation of the target: each target index keeps its
