@@ -3,7 +3,9 @@
 # `rigtransfer-make-targets --set`) transferred by the method, the closest-point baseline (`--baseline`) and
 # the nearest-copy baseline (`--baseline nearest`), each scored against the case's reference by
 # `rigtransfer-cli evaluate --json`. Prints a markdown table, a row per case, whose last column says whether
-# the case meets the issue's bounds (or which it misses), then the count and the wall time.
+# the case meets the issue's bounds (or which it misses), then the count and the wall time. A naming case (the
+# source and the reference renamed) must score exactly as its unrenamed case (cases.tsv's same_as): its
+# bounds column says "differs from NAME" when any of the three scores is off by more than 1e-9.
 # Usage: scripts/quality_set.sh BUILD_DIR OUT_DIR
 # RT_TRANSFER_OPTS: extra options for the method's transfer (not the baselines'), e.g. "--skin-stiffness 5e-4".
 # RT_SET_FILTER: only the cases whose name matches this extended regular expression (default: all).
@@ -27,7 +29,7 @@ score() {  # result reference json
   if [ -f "$1" ]; then "$cli" evaluate --json --result "$1" --reference "$2" >"$3" 2>>"$3.log" || rm -f "$3"; fi
 }
 
-tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how; do
+tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same; do
   if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
   r="$out/results/$name"
   # shellcheck disable=SC2086  # RT_TRANSFER_OPTS is a list of options
@@ -70,18 +72,29 @@ def misses(group, m, c, n):
         if not beats(m["deformMeanPct"], b["deformMeanPct"]): out.append("mean>=" + tag)
         if not beats(m["deformMaxPct"], b["deformMaxPct"]): out.append("max>=" + tag)
     return out
+# Naming cases: the method and both baselines score exactly as the unrenamed case (evaluate's JSON numbers).
+def differs(a, b):
+    if a is None or b is None: return a is not b
+    return any(abs(a[k] - b[k]) > 1e-9 for k in a if isinstance(a[k], (int, float)) and k in b)
 f = lambda e, k, d=3: "failed" if e is None else ("%.*f" % (d, e[k]))
 print("| case | group | deform mean % | deform max % | joint mean % | weight L1 | closest mean % | closest max % | nearest mean % | nearest max % | bounds |")
 print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
-rows = met = 0
+rows = met = same = renamed = 0
 groups = {}
 with open(cases) as tsv:
     next(tsv)
     for line in tsv:
-        name, group = line.rstrip("\n").split("\t")[:2]
+        cols = line.rstrip("\n").split("\t")
+        name, group, of = cols[0], cols[1], cols[7] if len(cols) > 7 else ""
         if flt and not re.search(flt, name): continue
         m, c, n = (load(os.path.join(results, name + s + ".json")) for s in ("", ".closest", ".nearest"))
         miss = misses(group, m, c, n)
+        if of and not (flt and not re.search(flt, of)):
+            renamed += 1
+            if any(differs(x, load(os.path.join(results, of + s + ".json"))) for x, s in ((m, ""), (c, ".closest"), (n, ".nearest"))):
+                miss.append("differs from " + of)
+            else:
+                same += 1
         rows += 1; met += not miss
         g = groups.setdefault(group, [0, 0]); g[0] += 1; g[1] += not miss
         print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, group, f(m, "deformMeanPct"), f(m, "deformMaxPct"),
@@ -89,4 +102,6 @@ with open(cases) as tsv:
               f(n, "deformMaxPct"), "ok" if not miss else "misses: " + ", ".join(miss)))
 print()
 print("%d of %d cases meet every bound (%s); %d s" % (met, rows, ", ".join("%s %d/%d" % (k, v[1], v[0]) for k, v in groups.items()), seconds))
+if renamed:
+    print("naming: %d of %d renamed cases score as their unrenamed case (method and both baselines, within 1e-9)" % (same, renamed))
 EOF

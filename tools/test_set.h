@@ -8,9 +8,10 @@ namespace rt::tools {
 /// One row of the set: transfer `source` onto `target` with `markers`, score against `reference`.
 struct SetCase {
     std::string name;   ///< unique, also the file stem of generated cases
-    std::string group;  ///< issue4, human, human-clothed, horse, invariance, multi-part, real
+    std::string group;  ///< issue4, human, human-clothed, horse, invariance, multi-part, real, naming
     std::string source, target, reference, markers;  ///< paths
     std::string how;                                 ///< one line: how the target and its known answer were made
+    std::string sameAs;  ///< naming cases: the unrenamed case whose numbers this one must equal (else empty)
 };
 
 /// Writes every generated target (NAME.gltf = the reference, NAME.obj = the target, SOURCE_to_NAME.json =
@@ -19,7 +20,8 @@ struct SetCase {
 std::vector<SetCase> writeTestSet(const std::string& samplesDir, const std::string& markersDir,
                                   const std::string& outDir);
 
-/// The cases as a tab-separated table with a header line (name group source target reference markers how).
+/// The cases as a tab-separated table with a header line (name group source target reference markers how
+/// same_as).
 void writeCaseTable(const std::vector<SetCase>& cases, const std::string& path);
 
 }  // namespace rt::tools
