@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
     const std::string out = (std::filesystem::temp_directory_path() / "rt_bench_transfer.glb").string();
 
     std::printf("m_naked (%d vertices) -> m_robe subdivided, %d runs each, best wall time in ms\n", source.vertexCount(), repeat);
-    std::printf("%9s %8s %8s %8s %8s %8s %8s %9s\n", "target V", "weld", "corresp", "skeleton", "skin", "clips", "export", "total");
+    const char* stages[] = {"weld", "pose fit", "correspondence", "skeleton", "skin", "clips"};
+    std::printf("%9s %8s %8s %8s %8s %8s %8s %8s %9s\n", "target V", "weld", "pose fit", "corresp", "skeleton", "skin", "clips", "export", "total");
     TriMesh mesh = rw.mesh;
     while (mesh.vertexCount() <= maxVertices) {
         if (mesh.vertexCount() >= 1500) {
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
             m.V = mesh.V;
             m.F = mesh.F;
             target.meshes.push_back(m);
-            double best[7] = {1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9};
+            double best[8] = {1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9};
             for (int r = 0; r < repeat; ++r) {
                 const auto t0 = std::chrono::steady_clock::now();
                 const TransferResult res = transferRig(source, target, markers);
@@ -57,12 +58,14 @@ int main(int argc, char** argv) {
                 saveCharacter(res.character, out);
                 const double exportSeconds = seconds(t1);
                 double total = seconds(t0);
-                for (size_t k = 0; k < res.timings.size() && k < 5; ++k) best[k] = std::min(best[k], res.timings[k].seconds);
-                best[5] = std::min(best[5], exportSeconds);
-                best[6] = std::min(best[6], total);
+                for (int k = 0; k < 6; ++k)
+                    for (const StageTiming& t : res.timings)
+                        if (t.stage == stages[k]) best[k] = std::min(best[k], t.seconds);
+                best[6] = std::min(best[6], exportSeconds);
+                best[7] = std::min(best[7], total);
             }
-            std::printf("%9d %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %9.1f\n", mesh.vertexCount(), best[0] * 1e3, best[1] * 1e3,
-                        best[2] * 1e3, best[3] * 1e3, best[4] * 1e3, best[5] * 1e3, best[6] * 1e3);
+            std::printf("%9d %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %9.1f\n", mesh.vertexCount(), best[0] * 1e3, best[1] * 1e3,
+                        best[2] * 1e3, best[3] * 1e3, best[4] * 1e3, best[5] * 1e3, best[6] * 1e3, best[7] * 1e3);
             std::fflush(stdout);
         }
         mesh = subdivideMidpoint(mesh);

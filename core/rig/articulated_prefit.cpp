@@ -29,22 +29,28 @@ public:
         m_cells.clear();
         for (int i = 0; i < static_cast<int>(points.size()); ++i) m_cells[key(cellOf(points[i]))].push_back(i);
     }
-    /// Index of the nearest point within `maxDistance`, or -1.
+    /// Index of the nearest point within `maxDistance`, or -1. Searches shell after shell of cells and stops
+    /// once no nearer point can lie further out.
     int nearest(const Eigen::Vector3d& p, double maxDistance) const {
         const Eigen::Vector3i c = cellOf(p);
         const int rings = static_cast<int>(std::ceil(maxDistance / m_cell));
         int best = -1;
         double bd = maxDistance * maxDistance;
-        for (int dx = -rings; dx <= rings; ++dx)
-            for (int dy = -rings; dy <= rings; ++dy)
-                for (int dz = -rings; dz <= rings; ++dz) {
-                    const auto it = m_cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-                    if (it == m_cells.end()) continue;
-                    for (int i : it->second) {
-                        const double d = ((*m_points)[i] - p).squaredNorm();
-                        if (d < bd) bd = d, best = i;
+        for (int r = 0; r <= rings; ++r) {
+            for (int dx = -r; dx <= r; ++dx)
+                for (int dy = -r; dy <= r; ++dy)
+                    for (int dz = -r; dz <= r; ++dz) {
+                        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // the shell only
+                        const auto it = m_cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+                        if (it == m_cells.end()) continue;
+                        for (int i : it->second) {
+                            const double d = ((*m_points)[i] - p).squaredNorm();
+                            if (d < bd) bd = d, best = i;
+                        }
                     }
-                }
+            // Every point in shell r + 1 or beyond is at least r·cell away.
+            if (best >= 0 && bd <= (r * m_cell) * (r * m_cell)) break;
+        }
         return best;
     }
 
@@ -221,25 +227,32 @@ std::vector<int> strided(int count, int maxSamples) {
 }
 
 /// Normal equations of the linearised energy over the unknowns: 7 for the similarity (rotation about the
-/// centre, log-scale, translation), 3 per free joint's turn, 1 per bone length.
+/// centre, log-scale, translation), 3 per free joint's turn, 1 per bone length. Rows are gathered into a
+/// dense Jacobian and multiplied out at once (a few thousand rows × about a hundred unknowns).
 class NormalEquations {
 public:
-    explicit NormalEquations(int unknowns) : m_n(unknowns) {
-        H.setZero(m_n, m_n);
-        g.setZero(m_n);
+    NormalEquations(int unknowns, int rows) : m_n(unknowns) {
+        m_J.setZero(rows, unknowns);
+        m_r.setZero(rows);
     }
     /// One scalar residual r and its gradient as sparse (column, value) entries.
     void add(double weight, double r, const std::vector<std::pair<int, double>>& row) {
-        if (weight <= 0) return;
-        for (const auto& [a, va] : row) {
-            g[a] += weight * r * va;
-            for (const auto& [b, vb] : row)
-                if (b >= a) H(a, b) += weight * va * vb;
-        }
+        if (weight <= 0 || m_rows >= m_J.rows()) return;
+        const double w = std::sqrt(weight);
+        for (const auto& [a, va] : row) m_J(m_rows, a) += w * va;
+        m_r[m_rows++] = w * r;
+    }
+    /// H = JᵀJ and g = Jᵀr of the rows added; then priors go straight into H and g.
+    void finish() {
+        const auto J = m_J.topRows(m_rows);
+        H.setZero(m_n, m_n);
+        H.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+        H = H.selfadjointView<Eigen::Lower>();
+        g = J.transpose() * m_r.head(m_rows);
     }
     /// (H + μ diag(H) + ε) δ = −g with the inactive unknowns pinned at 0.
     Eigen::VectorXd solve(const std::vector<bool>& active, double mu) const {
-        Eigen::MatrixXd A = H.selfadjointView<Eigen::Upper>();
+        Eigen::MatrixXd A = H;
         Eigen::VectorXd b = -g;
         for (int i = 0; i < m_n; ++i) {
             A(i, i) += 1e-12 + mu * A(i, i);
@@ -256,7 +269,9 @@ public:
     Eigen::VectorXd g;
 
 private:
-    int m_n;
+    int m_n, m_rows = 0;
+    Eigen::MatrixXd m_J;
+    Eigen::VectorXd m_r;
 };
 
 /// One residual of a round, its closest point fixed: dir · (x(sample) − y), x the posed aligned sample.
@@ -458,7 +473,7 @@ private:
         m_model.set(m_state.turns, m_state.logLengths);
         const int K = m_model.freeCount();
         const auto lenIndex = [&](int j) { return 7 + 3 * K + m_model.lengthVarOf(j); };
-        NormalEquations ne(m_unknowns);
+        NormalEquations ne(m_unknowns, static_cast<int>(m_residuals.size()));
         std::vector<std::pair<int, Eigen::Vector3d>> lever, lengthLever;
         std::vector<std::pair<int, double>> row;
         for (const Residual& r : m_residuals) {
@@ -477,6 +492,7 @@ private:
             for (const auto& [m, z] : lengthLever) row.emplace_back(7 + 3 * K + m, d.dot(z) / m_diag);
             ne.add(r.weight, r.dir.dot(x - r.y) / m_diag, row);
         }
+        ne.finish();
         // The priors: θ_j = log D_j changes by R_pᵀ ω under a turn ω; ℓ_j by δℓ.
         std::vector<Eigen::Matrix3d> parentRot(m_J, Eigen::Matrix3d::Identity());
         for (int j : m_model.freeJoints()) {
