@@ -19,6 +19,38 @@ const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
 
 std::vector<JointTurn> turnsOf(const QString& name, const Character& c);
 
+struct Scores {
+    RigEvaluation method, closest, nearest;
+};
+
+/// The method and both baselines of issue 12 (closest point; nearest-vertex copy keeping the skeleton).
+Scores scoreAll(const Character& source, const Character& target, const Character& reference, const MarkerSet& m) {
+    Scores s;
+    TransferParams p;
+    s.method = evaluateRig(transferRig(source, target, m, p).character, reference);
+    p.baseline = true;
+    s.closest = evaluateRig(transferRig(source, target, m, p).character, reference);
+    p.baseline = false;
+    p.nearestCopyBaseline = true;
+    s.nearest = evaluateRig(transferRig(source, target, m, p).character, reference);
+    return s;
+}
+
+/// Issue 12's bounds for one case: mean <= 0.5 %, max <= 5 %, joint mean <= 0.5 %, weight L1 <= 0.15, and
+/// lower mean and max than both baselines.
+QString missedBounds(const Scores& s) {
+    QStringList miss;
+    const RigEvaluation& m = s.method;
+    if (m.deformMean > 0.5) miss << QString("mean %1").arg(m.deformMean);
+    if (m.deformMax > 5) miss << QString("max %1").arg(m.deformMax);
+    if (m.jointMean > 0.5) miss << QString("joint %1").arg(m.jointMean);
+    if (m.weightL1 > 0.15) miss << QString("L1 %1").arg(m.weightL1);
+    for (const RigEvaluation* b : {&s.closest, &s.nearest})
+        if (!(m.deformMean < b->deformMean && m.deformMax < b->deformMax))
+            miss << QString("baseline %1/%2").arg(b->deformMean).arg(b->deformMax);
+    return miss.join(", ");
+}
+
 struct Case {
     Character source, reference, target;
     MarkerSet markers;
@@ -64,6 +96,11 @@ private slots:
     void recoversKnownPoses_data();
     void recoversKnownPoses();
     void keepsTheSourceOnItsOwnMesh();
+    void reposedHorseMeetsTheBounds_data();
+    void reposedHorseMeetsTheBounds();
+    void posedHumansBeatTheBaselines_data();
+    void posedHumansBeatTheBaselines();
+    void anotherBreedMeetsTheBounds();
 };
 
 void TestPrefit::recoversKnownPoses_data() {
@@ -113,6 +150,61 @@ void TestPrefit::keepsTheSourceOnItsOwnMesh() {
     for (double d : fit.turnDegrees) largest = std::max(largest, d);
     QCOMPARE(largest, 0.0);
     QVERIFY(!fit.posed);
+}
+
+void TestPrefit::reposedHorseMeetsTheBounds_data() {
+    QTest::addColumn<QString>("pose");
+    QTest::newRow("hind legs back 30") << "hind";
+    QTest::newRow("neck raised 30") << "neck up";
+    QTest::newRow("neck lowered 30") << "neck down";
+}
+
+void TestPrefit::reposedHorseMeetsTheBounds() {
+    QFETCH(QString, pose);
+    const Character horse = loadCharacter(kSamples + "/horse_celtic.gltf");
+    const Eigen::Vector3d x = Eigen::Vector3d::UnitX();
+    std::vector<JointTurn> turns;
+    if (pose == "hind") turns = {{"l_thigh", x, 30}, {"r_thigh", x, 30}};
+    if (pose == "neck up") turns = {{"neck", x, -30}};
+    if (pose == "neck down") turns = {{"neck", x, 30}};
+    const Character reference = reposeCharacter(horse, turns);
+    const Character target = test::staticCopy(reference);
+    const TriMesh src = weldSurface(horse).mesh;
+    const MarkerSet markers =
+        moveMarkerTargets(loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src), weldSurface(target).mesh);
+    const Scores s = scoreAll(horse, target, reference, markers);
+    qInfo("%s: %.3f / %.3f %%, joints %.3f %%, L1 %.4f; closest %.3f / %.3f, nearest %.3f / %.3f", qPrintable(pose),
+          s.method.deformMean, s.method.deformMax, s.method.jointMean, s.method.weightL1, s.closest.deformMean,
+          s.closest.deformMax, s.nearest.deformMean, s.nearest.deformMax);
+    const QString miss = missedBounds(s);
+    QVERIFY2(miss.isEmpty(), qPrintable(miss));
+}
+
+void TestPrefit::posedHumansBeatTheBaselines_data() { recoversKnownPoses_data(); }
+
+void TestPrefit::posedHumansBeatTheBaselines() {
+    QFETCH(QString, pose);
+    const Case c = reposedNaked(pose);
+    const QString miss = missedBounds(scoreAll(c.source, c.target, c.reference, c.markers));
+    QVERIFY2(miss.isEmpty(), qPrintable(miss));
+}
+
+void TestPrefit::anotherBreedMeetsTheBounds() {
+    // horse_celtic onto horse_tessalian (the artist's own rig of the same skeleton is the reference): the
+    // frames of the spine (several children, zero-length femur bones) used to turn 17°, mean 1.58 %.
+    const Character source = loadCharacter(kSamples + "/horse_celtic.gltf");
+    const Character target = loadCharacter(kSamples + "/horse_tessalian.obj");
+    const Character reference = loadCharacter(kSamples + "/horse_tessalian.gltf");
+    const MarkerSet markers = loadMarkers(kMarkers + "/horse_celtic_to_horse_tessalian.json", weldSurface(source).mesh,
+                                          weldSurface(target).mesh);
+    const Scores s = scoreAll(source, target, reference, markers);
+    qInfo("horse_tessalian: %.3f / %.3f %%, joints %.3f %%, L1 %.4f; closest %.3f / %.3f, nearest %.3f / %.3f",
+          s.method.deformMean, s.method.deformMax, s.method.jointMean, s.method.weightL1, s.closest.deformMean,
+          s.closest.deformMax, s.nearest.deformMean, s.nearest.deformMax);
+    QVERIFY2(s.method.deformMean <= 0.05, qPrintable(QString::number(s.method.deformMean)));
+    QVERIFY2(s.method.deformMax <= 1.0, qPrintable(QString::number(s.method.deformMax)));
+    QVERIFY(s.method.jointMean <= 0.5 && s.method.weightL1 <= 0.15);
+    QVERIFY(s.method.deformMean < s.closest.deformMean && s.method.deformMax < s.closest.deformMax);
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)
