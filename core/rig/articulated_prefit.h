@@ -46,7 +46,9 @@ struct ArticulatedPrefitParams {
     /// ... down to this, where the joints that still turned beyond the dead zone are selected; only those
     /// are then refined, at `bindPrior` (a weak prior: a real change of pose is recovered without bias).
     double selectionPrior = 1e-2;
-    double selectionZone = 6.0;     ///< ... turns beyond about this angle (degrees) select the joint
+    /// ... a joint is selected when its turn survives this dead zone (degrees; shrunk as `deadZone`, it keeps
+    /// more than 1e-9 rad from about a third of the zone on: in effect every joint the stage turned at all)
+    double selectionZone = 6.0;
     /// A bone length is refined only when the strong-prior stage changed it by more than this × lengthZone
     /// (the global scale and a uniform change of all bones trade off freely: small changes are that trade).
     double lengthSelection = 2.0;
@@ -87,11 +89,12 @@ struct ArticulatedPrefitResult {
 /// posed source samples) and a prior towards the bind pose (plus one on twist). Each round finds the
 /// closest points anew and takes one Levenberg–Marquardt step on the dense normal equations (7 + 3 per
 /// joint), accepted only if it lowers that round's energy.
-/// Schedule (docs/quality.md): the similarity alone; then every joint with a prior falling from
-/// `bindPriorStart` to `selectionPrior` (the turns the data ask for most come first; no chains of turns
-/// that cancel); the joints still turned beyond `selectionZone` are selected and refined alone at the weak
-/// `bindPrior` (no bias on a real change of pose); a selected joint whose own geometry does not then lie
-/// on the target (`minTrusted`: a knee under a robe) goes back to its bind rotation; the dead zone last.
+/// Schedule (docs/quality.md): the similarity alone; then every joint and bone under a strong prior
+/// (`bindPriorStart` → `selectionPrior`; the turns the data ask for most come first, no chains of turns
+/// that cancel); the joints it turned at all (bones it changed by over `lengthSelection` × `lengthZone`)
+/// are refined at the weak `bindPrior` (no bias on a real change of pose); a joint whose own geometry does
+/// not then lie on the target (`minTrusted`: a knee under a robe) goes back to its bind rotation, a bone to
+/// its length where either end fails; the kept unknowns are refined again; the dead zones last.
 /// \param source, weights  the source's welded surface (#V×3, source space) and its per-vertex weights
 /// \param target  the target's welded surface; \param markers  pairs on the two welded surfaces (>= 3)
 /// \throws InputError for fewer than 3 usable markers or sizes that do not match; Cancelled.
