@@ -2,10 +2,15 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/rig/target_maker.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/shapes.h"
 
 namespace {
 
+using namespace rt;
 using Run = rt::test::CliRun;
 
 Run cli(const QStringList& args) { return rt::test::runCli(args); }
@@ -35,6 +40,7 @@ class TestCliTransfer : public QObject {
     Q_OBJECT
 private slots:
     void transferWritesGlbAndEvaluates();
+    void poseFitIsReportedAndCanBeTurnedOff();
     void batchWithBadJobFailsButWritesOthers();
     void jobListFile();
     void usageAndInputErrors();
@@ -125,6 +131,32 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QVERIFY(r.err.contains("moonwalk"));
 }
 
+void TestCliTransfer::poseFitIsReportedAndCanBeTurnedOff() {
+    // m_naked with its arms raised 45° by its own rig (the known answer): the progress lists the turns, and
+    // without the pose fit the rig is further from the reference.
+    QTemporaryDir dir;
+    const Character source = loadCharacter((kSamples + "/m_naked.gltf").toStdString());
+    const Character reference = reposeCharacter(source, {{"arm_L", Eigen::Vector3d::UnitZ(), 45}, {"arm_R", Eigen::Vector3d::UnitZ(), -45}});
+    const std::string ref = dir.filePath("raised.gltf").toStdString(), obj = dir.filePath("raised.obj").toStdString();
+    saveCharacter(reference, ref);
+    saveCharacter(test::staticCopy(reference), obj);
+    const TriMesh src = weldSurface(source).mesh;
+    const MarkerSet self = loadMarkers((kMarkers + "/m_naked_to_m_naked.json").toStdString(), src, src);
+    const QString markers = dir.filePath("markers.json");
+    saveMarkers(moveMarkerTargets(self, weldSurface(loadCharacter(obj)).mesh), markers.toStdString());
+    const QStringList job = {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", QString::fromStdString(obj),
+                             "--markers", markers};
+    const Run posed = cli(job + QStringList{"-o", dir.filePath("posed.glb")});
+    QCOMPARE(posed.code, 0);
+    QVERIFY2(posed.out.contains("posed the source by its skeleton") && posed.out.contains("arm_L 4"), qPrintable(posed.out));
+    const Run unposed = cli(job + QStringList{"-o", dir.filePath("unposed.glb"), "--no-pose-fit"});
+    QCOMPARE(unposed.code, 0);
+    QVERIFY(!unposed.out.contains("posed the source"));
+    const double a = numberOr(evaluated(dir.filePath("posed.glb"), QString::fromStdString(ref))["deformMeanPct"]);
+    const double b = numberOr(evaluated(dir.filePath("unposed.glb"), QString::fromStdString(ref))["deformMeanPct"]);
+    QVERIFY2(a > 0 && a < 0.5 && b > 4 * a, qPrintable(QString("posed %1 %, unposed %2 %").arg(a).arg(b)));
+}
+
 void TestCliTransfer::batchWithBadJobFailsButWritesOthers() {
     QTemporaryDir dir;
     const QString a = dir.filePath("dress.glb"), b = dir.filePath("missing.glb"), c = dir.filePath("robe.dae");
@@ -200,6 +232,14 @@ void TestCliTransfer::usageAndInputErrors() {
                       kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--marker-pull", pull})
                      .code,
                  64);
+    // --param: unknown names list the known ones; values must be non-negative numbers.
+    const QStringList pair = {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
+                              "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb"};
+    const Run unknown = cli(pair + QStringList{"--param", "prefit.wobble=1"});
+    QCOMPARE(unknown.code, 64);
+    QVERIFY2(unknown.err.contains("prefit.bindPrior"), qPrintable(unknown.err));
+    for (const char* bad : {"prefit.bindPrior=abc", "prefit.bindPrior=-1", "prefit.bindPrior", "prefit.bindPrior="})
+        QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
     const Run solver = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
                             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--solver", "simplex"});
     QCOMPARE(solver.code, 2);
