@@ -5,6 +5,7 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <iterator>
 #include <limits>
 #include <vector>
 
@@ -117,6 +118,17 @@ ClosestPointTree::Hit ClosestPointTree::closestWithin(const Eigen::Vector3d& p, 
     hit.squaredDistance = (hit.position - p).squaredNorm();
     if (hit.squaredDistance > maxDistance * maxDistance) hit.squaredDistance = std::numeric_limits<double>::infinity();
     return hit;
+}
+
+std::vector<int> ClosestPointTree::facesNear(const Eigen::Vector3d& p, double radius) const {
+    std::vector<int> out;
+    if (isEmpty() || !(radius >= 0)) return out;
+    const CGAL::Bbox_3 box(p.x() - radius, p.y() - radius, p.z() - radius, p.x() + radius, p.y() + radius, p.z() + radius);
+    std::vector<Tree::Primitive_id> found;
+    m_impl->tree.all_intersected_primitives(box, std::back_inserter(found));
+    out.reserve(found.size());
+    for (const auto& it : found) out.push_back(m_impl->faceOf[it - m_impl->triangles.cbegin()]);
+    return out;
 }
 
 Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,

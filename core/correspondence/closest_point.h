@@ -1,5 +1,6 @@
 #pragma once
 #include <memory>
+#include <vector>
 
 #include "core/mesh/tri_mesh.h"
 
@@ -29,6 +30,9 @@ public:
     /// Closest point within `maxDistance` of `p` (squaredDistance = infinity when there is none);
     /// much faster than closest() for points far from the surface.
     Hit closestWithin(const Eigen::Vector3d& p, double maxDistance, int hintFace = -1) const;
+    /// Faces (indices into the mesh given to build()) whose bounding box meets the cube of half-size `radius`
+    /// around `p`: a superset of the faces within `radius` of `p` (degenerate faces left out).
+    std::vector<int> facesNear(const Eigen::Vector3d& p, double radius) const;
     bool isEmpty() const;
 
 private:

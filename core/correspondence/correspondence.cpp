@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <sstream>
 
+#include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/fit_solver.h"
 #include "core/error.h"
@@ -492,11 +493,13 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         outP.update(0.5, "correspondence");
         result.targetToSource.resize(target.vertexCount());
         result.targetResidual.resize(target.vertexCount());
+        // At a contact of two source parts the fitted copies of their coincident vertices are equally close:
+        // the tie goes to the part whose normal (then whose part) agrees with the target vertex's.
+        const TriMesh fittedMesh{Y, source.F};
+        const std::vector<ClosestPointTree::Hit> hits = closestMatches(fitted, fittedMesh, TriMesh{Vt, target.F});
         for (int v = 0; v < target.vertexCount(); ++v) {
-            const auto hit = fitted.closest(Vt.row(v).transpose());
-            result.targetToSource[v] = hit.point;
-            result.targetResidual[v] = std::sqrt(hit.squaredDistance);
-            if ((v & 4095) == 4095) outP.update(0.5 + 0.5 * v / target.vertexCount(), "correspondence");
+            result.targetToSource[v] = hits[v].point;
+            result.targetResidual[v] = std::sqrt(hits[v].squaredDistance);
         }
         outP.update(1.0, "correspondence");
     }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
 
@@ -148,10 +149,11 @@ CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const Tri
         const ClosestPointTree onSource = treeOver(aligned);
         r.targetToSource.resize(target.vertexCount());
         r.targetResidual.resize(target.vertexCount());
+        // Near-ties at contacts of source parts: broken by normal, then part (closestMatches).
+        const std::vector<ClosestPointTree::Hit> hits = closestMatches(onSource, aligned, target);
         for (int v = 0; v < target.vertexCount(); ++v) {
-            const ClosestPointTree::Hit hit = onSource.closest(target.V.row(v).transpose());
-            r.targetToSource[v] = hit.point;
-            r.targetResidual[v] = std::sqrt(hit.squaredDistance) / diag;
+            r.targetToSource[v] = hits[v].point;
+            r.targetResidual[v] = std::sqrt(hits[v].squaredDistance) / diag;
         }
     }
     ClosestPointTree ownTree;
