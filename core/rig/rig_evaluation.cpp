@@ -28,8 +28,24 @@ Eigen::MatrixX3d allVertices(const Character& ch) {
     return V;
 }
 
-/// For every row of `query` the nearest row of `data` (grid search with growing rings).
-std::vector<int> nearestRows(const Eigen::MatrixX3d& data, const Eigen::MatrixX3d& query, double cell) {
+/// Per vertex of every mesh its normal: the stored one, else the mesh's vertex normal.
+Eigen::MatrixX3d allNormals(const Character& ch) {
+    Eigen::MatrixX3d N(ch.vertexCount(), 3);
+    int row = 0;
+    for (const auto& m : ch.meshes) {
+        N.middleRows(row, m.vertexCount()) = m.N.rows() == m.V.rows() ? m.N : vertexNormals(TriMesh{m.V, m.F});
+        row += m.vertexCount();
+    }
+    N.rowwise().normalize();
+    return N;
+}
+
+/// For every row of `query` the nearest row of `data` (grid search with growing rings). Rows of `data` within
+/// `tie` of the nearest (coincident vertices: touching parts, hard edges) go to the one whose normal agrees
+/// best with the query's (`dataN`, `queryN`; then the same index, then the lower): a body and a flap lying on
+/// it keep their own.
+std::vector<int> nearestRows(const Eigen::MatrixX3d& data, const Eigen::MatrixX3d& query, double cell,
+                             const Eigen::MatrixX3d& dataN, const Eigen::MatrixX3d& queryN, double tie) {
     std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
     auto key = [&](const Eigen::Vector3d& p) {
         return std::array<long long, 3>{static_cast<long long>(std::floor(p.x() / cell)),
@@ -62,6 +78,24 @@ std::vector<int> nearestRows(const Eigen::MatrixX3d& data, const Eigen::MatrixX3
                 const double d = (data.row(i).transpose() - p).squaredNorm();
                 if (d < best) best = d, out[q] = i;
             }
+        // Ties: every row within `tie` of the nearest lies in the nearest's cell or a neighbour (tie < cell).
+        const double reach = std::sqrt(best) + tie;
+        double agree = -2;
+        const auto ck = key(data.row(out[q]).transpose());
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz) {
+                    auto it = grid.find({ck[0] + dx, ck[1] + dy, ck[2] + dz});
+                    if (it == grid.end()) continue;
+                    for (int i : it->second) {
+                        if (!((data.row(i).transpose() - p).norm() <= reach)) continue;
+                        // Normals that agree to 1e-9 are equal (smoothed across the contact); then the same index
+                        // (a static copy of the reference keeps its layout), then the lower one.
+                        const double a = dataN.row(i).dot(queryN.row(q));
+                        const bool same = std::abs(a - agree) <= 1e-9;
+                        if ((!same && a > agree) || (same && (i == q || (out[q] != q && i < out[q])))) agree = a, out[q] = i;
+                    }
+                }
     }
     return out;
 }
@@ -125,7 +159,9 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
         ev.warnings.push_back(std::to_string(fs.jointCount() - ev.matchedJoints) + " reference joints have no namesake");
 
     // Vertices by position.
-    const std::vector<int> match = nearestRows(Vres, Vref, std::max(ev.diagonal * 0.01, 1e-9));
+    // Coincident vertices (the weld's tolerance) are told apart by their normals.
+    const std::vector<int> match = nearestRows(Vres, Vref, std::max(ev.diagonal * 0.01, 1e-9), allNormals(result),
+                                               allNormals(reference), 1e-7 * ev.diagonal);
     ev.matchedVertices = static_cast<int>(match.size());
     for (int i = 0; i < Vref.rows(); ++i)
         ev.maxVertexMismatch = std::max(ev.maxVertexMismatch, (Vres.row(match[i]) - Vref.row(i)).norm() * pct);
