@@ -13,6 +13,7 @@
 
 #include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
+#include "core/correspondence/contact_weld.h"
 #include "core/correspondence/fit_solver.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
@@ -368,8 +369,11 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
     return T;
 }
 
-CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
-                                           const CorrespondenceParams& params, const Progress& progress) {
+namespace {
+
+/// Steps 1-5 of computeCorrespondence on the given surfaces.
+CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                   const CorrespondenceParams& params, const Progress& progress) {
     validate(source, "source");
     validate(target, "target");
     if (markers.size() < 3)
@@ -526,6 +530,45 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
     if (listed > 0)
         result.warnings.push_back("marker pairs look inconsistent (residuals in bbox-diagonal units), worst: " + worst.str());
     return result;
+}
+
+}  // namespace
+
+CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                           const CorrespondenceParams& params, const Progress& progress) {
+    // Touching parts (kept apart by the weld for their weights) are one shape to the fit: fairing and fitting
+    // run on the surfaces joined across their contacts, so a flap lying on a tunic is faired and fitted as
+    // attached (as before parts were kept apart). The matches are then read off per part.
+    const ContactWeld js = weldContacts(source), jt = weldContacts(target);
+    if (!js.changed && !jt.changed) return fitAndReadOff(source, target, markers, params, progress);
+    MarkerSet joined = markers;
+    for (MarkerPair& p : joined.pairs) {
+        p.source = p.source >= 0 && p.source < source.vertexCount() ? js.joined[p.source] : -1;
+        p.target = p.target >= 0 && p.target < target.vertexCount() ? jt.joined[p.target] : -1;
+    }
+    CorrespondenceResult r = fitAndReadOff(js.mesh, jt.mesh, joined, params, progress);
+    std::vector<Eigen::Vector3d> fitted(source.vertexCount()), onTarget(source.vertexCount());
+    TriMesh fittedSource{Eigen::MatrixX3d(source.vertexCount(), 3), source.F};
+    for (int v = 0; v < source.vertexCount(); ++v) {
+        fitted[v] = r.fittedSource[js.joined[v]];
+        onTarget[v] = r.sourceOnTarget[js.joined[v]];
+        fittedSource.V.row(v) = fitted[v].transpose();
+    }
+    r.fittedSource = std::move(fitted);
+    r.sourceOnTarget = std::move(onTarget);
+    // Each target vertex on the fitted source as given: at a contact the tie goes to the part whose normal
+    // (then whose part) agrees with the target vertex's own.
+    ClosestPointTree tree;
+    tree.build(fittedSource);
+    const std::vector<ClosestPointTree::Hit> hits = closestMatches(tree, fittedSource, target);
+    const double diag = boundingBoxDiagonal(target.V);
+    r.targetToSource.assign(target.vertexCount(), SurfacePoint{});
+    r.targetResidual.assign(target.vertexCount(), 0.0);
+    for (int v = 0; v < target.vertexCount(); ++v) {
+        r.targetToSource[v] = hits[v].point;
+        r.targetResidual[v] = std::sqrt(hits[v].squaredDistance) / diag;
+    }
+    return r;
 }
 
 }  // namespace rt

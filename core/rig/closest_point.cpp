@@ -6,7 +6,9 @@
 
 #include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
+#include "core/correspondence/contact_weld.h"
 #include "core/error.h"
+
 
 namespace rt {
 
@@ -25,6 +27,18 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
     Eigen::Matrix4d T = alignment;
     const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
     const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
+    // Coincident vertices of touching parts pair once, with the normal of the surface joined across the contact
+    // (as the fit sees it): a contact kept apart for the weights does not weigh twice in the alignment.
+    const ContactWeld joined = weldContacts(target);
+    const Eigen::MatrixX3d Nj = joined.changed ? vertexNormals(joined.mesh) : Eigen::MatrixX3d();
+    std::vector<char> pairs(target.vertexCount(), 1);
+    if (joined.changed) {
+        std::vector<char> seen(joined.mesh.vertexCount(), 0);
+        for (int t = 0; t < target.vertexCount(); ++t) pairs[t] = !seen[joined.joined[t]]++;
+    }
+    const auto targetNormal = [&](int t) -> Eigen::Vector3d {
+        return joined.changed ? Nj.row(joined.joined[t]).transpose() : Nt.row(t).transpose();
+    };
     ClosestPointTree ownTree;
     if (params.bothDirections && !targetTree) ownTree = treeOver(target);
     const ClosestPointTree& onTarget = targetTree ? *targetTree : ownTree;
@@ -43,15 +57,16 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
         std::vector<Eigen::Vector3d> from, to, normal;  // from: on the moved source; normal: of the target
         // Target vertices on the moved source ...
         for (int t = 0; t < target.vertexCount(); t += stride) {
+            if (!pairs[t]) continue;
             const ClosestPointTree::Hit hit = onSource.closestWithin(target.V.row(t).transpose(), keep * diag);
             const SurfacePoint& sp = hit.point;
             if (!sp.isValid() || !(std::sqrt(hit.squaredDistance) <= keep * diag)) continue;
             Eigen::Vector3d n = Eigen::Vector3d::Zero();
             for (int k = 0; k < 3; ++k) n += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
-            if (n.norm() <= 0 || (A * n).normalized().dot(Nt.row(t).transpose()) < cosMax) continue;
+            if (n.norm() <= 0 || (A * n).normalized().dot(targetNormal(t)) < cosMax) continue;
             from.push_back(evaluate(moved, sp));
             to.push_back(target.V.row(t).transpose());
-            normal.push_back(Nt.row(t).transpose());
+            normal.push_back(targetNormal(t));
         }
         // ... and source vertices on the target (both shapes sampled evenly).
         if (params.bothDirections) {
