@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/correspondence/closest_point.h"
+#include "core/correspondence/contact_weld.h"
 #include "core/error.h"
 #include "core/rig/joint_symmetry.h"
 
@@ -54,6 +55,47 @@ Eigen::SparseMatrix<double> adjacencyWeights(const TriMesh& mesh, bool cotangent
     return A;
 }
 
+/// `A` with an edge between coincident vertices of touching parts (weldSurface keeps them apart) where one of
+/// them is inpainted, as strong as the inpainted vertex's own neighbourhood (its degree): an untrusted vertex at
+/// a contact (a flap's edge lying on the body) is inpainted from both sides, as it was when the weld joined
+/// them. Trusted vertices keep their own part's weights (touching boxes rigid to different bones).
+Eigen::SparseMatrix<double> withContactEdges(const Eigen::SparseMatrix<double>& A, const TriMesh& target,
+                                             const std::vector<char>& fixed) {
+    const ContactWeld joined = weldContacts(target);
+    if (!joined.changed) return A;
+    std::vector<std::vector<int>> copies(joined.mesh.vertexCount());
+    for (int v = 0; v < target.vertexCount(); ++v) copies[joined.joined[v]].push_back(v);
+    Eigen::VectorXd degree = Eigen::VectorXd::Zero(A.rows());
+    for (int c = 0; c < A.outerSize(); ++c)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) degree[it.row()] += it.value();
+    std::vector<Eigen::Triplet<double>> trip;
+    for (const auto& list : copies)
+        for (size_t i = 0; i < list.size(); ++i)
+            for (size_t j = i + 1; j < list.size(); ++j) {
+                const int a = list[i], b = list[j];
+                if (fixed[a] && fixed[b]) continue;
+                const double w = std::max(fixed[a] ? 0.0 : degree[a], fixed[b] ? 0.0 : degree[b]);
+                trip.emplace_back(a, b, w);
+                trip.emplace_back(b, a, w);
+            }
+    Eigen::SparseMatrix<double> C(A.rows(), A.cols());
+    C.setFromTriplets(trip.begin(), trip.end());
+    return A + C;
+}
+
+/// The smoothing passes see the same contacts: an inpainted vertex's coincident copies count as neighbours.
+void addContactNeighbours(std::vector<std::vector<int>>& adj, const TriMesh& target, const std::vector<char>& fixed) {
+    const ContactWeld joined = weldContacts(target);
+    if (!joined.changed) return;
+    std::vector<std::vector<int>> copies(joined.mesh.vertexCount());
+    for (int v = 0; v < target.vertexCount(); ++v) copies[joined.joined[v]].push_back(v);
+    const std::vector<std::vector<int>> own = adj;
+    for (const auto& list : copies)
+        for (int a : list)
+            for (int b : list)
+                if (a != b && !fixed[a]) adj[a].insert(adj[a].end(), own[b].begin(), own[b].end());
+}
+
 /// Per target vertex max(0, cos)^2 of the angle between its normal and its match's (aligned) normal.
 Eigen::VectorXd matchAgreement(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr) {
     const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
@@ -90,6 +132,11 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
         Nm = vertexNormals(moved);
     }
     const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+    // At a contact (coincident vertices of touching parts) the surface the fit matched is the one joined across
+    // the contact: its normal also counts (a flap's edge vertex has a normal of the flap's few faces only).
+    const ContactWeld joined = weldContacts(target);
+    Eigen::MatrixX3d Nj;
+    if (joined.changed) Nj = vertexNormals(joined.mesh);
     auto interpolated = [](const Eigen::MatrixX3d& N, const TriMesh& m, const SurfacePoint& sp) {
         Eigen::Vector3d v = Eigen::Vector3d::Zero();
         for (int k = 0; k < 3; ++k) v += sp.bary[k] * N.row(m.F(sp.face, k)).transpose();
@@ -106,6 +153,10 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
         if (n1.norm() > 0) n1.normalize();
         bool ok = nt.dot(n1) >= cosMax;
         if (!ok && haveMoved) ok = nt.dot(interpolated(Nm, source, sp)) >= cosMax;
+        if (!ok && Nj.rows() > 0) {
+            const Eigen::Vector3d nj = Nj.row(joined.joined[t]).transpose();
+            ok = nj.dot(n1) >= cosMax || (haveMoved && nj.dot(interpolated(Nm, source, sp)) >= cosMax);
+        }
         if (ok) rel[t] = 1.0;
     }
     return rel;
@@ -198,7 +249,8 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     out.inpainted = static_cast<int>(unknown.size());
 
     if (!unknown.empty()) {
-        const Eigen::SparseMatrix<double> A = adjacencyWeights(target, params.cotangent);
+        Eigen::SparseMatrix<double> A = adjacencyWeights(target, params.cotangent);
+        A = withContactEdges(A, target, fixed);
         Eigen::VectorXd degree = Eigen::VectorXd::Zero(n);
         for (int c = 0; c < A.outerSize(); ++c)
             for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) degree[it.row()] += it.value();
@@ -231,7 +283,8 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         // Averaging passes, then a sharpening of the inpainted weights (w^p, renormalised) for vertices far
         // from the source surface: loose clothing follows its dominant bone more than the smooth blend of
         // the inpainting suggests.
-        const auto adj = vertexAdjacency(target);
+        auto adj = vertexAdjacency(target);
+        addContactNeighbours(adj, target, fixed);
         const double power = params.sharpenPower, d0 = params.sharpenDistance;
         Eigen::MatrixXd next = Wd;
         for (int it = 0; it < params.smoothingIterations; ++it) {
