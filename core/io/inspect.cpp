@@ -20,6 +20,8 @@ nlohmann::json toJson(const Character& ch) {
     j["faces"] = ch.faceCount();
     const WeldedSurface surface = weldSurface(ch);
     j["weldedVertices"] = surface.mesh.vertexCount();
+    j["parts"] = surface.partCount;
+    j["keptApart"] = surface.keptApart;  // welded vertices more than a position weld gives (touching parts)
     const auto box = ch.bounds();
     j["bounds"] = {{"min", {box.min().x(), box.min().y(), box.min().z()}},
                    {"max", {box.max().x(), box.max().y(), box.max().z()}},
@@ -80,7 +82,8 @@ std::string describeCharacter(const Character& ch) {
     out << "kind:      " << (ch.isRigged() ? "rigged character" : "static mesh") << "\n";
     out << "up axis:   " << ch.upAxis << " (stored Y-up)   unit scale: " << ch.unitScale << " m/unit\n";
     out << "meshes:    " << ch.meshes.size() << "   vertices: " << ch.vertexCount() << "   faces: " << ch.faceCount()
-        << "   welded surface vertices: " << j["weldedVertices"].get<int>() << "\n";
+        << "   welded surface vertices: " << j["weldedVertices"].get<int>() << "   parts: " << j["parts"].get<int>()
+        << " (" << j["keptApart"].get<int>() << " vertices kept apart)\n";
     for (const auto& m : j["meshes"]) {
         out << "  - " << m["name"].get<std::string>() << ": " << m["vertices"].get<int>() << " vertices, "
             << m["faces"].get<int>() << " faces";

@@ -41,6 +41,10 @@ void TestCli::inspectPrintsCounts_data() {
     QTest::newRow("horse") << RT_SAMPLES_DIR "/horse_celtic.gltf" << "vertices: 1013   faces: 1682";
     QTest::newRow("horse joints") << RT_SAMPLES_DIR "/horse_celtic.gltf" << "joints:    49 (42 with weights)";
     QTest::newRow("obj faces") << RT_SAMPLES_DIR "/f_dress.obj" << "faces: 924";
+    // Parts next to the welded vertices: the hero's tunic flap touches the tunic at 7 vertices kept apart.
+    QTest::newRow("one part") << RT_SAMPLES_DIR "/m_naked.gltf" << "parts: 1 (0 vertices kept apart)";
+    QTest::newRow("parts") << RT_SAMPLES_DIR "/m_hero_tunic.obj"
+                           << "welded surface vertices: 449   parts: 2 (7 vertices kept apart)";
     QTest::newRow("BCN_Epileptic") << "/usr/share/assimp/models/X/BCN_Epileptic.X" << "vertices: 3014   faces: 5126";
 }
 
@@ -58,6 +62,8 @@ void TestCli::inspectJson() {
     const QJsonDocument doc = QJsonDocument::fromJson(r.out.toUtf8());
     QCOMPARE(doc["faces"].toInt(), 816);
     QCOMPARE(doc["clips"].toArray().size(), 4);
+    QCOMPARE(doc["parts"].toInt(), 1);
+    QCOMPARE(doc["keptApart"].toInt(), 0);
 }
 
 void TestCli::badInputExitsTwo_data() {
