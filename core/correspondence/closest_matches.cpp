@@ -14,11 +14,10 @@ struct Candidate {
     ClosestPointTree::Hit hit;
 };
 
-/// The closest point of each part within `reach` of `p` (the overall closest first).
+/// The closest point of each part within `limit` of `p` (the overall closest first).
 std::vector<Candidate> candidatesNear(const ClosestPointTree& tree, const TriMesh& surface, const std::vector<int>& partOf,
-                                      const Eigen::Vector3d& p, const ClosestPointTree::Hit& closest, double reach) {
+                                      const Eigen::Vector3d& p, const ClosestPointTree::Hit& closest, double limit) {
     std::vector<Candidate> out{{partOf[surface.F(closest.point.face, 0)], closest}};
-    const double limit = std::sqrt(closest.squaredDistance) + reach;
     for (int f : tree.facesNear(p, limit)) {
         const int part = partOf[surface.F(f, 0)];
         const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)),
@@ -36,6 +35,13 @@ std::vector<Candidate> candidatesNear(const ClosestPointTree& tree, const TriMes
     return out;
 }
 
+/// Cosine between the query normal `nq` and the surface's interpolated vertex normal at `sp` (-1: none).
+double agreement(const TriMesh& surface, const Eigen::MatrixX3d& Ns, const SurfacePoint& sp, const Eigen::Vector3d& nq) {
+    Eigen::Vector3d ns = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) ns += sp.bary[k] * Ns.row(surface.F(sp.face, k)).transpose();
+    return ns.norm() > 0 ? ns.normalized().dot(nq) : -1.0;
+}
+
 }  // namespace
 
 std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, const TriMesh& surface,
@@ -45,38 +51,77 @@ std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, 
     for (int v = 0; v < n; ++v) out[v] = tree.closest(query.V.row(v).transpose());
     std::vector<int> partOf, queryPartOf;
     if (tree.isEmpty() || connectedComponents(surface, partOf) < 2) return out;
-    connectedComponents(query, queryPartOf);
+    const int queryParts = connectedComponents(query, queryPartOf);
     const double reach = tieDistance * boundingBoxDiagonal(surface.V);
+    const Eigen::MatrixX3d Ns = vertexNormals(surface), Nq = vertexNormals(query);
+    const auto agree = [&](int v, const SurfacePoint& sp) { return agreement(surface, Ns, sp, Nq.row(v).transpose()); };
 
     // Near-ties between parts; the vertices with one candidate part vote for their own part's partner.
     std::vector<std::pair<int, std::vector<Candidate>>> tied;
     std::map<std::pair<int, int>, int> votes;  // (query part, surface part) → vertices
+    std::vector<int> partOfHit(n);
     for (int v = 0; v < n; ++v) {
-        std::vector<Candidate> c = candidatesNear(tree, surface, partOf, query.V.row(v).transpose(), out[v], reach);
+        const Eigen::Vector3d p = query.V.row(v).transpose();
+        std::vector<Candidate> c = candidatesNear(tree, surface, partOf, p, out[v], std::sqrt(out[v].squaredDistance) + reach);
+        partOfHit[v] = c.front().part;
         if (c.size() == 1) ++votes[{queryPartOf[v], c.front().part}];
         else tied.emplace_back(v, std::move(c));
     }
-    if (tied.empty()) return out;
 
-    const Eigen::MatrixX3d Ns = vertexNormals(surface), Nq = vertexNormals(query);
     // Normals that agree to this (cosine) are equal: coincident parts computed from faces of the same shape.
     const double sameAgreement = 1e-6;
+    const auto voteOf = [&](int queryPart, int part) {
+        const auto it = votes.find({queryPart, part});
+        return it == votes.end() ? 0 : it->second;
+    };
     for (auto& [v, candidates] : tied) {
-        std::vector<double> agreement;
-        for (const Candidate& c : candidates) {
-            Eigen::Vector3d ns = Eigen::Vector3d::Zero();
-            for (int k = 0; k < 3; ++k) ns += c.hit.point.bary[k] * Ns.row(surface.F(c.hit.point.face, k)).transpose();
-            agreement.push_back(ns.norm() > 0 ? ns.normalized().dot(Nq.row(v)) : -1.0);
-        }
-        const double best = *std::max_element(agreement.begin(), agreement.end());
+        std::vector<double> a;
+        for (const Candidate& c : candidates) a.push_back(agree(v, c.hit.point));
+        const double best = *std::max_element(a.begin(), a.end());
         int chosen = -1, chosenVotes = -1;
         for (size_t i = 0; i < candidates.size(); ++i) {
-            if (agreement[i] < best - sameAgreement) continue;
-            const auto it = votes.find({queryPartOf[v], candidates[i].part});
-            const int count = it == votes.end() ? 0 : it->second;
+            if (a[i] < best - sameAgreement) continue;
+            const int count = voteOf(queryPartOf[v], candidates[i].part);
             if (count > chosenVotes) chosen = static_cast<int>(i), chosenVotes = count;
         }
         out[v] = candidates[chosen].hit;
+        partOfHit[v] = candidates[chosen].part;
+    }
+
+    // A query part whose vertices land mostly (more than half) on one surface part stays on that partner where
+    // it is nearly as close: within the distance the part's vertices typically match at (90th percentile),
+    // and with a normal that agrees at least as well. Where the surfaces do not coincide (another
+    // tessellation), a vertex at the contact is otherwise closer to the other part by the fit's error there.
+    std::vector<int> partner(queryParts, -1);
+    std::vector<int> total(queryParts, 0), most(queryParts, 0);
+    for (const auto& [key, count] : votes) {
+        total[key.first] += count;
+        if (count > most[key.first]) most[key.first] = count, partner[key.first] = key.second;
+    }
+    std::vector<std::vector<double>> distances(queryParts);
+    for (int v = 0; v < n; ++v)
+        if (partner[queryPartOf[v]] == partOfHit[v]) distances[queryPartOf[v]].push_back(std::sqrt(out[v].squaredDistance));
+    std::vector<double> typical(queryParts, 0.0);
+    for (int q = 0; q < queryParts; ++q) {
+        if (2 * most[q] <= total[q] || distances[q].empty()) {
+            partner[q] = -1;
+            continue;
+        }
+        auto& d = distances[q];
+        const auto k = d.begin() + static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(d.size() - 1));
+        std::nth_element(d.begin(), k, d.end());
+        typical[q] = *k;
+    }
+    for (int v = 0; v < n; ++v) {
+        const int q = queryPartOf[v];
+        if (partner[q] < 0 || partOfHit[v] == partner[q]) continue;
+        const double limit = std::sqrt(out[v].squaredDistance) + std::max(reach, typical[q]);
+        const std::vector<Candidate> c = candidatesNear(tree, surface, partOf, query.V.row(v).transpose(), out[v], limit);
+        for (const Candidate& x : c)
+            if (x.part == partner[q] && agree(v, x.hit.point) >= agree(v, out[v].point) - sameAgreement) {
+                out[v] = x.hit;
+                break;
+            }
     }
     return out;
 }
