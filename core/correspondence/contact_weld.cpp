@@ -1,8 +1,8 @@
 #include "core/correspondence/contact_weld.h"
 
-#include <array>
+#include <algorithm>
 #include <cmath>
-#include <map>
+#include <numeric>
 
 namespace rt {
 
@@ -10,37 +10,26 @@ ContactWeld weldContacts(const TriMesh& mesh, double relTolerance) {
     ContactWeld out;
     const int n = mesh.vertexCount();
     const double tol = relTolerance * boundingBoxDiagonal(mesh.V);
-    const double cell = tol > 0 ? 2 * tol : 1.0;
-    // Grid of cell 2 × tol: a vertex within tol lies in the same or a neighbouring cell.
-    std::map<std::array<long long, 3>, std::vector<int>> grid;
-    const auto key = [&](const Eigen::Vector3d& p) {
-        return std::array<long long, 3>{static_cast<long long>(std::floor(p.x() / cell)),
-                                        static_cast<long long>(std::floor(p.y() / cell)),
-                                        static_cast<long long>(std::floor(p.z() / cell))};
-    };
+    // Sweep in x order: only vertices within tol in x can be within tol (a few per vertex at this tolerance).
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return mesh.V(a, 0) < mesh.V(b, 0); });
+    std::vector<int> first(n);  // the lowest index it is joined with
+    std::iota(first.begin(), first.end(), 0);
+    for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n && mesh.V(order[j], 0) - mesh.V(order[i], 0) <= tol; ++j) {
+            const int a = std::min(order[i], order[j]), b = std::max(order[i], order[j]);
+            if ((mesh.V.row(a) - mesh.V.row(b)).norm() <= tol) first[b] = std::min(first[b], first[a]);
+        }
     out.joined.assign(n, -1);
     std::vector<int> firstOf;  // joined vertex → its first input vertex
     for (int v = 0; v < n; ++v) {
-        const Eigen::Vector3d p = mesh.V.row(v).transpose();
-        const auto k = key(p);
-        int found = -1;
-        for (long long dx = -1; dx <= 1 && found < 0; ++dx)
-            for (long long dy = -1; dy <= 1 && found < 0; ++dy)
-                for (long long dz = -1; dz <= 1 && found < 0; ++dz) {
-                    const auto it = grid.find({k[0] + dx, k[1] + dy, k[2] + dz});
-                    if (it == grid.end()) continue;
-                    for (int j : it->second)
-                        if ((mesh.V.row(firstOf[j]).transpose() - p).norm() <= tol) {
-                            found = j;
-                            break;
-                        }
-                }
-        if (found < 0) {
-            found = static_cast<int>(firstOf.size());
+        if (first[v] == v) {
+            out.joined[v] = static_cast<int>(firstOf.size());
             firstOf.push_back(v);
-            grid[k].push_back(found);
+        } else {
+            out.joined[v] = out.joined[first[v]];
         }
-        out.joined[v] = found;
     }
     out.changed = static_cast<int>(firstOf.size()) < n;
     if (!out.changed) {
