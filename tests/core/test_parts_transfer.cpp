@@ -3,6 +3,7 @@
 #include <QtTest>
 #include <functional>
 
+#include "core/correspondence/closest_matches.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
@@ -132,6 +133,10 @@ private slots:
     void sampleSplitAtTheWaistTransfersLikeTheWhole();
     void touchingPartsKeepTheirOwnWeights_data();
     void touchingPartsKeepTheirOwnWeights();
+    void closestPointTiesAtContacts_data();
+    void closestPointTiesAtContacts();
+    void sampleWithTouchingPartsOntoItsOwnObj();
+    void sampleWithTouchingPartsFromAnotherSample();
 };
 
 void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
@@ -302,6 +307,88 @@ void TestPartsTransfer::touchingPartsKeepTheirOwnWeights() {
     }
     const Eigen::Vector3d tip = r.character.skeleton.joints[1].globalBind.block<3, 1>(0, 3);
     QVERIFY((tip - (scale * Eigen::Vector3d(0, 1, 0) + offset)).norm() < tolerance * diag);
+}
+
+void TestPartsTransfer::closestPointTiesAtContacts_data() {
+    QTest::addColumn<bool>("flatCaps");
+    QTest::addColumn<double>("scale");
+    for (bool flat : {false, true})
+        for (double scale : {1.0, 0.01, 100.0})
+            QTest::newRow(qPrintable(QString(flat ? "flat caps x%1" : "smooth x%1").arg(scale))) << flat << scale;
+}
+
+void TestPartsTransfer::closestPointTiesAtContacts() {
+    QFETCH(bool, flatCaps);
+    QFETCH(double, scale);
+    // Known answer: the welded surface of the touching cylinders queried with its own vertices. At the contact
+    // ring and cap centre every vertex lies on faces of both parts (distance 0 to each): the closest point has
+    // to be on its own part. Smooth: the ring vertices' normals tell the parts apart (one tilts up, one down);
+    // flat caps: the side rings' normals are equal (both radial), the part the rest of the vertex's own part
+    // lands on decides.
+    Character ch = touchingCylinders(flatCaps);
+    for (Mesh& m : ch.meshes) m.V *= scale;
+    const WeldedSurface ws = weldSurface(ch);
+    QCOMPARE(ws.partCount, 2);
+    const TriMesh& mesh = ws.mesh;
+    ClosestPointTree tree;
+    tree.build(mesh);
+    const std::vector<ClosestPointTree::Hit> hits = closestMatches(tree, mesh, mesh);
+    const double diag = boundingBoxDiagonal(mesh.V);
+    int plainOther = 0, contact = 0;
+    for (int v = 0; v < mesh.vertexCount(); ++v) {
+        const int own = ws.partOf[v];
+        for (int u = 0; u < mesh.vertexCount(); ++u)
+            if (u != v && ws.partOf[u] != own && (mesh.V.row(u) - mesh.V.row(v)).norm() <= 1e-9 * diag) {
+                ++contact;
+                break;
+            }
+        plainOther += ws.partOf[mesh.F(tree.closest(mesh.V.row(v).transpose()).point.face, 0)] != own;
+        const SurfacePoint& sp = hits[v].point;
+        QVERIFY2(ws.partOf[mesh.F(sp.face, 0)] == own, qPrintable(QString("vertex %1 matched on the other part").arg(v)));
+        QVERIFY(std::sqrt(hits[v].squaredDistance) <= 1e-12 * diag);
+        QVERIFY((evaluate(mesh, sp) - mesh.V.row(v).transpose()).norm() <= 1e-12 * diag);
+    }
+    qInfo("%d contact vertices; the plain closest point lands %d of them on the other part", contact, plainOther);
+    QCOMPARE(contact, 2 * (16 + 1));  // ring and cap centre, both parts (flat: a cap welds to its side)
+}
+
+void TestPartsTransfer::sampleWithTouchingPartsOntoItsOwnObj() {
+    // Invariance (issue 12, point 5) on the sample whose parts touch: the hero's tunic flap lies on the tunic
+    // at 7 vertices kept apart (the weld gives 449 vertices, a position weld 442). A target vertex at the
+    // contact is as close to the flap as to the tunic; matched on the other part it took that part's normal,
+    // failed the trust test and was inpainted (deformation max 3.05 % before ties were broken).
+    const Character src = loadCharacter(kSamples + "/m_hero_tunic.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_hero_tunic.obj");
+    const WeldedSurface ws = weldSurface(src), wd = weldSurface(dst);
+    QCOMPARE(ws.partCount, 2);
+    QCOMPARE(ws.keptApart, 7);
+    QCOMPARE(wd.keptApart, 7);
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_hero_tunic_to_m_hero_tunic.json", ws.mesh, wd.mesh);
+    const TransferResult r = transferRig(src, dst, markers);
+    QCOMPARE(r.inpaintedVertices, 0);
+    const RigEvaluation e = evaluateRig(r.character, src);
+    qInfo("m_hero_tunic onto its own OBJ: deformation mean %.2e max %.2e %%, joints max %.2e %%, weight L1 %.2e",
+          e.deformMean, e.deformMax, e.jointMax, e.weightL1);
+    QVERIFY2(e.deformMax <= 0.05, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
+    QVERIFY(e.jointMax <= 0.01);
+    QVERIFY(e.weightL1 <= 0.01);
+}
+
+void TestPartsTransfer::sampleWithTouchingPartsFromAnotherSample() {
+    // m_naked onto the hero (whose flap touches the tunic): as good as when the weld joined the parts (deformation
+    // mean 0.239 %, weight L1 0.119). The fit sees the parts joined across the contact, the flap's edge vertices
+    // are trusted by the joined surface's normal too, and those still inpainted are inpainted from both sides.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = loadCharacter(kSamples + "/m_hero_tunic.gltf");
+    const Character dst = loadCharacter(kSamples + "/m_hero_tunic.obj");
+    const MarkerSet markers =
+        loadMarkers(kMarkers + "/m_naked_to_m_hero_tunic.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    const TransferResult r = transferRig(src, dst, markers);
+    const RigEvaluation e = evaluateRig(r.character, reference);
+    qInfo("m_naked onto m_hero_tunic: deformation mean %.4f max %.3f %%, weight L1 %.4f", e.deformMean, e.deformMax,
+          e.weightL1);
+    QVERIFY2(e.deformMean <= 0.2395, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
+    QVERIFY(e.weightL1 <= 0.1195);
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)
