@@ -15,8 +15,9 @@ struct Candidate {
 };
 
 /// The closest point of each part within `limit` of `p` (the overall closest first).
-std::vector<Candidate> candidatesNear(const ClosestPointTree& tree, const TriMesh& surface, const std::vector<int>& partOf,
-                                      const Eigen::Vector3d& p, const ClosestPointTree::Hit& closest, double limit) {
+std::vector<Candidate> candidatesNear(const ClosestPointTree& tree, const TriMesh& surface,
+                                      const std::vector<int>& partOf, const Eigen::Vector3d& p,
+                                      const ClosestPointTree::Hit& closest, double limit) {
     std::vector<Candidate> out{{partOf[surface.F(closest.point.face, 0)], closest}};
     for (int f : tree.facesNear(p, limit)) {
         const int part = partOf[surface.F(f, 0)];
@@ -29,14 +30,17 @@ std::vector<Candidate> candidatesNear(const ClosestPointTree& tree, const TriMes
         h.squaredDistance = (h.position - p).squaredNorm();
         if (!(std::sqrt(h.squaredDistance) <= limit)) continue;
         auto it = std::find_if(out.begin(), out.end(), [&](const Candidate& x) { return x.part == part; });
-        if (it == out.end()) out.push_back({part, h});
-        else if (it != out.begin() && h.squaredDistance < it->hit.squaredDistance) it->hit = h;
+        if (it == out.end())
+            out.push_back({part, h});
+        else if (it != out.begin() && h.squaredDistance < it->hit.squaredDistance)
+            it->hit = h;
     }
     return out;
 }
 
 /// Cosine between the query normal `nq` and the surface's interpolated vertex normal at `sp` (-1: none).
-double agreement(const TriMesh& surface, const Eigen::MatrixX3d& Ns, const SurfacePoint& sp, const Eigen::Vector3d& nq) {
+double agreement(const TriMesh& surface, const Eigen::MatrixX3d& Ns, const SurfacePoint& sp,
+                 const Eigen::Vector3d& nq) {
     Eigen::Vector3d ns = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) ns += sp.bary[k] * Ns.row(surface.F(sp.face, k)).transpose();
     return ns.norm() > 0 ? ns.normalized().dot(nq) : -1.0;
@@ -62,10 +66,13 @@ std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, 
     std::vector<int> partOfHit(n);
     for (int v = 0; v < n; ++v) {
         const Eigen::Vector3d p = query.V.row(v).transpose();
-        std::vector<Candidate> c = candidatesNear(tree, surface, partOf, p, out[v], std::sqrt(out[v].squaredDistance) + reach);
+        std::vector<Candidate> c =
+            candidatesNear(tree, surface, partOf, p, out[v], std::sqrt(out[v].squaredDistance) + reach);
         partOfHit[v] = c.front().part;
-        if (c.size() == 1) ++votes[{queryPartOf[v], c.front().part}];
-        else tied.emplace_back(v, std::move(c));
+        if (c.size() == 1)
+            ++votes[{queryPartOf[v], c.front().part}];
+        else
+            tied.emplace_back(v, std::move(c));
     }
 
     // Normals that agree to this (cosine) are equal: coincident parts computed from faces of the same shape.
@@ -100,7 +107,8 @@ std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, 
     }
     std::vector<std::vector<double>> distances(queryParts);
     for (int v = 0; v < n; ++v)
-        if (partner[queryPartOf[v]] == partOfHit[v]) distances[queryPartOf[v]].push_back(std::sqrt(out[v].squaredDistance));
+        if (partner[queryPartOf[v]] == partOfHit[v])
+            distances[queryPartOf[v]].push_back(std::sqrt(out[v].squaredDistance));
     std::vector<double> typical(queryParts, 0.0);
     for (int q = 0; q < queryParts; ++q) {
         if (2 * most[q] <= total[q] || distances[q].empty()) {
@@ -116,7 +124,8 @@ std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, 
         const int q = queryPartOf[v];
         if (partner[q] < 0 || partOfHit[v] == partner[q]) continue;
         const double limit = std::sqrt(out[v].squaredDistance) + std::max(reach, typical[q]);
-        const std::vector<Candidate> c = candidatesNear(tree, surface, partOf, query.V.row(v).transpose(), out[v], limit);
+        const std::vector<Candidate> c =
+            candidatesNear(tree, surface, partOf, query.V.row(v).transpose(), out[v], limit);
         for (const Candidate& x : c)
             if (x.part == partner[q] && agree(v, x.hit.point) >= agree(v, out[v].point) - sameAgreement) {
                 out[v] = x.hit;
