@@ -11,7 +11,9 @@
 #include <unordered_map>
 #include <sstream>
 
+#include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
+#include "core/correspondence/contact_weld.h"
 #include "core/correspondence/fit_solver.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
@@ -367,8 +369,11 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
     return T;
 }
 
-CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
-                                           const CorrespondenceParams& params, const Progress& progress) {
+namespace {
+
+/// Steps 1-5 of computeCorrespondence on the given surfaces.
+CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                   const CorrespondenceParams& params, const Progress& progress) {
     validate(source, "source");
     validate(target, "target");
     if (markers.size() < 3)
@@ -492,11 +497,13 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
         outP.update(0.5, "correspondence");
         result.targetToSource.resize(target.vertexCount());
         result.targetResidual.resize(target.vertexCount());
+        // At a contact of two source parts the fitted copies of their coincident vertices are equally close:
+        // the tie goes to the part whose normal (then whose part) agrees with the target vertex's.
+        const TriMesh fittedMesh{Y, source.F};
+        const std::vector<ClosestPointTree::Hit> hits = closestMatches(fitted, fittedMesh, TriMesh{Vt, target.F});
         for (int v = 0; v < target.vertexCount(); ++v) {
-            const auto hit = fitted.closest(Vt.row(v).transpose());
-            result.targetToSource[v] = hit.point;
-            result.targetResidual[v] = std::sqrt(hit.squaredDistance);
-            if ((v & 4095) == 4095) outP.update(0.5 + 0.5 * v / target.vertexCount(), "correspondence");
+            result.targetToSource[v] = hits[v].point;
+            result.targetResidual[v] = std::sqrt(hits[v].squaredDistance);
         }
         outP.update(1.0, "correspondence");
     }
@@ -523,6 +530,45 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
     if (listed > 0)
         result.warnings.push_back("marker pairs look inconsistent (residuals in bbox-diagonal units), worst: " + worst.str());
     return result;
+}
+
+}  // namespace
+
+CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                           const CorrespondenceParams& params, const Progress& progress) {
+    // Touching parts (kept apart by the weld for their weights) are one shape to the fit: fairing and fitting
+    // run on the surfaces joined across their contacts, so a flap lying on a tunic is faired and fitted as
+    // attached (as before parts were kept apart). The matches are then read off per part.
+    const ContactWeld js = weldContacts(source), jt = weldContacts(target);
+    if (!js.changed && !jt.changed) return fitAndReadOff(source, target, markers, params, progress);
+    MarkerSet joined = markers;
+    for (MarkerPair& p : joined.pairs) {
+        p.source = p.source >= 0 && p.source < source.vertexCount() ? js.joined[p.source] : -1;
+        p.target = p.target >= 0 && p.target < target.vertexCount() ? jt.joined[p.target] : -1;
+    }
+    CorrespondenceResult r = fitAndReadOff(js.mesh, jt.mesh, joined, params, progress);
+    std::vector<Eigen::Vector3d> fitted(source.vertexCount()), onTarget(source.vertexCount());
+    TriMesh fittedSource{Eigen::MatrixX3d(source.vertexCount(), 3), source.F};
+    for (int v = 0; v < source.vertexCount(); ++v) {
+        fitted[v] = r.fittedSource[js.joined[v]];
+        onTarget[v] = r.sourceOnTarget[js.joined[v]];
+        fittedSource.V.row(v) = fitted[v].transpose();
+    }
+    r.fittedSource = std::move(fitted);
+    r.sourceOnTarget = std::move(onTarget);
+    // Each target vertex on the fitted source as given: at a contact the tie goes to the part whose normal
+    // (then whose part) agrees with the target vertex's own.
+    ClosestPointTree tree;
+    tree.build(fittedSource);
+    const std::vector<ClosestPointTree::Hit> hits = closestMatches(tree, fittedSource, target);
+    const double diag = boundingBoxDiagonal(target.V);
+    r.targetToSource.assign(target.vertexCount(), SurfacePoint{});
+    r.targetResidual.assign(target.vertexCount(), 0.0);
+    for (int v = 0; v < target.vertexCount(); ++v) {
+        r.targetToSource[v] = hits[v].point;
+        r.targetResidual[v] = std::sqrt(hits[v].squaredDistance) / diag;
+    }
+    return r;
 }
 
 }  // namespace rt
