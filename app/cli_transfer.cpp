@@ -249,7 +249,7 @@ int runEvaluate(const Args& args) {
     if (args.has("json")) {
         nlohmann::json out = nlohmann::json::array();
         for (const auto& [name, e] : cols)
-            out.push_back({{"result", name},           {"reference", reference},      {"jointMeanPct", e.jointMean},
+            out.push_back({{"result", name},           {"reference", reference},      {"jointMeanPct", e.jointMean}, {"jointMeanWeightedPct", e.jointMeanWeighted},
                            {"jointMaxPct", e.jointMax}, {"weightL1", e.weightL1},      {"deformMeanPct", e.deformMean},
                            {"deformMaxPct", e.deformMax}, {"clips", e.clips},          {"frames", e.frames},
                            {"matchedJoints", e.matchedJoints}, {"vertices", e.matchedVertices}});
@@ -286,6 +286,7 @@ int runEvaluate(const Args& args) {
             std::cout << "worst joints of " << name << ":";
             for (int i = 0; i < n && i < static_cast<int>(errs.size()); ++i) std::cout << " " << errs[i].first << " " << fixed(errs[i].second, 3) << "%";
             std::cout << "\n";
+            std::cout << "joint mean over the joints with weights of " << name << ": " << fixed(e.jointMeanWeighted, 3) << "%\n";
             auto regions = e.weightL1ByJoint;
             std::sort(regions.begin(), regions.end(), [](const auto& a, const auto& b) { return a.l1Sum > b.l1Sum; });
             std::cout << "weight L1 by region (dominant joint: share of the mean, vertices) of " << name << ":";

@@ -143,11 +143,18 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
         refOfRes[j] = fs.find(rs.joints[j].name);
         if (refOfRes[j] >= 0) resOfRef[refOfRes[j]] = j;
     }
-    double sum = 0;
+    std::vector<bool> weighted(fs.jointCount(), false);
+    for (const Mesh& m : reference.meshes)
+        for (const auto& list : m.skin.weights)
+            for (const Influence& inf : list)
+                if (inf.joint >= 0 && inf.joint < fs.jointCount() && inf.weight > 0) weighted[inf.joint] = true;
+    double sum = 0, sumWeighted = 0;
+    int countWeighted = 0;
     for (int j = 0; j < rs.jointCount(); ++j) {
         if (refOfRes[j] < 0) continue;
         const double d = (rs.joints[j].globalBind.block<3, 1>(0, 3) - fs.joints[refOfRes[j]].globalBind.block<3, 1>(0, 3)).norm();
         sum += d;
+        if (weighted[refOfRes[j]]) sumWeighted += d, ++countWeighted;
         ++ev.matchedJoints;
         ev.jointErrors.emplace_back(rs.joints[j].name, d * pct);
         if (d * pct > ev.jointMax) ev.jointMax = d * pct, ev.worstJoint = rs.joints[j].name;
@@ -155,6 +162,7 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
     if (ev.matchedJoints == 0) throw InputError(result.sourcePath.empty() ? "<result>" : result.sourcePath,
                                                 "no joint name matches the reference skeleton");
     ev.jointMean = sum / ev.matchedJoints * pct;
+    ev.jointMeanWeighted = countWeighted > 0 ? sumWeighted / countWeighted * pct : 0.0;
     if (ev.matchedJoints < fs.jointCount())
         ev.warnings.push_back(std::to_string(fs.jointCount() - ev.matchedJoints) + " reference joints have no namesake");
 

@@ -17,6 +17,9 @@ struct RigEvaluation {
     double diagonal = 0;
     int matchedJoints = 0;
     double jointMean = 0, jointMax = 0;        ///< |joint position difference| (% of diagonal)
+    /// The mean over the joints that carry weight in the reference only (their placement moves the mesh;
+    /// a weightless helper or prop joint's does not). 0 when none matches.
+    double jointMeanWeighted = 0;
     std::string worstJoint;
     /// Per matched joint (result's order): name and position error (% of diagonal).
     std::vector<std::pair<std::string, double>> jointErrors;
