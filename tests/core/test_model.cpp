@@ -1,7 +1,10 @@
 // The character model: skinning, skeleton bookkeeping, welding, on known shapes and the samples.
 #include <QtTest>
 
+#include <random>
+
 #include "core/io/character_io.h"
+#include "core/mesh/point_grid.h"
 #include "core/rig/skinning.h"
 #include "tests/support/shapes.h"
 
@@ -10,6 +13,7 @@ using namespace rt;
 class TestModel : public QObject {
     Q_OBJECT
 private slots:
+    void pointGridFindsTheNearestPoint();
     void bindPoseReproducesRestPositions_data();
     void bindPoseReproducesRestPositions();
     void twoBoneBendMovesTipOnly();
@@ -180,6 +184,30 @@ void TestModel::insideMidpointIsTheMiddleOfTheChord() {
     QVERIFY(!insideMidpoint(c, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, 0)));
     QVERIFY(!insideMidpoint(c, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, std::nan(""))));
     QVERIFY(!insideMidpoint(TriMesh{}, Eigen::Vector3d(0, 1, 5), Eigen::Vector3d(0, 0, -1)));
+}
+
+void TestModel::pointGridFindsTheNearestPoint() {
+    // Against brute force, at three scales: the grid's answer is the nearest point within the radius, or -1.
+    std::mt19937 rng(7);
+    for (double scale : {0.01, 1.0, 100.0}) {
+        std::uniform_real_distribution<double> u(-scale, scale);
+        std::vector<Eigen::Vector3d> points(500);
+        for (auto& p : points) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+        PointGrid grid;
+        grid.build(points, 0.05 * scale);
+        int found = 0;
+        for (int q = 0; q < 300; ++q) {
+            const Eigen::Vector3d x(1.3 * u(rng), 1.3 * u(rng), 1.3 * u(rng));
+            const double radius = 0.3 * scale;
+            int best = -1;
+            double bd = radius * radius;
+            for (int i = 0; i < static_cast<int>(points.size()); ++i)
+                if ((points[i] - x).squaredNorm() < bd) bd = (points[i] - x).squaredNorm(), best = i;
+            QCOMPARE(grid.nearest(x, radius), best);
+            found += best >= 0;
+        }
+        QVERIFY(found > 100 && found < 300);  // both kinds of answer were tested
+    }
 }
 
 #include "test_model.moc"
