@@ -100,11 +100,13 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QVERIFY(std::abs(worst - e["jointMaxPct"].toDouble()) < 1e-9);
     r = cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "3"});
     QCOMPARE(r.code, 0);
-    // Two lines per result: the 3 worst joints (each with its %), the 3 regions with the most weight error.
+    // Three lines per result: the 3 worst joints (each with its %), the joint mean over the joints with
+    // weights, the 3 regions with the most weight error.
     const QStringList lines = r.out.split('\n', Qt::SkipEmptyParts);
-    QVERIFY2(lines.size() >= 2, qPrintable(r.out));
-    const QString worstJoints = lines[lines.size() - 2], worstRegions = lines.last();
+    QVERIFY2(lines.size() >= 3, qPrintable(r.out));
+    const QString worstJoints = lines[lines.size() - 3], weighted = lines[lines.size() - 2], worstRegions = lines.last();
     QVERIFY2(worstJoints.startsWith("worst joints of ") && worstJoints.count('%') == 3, qPrintable(r.out));
+    QVERIFY2(weighted.startsWith("joint mean over the joints with weights") && weighted.endsWith('%'), qPrintable(r.out));
     QVERIFY2(worstRegions.startsWith("weight L1 by region") && worstRegions.count('(') == 4, qPrintable(r.out));
     QCOMPARE(cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "many"}).code, 64);
     // --skin-stiffness 0: one fit for skeleton and skin, as before the skin had its own (docs/quality.md).
