@@ -19,31 +19,12 @@ using namespace rt;
 
 namespace {
 
-Character staticOf(const Character& ch) {
-    Character out;
-    out.sourcePath = ch.sourcePath;
-    out.meshes = ch.meshes;
-    for (auto& m : out.meshes) m.skin = Skin{};
-    out.materials = ch.materials;
-    return out;
-}
-
 /// Target indices resolved against the written OBJ as it loads again (Assimp may reorder vertices).
 void writeTarget(const Character& moved, const MarkerSet& markers, const std::string& out, const std::string& name) {
     saveCharacter(moved, out + "/" + name + ".gltf");
-    saveCharacter(staticOf(moved), out + "/" + name + ".obj");
+    saveCharacter(staticCharacter(moved), out + "/" + name + ".obj");
     const WeldedSurface obj = weldSurface(loadCharacter(out + "/" + name + ".obj"));
-    MarkerSet m = markers;
-    for (MarkerPair& p : m.pairs) {
-        int best = 0;
-        double bd = 1e300;
-        for (int v = 0; v < obj.mesh.vertexCount(); ++v) {
-            const double d = (obj.mesh.V.row(v).transpose() - p.targetPosition).squaredNorm();
-            if (d < bd) bd = d, best = v;
-        }
-        p.target = best;
-        p.targetPosition = obj.mesh.V.row(best).transpose();
-    }
+    const MarkerSet m = snapMarkerTargets(markers, obj.mesh);
     MarkerFileInfo info;
     info.source = "m_naked.gltf";
     info.target = name + ".obj";
@@ -52,23 +33,30 @@ void writeTarget(const Character& moved, const MarkerSet& markers, const std::st
     std::cout << "wrote " << out << "/" << name << ".{gltf,obj} and m_naked_to_" << name << ".json\n";
 }
 
+/// Runs `work`, mapping errors to the CLI's exit codes (2 bad input, 1 other).
+template <typename F>
+int guarded(F work) {
+    try {
+        work();
+    } catch (const InputError& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc == 5 && std::string(argv[1]) == "--set") {
-        try {
+    if (argc == 5 && std::string(argv[1]) == "--set")
+        return guarded([&] {
             const auto cases = rt::tools::writeTestSet(argv[2], argv[3], argv[4]);
             rt::tools::writeCaseTable(cases, std::string(argv[4]) + "/cases.tsv");
             std::cout << cases.size() << " cases, listed in " << argv[4] << "/cases.tsv\n";
-        } catch (const InputError& e) {
-            std::cerr << "error: " << e.what() << "\n";
-            return 2;
-        } catch (const std::exception& e) {
-            std::cerr << "error: " << e.what() << "\n";
-            return 1;
-        }
-        return 0;
-    }
+        });
     if (argc < 4) {
         std::cerr << "usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]\n"
                      "       rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR\n";
@@ -78,7 +66,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> names;
     for (int i = 4; i < argc; ++i) names.push_back(argv[i]);
     if (names.empty()) names = {"m_naked", "f_dress", "m_robe"};
-    try {
+    return guarded([&] {
         for (const auto& name : names) {
             const Character ch = loadCharacter(samples + "/" + name + ".gltf");
             const Character src = loadCharacter(samples + "/m_naked.gltf");
@@ -90,12 +78,5 @@ int main(int argc, char** argv) {
             const Character scaled = rescaleBones(ch, standardBoneFactors());
             writeTarget(scaled, moveMarkerTargets(markers, weldSurface(scaled).mesh), out, name + "_proportions");
         }
-    } catch (const InputError& e) {
-        std::cerr << "error: " << e.what() << "\n";
-        return 2;
-    } catch (const std::exception& e) {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
-    return 0;
+    });
 }

@@ -23,15 +23,6 @@ namespace {
 using V = Eigen::Vector3d;
 using Factors = std::vector<std::pair<std::string, double>>;
 
-Character staticOf(const Character& ch) {
-    Character out;
-    out.sourcePath = ch.sourcePath;
-    out.meshes = ch.meshes;
-    for (auto& m : out.meshes) m.skin = Skin{};
-    out.materials = ch.materials;
-    return out;
-}
-
 std::vector<JointTurn> both(const std::string& left, const std::string& right, const V& axis, double leftDegrees,
                             double rightDegrees) {
     return {{left, axis, leftDegrees}, {right, axis, rightDegrees}};
@@ -114,19 +105,9 @@ public:
                    const MarkerSet& markers, const std::string& how) {
         const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
         saveCharacter(moved, gltf);
-        saveCharacter(staticOf(moved), obj);
+        saveCharacter(staticCharacter(moved), obj);
         const WeldedSurface target = weldSurface(loadCharacter(obj));
-        MarkerSet m = markers;
-        for (MarkerPair& p : m.pairs) {
-            int best = 0;
-            double bd = 1e300;
-            for (int v = 0; v < target.mesh.vertexCount(); ++v) {
-                const double d = (target.mesh.V.row(v).transpose() - p.targetPosition).squaredNorm();
-                if (d < bd) bd = d, best = v;
-            }
-            p.target = best;
-            p.targetPosition = target.mesh.V.row(best).transpose();
-        }
+        const MarkerSet m = snapMarkerTargets(markers, target.mesh);
         MarkerFileInfo info;
         info.source = source + ".gltf";
         info.target = name + ".obj";

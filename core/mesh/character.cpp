@@ -215,6 +215,27 @@ void splitByPart(const MeshParts& parts, WeldedSurface& s) {
 
 }  // namespace
 
+Character staticCharacter(const Character& character) {
+    Character out;
+    out.sourcePath = character.sourcePath;
+    out.meshes = character.meshes;
+    for (auto& m : out.meshes) m.skin = Skin{};
+    out.materials = character.materials;
+    return out;
+}
+
+Character riggedCopy(const Character& target, const Skeleton& skeleton, const std::vector<Animation>& clips) {
+    Character ch;
+    ch.sourcePath = target.sourcePath;
+    ch.meshes = target.meshes;
+    ch.materials = target.materials;
+    ch.upAxis = target.upAxis;
+    ch.unitScale = target.unitScale;
+    ch.skeleton = skeleton;
+    ch.animations = clips;
+    return ch;
+}
+
 WeldedSurface weldSurface(const Character& character, double relTolerance) {
     WeldedSurface s;
     int total = 0, totalFaces = 0;

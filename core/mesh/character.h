@@ -116,6 +116,13 @@ struct Character {
     int findAnimation(const std::string& name) const;
 };
 
+/// `character` without its rig: the same meshes (skins cleared), materials and path; no skeleton, no clips.
+Character staticCharacter(const Character& character);
+
+/// The static `target`'s meshes, materials, path and declared axes with `skeleton` and `clips` (the meshes'
+/// skins are left for the caller to fill).
+Character riggedCopy(const Character& target, const Skeleton& skeleton, const std::vector<Animation>& clips);
+
 /// All meshes of a character as one surface for geometry processing, with split vertices (UV / normal
 /// seams, meshes continuing one another) welded by position, and the maps between the two vertex sets.
 /// Vertices are welded only inside a part (findMeshParts over all meshes, core/mesh/mesh_parts.h): where

@@ -246,13 +246,8 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     clock.done("skin");
 
     progress.update(0.95, "clips");
+    out.character = riggedCopy(target, sk.skeleton, {});
     Character& ch = out.character;
-    ch.sourcePath = target.sourcePath;
-    ch.meshes = target.meshes;
-    ch.materials = target.materials;
-    ch.upAxis = target.upAxis;
-    ch.unitScale = target.unitScale;
-    ch.skeleton = sk.skeleton;
     applyWeldedWeights(ch, dst, skin.weights);
     // Clip translations keep the source's units: bone-length ratios against the source as it came (the
     // pose fit may have changed its bone lengths).

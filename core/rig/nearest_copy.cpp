@@ -45,15 +45,8 @@ NearestCopyResult nearestCopyTransfer(const Character& source, const Character& 
     }
 
     const Character moved = transformCharacter(source, out.alignment);
-    Character& ch = out.character;
-    ch.sourcePath = target.sourcePath;
-    ch.meshes = target.meshes;
-    ch.materials = target.materials;
-    ch.upAxis = target.upAxis;
-    ch.unitScale = target.unitScale;
-    ch.skeleton = moved.skeleton;
-    ch.animations = moved.animations;
-    applyWeldedWeights(ch, dst, weights);
+    out.character = riggedCopy(target, moved.skeleton, moved.animations);
+    applyWeldedWeights(out.character, dst, weights);
     return out;
 }
 

@@ -278,6 +278,21 @@ std::vector<JointTurn> tPoseTurns(const Character& biped) {
     return turns;
 }
 
+MarkerSet snapMarkerTargets(const MarkerSet& markers, const TriMesh& target) {
+    MarkerSet m = markers;
+    for (MarkerPair& p : m.pairs) {
+        int best = 0;
+        double bd = 1e300;
+        for (int v = 0; v < target.vertexCount(); ++v) {
+            const double d = (target.V.row(v).transpose() - p.targetPosition).squaredNorm();
+            if (d < bd) bd = d, best = v;
+        }
+        p.target = best;
+        p.targetPosition = target.V.row(best).transpose();
+    }
+    return m;
+}
+
 MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget) {
     MarkerSet out = markers;
     for (MarkerPair& p : out.pairs)

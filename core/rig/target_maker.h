@@ -74,4 +74,8 @@ std::vector<JointTurn> tPoseTurns(const Character& biped);
 /// index, its position becomes `movedTarget`'s vertex (same welded vertex set, moved).
 MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget);
 
+/// The target side of `markers` re-resolved on `target` by position: each pair takes the vertex nearest its
+/// stored target position (a written and re-read file may order its vertices differently).
+MarkerSet snapMarkerTargets(const MarkerSet& markers, const TriMesh& target);
+
 }  // namespace rt

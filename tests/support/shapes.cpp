@@ -90,11 +90,8 @@ Character twoBoneCylinder(int segments, int rings, double length) {
 }
 
 Character staticCopy(const Character& character) {
-    Character out;
+    Character out = staticCharacter(character);
     out.sourcePath = character.sourcePath + "(static)";
-    out.meshes = character.meshes;
-    for (auto& m : out.meshes) m.skin = Skin{};
-    out.materials = character.materials;
     return out;
 }
 
