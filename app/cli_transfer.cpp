@@ -12,6 +12,7 @@
 #include "app/cli_common.h"
 #include "core/error.h"
 #include "core/io/character_io.h"
+#include "core/io/json_file.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
 #include "core/rig/rig_evaluation.h"
@@ -21,11 +22,12 @@ namespace rt::cli {
 namespace {
 
 std::vector<TransferJob> jobsFromFile(const std::string& path, const std::string& defaultSource) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path, "cannot open job list");
+    JsonFileLimits limits;
+    limits.maxBytes = kJobFileMaxBytes;
+    const std::string text = readJsonFileText(path, "job list", limits);
     nlohmann::json j;
     try {
-        j = nlohmann::json::parse(in);
+        j = nlohmann::json::parse(text);
     } catch (const nlohmann::json::exception& e) {
         throw InputError(path, std::string("not valid JSON (") + e.what() + ")");
     }

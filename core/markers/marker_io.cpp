@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io/json_file.h"
 
 namespace rt {
 namespace {
@@ -76,11 +77,12 @@ std::string pairLabel(const MarkerPair& p, size_t i) {
 }  // namespace
 
 MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path, "cannot open marker file");
+    JsonFileLimits limits;
+    limits.maxBytes = kMarkerFileMaxBytes;
+    const std::string content = readJsonFileText(path, "marker file", limits);
     nlohmann::json j;
     try {
-        j = nlohmann::json::parse(in);
+        j = nlohmann::json::parse(content);
     } catch (const nlohmann::json::exception& e) {
         throw InputError(path, std::string("not a valid JSON marker file (") + e.what() + ")");
     }

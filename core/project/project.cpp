@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io/json_file.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -220,13 +221,13 @@ namespace {
 
 Project loadProjectFields(const std::string& path) {
     const fs::path file = fs::absolute(path);
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw InputError(file.string(), "cannot open the project file (missing or unreadable)");
-    std::stringstream ss;
-    ss << in.rdbuf();
+    JsonFileLimits limits;
+    limits.maxBytes = kProjectFileMaxBytes;
+    if (!fs::exists(file)) throw InputError(file.string(), "cannot open the project file (missing or unreadable)");
+    const std::string text = readJsonFileText(file.string(), "project file", limits);
     json j;
     try {
-        j = json::parse(ss.str());
+        j = json::parse(text);
     } catch (const json::parse_error& e) {
         throw InputError(file.string(), std::string("not a valid project file (JSON error: ") + e.what() + ")");
     }
@@ -326,6 +327,8 @@ std::vector<std::string> missingInputs(const Project& p) {
 }
 
 std::vector<JointPlacement> jointPlacementsFromJson(const std::string& text) {
+    if (jsonNestingDepth(text, JsonFileLimits{}.maxDepth) > JsonFileLimits{}.maxDepth)
+        throw InputError("<input>", "jointPlacements nests arrays or objects too deeply");
     json j;
     try {
         j = json::parse(text);
