@@ -35,11 +35,13 @@ std::vector<std::pair<int, int>> uniqueEdges(const Eigen::MatrixX3i& F) {
 }
 
 void validate(const TriMesh& m, const char* which) {
+    // "<source>" / "<target>": the pipeline (nameInputFile) puts in the file's name.
+    const std::string file = std::string("<") + which + ">";
     if (m.vertexCount() == 0 || m.faceCount() == 0)
-        throw InputError(kInput, std::string(which) + " mesh has no triangles");
-    if (!m.V.allFinite()) throw InputError(kInput, std::string(which) + " mesh has non-finite coordinates");
+        throw InputError(file, std::string(which) + " mesh has no triangles");
+    if (!m.V.allFinite()) throw InputError(file, std::string(which) + " mesh has non-finite coordinates");
     if (m.F.minCoeff() < 0 || m.F.maxCoeff() >= m.vertexCount())
-        throw InputError(kInput, std::string(which) + " mesh has face indices out of range");
+        throw InputError(file, std::string(which) + " mesh has face indices out of range");
 }
 
 // Implicit fairing with the markers pulled to common positions:
@@ -385,7 +387,7 @@ CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh&
     progress.update(0.0, "alignment");
     result.alignment = markerSimilarity(source, target, markers);
     const double diag = boundingBoxDiagonal(target.V);
-    if (!(diag > 0)) throw InputError(kInput, "target mesh has zero extent");
+    if (!(diag > 0)) throw InputError("<target>", "target mesh has zero extent");
     const Eigen::RowVector3d centre = 0.5 * (target.V.colwise().maxCoeff() + target.V.colwise().minCoeff());
     const Eigen::Matrix3d R = result.alignment.topLeftCorner<3, 3>();
     const Eigen::RowVector3d tr = result.alignment.topRightCorner<3, 1>().transpose();

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <new>
 
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/pipeline/input_checks.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/closest_point.h"
 #include "core/rig/nearest_copy.h"
@@ -100,6 +102,8 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     const WeldedSurface unposed = weldSurface(originalSource);
     out.targetSurface = weldSurface(target);
     const WeldedSurface& dst = out.targetSurface;
+    checkWeldedSurface(originalSource, unposed, srcName);
+    checkWeldedSurface(target, dst, dstName);
     const std::vector<std::vector<Influence>> srcWeights = weldedWeights(originalSource, unposed);
     for (const MarkerPair& p : markers.pairs)
         if (p.source >= unposed.mesh.vertexCount() || p.target >= dst.mesh.vertexCount())
@@ -268,14 +272,25 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     return out;
 }
 
-TransferResult runTransferJob(const TransferJob& job, const TransferParams& params, const Progress& progress) {
+namespace {
+
+/// runTransferJob without the error translation; `heavy`/`vertices`: the input a std::bad_alloc is blamed on.
+TransferResult runJob(const TransferJob& job, const TransferParams& params, const Progress& progress,
+                      std::string& heavy, long long& vertices) {
     const auto t0 = std::chrono::steady_clock::now();
     progress.update(0.0, "load");
+    heavy = job.source;
     const Character source = loadCharacter(job.source);
+    heavy = job.target;
     const Character target = loadCharacter(job.target);
+    const bool targetLarger = target.vertexCount() >= source.vertexCount();
+    heavy = targetLarger ? job.target : job.source;
+    vertices = targetLarger ? target.vertexCount() : source.vertexCount();
     std::vector<std::string> markerWarnings;
     // Resolve marker indices against the welded surfaces the transfer uses.
     const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
+    checkWeldedSurface(source, src, job.source);
+    checkWeldedSurface(target, dst, job.target);
     const MarkerSet markers = loadMarkers(job.markers, src.mesh, dst.mesh, &markerWarnings);
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -294,6 +309,20 @@ TransferResult runTransferJob(const TransferJob& job, const TransferParams& para
         progress.update(1.0, "export");
     }
     return out;
+}
+
+}  // namespace
+
+TransferResult runTransferJob(const TransferJob& job, const TransferParams& params, const Progress& progress) {
+    std::string heavy;
+    long long vertices = -1;
+    try {
+        return runJob(job, params, progress, heavy, vertices);
+    } catch (const InputError& e) {
+        throw nameInputFile(e, {job.source, job.target, job.markers});
+    } catch (const std::bad_alloc&) {
+        throw Error(outOfMemoryMessage(heavy, vertices));
+    }
 }
 
 }  // namespace rt
