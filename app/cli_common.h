@@ -1,5 +1,6 @@
 #pragma once
 // Shared by the rigtransfer-cli command files: a small argument parser and the command table.
+#include <atomic>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,10 @@ struct Command {
     int (*run)(const Args& args);
     std::vector<std::string> flags;  ///< options that take no value
 };
+
+/// Set by SIGINT / SIGTERM (cli_main.cpp): long stages get it through their Progress and stop with
+/// Cancelled (exit 130); a second signal ends the process at once.
+const std::atomic<bool>* interruptFlag();
 
 /// Every command; defined in cli_main.cpp.
 const std::vector<Command>& commands();

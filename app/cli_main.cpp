@@ -1,17 +1,47 @@
 // rigtransfer-cli: the batch front end over rigtransfer_core.
 // Exit codes: 0 ok, 1 other error, 2 bad input, 3 solver failure, 130 cancelled, 64 usage.
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <stdexcept>
+
+#include <signal.h>
 
 #include "app/cli_common.h"
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/io/inspect.h"
 
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void onInterrupt(int sig) {
+    // First signal: ask the running stage to stop (it throws Cancelled at its next progress update, the
+    // staged export folder is removed on the way out). Second: the default action, at once.
+    if (g_interrupted.exchange(true)) {
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+    }
+}
+
+void installInterruptHandlers() {
+    struct sigaction sa {};
+    sa.sa_handler = onInterrupt;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
+
 namespace rt::cli {
+
+const std::atomic<bool>* interruptFlag() { return &g_interrupted; }
 
 Args::Args(std::vector<std::string> argv, std::vector<std::string> flags) {
     auto isFlag = [&](const std::string& n) {
@@ -130,7 +160,11 @@ int main(int argc, char** argv) {
         if (args[0] != cmd.name) continue;
         try {
             const rt::cli::Args parsed(std::vector<std::string>(args.begin() + 1, args.end()), cmd.flags);
-            return cmd.run(parsed);
+            installInterruptHandlers();
+            const int rc = cmd.run(parsed);
+            // Interrupted where no stage looks at the flag (loading, writing): the work done is whole.
+            if (g_interrupted.load()) throw rt::Cancelled();
+            return rc;
         } catch (const rt::cli::UsageError& e) {
             std::cerr << "usage error: " << e.what() << "\n  " << cmd.synopsis << "\n";
             return 64;
@@ -143,6 +177,9 @@ int main(int argc, char** argv) {
         } catch (const rt::Cancelled&) {
             std::cerr << "error: cancelled\n";
             return 130;
+        } catch (const std::bad_alloc&) {
+            std::cerr << "error: not enough memory\n";
+            return 1;
         } catch (const std::exception& e) {
             std::cerr << "error: " << e.what() << "\n";
             return 1;

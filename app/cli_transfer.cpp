@@ -169,7 +169,7 @@ int runTransfer(const Args& args) {
             lastStage = std::string(step);
             std::cout << tag << job.target << ": " << lastStage << " (" << static_cast<int>(fraction * 100) << "%)"
                       << std::endl;
-        });
+        }, interruptFlag());
         try {
             const TransferResult r = runTransferJob(job, params, progress);
             for (const auto& w : r.warnings) std::cerr << tag << "warning: " << w << "\n";

@@ -5,9 +5,17 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <random>
+#include <vector>
+
+#include <sys/types.h>
+#include <unistd.h>
 
 #include "core/error.h"
 #include "core/io/assimp_convert.h"
@@ -100,8 +108,10 @@ void saveCharacter(const Character& character, const std::string& path, const Ex
     if (!fs::is_directory(dir, ec)) throw InputError(path, "folder '" + dir.string() + "' does not exist");
     // Export into a private folder beside the target, then rename every file into place, so a failed
     // or interrupted export never leaves a half-written file under the final name.
+    // Named .rt-export-PID-RANDOM: a later export into the folder removes those whose process is gone.
+    removeStaleStagingFolders(dir.string());
     std::random_device rd;
-    const fs::path staging = dir / (".rt-export-" + std::to_string(rd()));
+    const fs::path staging = dir / (std::string(kStagingPrefix) + std::to_string(::getpid()) + "-" + std::to_string(rd()));
     if (!fs::create_directory(staging, ec)) throw InputError(path, "cannot write to folder '" + dir.string() + "'");
     const fs::path staged = staging / target.filename();
     try {
@@ -119,11 +129,50 @@ void saveCharacter(const Character& character, const std::string& path, const Ex
             fs::rename(entry.path(), dir / entry.path().filename(), ec);
             if (ec) throw InputError(path, "cannot move the exported file into place: " + ec.message());
         }
+    } catch (const InputError& e) {
+        fs::remove_all(staging, ec);
+        // A writer names the file it wrote (the staged copy): name the file the user asked for instead.
+        const std::string stagedPrefix = staging.string() + "/";
+        if (e.path().rfind(stagedPrefix, 0) == 0)
+            throw InputError((dir / e.path().substr(stagedPrefix.size())).string(), e.problem());
+        throw;
+    } catch (const fs::filesystem_error& e) {
+        fs::remove_all(staging, ec);
+        throw InputError(path, std::string("cannot write: ") + e.code().message());
     } catch (...) {
         fs::remove_all(staging, ec);
         throw;
     }
     fs::remove_all(staging, ec);
+}
+
+int removeStaleStagingFolders(const std::string& folder) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    int removed = 0;
+    std::vector<fs::path> stale;
+    for (fs::directory_iterator it(folder, ec), last; !ec && it != last; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind(kStagingPrefix, 0) != 0 || !it->is_directory(ec)) continue;
+        const std::string rest = name.substr(std::string(kStagingPrefix).size());
+        const size_t dash = rest.find('-');
+        if (dash == std::string::npos) {
+            // Named before the PID was part of the name: stale once it is an hour old.
+            const auto age = fs::file_time_type::clock::now() - fs::last_write_time(it->path(), ec);
+            if (!ec && age > std::chrono::hours(1)) stale.push_back(it->path());
+            continue;
+        }
+        char* end = nullptr;
+        const long pid = std::strtol(rest.c_str(), &end, 10);
+        if (end != rest.c_str() + dash || pid <= 0) continue;
+        // kill(pid, 0) fails with ESRCH when no such process exists (EPERM: it exists, another user's).
+        if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) stale.push_back(it->path());
+    }
+    for (const auto& p : stale) {
+        fs::remove_all(p, ec);
+        removed += !ec;
+    }
+    return removed;
 }
 
 }  // namespace rt

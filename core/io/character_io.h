@@ -23,8 +23,17 @@ struct ExportOptions {
 
 /// Writes `character` as `.glb`/`.gltf` (glTF 2) or `.dae` (Collada) with skeleton, skin and clips,
 /// or `.obj` (static meshes only). Files appear atomically: written aside, then renamed into place.
-/// \throws InputError for an unsupported extension or an unwritable location.
+/// The files are written into a staging folder `.rt-export-PID-N/` beside `path` first; stale ones left by
+/// killed processes are removed first (removeStaleStagingFolders). Errors name `path` (or the file beside it,
+/// e.g. the `.bin` of a `.gltf`), never the staged copy.
+/// \throws InputError for an unsupported extension or an unwritable location (full disk: "write failed").
 void saveCharacter(const Character& character, const std::string& path, const ExportOptions& options = {});
+
+/// Name prefix of saveCharacter's staging folders.
+constexpr const char* kStagingPrefix = ".rt-export-";
+/// Removes the staging folders in `folder` that no running process owns: `.rt-export-PID-N` whose PID is
+/// gone (a kill -9 or a crash mid-export), and older `.rt-export-N` (no PID) after an hour. Returns how many.
+int removeStaleStagingFolders(const std::string& folder);
 
 /// Lower-case extensions (with dot) that loadCharacter accepts.
 std::vector<std::string> supportedImportExtensions();
