@@ -10,6 +10,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/candidates.h"
 #include "core/markers/marker_io.h"
+#include "core/pipeline/input_checks.h"
 
 namespace rt::cli {
 namespace {
@@ -79,8 +80,13 @@ int runCorrespond(const Args& args) {
     params.solver = parseSolver(args.value("solver", "cholesky"));
     params.fairingRounds = args.integer("rounds", params.fairingRounds);
     if (params.fairingRounds < 1) throw UsageError("--rounds must be at least 1");
-    const TriMesh source = weldSurface(loadCharacter(args.value("source"))).mesh;
-    const TriMesh target = weldSurface(loadCharacter(args.value("target"))).mesh;
+    const std::string sourcePath = args.value("source"), targetPath = args.value("target");
+    const Character sourceCharacter = loadCharacter(sourcePath), targetCharacter = loadCharacter(targetPath);
+    const WeldedSurface sourceSurface = weldSurface(sourceCharacter), targetSurface = weldSurface(targetCharacter);
+    checkWeldedSurface(sourceCharacter, sourceSurface, sourcePath);
+    checkWeldedSurface(targetCharacter, targetSurface, targetPath);
+    const TriMesh& source = sourceSurface.mesh;
+    const TriMesh& target = targetSurface.mesh;
     std::vector<std::string> warnings;
     const std::string markerPath = args.value("markers");
     const MarkerSet markers = loadMarkers(markerPath, source, target, &warnings);
@@ -88,9 +94,8 @@ int runCorrespond(const Args& args) {
     try {
         r = computeCorrespondence(source, target, markers, params);
     } catch (const InputError& e) {
-        // Marker problems are reported against the marker file.
-        if (e.path() == "<markers>") throw InputError(markerPath, e.problem());
-        throw;
+        // Marker problems are reported against the marker file, mesh problems against their file.
+        throw nameInputFile(e, {sourcePath, targetPath, markerPath});
     }
     warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";

@@ -148,6 +148,12 @@ void TestCliRobust::messagesNameTheFile() {
     QVERIFY2(r.err.contains("input error: " + named + ": "), qPrintable(r.err));
     QVERIFY2(r.err.contains(expected), qPrintable(r.err));
     QVERIFY2(!r.err.contains("<"), qPrintable(r.err));  // no placeholder left
+    // correspond reads the same inputs and names them the same way.
+    const Run c = rt::test::runCli({"correspond", "--source", source, "--target", target, "--markers", markers, "-o",
+                                    m_dir.filePath("named.json")});
+    QCOMPARE(c.code, 2);
+    QVERIFY2(c.err.startsWith("error: " + named + ": "), qPrintable(c.err));
+    QVERIFY2(c.err.contains(expected), qPrintable(c.err));
 }
 
 void TestCliRobust::fullDiskNamesTheOutput() {
