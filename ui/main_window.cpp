@@ -39,6 +39,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/pipeline/input_checks.h"
 #include "core/rig/closest_point.h"
 #include "core/rig/skinning.h"
 #include "ui/commands/commands.h"
@@ -120,6 +121,7 @@ std::shared_ptr<const LoadedCharacter> loadOne(const QString& path, const rt::Pr
     lc->character = loadCharacter(lc->path);
     progress.update(0.7, "welding");
     lc->welded = weldSurface(lc->character);
+    checkWeldedSurface(lc->character, lc->welded, lc->path);  // a wild vertex: say which, not fail later
     lc->loadMs = t.nsecsElapsed() / 1e6;
     return lc;
 }
@@ -168,6 +170,35 @@ QString poseFitSummary(const ArticulatedPrefitResult& fit, const Skeleton& skele
     for (const auto& [deg, j] : turned)
         parts << QString("%1 %2°").arg(QString::fromStdString(skeleton.joints[j].name)).arg(deg, 0, 'f', 1);
     return QObject::tr("posed the source: %1").arg(parts.join(", "));
+}
+
+/// The inputs of a stage, for naming the files behind the core's placeholders ("<source>", "<markers>").
+struct StageFiles {
+    JobFiles files;
+    std::string largest;  ///< the larger input, which an out-of-memory message names
+    long long vertices = -1;
+};
+
+StageFiles stageFiles(const Document& doc) {
+    StageFiles s;
+    if (doc.source()) s.files.source = doc.source()->path;
+    if (doc.target()) s.files.target = doc.target()->path;
+    s.files.markers = QObject::tr("the marker pairs (step 3)").toStdString();
+    const LoadedCharacter* big = doc.source();
+    if (doc.target() && (!big || doc.target()->character.vertexCount() >= big->character.vertexCount())) big = doc.target();
+    if (big) s.largest = big->path, s.vertices = big->character.vertexCount();
+    return s;
+}
+
+/// Runs a stage's work; an InputError names its file, std::bad_alloc becomes "not enough memory for FILE".
+std::function<void()> namingInputs(const StageFiles& s, const std::function<std::function<void()>()>& work) {
+    try {
+        return work();
+    } catch (const InputError& e) {
+        throw nameInputFile(e, s.files);
+    } catch (const std::bad_alloc&) {
+        throw Error(outOfMemoryMessage(s.largest, s.vertices));
+    }
 }
 
 }  // namespace
@@ -1287,7 +1318,8 @@ bool MainWindow::runCorrespondence() {
 #endif
     const quint64 basis = m_doc->currentBasis(Stage::Correspondence);
     Document* doc = m_doc;
-    return m_worker->start(tr("Correspondence"), [=](const rt::Progress& pr) -> std::function<void()> {
+    const StageFiles files = stageFiles(*m_doc);
+    const auto work = [=](const rt::Progress& pr) -> std::function<void()> {
         // The source posed onto the target first, as the transfer will pose it (same parameters): the
         // correspondence handed to step 5 is then the one transferRig would compute itself.
         TriMesh src = source->welded.mesh;
@@ -1329,6 +1361,9 @@ bool MainWindow::runCorrespondence() {
             if (!poseNote.isEmpty()) log(tr("  %1").arg(poseNote));
             commands::applyCorrespondence(*doc, r, basis, posed);
         };
+    };
+    return m_worker->start(tr("Correspondence"), [work, files](const rt::Progress& pr) {
+        return namingInputs(files, [&] { return work(pr); });
     });
 }
 
@@ -1377,7 +1412,8 @@ bool MainWindow::runTransfer() {
     const bool poseFitOn = params.prefit.enabled && params.correspondence == CorrespondenceMethod::Fitted;
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);
     Document* doc = m_doc;
-    return m_worker->start(tr("Transfer"), [=](const rt::Progress& pr) -> std::function<void()> {
+    const StageFiles files = stageFiles(*m_doc);
+    const auto work = [=](const rt::Progress& pr) -> std::function<void()> {
         auto res = std::make_shared<TransferResult>(transferRig(src->character, tgt->character, markers, params, pr));
         auto rig = std::make_shared<const Character>(res->character);
         return [this, doc, rig, res, basis, src, poseFitOn] {
@@ -1395,6 +1431,9 @@ bool MainWindow::runTransfer() {
             }
             commands::applyTransfer(*doc, rig, basis);
         };
+    };
+    return m_worker->start(tr("Transfer"), [work, files](const rt::Progress& pr) {
+        return namingInputs(files, [&] { return work(pr); });
     });
 #else
     reportFailure(tr("Transfer"), tr("The skeleton and skin transfer stage is not part of this build yet."));

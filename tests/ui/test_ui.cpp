@@ -106,6 +106,47 @@ private slots:
         QVERIFY(m_win->windowTitle().contains("*"));  // dirty
     }
 
+    void hostileInputsGiveAMessage() {
+        // Issue 16: what the CLI refuses, the app reports in its dialog (here: lastError), naming the file.
+        const QString huge = m_tmp.filePath("brackets.json");
+        {
+            QFile f(huge);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(QByteArray(50 << 20, '['));
+        }
+        QVERIFY(!m_win->importMarkers(huge));
+        QVERIFY2(m_win->lastError().startsWith(huge + ": is 50.0 MB; a marker file is at most"), qPrintable(m_win->lastError()));
+        QFile::remove(huge);
+        const QString deep = m_tmp.filePath("deep.rtproj");
+        {
+            QFile f(deep);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("{\"format\": \"rigtransfer-project\", \"x\": " + QByteArray(1 << 20, '[') + QByteArray(1 << 20, ']') + "}");
+        }
+        QVERIFY(!m_win->openProject(deep));
+        QVERIFY2(m_win->lastError().contains("deep.rtproj: nests arrays or objects more than 64"), qPrintable(m_win->lastError()));
+        // A target vertex at 1e30: the load fails naming the vertex; the loaded target stays.
+        const QString far = m_tmp.filePath("far.obj");
+        {
+            QFile in(sample("f_dress.obj")), out(far);
+            QVERIFY(in.open(QIODevice::ReadOnly) && out.open(QIODevice::WriteOnly));
+            bool replaced = false;
+            for (const QByteArray& line : in.readAll().split('\n'))
+                out.write(((!replaced && line.startsWith("v ")) ? (replaced = true, QByteArray("v 1e30 0 0")) : line) + "\n");
+        }
+        QVERIFY(m_win->loadInput(1, far));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY2(m_win->lastError().contains("far.obj: vertex 0 of mesh 0 'f_dress' lies at (1e+30, 0, 0)"),
+                 qPrintable(m_win->lastError()));
+        QCOMPARE(m_win->document()->target()->character.faceCount(), 924);
+        // Too few marker pairs: the message says which markers, no placeholder.
+        if (m_win->document()->project().markers.size() < 3) {
+            QVERIFY(m_win->runCorrespondence());
+            QVERIFY(test::waitForStage(m_win->worker()));
+            QVERIFY2(m_win->lastError().startsWith("the marker pairs (step 3): at least 3"), qPrintable(m_win->lastError()));
+        }
+    }
+
     void computeCandidatesInWorker() {
         m_win->goToStep(1);
         QVERIFY(!m_win->nextBlockedReason().isEmpty());

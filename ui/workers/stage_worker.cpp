@@ -4,6 +4,7 @@
 #include <QtConcurrent/QtConcurrentRun>
 #include <chrono>
 #include <mutex>
+#include <new>
 
 #include "core/error.h"
 
@@ -64,6 +65,8 @@ bool StageWorker::start(const QString& name, StageJob job) {
             if (cancelFlag->load()) o.cancelled = true;
         } catch (const rt::Cancelled&) {
             o.cancelled = true;
+        } catch (const std::bad_alloc&) {
+            o.error = QStringLiteral("not enough memory");
         } catch (const std::exception& e) {
             o.error = QString::fromUtf8(e.what());
             if (o.error.isEmpty()) o.error = QStringLiteral("unknown error");
