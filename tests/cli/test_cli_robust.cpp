@@ -89,6 +89,7 @@ private slots:
     void interruptExits130AndCleansUp_data();
     void interruptExits130AndCleansUp();
     void staleStagingFolderIsRemoved();
+    void killNineIsCleanedUpByTheNextRun();
 
 private:
     QTemporaryDir m_dir;
@@ -266,10 +267,11 @@ void TestCliRobust::interruptExits130AndCleansUp() {
     QElapsedTimer t;
     t.start();
     while (!seen.contains(": " + stage.toUtf8() + " (") && t.elapsed() < 120000 && p.state() == QProcess::Running) {
-        p.waitForReadyRead(100);
+        p.waitForReadyRead(20);
         seen += p.readAllStandardOutput();
     }
     QVERIFY2(p.state() == QProcess::Running, seen.constData());
+    if (stage == "export") QThread::msleep(5);  // inside the 20 ms export, its staging folder open
     ::kill(static_cast<pid_t>(p.processId()), signal);
     QVERIFY(p.waitForFinished(60000));
     QCOMPARE(p.exitStatus(), QProcess::NormalExit);
@@ -303,6 +305,33 @@ void TestCliRobust::staleStagingFolderIsRemoved() {
     QVERIFY(!QFileInfo::exists(stale));
     QVERIFY(QFileInfo::exists(live));
     QCOMPARE(stagingFolders(dir), QStringList({QFileInfo(live).fileName()}));
+}
+
+void TestCliRobust::killNineIsCleanedUpByTheNextRun() {
+    // SIGKILL cannot be caught: a staging folder the export had open stays until the next export there.
+    // The export of the big target takes about 20 ms: kills a few ms after it starts land inside it.
+    const QString dir = m_dir.filePath("killed");
+    QVERIFY(QDir().mkpath(dir));
+    int leftBehind = 0;
+    for (int delayMs = 2; delayMs <= 12 && leftBehind == 0; delayMs += 2) {
+        QProcess p;
+        p.start(RT_CLI_PATH, {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", m_big, "--markers",
+                              kMarkers + "/m_naked_to_f_dress.json", "-o", dir + "/out.glb"});
+        QVERIFY(p.waitForStarted());
+        QByteArray seen;
+        while (!seen.contains(": export (") && p.state() == QProcess::Running) {
+            p.waitForReadyRead(20);
+            seen += p.readAllStandardOutput();
+        }
+        QThread::msleep(static_cast<unsigned long>(delayMs));
+        ::kill(static_cast<pid_t>(p.processId()), SIGKILL);
+        QVERIFY(p.waitForFinished(60000));
+        leftBehind = static_cast<int>(stagingFolders(dir).size());
+    }
+    qInfo("a kill -9 left %d staging folder(s)", leftBehind);
+    const Run r = rt::test::runCli({"convert", kSamples + "/m_naked.gltf", dir + "/naked.glb"});
+    QCOMPARE(r.code, 0);
+    QCOMPARE(stagingFolders(dir), QStringList());
 }
 
 QTEST_GUILESS_MAIN(TestCliRobust)
