@@ -1,11 +1,17 @@
 // rt::Character → file. glTF and Collada go through RigTransfer's own writers (exact vertex order,
-// every joint in the skin, one clip per animation); OBJ (static) through Assimp's exporter.
+// every joint in the skin, one clip per animation); OBJ (static) through Assimp's exporter into memory, then checked writes.
 #include <assimp/Exporter.hpp>
+#include <assimp/IOStream.hpp>
+#include <assimp/IOSystem.hpp>
 #include <assimp/material.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <random>
 
@@ -84,6 +90,71 @@ std::unique_ptr<aiScene> buildStaticScene(const Character& ch, const std::string
     return scene;
 }
 
+/// Assimp's exporters write through an IOSystem whose default ignores failed writes (a full disk gave a
+/// cut `.obj`, an empty `.mtl` and success). This one collects every file in memory; writeChecked then
+/// writes them and reports the failure.
+class MemoryIOSystem : public Assimp::IOSystem {
+public:
+    explicit MemoryIOSystem(std::map<std::string, std::string>& files) : m_files(files) {}
+    bool Exists(const char* file) const override { return m_files.count(file) > 0; }
+    char getOsSeparator() const override { return '/'; }
+    Assimp::IOStream* Open(const char* file, const char* mode) override {
+        if (!mode || (mode[0] != 'w' && mode[0] != 'a')) return nullptr;  // an exporter only writes
+        return new Stream(m_files[file]);
+    }
+    void Close(Assimp::IOStream* stream) override { delete stream; }
+
+private:
+    class Stream : public Assimp::IOStream {
+    public:
+        explicit Stream(std::string& bytes) : m_bytes(bytes) { m_bytes.clear(); }
+        size_t Read(void*, size_t, size_t) override { return 0; }
+        size_t Write(const void* data, size_t size, size_t count) override {
+            m_bytes.append(static_cast<const char*>(data), size * count);
+            return count;
+        }
+        aiReturn Seek(size_t, aiOrigin) override { return aiReturn_FAILURE; }
+        size_t Tell() const override { return m_bytes.size(); }
+        size_t FileSize() const override { return m_bytes.size(); }
+        void Flush() override {}
+
+    private:
+        std::string& m_bytes;
+    };
+    std::map<std::string, std::string>& m_files;
+};
+
+/// Writes `bytes` to `file` (in the staging folder); a short write, a failed flush or close (full disk,
+/// file size limit) throws naming `path`, the file the user asked for.
+void writeChecked(const std::filesystem::path& file, const std::string& bytes, const std::string& path) {
+    std::FILE* out = std::fopen(file.c_str(), "wb");
+    if (!out) throw InputError(path, std::string("cannot be opened for writing: ") + std::strerror(errno));
+    errno = 0;
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size() && std::fflush(out) == 0;
+    const int writeErrno = errno;
+    const bool closed = std::fclose(out) == 0;
+    if (!written || !closed)
+        throw InputError(path, "write failed (disk full?) while writing " + file.filename().string() + ": " +
+                                   std::strerror(written ? errno : writeErrno));
+}
+
+/// The static `.obj` (and its `.mtl`) through Assimp's exporter into memory, then written into `staged`'s folder.
+void writeObj(const Character& character, const std::filesystem::path& staged, const std::string& outputDir,
+              const std::string& path) {
+    std::unique_ptr<aiScene> scene = buildStaticScene(character, outputDir);
+    std::map<std::string, std::string> files;
+    Assimp::Exporter exporter;
+    exporter.SetIOHandler(new MemoryIOSystem(files));  // the exporter owns it
+    if (exporter.Export(scene.get(), "obj", staged.string()) != aiReturn_SUCCESS)
+        throw InputError(path, std::string("export failed: ") + exporter.GetErrorString());
+    if (!files.count(staged.string())) throw InputError(path, "export failed: the OBJ exporter wrote nothing");
+    for (const auto& [file, bytes] : files) {
+        const std::filesystem::path f(file);
+        if (f.parent_path() != staged.parent_path()) throw InputError(path, "export failed: unexpected file " + file);
+        writeChecked(f, bytes, path);
+    }
+}
+
 }  // namespace
 
 void saveCharacter(const Character& character, const std::string& path, const ExportOptions& options) {
@@ -110,10 +181,7 @@ void saveCharacter(const Character& character, const std::string& path, const Ex
         } else if (ext == ".dae") {
             detail::writeCollada(character, staged.string(), dir.string(), options);
         } else {
-            std::unique_ptr<aiScene> scene = buildStaticScene(character, dir.string());
-            Assimp::Exporter exporter;
-            if (exporter.Export(scene.get(), "obj", staged.string()) != aiReturn_SUCCESS)
-                throw InputError(path, std::string("export failed: ") + exporter.GetErrorString());
+            writeObj(character, staged, dir.string(), path);
         }
         for (const auto& entry : fs::directory_iterator(staging)) {
             fs::rename(entry.path(), dir / entry.path().filename(), ec);
