@@ -15,6 +15,7 @@
 #include "core/correspondence/fit_solver.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
+#include "core/markers/marker_spread.h"
 
 namespace rt {
 namespace {
@@ -354,13 +355,10 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
         dst.col(i) = p.target >= 0 && p.target < target.vertexCount() ? Eigen::Vector3d(target.V.row(p.target))
                                                                         : p.targetPosition;
     }
-    for (const Eigen::Matrix3Xd* X : {&src, &dst}) {
-        const Eigen::Matrix3Xd c = X->colwise() - X->rowwise().mean();
-        Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(c);
-        const auto sv = svd.singularValues();
-        if (!(sv[0] > 0) || sv[1] < 1e-6 * sv[0])
-            throw InputError("<markers>", "the marker pairs are collinear or coincide; at least 3 pairs spread over the "
-                                          "surface are needed");
+    // Nearly collinear markers leave the rotation about their line to noise (kMinMarkerSpread).
+    for (const auto& [X, side] : {std::pair<const Eigen::Matrix3Xd*, const char*>{&src, "source"}, {&dst, "target"}}) {
+        const std::string problem = markerSpreadProblem(*X, markers, side);
+        if (!problem.empty()) throw InputError("<markers>", problem);
     }
     Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
     if (!T.allFinite()) throw SolverError("marker alignment failed (non-finite similarity)");

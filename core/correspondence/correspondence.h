@@ -43,7 +43,8 @@ struct CorrespondenceResult {
 
 /// Least-squares similarity (scale, rotation, translation; Umeyama) taking the marker positions on the
 /// source onto those on the target (a pair whose vertex index is out of range uses its stored position).
-/// \throws InputError with fewer than 3 pairs or collinear / coincident markers; SolverError if non-finite.
+/// \throws InputError with fewer than 3 pairs or nearly collinear / coincident markers (kMinMarkerSpread);
+///         SolverError if non-finite.
 Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, const MarkerSet& markers);
 
 /// Method (ElastiFace-style, Zell & Botsch 2013): (1) similarity from the marker pairs (Umeyama, with

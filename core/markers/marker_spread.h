@@ -1,0 +1,32 @@
+#pragma once
+#include <Eigen/Core>
+#include <string>
+
+#include "core/markers/marker_set.h"
+
+namespace rt {
+
+/// Markers whose positions spread across their best-fitting line by less than this fraction of their
+/// spread along it (σ2/σ1 of the centred positions, scale-free) leave the rotation about that line to
+/// noise: the similarity alignment and every stage after it are then arbitrary (issue 16: three pairs 1e-4
+/// off a line gave joints 47 % of the diagonal off). Margin: marker_spread.cpp.
+constexpr double kMinMarkerSpread = 0.05;
+
+/// How one side's marker positions (#pairs columns) spread: σ2/σ1 of the centred positions (0 when they lie
+/// on a line or coincide) and the two pairs furthest apart along the principal axis (the line's ends).
+struct MarkerSpread {
+    double acrossLine = 0;
+    int lineStart = -1, lineEnd = -1;
+    bool coincident = false;  ///< all at one point
+};
+MarkerSpread measureMarkerSpread(const Eigen::Matrix3Xd& positions);
+
+/// "" when `positions` (one side of `markers`; `side` is "source" or "target") spread at least
+/// kMinMarkerSpread across their line, else the problem and which pair to add, for InputError.
+std::string markerSpreadProblem(const Eigen::Matrix3Xd& positions, const MarkerSet& markers, const std::string& side);
+
+/// Checks both sides' stored positions. \throws InputError(path, markerSpreadProblem(...)) when either is
+/// nearly degenerate (fewer than 3 pairs are left to the stages that need them).
+void checkMarkerSpread(const MarkerSet& markers, const std::string& path);
+
+}  // namespace rt
