@@ -140,11 +140,39 @@ struct CellHash {
     }
 };
 
-/// Welds by position alone: `weldedOf` and `originalOf` of `s` (clusters in order of their first vertex).
+/// Which concatenated vertices a face uses.
+std::vector<char> usedVertices(const Character& character) {
+    std::vector<char> used;
+    for (const auto& m : character.meshes) {
+        const size_t offset = used.size();
+        used.resize(offset + m.vertexCount(), 0);
+        for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+            for (int k = 0; k < 3; ++k)
+                if (m.F(f, k) >= 0 && m.F(f, k) < m.vertexCount()) used[offset + m.F(f, k)] = 1;
+    }
+    return used;
+}
+
+/// Median length of the faces' non-zero edges (0 when there is none): the weld's scale. Unlike the bounding
+/// box it ignores a stray far vertex (issue 16: one unused vertex at 1e5 welded 471 vertices into 183).
+double medianEdgeLength(const Character& character) {
+    std::vector<double> lengths;
+    for (const auto& m : character.meshes)
+        for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+            for (int k = 0; k < 3; ++k) {
+                const double l = (m.V.row(m.F(f, k)) - m.V.row(m.F(f, (k + 1) % 3))).norm();
+                if (l > 0 && std::isfinite(l)) lengths.push_back(l);
+            }
+    if (lengths.empty()) return 0.0;
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    return lengths[lengths.size() / 2];
+}
+
+/// Welds the vertices faces use by position alone: `weldedOf` and `originalOf` of `s` (clusters in order of
+/// their first vertex); a vertex no face uses keeps weldedOf -1.
 void weldByPosition(const Character& character, double relTolerance, WeldedSurface& s) {
-    const Eigen::AlignedBox3d box = character.bounds();
-    const double diag = box.isEmpty() ? 0.0 : box.diagonal().norm();
-    const double tol = std::max(relTolerance * diag, 1e-12);
+    const std::vector<char> used = usedVertices(character);
+    const double tol = std::max(relTolerance * medianEdgeLength(character), 1e-12);
     const double cell = 2 * tol;
 
     std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
@@ -152,6 +180,7 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
     int index = 0;
     for (const auto& m : character.meshes) {
         for (int v = 0; v < m.vertexCount(); ++v, ++index) {
+            if (!used[index]) continue;
             const Eigen::Vector3d p = m.V.row(v).transpose();
             std::array<long long, 3> c;
             for (int k = 0; k < 3; ++k) c[k] = static_cast<long long>(std::floor(p[k] / cell));
@@ -178,8 +207,8 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
     }
 }
 
-/// Splits the position clusters by part: (cluster, part) pairs in order of their first vertex. A vertex no
-/// face uses joins its cluster's first part. Unchanged when no cluster holds two parts.
+/// Splits the position clusters by part: (cluster, part) pairs in order of their first vertex. Unchanged when
+/// no cluster holds two parts.
 void splitByPart(const MeshParts& parts, WeldedSurface& s) {
     const int clusters = static_cast<int>(s.originalOf.size());
     std::vector<int> firstPart(clusters, -1);
@@ -197,6 +226,7 @@ void splitByPart(const MeshParts& parts, WeldedSurface& s) {
     std::vector<int> originalOf, partOf;
     for (size_t v = 0; v < s.weldedOf.size(); ++v) {
         const int cluster = s.weldedOf[v];
+        if (cluster < 0) continue;
         const int part = parts.partOfVertex[v] >= 0 ? parts.partOfVertex[v] : firstPart[cluster];
         auto& list = splitOf[cluster];
         auto it = std::find_if(list.begin(), list.end(), [&](const auto& e) { return e.first == part; });
@@ -270,7 +300,9 @@ std::vector<std::vector<Influence>> weldedWeights(const Character& character, co
         const auto& m = character.meshes[mi];
         if (m.skin.isEmpty()) continue;
         for (int v = 0; v < m.vertexCount(); ++v) {
-            auto& dst = out[surface.weldedOf[surface.meshOffset[mi] + v]];
+            const int w = surface.weldedOf[surface.meshOffset[mi] + v];
+            if (w < 0) continue;  // no face uses it
+            auto& dst = out[w];
             if (dst.empty()) dst = m.skin.weights[v];
         }
     }

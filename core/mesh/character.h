@@ -125,7 +125,7 @@ struct Character {
 struct WeldedSurface {
     TriMesh mesh;
     std::vector<int> meshOffset;  ///< first concatenated index of each character mesh
-    std::vector<int> weldedOf;    ///< concatenated original vertex → welded vertex
+    std::vector<int> weldedOf;    ///< concatenated original vertex → welded vertex (-1: no face uses it)
     std::vector<int> originalOf;  ///< welded vertex → one concatenated original vertex (its first)
     std::vector<int> partOf;      ///< welded vertex → part (-1: no face uses it)
     int partCount = 0;            ///< parts of the character (MeshParts::count)
@@ -136,8 +136,11 @@ struct WeldedSurface {
     int welded(int m, int v) const { return weldedOf[meshOffset[m] + v]; }
 };
 
-/// Welds vertices closer than `relTolerance` × bounding-box diagonal that belong to the same part.
-WeldedSurface weldSurface(const Character& character, double relTolerance = 1e-7);
+/// Welds vertices closer than `relTolerance` × the median edge length that belong to the same part. Vertices
+/// no face uses are left out before anything is measured (weldedOf -1), so neither the tolerance nor the
+/// surface's bounds see them. On every sample only exact duplicates weld, as with the bounding-box tolerance
+/// before (test_refusals.cpp: nearest distinct positions are >= 2e-3 median edges apart).
+WeldedSurface weldSurface(const Character& character, double relTolerance = 1e-5);
 /// Per welded vertex skin weights (taken from one original vertex of each welded vertex: the first that has weights;
 /// all of them lie in one part, so touching parts keep their own).
 std::vector<std::vector<Influence>> weldedWeights(const Character& character, const WeldedSurface& surface);

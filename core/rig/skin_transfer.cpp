@@ -4,6 +4,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -334,7 +335,18 @@ void applyWeldedWeights(Character& character, const WeldedSurface& surface,
     for (size_t m = 0; m < character.meshes.size(); ++m) {
         Mesh& mesh = character.meshes[m];
         mesh.skin.weights.assign(mesh.vertexCount(), {});
-        for (int v = 0; v < mesh.vertexCount(); ++v) mesh.skin.weights[v] = weights[surface.welded(static_cast<int>(m), v)];
+        for (int v = 0; v < mesh.vertexCount(); ++v) {
+            int w = surface.welded(static_cast<int>(m), v);
+            if (w < 0) {  // no face uses it: the weights of the nearest welded vertex, so every vertex has weights
+                double best = std::numeric_limits<double>::infinity();
+                for (int u = 0; u < surface.mesh.vertexCount(); ++u) {
+                    const double d = (surface.mesh.V.row(u) - mesh.V.row(v)).squaredNorm();
+                    if (d < best) best = d, w = u;
+                }
+                if (w < 0) continue;
+            }
+            mesh.skin.weights[v] = weights[w];
+        }
     }
 }
 

@@ -79,7 +79,7 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
                                 const WeightSymmetry* symmetry = nullptr);
 
 /// Writes welded-surface weights onto the character's meshes (every original vertex takes the weights of
-/// its welded vertex).
+/// its welded vertex; one no face uses, those of the nearest welded vertex).
 void applyWeldedWeights(Character& character, const WeldedSurface& surface,
                         const std::vector<std::vector<Influence>>& weights);
 

@@ -583,7 +583,8 @@ void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
     for (int x : wo) w = std::max(w, x + 1);
     Eigen::MatrixX3d acc = Eigen::MatrixX3d::Zero(w, 3);
     Eigen::MatrixX3d welded = Eigen::MatrixX3d::Zero(w, 3);
-    for (int i = 0; i < n; ++i) welded.row(wo[i]) = V.row(i);
+    for (int i = 0; i < n; ++i)
+        if (wo[i] >= 0) welded.row(wo[i]) = V.row(i);  // -1: a vertex no face uses
     s.surface.weldedV = welded;
     const auto& F = s.surface.F;
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
@@ -595,7 +596,7 @@ void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
     normals->SetNumberOfComponents(3);
     normals->SetNumberOfTuples(n);
     for (int i = 0; i < n; ++i) {
-        Eigen::Vector3d nv = acc.row(wo[i]);
+        Eigen::Vector3d nv = wo[i] >= 0 ? Eigen::Vector3d(acc.row(wo[i])) : Eigen::Vector3d::Zero();
         const double len = nv.norm();
         if (len > 0) nv /= len;
         normals->SetTuple3(i, nv.x(), nv.y(), nv.z());
@@ -694,7 +695,7 @@ void VtkViewport::rebuildColors() {
         colors->SetNumberOfTuples(n);
         for (int i = 0; i < n; ++i) {
             const int w = wo[i];
-            const QColor c = w < static_cast<int>(m_clusters.size()) && m_clusters[w] >= 0 ? clusterColor(m_clusters[w])
+            const QColor c = w >= 0 && w < static_cast<int>(m_clusters.size()) && m_clusters[w] >= 0 ? clusterColor(m_clusters[w])
                                                                                         : QColor(200, 200, 200);
             colors->SetTuple3(i, c.red(), c.green(), c.blue());
         }
@@ -709,7 +710,7 @@ void VtkViewport::rebuildColors() {
         heat->SetNumberOfTuples(n);
         for (int i = 0; i < n; ++i) {
             const int w = wo[i];
-            heat->SetValue(i, w < static_cast<int>(m_heat.size()) ? m_heat[w] : m_heatLo);
+            heat->SetValue(i, w >= 0 && w < static_cast<int>(m_heat.size()) ? m_heat[w] : m_heatLo);
         }
         pd->AddArray(heat);
         s.heatTable->SetTableRange(m_heatLo, m_heatHi);
