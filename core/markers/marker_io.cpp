@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -47,26 +48,32 @@ int nearestVertex(const Eigen::MatrixX3d& V, const Eigen::Vector3d& p) {
     return best;
 }
 
-// Returns true when the index was replaced.
-bool resolveOne(int& index, Eigen::Vector3d& position, bool hasPosition, const Eigen::MatrixX3d& V, double tolerance,
-                const std::string& context, const std::string& label, std::vector<std::string>* warnings) {
+/// One side of one pair against its mesh. `replaced`: the index changed; `far`: the stored position lies
+/// further than `far` from every vertex (the mesh moved after the file was made), left unresolved unless `snap`.
+struct Resolution {
+    bool replaced = false, far = false;
+    int oldIndex = -1, vertex = -1;
+    double distance = 0;  ///< stored position to `vertex`
+};
+
+Resolution resolveOne(int& index, Eigen::Vector3d& position, const Eigen::MatrixX3d& V, double tolerance, double far,
+                      bool snap) {
+    Resolution r;
+    r.oldIndex = index;
     const bool inRange = index >= 0 && index < V.rows();
-    if (inRange && (!hasPosition || (V.row(index).transpose() - position).norm() <= tolerance)) {
+    if (inRange && (V.row(index).transpose() - position).norm() <= tolerance) {
         position = V.row(index).transpose();
-        return false;
+        r.vertex = index;
+        return r;
     }
-    if (!hasPosition) return false;  // caller reports: nothing to fall back on
-    const int old = index;
-    index = nearestVertex(V, position);
-    if (warnings) {
-        std::ostringstream s;
-        s << context << ": " << label << " vertex " << old
-          << (inRange ? " is not at the stored position" : " is out of range") << "; using nearest vertex " << index
-          << " (" << (V.row(index).transpose() - position).norm() << " away)";
-        warnings->push_back(s.str());
-    }
+    r.vertex = nearestVertex(V, position);
+    r.distance = (V.row(r.vertex).transpose() - position).norm();
+    r.far = r.distance > far;
+    if (r.far && !snap) return r;
+    r.replaced = true;
+    index = r.vertex;
     position = V.row(index).transpose();
-    return true;
+    return r;
 }
 
 std::string pairLabel(const MarkerPair& p, size_t i) {
@@ -129,26 +136,64 @@ MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info) {
 }
 
 int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& target,
-                   std::vector<std::string>* warnings, const std::string& context) {
-    const double tolS = 1e-4 * std::max(boundingBoxDiagonal(source.V), 1e-12);
-    const double tolT = 1e-4 * std::max(boundingBoxDiagonal(target.V), 1e-12);
-    int changed = 0;
+                   std::vector<std::string>* warnings, const std::string& context, bool snapFarMarkers) {
+    int changed = 0, snapped = 0, snappedFar = 0;
+    double farthest = 0, farthestFraction = 0;
     for (size_t i = 0; i < markers.pairs.size(); ++i) {
         MarkerPair& p = markers.pairs[i];
-        const std::string label = pairLabel(p, i);
-        bool c = resolveOne(p.source, p.sourcePosition, true, source.V, tolS, context, label + " source", warnings);
-        c = resolveOne(p.target, p.targetPosition, true, target.V, tolT, context, label + " target", warnings) || c;
+        bool c = false;
+        for (const bool isSource : {true, false}) {
+            const TriMesh& mesh = isSource ? source : target;
+            const double diag = std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+            int& index = isSource ? p.source : p.target;
+            Eigen::Vector3d& position = isSource ? p.sourcePosition : p.targetPosition;
+            const Eigen::Vector3d stored = position;
+            const Resolution r = resolveOne(index, position, mesh.V, 1e-4 * diag, kFarMarkerFraction * diag, snapFarMarkers);
+            const std::string side = isSource ? "source" : "target";
+            if (r.far && !snapFarMarkers) {
+                std::ostringstream s;
+                s << pairLabel(p, i) << ": its " << side << " position (" << stored.x() << ", " << stored.y() << ", "
+                  << stored.z() << ") lies " << r.distance << " (" << std::setprecision(2) << 100 * r.distance / diag
+                  << " % of the " << side << "'s diagonal) from every " << side
+                  << " vertex, so the marker file does not fit this " << side
+                  << " (moved, turned or scaled since the file was made?); place the markers again, or snap them to the "
+                     "nearest vertices (transfer --snap-markers)";
+                throw InputError(context, s.str());
+            }
+            c = c || r.replaced;
+            if (!r.replaced) continue;
+            if (snapFarMarkers) {  // asked to snap: one summary line instead of one per pair
+                ++snapped;
+                snappedFar += r.far;
+                if (r.distance / diag > farthestFraction) farthestFraction = r.distance / diag, farthest = r.distance;
+            } else if (warnings) {
+                const bool inRange = r.oldIndex >= 0 && r.oldIndex < mesh.vertexCount();
+                std::ostringstream s;
+                s << context << ": " << pairLabel(p, i) << " " << side << " vertex " << r.oldIndex
+                  << (inRange ? " is not at the stored position" : " is out of range") << "; using nearest vertex "
+                  << r.vertex << " (" << r.distance << " away)";
+                warnings->push_back(s.str());
+            }
+        }
         if (c) ++changed;
+    }
+    if (snapped > 0 && warnings) {
+        std::ostringstream s;
+        s << context << ": snapped " << snapped << " marker position" << (snapped == 1 ? "" : "s")
+          << " to the nearest vertex (" << snappedFar << " further than " << 100 * kFarMarkerFraction
+          << " % of the diagonal; the farthest " << farthest << " away, " << std::setprecision(2)
+          << 100 * farthestFraction << " %)";
+        warnings->push_back(s.str());
     }
     return changed;
 }
 
 MarkerSet loadMarkers(const std::string& path, const TriMesh& source, const TriMesh& target,
-                      std::vector<std::string>* warnings, MarkerFileInfo* info) {
+                      std::vector<std::string>* warnings, MarkerFileInfo* info, bool snapFarMarkers) {
     if (source.vertexCount() == 0 || target.vertexCount() == 0)
         throw InputError(path, "cannot apply markers to an empty mesh");
     MarkerSet set = loadMarkers(path, info);
-    resolveMarkers(set, source, target, warnings, path);
+    resolveMarkers(set, source, target, warnings, path, snapFarMarkers);
     return set;
 }
 

@@ -32,17 +32,30 @@ struct MarkerFileInfo {
 /// \throws InputError naming `path` (missing, unreadable, not JSON, wrong format/version, bad pair).
 MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info = nullptr);
 
+/// A stored position further than this fraction of its mesh's bounding-box diagonal from every vertex
+/// means the file was made for the mesh before it moved (a target turned 90°, a source under a turned root
+/// node: issue 16, every marker jumped and the rig was 52 % off). loadMarkers refuses such a file unless
+/// asked to snap. Margin (test_refusals.cpp): the committed files' positions lie within 2e-7 of the
+/// diagonal of their vertices; m_naked_to_f_dress.json on f_dress turned 90° about Y puts 21 of its 23
+/// target positions beyond 1 % (median 3 %, up to 14 %), on m_naked turned so 19 of 23 source positions.
+constexpr double kFarMarkerFraction = 0.01;
+
 /// Reads a marker file and resolves it against the meshes: an index that is out of range or whose
 /// vertex is not at the stored position (> 1e-4 × bbox diagonal away) is replaced by the vertex
 /// nearest to the stored position, and a warning is appended to `warnings`. Positions are then set
-/// to the vertex positions. \throws InputError naming `path`.
+/// to the vertex positions. A stored position further than kFarMarkerFraction × diagonal from every
+/// vertex is an InputError naming `path` and the first such pair, unless `snapFarMarkers`: then every
+/// position is snapped, with one summary warning instead of one per pair.
+/// \throws InputError naming `path`.
 MarkerSet loadMarkers(const std::string& path, const TriMesh& source, const TriMesh& target,
-                      std::vector<std::string>* warnings = nullptr, MarkerFileInfo* info = nullptr);
+                      std::vector<std::string>* warnings = nullptr, MarkerFileInfo* info = nullptr,
+                      bool snapFarMarkers = false);
 
 /// The index fallback of loadMarkers on an in-memory set; returns the number of pairs changed.
-/// `context` prefixes the warnings (e.g. the file name).
+/// `context` prefixes the warnings (e.g. the file name) and names the InputError for far positions.
 int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& target,
-                   std::vector<std::string>* warnings = nullptr, const std::string& context = "markers");
+                   std::vector<std::string>* warnings = nullptr, const std::string& context = "markers",
+                   bool snapFarMarkers = false);
 
 /// Writes `markers` (indices and positions) as a version-kMarkerFileVersion marker file, atomically
 /// (written aside, then renamed). \throws InputError naming `path` when it cannot be written.
