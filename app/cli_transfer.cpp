@@ -118,6 +118,10 @@ int runTransfer(const Args& args) {
         jobs.insert(jobs.end(), more.begin(), more.end());
     }
     if (jobs.empty()) throw UsageError("transfer needs --source S --target T --markers M.json -o OUT, or --jobs FILE");
+    for (TransferJob& job : jobs) {
+        job.snapMarkers = args.has("snap-markers");
+        job.strictCheck = args.has("strict");
+    }
 
     TransferParams params;
     // --baseline (closest point), --baseline nearest or --baseline=nearest (the nearest-vertex copy that keeps
@@ -150,7 +154,7 @@ int runTransfer(const Args& args) {
     const bool quiet = args.has("quiet");
 
     struct Row {
-        std::string target, output, status;
+        std::string target, output, status, note;  ///< note: the result check's failures
         int vertices = 0, matched = 0, inpainted = 0;
         double seconds = 0;
         int code = 0;
@@ -200,6 +204,10 @@ int runTransfer(const Args& args) {
             row.matched = r.matchedVertices;
             row.inpainted = r.inpaintedVertices;
             row.seconds = r.totalSeconds();
+            for (const auto& f : r.checkFailures) std::cerr << tag << "warning: result check: " << f << "\n";
+            if (!r.checkFailures.empty())
+                row.note = " (check failed: " + r.checkFailures.front() +
+                           (r.checkFailures.size() > 1 ? "; and " + std::to_string(r.checkFailures.size() - 1) + " more" : "") + ")";
         } catch (const InputError& e) {
             row.status = std::string("input error: ") + e.what();
             row.code = 2;
@@ -225,11 +233,13 @@ int runTransfer(const Args& args) {
         const Row& r = rows[i];
         std::cout << std::left << std::setw(4) << (i + 1) << std::setw(40) << r.target << std::right << std::setw(8)
                   << r.vertices << std::setw(9) << r.matched << std::setw(10) << r.inpainted << std::setw(9)
-                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output : r.status) << "\n";
+                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output + r.note : r.status) << "\n";
     }
     int failed = 0;
-    for (const auto& r : rows) failed += r.code != 0;
+    int flagged = 0;
+    for (const auto& r : rows) failed += r.code != 0, flagged += r.code == 0 && !r.note.empty();
     std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
+              << (flagged ? ", " + std::to_string(flagged) + " of them failing the result check (--strict refuses)" : "")
               << (params.baseline ? " (closest-point baseline)" : params.nearestCopyBaseline ? " (nearest-copy baseline)" : "")
               << "\n";
     return firstFailure;

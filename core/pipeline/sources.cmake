@@ -1,1 +1,1 @@
-list(APPEND RT_CORE_SOURCES pipeline/transfer_pipeline.cpp)
+list(APPEND RT_CORE_SOURCES pipeline/transfer_pipeline.cpp pipeline/result_check.cpp)

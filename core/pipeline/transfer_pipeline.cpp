@@ -7,6 +7,8 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/markers/marker_spread.h"
+#include "core/pipeline/result_check.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/closest_point.h"
 #include "core/rig/nearest_copy.h"
@@ -276,7 +278,8 @@ TransferResult runTransferJob(const TransferJob& job, const TransferParams& para
     std::vector<std::string> markerWarnings;
     // Resolve marker indices against the welded surfaces the transfer uses.
     const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
-    const MarkerSet markers = loadMarkers(job.markers, src.mesh, dst.mesh, &markerWarnings);
+    const MarkerSet markers = loadMarkers(job.markers, src.mesh, dst.mesh, &markerWarnings, nullptr, job.snapMarkers);
+    checkMarkerSpread(markers, job.markers);
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     TransferParams jobParams = params;
@@ -284,6 +287,9 @@ TransferResult runTransferJob(const TransferJob& job, const TransferParams& para
     TransferResult out = transferRig(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95));
     out.timings.insert(out.timings.begin(), StageTiming{"load", loadSeconds});
     out.warnings.insert(out.warnings.begin(), markerWarnings.begin(), markerWarnings.end());
+    out.checkFailures = checkResult(out.character, target).failures;
+    if (job.strictCheck && !out.checkFailures.empty())
+        throw InputError(job.target, "the result fails its check (strict): " + out.checkFailures.front());
     if (!job.output.empty()) {
         const auto t1 = std::chrono::steady_clock::now();
         progress.update(0.95, "export");

@@ -91,6 +91,7 @@ struct TransferResult {
     ArticulatedPrefitResult prefit;      ///< the source's pose fit (prefit.posed: the source was re-posed)
     std::vector<StageTiming> timings;    ///< per stage, in order
     std::vector<std::string> warnings;
+    std::vector<std::string> checkFailures;  ///< runTransferJob: checkResult's findings (result_check.h)
 
     double totalSeconds() const;
 };
@@ -123,10 +124,19 @@ struct TransferJob {
     std::string output;   ///< .glb .gltf or .dae; empty: not written
     /// Joints placed by hand, added to TransferParams::jointPlacements for this job.
     std::vector<JointPlacement> jointPlacements;
+    /// Marker positions far from their mesh are snapped to the nearest vertex (else an InputError;
+    /// loadMarkers, kFarMarkerFraction).
+    bool snapMarkers = false;
+    /// A result failing checkResult is an InputError naming the target (else its failures are listed in
+    /// TransferResult::checkFailures and the file is written).
+    bool strictCheck = false;
 };
 
 /// Loads, transfers and (if `job.output` is set) exports with `maxInfluences` per vertex. The timings
-/// include "load", ... , "export". \throws like transferRig and loadCharacter/saveCharacter/loadMarkers.
+/// include "load", ... , "export". The marker file is refused when its positions lie far from the meshes
+/// (unless `job.snapMarkers`) or nearly on one line (checkMarkerSpread). The result is checked
+/// (checkResult) before it is written.
+/// \throws like transferRig and loadCharacter/saveCharacter/loadMarkers.
 TransferResult runTransferJob(const TransferJob& job, const TransferParams& params = {}, const Progress& progress = {});
 
 /// Parses a solver name ("cholesky", "lbfgs", "cg", "lm"). \throws InputError for other names.
