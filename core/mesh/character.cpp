@@ -183,7 +183,8 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
             if (!used[index]) continue;
             const Eigen::Vector3d p = m.V.row(v).transpose();
             std::array<long long, 3> c;
-            for (int k = 0; k < 3; ++k) c[k] = static_cast<long long>(std::floor(p[k] / cell));
+            // Clamped: with an edge-length tolerance a vertex at 1e30 would overflow the cell index.
+            for (int k = 0; k < 3; ++k) c[k] = static_cast<long long>(std::clamp(std::floor(p[k] / cell), -4e18, 4e18));
             int found = -1;
             for (int dx = -1; dx <= 1 && found < 0; ++dx)
                 for (int dy = -1; dy <= 1 && found < 0; ++dy)
