@@ -165,9 +165,10 @@ void TestMeshParts::touchingBoxesStayApart() {
         QCOMPARE(s.keptApart, 4);
         for (int v = 0; v < ch.vertexCount(); ++v) QCOMPARE(s.partOf[s.weldedOf[v]], v / 24);
     }
-    // Shifted apart by a hair more than the weld tolerance, the boxes are two parts that never touched.
+    // Shifted apart by a hair more than the weld tolerance (1e-5 of the median edge, 1 here), the boxes are
+    // two parts that never touched.
     Mesh apart = upper;
-    apart.V.col(1).array() += 1e-6;
+    apart.V.col(1).array() += 2e-5;
     const WeldedSurface s = weldSurface(characterOf({lower, apart}));
     QCOMPARE(s.partCount, 2);
     QCOMPARE(s.keptApart, 0);
