@@ -10,9 +10,9 @@ namespace rt {
 
 // kMinMarkerSpread = 0.05, measured (test_refusals.cpp): every committed marker file (tests/data/markers,
 // both sides) spreads by 0.387 or more (m_naked's own 25 pairs; humans 0.39-0.41, horses 0.73), 7.7x the
-// threshold; issue 16's three pairs 1e-4 off a line spread by 1e-4, 500x below it. Umeyama's rotation about
-// the line is then fixed by the spread across it: with markers placed to 1 % of the diagonal, 5 % spread
-// leaves about 0.2 rad (11°) of play, the most a fit started from it recovers.
+// threshold; issue 16's three pairs 1e-4 off a line spread by 1e-4, 500x below it. Why a ratio: Umeyama's
+// rotation about the line is fixed only by the spread across it, so a placement error of 1 % of the
+// diagonal turns it by about 1 % / spread (0.2 rad at 5 %; estimated, not measured).
 
 namespace {
 
