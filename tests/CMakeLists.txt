@@ -18,6 +18,11 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME test_doc_examples COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_doc_examples.py
          $<TARGET_FILE:rigtransfer-cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_doc_examples PROPERTIES LABELS "cli;docs" TIMEOUT 900)
+# Issue 16: a fixed, seeded set of mutated inputs through `transfer` itself (no signal, no timeout, exit 0
+# only with an output that reads as a rigged character).
+add_test(NAME test_mutated_transfer COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutated_transfer.py
+         $<TARGET_FILE:rigtransfer-cli> ${PROJECT_SOURCE_DIR} 240)
+set_tests_properties(test_mutated_transfer PROPERTIES LABELS "cli;robust" TIMEOUT 900)
 if(RT_BUILD_GUI)
   rt_add_test(test_ui ui/test_ui.cpp LABELS ui LINK rigtransfer_ui XVFB)
   rt_add_test(test_render ui/test_render.cpp LABELS render LINK rigtransfer_ui XVFB)
