@@ -139,8 +139,8 @@ MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info) {
 
 int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& target,
                    std::vector<std::string>* warnings, const std::string& context, bool snapFarMarkers) {
-    int changed = 0, snapped = 0, snappedFar = 0;
-    double farthest = 0, farthestFraction = 0;
+    int changed = 0, snapped = 0, snappedFar = 0, movedPositionOnly = 0;
+    double farthest = 0, farthestFraction = 0, farthestPositionOnly = 0;
     for (size_t i = 0; i < markers.pairs.size(); ++i) {
         MarkerPair& p = markers.pairs[i];
         bool c = false;
@@ -168,6 +168,13 @@ int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& tar
                 ++snapped;
                 snappedFar += r.far;
                 if (r.distance / diag > farthestFraction) farthestFraction = r.distance / diag, farthest = r.distance;
+            } else if (r.oldIndex < 0) {
+                // Position-only (index -1, the documented form): resolved silently; one summary line below
+                // for those that had to move noticeably to reach their vertex.
+                if (r.distance > kPositionOnlyNotice * diag) {
+                    ++movedPositionOnly;
+                    if (r.distance / diag > farthestPositionOnly) farthestPositionOnly = r.distance / diag;
+                }
             } else if (warnings) {
                 const bool inRange = r.oldIndex >= 0 && r.oldIndex < mesh.vertexCount();
                 std::ostringstream s;
@@ -178,6 +185,13 @@ int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& tar
             }
         }
         if (c) ++changed;
+    }
+    if (movedPositionOnly > 0 && warnings) {
+        std::ostringstream s;
+        s << context << ": " << movedPositionOnly << " position-only marker" << (movedPositionOnly == 1 ? "" : "s")
+          << " moved more than " << 100 * kPositionOnlyNotice << " % of the diagonal to reach the nearest vertex (the farthest "
+          << std::setprecision(2) << 100 * farthestPositionOnly << " %)";
+        warnings->push_back(s.str());
     }
     if (snapped > 0 && warnings) {
         std::ostringstream s;

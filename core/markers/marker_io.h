@@ -39,10 +39,14 @@ MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info = nullptr);
 /// diagonal of their vertices; m_naked_to_f_dress.json on f_dress turned 90° about Y puts 21 of its 23
 /// target positions beyond 1 % (median 3 %, up to 14 %), on m_naked turned so 19 of 23 source positions.
 constexpr double kFarMarkerFraction = 0.01;
+/// A position-only pair (index -1, the documented form) is resolved to its nearest vertex silently; those
+/// that had to move more than this × diagonal get one summary warning together (issue 14).
+constexpr double kPositionOnlyNotice = 0.001;
 
 /// Reads a marker file and resolves it against the meshes: an index that is out of range or whose
 /// vertex is not at the stored position (> 1e-4 × bbox diagonal away) is replaced by the vertex
-/// nearest to the stored position, and a warning is appended to `warnings`. Positions are then set
+/// nearest to the stored position, and a warning is appended to `warnings` (for index -1, the
+/// position-only form, only the one summary line of kPositionOnlyNotice). Positions are then set
 /// to the vertex positions. A stored position further than kFarMarkerFraction × diagonal from every
 /// vertex is an InputError naming `path` and the first such pair, unless `snapFarMarkers`: then every
 /// position is snapped, with one summary warning instead of one per pair.

@@ -41,6 +41,7 @@ class TestCliTransfer : public QObject {
 private slots:
     void transferWritesGlbAndEvaluates();
     void poseFitIsReportedAndCanBeTurnedOff();
+    void positionOnlyMarkersAreQuiet();
     void batchWithBadJobFailsButWritesOthers();
     void jobListFile();
     void usageAndInputErrors();
@@ -157,6 +158,30 @@ void TestCliTransfer::poseFitIsReportedAndCanBeTurnedOff() {
     const double a = numberOr(evaluated(dir.filePath("posed.glb"), QString::fromStdString(ref))["deformMeanPct"]);
     const double b = numberOr(evaluated(dir.filePath("unposed.glb"), QString::fromStdString(ref))["deformMeanPct"]);
     QVERIFY2(a > 0 && a < 0.5 && b > 4 * a, qPrintable(QString("posed %1 %, unposed %2 %").arg(a).arg(b)));
+}
+
+void TestCliTransfer::positionOnlyMarkersAreQuiet() {
+    // The documented position-only form (index -1) prints nothing; one marker that had to move to reach its
+    // vertex gives one summary line (issue 14).
+    QTemporaryDir dir;
+    const TriMesh src = weldSurface(loadCharacter((kSamples + "/m_naked.gltf").toStdString())).mesh;
+    const TriMesh dst = weldSurface(loadCharacter((kSamples + "/f_dress.obj").toStdString())).mesh;
+    MarkerSet m = loadMarkers((kMarkers + "/m_naked_to_f_dress.json").toStdString(), src, dst);
+    for (MarkerPair& p : m.pairs) p.source = p.target = -1;
+    const QString quiet = dir.filePath("positions.json");
+    saveMarkers(m, quiet.toStdString());
+    m.pairs[0].targetPosition.y() += 0.005 * boundingBoxDiagonal(dst.V);
+    const QString moved = dir.filePath("moved.json");
+    saveMarkers(m, moved.toStdString());
+    const QStringList job = {"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
+                             "-o", dir.filePath("out.glb"), "--markers"};
+    const Run a = cli(job + QStringList{quiet});
+    QCOMPARE(a.code, 0);
+    QVERIFY2(!a.err.contains("warning"), qPrintable(a.err));
+    const Run b = cli(job + QStringList{moved});
+    QCOMPARE(b.code, 0);
+    QCOMPARE(b.err.count("warning"), 1);
+    QVERIFY2(b.err.contains("1 position-only marker moved"), qPrintable(b.err));
 }
 
 void TestCliTransfer::batchWithBadJobFailsButWritesOthers() {
