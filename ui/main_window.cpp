@@ -163,13 +163,19 @@ QString poseFitSummary(const ArticulatedPrefitResult& fit, const Skeleton& skele
     std::vector<std::pair<double, int>> turned;
     for (int j = 0; j < static_cast<int>(fit.turnDegrees.size()) && j < skeleton.jointCount(); ++j)
         if (std::abs(fit.turnDegrees[j]) >= 0.05) turned.push_back({std::abs(fit.turnDegrees[j]), j});
+    QStringList lengths;
+    for (int j = 0; j < static_cast<int>(fit.lengthFactor.size()) && j < skeleton.jointCount(); ++j)
+        if (std::abs(fit.lengthFactor[j] - 1.0) >= 5e-4)
+            lengths << QString("%1 ×%2").arg(QString::fromStdString(skeleton.joints[j].name)).arg(fit.lengthFactor[j], 0, 'f', 3);
+    const QString lengthText = lengths.isEmpty() ? QString() : QObject::tr("; bone lengths: %1").arg(lengths.join(", "));
     if (!fit.posed || turned.empty())
-        return QObject::tr("pose fit: the source already stands like the target (no joint turned)");
+        return lengths.isEmpty() ? QObject::tr("pose fit: the source already stands like the target (no joint turned)")
+                                 : QObject::tr("pose fit: no joint turned") + lengthText;
     std::sort(turned.begin(), turned.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     QStringList parts;
     for (const auto& [deg, j] : turned)
         parts << QString("%1 %2°").arg(QString::fromStdString(skeleton.joints[j].name)).arg(deg, 0, 'f', 1);
-    return QObject::tr("posed the source: %1").arg(parts.join(", "));
+    return QObject::tr("posed the source: %1").arg(parts.join(", ")) + lengthText;
 }
 
 /// The inputs of a stage, for naming the files behind the core's placeholders ("<source>", "<markers>").
