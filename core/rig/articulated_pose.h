@@ -12,6 +12,19 @@
 
 namespace rt {
 
+/// Per joint: the skin weight summed over every vertex, of the joint and all joints below it (how much
+/// geometry moves when it turns).
+inline std::vector<double> subtreeWeights(const Skeleton& sk, const std::vector<std::vector<Influence>>& weights) {
+    const int J = sk.jointCount();
+    std::vector<double> mass(J, 0.0);
+    for (const auto& list : weights)
+        for (const Influence& inf : list)
+            if (inf.joint >= 0 && inf.joint < J) mass[inf.joint] += inf.weight;
+    for (int j = J - 1; j >= 0; --j)  // topological order: children after their parents
+        if (sk.joints[j].parent >= 0) mass[sk.joints[j].parent] += mass[j];
+    return mass;
+}
+
 /// The pose: per joint a turn D_j about its bind position c_j (relative to its parent) and a length factor
 /// f_j = e^ℓ_j of the bone from its parent. The joint's rigid motion is E_j = E_p ∘ T_j ∘ Rot_{c_j}(D_j), T_j
 /// the translation by (f_j − 1)(c_j − c_p); its skinning matrix is M_j = E_j ∘ St_j, St_j the stretch of the
@@ -34,12 +47,7 @@ public:
             if (sk.joints[j].parent >= 0) m_children[sk.joints[j].parent].push_back(j);
         }
         // A joint is free when geometry moves with it (some weight in its subtree) and it is not a root.
-        std::vector<double> mass(J, 0.0);
-        for (const auto& list : weights)
-            for (const Influence& inf : list)
-                if (inf.joint >= 0 && inf.joint < J) mass[inf.joint] += inf.weight;
-        for (int j = J - 1; j >= 0; --j)
-            if (sk.joints[j].parent >= 0) mass[sk.joints[j].parent] += mass[j];
+        const std::vector<double> mass = subtreeWeights(sk, weights);
         double size = 0;
         for (int j = 0; j < J; ++j) size = std::max(size, (m_bindPos[j] - m_bindPos[0]).norm());
         m_var.assign(J, -1);

@@ -174,12 +174,7 @@ private:
     /// from its parent. Its twist about that axis gets the extra prior.
     std::vector<Eigen::Vector3d> boneAxes() const {
         std::vector<Eigen::Vector3d> axis(m_J, Eigen::Vector3d::Zero());
-        std::vector<double> below(m_J, 0.0);
-        for (const auto& list : m_weights)
-            for (const Influence& inf : list)
-                if (inf.joint >= 0 && inf.joint < m_J) below[inf.joint] += inf.weight;
-        for (int j = m_J - 1; j >= 0; --j)
-            if (m_sk.joints[j].parent >= 0) below[m_sk.joints[j].parent] += below[j];
+        const std::vector<double> below = subtreeWeights(m_sk, m_weights);
         const auto pos = [&](int j) { return Eigen::Vector3d(m_sk.joints[j].globalBind.block<3, 1>(0, 3)); };
         for (int j = 0; j < m_J; ++j) {
             int best = -1;
