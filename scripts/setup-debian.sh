@@ -7,6 +7,7 @@ packages=(
   libvtk9-dev libeigen3-dev libcgal-dev libassimp-dev libceres-dev nlohmann-json3-dev
   xvfb xauth libgl1-mesa-dri assimp-testmodels
   clang clang-14 libclang-rt-14-dev desktop-file-utils dpkg-dev file python3 gzip
+  blender python3-numpy   # the peer that round-trip tests and the speed benchmark compare with (headless)
 )
 missing=()
 for p in "${packages[@]}"; do
