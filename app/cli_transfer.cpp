@@ -77,9 +77,13 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.robustScale", &f.robustScale},       {"prefit.maxNormalAngle", &f.maxNormalAngle},
         {"prefit.minTrusted", &f.minTrusted},         {"prefit.trustDistance", &f.trustDistance},
         {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone},
-        {"prefit.lengthZone", &f.lengthZone},         {"prefit.lengthSelection", &f.lengthSelection}};
+        {"prefit.lengthZone", &f.lengthZone},         {"prefit.lengthSelection", &f.lengthSelection},
+        {"prefit.lengthProbePrior", &f.lengthProbePrior}, {"prefit.lengthEvidence", &f.lengthEvidence},
+        {"prefit.lengthSetEvidence", &f.lengthSetEvidence}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.fitLengths", &f.fitLengths},
+                                                {"prefit.lengthsProbed", &f.lengthsProbed},
+                                                {"prefit.lengthPriorKept", &f.lengthPriorKept},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};

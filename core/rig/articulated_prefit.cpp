@@ -243,32 +243,44 @@ private:
         return counted > 0 ? std::sqrt(sumSq / counted) : 0.0;
     }
 
-    double priorEnergy(const PoseState& st, double lambda, double twist) const {
+    /// The prior on the log lengths: the turns' prior, or while the lengths are probed at least
+    /// lengthProbePrior.
+    double lengthPrior(double lambda, bool refining) const {
+        return refining && (m_probing || m_params.lengthPriorKept) ? std::max(lambda, m_params.lengthProbePrior) : lambda;
+    }
+    double priorEnergy(const PoseState& st, double lambda, double twist, bool refining) const {
+        const double l = lengthPrior(lambda, refining);
         double e = 0;
         for (int j : m_model.freeJoints()) {
             const Eigen::AngleAxisd aa(st.turns[j]);
             const Eigen::Vector3d theta = aa.angle() * aa.axis();
             e += lambda * theta.squaredNorm() + twist * std::pow(m_boneAxis[j].dot(theta), 2) +
-                 lambda * st.logLengths[j] * st.logLengths[j];
+                 l * st.logLengths[j] * st.logLengths[j];
         }
         return e;
     }
-    double energyOf(const PoseState& st, double lambda, double twist) {
+    double energyOf(const PoseState& st, double lambda, double twist, bool refining) {
         m_model.set(st.turns, st.logLengths);
         double e = 0;
         for (const Residual& r : m_residuals) {
             const double d = r.dir.dot(place(st, r.vertex) - r.y) / m_diag;
             e += r.weight * d * d;
         }
-        return e + priorEnergy(st, lambda, twist);
+        return e + priorEnergy(st, lambda, twist, refining);
     }
 
-    /// One Levenberg–Marquardt step on this round's residuals, taken only when it lowers the energy.
-    void step(bool jointsFree, double lambda, bool refining) {
-        const double twist = refining && m_params.twistOnlyWhileSelecting ? 0.0 : m_params.twistPrior;
+    int lengthIndex(int j) const { return 7 + 3 * m_model.freeCount() + m_model.lengthVarOf(j); }
+    double twistOf(bool refining) const {
+        return refining && m_params.twistOnlyWhileSelecting ? 0.0 : m_params.twistPrior;
+    }
+
+    /// The normal equations of this round's residuals and the priors at the current state; `parentRot`
+    /// receives each free joint's parent rotation (the frame of its turn).
+    NormalEquations normalEquations(double lambda, bool refining, std::vector<Eigen::Matrix3d>& parentRot) {
+        const double twist = twistOf(refining);
         m_model.set(m_state.turns, m_state.logLengths);
         const int K = m_model.freeCount();
-        const auto lenIndex = [&](int j) { return 7 + 3 * K + m_model.lengthVarOf(j); };
+        const auto lenIndex = [&](int j) { return lengthIndex(j); };
         NormalEquations ne(m_unknowns, static_cast<int>(m_residuals.size()));
         std::vector<std::pair<int, Eigen::Vector3d>> lever, lengthLever;
         std::vector<std::pair<int, double>> row;
@@ -290,7 +302,7 @@ private:
         }
         ne.finish();
         // The priors: θ_j = log D_j changes by R_pᵀ ω under a turn ω; ℓ_j by δℓ.
-        std::vector<Eigen::Matrix3d> parentRot(m_J, Eigen::Matrix3d::Identity());
+        parentRot.assign(m_J, Eigen::Matrix3d::Identity());
         for (int j : m_model.freeJoints()) {
             parentRot[j] = m_model.parentRotation(j);
             const Eigen::AngleAxisd aa(m_state.turns[j]);
@@ -300,17 +312,32 @@ private:
             ne.H.block<3, 3>(ok, ok) += lambda * Eigen::Matrix3d::Identity() + twist * a * a.transpose();
             ne.g.segment<3>(ok) += lambda * parentRot[j] * theta + twist * a * m_boneAxis[j].dot(theta);
             if (m_model.lengthVarOf(j) >= 0) {
-                ne.H(lenIndex(j), lenIndex(j)) += lambda;
-                ne.g[lenIndex(j)] += lambda * m_state.logLengths[j];
+                const double l = lengthPrior(lambda, refining);
+                ne.H(lenIndex(j), lenIndex(j)) += l;
+                ne.g[lenIndex(j)] += l * m_state.logLengths[j];
             }
         }
+        return ne;
+    }
+
+    /// The unknowns a step moves: the similarity, and the selected joints' turns and lengths (when free).
+    std::vector<bool> activeUnknowns(bool jointsFree) const {
         std::vector<bool> active(m_unknowns, true);
         for (int j : m_model.freeJoints()) {
             const bool turnFree = jointsFree && m_selected[j];
             for (int a = 0; a < 3; ++a) active[7 + 3 * m_model.varOf(j) + a] = turnFree;
-            if (m_model.lengthVarOf(j) >= 0) active[lenIndex(j)] = jointsFree && m_lengthSelected[j];
+            if (m_model.lengthVarOf(j) >= 0) active[lengthIndex(j)] = jointsFree && m_lengthSelected[j];
         }
-        const double e0 = energyOf(m_state, lambda, twist);
+        return active;
+    }
+
+    /// One Levenberg–Marquardt step on this round's residuals, taken only when it lowers the energy.
+    void step(bool jointsFree, double lambda, bool refining) {
+        const double twist = twistOf(refining);
+        std::vector<Eigen::Matrix3d> parentRot;
+        const NormalEquations ne = normalEquations(lambda, refining, parentRot);
+        const std::vector<bool> active = activeUnknowns(jointsFree);
+        const double e0 = energyOf(m_state, lambda, twist, refining);
         for (int attempt = 0; attempt < 8; ++attempt) {
             const Eigen::VectorXd delta = ne.solve(active, m_mu);
             if (!delta.allFinite()) return;
@@ -322,9 +349,9 @@ private:
             next.s = m_state.s * es;
             for (int j : m_model.freeJoints()) {
                 next.turns[j] = rotationOf(parentRot[j].transpose() * delta.segment<3>(7 + 3 * m_model.varOf(j))) * m_state.turns[j];
-                if (m_model.lengthVarOf(j) >= 0) next.logLengths[j] += std::clamp(delta[lenIndex(j)], -0.3, 0.3);
+                if (m_model.lengthVarOf(j) >= 0) next.logLengths[j] += std::clamp(delta[lengthIndex(j)], -0.3, 0.3);
             }
-            const double e1 = energyOf(next, lambda, twist);
+            const double e1 = energyOf(next, lambda, twist, refining);
             if (e1 < e0) {
                 m_state = std::move(next);
                 m_mu = std::max(m_mu / 3, 1e-9);
@@ -343,10 +370,12 @@ private:
             m_selected[j] = shrinkValue(aa.angle(), m_params.selectionZone * M_PI / 180.0, m_params.deadZoneSharpness) > 1e-9;
             if (!m_selected[j]) m_state.turns[j] = Eigen::Matrix3d::Identity();
             const double zone = std::log1p(m_params.lengthZone);
-            m_lengthSelected[j] = std::abs(m_state.logLengths[j]) > zone * m_params.lengthSelection;
+            m_lengthSelected[j] = m_model.lengthVarOf(j) >= 0 &&
+                                  (m_params.lengthsProbed || std::abs(m_state.logLengths[j]) > zone * m_params.lengthSelection);
             if (!m_lengthSelected[j]) m_state.logLengths[j] = 0.0;
             any = any || m_selected[j] || m_lengthSelected[j];
         }
+        m_selected0 = m_state;
         return any;
     }
 
@@ -376,10 +405,64 @@ private:
         return c;
     }
 
+    /// Per probed bone length: the energy its change alone explains (the rise of the round's energy when it
+    /// goes back to the bind length and every other unknown follows: ℓ² / (H⁻¹)ℓℓ in the quadratic model),
+    /// as a fraction of the data energy.
+    std::vector<double> lengthEvidence() {
+        std::vector<double> out(m_J, 0.0);
+        findResiduals();
+        std::vector<Eigen::Matrix3d> parentRot;
+        const NormalEquations ne = normalEquations(m_params.bindPrior, true, parentRot);
+        const std::vector<bool> active = activeUnknowns(true);
+        std::vector<int> index(m_unknowns, -1);
+        int n = 0;
+        for (int i = 0; i < m_unknowns; ++i)
+            if (active[i]) index[i] = n++;
+        Eigen::MatrixXd A(n, n);
+        for (int a = 0; a < m_unknowns; ++a)
+            for (int b = 0; b < m_unknowns; ++b)
+                if (index[a] >= 0 && index[b] >= 0) A(index[a], index[b]) = ne.H(a, b);
+        A.diagonal().array() += 1e-12;
+        const Eigen::MatrixXd Ainv = A.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+        m_model.set(m_state.turns, m_state.logLengths);
+        double data = 0;
+        for (const Residual& r : m_residuals) {
+            const double d = r.dir.dot(place(m_state, r.vertex) - r.y) / m_diag;
+            data += r.weight * d * d;
+        }
+        // The whole set: ℓᵀ ((H⁻¹)_LL)⁻¹ ℓ.
+        std::vector<int> ks;
+        std::vector<double> ls;
+        for (int j : m_model.freeJoints())
+            if (m_model.lengthVarOf(j) >= 0 && index[lengthIndex(j)] >= 0) {
+                ks.push_back(index[lengthIndex(j)]);
+                ls.push_back(m_state.logLengths[j]);
+            }
+        if (!ks.empty() && data > 0) {
+            const int m = static_cast<int>(ks.size());
+            Eigen::MatrixXd S(m, m);
+            Eigen::VectorXd l(m);
+            for (int a = 0; a < m; ++a) {
+                l[a] = ls[a];
+                for (int b = 0; b < m; ++b) S(a, b) = Ainv(ks[a], ks[b]);
+            }
+            m_setEvidence = l.dot(S.ldlt().solve(l)) / data;
+        }
+        for (int j : m_model.freeJoints()) {
+            if (m_model.lengthVarOf(j) < 0 || index[lengthIndex(j)] < 0) continue;
+            const int k = index[lengthIndex(j)];
+            const double l = m_state.logLengths[j];
+            out[j] = Ainv(k, k) > 0 && data > 0 ? l * l / Ainv(k, k) / data : 0.0;
+        }
+        return out;
+    }
+
     /// Trust: a joint keeps its turn only where its own geometry now lies on the target (a knee under a robe
     /// does not: the robe is not the leg); a bone its length only where both ends' geometry does. Trusted
     /// joints' frames are settled (turned or not). Returns whether any unknown is kept.
     bool decide(ArticulatedPrefitResult& out) {
+        const std::vector<double> evidence = m_params.lengthsProbed ? lengthEvidence() : std::vector<double>(m_J, 1e300);
+        m_probing = false;
         out.frameTrusted.assign(m_J, false);
         const std::vector<double> c = m_params.minTrusted > 0 ? trustedFraction() : std::vector<double>(m_J, 1.0);
         const auto trustedJoint = [&](int j) { return c[j] < 0 || c[j] >= m_params.minTrusted; };
@@ -389,8 +472,18 @@ private:
             if (c[j] >= 0 && !out.frameTrusted[j]) m_selected[j] = false;
             if (!m_selected[j]) m_state.turns[j] = Eigen::Matrix3d::Identity();
             if (!trustedJoint(j) || !trustedJoint(m_sk.joints[j].parent)) m_lengthSelected[j] = false;
+            if (m_params.lengthsProbed &&
+                (std::abs(m_state.logLengths[j]) <= std::log1p(m_params.lengthZone) * m_params.lengthSelection ||
+                 evidence[j] < m_params.lengthEvidence || m_setEvidence < m_params.lengthSetEvidence))
+                m_lengthSelected[j] = false;
             if (!m_lengthSelected[j]) m_state.logLengths[j] = 0.0;
             any = any || m_selected[j] || m_lengthSelected[j];
+        }
+        // Nothing kept: the similarity goes back to what it was before the probe moved it with the lengths.
+        if (!any && m_params.lengthsProbed) {
+            m_state.s = m_selected0.s;
+            m_state.R = m_selected0.R;
+            m_state.t = m_selected0.t;
         }
         return any;
     }
@@ -428,6 +521,7 @@ private:
     ArticulatedPose m_model;
     int m_J;
     double m_diag = 0, m_mu = 1e-4;
+    bool m_probing = m_params.lengthsProbed;
     int m_unknowns = 0;
     ClosestPointTree m_tree;
     Eigen::MatrixX3d m_targetFaceN, m_sourceN, m_targetN;
@@ -438,6 +532,8 @@ private:
     std::vector<bool> m_selected, m_lengthSelected;
     PointGrid m_grid;
     PoseState m_state;
+    PoseState m_selected0;
+    double m_setEvidence = 0;  ///< the state at the selection (before the refinement)
 };
 
 }  // namespace

@@ -52,6 +52,14 @@ struct ArticulatedPrefitParams {
     /// A bone length is refined only when the strong-prior stage changed it by more than this × lengthZone
     /// (the global scale and a uniform change of all bones trade off freely: small changes are that trade).
     double lengthSelection = 2.0;
+    /// true: every bone length is refined at the weak prior with the selected turns, and the test above is
+    /// made on the refined lengths (before the re-refinement): under the strong prior the global scale
+    /// takes up a change that only some bones have. false: the test is made on the strong-prior stage.
+    bool lengthsProbed = true;
+    double lengthProbePrior = 1e-5;  ///< the prior on the lengths while they are probed (bindPrior's units)
+    bool lengthPriorKept = false;    ///< true: that prior also while the kept ones are refined again (else bindPrior)
+    double lengthEvidence = 0.1;     ///< a probed length is kept only when it explains this fraction of the data energy
+    double lengthSetEvidence = 2.0;  ///< ... and all the probed lengths together explain this multiple of it
     int globalIterations = 4;       ///< rounds (closest points, then one Levenberg–Marquardt step) with the similarity only
     int annealIterations = 16;      ///< ... then with every joint free, the prior falling
     int finalIterations = 10;       ///< ... then the selected joints at the final prior

@@ -101,6 +101,9 @@ private slots:
     void posedHumansBeatTheBaselines_data();
     void posedHumansBeatTheBaselines();
     void anotherBreedMeetsTheBounds();
+    void recoversBoneLengthsNotAScale_data();
+    void recoversBoneLengthsNotAScale();
+    void keepsBoneLengthsOnAnotherOutfit();
 };
 
 void TestPrefit::recoversKnownPoses_data() {
@@ -205,6 +208,70 @@ void TestPrefit::anotherBreedMeetsTheBounds() {
     QVERIFY2(s.method.deformMax <= 1.0, qPrintable(QString::number(s.method.deformMax)));
     QVERIFY(s.method.jointMean <= 0.5 && s.method.weightL1 <= 0.15);
     QVERIFY(s.method.deformMean < s.closest.deformMean && s.method.deformMax < s.closest.deformMax);
+}
+
+void TestPrefit::recoversBoneLengthsNotAScale_data() {
+    QTest::addColumn<QString>("sample");
+    QTest::addColumn<double>("factor");
+    QTest::newRow("m_naked limbs and torso x0.7") << "m_naked" << 0.7;
+    QTest::newRow("m_naked limbs and torso x1.4") << "m_naked" << 1.4;
+    QTest::newRow("horse_celtic legs and neck x0.7") << "horse_celtic" << 0.7;
+}
+
+void TestPrefit::recoversBoneLengthsNotAScale() {
+    // Some bones rescaled (the rest, hands, feet, pelvis, neck or hooves, kept): under the strong prior the
+    // similarity's scale takes up most of the change (posed nothing before the lengths were probed: joints
+    // 2.5 % off, mean 0.56 %). The probed lengths are the answer, the similarity stays a rigid motion.
+    QFETCH(QString, sample);
+    QFETCH(double, factor);
+    const Character source = loadCharacter(kSamples + "/" + sample.toStdString() + ".gltf");
+    const std::vector<std::string> bones =
+        sample == "m_naked" ? std::vector<std::string>{"forearm_L", "forearm_R", "hand_L", "hand_R", "leg_L", "leg_R",
+                                                       "foot_L", "foot_R", "spine1", "chest"}
+                            : std::vector<std::string>{"l_forearm", "l_hand", "r_forearm", "r_hand", "neck1", "neck2"};
+    std::vector<std::pair<std::string, double>> factors;
+    for (const std::string& b : bones) factors.emplace_back(b, factor);
+    const Character reference = rescaleBones(source, factors);
+    const Character target = test::staticCopy(reference);
+    const TriMesh src = weldSurface(source).mesh;
+    const std::string self = kMarkers + "/" + sample.toStdString() + "_to_" + sample.toStdString() + ".json";
+    const MarkerSet markers = moveMarkerTargets(loadMarkers(self, src, src), weldSurface(target).mesh);
+    const WeldedSurface ws = weldSurface(source), wt = weldSurface(target);
+    const ArticulatedPrefitResult fit =
+        fitArticulatedPose(source.skeleton, ws.mesh, weldedWeights(source, ws), wt.mesh, markers);
+    const double scale = std::cbrt(fit.similarity.block<3, 3>(0, 0).determinant());
+    qInfo("similarity scale %.4f", scale);
+    QVERIFY2(std::abs(scale - 1) < 0.01, qPrintable(QString::number(scale)));
+    for (int j = 0; j < source.skeleton.jointCount(); ++j) {
+        const std::string& name = source.skeleton.joints[j].name;
+        const bool changed = std::find(bones.begin(), bones.end(), name) != bones.end();
+        const double expected = changed ? factor : 1.0;
+        QVERIFY2(std::abs(fit.lengthFactor[j] - expected) < 0.02 * expected,
+                 qPrintable(QString("%1: %2, expected %3").arg(name.c_str()).arg(fit.lengthFactor[j]).arg(expected)));
+    }
+    const Scores s = scoreAll(source, target, reference, markers);
+    qInfo("%.3f / %.3f %%, joints %.3f %%, L1 %.4f", s.method.deformMean, s.method.deformMax, s.method.jointMean,
+          s.method.weightL1);
+    const QString miss = missedBounds(s);
+    QVERIFY2(miss.isEmpty(), qPrintable(miss));
+}
+
+void TestPrefit::keepsBoneLengthsOnAnotherOutfit() {
+    // f_dress and m_robe share m_naked's skeleton (the artists' rigs have its bone lengths): the different
+    // body (a woman's shoulders, a robe) must not read as other bones. Probed lengths that explain little
+    // of the residual, one by one or all together, are dropped.
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const WeldedSurface ws = weldSurface(source);
+    for (const char* name : {"f_dress", "m_robe", "f_armor_dress", "m_hero_tunic"}) {
+        const Character target = loadCharacter(kSamples + "/" + name + ".obj");
+        const WeldedSurface wt = weldSurface(target);
+        const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_" + name + ".json", ws.mesh, wt.mesh);
+        const ArticulatedPrefitResult fit =
+            fitArticulatedPose(source.skeleton, ws.mesh, weldedWeights(source, ws), wt.mesh, markers);
+        for (int j = 0; j < source.skeleton.jointCount(); ++j)
+            QVERIFY2(fit.lengthFactor[j] == 1.0,
+                     qPrintable(QString("%1 %2: %3").arg(name).arg(source.skeleton.joints[j].name.c_str()).arg(fit.lengthFactor[j])));
+    }
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)
