@@ -99,8 +99,11 @@ struct ArticulatedPrefitResult {
 /// joint), accepted only if it lowers that round's energy.
 /// Schedule (docs/quality.md): the similarity alone; then every joint and bone under a strong prior
 /// (`bindPriorStart` → `selectionPrior`; the turns the data ask for most come first, no chains of turns
-/// that cancel); the joints it turned at all (bones it changed by over `lengthSelection` × `lengthZone`)
-/// are refined at the weak `bindPrior` (no bias on a real change of pose); a joint whose own geometry does
+/// that cancel); the joints it turned at all are refined at the weak `bindPrior` (no bias on a real change
+/// of pose) with every bone length probed (`lengthProbePrior`); a length is kept only where it changed by
+/// over `lengthSelection` × `lengthZone` and explains enough of the residual, alone (`lengthEvidence`) and
+/// with the other lengths (`lengthSetEvidence`: a different body on the same bones explains little, a
+/// re-proportioned one much; docs/quality.md, session 6); a joint whose own geometry does
 /// not then lie on the target (`minTrusted`: a knee under a robe) goes back to its bind rotation, a bone to
 /// its length where either end fails; the kept unknowns are refined again; the dead zones last.
 /// \param source, weights  the source's welded surface (#V×3, source space) and its per-vertex weights
