@@ -79,7 +79,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone},
         {"prefit.lengthZone", &f.lengthZone},         {"prefit.lengthSelection", &f.lengthSelection},
         {"prefit.lengthProbePrior", &f.lengthProbePrior}, {"prefit.lengthEvidence", &f.lengthEvidence},
-        {"prefit.lengthSetEvidence", &f.lengthSetEvidence}};
+        {"prefit.lengthSetEvidence", &f.lengthSetEvidence}, {"fitting.markerWeight", &params.fitting.markerWeight}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.fitLengths", &f.fitLengths},
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},

@@ -140,8 +140,8 @@ Character readObj(const std::string& path) {
             for (size_t k = 1; k + 1 < poly.size(); ++k) run().triangles.push_back({poly[0], poly[k], poly[k + 1]});
         } else if (key == "p" || key == "l") {
             ++pointsOrLines;
-        } else if (key == "o") {
-            object = trim(line.substr(line.find('o') + 1));
+        } else if (key == "o" || key == "g") {  // objects and groups: one mesh each (a group of its own file's parts)
+            object = trim(line.substr(line.find(key) + key.size()));
             if (object.empty()) object = "mesh";
         } else if (key == "usemtl") {
             const std::string name = trim(line.substr(line.find("usemtl") + 6));
@@ -156,7 +156,7 @@ Character readObj(const std::string& path) {
         } else if (key == "mtllib") {
             const std::string lib = trim(line.substr(line.find("mtllib") + 6));
             readMtl(std::filesystem::path(path).parent_path() / lib, ch, materialByName);
-        }  // g, s, vp, ...: no geometry of ours
+        }  // s, vp, ...: no geometry of ours
     }
     if (runs.empty()) {
         if (pointsOrLines > 0) throw InputError(path, "contains only points or lines, not a triangle mesh");

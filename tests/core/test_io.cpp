@@ -286,6 +286,18 @@ void TestIo::objKeepsTheFilesVertexOrder() {
     const Character split = loadCharacter(path.toStdString());
     QCOMPARE(split.vertexCount(), 5);  // vertex 2 appears with two UVs
     QCOMPARE(weldSurface(split).mesh.vertexCount(), 4);
+    // Groups (`g`, as Maya and this tool's own OBJ export write them) are meshes, like objects (`o`): a body
+    // and a belt keep their names; the shared edge still welds them into one surface.
+    const QString groups = dir.filePath("groups.obj");
+    QFile g(groups);
+    QVERIFY(g.open(QIODevice::WriteOnly));
+    g.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ng body\nf 1 2 3\ng belt\nf 2 4 3\n");
+    g.close();
+    const Character grouped = loadCharacter(groups.toStdString());
+    QCOMPARE(grouped.meshes.size(), size_t(2));
+    QCOMPARE(grouped.meshes[0].name, std::string("body"));
+    QCOMPARE(grouped.meshes[1].name, std::string("belt"));
+    QCOMPARE(weldSurface(grouped).mesh.vertexCount(), 4);
 }
 
 void TestIo::loadRejectsBadFiles_data() {
