@@ -97,11 +97,17 @@ int Args::integer(const std::string& name, int fallback) const {
     return static_cast<int>(v);
 }
 
+/// The importer's repairs and notes (issue 14: each repair of a tolerant import is said).
+void printLoadWarnings(const std::string& file, const Character& ch) {
+    for (const auto& w : ch.warnings) std::cerr << "warning: " << file << ": " << w << "\n";
+}
+
 int runInspect(const Args& args) {
     if (args.positional().empty()) throw UsageError("inspect needs a FILE");
     int rc = 0;
     for (const auto& file : args.positional()) {
         const Character ch = loadCharacter(file);
+        printLoadWarnings(file, ch);
         std::cout << (args.has("json") ? describeCharacterJson(ch) : describeCharacter(ch));
     }
     return rc;
@@ -113,6 +119,7 @@ int runConvert(const Args& args) {
     options.maxInfluences = args.integer("max-influences", options.maxInfluences);
     if (options.maxInfluences < 1 || options.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
     const Character ch = loadCharacter(args.positional()[0]);
+    printLoadWarnings(args.positional()[0], ch);
     saveCharacter(ch, args.positional()[1], options);
     std::cout << "wrote " << args.positional()[1] << "\n";
     return 0;

@@ -4,6 +4,7 @@ target_include_directories(rt_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 
 rt_add_test(test_model core/test_model.cpp LABELS core BASE_ONLY)
 rt_add_test(test_io core/test_io.cpp LABELS core BASE_ONLY)
+rt_add_test(test_io_repairs core/test_io_repairs.cpp LABELS core BASE_ONLY LINK assimp::assimp)
 rt_add_test(test_mesh_parts core/test_mesh_parts.cpp LABELS core BASE_ONLY)
 rt_add_test(test_robustness core/test_robustness.cpp LABELS core robust BASE_ONLY)
 rt_add_test(test_refusals core/test_refusals.cpp LABELS core robust)

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -39,6 +40,12 @@ std::string cleanAssimpMessage(std::string msg) {
         return "content is corrupt, truncated or not of the format its extension says (" + msg + ")";
     if (msg.find("Unable to open file") != std::string::npos) return "cannot be opened (" + msg + ")";
     return "corrupt or unsupported content: " + msg;
+}
+
+std::string seconds(double t) {
+    std::ostringstream s;
+    s << t << " s";
+    return s.str();
 }
 
 struct NodeInfo {
@@ -80,6 +87,7 @@ public:
         readMaterials();
         findBones();
         buildSkeleton();
+        addOrphanJoints();
         readMeshes(m_scene->mRootNode);
         if (m_character.meshes.empty()) {
             if (m_pointOrLineMeshes > 0)
@@ -149,17 +157,25 @@ private:
             const Eigen::Matrix4d nodeGlobal = it != meshNode.end() ? m_nodes[it->second].global : m_axisFix;
             for (unsigned b = 0; b < mesh->mNumBones; ++b) {
                 const aiBone* bone = mesh->mBones[b];
-                const aiNode* node = m_scene->mRootNode->FindNode(bone->mName);
-                if (!node)
-                    throw InputError(m_path, "mesh '" + std::string(mesh->mName.C_Str()) + "' is skinned to joint '" +
-                                                 bone->mName.C_Str() + "', which is not in the file's node hierarchy");
                 for (unsigned w = 0; w < bone->mNumWeights; ++w)
                     if (bone->mWeights[w].mVertexId >= mesh->mNumVertices)
                         throw InputError(m_path, "joint '" + std::string(bone->mName.C_Str()) +
                                                      "' has a weight on vertex " +
                                                      std::to_string(bone->mWeights[w].mVertexId) + " of mesh '" +
                                                      mesh->mName.C_Str() + "', which does not exist");
-                if (!m_boneBind.count(node)) m_boneBind[node] = nodeGlobal * toEigen(bone->mOffsetMatrix).inverse();
+                const Eigen::Matrix4d bind = nodeGlobal * toEigen(bone->mOffsetMatrix).inverse();
+                if (!bind.allFinite())
+                    throw InputError(m_path, "joint '" + std::string(bone->mName.C_Str()) +
+                                                 "' has a singular or non-finite bind (offset) matrix");
+                const aiNode* node = m_scene->mRootNode->FindNode(bone->mName);
+                if (!node) {
+                    // A skin joint the hierarchy lacks (Assimp's anim_test.x): added under the root joint.
+                    const std::string name = bone->mName.C_Str();
+                    if (std::none_of(m_orphans.begin(), m_orphans.end(), [&](const auto& o) { return o.first == name; }))
+                        m_orphans.emplace_back(name, bind);
+                    continue;
+                }
+                if (!m_boneBind.count(node)) m_boneBind[node] = bind;
             }
         }
     }
@@ -207,6 +223,28 @@ private:
             addJoints(lca, -1);
         }
         sk.updateLocalsFromGlobals();
+    }
+
+    /// Skin joints missing from the node hierarchy become children of the first root joint (or roots),
+    /// at the bind their offset matrix gives; reported as a repair.
+    void addOrphanJoints() {
+        if (m_orphans.empty()) return;
+        Skeleton& sk = m_character.skeleton;
+        if (sk.isEmpty()) sk.rootParent = m_axisFix;
+        const int root = sk.isEmpty() ? -1 : 0;
+        std::string names;
+        for (const auto& [name, bind] : m_orphans) {
+            Joint j;
+            j.name = name;
+            j.parent = root;
+            j.globalBind = bind;
+            sk.joints.push_back(j);
+            names += (names.empty() ? "'" : ", '") + name + "'";
+        }
+        sk.updateLocalsFromGlobals();
+        m_character.warnings.push_back(
+            "repaired: " + std::to_string(m_orphans.size()) + " skin joint(s) missing from the node hierarchy (" + names +
+            ") added under " + (root >= 0 ? "the root joint '" + sk.joints[root].name + "'" : std::string("the root")));
     }
 
     void addJoints(const aiNode* node, int parent) {
@@ -348,7 +386,15 @@ private:
                 if (!t.rotation.empty()) last = std::max(last, t.rotation.back().time);
                 if (!t.scale.empty()) last = std::max(last, t.scale.back().time);
             }
-            if (!(anim.duration > 0)) anim.duration = last;
+            if (!(anim.duration > 0)) {
+                anim.duration = last;
+            } else if (last > anim.duration * (1 + 1e-6)) {
+                // Minetest's .b3d players: keys one frame past the clip's declared end.
+                m_character.warnings.push_back("repaired: clip '" + anim.name + "' has keys up to " + seconds(last) +
+                                               " past its declared end (" + seconds(anim.duration) +
+                                               "); the clip was extended to its last key");
+                anim.duration = last;
+            }
             m_character.animations.push_back(std::move(anim));
         }
         // Assimp's Collada reader names clips "<first animation>_<clip>": give them back their names.
@@ -374,8 +420,147 @@ private:
     std::map<const aiNode*, NodeInfo> m_nodes;
     std::map<const aiNode*, Eigen::Matrix4d> m_boneBind;
     std::map<const aiNode*, bool> m_boneSubtree;
+    std::vector<std::pair<std::string, Eigen::Matrix4d>> m_orphans;  ///< skin joints without a node
     int m_pointOrLineMeshes = 0;
 };
+
+}  // namespace
+
+namespace {
+
+std::string cleanValidationMessage(std::string msg) {
+    while (!msg.empty() && std::isspace(static_cast<unsigned char>(msg.back()))) msg.pop_back();
+    const std::string prefix = "Validation failed: ";
+    if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
+    return msg;
+}
+
+/// What the converter and Assimp's post-processing index without checking, checked on a scene that
+/// skipped Assimp's validation: node meshes, face indices, bone vertex ids, material indices.
+void checkSceneIntegrity(const std::string& path, const aiScene* scene) {
+    if (!scene->mRootNode) throw InputError(path, "has no node hierarchy");
+    for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+        const aiMesh* mesh = scene->mMeshes[mi];
+        if (!mesh) throw InputError(path, "mesh " + std::to_string(mi) + " is missing");
+        const std::string name = "mesh '" + std::string(mesh->mName.C_Str()) + "'";
+        if (mesh->mNumVertices > 0 && !mesh->mVertices) throw InputError(path, name + " has no vertex positions");
+        if (mesh->mNumFaces > 0 && !mesh->mFaces) throw InputError(path, name + " has no face list");
+        for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+            const aiFace& face = mesh->mFaces[f];
+            if (face.mNumIndices > 0 && !face.mIndices) throw InputError(path, name + " face " + std::to_string(f) + " has no indices");
+            for (unsigned k = 0; k < face.mNumIndices; ++k)
+                if (face.mIndices[k] >= mesh->mNumVertices)
+                    throw InputError(path, name + " face " + std::to_string(f) + " uses vertex " +
+                                               std::to_string(face.mIndices[k]) + " of " + std::to_string(mesh->mNumVertices));
+        }
+        if (mesh->mNumBones > 0 && !mesh->mBones) throw InputError(path, name + " has no bone list");
+        for (unsigned b = 0; b < mesh->mNumBones; ++b) {
+            const aiBone* bone = mesh->mBones[b];
+            if (!bone || (bone->mNumWeights > 0 && !bone->mWeights))
+                throw InputError(path, name + " bone " + std::to_string(b) + " is missing");
+            for (unsigned w = 0; w < bone->mNumWeights; ++w)
+                if (bone->mWeights[w].mVertexId >= mesh->mNumVertices)
+                    throw InputError(path, "joint '" + std::string(bone->mName.C_Str()) + "' has a weight on vertex " +
+                                               std::to_string(bone->mWeights[w].mVertexId) + " of " + name +
+                                               ", which does not exist");
+        }
+    }
+    std::vector<const aiNode*> stack{scene->mRootNode};
+    while (!stack.empty()) {
+        const aiNode* n = stack.back();
+        stack.pop_back();
+        for (unsigned i = 0; i < n->mNumMeshes; ++i)
+            if (n->mMeshes[i] >= scene->mNumMeshes)
+                throw InputError(path, "node '" + std::string(n->mName.C_Str()) + "' names mesh " +
+                                           std::to_string(n->mMeshes[i]) + " of " + std::to_string(scene->mNumMeshes));
+        for (unsigned i = 0; i < n->mNumChildren; ++i) {
+            if (!n->mChildren[i]) throw InputError(path, "node '" + std::string(n->mName.C_Str()) + "' has a missing child");
+            stack.push_back(n->mChildren[i]);
+        }
+    }
+    for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
+        const aiAnimation* anim = scene->mAnimations[a];
+        if (!anim || (anim->mNumChannels > 0 && !anim->mChannels))
+            throw InputError(path, "animation " + std::to_string(a) + " is missing");
+        for (unsigned c = 0; c < anim->mNumChannels; ++c) {
+            const aiNodeAnim* ch = anim->mChannels[c];
+            if (!ch || (ch->mNumPositionKeys && !ch->mPositionKeys) || (ch->mNumRotationKeys && !ch->mRotationKeys) ||
+                (ch->mNumScalingKeys && !ch->mScalingKeys))
+                throw InputError(path, "animation " + std::to_string(a) + " channel " + std::to_string(c) + " is missing its keys");
+        }
+    }
+}
+
+/// True for a Collada file RigTransfer wrote (its authoring_tool, within the first few kilobytes).
+bool writtenByRigTransfer(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(4096, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<size_t>(in.gcount()));
+    return head.find("<authoring_tool>RigTransfer") != std::string::npos;
+}
+
+void linkParents(aiNode* node, aiNode* parent) {
+    node->mParent = parent;
+    for (unsigned i = 0; i < node->mNumChildren; ++i) linkParents(node->mChildren[i], node);
+}
+
+/// Removes meshes without vertices or faces (Assimp's post-processing refuses them), renumbering the
+/// nodes' mesh lists. Returns how many went.
+int dropEmptyMeshes(aiScene* scene) {
+    std::vector<int> newIndex(scene->mNumMeshes, -1);
+    unsigned kept = 0;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+        aiMesh* m = scene->mMeshes[i];
+        if (m->mNumVertices == 0 || m->mNumFaces == 0) {
+            delete m;
+            continue;
+        }
+        newIndex[i] = static_cast<int>(kept);
+        scene->mMeshes[kept++] = m;
+    }
+    const int dropped = static_cast<int>(scene->mNumMeshes - kept);
+    scene->mNumMeshes = kept;
+    std::vector<aiNode*> stack{scene->mRootNode};
+    while (!stack.empty()) {
+        aiNode* n = stack.back();
+        stack.pop_back();
+        unsigned k = 0;
+        for (unsigned i = 0; i < n->mNumMeshes; ++i)
+            if (newIndex[n->mMeshes[i]] >= 0) n->mMeshes[k++] = static_cast<unsigned>(newIndex[n->mMeshes[i]]);
+        n->mNumMeshes = k;
+        for (unsigned i = 0; i < n->mNumChildren; ++i) stack.push_back(n->mChildren[i]);
+    }
+    return dropped;
+}
+
+uint32_t readU32(const std::string& bytes, size_t offset) {
+    uint32_t v = 0;
+    for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(bytes[offset + i]);
+    return v;
+}
+
+/// When the file declares a rig that Assimp's importer does not deliver (Assimp 5.2 reads IQM's
+/// meshes but drops its joints, weights and clips), a message saying so; else empty.
+std::string droppedRigMessage(const std::string& path, const std::string& ext, const aiScene* scene) {
+    if (ext == ".iqm") {
+        std::ifstream in(path, std::ios::binary);
+        std::string header(88, '\0');
+        if (in.read(header.data(), 88) && header.compare(0, 16, std::string("INTERQUAKEMODEL\0", 16)) == 0) {
+            const uint32_t joints = readU32(header, 68), anims = readU32(header, 84);
+            if (joints > 0)
+                return "the file has " + std::to_string(joints) + " joints and " + std::to_string(anims) +
+                       (anims == 1 ? " clip" : " clips") + ", but Assimp's IQM importer drops them: loaded as a static mesh (no skeleton, no "
+                       "weights, no clips); export it from the original tool as .gltf, .fbx or .dae to use its rig";
+        }
+    }
+    unsigned channels = 0;
+    for (unsigned a = 0; a < scene->mNumAnimations; ++a) channels += scene->mAnimations[a]->mNumChannels;
+    if (channels > 0)
+        return "the file has " + std::to_string(scene->mNumAnimations) +
+               " animation clip(s) but no skin weights arrived: loaded as a static mesh (no skeleton)";
+    return {};
+}
 
 }  // namespace
 
@@ -434,29 +619,62 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
     const std::string ext = lowerExtension(path);
     if (ext == ".obj") return detail::readObj(path);  // keeps the file's vertices and their order
     checkDeclaredCounts(path, ext);
-    Assimp::Importer importer;
-    if (ext.empty() || !importer.IsExtensionSupported(ext))
+    const bool colladaNames = ext == ".dae" && writtenByRigTransfer(path);
+    auto makeImporter = [&] {
+        auto importer = std::make_unique<Assimp::Importer>();
+        importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+        // Assimp names Collada nodes by their ids; RigTransfer's own files keep each joint's name (which may
+        // hold dots, spaces, colons) in the name attribute and unique, safe ids: read the names back.
+        if (colladaNames) importer->SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_USE_COLLADA_NAMES, true);
+        importer->SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, std::max(1, options.maxInfluences));
+        return importer;
+    };
+    std::unique_ptr<Assimp::Importer> importer = makeImporter();
+    if (ext.empty() || !importer->IsExtensionSupported(ext))
         throw InputError(path, "unsupported file format '" + (ext.empty() ? std::string("(no extension)") : ext) +
                                    "' (try .gltf, .glb, .dae, .fbx, .obj)");
-    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-    importer.SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, std::max(1, options.maxInfluences));
-    const unsigned flags = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure |
-                           aiProcess_LimitBoneWeights;
     const aiScene* scene = nullptr;
+    std::vector<std::string> repairs;
     try {
-        scene = importer.ReadFile(path, flags);
+        scene = importer->ReadFile(path, aiProcess_ValidateDataStructure);
+        if (!scene) {
+            // Assimp's validation refuses recoverable defects (keys past a clip's end, ...): read again
+            // without it, check what could crash us ourselves, and report the repair.
+            const std::string why = importer->GetErrorString();
+            if (why.find("Validation failed") == std::string::npos)
+                throw InputError(path, cleanAssimpMessage(why));
+            importer = makeImporter();  // a fresh one: some readers (OpenGEX) do not survive a second read
+            scene = importer->ReadFile(path, 0);
+            if (!scene) throw InputError(path, cleanAssimpMessage(importer->GetErrorString()));
+            checkSceneIntegrity(path, scene);
+            // The importer owns a mutable scene; ReadFile only hands it out as const.
+            const int dropped = dropEmptyMeshes(const_cast<aiScene*>(scene));
+            if (why.find("larger than aiAnimation::mDuration") == std::string::npos)
+                repairs.push_back("repaired: Assimp's validation failed (" + cleanValidationMessage(why) +
+                                  "); the file was read without it and checked for out-of-range indices" +
+                                  (dropped ? ", " + std::to_string(dropped) + " empty mesh(es) dropped" : std::string()));
+        }
+        if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode || scene->mNumMeshes == 0)
+            throw InputError(path, "contains no meshes (empty or incomplete file)");
+        // Assimp 5.2's Half-Life MDL reader lists the bones flat under one node while their mParent links
+        // name the bone hierarchy; the children lists are what transforms follow: make the links agree.
+        linkParents(const_cast<aiScene*>(scene)->mRootNode, nullptr);
+        unsigned steps = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_LimitBoneWeights;
+        // Formats without shared vertices (OBJ, STL, ...) arrive as one vertex per face corner: weld
+        // identical corners so counts and topology are the file's. Indexed formats are kept as they are.
+        if (ext != ".gltf" && ext != ".glb") steps |= aiProcess_JoinIdenticalVertices;
+        scene = importer->ApplyPostProcessing(steps);
+    } catch (const InputError&) {
+        throw;
     } catch (const std::exception& e) {
         throw InputError(path, cleanAssimpMessage(e.what()));
     }
-    if (!scene) throw InputError(path, cleanAssimpMessage(importer.GetErrorString()));
-    if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode || scene->mNumMeshes == 0)
-        throw InputError(path, "contains no meshes (empty or incomplete file)");
-    // Formats without shared vertices (OBJ, STL, ...) arrive as one vertex per face corner: weld
-    // identical corners so counts and topology are the file's. Indexed formats are kept as they are.
-    if (ext != ".gltf" && ext != ".glb")
-        scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices);
-    if (!scene) throw InputError(path, cleanAssimpMessage(importer.GetErrorString()));
-    return SceneConverter(path, scene, options).convert();
+    if (!scene) throw InputError(path, cleanAssimpMessage(importer->GetErrorString()));
+    Character character = SceneConverter(path, scene, options).convert();
+    character.warnings.insert(character.warnings.begin(), repairs.begin(), repairs.end());
+    if (const std::string dropped = droppedRigMessage(path, ext, scene); !dropped.empty() && !character.isRigged())
+        character.warnings.push_back(dropped);
+    return character;
 }
 
 }  // namespace rt

@@ -28,10 +28,12 @@ std::string xmlEscape(const std::string& s) {
     return out;
 }
 
-/// An XML NCName usable as id / sid: joint names are kept when they already are one.
+/// An id / sid safe for any joint name: letters, digits, '_' and '-' kept, anything else '_'. Dots go too:
+/// Assimp's Collada reader splits channel targets at dots (`upper_arm.L.01/transform` lost its channel),
+/// and Blender's at '.' and '(' as well. The joint's own name stays in the node's name attribute.
 std::string ncName(const std::string& s) {
     std::string out;
-    for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
+    for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') ? c : '_';
     if (out.empty() || !(std::isalpha(static_cast<unsigned char>(out[0])) || out[0] == '_')) out = "_" + out;
     return out;
 }
@@ -71,7 +73,9 @@ void writeCollada(const Character& ch, const std::string& path, const std::strin
     const Skeleton& sk = ch.skeleton;
     const bool rigged = !sk.isEmpty();
     std::vector<std::string> jointId(sk.jointCount());
-    std::set<std::string> used;
+    std::set<std::string> used{"Armature", "Scene"};  // the writer's own ids, which a joint must not take
+    for (const char* base : {"mesh", "geometry", "skin", "material", "effect", "image", "clip", "animation"})
+        for (size_t i = 0; i <= std::max({ch.meshes.size(), ch.materials.size(), ch.animations.size()}); ++i) used.insert(base + std::to_string(i));
     for (int j = 0; j < sk.jointCount(); ++j) {
         std::string id = ncName(sk.joints[j].name);
         while (used.count(id)) id += "_";

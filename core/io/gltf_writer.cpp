@@ -105,9 +105,10 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
                                     {"pbrMetallicRoughness", pbr}});
     }
 
-    // Nodes: 0 = root; then mesh nodes; then the armature and the joints.
-    doc["nodes"].push_back({{"name", "RigTransfer"}, {"children", json::array()}});
-    const int meshNodeBase = 1;
+    // Nodes: the mesh nodes, then the armature and the joints. Mesh nodes and the armature are the scene's
+    // roots: a skinned mesh's node must not have a parent (the validator's NODE_SKINNED_MESH_NON_ROOT).
+    json sceneNodes = json::array();
+    const int meshNodeBase = 0;
     const int armatureNode = meshNodeBase + static_cast<int>(ch.meshes.size());
     const int jointNodeBase = armatureNode + 1;
 
@@ -166,7 +167,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
         json node = {{"name", m.name.empty() ? "mesh" + std::to_string(mi) : m.name}, {"mesh", mi}};
         if (rigged && !m.skin.isEmpty()) node["skin"] = 0;
         doc["nodes"].push_back(node);
-        doc["nodes"][0]["children"].push_back(meshNodeBase + static_cast<int>(mi));
+        sceneNodes.push_back(meshNodeBase + static_cast<int>(mi));
     }
 
     if (rigged) {
@@ -174,7 +175,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
         std::vector<double> rp(sk.rootParent.data(), sk.rootParent.data() + 16);  // column-major, as glTF
         if (!sk.rootParent.isIdentity(1e-12)) armature["matrix"] = rp;
         doc["nodes"].push_back(armature);
-        doc["nodes"][0]["children"].push_back(armatureNode);
+        sceneNodes.push_back(armatureNode);
         for (int j = 0; j < sk.jointCount(); ++j) {
             Eigen::Vector3d t, s;
             Eigen::Quaterniond r;
@@ -246,7 +247,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
     }
     for (const char* k : {"skins", "animations", "images", "textures"})
         if (doc[k].empty()) doc.erase(k);
-    doc["scenes"] = {{{"name", "Scene"}, {"nodes", {0}}}};
+    doc["scenes"] = {{{"name", "Scene"}, {"nodes", sceneNodes}}};
     doc["scene"] = 0;
 
     while (g.bin.size() % 4) g.bin.push_back(0);

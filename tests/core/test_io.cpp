@@ -45,16 +45,7 @@ int distinctVertexCount(const Mesh& m) {
     return static_cast<int>(keys.size());
 }
 
-/// Collada ids must be XML names: the writer replaces other characters by '_' (as "nodes[1]" → "nodes_1_").
-std::string colladaName(const std::string& s) {
-    std::string out;
-    for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
-    return out;
-}
-
-void compareCharacters(Character a, const Character& b, bool sameVertexOrder) {
-    if (!sameVertexOrder)
-        for (auto& j : a.skeleton.joints) j.name = colladaName(j.name);
+void compareCharacters(const Character& a, const Character& b, bool sameVertexOrder) {
     QCOMPARE(b.meshes.size(), a.meshes.size());
     QCOMPARE(b.faceCount(), a.faceCount());
     QCOMPARE(b.skeleton.jointCount(), a.skeleton.jointCount());
@@ -145,7 +136,6 @@ private slots:
     void loadRejectsBadFiles();
     void assimpInvalidCorpusNeverCrashes();
     void truncatedSamplesGiveClearErrors();
-    void skinOnMissingJointIsRefused();
     void exportRejectsBadTargets();
     void inspectJsonHasCounts();
 };
@@ -352,35 +342,6 @@ void TestIo::truncatedSamplesGiveClearErrors() {
                 QVERIFY2(QString(e.what()).contains(QFileInfo(path).fileName()), e.what());
             }
         }
-    }
-}
-
-void TestIo::skinOnMissingJointIsRefused() {
-    // A Collada file whose skin names a joint that no node has.
-    QTemporaryDir dir;
-    const Character a = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
-    const QString path = dir.filePath("ghost.dae");
-    saveCharacter(a, path.toStdString());
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadOnly));
-    QByteArray text = f.readAll();
-    f.close();
-    const int arr = text.indexOf("<Name_array");
-    QVERIFY(arr > 0);
-    const int start = text.indexOf('>', arr) + 1;
-    int end = start;
-    while (text[end] == ' ' || text[end] == '\n') ++end;
-    const int wordEnd = text.indexOf(' ', end);
-    text.replace(end, wordEnd - end, "ghost_joint");
-    QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Truncate));
-    f.write(text);
-    f.close();
-    try {
-        loadCharacter(path.toStdString());
-        QFAIL("should have failed");
-    } catch (const InputError& e) {
-        QVERIFY2(QString(e.what()).contains("ghost.dae"), e.what());
-        QVERIFY2(QString(e.what()).contains("joint"), e.what());
     }
 }
 

@@ -1,0 +1,164 @@
+// Tolerant import (issue 14): recoverable defects load with a warning naming the repair; every rigged file of
+// Debian's assimp-testmodels that Assimp itself reads loads here; a rig the importer drops is reported.
+#include <QtTest>
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/io/character_io.h"
+#include "core/rig/skinning.h"
+
+using namespace rt;
+
+namespace {
+
+const char* kAssimpModels = "/usr/share/assimp/models";
+
+bool hasWarning(const Character& ch, const QString& part) {
+    for (const auto& w : ch.warnings)
+        if (QString::fromStdString(w).contains(part)) return true;
+    return false;
+}
+
+QString allWarnings(const Character& ch) {
+    QStringList out;
+    for (const auto& w : ch.warnings) out << QString::fromStdString(w);
+    return out.join(" | ");
+}
+
+/// Skinned bind-pose positions equal the rest positions: the repaired binds are consistent.
+double bindPoseError(const Character& ch) {
+    double worst = 0;
+    const auto skinning = skinningMatrices(ch.skeleton, globalPose(ch.skeleton, bindLocalPose(ch.skeleton)));
+    for (const Mesh& m : ch.meshes) {
+        if (m.skin.isEmpty()) continue;
+        const Eigen::MatrixX3d P = skinMesh(m, skinning);
+        worst = std::max(worst, (P - m.V).cwiseAbs().maxCoeff());
+    }
+    return worst;
+}
+
+}  // namespace
+
+class TestIoRepairs : public QObject {
+    Q_OBJECT
+private slots:
+    void riggedTestModelsLoad();
+    void keysPastTheClipsEndExtendTheClip();
+    void skinJointMissingFromHierarchyIsAdded();
+    void otherValidationFailuresAreReadAgain();
+    void droppedIqmRigIsReported();
+};
+
+void TestIoRepairs::riggedTestModelsLoad() {
+    namespace fs = std::filesystem;
+    QVERIFY2(fs::is_directory(kAssimpModels), "assimp-testmodels is not installed (scripts/setup-debian.sh)");
+    const auto extensions = supportedImportExtensions();
+    int rigged = 0;
+    QStringList failures;
+    for (const auto& entry : fs::recursive_directory_iterator(kAssimpModels)) {
+        if (!entry.is_regular_file() || entry.path().string().find("/invalid/") != std::string::npos) continue;
+        std::string ext = entry.path().extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+        if (std::find(extensions.begin(), extensions.end(), ext) == extensions.end()) continue;
+        // Rigged as Assimp itself reads it (no post-processing, no validation).
+        Assimp::Importer importer;
+        const aiScene* scene = importer.ReadFile(entry.path().string(), 0);
+        // Skip what Assimp flags incomplete: skeleton-only motion files (BVH, CSM) and scenes without meshes.
+        if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) continue;
+        unsigned bones = 0;
+        for (unsigned m = 0; m < scene->mNumMeshes; ++m) bones += scene->mMeshes[m]->mNumBones;
+        if (bones == 0) continue;
+        ++rigged;
+        try {
+            const Character ch = loadCharacter(entry.path().string());
+            if (!ch.isRigged()) failures << QString::fromStdString(entry.path().string()) + ": loaded without a rig";
+            else if (bindPoseError(ch) > 1e-3 * std::max(1.0, ch.bounds().diagonal().norm()))
+                failures << QString::fromStdString(entry.path().string()) + ": bind pose does not reproduce the rest shape";
+        } catch (const std::exception& e) {
+            failures << e.what();
+        }
+    }
+    qInfo("%d rigged test models", rigged);
+    QVERIFY2(rigged >= 25, qPrintable(QString::number(rigged)));  // 5.2.5's set has 30
+    QVERIFY2(failures.isEmpty(), qPrintable(failures.join("\n")));
+}
+
+void TestIoRepairs::keysPastTheClipsEndExtendTheClip() {
+    // Declares 10 frames at 10 fps; keys run to frame 12 (what Minetest's players do).
+    const std::string path = RT_TEST_DATA_DIR "/rigs/keys_past_end.b3d";
+    Assimp::Importer strict;
+    QVERIFY(!strict.ReadFile(path, aiProcess_ValidateDataStructure));  // the defect is real
+    const Character ch = loadCharacter(path);
+    QVERIFY(ch.isRigged());
+    QVERIFY(ch.skeleton.find("lower") >= 0 && ch.skeleton.find("upper") >= 0);
+    QCOMPARE(ch.animations.size(), size_t(1));
+    QVERIFY2(std::abs(ch.animations[0].duration - 1.2) < 1e-9, qPrintable(QString::number(ch.animations[0].duration)));
+    QVERIFY2(hasWarning(ch, "repaired: clip") && hasWarning(ch, "extended"), qPrintable(allWarnings(ch)));
+    // The keys past the old end are kept: the pose at 1.2 s is the last key's (upper bent by 0.6 rad).
+    const auto local = sampleLocalPose(ch.skeleton, ch.animations[0], 1.2);
+    const Eigen::Matrix3d r = local[ch.skeleton.find("upper")].block<3, 3>(0, 0);
+    QVERIFY2(std::abs(Eigen::AngleAxisd(r).angle() - 0.6) < 1e-4, qPrintable(QString::number(Eigen::AngleAxisd(r).angle())));
+}
+
+void TestIoRepairs::skinJointMissingFromHierarchyIsAdded() {
+    // Assimp's anim_test.x: the skin names joint3 and joint4, which no node carries.
+    const Character ch = loadCharacter(std::string(kAssimpModels) + "/X/anim_test.x");
+    QVERIFY(ch.isRigged());
+    const int root = ch.skeleton.find("joint1");
+    QVERIFY(root >= 0);
+    for (const char* name : {"joint3", "joint4"}) {
+        const int j = ch.skeleton.find(name);
+        QVERIFY2(j >= 0, name);
+        QCOMPARE(ch.skeleton.joints[j].parent, root);
+    }
+    QVERIFY2(hasWarning(ch, "'joint3', 'joint4') added under the root joint 'joint1'"), qPrintable(allWarnings(ch)));
+    QVERIFY(bindPoseError(ch) < 1e-6 * ch.bounds().diagonal().norm());
+    QVERIFY(ch.animations.size() == 1 && ch.animations[0].duration > 0);
+
+    // A Collada file whose skin names a joint that no node has (made from a sample).
+    QTemporaryDir dir;
+    const QString path = dir.filePath("ghost.dae");
+    saveCharacter(loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf"), path.toStdString());
+    QFile f(path);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    QByteArray text = f.readAll();
+    f.close();
+    const int arr = text.indexOf("<Name_array");
+    QVERIFY(arr > 0);
+    int start = text.indexOf('>', arr) + 1;
+    while (text[start] == ' ' || text[start] == '\n') ++start;
+    text.replace(start, text.indexOf(' ', start) - start, "ghost_joint");
+    QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Truncate));
+    f.write(text);
+    f.close();
+    const Character ghost = loadCharacter(path.toStdString());
+    QVERIFY(ghost.skeleton.find("ghost_joint") >= 0);
+    QVERIFY2(hasWarning(ghost, "'ghost_joint') added under the root joint"), qPrintable(allWarnings(ghost)));
+}
+
+void TestIoRepairs::otherValidationFailuresAreReadAgain() {
+    // Assimp refuses these in validation (an empty solid; a light without a node); both hold real meshes.
+    for (const char* rel : {"/STL/triangle_with_empty_solid.stl", "/OpenGEX/camera.ogex"}) {
+        const std::string path = std::string(kAssimpModels) + rel;
+        Assimp::Importer strict;
+        QVERIFY2(!strict.ReadFile(path, aiProcess_ValidateDataStructure), rel);
+        const Character ch = loadCharacter(path);
+        QVERIFY(ch.faceCount() > 0);
+        QVERIFY2(hasWarning(ch, "repaired: Assimp's validation failed"), qPrintable(allWarnings(ch)));
+    }
+}
+
+void TestIoRepairs::droppedIqmRigIsReported() {
+    const Character ch = loadCharacter(std::string(kAssimpModels) + "/IQM/mrfixit.iqm");
+    QVERIFY(ch.faceCount() > 0);
+    QVERIFY(!ch.isRigged());  // Assimp 5.2: if a later Assimp delivers the rig, this test says so
+    QVERIFY2(hasWarning(ch, "the file has 75 joints and 1 clip,") && hasWarning(ch, "IQM importer drops them"), qPrintable(allWarnings(ch)));
+}
+
+QTEST_GUILESS_MAIN(TestIoRepairs)
+#include "test_io_repairs.moc"
