@@ -1,4 +1,4 @@
-// rt::Character → file. glTF and Collada go through RigTransfer's own writers (exact vertex order,
+// rt::Character → file. glTF, Collada and FBX go through RigTransfer's own writers (exact vertex order,
 // every joint in the skin, one clip per animation); OBJ (static) through Assimp's exporter into memory, then checked writes.
 #include <assimp/Exporter.hpp>
 #include <assimp/IOStream.hpp>
@@ -26,6 +26,7 @@
 #include "core/io/assimp_convert.h"
 #include "core/io/character_io.h"
 #include "core/io/collada_writer.h"
+#include "core/io/fbx_writer.h"
 #include "core/io/gltf_writer.h"
 
 namespace rt {
@@ -169,8 +170,8 @@ void saveCharacter(const Character& character, const std::string& path, const Ex
     const fs::path target(path);
     std::string ext = target.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext != ".glb" && ext != ".gltf" && ext != ".dae" && ext != ".obj")
-        throw InputError(path, "unsupported export format '" + ext + "' (use .glb, .gltf, .dae or .obj)");
+    if (ext != ".glb" && ext != ".gltf" && ext != ".dae" && ext != ".fbx" && ext != ".obj")
+        throw InputError(path, "unsupported export format '" + ext + "' (use .glb, .gltf, .dae, .fbx or .obj)");
     if (character.meshes.empty()) throw InputError(path, "nothing to export: the character has no meshes");
 
     std::error_code ec;
@@ -189,6 +190,8 @@ void saveCharacter(const Character& character, const std::string& path, const Ex
             detail::writeGltf(character, staged.string(), dir.string(), ext == ".glb", options);
         } else if (ext == ".dae") {
             detail::writeCollada(character, staged.string(), dir.string(), options);
+        } else if (ext == ".fbx") {
+            detail::writeFbx(character, staged.string(), dir.string(), options);
         } else {
             writeObj(character, staged, dir.string(), path);
         }

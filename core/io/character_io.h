@@ -21,7 +21,7 @@ struct ExportOptions {
     int maxInfluences = 4;  ///< per vertex, renormalised (glTF readers commonly expect 4)
 };
 
-/// Writes `character` as `.glb`/`.gltf` (glTF 2) or `.dae` (Collada) with skeleton, skin and clips,
+/// Writes `character` as `.glb`/`.gltf` (glTF 2), `.dae` (Collada) or `.fbx` (binary FBX 7.4) with skeleton, skin and clips,
 /// or `.obj` (static meshes only). Files appear atomically: written aside, then renamed into place.
 /// The files are written into a staging folder `.rt-export-PID-N/` beside `path` first; stale ones left by
 /// killed processes are removed first (removeStaleStagingFolders). Errors name `path` (or the file beside it,

@@ -182,7 +182,7 @@ void TestIo::importCounts() {
 void TestIo::roundTrip_data() {
     QTest::addColumn<QString>("file");
     QTest::addColumn<QString>("ext");
-    for (const char* ext : {".glb", ".gltf", ".dae"}) {
+    for (const char* ext : {".glb", ".gltf", ".dae", ".fbx"}) {
         for (const char* f : {"m_naked.gltf", "f_dress.gltf", "horse_celtic.gltf"})
             QTest::newRow(qPrintable(QString(f) + ext)) << QString(RT_SAMPLES_DIR "/") + f << ext;
         QTest::newRow(qPrintable(QString("BCN_Epileptic") + ext)) << QString(kAssimpModels) + "/X/BCN_Epileptic.X" << ext;
@@ -203,7 +203,7 @@ void TestIo::roundTrip() {
     opt.maxInfluences = 8;
     saveCharacter(a, out, opt);
     const Character b = loadCharacter(out);
-    compareCharacters(a, b, ext != ".dae");
+    compareCharacters(a, b, ext != ".dae" && ext != ".fbx");
     // Nothing but the result is left in the folder (no staging files).
     QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::Dirs | QDir::NoDotAndDotDot).size(), 1);
 }
