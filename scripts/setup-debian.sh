@@ -18,4 +18,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+# The Khronos glTF Validator (npm), run by ctest's test_export_roundtrip: into the repo-local, gitignored
+# .cache/node (the test's RT_NODE_MODULES). Node.js from Debian when no node/npm is on PATH.
+if ! command -v npm >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [ ! -f "$repo/.cache/node/node_modules/gltf-validator/package.json" ]; then
+  npm install --silent --no-audit --no-fund --prefix "$repo/.cache/node" gltf-validator@2.0.0-dev.3.10
+fi
 echo "setup: all packages present"

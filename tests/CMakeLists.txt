@@ -43,6 +43,17 @@ add_dependencies(test_cli_correspond rigtransfer-cli)
 rt_add_test(test_cli_refusals cli/test_cli_refusals.cpp LABELS cli robust)
 add_dependencies(test_cli_refusals rigtransfer-cli)
 
+# Issue 14: every output format read back by Assimp (rt_pose_dump) and headless Blender, glTF through the
+# Khronos validator (installed into the build tree by scripts/setup-debian.sh or on first use here).
+add_executable(rt_pose_dump support/pose_dump.cpp)
+target_link_libraries(rt_pose_dump PRIVATE rigtransfer_base)
+target_include_directories(rt_pose_dump PRIVATE ${PROJECT_SOURCE_DIR})
+find_program(RT_BLENDER blender)
+set(RT_NODE_MODULES ${PROJECT_SOURCE_DIR}/.cache/node/node_modules CACHE PATH "where gltf-validator is installed")
+add_test(NAME test_export_roundtrip COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_roundtrip.py
+         $<TARGET_FILE:rigtransfer-cli> $<TARGET_FILE:rt_pose_dump> ${PROJECT_SOURCE_DIR} ${RT_NODE_MODULES} ${RT_BLENDER})
+set_tests_properties(test_export_roundtrip PROPERTIES LABELS "cli;io" TIMEOUT 600)
+
 add_executable(rt_save_loop support/save_loop.cpp)
 target_link_libraries(rt_save_loop PRIVATE rigtransfer_core)
 rt_add_test(test_save_interrupted core/test_save_interrupted.cpp LABELS core robust)

@@ -79,10 +79,38 @@ std::string base64(const std::vector<unsigned char>& in) {
     return out;
 }
 
+/// `ch` with the transform above the root joints moved into the root joints and their keys, when that
+/// transform is a rotation, translation and uniform scale. Blender's glTF importer parents a root-level
+/// skinned mesh to the armature object without undoing the armature's transform, so the whole character
+/// showed up offset by it; with an identity armature node every reader agrees.
+Character withRootParentInJoints(const Character& ch) {
+    Character out = ch;
+    Skeleton& sk = out.skeleton;
+    const Eigen::Matrix4d P = sk.rootParent;
+    if (sk.isEmpty() || P.isIdentity(1e-12)) return out;
+    const Eigen::Matrix3d A = P.block<3, 3>(0, 0);
+    const double scale = std::cbrt(A.determinant());
+    if (!(scale > 0) || !(A / scale).isUnitary(1e-9) || !P.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1))) return out;
+    const Eigen::Quaterniond R(A / scale);
+    const Eigen::Vector3d t = P.block<3, 1>(0, 3);
+    for (Joint& j : sk.joints)
+        if (j.parent < 0) j.localBind = P * j.localBind;
+    sk.rootParent.setIdentity();
+    for (Animation& clip : out.animations)
+        for (JointTrack& track : clip.tracks) {
+            if (track.joint < 0 || track.joint >= sk.jointCount() || sk.joints[track.joint].parent >= 0) continue;
+            for (auto& k : track.translation) k.value = scale * (R * k.value) + t;
+            for (auto& k : track.rotation) k.value = (R * k.value).normalized();
+            for (auto& k : track.scale) k.value *= scale;
+        }
+    return out;
+}
+
 }  // namespace
 
-void writeGltf(const Character& ch, const std::string& path, const std::string& outputDir, bool binary,
+void writeGltf(const Character& character, const std::string& path, const std::string& outputDir, bool binary,
                const ExportOptions& options) {
+    const Character ch = withRootParentInJoints(character);
     GltfBuilder g;
     json& doc = g.doc;
     const Skeleton& sk = ch.skeleton;

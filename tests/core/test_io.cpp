@@ -70,10 +70,11 @@ void compareCharacters(const Character& a, const Character& b, bool sameVertexOr
         const Animation& clipB = b.animations[cb];
         QVERIFY(std::abs(clipB.duration - ca.duration) < 1e-3);
         if (sameVertexOrder) QCOMPARE(clipB.keyCount(), ca.keyCount());  // Collada stores matrices per key time
-        // Keys: the same local pose at a few times.
+        // Keys: the same joint poses at a few times (global: a writer may fold the transform above the root
+        // joints into them).
         for (double t : {0.0, ca.duration * 0.37, ca.duration}) {
-            const auto la = sampleLocalPose(a.skeleton, ca, t);
-            const auto lb = sampleLocalPose(b.skeleton, clipB, t);
+            const auto la = globalPose(a.skeleton, sampleLocalPose(a.skeleton, ca, t));
+            const auto lb = globalPose(b.skeleton, sampleLocalPose(b.skeleton, clipB, t));
             for (int j = 0; j < a.skeleton.jointCount(); ++j) {
                 const int k = b.skeleton.find(a.skeleton.joints[j].name);
                 QVERIFY((la[j] - lb[k]).cwiseAbs().maxCoeff() < 1e-4 * std::max(1.0, diag));
