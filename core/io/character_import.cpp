@@ -94,6 +94,7 @@ public:
                 throw InputError(m_path, "contains only points or lines, not a triangle mesh");
             throw InputError(m_path, "contains no triangle meshes");
         }
+        dropUnusedMaterials();
         readAnimations();
         return std::move(m_character);
     }
@@ -139,6 +140,23 @@ private:
                 m.baseColor = Eigen::Vector4d(c.r, c.g, c.b, c.a);
             m_character.materials.push_back(m);
         }
+    }
+
+    /// Materials no mesh uses go (Assimp's glTF reader appends a "DefaultMaterial" to every scene, which
+    /// then came back in every export as an unused material).
+    void dropUnusedMaterials() {
+        std::vector<int> newIndex(m_character.materials.size(), -1);
+        for (const Mesh& m : m_character.meshes)
+            if (m.material >= 0) newIndex[m.material] = 0;
+        std::vector<Material> kept;
+        for (size_t i = 0; i < newIndex.size(); ++i)
+            if (newIndex[i] == 0) {
+                newIndex[i] = static_cast<int>(kept.size());
+                kept.push_back(m_character.materials[i]);
+            }
+        for (Mesh& m : m_character.meshes)
+            if (m.material >= 0) m.material = newIndex[m.material];
+        m_character.materials = std::move(kept);
     }
 
     /// Every node some mesh is skinned to, with the mesh node and offset it was first seen with.

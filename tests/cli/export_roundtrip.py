@@ -28,6 +28,8 @@ BLENDER = sys.argv[5] if len(sys.argv) > 5 else ""
 HERE = os.path.dirname(os.path.abspath(__file__))
 FORMATS = [".glb", ".gltf", ".dae", ".fbx"]
 failures = []
+RENAMES = {"hip": "mixamorig:Hips", "spine": "spine 01", "arm_L": "upper_arm.L.01", "forearm_L": "forearm.L.001",
+           "hand_L": "hand.L"}
 
 
 def check(ok, what):
@@ -143,8 +145,8 @@ def validate_gltf(files):
     for line in out.splitlines():
         r = json.loads(line)
         name = os.path.basename(r["file"])
-        codes = sorted({m["code"] for m in r["messages"]})
-        print("validator %s: %d errors, %d warnings, %d infos %s" % (name, r["errors"], r["warnings"], r["infos"], codes))
+        print("validator %s: %d errors, %d warnings, %d infos %s" % (name, r["errors"], r["warnings"], r["infos"],
+                                                                   [(m["code"], m["pointer"]) for m in r["messages"]]))
         check(r["errors"] == 0 and r["warnings"] == 0, "%s: validator reports %s" % (name, r["messages"][:5]))
         # The textured mesh's TEXCOORD_0 is used: its material has the texture.
         check(not any(m["code"] == "UNUSED_OBJECT" and "/meshes/0/" in m["pointer"] for m in r["messages"]),
@@ -157,6 +159,15 @@ def main():
         result = os.path.join(folder, "result.glb")
         run([CLI, "transfer", "--quiet", "--source", os.path.join(ROOT, "resources/samples/m_naked.gltf"),
              "--target", target, "--markers", os.path.join(folder, "markers.json"), "-o", result])
+        # Joint names that broke writers: several dots (Assimp's Collada reader split channel targets at dots),
+        # a space, a namespace colon.
+        staged = os.path.join(folder, "renamed.gltf")
+        run([CLI, "convert", result, staged])
+        doc = json.load(open(staged))
+        for node in doc["nodes"]:
+            node["name"] = RENAMES.get(node.get("name"), node.get("name"))
+        result = os.path.join(folder, "result.gltf")
+        json.dump(doc, open(result, "w"))
         outs = {}
         for ext in FORMATS:
             outs[ext] = os.path.join(folder, "out" + ext)
@@ -171,6 +182,7 @@ def main():
         check(all(m["skinned"] for m in ref["meshes"]), "every mesh of the result is skinned")
         check(ref["meshes"][0]["texture"].endswith("skin.png"), "result texture: %s" % ref["meshes"][0]["texture"])
         joints = [j["name"] for j in ref["joints"]]
+        check(all(n in joints for n in RENAMES.values()), "renamed joints in the result: %s" % joints[:8])
         print("result: %d meshes, %d joints, clips %s, diagonal %.3f" %
               (len(ref["meshes"]), len(joints), [(c["name"], round(c["duration"], 4)) for c in ref["clips"]], ref["diagonal"]))
 
