@@ -409,8 +409,8 @@ private:
             } else if (last > anim.duration * (1 + 1e-6)) {
                 // Minetest's .b3d players: keys one frame past the clip's declared end.
                 m_character.warnings.push_back("repaired: clip '" + anim.name + "' has keys up to " + seconds(last) +
-                                               " past its declared end (" + seconds(anim.duration) +
-                                               "); the clip was extended to its last key");
+                                               ", past its declared end at " + seconds(anim.duration) +
+                                               "; the clip was extended to its last key");
                 anim.duration = last;
             }
             m_character.animations.push_back(std::move(anim));

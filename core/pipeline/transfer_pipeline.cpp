@@ -284,6 +284,9 @@ TransferResult runJob(const TransferJob& job, const TransferParams& params, cons
     heavy = targetLarger ? job.target : job.source;
     vertices = targetLarger ? target.vertexCount() : source.vertexCount();
     std::vector<std::string> markerWarnings;
+    // The importer's repairs (issue 14), named by file.
+    for (const auto& [ch, file] : {std::pair{&source, &job.source}, std::pair{&target, &job.target}})
+        for (const auto& w : ch->warnings) markerWarnings.push_back(*file + ": " + w);
     // Resolve marker indices against the welded surfaces the transfer uses.
     const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
     checkWeldedSurface(source, src, job.source);

@@ -153,7 +153,15 @@ def validate_gltf(files):
               "%s: the textured mesh's texture coordinates are unused" % name)
 
 
+def repairs_are_said():
+    """The CLI says what the tolerant import repaired (tests/data/rigs/keys_past_end.b3d)."""
+    b3d = os.path.join(ROOT, "tests/data/rigs/keys_past_end.b3d")
+    r = run([CLI, "inspect", b3d])
+    check("repaired: clip" in r.stderr and "extended" in r.stderr, "inspect does not say the repair: " + r.stderr)
+
+
 def main():
+    repairs_are_said()
     with tempfile.TemporaryDirectory() as folder:
         target = make_target(folder)
         result = os.path.join(folder, "result.glb")
