@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -366,6 +367,29 @@ private:
         m_character.meshes.push_back(std::move(m));
     }
 
+    /// The channel's keys in seconds, in time order (a file read without validation may have them out of
+    /// order); non-finite times or values are refused.
+    void readKeys(const aiNodeAnim* ch, double tps, const std::string& clip, JointTrack& t) const {
+        for (unsigned k = 0; k < ch->mNumPositionKeys; ++k)
+            t.translation.push_back({ch->mPositionKeys[k].mTime / tps, toEigen(ch->mPositionKeys[k].mValue)});
+        for (unsigned k = 0; k < ch->mNumRotationKeys; ++k)
+            t.rotation.push_back({ch->mRotationKeys[k].mTime / tps, toEigen(ch->mRotationKeys[k].mValue).normalized()});
+        for (unsigned k = 0; k < ch->mNumScalingKeys; ++k)
+            t.scale.push_back({ch->mScalingKeys[k].mTime / tps, toEigen(ch->mScalingKeys[k].mValue)});
+        auto finite = [](const auto& keys, auto valueFinite) {
+            return std::all_of(keys.begin(), keys.end(),
+                               [&](const auto& k) { return std::isfinite(k.time) && valueFinite(k.value); });
+        };
+        auto vectorFinite = [](const Eigen::Vector3d& v) { return v.allFinite(); };
+        if (!finite(t.translation, vectorFinite) || !finite(t.scale, vectorFinite) ||
+            !finite(t.rotation, [](const Eigen::Quaterniond& q) { return q.coeffs().allFinite(); }))
+            throw InputError(m_path, "animation '" + clip + "' has a non-finite key");
+        auto byTime = [](const auto& a, const auto& b) { return a.time < b.time; };
+        std::stable_sort(t.translation.begin(), t.translation.end(), byTime);
+        std::stable_sort(t.rotation.begin(), t.rotation.end(), byTime);
+        std::stable_sort(t.scale.begin(), t.scale.end(), byTime);
+    }
+
     void readAnimations() {
         std::set<std::string> warned;
         for (unsigned a = 0; a < m_scene->mNumAnimations; ++a) {
@@ -385,17 +409,7 @@ private:
                                                        "', which is not a joint, was ignored");
                     continue;
                 }
-                for (unsigned k = 0; k < ch->mNumPositionKeys; ++k)
-                    t.translation.push_back({ch->mPositionKeys[k].mTime / tps, toEigen(ch->mPositionKeys[k].mValue)});
-                for (unsigned k = 0; k < ch->mNumRotationKeys; ++k)
-                    t.rotation.push_back(
-                        {ch->mRotationKeys[k].mTime / tps, toEigen(ch->mRotationKeys[k].mValue).normalized()});
-                for (unsigned k = 0; k < ch->mNumScalingKeys; ++k)
-                    t.scale.push_back({ch->mScalingKeys[k].mTime / tps, toEigen(ch->mScalingKeys[k].mValue)});
-                for (const auto* keys : {&t.translation, &t.scale})
-                    for (const auto& k : *keys)
-                        if (!k.value.allFinite())
-                            throw InputError(m_path, "animation '" + anim.name + "' has a non-finite key");
+                readKeys(ch, tps, anim.name, t);
                 anim.tracks.push_back(std::move(t));
             }
             double last = 0;
@@ -465,7 +479,8 @@ void checkSceneIntegrity(const std::string& path, const aiScene* scene) {
         if (mesh->mNumFaces > 0 && !mesh->mFaces) throw InputError(path, name + " has no face list");
         for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
             const aiFace& face = mesh->mFaces[f];
-            if (face.mNumIndices > 0 && !face.mIndices) throw InputError(path, name + " face " + std::to_string(f) + " has no indices");
+            if (face.mNumIndices == 0 || !face.mIndices)
+                throw InputError(path, name + " face " + std::to_string(f) + " has no indices");
             for (unsigned k = 0; k < face.mNumIndices; ++k)
                 if (face.mIndices[k] >= mesh->mNumVertices)
                     throw InputError(path, name + " face " + std::to_string(f) + " uses vertex " +
