@@ -65,7 +65,9 @@ def reset_pose(arm):
 result = {
     "fps": fps,
     "joints": [b.name for a in armatures for b in a.data.bones],
-    "actions": [{"name": a.name, "start": a.frame_range[0], "end": a.frame_range[1]} for a in bpy.data.actions],
+    "actions": [{"name": a.name, "start": a.frame_range[0], "end": a.frame_range[1],
+                 "bones": sorted({f.data_path.split('"')[1] for f in a.fcurves if f.data_path.startswith("pose.bones[")})}
+                for a in bpy.data.actions],
     "meshes": [{
         "name": o.name, "data": o.data.name, "vertices": len(o.data.vertices),
         "materials": [m.name for m in o.data.materials if m],
@@ -86,9 +88,11 @@ scene.frame_set(0)
 result["rest"] = positions()
 result["posed"] = {}
 for clip, times in requests.get("clips", {}).items():
-    # glTF: "walk_Armature"; FBX: "Armature|walk|BaseLayer".
+    # glTF: "walk_Armature"; FBX: "Armature|walk|BaseLayer"; Collada: the one merged action.
     action = bpy.data.actions.get(clip) or next(
         (a for a in bpy.data.actions if a.name.startswith(clip + "_") or ("|%s|" % clip) in a.name), None)
+    if action is None and ext == "dae" and len(bpy.data.actions) == 1:
+        action = bpy.data.actions[0]
     if action is None or not armatures:
         continue
     arm = armatures[0]

@@ -180,6 +180,12 @@ def main():
         for ext in FORMATS:
             outs[ext] = os.path.join(folder, "out" + ext)
             run([CLI, "convert", result, outs[ext]])
+        # One clip only, as Collada for Blender (whose Collada importer merges clips into one action).
+        doc["animations"] = doc["animations"][:1]
+        single = os.path.join(folder, "single.gltf")
+        json.dump(doc, open(single, "w"))
+        outs["single.dae"] = os.path.join(folder, "single.dae")
+        run([CLI, "convert", single, outs["single.dae"]])
         base = dump(result, {})
         requests = {"clips": {c["name"]: [c["keyTimes"][0], c["keyTimes"][len(c["keyTimes"]) // 2], c["keyTimes"][-1]]
                               for c in base["clips"]}}
@@ -216,10 +222,17 @@ def main():
 
         if not BLENDER:
             print("blender not given: Blender round trips skipped")
-        for ext in FORMATS if BLENDER else []:
+        first = ref["clips"][0]["name"]
+        tracked = ref["clips"][0]["trackedJoints"]
+        for ext in FORMATS + ["single.dae"] if BLENDER else []:
             label = "blender " + ext
             req = os.path.join(folder, "blender_requests.json")
-            json.dump(requests if ext != ".dae" else {}, open(req, "w"))
+            if ext == ".dae":
+                json.dump({}, open(req, "w"))
+            elif ext == "single.dae":
+                json.dump({"clips": {first: requests["clips"][first]}}, open(req, "w"))
+            else:
+                json.dump(requests, open(req, "w"))
             out = os.path.join(folder, "blender" + ext + ".json")
             # Blender takes its Python home from the python3 first on PATH: a pyenv shim there hides Debian's numpy.
             env = dict(os.environ, PATH=os.pathsep.join(["/usr/bin"] + [d for d in os.environ.get("PATH", "").split(os.pathsep)
@@ -242,19 +255,22 @@ def main():
             rest = {m["data"]: got["rest"][m["name"]] for m in got["meshes"]}
             worst = compare_positions(label + " rest", rest, None, ref["rest"], None, tol)
             if ext == ".dae":
-                check(len(got["actions"]) == 1, "%s: Blender's Collada importer merges the clips into one action: %s" %
-                      (label, got["actions"]))
+                # Blender's Collada importer merges the clips into one action; every tracked joint (dotted names
+                # too) still has its channels.
+                check(len(got["actions"]) == 1, "%s: %d actions" % (label, len(got["actions"])))
+                animated = set(got["actions"][0]["bones"]) if got["actions"] else set()
+                check(set(tracked) <= animated, "%s: joints without channels: %s" % (label, sorted(set(tracked) - animated)))
             else:
                 fps = got["fps"]
-                for c in ref["clips"]:
+                for c in ref["clips"] if ext != "single.dae" else ref["clips"][:1]:
                     action = next((a for a in got["actions"] if a["name"].startswith(c["name"] + "_") or ("|%s|" % c["name"]) in a["name"]
-                                   or a["name"] == c["name"]), None)
+                                   or a["name"] == c["name"]), got["actions"][0] if ext == "single.dae" and got["actions"] else None)
                     if not check(action is not None, "%s: no action for clip %s in %s" % (label, c["name"], got["actions"])):
                         continue
                     length = (action["end"] - action["start"]) / fps
                     check(abs(length - c["keyTimes"][-1] + c["keyTimes"][0]) < 1e-3,
                           "%s: clip %s lasts %.4f s, ours %.4f s" % (label, c["name"], length, c["keyTimes"][-1] - c["keyTimes"][0]))
-                for clip, times in requests["clips"].items():
+                for clip, times in requests["clips"].items() if ext != "single.dae" else [(first, requests["clips"][first])]:
                     posed = got["posed"].get(clip, {})
                     for t in times:
                         key = next((k for k in posed if abs(float(k) - t) < 1e-9), None)

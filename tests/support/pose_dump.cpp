@@ -45,9 +45,15 @@ int main(int argc, char** argv) {
         out["clips"] = json::array();
         for (const auto& a : ch.animations) {
             std::set<double> times;
-            for (const auto& t : a.tracks)
+            json tracked = json::array();
+            for (const auto& t : a.tracks) {
                 for (const auto& k : t.rotation) times.insert(k.time);
-            out["clips"].push_back({{"name", a.name}, {"duration", a.duration}, {"keyTimes", std::vector<double>(times.begin(), times.end())}});
+                if (t.joint >= 0) tracked.push_back(ch.skeleton.joints[t.joint].name);
+            }
+            out["clips"].push_back({{"name", a.name},
+                                    {"duration", a.duration},
+                                    {"keyTimes", std::vector<double>(times.begin(), times.end())},
+                                    {"trackedJoints", tracked}});
         }
         out["meshes"] = json::array();
         for (const auto& m : ch.meshes) {
