@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "core/io/assimp_convert.h"
 #include "core/io/character_io.h"
+#include "core/io/iqm_reader.h"
 #include "core/io/obj_reader.h"
 
 namespace rt {
@@ -567,26 +568,9 @@ int dropEmptyMeshes(aiScene* scene) {
     return dropped;
 }
 
-uint32_t readU32(const std::string& bytes, size_t offset) {
-    uint32_t v = 0;
-    for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(bytes[offset + i]);
-    return v;
-}
-
-/// When the file declares a rig that Assimp's importer does not deliver (Assimp 5.2 reads IQM's
-/// meshes but drops its joints, weights and clips), a message saying so; else empty.
-std::string droppedRigMessage(const std::string& path, const std::string& ext, const aiScene* scene) {
-    if (ext == ".iqm") {
-        std::ifstream in(path, std::ios::binary);
-        std::string header(88, '\0');
-        if (in.read(header.data(), 88) && header.compare(0, 16, std::string("INTERQUAKEMODEL\0", 16)) == 0) {
-            const uint32_t joints = readU32(header, 68), anims = readU32(header, 84);
-            if (joints > 0)
-                return "the file has " + std::to_string(joints) + " joints and " + std::to_string(anims) +
-                       (anims == 1 ? " clip" : " clips") + ", but Assimp's IQM importer drops them: loaded as a static mesh (no skeleton, no "
-                       "weights, no clips); export it from the original tool as .gltf, .fbx or .dae to use its rig";
-        }
-    }
+/// When a file has animation channels but no skin weights arrived (the importer dropped the rig, or the
+/// file animates rigid nodes), a message saying it loaded as a static mesh; else empty.
+std::string droppedRigMessage(const aiScene* scene) {
     unsigned channels = 0;
     for (unsigned a = 0; a < scene->mNumAnimations; ++a) channels += scene->mAnimations[a]->mNumChannels;
     if (channels > 0)
@@ -651,6 +635,7 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
     }
     const std::string ext = lowerExtension(path);
     if (ext == ".obj") return detail::readObj(path);  // keeps the file's vertices and their order
+    if (ext == ".iqm") return detail::readIqm(path);  // Assimp 5.2 drops IQM's joints, weights and clips
     checkDeclaredCounts(path, ext);
     const bool colladaNames = ext == ".dae" && writtenByRigTransfer(path);
     auto makeImporter = [&] {
@@ -705,7 +690,7 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
     if (!scene) throw InputError(path, cleanAssimpMessage(importer->GetErrorString()));
     Character character = SceneConverter(path, scene, options).convert();
     character.warnings.insert(character.warnings.begin(), repairs.begin(), repairs.end());
-    if (const std::string dropped = droppedRigMessage(path, ext, scene); !dropped.empty() && !character.isRigged())
+    if (const std::string dropped = droppedRigMessage(scene); !dropped.empty() && !character.isRigged())
         character.warnings.push_back(dropped);
     return character;
 }

@@ -51,7 +51,7 @@ private slots:
     void keysPastTheClipsEndExtendTheClip();
     void skinJointMissingFromHierarchyIsAdded();
     void otherValidationFailuresAreReadAgain();
-    void droppedIqmRigIsReported();
+    void iqmLoadsRigged();
 };
 
 void TestIoRepairs::riggedTestModelsLoad() {
@@ -153,11 +153,63 @@ void TestIoRepairs::otherValidationFailuresAreReadAgain() {
     }
 }
 
-void TestIoRepairs::droppedIqmRigIsReported() {
-    const Character ch = loadCharacter(std::string(kAssimpModels) + "/IQM/mrfixit.iqm");
-    QVERIFY(ch.faceCount() > 0);
-    QVERIFY(!ch.isRigged());  // Assimp 5.2: if a later Assimp delivers the rig, this test says so
-    QVERIFY2(hasWarning(ch, "the file has 75 joints and 1 clip,") && hasWarning(ch, "IQM importer drops them"), qPrintable(allWarnings(ch)));
+void TestIoRepairs::iqmLoadsRigged() {
+    // Assimp 5.2 reads mrfixit.iqm's meshes only; RigTransfer's own reader brings its 75 joints, weights and clip.
+    const std::string path = std::string(kAssimpModels) + "/IQM/mrfixit.iqm";
+    const Character ch = loadCharacter(path);
+    QVERIFY(ch.isRigged());
+    QCOMPARE(ch.skeleton.jointCount(), 75);
+    QCOMPARE(ch.meshes.size(), size_t(2));
+    QCOMPARE(QString::fromStdString(ch.meshes[0].name), QString("Body"));
+    QCOMPARE(QString::fromStdString(ch.materials[ch.meshes[0].material].baseColorTexture), QString("Body.jpg"));
+    QCOMPARE(QString::fromStdString(ch.materials[ch.meshes[1].material].name), QString("Head.jpg"));
+    QCOMPARE(ch.animations.size(), size_t(1));
+    QCOMPARE(QString::fromStdString(ch.animations[0].name), QString("idle"));
+    QVERIFY(std::abs(ch.animations[0].duration - 100.0 / 24.0) < 1e-9);  // 101 frames at 24 fps
+    QVERIFY2(bindPoseError(ch) < 1e-4 * ch.bounds().diagonal().norm(), qPrintable(QString::number(bindPoseError(ch))));
+    // The same geometry, vertex order, winding and UVs as Assimp's reader, which turns IQM's Z up to Y up.
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(path, 0);
+    QVERIFY(scene && scene->mNumMeshes == 2);
+    Eigen::Matrix4d root;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) root(r, c) = scene->mRootNode->mTransformation[r][c];
+    for (unsigned m = 0; m < 2; ++m) {
+        const aiMesh* am = scene->mMeshes[m];
+        const Mesh& mine = ch.meshes[m];
+        QCOMPARE(mine.vertexCount(), int(am->mNumVertices));
+        QCOMPARE(mine.faceCount(), int(am->mNumFaces));
+        double worst = 0;
+        for (unsigned v = 0; v < am->mNumVertices; ++v) {
+            const Eigen::Vector4d p = root * Eigen::Vector4d(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z, 1);
+            worst = std::max(worst, (p.head<3>() - mine.V.row(v).transpose()).norm());
+            worst = std::max(worst, std::abs(am->mTextureCoords[0][v].y - mine.UV(v, 1)));
+        }
+        QVERIFY2(worst < 1e-6, qPrintable(QString::number(worst)));
+        for (unsigned f = 0; f < am->mNumFaces; ++f)
+            for (int k = 0; k < 3; ++k) QCOMPARE(mine.F(f, k), int(am->mFaces[f].mIndices[k]));
+    }
+    // The clip moves the character (its middle differs from the bind pose) and stays finite.
+    const auto posed = poseCharacter(ch, 0, ch.animations[0].duration / 2);
+    double moved = 0;
+    for (size_t m = 0; m < posed.size(); ++m) {
+        QVERIFY(posed[m].allFinite());
+        moved = std::max(moved, (posed[m] - ch.meshes[m].V).rowwise().norm().maxCoeff());
+    }
+    QVERIFY2(moved > 1e-3 * ch.bounds().diagonal().norm(), qPrintable(QString::number(moved)));
+    // A cut file is refused with its name, never read past its end.
+    QTemporaryDir dir;
+    QFile src(QString::fromStdString(path));
+    QVERIFY(src.open(QIODevice::ReadOnly));
+    const QByteArray all = src.readAll();
+    for (double frac : {0.01, 0.3, 0.7, 0.99}) {
+        const QString cut = dir.filePath(QString("cut%1.iqm").arg(frac));
+        QFile out(cut);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(all.left(int(all.size() * frac)));
+        out.close();
+        QVERIFY_THROWS_EXCEPTION(InputError, loadCharacter(cut.toStdString()));
+    }
 }
 
 QTEST_GUILESS_MAIN(TestIoRepairs)
