@@ -5,7 +5,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 build="${1:-build-asan}"
-targets=(test_robustness test_io)
+targets=(test_robustness test_io test_io_repairs)
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DRT_SANITIZE=ON -DRT_BUILD_GUI=OFF -DRT_BUILD_BENCH=OFF > "$build.configure.log"
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"

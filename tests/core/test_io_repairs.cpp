@@ -7,6 +7,7 @@
 #include <assimp/scene.h>
 
 #include <filesystem>
+#include <random>
 
 #include "core/error.h"
 #include "core/io/character_io.h"
@@ -52,6 +53,7 @@ private slots:
     void skinJointMissingFromHierarchyIsAdded();
     void otherValidationFailuresAreReadAgain();
     void iqmLoadsRigged();
+    void mutatedIqmNeverCrashes();
 };
 
 void TestIoRepairs::riggedTestModelsLoad() {
@@ -210,6 +212,39 @@ void TestIoRepairs::iqmLoadsRigged() {
         out.close();
         QVERIFY_THROWS_EXCEPTION(InputError, loadCharacter(cut.toStdString()));
     }
+}
+
+void TestIoRepairs::mutatedIqmNeverCrashes() {
+    // Seeded byte changes, half of them in the header and its offsets: a rigged character or a refusal naming
+    // the file, never a crash or a read past the end (the sanitizer suite runs this too).
+    QFile src(QString(kAssimpModels) + "/IQM/mrfixit.iqm");
+    QVERIFY(src.open(QIODevice::ReadOnly));
+    const QByteArray all = src.readAll();
+    QTemporaryDir dir;
+    const QString path = dir.filePath("mutated.iqm");
+    std::mt19937 rng(14);
+    int loaded = 0, refused = 0;
+    for (int i = 0; i < 80; ++i) {
+        QByteArray m = all;
+        for (int n = 1 + static_cast<int>(rng() % 12); n > 0; --n) {
+            const int pos = static_cast<int>(rng() % 2 ? rng() % 124 : rng() % static_cast<unsigned>(m.size()));
+            m[pos] = static_cast<char>(rng());
+        }
+        QFile out(path);
+        QVERIFY(out.open(QIODevice::WriteOnly | QIODevice::Truncate));
+        out.write(m);
+        out.close();
+        try {
+            const Character ch = loadCharacter(path.toStdString());
+            QVERIFY(ch.faceCount() > 0);
+            ++loaded;
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("mutated.iqm"), e.what());
+            ++refused;
+        }
+    }
+    qInfo("mutated IQM: %d loaded, %d refused", loaded, refused);
+    QVERIFY(loaded > 0 && refused > 0);
 }
 
 QTEST_GUILESS_MAIN(TestIoRepairs)
