@@ -191,7 +191,8 @@ private:
                 if (!node) {
                     // A skin joint the hierarchy lacks (Assimp's anim_test.x): added under the root joint.
                     const std::string name = bone->mName.C_Str();
-                    if (std::none_of(m_orphans.begin(), m_orphans.end(), [&](const auto& o) { return o.first == name; }))
+                    if (std::none_of(m_orphans.begin(), m_orphans.end(),
+                                     [&](const auto& o) { return o.first == name; }))
                         m_orphans.emplace_back(name, bind);
                     continue;
                 }
@@ -263,8 +264,9 @@ private:
         }
         sk.updateLocalsFromGlobals();
         m_character.warnings.push_back(
-            "repaired: " + std::to_string(m_orphans.size()) + " skin joint(s) missing from the node hierarchy (" + names +
-            ") added under " + (root >= 0 ? "the root joint '" + sk.joints[root].name + "'" : std::string("the root")));
+            "repaired: " + std::to_string(m_orphans.size()) + " skin joint(s) missing from the node hierarchy (" +
+            names + ") added under " +
+            (root >= 0 ? "the root joint '" + sk.joints[root].name + "'" : std::string("the root")));
     }
 
     void addJoints(const aiNode* node, int parent) {
@@ -485,7 +487,8 @@ void checkSceneIntegrity(const std::string& path, const aiScene* scene) {
             for (unsigned k = 0; k < face.mNumIndices; ++k)
                 if (face.mIndices[k] >= mesh->mNumVertices)
                     throw InputError(path, name + " face " + std::to_string(f) + " uses vertex " +
-                                               std::to_string(face.mIndices[k]) + " of " + std::to_string(mesh->mNumVertices));
+                                               std::to_string(face.mIndices[k]) + " of " +
+                                               std::to_string(mesh->mNumVertices));
         }
         if (mesh->mNumBones > 0 && !mesh->mBones) throw InputError(path, name + " has no bone list");
         for (unsigned b = 0; b < mesh->mNumBones; ++b) {
@@ -508,7 +511,8 @@ void checkSceneIntegrity(const std::string& path, const aiScene* scene) {
                 throw InputError(path, "node '" + std::string(n->mName.C_Str()) + "' names mesh " +
                                            std::to_string(n->mMeshes[i]) + " of " + std::to_string(scene->mNumMeshes));
         for (unsigned i = 0; i < n->mNumChildren; ++i) {
-            if (!n->mChildren[i]) throw InputError(path, "node '" + std::string(n->mName.C_Str()) + "' has a missing child");
+            if (!n->mChildren[i])
+                throw InputError(path, "node '" + std::string(n->mName.C_Str()) + "' has a missing child");
             stack.push_back(n->mChildren[i]);
         }
     }
@@ -520,7 +524,8 @@ void checkSceneIntegrity(const std::string& path, const aiScene* scene) {
             const aiNodeAnim* ch = anim->mChannels[c];
             if (!ch || (ch->mNumPositionKeys && !ch->mPositionKeys) || (ch->mNumRotationKeys && !ch->mRotationKeys) ||
                 (ch->mNumScalingKeys && !ch->mScalingKeys))
-                throw InputError(path, "animation " + std::to_string(a) + " channel " + std::to_string(c) + " is missing its keys");
+                throw InputError(
+                    path, "animation " + std::to_string(a) + " channel " + std::to_string(c) + " is missing its keys");
         }
     }
 }
@@ -659,8 +664,7 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
             // Assimp's validation refuses recoverable defects (keys past a clip's end, ...): read again
             // without it, check what could crash us ourselves, and report the repair.
             const std::string why = importer->GetErrorString();
-            if (why.find("Validation failed") == std::string::npos)
-                throw InputError(path, cleanAssimpMessage(why));
+            if (why.find("Validation failed") == std::string::npos) throw InputError(path, cleanAssimpMessage(why));
             importer = makeImporter();  // a fresh one: some readers (OpenGEX) do not survive a second read
             scene = importer->ReadFile(path, 0);
             if (!scene) throw InputError(path, cleanAssimpMessage(importer->GetErrorString()));
@@ -668,9 +672,10 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
             // The importer owns a mutable scene; ReadFile only hands it out as const.
             const int dropped = dropEmptyMeshes(const_cast<aiScene*>(scene));
             if (why.find("larger than aiAnimation::mDuration") == std::string::npos)
-                repairs.push_back("repaired: Assimp's validation failed (" + cleanValidationMessage(why) +
-                                  "); the file was read without it and checked for out-of-range indices" +
-                                  (dropped ? ", " + std::to_string(dropped) + " empty mesh(es) dropped" : std::string()));
+                repairs.push_back(
+                    "repaired: Assimp's validation failed (" + cleanValidationMessage(why) +
+                    "); the file was read without it and checked for out-of-range indices" +
+                    (dropped ? ", " + std::to_string(dropped) + " empty mesh(es) dropped" : std::string()));
         }
         if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode || scene->mNumMeshes == 0)
             throw InputError(path, "contains no meshes (empty or incomplete file)");

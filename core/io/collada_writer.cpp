@@ -75,7 +75,8 @@ void writeCollada(const Character& ch, const std::string& path, const std::strin
     std::vector<std::string> jointId(sk.jointCount());
     std::set<std::string> used{"Armature", "Scene"};  // the writer's own ids, which a joint must not take
     for (const char* base : {"mesh", "geometry", "skin", "material", "effect", "image", "clip", "animation"})
-        for (size_t i = 0; i <= std::max({ch.meshes.size(), ch.materials.size(), ch.animations.size()}); ++i) used.insert(base + std::to_string(i));
+        for (size_t i = 0; i <= std::max({ch.meshes.size(), ch.materials.size(), ch.animations.size()}); ++i)
+            used.insert(base + std::to_string(i));
     for (int j = 0; j < sk.jointCount(); ++j) {
         std::string id = ncName(sk.joints[j].name);
         while (used.count(id)) id += "_";

@@ -179,7 +179,8 @@ private:
     void connect(int64_t child, int64_t parent, const std::string& property) {
         m_connections->add("C").str("OP").i64(child).i64(parent).str(property);
     }
-    FbxNode& object(const char* type, int64_t id, const std::string& name, const char* cls, const std::string& subclass) {
+    FbxNode& object(const char* type, int64_t id, const std::string& name, const char* cls,
+                    const std::string& subclass) {
         return m_objects->add(type).i64(id).str(objectName(name, cls)).str(subclass);
     }
 
@@ -209,10 +210,12 @@ private:
     void materials() {
         const size_t count = std::max<size_t>(1, m_ch.materials.size());
         for (size_t i = 0; i < count; ++i) {
-            const Material m = i < m_ch.materials.size() ? m_ch.materials[i] : Material{"default", {}, Eigen::Vector4d::Ones()};
+            const Material m =
+                i < m_ch.materials.size() ? m_ch.materials[i] : Material{"default", {}, Eigen::Vector4d::Ones()};
             const int64_t id = newId();
             m_materialIds.push_back(id);
-            FbxNode& mat = object("Material", id, m.name.empty() ? "material" + std::to_string(i) : m.name, "Material", "");
+            FbxNode& mat =
+                object("Material", id, m.name.empty() ? "material" + std::to_string(i) : m.name, "Material", "");
             mat.value("Version", 102).text("ShadingModel", "lambert").value("MultiLayer", 0);
             Props70 p(mat);
             p.vec("DiffuseColor", "Color", m.baseColor.head<3>());
@@ -222,7 +225,9 @@ private:
             if (uri.empty()) continue;
             const int64_t tex = newId();
             FbxNode& t = object("Texture", tex, m.name + "_texture", "Texture", "");
-            t.text("Type", "TextureVideoClip").value("Version", 202).text("TextureName", objectName(m.name + "_texture", "Texture"));
+            t.text("Type", "TextureVideoClip")
+                .value("Version", 202)
+                .text("TextureName", objectName(m.name + "_texture", "Texture"));
             t.text("Media", "").text("FileName", uri).text("RelativeFilename", uri);
             Props70 tp(t);
             tp.p("UseMaterial", "bool", "", "").i32(1);
@@ -378,8 +383,8 @@ private:
         }
     }
 
-    void curveNode(int64_t layer, int64_t model, const char* shortName, const char* property, const std::vector<double>& times,
-                   const std::vector<Eigen::Vector3d>& values) {
+    void curveNode(int64_t layer, int64_t model, const char* shortName, const char* property,
+                   const std::vector<double>& times, const std::vector<Eigen::Vector3d>& values) {
         const int64_t node = newId();
         FbxNode& cn = object("AnimationCurveNode", node, shortName, "AnimCurveNode", "");
         Props70 p(cn);
@@ -423,7 +428,8 @@ private:
         for (const JointTrack& t : clip.tracks) {
             if (t.joint < 0 || t.joint >= sk.jointCount()) continue;
             const int64_t model = m_jointIds[t.joint];
-            auto vectorCurve = [&](const std::vector<Key<Eigen::Vector3d>>& keys, const char* shortName, const char* property) {
+            auto vectorCurve = [&](const std::vector<Key<Eigen::Vector3d>>& keys, const char* shortName,
+                                   const char* property) {
                 if (keys.empty()) return;
                 std::vector<double> times;
                 std::vector<Eigen::Vector3d> values;

@@ -18,7 +18,8 @@ enum Format : uint32_t { kUByte = 1, kFloat = 7 };
 struct Header {
     uint32_t version, filesize, flags, numText, ofsText, numMeshes, ofsMeshes, numVertexArrays, numVertexes,
         ofsVertexArrays, numTriangles, ofsTriangles, ofsAdjacency, numJoints, ofsJoints, numPoses, ofsPoses, numAnims,
-        ofsAnims, numFrames, numFrameChannels, ofsFrames, ofsBounds, numComment, ofsComment, numExtensions, ofsExtensions;
+        ofsAnims, numFrames, numFrameChannels, ofsFrames, ofsBounds, numComment, ofsComment, numExtensions,
+        ofsExtensions;
 };
 
 /// Bounds-checked reads from the whole file in memory.
@@ -91,7 +92,8 @@ private:
             if (joint.name.empty()) joint.name = "joint" + std::to_string(j);
             joint.parent = m_bytes.get<int32_t>(p + 4);
             if (joint.parent >= static_cast<int>(j) || joint.parent < -1)
-                fail("joint " + std::to_string(j) + " has parent " + std::to_string(joint.parent) + " (parents must come first)");
+                fail("joint " + std::to_string(j) + " has parent " + std::to_string(joint.parent) +
+                     " (parents must come first)");
             float f[10];
             std::memcpy(f, p + 8, sizeof(f));
             joint.localBind = compose(f);
@@ -123,7 +125,8 @@ private:
             if (m_bytes.get<uint32_t>(p) != type) continue;
             const uint32_t fmt = m_bytes.get<uint32_t>(p + 8), size = m_bytes.get<uint32_t>(p + 12);
             if (fmt != format || size < minSize || size > 16) {
-                m_ch.warnings.push_back("IQM vertex array of type " + std::to_string(type) + " in an unexpected format was skipped");
+                m_ch.warnings.push_back("IQM vertex array of type " + std::to_string(type) +
+                                        " in an unexpected format was skipped");
                 return {};
             }
             const uint64_t element = (format == kFloat ? 4 : 1) * uint64_t{size};
@@ -161,12 +164,15 @@ private:
             if (skinned) m.skin.weights.assign(count, {});
             for (uint32_t v = 0; v < count; ++v) {
                 const Eigen::Vector3d x = float3(pos, first + v);
-                if (!x.allFinite()) fail("mesh '" + m.name + "' vertex " + std::to_string(v) + " has a non-finite coordinate");
+                if (!x.allFinite())
+                    fail("mesh '" + m.name + "' vertex " + std::to_string(v) + " has a non-finite coordinate");
                 m.V.row(v) = yUp(x).transpose();
                 if (nor.data) {
                     Eigen::Vector3d n = yUp(float3(nor, first + v));
-                    if (!n.allFinite() || n.norm() == 0) n.setZero();
-                    else n.normalize();
+                    if (!n.allFinite() || n.norm() == 0)
+                        n.setZero();
+                    else
+                        n.normalize();
                     m.N.row(v) = n.transpose();
                 }
                 if (uv.data) {
@@ -174,7 +180,8 @@ private:
                     std::memcpy(t, uv.data + 4ull * uv.size * (first + v), sizeof(t));
                     m.UV.row(v) << t[0], 1.0 - t[1];  // IQM: origin top-left
                 }
-                if (skinned) weights(m, v, bi.data + 1ull * bi.size * (first + v), bw.data + 1ull * bw.size * (first + v));
+                if (skinned)
+                    weights(m, v, bi.data + 1ull * bi.size * (first + v), bw.data + 1ull * bw.size * (first + v));
             }
             m.F.resize(triCount, 3);
             for (uint32_t f = 0; f < triCount; ++f) {
@@ -182,11 +189,12 @@ private:
                 std::memcpy(c, tris + 12ull * (firstTri + f), sizeof(c));
                 for (uint32_t& k : c) {
                     if (k < first || k >= first + count)
-                        fail("mesh '" + m.name + "' triangle " + std::to_string(f) + " uses vertex " + std::to_string(k) +
-                             ", outside the mesh");
+                        fail("mesh '" + m.name + "' triangle " + std::to_string(f) + " uses vertex " +
+                             std::to_string(k) + ", outside the mesh");
                     k -= first;
                 }
-                m.F.row(f) << static_cast<int>(c[0]), static_cast<int>(c[2]), static_cast<int>(c[1]);  // IQM winds clockwise
+                m.F.row(f) << static_cast<int>(c[0]), static_cast<int>(c[2]),
+                    static_cast<int>(c[1]);  // IQM winds clockwise
             }
             if (triCount == 0) continue;
             if (skinned) m.skin.limitInfluences(4);
@@ -200,8 +208,8 @@ private:
             const double w = static_cast<unsigned char>(weight[k]) / 255.0;
             if (w <= 0) continue;
             if (j >= m_ch.skeleton.joints.size())
-                fail("mesh '" + m.name + "' vertex " + std::to_string(v) + " is weighted to joint " + std::to_string(j) +
-                     ", which the file does not have");
+                fail("mesh '" + m.name + "' vertex " + std::to_string(v) + " is weighted to joint " +
+                     std::to_string(j) + ", which the file does not have");
             m.skin.weights[v].push_back({static_cast<int>(j), w});
         }
     }
@@ -221,8 +229,8 @@ private:
     /// says the channel is animated.
     void animations() {
         if (m_h.numAnims == 0) return;
-        if (m_h.numPoses != m_h.numJoints) fail("has " + std::to_string(m_h.numPoses) + " poses for " +
-                                               std::to_string(m_h.numJoints) + " joints");
+        if (m_h.numPoses != m_h.numJoints)
+            fail("has " + std::to_string(m_h.numPoses) + " poses for " + std::to_string(m_h.numJoints) + " joints");
         const char* poses = m_bytes.at(m_h.ofsPoses, m_h.numPoses, 88, "poses");
         const char* frames = m_bytes.at(m_h.ofsFrames, uint64_t{m_h.numFrames} * m_h.numFrameChannels, 2, "frames");
         const char* anims = m_bytes.at(m_h.ofsAnims, m_h.numAnims, 20, "animations");
@@ -233,7 +241,8 @@ private:
             const uint32_t first = m_bytes.get<uint32_t>(anims + 4), count = m_bytes.get<uint32_t>(anims + 8);
             const float rate = m_bytes.get<float>(anims + 12);
             clip.ticksPerSecond = std::isfinite(rate) && rate > 0 ? rate : 24.0;
-            if (uint64_t{first} + count > m_h.numFrames) fail("animation '" + clip.name + "' runs past the file's frames");
+            if (uint64_t{first} + count > m_h.numFrames)
+                fail("animation '" + clip.name + "' runs past the file's frames");
             clip.duration = count > 1 ? (count - 1) / clip.ticksPerSecond : 0.0;
             clip.tracks.resize(m_h.numJoints);
             for (uint32_t j = 0; j < m_h.numJoints; ++j) clip.tracks[j].joint = static_cast<int>(j);
@@ -248,7 +257,8 @@ private:
                     for (int c = 0; c < 10; ++c) {
                         value[c] = m_bytes.get<float>(pose + 8 + 4 * c);
                         if (mask & (1u << c)) {
-                            if (channel + 2 > end) fail("animation '" + clip.name + "' has fewer frame channels than its poses use");
+                            if (channel + 2 > end)
+                                fail("animation '" + clip.name + "' has fewer frame channels than its poses use");
                             value[c] += m_bytes.get<uint16_t>(channel) * m_bytes.get<float>(pose + 48 + 4 * c);
                             channel += 2;
                         }
@@ -257,7 +267,8 @@ private:
                         if (!std::isfinite(v)) fail("animation '" + clip.name + "' has a non-finite key");
                     JointTrack& track = clip.tracks[j];
                     track.translation.push_back({time, Eigen::Vector3d(value[0], value[1], value[2])});
-                    track.rotation.push_back({time, Eigen::Quaterniond(value[6], value[3], value[4], value[5]).normalized()});
+                    track.rotation.push_back(
+                        {time, Eigen::Quaterniond(value[6], value[3], value[4], value[5]).normalized()});
                     track.scale.push_back({time, Eigen::Vector3d(value[7], value[8], value[9])});
                 }
             }

@@ -1,5 +1,5 @@
 // Tolerant import (issue 14): recoverable defects load with a warning naming the repair; every rigged file of
-// Debian's assimp-testmodels that Assimp itself reads loads here; a rig the importer drops is reported.
+// Debian's assimp-testmodels that Assimp itself reads loads here; IQM (whose rig Assimp drops) loads rigged.
 #include <QtTest>
 
 #include <assimp/Importer.hpp>
@@ -78,9 +78,11 @@ void TestIoRepairs::riggedTestModelsLoad() {
         ++rigged;
         try {
             const Character ch = loadCharacter(entry.path().string());
-            if (!ch.isRigged()) failures << QString::fromStdString(entry.path().string()) + ": loaded without a rig";
+            if (!ch.isRigged())
+                failures << QString::fromStdString(entry.path().string()) + ": loaded without a rig";
             else if (bindPoseError(ch) > 1e-3 * std::max(1.0, ch.bounds().diagonal().norm()))
-                failures << QString::fromStdString(entry.path().string()) + ": bind pose does not reproduce the rest shape";
+                failures << QString::fromStdString(entry.path().string()) +
+                                ": bind pose does not reproduce the rest shape";
         } catch (const std::exception& e) {
             failures << e.what();
         }
@@ -104,7 +106,8 @@ void TestIoRepairs::keysPastTheClipsEndExtendTheClip() {
     // The keys past the old end are kept: the pose at 1.2 s is the last key's (upper bent by 0.6 rad).
     const auto local = sampleLocalPose(ch.skeleton, ch.animations[0], 1.2);
     const Eigen::Matrix3d r = local[ch.skeleton.find("upper")].block<3, 3>(0, 0);
-    QVERIFY2(std::abs(Eigen::AngleAxisd(r).angle() - 0.6) < 1e-4, qPrintable(QString::number(Eigen::AngleAxisd(r).angle())));
+    QVERIFY2(std::abs(Eigen::AngleAxisd(r).angle() - 0.6) < 1e-4,
+             qPrintable(QString::number(Eigen::AngleAxisd(r).angle())));
 }
 
 void TestIoRepairs::skinJointMissingFromHierarchyIsAdded() {
@@ -183,7 +186,8 @@ void TestIoRepairs::iqmLoadsRigged() {
         QCOMPARE(mine.faceCount(), int(am->mNumFaces));
         double worst = 0;
         for (unsigned v = 0; v < am->mNumVertices; ++v) {
-            const Eigen::Vector4d p = root * Eigen::Vector4d(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z, 1);
+            const Eigen::Vector4d p =
+                root * Eigen::Vector4d(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z, 1);
             worst = std::max(worst, (p.head<3>() - mine.V.row(v).transpose()).norm());
             worst = std::max(worst, std::abs(am->mTextureCoords[0][v].y - mine.UV(v, 1)));
         }

@@ -2,10 +2,9 @@
 // for the export round-trip test (tests/cli/export_roundtrip.py): joints, clips with durations and key times,
 // meshes with material and texture, rest positions, and skinned positions at the requested clip times
 // ({"clips": {"walk": [0.0, 0.5]}}; times in seconds).
-#include <nlohmann/json.hpp>
-
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/error.h"
@@ -20,7 +19,8 @@ json positions(const rt::Character& ch, const std::vector<Eigen::MatrixX3d>& pos
     json out = json::object();
     for (size_t m = 0; m < ch.meshes.size(); ++m) {
         json rows = json::array();
-        for (Eigen::Index v = 0; v < posed[m].rows(); ++v) rows.push_back({posed[m](v, 0), posed[m](v, 1), posed[m](v, 2)});
+        for (Eigen::Index v = 0; v < posed[m].rows(); ++v)
+            rows.push_back({posed[m](v, 0), posed[m](v, 1), posed[m](v, 2)});
         out[ch.meshes[m].name] = rows;
     }
     return out;
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
         out["warnings"] = ch.warnings;
         out["joints"] = json::array();
         for (const auto& j : ch.skeleton.joints)
-            out["joints"].push_back({{"name", j.name}, {"parent", j.parent >= 0 ? ch.skeleton.joints[j.parent].name : ""}});
+            out["joints"].push_back(
+                {{"name", j.name}, {"parent", j.parent >= 0 ? ch.skeleton.joints[j.parent].name : ""}});
         out["clips"] = json::array();
         for (const auto& a : ch.animations) {
             std::set<double> times;
@@ -57,7 +58,9 @@ int main(int argc, char** argv) {
         }
         out["meshes"] = json::array();
         for (const auto& m : ch.meshes) {
-            const rt::Material* mat = m.material >= 0 && m.material < static_cast<int>(ch.materials.size()) ? &ch.materials[m.material] : nullptr;
+            const rt::Material* mat = m.material >= 0 && m.material < static_cast<int>(ch.materials.size())
+                                          ? &ch.materials[m.material]
+                                          : nullptr;
             out["meshes"].push_back({{"name", m.name},
                                      {"vertices", m.vertexCount()},
                                      {"skinned", !m.skin.isEmpty()},
@@ -71,7 +74,8 @@ int main(int argc, char** argv) {
             for (const auto& [clip, times] : requests["clips"].items()) {
                 const int c = ch.findAnimation(clip);
                 if (c < 0) continue;
-                for (const auto& t : times) out["posed"][clip][json(t).dump()] = positions(ch, rt::poseCharacter(ch, c, t.get<double>()));
+                for (const auto& t : times)
+                    out["posed"][clip][json(t).dump()] = positions(ch, rt::poseCharacter(ch, c, t.get<double>()));
             }
         std::cout << out.dump() << "\n";
         return 0;
