@@ -530,13 +530,30 @@ void checkSceneIntegrity(const std::string& path, const aiScene* scene) {
     }
 }
 
-/// True for a Collada file RigTransfer wrote (its authoring_tool, within the first few kilobytes).
-bool writtenByRigTransfer(const std::string& path) {
+/// Whether Assimp may name a Collada file's nodes by their name attributes instead of their ids: for a file
+/// RigTransfer wrote (its authoring_tool; the ids are sanitised names), or when every <node> has a name and
+/// no two share one (Blender writes id "Armature_upper_arm_L_01", name "upper_arm.L.01").
+bool useColladaNames(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    std::string head(4096, '\0');
-    in.read(head.data(), static_cast<std::streamsize>(head.size()));
-    head.resize(static_cast<size_t>(in.gcount()));
-    return head.find("<authoring_tool>RigTransfer") != std::string::npos;
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.find("<authoring_tool>RigTransfer") != std::string::npos) return true;
+    std::set<std::string> names;
+    int nodes = 0;
+    for (size_t at = text.find("<node"); at != std::string::npos; at = text.find("<node", at + 5)) {
+        const char next = at + 5 < text.size() ? text[at + 5] : '>';
+        if (next != ' ' && next != '>' && next != '\t' && next != '\n' && next != '\r') continue;  // <nodeX
+        const size_t end = text.find('>', at);
+        if (end == std::string::npos) return false;
+        const std::string tag = text.substr(at, end - at);
+        size_t name = tag.find(" name=\"");
+        if (name == std::string::npos) name = tag.find("\tname=\"");
+        if (name == std::string::npos) return false;
+        const size_t close = tag.find('"', name + 7);
+        if (close == std::string::npos || close == name + 7) return false;
+        ++nodes;
+        if (!names.insert(tag.substr(name + 7, close - name - 7)).second) return false;
+    }
+    return nodes > 0;
 }
 
 void linkParents(aiNode* node, aiNode* parent) {
@@ -642,12 +659,12 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
     if (ext == ".obj") return detail::readObj(path);  // keeps the file's vertices and their order
     if (ext == ".iqm") return detail::readIqm(path);  // Assimp 5.2 drops IQM's joints, weights and clips
     checkDeclaredCounts(path, ext);
-    const bool colladaNames = ext == ".dae" && writtenByRigTransfer(path);
+    const bool colladaNames = ext == ".dae" && useColladaNames(path);
     auto makeImporter = [&] {
         auto importer = std::make_unique<Assimp::Importer>();
         importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-        // Assimp names Collada nodes by their ids; RigTransfer's own files keep each joint's name (which may
-        // hold dots, spaces, colons) in the name attribute and unique, safe ids: read the names back.
+        // Assimp names Collada nodes by their ids; the name attributes hold the joints' real names (with
+        // dots, spaces, colons): read those when they are unique.
         if (colladaNames) importer->SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_USE_COLLADA_NAMES, true);
         importer->SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, std::max(1, options.maxInfluences));
         return importer;

@@ -84,6 +84,29 @@ def make_target(folder):
     return os.path.join(folder, "parts.obj")
 
 
+def blender_env():
+    """Blender takes its Python home from the python3 first on PATH: a pyenv shim there hides Debian's numpy."""
+    path = [d for d in os.environ.get("PATH", "").split(os.pathsep) if ".pyenv" not in d]
+    env = dict(os.environ, PATH=os.pathsep.join(["/usr/bin"] + path))
+    return {k: v for k, v in env.items() if not k.startswith("PYENV")}
+
+
+def blender_files_read_back(folder, result, ref):
+    """Blender's own Collada and FBX exports of the result, read by RigTransfer: the joints keep their names
+    (Collada: the name attributes, not Blender's ids such as Armature_upper_arm_L_01) and the meshes theirs."""
+    dae, fbx = os.path.join(folder, "blender_out.dae"), os.path.join(folder, "blender_out.fbx")
+    run([BLENDER, "-b", "--factory-startup", "-noaudio", "--python-exit-code", "1", "-P",
+         os.path.join(HERE, "blender_export.py"), "--", result, dae, fbx], env=blender_env())
+    for path in (dae, fbx):
+        label = "blender-written " + os.path.basename(path)
+        got = dump(path, {})
+        names = {j["name"] for j in got["joints"]}
+        check(set(RENAMES.values()) <= names, "%s: joints %s" % (label, sorted(set(RENAMES.values()) - names)))
+        check(sorted(m["name"] for m in got["meshes"]) == ["dress_skirt", "dress_top"], "%s: meshes %s" % (label, got["meshes"]))
+        check(all(m["skinned"] for m in got["meshes"]), "%s: every mesh skinned" % label)
+        print("%s: %d joints, %d clips, meshes %s" % (label, len(names), len(got["clips"]), [m["name"] for m in got["meshes"]]))
+
+
 def dump(path, requests):
     req = os.path.join(os.path.dirname(path), "requests.json")
     json.dump(requests, open(req, "w"))
@@ -234,12 +257,8 @@ def main():
             else:
                 json.dump(requests, open(req, "w"))
             out = os.path.join(folder, "blender" + ext + ".json")
-            # Blender takes its Python home from the python3 first on PATH: a pyenv shim there hides Debian's numpy.
-            env = dict(os.environ, PATH=os.pathsep.join(["/usr/bin"] + [d for d in os.environ.get("PATH", "").split(os.pathsep)
-                                                                     if ".pyenv" not in d]))
-            env = {k: v for k, v in env.items() if not k.startswith("PYENV")}
             r = run([BLENDER, "-b", "--factory-startup", "-noaudio", "--python-exit-code", "1", "-P",
-                     os.path.join(HERE, "blender_roundtrip.py"), "--", outs[ext], out, req], env=env)
+                     os.path.join(HERE, "blender_roundtrip.py"), "--", outs[ext], out, req], env=blender_env())
             if not check(os.path.isfile(out), "%s: Blender wrote nothing:\n%s%s" % (label, r.stdout[-3000:], r.stderr[-3000:])):
                 continue
             got = json.load(open(out))
@@ -281,6 +300,8 @@ def main():
                                                              posed_at(ref["posed"], clip, t), tol))
             print("%s: joints %d, actions %d, worst skinned difference %.2e of the diagonal" %
                   (label, len(got["joints"]), len(got["actions"]), worst / ref["diagonal"]))
+        if BLENDER:
+            blender_files_read_back(folder, result, ref)
     if failures:
         print("%d failures" % len(failures))
         sys.exit(1)
