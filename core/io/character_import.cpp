@@ -222,10 +222,10 @@ private:
                lca->mParent->mParent && !subtreeHasMeshes(lca->mParent, lca))
             lca = lca->mParent;
         if (lca->mParent && lca->mParent->mParent == m_scene->mRootNode && !m_boneBind.count(lca->mParent) &&
-            !subtreeHasMeshes(lca->mParent, nullptr))
+            onlyJointsAndMeshNodes(lca->mParent))
             lca = lca->mParent;  // the armature object: all of its children are root joints
         if (lca->mParent == m_scene->mRootNode && !m_boneBind.count(lca) && lca->mNumChildren > 0 &&
-            !subtreeHasMeshes(lca, nullptr)) {
+            onlyJointsAndMeshNodes(lca)) {
             // The LCA is the armature object itself: its children are the root joints.
             Skeleton& sk = m_character.skeleton;
             hasBoneInSubtree(m_scene->mRootNode);
@@ -267,6 +267,16 @@ private:
             "repaired: " + std::to_string(m_orphans.size()) + " skin joint(s) missing from the node hierarchy (" +
             names + ") added under " +
             (root >= 0 ? "the root joint '" + sk.joints[root].name + "'" : std::string("the root")));
+    }
+
+    /// True when each child of `node` is either mesh-free (joints) or a mesh node without bones below it:
+    /// an armature object, which Blender's Collada export also makes the parent of the skinned meshes.
+    bool onlyJointsAndMeshNodes(const aiNode* node) {
+        for (unsigned i = 0; i < node->mNumChildren; ++i) {
+            const aiNode* c = node->mChildren[i];
+            if (subtreeHasMeshes(c, nullptr) && (hasBoneInSubtree(c) || m_boneBind.count(c))) return false;
+        }
+        return true;
     }
 
     void addJoints(const aiNode* node, int parent) {

@@ -102,6 +102,9 @@ def blender_files_read_back(folder, result, ref):
         got = dump(path, {})
         names = {j["name"] for j in got["joints"]}
         check(set(RENAMES.values()) <= names, "%s: joints %s" % (label, sorted(set(RENAMES.values()) - names)))
+        if path == dae:  # every joint, the unweighted root joints beside the skinned meshes too (FBX adds _end leaves)
+            check(names == {j["name"] for j in ref["joints"]}, "%s: joints differ: %s" %
+                  (label, sorted(names ^ {j["name"] for j in ref["joints"]})))
         check(sorted(m["name"] for m in got["meshes"]) == ["dress_skirt", "dress_top"], "%s: meshes %s" % (label, got["meshes"]))
         check(all(m["skinned"] for m in got["meshes"]), "%s: every mesh skinned" % label)
         print("%s: %d joints, %d clips, meshes %s" % (label, len(names), len(got["clips"]), [m["name"] for m in got["meshes"]]))
