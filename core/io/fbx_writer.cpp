@@ -7,6 +7,7 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "core/io/collada_writer.h"
@@ -67,6 +68,7 @@ public:
         out += m_props;
         for (const FbxNode& c : m_children) c.write(out);
         if (!m_children.empty() || m_count == 0) out.append(13, '\0');  // the nested list's end
+        if (out.size() > UINT32_MAX) throw std::length_error("over 4 GB, more than FBX 7.4's 32-bit offsets reach");
         const auto end = static_cast<uint32_t>(out.size());
         std::memcpy(&out[start], &end, 4);
     }
@@ -170,7 +172,7 @@ public:
         static const unsigned char magic[16] = {0xf8, 0x5a, 0x8c, 0x6a, 0xde, 0xf5, 0xd9, 0x7e,
                                                 0xec, 0xe9, 0x0c, 0xe3, 0x75, 0x8f, 0x29, 0x0b};
         out.append(reinterpret_cast<const char*>(magic), 16);
-        return out;
+        return out;  // FbxNode::write refuses offsets past 4 GB
     }
 
 private:
@@ -467,7 +469,12 @@ private:
 
 void writeFbx(const Character& character, const std::string& path, const std::string& outputDir,
               const ExportOptions& options) {
-    const std::string bytes = FbxBuilder(character, outputDir, options).build();
+    std::string bytes;
+    try {
+        bytes = FbxBuilder(character, outputDir, options).build();
+    } catch (const std::length_error& e) {
+        throw InputError(path, std::string("cannot be written as FBX: ") + e.what());
+    }
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path, "cannot be opened for writing");
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

@@ -79,12 +79,18 @@ std::string base64(const std::vector<unsigned char>& in) {
     return out;
 }
 
-/// `ch` with the transform above the root joints moved into the root joints and their keys, when that
+/// The skeleton and clips to write.
+struct Rig {
+    Skeleton skeleton;
+    std::vector<Animation> animations;
+};
+
+/// `ch`'s rig with the transform above the root joints moved into the root joints and their keys, when that
 /// transform is a rotation, translation and uniform scale. Blender's glTF importer parents a root-level
 /// skinned mesh to the armature object without undoing the armature's transform, so the whole character
 /// showed up offset by it; with an identity armature node every reader agrees.
-Character withRootParentInJoints(const Character& ch) {
-    Character out = ch;
+Rig rootParentInJoints(const Character& ch) {
+    Rig out{ch.skeleton, ch.animations};
     Skeleton& sk = out.skeleton;
     const Eigen::Matrix4d P = sk.rootParent;
     if (sk.isEmpty() || P.isIdentity(1e-12)) return out;
@@ -108,12 +114,12 @@ Character withRootParentInJoints(const Character& ch) {
 
 }  // namespace
 
-void writeGltf(const Character& character, const std::string& path, const std::string& outputDir, bool binary,
+void writeGltf(const Character& ch, const std::string& path, const std::string& outputDir, bool binary,
                const ExportOptions& options) {
-    const Character ch = withRootParentInJoints(character);
+    const Rig rig = rootParentInJoints(ch);
     GltfBuilder g;
     json& doc = g.doc;
-    const Skeleton& sk = ch.skeleton;
+    const Skeleton& sk = rig.skeleton;
     const bool rigged = !sk.isEmpty();
 
     // Materials (always at least one).
@@ -231,7 +237,7 @@ void writeGltf(const Character& character, const std::string& path, const std::s
                                 {"skeleton", armatureNode},
                                 {"inverseBindMatrices", g.accessor(ibm, 16, kFloat, "MAT4", 0)}});
 
-        for (const Animation& clip : ch.animations) {
+        for (const Animation& clip : rig.animations) {
             json channels = json::array(), samplers = json::array();
             auto addSampler = [&](const std::vector<float>& times, const std::vector<float>& values, int comps,
                                   const char* type, int node, const char* pathName) {
