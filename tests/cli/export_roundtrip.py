@@ -9,9 +9,12 @@ converted to .glb, .gltf, .dae and .fbx. Each file must give back:
     bounding-box diagonal;
   - through Blender: the same joint names and meshes (names, materials, the texture), the rest shape, and
     (glTF, FBX) an action per clip with its duration and the same skinned positions at key times. Blender's
-    Collada importer merges every clip into one action, so for .dae only the joints, meshes and rest shape
-    are compared;
+    Collada importer merges every clip into one action, so for .dae the joints, meshes, rest shape and each
+    tracked joint's channels are compared, and a one-clip .dae (single.dae) is posed like the others;
   - .glb and .gltf: 0 errors and 0 warnings from the Khronos glTF Validator (npm gltf-validator).
+Five joints are renamed first (several dots, a space, a colon). Then Blender's own .dae and .fbx exports of
+the result are read back here: the same joint names (Collada: exactly ours) and both meshes, skinned.
+The CLI also has to say what it repaired in tests/data/rigs/keys_past_end.b3d.
 usage: export_roundtrip.py CLI POSE_DUMP REPO_ROOT NODE_MODULES [BLENDER]
 """
 import json
