@@ -20,6 +20,7 @@ usage: export_roundtrip.py CLI POSE_DUMP REPO_ROOT NODE_MODULES [BLENDER]
 import json
 import math
 import os
+import shutil
 import struct
 import subprocess
 import sys
@@ -27,7 +28,8 @@ import tempfile
 import zlib
 
 CLI, DUMP, ROOT, NODE_MODULES = sys.argv[1:5]
-BLENDER = sys.argv[5] if len(sys.argv) > 5 else ""
+BLENDER = sys.argv[5] if len(sys.argv) > 5 and not sys.argv[5].endswith("NOTFOUND") else ""
+BLENDER = BLENDER or shutil.which("blender") or ""  # configured before Blender was installed
 HERE = os.path.dirname(os.path.abspath(__file__))
 FORMATS = [".glb", ".gltf", ".dae", ".fbx"]
 failures = []
@@ -249,8 +251,7 @@ def main():
 
         validate_gltf([outs[".glb"], outs[".gltf"]])
 
-        if not BLENDER:
-            print("blender not given: Blender round trips skipped")
+        check(bool(BLENDER), "Blender is not installed (scripts/setup-debian.sh installs it)")
         first = ref["clips"][0]["name"]
         tracked = ref["clips"][0]["trackedJoints"]
         for ext in FORMATS + ["single.dae"] if BLENDER else []:
