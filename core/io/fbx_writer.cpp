@@ -38,6 +38,13 @@ public:
         ++m_count;
         return *this;
     }
+    FbxNode& raw(const std::string& bytes) {
+        m_props += 'R';
+        put(static_cast<uint32_t>(bytes.size()));
+        m_props += bytes;
+        ++m_count;
+        return *this;
+    }
     template <typename T>
     FbxNode& array(char type, const std::vector<T>& values) {
         m_props += type;
@@ -56,6 +63,9 @@ public:
     /// A child with one property, as `Version: 100`.
     FbxNode& value(const std::string& name, int32_t v) { return add(name).i32(v), *this; }
     FbxNode& text(const std::string& name, const std::string& v) { return add(name).str(v), *this; }
+
+    const std::string& name() const { return m_name; }
+    const std::deque<FbxNode>& children() const { return m_children; }
 
     /// Appends the record (FBX 7.4: 32-bit offsets, absolute within `out`).
     void write(std::string& out) const {
@@ -147,7 +157,9 @@ public:
     std::string build() {
         header();
         settings();
-        m_top.emplace_back("Definitions").value("Version", 100);
+        documents();
+        m_top.emplace_back("References");
+        FbxNode& definitions = m_top.emplace_back("Definitions");
         FbxNode& objects = m_top.emplace_back("Objects");
         m_objects = &objects;
         m_connections = &m_top.emplace_back("Connections");
@@ -156,6 +168,8 @@ public:
         for (size_t mi = 0; mi < m_ch.meshes.size(); ++mi) mesh(static_cast<int>(mi));
         bindPose();
         for (const Animation& clip : m_ch.animations) animation(clip);
+        countObjects(definitions);
+        takes();
 
         std::string out("Kaydara FBX Binary  \0\x1a\0", 23);
         const uint32_t version = 7400;
@@ -189,6 +203,42 @@ private:
     void header() {
         FbxNode& h = m_top.emplace_back("FBXHeaderExtension");
         h.value("FBXHeaderVersion", 1003).value("FBXVersion", 7400).text("Creator", "RigTransfer " RT_VERSION);
+    }
+
+    /// What the FBX SDK (Unity, Unreal, Maya) expects around the objects: file id, creation time, the scene
+    /// document, the object counts per type and one take per clip.
+    void documents() {
+        m_top.emplace_back("FileId").raw(std::string("\x28\xb3\x2a\xeb\xb6\x24\xcc\xc2\xbf\xc8\xb0\x2a\xa9\x2b\xfc\xf1", 16));
+        m_top.emplace_back("CreationTime").str("1970-01-01 10:00:00:000");
+        m_top.emplace_back("Creator").str("RigTransfer " RT_VERSION);
+        FbxNode& docs = m_top.emplace_back("Documents");
+        docs.value("Count", 1);
+        FbxNode& doc = docs.add("Document").i64(newId()).str("Scene").str("Scene");
+        Props70 p(doc);
+        p.p("SourceObject", "object", "", "");
+        p.p("ActiveAnimStackName", "KString", "", "").str(m_ch.animations.empty() ? "" : m_ch.animations[0].name);
+        doc.add("RootNode").i64(0);
+    }
+
+    void countObjects(FbxNode& definitions) {
+        std::map<std::string, int> counts{{"GlobalSettings", 1}};
+        for (const FbxNode& o : m_objects->children()) ++counts[o.name()];
+        int total = 0;
+        for (const auto& [type, n] : counts) total += n;
+        definitions.value("Version", 100).value("Count", total);
+        for (const auto& [type, n] : counts) definitions.add("ObjectType").str(type).value("Count", n);
+    }
+
+    void takes() {
+        FbxNode& t = m_top.emplace_back("Takes");
+        t.text("Current", m_ch.animations.empty() ? "" : m_ch.animations[0].name);
+        for (const Animation& clip : m_ch.animations) {
+            const int64_t stop = std::llround(clip.duration * static_cast<double>(kTicksPerSecond));
+            FbxNode& take = t.add("Take").str(clip.name);
+            take.text("FileName", clip.name + ".tak");
+            take.add("LocalTime").i64(0).i64(stop);
+            take.add("ReferenceTime").i64(0).i64(stop);
+        }
     }
 
     void settings() {
