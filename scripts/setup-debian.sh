@@ -27,6 +27,7 @@ if ! command -v npm >/dev/null 2>&1; then
 fi
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ ! -f "$repo/.cache/node/node_modules/gltf-validator/package.json" ]; then
-  npm install --silent --no-audit --no-fund --prefix "$repo/.cache/node" gltf-validator@2.0.0-dev.3.10
+  npm install --silent --no-audit --no-fund --prefix "$repo/.cache/node" gltf-validator@2.0.0-dev.3.10 ||
+    echo "setup: WARNING: npm could not install gltf-validator (ctest's test_export_roundtrip will fail)"
 fi
 echo "setup: all packages present"
