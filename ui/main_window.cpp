@@ -875,7 +875,7 @@ QWidget* MainWindow::buildStepPage(int step) {
         }
         case 6: {
             m_format = new QComboBox;
-            m_format->addItems({"glb", "gltf", "dae"});
+            m_format->addItems({"glb", "gltf", "dae", "fbx"});
             m_maxInfluences = new QSpinBox;
             m_maxInfluences->setRange(1, 8);
             m_maxInfluences->setValue(4);
@@ -893,7 +893,7 @@ QWidget* MainWindow::buildStepPage(int step) {
             auto* browse = new QPushButton(tr("…"));
             connect(browse, &QPushButton::clicked, this, [this] {
                 const QString p = QFileDialog::getSaveFileName(this, tr("Export rigged target"), m_exportPath->text(),
-                                                               tr("glTF (*.glb *.gltf);;Collada (*.dae)"));
+                                                               tr("glTF (*.glb *.gltf);;Collada (*.dae);;FBX (*.fbx)"));
                 if (!p.isEmpty()) { m_exportPath->setText(p); emit m_exportPath->editingFinished(); }
             });
             m_exportButton = new QPushButton(tr("Export (Ctrl+E)"));

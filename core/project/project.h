@@ -11,7 +11,7 @@ namespace rt {
 
 /// Export step settings.
 struct ExportSettings {
-    std::string format = "glb";  ///< glb, gltf, dae
+    std::string format = "glb";  ///< glb, gltf, dae, fbx
     int maxInfluences = 4;
     std::string path;            ///< absolute in memory, relative to the project file on disk
 };
