@@ -5,7 +5,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev
   libvtk9-dev libeigen3-dev libcgal-dev libassimp-dev libceres-dev nlohmann-json3-dev
-  xvfb xauth libgl1-mesa-dri assimp-testmodels
+  xvfb xauth libgl1-mesa-dri assimp-testmodels minetest-data
   clang clang-14 libclang-rt-14-dev desktop-file-utils dpkg-dev file python3 gzip
   blender python3-numpy   # the peer that round-trip tests and the speed benchmark compare with (headless)
 )

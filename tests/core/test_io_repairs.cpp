@@ -50,6 +50,7 @@ class TestIoRepairs : public QObject {
 private slots:
     void riggedTestModelsLoad();
     void keysPastTheClipsEndExtendTheClip();
+    void minetestPlayersLoad();
     void skinJointMissingFromHierarchyIsAdded();
     void otherValidationFailuresAreReadAgain();
     void iqmLoadsRigged();
@@ -108,6 +109,28 @@ void TestIoRepairs::keysPastTheClipsEndExtendTheClip() {
     const Eigen::Matrix3d r = local[ch.skeleton.find("upper")].block<3, 3>(0, 0);
     QVERIFY2(std::abs(Eigen::AngleAxisd(r).angle() - 0.6) < 1e-4,
              qPrintable(QString::number(Eigen::AngleAxisd(r).angle())));
+}
+
+void TestIoRepairs::minetestPlayersLoad() {
+    // Debian's minetest-data: the player model (and the devtest copy, and the cart) declare 220 frames and key
+    // frame 221; Assimp's validation refused every one.
+    namespace fs = std::filesystem;
+    const std::string root = "/usr/share/games/minetest/games";
+    QVERIFY2(fs::is_directory(root), "minetest-data is not installed (scripts/setup-debian.sh)");
+    int rigged = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(root)) {
+        if (entry.path().extension() != ".b3d") continue;
+        const Character ch = loadCharacter(entry.path().string());
+        if (!ch.isRigged()) continue;
+        ++rigged;
+        QVERIFY2(hasWarning(ch, "repaired: clip"), qPrintable(allWarnings(ch)));
+        QVERIFY(bindPoseError(ch) < 1e-6 * ch.bounds().diagonal().norm());
+    }
+    QVERIFY2(rigged >= 2, qPrintable(QString::number(rigged)));
+    const Character player = loadCharacter(root + "/minetest_game/mods/player_api/models/character.b3d");
+    QCOMPARE(player.skeleton.jointCount(), 6);
+    QCOMPARE(player.animations.size(), size_t(1));
+    QVERIFY(std::abs(player.animations[0].duration - 221.0 / 60.0) < 1e-9);  // frames 0..221 at 60 fps
 }
 
 void TestIoRepairs::skinJointMissingFromHierarchyIsAdded() {
