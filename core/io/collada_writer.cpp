@@ -56,6 +56,12 @@ void floatSource(std::ostream& out, const std::string& id, const std::vector<dou
 
 }  // namespace
 
+std::string meshNodeName(const Character& ch, size_t mesh) {
+    std::string name = ch.meshes[mesh].name.empty() ? "mesh" + std::to_string(mesh) : ch.meshes[mesh].name;
+    while (ch.skeleton.find(name) >= 0) name += "_mesh";
+    return name;
+}
+
 std::string textureUriFor(const Character& ch, const std::string& texture, const std::string& outputDir) {
     namespace fs = std::filesystem;
     if (texture.empty() || texture[0] == '*') return {};  // embedded textures are not carried over

@@ -12,6 +12,11 @@ namespace rt::detail {
 void writeCollada(const Character& character, const std::string& path, const std::string& outputDir,
                   const ExportOptions& options);
 
+/// The name of mesh `mesh`'s node: its name ("mesh<i>" when empty), with "_mesh" added while a joint has it
+/// (readers find bones by node name: a mesh node called like a joint took the joint's place). Shared by the
+/// writers.
+std::string meshNodeName(const Character& character, size_t mesh);
+
 /// Texture path as seen from `outputDir` (absolute source-relative paths resolved); shared by the writers.
 std::string textureUriFor(const Character& character, const std::string& texture, const std::string& outputDir);
 

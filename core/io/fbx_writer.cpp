@@ -324,7 +324,7 @@ private:
         const std::string name = m.name.empty() ? "mesh" + std::to_string(mi) : m.name;
         const int64_t modelId = newId(), geometryId = newId();
         m_meshModels.push_back(modelId);
-        model(modelId, name, "Mesh", Eigen::Matrix4d::Identity());
+        model(modelId, meshNodeName(m_ch, static_cast<size_t>(mi)), "Mesh", Eigen::Matrix4d::Identity());
         connect(modelId, 0);
         FbxNode& g = object("Geometry", geometryId, name, "Geometry", "Mesh");
         connect(geometryId, modelId);

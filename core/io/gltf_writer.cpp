@@ -198,7 +198,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
         const int material = m.material >= 0 && m.material < static_cast<int>(materialCount) ? m.material : 0;
         doc["meshes"].push_back({{"name", m.name},
                                  {"primitives", {{{"attributes", attributes}, {"indices", indices}, {"material", material}, {"mode", 4}}}}});
-        json node = {{"name", m.name.empty() ? "mesh" + std::to_string(mi) : m.name}, {"mesh", mi}};
+        json node = {{"name", meshNodeName(ch, mi)}, {"mesh", mi}};
         if (rigged && !m.skin.isEmpty()) node["skin"] = 0;
         doc["nodes"].push_back(node);
         sceneNodes.push_back(meshNodeBase + static_cast<int>(mi));

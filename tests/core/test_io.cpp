@@ -138,6 +138,7 @@ private slots:
     void assimpInvalidCorpusNeverCrashes();
     void truncatedSamplesGiveClearErrors();
     void exportRejectsBadTargets();
+    void meshNamedLikeAJoint();
     void inspectJsonHasCounts();
 };
 
@@ -366,6 +367,28 @@ void TestIo::inspectJsonHasCounts() {
     const QString text = QString::fromStdString(describeCharacter(ch));
     QVERIFY(text.contains("vertices: 633"));
     QVERIFY(text.contains("joints:    46 (24 with weights)"));
+}
+
+void TestIo::meshNamedLikeAJoint() {
+    // A mesh called "hip" beside the joint "hip": readers find bones by node name, so a mesh node of that name
+    // must not take the joint's place.
+    Character a = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
+    a.meshes[0].name = "hip";
+    QTemporaryDir dir;
+    for (const char* ext : {".glb", ".dae", ".fbx"}) {
+        const std::string out = dir.filePath(QString("named") + ext).toStdString();
+        saveCharacter(a, out);
+        const Character b = loadCharacter(out);
+        QCOMPARE(b.skeleton.jointCount(), a.skeleton.jointCount());
+        QCOMPARE(QString::fromStdString(b.meshes[0].name), QString("hip"));
+        const auto pa = poseCharacter(a, 0, a.animations[0].duration / 2);
+        const auto pb = poseCharacter(b, b.findAnimation(a.animations[0].name), a.animations[0].duration / 2);
+        // Same vertex set (by position for formats that re-join corners): compare the posed bounding boxes.
+        Eigen::AlignedBox3d ba, bb;
+        for (Eigen::Index v = 0; v < pa[0].rows(); ++v) ba.extend(Eigen::Vector3d(pa[0].row(v).transpose()));
+        for (Eigen::Index v = 0; v < pb[0].rows(); ++v) bb.extend(Eigen::Vector3d(pb[0].row(v).transpose()));
+        QVERIFY2((ba.min() - bb.min()).norm() + (ba.max() - bb.max()).norm() < 1e-4 * a.bounds().diagonal().norm(), ext);
+    }
 }
 
 QTEST_GUILESS_MAIN(TestIo)
