@@ -31,20 +31,8 @@ public:
     FbxNode& i64(int64_t v) { return scalar('L', v); }
     FbxNode& f64(double v) { return scalar('D', v); }
     FbxNode& boolean(bool v) { return scalar('C', static_cast<char>(v ? 'T' : 'F')); }
-    FbxNode& str(const std::string& s) {
-        m_props += 'S';
-        put(static_cast<uint32_t>(s.size()));
-        m_props += s;
-        ++m_count;
-        return *this;
-    }
-    FbxNode& raw(const std::string& bytes) {
-        m_props += 'R';
-        put(static_cast<uint32_t>(bytes.size()));
-        m_props += bytes;
-        ++m_count;
-        return *this;
-    }
+    FbxNode& str(const std::string& s) { return sized('S', s); }
+    FbxNode& raw(const std::string& bytes) { return sized('R', bytes); }
     template <typename T>
     FbxNode& array(char type, const std::vector<T>& values) {
         m_props += type;
@@ -91,6 +79,13 @@ private:
     template <typename T>
     void put(T v) {
         putTo(m_props, v);
+    }
+    FbxNode& sized(char type, const std::string& bytes) {  // a length, then the bytes
+        m_props += type;
+        put(static_cast<uint32_t>(bytes.size()));
+        m_props += bytes;
+        ++m_count;
+        return *this;
     }
     template <typename T>
     FbxNode& scalar(char type, T v) {
