@@ -97,11 +97,17 @@ int Args::integer(const std::string& name, int fallback) const {
     return static_cast<int>(v);
 }
 
+/// The importer's repairs and notes (issue 14: each repair of a tolerant import is said).
+void printLoadWarnings(const std::string& file, const Character& ch) {
+    for (const auto& w : ch.warnings) std::cerr << "warning: " << file << ": " << w << "\n";
+}
+
 int runInspect(const Args& args) {
     if (args.positional().empty()) throw UsageError("inspect needs a FILE");
     int rc = 0;
     for (const auto& file : args.positional()) {
         const Character ch = loadCharacter(file);
+        printLoadWarnings(file, ch);
         std::cout << (args.has("json") ? describeCharacterJson(ch) : describeCharacter(ch));
     }
     return rc;
@@ -113,6 +119,7 @@ int runConvert(const Args& args) {
     options.maxInfluences = args.integer("max-influences", options.maxInfluences);
     if (options.maxInfluences < 1 || options.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
     const Character ch = loadCharacter(args.positional()[0]);
+    printLoadWarnings(args.positional()[0], ch);
     saveCharacter(ch, args.positional()[1], options);
     std::cout << "wrote " << args.positional()[1] << "\n";
     return 0;
@@ -122,7 +129,7 @@ const std::vector<Command>& commands() {
     static const std::vector<Command> table = {
         {"inspect", "inspect FILE... [--json]       meshes, counts, joint tree, influences, clips, bounds", runInspect,
          {"json"}},
-        {"convert", "convert IN OUT [--max-influences N]   re-export a character (.glb .gltf .dae .obj)", runConvert, {}},
+        {"convert", "convert IN OUT [--max-influences N]   re-export a character (.glb .gltf .dae .fbx .obj)", runConvert, {}},
         {"transfer", "transfer --source S --target T --markers M.json -o OUT.glb [more --target/--markers/-o] [--jobs J.json] [--solver NAME] [--max-influences N] [--baseline [nearest]] [--closest-point] [--max-distance F] [--max-angle DEG] [--smooth N] [--skin-stiffness S] [--marker-pull F] [--no-pose-fit] [--param NAME=VALUE] [--snap-markers] [--strict] [--quiet]", runTransfer,
          {"baseline", "closest-point", "quiet", "no-pose-fit", "snap-markers", "strict"}},
         {"evaluate", "evaluate --result OUT.glb --reference REF.gltf [--baseline B.glb] [--clip NAME] [--joints N] [--json]   joint, weight, deformation error", runEvaluate,

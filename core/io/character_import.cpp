@@ -8,20 +8,30 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
 #include "core/error.h"
 #include "core/io/assimp_convert.h"
 #include "core/io/character_io.h"
+#include "core/io/iqm_reader.h"
 #include "core/io/obj_reader.h"
+#include "core/io/scene_repairs.h"
 
 namespace rt {
 
+using detail::checkSceneIntegrity;
+using detail::cleanValidationMessage;
+using detail::dropEmptyMeshes;
+using detail::droppedRigMessage;
+using detail::linkParents;
 using detail::toEigen;
+using detail::useColladaNames;
 
 namespace {
 
@@ -39,6 +49,12 @@ std::string cleanAssimpMessage(std::string msg) {
         return "content is corrupt, truncated or not of the format its extension says (" + msg + ")";
     if (msg.find("Unable to open file") != std::string::npos) return "cannot be opened (" + msg + ")";
     return "corrupt or unsupported content: " + msg;
+}
+
+std::string seconds(double t) {
+    std::ostringstream s;
+    s << t << " s";
+    return s.str();
 }
 
 struct NodeInfo {
@@ -80,12 +96,14 @@ public:
         readMaterials();
         findBones();
         buildSkeleton();
+        addOrphanJoints();
         readMeshes(m_scene->mRootNode);
         if (m_character.meshes.empty()) {
             if (m_pointOrLineMeshes > 0)
                 throw InputError(m_path, "contains only points or lines, not a triangle mesh");
             throw InputError(m_path, "contains no triangle meshes");
         }
+        dropUnusedMaterials();
         readAnimations();
         return std::move(m_character);
     }
@@ -133,6 +151,23 @@ private:
         }
     }
 
+    /// Materials no mesh uses go (Assimp's glTF reader appends a "DefaultMaterial" to every scene, which
+    /// then came back in every export as an unused material).
+    void dropUnusedMaterials() {
+        std::vector<int> newIndex(m_character.materials.size(), -1);
+        for (const Mesh& m : m_character.meshes)
+            if (m.material >= 0) newIndex[m.material] = 0;
+        std::vector<Material> kept;
+        for (size_t i = 0; i < newIndex.size(); ++i)
+            if (newIndex[i] == 0) {
+                newIndex[i] = static_cast<int>(kept.size());
+                kept.push_back(m_character.materials[i]);
+            }
+        for (Mesh& m : m_character.meshes)
+            if (m.material >= 0) m.material = newIndex[m.material];
+        m_character.materials = std::move(kept);
+    }
+
     /// Every node some mesh is skinned to, with the mesh node and offset it was first seen with.
     void findBones() {
         std::map<unsigned, const aiNode*> meshNode;
@@ -149,17 +184,26 @@ private:
             const Eigen::Matrix4d nodeGlobal = it != meshNode.end() ? m_nodes[it->second].global : m_axisFix;
             for (unsigned b = 0; b < mesh->mNumBones; ++b) {
                 const aiBone* bone = mesh->mBones[b];
-                const aiNode* node = m_scene->mRootNode->FindNode(bone->mName);
-                if (!node)
-                    throw InputError(m_path, "mesh '" + std::string(mesh->mName.C_Str()) + "' is skinned to joint '" +
-                                                 bone->mName.C_Str() + "', which is not in the file's node hierarchy");
                 for (unsigned w = 0; w < bone->mNumWeights; ++w)
                     if (bone->mWeights[w].mVertexId >= mesh->mNumVertices)
                         throw InputError(m_path, "joint '" + std::string(bone->mName.C_Str()) +
                                                      "' has a weight on vertex " +
                                                      std::to_string(bone->mWeights[w].mVertexId) + " of mesh '" +
                                                      mesh->mName.C_Str() + "', which does not exist");
-                if (!m_boneBind.count(node)) m_boneBind[node] = nodeGlobal * toEigen(bone->mOffsetMatrix).inverse();
+                const Eigen::Matrix4d bind = nodeGlobal * toEigen(bone->mOffsetMatrix).inverse();
+                if (!bind.allFinite())
+                    throw InputError(m_path, "joint '" + std::string(bone->mName.C_Str()) +
+                                                 "' has a singular or non-finite bind (offset) matrix");
+                const aiNode* node = m_scene->mRootNode->FindNode(bone->mName);
+                if (!node) {
+                    // A skin joint the hierarchy lacks (Assimp's anim_test.x): added under the root joint.
+                    const std::string name = bone->mName.C_Str();
+                    if (std::none_of(m_orphans.begin(), m_orphans.end(),
+                                     [&](const auto& o) { return o.first == name; }))
+                        m_orphans.emplace_back(name, bind);
+                    continue;
+                }
+                if (!m_boneBind.count(node)) m_boneBind[node] = bind;
             }
         }
     }
@@ -185,10 +229,10 @@ private:
                lca->mParent->mParent && !subtreeHasMeshes(lca->mParent, lca))
             lca = lca->mParent;
         if (lca->mParent && lca->mParent->mParent == m_scene->mRootNode && !m_boneBind.count(lca->mParent) &&
-            !subtreeHasMeshes(lca->mParent, nullptr))
+            onlyJointsAndMeshNodes(lca->mParent))
             lca = lca->mParent;  // the armature object: all of its children are root joints
         if (lca->mParent == m_scene->mRootNode && !m_boneBind.count(lca) && lca->mNumChildren > 0 &&
-            !subtreeHasMeshes(lca, nullptr)) {
+            onlyJointsAndMeshNodes(lca)) {
             // The LCA is the armature object itself: its children are the root joints.
             Skeleton& sk = m_character.skeleton;
             hasBoneInSubtree(m_scene->mRootNode);
@@ -207,6 +251,39 @@ private:
             addJoints(lca, -1);
         }
         sk.updateLocalsFromGlobals();
+    }
+
+    /// Skin joints missing from the node hierarchy become children of the first root joint (or roots),
+    /// at the bind their offset matrix gives; reported as a repair.
+    void addOrphanJoints() {
+        if (m_orphans.empty()) return;
+        Skeleton& sk = m_character.skeleton;
+        if (sk.isEmpty()) sk.rootParent = m_axisFix;
+        const int root = sk.isEmpty() ? -1 : 0;
+        std::string names;
+        for (const auto& [name, bind] : m_orphans) {
+            Joint j;
+            j.name = name;
+            j.parent = root;
+            j.globalBind = bind;
+            sk.joints.push_back(j);
+            names += (names.empty() ? "'" : ", '") + name + "'";
+        }
+        sk.updateLocalsFromGlobals();
+        m_character.warnings.push_back(
+            "repaired: " + std::to_string(m_orphans.size()) + " skin joint(s) missing from the node hierarchy (" +
+            names + ") added under " +
+            (root >= 0 ? "the root joint '" + sk.joints[root].name + "'" : std::string("the root")));
+    }
+
+    /// True when each child of `node` is either mesh-free (joints) or a mesh node without bones below it:
+    /// an armature object, which Blender's Collada export also makes the parent of the skinned meshes.
+    bool onlyJointsAndMeshNodes(const aiNode* node) {
+        for (unsigned i = 0; i < node->mNumChildren; ++i) {
+            const aiNode* c = node->mChildren[i];
+            if (subtreeHasMeshes(c, nullptr) && (hasBoneInSubtree(c) || m_boneBind.count(c))) return false;
+        }
+        return true;
     }
 
     void addJoints(const aiNode* node, int parent) {
@@ -310,6 +387,29 @@ private:
         m_character.meshes.push_back(std::move(m));
     }
 
+    /// The channel's keys in seconds, in time order (a file read without validation may have them out of
+    /// order); non-finite times or values are refused.
+    void readKeys(const aiNodeAnim* ch, double tps, const std::string& clip, JointTrack& t) const {
+        for (unsigned k = 0; k < ch->mNumPositionKeys; ++k)
+            t.translation.push_back({ch->mPositionKeys[k].mTime / tps, toEigen(ch->mPositionKeys[k].mValue)});
+        for (unsigned k = 0; k < ch->mNumRotationKeys; ++k)
+            t.rotation.push_back({ch->mRotationKeys[k].mTime / tps, toEigen(ch->mRotationKeys[k].mValue).normalized()});
+        for (unsigned k = 0; k < ch->mNumScalingKeys; ++k)
+            t.scale.push_back({ch->mScalingKeys[k].mTime / tps, toEigen(ch->mScalingKeys[k].mValue)});
+        auto finite = [](const auto& keys, auto valueFinite) {
+            return std::all_of(keys.begin(), keys.end(),
+                               [&](const auto& k) { return std::isfinite(k.time) && valueFinite(k.value); });
+        };
+        auto vectorFinite = [](const Eigen::Vector3d& v) { return v.allFinite(); };
+        if (!finite(t.translation, vectorFinite) || !finite(t.scale, vectorFinite) ||
+            !finite(t.rotation, [](const Eigen::Quaterniond& q) { return q.coeffs().allFinite(); }))
+            throw InputError(m_path, "animation '" + clip + "' has a non-finite key");
+        auto byTime = [](const auto& a, const auto& b) { return a.time < b.time; };
+        std::stable_sort(t.translation.begin(), t.translation.end(), byTime);
+        std::stable_sort(t.rotation.begin(), t.rotation.end(), byTime);
+        std::stable_sort(t.scale.begin(), t.scale.end(), byTime);
+    }
+
     void readAnimations() {
         std::set<std::string> warned;
         for (unsigned a = 0; a < m_scene->mNumAnimations; ++a) {
@@ -329,17 +429,7 @@ private:
                                                        "', which is not a joint, was ignored");
                     continue;
                 }
-                for (unsigned k = 0; k < ch->mNumPositionKeys; ++k)
-                    t.translation.push_back({ch->mPositionKeys[k].mTime / tps, toEigen(ch->mPositionKeys[k].mValue)});
-                for (unsigned k = 0; k < ch->mNumRotationKeys; ++k)
-                    t.rotation.push_back(
-                        {ch->mRotationKeys[k].mTime / tps, toEigen(ch->mRotationKeys[k].mValue).normalized()});
-                for (unsigned k = 0; k < ch->mNumScalingKeys; ++k)
-                    t.scale.push_back({ch->mScalingKeys[k].mTime / tps, toEigen(ch->mScalingKeys[k].mValue)});
-                for (const auto* keys : {&t.translation, &t.scale})
-                    for (const auto& k : *keys)
-                        if (!k.value.allFinite())
-                            throw InputError(m_path, "animation '" + anim.name + "' has a non-finite key");
+                readKeys(ch, tps, anim.name, t);
                 anim.tracks.push_back(std::move(t));
             }
             double last = 0;
@@ -348,7 +438,15 @@ private:
                 if (!t.rotation.empty()) last = std::max(last, t.rotation.back().time);
                 if (!t.scale.empty()) last = std::max(last, t.scale.back().time);
             }
-            if (!(anim.duration > 0)) anim.duration = last;
+            if (!(anim.duration > 0)) {
+                anim.duration = last;
+            } else if (last > anim.duration * (1 + 1e-6)) {
+                // Minetest's .b3d players: keys one frame past the clip's declared end.
+                m_character.warnings.push_back("repaired: clip '" + anim.name + "' has keys up to " + seconds(last) +
+                                               ", past its declared end at " + seconds(anim.duration) +
+                                               "; the clip was extended to its last key");
+                anim.duration = last;
+            }
             m_character.animations.push_back(std::move(anim));
         }
         // Assimp's Collada reader names clips "<first animation>_<clip>": give them back their names.
@@ -374,6 +472,7 @@ private:
     std::map<const aiNode*, NodeInfo> m_nodes;
     std::map<const aiNode*, Eigen::Matrix4d> m_boneBind;
     std::map<const aiNode*, bool> m_boneSubtree;
+    std::vector<std::pair<std::string, Eigen::Matrix4d>> m_orphans;  ///< skin joints without a node
     int m_pointOrLineMeshes = 0;
 };
 
@@ -433,30 +532,64 @@ Character loadCharacter(const std::string& path, const ImportOptions& options) {
     }
     const std::string ext = lowerExtension(path);
     if (ext == ".obj") return detail::readObj(path);  // keeps the file's vertices and their order
+    if (ext == ".iqm") return detail::readIqm(path);  // Assimp 5.2 drops IQM's joints, weights and clips
     checkDeclaredCounts(path, ext);
-    Assimp::Importer importer;
-    if (ext.empty() || !importer.IsExtensionSupported(ext))
+    const bool colladaNames = ext == ".dae" && useColladaNames(path);
+    auto makeImporter = [&] {
+        auto importer = std::make_unique<Assimp::Importer>();
+        importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+        // Assimp names Collada nodes by their ids; the name attributes hold the joints' real names (with
+        // dots, spaces, colons): read those when they are unique.
+        if (colladaNames) importer->SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_USE_COLLADA_NAMES, true);
+        importer->SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, std::max(1, options.maxInfluences));
+        return importer;
+    };
+    std::unique_ptr<Assimp::Importer> importer = makeImporter();
+    if (ext.empty() || !importer->IsExtensionSupported(ext))
         throw InputError(path, "unsupported file format '" + (ext.empty() ? std::string("(no extension)") : ext) +
                                    "' (try .gltf, .glb, .dae, .fbx, .obj)");
-    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-    importer.SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, std::max(1, options.maxInfluences));
-    const unsigned flags = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure |
-                           aiProcess_LimitBoneWeights;
     const aiScene* scene = nullptr;
+    std::vector<std::string> repairs;
     try {
-        scene = importer.ReadFile(path, flags);
+        scene = importer->ReadFile(path, aiProcess_ValidateDataStructure);
+        if (!scene) {
+            // Assimp's validation refuses recoverable defects (keys past a clip's end, ...): read again
+            // without it, check what could crash us ourselves, and report the repair.
+            const std::string why = importer->GetErrorString();
+            if (why.find("Validation failed") == std::string::npos) throw InputError(path, cleanAssimpMessage(why));
+            importer = makeImporter();  // a fresh one: some readers (OpenGEX) do not survive a second read
+            scene = importer->ReadFile(path, 0);
+            if (!scene) throw InputError(path, cleanAssimpMessage(importer->GetErrorString()));
+            checkSceneIntegrity(path, scene);
+            // The importer owns a mutable scene; ReadFile only hands it out as const.
+            const int dropped = dropEmptyMeshes(const_cast<aiScene*>(scene));
+            if (why.find("larger than aiAnimation::mDuration") == std::string::npos)
+                repairs.push_back(
+                    "repaired: Assimp's validation failed (" + cleanValidationMessage(why) +
+                    "); the file was read without it and checked for out-of-range indices" +
+                    (dropped ? ", " + std::to_string(dropped) + " empty mesh(es) dropped" : std::string()));
+        }
+        if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode || scene->mNumMeshes == 0)
+            throw InputError(path, "contains no meshes (empty or incomplete file)");
+        // Assimp 5.2's Half-Life MDL reader lists the bones flat under one node while their mParent links
+        // name the bone hierarchy; the children lists are what transforms follow: make the links agree.
+        linkParents(const_cast<aiScene*>(scene)->mRootNode, nullptr);
+        unsigned steps = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_LimitBoneWeights;
+        // Formats without shared vertices (OBJ, STL, ...) arrive as one vertex per face corner: weld
+        // identical corners so counts and topology are the file's. Indexed formats are kept as they are.
+        if (ext != ".gltf" && ext != ".glb") steps |= aiProcess_JoinIdenticalVertices;
+        scene = importer->ApplyPostProcessing(steps);
+    } catch (const InputError&) {
+        throw;
     } catch (const std::exception& e) {
         throw InputError(path, cleanAssimpMessage(e.what()));
     }
-    if (!scene) throw InputError(path, cleanAssimpMessage(importer.GetErrorString()));
-    if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode || scene->mNumMeshes == 0)
-        throw InputError(path, "contains no meshes (empty or incomplete file)");
-    // Formats without shared vertices (OBJ, STL, ...) arrive as one vertex per face corner: weld
-    // identical corners so counts and topology are the file's. Indexed formats are kept as they are.
-    if (ext != ".gltf" && ext != ".glb")
-        scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices);
-    if (!scene) throw InputError(path, cleanAssimpMessage(importer.GetErrorString()));
-    return SceneConverter(path, scene, options).convert();
+    if (!scene) throw InputError(path, cleanAssimpMessage(importer->GetErrorString()));
+    Character character = SceneConverter(path, scene, options).convert();
+    character.warnings.insert(character.warnings.begin(), repairs.begin(), repairs.end());
+    if (const std::string dropped = droppedRigMessage(scene); !dropped.empty() && !character.isRigged())
+        character.warnings.push_back(dropped);
+    return character;
 }
 
 }  // namespace rt

@@ -79,13 +79,47 @@ std::string base64(const std::vector<unsigned char>& in) {
     return out;
 }
 
+/// The skeleton and clips to write.
+struct Rig {
+    Skeleton skeleton;
+    std::vector<Animation> animations;
+};
+
+/// `ch`'s rig with the transform above the root joints moved into the root joints and their keys, when that
+/// transform is a rotation, translation and uniform scale. Blender's glTF importer parents a root-level
+/// skinned mesh to the armature object without undoing the armature's transform, so the whole character
+/// showed up offset by it; with an identity armature node every reader agrees.
+Rig rootParentInJoints(const Character& ch) {
+    Rig out{ch.skeleton, ch.animations};
+    Skeleton& sk = out.skeleton;
+    const Eigen::Matrix4d P = sk.rootParent;
+    if (sk.isEmpty() || P.isIdentity(1e-12)) return out;
+    const Eigen::Matrix3d A = P.block<3, 3>(0, 0);
+    const double scale = std::cbrt(A.determinant());
+    if (!(scale > 0) || !(A / scale).isUnitary(1e-9) || !P.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1))) return out;
+    const Eigen::Quaterniond R(A / scale);
+    const Eigen::Vector3d t = P.block<3, 1>(0, 3);
+    for (Joint& j : sk.joints)
+        if (j.parent < 0) j.localBind = P * j.localBind;
+    sk.rootParent.setIdentity();
+    for (Animation& clip : out.animations)
+        for (JointTrack& track : clip.tracks) {
+            if (track.joint < 0 || track.joint >= sk.jointCount() || sk.joints[track.joint].parent >= 0) continue;
+            for (auto& k : track.translation) k.value = scale * (R * k.value) + t;
+            for (auto& k : track.rotation) k.value = (R * k.value).normalized();
+            for (auto& k : track.scale) k.value *= scale;
+        }
+    return out;
+}
+
 }  // namespace
 
 void writeGltf(const Character& ch, const std::string& path, const std::string& outputDir, bool binary,
                const ExportOptions& options) {
+    const Rig rig = rootParentInJoints(ch);
     GltfBuilder g;
     json& doc = g.doc;
-    const Skeleton& sk = ch.skeleton;
+    const Skeleton& sk = rig.skeleton;
     const bool rigged = !sk.isEmpty();
 
     // Materials (always at least one).
@@ -105,9 +139,10 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
                                     {"pbrMetallicRoughness", pbr}});
     }
 
-    // Nodes: 0 = root; then mesh nodes; then the armature and the joints.
-    doc["nodes"].push_back({{"name", "RigTransfer"}, {"children", json::array()}});
-    const int meshNodeBase = 1;
+    // Nodes: the mesh nodes, then the armature and the joints. Mesh nodes and the armature are the scene's
+    // roots: a skinned mesh's node must not have a parent (the validator's NODE_SKINNED_MESH_NON_ROOT).
+    json sceneNodes = json::array();
+    const int meshNodeBase = 0;
     const int armatureNode = meshNodeBase + static_cast<int>(ch.meshes.size());
     const int jointNodeBase = armatureNode + 1;
 
@@ -163,10 +198,10 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
         const int material = m.material >= 0 && m.material < static_cast<int>(materialCount) ? m.material : 0;
         doc["meshes"].push_back({{"name", m.name},
                                  {"primitives", {{{"attributes", attributes}, {"indices", indices}, {"material", material}, {"mode", 4}}}}});
-        json node = {{"name", m.name.empty() ? "mesh" + std::to_string(mi) : m.name}, {"mesh", mi}};
+        json node = {{"name", meshNodeName(ch, mi)}, {"mesh", mi}};
         if (rigged && !m.skin.isEmpty()) node["skin"] = 0;
         doc["nodes"].push_back(node);
-        doc["nodes"][0]["children"].push_back(meshNodeBase + static_cast<int>(mi));
+        sceneNodes.push_back(meshNodeBase + static_cast<int>(mi));
     }
 
     if (rigged) {
@@ -174,7 +209,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
         std::vector<double> rp(sk.rootParent.data(), sk.rootParent.data() + 16);  // column-major, as glTF
         if (!sk.rootParent.isIdentity(1e-12)) armature["matrix"] = rp;
         doc["nodes"].push_back(armature);
-        doc["nodes"][0]["children"].push_back(armatureNode);
+        sceneNodes.push_back(armatureNode);
         for (int j = 0; j < sk.jointCount(); ++j) {
             Eigen::Vector3d t, s;
             Eigen::Quaterniond r;
@@ -202,7 +237,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
                                 {"skeleton", armatureNode},
                                 {"inverseBindMatrices", g.accessor(ibm, 16, kFloat, "MAT4", 0)}});
 
-        for (const Animation& clip : ch.animations) {
+        for (const Animation& clip : rig.animations) {
             json channels = json::array(), samplers = json::array();
             auto addSampler = [&](const std::vector<float>& times, const std::vector<float>& values, int comps,
                                   const char* type, int node, const char* pathName) {
@@ -246,7 +281,7 @@ void writeGltf(const Character& ch, const std::string& path, const std::string& 
     }
     for (const char* k : {"skins", "animations", "images", "textures"})
         if (doc[k].empty()) doc.erase(k);
-    doc["scenes"] = {{{"name", "Scene"}, {"nodes", {0}}}};
+    doc["scenes"] = {{{"name", "Scene"}, {"nodes", sceneNodes}}};
     doc["scene"] = 0;
 
     while (g.bin.size() % 4) g.bin.push_back(0);

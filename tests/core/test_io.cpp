@@ -45,16 +45,7 @@ int distinctVertexCount(const Mesh& m) {
     return static_cast<int>(keys.size());
 }
 
-/// Collada ids must be XML names: the writer replaces other characters by '_' (as "nodes[1]" → "nodes_1_").
-std::string colladaName(const std::string& s) {
-    std::string out;
-    for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
-    return out;
-}
-
-void compareCharacters(Character a, const Character& b, bool sameVertexOrder) {
-    if (!sameVertexOrder)
-        for (auto& j : a.skeleton.joints) j.name = colladaName(j.name);
+void compareCharacters(const Character& a, const Character& b, bool sameVertexOrder) {
     QCOMPARE(b.meshes.size(), a.meshes.size());
     QCOMPARE(b.faceCount(), a.faceCount());
     QCOMPARE(b.skeleton.jointCount(), a.skeleton.jointCount());
@@ -79,10 +70,11 @@ void compareCharacters(Character a, const Character& b, bool sameVertexOrder) {
         const Animation& clipB = b.animations[cb];
         QVERIFY(std::abs(clipB.duration - ca.duration) < 1e-3);
         if (sameVertexOrder) QCOMPARE(clipB.keyCount(), ca.keyCount());  // Collada stores matrices per key time
-        // Keys: the same local pose at a few times.
+        // Keys: the same joint poses at a few times (global: a writer may fold the transform above the root
+        // joints into them).
         for (double t : {0.0, ca.duration * 0.37, ca.duration}) {
-            const auto la = sampleLocalPose(a.skeleton, ca, t);
-            const auto lb = sampleLocalPose(b.skeleton, clipB, t);
+            const auto la = globalPose(a.skeleton, sampleLocalPose(a.skeleton, ca, t));
+            const auto lb = globalPose(b.skeleton, sampleLocalPose(b.skeleton, clipB, t));
             for (int j = 0; j < a.skeleton.jointCount(); ++j) {
                 const int k = b.skeleton.find(a.skeleton.joints[j].name);
                 QVERIFY((la[j] - lb[k]).cwiseAbs().maxCoeff() < 1e-4 * std::max(1.0, diag));
@@ -145,8 +137,8 @@ private slots:
     void loadRejectsBadFiles();
     void assimpInvalidCorpusNeverCrashes();
     void truncatedSamplesGiveClearErrors();
-    void skinOnMissingJointIsRefused();
     void exportRejectsBadTargets();
+    void meshNamedLikeAJoint();
     void inspectJsonHasCounts();
 };
 
@@ -192,7 +184,7 @@ void TestIo::importCounts() {
 void TestIo::roundTrip_data() {
     QTest::addColumn<QString>("file");
     QTest::addColumn<QString>("ext");
-    for (const char* ext : {".glb", ".gltf", ".dae"}) {
+    for (const char* ext : {".glb", ".gltf", ".dae", ".fbx"}) {
         for (const char* f : {"m_naked.gltf", "f_dress.gltf", "horse_celtic.gltf"})
             QTest::newRow(qPrintable(QString(f) + ext)) << QString(RT_SAMPLES_DIR "/") + f << ext;
         QTest::newRow(qPrintable(QString("BCN_Epileptic") + ext)) << QString(kAssimpModels) + "/X/BCN_Epileptic.X" << ext;
@@ -213,7 +205,7 @@ void TestIo::roundTrip() {
     opt.maxInfluences = 8;
     saveCharacter(a, out, opt);
     const Character b = loadCharacter(out);
-    compareCharacters(a, b, ext != ".dae");
+    compareCharacters(a, b, ext != ".dae" && ext != ".fbx");
     // Nothing but the result is left in the folder (no staging files).
     QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::Dirs | QDir::NoDotAndDotDot).size(), 1);
 }
@@ -367,35 +359,6 @@ void TestIo::truncatedSamplesGiveClearErrors() {
     }
 }
 
-void TestIo::skinOnMissingJointIsRefused() {
-    // A Collada file whose skin names a joint that no node has.
-    QTemporaryDir dir;
-    const Character a = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
-    const QString path = dir.filePath("ghost.dae");
-    saveCharacter(a, path.toStdString());
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadOnly));
-    QByteArray text = f.readAll();
-    f.close();
-    const int arr = text.indexOf("<Name_array");
-    QVERIFY(arr > 0);
-    const int start = text.indexOf('>', arr) + 1;
-    int end = start;
-    while (text[end] == ' ' || text[end] == '\n') ++end;
-    const int wordEnd = text.indexOf(' ', end);
-    text.replace(end, wordEnd - end, "ghost_joint");
-    QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Truncate));
-    f.write(text);
-    f.close();
-    try {
-        loadCharacter(path.toStdString());
-        QFAIL("should have failed");
-    } catch (const InputError& e) {
-        QVERIFY2(QString(e.what()).contains("ghost.dae"), e.what());
-        QVERIFY2(QString(e.what()).contains("joint"), e.what());
-    }
-}
-
 void TestIo::exportRejectsBadTargets() {
     const Character a = test::twoBoneCylinder();
     QVERIFY_THROWS_EXCEPTION(InputError, saveCharacter(a, "/tmp/x.unknownformat"));
@@ -416,6 +379,28 @@ void TestIo::inspectJsonHasCounts() {
     const QString text = QString::fromStdString(describeCharacter(ch));
     QVERIFY(text.contains("vertices: 633"));
     QVERIFY(text.contains("joints:    46 (24 with weights)"));
+}
+
+void TestIo::meshNamedLikeAJoint() {
+    // A mesh called "hip" beside the joint "hip": readers find bones by node name, so a mesh node of that name
+    // must not take the joint's place.
+    Character a = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
+    a.meshes[0].name = "hip";
+    QTemporaryDir dir;
+    for (const char* ext : {".glb", ".dae", ".fbx"}) {
+        const std::string out = dir.filePath(QString("named") + ext).toStdString();
+        saveCharacter(a, out);
+        const Character b = loadCharacter(out);
+        QCOMPARE(b.skeleton.jointCount(), a.skeleton.jointCount());
+        QCOMPARE(QString::fromStdString(b.meshes[0].name), QString("hip"));
+        const auto pa = poseCharacter(a, 0, a.animations[0].duration / 2);
+        const auto pb = poseCharacter(b, b.findAnimation(a.animations[0].name), a.animations[0].duration / 2);
+        // Same vertex set (by position for formats that re-join corners): compare the posed bounding boxes.
+        Eigen::AlignedBox3d ba, bb;
+        for (Eigen::Index v = 0; v < pa[0].rows(); ++v) ba.extend(Eigen::Vector3d(pa[0].row(v).transpose()));
+        for (Eigen::Index v = 0; v < pb[0].rows(); ++v) bb.extend(Eigen::Vector3d(pb[0].row(v).transpose()));
+        QVERIFY2((ba.min() - bb.min()).norm() + (ba.max() - bb.max()).norm() < 1e-4 * a.bounds().diagonal().norm(), ext);
+    }
 }
 
 QTEST_GUILESS_MAIN(TestIo)
