@@ -26,6 +26,7 @@ set_tests_properties(test_mutated_transfer PROPERTIES LABELS "cli;robust" TIMEOU
 if(RT_BUILD_GUI)
   rt_add_test(test_ui ui/test_ui.cpp LABELS ui LINK rigtransfer_ui XVFB)
   rt_add_test(test_render ui/test_render.cpp LABELS render LINK rigtransfer_ui XVFB)
+  rt_add_test(test_walkthrough ui/test_walkthrough.cpp LABELS ui LINK rigtransfer_ui XVFB)
 endif()
 rt_add_test(test_project ui/test_project.cpp LABELS core)
 rt_add_test(test_candidates core/test_candidates.cpp LABELS core)

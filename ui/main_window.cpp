@@ -394,6 +394,7 @@ QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLab
     auto* mode = new QComboBox;
     mode->addItems({tr("Shaded"), tr("Textured"), tr("Clusters"), tr("Heat map")});
     mode->setToolTip(tr("Colouring"));
+    mode->setObjectName(QString(view->objectName()).replace("View", "Coloring"));
     connect(mode, &QComboBox::currentIndexChanged, view, [view](int i) { view->setColorMode(static_cast<VtkViewport::ColorMode>(i)); });
     bar->addWidget(mode);
     v->addLayout(bar);
@@ -446,6 +447,7 @@ void MainWindow::buildUi() {
     auto* bottom = new QHBoxLayout;
     // The step pages scroll rather than widen the window (it must fit a 1440-pixel screen with its docks).
     auto* pageScroll = new QScrollArea;
+    pageScroll->setObjectName("pageScroll");
     pageScroll->setWidget(m_pages);
     pageScroll->setWidgetResizable(true);
     pageScroll->setFrameShape(QFrame::NoFrame);
@@ -456,6 +458,7 @@ void MainWindow::buildUi() {
     m_next = new QPushButton(tr("Next ›"));
     m_next->setShortcut(QKeySequence("Alt+Right"));
     m_reason = new QLabel;
+    m_reason->setObjectName("nextReason");
     m_reason->setWordWrap(true);
     m_reason->setStyleSheet("color: #b05000");
     m_reason->setMaximumWidth(260);
@@ -483,6 +486,8 @@ void MainWindow::buildUi() {
     };
     m_sourcePanel = new CharacterPanel(tr("source"));
     m_targetPanel = new CharacterPanel(tr("target"));
+    m_sourcePanel->setObjectName("sourcePanel");
+    m_targetPanel->setObjectName("targetPanel");
     m_sourcePanel->setMinimumWidth(230);
     m_targetPanel->setMinimumWidth(230);
     auto* ds = dock(tr("Source"), "sourceDock", m_sourcePanel, Qt::LeftDockWidgetArea);
@@ -570,7 +575,9 @@ void MainWindow::buildUi() {
     lv->setContentsMargins(0, 0, 0, 0);
     auto* pr = new QHBoxLayout;
     m_progressLabel = new QLabel(tr("idle"));
+    m_progressLabel->setObjectName("progressLabel");
     m_progress = new QProgressBar;
+    m_progress->setObjectName("progress");
     m_progress->setRange(0, 1000);
     m_cancel = new QPushButton(tr("Cancel"));
     m_cancel->setEnabled(false);
@@ -664,8 +671,10 @@ QWidget* MainWindow::buildStepPage(int step) {
         case 2: {
             m_pairSummary = new QLabel;
             m_pairSummary->setWordWrap(true);
-            form->addRow(new QLabel(tr("Click a candidate in the source view, then the matching one in the target view (either order). "
-                                       "Ctrl+click picks any vertex; Alt+click moves the selected pair's marker; Delete removes the selected pairs.")));
+            auto* help = new QLabel(tr("Click a candidate in the source view, then the matching one in the target view (either order). "
+                                       "Ctrl+click picks any vertex; Alt+click moves the selected pair's marker; Delete removes the selected pairs."));
+            help->setObjectName("pairHelp");
+            form->addRow(help);
             form->addRow(m_pairSummary);
             break;
         }
@@ -712,6 +721,7 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_runCorr, &QPushButton::clicked, this, &MainWindow::runCorrespondence);
             row->addWidget(m_runCorr);
             m_residualHeat = new QCheckBox(tr("residual heat map"));
+            m_residualHeat->setObjectName("residualHeat");
             connect(m_residualHeat, &QCheckBox::toggled, this, &MainWindow::setResidualHeat);
             row->addWidget(m_residualHeat);
             row->addStretch(1);
@@ -875,11 +885,13 @@ QWidget* MainWindow::buildStepPage(int step) {
         }
         case 6: {
             m_format = new QComboBox;
+            m_format->setObjectName("exportFormat");
             m_format->addItems({"glb", "gltf", "dae"});
             m_maxInfluences = new QSpinBox;
             m_maxInfluences->setRange(1, 8);
             m_maxInfluences->setValue(4);
             m_exportPath = new QLineEdit;
+            m_exportPath->setObjectName("exportPath");
             auto push = [this] {
                 ExportSettings e;
                 e.format = m_format->currentText().toStdString();
@@ -897,6 +909,7 @@ QWidget* MainWindow::buildStepPage(int step) {
                 if (!p.isEmpty()) { m_exportPath->setText(p); emit m_exportPath->editingFinished(); }
             });
             m_exportButton = new QPushButton(tr("Export (Ctrl+E)"));
+            m_exportButton->setObjectName("exportButton");
             m_exportButton->setShortcut(QKeySequence("Ctrl+E"));
             connect(m_exportButton, &QPushButton::clicked, this, [this] { exportResult(m_exportPath->text()); });
             auto* row = new QHBoxLayout;
@@ -1746,6 +1759,8 @@ void MainWindow::jumpToPair(int row) {
     if (m_sourceView->hasSurface() && p.source >= 0) m_sourceView->centerOn(m_sourceView->weldedPosition(p.source));
     if (m_targetView->hasSurface() && p.target >= 0) m_targetView->centerOn(m_targetView->weldedPosition(p.target));
 }
+
+QString MainWindow::shortcutsText() const { return {}; }
 
 bool MainWindow::recoverAutosave() {
     const QString p = autosavePath();

@@ -59,6 +59,11 @@ public:
     /// Asks where a project's missing input file is now (default: a file dialog); returns "" to give up.
     using FileLocator = std::function<QString(const QString& missingFile, const QString& startDir)>;
     void setFileLocator(FileLocator locator) { m_locator = std::move(locator); }
+    /// Asks where to save (default: a file dialog with `proposal` and `filter`); returns "" to give up.
+    using SaveFileChooser = std::function<QString(const QString& title, const QString& proposal, const QString& filter)>;
+    void setSaveFileChooser(SaveFileChooser chooser) { m_saveChooser = std::move(chooser); }
+    /// The keyboard and mouse bindings, one a line (Help ▸ Keyboard and mouse).
+    QString shortcutsText() const;
 
     // Actions (also reached from menus / buttons). Stages are asynchronous: watch worker().
     bool loadInputs(const QString& source, const QString& target);
@@ -158,6 +163,7 @@ private:
     int m_step = 0;
     bool m_quiet = false;
     FileLocator m_locator;
+    SaveFileChooser m_saveChooser;
     QString m_lastError;
     int m_pendingSource = -1, m_pendingTarget = -1;
 

@@ -656,6 +656,7 @@ void VtkViewport::setHeatField(const std::vector<double>& weldedValues, double l
     m_heat = weldedValues;
     m_heatLo = lo;
     m_heatHi = hi > lo ? hi : lo + 1.0;
+    m_heatTitle = title;
     m_scene->heatBar->SetTitle(title.toUtf8().constData());
     if (m_heat.empty() && m_colorMode == ColorMode::Heat) m_colorMode = ColorMode::Shaded;
     rebuildColors();

@@ -86,6 +86,8 @@ public:
     /// Per-welded-vertex values in [lo, hi] shown as a heat map (ColorMode::Heat).
     void setHeatField(const std::vector<double>& weldedValues, double lo, double hi, const QString& title);
     void setColorMode(ColorMode mode);
+    /// The heat field's title ("residual", a joint name); empty without a field.
+    QString heatTitle() const { return m_heat.empty() ? QString() : m_heatTitle; }
     ColorMode colorMode() const { return m_colorMode; }
     bool hasTexture() const;
     void setWireframe(bool on);
@@ -226,6 +228,7 @@ private:
     std::vector<ViewportMarker> m_markers;
     std::vector<double> m_heat;
     double m_heatLo = 0, m_heatHi = 1;
+    QString m_heatTitle;
     VtkViewport* m_linked = nullptr;
     QMetaObject::Connection m_ctxConnection;
     Eigen::MatrixX3d m_skeletonJoints;   // overlay as last set (for bone picking)

@@ -1,0 +1,451 @@
+// Issue 15: what a technical artist's walk-through of the desktop app found, one test per defect. Each
+// drives the real window as the user did (clicks, keys, the table's editor) and checks what they saw.
+#include <QAction>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMessageBox>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QScrollBar>
+#include <QSpinBox>
+#include <QStandardItemModel>
+#include <QTableView>
+#include <QTemporaryDir>
+#include <QTreeWidget>
+#include <QtTest>
+
+#include "core/io/character_io.h"
+#include "tests/ui/ui_test_support.h"
+#include "ui/commands/commands.h"
+#include "ui/document.h"
+#include "ui/main_window.h"
+#include "ui/models/marker_table_model.h"
+#include "ui/viewports/vtk_viewport.h"
+
+using namespace rt;
+using namespace rt::ui;
+
+class TestWalkthrough : public QObject {
+    Q_OBJECT
+    std::unique_ptr<MainWindow> m_win;
+    QTemporaryDir m_tmp;
+
+    static QString sample(const char* name) { return QString(RT_SAMPLES_DIR) + "/" + name; }
+    static QString markerFile() { return QString(RT_TEST_DATA_DIR) + "/markers/m_naked_to_f_dress.json"; }
+    Document* doc() const { return m_win->document(); }
+    const MarkerSet& markers() const { return doc()->project().markers; }
+    QString logText() const { return m_win->findChild<QPlainTextEdit*>()->toPlainText(); }
+
+    /// A welded vertex of `view` that no marker uses and that a Ctrl+click at its own pixel picks.
+    int freeVertex(VtkViewport* view, int side, int skip = 0) {
+        view->renderNow();
+        const int n = side == 0 ? doc()->source()->welded.mesh.vertexCount() : doc()->target()->welded.mesh.vertexCount();
+        for (int v = 0; v < n; v += 7) {
+            bool used = false;
+            for (const auto& p : markers().pairs) used = used || (side == 0 ? p.source : p.target) == v;
+            const QPoint px = view->pixelOf(view->weldedPosition(v));
+            if (used || !view->rect().contains(px) || view->pickAt(px, true) != v) continue;
+            if (skip-- == 0) return v;
+        }
+        return -1;
+    }
+
+    void ctrlClick(VtkViewport* view, int vertex, Qt::KeyboardModifiers extra = Qt::NoModifier) {
+        QTest::mouseClick(view, Qt::LeftButton, Qt::ControlModifier | extra, view->pixelOf(view->weldedPosition(vertex)));
+    }
+
+    std::vector<int> selectedRows() const {
+        std::vector<int> rows;
+        for (const auto& i : m_win->markerTable()->selectionModel()->selectedRows()) rows.push_back(i.row());
+        std::sort(rows.begin(), rows.end());
+        return rows;
+    }
+
+    /// Correspondence (the closest-point baseline: fast) and transfer on the current markers, once.
+    void ensureTransfer() {
+        if (doc()->state().transferred && !doc()->isStale(Stage::Transfer)) return;
+        commands::setCorrespondenceParams(*doc(), doc()->project().correspondenceParams, "closest");
+        m_win->goToStep(3);
+        QVERIFY(m_win->runCorrespondence());
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY(doc()->project().hasCorrespondence);
+        m_win->goToStep(4);
+        QVERIFY(m_win->runTransfer());
+        QVERIFY(test::waitForStage(m_win->worker(), 300000));
+        QVERIFY(doc()->state().transferred);
+    }
+
+    static QTreeWidgetItem* topItem(QTreeWidget* tree, const QString& name) {
+        for (int i = 0; i < tree->topLevelItemCount(); ++i)
+            if (tree->topLevelItem(i)->text(0) == name) return tree->topLevelItem(i);
+        return nullptr;
+    }
+
+private slots:
+    void initTestCase() {
+        QVERIFY(m_tmp.isValid());
+        m_win = std::make_unique<MainWindow>();
+        m_win->setQuietDialogs(true);
+        m_win->resize(1400, 900);
+        m_win->show();
+        QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
+        m_win->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        QVERIFY(m_win->loadInputs(sample("m_naked.gltf"), sample("f_dress.obj")));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY(m_win->importMarkers(markerFile()));
+        QCOMPARE(markers().size(), 24);
+        m_win->goToStep(2);
+    }
+
+    // 1. Row 1 selected, then a Ctrl+clicked pair: only the new pair is selected, Delete removes only it.
+    void newPairReplacesTheSelection() {
+        m_win->markerTable()->selectRow(0);
+        QCOMPARE(selectedRows(), std::vector<int>{0});
+        const int s = freeVertex(m_win->sourceView(), 0), t = freeVertex(m_win->targetView(), 1);
+        QVERIFY(s >= 0 && t >= 0);
+        ctrlClick(m_win->sourceView(), s);
+        ctrlClick(m_win->targetView(), t);
+        QCOMPARE(markers().size(), 25);
+        QCOMPARE(doc()->selectedPair(), 24);
+        QCOMPARE(selectedRows(), std::vector<int>{24});
+        m_win->markerTable()->setFocus();
+        QTest::keyClick(m_win->markerTable(), Qt::Key_Delete);
+        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().pairs[0].name, std::string("head_top"));  // pair 1 is still there
+        QCOMPARE(doc()->undoStack()->undoText(), QString("Remove marker pair 25"));
+        doc()->undoStack()->undo();
+        doc()->undoStack()->undo();  // the added pair
+        QCOMPARE(markers().size(), 24);
+    }
+
+    // 2. Editing a vertex cell of row 3 with Enter keeps row 3 selected, and the editor closes cleanly.
+    void tableEditKeepsTheRow() {
+        QTest::failOnWarning(QRegularExpression("closeEditor|does not belong"));
+        QTableView* table = m_win->markerTable();
+        MarkerTableModel* model = m_win->markerModel();
+        const QModelIndex cell = model->index(2, MarkerTableModel::SourceVertex);
+        table->setFocus();
+        table->setCurrentIndex(cell);
+        QCOMPARE(doc()->selectedPair(), 2);
+        table->edit(cell);
+        auto* editor = table->viewport()->findChild<QSpinBox*>();
+        QVERIFY(editor);
+        const int before = markers().pairs[2].source;
+        editor->setValue(before + 1);
+        QTest::keyClick(editor, Qt::Key_Return);
+        QTest::qWait(20);
+        QCOMPARE(markers().pairs[2].source, before + 1);
+        QCOMPARE(doc()->selectedPair(), 2);
+        QCOMPARE(selectedRows(), std::vector<int>{2});
+        QCOMPARE(table->currentIndex().row(), 2);
+        doc()->undoStack()->undo();
+        QCOMPARE(markers().pairs[2].source, before);
+    }
+
+    // 13. Colours: 24 pairs, 24 colours; deleting a pair keeps the colours of the others.
+    void markerColoursAreStable() {
+        MarkerTableModel* model = m_win->markerModel();
+        auto colours = [&] {
+            std::vector<QRgb> c;
+            for (int r = 0; r < model->rowCount(); ++r)
+                c.push_back(model->data(model->index(r, MarkerTableModel::Number), Qt::DecorationRole).value<QColor>().rgb());
+            return c;
+        };
+        const std::vector<QRgb> before = colours();
+        QCOMPARE(before.size(), size_t(24));
+        for (size_t a = 0; a < before.size(); ++a)
+            for (size_t b = a + 1; b < before.size(); ++b)
+                QVERIFY2(before[a] != before[b], qPrintable(QString("pairs %1 and %2 share a colour").arg(a + 1).arg(b + 1)));
+        commands::removeMarkerPairs(*doc(), {0});
+        const std::vector<QRgb> after = colours();
+        QCOMPARE(after.size(), size_t(23));
+        for (size_t r = 0; r < after.size(); ++r) QCOMPARE(after[r], before[r + 1]);
+        doc()->undoStack()->undo();
+        QCOMPARE(colours(), before);
+    }
+
+    // 12. Moving a marker without Alt (window managers take Alt+drag): M toggles the move mode.
+    void moveModeMovesTheSelectedMarker() {
+        auto* action = m_win->findChild<QAction*>("moveMarkerMode");
+        QVERIFY(action);
+        QCOMPARE(action->shortcut(), QKeySequence("M"));
+        QVERIFY2(m_win->shortcutsText().contains("move the selected pair's marker", Qt::CaseInsensitive),
+                 qPrintable(m_win->shortcutsText()));
+        m_win->jumpToPair(1);
+        QCOMPARE(doc()->selectedPair(), 1);
+        const int t = freeVertex(m_win->targetView(), 1);
+        QVERIFY(t >= 0);
+        QTest::keyClick(m_win.get(), Qt::Key_M);
+        QVERIFY(action->isChecked());
+        ctrlClick(m_win->targetView(), t);
+        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().pairs[1].target, t);
+        QTest::keyClick(m_win.get(), Qt::Key_M);
+        QVERIFY(!action->isChecked());
+        doc()->undoStack()->undo();
+        QVERIFY(markers().pairs[1].target != t);
+    }
+
+    // 3. After deleting pair 1 the rows keep their own residuals.
+    void residualsFollowTheirPairs() {
+        ensureTransfer();
+        MarkerTableModel* model = m_win->markerModel();
+        const auto residual = [&](int row) { return model->data(model->index(row, MarkerTableModel::Residual), Qt::DisplayRole).toString(); };
+        const QString second = residual(1), third = residual(2);
+        QVERIFY(second != third);
+        commands::removeMarkerPairs(*doc(), {0});
+        QCOMPARE(residual(0), second);
+        QCOMPARE(residual(1), third);
+        doc()->undoStack()->undo();
+        QCOMPARE(residual(1), second);
+    }
+
+    // 14. Placing markers (step 3) shows the bind pose, not the clip pose last previewed.
+    void markerStepShowsTheBindPose() {
+        ensureTransfer();
+        m_win->goToStep(5);
+        const int walk = doc()->source()->character.findAnimation("walk");
+        QVERIFY(walk >= 0);
+        m_win->setClip(walk);
+        m_win->setPlaybackTime(0.45);
+        const TriMesh& bindS = doc()->source()->welded.mesh;
+        auto gap = [](VtkViewport* view, const TriMesh& bind) {
+            double worst = 0;
+            for (int v = 0; v < bind.vertexCount(); ++v)
+                worst = std::max(worst, (view->weldedPosition(v) - bind.V.row(v).transpose()).norm());
+            return worst;
+        };
+        QVERIFY(gap(m_win->sourceView(), bindS) > 1e-2);  // posed in the preview
+        m_win->goToStep(2);
+        QVERIFY(gap(m_win->sourceView(), bindS) < 1e-9);
+        QVERIFY(gap(m_win->targetView(), doc()->target()->welded.mesh) < 1e-6);
+        m_win->goToStep(5);  // back in the preview: the clip's pose again
+        QVERIFY(gap(m_win->sourceView(), bindS) > 1e-2);
+        m_win->setClip(-1);
+    }
+
+    // 4. The residual heat map is step 4's: steps 5 and 6 show the joint weights; the menu says what is shown.
+    void residualHeatStaysOnStepFour() {
+        ensureTransfer();
+        auto* residual = m_win->findChild<QCheckBox*>("residualHeat");
+        auto* coloring = m_win->findChild<QComboBox*>("targetColoring");
+        QVERIFY(residual && coloring);
+        VtkViewport* tv = m_win->targetView();
+        m_win->goToStep(3);
+        residual->setChecked(true);
+        QCOMPARE(tv->colorMode(), VtkViewport::ColorMode::Heat);
+        QCOMPARE(tv->heatTitle(), QString("residual"));
+        QCOMPARE(coloring->currentText(), QString("Heat map"));
+        m_win->goToStep(5);
+        const int spine = doc()->state().transferred->skeleton.find("spine1");
+        m_win->setHeatJoint(spine);
+        QCOMPARE(tv->colorMode(), VtkViewport::ColorMode::Heat);
+        QCOMPARE(tv->heatTitle(), QString("spine1"));
+        m_win->setHeatJoint(-1);
+        QCOMPARE(tv->colorMode(), VtkViewport::ColorMode::Shaded);
+        QCOMPARE(coloring->currentText(), QString("Shaded"));
+        m_win->goToStep(3);  // still ticked: back on step 4 the residuals show again
+        QCOMPARE(tv->heatTitle(), QString("residual"));
+        QCOMPARE(coloring->currentText(), QString("Heat map"));
+        residual->setChecked(false);
+        QCOMPARE(coloring->currentText(), QString("Shaded"));
+    }
+
+    // 5. Export: the chosen format's extension is added, an empty path opens the dialog with a suggested
+    // name, Ctrl+E works with the cursor in the path field.
+    void exportPathsAndShortcut() {
+        ensureTransfer();
+        m_win->goToStep(6);
+        auto* format = m_win->findChild<QComboBox*>("exportFormat");
+        auto* path = m_win->findChild<QLineEdit*>("exportPath");
+        QVERIFY(format && path);
+        format->setCurrentText("glb");
+        QVERIFY(m_win->exportResult(m_tmp.filePath("noext")));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY2(QFileInfo::exists(m_tmp.filePath("noext.glb")), qPrintable(m_win->lastError()));
+
+        QString suggested;
+        m_win->setSaveFileChooser([&](const QString&, const QString& proposal, const QString&) {
+            suggested = proposal;
+            return m_tmp.filePath("chosen");
+        });
+        path->clear();
+        QVERIFY(m_win->exportResult(QString()));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY2(suggested.endsWith("f_dress_rigged.glb"), qPrintable(suggested));
+        QVERIFY2(QFileInfo::exists(m_tmp.filePath("chosen.glb")), qPrintable(m_win->lastError()));
+        QCOMPARE(path->text(), m_tmp.filePath("chosen.glb"));
+
+        path->setText(m_tmp.filePath("ctrl_e.glb"));
+        path->setFocus();
+        QTest::keyClick(path, Qt::Key_E, Qt::ControlModifier);
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY(QFileInfo::exists(m_tmp.filePath("ctrl_e.glb")));
+        m_win->setSaveFileChooser(nullptr);
+    }
+
+    // 6. A reopened project on step 7 gets its rig again (the project keeps the correspondence, not the rig).
+    void reopenedProjectCanExport() {
+        ensureTransfer();
+        m_win->goToStep(6);
+        const QString file = m_tmp.filePath("walk.rtproj");
+        QVERIFY(m_win->saveProjectAs(file));
+        MainWindow w;
+        w.setQuietDialogs(true);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openProject(file));
+        QElapsedTimer t;
+        t.start();
+        while ((!w.document()->state().transferred || w.worker()->isRunning()) && t.elapsed() < 120000) QTest::qWait(20);
+        QCOMPARE(w.currentStep(), 6);
+        QVERIFY(w.document()->state().transferred);
+        QVERIFY(!w.document()->isStale(Stage::Transfer));
+        QVERIFY(w.findChild<QPushButton*>("exportButton")->isEnabled());
+        QVERIFY(!w.findChild<QLabel*>("nextReason")->text().contains("last step"));
+        QVERIFY2(!w.document()->isDirty(), "recomputing what the project implies is no edit");
+        QVERIFY(w.exportResult(m_tmp.filePath("reopened.glb")));
+        QVERIFY(test::waitForStage(w.worker()));
+        QVERIFY(QFileInfo::exists(m_tmp.filePath("reopened.glb")));
+    }
+
+    // 8. Nothing is cut at 1400×900: step 3's help, step 5's rows after a transfer, the Status column.
+    void textFitsTheWindow() {
+        ensureTransfer();
+        auto* scroll = m_win->findChild<QScrollArea*>("pageScroll");
+        QVERIFY(scroll);
+        for (int step : {2, 4}) {
+            m_win->goToStep(step);
+            QTest::qWait(50);
+            QVERIFY2(!scroll->horizontalScrollBar()->isVisible(),
+                     qPrintable(QString("step %1 scrolls sideways: page needs %2, has %3").arg(step + 1)
+                                    .arg(scroll->widget()->minimumSizeHint().width()).arg(scroll->viewport()->width())));
+        }
+        m_win->goToStep(2);
+        auto* help = m_win->findChild<QLabel*>("pairHelp");
+        QVERIFY(help && help->isVisible());
+        QVERIFY(help->wordWrap());
+        QVERIFY2(help->height() >= help->heightForWidth(help->width()), "all lines of the help are shown");
+        // A duplicate pair gives the longest status text.
+        MarkerPair dup = markers().pairs[10];
+        commands::addMarkerPair(*doc(), dup);
+        QTest::qWait(50);
+        QTableView* table = m_win->markerTable();
+        const int col = MarkerTableModel::Status;
+        const QString status = m_win->markerModel()->data(m_win->markerModel()->index(24, col), Qt::DisplayRole).toString();
+        QVERIFY(status.startsWith("duplicate"));
+        const int needed = table->fontMetrics().horizontalAdvance(status);
+        QVERIFY2(table->columnWidth(col) >= needed, qPrintable(QString("Status column %1 < %2").arg(table->columnWidth(col)).arg(needed)));
+        QVERIFY2(table->columnViewportPosition(col) + needed <= table->viewport()->width(), "the Status column is in view");
+        doc()->undoStack()->undo();
+    }
+
+    // 10. The Target panel describes the rigged target after the transfer.
+    void targetPanelShowsTheRig() {
+        ensureTransfer();
+        auto* panel = m_win->findChild<QTreeWidget*>("targetPanel");
+        QVERIFY(panel);
+        QTreeWidgetItem* skeleton = topItem(panel, "Skeleton");
+        QTreeWidgetItem* clips = topItem(panel, "Clips");
+        QVERIFY(skeleton && clips);
+        QCOMPARE(skeleton->text(1), QString("46 joints"));
+        QCOMPARE(clips->text(1), QString::number(doc()->source()->character.animations.size()));
+    }
+
+    // 11. While the failure dialog is open, nothing says to wait for the stage; the progress bar is reset.
+    void failureClearsTheProgress() {
+        ensureTransfer();
+        m_win->goToStep(6);
+        QString reasonDuring, progressDuring;
+        bool sawDialog = false;
+        QTimer poll;
+        connect(&poll, &QTimer::timeout, [&] {
+            if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+                sawDialog = true;
+                reasonDuring = m_win->findChild<QLabel*>("nextReason")->text();
+                progressDuring = m_win->findChild<QProgressBar*>("progress")->text();
+                box->done(QMessageBox::Ok);
+            }
+        });
+        poll.start(20);
+        m_win->setQuietDialogs(false);
+        QVERIFY(m_win->exportResult("/nonexistent-folder/x/rig.glb"));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QTest::qWait(200);
+        poll.stop();
+        m_win->setQuietDialogs(true);
+        QVERIFY(sawDialog);
+        QVERIFY2(!reasonDuring.contains("Wait"), qPrintable(reasonDuring));
+        QVERIFY2(progressDuring.isEmpty(), qPrintable(progressDuring));
+        QVERIFY(m_win->findChild<QLabel*>("progressLabel")->text().contains("failed"));
+    }
+
+    // 7. Loading a target again keeps the markers that still fit by position; a moved target drops them, saying so.
+    void reloadingATargetKeepsFittingMarkers() {
+        const MarkerSet before = markers();
+        QVERIFY(m_win->loadInput(1, sample("f_dress.obj")));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(markers().size(), before.size());
+        for (int i = 0; i < before.size(); ++i) QCOMPARE(markers().pairs[i].target, before.pairs[i].target);
+        QVERIFY2(logText().contains("kept all 24 marker pairs"), qPrintable(logText().right(400)));
+        // The same dress moved a metre aside: no marker fits; the log says so and undo brings them back.
+        const QString moved = m_tmp.filePath("moved.obj");
+        {
+            QFile in(sample("f_dress.obj")), out(moved);
+            QVERIFY(in.open(QIODevice::ReadOnly) && out.open(QIODevice::WriteOnly));
+            for (const QByteArray& line : in.readAll().split('\n')) {
+                const QList<QByteArray> f = line.split(' ');
+                if (f.size() == 4 && f[0] == "v")
+                    out.write("v " + QByteArray::number(f[1].toDouble() + 1.0) + " " + f[2] + " " + f[3] + "\n");
+                else
+                    out.write(line + "\n");
+            }
+        }
+        QVERIFY(m_win->loadInput(1, moved));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QCOMPARE(markers().size(), 0);
+        QVERIFY2(logText().contains("dropped 24 marker pairs"), qPrintable(logText().right(400)));
+        doc()->undoStack()->undo();
+        QCOMPARE(markers().size(), 24);
+    }
+
+    // 9. "Textured" is offered only when the file has a texture.
+    void texturedOnlyWithATexture() {
+        auto* coloring = m_win->findChild<QComboBox*>("targetColoring");
+        auto* model = qobject_cast<QStandardItemModel*>(coloring->model());
+        QVERIFY(model);
+        QVERIFY(!m_win->targetView()->hasTexture());
+        QVERIFY(!model->item(1)->isEnabled());
+        // The dress with a texture of its own.
+        const QString dir = m_tmp.filePath("textured");
+        QDir().mkpath(dir);
+        QImage img(8, 8, QImage::Format_RGB32);
+        img.fill(Qt::red);
+        QVERIFY(img.save(dir + "/dress.png"));
+        {
+            QFile mtl(dir + "/dress.mtl");
+            QVERIFY(mtl.open(QIODevice::WriteOnly));
+            mtl.write("newmtl dress\nKd 1 1 1\nmap_Kd dress.png\n");
+            QFile in(sample("f_dress.obj")), out(dir + "/dress.obj");
+            QVERIFY(in.open(QIODevice::ReadOnly) && out.open(QIODevice::WriteOnly));
+            out.write("mtllib dress.mtl\nusemtl dress\n" + in.readAll());
+        }
+        QVERIFY(m_win->loadInput(1, dir + "/dress.obj"));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY(m_win->targetView()->hasTexture());
+        QVERIFY(model->item(1)->isEnabled());
+        doc()->undoStack()->undo();
+        QVERIFY(!model->item(1)->isEnabled());
+    }
+
+    void cleanupTestCase() { m_win.reset(); }
+};
+
+QTEST_MAIN(TestWalkthrough)
+#include "test_walkthrough.moc"
