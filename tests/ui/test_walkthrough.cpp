@@ -99,7 +99,7 @@ private slots:
         QVERIFY(m_win->loadInputs(sample("m_naked.gltf"), sample("f_dress.obj")));
         QVERIFY(test::waitForStage(m_win->worker()));
         QVERIFY(m_win->importMarkers(markerFile()));
-        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().size(), 23);
         m_win->goToStep(2);
     }
 
@@ -111,17 +111,17 @@ private slots:
         QVERIFY(s >= 0 && t >= 0);
         ctrlClick(m_win->sourceView(), s);
         ctrlClick(m_win->targetView(), t);
-        QCOMPARE(markers().size(), 25);
-        QCOMPARE(doc()->selectedPair(), 24);
-        QCOMPARE(selectedRows(), std::vector<int>{24});
+        QCOMPARE(markers().size(), 24);
+        QCOMPARE(doc()->selectedPair(), 23);
+        QCOMPARE(selectedRows(), std::vector<int>{23});
         m_win->markerTable()->setFocus();
         QTest::keyClick(m_win->markerTable(), Qt::Key_Delete);
-        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().size(), 23);
         QCOMPARE(markers().pairs[0].name, std::string("head_top"));  // pair 1 is still there
-        QCOMPARE(doc()->undoStack()->undoText(), QString("Remove marker pair 25"));
+        QCOMPARE(doc()->undoStack()->undoText(), QString("Remove marker pair 24"));
         doc()->undoStack()->undo();
         doc()->undoStack()->undo();  // the added pair
-        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().size(), 23);
     }
 
     // 2. Editing a vertex cell of row 3 with Enter keeps row 3 selected, and the editor closes cleanly.
@@ -148,7 +148,7 @@ private slots:
         QCOMPARE(markers().pairs[2].source, before);
     }
 
-    // 13. Colours: 24 pairs, 24 colours; deleting a pair keeps the colours of the others.
+    // 13. Colours: 23 pairs, 23 colours; deleting a pair keeps the colours of the others.
     void markerColoursAreStable() {
         MarkerTableModel* model = m_win->markerModel();
         auto colours = [&] {
@@ -158,13 +158,13 @@ private slots:
             return c;
         };
         const std::vector<QRgb> before = colours();
-        QCOMPARE(before.size(), size_t(24));
+        QCOMPARE(before.size(), size_t(23));
         for (size_t a = 0; a < before.size(); ++a)
             for (size_t b = a + 1; b < before.size(); ++b)
                 QVERIFY2(before[a] != before[b], qPrintable(QString("pairs %1 and %2 share a colour").arg(a + 1).arg(b + 1)));
         commands::removeMarkerPairs(*doc(), {0});
         const std::vector<QRgb> after = colours();
-        QCOMPARE(after.size(), size_t(23));
+        QCOMPARE(after.size(), size_t(22));
         for (size_t r = 0; r < after.size(); ++r) QCOMPARE(after[r], before[r + 1]);
         doc()->undoStack()->undo();
         QCOMPARE(colours(), before);
@@ -184,7 +184,7 @@ private slots:
         QTest::keyClick(m_win.get(), Qt::Key_M);
         QVERIFY(action->isChecked());
         ctrlClick(m_win->targetView(), t);
-        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().size(), 23);
         QCOMPARE(markers().pairs[1].target, t);
         QTest::keyClick(m_win.get(), Qt::Key_M);
         QVERIFY(!action->isChecked());
@@ -338,7 +338,7 @@ private slots:
         QTest::qWait(50);
         QTableView* table = m_win->markerTable();
         const int col = MarkerTableModel::Status;
-        const QString status = m_win->markerModel()->data(m_win->markerModel()->index(24, col), Qt::DisplayRole).toString();
+        const QString status = m_win->markerModel()->data(m_win->markerModel()->index(23, col), Qt::DisplayRole).toString();
         QVERIFY(status.startsWith("duplicate"));
         const int needed = table->fontMetrics().horizontalAdvance(status);
         QVERIFY2(table->columnWidth(col) >= needed, qPrintable(QString("Status column %1 < %2").arg(table->columnWidth(col)).arg(needed)));
@@ -393,7 +393,7 @@ private slots:
         QVERIFY(test::waitForStage(m_win->worker()));
         QCOMPARE(markers().size(), before.size());
         for (int i = 0; i < before.size(); ++i) QCOMPARE(markers().pairs[i].target, before.pairs[i].target);
-        QVERIFY2(logText().contains("kept all 24 marker pairs"), qPrintable(logText().right(400)));
+        QVERIFY2(logText().contains("kept all 23 marker pairs"), qPrintable(logText().right(400)));
         // The same dress moved a metre aside: no marker fits; the log says so and undo brings them back.
         const QString moved = m_tmp.filePath("moved.obj");
         {
@@ -410,9 +410,9 @@ private slots:
         QVERIFY(m_win->loadInput(1, moved));
         QVERIFY(test::waitForStage(m_win->worker()));
         QCOMPARE(markers().size(), 0);
-        QVERIFY2(logText().contains("dropped 24 marker pairs"), qPrintable(logText().right(400)));
+        QVERIFY2(logText().contains("dropped 23 marker pairs"), qPrintable(logText().right(400)));
         doc()->undoStack()->undo();
-        QCOMPARE(markers().size(), 24);
+        QCOMPARE(markers().size(), 23);
     }
 
     // 9. "Textured" is offered only when the file has a texture.
