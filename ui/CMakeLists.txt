@@ -1,7 +1,8 @@
 # rigtransfer_ui: Qt6 Widgets + VTK (VTK stays in viewports/).
 set(RT_UI_SOURCES
   main_window.cpp main_window.h screenshot_tour.cpp
-  document.cpp document.h
+  document.cpp document.h help_text.cpp help_text.h
+  steps/export_page.cpp steps/export_page.h
   commands/commands.cpp commands/commands.h
   models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h
   panels/character_panel.cpp panels/character_panel.h

@@ -33,7 +33,18 @@ struct DocState {
     std::array<quint64, 5> touched{};               ///< serial of the last input change per stage
     quint64 candidatesBasis = 0, correspondenceBasis = 0, transferBasis = 0;  ///< basis a result was computed on
     quint64 candidatesStamp = 0, correspondenceStamp = 0, transferStamp = 0;  ///< when each result was applied
+    /// One key per marker pair (its colour), kept when other pairs are deleted or reordered; empty or of
+    /// another size (a project just opened): the row numbers.
+    std::vector<int> markerKeys;
+    int nextMarkerKey = 0;
 };
+
+/// The colour key of marker pair `row` (DocState::markerKeys, else the row).
+inline int markerKey(const DocState& s, int row) {
+    return s.markerKeys.size() == s.project.markers.pairs.size() && row >= 0 && row < static_cast<int>(s.markerKeys.size())
+               ? s.markerKeys[row]
+               : row;
+}
 
 /// Owns the project state and the QUndoStack; signals changes to models, panels and viewports.
 /// Only commands (ui/commands) change the state.

@@ -25,6 +25,7 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QStandardItemModel>
 #include <QScrollArea>
 #include <QStackedWidget>
 #include <QStandardPaths>
@@ -44,9 +45,11 @@
 #include "core/rig/skinning.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/help_text.h"
 #include "ui/models/marker_colors.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/panels/character_panel.h"
+#include "ui/steps/export_page.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
 #ifdef RT_HAVE_CANDIDATES
@@ -224,7 +227,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_doc, &Document::markersChanged, this, &MainWindow::refreshMarkers);
     connect(m_doc, &Document::selectionChanged, this, [this](int row) {
         refreshMarkers();
-        if (row >= 0 && m_markerTable->currentIndex().row() != row) m_markerTable->selectRow(row);
+        // The pair alone (selectRow would add to the selection while Ctrl is held, as it is for a Ctrl+click pick).
+        if (row >= 0 && (m_markerTable->currentIndex().row() != row || m_markerTable->selectionModel()->selectedRows().size() != 1))
+            m_markerTable->selectionModel()->setCurrentIndex(m_markerModel->index(row, 0),
+                                                             QItemSelectionModel::ClearAndSelect | QItemSelectionModel::Rows);
     });
     connect(m_doc, &Document::candidatesChanged, this, &MainWindow::refreshCandidates);
     connect(m_doc, &Document::correspondenceChanged, this, [this] {
@@ -233,6 +239,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         applyPose();  // step 4 shows the posed source
     });
     connect(m_doc, &Document::transferChanged, this, [this] {
+        m_targetPanel->setCharacter(m_doc->target(), {}, m_doc->state().transferred.get());  // the rig's skeleton and clips
         refreshJointEditor();
         refreshSkeletons();
         refreshHeat();
@@ -285,15 +292,20 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         refreshStepBar();
     });
     connect(m_worker, &StageWorker::failed, this, [this](const QString& s, const QString& msg) {
+        // Everything says the stage ended before the dialog opens (it waits for the user).
         m_cancel->setEnabled(false);
+        m_progress->reset();
         m_progressLabel->setText(tr("%1 failed").arg(s));
-        reportFailure(s, msg);
+        m_recomputing = false;
         refreshStepBar();
+        reportFailure(s, msg);
     });
     connect(m_worker, &StageWorker::cancelled, this, [this](const QString& s) {
         log(tr("%1: cancelled (project unchanged)").arg(s));
         m_cancel->setEnabled(false);
+        m_progress->reset();
         m_progressLabel->setText(tr("%1 cancelled").arg(s));
+        m_recomputing = false;
         refreshStepBar();
     });
 
@@ -396,6 +408,19 @@ QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLab
     mode->setToolTip(tr("Colouring"));
     mode->setObjectName(QString(view->objectName()).replace("View", "Coloring"));
     connect(mode, &QComboBox::currentIndexChanged, view, [view](int i) { view->setColorMode(static_cast<VtkViewport::ColorMode>(i)); });
+    // The menu says what the surface shows (a heat map set by a step, Shaded when there is nothing to colour).
+    connect(view, &VtkViewport::colorModeShown, mode, [mode](VtkViewport::ColorMode m) {
+        const QSignalBlocker block(mode);
+        mode->setCurrentIndex(static_cast<int>(m));
+    });
+    // "Textured" only for a file with a texture.
+    connect(view, &VtkViewport::surfaceChanged, mode, [mode, view] {
+        if (auto* items = qobject_cast<QStandardItemModel*>(mode->model())) {
+            items->item(1)->setEnabled(view->hasTexture());
+            items->item(1)->setToolTip(view->hasTexture() ? QString() : tr("This file has no texture"));
+        }
+    });
+    if (auto* items = qobject_cast<QStandardItemModel*>(mode->model())) items->item(1)->setEnabled(false);
     bar->addWidget(mode);
     v->addLayout(bar);
     v->addWidget(view, 1);
@@ -515,7 +540,7 @@ void MainWindow::buildUi() {
             log(tr("Ctrl+Shift+click places a joint on step 5, after a transfer"));
             return;
         }
-        if (m_clipIndex >= 0) {  // the view shows a clip's pose, and the placement is a bind position
+        if (shownClip() >= 0) {  // the view shows a clip's pose, and the placement is a bind position
             log(tr("Ctrl+Shift+click places joints in the bind pose: choose \"(bind pose)\" in the preview first"));
             return;
         }
@@ -672,8 +697,10 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_pairSummary = new QLabel;
             m_pairSummary->setWordWrap(true);
             auto* help = new QLabel(tr("Click a candidate in the source view, then the matching one in the target view (either order). "
-                                       "Ctrl+click picks any vertex; Alt+click moves the selected pair's marker; Delete removes the selected pairs."));
+                                       "Ctrl+click picks any vertex. To move the selected pair's marker, press M (move mode) and click, "
+                                       "or Alt+click. Delete removes the selected pairs."));
             help->setObjectName("pairHelp");
+            help->setWordWrap(true);
             form->addRow(help);
             form->addRow(m_pairSummary);
             break;
@@ -791,22 +818,22 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_skinStiffness, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_markerPull, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_poseFit, &QCheckBox::toggled, this, push);
-            auto* row = new QHBoxLayout;
-            row->addWidget(new QLabel(tr("trusted match within")));
-            row->addWidget(m_matchDistance);
-            row->addWidget(m_matchAngle);
-            row->addWidget(new QLabel(tr("smoothing")));
-            row->addWidget(m_smoothing);
-            row->addWidget(new QLabel(tr("skin fit stiffness")));
-            row->addWidget(m_skinStiffness);
-            row->addWidget(new QLabel(tr("marker pull")));
-            row->addWidget(m_markerPull);
-            row->addStretch(1);
-            form->addRow(row);
-            row = new QHBoxLayout;  // its own line: the settings row is already wide
-            row->addWidget(m_poseFit);
-            row->addStretch(1);
-            form->addRow(row);
+            // A grid of two settings a row: the page is narrow between the docks, and nothing may be cut.
+            auto* grid = new QGridLayout;
+            auto* match = new QHBoxLayout;
+            match->addWidget(m_matchDistance);
+            match->addWidget(m_matchAngle);
+            grid->addWidget(new QLabel(tr("trusted match within")), 0, 0);
+            grid->addLayout(match, 0, 1);
+            grid->addWidget(new QLabel(tr("smoothing")), 0, 2);
+            grid->addWidget(m_smoothing, 0, 3);
+            grid->addWidget(new QLabel(tr("skin fit stiffness")), 1, 0);
+            grid->addWidget(m_skinStiffness, 1, 1);
+            grid->addWidget(new QLabel(tr("marker pull")), 1, 2);
+            grid->addWidget(m_markerPull, 1, 3);
+            grid->addWidget(m_poseFit, 2, 0);
+            grid->setColumnStretch(4, 1);
+            form->addRow(grid);
             // Placing a joint by hand (after the transfer): the rig changes at once, the clips follow, and the
             // placement is kept for the next transfers.
             m_placeJoint = new QComboBox;
@@ -816,13 +843,15 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_placeJoint->setToolTip(tr("A joint of the transferred skeleton to place by hand"));
             connect(m_placeJoint, &QComboBox::currentIndexChanged, this, [this] { refreshJointEditor(); });
             auto* jointRow = new QHBoxLayout;
-            jointRow->addWidget(new QLabel(tr("place joint")));
-            jointRow->addWidget(m_placeJoint);
+            auto* jointNameRow = new QHBoxLayout;
+            jointNameRow->addWidget(new QLabel(tr("place joint")));
+            jointNameRow->addWidget(m_placeJoint);
+            jointNameRow->addStretch(1);
             const char* axes[3] = {"x", "y", "z"};
             for (int k = 0; k < 3; ++k) {
                 m_jointPos[k] = new QDoubleSpinBox;
                 m_jointPos[k]->setObjectName(QString("jointPos") + axes[k]);
-                m_jointPos[k]->setRange(-1e5, 1e5);
+                m_jointPos[k]->setRange(-1e4, 1e4);
                 m_jointPos[k]->setDecimals(3);
                 m_jointPos[k]->setSingleStep(0.01);
                 m_jointPos[k]->setPrefix(QString(axes[k]) + " ");
@@ -841,8 +870,12 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+Return)"));
             connect(m_runTransfer, &QPushButton::clicked, this, &MainWindow::runTransfer);
             m_transferSummary = new QLabel;
-            form->addRow(m_runTransfer);
-            form->addRow(m_transferSummary);
+            m_transferSummary->setWordWrap(true);
+            auto* runRow = new QHBoxLayout;
+            runRow->addWidget(m_runTransfer);
+            runRow->addWidget(m_transferSummary, 1);
+            form->addRow(runRow);
+            form->addRow(jointNameRow);
             form->addRow(jointRow);
             refreshJointEditor();
             break;
@@ -884,43 +917,28 @@ QWidget* MainWindow::buildStepPage(int step) {
             break;
         }
         case 6: {
-            m_format = new QComboBox;
-            m_format->setObjectName("exportFormat");
-            m_format->addItems({"glb", "gltf", "dae"});
-            m_maxInfluences = new QSpinBox;
-            m_maxInfluences->setRange(1, 8);
-            m_maxInfluences->setValue(4);
-            m_exportPath = new QLineEdit;
-            m_exportPath->setObjectName("exportPath");
-            auto push = [this] {
+            m_exportPage = new ExportPage;
+            m_format = m_exportPage->format();
+            m_maxInfluences = m_exportPage->maxInfluences();
+            m_exportPath = m_exportPage->path();
+            m_exportButton = m_exportPage->exportButton();
+            connect(m_exportPage, &ExportPage::settingsEdited, this, [this] {
                 ExportSettings e;
                 e.format = m_format->currentText().toStdString();
                 e.maxInfluences = m_maxInfluences->value();
                 e.path = m_exportPath->text().toStdString();
                 commands::setExportSettings(*m_doc, e);
-            };
-            connect(m_format, &QComboBox::currentIndexChanged, this, push);
-            connect(m_maxInfluences, &QSpinBox::valueChanged, this, push);
-            connect(m_exportPath, &QLineEdit::editingFinished, this, push);
-            auto* browse = new QPushButton(tr("…"));
-            connect(browse, &QPushButton::clicked, this, [this] {
-                const QString p = QFileDialog::getSaveFileName(this, tr("Export rigged target"), m_exportPath->text(),
-                                                               tr("glTF (*.glb *.gltf);;Collada (*.dae)"));
-                if (!p.isEmpty()) { m_exportPath->setText(p); emit m_exportPath->editingFinished(); }
             });
-            m_exportButton = new QPushButton(tr("Export (Ctrl+E)"));
-            m_exportButton->setObjectName("exportButton");
-            m_exportButton->setShortcut(QKeySequence("Ctrl+E"));
-            connect(m_exportButton, &QPushButton::clicked, this, [this] { exportResult(m_exportPath->text()); });
-            auto* row = new QHBoxLayout;
-            row->addWidget(new QLabel(tr("format")));
-            row->addWidget(m_format);
-            row->addWidget(new QLabel(tr("max influences")));
-            row->addWidget(m_maxInfluences);
-            row->addWidget(m_exportPath, 1);
-            row->addWidget(browse);
-            row->addWidget(m_exportButton);
-            form->addRow(row);
+            connect(m_exportPage, &ExportPage::browseRequested, this, [this] {
+                const QString p = resolvedExportPath({});
+                if (!p.isEmpty()) m_exportPath->setText(p), emit m_exportPage->settingsEdited();
+            });
+            connect(m_exportPage, &ExportPage::exportRequested, this, [this] { exportResult(m_exportPath->text()); });
+            connect(m_exportPage, &ExportPage::transferRequested, this, [this] {
+                goToStep(4);
+                runTransfer();
+            });
+            form->addRow(m_exportPage);
             break;
         }
     }
@@ -973,6 +991,14 @@ void MainWindow::buildMenus() {
         commands::removeMarkerPairs(*m_doc, rows);
     });
     del->setShortcut(QKeySequence::Delete);
+    m_moveMode = edit->addAction(tr("&Move markers (click moves the selected pair's marker)"));
+    m_moveMode->setObjectName("moveMarkerMode");
+    m_moveMode->setCheckable(true);
+    m_moveMode->setShortcut(QKeySequence("M"));
+    m_moveMode->setToolTip(tr("Move mode: a click in a view moves the selected pair's marker there (as Alt+click does)"));
+    connect(m_moveMode, &QAction::toggled, this, [this](bool on) {
+        log(on ? tr("move mode: a click moves the selected pair's marker (M ends it)") : tr("move mode ended"));
+    });
     edit->addAction(tr("Clear pending pick"), QKeySequence("Ctrl+Backspace"), this, [this] {
         m_pendingSource = m_pendingTarget = -1;
         refreshMarkers();
@@ -1008,6 +1034,13 @@ void MainWindow::buildMenus() {
         else if (m_step == 4) runTransfer();
     });
     steps->addAction(tr("Cancel the running stage"), this, [this] { m_worker->cancel(); });
+
+    QMenu* help = menuBar()->addMenu(tr("&Help"));
+    help->addAction(tr("&Keyboard and mouse…"), QKeySequence::HelpContents, this, [this] {
+        QMessageBox box(QMessageBox::NoIcon, tr("Keyboard and mouse"), shortcutsText(), QMessageBox::Close, this);
+        box.setStyleSheet("QLabel { font-family: monospace; }");
+        box.exec();
+    });
 }
 
 // ---- refresh -----------------------------------------------------------------------------------
@@ -1064,8 +1097,9 @@ void MainWindow::refreshMarkers() {
     const auto& pairs = m_doc->project().markers.pairs;
     for (int i = 0; i < static_cast<int>(pairs.size()); ++i) {
         const bool sel = i == m_doc->selectedPair();
-        src.push_back({pairs[i].source, i + 1, markerColor(i), sel});
-        tgt.push_back({pairs[i].target, i + 1, markerColor(i), sel});
+        const QColor c = markerColor(markerKey(m_doc->state(), i));
+        src.push_back({pairs[i].source, i + 1, c, sel});
+        tgt.push_back({pairs[i].target, i + 1, c, sel});
     }
     const int next = static_cast<int>(pairs.size()) + 1;
     if (m_pendingSource >= 0) src.push_back({m_pendingSource, next, QColor(255, 255, 255), true});
@@ -1085,8 +1119,9 @@ void MainWindow::refreshSkeletons() {
     const LoadedCharacter* s = m_doc->source();
     if (s && !s->character.skeleton.isEmpty()) {
         const Skeleton& sk = shownSource().skeleton;
-        const Matrix4dList g = m_clipIndex >= 0 ? globalPose(sk, sampleLocalPose(sk, s->character.animations[m_clipIndex], m_time))
-                                                : globalPose(sk, bindLocalPose(sk));
+        const int shown = shownClip();
+        const Matrix4dList g = shown >= 0 ? globalPose(sk, sampleLocalPose(sk, s->character.animations[shown], m_time))
+                                          : globalPose(sk, bindLocalPose(sk));
         m_sourceView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
     } else {
         m_sourceView->setSkeleton({}, {});
@@ -1094,7 +1129,7 @@ void MainWindow::refreshSkeletons() {
     const auto& tr = m_doc->state().transferred;
     if (tr && !tr->skeleton.isEmpty()) {
         const Skeleton& sk = tr->skeleton;
-        const int clip = s && m_clipIndex >= 0 ? tr->findAnimation(s->character.animations[m_clipIndex].name) : -1;
+        const int clip = s && shownClip() >= 0 ? tr->findAnimation(s->character.animations[shownClip()].name) : -1;
         const Matrix4dList g = clip >= 0 ? globalPose(sk, sampleLocalPose(sk, tr->animations[clip], m_time)) : globalPose(sk, bindLocalPose(sk));
         m_targetView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
     } else {
@@ -1123,7 +1158,7 @@ void MainWindow::refreshHeat() {
         m_sourceView->setHeatField({}, 0, 1, {});
     }
     const auto& rig = m_doc->state().transferred;
-    if (t && m_residual && p.hasCorrespondence && static_cast<int>(p.correspondence.targetResidual.size()) == t->welded.mesh.vertexCount()) {
+    if (t && m_residual && m_step == 3 && p.hasCorrespondence && static_cast<int>(p.correspondence.targetResidual.size()) == t->welded.mesh.vertexCount()) {
         const auto& r = p.correspondence.targetResidual;
         double hi = 0;
         for (double x : r) hi = std::max(hi, x);
@@ -1167,7 +1202,9 @@ QString MainWindow::nextBlockedReason() const {
             if (d.isStale(Stage::Transfer)) return tr("An earlier result changed: run the transfer again.");
             return {};
         case 5: return {};
-        default: return tr("This is the last step.");
+        default:
+            if (!d.hasResult(Stage::Transfer)) return tr("No rig to export: run the transfer (step 5).");
+            return {};
     }
 }
 
@@ -1191,6 +1228,8 @@ void MainWindow::refreshStepBar() {
     m_runCorr->setEnabled(!busy && loaded && m_doc->project().markers.size() >= 3);
     m_runTransfer->setEnabled(!busy && hasTransferStage() && m_doc->hasResult(Stage::Correspondence));
     m_exportButton->setEnabled(!busy && m_doc->hasResult(Stage::Transfer));
+    m_exportPage->transferButton()->setVisible(!m_doc->hasResult(Stage::Transfer));
+    m_exportPage->transferButton()->setEnabled(!busy && hasTransferStage() && m_doc->hasResult(Stage::Correspondence));
     m_stageNote[1]->setText(hasCandidatesStage() ? QString() : tr("The candidate stage is not part of this build yet: Ctrl+click any vertex to pair."));
     m_stageNote[3]->setText((m_doc->isStale(Stage::Correspondence) ? tr("Result is stale. ") : QString()) +
                             (hasCorrespondenceStage() ? QString() : tr("The fitted correspondence is not part of this build yet: the closest-point baseline is used.")));
@@ -1216,9 +1255,11 @@ void MainWindow::goToStep(int step) {
         m_pages->widget(i)->setSizePolicy(i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored,
                                           i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored);
     m_pages->adjustSize();
+    if (step != 5) setPlaying(false);  // clips play in the preview only
     refreshJointEditor();
     refreshStepBar();
-    applyPose();  // the source stands posed on step 4 only
+    refreshHeat();  // the residual heat map belongs to step 4
+    applyPose();  // the source stands posed on step 4 only, a clip's pose shows in the preview only
 }
 
 void MainWindow::log(const QString& msg) {
@@ -1237,7 +1278,8 @@ void MainWindow::onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers)
     if (!m_doc->source() || !m_doc->target()) return;
     const bool anyVertex = modifiers & Qt::ControlModifier;
     const auto& pairs = m_doc->project().markers.pairs;
-    if ((modifiers & Qt::AltModifier) && m_doc->selectedPair() >= 0) {
+    // Alt+click, or any click in move mode (M; window managers take Alt+drag for moving windows).
+    if (((modifiers & Qt::AltModifier) || m_moveMode->isChecked()) && m_doc->selectedPair() >= 0) {
         commands::moveMarker(*m_doc, m_doc->selectedPair(), side, vertex);
         return;
     }
@@ -1277,7 +1319,9 @@ bool MainWindow::startLoad(const QString& source, const QString& target,
 bool MainWindow::loadInput(int side, const QString& path) {
     return startLoad(side == 0 ? path : QString(), side == 1 ? path : QString(), [this, side](auto s, auto t) {
         auto lc = side == 0 ? s : t;
-        commands::setInput(*m_doc, side, lc);
+        const int had = m_doc->project().markers.size();
+        const commands::KeptMarkers kept = commands::setInput(*m_doc, side, lc);
+        if (had > 0) logKeptMarkers(kept, side);
         log(tr("loaded %1: %2 vertices, %3 triangles, %4 joints (%5 ms)")
                 .arg(QString::fromStdString(lc->path)).arg(lc->character.vertexCount()).arg(lc->character.faceCount())
                 .arg(lc->character.skeleton.jointCount()).arg(lc->loadMs, 0, 'f', 0));
@@ -1288,9 +1332,11 @@ bool MainWindow::loadInput(int side, const QString& path) {
 bool MainWindow::loadInputs(const QString& source, const QString& target) {
     return startLoad(source, target, [this](auto s, auto t) {
         m_doc->undoStack()->beginMacro(tr("Load source and target"));
-        commands::setInput(*m_doc, 0, s);
-        commands::setInput(*m_doc, 1, t);
+        const int had = m_doc->project().markers.size();
+        const commands::KeptMarkers keptS = commands::setInput(*m_doc, 0, s);
+        const commands::KeptMarkers keptT = commands::setInput(*m_doc, 1, t);
         m_doc->undoStack()->endMacro();
+        if (had > 0) logKeptMarkers({keptT.kept, keptS.dropped + keptT.dropped}, 2);
         for (auto& lc : {s, t}) {
             log(tr("loaded %1: %2 vertices, %3 triangles, %4 joints, %5 clips (%6 ms)")
                     .arg(QString::fromStdString(lc->path)).arg(lc->character.vertexCount()).arg(lc->character.faceCount())
@@ -1448,7 +1494,11 @@ bool MainWindow::runTransfer() {
                     moved << tr("%1 %2").arg(QString::fromStdString(name)).arg(d, 0, 'f', 3);
                 log(tr("  slid along their bones by the markers (marker pull): %1").arg(moved.join(", ")));
             }
+            const bool recomputed = m_recomputing && !doc->isDirty() && doc->undoStack()->count() == 0;
             commands::applyTransfer(*doc, rig, basis);
+            // A reopened project's rig made again is no edit: no undo step, no unsaved changes.
+            if (recomputed) doc->undoStack()->clear();
+            m_recomputing = false;
         };
     };
     return m_worker->start(tr("Transfer"), [work, files](const rt::Progress& pr) {
@@ -1466,19 +1516,38 @@ bool MainWindow::exportResult(const QString& path) {
         reportFailure(tr("Export"), tr("Nothing to export: run the transfer first."));
         return false;
     }
-    if (path.isEmpty()) {
-        reportFailure(tr("Export"), tr("Choose an export path."));
-        return false;
+    const QString chosen = resolvedExportPath(path);
+    if (chosen.isEmpty()) return false;  // the dialog was cancelled
+    if (chosen != m_exportPath->text()) {
+        m_exportPath->setText(chosen);
+        emit m_exportPage->settingsEdited();
     }
     ExportOptions opt;
     opt.maxInfluences = m_doc->project().exportSettings.maxInfluences;
-    const std::string p = path.toStdString();
+    const std::string p = chosen.toStdString();
     return m_worker->start(tr("Export"), [rig, opt, p, this](const rt::Progress& pr) -> std::function<void()> {
         pr.update(0.1, "writing");
         saveCharacter(*rig, p, opt);
         const QString qp = QString::fromStdString(p);
         return [this, qp] { log(tr("exported %1").arg(qp)); };
     });
+}
+
+QString MainWindow::chooseSaveFile(const QString& title, const QString& proposal, const QString& filter, const QString& suffix) {
+    return m_saveChooser ? m_saveChooser(title, proposal, filter) : askSaveFileName(this, title, proposal, filter, suffix);
+}
+
+QString MainWindow::resolvedExportPath(const QString& path) {
+    const QString format = QString::fromStdString(m_doc->project().exportSettings.format);
+    QString p = path;
+    if (p.isEmpty()) {
+        const QString target = m_doc->target() ? QString::fromStdString(m_doc->target()->path) : QString();
+        const QString proposal = m_exportPath->text().isEmpty() ? proposedExportPath(target, format)
+                                                                : withExportSuffix(m_exportPath->text(), format);
+        p = chooseSaveFile(tr("Export rigged target"), proposal,
+                           tr("glTF binary (*.glb);;glTF (*.gltf);;Collada (*.dae)"), format);
+    }
+    return withExportSuffix(p, format);
 }
 
 bool MainWindow::importMarkers(const QString& path) {
@@ -1556,15 +1625,18 @@ void MainWindow::applyPose() {
         const QSignalBlocker b(m_scrub);
         m_scrub->setValue(d > 0 ? static_cast<int>(1000 * m_time / d) : 0);
     }
-    m_sourceView->setPositions(concatenated(poseCharacter(shownSource(), m_clipIndex, m_time)));
+    const int shown = shownClip();
+    m_sourceView->setPositions(concatenated(poseCharacter(shownSource(), shown, m_time)));
     const auto& rig = m_doc->state().transferred;
     const LoadedCharacter* t = m_doc->target();
     if (rig && t && rig->vertexCount() == t->character.vertexCount()) {
-        const int clip = m_clipIndex >= 0 ? rig->findAnimation(s->character.animations[m_clipIndex].name) : -1;
+        const int clip = shown >= 0 ? rig->findAnimation(s->character.animations[shown].name) : -1;
         m_targetView->setPositions(concatenated(poseCharacter(*rig, clip, m_time)));
     }
     refreshSkeletons();
 }
+
+int MainWindow::shownClip() const { return m_step == 5 ? m_clipIndex : -1; }
 
 const Character& MainWindow::shownSource() const {
     // Step 4 shows the source as it posed it onto the target (the correspondence's source surface).
@@ -1658,6 +1730,14 @@ bool MainWindow::openProject(const QString& path) {
             log(tr("opened %1").arg(abs));
         }
         goToStep(p.wizardStep);
+        // The project keeps the correspondence, not the rig: past step 4 the transfer is made again.
+        if (p.wizardStep >= 4 && m_doc->project().hasCorrespondence && hasTransferStage())
+            QTimer::singleShot(0, this, [this] {
+                if (m_doc->state().transferred || !m_doc->project().hasCorrespondence) return;
+                log(tr("the project keeps the correspondence, not the rig: transferring again"));
+                m_recomputing = true;
+                if (!runTransfer()) m_recomputing = false;
+            });
     });
 }
 
@@ -1760,7 +1840,18 @@ void MainWindow::jumpToPair(int row) {
     if (m_targetView->hasSurface() && p.target >= 0) m_targetView->centerOn(m_targetView->weldedPosition(p.target));
 }
 
-QString MainWindow::shortcutsText() const { return {}; }
+QString MainWindow::shortcutsText() const { return rt::ui::shortcutsText(findChildren<QAction*>()); }
+
+void MainWindow::logKeptMarkers(const commands::KeptMarkers& kept, int side) {
+    const QString input = side == 0 ? tr("source") : side == 1 ? tr("target") : tr("inputs");
+    if (kept.dropped == 0)
+        log(tr("kept all %1 marker pairs (their positions lie on the new %2)").arg(kept.kept).arg(input));
+    else if (kept.kept == 0)
+        log(tr("dropped %1 marker pairs: their positions are off the new %2 (Undo brings them back)").arg(kept.dropped).arg(input));
+    else
+        log(tr("kept %1 marker pairs, dropped %2 marker pairs whose positions are off the new %3 (Undo brings them back)")
+                .arg(kept.kept).arg(kept.dropped).arg(input));
+}
 
 bool MainWindow::recoverAutosave() {
     const QString p = autosavePath();

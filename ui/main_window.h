@@ -21,18 +21,23 @@ class QTimer;
 class QToolButton;
 class QLineEdit;
 class QMenu;
+class QAction;
 
 namespace rt {
 struct Character;
 }
 
 namespace rt::ui {
+namespace commands {
+struct KeptMarkers;
+}
 
 class Document;
 class VtkViewport;
 class StageWorker;
 class MarkerTableModel;
 class CharacterPanel;
+class ExportPage;
 struct LoadedCharacter;
 
 /// The application window: step bar + two viewports + step page, dock panels, menus.
@@ -127,9 +132,17 @@ private:
     void refreshTitle();
     void onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers);
     void applyPose();
+    /// The clip the views show: the chosen one in the preview (step 6), else the bind pose (-1).
+    int shownClip() const;
+    /// Asks for a file to save (the SaveFileChooser, or a dialog adding `suffix`).
+    QString chooseSaveFile(const QString& title, const QString& proposal, const QString& filter, const QString& suffix);
+    /// The export path the user means: asked for when empty, with the format's extension when it has none.
+    QString resolvedExportPath(const QString& path);
     /// The source as the views show it: posed onto the target on step 4 (DocState::posedSource), else as loaded.
     const Character& shownSource() const;
     void log(const QString& msg);
+    /// "kept all 23 marker pairs ..." after a new input (`side` 0 source, 1 target, 2 both).
+    void logKeptMarkers(const commands::KeptMarkers& kept, int side);
     void reportFailure(const QString& stage, const QString& msg);
     bool maybeSave();
     bool save();
@@ -160,6 +173,9 @@ private:
     QMenu* m_recentMenu = nullptr;
     QTimer* m_autosave = nullptr;
     QTimer* m_playTimer = nullptr;
+    QAction* m_moveMode = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
+    ExportPage* m_exportPage = nullptr;
+    bool m_recomputing = false;    ///< the transfer runs again for a reopened project (no edit of it)
     int m_step = 0;
     bool m_quiet = false;
     FileLocator m_locator;

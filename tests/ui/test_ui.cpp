@@ -522,7 +522,7 @@ private slots:
         w2.show();
         QVERIFY(QTest::qWaitForWindowExposed(&w2));
         QVERIFY(w2.openProject(path));
-        QVERIFY(test::waitForStage(w2.worker()));
+        QVERIFY(test::waitUntilIdle(w2.worker()));
         const Project& a = m_win->document()->project();
         const Project& b = w2.document()->project();
         QCOMPARE(b.sourcePath, a.sourcePath);
@@ -633,7 +633,7 @@ private slots:
         w3.show();
         QVERIFY(QTest::qWaitForWindowExposed(&w3));
         QVERIFY(w3.recoverAutosave());
-        QVERIFY(test::waitForStage(w3.worker()));
+        QVERIFY(test::waitUntilIdle(w3.worker()));
         const Project& a = doc.project();
         const Project& b = w3.document()->project();
         QCOMPARE(b.candidateParams.count, a.candidateParams.count);

@@ -284,9 +284,9 @@ private slots:
 
         path->setText(m_tmp.filePath("ctrl_e.glb"));
         path->setFocus();
-        QTest::keyClick(path, Qt::Key_E, Qt::ControlModifier);
+        QTest::keyClick(path, Qt::Key_E, Qt::ControlModifier);  // the button "animates" its click: 100 ms later
+        QTRY_VERIFY_WITH_TIMEOUT(QFileInfo::exists(m_tmp.filePath("ctrl_e.glb")), 20000);
         QVERIFY(test::waitForStage(m_win->worker()));
-        QVERIFY(QFileInfo::exists(m_tmp.filePath("ctrl_e.glb")));
         m_win->setSaveFileChooser(nullptr);
     }
 

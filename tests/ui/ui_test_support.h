@@ -25,4 +25,17 @@ inline bool waitForStage(rt::ui::StageWorker* w, int timeoutMs = 120000) {
     return !w->isRunning();
 }
 
+/// Waits until the worker has ended and no stage follows within 100 ms (a reopened project on a step past
+/// the correspondence runs the transfer again right after the load).
+inline bool waitUntilIdle(rt::ui::StageWorker* w, int timeoutMs = 120000) {
+    QElapsedTimer t;
+    t.start();
+    int idleMs = 0;
+    while (idleMs < 100 && t.elapsed() < timeoutMs) {
+        QTest::qWait(10);
+        idleMs = w->isRunning() ? 0 : idleMs + 10;
+    }
+    return !w->isRunning();
+}
+
 }  // namespace rt::test

@@ -2,6 +2,8 @@
 
 #include <QUndoCommand>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace rt::ui::commands {
 
@@ -41,14 +43,85 @@ Eigen::Vector3d weldedPos(const LoadedCharacter* c, int v) {
     return c->welded.mesh.V.row(v).transpose();
 }
 
+/// Colour keys and residuals travel with their pairs (DocState::markerKeys, markerResidual by row).
+struct PairRows {
+    DocState& s;
+    bool keyed, residuals;
+    explicit PairRows(DocState& state)
+        : s(state), keyed(state.markerKeys.size() == state.project.markers.pairs.size()),
+          residuals(state.project.correspondence.markerResidual.size() == state.project.markers.pairs.size()) {
+        if (!keyed) {  // a project just opened: the rows are the keys
+            s.markerKeys.resize(s.project.markers.pairs.size());
+            for (size_t i = 0; i < s.markerKeys.size(); ++i) s.markerKeys[i] = static_cast<int>(i);
+            s.nextMarkerKey = std::max(s.nextMarkerKey, static_cast<int>(s.markerKeys.size()));
+        }
+    }
+    std::vector<double>& residual() { return s.project.correspondence.markerResidual; }
+    void insert(int row) {
+        s.markerKeys.insert(s.markerKeys.begin() + row, s.nextMarkerKey++);
+        if (residuals) residual().insert(residual().begin() + row, std::numeric_limits<double>::quiet_NaN());
+    }
+    void erase(int row) {
+        s.markerKeys.erase(s.markerKeys.begin() + row);
+        if (residuals) residual().erase(residual().begin() + row);
+    }
+    void move(int from, int to) {
+        auto shift = [&](auto& v) {
+            const auto x = v[from];
+            v.erase(v.begin() + from);
+            v.insert(v.begin() + to, x);
+        };
+        shift(s.markerKeys);
+        if (residuals) shift(residual());
+    }
+    void changed(int row) {  // an end moved: its residual no longer applies
+        if (residuals) residual()[row] = std::numeric_limits<double>::quiet_NaN();
+    }
+};
+
+/// Nearest welded vertex of `c` to `x` and its distance.
+std::pair<int, double> nearestVertex(const LoadedCharacter& c, const Eigen::Vector3d& x) {
+    const auto& V = c.welded.mesh.V;
+    int best = -1;
+    double d2 = std::numeric_limits<double>::infinity();
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+        const double d = (V.row(v).transpose() - x).squaredNorm();
+        if (d < d2) d2 = d, best = static_cast<int>(v);
+    }
+    return {best, std::sqrt(d2)};
+}
+
+/// Keeps the pairs whose position on `side` lies on the new surface (moved to its nearest vertex).
+KeptMarkers keepFittingMarkers(DocState& s, int side, const LoadedCharacter* loaded) {
+    KeptMarkers k;
+    PairRows rows(s);
+    auto& pairs = s.project.markers.pairs;
+    const double tolerance = loaded ? 0.005 * boundingBoxDiagonal(loaded->welded.mesh.V) : 0.0;
+    for (int i = static_cast<int>(pairs.size()) - 1; i >= 0; --i) {
+        MarkerPair& p = pairs[i];
+        const auto [v, d] = loaded ? nearestVertex(*loaded, side == 0 ? p.sourcePosition : p.targetPosition)
+                                   : std::pair<int, double>{-1, 0.0};
+        if (v >= 0 && d <= tolerance) {
+            (side == 0 ? p.source : p.target) = v;
+            (side == 0 ? p.sourcePosition : p.targetPosition) = loaded->welded.mesh.V.row(v).transpose();
+            ++k.kept;
+        } else {
+            pairs.erase(pairs.begin() + i);
+            rows.erase(i);
+            ++k.dropped;
+        }
+    }
+    return k;
+}
+
 }  // namespace
 
-void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded) {
+KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded) {
     DocState s = doc.state();
     (side == 0 ? s.source : s.target) = loaded;
     (side == 0 ? s.project.sourcePath : s.project.targetPath) = loaded ? loaded->path : std::string();
-    // Markers and results index the old surface: they go (undo brings them back).
-    s.project.markers.pairs.clear();
+    // Results index the old surface: they go (undo brings them back); markers stay where they still fit.
+    const KeptMarkers kept = keepFittingMarkers(s, side, loaded.get());
     s.project.sourceCandidates = {};
     s.project.targetCandidates = {};
     s.project.hasCorrespondence = false;
@@ -59,6 +132,7 @@ void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> lo
     touch(doc, s, Stage::Load);
     const QString name = loaded ? QString::fromStdString(loaded->path).section('/', -1) : QString("none");
     push(doc, (side == 0 ? QObject::tr("Load source %1") : QObject::tr("Load target %1")).arg(name), std::move(s));
+    return kept;
 }
 
 void addMarkerPair(Document& doc, const MarkerPair& pair, int row) {
@@ -66,9 +140,11 @@ void addMarkerPair(Document& doc, const MarkerPair& pair, int row) {
     MarkerPair p = pair;
     p.sourcePosition = weldedPos(doc.source(), p.source);
     p.targetPosition = weldedPos(doc.target(), p.target);
+    PairRows rows(s);
     auto& v = s.project.markers.pairs;
     if (row < 0 || row > static_cast<int>(v.size())) row = static_cast<int>(v.size());
     v.insert(v.begin() + row, p);
+    rows.insert(row);
     touch(doc, s, Stage::Markers);
     push(doc, QObject::tr("Add marker pair %1 (%2 ↔ %3)").arg(row + 1).arg(p.source).arg(p.target), std::move(s));
 }
@@ -76,18 +152,22 @@ void addMarkerPair(Document& doc, const MarkerPair& pair, int row) {
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text) {
     DocState s = doc.state();
     s.project.markers = markers;
+    s.project.correspondence.markerResidual.clear();  // residuals of other pairs
+    s.markerKeys.clear();
+    for (int i = 0; i < markers.size(); ++i) s.markerKeys.push_back(s.nextMarkerKey++);
     touch(doc, s, Stage::Markers);
     push(doc, text, std::move(s));
 }
 
 void removeMarkerPairs(Document& doc, std::vector<int> rows) {
     DocState s = doc.state();
+    PairRows pr(s);
     auto& v = s.project.markers.pairs;
     std::sort(rows.begin(), rows.end());
     rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
     int removed = 0;
     for (auto it = rows.rbegin(); it != rows.rend(); ++it)
-        if (*it >= 0 && *it < static_cast<int>(v.size())) v.erase(v.begin() + *it), ++removed;
+        if (*it >= 0 && *it < static_cast<int>(v.size())) v.erase(v.begin() + *it), pr.erase(*it), ++removed;
     if (removed == 0) return;
     touch(doc, s, Stage::Markers);
     push(doc, removed == 1 ? QObject::tr("Remove marker pair %1").arg(rows.front() + 1)
@@ -97,8 +177,10 @@ void removeMarkerPairs(Document& doc, std::vector<int> rows) {
 
 void moveMarker(Document& doc, int row, int side, int vertex) {
     DocState s = doc.state();
+    PairRows pr(s);
     auto& v = s.project.markers.pairs;
     if (row < 0 || row >= static_cast<int>(v.size())) return;
+    pr.changed(row);
     if (side == 0) {
         if (v[row].source == vertex) return;
         v[row].source = vertex;
@@ -115,12 +197,14 @@ void moveMarker(Document& doc, int row, int side, int vertex) {
 
 void reorderMarkerPair(Document& doc, int from, int to) {
     DocState s = doc.state();
+    PairRows pr(s);
     auto& v = s.project.markers.pairs;
     const int n = static_cast<int>(v.size());
     if (from < 0 || from >= n || to < 0 || to >= n || from == to) return;
     const MarkerPair p = v[from];
     v.erase(v.begin() + from);
     v.insert(v.begin() + to, p);
+    pr.move(from, to);
     touch(doc, s, Stage::Markers);
     push(doc, QObject::tr("Move marker pair %1 to position %2").arg(from + 1).arg(to + 1), std::move(s));
 }

@@ -9,8 +9,14 @@
 
 namespace rt::ui::commands {
 
-/// Sets the source (side 0) or target (side 1) input; clears markers and results that referred to it.
-void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
+/// Marker pairs a new input kept (their stored positions lie on it) and dropped.
+struct KeptMarkers {
+    int kept = 0, dropped = 0;
+};
+/// Sets the source (side 0) or target (side 1) input; clears the results that referred to the old one. The
+/// marker pairs whose position on that side lies on the new surface (within 0.5 % of its diagonal) are kept,
+/// moved to the nearest vertex; the others go (undo brings them back).
+KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
 void addMarkerPair(Document& doc, const MarkerPair& pair, int row = -1);
 /// Replaces all marker pairs (marker file import).
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text);

@@ -1,12 +1,13 @@
 #pragma once
 #include <QColor>
+#include <cmath>
 
 namespace rt::ui {
-/// Colour of marker pair `row` (same in both viewports and the table).
-inline QColor markerColor(int row) {
-    static const QColor palette[] = {{230, 25, 75},   {60, 180, 75},  {255, 225, 25}, {0, 130, 200},
-                                     {245, 130, 48},  {145, 30, 180}, {70, 240, 240}, {240, 50, 230},
-                                     {210, 245, 60},  {250, 190, 212}, {0, 128, 128}, {220, 190, 255}};
-    return palette[row % 12];
+/// Colour of the marker pair with colour key `key` (markerKey(); same in both viewports and the table).
+/// Golden-angle hues in three shades: neighbouring keys differ clearly, and no colour repeats.
+inline QColor markerColor(int key) {
+    const double hue = std::fmod(0.02 + key * 0.618033988749895, 1.0);
+    static const double saturation[3] = {0.85, 0.55, 1.0}, value[3] = {1.0, 0.95, 0.75};
+    return QColor::fromHsvF(hue, saturation[key % 3], value[key % 3]);
 }
 }  // namespace rt::ui

@@ -1,6 +1,7 @@
 #include "ui/models/marker_table_model.h"
 
 #include <QColor>
+#include <cmath>
 
 #include "ui/commands/commands.h"
 #include "ui/document.h"
@@ -9,9 +10,16 @@
 namespace rt::ui {
 
 MarkerTableModel::MarkerTableModel(Document* doc, QObject* parent) : QAbstractTableModel(parent), m_doc(doc) {
-    // The document is the single source of truth: every change (also undo/redo) resets the view.
+    // The document is the single source of truth: every change (also undo/redo) refreshes the view. With
+    // as many rows as before only the data changes: a reset would delete an open editor under the view's
+    // feet ("closeEditor called with an editor that does not belong to this view") and drop the selection.
     auto reset = [this] {
+        if (rowCount() == m_rows) {
+            if (m_rows > 0) emit dataChanged(index(0, 0), index(m_rows - 1, ColumnCount - 1));
+            return;
+        }
         beginResetModel();
+        m_rows = rowCount();
         endResetModel();
     };
     connect(doc, &Document::markersChanged, this, reset);
@@ -33,7 +41,8 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
     if (!index.isValid() || index.row() >= static_cast<int>(pairs.size())) return {};
     const auto& p = pairs[index.row()];
     const auto& proj = m_doc->project();
-    const bool hasResidual = proj.hasCorrespondence && index.row() < static_cast<int>(proj.correspondence.markerResidual.size());
+    const bool hasResidual = proj.hasCorrespondence && index.row() < static_cast<int>(proj.correspondence.markerResidual.size()) &&
+                             std::isfinite(proj.correspondence.markerResidual[index.row()]);  // NaN: the pair changed since
     if (role == Qt::DisplayRole || role == Qt::EditRole) {
         switch (index.column()) {
             case Number: return index.row() + 1;
@@ -52,17 +61,24 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
             }
         }
     }
-    if (role == Qt::DecorationRole && index.column() == Number) return markerColor(index.row());
+    if (role == Qt::DecorationRole && index.column() == Number) return markerColor(markerKey(m_doc->state(), index.row()));
     if (role == Qt::TextAlignmentRole && index.column() != Status) return int(Qt::AlignRight | Qt::AlignVCenter);
     return {};
 }
 
 QVariant MarkerTableModel::headerData(int section, Qt::Orientation o, int role) const {
-    if (role != Qt::DisplayRole || o != Qt::Horizontal) return {};
-    switch (section) {
+    if (o != Qt::Horizontal) return {};
+    if (role == Qt::ToolTipRole) {
+        if (section == SourceVertex) return tr("Vertex of the source's welded surface (double-click to edit)");
+        if (section == TargetVertex) return tr("Vertex of the target's welded surface (double-click to edit)");
+        if (section == Residual) return tr("Distance of the aligned pair after step 4, share of the target's diagonal");
+        return {};
+    }
+    if (role != Qt::DisplayRole) return {};
+    switch (section) {  // short headers: the panel is narrow and the Status column must show in full
         case Number: return tr("Pair");
-        case SourceVertex: return tr("Source vertex");
-        case TargetVertex: return tr("Target vertex");
+        case SourceVertex: return tr("Source");
+        case TargetVertex: return tr("Target");
         case Residual: return tr("Residual");
         case Status: return tr("Status");
     }

@@ -23,6 +23,7 @@ public:
 
 private:
     Document* m_doc;
+    int m_rows = 0;  ///< rows the view knows of
 };
 
 }  // namespace rt::ui

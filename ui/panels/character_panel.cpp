@@ -18,7 +18,7 @@ CharacterPanel::CharacterPanel(const QString& role, QWidget* parent) : QTreeWidg
     });
 }
 
-void CharacterPanel::setCharacter(const LoadedCharacter* lc, const QString& extraNote) {
+void CharacterPanel::setCharacter(const LoadedCharacter* lc, const QString& extraNote, const Character* rigged) {
     clear();
     m_jointCount = 0;
     if (!lc) {
@@ -26,6 +26,7 @@ void CharacterPanel::setCharacter(const LoadedCharacter* lc, const QString& extr
         return;
     }
     const Character& c = lc->character;
+    const Character& rig = rigged ? *rigged : c;  // the skeleton and clips shown
     auto add = [this](QTreeWidgetItem* parent, const QString& a, const QString& b) {
         auto* it = new QTreeWidgetItem(QStringList{a, b});
         if (parent) parent->addChild(it); else addTopLevelItem(it);
@@ -39,24 +40,25 @@ void CharacterPanel::setCharacter(const LoadedCharacter* lc, const QString& extr
     for (const auto& m : c.meshes)
         add(meshes, QString::fromStdString(m.name.empty() ? std::string("(unnamed)") : m.name),
             tr("%1 v, %2 f%3").arg(m.vertexCount()).arg(m.faceCount()).arg(m.skin.isEmpty() ? "" : ", skinned"));
-    auto* skel = add(nullptr, tr("Skeleton"), c.skeleton.isEmpty() ? tr("none") : tr("%1 joints").arg(c.skeleton.jointCount()));
+    auto* skel = add(nullptr, tr("Skeleton"), rig.skeleton.isEmpty() ? tr("none") : tr("%1 joints").arg(rig.skeleton.jointCount()));
+    if (rigged) skel->setToolTip(1, tr("transferred from the source"));
     std::map<int, QTreeWidgetItem*> items;
-    for (int j = 0; j < c.skeleton.jointCount(); ++j) {
-        const auto& jt = c.skeleton.joints[j];
+    for (int j = 0; j < rig.skeleton.jointCount(); ++j) {
+        const auto& jt = rig.skeleton.joints[j];
         QTreeWidgetItem* parent = jt.parent >= 0 && items.count(jt.parent) ? items[jt.parent] : skel;
         auto* it = add(parent, QString::fromStdString(jt.name), QString("#%1").arg(j));
         it->setData(0, Qt::UserRole, j);
         it->setData(0, Qt::UserRole + 1, true);
         items[j] = it;
     }
-    m_jointCount = c.skeleton.jointCount();
-    auto* clips = add(nullptr, tr("Clips"), QString::number(c.animations.size()));
-    for (const auto& a : c.animations)
+    m_jointCount = rig.skeleton.jointCount();
+    auto* clips = add(nullptr, tr("Clips"), QString::number(rig.animations.size()));
+    for (const auto& a : rig.animations)
         add(clips, QString::fromStdString(a.name), tr("%1 s, %2 tracks").arg(a.duration, 0, 'f', 2).arg(a.tracks.size()));
     auto* warn = add(nullptr, tr("Import warnings"), QString::number(c.warnings.size()));
     for (const auto& w : c.warnings) add(warn, QString(), QString::fromStdString(w));
     if (!extraNote.isEmpty()) add(nullptr, tr("Note"), extraNote);
-    if (c.skeleton.jointCount() < 60) skel->setExpanded(true);
+    if (rig.skeleton.jointCount() < 60) skel->setExpanded(true);
 }
 
 }  // namespace rt::ui

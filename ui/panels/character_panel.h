@@ -1,6 +1,9 @@
 #pragma once
 #include <QTreeWidget>
 
+namespace rt {
+struct Character;
+}
 namespace rt::ui {
 struct LoadedCharacter;
 
@@ -10,7 +13,8 @@ class CharacterPanel : public QTreeWidget {
     Q_OBJECT
 public:
     explicit CharacterPanel(const QString& role, QWidget* parent = nullptr);
-    void setCharacter(const LoadedCharacter* c, const QString& extraNote = {});
+    /// `rigged`: the rig transferred onto this character (its skeleton and clips are shown), or null.
+    void setCharacter(const LoadedCharacter* c, const QString& extraNote = {}, const Character* rigged = nullptr);
     int jointCount() const { return m_jointCount; }
 
 signals:

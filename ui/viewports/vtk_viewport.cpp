@@ -565,6 +565,7 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
     setInteractiveLod(false);
     rebuildColors();
     resetView();
+    emit surfaceChanged();
 }
 
 void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
@@ -726,6 +727,10 @@ void VtkViewport::rebuildColors() {
     }
     s.mesh->Modified();
     markNeedsRender();
+    if (mode != m_shownMode) {
+        m_shownMode = mode;
+        emit colorModeShown(mode);
+    }
 }
 
 void VtkViewport::setMarkers(const std::vector<ViewportMarker>& markers) {

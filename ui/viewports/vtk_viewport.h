@@ -89,6 +89,9 @@ public:
     /// The heat field's title ("residual", a joint name); empty without a field.
     QString heatTitle() const { return m_heat.empty() ? QString() : m_heatTitle; }
     ColorMode colorMode() const { return m_colorMode; }
+    /// What the surface shows now: the mode asked for, or Shaded when it has nothing to show (no texture,
+    /// clusters or heat field); colorModeShown() signals its changes.
+    ColorMode shownColorMode() const { return m_shownMode; }
     bool hasTexture() const;
     void setWireframe(bool on);
     bool isWireframe() const { return m_wireframe; }
@@ -163,6 +166,10 @@ signals:
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
+    /// The colouring on screen changed (see shownColorMode).
+    void colorModeShown(ColorMode mode);
+    /// A new surface was set (setSurface; hasTexture() may have changed).
+    void surfaceChanged();
     /// A frame of this view reached the screen (the native window swapped its buffers).
     void frameSwapped();
 
@@ -218,6 +225,7 @@ private:
     quint64 m_paintCount = 0;
     bool m_wireframe = false;
     ColorMode m_colorMode = ColorMode::Shaded;
+    ColorMode m_shownMode = ColorMode::Shaded;
     QColor m_background{46, 52, 64};
     QTimer m_fullDetailTimer;
     QPoint m_pressPos;

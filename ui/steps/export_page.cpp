@@ -1,0 +1,89 @@
+#include "ui/steps/export_page.h"
+
+#include <QComboBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QGridLayout>
+#include <QKeyEvent>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QSpinBox>
+
+namespace rt::ui {
+
+QString withExportSuffix(const QString& path, const QString& format) {
+    if (path.isEmpty() || !QFileInfo(path).suffix().isEmpty()) return path;
+    return path + "." + format;
+}
+
+QString proposedExportPath(const QString& targetPath, const QString& format) {
+    const QFileInfo t(targetPath);
+    const QString name = (t.completeBaseName().isEmpty() ? QString("target") : t.completeBaseName()) + "_rigged." + format;
+    return targetPath.isEmpty() ? name : t.absoluteDir().filePath(name);
+}
+
+QString askSaveFileName(QWidget* parent, const QString& title, const QString& proposal, const QString& filter,
+                        const QString& suffix) {
+    QFileDialog dialog(parent, title, proposal, filter);
+    dialog.setAcceptMode(QFileDialog::AcceptSave);
+    dialog.setDefaultSuffix(suffix);
+    dialog.selectFile(proposal);
+    if (dialog.exec() != QDialog::Accepted || dialog.selectedFiles().isEmpty()) return {};
+    return dialog.selectedFiles().front();
+}
+
+ExportPage::ExportPage(QWidget* parent) : QWidget(parent) {
+    m_format = new QComboBox;
+    m_format->setObjectName("exportFormat");
+    m_format->addItems({"glb", "gltf", "dae"});
+    m_maxInfluences = new QSpinBox;
+    m_maxInfluences->setRange(1, 8);
+    m_maxInfluences->setValue(4);
+    m_path = new QLineEdit;
+    m_path->setObjectName("exportPath");
+    m_path->setPlaceholderText(tr("empty: Export asks where"));
+    m_path->installEventFilter(this);
+    auto* browse = new QPushButton(tr("…"));
+    browse->setToolTip(tr("Choose the file"));
+    m_export = new QPushButton(tr("Export (Ctrl+E)"));
+    m_export->setObjectName("exportButton");
+    m_export->setShortcut(QKeySequence("Ctrl+E"));
+    m_transfer = new QPushButton(tr("Run the transfer (step 5)"));
+    m_transfer->setObjectName("exportRunTransfer");
+    m_transfer->setToolTip(tr("A project keeps the correspondence, not the rig: the transfer makes it again"));
+    connect(m_format, &QComboBox::currentIndexChanged, this, &ExportPage::settingsEdited);
+    connect(m_maxInfluences, &QSpinBox::valueChanged, this, &ExportPage::settingsEdited);
+    connect(m_path, &QLineEdit::editingFinished, this, &ExportPage::settingsEdited);
+    connect(browse, &QPushButton::clicked, this, &ExportPage::browseRequested);
+    connect(m_export, &QPushButton::clicked, this, &ExportPage::exportRequested);
+    connect(m_transfer, &QPushButton::clicked, this, &ExportPage::transferRequested);
+    // Two rows: the page is narrow between the docks.
+    auto* grid = new QGridLayout(this);
+    grid->setContentsMargins(0, 0, 0, 0);
+    grid->addWidget(new QLabel(tr("format")), 0, 0);
+    grid->addWidget(m_format, 0, 1);
+    grid->addWidget(new QLabel(tr("max influences")), 0, 2);
+    grid->addWidget(m_maxInfluences, 0, 3);
+    grid->setColumnStretch(4, 1);
+    auto* row = new QHBoxLayout;
+    row->addWidget(m_path, 1);
+    row->addWidget(browse);
+    row->addWidget(m_export);
+    row->addWidget(m_transfer);
+    grid->addLayout(row, 1, 0, 1, 5);
+}
+
+bool ExportPage::eventFilter(QObject* watched, QEvent* event) {
+    // QLineEdit accepts Ctrl+E's shortcut override (emacs "end of line"): refuse it so the shortcut fires.
+    if (watched == m_path && event->type() == QEvent::ShortcutOverride) {
+        auto* key = static_cast<QKeyEvent*>(event);
+        if (key->key() == Qt::Key_E && key->modifiers() == Qt::ControlModifier) {
+            event->ignore();
+            return true;
+        }
+    }
+    return QWidget::eventFilter(watched, event);
+}
+
+}  // namespace rt::ui
