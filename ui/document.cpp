@@ -9,7 +9,8 @@ namespace {
 bool sameMarkers(const MarkerSet& a, const MarkerSet& b) {
     if (a.size() != b.size()) return false;
     for (int i = 0; i < a.size(); ++i)
-        if (a.pairs[i].source != b.pairs[i].source || a.pairs[i].target != b.pairs[i].target) return false;
+        if (a.pairs[i].source != b.pairs[i].source || a.pairs[i].target != b.pairs[i].target || a.pairs[i].name != b.pairs[i].name)
+            return false;
     return true;
 }
 

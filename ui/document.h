@@ -26,6 +26,7 @@ struct DocState {
     Project project;
     std::shared_ptr<const LoadedCharacter> source, target;
     std::shared_ptr<const Character> transferred;  ///< the rigged target after step 5
+    std::vector<double> transferReliability;         ///< #target welded V: 1 matched, 0 inpainted (the trust view)
     /// The source as step 4 posed it onto the target (prepareSource; the correspondence indexes its welded
     /// surface, which has the source's vertex order); null when the pose fit kept the source as it is, was
     /// off, or step 4 has not run in this session (a reopened project's correspondence keeps its result).

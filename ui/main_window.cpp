@@ -219,6 +219,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_markerModel = new MarkerTableModel(m_doc, this);
     buildUi();
     buildMenus();
+    buildStatusBar();
 
     connect(m_doc, &Document::inputsChanged, this, [this] {
         m_pendingSource = m_pendingTarget = -1;
@@ -243,6 +244,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         refreshJointEditor();
         refreshSkeletons();
         refreshHeat();
+        refreshJointColors();
         applyPose();
     });
     connect(m_doc, &Document::staleChanged, this, &MainWindow::refreshStepBar);
@@ -349,7 +351,7 @@ void MainWindow::resetLayout() {
         if (dockWidgetArea(d) == Qt::RightDockWidgetArea) right << d;
     }
     resizeDocks(left, QList<int>(left.size(), 300), Qt::Horizontal);
-    resizeDocks(right, QList<int>(right.size(), 380), Qt::Horizontal);
+    resizeDocks(right, QList<int>(right.size(), 430), Qt::Horizontal);
     if (auto* log = findChild<QDockWidget*>("logDock")) resizeDocks({log}, {150}, Qt::Vertical);
 }
 
@@ -404,7 +406,8 @@ QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLab
     wire->setCheckable(true);
     connect(wire, &QToolButton::toggled, view, [view](bool on) { view->setWireframe(on); });
     auto* mode = new QComboBox;
-    mode->addItems({tr("Shaded"), tr("Textured"), tr("Clusters"), tr("Heat map")});
+    mode->addItems({tr("Shaded"), tr("Textured"), tr("Clusters"), tr("Heat map"), tr("Dominant joint"), tr("All influences"),
+                    tr("Matched / inpainted")});
     mode->setToolTip(tr("Colouring"));
     mode->setObjectName(QString(view->objectName()).replace("View", "Coloring"));
     connect(mode, &QComboBox::currentIndexChanged, view, [view](int i) { view->setColorMode(static_cast<VtkViewport::ColorMode>(i)); });
@@ -413,14 +416,21 @@ QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLab
         const QSignalBlocker block(mode);
         mode->setCurrentIndex(static_cast<int>(m));
     });
-    // "Textured" only for a file with a texture.
-    connect(view, &VtkViewport::surfaceChanged, mode, [mode, view] {
-        if (auto* items = qobject_cast<QStandardItemModel*>(mode->model())) {
-            items->item(1)->setEnabled(view->hasTexture());
-            items->item(1)->setToolTip(view->hasTexture() ? QString() : tr("This file has no texture"));
+    // Only what the view has to show is offered ("Textured" only for a file with a texture).
+    static const char* missing[VtkViewport::kColorModeCount] = {
+        "", QT_TR_NOOP("This file has no texture"), QT_TR_NOOP("Compute the candidates first (step 2)"),
+        QT_TR_NOOP("Choose a joint (weights) or tick the residual heat map (step 4)"), QT_TR_NOOP("No skin weights here yet"),
+        QT_TR_NOOP("No skin weights here yet"), QT_TR_NOOP("After the transfer (step 5), on the target")};
+    auto offer = [mode, view] {
+        auto* items = qobject_cast<QStandardItemModel*>(mode->model());
+        for (int i = 0; items && i < VtkViewport::kColorModeCount; ++i) {
+            const bool can = view->canShow(static_cast<VtkViewport::ColorMode>(i));
+            items->item(i)->setEnabled(can || i == 0);
+            items->item(i)->setToolTip(can ? QString() : tr(missing[i]));
         }
-    });
-    if (auto* items = qobject_cast<QStandardItemModel*>(mode->model())) items->item(1)->setEnabled(false);
+    };
+    connect(view, &VtkViewport::colorModesChanged, mode, offer);
+    offer();
     bar->addWidget(mode);
     v->addLayout(bar);
     v->addWidget(view, 1);
@@ -557,8 +567,11 @@ void MainWindow::buildUi() {
     m_markerTable->setDragEnabled(true);
     m_markerTable->setDropIndicatorShown(true);
     m_markerTable->verticalHeader()->hide();
-    m_markerTable->horizontalHeader()->setStretchLastSection(true);
+    // Numbers and the status at their full width; the name takes the rest (elided when the panel is narrow).
+    m_markerTable->horizontalHeader()->setStretchLastSection(false);
     m_markerTable->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    m_markerTable->horizontalHeader()->setSectionResizeMode(MarkerTableModel::Name, QHeaderView::Stretch);
+    m_markerTable->horizontalHeader()->setMinimumSectionSize(40);
     connect(m_markerTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
             [this](const QModelIndex& cur) { m_doc->selectPair(cur.isValid() ? cur.row() : -1); });
     connect(m_markerTable, &QTableView::doubleClicked, this, [this](const QModelIndex& i) {
@@ -567,7 +580,7 @@ void MainWindow::buildUi() {
         jumpToPair(i.row());
     });
     auto* markerBox = new QWidget;
-    markerBox->setMinimumWidth(340);
+    markerBox->setMinimumWidth(380);
     auto* mv = new QVBoxLayout(markerBox);
     mv->setContentsMargins(0, 0, 0, 0);
     mv->addWidget(m_markerTable);
@@ -998,6 +1011,7 @@ void MainWindow::buildMenus() {
     m_moveMode->setToolTip(tr("Move mode: a click in a view moves the selected pair's marker there (as Alt+click does)"));
     connect(m_moveMode, &QAction::toggled, this, [this](bool on) {
         log(on ? tr("move mode: a click moves the selected pair's marker (M ends it)") : tr("move mode ended"));
+        refreshStatus();
     });
     edit->addAction(tr("Clear pending pick"), QKeySequence("Ctrl+Backspace"), this, [this] {
         m_pendingSource = m_pendingTarget = -1;
@@ -1019,6 +1033,9 @@ void MainWindow::buildMenus() {
     cand->setChecked(true);
     connect(cand, &QAction::toggled, this, [this](bool on) { m_sourceView->setCandidatesVisible(on); m_targetView->setCandidatesVisible(on); });
     view->addAction(tr("&Reset both views"), QKeySequence("Ctrl+0"), this, [this] { m_sourceView->resetView(); m_targetView->resetView(); });
+    QAction* frame = view->addAction(tr("&Frame selected (marker pair, joint, else all)"), this, &MainWindow::frameSelected);
+    frame->setObjectName("frameSelected");
+    frame->setShortcuts({QKeySequence(Qt::Key_Period), QKeySequence(Qt::KeypadModifier | Qt::Key_Period)});
     view->addSeparator();
     for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
     view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
@@ -1076,6 +1093,7 @@ void MainWindow::refreshViews() {
     refreshMarkers();
     refreshSkeletons();
     refreshHeat();
+    refreshJointColors();
     refreshStepBar();
     m_sourceView->update();
     m_targetView->update();
@@ -1218,6 +1236,7 @@ void MainWindow::refreshStepBar() {
         b->setText(QString("%1 %2%3").arg(i + 1).arg(tr(kStepTitles[i])).arg(mark));
         b->setToolTip(m_doc->isStale(st) ? tr("Result is stale: an earlier input changed") : tr("Go to step %1 (Alt+%1)").arg(i + 1));
     }
+    refreshStatus();
     const QString why = nextBlockedReason();
     m_next->setEnabled(why.isEmpty() && m_step + 1 < kStepCount);
     m_reason->setText(why);
@@ -1264,6 +1283,7 @@ void MainWindow::goToStep(int step) {
 
 void MainWindow::log(const QString& msg) {
     m_log->appendPlainText(QTime::currentTime().toString("HH:mm:ss.zzz ") + msg);
+    statusBar()->showMessage(msg.trimmed(), 15000);
 }
 
 void MainWindow::reportFailure(const QString& stage, const QString& msg) {
@@ -1495,7 +1515,7 @@ bool MainWindow::runTransfer() {
                 log(tr("  slid along their bones by the markers (marker pull): %1").arg(moved.join(", ")));
             }
             const bool recomputed = m_recomputing && !doc->isDirty() && doc->undoStack()->count() == 0;
-            commands::applyTransfer(*doc, rig, basis);
+            commands::applyTransfer(*doc, rig, basis, res->reliability);
             // A reopened project's rig made again is no edit: no undo step, no unsaved changes.
             if (recomputed) doc->undoStack()->clear();
             m_recomputing = false;

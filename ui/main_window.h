@@ -112,6 +112,9 @@ public:
     QString autosavePath() const;
     /// Default dock layout (also View ▸ Reset layout).
     void resetLayout();
+    /// Frame selected (View menu, "."): both views on the selected marker pair, else on the chosen joint,
+    /// else on the whole meshes.
+    void frameSelected();
     /// Saves screenshots of a whole transfer to `dir` (hidden --screenshot-tour); returns false on failure.
     bool runScreenshotTour(const QString& dir, const QString& source, const QString& target, const QString& markers = {});
 
@@ -128,6 +131,12 @@ private:
     void refreshCandidates();
     void refreshSkeletons();
     void refreshHeat();
+    /// The colour views' vertex colours: dominant joint, all influences (source, rigged target), trust.
+    void refreshJointColors();
+    /// The status bar: the hint for what the user does now (permanent) and the last log message.
+    void buildStatusBar();
+    void refreshStatus();
+    QString currentHint() const;
     void refreshStepBar();
     void refreshTitle();
     void onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers);
@@ -173,7 +182,8 @@ private:
     QMenu* m_recentMenu = nullptr;
     QTimer* m_autosave = nullptr;
     QTimer* m_playTimer = nullptr;
-    QAction* m_moveMode = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
+    QAction* m_moveMode = nullptr;
+    QLabel* m_statusHint = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
     ExportPage* m_exportPage = nullptr;
     bool m_recomputing = false;    ///< the transfer runs again for a reopened project (no edit of it)
     int m_step = 0;

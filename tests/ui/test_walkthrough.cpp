@@ -14,6 +14,7 @@
 #include <QScrollBar>
 #include <QSpinBox>
 #include <QStandardItemModel>
+#include <QStatusBar>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QTreeWidget>
@@ -23,6 +24,7 @@
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/joint_colors.h"
 #include "ui/main_window.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/viewports/vtk_viewport.h"
@@ -442,6 +444,119 @@ private slots:
         QVERIFY(model->item(1)->isEnabled());
         doc()->undoStack()->undo();
         QVERIFY(!model->item(1)->isEnabled());
+    }
+
+    // ---- what an artist expects (issue 15's second part) ----
+
+    // Frame selected ("." as in Blender, View menu): both views on the selected pair, else the whole meshes.
+    void frameSelectedFramesThePair() {
+        m_win->activateWindow();  // shortcuts need the active window (another window was open before)
+        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        m_win->goToStep(2);
+        m_win->setHeatJoint(-1);
+        for (VtkViewport* v : {m_win->sourceView(), m_win->targetView()}) v->resetView();
+        const double whole = m_win->targetView()->cameraDistance();
+        m_win->jumpToPair(3);
+        m_win->sourceView()->setFocus();  // as after a click in a view (a line edit would take the key)
+        QTest::keyClick(m_win->sourceView(), Qt::Key_Period);
+        const MarkerPair& p = markers().pairs[3];
+        QVERIFY((m_win->sourceView()->focalPoint() - m_win->sourceView()->weldedPosition(p.source)).norm() < 1e-9);
+        QVERIFY((m_win->targetView()->focalPoint() - m_win->targetView()->weldedPosition(p.target)).norm() < 1e-9);
+        qInfo("camera distance: whole mesh %.3f, framed pair %.3f", whole, m_win->targetView()->cameraDistance());
+        QVERIFY(m_win->targetView()->cameraDistance() < 0.3 * whole);
+        // The pair is drawn at the centre of the view.
+        QTest::qWait(50);
+        const QPoint c = m_win->targetView()->pixelOf(m_win->targetView()->weldedPosition(p.target));
+        QVERIFY((c - m_win->targetView()->rect().center()).manhattanLength() <= 3);
+        // Nothing selected: the whole mesh, centred on its box.
+        doc()->selectPair(-1);
+        QTest::keyClick(m_win->sourceView(), Qt::Key_Period);
+        const TriMesh& t = doc()->target()->welded.mesh;
+        const Eigen::Vector3d centre = 0.5 * (t.V.colwise().minCoeff() + t.V.colwise().maxCoeff()).transpose();
+        QVERIFY((m_win->targetView()->focalPoint() - centre).norm() < 1e-6);
+        QVERIFY(m_win->targetView()->cameraDistance() > 0.5 * whole);
+    }
+
+    // Marker names from the marker file, shown and edited in the table (one undo step), kept in marker files.
+    void markerNamesShowAndEdit() {
+        MarkerTableModel* model = m_win->markerModel();
+        const QModelIndex name = model->index(0, MarkerTableModel::Name);
+        QCOMPARE(model->data(name, Qt::DisplayRole).toString(), QString("head_top"));
+        QVERIFY(model->flags(name) & Qt::ItemIsEditable);
+        QVERIFY(model->setData(name, "crown", Qt::EditRole));
+        QCOMPARE(markers().pairs[0].name, std::string("crown"));
+        QVERIFY(doc()->undoStack()->undoText().startsWith("Name marker pair 1"));
+        QVERIFY(!doc()->isStale(Stage::Transfer));  // a label changes no result
+        const QString file = m_tmp.filePath("named.json");
+        QVERIFY(m_win->exportMarkers(file));
+        QFile f(file);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QVERIFY(f.readAll().contains("\"crown\""));
+        doc()->undoStack()->undo();
+        QCOMPARE(model->data(name, Qt::DisplayRole).toString(), QString("head_top"));
+    }
+
+    // The status bar: the hint for what the user does now, and the last message.
+    void statusBarShowsHintAndLastMessage() {
+        m_win->goToStep(2);
+        auto* hint = m_win->findChild<QLabel*>("statusHint");
+        QVERIFY(hint);
+        QVERIFY2(hint->text().contains("Ctrl+click"), qPrintable(hint->text()));
+        m_win->jumpToPair(2);
+        m_win->targetView()->setFocus();
+        QTest::keyClick(m_win->targetView(), Qt::Key_M);
+        QVERIFY2(hint->text().contains("Move mode: a click moves pair 3's marker"), qPrintable(hint->text()));
+        QTest::keyClick(m_win->targetView(), Qt::Key_M);
+        QVERIFY(!hint->text().contains("Move mode"));
+        QVERIFY(m_win->exportMarkers(m_tmp.filePath("status.json")));
+        QVERIFY2(m_win->statusBar()->currentMessage().startsWith("exported 23 marker pairs"),
+                 qPrintable(m_win->statusBar()->currentMessage()));
+    }
+
+    // Colour views: dominant joint and all influences where there are weights; matched / inpainted after a transfer.
+    void colourViewsAreOffered() {
+        ensureTransfer();
+        m_win->goToStep(5);
+        auto* coloring = m_win->findChild<QComboBox*>("targetColoring");
+        auto* items = qobject_cast<QStandardItemModel*>(coloring->model());
+        QVERIFY(items);
+        using Mode = VtkViewport::ColorMode;
+        for (Mode m : {Mode::Joints, Mode::Influences, Mode::Trust}) QVERIFY(items->item(static_cast<int>(m))->isEnabled());
+        coloring->setCurrentIndex(static_cast<int>(Mode::Joints));
+        QCOMPARE(m_win->targetView()->shownColorMode(), Mode::Joints);
+        coloring->setCurrentIndex(static_cast<int>(Mode::Trust));
+        QCOMPARE(m_win->targetView()->shownColorMode(), Mode::Trust);
+        coloring->setCurrentIndex(0);
+        // The source has no transfer: no trust view there.
+        auto* sourceItems = qobject_cast<QStandardItemModel*>(m_win->findChild<QComboBox*>("sourceColoring")->model());
+        QVERIFY(sourceItems->item(static_cast<int>(Mode::Joints))->isEnabled());
+        QVERIFY(!sourceItems->item(static_cast<int>(Mode::Trust))->isEnabled());
+    }
+
+    void jointColoursKnownAnswers() {
+        // Two vertices: one all joint 2, one 3:1 between joints 0 and 1.
+        const std::vector<std::vector<Influence>> w = {{{2, 1.0}}, {{0, 0.75}, {1, 0.25}}, {}};
+        const auto dominant = dominantJointColors(w);
+        QCOMPARE(dominant[0], jointColor(2));
+        QCOMPARE(dominant[1], jointColor(0));
+        QCOMPARE(dominant[2], QColor(190, 190, 190));
+        const auto blended = blendedJointColors(w);
+        QCOMPARE(blended[0].rgb(), jointColor(2).rgb());
+        QVERIFY(std::abs(blended[1].redF() - (0.75 * jointColor(0).redF() + 0.25 * jointColor(1).redF())) < 0.01);
+        for (int a = 0; a < 40; ++a)  // joints' colours differ
+            for (int b = a + 1; b < 40; ++b) QVERIFY(jointColor(a) != jointColor(b));
+        // Two separate triangles: the first has one matched vertex (its others were inpainted), the second none
+        // (unreached).
+        TriMesh m;
+        m.V = Eigen::MatrixX3d::Random(6, 3);
+        m.F.resize(2, 3);
+        m.F << 0, 1, 2, 3, 4, 5;
+        const auto trust = trustColors({1, 0, 0, 0, 0, 0}, m);
+        QCOMPARE(trust[0], kMatchedColor);
+        QCOMPARE(trust[1], kInpaintedColor);
+        QCOMPARE(trust[2], kInpaintedColor);
+        for (int v = 3; v < 6; ++v) QCOMPARE(trust[v], kUnreachedColor);
+        QVERIFY(trustColors({1, 0}, m).empty());  // not this mesh's
     }
 
     void cleanupTestCase() { m_win.reset(); }

@@ -129,6 +129,7 @@ KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharac
     s.posedSource = nullptr;
     s.project.jointPlacements.clear();  // positions on the old target / joints of the old source
     s.transferred = nullptr;
+    s.transferReliability.clear();
     touch(doc, s, Stage::Load);
     const QString name = loaded ? QString::fromStdString(loaded->path).section('/', -1) : QString("none");
     push(doc, (side == 0 ? QObject::tr("Load source %1") : QObject::tr("Load target %1")).arg(name), std::move(s));
@@ -207,6 +208,14 @@ void reorderMarkerPair(Document& doc, int from, int to) {
     pr.move(from, to);
     touch(doc, s, Stage::Markers);
     push(doc, QObject::tr("Move marker pair %1 to position %2").arg(from + 1).arg(to + 1), std::move(s));
+}
+
+void renameMarkerPair(Document& doc, int row, const std::string& name) {
+    DocState s = doc.state();
+    auto& v = s.project.markers.pairs;
+    if (row < 0 || row >= static_cast<int>(v.size()) || v[row].name == name) return;
+    v[row].name = name;  // a label only: no result becomes stale
+    push(doc, QObject::tr("Name marker pair %1 \"%2\"").arg(row + 1).arg(QString::fromStdString(name)), std::move(s));
 }
 
 void setCandidateParams(Document& doc, const CandidateParams& p) {
@@ -301,9 +310,10 @@ void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quin
     push(doc, QObject::tr("Compute correspondence (%1 rounds)").arg(result.rounds), std::move(s));
 }
 
-void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis) {
+void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis, std::vector<double> reliability) {
     DocState s = doc.state();
     s.transferred = std::move(rigged);
+    s.transferReliability = std::move(reliability);
     s.transferBasis = basis;
     s.transferStamp = doc.nextSerial();
     push(doc, QObject::tr("Transfer skeleton and skin"), std::move(s));

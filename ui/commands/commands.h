@@ -24,6 +24,8 @@ void removeMarkerPairs(Document& doc, std::vector<int> rows);
 /// Moves one end (side 0 source, 1 target) of pair `row` to welded vertex `vertex`.
 void moveMarker(Document& doc, int row, int side, int vertex);
 void reorderMarkerPair(Document& doc, int from, int to);
+/// Names pair `row` ("hand_L"; kept in marker files and the project).
+void renameMarkerPair(Document& doc, int row, const std::string& name);
 void setCandidateParams(Document& doc, const CandidateParams& p);
 void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const std::string& method);
 /// Transfer step settings; the transfer result becomes stale (and step 4's too when the pose fit is turned
@@ -39,6 +41,8 @@ void applyCandidates(Document& doc, const CandidateResult& source, const Candida
 /// `posedSource`: the source as step 4 posed it (null: not posed), shown on step 4.
 void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
                          std::shared_ptr<const Character> posedSource = nullptr);
-void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis);
+/// `reliability`: TransferResult::reliability (the trust colour view).
+void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis,
+                   std::vector<double> reliability = {});
 
 }  // namespace rt::ui::commands

@@ -46,6 +46,7 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
     if (role == Qt::DisplayRole || role == Qt::EditRole) {
         switch (index.column()) {
             case Number: return index.row() + 1;
+            case Name: return QString::fromStdString(p.name);
             case SourceVertex: return p.source;
             case TargetVertex: return p.target;
             case Residual:
@@ -62,13 +63,14 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
         }
     }
     if (role == Qt::DecorationRole && index.column() == Number) return markerColor(markerKey(m_doc->state(), index.row()));
-    if (role == Qt::TextAlignmentRole && index.column() != Status) return int(Qt::AlignRight | Qt::AlignVCenter);
+    if (role == Qt::TextAlignmentRole && index.column() != Status && index.column() != Name) return int(Qt::AlignRight | Qt::AlignVCenter);
     return {};
 }
 
 QVariant MarkerTableModel::headerData(int section, Qt::Orientation o, int role) const {
     if (o != Qt::Horizontal) return {};
     if (role == Qt::ToolTipRole) {
+        if (section == Name) return tr("The marker's name (kept in marker files; double-click to edit)");
         if (section == SourceVertex) return tr("Vertex of the source's welded surface (double-click to edit)");
         if (section == TargetVertex) return tr("Vertex of the target's welded surface (double-click to edit)");
         if (section == Residual) return tr("Distance of the aligned pair after step 4, share of the target's diagonal");
@@ -77,6 +79,7 @@ QVariant MarkerTableModel::headerData(int section, Qt::Orientation o, int role) 
     if (role != Qt::DisplayRole) return {};
     switch (section) {  // short headers: the panel is narrow and the Status column must show in full
         case Number: return tr("Pair");
+        case Name: return tr("Name");
         case SourceVertex: return tr("Source");
         case TargetVertex: return tr("Target");
         case Residual: return tr("Residual");
@@ -89,12 +92,16 @@ Qt::ItemFlags MarkerTableModel::flags(const QModelIndex& index) const {
     Qt::ItemFlags f = QAbstractTableModel::flags(index);
     if (!index.isValid()) return f | Qt::ItemIsDropEnabled;
     f |= Qt::ItemIsDragEnabled;
-    if (index.column() == SourceVertex || index.column() == TargetVertex) f |= Qt::ItemIsEditable;
+    if (index.column() == Name || index.column() == SourceVertex || index.column() == TargetVertex) f |= Qt::ItemIsEditable;
     return f;
 }
 
 bool MarkerTableModel::setData(const QModelIndex& index, const QVariant& value, int role) {
     if (role != Qt::EditRole || !index.isValid()) return false;
+    if (index.column() == Name) {
+        commands::renameMarkerPair(*m_doc, index.row(), value.toString().trimmed().toStdString());
+        return true;
+    }
     bool ok = false;
     const int v = value.toInt(&ok);
     if (!ok) return false;

@@ -4,12 +4,12 @@
 namespace rt::ui {
 class Document;
 
-/// Marker pairs as a table: pair number, source vertex, target vertex, residual, status.
-/// Vertex cells are editable; edits and drag-reordering go through the undo stack.
+/// Marker pairs as a table: pair number, name, source vertex, target vertex, residual, status.
+/// Name and vertex cells are editable; edits and drag-reordering go through the undo stack.
 class MarkerTableModel : public QAbstractTableModel {
     Q_OBJECT
 public:
-    enum Column { Number, SourceVertex, TargetVertex, Residual, Status, ColumnCount };
+    enum Column { Number, Name, SourceVertex, TargetVertex, Residual, Status, ColumnCount };
     explicit MarkerTableModel(Document* doc, QObject* parent = nullptr);
 
     int rowCount(const QModelIndex& parent = {}) const override;

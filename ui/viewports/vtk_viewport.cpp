@@ -565,7 +565,7 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
     setInteractiveLod(false);
     rebuildColors();
     resetView();
-    emit surfaceChanged();
+    emit colorModesChanged();
 }
 
 void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
@@ -651,6 +651,7 @@ void VtkViewport::setClusters(const std::vector<int>& clusterOfWelded) {
     if (m_clusters.empty() && m_colorMode == ColorMode::Clusters) m_colorMode = ColorMode::Shaded;
     rebuildCandidateGlyphs();
     rebuildColors();
+    emit colorModesChanged();
 }
 
 void VtkViewport::setHeatField(const std::vector<double>& weldedValues, double lo, double hi, const QString& title) {
@@ -661,6 +662,26 @@ void VtkViewport::setHeatField(const std::vector<double>& weldedValues, double l
     m_scene->heatBar->SetTitle(title.toUtf8().constData());
     if (m_heat.empty() && m_colorMode == ColorMode::Heat) m_colorMode = ColorMode::Shaded;
     rebuildColors();
+    emit colorModesChanged();
+}
+
+void VtkViewport::setVertexColors(ColorMode mode, const std::vector<QColor>& weldedColors) {
+    const int k = static_cast<int>(mode) - static_cast<int>(ColorMode::Joints);
+    if (k < 0 || k >= 3) return;
+    m_vertexColors[k] = weldedColors;
+    if (weldedColors.empty() && m_colorMode == mode) m_colorMode = ColorMode::Shaded;
+    if (m_colorMode == mode || m_shownMode == mode) rebuildColors();
+    emit colorModesChanged();
+}
+
+bool VtkViewport::canShow(ColorMode mode) const {
+    switch (mode) {
+        case ColorMode::Shaded: return true;
+        case ColorMode::Textured: return m_scene->texture != nullptr;
+        case ColorMode::Clusters: return !m_clusters.empty();
+        case ColorMode::Heat: return !m_heat.empty();
+        default: return !m_vertexColors[static_cast<int>(mode) - static_cast<int>(ColorMode::Joints)].empty();
+    }
 }
 
 void VtkViewport::setColorMode(ColorMode mode) {
@@ -680,25 +701,24 @@ void VtkViewport::rebuildColors() {
     s.meshActor->SetTexture(nullptr);
     s.meshMapper->ScalarVisibilityOff();
     s.heatBar->SetVisibility(false);
-    ColorMode mode = m_colorMode;
-    if (mode == ColorMode::Clusters && m_clusters.empty()) mode = ColorMode::Shaded;
-    if (mode == ColorMode::Heat && m_heat.empty()) mode = ColorMode::Shaded;
-    if (mode == ColorMode::Textured && !s.texture) mode = ColorMode::Shaded;
+    ColorMode mode = canShow(m_colorMode) ? m_colorMode : ColorMode::Shaded;
     if (mode == ColorMode::Textured) {
         s.meshActor->SetTexture(s.texture);
         s.meshActor->GetProperty()->SetColor(1, 1, 1);
     } else {
         s.meshActor->GetProperty()->SetColor(0.82, 0.80, 0.76);
     }
-    if (mode == ColorMode::Clusters) {
+    if (mode == ColorMode::Clusters || mode >= ColorMode::Joints) {
+        const std::vector<QColor>* given = mode >= ColorMode::Joints ? &m_vertexColors[static_cast<int>(mode) - static_cast<int>(ColorMode::Joints)] : nullptr;
         vtkNew<vtkUnsignedCharArray> colors;
         colors->SetNumberOfComponents(3);
         colors->SetName("cluster");
         colors->SetNumberOfTuples(n);
         for (int i = 0; i < n; ++i) {
             const int w = wo[i];
-            const QColor c = w >= 0 && w < static_cast<int>(m_clusters.size()) && m_clusters[w] >= 0 ? clusterColor(m_clusters[w])
-                                                                                        : QColor(200, 200, 200);
+            QColor c(200, 200, 200);
+            if (given && w >= 0 && w < static_cast<int>(given->size())) c = (*given)[w];
+            else if (!given && w >= 0 && w < static_cast<int>(m_clusters.size()) && m_clusters[w] >= 0) c = clusterColor(m_clusters[w]);
             colors->SetTuple3(i, c.red(), c.green(), c.blue());
         }
         pd->AddArray(colors);
@@ -1037,6 +1057,32 @@ void VtkViewport::centerOn(const Eigen::Vector3d& x) {
     if (m_linked) m_linked->markNeedsRender();
     emit cameraChanged();
 }
+
+void VtkViewport::frame(const Eigen::Vector3d& center, double radius) {
+    vtkCamera* cam = m_scene->renderer->GetActiveCamera();
+    double f[3], p[3];
+    cam->GetFocalPoint(f);
+    cam->GetPosition(p);
+    Eigen::Vector3d dir(p[0] - f[0], p[1] - f[1], p[2] - f[2]);
+    if (dir.norm() < 1e-12) dir = Eigen::Vector3d::UnitZ();
+    const double halfAngle = 0.5 * cam->GetViewAngle() * M_PI / 180.0;
+    const double distance = std::max(radius, 1e-6) / std::sin(halfAngle);
+    const Eigen::Vector3d eye = center + dir.normalized() * distance;
+    cam->SetFocalPoint(center.x(), center.y(), center.z());
+    cam->SetPosition(eye.x(), eye.y(), eye.z());
+    m_scene->renderer->ResetCameraClippingRange();
+    markNeedsRender();
+    if (m_linked) m_linked->markNeedsRender();
+    emit cameraChanged();
+}
+
+void VtkViewport::frameAll() {
+    const auto& V = m_scene->surface.V;
+    if (V.rows() == 0) return;
+    frame(0.5 * (V.colwise().minCoeff() + V.colwise().maxCoeff()).transpose(), 0.5 * meshScale());
+}
+
+double VtkViewport::cameraDistance() const { return m_scene->renderer->GetActiveCamera()->GetDistance(); }
 
 Eigen::Vector3d VtkViewport::focalPoint() const {
     double f[3];

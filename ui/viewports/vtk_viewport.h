@@ -48,7 +48,10 @@ class VtkViewport : public QWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Side, Top };
-    enum class ColorMode { Shaded, Textured, Clusters, Heat };
+    /// Joints: each vertex in its dominant joint's colour; Influences: the joints' colours blended by the
+    /// weights; Trust: the transfer's matched / inpainted / unreached vertices (setVertexColors).
+    enum class ColorMode { Shaded, Textured, Clusters, Heat, Joints, Influences, Trust };
+    static constexpr int kColorModeCount = 7;
 
     explicit VtkViewport(QWidget* parent = nullptr);
     ~VtkViewport() override;
@@ -89,6 +92,10 @@ public:
     /// The heat field's title ("residual", a joint name); empty without a field.
     QString heatTitle() const { return m_heat.empty() ? QString() : m_heatTitle; }
     ColorMode colorMode() const { return m_colorMode; }
+    /// Per-welded-vertex colours for `mode` (Joints, Influences or Trust); empty clears.
+    void setVertexColors(ColorMode mode, const std::vector<QColor>& weldedColors);
+    /// Whether `mode` has something to show (a texture, clusters, a heat field, vertex colours).
+    bool canShow(ColorMode mode) const;
     /// What the surface shows now: the mode asked for, or Shaded when it has nothing to show (no texture,
     /// clusters or heat field); colorModeShown() signals its changes.
     ColorMode shownColorMode() const { return m_shownMode; }
@@ -106,6 +113,14 @@ public:
     void zoom(double factor);
     /// Moves the camera (same direction and distance) so that world point `x` is at the centre.
     void centerOn(const Eigen::Vector3d& x);
+    /// Frame selected: the camera looks at `center` (same direction) from where a ball of `radius` fills the view.
+    void frame(const Eigen::Vector3d& center, double radius);
+    /// The whole surface in view, seen from the same direction.
+    void frameAll();
+    /// Diagonal of the displayed surface's bounding box (0 without one).
+    double meshSize() const { return hasSurface() ? meshScale() : 0.0; }
+    /// Distance of the camera from its focal point.
+    double cameraDistance() const;
     /// World point at the centre of the view (the camera's focal point).
     Eigen::Vector3d focalPoint() const;
 
@@ -168,8 +183,8 @@ signals:
     void cameraChanged();
     /// The colouring on screen changed (see shownColorMode).
     void colorModeShown(ColorMode mode);
-    /// A new surface was set (setSurface; hasTexture() may have changed).
-    void surfaceChanged();
+    /// What canShow() answers may have changed (a new surface, clusters, heat field or vertex colours).
+    void colorModesChanged();
     /// A frame of this view reached the screen (the native window swapped its buffers).
     void frameSwapped();
 
@@ -235,6 +250,7 @@ private:
     std::vector<int> m_clusters;
     std::vector<ViewportMarker> m_markers;
     std::vector<double> m_heat;
+    std::vector<QColor> m_vertexColors[3];  // Joints, Influences, Trust
     double m_heatLo = 0, m_heatHi = 1;
     QString m_heatTitle;
     VtkViewport* m_linked = nullptr;
