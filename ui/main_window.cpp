@@ -49,6 +49,7 @@
 #include "ui/models/marker_colors.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/panels/character_panel.h"
+#include "ui/skinned_positions.h"
 #include "ui/steps/export_page.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
@@ -217,10 +218,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_doc = new Document(this);
     m_worker = new StageWorker(this);
     m_markerModel = new MarkerTableModel(m_doc, this);
+    m_sourceSkin = std::make_unique<SkinnedPositions>();
+    m_targetSkin = std::make_unique<SkinnedPositions>();
     buildUi();
     buildMenus();
     buildStatusBar();
 
+    // A replaced character may reuse an address: the playback skins are flattened again.
+    for (auto signal : {&Document::inputsChanged, &Document::correspondenceChanged, &Document::transferChanged})
+        connect(m_doc, signal, this, [this] { m_sourceSkin->invalidate(), m_targetSkin->invalidate(); });
     connect(m_doc, &Document::inputsChanged, this, [this] {
         m_pendingSource = m_pendingTarget = -1;
         refreshViews();
@@ -316,7 +322,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_autosave, &QTimer::timeout, this, &MainWindow::autosave);
     m_autosave->start();
     m_playTimer = new QTimer(this);
-    m_playTimer->setInterval(33);
+    m_playTimer->setInterval(15);  // frames as fast as the views draw them; the clip runs in real time
     connect(m_playTimer, &QTimer::timeout, this, [this] {
         const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
         if (!c || m_clipIndex < 0 || m_clipIndex >= static_cast<int>(c->animations.size())) return;
@@ -902,6 +908,15 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
             m_scrub = new QSlider(Qt::Horizontal);
             m_scrub->setRange(0, 1000);
+            m_scrub->setObjectName("scrub");
+            // Scrubbing plays like playback (stand-ins, markers hidden); full detail on release.
+            connect(m_scrub, &QSlider::sliderPressed, this, [this] {
+                for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(true);
+            });
+            connect(m_scrub, &QSlider::sliderReleased, this, [this] {
+                if (!isPlaying())
+                    for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(false);
+            });
             connect(m_scrub, &QSlider::sliderMoved, this, [this](int v) {
                 const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
                 if (c && m_clipIndex >= 0) setPlaybackTime(v / 1000.0 * c->animations[m_clipIndex].duration);
@@ -1625,6 +1640,7 @@ void MainWindow::setPlaying(bool on) {
     } else {
         m_playTimer->stop();
     }
+    for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(on);  // markers hidden, stand-ins play
     const QSignalBlocker b(m_play);
     m_play->setChecked(on);
     m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));
@@ -1646,13 +1662,19 @@ void MainWindow::applyPose() {
         m_scrub->setValue(d > 0 ? static_cast<int>(1000 * m_time / d) : 0);
     }
     const int shown = shownClip();
-    m_sourceView->setPositions(concatenated(poseCharacter(shownSource(), shown, m_time)));
+    // Skinned on the CPU straight into the views' vertex arrays (no pipeline rebuilt, no copies per frame).
+    auto pose = [this](VtkViewport* view, SkinnedPositions& skin, const Character& c, int clip) {
+        if (!skin.isBuiltFor(c)) skin.build(c);
+        float* buffer = view->positionBuffer();
+        if (!buffer || skin.vertexCount() != c.vertexCount()) return;
+        skin.pose(c, clip, m_time, buffer);
+        view->positionsWritten();
+    };
+    pose(m_sourceView, *m_sourceSkin, shownSource(), shown);
     const auto& rig = m_doc->state().transferred;
     const LoadedCharacter* t = m_doc->target();
-    if (rig && t && rig->vertexCount() == t->character.vertexCount()) {
-        const int clip = shown >= 0 ? rig->findAnimation(s->character.animations[shown].name) : -1;
-        m_targetView->setPositions(concatenated(poseCharacter(*rig, clip, m_time)));
-    }
+    if (rig && t && rig->vertexCount() == t->character.vertexCount())
+        pose(m_targetView, *m_targetSkin, *rig, shown >= 0 ? rig->findAnimation(s->character.animations[shown].name) : -1);
     refreshSkeletons();
 }
 

@@ -38,6 +38,7 @@ class StageWorker;
 class MarkerTableModel;
 class CharacterPanel;
 class ExportPage;
+class SkinnedPositions;
 struct LoadedCharacter;
 
 /// The application window: step bar + two viewports + step page, dock panels, menus.
@@ -185,6 +186,7 @@ private:
     QAction* m_moveMode = nullptr;
     QLabel* m_statusHint = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
     ExportPage* m_exportPage = nullptr;
+    std::unique_ptr<SkinnedPositions> m_sourceSkin, m_targetSkin;  ///< playback: skins flattened per shown character
     bool m_recomputing = false;    ///< the transfer runs again for a reopened project (no edit of it)
     int m_step = 0;
     bool m_quiet = false;

@@ -21,11 +21,13 @@
 #include <QtTest>
 
 #include "core/io/character_io.h"
+#include "core/rig/skinning.h"
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
 #include "ui/joint_colors.h"
 #include "ui/main_window.h"
+#include "ui/skinned_positions.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/viewports/vtk_viewport.h"
 
@@ -225,8 +227,8 @@ private slots:
         };
         QVERIFY(gap(m_win->sourceView(), bindS) > 1e-2);  // posed in the preview
         m_win->goToStep(2);
-        QVERIFY(gap(m_win->sourceView(), bindS) < 1e-9);
-        QVERIFY(gap(m_win->targetView(), doc()->target()->welded.mesh) < 1e-6);
+        QVERIFY(gap(m_win->sourceView(), bindS) < 1e-5);  // the views hold single precision
+        QVERIFY(gap(m_win->targetView(), doc()->target()->welded.mesh) < 1e-5);
         m_win->goToStep(5);  // back in the preview: the clip's pose again
         QVERIFY(gap(m_win->sourceView(), bindS) > 1e-2);
         m_win->setClip(-1);
@@ -557,6 +559,40 @@ private slots:
         QCOMPARE(trust[2], kInpaintedColor);
         for (int v = 3; v < 6; ++v) QCOMPARE(trust[v], kUnreachedColor);
         QVERIFY(trustColors({1, 0}, m).empty());  // not this mesh's
+    }
+
+    // Playback skins on the CPU into the views' arrays: the same pose as poseCharacter; markers hidden while playing.
+    void playbackSkinsLikePoseCharacter() {
+        const Character& c = doc()->source()->character;
+        const int walk = c.findAnimation("walk");
+        SkinnedPositions skin;
+        skin.build(c);
+        QVERIFY(skin.isBuiltFor(c));
+        QCOMPARE(skin.vertexCount(), c.vertexCount());
+        std::vector<float> posed(3 * c.vertexCount());
+        for (double t : {0.0, 0.45, 0.9}) {
+            skin.pose(c, walk, t, posed.data());
+            const auto reference = poseCharacter(c, walk, t);
+            double worst = 0;
+            int v = 0;
+            for (const auto& mesh : reference)
+                for (Eigen::Index i = 0; i < mesh.rows(); ++i, ++v)
+                    for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(posed[3 * v + k] - mesh(i, k)));
+            QVERIFY2(worst < 1e-4, qPrintable(QString("t %1: %2").arg(t).arg(worst)));
+        }
+        ensureTransfer();
+        m_win->goToStep(5);
+        m_win->setClip(walk);
+        m_win->setPlaying(true);
+        QVERIFY(m_win->sourceView()->isPlaybackMode() && m_win->targetView()->isPlaybackMode());
+        QTest::qWait(300);
+        m_win->setPlaying(false);
+        QVERIFY(!m_win->sourceView()->isPlaybackMode());
+        // Paused: the views show the pose at the clip's time (the source's vertex 0 as poseCharacter puts it).
+        const auto reference = poseCharacter(c, walk, m_win->playbackTime());
+        const int w0 = doc()->source()->welded.weldedOf[0];
+        QVERIFY((m_win->sourceView()->weldedPosition(w0) - reference[0].row(0).transpose()).norm() < 1e-4);
+        m_win->setClip(-1);
     }
 
     void cleanupTestCase() { m_win.reset(); }

@@ -34,6 +34,7 @@
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
+#include <vtkStaticPointLocator.h>
 #include <vtkTextProperty.h>
 #include <vtkTexture.h>
 #include <vtkTubeFilter.h>
@@ -107,10 +108,18 @@ struct VtkViewport::Scene {
         vtkSmartPointer<vtkPolyData> mesh;
         vtkNew<vtkPolyDataMapper> mapper;
         vtkNew<vtkActor> actor;
+        // Posing the stand-in like the surface: each of its points moves as its nearest bind vertex does.
+        std::vector<int> nearest;      // stand-in point → displayed vertex
+        std::vector<float> bindPoints; // #points×3 at the bind pose
+        std::vector<int> faces;        // #triangles×3
+        vtkSmartPointer<vtkFloatArray> normals;
     };
     std::array<LodLevel, kMaxLodLevels> lods;  // finest first
     int lodCount = 0;                          // levels computed for the current mesh
-    bool lodStale = false;  // positions changed since the stand-ins were computed
+    bool lodStale = false;  // positions changed since the stand-ins were computed (never now: they are posed too)
+    std::vector<float> bind;  // #n×3 displayed positions at setSurface (what the stand-ins were made from)
+    vtkSmartPointer<vtkFloatArray> normals;  // the surface's, rewritten in place per pose
+    std::vector<float> normalSum;            // per welded vertex, reused
 
     vtkNew<vtkSphereSource> sphere;
     vtkNew<vtkPolyData> candidatePoints;
@@ -323,7 +332,7 @@ VtkViewport::VtkViewport(QWidget* parent) : QWidget(parent), m_scene(std::make_u
     m_fullDetailTimer.setSingleShot(true);
     m_fullDetailTimer.setInterval(250);
     connect(&m_fullDetailTimer, &QTimer::timeout, this, [this] {
-        if (m_pressed || (m_linked && m_linked->m_pressed)) return;  // still dragging here or in the linked view
+        if (m_pressed || (m_linked && m_linked->m_pressed) || m_playback) return;  // still dragging or playing
         setInteractiveLod(false);
         requestFrame();
     });
@@ -478,7 +487,13 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
     if (s.surface.weldedV.rows() == 0) s.surface.weldedV = surface.V;
 
     s.mesh->Initialize();
+    s.normals = nullptr;
     s.mesh->SetPoints(toPoints(surface.V));
+    m_weldedCount = 0;
+    for (int x : s.surface.weldedOf) m_weldedCount = std::max(m_weldedCount, x + 1);
+    s.bind.resize(3 * static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) s.bind[3 * i + k] = static_cast<float>(surface.V(i, k));
     vtkNew<vtkCellArray> polys;
     for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
         const vtkIdType ids[3] = {surface.F(f, 0), surface.F(f, 1), surface.F(f, 2)};
@@ -526,9 +541,14 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
         auto plain = vtkSmartPointer<vtkPolyData>::New();
         plain->DeepCopy(s.mesh);
         plain->GetPointData()->Initialize();
-        using Levels = std::vector<vtkSmartPointer<vtkPolyData>>;
+        struct Level {
+            vtkSmartPointer<vtkPolyData> mesh;
+            std::vector<int> nearest, faces;
+            std::vector<float> bindPoints;
+        };
+        using Levels = std::vector<Level>;
         auto future = QtConcurrent::run([plain]() -> Levels {
-            Levels out;
+            std::vector<vtkSmartPointer<vtkPolyData>> out;
             vtkSmartPointer<vtkPolyData> from = plain;
             for (int target : kLodTriangles) {
                 const vtkIdType have = from->GetNumberOfPolys();
@@ -546,7 +566,39 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
                 out.push_back(level);
                 from = level;
             }
-            return out;
+            // Each stand-in point follows its nearest vertex of the full mesh when the surface is posed.
+            vtkNew<vtkStaticPointLocator> locator;
+            locator->SetDataSet(plain);
+            locator->BuildLocator();
+            Levels levels;
+            for (const auto& mesh : out) {
+                Level l;
+                l.mesh = mesh;
+                vtkPoints* pts = mesh->GetPoints();
+                if (pts->GetDataType() != VTK_FLOAT) {  // posed in place as floats
+                    vtkNew<vtkPoints> floats;
+                    floats->SetDataTypeToFloat();
+                    floats->DeepCopy(pts);
+                    mesh->SetPoints(floats);
+                    pts = mesh->GetPoints();
+                }
+                const vtkIdType np = pts->GetNumberOfPoints();
+                l.nearest.resize(np);
+                l.bindPoints.resize(3 * np);
+                for (vtkIdType i = 0; i < np; ++i) {
+                    double x[3];
+                    pts->GetPoint(i, x);
+                    l.nearest[i] = static_cast<int>(locator->FindClosestPoint(x));
+                    for (int k = 0; k < 3; ++k) l.bindPoints[3 * i + k] = static_cast<float>(x[k]);
+                }
+                vtkCellArray* polys = mesh->GetPolys();
+                vtkIdType count;
+                const vtkIdType* ids;
+                for (polys->InitTraversal(); polys->GetNextCell(count, ids);)
+                    if (count == 3) l.faces.insert(l.faces.end(), {int(ids[0]), int(ids[1]), int(ids[2])});
+                levels.push_back(std::move(l));
+            }
+            return levels;
         });
         auto* watcher = new QFutureWatcher<Levels>(this);
         connect(watcher, &QFutureWatcherBase::finished, this, [this, watcher, generation] {
@@ -556,9 +608,16 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
             Scene& sc = *m_scene;
             sc.lodCount = static_cast<int>(std::min<size_t>(levels.size(), sc.lods.size()));
             for (int i = 0; i < sc.lodCount; ++i) {
-                sc.lods[i].mesh = levels[i];
-                sc.lods[i].mapper->SetInputData(levels[i]);
+                auto& l = sc.lods[i];
+                l.mesh = levels[i].mesh;
+                l.nearest = levels[i].nearest;
+                l.faces = levels[i].faces;
+                l.bindPoints = levels[i].bindPoints;
+                l.normals = nullptr;
+                l.mapper->SetInputData(l.mesh);
             }
+            deformStandIns();  // the surface may be posed already
+            if (m_playback) setInteractiveLod(true);
         });
         watcher->setFuture(future);
     }
@@ -569,45 +628,151 @@ void VtkViewport::setSurface(const ViewportSurface& surface) {
 }
 
 void VtkViewport::setPositions(const Eigen::MatrixX3d& V) {
+    if (V.rows() != m_scene->surface.V.rows()) return;
+    float* p = positionBuffer();
+    if (!p) return;
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+        for (int k = 0; k < 3; ++k) p[3 * i + k] = static_cast<float>(V(i, k));
+    positionsWritten();
+}
+
+float* VtkViewport::positionBuffer() {
+    vtkPoints* pts = m_scene->mesh->GetPoints();
+    if (!pts || pts->GetNumberOfPoints() == 0 || pts->GetNumberOfPoints() != m_scene->surface.V.rows()) return nullptr;
+    auto* data = vtkFloatArray::SafeDownCast(pts->GetData());
+    return data ? data->GetPointer(0) : nullptr;
+}
+
+void VtkViewport::positionsWritten() {
     Scene& s = *m_scene;
-    if (V.rows() != s.surface.V.rows()) return;
-    s.surface.V = V;
-    const int n = static_cast<int>(V.rows());
-    auto* pts = s.mesh->GetPoints();
-    if (pts && pts->GetNumberOfPoints() == n) {
-        for (int i = 0; i < n; ++i) pts->SetPoint(i, V(i, 0), V(i, 1), V(i, 2));
-        pts->Modified();
-    }
-    // Smooth normals across UV seams: accumulate face normals per welded vertex, then spread back.
+    const float* p = positionBuffer();
+    if (!p) return;
+    const Eigen::Index n = s.surface.V.rows();
+    for (Eigen::Index i = 0; i < n; ++i) s.surface.V.row(i) << p[3 * i], p[3 * i + 1], p[3 * i + 2];
     const auto& wo = s.surface.weldedOf;
-    int w = 0;
-    for (int x : wo) w = std::max(w, x + 1);
-    Eigen::MatrixX3d acc = Eigen::MatrixX3d::Zero(w, 3);
-    Eigen::MatrixX3d welded = Eigen::MatrixX3d::Zero(w, 3);
-    for (int i = 0; i < n; ++i)
-        if (wo[i] >= 0) welded.row(wo[i]) = V.row(i);  // -1: a vertex no face uses
-    s.surface.weldedV = welded;
-    const auto& F = s.surface.F;
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-        const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-        const Eigen::Vector3d nf = (b - a).cross(c - a);
-        for (int k = 0; k < 3; ++k) acc.row(wo[F(f, k)]) += nf.transpose();
-    }
-    vtkNew<vtkFloatArray> normals;
-    normals->SetNumberOfComponents(3);
-    normals->SetNumberOfTuples(n);
-    for (int i = 0; i < n; ++i) {
-        Eigen::Vector3d nv = wo[i] >= 0 ? Eigen::Vector3d(acc.row(wo[i])) : Eigen::Vector3d::Zero();
-        const double len = nv.norm();
-        if (len > 0) nv /= len;
-        normals->SetTuple3(i, nv.x(), nv.y(), nv.z());
-    }
-    s.mesh->GetPointData()->SetNormals(normals);
+    if (s.surface.weldedV.rows() != m_weldedCount) s.surface.weldedV = Eigen::MatrixX3d::Zero(m_weldedCount, 3);
+    for (Eigen::Index i = 0; i < n; ++i)
+        if (wo[i] >= 0) s.surface.weldedV.row(wo[i]) = s.surface.V.row(i);  // -1: a vertex no face uses
+    s.mesh->GetPoints()->Modified();
+    // While a stand-in plays, the full surface's normals wait until it is shown again.
+    if (m_playback && m_lodActive) m_normalsStale = true;
+    else updateNormals();
+    deformStandIns();
     s.mesh->Modified();
-    if (s.lodCount > 0) s.lodStale = true;
-    // Markers and candidates follow the posed surface.
-    if (!m_candidates.empty()) rebuildCandidateGlyphs();
-    if (!m_markers.empty()) rebuildMarkers();
+    if (m_playback) {
+        m_overlayStale = true;  // markers and candidates are hidden while playing
+    } else {
+        if (!m_candidates.empty()) rebuildCandidateGlyphs();
+        if (!m_markers.empty()) rebuildMarkers();
+    }
+    markNeedsRender();
+}
+
+namespace {
+
+/// Area-weighted vertex normals of triangles `F` (#f×3 indices) over `P` (#n×3 floats), accumulated per
+/// `group[v]` (the welded vertex: smooth across UV seams) and written to `out` (#n×3).
+template <class FaceAt>
+void vertexNormals(const float* P, Eigen::Index faceCount, FaceAt face, const std::vector<int>* group, int groups,
+                   std::vector<float>& sum, float* out, Eigen::Index n) {
+    sum.assign(3 * static_cast<size_t>(groups), 0.0f);
+    auto at = [&](int v) { return group ? (*group)[v] : v; };
+    for (Eigen::Index f = 0; f < faceCount; ++f) {
+        int v[3];
+        face(f, v);
+        const float* a = P + 3 * v[0];
+        const float* b = P + 3 * v[1];
+        const float* c = P + 3 * v[2];
+        const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const float nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; ++k) {
+            float* acc = &sum[3 * static_cast<size_t>(at(v[k]))];
+            acc[0] += nf[0], acc[1] += nf[1], acc[2] += nf[2];
+        }
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const int g = at(static_cast<int>(i));
+        float* o = out + 3 * i;
+        if (g < 0) {
+            o[0] = o[1] = o[2] = 0;
+            continue;
+        }
+        const float* acc = &sum[3 * static_cast<size_t>(g)];
+        const float len = std::sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
+        const float inv = len > 0 ? 1.0f / len : 0.0f;
+        o[0] = acc[0] * inv, o[1] = acc[1] * inv, o[2] = acc[2] * inv;
+    }
+}
+
+vtkFloatArray* normalsArray(vtkSmartPointer<vtkFloatArray>& normals, vtkPolyData* mesh, vtkIdType n) {
+    if (!normals || normals->GetNumberOfTuples() != n || mesh->GetPointData()->GetNormals() != normals) {
+        normals = vtkSmartPointer<vtkFloatArray>::New();
+        normals->SetNumberOfComponents(3);
+        normals->SetNumberOfTuples(n);
+        mesh->GetPointData()->SetNormals(normals);
+    }
+    return normals;
+}
+
+}  // namespace
+
+void VtkViewport::updateNormals() {
+    Scene& s = *m_scene;
+    m_normalsStale = false;
+    const float* p = positionBuffer();
+    if (!p) return;
+    const Eigen::Index n = s.surface.V.rows();
+    const auto& F = s.surface.F;
+    vtkFloatArray* normals = normalsArray(s.normals, s.mesh, n);
+    vertexNormals(p, F.rows(), [&](Eigen::Index f, int* v) { v[0] = F(f, 0), v[1] = F(f, 1), v[2] = F(f, 2); },
+                  &s.surface.weldedOf, m_weldedCount, s.normalSum, normals->GetPointer(0), n);
+    normals->Modified();
+}
+
+void VtkViewport::deformStandIns() {
+    Scene& s = *m_scene;
+    const float* p = positionBuffer();
+    if (!p || s.bind.size() != 3 * static_cast<size_t>(s.surface.V.rows())) return;
+    std::vector<float> scratch;
+    for (int i = 0; i < s.lodCount; ++i) {
+        auto& l = s.lods[i];
+        if (!l.mesh || l.nearest.empty()) continue;
+        auto* data = vtkFloatArray::SafeDownCast(l.mesh->GetPoints()->GetData());
+        if (!data || data->GetNumberOfTuples() != static_cast<vtkIdType>(l.nearest.size())) continue;
+        float* q = data->GetPointer(0);
+        for (size_t k = 0; k < l.nearest.size(); ++k) {
+            const size_t v = 3 * static_cast<size_t>(l.nearest[k]);
+            for (int c = 0; c < 3; ++c) q[3 * k + c] = l.bindPoints[3 * k + c] + (p[v + c] - s.bind[v + c]);
+        }
+        const vtkIdType np = data->GetNumberOfTuples();
+        vtkFloatArray* normals = normalsArray(l.normals, l.mesh, np);
+        vertexNormals(q, static_cast<Eigen::Index>(l.faces.size() / 3),
+                      [&](Eigen::Index f, int* v) { v[0] = l.faces[3 * f], v[1] = l.faces[3 * f + 1], v[2] = l.faces[3 * f + 2]; },
+                      nullptr, static_cast<int>(np), scratch, normals->GetPointer(0), np);
+        normals->Modified();
+        data->Modified();
+        l.mesh->Modified();
+    }
+}
+
+void VtkViewport::setPlaybackMode(bool on) {
+    if (on == m_playback) return;
+    m_playback = on;
+    Scene& s = *m_scene;
+    s.markerActor->SetVisibility(!on);
+    s.candidateActor->SetVisibility(!on && m_candidatesVisible);
+    for (auto& l : s.labels) l->SetVisibility(!on);
+    if (on) {
+        setInteractiveLod(true);  // the stand-in plays (when the mesh has one), at the interaction resolution
+    } else {
+        setInteractiveLod(false);
+        if (m_normalsStale) updateNormals();
+        if (m_overlayStale) {
+            m_overlayStale = false;
+            if (!m_candidates.empty()) rebuildCandidateGlyphs();
+            if (!m_markers.empty()) rebuildMarkers();
+        }
+    }
     markNeedsRender();
 }
 
@@ -642,7 +807,8 @@ void VtkViewport::rebuildCandidateGlyphs() {
 }
 
 void VtkViewport::setCandidatesVisible(bool on) {
-    m_scene->candidateActor->SetVisibility(on);
+    m_candidatesVisible = on;
+    m_scene->candidateActor->SetVisibility(on && !m_playback);
     markNeedsRender();
 }
 
@@ -787,6 +953,7 @@ void VtkViewport::rebuildMarkers() {
         label->GetTextProperty()->SetBackgroundColor(0, 0, 0);
         label->GetTextProperty()->SetBackgroundOpacity(m.selected ? 0.8 : 0.45);
         label->PickableOff();
+        label->SetVisibility(!m_playback);
         s.overlay->AddActor(label);
         s.labels.push_back(label);
     }
@@ -907,6 +1074,7 @@ bool VtkViewport::waitForLod(int timeoutMs) {
 void VtkViewport::setInteractiveLod(bool on) {
     Scene& s = *m_scene;
     on = on && m_lodEnabled;
+    if (!on && m_normalsStale) updateNormals();  // the full surface is shown again
     const bool use = on && s.lodCount > 0 && !s.lodStale;
     if (on == m_interactive && use == m_lodActive) return;
     if (on && !m_interactive) {

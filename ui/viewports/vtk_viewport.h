@@ -60,6 +60,15 @@ public:
     void setSurface(const ViewportSurface& surface);
     /// New positions for the same topology (animation playback); #n×3.
     void setPositions(const Eigen::MatrixX3d& V);
+    /// The displayed positions as VTK holds them (#n×3 floats, row-major) for a pose to be written in place
+    /// (playback skins straight into it); call positionsWritten() after. Null without a surface.
+    float* positionBuffer();
+    /// A pose was written into positionBuffer(): normals, the stand-ins, markers and candidates follow.
+    void positionsWritten();
+    /// Playback (or scrubbing): markers, labels and candidates are hidden, a big mesh shows its stand-in,
+    /// posed like the surface, at the interaction resolution; off: full detail, everything shown again.
+    void setPlaybackMode(bool on);
+    bool isPlaybackMode() const { return m_playback; }
     bool hasSurface() const;
     void clear();
 
@@ -210,6 +219,8 @@ private:
     void markNeedsRender();
     void forwardMouse(QMouseEvent* e, unsigned long vtkEvent);
     void rebuildColors();
+    void updateNormals();
+    void deformStandIns();
     void rebuildMarkers();
     void rebuildCandidateGlyphs();
     void scheduleFullDetail();
@@ -239,6 +250,11 @@ private:
     double m_lastPaintMs = 0;
     quint64 m_paintCount = 0;
     bool m_wireframe = false;
+    bool m_playback = false;
+    bool m_normalsStale = false;   // the full surface's normals wait (a stand-in plays)
+    bool m_overlayStale = false;   // markers and candidates wait (hidden while playing)
+    bool m_candidatesVisible = true;
+    int m_weldedCount = 0;
     ColorMode m_colorMode = ColorMode::Shaded;
     ColorMode m_shownMode = ColorMode::Shaded;
     QColor m_background{46, 52, 64};
