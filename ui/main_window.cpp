@@ -51,6 +51,7 @@
 #include "ui/panels/character_panel.h"
 #include "ui/skinned_positions.h"
 #include "ui/steps/export_page.h"
+#include "ui/steps/timeline.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
 #ifdef RT_HAVE_CANDIDATES
@@ -222,6 +223,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_targetSkin = std::make_unique<SkinnedPositions>();
     buildUi();
     buildMenus();
+    buildPlayMenu();
     buildStatusBar();
 
     // A replaced character may reuse an address: the playback skins are flattened again.
@@ -251,6 +253,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         refreshSkeletons();
         refreshHeat();
         refreshJointColors();
+        refreshPropJoints();
         applyPose();
     });
     connect(m_doc, &Document::staleChanged, this, &MainWindow::refreshStepBar);
@@ -330,7 +333,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         // Real time, not ticks: a slow frame (software GL) must not slow the clip down.
         const double dt = std::min(0.25, m_playClock.restart() / 1000.0) * m_speedFactor;
         m_played += dt;
-        setPlaybackTime(std::fmod(m_time + dt, d));
+        // Inside the loop range (the whole clip unless one is set).
+        const double in = m_timeline->loopIn(), out = m_timeline->duration() > 0 ? m_timeline->loopOut() : d;
+        const double t = m_time + dt;
+        setPlaybackTime(t >= in && t < out ? t : in + std::fmod(std::max(0.0, t - in), std::max(1e-3, out - in)));
     });
 
     QSettings settings;
@@ -906,21 +912,19 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_play->setCheckable(true);
             m_play->setShortcut(QKeySequence(Qt::Key_Space));
             connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
-            m_scrub = new QSlider(Qt::Horizontal);
-            m_scrub->setRange(0, 1000);
-            m_scrub->setObjectName("scrub");
+            m_timeline = new Timeline;
+            m_timeReadout = new QLabel(tr("bind pose"));
+            m_timeReadout->setObjectName("timeReadout");
             // Scrubbing plays like playback (stand-ins, markers hidden); full detail on release.
-            connect(m_scrub, &QSlider::sliderPressed, this, [this] {
+            connect(m_timeline, &Timeline::scrubStarted, this, [this] {
                 for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(true);
             });
-            connect(m_scrub, &QSlider::sliderReleased, this, [this] {
+            connect(m_timeline, &Timeline::scrubFinished, this, [this] {
                 if (!isPlaying())
                     for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(false);
             });
-            connect(m_scrub, &QSlider::sliderMoved, this, [this](int v) {
-                const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
-                if (c && m_clipIndex >= 0) setPlaybackTime(v / 1000.0 * c->animations[m_clipIndex].duration);
-            });
+            connect(m_timeline, &Timeline::scrubbed, this, &MainWindow::setPlaybackTime);
+            connect(m_timeline, &Timeline::loopChanged, this, [this] { m_timeReadout->setText(m_timeline->readout()); });
             m_speed = new QComboBox;
             m_speed->addItems({"0.25×", "0.5×", "1×", "2×"});
             m_speed->setCurrentIndex(2);
@@ -933,15 +937,24 @@ QWidget* MainWindow::buildStepPage(int step) {
             row->addWidget(new QLabel(tr("clip")));
             row->addWidget(m_clip);
             row->addWidget(m_play);
-            row->addWidget(m_scrub, 1);
+            row->addWidget(m_timeline, 1);
             form->addRow(row);
             auto* row2 = new QHBoxLayout;
+            row2->addWidget(m_timeReadout);
+            row2->addStretch(1);
             row2->addWidget(new QLabel(tr("speed")));
             row2->addWidget(m_speed);
-            row2->addWidget(new QLabel(tr("weights of joint")));
-            row2->addWidget(m_heatJoint);
-            row2->addStretch(1);
             form->addRow(row2);
+            auto* row3 = new QHBoxLayout;
+            row3->addWidget(new QLabel(tr("weights of joint")));
+            row3->addWidget(m_heatJoint);
+            m_hidePropJoints = new QCheckBox(tr("hide prop joints"));
+            m_hidePropJoints->setObjectName("hidePropJoints");
+            m_hidePropJoints->setToolTip(tr("Hide the joints that drive no vertex (weapons, props) from the joint lists"));
+            connect(m_hidePropJoints, &QCheckBox::toggled, this, &MainWindow::refreshPropJoints);
+            row3->addWidget(m_hidePropJoints);
+            row3->addStretch(1);
+            form->addRow(row3);
             break;
         }
         case 6: {
@@ -1053,6 +1066,7 @@ void MainWindow::buildMenus() {
     frame->setShortcuts({QKeySequence(Qt::Key_Period), QKeySequence(Qt::KeypadModifier | Qt::Key_Period)});
     view->addSeparator();
     for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+    view->addSeparator();
     view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
 
     QMenu* steps = menuBar()->addMenu(tr("&Steps"));
@@ -1103,12 +1117,14 @@ void MainWindow::refreshViews() {
     m_clipIndex = -1;
     m_heatJointIndex = -1;
     m_time = 0;
+    m_timeline->setClip(0, 30, {});
     setPlaying(false);
     refreshCandidates();
     refreshMarkers();
     refreshSkeletons();
     refreshHeat();
     refreshJointColors();
+    refreshPropJoints();
     refreshStepBar();
     m_sourceView->update();
     m_targetView->update();
@@ -1629,12 +1645,21 @@ void MainWindow::setClip(int clip) {
         m_clip->setCurrentIndex(m_clipIndex + 1);
     }
     m_time = 0;
+    if (m_clipIndex >= 0) {
+        const Animation& a = s->character.animations[m_clipIndex];
+        m_timeline->setClip(a.duration, clipFrameRate(a), clipKeyTimes(a));
+    } else {
+        m_timeline->setClip(0, 30, {});
+    }
     applyPose();
 }
 
 void MainWindow::setPlaying(bool on) {
     if (on && m_clipIndex < 0) on = false;
     if (on) {
+        // From the loop's start when the playhead is outside the loop (or at its end).
+        if (m_timeline->hasLoop() && (m_time < m_timeline->loopIn() || m_time >= m_timeline->loopOut()))
+            setPlaybackTime(m_timeline->loopIn());
         m_playClock.start();
         m_playTimer->start();
     } else {
@@ -1656,11 +1681,8 @@ void MainWindow::setPlaybackTime(double seconds) {
 void MainWindow::applyPose() {
     const LoadedCharacter* s = m_doc->source();
     if (!s) return;
-    if (m_clipIndex >= 0) {
-        const double d = s->character.animations[m_clipIndex].duration;
-        const QSignalBlocker b(m_scrub);
-        m_scrub->setValue(d > 0 ? static_cast<int>(1000 * m_time / d) : 0);
-    }
+    m_timeline->setTime(m_time);
+    m_timeReadout->setText(m_timeline->readout());
     const int shown = shownClip();
     // Skinned on the CPU straight into the views' vertex arrays (no pipeline rebuilt, no copies per frame).
     auto pose = [this](VtkViewport* view, SkinnedPositions& skin, const Character& c, int clip) {

@@ -39,6 +39,7 @@ class MarkerTableModel;
 class CharacterPanel;
 class ExportPage;
 class SkinnedPositions;
+class Timeline;
 struct LoadedCharacter;
 
 /// The application window: step bar + two viewports + step page, dock panels, menus.
@@ -136,6 +137,12 @@ private:
     void refreshJointColors();
     /// The status bar: the hint for what the user does now (permanent) and the last log message.
     void buildStatusBar();
+    /// The Play menu: play, frame and key steps, the loop range (step 6).
+    void buildPlayMenu();
+    /// Moves the preview to `seconds` (clamped to the clip) from a frame or key step.
+    void stepTo(double seconds);
+    /// Hides or shows the joints that drive no vertex in the joint lists (step 6's "hide prop joints").
+    void refreshPropJoints();
     void refreshStatus();
     QString currentHint() const;
     void refreshStepBar();
@@ -223,7 +230,9 @@ private:
     QLabel* m_transferSummary = nullptr;
     QComboBox* m_clip = nullptr;
     QPushButton* m_play = nullptr;
-    QSlider* m_scrub = nullptr;
+    Timeline* m_timeline = nullptr;
+    QLabel* m_timeReadout = nullptr;
+    QCheckBox* m_hidePropJoints = nullptr;
     QComboBox* m_speed = nullptr;
     QComboBox* m_heatJoint = nullptr;
     QCheckBox* m_residualHeat = nullptr;

@@ -2,6 +2,7 @@
 // files and saves a grab of the window after each step (used by scripts/screenshots.sh for the docs).
 #include <QApplication>
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDir>
 #include <QScreen>
 #include <QElapsedTimer>
@@ -117,6 +118,27 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     setHeatJoint(-1);
     goToStep(6);
     if (!grabTo("export")) return false;
+    // Issue 15's views: frame selected on a pair, then the colour views after the transfer.
+    goToStep(2);
+    if (m_doc->project().markers.size() > 9) {
+        m_doc->selectPair(9);  // a hand: in front of the body and away from the skeleton's spine
+        frameSelected();
+    }
+    if (!grabTo("frame-selected")) return false;
+    for (auto* v : {m_sourceView, m_targetView}) v->resetView();
+    goToStep(5);
+    auto* sourceColoring = findChild<QComboBox*>("sourceColoring");
+    auto* targetColoring = findChild<QComboBox*>("targetColoring");
+    if (sourceColoring && targetColoring) {
+        sourceColoring->setCurrentIndex(static_cast<int>(VtkViewport::ColorMode::Joints));
+        targetColoring->setCurrentIndex(static_cast<int>(VtkViewport::ColorMode::Joints));
+        if (!grabTo("dominant-joint")) return false;
+        sourceColoring->setCurrentIndex(static_cast<int>(VtkViewport::ColorMode::Influences));
+        targetColoring->setCurrentIndex(static_cast<int>(VtkViewport::ColorMode::Trust));
+        if (!grabTo("influences-and-trust")) return false;
+        sourceColoring->setCurrentIndex(0);
+        targetColoring->setCurrentIndex(0);
+    }
     return true;
 }
 

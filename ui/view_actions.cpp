@@ -21,9 +21,9 @@ void MainWindow::frameSelected() {
         const Eigen::MatrixX3d& J = view->skeletonJoints();
         if (pair >= 0 && pair < markers.size()) {
             const int v = view == m_sourceView ? markers.pairs[pair].source : markers.pairs[pair].target;
-            view->frame(view->weldedPosition(v), 0.08 * view->meshSize());
+            view->frame(view->weldedPosition(v), 0.12 * view->meshSize());
         } else if (joint >= 0 && joint < J.rows()) {
-            view->frame(J.row(joint).transpose(), 0.12 * view->meshSize());
+            view->frame(J.row(joint).transpose(), 0.15 * view->meshSize());
         } else {
             view->frameAll();  // nothing selected: the whole mesh
         }

@@ -761,7 +761,7 @@ private slots:
         qInfo("largest marker residual %.4f", worst);
         QVERIFY(worst < 0.02);
         m_win->goToStep(2);
-        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-9);
+        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-5);  // the views hold single precision
 
         // Step 5 with step 4's correspondence gives the rig the transfer computes on its own.
         m_win->goToStep(4);
@@ -813,7 +813,7 @@ private slots:
         QVERIFY(test::waitForStage(m_win->worker(), 300000));
         QVERIFY(!doc->state().posedSource);
         QVERIFY(log->toPlainText().contains("pose fit off"));
-        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-9);
+        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-5);
         m_win->goToStep(4);
         log->clear();
         QVERIFY(m_win->runTransfer());

@@ -6,6 +6,7 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QListView>
 #include <QMessageBox>
 #include <QPlainTextEdit>
 #include <QProgressBar>
@@ -28,6 +29,7 @@
 #include "ui/joint_colors.h"
 #include "ui/main_window.h"
 #include "ui/skinned_positions.h"
+#include "ui/steps/timeline.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/viewports/vtk_viewport.h"
 
@@ -592,6 +594,78 @@ private slots:
         const auto reference = poseCharacter(c, walk, m_win->playbackTime());
         const int w0 = doc()->source()->welded.weldedOf[0];
         QVERIFY((m_win->sourceView()->weldedPosition(w0) - reference[0].row(0).transpose()).norm() < 1e-4);
+        m_win->setClip(-1);
+    }
+
+    // The timeline: time and frame readout, key ticks, frame and key steps, a loop range; prop joints filtered.
+    void timelineStepsAndLoops() {
+        ensureTransfer();
+        m_win->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        m_win->goToStep(5);
+        const Character& c = doc()->source()->character;
+        const int walk = c.findAnimation("walk");
+        m_win->setClip(walk);
+        auto* timeline = m_win->findChild<Timeline*>("timeline");
+        auto* readout = m_win->findChild<QLabel*>("timeReadout");
+        QVERIFY(timeline && readout);
+        const Animation& clip = c.animations[walk];
+        QCOMPARE(timeline->frameRate(), 30.0);  // 0 A.D.'s clips: a key every 33 ms
+        QCOMPARE(timeline->frameCount(), static_cast<int>(std::lround(clip.duration * 30)) + 1);
+        QVERIFY(timeline->keyTimes().size() >= 2);
+        m_win->setPlaybackTime(0);
+        m_win->sourceView()->setFocus();
+        QTest::keyClick(m_win->sourceView(), Qt::Key_BracketRight);  // next frame
+        QVERIFY(std::abs(m_win->playbackTime() - 1.0 / 30) < 1e-9);
+        QVERIFY2(readout->text().contains("frame 1 /"), qPrintable(readout->text()));
+        QTest::keyClick(m_win->sourceView(), Qt::Key_BracketLeft);
+        QCOMPARE(m_win->playbackTime(), 0.0);
+        QTest::keyClick(m_win->sourceView(), Qt::Key_BracketRight, Qt::ControlModifier);  // next key
+        QCOMPARE(m_win->playbackTime(), timeline->keyTimes()[1]);
+        // Loop 0.2–0.5 s (I, O): playback stays inside it.
+        m_win->setPlaybackTime(0.2);
+        QTest::keyClick(m_win->sourceView(), Qt::Key_I);
+        m_win->setPlaybackTime(0.5);
+        QTest::keyClick(m_win->sourceView(), Qt::Key_O);
+        QCOMPARE(timeline->loopIn(), 0.2);
+        QCOMPARE(timeline->loopOut(), 0.5);
+        QVERIFY(readout->text().contains("loop 6–15"));
+        double lo = 1e9, hi = -1;
+        QTimer sample;
+        connect(&sample, &QTimer::timeout, [&] { lo = std::min(lo, m_win->playbackTime()), hi = std::max(hi, m_win->playbackTime()); });
+        m_win->setPlaying(true);
+        sample.start(5);
+        QTest::qWait(900);
+        sample.stop();
+        m_win->setPlaying(false);
+        qInfo("played between %.3f and %.3f s", lo, hi);
+        QVERIFY(lo >= 0.2 - 1e-9 && hi <= 0.5 + 1e-9);
+        QVERIFY(hi - lo > 0.15);  // it did play (and wrapped: 0.9 s of clip in a 0.3 s loop)
+        QTest::keyClick(m_win->sourceView(), Qt::Key_L, Qt::ShiftModifier);
+        QVERIFY(!timeline->hasLoop());
+        // Prop joints: those without weights leave the joint lists.
+        std::vector<char> drives(c.skeleton.jointCount(), 0);
+        for (const auto& m : c.meshes)
+            for (const auto& list : m.skin.weights)
+                for (const auto& inf : list) drives[inf.joint] = 1;
+        const int props = static_cast<int>(std::count(drives.begin(), drives.end(), 0));
+        QVERIFY(props > 0);
+        auto* hide = m_win->findChild<QCheckBox*>("hidePropJoints");
+        QVERIFY(hide);
+        hide->setChecked(true);
+        auto* panel = m_win->findChild<QTreeWidget*>("sourcePanel");
+        int hiddenJoints = 0;
+        std::function<void(QTreeWidgetItem*)> count = [&](QTreeWidgetItem* it) {
+            if (it->data(0, Qt::UserRole + 1).toBool() && it->isHidden()) ++hiddenJoints;
+            for (int i = 0; i < it->childCount(); ++i) count(it->child(i));
+        };
+        for (int i = 0; i < panel->topLevelItemCount(); ++i) count(panel->topLevelItem(i));
+        qInfo("%d of %d joints drive no vertex; %d hidden in the tree", props, c.skeleton.jointCount(), hiddenJoints);
+        QVERIFY(hiddenJoints > 0 && hiddenJoints <= props);
+        hide->setChecked(false);
+        hiddenJoints = 0;
+        for (int i = 0; i < panel->topLevelItemCount(); ++i) count(panel->topLevelItem(i));
+        QCOMPARE(hiddenJoints, 0);
         m_win->setClip(-1);
     }
 

@@ -2,6 +2,7 @@
 
 #include <QFileInfo>
 #include <QHeaderView>
+#include <functional>
 #include <map>
 
 #include "ui/document.h"
@@ -43,12 +44,18 @@ void CharacterPanel::setCharacter(const LoadedCharacter* lc, const QString& extr
     auto* skel = add(nullptr, tr("Skeleton"), rig.skeleton.isEmpty() ? tr("none") : tr("%1 joints").arg(rig.skeleton.jointCount()));
     if (rigged) skel->setToolTip(1, tr("transferred from the source"));
     std::map<int, QTreeWidgetItem*> items;
+    std::vector<char> drives(rig.skeleton.jointCount(), 0);  // the joint has weight on some vertex
+    for (const Mesh& m : rig.meshes)
+        for (const auto& list : m.skin.weights)
+            for (const Influence& inf : list)
+                if (inf.joint >= 0 && inf.joint < rig.skeleton.jointCount() && inf.weight > 0) drives[inf.joint] = 1;
     for (int j = 0; j < rig.skeleton.jointCount(); ++j) {
         const auto& jt = rig.skeleton.joints[j];
         QTreeWidgetItem* parent = jt.parent >= 0 && items.count(jt.parent) ? items[jt.parent] : skel;
         auto* it = add(parent, QString::fromStdString(jt.name), QString("#%1").arg(j));
         it->setData(0, Qt::UserRole, j);
         it->setData(0, Qt::UserRole + 1, true);
+        it->setData(0, Qt::UserRole + 2, bool(drives[j]));
         items[j] = it;
     }
     m_jointCount = rig.skeleton.jointCount();
@@ -59,6 +66,21 @@ void CharacterPanel::setCharacter(const LoadedCharacter* lc, const QString& extr
     for (const auto& w : c.warnings) add(warn, QString(), QString::fromStdString(w));
     if (!extraNote.isEmpty()) add(nullptr, tr("Note"), extraNote);
     if (rig.skeleton.jointCount() < 60) skel->setExpanded(true);
+    setPropJointsHidden(m_hideProps);
+}
+
+void CharacterPanel::setPropJointsHidden(bool hidden) {
+    m_hideProps = hidden;
+    // A joint goes when it drives nothing and none of its (shown) descendants does.
+    std::function<bool(QTreeWidgetItem*)> visit = [&](QTreeWidgetItem* it) {
+        bool anyChild = false;
+        for (int i = 0; i < it->childCount(); ++i) anyChild = visit(it->child(i)) || anyChild;
+        const bool isJoint = it->data(0, Qt::UserRole + 1).toBool();
+        const bool keep = !isJoint || anyChild || it->data(0, Qt::UserRole + 2).toBool();
+        it->setHidden(hidden && !keep);
+        return keep;
+    };
+    for (int i = 0; i < topLevelItemCount(); ++i) visit(topLevelItem(i));
 }
 
 }  // namespace rt::ui

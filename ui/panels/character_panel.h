@@ -16,6 +16,8 @@ public:
     /// `rigged`: the rig transferred onto this character (its skeleton and clips are shown), or null.
     void setCharacter(const LoadedCharacter* c, const QString& extraNote = {}, const Character* rigged = nullptr);
     int jointCount() const { return m_jointCount; }
+    /// Hides the joints that drive no vertex (and whose descendants drive none): props, weapons, helpers.
+    void setPropJointsHidden(bool hidden);
 
 signals:
     void jointSelected(int joint);
@@ -23,6 +25,7 @@ signals:
 private:
     QString m_role;
     int m_jointCount = 0;
+    bool m_hideProps = false;
 };
 
 }  // namespace rt::ui
