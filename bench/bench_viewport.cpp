@@ -198,9 +198,9 @@ int benchPlayback(VtkViewport* a, VtkViewport* b, const std::string& samples) {
     settle(200);
     rt::ui::SkinnedPositions skin;
     skin.build(ch);
-    std::printf("| m_naked subdivided 4× (each view, 800×600): %d vertices, %d triangles, clip \"walk\" | frames/s shown | frame ms median | p95 | CPU per tick ms (both views) | process CPU | scrub step ms median | p95 | max |\n",
+    std::printf("| m_naked subdivided 4× (each view, 800×600): %d vertices, %d triangles, clip \"walk\" | frames/s shown | frame ms median | p95 | triangles drawn (view 1, end) | CPU per tick ms (both views) | process CPU | scrub step ms median | p95 | max |\n",
                 static_cast<int>(surface.V.rows()), static_cast<int>(surface.F.rows()));
-    std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     for (const bool before : {false, true}) {
         // One tick: the pose of time t into both views, as the app's timer does it.
         std::vector<double> tickMs;
@@ -233,6 +233,7 @@ int benchPlayback(VtkViewport* a, VtkViewport* b, const std::string& samples) {
         while (clock.elapsed() < seconds * 1000) QCoreApplication::processEvents(QEventLoop::WaitForMoreEvents, 50);
         timer.stop();
         const double cpu = (cpuSeconds() - cpu0) / (clock.nsecsElapsed() / 1e9);
+        const int drawn = a->displayedTriangleCount();
         QObject::disconnect(conn);
         std::vector<double> frames;
         for (size_t i = 1; i < swaps.size(); ++i) frames.push_back(swaps[i] - swaps[i - 1]);
@@ -249,9 +250,9 @@ int benchPlayback(VtkViewport* a, VtkViewport* b, const std::string& samples) {
             steps.push_back(c.nsecsElapsed() / 1e6);
         }
         const Stats sc = stats(steps);
-        std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.0f %% | %.1f | %.1f | %.1f |\n",
+        std::printf("| %s | %.1f | %.1f | %.1f | %d | %.1f | %.0f %% | %.1f | %.1f | %.1f |\n",
                     before ? "before: poseCharacter + setPositions, full detail" : "app: skinned into the VTK arrays, posed stand-in while playing",
-                    frames.empty() ? 0.0 : 1000.0 * frames.size() / (swaps.back() - swaps.front()), f.median, f.p95, t.median,
+                    frames.empty() ? 0.0 : 1000.0 * frames.size() / (swaps.back() - swaps.front()), f.median, f.p95, drawn, t.median,
                     100 * cpu, sc.median, sc.p95, sc.max);
         std::fflush(stdout);
     }
