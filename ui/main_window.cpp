@@ -52,6 +52,7 @@
 #include "ui/skinned_positions.h"
 #include "ui/steps/export_page.h"
 #include "ui/steps/timeline.h"
+#include "ui/symmetric_markers.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
 #ifdef RT_HAVE_CANDIDATES
@@ -231,6 +232,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         connect(m_doc, signal, this, [this] { m_sourceSkin->invalidate(), m_targetSkin->invalidate(); });
     connect(m_doc, &Document::inputsChanged, this, [this] {
         m_pendingSource = m_pendingTarget = -1;
+        m_planes.reset();
         refreshViews();
     });
     connect(m_doc, &Document::markersChanged, this, &MainWindow::refreshMarkers);
@@ -1041,6 +1043,11 @@ void MainWindow::buildMenus() {
         log(on ? tr("move mode: a click moves the selected pair's marker (M ends it)") : tr("move mode ended"));
         refreshStatus();
     });
+    m_symmetric = edit->addAction(tr("&Symmetric placement (a pair also places its mirror image)"));
+    m_symmetric->setObjectName("symmetricPlacement");
+    m_symmetric->setCheckable(true);
+    m_symmetric->setShortcut(QKeySequence("Shift+M"));
+    connect(m_symmetric, &QAction::toggled, this, [this](bool on) { if (on) logMirrorPlanes(); });
     edit->addAction(tr("Clear pending pick"), QKeySequence("Ctrl+Backspace"), this, [this] {
         m_pendingSource = m_pendingTarget = -1;
         refreshMarkers();
@@ -1347,8 +1354,7 @@ void MainWindow::onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers)
         p.source = m_pendingSource;
         p.target = m_pendingTarget;
         m_pendingSource = m_pendingTarget = -1;
-        commands::addMarkerPair(*m_doc, p);
-        m_doc->selectPair(m_doc->project().markers.size() - 1);
+        addPickedPair(p);
     } else {
         refreshMarkers();
     }

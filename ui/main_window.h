@@ -25,6 +25,7 @@ class QAction;
 
 namespace rt {
 struct Character;
+struct MarkerPair;
 }
 
 namespace rt::ui {
@@ -40,6 +41,7 @@ class CharacterPanel;
 class ExportPage;
 class SkinnedPositions;
 class Timeline;
+struct MirrorPlane;
 struct LoadedCharacter;
 
 /// The application window: step bar + two viewports + step page, dock panels, menus.
@@ -139,6 +141,11 @@ private:
     void buildStatusBar();
     /// The Play menu: play, frame and key steps, the loop range (step 6).
     void buildPlayMenu();
+    /// A pair the user picked: added, with its mirror image in the same undo step under symmetric placement.
+    void addPickedPair(const MarkerPair& pair);
+    /// The inputs' mirror planes (computed once per pair of inputs); null without both inputs.
+    const std::pair<MirrorPlane, MirrorPlane>* mirrorPlanes();
+    void logMirrorPlanes();
     /// Moves the preview to `seconds` (clamped to the clip) from a frame or key step.
     void stepTo(double seconds);
     /// Hides or shows the joints that drive no vertex in the joint lists (step 6's "hide prop joints").
@@ -191,6 +198,9 @@ private:
     QTimer* m_autosave = nullptr;
     QTimer* m_playTimer = nullptr;
     QAction* m_moveMode = nullptr;
+    QAction* m_symmetric = nullptr;  ///< Edit ▸ Symmetric placement (Shift+M)
+    /// The inputs' mirror planes (source, target), found when symmetric placement first needs them.
+    std::shared_ptr<const std::pair<MirrorPlane, MirrorPlane>> m_planes;
     QLabel* m_statusHint = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
     ExportPage* m_exportPage = nullptr;
     std::unique_ptr<SkinnedPositions> m_sourceSkin, m_targetSkin;  ///< playback: skins flattened per shown character

@@ -20,6 +20,7 @@
 #include <QTemporaryDir>
 #include <QTreeWidget>
 #include <QtTest>
+#include <Eigen/Geometry>
 
 #include "core/io/character_io.h"
 #include "core/rig/skinning.h"
@@ -30,6 +31,7 @@
 #include "ui/main_window.h"
 #include "ui/skinned_positions.h"
 #include "ui/steps/timeline.h"
+#include "ui/symmetric_markers.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/viewports/vtk_viewport.h"
 
@@ -47,15 +49,16 @@ class TestWalkthrough : public QObject {
     const MarkerSet& markers() const { return doc()->project().markers; }
     QString logText() const { return m_win->findChild<QPlainTextEdit*>()->toPlainText(); }
 
-    /// A welded vertex of `view` that no marker uses and that a Ctrl+click at its own pixel picks.
-    int freeVertex(VtkViewport* view, int side, int skip = 0) {
+    /// A welded vertex of `view` that no marker uses, that a Ctrl+click at its own pixel picks and (if given)
+    /// that `where` accepts.
+    int freeVertex(VtkViewport* view, int side, int skip = 0, std::function<bool(const Eigen::Vector3d&)> where = {}) {
         view->renderNow();
         const int n = side == 0 ? doc()->source()->welded.mesh.vertexCount() : doc()->target()->welded.mesh.vertexCount();
         for (int v = 0; v < n; v += 7) {
             bool used = false;
             for (const auto& p : markers().pairs) used = used || (side == 0 ? p.source : p.target) == v;
             const QPoint px = view->pixelOf(view->weldedPosition(v));
-            if (used || !view->rect().contains(px) || view->pickAt(px, true) != v) continue;
+            if (used || (where && !where(view->weldedPosition(v))) || !view->rect().contains(px) || view->pickAt(px, true) != v) continue;
             if (skip-- == 0) return v;
         }
         return -1;
@@ -667,6 +670,54 @@ private slots:
         for (int i = 0; i < panel->topLevelItemCount(); ++i) count(panel->topLevelItem(i));
         QCOMPARE(hiddenJoints, 0);
         m_win->setClip(-1);
+    }
+
+    // Symmetric placement: a picked pair also places its mirror image on both characters, one undo step.
+    void symmetricPlacementMirrorsThePair() {
+        // Known answer: both samples are mirror images of themselves across x = 0.
+        for (const TriMesh* m : {&doc()->source()->welded.mesh, &doc()->target()->welded.mesh}) {
+            const MirrorPlane p = findMirrorPlane(*m);
+            qInfo("plane normal (%.3f, %.3f, %.3f), offset %.4f, error %.4f", p.normal.x(), p.normal.y(), p.normal.z(), p.offset, p.error);
+            QVERIFY(std::abs(p.normal.x()) > 0.99);
+            QVERIFY(std::abs(p.offset) < 0.02);
+            QVERIFY(p.error < 0.01);
+        }
+        // Turned 30° about the vertical and moved aside: the plane turns and moves with it (a principal axis).
+        TriMesh turned = doc()->source()->welded.mesh;
+        const Eigen::Matrix3d R = Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+        const Eigen::Vector3d shift(1.0, 0.2, -0.5);
+        turned.V = ((turned.V * R.transpose()).rowwise() + shift.transpose()).eval();
+        const MirrorPlane q = findMirrorPlane(turned);
+        const Eigen::Vector3d expected = R * Eigen::Vector3d::UnitX();
+        qInfo("turned: normal (%.3f, %.3f, %.3f), error %.4f", q.normal.x(), q.normal.y(), q.normal.z(), q.error);
+        QVERIFY(std::abs(q.normal.dot(expected)) > 0.99);
+        QVERIFY(std::abs(q.offset - q.normal.dot(shift)) < 0.02);
+        QVERIFY(q.error < 0.01);
+        m_win->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        m_win->goToStep(2);
+        for (VtkViewport* v : {m_win->sourceView(), m_win->targetView()}) v->resetView();
+        auto* action = m_win->findChild<QAction*>("symmetricPlacement");
+        QVERIFY(action);
+        action->setChecked(true);
+        auto leftSide = [](const Eigen::Vector3d& x) { return x.x() > 0.4; };
+        const int s = freeVertex(m_win->sourceView(), 0, 0, leftSide), t = freeVertex(m_win->targetView(), 1, 0, leftSide);
+        QVERIFY(s >= 0 && t >= 0);
+        ctrlClick(m_win->sourceView(), s);
+        ctrlClick(m_win->targetView(), t);
+        QCOMPARE(markers().size(), 25);
+        QCOMPARE(doc()->undoStack()->undoText(), QString("Add marker pairs 24 and 25 (mirror images)"));
+        const MarkerPair& a = markers().pairs[23];
+        const MarkerPair& b = markers().pairs[24];
+        const double diag = boundingBoxDiagonal(doc()->source()->welded.mesh.V);
+        const Eigen::Vector3d mirroredS(-a.sourcePosition.x(), a.sourcePosition.y(), a.sourcePosition.z());
+        const Eigen::Vector3d mirroredT(-a.targetPosition.x(), a.targetPosition.y(), a.targetPosition.z());
+        qInfo("mirror pair off the reflection by %.4f (source), %.4f (target)", (b.sourcePosition - mirroredS).norm(), (b.targetPosition - mirroredT).norm());
+        QVERIFY((b.sourcePosition - mirroredS).norm() < 0.02 * diag);
+        QVERIFY((b.targetPosition - mirroredT).norm() < 0.02 * diag);
+        doc()->undoStack()->undo();
+        QCOMPARE(markers().size(), 23);
+        action->setChecked(false);
     }
 
     void cleanupTestCase() { m_win.reset(); }

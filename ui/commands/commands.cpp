@@ -150,6 +150,21 @@ void addMarkerPair(Document& doc, const MarkerPair& pair, int row) {
     push(doc, QObject::tr("Add marker pair %1 (%2 ↔ %3)").arg(row + 1).arg(p.source).arg(p.target), std::move(s));
 }
 
+void addMarkerPairs(Document& doc, const std::vector<MarkerPair>& pairs, const QString& text) {
+    if (pairs.empty()) return;
+    DocState s = doc.state();
+    PairRows rows(s);
+    auto& v = s.project.markers.pairs;
+    for (MarkerPair p : pairs) {
+        p.sourcePosition = weldedPos(doc.source(), p.source);
+        p.targetPosition = weldedPos(doc.target(), p.target);
+        v.push_back(p);
+        rows.insert(static_cast<int>(v.size()) - 1);
+    }
+    touch(doc, s, Stage::Markers);
+    push(doc, text, std::move(s));
+}
+
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text) {
     DocState s = doc.state();
     s.project.markers = markers;

@@ -18,6 +18,8 @@ struct KeptMarkers {
 /// moved to the nearest vertex; the others go (undo brings them back).
 KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
 void addMarkerPair(Document& doc, const MarkerPair& pair, int row = -1);
+/// Appends several pairs as one undo step (a pair and its mirror image).
+void addMarkerPairs(Document& doc, const std::vector<MarkerPair>& pairs, const QString& text);
 /// Replaces all marker pairs (marker file import).
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text);
 void removeMarkerPairs(Document& doc, std::vector<int> rows);
