@@ -4,6 +4,7 @@ set(RT_UI_SOURCES
   document.cpp document.h help_text.cpp help_text.h
   steps/export_page.cpp steps/export_page.h steps/timeline.cpp steps/timeline.h steps/preview_actions.cpp
   steps/symmetric_placement.cpp symmetric_markers.cpp symmetric_markers.h
+  steps/weight_tools.cpp steps/weight_tools.h weight_edits.cpp weight_edits.h
   view_actions.cpp joint_colors.cpp joint_colors.h skinned_positions.cpp skinned_positions.h
   commands/commands.cpp commands/commands.h
   models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h

@@ -4,6 +4,7 @@
 #include <QString>
 #include <QUndoStack>
 #include <array>
+#include <map>
 #include <memory>
 
 #include "core/mesh/character.h"
@@ -27,6 +28,8 @@ struct DocState {
     std::shared_ptr<const LoadedCharacter> source, target;
     std::shared_ptr<const Character> transferred;  ///< the rigged target after step 5
     std::vector<double> transferReliability;         ///< #target welded V: 1 matched, 0 inpainted (the trust view)
+    /// Weight touch-up: welded target vertex → the weights the user gave it, applied on every transfer.
+    std::map<int, std::vector<Influence>> weightEdits;
     /// The source as step 4 posed it onto the target (prepareSource; the correspondence indexes its welded
     /// surface, which has the source's vertex order); null when the pose fit kept the source as it is, was
     /// off, or step 4 has not run in this session (a reopened project's correspondence keeps its result).

@@ -52,6 +52,8 @@
 #include "ui/skinned_positions.h"
 #include "ui/steps/export_page.h"
 #include "ui/steps/timeline.h"
+#include "ui/steps/weight_tools.h"
+#include "ui/weight_edits.h"
 #include "ui/symmetric_markers.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
@@ -957,6 +959,9 @@ QWidget* MainWindow::buildStepPage(int step) {
             row3->addWidget(m_hidePropJoints);
             row3->addStretch(1);
             form->addRow(row3);
+            m_weightTools = new WeightTools(m_doc, m_targetView, [this] { return m_heatJointIndex; });
+            connect(m_weightTools, &WeightTools::message, this, &MainWindow::log);
+            form->addRow(m_weightTools);
             break;
         }
         case 6: {
@@ -1313,6 +1318,7 @@ void MainWindow::goToStep(int step) {
                                           i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored);
     m_pages->adjustSize();
     if (step != 5) setPlaying(false);  // clips play in the preview only
+    if (step != 5 && m_weightTools->isPainting()) m_weightTools->setPainting(false);
     refreshJointEditor();
     refreshStepBar();
     refreshHeat();  // the residual heat map belongs to step 4
@@ -1786,6 +1792,14 @@ bool MainWindow::openProject(const QString& path) {
             st.project.hasCorrespondence = false;
             st.project.correspondence = {};
         }
+        if (s) {  // the weight touch-up saved next to the project, applied when the transfer runs again
+            try {
+                st.weightEdits = loadWeightEdits(weightEditsPath(abs), s->character.skeleton);
+                if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from %2").arg(st.weightEdits.size()).arg(weightEditsPath(abs)));
+            } catch (const std::exception& e) {
+                log(tr("weight touch-up not restored: %1").arg(QString::fromUtf8(e.what())));
+            }
+        }
         st.candidatesStamp = st.candidatesBasis = 1;
         st.correspondenceStamp = st.correspondenceBasis = 2;
         m_doc->reset(st, abs);
@@ -1815,8 +1829,12 @@ bool MainWindow::saveProjectAs(const QString& path) {
     try {
         const_cast<Project&>(m_doc->project()).wizardStep = m_step;  // UI position only, not an undoable edit
         m_doc->save(QFileInfo(path).absoluteFilePath());
+        if (m_doc->source())  // the weight touch-up, next to the project
+            saveWeightEdits(weightEditsPath(QFileInfo(path).absoluteFilePath()), m_doc->state().weightEdits,
+                            m_doc->source()->character.skeleton);
         addRecent(QFileInfo(path).absoluteFilePath());
         QFile::remove(autosavePath());
+        QFile::remove(weightEditsPath(autosavePath()));
         log(tr("saved %1").arg(path));
         return true;
     } catch (const std::exception& e) {
@@ -1853,6 +1871,7 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
     QFile::remove(autosavePath());
+    QFile::remove(weightEditsPath(autosavePath()));
     e->accept();
 }
 
@@ -1884,6 +1903,8 @@ void MainWindow::autosave() {
     if (!m_doc->isDirty()) return;
     try {
         m_doc->saveCopy(autosavePath());
+        if (m_doc->source())
+            saveWeightEdits(weightEditsPath(autosavePath()), m_doc->state().weightEdits, m_doc->source()->character.skeleton);
         QSettings().setValue("autosave/original", m_doc->filePath());
         log(tr("autosaved to %1").arg(autosavePath()));
     } catch (const std::exception& e) {

@@ -41,6 +41,7 @@ class CharacterPanel;
 class ExportPage;
 class SkinnedPositions;
 class Timeline;
+class WeightTools;
 struct MirrorPlane;
 struct LoadedCharacter;
 
@@ -203,6 +204,7 @@ private:
     std::shared_ptr<const std::pair<MirrorPlane, MirrorPlane>> m_planes;
     QLabel* m_statusHint = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
     ExportPage* m_exportPage = nullptr;
+    WeightTools* m_weightTools = nullptr;
     std::unique_ptr<SkinnedPositions> m_sourceSkin, m_targetSkin;  ///< playback: skins flattened per shown character
     bool m_recomputing = false;    ///< the transfer runs again for a reopened project (no edit of it)
     int m_step = 0;

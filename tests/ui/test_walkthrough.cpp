@@ -31,6 +31,7 @@
 #include "ui/main_window.h"
 #include "ui/skinned_positions.h"
 #include "ui/steps/timeline.h"
+#include "ui/steps/weight_tools.h"
 #include "ui/symmetric_markers.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/viewports/vtk_viewport.h"
@@ -718,6 +719,103 @@ private slots:
         doc()->undoStack()->undo();
         QCOMPARE(markers().size(), 23);
         action->setChecked(false);
+    }
+
+    // Weight touch-up: smooth, a brush stroke and mirror, each one undo step; kept in the export and the project.
+    void weightTouchupIsUndoableAndKept() {
+        ensureTransfer();
+        m_win->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        m_win->goToStep(5);
+        m_win->setClip(-1);
+        const auto rig = doc()->state().transferred;
+        const int spine = rig->skeleton.find("spine1");
+        m_win->setHeatJoint(spine);
+        const WeldedSurface& welded = doc()->target()->welded;
+        auto spineAt = [&](const Character& c, const WeldedSurface& w, int v) {
+            const auto W = weldedWeights(c, w);  // kept: a range over W[v] of a temporary would dangle
+            double x = 0;
+            for (const auto& i : W[v]) x += i.joint == spine ? i.weight : 0;
+            return x;
+        };
+        QUndoStack* undo = doc()->undoStack();
+        m_win->findChild<QPushButton*>("smoothWeights")->click();
+        QCOMPARE(undo->undoText(), QString("Smooth weights (spine1)"));
+        QVERIFY(doc()->state().transferred != rig && !doc()->state().weightEdits.empty());
+        undo->undo();
+        QCOMPARE(doc()->state().transferred, rig);
+        QVERIFY(doc()->state().weightEdits.empty());
+        // A stroke with the brush (add 0.3 of spine1 within 5 % of the diagonal) on a chest vertex, left side.
+        VtkViewport* tv = m_win->targetView();
+        tv->resetView();
+        int v = -1;
+        for (int skip = 0; skip < 200 && v < 0; ++skip) {
+            const int c = freeVertex(tv, 1, skip, [](const Eigen::Vector3d& x) { return x.x() > 0.15 && x.y() > 2.3 && x.y() < 3.0; });
+            if (c < 0) break;
+            if (spineAt(*rig, welded, c) < 0.5) v = c;
+        }
+        QVERIFY(v >= 0);
+        const double before = spineAt(*rig, welded, v);
+        auto* tools = m_win->findChild<WeightTools*>("weightTools");
+        QVERIFY(tools);
+        tools->setBrush(WeightTools::Brush::Add, 0.05, 0.3);
+        tv->setFocus();
+        QTest::keyClick(tv, Qt::Key_B);  // a button's shortcut clicks it 100 ms later
+        QTRY_VERIFY(tools->isPainting() && tv->isPaintMode());
+        const int count = undo->index();
+        const QPoint p = tv->pixelOf(tv->weldedPosition(v));
+        QTest::mousePress(tv, Qt::LeftButton, Qt::NoModifier, p);
+        QTest::mouseMove(tv, p + QPoint(2, 0));
+        QTest::mouseRelease(tv, Qt::LeftButton, Qt::NoModifier, p + QPoint(2, 0));
+        QCOMPARE(undo->index(), count + 1);  // the whole stroke: one step
+        QCOMPARE(undo->undoText(), QString("Paint spine1 (add)"));
+        const double painted = spineAt(*doc()->state().transferred, welded, v);
+        qInfo("spine1 at vertex %d: %.3f before, %.3f painted", v, before, painted);
+        QVERIFY(painted > before + 0.2);
+        QTest::keyClick(tv, Qt::Key_B);
+        QTRY_VERIFY(!tools->isPainting());
+        // Mirror: the painted vertex's mirror image on the right side gets the same spine1 weight (on the plane).
+        m_win->findChild<QPushButton*>("mirrorWeights")->click();
+        QVERIFY(undo->undoText().startsWith("Mirror weights left to right"));
+        const Eigen::Vector3d x = welded.mesh.V.row(v).transpose();
+        int mirror = 0;
+        for (int u = 0; u < welded.mesh.vertexCount(); ++u)
+            if ((welded.mesh.V.row(u).transpose() - Eigen::Vector3d(-x.x(), x.y(), x.z())).norm() <
+                (welded.mesh.V.row(mirror).transpose() - Eigen::Vector3d(-x.x(), x.y(), x.z())).norm())
+                mirror = u;
+        QVERIFY(std::abs(spineAt(*doc()->state().transferred, welded, mirror) - painted) < 1e-6);
+        undo->undo();  // the mirror
+        QCOMPARE(spineAt(*doc()->state().transferred, welded, v), painted);
+        // The export carries the edit (up to the export's 4 influences, renormalised).
+        const QString glb = m_tmp.filePath("painted.glb");
+        QVERIFY(m_win->exportResult(glb));
+        QVERIFY(test::waitForStage(m_win->worker()));
+        const Character exported = loadCharacter(glb.toStdString());
+        const WeldedSurface exportedWelded = weldSurface(exported);
+        QCOMPARE(exportedWelded.mesh.vertexCount(), welded.mesh.vertexCount());
+        int e = 0;  // the exported vertex at v's position
+        for (int u = 0; u < exportedWelded.mesh.vertexCount(); ++u)
+            if ((exportedWelded.mesh.V.row(u) - welded.mesh.V.row(v)).norm() < (exportedWelded.mesh.V.row(e) - welded.mesh.V.row(v)).norm()) e = u;
+        qInfo("exported spine1 at the painted vertex: %.3f", spineAt(exported, exportedWelded, e));
+        QVERIFY(std::abs(spineAt(exported, exportedWelded, e) - painted) < 0.05);
+        // The project keeps it: a reopened project's transfer gets the edit again.
+        const QString project = m_tmp.filePath("painted.rtproj");
+        QVERIFY(m_win->saveProjectAs(project));
+        QVERIFY(QFileInfo::exists(project + ".weights.json"));
+        MainWindow w;
+        w.setQuietDialogs(true);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openProject(project));
+        QElapsedTimer t;
+        t.start();
+        while ((!w.document()->state().transferred || w.worker()->isRunning()) && t.elapsed() < 120000) QTest::qWait(20);
+        QVERIFY(w.document()->state().transferred);
+        QCOMPARE(w.document()->state().weightEdits.size(), doc()->state().weightEdits.size());
+        QVERIFY(std::abs(spineAt(*w.document()->state().transferred, w.document()->target()->welded, v) - painted) < 1e-6);
+        undo->setIndex(count);  // back to before the stroke (the export's path is a step too)
+        QVERIFY(std::abs(spineAt(*doc()->state().transferred, welded, v) - before) < 1e-12);
+        m_win->setHeatJoint(-1);
     }
 
     void cleanupTestCase() { m_win.reset(); }

@@ -1,6 +1,8 @@
 #include "ui/commands/commands.h"
 
 #include <QUndoCommand>
+
+#include "ui/weight_edits.h"
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -130,6 +132,7 @@ KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharac
     s.project.jointPlacements.clear();  // positions on the old target / joints of the old source
     s.transferred = nullptr;
     s.transferReliability.clear();
+    if (side == 1) s.weightEdits.clear();  // vertices of the old target
     touch(doc, s, Stage::Load);
     const QString name = loaded ? QString::fromStdString(loaded->path).section('/', -1) : QString("none");
     push(doc, (side == 0 ? QObject::tr("Load source %1") : QObject::tr("Load target %1")).arg(name), std::move(s));
@@ -304,6 +307,14 @@ void placeJoint(Document& doc, const std::string& joint, const Eigen::Vector3d& 
          std::move(s), kPlaceJoint, j);
 }
 
+void editWeights(Document& doc, const std::map<int, std::vector<Influence>>& edits, const QString& text) {
+    DocState s = doc.state();
+    if (!s.transferred || !s.target || s.transferred->vertexCount() != s.target->character.vertexCount()) return;
+    s.weightEdits = edits;
+    s.transferred = withWeightEdits(*s.transferred, s.target->welded, edits);
+    push(doc, text, std::move(s));
+}
+
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis) {
     DocState s = doc.state();
     s.project.sourceCandidates = source;
@@ -329,6 +340,8 @@ void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint
     DocState s = doc.state();
     s.transferred = std::move(rigged);
     s.transferReliability = std::move(reliability);
+    if (s.transferred && s.target && !s.weightEdits.empty() && s.transferred->vertexCount() == s.target->character.vertexCount())
+        s.transferred = withWeightEdits(*s.transferred, s.target->welded, s.weightEdits);  // the touch-up stays
     s.transferBasis = basis;
     s.transferStamp = doc.nextSerial();
     push(doc, QObject::tr("Transfer skeleton and skin"), std::move(s));

@@ -43,7 +43,10 @@ void applyCandidates(Document& doc, const CandidateResult& source, const Candida
 /// `posedSource`: the source as step 4 posed it (null: not posed), shown on step 4.
 void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
                          std::shared_ptr<const Character> posedSource = nullptr);
-/// `reliability`: TransferResult::reliability (the trust colour view).
+/// Weight touch-up: `edits` (all of them: welded target vertex → weights) become the project's, and the rig
+/// shows them at once. One undo step named `text`. No-op without a rig.
+void editWeights(Document& doc, const std::map<int, std::vector<Influence>>& edits, const QString& text);
+/// `reliability`: TransferResult::reliability (the trust colour view). The weight edits are applied to `rigged`.
 void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis,
                    std::vector<double> reliability = {});
 

@@ -1374,6 +1374,11 @@ void VtkViewport::forwardMouse(QMouseEvent* e, unsigned long vtkEvent) {
 }
 
 void VtkViewport::mousePressEvent(QMouseEvent* e) {
+    if (m_paintMode && e->button() == Qt::LeftButton) {  // the weight brush: no orbit, no pick
+        m_painting = true;
+        emit paintStroke(0, pickAt(e->position().toPoint(), true));
+        return;
+    }
     m_pressPos = e->position().toPoint();
     m_pressed = true;
     m_dragged = false;
@@ -1391,6 +1396,10 @@ void VtkViewport::mousePressEvent(QMouseEvent* e) {
 }
 
 void VtkViewport::mouseMoveEvent(QMouseEvent* e) {
+    if (m_painting) {
+        emit paintStroke(1, pickAt(e->position().toPoint(), true));
+        return;
+    }
     if (m_pressed && (e->position().toPoint() - m_pressPos).manhattanLength() > 3) m_dragged = true;
     forwardMouse(e, vtkCommand::MouseMoveEvent);
     if (m_pressed) markNeedsRender();  // the style moved the camera; paintGL renders it
@@ -1401,6 +1410,11 @@ void VtkViewport::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void VtkViewport::mouseReleaseEvent(QMouseEvent* e) {
+    if (m_painting) {
+        m_painting = false;
+        emit paintStroke(2, -1);
+        return;
+    }
     unsigned long ev = vtkCommand::LeftButtonReleaseEvent;
     if (e->button() == Qt::MiddleButton) ev = vtkCommand::MiddleButtonReleaseEvent;
     if (e->button() == Qt::RightButton) ev = vtkCommand::RightButtonReleaseEvent;

@@ -69,6 +69,9 @@ public:
     /// posed like the surface, at the interaction resolution; off: full detail, everything shown again.
     void setPlaybackMode(bool on);
     bool isPlaybackMode() const { return m_playback; }
+    /// Paint mode (weight brush): a left drag paints instead of orbiting (paintStroke); other buttons navigate.
+    void setPaintMode(bool on) { m_paintMode = on; }
+    bool isPaintMode() const { return m_paintMode; }
     bool hasSurface() const;
     void clear();
 
@@ -187,6 +190,9 @@ signals:
     void bonePicked(int joint);
     /// Ctrl+Shift+click on the surface: `point` is inside it, under the cursor (see pickInside).
     void insidePicked(const Eigen::Vector3d& point);
+    /// Paint mode: a stroke's start (phase 0), each move (1) and end (2, vertex -1) at welded vertex `vertex`
+    /// under the cursor (-1 off the surface).
+    void paintStroke(int phase, int vertex);
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
@@ -251,6 +257,8 @@ private:
     quint64 m_paintCount = 0;
     bool m_wireframe = false;
     bool m_playback = false;
+    bool m_paintMode = false;
+    bool m_painting = false;
     bool m_normalsStale = false;   // the full surface's normals wait (a stand-in plays)
     bool m_overlayStale = false;   // markers and candidates wait (hidden while playing)
     bool m_candidatesVisible = true;

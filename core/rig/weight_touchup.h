@@ -1,0 +1,36 @@
+#pragma once
+// Weight touch-up on a transferred skin (the app's step 6 tools): smooth, normalise, mirror and paint the
+// weights of a welded surface. Weights are per welded vertex (weldedWeights), each list any order.
+#include <vector>
+
+#include "core/mesh/character.h"
+
+namespace rt {
+
+using VertexWeights = std::vector<std::vector<Influence>>;  ///< #V lists of (joint, weight)
+
+/// Vertices sharing an edge with each vertex of `mesh` (sorted, without repeats). #V lists.
+std::vector<std::vector<int>> vertexNeighbours(const TriMesh& mesh);
+
+/// Scales each listed vertex's weights to sum 1 (all vertices when `vertices` is empty); drops weights <= 0.
+void normalizeWeights(VertexWeights& W, const std::vector<int>& vertices = {});
+
+/// One averaging pass: each vertex v moves `amount[v]` (0..1) of the way to its neighbours' mean weights;
+/// `joint` >= 0 smooths only that joint's weight (the others rescaled to keep the sum). Then normalised.
+/// \pre amount.size() == W.size() == neighbours.size().
+void smoothWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const std::vector<double>& amount,
+                   int joint = -1);
+
+/// Paints `joint`: its weight at v changes by `amount[v] × delta` (delta > 0 adds, < 0 subtracts), clamped
+/// to [0, 1]; the other joints share the rest in their old proportions (all of it to `joint` if there are none).
+void paintWeight(VertexWeights& W, const std::vector<double>& amount, int joint, double delta);
+
+/// Mirrors: each vertex with `receive[v]` takes the weights of `mirrorOf[v]` with every joint j replaced by
+/// `jointMirror[j]` (findJointSymmetry's mirror; itself on the plane). Vertices with mirrorOf -1 keep theirs.
+void mirrorWeights(VertexWeights& W, const std::vector<int>& mirrorOf, const std::vector<int>& jointMirror,
+                   const std::vector<char>& receive);
+
+/// A brush's strength per vertex: (1 − (d/radius)²)² within `radius` of `center`, 0 outside. #V values.
+std::vector<double> brushFalloff(const TriMesh& mesh, const Eigen::Vector3d& center, double radius);
+
+}  // namespace rt

@@ -1,0 +1,115 @@
+// Weight touch-up (core/rig/weight_touchup.h) on meshes with known answers.
+#include <QtTest>
+
+#include "core/rig/weight_touchup.h"
+
+using namespace rt;
+
+namespace {
+
+/// A strip of `n` vertices in a row (triangles between two rows: vertex i and i + n), joint 0 on the left
+/// half, joint 1 on the right half: a hard seam in the middle.
+TriMesh strip(int n) {
+    TriMesh m;
+    m.V.resize(2 * n, 3);
+    for (int i = 0; i < n; ++i) m.V.row(i) << i, 0, 0, m.V.row(n + i) << i, 1, 0;
+    m.F.resize(2 * (n - 1), 3);
+    for (int i = 0; i + 1 < n; ++i) m.F.row(2 * i) << i, i + 1, n + i, m.F.row(2 * i + 1) << i + 1, n + i + 1, n + i;
+    return m;
+}
+
+VertexWeights seam(int n) {
+    VertexWeights W(2 * n);
+    for (int i = 0; i < n; ++i) W[i] = W[n + i] = {{i < n / 2 ? 0 : 1, 1.0}};
+    return W;
+}
+
+double weightOf(const std::vector<Influence>& list, int joint) {
+    double w = 0;
+    for (const auto& i : list) w += i.joint == joint ? i.weight : 0;
+    return w;
+}
+
+double sum(const std::vector<Influence>& list) {
+    double s = 0;
+    for (const auto& i : list) s += i.weight;
+    return s;
+}
+
+}  // namespace
+
+class TestWeightTouchup : public QObject {
+    Q_OBJECT
+private slots:
+    void neighboursOfAStrip() {
+        const auto n = vertexNeighbours(strip(4));
+        QCOMPARE(n[0], (std::vector<int>{1, 4}));
+        QCOMPARE(n[1], (std::vector<int>{0, 2, 4, 5}));
+    }
+
+    void normaliseScalesToOne() {
+        VertexWeights W = {{{0, 2.0}, {1, 2.0}}, {{3, 0.5}, {4, -1.0}}, {}};
+        normalizeWeights(W);
+        QCOMPARE(weightOf(W[0], 0), 0.5);
+        QCOMPARE(W[1].size(), size_t(1));  // the negative weight is dropped
+        QCOMPARE(weightOf(W[1], 3), 1.0);
+        QVERIFY(W[2].empty());  // no weights: stays empty
+    }
+
+    void smoothingSoftensTheSeamOnly() {
+        const TriMesh m = strip(8);
+        VertexWeights W = seam(8);
+        const auto n = vertexNeighbours(m);
+        smoothWeights(W, n, std::vector<double>(W.size(), 1.0));
+        // Next to the seam both joints now share the vertex; far from it nothing changed; sums stay 1.
+        QVERIFY(weightOf(W[3], 0) > 0 && weightOf(W[3], 0) < 1 && weightOf(W[3], 1) > 0);
+        QVERIFY(weightOf(W[4], 1) > 0 && weightOf(W[4], 1) < 1);
+        QCOMPARE(weightOf(W[0], 0), 1.0);
+        QCOMPARE(weightOf(W[7], 1), 1.0);
+        for (const auto& list : W) QVERIFY(std::abs(sum(list) - 1) < 1e-12);
+        // Vertex 3 (row 0): neighbours 2, 4, 10, 11; only 4 is joint 1's → a quarter of joint 1.
+        QVERIFY(std::abs(weightOf(W[3], 1) - 0.25) < 1e-12);
+        // Amount 0 leaves a vertex alone; one joint only keeps the sum.
+        VertexWeights V = seam(8);
+        std::vector<double> only3(V.size(), 0.0);
+        only3[3] = 0.5;
+        smoothWeights(V, n, only3, 1);
+        QVERIFY(std::abs(weightOf(V[3], 1) - 0.125) < 1e-12);
+        QVERIFY(std::abs(weightOf(V[3], 0) - 0.875) < 1e-12);
+        QCOMPARE(weightOf(V[4], 1), 1.0);
+    }
+
+    void paintingAddsAndSubtracts() {
+        VertexWeights W = {{{0, 0.6}, {1, 0.4}}, {{0, 1.0}}, {}};
+        paintWeight(W, {1.0, 0.5, 1.0}, 1, 0.2);
+        QVERIFY(std::abs(weightOf(W[0], 1) - 0.6) < 1e-12);
+        QVERIFY(std::abs(weightOf(W[0], 0) - 0.4) < 1e-12);  // the rest keeps its proportions (only joint 0)
+        QVERIFY(std::abs(weightOf(W[1], 1) - 0.1) < 1e-12);
+        QVERIFY(std::abs(weightOf(W[1], 0) - 0.9) < 1e-12);
+        QCOMPARE(weightOf(W[2], 1), 1.0);  // nothing else there: all of it
+        paintWeight(W, {1.0, 0.0, 0.0}, 1, -5.0);  // subtract more than there is: clamped at 0
+        QCOMPARE(weightOf(W[0], 1), 0.0);
+        QCOMPARE(weightOf(W[0], 0), 1.0);
+    }
+
+    void mirroringSwapsSides() {
+        // Vertices 0 (left) and 1 (right) mirror each other; joints 0 ↔ 1, joint 2 on the plane.
+        VertexWeights W = {{{0, 0.7}, {2, 0.3}}, {{1, 1.0}}};
+        mirrorWeights(W, {1, 0}, {1, 0, 2}, {0, 1});  // the right side receives
+        QVERIFY(std::abs(weightOf(W[1], 1) - 0.7) < 1e-12);
+        QVERIFY(std::abs(weightOf(W[1], 2) - 0.3) < 1e-12);
+        QCOMPARE(weightOf(W[0], 0), 0.7);  // the left side keeps its own
+    }
+
+    void brushFallsOffToZero() {
+        const TriMesh m = strip(5);
+        const auto a = brushFalloff(m, Eigen::Vector3d(0, 0, 0), 2.0);
+        QCOMPARE(a[0], 1.0);
+        QCOMPARE(a[1], std::pow(1 - 0.25, 2));
+        QCOMPARE(a[2], 0.0);  // at the radius
+        QCOMPARE(a[5], std::pow(1 - 0.25, 2));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestWeightTouchup)
+#include "test_weight_touchup.moc"
