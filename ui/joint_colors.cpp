@@ -37,21 +37,15 @@ std::vector<QColor> blendedJointColors(const std::vector<std::vector<Influence>>
 std::vector<QColor> trustColors(const std::vector<double>& reliability, const TriMesh& welded) {
     const int n = welded.vertexCount();
     if (static_cast<int>(reliability.size()) != n) return {};
-    // Connected parts of the surface (union-find over the faces); a part without a matched vertex was unreached.
-    std::vector<int> parent(n);
-    std::iota(parent.begin(), parent.end(), 0);
-    auto root = [&](int v) {
-        while (parent[v] != v) v = parent[v] = parent[parent[v]];
-        return v;
-    };
-    for (Eigen::Index f = 0; f < welded.F.rows(); ++f)
-        for (int k = 1; k < 3; ++k) parent[root(welded.F(f, k))] = root(welded.F(f, 0));
-    std::vector<char> reached(n, 0);
+    // Connected parts of the surface; a part without a matched vertex was unreached.
+    std::vector<int> part;
+    const int parts = connectedComponents(welded, part);
+    std::vector<char> reached(std::max(parts, 0), 0);
     for (int v = 0; v < n; ++v)
-        if (reliability[v] >= 0.5) reached[root(v)] = 1;
+        if (reliability[v] >= 0.5 && part[v] >= 0) reached[part[v]] = 1;
     std::vector<QColor> out(n);
     for (int v = 0; v < n; ++v)
-        out[v] = reliability[v] >= 0.5 ? kMatchedColor : reached[root(v)] ? kInpaintedColor : kUnreachedColor;
+        out[v] = reliability[v] >= 0.5 ? kMatchedColor : (part[v] >= 0 && reached[part[v]]) ? kInpaintedColor : kUnreachedColor;
     return out;
 }
 

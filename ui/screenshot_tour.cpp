@@ -12,6 +12,8 @@
 
 #include "ui/document.h"
 #include "ui/main_window.h"
+#include "ui/steps/timeline.h"
+#include "ui/steps/weight_tools.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
 
@@ -139,6 +141,16 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
         sourceColoring->setCurrentIndex(0);
         targetColoring->setCurrentIndex(0);
     }
+    // The timeline with a loop range, and the weight touch-up on spine1 (a smoothing step done).
+    if (m_doc->source() && !m_doc->source()->character.animations.empty()) {
+        setClip(0);
+        const double d = m_doc->source()->character.animations[0].duration;
+        m_timeline->setLoop(0.2 * d, 0.7 * d);
+        setPlaybackTime(0.4 * d);
+    }
+    setHeatJoint(spine >= 0 ? spine : 1);
+    m_weightTools->smooth();
+    if (!grabTo("weights-and-timeline")) return false;
     return true;
 }
 

@@ -5,21 +5,6 @@
 
 namespace rt {
 
-std::vector<std::vector<int>> vertexNeighbours(const TriMesh& mesh) {
-    std::vector<std::vector<int>> n(mesh.vertexCount());
-    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-            n[a].push_back(b);
-            n[b].push_back(a);
-        }
-    for (auto& list : n) {
-        std::sort(list.begin(), list.end());
-        list.erase(std::unique(list.begin(), list.end()), list.end());
-    }
-    return n;
-}
-
 namespace {
 
 void normalizeOne(std::vector<Influence>& list) {

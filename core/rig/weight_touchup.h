@@ -9,15 +9,12 @@ namespace rt {
 
 using VertexWeights = std::vector<std::vector<Influence>>;  ///< #V lists of (joint, weight)
 
-/// Vertices sharing an edge with each vertex of `mesh` (sorted, without repeats). #V lists.
-std::vector<std::vector<int>> vertexNeighbours(const TriMesh& mesh);
-
 /// Scales each listed vertex's weights to sum 1 (all vertices when `vertices` is empty); drops weights <= 0.
 void normalizeWeights(VertexWeights& W, const std::vector<int>& vertices = {});
 
 /// One averaging pass: each vertex v moves `amount[v]` (0..1) of the way to its neighbours' mean weights;
 /// `joint` >= 0 smooths only that joint's weight (the others rescaled to keep the sum). Then normalised.
-/// \pre amount.size() == W.size() == neighbours.size().
+/// `neighbours`: vertexAdjacency (core/mesh/tri_mesh.h). \pre amount.size() == W.size() == neighbours.size().
 void smoothWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const std::vector<double>& amount,
                    int joint = -1);
 

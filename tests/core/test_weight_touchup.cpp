@@ -42,7 +42,7 @@ class TestWeightTouchup : public QObject {
     Q_OBJECT
 private slots:
     void neighboursOfAStrip() {
-        const auto n = vertexNeighbours(strip(4));
+        const auto n = vertexAdjacency(strip(4));
         QCOMPARE(n[0], (std::vector<int>{1, 4}));
         QCOMPARE(n[1], (std::vector<int>{0, 2, 4, 5}));
     }
@@ -59,7 +59,7 @@ private slots:
     void smoothingSoftensTheSeamOnly() {
         const TriMesh m = strip(8);
         VertexWeights W = seam(8);
-        const auto n = vertexNeighbours(m);
+        const auto n = vertexAdjacency(m);
         smoothWeights(W, n, std::vector<double>(W.size(), 1.0));
         // Next to the seam both joints now share the vertex; far from it nothing changed; sums stay 1.
         QVERIFY(weightOf(W[3], 0) > 0 && weightOf(W[3], 0) < 1 && weightOf(W[3], 1) > 0);

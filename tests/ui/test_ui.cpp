@@ -58,11 +58,7 @@ private slots:
         QVERIFY(m_tmp.isValid());
         m_win = std::make_unique<MainWindow>();
         m_win->setQuietDialogs(true);
-        m_win->resize(1400, 900);
-        m_win->show();
-        QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
-        m_win->activateWindow();
-        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        QVERIFY(test::showActive(m_win.get()));
     }
 
     void windowFitsACommonScreen() {

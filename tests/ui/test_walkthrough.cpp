@@ -90,6 +90,17 @@ class TestWalkthrough : public QObject {
         QVERIFY(doc()->state().transferred);
     }
 
+    /// Opens `project` in `w` (quiet) and waits until its transfer has run again.
+    static bool openWithItsRig(MainWindow& w, const QString& project) {
+        w.setQuietDialogs(true);
+        w.show();
+        if (!QTest::qWaitForWindowExposed(&w) || !w.openProject(project)) return false;
+        QElapsedTimer t;
+        t.start();
+        while ((!w.document()->state().transferred || w.worker()->isRunning()) && t.elapsed() < 120000) QTest::qWait(20);
+        return w.document()->state().transferred != nullptr;
+    }
+
     static QTreeWidgetItem* topItem(QTreeWidget* tree, const QString& name) {
         for (int i = 0; i < tree->topLevelItemCount(); ++i)
             if (tree->topLevelItem(i)->text(0) == name) return tree->topLevelItem(i);
@@ -101,11 +112,7 @@ private slots:
         QVERIFY(m_tmp.isValid());
         m_win = std::make_unique<MainWindow>();
         m_win->setQuietDialogs(true);
-        m_win->resize(1400, 900);
-        m_win->show();
-        QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
-        m_win->activateWindow();
-        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        QVERIFY(test::showActive(m_win.get()));
         QVERIFY(m_win->loadInputs(sample("m_naked.gltf"), sample("f_dress.obj")));
         QVERIFY(test::waitForStage(m_win->worker()));
         QVERIFY(m_win->importMarkers(markerFile()));
@@ -307,13 +314,7 @@ private slots:
         const QString file = m_tmp.filePath("walk.rtproj");
         QVERIFY(m_win->saveProjectAs(file));
         MainWindow w;
-        w.setQuietDialogs(true);
-        w.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&w));
-        QVERIFY(w.openProject(file));
-        QElapsedTimer t;
-        t.start();
-        while ((!w.document()->state().transferred || w.worker()->isRunning()) && t.elapsed() < 120000) QTest::qWait(20);
+        QVERIFY(openWithItsRig(w, file));
         QCOMPARE(w.currentStep(), 6);
         QVERIFY(w.document()->state().transferred);
         QVERIFY(!w.document()->isStale(Stage::Transfer));
@@ -803,13 +804,7 @@ private slots:
         QVERIFY(m_win->saveProjectAs(project));
         QVERIFY(QFileInfo::exists(project + ".weights.json"));
         MainWindow w;
-        w.setQuietDialogs(true);
-        w.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&w));
-        QVERIFY(w.openProject(project));
-        QElapsedTimer t;
-        t.start();
-        while ((!w.document()->state().transferred || w.worker()->isRunning()) && t.elapsed() < 120000) QTest::qWait(20);
+        QVERIFY(openWithItsRig(w, project));
         QVERIFY(w.document()->state().transferred);
         QCOMPARE(w.document()->state().weightEdits.size(), doc()->state().weightEdits.size());
         QVERIFY(std::abs(spineAt(*w.document()->state().transferred, w.document()->target()->welded, v) - painted) < 1e-6);

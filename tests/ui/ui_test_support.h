@@ -16,6 +16,15 @@ inline const bool kGlFormatSet = [] {
     return true;
 }();
 
+/// Shows `w` at 1400×900 and makes it the active window (shortcuts need it); false if that fails.
+inline bool showActive(QWidget* w) {
+    w->resize(1400, 900);
+    w->show();
+    if (!QTest::qWaitForWindowExposed(w)) return false;
+    w->activateWindow();
+    return QTest::qWaitForWindowActive(w);
+}
+
 /// Waits until the worker has ended (finished, failed or cancelled); returns false on timeout.
 inline bool waitForStage(rt::ui::StageWorker* w, int timeoutMs = 120000) {
     QElapsedTimer t;

@@ -102,7 +102,7 @@ void WeightTools::smooth() {
     if (!ready(false)) return;
     const TriMesh& mesh = m_doc->target()->welded.mesh;
     VertexWeights W = weldedWeights(*m_doc->state().transferred, m_doc->target()->welded);
-    const auto neighbours = vertexNeighbours(mesh);
+    const auto neighbours = vertexAdjacency(mesh);
     for (int pass = 0; pass < 3; ++pass) smoothWeights(W, neighbours, std::vector<double>(W.size(), 0.5), m_joint());
     commit(W, tr("Smooth weights (%1)").arg(jointName(m_joint())));
 }
@@ -162,7 +162,7 @@ void WeightTools::stroke(int phase, int vertex) {
         if (!ready(m_mode->currentIndex() != static_cast<int>(Brush::Smooth))) return;
         m_before = weldedWeights(*m_doc->state().transferred, m_doc->target()->welded);
         m_working = m_before;
-        if (m_neighbours.size() != m_working.size()) m_neighbours = vertexNeighbours(m_doc->target()->welded.mesh);
+        if (m_neighbours.size() != m_working.size()) m_neighbours = vertexAdjacency(m_doc->target()->welded.mesh);
         m_stroking = true;
         m_lastDab = -1;
         dab(vertex);
