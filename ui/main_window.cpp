@@ -134,18 +134,6 @@ std::shared_ptr<const LoadedCharacter> loadOne(const QString& path, const rt::Pr
     return lc;
 }
 
-Eigen::MatrixX3d jointPositions(const Skeleton& sk, const Matrix4dList& global) {
-    Eigen::MatrixX3d J(sk.jointCount(), 3);
-    for (int j = 0; j < sk.jointCount(); ++j) J.row(j) = global[j].block<3, 1>(0, 3).transpose();
-    return J;
-}
-
-std::vector<int> parentsOf(const Skeleton& sk) {
-    std::vector<int> p;
-    for (const auto& j : sk.joints) p.push_back(j.parent);
-    return p;
-}
-
 #ifdef RT_HAVE_TRANSFER
 /// The transfer's parameters from the project's settings (steps 4 and 5). Step 4 poses the source with
 /// them (prepareSource), so its correspondence is the one transferRig would compute itself.
@@ -909,61 +897,9 @@ QWidget* MainWindow::buildStepPage(int step) {
             refreshJointEditor();
             break;
         }
-        case 5: {
-            m_clip = new QComboBox;
-            connect(m_clip, &QComboBox::currentIndexChanged, this, [this](int i) { setClip(i - 1); });
-            m_play = new QPushButton(tr("Play (Space)"));
-            m_play->setCheckable(true);
-            m_play->setShortcut(QKeySequence(Qt::Key_Space));
-            connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
-            m_timeline = new Timeline;
-            m_timeReadout = new QLabel(tr("bind pose"));
-            m_timeReadout->setObjectName("timeReadout");
-            // Scrubbing plays like playback (stand-ins, markers hidden); full detail on release.
-            connect(m_timeline, &Timeline::scrubStarted, this, [this] {
-                for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(true);
-            });
-            connect(m_timeline, &Timeline::scrubFinished, this, [this] {
-                if (!isPlaying())
-                    for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(false);
-            });
-            connect(m_timeline, &Timeline::scrubbed, this, &MainWindow::setPlaybackTime);
-            connect(m_timeline, &Timeline::loopChanged, this, [this] { m_timeReadout->setText(m_timeline->readout()); });
-            m_speed = new QComboBox;
-            m_speed->addItems({"0.25×", "0.5×", "1×", "2×"});
-            m_speed->setCurrentIndex(2);
-            connect(m_speed, &QComboBox::currentIndexChanged, this, [this](int i) { m_speedFactor = std::pow(2.0, i - 2); });
-            m_heatJoint = new QComboBox;
-            connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { setHeatJoint(i - 1); });
-            m_heatJoint->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
-            m_heatJoint->setMinimumContentsLength(14);
-            auto* row = new QHBoxLayout;
-            row->addWidget(new QLabel(tr("clip")));
-            row->addWidget(m_clip);
-            row->addWidget(m_play);
-            row->addWidget(m_timeline, 1);
-            form->addRow(row);
-            auto* row2 = new QHBoxLayout;
-            row2->addWidget(m_timeReadout);
-            row2->addStretch(1);
-            row2->addWidget(new QLabel(tr("speed")));
-            row2->addWidget(m_speed);
-            form->addRow(row2);
-            auto* row3 = new QHBoxLayout;
-            row3->addWidget(new QLabel(tr("weights of joint")));
-            row3->addWidget(m_heatJoint);
-            m_hidePropJoints = new QCheckBox(tr("hide prop joints"));
-            m_hidePropJoints->setObjectName("hidePropJoints");
-            m_hidePropJoints->setToolTip(tr("Hide the joints that drive no vertex (weapons, props) from the joint lists"));
-            connect(m_hidePropJoints, &QCheckBox::toggled, this, &MainWindow::refreshPropJoints);
-            row3->addWidget(m_hidePropJoints);
-            row3->addStretch(1);
-            form->addRow(row3);
-            m_weightTools = new WeightTools(m_doc, m_targetView, [this] { return m_heatJointIndex; });
-            connect(m_weightTools, &WeightTools::message, this, &MainWindow::log);
-            form->addRow(m_weightTools);
+        case 5:
+            buildPreviewPage(form);
             break;
-        }
         case 6: {
             m_exportPage = new ExportPage;
             m_format = m_exportPage->format();
@@ -1174,65 +1110,6 @@ void MainWindow::refreshMarkers() {
         m_pairSummary->setText(tr("%1 pairs%2").arg(pairs.size()).arg(pend));
     }
     refreshStepBar();
-}
-
-void MainWindow::refreshSkeletons() {
-    const LoadedCharacter* s = m_doc->source();
-    if (s && !s->character.skeleton.isEmpty()) {
-        const Skeleton& sk = shownSource().skeleton;
-        const int shown = shownClip();
-        const Matrix4dList g = shown >= 0 ? globalPose(sk, sampleLocalPose(sk, s->character.animations[shown], m_time))
-                                          : globalPose(sk, bindLocalPose(sk));
-        m_sourceView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
-    } else {
-        m_sourceView->setSkeleton({}, {});
-    }
-    const auto& tr = m_doc->state().transferred;
-    if (tr && !tr->skeleton.isEmpty()) {
-        const Skeleton& sk = tr->skeleton;
-        const int clip = s && shownClip() >= 0 ? tr->findAnimation(s->character.animations[shownClip()].name) : -1;
-        const Matrix4dList g = clip >= 0 ? globalPose(sk, sampleLocalPose(sk, tr->animations[clip], m_time)) : globalPose(sk, bindLocalPose(sk));
-        m_targetView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
-    } else {
-        m_targetView->setSkeleton({}, {});
-    }
-}
-
-void MainWindow::refreshHeat() {
-    const LoadedCharacter* s = m_doc->source();
-    const LoadedCharacter* t = m_doc->target();
-    const Project& p = m_doc->project();
-    // Target: residual heat map (after correspondence) or the transferred weights of the chosen joint.
-    auto jointHeat = [](const Character& c, const WeldedSurface& w, int joint) {
-        std::vector<double> h(w.mesh.vertexCount(), 0.0);
-        const auto weights = weldedWeights(c, w);
-        for (size_t v = 0; v < weights.size() && v < h.size(); ++v)
-            for (const auto& inf : weights[v])
-                if (inf.joint == joint) h[v] = inf.weight;
-        return h;
-    };
-    if (s && m_heatJointIndex >= 0 && m_heatJointIndex < s->character.skeleton.jointCount()) {
-        const QString name = QString::fromStdString(s->character.skeleton.joints[m_heatJointIndex].name);
-        m_sourceView->setHeatField(jointHeat(s->character, s->welded, m_heatJointIndex), 0, 1, name);
-        m_sourceView->setColorMode(VtkViewport::ColorMode::Heat);
-    } else {
-        m_sourceView->setHeatField({}, 0, 1, {});
-    }
-    const auto& rig = m_doc->state().transferred;
-    if (t && m_residual && m_step == 3 && p.hasCorrespondence && static_cast<int>(p.correspondence.targetResidual.size()) == t->welded.mesh.vertexCount()) {
-        const auto& r = p.correspondence.targetResidual;
-        double hi = 0;
-        for (double x : r) hi = std::max(hi, x);
-        m_targetView->setHeatField(r, 0, hi > 0 ? hi : 1, tr("residual"));
-        m_targetView->setColorMode(VtkViewport::ColorMode::Heat);
-    } else if (t && rig && m_heatJointIndex >= 0 && m_heatJointIndex < rig->skeleton.jointCount() &&
-               rig->vertexCount() == t->character.vertexCount()) {
-        m_targetView->setHeatField(jointHeat(*rig, t->welded, m_heatJointIndex), 0, 1,
-                                   QString::fromStdString(rig->skeleton.joints[m_heatJointIndex].name));
-        m_targetView->setColorMode(VtkViewport::ColorMode::Heat);
-    } else {
-        m_targetView->setHeatField({}, 0, 1, {});
-    }
 }
 
 QString MainWindow::nextBlockedReason() const {
@@ -1645,99 +1522,6 @@ bool MainWindow::exportMarkers(const QString& path) {
         reportFailure(tr("Export markers"), QString::fromUtf8(e.what()));
         return false;
     }
-}
-
-// ---- preview -----------------------------------------------------------------------------------
-
-void MainWindow::setClip(int clip) {
-    const LoadedCharacter* s = m_doc->source();
-    m_clipIndex = (s && clip >= 0 && clip < static_cast<int>(s->character.animations.size())) ? clip : -1;
-    {
-        const QSignalBlocker b(m_clip);
-        m_clip->setCurrentIndex(m_clipIndex + 1);
-    }
-    m_time = 0;
-    if (m_clipIndex >= 0) {
-        const Animation& a = s->character.animations[m_clipIndex];
-        m_timeline->setClip(a.duration, clipFrameRate(a), clipKeyTimes(a));
-    } else {
-        m_timeline->setClip(0, 30, {});
-    }
-    applyPose();
-}
-
-void MainWindow::setPlaying(bool on) {
-    if (on && m_clipIndex < 0) on = false;
-    if (on) {
-        // From the loop's start when the playhead is outside the loop (or at its end).
-        if (m_timeline->hasLoop() && (m_time < m_timeline->loopIn() || m_time >= m_timeline->loopOut()))
-            setPlaybackTime(m_timeline->loopIn());
-        m_playClock.start();
-        m_playTimer->start();
-    } else {
-        m_playTimer->stop();
-    }
-    for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(on);  // markers hidden, stand-ins play
-    const QSignalBlocker b(m_play);
-    m_play->setChecked(on);
-    m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));
-}
-
-bool MainWindow::isPlaying() const { return m_playTimer->isActive(); }
-
-void MainWindow::setPlaybackTime(double seconds) {
-    m_time = std::max(0.0, seconds);
-    applyPose();
-}
-
-void MainWindow::applyPose() {
-    const LoadedCharacter* s = m_doc->source();
-    if (!s) return;
-    m_timeline->setTime(m_time);
-    m_timeReadout->setText(m_timeline->readout());
-    const int shown = shownClip();
-    // Skinned on the CPU straight into the views' vertex arrays (no pipeline rebuilt, no copies per frame).
-    auto pose = [this](VtkViewport* view, SkinnedPositions& skin, const Character& c, int clip) {
-        if (!skin.isBuiltFor(c)) skin.build(c);
-        float* buffer = view->positionBuffer();
-        if (!buffer || skin.vertexCount() != c.vertexCount()) return;
-        skin.pose(c, clip, m_time, buffer);
-        view->positionsWritten();
-    };
-    pose(m_sourceView, *m_sourceSkin, shownSource(), shown);
-    const auto& rig = m_doc->state().transferred;
-    const LoadedCharacter* t = m_doc->target();
-    if (rig && t && rig->vertexCount() == t->character.vertexCount())
-        pose(m_targetView, *m_targetSkin, *rig, shown >= 0 ? rig->findAnimation(s->character.animations[shown].name) : -1);
-    refreshSkeletons();
-}
-
-int MainWindow::shownClip() const { return m_step == 5 ? m_clipIndex : -1; }
-
-const Character& MainWindow::shownSource() const {
-    // Step 4 shows the source as it posed it onto the target (the correspondence's source surface).
-    const auto& posed = m_doc->state().posedSource;
-    if (m_step == 3 && posed && m_doc->source() && posed->vertexCount() == m_doc->source()->character.vertexCount())
-        return *posed;
-    return m_doc->source()->character;
-}
-
-void MainWindow::setHeatJoint(int joint) {
-    m_heatJointIndex = joint;
-    {
-        const QSignalBlocker b(m_heatJoint);
-        m_heatJoint->setCurrentIndex(joint + 1);
-    }
-    if (joint < 0) {
-        m_sourceView->setColorMode(VtkViewport::ColorMode::Shaded);
-    }
-    refreshHeat();
-}
-
-void MainWindow::setResidualHeat(bool on) {
-    m_residual = on;
-    if (!on) m_targetView->setColorMode(VtkViewport::ColorMode::Shaded);
-    refreshHeat();
 }
 
 // ---- files -------------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ class QToolButton;
 class QLineEdit;
 class QMenu;
 class QAction;
+class QFormLayout;
 
 namespace rt {
 struct Character;
@@ -130,6 +131,8 @@ private:
     void buildUi();
     void buildMenus();
     QWidget* buildStepPage(int step);
+    /// Step 6's page (ui/steps/preview_actions.cpp).
+    void buildPreviewPage(QFormLayout* form);
     QWidget* buildViewPane(VtkViewport* view, const QString& title, QLabel** label);
     void refreshViews();
     void refreshMarkers();
