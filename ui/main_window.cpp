@@ -1485,7 +1485,7 @@ QString MainWindow::resolvedExportPath(const QString& path) {
         const QString proposal = m_exportPath->text().isEmpty() ? proposedExportPath(target, format)
                                                                 : withExportSuffix(m_exportPath->text(), format);
         p = chooseSaveFile(tr("Export rigged target"), proposal,
-                           tr("glTF binary (*.glb);;glTF (*.gltf);;Collada (*.dae)"), format);
+                           tr("glTF binary (*.glb);;glTF (*.gltf);;Collada (*.dae);;FBX (*.fbx)"), format);
     }
     return withExportSuffix(p, format);
 }

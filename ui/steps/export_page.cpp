@@ -37,6 +37,9 @@ ExportPage::ExportPage(QWidget* parent) : QWidget(parent) {
     m_format = new QComboBox;
     m_format->setObjectName("exportFormat");
     m_format->addItems({"glb", "gltf", "dae"});
+#ifdef RT_HAVE_FBX_EXPORT
+    m_format->addItem("fbx");  // with the FBX writer (core/io/fbx_writer)
+#endif
     m_maxInfluences = new QSpinBox;
     m_maxInfluences->setRange(1, 8);
     m_maxInfluences->setValue(4);
