@@ -813,6 +813,53 @@ private slots:
         m_win->setHeatJoint(-1);
     }
 
+    // A big mesh plays its stand-in, and the stand-in follows the pose (not the bind pose it was made from).
+    void standInFollowsThePose() {
+        TriMesh m = doc()->target()->welded.mesh;
+        for (int i = 0; i < 3; ++i) m = subdivideMidpoint(m);  // 59k triangles: stand-ins are made
+        ViewportSurface surface;
+        surface.V = m.V;
+        surface.F = m.F;
+        VtkViewport view;
+        view.setFixedSize(400, 300);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        view.setSurface(surface);
+        QVERIFY(view.waitForLod());
+        view.setPlaybackMode(true);
+        QVERIFY(view.isLodActive());
+        QVERIFY(view.displayedTriangleCount() < m.faceCount() / 2);
+        // Where the figure is drawn: the mean column of the pixels that are not background.
+        auto meanColumn = [&] {
+            const QImage img = view.grabFramebuffer();
+            const QColor bg = view.background();
+            double sum = 0;
+            long count = 0;
+            for (int y = 0; y < img.height(); ++y)
+                for (int x = 0; x < img.width(); ++x) {
+                    const QColor c = img.pixelColor(x, y);
+                    if (std::abs(c.red() - bg.red()) + std::abs(c.green() - bg.green()) + std::abs(c.blue() - bg.blue()) > 30)
+                        sum += x, ++count;
+                }
+            return count > 100 ? sum / count : -1.0;
+        };
+        const double atBind = meanColumn();
+        QVERIFY(atBind > 0);
+        // A "pose": the whole figure 0.3 of its height to the right, written as playback writes it.
+        float* p = view.positionBuffer();
+        QVERIFY(p);
+        const double shift = 0.3 * (m.V.col(1).maxCoeff() - m.V.col(1).minCoeff());
+        for (int v = 0; v < m.vertexCount(); ++v) p[3 * v] += static_cast<float>(shift);
+        view.positionsWritten();
+        QVERIFY(view.isLodActive());  // still the stand-in
+        const double posed = meanColumn();
+        qInfo("figure's mean column: %.1f at bind, %.1f posed (stand-in of %d triangles)", atBind, posed, view.displayedTriangleCount());
+        QVERIFY(posed > atBind + 20);
+        view.setPlaybackMode(false);  // full detail, at the pose
+        QVERIFY(!view.isLodActive());
+        QVERIFY(std::abs(meanColumn() - posed) < 3);
+    }
+
     void cleanupTestCase() { m_win.reset(); }
 };
 
