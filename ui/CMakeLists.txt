@@ -1,7 +1,11 @@
 # rigtransfer_ui: Qt6 Widgets + VTK (VTK stays in viewports/).
 set(RT_UI_SOURCES
   main_window.cpp main_window.h screenshot_tour.cpp
-  document.cpp document.h
+  document.cpp document.h help_text.cpp help_text.h
+  steps/export_page.cpp steps/export_page.h steps/timeline.cpp steps/timeline.h steps/preview_actions.cpp
+  steps/symmetric_placement.cpp symmetric_markers.cpp symmetric_markers.h
+  steps/weight_tools.cpp steps/weight_tools.h weight_edits.cpp weight_edits.h
+  view_actions.cpp joint_colors.cpp joint_colors.h skinned_positions.cpp skinned_positions.h
   commands/commands.cpp commands/commands.h
   models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h
   panels/character_panel.cpp panels/character_panel.h
@@ -21,6 +25,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/core/markers/candidates.cpp)
 endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/core/correspondence/correspondence.cpp)
   target_compile_definitions(rigtransfer_ui PRIVATE RT_HAVE_CORRESPONDENCE=1)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/core/io/fbx_writer.cpp)
+  target_compile_definitions(rigtransfer_ui PRIVATE RT_HAVE_FBX_EXPORT=1)
 endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/core/pipeline/transfer_pipeline.cpp)
   target_compile_definitions(rigtransfer_ui PRIVATE RT_HAVE_TRANSFER=1)

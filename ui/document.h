@@ -4,6 +4,7 @@
 #include <QString>
 #include <QUndoStack>
 #include <array>
+#include <map>
 #include <memory>
 
 #include "core/mesh/character.h"
@@ -26,6 +27,9 @@ struct DocState {
     Project project;
     std::shared_ptr<const LoadedCharacter> source, target;
     std::shared_ptr<const Character> transferred;  ///< the rigged target after step 5
+    std::vector<double> transferReliability;         ///< #target welded V: 1 matched, 0 inpainted (the trust view)
+    /// Weight touch-up: welded target vertex → the weights the user gave it, applied on every transfer.
+    std::map<int, std::vector<Influence>> weightEdits;
     /// The source as step 4 posed it onto the target (prepareSource; the correspondence indexes its welded
     /// surface, which has the source's vertex order); null when the pose fit kept the source as it is, was
     /// off, or step 4 has not run in this session (a reopened project's correspondence keeps its result).
@@ -33,7 +37,18 @@ struct DocState {
     std::array<quint64, 5> touched{};               ///< serial of the last input change per stage
     quint64 candidatesBasis = 0, correspondenceBasis = 0, transferBasis = 0;  ///< basis a result was computed on
     quint64 candidatesStamp = 0, correspondenceStamp = 0, transferStamp = 0;  ///< when each result was applied
+    /// One key per marker pair (its colour), kept when other pairs are deleted or reordered; empty or of
+    /// another size (a project just opened): the row numbers.
+    std::vector<int> markerKeys;
+    int nextMarkerKey = 0;
 };
+
+/// The colour key of marker pair `row` (DocState::markerKeys, else the row).
+inline int markerKey(const DocState& s, int row) {
+    return s.markerKeys.size() == s.project.markers.pairs.size() && row >= 0 && row < static_cast<int>(s.markerKeys.size())
+               ? s.markerKeys[row]
+               : row;
+}
 
 /// Owns the project state and the QUndoStack; signals changes to models, panels and viewports.
 /// Only commands (ui/commands) change the state.

@@ -25,6 +25,7 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QStandardItemModel>
 #include <QScrollArea>
 #include <QStackedWidget>
 #include <QStandardPaths>
@@ -44,9 +45,16 @@
 #include "core/rig/skinning.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/help_text.h"
 #include "ui/models/marker_colors.h"
 #include "ui/models/marker_table_model.h"
 #include "ui/panels/character_panel.h"
+#include "ui/skinned_positions.h"
+#include "ui/steps/export_page.h"
+#include "ui/steps/timeline.h"
+#include "ui/steps/weight_tools.h"
+#include "ui/weight_edits.h"
+#include "ui/symmetric_markers.h"
 #include "ui/viewports/vtk_viewport.h"
 #include "ui/workers/stage_worker.h"
 #ifdef RT_HAVE_CANDIDATES
@@ -126,18 +134,6 @@ std::shared_ptr<const LoadedCharacter> loadOne(const QString& path, const rt::Pr
     return lc;
 }
 
-Eigen::MatrixX3d jointPositions(const Skeleton& sk, const Matrix4dList& global) {
-    Eigen::MatrixX3d J(sk.jointCount(), 3);
-    for (int j = 0; j < sk.jointCount(); ++j) J.row(j) = global[j].block<3, 1>(0, 3).transpose();
-    return J;
-}
-
-std::vector<int> parentsOf(const Skeleton& sk) {
-    std::vector<int> p;
-    for (const auto& j : sk.joints) p.push_back(j.parent);
-    return p;
-}
-
 #ifdef RT_HAVE_TRANSFER
 /// The transfer's parameters from the project's settings (steps 4 and 5). Step 4 poses the source with
 /// them (prepareSource), so its correspondence is the one transferRig would compute itself.
@@ -214,17 +210,28 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_doc = new Document(this);
     m_worker = new StageWorker(this);
     m_markerModel = new MarkerTableModel(m_doc, this);
+    m_sourceSkin = std::make_unique<SkinnedPositions>();
+    m_targetSkin = std::make_unique<SkinnedPositions>();
     buildUi();
     buildMenus();
+    buildPlayMenu();
+    buildStatusBar();
 
+    // A replaced character may reuse an address: the playback skins are flattened again.
+    for (auto signal : {&Document::inputsChanged, &Document::correspondenceChanged, &Document::transferChanged})
+        connect(m_doc, signal, this, [this] { m_sourceSkin->invalidate(), m_targetSkin->invalidate(); });
     connect(m_doc, &Document::inputsChanged, this, [this] {
         m_pendingSource = m_pendingTarget = -1;
+        m_planes.reset();
         refreshViews();
     });
     connect(m_doc, &Document::markersChanged, this, &MainWindow::refreshMarkers);
     connect(m_doc, &Document::selectionChanged, this, [this](int row) {
         refreshMarkers();
-        if (row >= 0 && m_markerTable->currentIndex().row() != row) m_markerTable->selectRow(row);
+        // The pair alone (selectRow would add to the selection while Ctrl is held, as it is for a Ctrl+click pick).
+        if (row >= 0 && (m_markerTable->currentIndex().row() != row || m_markerTable->selectionModel()->selectedRows().size() != 1))
+            m_markerTable->selectionModel()->setCurrentIndex(m_markerModel->index(row, 0),
+                                                             QItemSelectionModel::ClearAndSelect | QItemSelectionModel::Rows);
     });
     connect(m_doc, &Document::candidatesChanged, this, &MainWindow::refreshCandidates);
     connect(m_doc, &Document::correspondenceChanged, this, [this] {
@@ -233,9 +240,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         applyPose();  // step 4 shows the posed source
     });
     connect(m_doc, &Document::transferChanged, this, [this] {
+        m_targetPanel->setCharacter(m_doc->target(), {}, m_doc->state().transferred.get());  // the rig's skeleton and clips
         refreshJointEditor();
         refreshSkeletons();
         refreshHeat();
+        refreshJointColors();
+        refreshPropJoints();
         applyPose();
     });
     connect(m_doc, &Document::staleChanged, this, &MainWindow::refreshStepBar);
@@ -285,15 +295,20 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         refreshStepBar();
     });
     connect(m_worker, &StageWorker::failed, this, [this](const QString& s, const QString& msg) {
+        // Everything says the stage ended before the dialog opens (it waits for the user).
         m_cancel->setEnabled(false);
+        m_progress->reset();
         m_progressLabel->setText(tr("%1 failed").arg(s));
-        reportFailure(s, msg);
+        m_recomputing = false;
         refreshStepBar();
+        reportFailure(s, msg);
     });
     connect(m_worker, &StageWorker::cancelled, this, [this](const QString& s) {
         log(tr("%1: cancelled (project unchanged)").arg(s));
         m_cancel->setEnabled(false);
+        m_progress->reset();
         m_progressLabel->setText(tr("%1 cancelled").arg(s));
+        m_recomputing = false;
         refreshStepBar();
     });
 
@@ -302,7 +317,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_autosave, &QTimer::timeout, this, &MainWindow::autosave);
     m_autosave->start();
     m_playTimer = new QTimer(this);
-    m_playTimer->setInterval(33);
+    m_playTimer->setInterval(15);  // frames as fast as the views draw them; the clip runs in real time
     connect(m_playTimer, &QTimer::timeout, this, [this] {
         const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
         if (!c || m_clipIndex < 0 || m_clipIndex >= static_cast<int>(c->animations.size())) return;
@@ -310,7 +325,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         // Real time, not ticks: a slow frame (software GL) must not slow the clip down.
         const double dt = std::min(0.25, m_playClock.restart() / 1000.0) * m_speedFactor;
         m_played += dt;
-        setPlaybackTime(std::fmod(m_time + dt, d));
+        // Inside the loop range (the whole clip unless one is set).
+        const double in = m_timeline->loopIn(), out = m_timeline->duration() > 0 ? m_timeline->loopOut() : d;
+        const double t = m_time + dt;
+        setPlaybackTime(t >= in && t < out ? t : in + std::fmod(std::max(0.0, t - in), std::max(1e-3, out - in)));
     });
 
     QSettings settings;
@@ -337,7 +355,7 @@ void MainWindow::resetLayout() {
         if (dockWidgetArea(d) == Qt::RightDockWidgetArea) right << d;
     }
     resizeDocks(left, QList<int>(left.size(), 300), Qt::Horizontal);
-    resizeDocks(right, QList<int>(right.size(), 380), Qt::Horizontal);
+    resizeDocks(right, QList<int>(right.size(), 430), Qt::Horizontal);
     if (auto* log = findChild<QDockWidget*>("logDock")) resizeDocks({log}, {150}, Qt::Vertical);
 }
 
@@ -392,9 +410,31 @@ QWidget* MainWindow::buildViewPane(VtkViewport* view, const QString& title, QLab
     wire->setCheckable(true);
     connect(wire, &QToolButton::toggled, view, [view](bool on) { view->setWireframe(on); });
     auto* mode = new QComboBox;
-    mode->addItems({tr("Shaded"), tr("Textured"), tr("Clusters"), tr("Heat map")});
+    mode->addItems({tr("Shaded"), tr("Textured"), tr("Clusters"), tr("Heat map"), tr("Dominant joint"), tr("All influences"),
+                    tr("Matched / inpainted")});
     mode->setToolTip(tr("Colouring"));
+    mode->setObjectName(QString(view->objectName()).replace("View", "Coloring"));
     connect(mode, &QComboBox::currentIndexChanged, view, [view](int i) { view->setColorMode(static_cast<VtkViewport::ColorMode>(i)); });
+    // The menu says what the surface shows (a heat map set by a step, Shaded when there is nothing to colour).
+    connect(view, &VtkViewport::colorModeShown, mode, [mode](VtkViewport::ColorMode m) {
+        const QSignalBlocker block(mode);
+        mode->setCurrentIndex(static_cast<int>(m));
+    });
+    // Only what the view has to show is offered ("Textured" only for a file with a texture).
+    static const char* missing[VtkViewport::kColorModeCount] = {
+        "", QT_TR_NOOP("This file has no texture"), QT_TR_NOOP("Compute the candidates first (step 2)"),
+        QT_TR_NOOP("Choose a joint (weights) or tick the residual heat map (step 4)"), QT_TR_NOOP("No skin weights here yet"),
+        QT_TR_NOOP("No skin weights here yet"), QT_TR_NOOP("After the transfer (step 5), on the target")};
+    auto offer = [mode, view] {
+        auto* items = qobject_cast<QStandardItemModel*>(mode->model());
+        for (int i = 0; items && i < VtkViewport::kColorModeCount; ++i) {
+            const bool can = view->canShow(static_cast<VtkViewport::ColorMode>(i));
+            items->item(i)->setEnabled(can || i == 0);
+            items->item(i)->setToolTip(can ? QString() : tr(missing[i]));
+        }
+    };
+    connect(view, &VtkViewport::colorModesChanged, mode, offer);
+    offer();
     bar->addWidget(mode);
     v->addLayout(bar);
     v->addWidget(view, 1);
@@ -446,6 +486,7 @@ void MainWindow::buildUi() {
     auto* bottom = new QHBoxLayout;
     // The step pages scroll rather than widen the window (it must fit a 1440-pixel screen with its docks).
     auto* pageScroll = new QScrollArea;
+    pageScroll->setObjectName("pageScroll");
     pageScroll->setWidget(m_pages);
     pageScroll->setWidgetResizable(true);
     pageScroll->setFrameShape(QFrame::NoFrame);
@@ -456,6 +497,7 @@ void MainWindow::buildUi() {
     m_next = new QPushButton(tr("Next ›"));
     m_next->setShortcut(QKeySequence("Alt+Right"));
     m_reason = new QLabel;
+    m_reason->setObjectName("nextReason");
     m_reason->setWordWrap(true);
     m_reason->setStyleSheet("color: #b05000");
     m_reason->setMaximumWidth(260);
@@ -483,6 +525,8 @@ void MainWindow::buildUi() {
     };
     m_sourcePanel = new CharacterPanel(tr("source"));
     m_targetPanel = new CharacterPanel(tr("target"));
+    m_sourcePanel->setObjectName("sourcePanel");
+    m_targetPanel->setObjectName("targetPanel");
     m_sourcePanel->setMinimumWidth(230);
     m_targetPanel->setMinimumWidth(230);
     auto* ds = dock(tr("Source"), "sourceDock", m_sourcePanel, Qt::LeftDockWidgetArea);
@@ -510,7 +554,7 @@ void MainWindow::buildUi() {
             log(tr("Ctrl+Shift+click places a joint on step 5, after a transfer"));
             return;
         }
-        if (m_clipIndex >= 0) {  // the view shows a clip's pose, and the placement is a bind position
+        if (shownClip() >= 0) {  // the view shows a clip's pose, and the placement is a bind position
             log(tr("Ctrl+Shift+click places joints in the bind pose: choose \"(bind pose)\" in the preview first"));
             return;
         }
@@ -527,8 +571,11 @@ void MainWindow::buildUi() {
     m_markerTable->setDragEnabled(true);
     m_markerTable->setDropIndicatorShown(true);
     m_markerTable->verticalHeader()->hide();
-    m_markerTable->horizontalHeader()->setStretchLastSection(true);
+    // Numbers and the status at their full width; the name takes the rest (elided when the panel is narrow).
+    m_markerTable->horizontalHeader()->setStretchLastSection(false);
     m_markerTable->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    m_markerTable->horizontalHeader()->setSectionResizeMode(MarkerTableModel::Name, QHeaderView::Stretch);
+    m_markerTable->horizontalHeader()->setMinimumSectionSize(40);
     connect(m_markerTable->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
             [this](const QModelIndex& cur) { m_doc->selectPair(cur.isValid() ? cur.row() : -1); });
     connect(m_markerTable, &QTableView::doubleClicked, this, [this](const QModelIndex& i) {
@@ -537,7 +584,7 @@ void MainWindow::buildUi() {
         jumpToPair(i.row());
     });
     auto* markerBox = new QWidget;
-    markerBox->setMinimumWidth(340);
+    markerBox->setMinimumWidth(380);
     auto* mv = new QVBoxLayout(markerBox);
     mv->setContentsMargins(0, 0, 0, 0);
     mv->addWidget(m_markerTable);
@@ -570,7 +617,9 @@ void MainWindow::buildUi() {
     lv->setContentsMargins(0, 0, 0, 0);
     auto* pr = new QHBoxLayout;
     m_progressLabel = new QLabel(tr("idle"));
+    m_progressLabel->setObjectName("progressLabel");
     m_progress = new QProgressBar;
+    m_progress->setObjectName("progress");
     m_progress->setRange(0, 1000);
     m_cancel = new QPushButton(tr("Cancel"));
     m_cancel->setEnabled(false);
@@ -664,8 +713,12 @@ QWidget* MainWindow::buildStepPage(int step) {
         case 2: {
             m_pairSummary = new QLabel;
             m_pairSummary->setWordWrap(true);
-            form->addRow(new QLabel(tr("Click a candidate in the source view, then the matching one in the target view (either order). "
-                                       "Ctrl+click picks any vertex; Alt+click moves the selected pair's marker; Delete removes the selected pairs.")));
+            auto* help = new QLabel(tr("Click a candidate in the source view, then the matching one in the target view (either order). "
+                                       "Ctrl+click picks any vertex. To move the selected pair's marker, press M (move mode) and click, "
+                                       "or Alt+click. Delete removes the selected pairs."));
+            help->setObjectName("pairHelp");
+            help->setWordWrap(true);
+            form->addRow(help);
             form->addRow(m_pairSummary);
             break;
         }
@@ -712,6 +765,7 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_runCorr, &QPushButton::clicked, this, &MainWindow::runCorrespondence);
             row->addWidget(m_runCorr);
             m_residualHeat = new QCheckBox(tr("residual heat map"));
+            m_residualHeat->setObjectName("residualHeat");
             connect(m_residualHeat, &QCheckBox::toggled, this, &MainWindow::setResidualHeat);
             row->addWidget(m_residualHeat);
             row->addStretch(1);
@@ -781,22 +835,22 @@ QWidget* MainWindow::buildStepPage(int step) {
             connect(m_skinStiffness, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_markerPull, &QDoubleSpinBox::valueChanged, this, push);
             connect(m_poseFit, &QCheckBox::toggled, this, push);
-            auto* row = new QHBoxLayout;
-            row->addWidget(new QLabel(tr("trusted match within")));
-            row->addWidget(m_matchDistance);
-            row->addWidget(m_matchAngle);
-            row->addWidget(new QLabel(tr("smoothing")));
-            row->addWidget(m_smoothing);
-            row->addWidget(new QLabel(tr("skin fit stiffness")));
-            row->addWidget(m_skinStiffness);
-            row->addWidget(new QLabel(tr("marker pull")));
-            row->addWidget(m_markerPull);
-            row->addStretch(1);
-            form->addRow(row);
-            row = new QHBoxLayout;  // its own line: the settings row is already wide
-            row->addWidget(m_poseFit);
-            row->addStretch(1);
-            form->addRow(row);
+            // A grid of two settings a row: the page is narrow between the docks, and nothing may be cut.
+            auto* grid = new QGridLayout;
+            auto* match = new QHBoxLayout;
+            match->addWidget(m_matchDistance);
+            match->addWidget(m_matchAngle);
+            grid->addWidget(new QLabel(tr("trusted match within")), 0, 0);
+            grid->addLayout(match, 0, 1);
+            grid->addWidget(new QLabel(tr("smoothing")), 0, 2);
+            grid->addWidget(m_smoothing, 0, 3);
+            grid->addWidget(new QLabel(tr("skin fit stiffness")), 1, 0);
+            grid->addWidget(m_skinStiffness, 1, 1);
+            grid->addWidget(new QLabel(tr("marker pull")), 1, 2);
+            grid->addWidget(m_markerPull, 1, 3);
+            grid->addWidget(m_poseFit, 2, 0);
+            grid->setColumnStretch(4, 1);
+            form->addRow(grid);
             // Placing a joint by hand (after the transfer): the rig changes at once, the clips follow, and the
             // placement is kept for the next transfers.
             m_placeJoint = new QComboBox;
@@ -806,13 +860,15 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_placeJoint->setToolTip(tr("A joint of the transferred skeleton to place by hand"));
             connect(m_placeJoint, &QComboBox::currentIndexChanged, this, [this] { refreshJointEditor(); });
             auto* jointRow = new QHBoxLayout;
-            jointRow->addWidget(new QLabel(tr("place joint")));
-            jointRow->addWidget(m_placeJoint);
+            auto* jointNameRow = new QHBoxLayout;
+            jointNameRow->addWidget(new QLabel(tr("place joint")));
+            jointNameRow->addWidget(m_placeJoint);
+            jointNameRow->addStretch(1);
             const char* axes[3] = {"x", "y", "z"};
             for (int k = 0; k < 3; ++k) {
                 m_jointPos[k] = new QDoubleSpinBox;
                 m_jointPos[k]->setObjectName(QString("jointPos") + axes[k]);
-                m_jointPos[k]->setRange(-1e5, 1e5);
+                m_jointPos[k]->setRange(-1e4, 1e4);
                 m_jointPos[k]->setDecimals(3);
                 m_jointPos[k]->setSingleStep(0.01);
                 m_jointPos[k]->setPrefix(QString(axes[k]) + " ");
@@ -831,83 +887,42 @@ QWidget* MainWindow::buildStepPage(int step) {
             m_runTransfer = new QPushButton(tr("Transfer skeleton and skin (Ctrl+Return)"));
             connect(m_runTransfer, &QPushButton::clicked, this, &MainWindow::runTransfer);
             m_transferSummary = new QLabel;
-            form->addRow(m_runTransfer);
-            form->addRow(m_transferSummary);
+            m_transferSummary->setWordWrap(true);
+            auto* runRow = new QHBoxLayout;
+            runRow->addWidget(m_runTransfer);
+            runRow->addWidget(m_transferSummary, 1);
+            form->addRow(runRow);
+            form->addRow(jointNameRow);
             form->addRow(jointRow);
             refreshJointEditor();
             break;
         }
-        case 5: {
-            m_clip = new QComboBox;
-            connect(m_clip, &QComboBox::currentIndexChanged, this, [this](int i) { setClip(i - 1); });
-            m_play = new QPushButton(tr("Play (Space)"));
-            m_play->setCheckable(true);
-            m_play->setShortcut(QKeySequence(Qt::Key_Space));
-            connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
-            m_scrub = new QSlider(Qt::Horizontal);
-            m_scrub->setRange(0, 1000);
-            connect(m_scrub, &QSlider::sliderMoved, this, [this](int v) {
-                const Character* c = m_doc->source() ? &m_doc->source()->character : nullptr;
-                if (c && m_clipIndex >= 0) setPlaybackTime(v / 1000.0 * c->animations[m_clipIndex].duration);
-            });
-            m_speed = new QComboBox;
-            m_speed->addItems({"0.25×", "0.5×", "1×", "2×"});
-            m_speed->setCurrentIndex(2);
-            connect(m_speed, &QComboBox::currentIndexChanged, this, [this](int i) { m_speedFactor = std::pow(2.0, i - 2); });
-            m_heatJoint = new QComboBox;
-            connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { setHeatJoint(i - 1); });
-            m_heatJoint->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
-            m_heatJoint->setMinimumContentsLength(14);
-            auto* row = new QHBoxLayout;
-            row->addWidget(new QLabel(tr("clip")));
-            row->addWidget(m_clip);
-            row->addWidget(m_play);
-            row->addWidget(m_scrub, 1);
-            form->addRow(row);
-            auto* row2 = new QHBoxLayout;
-            row2->addWidget(new QLabel(tr("speed")));
-            row2->addWidget(m_speed);
-            row2->addWidget(new QLabel(tr("weights of joint")));
-            row2->addWidget(m_heatJoint);
-            row2->addStretch(1);
-            form->addRow(row2);
+        case 5:
+            buildPreviewPage(form);
             break;
-        }
         case 6: {
-            m_format = new QComboBox;
-            m_format->addItems({"glb", "gltf", "dae", "fbx"});
-            m_maxInfluences = new QSpinBox;
-            m_maxInfluences->setRange(1, 8);
-            m_maxInfluences->setValue(4);
-            m_exportPath = new QLineEdit;
-            auto push = [this] {
+            m_exportPage = new ExportPage;
+            m_format = m_exportPage->format();
+            m_maxInfluences = m_exportPage->maxInfluences();
+            m_exportPath = m_exportPage->path();
+            m_exportButton = m_exportPage->exportButton();
+            connect(m_exportPage, &ExportPage::settingsEdited, this, [this] {
                 ExportSettings e;
                 e.format = m_format->currentText().toStdString();
                 e.maxInfluences = m_maxInfluences->value();
                 e.path = m_exportPath->text().toStdString();
                 commands::setExportSettings(*m_doc, e);
-            };
-            connect(m_format, &QComboBox::currentIndexChanged, this, push);
-            connect(m_maxInfluences, &QSpinBox::valueChanged, this, push);
-            connect(m_exportPath, &QLineEdit::editingFinished, this, push);
-            auto* browse = new QPushButton(tr("…"));
-            connect(browse, &QPushButton::clicked, this, [this] {
-                const QString p = QFileDialog::getSaveFileName(this, tr("Export rigged target"), m_exportPath->text(),
-                                                               tr("glTF (*.glb *.gltf);;Collada (*.dae);;FBX (*.fbx)"));
-                if (!p.isEmpty()) { m_exportPath->setText(p); emit m_exportPath->editingFinished(); }
             });
-            m_exportButton = new QPushButton(tr("Export (Ctrl+E)"));
-            m_exportButton->setShortcut(QKeySequence("Ctrl+E"));
-            connect(m_exportButton, &QPushButton::clicked, this, [this] { exportResult(m_exportPath->text()); });
-            auto* row = new QHBoxLayout;
-            row->addWidget(new QLabel(tr("format")));
-            row->addWidget(m_format);
-            row->addWidget(new QLabel(tr("max influences")));
-            row->addWidget(m_maxInfluences);
-            row->addWidget(m_exportPath, 1);
-            row->addWidget(browse);
-            row->addWidget(m_exportButton);
-            form->addRow(row);
+            connect(m_exportPage, &ExportPage::browseRequested, this, [this] {
+                const QString p = resolvedExportPath({});
+                if (!p.isEmpty()) m_exportPath->setText(p), emit m_exportPage->settingsEdited();
+            });
+            connect(m_exportPage, &ExportPage::exportRequested, this, [this] { exportResult(m_exportPath->text()); });
+            connect(m_exportPage, &ExportPage::transferRequested, this, [this] {
+                goToStep(4);
+                runTransfer();
+            });
+            form->addRow(m_exportPage);
             break;
         }
     }
@@ -960,6 +975,20 @@ void MainWindow::buildMenus() {
         commands::removeMarkerPairs(*m_doc, rows);
     });
     del->setShortcut(QKeySequence::Delete);
+    m_moveMode = edit->addAction(tr("&Move markers (click moves the selected pair's marker)"));
+    m_moveMode->setObjectName("moveMarkerMode");
+    m_moveMode->setCheckable(true);
+    m_moveMode->setShortcut(QKeySequence("M"));
+    m_moveMode->setToolTip(tr("Move mode: a click in a view moves the selected pair's marker there (as Alt+click does)"));
+    connect(m_moveMode, &QAction::toggled, this, [this](bool on) {
+        log(on ? tr("move mode: a click moves the selected pair's marker (M ends it)") : tr("move mode ended"));
+        refreshStatus();
+    });
+    m_symmetric = edit->addAction(tr("&Symmetric placement (a pair also places its mirror image)"));
+    m_symmetric->setObjectName("symmetricPlacement");
+    m_symmetric->setCheckable(true);
+    m_symmetric->setShortcut(QKeySequence("Shift+M"));
+    connect(m_symmetric, &QAction::toggled, this, [this](bool on) { if (on) logMirrorPlanes(); });
     edit->addAction(tr("Clear pending pick"), QKeySequence("Ctrl+Backspace"), this, [this] {
         m_pendingSource = m_pendingTarget = -1;
         refreshMarkers();
@@ -980,8 +1009,12 @@ void MainWindow::buildMenus() {
     cand->setChecked(true);
     connect(cand, &QAction::toggled, this, [this](bool on) { m_sourceView->setCandidatesVisible(on); m_targetView->setCandidatesVisible(on); });
     view->addAction(tr("&Reset both views"), QKeySequence("Ctrl+0"), this, [this] { m_sourceView->resetView(); m_targetView->resetView(); });
+    QAction* frame = view->addAction(tr("&Frame selected (marker pair, joint, else all)"), this, &MainWindow::frameSelected);
+    frame->setObjectName("frameSelected");
+    frame->setShortcuts({QKeySequence(Qt::Key_Period), QKeySequence(Qt::KeypadModifier | Qt::Key_Period)});
     view->addSeparator();
     for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+    view->addSeparator();
     view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
 
     QMenu* steps = menuBar()->addMenu(tr("&Steps"));
@@ -995,6 +1028,13 @@ void MainWindow::buildMenus() {
         else if (m_step == 4) runTransfer();
     });
     steps->addAction(tr("Cancel the running stage"), this, [this] { m_worker->cancel(); });
+
+    QMenu* help = menuBar()->addMenu(tr("&Help"));
+    help->addAction(tr("&Keyboard and mouse…"), QKeySequence::HelpContents, this, [this] {
+        QMessageBox box(QMessageBox::NoIcon, tr("Keyboard and mouse"), shortcutsText(), QMessageBox::Close, this);
+        box.setStyleSheet("QLabel { font-family: monospace; }");
+        box.exec();
+    });
 }
 
 // ---- refresh -----------------------------------------------------------------------------------
@@ -1025,11 +1065,14 @@ void MainWindow::refreshViews() {
     m_clipIndex = -1;
     m_heatJointIndex = -1;
     m_time = 0;
+    m_timeline->setClip(0, 30, {});
     setPlaying(false);
     refreshCandidates();
     refreshMarkers();
     refreshSkeletons();
     refreshHeat();
+    refreshJointColors();
+    refreshPropJoints();
     refreshStepBar();
     m_sourceView->update();
     m_targetView->update();
@@ -1051,8 +1094,9 @@ void MainWindow::refreshMarkers() {
     const auto& pairs = m_doc->project().markers.pairs;
     for (int i = 0; i < static_cast<int>(pairs.size()); ++i) {
         const bool sel = i == m_doc->selectedPair();
-        src.push_back({pairs[i].source, i + 1, markerColor(i), sel});
-        tgt.push_back({pairs[i].target, i + 1, markerColor(i), sel});
+        const QColor c = markerColor(markerKey(m_doc->state(), i));
+        src.push_back({pairs[i].source, i + 1, c, sel});
+        tgt.push_back({pairs[i].target, i + 1, c, sel});
     }
     const int next = static_cast<int>(pairs.size()) + 1;
     if (m_pendingSource >= 0) src.push_back({m_pendingSource, next, QColor(255, 255, 255), true});
@@ -1066,64 +1110,6 @@ void MainWindow::refreshMarkers() {
         m_pairSummary->setText(tr("%1 pairs%2").arg(pairs.size()).arg(pend));
     }
     refreshStepBar();
-}
-
-void MainWindow::refreshSkeletons() {
-    const LoadedCharacter* s = m_doc->source();
-    if (s && !s->character.skeleton.isEmpty()) {
-        const Skeleton& sk = shownSource().skeleton;
-        const Matrix4dList g = m_clipIndex >= 0 ? globalPose(sk, sampleLocalPose(sk, s->character.animations[m_clipIndex], m_time))
-                                                : globalPose(sk, bindLocalPose(sk));
-        m_sourceView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
-    } else {
-        m_sourceView->setSkeleton({}, {});
-    }
-    const auto& tr = m_doc->state().transferred;
-    if (tr && !tr->skeleton.isEmpty()) {
-        const Skeleton& sk = tr->skeleton;
-        const int clip = s && m_clipIndex >= 0 ? tr->findAnimation(s->character.animations[m_clipIndex].name) : -1;
-        const Matrix4dList g = clip >= 0 ? globalPose(sk, sampleLocalPose(sk, tr->animations[clip], m_time)) : globalPose(sk, bindLocalPose(sk));
-        m_targetView->setSkeleton(jointPositions(sk, g), parentsOf(sk));
-    } else {
-        m_targetView->setSkeleton({}, {});
-    }
-}
-
-void MainWindow::refreshHeat() {
-    const LoadedCharacter* s = m_doc->source();
-    const LoadedCharacter* t = m_doc->target();
-    const Project& p = m_doc->project();
-    // Target: residual heat map (after correspondence) or the transferred weights of the chosen joint.
-    auto jointHeat = [](const Character& c, const WeldedSurface& w, int joint) {
-        std::vector<double> h(w.mesh.vertexCount(), 0.0);
-        const auto weights = weldedWeights(c, w);
-        for (size_t v = 0; v < weights.size() && v < h.size(); ++v)
-            for (const auto& inf : weights[v])
-                if (inf.joint == joint) h[v] = inf.weight;
-        return h;
-    };
-    if (s && m_heatJointIndex >= 0 && m_heatJointIndex < s->character.skeleton.jointCount()) {
-        const QString name = QString::fromStdString(s->character.skeleton.joints[m_heatJointIndex].name);
-        m_sourceView->setHeatField(jointHeat(s->character, s->welded, m_heatJointIndex), 0, 1, name);
-        m_sourceView->setColorMode(VtkViewport::ColorMode::Heat);
-    } else {
-        m_sourceView->setHeatField({}, 0, 1, {});
-    }
-    const auto& rig = m_doc->state().transferred;
-    if (t && m_residual && p.hasCorrespondence && static_cast<int>(p.correspondence.targetResidual.size()) == t->welded.mesh.vertexCount()) {
-        const auto& r = p.correspondence.targetResidual;
-        double hi = 0;
-        for (double x : r) hi = std::max(hi, x);
-        m_targetView->setHeatField(r, 0, hi > 0 ? hi : 1, tr("residual"));
-        m_targetView->setColorMode(VtkViewport::ColorMode::Heat);
-    } else if (t && rig && m_heatJointIndex >= 0 && m_heatJointIndex < rig->skeleton.jointCount() &&
-               rig->vertexCount() == t->character.vertexCount()) {
-        m_targetView->setHeatField(jointHeat(*rig, t->welded, m_heatJointIndex), 0, 1,
-                                   QString::fromStdString(rig->skeleton.joints[m_heatJointIndex].name));
-        m_targetView->setColorMode(VtkViewport::ColorMode::Heat);
-    } else {
-        m_targetView->setHeatField({}, 0, 1, {});
-    }
 }
 
 QString MainWindow::nextBlockedReason() const {
@@ -1154,7 +1140,9 @@ QString MainWindow::nextBlockedReason() const {
             if (d.isStale(Stage::Transfer)) return tr("An earlier result changed: run the transfer again.");
             return {};
         case 5: return {};
-        default: return tr("This is the last step.");
+        default:
+            if (!d.hasResult(Stage::Transfer)) return tr("No rig to export: run the transfer (step 5).");
+            return {};
     }
 }
 
@@ -1168,6 +1156,7 @@ void MainWindow::refreshStepBar() {
         b->setText(QString("%1 %2%3").arg(i + 1).arg(tr(kStepTitles[i])).arg(mark));
         b->setToolTip(m_doc->isStale(st) ? tr("Result is stale: an earlier input changed") : tr("Go to step %1 (Alt+%1)").arg(i + 1));
     }
+    refreshStatus();
     const QString why = nextBlockedReason();
     m_next->setEnabled(why.isEmpty() && m_step + 1 < kStepCount);
     m_reason->setText(why);
@@ -1178,6 +1167,8 @@ void MainWindow::refreshStepBar() {
     m_runCorr->setEnabled(!busy && loaded && m_doc->project().markers.size() >= 3);
     m_runTransfer->setEnabled(!busy && hasTransferStage() && m_doc->hasResult(Stage::Correspondence));
     m_exportButton->setEnabled(!busy && m_doc->hasResult(Stage::Transfer));
+    m_exportPage->transferButton()->setVisible(!m_doc->hasResult(Stage::Transfer));
+    m_exportPage->transferButton()->setEnabled(!busy && hasTransferStage() && m_doc->hasResult(Stage::Correspondence));
     m_stageNote[1]->setText(hasCandidatesStage() ? QString() : tr("The candidate stage is not part of this build yet: Ctrl+click any vertex to pair."));
     m_stageNote[3]->setText((m_doc->isStale(Stage::Correspondence) ? tr("Result is stale. ") : QString()) +
                             (hasCorrespondenceStage() ? QString() : tr("The fitted correspondence is not part of this build yet: the closest-point baseline is used.")));
@@ -1203,13 +1194,17 @@ void MainWindow::goToStep(int step) {
         m_pages->widget(i)->setSizePolicy(i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored,
                                           i == step ? QSizePolicy::Preferred : QSizePolicy::Ignored);
     m_pages->adjustSize();
+    if (step != 5) setPlaying(false);  // clips play in the preview only
+    if (step != 5 && m_weightTools->isPainting()) m_weightTools->setPainting(false);
     refreshJointEditor();
     refreshStepBar();
-    applyPose();  // the source stands posed on step 4 only
+    refreshHeat();  // the residual heat map belongs to step 4
+    applyPose();  // the source stands posed on step 4 only, a clip's pose shows in the preview only
 }
 
 void MainWindow::log(const QString& msg) {
     m_log->appendPlainText(QTime::currentTime().toString("HH:mm:ss.zzz ") + msg);
+    statusBar()->showMessage(msg.trimmed(), 15000);
 }
 
 void MainWindow::reportFailure(const QString& stage, const QString& msg) {
@@ -1224,7 +1219,8 @@ void MainWindow::onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers)
     if (!m_doc->source() || !m_doc->target()) return;
     const bool anyVertex = modifiers & Qt::ControlModifier;
     const auto& pairs = m_doc->project().markers.pairs;
-    if ((modifiers & Qt::AltModifier) && m_doc->selectedPair() >= 0) {
+    // Alt+click, or any click in move mode (M; window managers take Alt+drag for moving windows).
+    if (((modifiers & Qt::AltModifier) || m_moveMode->isChecked()) && m_doc->selectedPair() >= 0) {
         commands::moveMarker(*m_doc, m_doc->selectedPair(), side, vertex);
         return;
     }
@@ -1241,8 +1237,7 @@ void MainWindow::onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers)
         p.source = m_pendingSource;
         p.target = m_pendingTarget;
         m_pendingSource = m_pendingTarget = -1;
-        commands::addMarkerPair(*m_doc, p);
-        m_doc->selectPair(m_doc->project().markers.size() - 1);
+        addPickedPair(p);
     } else {
         refreshMarkers();
     }
@@ -1264,7 +1259,9 @@ bool MainWindow::startLoad(const QString& source, const QString& target,
 bool MainWindow::loadInput(int side, const QString& path) {
     return startLoad(side == 0 ? path : QString(), side == 1 ? path : QString(), [this, side](auto s, auto t) {
         auto lc = side == 0 ? s : t;
-        commands::setInput(*m_doc, side, lc);
+        const int had = m_doc->project().markers.size();
+        const commands::KeptMarkers kept = commands::setInput(*m_doc, side, lc);
+        if (had > 0) logKeptMarkers(kept, side);
         log(tr("loaded %1: %2 vertices, %3 triangles, %4 joints (%5 ms)")
                 .arg(QString::fromStdString(lc->path)).arg(lc->character.vertexCount()).arg(lc->character.faceCount())
                 .arg(lc->character.skeleton.jointCount()).arg(lc->loadMs, 0, 'f', 0));
@@ -1275,9 +1272,11 @@ bool MainWindow::loadInput(int side, const QString& path) {
 bool MainWindow::loadInputs(const QString& source, const QString& target) {
     return startLoad(source, target, [this](auto s, auto t) {
         m_doc->undoStack()->beginMacro(tr("Load source and target"));
-        commands::setInput(*m_doc, 0, s);
-        commands::setInput(*m_doc, 1, t);
+        const int had = m_doc->project().markers.size();
+        const commands::KeptMarkers keptS = commands::setInput(*m_doc, 0, s);
+        const commands::KeptMarkers keptT = commands::setInput(*m_doc, 1, t);
         m_doc->undoStack()->endMacro();
+        if (had > 0) logKeptMarkers({keptT.kept, keptS.dropped + keptT.dropped}, 2);
         for (auto& lc : {s, t}) {
             log(tr("loaded %1: %2 vertices, %3 triangles, %4 joints, %5 clips (%6 ms)")
                     .arg(QString::fromStdString(lc->path)).arg(lc->character.vertexCount()).arg(lc->character.faceCount())
@@ -1435,7 +1434,11 @@ bool MainWindow::runTransfer() {
                     moved << tr("%1 %2").arg(QString::fromStdString(name)).arg(d, 0, 'f', 3);
                 log(tr("  slid along their bones by the markers (marker pull): %1").arg(moved.join(", ")));
             }
-            commands::applyTransfer(*doc, rig, basis);
+            const bool recomputed = m_recomputing && !doc->isDirty() && doc->undoStack()->count() == 0;
+            commands::applyTransfer(*doc, rig, basis, res->reliability);
+            // A reopened project's rig made again is no edit: no undo step, no unsaved changes.
+            if (recomputed) doc->undoStack()->clear();
+            m_recomputing = false;
         };
     };
     return m_worker->start(tr("Transfer"), [work, files](const rt::Progress& pr) {
@@ -1453,19 +1456,38 @@ bool MainWindow::exportResult(const QString& path) {
         reportFailure(tr("Export"), tr("Nothing to export: run the transfer first."));
         return false;
     }
-    if (path.isEmpty()) {
-        reportFailure(tr("Export"), tr("Choose an export path."));
-        return false;
+    const QString chosen = resolvedExportPath(path);
+    if (chosen.isEmpty()) return false;  // the dialog was cancelled
+    if (chosen != m_exportPath->text()) {
+        m_exportPath->setText(chosen);
+        emit m_exportPage->settingsEdited();
     }
     ExportOptions opt;
     opt.maxInfluences = m_doc->project().exportSettings.maxInfluences;
-    const std::string p = path.toStdString();
+    const std::string p = chosen.toStdString();
     return m_worker->start(tr("Export"), [rig, opt, p, this](const rt::Progress& pr) -> std::function<void()> {
         pr.update(0.1, "writing");
         saveCharacter(*rig, p, opt);
         const QString qp = QString::fromStdString(p);
         return [this, qp] { log(tr("exported %1").arg(qp)); };
     });
+}
+
+QString MainWindow::chooseSaveFile(const QString& title, const QString& proposal, const QString& filter, const QString& suffix) {
+    return m_saveChooser ? m_saveChooser(title, proposal, filter) : askSaveFileName(this, title, proposal, filter, suffix);
+}
+
+QString MainWindow::resolvedExportPath(const QString& path) {
+    const QString format = QString::fromStdString(m_doc->project().exportSettings.format);
+    QString p = path;
+    if (p.isEmpty()) {
+        const QString target = m_doc->target() ? QString::fromStdString(m_doc->target()->path) : QString();
+        const QString proposal = m_exportPath->text().isEmpty() ? proposedExportPath(target, format)
+                                                                : withExportSuffix(m_exportPath->text(), format);
+        p = chooseSaveFile(tr("Export rigged target"), proposal,
+                           tr("glTF binary (*.glb);;glTF (*.gltf);;Collada (*.dae);;FBX (*.fbx)"), format);
+    }
+    return withExportSuffix(p, format);
 }
 
 bool MainWindow::importMarkers(const QString& path) {
@@ -1500,83 +1522,6 @@ bool MainWindow::exportMarkers(const QString& path) {
         reportFailure(tr("Export markers"), QString::fromUtf8(e.what()));
         return false;
     }
-}
-
-// ---- preview -----------------------------------------------------------------------------------
-
-void MainWindow::setClip(int clip) {
-    const LoadedCharacter* s = m_doc->source();
-    m_clipIndex = (s && clip >= 0 && clip < static_cast<int>(s->character.animations.size())) ? clip : -1;
-    {
-        const QSignalBlocker b(m_clip);
-        m_clip->setCurrentIndex(m_clipIndex + 1);
-    }
-    m_time = 0;
-    applyPose();
-}
-
-void MainWindow::setPlaying(bool on) {
-    if (on && m_clipIndex < 0) on = false;
-    if (on) {
-        m_playClock.start();
-        m_playTimer->start();
-    } else {
-        m_playTimer->stop();
-    }
-    const QSignalBlocker b(m_play);
-    m_play->setChecked(on);
-    m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));
-}
-
-bool MainWindow::isPlaying() const { return m_playTimer->isActive(); }
-
-void MainWindow::setPlaybackTime(double seconds) {
-    m_time = std::max(0.0, seconds);
-    applyPose();
-}
-
-void MainWindow::applyPose() {
-    const LoadedCharacter* s = m_doc->source();
-    if (!s) return;
-    if (m_clipIndex >= 0) {
-        const double d = s->character.animations[m_clipIndex].duration;
-        const QSignalBlocker b(m_scrub);
-        m_scrub->setValue(d > 0 ? static_cast<int>(1000 * m_time / d) : 0);
-    }
-    m_sourceView->setPositions(concatenated(poseCharacter(shownSource(), m_clipIndex, m_time)));
-    const auto& rig = m_doc->state().transferred;
-    const LoadedCharacter* t = m_doc->target();
-    if (rig && t && rig->vertexCount() == t->character.vertexCount()) {
-        const int clip = m_clipIndex >= 0 ? rig->findAnimation(s->character.animations[m_clipIndex].name) : -1;
-        m_targetView->setPositions(concatenated(poseCharacter(*rig, clip, m_time)));
-    }
-    refreshSkeletons();
-}
-
-const Character& MainWindow::shownSource() const {
-    // Step 4 shows the source as it posed it onto the target (the correspondence's source surface).
-    const auto& posed = m_doc->state().posedSource;
-    if (m_step == 3 && posed && m_doc->source() && posed->vertexCount() == m_doc->source()->character.vertexCount())
-        return *posed;
-    return m_doc->source()->character;
-}
-
-void MainWindow::setHeatJoint(int joint) {
-    m_heatJointIndex = joint;
-    {
-        const QSignalBlocker b(m_heatJoint);
-        m_heatJoint->setCurrentIndex(joint + 1);
-    }
-    if (joint < 0) {
-        m_sourceView->setColorMode(VtkViewport::ColorMode::Shaded);
-    }
-    refreshHeat();
-}
-
-void MainWindow::setResidualHeat(bool on) {
-    m_residual = on;
-    if (!on) m_targetView->setColorMode(VtkViewport::ColorMode::Shaded);
-    refreshHeat();
 }
 
 // ---- files -------------------------------------------------------------------------------------
@@ -1631,6 +1576,14 @@ bool MainWindow::openProject(const QString& path) {
             st.project.hasCorrespondence = false;
             st.project.correspondence = {};
         }
+        if (s) {  // the weight touch-up saved next to the project, applied when the transfer runs again
+            try {
+                st.weightEdits = loadWeightEdits(weightEditsPath(abs), s->character.skeleton);
+                if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from %2").arg(st.weightEdits.size()).arg(weightEditsPath(abs)));
+            } catch (const std::exception& e) {
+                log(tr("weight touch-up not restored: %1").arg(QString::fromUtf8(e.what())));
+            }
+        }
         st.candidatesStamp = st.candidatesBasis = 1;
         st.correspondenceStamp = st.correspondenceBasis = 2;
         m_doc->reset(st, abs);
@@ -1645,6 +1598,14 @@ bool MainWindow::openProject(const QString& path) {
             log(tr("opened %1").arg(abs));
         }
         goToStep(p.wizardStep);
+        // The project keeps the correspondence, not the rig: past step 4 the transfer is made again.
+        if (p.wizardStep >= 4 && m_doc->project().hasCorrespondence && hasTransferStage())
+            QTimer::singleShot(0, this, [this] {
+                if (m_doc->state().transferred || !m_doc->project().hasCorrespondence) return;
+                log(tr("the project keeps the correspondence, not the rig: transferring again"));
+                m_recomputing = true;
+                if (!runTransfer()) m_recomputing = false;
+            });
     });
 }
 
@@ -1652,8 +1613,12 @@ bool MainWindow::saveProjectAs(const QString& path) {
     try {
         const_cast<Project&>(m_doc->project()).wizardStep = m_step;  // UI position only, not an undoable edit
         m_doc->save(QFileInfo(path).absoluteFilePath());
+        if (m_doc->source())  // the weight touch-up, next to the project
+            saveWeightEdits(weightEditsPath(QFileInfo(path).absoluteFilePath()), m_doc->state().weightEdits,
+                            m_doc->source()->character.skeleton);
         addRecent(QFileInfo(path).absoluteFilePath());
         QFile::remove(autosavePath());
+        QFile::remove(weightEditsPath(autosavePath()));
         log(tr("saved %1").arg(path));
         return true;
     } catch (const std::exception& e) {
@@ -1690,6 +1655,7 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
     QFile::remove(autosavePath());
+    QFile::remove(weightEditsPath(autosavePath()));
     e->accept();
 }
 
@@ -1721,6 +1687,8 @@ void MainWindow::autosave() {
     if (!m_doc->isDirty()) return;
     try {
         m_doc->saveCopy(autosavePath());
+        if (m_doc->source())
+            saveWeightEdits(weightEditsPath(autosavePath()), m_doc->state().weightEdits, m_doc->source()->character.skeleton);
         QSettings().setValue("autosave/original", m_doc->filePath());
         log(tr("autosaved to %1").arg(autosavePath()));
     } catch (const std::exception& e) {
@@ -1745,6 +1713,19 @@ void MainWindow::jumpToPair(int row) {
     const MarkerPair& p = markers.pairs[row];
     if (m_sourceView->hasSurface() && p.source >= 0) m_sourceView->centerOn(m_sourceView->weldedPosition(p.source));
     if (m_targetView->hasSurface() && p.target >= 0) m_targetView->centerOn(m_targetView->weldedPosition(p.target));
+}
+
+QString MainWindow::shortcutsText() const { return rt::ui::shortcutsText(findChildren<QAction*>()); }
+
+void MainWindow::logKeptMarkers(const commands::KeptMarkers& kept, int side) {
+    const QString input = side == 0 ? tr("source") : side == 1 ? tr("target") : tr("inputs");
+    if (kept.dropped == 0)
+        log(tr("kept all %1 marker pairs (their positions lie on the new %2)").arg(kept.kept).arg(input));
+    else if (kept.kept == 0)
+        log(tr("dropped %1 marker pairs: their positions are off the new %2 (Undo brings them back)").arg(kept.dropped).arg(input));
+    else
+        log(tr("kept %1 marker pairs, dropped %2 marker pairs whose positions are off the new %3 (Undo brings them back)")
+                .arg(kept.kept).arg(kept.dropped).arg(input));
 }
 
 bool MainWindow::recoverAutosave() {

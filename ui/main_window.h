@@ -21,18 +21,29 @@ class QTimer;
 class QToolButton;
 class QLineEdit;
 class QMenu;
+class QAction;
+class QFormLayout;
 
 namespace rt {
 struct Character;
+struct MarkerPair;
 }
 
 namespace rt::ui {
+namespace commands {
+struct KeptMarkers;
+}
 
 class Document;
 class VtkViewport;
 class StageWorker;
 class MarkerTableModel;
 class CharacterPanel;
+class ExportPage;
+class SkinnedPositions;
+class Timeline;
+class WeightTools;
+struct MirrorPlane;
 struct LoadedCharacter;
 
 /// The application window: step bar + two viewports + step page, dock panels, menus.
@@ -59,6 +70,11 @@ public:
     /// Asks where a project's missing input file is now (default: a file dialog); returns "" to give up.
     using FileLocator = std::function<QString(const QString& missingFile, const QString& startDir)>;
     void setFileLocator(FileLocator locator) { m_locator = std::move(locator); }
+    /// Asks where to save (default: a file dialog with `proposal` and `filter`); returns "" to give up.
+    using SaveFileChooser = std::function<QString(const QString& title, const QString& proposal, const QString& filter)>;
+    void setSaveFileChooser(SaveFileChooser chooser) { m_saveChooser = std::move(chooser); }
+    /// The keyboard and mouse bindings, one a line (Help ▸ Keyboard and mouse).
+    QString shortcutsText() const;
 
     // Actions (also reached from menus / buttons). Stages are asynchronous: watch worker().
     bool loadInputs(const QString& source, const QString& target);
@@ -102,6 +118,9 @@ public:
     QString autosavePath() const;
     /// Default dock layout (also View ▸ Reset layout).
     void resetLayout();
+    /// Frame selected (View menu, "."): both views on the selected marker pair, else on the chosen joint,
+    /// else on the whole meshes.
+    void frameSelected();
     /// Saves screenshots of a whole transfer to `dir` (hidden --screenshot-tour); returns false on failure.
     bool runScreenshotTour(const QString& dir, const QString& source, const QString& target, const QString& markers = {});
 
@@ -112,19 +131,46 @@ private:
     void buildUi();
     void buildMenus();
     QWidget* buildStepPage(int step);
+    /// Step 6's page (ui/steps/preview_actions.cpp).
+    void buildPreviewPage(QFormLayout* form);
     QWidget* buildViewPane(VtkViewport* view, const QString& title, QLabel** label);
     void refreshViews();
     void refreshMarkers();
     void refreshCandidates();
     void refreshSkeletons();
     void refreshHeat();
+    /// The colour views' vertex colours: dominant joint, all influences (source, rigged target), trust.
+    void refreshJointColors();
+    /// The status bar: the hint for what the user does now (permanent) and the last log message.
+    void buildStatusBar();
+    /// The Play menu: play, frame and key steps, the loop range (step 6).
+    void buildPlayMenu();
+    /// A pair the user picked: added, with its mirror image in the same undo step under symmetric placement.
+    void addPickedPair(const MarkerPair& pair);
+    /// The inputs' mirror planes (computed once per pair of inputs); null without both inputs.
+    const std::pair<MirrorPlane, MirrorPlane>* mirrorPlanes();
+    void logMirrorPlanes();
+    /// Moves the preview to `seconds` (clamped to the clip) from a frame or key step.
+    void stepTo(double seconds);
+    /// Hides or shows the joints that drive no vertex in the joint lists (step 6's "hide prop joints").
+    void refreshPropJoints();
+    void refreshStatus();
+    QString currentHint() const;
     void refreshStepBar();
     void refreshTitle();
     void onPicked(int side, int vertex, Qt::KeyboardModifiers modifiers);
     void applyPose();
+    /// The clip the views show: the chosen one in the preview (step 6), else the bind pose (-1).
+    int shownClip() const;
+    /// Asks for a file to save (the SaveFileChooser, or a dialog adding `suffix`).
+    QString chooseSaveFile(const QString& title, const QString& proposal, const QString& filter, const QString& suffix);
+    /// The export path the user means: asked for when empty, with the format's extension when it has none.
+    QString resolvedExportPath(const QString& path);
     /// The source as the views show it: posed onto the target on step 4 (DocState::posedSource), else as loaded.
     const Character& shownSource() const;
     void log(const QString& msg);
+    /// "kept all 23 marker pairs ..." after a new input (`side` 0 source, 1 target, 2 both).
+    void logKeptMarkers(const commands::KeptMarkers& kept, int side);
     void reportFailure(const QString& stage, const QString& msg);
     bool maybeSave();
     bool save();
@@ -155,9 +201,19 @@ private:
     QMenu* m_recentMenu = nullptr;
     QTimer* m_autosave = nullptr;
     QTimer* m_playTimer = nullptr;
+    QAction* m_moveMode = nullptr;
+    QAction* m_symmetric = nullptr;  ///< Edit ▸ Symmetric placement (Shift+M)
+    /// The inputs' mirror planes (source, target), found when symmetric placement first needs them.
+    std::shared_ptr<const std::pair<MirrorPlane, MirrorPlane>> m_planes;
+    QLabel* m_statusHint = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
+    ExportPage* m_exportPage = nullptr;
+    WeightTools* m_weightTools = nullptr;
+    std::unique_ptr<SkinnedPositions> m_sourceSkin, m_targetSkin;  ///< playback: skins flattened per shown character
+    bool m_recomputing = false;    ///< the transfer runs again for a reopened project (no edit of it)
     int m_step = 0;
     bool m_quiet = false;
     FileLocator m_locator;
+    SaveFileChooser m_saveChooser;
     QString m_lastError;
     int m_pendingSource = -1, m_pendingTarget = -1;
 
@@ -189,7 +245,9 @@ private:
     QLabel* m_transferSummary = nullptr;
     QComboBox* m_clip = nullptr;
     QPushButton* m_play = nullptr;
-    QSlider* m_scrub = nullptr;
+    Timeline* m_timeline = nullptr;
+    QLabel* m_timeReadout = nullptr;
+    QCheckBox* m_hidePropJoints = nullptr;
     QComboBox* m_speed = nullptr;
     QComboBox* m_heatJoint = nullptr;
     QCheckBox* m_residualHeat = nullptr;

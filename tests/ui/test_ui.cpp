@@ -58,11 +58,7 @@ private slots:
         QVERIFY(m_tmp.isValid());
         m_win = std::make_unique<MainWindow>();
         m_win->setQuietDialogs(true);
-        m_win->resize(1400, 900);
-        m_win->show();
-        QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
-        m_win->activateWindow();
-        QVERIFY(QTest::qWaitForWindowActive(m_win.get()));
+        QVERIFY(test::showActive(m_win.get()));
     }
 
     void windowFitsACommonScreen() {
@@ -522,7 +518,7 @@ private slots:
         w2.show();
         QVERIFY(QTest::qWaitForWindowExposed(&w2));
         QVERIFY(w2.openProject(path));
-        QVERIFY(test::waitForStage(w2.worker()));
+        QVERIFY(test::waitUntilIdle(w2.worker()));
         const Project& a = m_win->document()->project();
         const Project& b = w2.document()->project();
         QCOMPARE(b.sourcePath, a.sourcePath);
@@ -633,7 +629,7 @@ private slots:
         w3.show();
         QVERIFY(QTest::qWaitForWindowExposed(&w3));
         QVERIFY(w3.recoverAutosave());
-        QVERIFY(test::waitForStage(w3.worker()));
+        QVERIFY(test::waitUntilIdle(w3.worker()));
         const Project& a = doc.project();
         const Project& b = w3.document()->project();
         QCOMPARE(b.candidateParams.count, a.candidateParams.count);
@@ -761,7 +757,7 @@ private slots:
         qInfo("largest marker residual %.4f", worst);
         QVERIFY(worst < 0.02);
         m_win->goToStep(2);
-        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-9);
+        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-5);  // the views hold single precision
 
         // Step 5 with step 4's correspondence gives the rig the transfer computes on its own.
         m_win->goToStep(4);
@@ -813,7 +809,7 @@ private slots:
         QVERIFY(test::waitForStage(m_win->worker(), 300000));
         QVERIFY(!doc->state().posedSource);
         QVERIFY(log->toPlainText().contains("pose fit off"));
-        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-9);
+        QVERIFY(viewDistance(m_win->sourceView(), src) < 1e-5);
         m_win->goToStep(4);
         log->clear();
         QVERIFY(m_win->runTransfer());

@@ -16,12 +16,34 @@ inline const bool kGlFormatSet = [] {
     return true;
 }();
 
+/// Shows `w` at 1400×900 and makes it the active window (shortcuts need it); false if that fails.
+inline bool showActive(QWidget* w) {
+    w->resize(1400, 900);
+    w->show();
+    if (!QTest::qWaitForWindowExposed(w)) return false;
+    w->activateWindow();
+    return QTest::qWaitForWindowActive(w);
+}
+
 /// Waits until the worker has ended (finished, failed or cancelled); returns false on timeout.
 inline bool waitForStage(rt::ui::StageWorker* w, int timeoutMs = 120000) {
     QElapsedTimer t;
     t.start();
     while (w->isRunning() && t.elapsed() < timeoutMs) QTest::qWait(10);
     QTest::qWait(20);
+    return !w->isRunning();
+}
+
+/// Waits until the worker has ended and no stage follows within 100 ms (a reopened project on a step past
+/// the correspondence runs the transfer again right after the load).
+inline bool waitUntilIdle(rt::ui::StageWorker* w, int timeoutMs = 120000) {
+    QElapsedTimer t;
+    t.start();
+    int idleMs = 0;
+    while (idleMs < 100 && t.elapsed() < timeoutMs) {
+        QTest::qWait(10);
+        idleMs = w->isRunning() ? 0 : idleMs + 10;
+    }
     return !w->isRunning();
 }
 

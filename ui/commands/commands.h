@@ -9,15 +9,25 @@
 
 namespace rt::ui::commands {
 
-/// Sets the source (side 0) or target (side 1) input; clears markers and results that referred to it.
-void setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
+/// Marker pairs a new input kept (their stored positions lie on it) and dropped.
+struct KeptMarkers {
+    int kept = 0, dropped = 0;
+};
+/// Sets the source (side 0) or target (side 1) input; clears the results that referred to the old one. The
+/// marker pairs whose position on that side lies on the new surface (within 0.5 % of its diagonal) are kept,
+/// moved to the nearest vertex; the others go (undo brings them back).
+KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharacter> loaded);
 void addMarkerPair(Document& doc, const MarkerPair& pair, int row = -1);
+/// Appends several pairs as one undo step (a pair and its mirror image).
+void addMarkerPairs(Document& doc, const std::vector<MarkerPair>& pairs, const QString& text);
 /// Replaces all marker pairs (marker file import).
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text);
 void removeMarkerPairs(Document& doc, std::vector<int> rows);
 /// Moves one end (side 0 source, 1 target) of pair `row` to welded vertex `vertex`.
 void moveMarker(Document& doc, int row, int side, int vertex);
 void reorderMarkerPair(Document& doc, int from, int to);
+/// Names pair `row` ("hand_L"; kept in marker files and the project).
+void renameMarkerPair(Document& doc, int row, const std::string& name);
 void setCandidateParams(Document& doc, const CandidateParams& p);
 void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const std::string& method);
 /// Transfer step settings; the transfer result becomes stale (and step 4's too when the pose fit is turned
@@ -33,6 +43,11 @@ void applyCandidates(Document& doc, const CandidateResult& source, const Candida
 /// `posedSource`: the source as step 4 posed it (null: not posed), shown on step 4.
 void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
                          std::shared_ptr<const Character> posedSource = nullptr);
-void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis);
+/// Weight touch-up: `edits` (all of them: welded target vertex → weights) become the project's, and the rig
+/// shows them at once. One undo step named `text`. No-op without a rig.
+void editWeights(Document& doc, const std::map<int, std::vector<Influence>>& edits, const QString& text);
+/// `reliability`: TransferResult::reliability (the trust colour view). The weight edits are applied to `rigged`.
+void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis,
+                   std::vector<double> reliability = {});
 
 }  // namespace rt::ui::commands

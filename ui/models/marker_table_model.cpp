@@ -1,6 +1,7 @@
 #include "ui/models/marker_table_model.h"
 
 #include <QColor>
+#include <cmath>
 
 #include "ui/commands/commands.h"
 #include "ui/document.h"
@@ -9,9 +10,16 @@
 namespace rt::ui {
 
 MarkerTableModel::MarkerTableModel(Document* doc, QObject* parent) : QAbstractTableModel(parent), m_doc(doc) {
-    // The document is the single source of truth: every change (also undo/redo) resets the view.
+    // The document is the single source of truth: every change (also undo/redo) refreshes the view. With
+    // as many rows as before only the data changes: a reset would delete an open editor under the view's
+    // feet ("closeEditor called with an editor that does not belong to this view") and drop the selection.
     auto reset = [this] {
+        if (rowCount() == m_rows) {
+            if (m_rows > 0) emit dataChanged(index(0, 0), index(m_rows - 1, ColumnCount - 1));
+            return;
+        }
         beginResetModel();
+        m_rows = rowCount();
         endResetModel();
     };
     connect(doc, &Document::markersChanged, this, reset);
@@ -33,10 +41,12 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
     if (!index.isValid() || index.row() >= static_cast<int>(pairs.size())) return {};
     const auto& p = pairs[index.row()];
     const auto& proj = m_doc->project();
-    const bool hasResidual = proj.hasCorrespondence && index.row() < static_cast<int>(proj.correspondence.markerResidual.size());
+    const bool hasResidual = proj.hasCorrespondence && index.row() < static_cast<int>(proj.correspondence.markerResidual.size()) &&
+                             std::isfinite(proj.correspondence.markerResidual[index.row()]);  // NaN: the pair changed since
     if (role == Qt::DisplayRole || role == Qt::EditRole) {
         switch (index.column()) {
             case Number: return index.row() + 1;
+            case Name: return QString::fromStdString(p.name);
             case SourceVertex: return p.source;
             case TargetVertex: return p.target;
             case Residual:
@@ -52,17 +62,26 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
             }
         }
     }
-    if (role == Qt::DecorationRole && index.column() == Number) return markerColor(index.row());
-    if (role == Qt::TextAlignmentRole && index.column() != Status) return int(Qt::AlignRight | Qt::AlignVCenter);
+    if (role == Qt::DecorationRole && index.column() == Number) return markerColor(markerKey(m_doc->state(), index.row()));
+    if (role == Qt::TextAlignmentRole && index.column() != Status && index.column() != Name) return int(Qt::AlignRight | Qt::AlignVCenter);
     return {};
 }
 
 QVariant MarkerTableModel::headerData(int section, Qt::Orientation o, int role) const {
-    if (role != Qt::DisplayRole || o != Qt::Horizontal) return {};
-    switch (section) {
+    if (o != Qt::Horizontal) return {};
+    if (role == Qt::ToolTipRole) {
+        if (section == Name) return tr("The marker's name (kept in marker files; double-click to edit)");
+        if (section == SourceVertex) return tr("Vertex of the source's welded surface (double-click to edit)");
+        if (section == TargetVertex) return tr("Vertex of the target's welded surface (double-click to edit)");
+        if (section == Residual) return tr("Distance of the aligned pair after step 4, share of the target's diagonal");
+        return {};
+    }
+    if (role != Qt::DisplayRole) return {};
+    switch (section) {  // short headers: the panel is narrow and the Status column must show in full
         case Number: return tr("Pair");
-        case SourceVertex: return tr("Source vertex");
-        case TargetVertex: return tr("Target vertex");
+        case Name: return tr("Name");
+        case SourceVertex: return tr("Source");
+        case TargetVertex: return tr("Target");
         case Residual: return tr("Residual");
         case Status: return tr("Status");
     }
@@ -73,12 +92,16 @@ Qt::ItemFlags MarkerTableModel::flags(const QModelIndex& index) const {
     Qt::ItemFlags f = QAbstractTableModel::flags(index);
     if (!index.isValid()) return f | Qt::ItemIsDropEnabled;
     f |= Qt::ItemIsDragEnabled;
-    if (index.column() == SourceVertex || index.column() == TargetVertex) f |= Qt::ItemIsEditable;
+    if (index.column() == Name || index.column() == SourceVertex || index.column() == TargetVertex) f |= Qt::ItemIsEditable;
     return f;
 }
 
 bool MarkerTableModel::setData(const QModelIndex& index, const QVariant& value, int role) {
     if (role != Qt::EditRole || !index.isValid()) return false;
+    if (index.column() == Name) {
+        commands::renameMarkerPair(*m_doc, index.row(), value.toString().trimmed().toStdString());
+        return true;
+    }
     bool ok = false;
     const int v = value.toInt(&ok);
     if (!ok) return false;

@@ -48,7 +48,10 @@ class VtkViewport : public QWidget {
     Q_OBJECT
 public:
     enum class ViewDirection { Front, Side, Top };
-    enum class ColorMode { Shaded, Textured, Clusters, Heat };
+    /// Joints: each vertex in its dominant joint's colour; Influences: the joints' colours blended by the
+    /// weights; Trust: the transfer's matched / inpainted / unreached vertices (setVertexColors).
+    enum class ColorMode { Shaded, Textured, Clusters, Heat, Joints, Influences, Trust };
+    static constexpr int kColorModeCount = 7;
 
     explicit VtkViewport(QWidget* parent = nullptr);
     ~VtkViewport() override;
@@ -57,6 +60,18 @@ public:
     void setSurface(const ViewportSurface& surface);
     /// New positions for the same topology (animation playback); #n×3.
     void setPositions(const Eigen::MatrixX3d& V);
+    /// The displayed positions as VTK holds them (#n×3 floats, row-major) for a pose to be written in place
+    /// (playback skins straight into it); call positionsWritten() after. Null without a surface.
+    float* positionBuffer();
+    /// A pose was written into positionBuffer(): normals, the stand-ins, markers and candidates follow.
+    void positionsWritten();
+    /// Playback (or scrubbing): markers, labels and candidates are hidden, a big mesh shows its stand-in,
+    /// posed like the surface, at the interaction resolution; off: full detail, everything shown again.
+    void setPlaybackMode(bool on);
+    bool isPlaybackMode() const { return m_playback; }
+    /// Paint mode (weight brush): a left drag paints instead of orbiting (paintStroke); other buttons navigate.
+    void setPaintMode(bool on) { m_paintMode = on; }
+    bool isPaintMode() const { return m_paintMode; }
     bool hasSurface() const;
     void clear();
 
@@ -86,7 +101,16 @@ public:
     /// Per-welded-vertex values in [lo, hi] shown as a heat map (ColorMode::Heat).
     void setHeatField(const std::vector<double>& weldedValues, double lo, double hi, const QString& title);
     void setColorMode(ColorMode mode);
+    /// The heat field's title ("residual", a joint name); empty without a field.
+    QString heatTitle() const { return m_heat.empty() ? QString() : m_heatTitle; }
     ColorMode colorMode() const { return m_colorMode; }
+    /// Per-welded-vertex colours for `mode` (Joints, Influences or Trust); empty clears.
+    void setVertexColors(ColorMode mode, const std::vector<QColor>& weldedColors);
+    /// Whether `mode` has something to show (a texture, clusters, a heat field, vertex colours).
+    bool canShow(ColorMode mode) const;
+    /// What the surface shows now: the mode asked for, or Shaded when it has nothing to show (no texture,
+    /// clusters or heat field); colorModeShown() signals its changes.
+    ColorMode shownColorMode() const { return m_shownMode; }
     bool hasTexture() const;
     void setWireframe(bool on);
     bool isWireframe() const { return m_wireframe; }
@@ -101,6 +125,14 @@ public:
     void zoom(double factor);
     /// Moves the camera (same direction and distance) so that world point `x` is at the centre.
     void centerOn(const Eigen::Vector3d& x);
+    /// Frame selected: the camera looks at `center` (same direction) from where a ball of `radius` fills the view.
+    void frame(const Eigen::Vector3d& center, double radius);
+    /// The whole surface in view, seen from the same direction.
+    void frameAll();
+    /// Diagonal of the displayed surface's bounding box (0 without one).
+    double meshSize() const { return hasSurface() ? meshScale() : 0.0; }
+    /// Distance of the camera from its focal point.
+    double cameraDistance() const;
     /// World point at the centre of the view (the camera's focal point).
     Eigen::Vector3d focalPoint() const;
 
@@ -158,9 +190,16 @@ signals:
     void bonePicked(int joint);
     /// Ctrl+Shift+click on the surface: `point` is inside it, under the cursor (see pickInside).
     void insidePicked(const Eigen::Vector3d& point);
+    /// Paint mode: a stroke's start (phase 0), each move (1) and end (2, vertex -1) at welded vertex `vertex`
+    /// under the cursor (-1 off the surface).
+    void paintStroke(int phase, int vertex);
     /// Files were dropped on the view.
     void filesDropped(const QStringList& paths);
     void cameraChanged();
+    /// The colouring on screen changed (see shownColorMode).
+    void colorModeShown(ColorMode mode);
+    /// What canShow() answers may have changed (a new surface, clusters, heat field or vertex colours).
+    void colorModesChanged();
     /// A frame of this view reached the screen (the native window swapped its buffers).
     void frameSwapped();
 
@@ -186,6 +225,8 @@ private:
     void markNeedsRender();
     void forwardMouse(QMouseEvent* e, unsigned long vtkEvent);
     void rebuildColors();
+    void updateNormals();
+    void deformStandIns();
     void rebuildMarkers();
     void rebuildCandidateGlyphs();
     void scheduleFullDetail();
@@ -215,7 +256,15 @@ private:
     double m_lastPaintMs = 0;
     quint64 m_paintCount = 0;
     bool m_wireframe = false;
+    bool m_playback = false;
+    bool m_paintMode = false;
+    bool m_painting = false;
+    bool m_normalsStale = false;   // the full surface's normals wait (a stand-in plays)
+    bool m_overlayStale = false;   // markers and candidates wait (hidden while playing)
+    bool m_candidatesVisible = true;
+    int m_weldedCount = 0;
     ColorMode m_colorMode = ColorMode::Shaded;
+    ColorMode m_shownMode = ColorMode::Shaded;
     QColor m_background{46, 52, 64};
     QTimer m_fullDetailTimer;
     QPoint m_pressPos;
@@ -225,7 +274,9 @@ private:
     std::vector<int> m_clusters;
     std::vector<ViewportMarker> m_markers;
     std::vector<double> m_heat;
+    std::vector<QColor> m_vertexColors[3];  // Joints, Influences, Trust
     double m_heatLo = 0, m_heatHi = 1;
+    QString m_heatTitle;
     VtkViewport* m_linked = nullptr;
     QMetaObject::Connection m_ctxConnection;
     Eigen::MatrixX3d m_skeletonJoints;   // overlay as last set (for bone picking)
