@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "ui/weight_edits.h"
+
 namespace rt::ui {
 
 namespace {
@@ -78,14 +80,20 @@ void Document::setFilePath(const QString& p) {
     emit filePathChanged(p);
 }
 
-void Document::save(const QString& path) {
+Project Document::projectToSave() const {
     Project p = m_state.project;
-    saveProject(p, path.toStdString());
+    p.weightEdits = m_state.source ? namedWeightEdits(m_state.weightEdits, m_state.source->character.skeleton)
+                                   : std::vector<WeightEdit>{};
+    return p;
+}
+
+void Document::save(const QString& path) {
+    saveProject(projectToSave(), path.toStdString());
     m_undo.setClean();
     setFilePath(path);
 }
 
-void Document::saveCopy(const QString& path) const { saveProject(m_state.project, path.toStdString()); }
+void Document::saveCopy(const QString& path) const { saveProject(projectToSave(), path.toStdString()); }
 
 void Document::reset(const DocState& s, const QString& path) {
     m_undo.clear();

@@ -79,6 +79,8 @@ public:
     void save(const QString& path);
     /// Writes a recovery copy without touching the clean state or the path. \throws rt::Error.
     void saveCopy(const QString& path) const;
+    /// The project as saved: the state's project with the weight touch-up by joint name.
+    Project projectToSave() const;
     /// Starts fresh from a loaded project (clears undo history); characters are attached by the caller.
     void reset(const DocState& s, const QString& path);
 

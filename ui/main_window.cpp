@@ -1576,13 +1576,9 @@ bool MainWindow::openProject(const QString& path) {
             st.project.hasCorrespondence = false;
             st.project.correspondence = {};
         }
-        if (s) {  // the weight touch-up saved next to the project, applied when the transfer runs again
-            try {
-                st.weightEdits = loadWeightEdits(weightEditsPath(abs), s->character.skeleton);
-                if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from %2").arg(st.weightEdits.size()).arg(weightEditsPath(abs)));
-            } catch (const std::exception& e) {
-                log(tr("weight touch-up not restored: %1").arg(QString::fromUtf8(e.what())));
-            }
+        if (s) {  // the weight touch-up kept in the project, applied when the transfer runs again
+            st.weightEdits = indexedWeightEdits(st.project.weightEdits, s->character.skeleton);
+            if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from the project").arg(st.weightEdits.size()));
         }
         st.candidatesStamp = st.candidatesBasis = 1;
         st.correspondenceStamp = st.correspondenceBasis = 2;
@@ -1613,12 +1609,8 @@ bool MainWindow::saveProjectAs(const QString& path) {
     try {
         const_cast<Project&>(m_doc->project()).wizardStep = m_step;  // UI position only, not an undoable edit
         m_doc->save(QFileInfo(path).absoluteFilePath());
-        if (m_doc->source())  // the weight touch-up, next to the project
-            saveWeightEdits(weightEditsPath(QFileInfo(path).absoluteFilePath()), m_doc->state().weightEdits,
-                            m_doc->source()->character.skeleton);
         addRecent(QFileInfo(path).absoluteFilePath());
         QFile::remove(autosavePath());
-        QFile::remove(weightEditsPath(autosavePath()));
         log(tr("saved %1").arg(path));
         return true;
     } catch (const std::exception& e) {
@@ -1655,7 +1647,6 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
     QFile::remove(autosavePath());
-    QFile::remove(weightEditsPath(autosavePath()));
     e->accept();
 }
 
@@ -1687,8 +1678,6 @@ void MainWindow::autosave() {
     if (!m_doc->isDirty()) return;
     try {
         m_doc->saveCopy(autosavePath());
-        if (m_doc->source())
-            saveWeightEdits(weightEditsPath(autosavePath()), m_doc->state().weightEdits, m_doc->source()->character.skeleton);
         QSettings().setValue("autosave/original", m_doc->filePath());
         log(tr("autosaved to %1").arg(autosavePath()));
     } catch (const std::exception& e) {

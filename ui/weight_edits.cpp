@@ -1,12 +1,5 @@
 #include "ui/weight_edits.h"
 
-#include <QFile>
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
-#include <QSaveFile>
-
-#include "core/error.h"
 
 namespace rt::ui {
 
@@ -23,49 +16,28 @@ std::shared_ptr<const Character> withWeightEdits(const Character& rig, const Wel
     return out;
 }
 
-QString weightEditsPath(const QString& projectPath) { return projectPath + ".weights.json"; }
-
-void saveWeightEdits(const QString& path, const WeightEdits& edits, const Skeleton& skeleton) {
-    if (edits.empty()) {
-        QFile::remove(path);
-        return;
-    }
-    QJsonArray vertices;
+std::vector<WeightEdit> namedWeightEdits(const WeightEdits& edits, const Skeleton& skeleton) {
+    std::vector<WeightEdit> out;
     for (const auto& [v, list] : edits) {
-        QJsonArray weights;
+        WeightEdit e;
+        e.vertex = v;
         for (const Influence& i : list)
-            if (i.joint >= 0 && i.joint < skeleton.jointCount())
-                weights.append(QJsonArray{QString::fromStdString(skeleton.joints[i.joint].name), i.weight});
-        vertices.append(QJsonObject{{"vertex", v}, {"weights", weights}});
+            if (i.joint >= 0 && i.joint < skeleton.jointCount()) e.weights.emplace_back(skeleton.joints[i.joint].name, i.weight);
+        out.push_back(std::move(e));
     }
-    const QJsonObject root{{"format", "rigtransfer-weight-edits"}, {"version", 1}, {"vertices", vertices}};
-    QSaveFile f(path);  // written aside, then renamed
-    if (!f.open(QIODevice::WriteOnly) || f.write(QJsonDocument(root).toJson(QJsonDocument::Compact)) < 0 || !f.commit())
-        throw InputError(path.toStdString(), "cannot be written: " + f.errorString().toStdString());
+    return out;
 }
 
-WeightEdits loadWeightEdits(const QString& path, const Skeleton& skeleton) {
-    WeightEdits edits;
-    QFile f(path);
-    if (!f.exists()) return edits;
-    if (f.size() > (256 << 20) || !f.open(QIODevice::ReadOnly)) throw InputError(path.toStdString(), "cannot be read");
-    QJsonParseError error;
-    const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &error);
-    const QJsonObject root = doc.object();
-    if (error.error != QJsonParseError::NoError || root.value("format").toString() != "rigtransfer-weight-edits")
-        throw InputError(path.toStdString(), "is not a RigTransfer weight edit file");
-    for (const QJsonValue& x : root.value("vertices").toArray()) {
-        const int v = x.toObject().value("vertex").toInt(-1);
-        if (v < 0) continue;
+WeightEdits indexedWeightEdits(const std::vector<WeightEdit>& edits, const Skeleton& skeleton) {
+    WeightEdits out;
+    for (const WeightEdit& e : edits) {
+        if (e.vertex < 0) continue;
         std::vector<Influence> list;
-        for (const QJsonValue& w : x.toObject().value("weights").toArray()) {
-            const int j = skeleton.find(w.toArray().at(0).toString().toStdString());
-            const double weight = w.toArray().at(1).toDouble(-1);
-            if (j >= 0 && weight >= 0 && weight <= 1) list.push_back({j, weight});
-        }
-        edits[v] = list;
+        for (const auto& [name, weight] : e.weights)
+            if (const int j = skeleton.find(name); j >= 0) list.push_back({j, weight});
+        out[e.vertex] = list;
     }
-    return edits;
+    return out;
 }
 
 }  // namespace rt::ui

@@ -95,6 +95,36 @@ std::vector<JointPlacement> placementsFromJson(const json& a) {
     return out;
 }
 
+json weightEditsToJson(const std::vector<WeightEdit>& edits) {
+    json a = json::array();
+    for (const WeightEdit& e : edits) {
+        json w = json::array();
+        for (const auto& [joint, weight] : e.weights) w.push_back({joint, weight});
+        a.push_back({{"vertex", e.vertex}, {"weights", w}});
+    }
+    return a;
+}
+
+std::vector<WeightEdit> weightEditsFromJson(const json& a) {
+    if (!a.is_array()) throw InputError("<input>", "weightEdits must be an array");
+    std::vector<WeightEdit> out;
+    for (const json& e : a) {
+        if (!e.is_object()) throw InputError("<input>", "a weight edit must be an object");
+        WeightEdit edit;
+        edit.vertex = static_cast<int>(integer(e.value("vertex", json()), "weight edit vertex", 0, std::numeric_limits<int>::max()));
+        for (const json& w : e.value("weights", json::array())) {
+            if (!w.is_array() || w.size() != 2 || !w[0].is_string() || !w[1].is_number())
+                throw InputError("<input>", "weight edit of vertex " + std::to_string(edit.vertex) + ": weights are [joint, weight] pairs");
+            const double weight = w[1].get<double>();
+            if (!(weight >= 0 && weight <= 1))
+                throw InputError("<input>", "weight edit of vertex " + std::to_string(edit.vertex) + ": weight outside 0..1");
+            edit.weights.emplace_back(w[0].get<std::string>(), weight);
+        }
+        out.push_back(std::move(edit));
+    }
+    return out;
+}
+
 json candidatesToJson(const CandidateResult& c) {
     return {{"heads", c.heads}, {"clusterOf", c.clusterOf}, {"coverageRadius", c.coverageRadius}};
 }
@@ -180,6 +210,7 @@ void saveProject(const Project& p, const std::string& path) {
                       {"smoothing", p.transferSettings.smoothingIterations}, {"skinStiffness", p.transferSettings.skinStiffness},
                       {"markerPull", p.transferSettings.markerPull}, {"poseFit", p.transferSettings.poseFit}}},
         {"jointPlacements", placementsToJson(p.jointPlacements)},
+        {"weightEdits", weightEditsToJson(p.weightEdits)},
         {"export", {{"format", p.exportSettings.format}, {"maxInfluences", p.exportSettings.maxInfluences},
                     {"path", relativeTo(p.exportSettings.path, base)}}},
         {"markers", markers},
@@ -276,6 +307,7 @@ Project loadProjectFields(const std::string& path) {
             ts.poseFit = boolField(t, "poseFit", ts.poseFit);
         }
         if (j.contains("jointPlacements")) p.jointPlacements = placementsFromJson(j["jointPlacements"]);
+        if (j.contains("weightEdits")) p.weightEdits = weightEditsFromJson(j["weightEdits"]);
         if (j.contains("export")) {
             const auto& e = j["export"];
             p.exportSettings.format = e.value("format", p.exportSettings.format);

@@ -1,5 +1,6 @@
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/correspondence/correspondence.h"
@@ -27,6 +28,13 @@ struct TransferSettings {
     bool poseFit = true;           ///< pose the source by its own skeleton onto the target first (TransferParams::prefit)
 };
 
+/// Step 6's weight touch-up of one target vertex (welded index): its weights by joint name, replacing the
+/// transfer's wherever the rig is made again.
+struct WeightEdit {
+    int vertex = -1;
+    std::vector<std::pair<std::string, double>> weights;
+};
+
 /// Everything a `.rtproj` file holds: inputs, user choices and cached stage results.
 /// Paths are absolute in memory; saveProject writes them relative to the project file.
 struct Project {
@@ -40,6 +48,7 @@ struct Project {
     TransferSettings transferSettings;
     /// Step 5: joints the user placed by hand (bind positions), applied after every transfer.
     std::vector<JointPlacement> jointPlacements;
+    std::vector<WeightEdit> weightEdits;  ///< step 6: touched-up vertices (welded target indices)
     ExportSettings exportSettings;
     MarkerSet markers;
     int wizardStep = 0;  ///< 0-based step the user was on

@@ -53,6 +53,7 @@ private slots:
         p.wizardStep = 3;
         p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5, false};
         p.jointPlacements = {{"leg_L", {0.3, 1.05, -0.04}}, {"hip", {0, 2.3, 0.01}}};
+        p.weightEdits = {{112, {{"spine1", 0.589}, {"spine", 0.411}}}, {7, {{"upper_arm.L.01", 1.0}}}};
         const std::string file = path("a.rtproj");
         saveProject(p, file);
         QCOMPARE(filesBeside(file), std::vector<std::string>{"a.rtproj"});  // nothing written aside is left
@@ -87,6 +88,12 @@ private slots:
         QCOMPARE(q.jointPlacements[0].joint, std::string("leg_L"));
         QCOMPARE(q.jointPlacements[0].position.y(), 1.05);
         QCOMPARE(q.jointPlacements[1].position.z(), 0.01);
+        QCOMPARE(q.weightEdits.size(), size_t(2));  // step 6's touch-up, in the project file itself
+        QCOMPARE(q.weightEdits[0].vertex, 112);
+        QCOMPARE(q.weightEdits[0].weights.size(), size_t(2));
+        QCOMPARE(q.weightEdits[0].weights[0].first, std::string("spine1"));
+        QCOMPARE(q.weightEdits[0].weights[1].second, 0.411);
+        QCOMPARE(q.weightEdits[1].weights[0].first, std::string("upper_arm.L.01"));
         QVERIFY(missingInputs(q).empty());
     }
 
@@ -214,6 +221,12 @@ private slots:
                                                 << "needs a joint name";
         QTest::newRow("placement short position") << withInputs("\"jointPlacements\": [{\"joint\": \"hip\", \"position\": [0, 1]}]")
                                                   << "'hip' needs a position of 3 numbers";
+        QTest::newRow("weight edit above 1") << withInputs("\"weightEdits\": [{\"vertex\": 3, \"weights\": [[\"hip\", 1.5]]}]")
+                                             << "vertex 3: weight outside 0..1";
+        QTest::newRow("weight edit without joint") << withInputs("\"weightEdits\": [{\"vertex\": 3, \"weights\": [[0.5]]}]")
+                                                   << "weights are [joint, weight] pairs";
+        QTest::newRow("negative edit vertex") << withInputs("\"weightEdits\": [{\"vertex\": -2, \"weights\": []}]")
+                                              << "weight edit vertex is out of range";
         QTest::newRow("float face") << withInputs("\"results\": {\"correspondence\": {\"faces\": [2.5e40], \"bary\": [[1, 0, 0]]}}")
                                     << "faces must be an integer";
     }

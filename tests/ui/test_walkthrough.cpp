@@ -802,7 +802,7 @@ private slots:
         // The project keeps it: a reopened project's transfer gets the edit again.
         const QString project = m_tmp.filePath("painted.rtproj");
         QVERIFY(m_win->saveProjectAs(project));
-        QVERIFY(QFileInfo::exists(project + ".weights.json"));
+        QCOMPARE(loadProject(project.toStdString()).weightEdits.size(), doc()->state().weightEdits.size());  // in the project file
         MainWindow w;
         QVERIFY(openWithItsRig(w, project));
         QVERIFY(w.document()->state().transferred);
