@@ -115,6 +115,40 @@ Eigen::VectorXd matchAgreement(const TriMesh& source, const TriMesh& target, con
     return out;
 }
 
+/// A trusted match whose joints none of its neighbours' matches has (a fingertip beside a thigh matched to the
+/// thigh, after a marker pulled the fit across the gap) is no match: weights change gradually along a part,
+/// so a vertex shares some joint with at least one neighbour. It is inpainted from them instead.
+void dropIsolatedMatches(const TriMesh& target, const std::vector<std::vector<Influence>>& matched,
+                         std::vector<double>& reliability) {
+    const int n = target.vertexCount();
+    std::vector<std::vector<int>> ring(n);
+    for (int f = 0; f < target.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int a = target.F(f, k), b = target.F(f, (k + 1) % 3);
+            ring[a].push_back(b);
+            ring[b].push_back(a);
+        }
+    const auto shares = [&](int a, int b) {
+        for (const Influence& x : matched[a])
+            for (const Influence& y : matched[b])
+                if (x.joint == y.joint && x.weight > 0 && y.weight > 0) return true;
+        return false;
+    };
+    for (int t = 0; t < n; ++t) {
+        if (reliability[t] <= 0 || matched[t].empty()) continue;
+        std::sort(ring[t].begin(), ring[t].end());
+        ring[t].erase(std::unique(ring[t].begin(), ring[t].end()), ring[t].end());
+        int others = 0;
+        bool any = false;
+        for (int u : ring[t]) {
+            if (matched[u].empty()) continue;
+            ++others;
+            any = any || shares(t, u);
+        }
+        if (others >= 2 && !any) reliability[t] = 0.0;
+    }
+}
+
 }  // namespace
 
 std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
@@ -198,6 +232,7 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     out.reliability = params.inpaint ? matchReliability(source, target, corr, params) : std::vector<double>(n, 1.0);
     for (int t = 0; t < n; ++t)
         if (matchedWeights[t].empty()) out.reliability[t] = 0.0;
+    if (params.inpaint) dropIsolatedMatches(target, matchedWeights, out.reliability);
     progress.update(0.2, "matching");
 
     // Components (and isolated vertices) that no trusted match reaches keep their untrusted matches.

@@ -99,6 +99,7 @@ private slots:
     void cylinderLandsOnKnownJointsAndWeights();
     void identityTransferIsExact();
     void inpaintingFillsUntrustedRegionSmoothly();
+    void isolatedMatchIsInpainted();
     void limitsInfluencesAndHandlesComponents();
     void animationTranslationsFollowBoneLengths();
     void samplesScoreAndBeatBaseline_data();
@@ -204,6 +205,60 @@ void TestTransfer::identityTransferIsExact() {
              qPrintable(QString("joint %1 weights %2 deform %3").arg(e.jointMax).arg(e.weightL1).arg(e.deformMax)));
     QCOMPARE(e.clips, 4);
     QCOMPARE(r.inpaintedVertices, 0);
+}
+
+void TestTransfer::isolatedMatchIsInpainted() {
+    // m_naked's own surface as the target, each vertex matched to itself, except one fingertip vertex matched
+    // onto a thigh face nearby (as a marker pulling the fit across the gap between hand and thigh did with
+    // markers 1 % off: 42 % of the diagonal at that vertex). The thigh's weights share no joint with the
+    // finger's neighbours: the match is dropped and the vertex inpainted from them.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const WeldedSurface ws = weldSurface(src);
+    const std::vector<std::vector<Influence>> w = weldedWeights(src, ws);
+    const TriMesh& mesh = ws.mesh;
+    CorrespondenceResult corr;
+    corr.alignment.setIdentity();
+    corr.targetToSource.resize(mesh.vertexCount());
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) corr.targetToSource[mesh.F(f, k)] = {f, Eigen::Vector3d::Unit(k)};
+    const auto dominant = [&](int v) {
+        int best = -1;
+        double most = 0;
+        for (const Influence& i : w[v])
+            if (i.weight > most) most = i.weight, best = i.joint;
+        return best;
+    };
+    const int fingertip = src.skeleton.find("fingertip_L"), thigh = src.skeleton.find("thigh_L");
+    int v = -1, face = -1;
+    for (int u = 0; u < mesh.vertexCount() && v < 0; ++u)
+        if (dominant(u) == fingertip) v = u;
+    double nearest = 1e300;
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        if (dominant(mesh.F(f, 0)) == thigh && dominant(mesh.F(f, 1)) == thigh && dominant(mesh.F(f, 2)) == thigh) {
+            const double d = (mesh.V.row(mesh.F(f, 0)) - mesh.V.row(v)).norm();
+            if (d < nearest) nearest = d, face = f;
+        }
+    QVERIFY(v >= 0 && face >= 0);
+    corr.targetToSource[v] = {face, Eigen::Vector3d(1, 1, 1) / 3};
+    SkinTransferParams params;
+    params.maxDistance = 1.0;  // the wrong match passes the distance and angle tests: only its neighbours tell
+    params.maxNormalAngle = 180.0;
+    const SkinTransferResult r = transferSkin(mesh, w, mesh, corr, params);
+    QCOMPARE(r.inpainted, 1);
+    double toThigh = 0, toHand = 0;
+    const std::vector<int> hand = {fingertip, src.skeleton.find("finger_L"), src.skeleton.find("hand_L")};
+    for (const Influence& i : r.weights[v]) {
+        toThigh += i.joint == thigh ? i.weight : 0.0;
+        toHand += std::count(hand.begin(), hand.end(), i.joint) ? i.weight : 0.0;
+    }
+    qInfo("fingertip vertex %d: thigh weight %.3f, hand chain %.3f", v, toThigh, toHand);
+    QCOMPARE(toThigh, 0.0);
+    QVERIFY(toHand > 0.95);  // the rest on the forearm, from its neighbours
+    // Without the wrong match nothing is dropped.
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k)
+            if (mesh.F(f, k) == v) corr.targetToSource[v] = {f, Eigen::Vector3d::Unit(k)};
+    QCOMPARE(transferSkin(mesh, w, mesh, corr, params).inpainted, 0);
 }
 
 void TestTransfer::inpaintingFillsUntrustedRegionSmoothly() {
