@@ -13,5 +13,6 @@ add_executable(rigtransfer-bench-transfer bench_transfer.cpp)
 target_link_libraries(rigtransfer-bench-transfer PRIVATE rigtransfer_core)
 target_compile_definitions(rigtransfer-bench-transfer PRIVATE
   RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples"
-  RT_BENCH_MARKERS="${PROJECT_SOURCE_DIR}/tests/data/markers")
+  RT_BENCH_MARKERS="${PROJECT_SOURCE_DIR}/tests/data/markers"
+  RT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 rt_warnings(rigtransfer-bench-transfer)

@@ -16,7 +16,14 @@ list(FILTER RT_CORE_SOURCES EXCLUDE REGEX "${base_regex}")
 
 add_library(rigtransfer_base STATIC ${RT_BASE_SOURCES})
 target_include_directories(rigtransfer_base PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rigtransfer_base PUBLIC Eigen3::Eigen PRIVATE assimp::assimp)
+# Independent per-vertex work (closest-point queries, read-offs, welding) runs on every core through OpenMP
+# (GCC's libgomp, with build-essential); loops write per-index results and reduce in a fixed order, so the
+# output is the same whatever the thread count (tests/cli/thread_determinism.py). No omp.h: the files the
+# fuzz project compiles on its own (without OpenMP) must still build.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(rigtransfer_base PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE assimp::assimp)
+# Eigen would otherwise split its own products by the thread count (blocking sizes, so sums, would change).
+target_compile_definitions(rigtransfer_base PUBLIC EIGEN_DONT_PARALLELIZE)
 target_compile_definitions(rigtransfer_base PUBLIC RT_VERSION="${PROJECT_VERSION}")
 rt_warnings(rigtransfer_base)
 

@@ -19,6 +19,8 @@ void Progress::checkCancelled() const {
 
 bool Progress::isCancelled() const { return m_cancel && m_cancel->load(std::memory_order_relaxed); }
 
+Progress Progress::cancelOnly() const { return Progress(Sink(), m_cancel); }
+
 Progress Progress::sub(double from, double to) const {
     Progress p = *this;
     p.m_from = m_from + (m_to - m_from) * from;

@@ -21,6 +21,8 @@ public:
     /// Throws Cancelled when asked to stop; reports nothing.
     void checkCancelled() const;
     bool isCancelled() const;
+    /// The same cancellation flag without the sink: for work running beside the reporting stage (another thread).
+    Progress cancelOnly() const;
     /// A nested stage whose [0,1] maps into [from, to] of this one.
     Progress sub(double from, double to) const;
 

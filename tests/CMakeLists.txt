@@ -23,6 +23,12 @@ set_tests_properties(test_doc_examples PROPERTIES LABELS "cli;docs" TIMEOUT 900)
 add_test(NAME test_mutated_transfer COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutated_transfer.py
          $<TARGET_FILE:rigtransfer-cli> ${PROJECT_SOURCE_DIR} 240)
 set_tests_properties(test_mutated_transfer PROPERTIES LABELS "cli;robust" TIMEOUT 900)
+# Issue 13: 1 and 2 threads write byte-identical files; the result does not depend on the meshes' resolution.
+foreach(t thread_determinism resolution_independence)
+  add_test(NAME test_${t} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}.py
+           $<TARGET_FILE:rigtransfer-cli> $<TARGET_FILE:rigtransfer-make-targets> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_${t} PROPERTIES LABELS "cli" TIMEOUT 600)
+endforeach()
 if(RT_BUILD_GUI)
   rt_add_test(test_ui ui/test_ui.cpp LABELS ui LINK rigtransfer_ui XVFB)
   rt_add_test(test_render ui/test_render.cpp LABELS render LINK rigtransfer_ui XVFB)

@@ -6,6 +6,10 @@
 //
 // With --set (issue 12): rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR writes the whole test
 // set (tools/test_set.h) into OUT_DIR and the list of its cases, OUT_DIR/cases.tsv (scripts/quality_set.sh).
+//
+// With --subdivide (issue 13): rigtransfer-make-targets --subdivide MIDPOINT CENTROID IN OUT [STATIC_OUT] writes IN
+// refined by MIDPOINT 1:4 and CENTROID 1:3 splits (rt::subdivideCharacter: same surface, weights interpolated)
+// to OUT and, if given, without its rig to STATIC_OUT (a detailed target and its reference).
 #include <iostream>
 
 #include "tools/test_set.h"
@@ -13,6 +17,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/mesh/subdivide_character.h"
 #include "core/rig/target_maker.h"
 
 using namespace rt;
@@ -57,9 +62,17 @@ int main(int argc, char** argv) {
             rt::tools::writeCaseTable(cases, std::string(argv[4]) + "/cases.tsv");
             std::cout << cases.size() << " cases, listed in " << argv[4] << "/cases.tsv\n";
         });
+    if ((argc == 6 || argc == 7) && std::string(argv[1]) == "--subdivide")
+        return guarded([&] {
+            const Character fine = subdivideCharacter(loadCharacter(argv[4]), std::stoi(argv[2]), std::stoi(argv[3]));
+            saveCharacter(fine, argv[5]);
+            if (argc == 7) saveCharacter(staticCharacter(fine), argv[6]);
+            std::cout << "wrote " << argv[5] << " (" << fine.vertexCount() << " vertices)" << (argc == 7 ? " and " + std::string(argv[6]) : "") << "\n";
+        });
     if (argc < 4) {
         std::cerr << "usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]\n"
-                     "       rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR\n";
+                     "       rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR\n"
+                     "       rigtransfer-make-targets --subdivide MIDPOINT CENTROID IN OUT [STATIC_OUT]\n";
         return 64;
     }
     const std::string samples = argv[1], markerDir = argv[2], out = argv[3];

@@ -51,8 +51,7 @@ double agreement(const TriMesh& surface, const Eigen::MatrixX3d& Ns, const Surfa
 std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, const TriMesh& surface,
                                                   const TriMesh& query, double tieDistance) {
     const int n = query.vertexCount();
-    std::vector<ClosestPointTree::Hit> out(n);
-    for (int v = 0; v < n; ++v) out[v] = tree.closest(query.V.row(v).transpose());
+    std::vector<ClosestPointTree::Hit> out = tree.closestAll(query.V);
     std::vector<int> partOf, queryPartOf;
     if (tree.isEmpty() || connectedComponents(surface, partOf) < 2) return out;
     const int queryParts = connectedComponents(query, queryPartOf);
@@ -64,10 +63,12 @@ std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, 
     std::vector<std::pair<int, std::vector<Candidate>>> tied;
     std::map<std::pair<int, int>, int> votes;  // (query part, surface part) → vertices
     std::vector<int> partOfHit(n);
+    std::vector<std::vector<Candidate>> near(n);
+#pragma omp parallel for schedule(static)
+    for (int v = 0; v < n; ++v)
+        near[v] = candidatesNear(tree, surface, partOf, query.V.row(v).transpose(), out[v], std::sqrt(out[v].squaredDistance) + reach);
     for (int v = 0; v < n; ++v) {
-        const Eigen::Vector3d p = query.V.row(v).transpose();
-        std::vector<Candidate> c =
-            candidatesNear(tree, surface, partOf, p, out[v], std::sqrt(out[v].squaredDistance) + reach);
+        std::vector<Candidate> c = std::move(near[v]);
         partOfHit[v] = c.front().part;
         if (c.size() == 1)
             ++votes[{queryPartOf[v], c.front().part}];

@@ -27,6 +27,8 @@ public:
     Hit closest(const Eigen::Vector3d& p) const;
     /// Same, with a face expected to be near the answer (e.g. last round's); speeds up the search.
     Hit closest(const Eigen::Vector3d& p, int hintFace) const;
+    /// closest() of every row of `points`, in parallel (OpenMP; the same answers whatever the thread count).
+    std::vector<Hit> closestAll(const Eigen::MatrixX3d& points) const;
     /// Closest point within `maxDistance` of `p` (squaredDistance = infinity when there is none);
     /// much faster than closest() for points far from the surface.
     Hit closestWithin(const Eigen::Vector3d& p, double maxDistance, int hintFace = -1) const;

@@ -6,6 +6,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numeric>
 #include <random>
 #include <unordered_map>
@@ -45,6 +46,30 @@ void validate(const TriMesh& m, const char* which) {
     if (!m.V.allFinite()) throw InputError(file, std::string(which) + " mesh has non-finite coordinates");
     if (m.F.minCoeff() < 0 || m.F.maxCoeff() >= m.vertexCount())
         throw InputError(file, std::string(which) + " mesh has face indices out of range");
+}
+
+/// Runs `a` and `b` at the same time (two OpenMP sections; one after the other without threads) and
+/// rethrows the first failure once both have ended (an exception must not leave a parallel region).
+template <typename A, typename B>
+void inParallel(A&& a, B&& b) {
+    std::exception_ptr errors[2];
+#pragma omp parallel sections num_threads(2)
+    {
+#pragma omp section
+        try {
+            a();
+        } catch (...) {
+            errors[0] = std::current_exception();
+        }
+#pragma omp section
+        try {
+            b();
+        } catch (...) {
+            errors[1] = std::current_exception();
+        }
+    }
+    for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
 }
 
 // Implicit fairing with the markers pulled to common positions:
@@ -183,8 +208,9 @@ Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, int reducedNodes, co
 
 Eigen::MatrixX3d deformed(const Eigen::MatrixX3d& rest, const Embedding& e, const Eigen::VectorXd& U) {
     Eigen::MatrixX3d Y = rest;
-    std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
-    for (Eigen::Index i = 0; i < rest.rows(); ++i)
+    const int n = static_cast<int>(rest.rows());
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i)
         for (int a = 0; a < e.count[i]; ++a) Y.row(i) += e.weight[i][a] * U.segment<3>(3 * e.node[i][a]).transpose();
     return Y;
 }
@@ -240,19 +266,24 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
     Eigen::MatrixX3d Y = rest;
     std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
     FitCache cache;                          // sparsity pattern and symbolic factorisation, reused
+    std::vector<ClosestPointTree::Hit> hits(samples.size());
     for (int r = 0; r < stage.rounds; ++r) {
         const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
         FitProblem fp;
         fp.nodes = emb.nodes;
         fp.edges = emb.edges;
         fp.stiffness = stage.stiffnessStart * std::pow(stage.stiffnessEnd / stage.stiffnessStart, s);
-        for (int i : ring) {
+        const int nring = static_cast<int>(ring.size()), nsamples = static_cast<int>(samples.size());
+#pragma omp parallel for schedule(static)
+        for (int r = 0; r < nring; ++r) {
+            const int i = ring[r];
             Y.row(i) = rest.row(i);
             for (int a = 0; a < emb.count[i]; ++a) Y.row(i) += emb.weight[i][a] * U.segment<3>(3 * emb.node[i][a]).transpose();
         }
-        fp.terms.reserve(samples.size() + markers.pairs.size());
-        for (int j : samples) {
-            const Eigen::Vector3d y = Y.row(j);
+        // The samples' normals and closest points in parallel (each on its own), the terms in sample order.
+#pragma omp parallel for schedule(static)
+        for (int k = 0; k < nsamples; ++k) {
+            const int j = samples[k];
             Eigen::Vector3d ns = Eigen::Vector3d::Zero();
             for (int f : facesOf[j]) {
                 const Eigen::Vector3d a = Y.row(sourceF(f, 0)), b = Y.row(sourceF(f, 1)), c = Y.row(sourceF(f, 2));
@@ -260,8 +291,14 @@ double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, c
             }
             if (ns.squaredNorm() > 0) ns.normalize();
             sampleNormal[j] = ns;
-            const auto hit = target.tree.closestWithin(y, params.maxDistance, hint[j]);
-            hint[j] = hit.point.face;
+            hits[k] = target.tree.closestWithin(Y.row(j).transpose(), params.maxDistance, hint[j]);
+            hint[j] = hits[k].point.face;
+        }
+        fp.terms.reserve(samples.size() + markers.pairs.size());
+        for (int k = 0; k < nsamples; ++k) {
+            const int j = samples[k];
+            const Eigen::Vector3d& ns = sampleNormal[j];
+            const ClosestPointTree::Hit& hit = hits[k];
             if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
             const auto f = target.mesh.F.row(hit.point.face);
             Eigen::Vector3d nt = hit.point.bary[0] * target.normals.row(f[0]) + hit.point.bary[1] * target.normals.row(f[1]) +
@@ -371,9 +408,18 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
 
 namespace {
 
-/// Steps 1-5 of computeCorrespondence on the given surfaces.
-CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
-                                   const CorrespondenceParams& params, const Progress& progress) {
+/// Step 4-5 and the marker check of one fit; `result` holds steps 1-3 (alignment, residuals) on entry.
+void fitOne(const TriMesh& source, const TriMesh& target, const MarkerSet& markers, const CorrespondenceParams& params,
+            const Embedding& emb, const std::vector<int>& samples, const std::vector<int>& targetSamples,
+            const Eigen::MatrixX3d& Vs, const Eigen::MatrixX3d& VsFair, const Eigen::MatrixX3d& Vt,
+            const FitTarget& faired, const FitTarget& orig, double diag, const Eigen::RowVector3d& centre,
+            CorrespondenceResult& result, const Progress& fitP, const Progress& outP);
+
+/// Steps 1-5 of computeCorrespondence on the given surfaces, one result per entry of `stiffnessEnds` (the
+/// alignment, fairing, deformation model, samples and target trees are shared; the fits run in parallel).
+std::vector<CorrespondenceResult> fitAndReadOff(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                                const CorrespondenceParams& params, const std::vector<double>& stiffnessEnds,
+                                                const Progress& progress) {
     validate(source, "source");
     validate(target, "target");
     if (markers.size() < 3)
@@ -410,9 +456,10 @@ CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target,
         tgtMarker.push_back(p.target);
         common.push_back(0.5 * (Vs.row(p.source) + Vt.row(p.target)).transpose());
     }
-    const Eigen::MatrixX3d VsFair = fair(Vs, source.F, srcMarker, common, params.fairingLength);
-    fairP.update(0.5, "fairing");
-    const Eigen::MatrixX3d VtFair = fair(Vt, target.F, tgtMarker, common, params.fairingLength);
+    // Both meshes at once (independent solves); a failure is rethrown after both ended.
+    Eigen::MatrixX3d VsFair, VtFair;
+    inParallel([&] { VsFair = fair(Vs, source.F, srcMarker, common, params.fairingLength); },
+               [&] { VtFair = fair(Vt, target.F, tgtMarker, common, params.fairingLength); });
     fairP.update(1.0, "fairing");
 
     // 3. Deformation model and data samples of the source.
@@ -457,6 +504,35 @@ CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target,
 
     // 4. Fit the faired source onto the faired target, then bring the detail back: each source vertex
     //    moves to the same face/barycentrics on the original target, and a finishing stage fits there.
+    FitTarget faired, orig;
+    inParallel([&] { faired = makeTarget(VtFair, target.F, markers); }, [&] { orig = makeTarget(Vt, target.F, markers); });
+    const int fits = static_cast<int>(stiffnessEnds.size());
+    std::vector<CorrespondenceResult> results(fits, result);
+    std::vector<std::exception_ptr> errors(fits);
+    // One fit per thread when there are several (their inner loops then run on that thread alone); the
+    // first reports progress, the others only watch for cancellation.
+#pragma omp parallel for schedule(static, 1) if (fits > 1)
+    for (int k = 0; k < fits; ++k) {
+        try {
+            CorrespondenceParams pk = params;
+            pk.stiffnessEnd = stiffnessEnds[k];
+            const Progress p = k == 0 ? progress : progress.cancelOnly();
+            fitOne(source, target, markers, pk, emb, samples, targetSamples, Vs, VsFair, Vt, faired, orig, diag, centre,
+                   results[k], p.sub(0.15, 0.85), p.sub(0.85, 1.0));
+        } catch (...) {
+            errors[k] = std::current_exception();
+        }
+    }
+    for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
+    return results;
+}
+
+void fitOne(const TriMesh& source, const TriMesh& target, const MarkerSet& markers, const CorrespondenceParams& params,
+            const Embedding& emb, const std::vector<int>& samples, const std::vector<int>& targetSamples,
+            const Eigen::MatrixX3d& Vs, const Eigen::MatrixX3d& VsFair, const Eigen::MatrixX3d& Vt,
+            const FitTarget& faired, const FitTarget& orig, double diag, const Eigen::RowVector3d& centre,
+            CorrespondenceResult& result, const Progress& fitP, const Progress& outP) {
     const int roundsA = std::max(1, (2 * params.fairingRounds) / 3);
     const int roundsB = std::max(1, params.fairingRounds - roundsA);
     result.rounds = roundsA + roundsB;
@@ -465,49 +541,44 @@ CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target,
     sa.stiffnessStart = params.stiffnessStart;
     sa.stiffnessEnd = params.stiffnessEnd;
     Eigen::VectorXd U = Eigen::VectorXd::Zero(3 * emb.nodes);
-    {
-        const FitTarget faired = makeTarget(VtFair, target.F, markers);
-        runStage(VsFair, source.F, emb, samples, targetSamples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
-        // Bring the detail back: the smooth deformation found between the faired shapes is applied to
-        // the original source (same node displacements) and refined against the original target.
-        fitP.update(0.6, "fitting");
-        StageSettings sb;
-        sb.rounds = roundsB;
-        sb.stiffnessStart = std::min(params.stiffnessStart, 10 * params.stiffnessEnd);
-        sb.stiffnessEnd = params.stiffnessEnd;
-        const FitTarget orig = makeTarget(Vt, target.F, markers);
-        result.finalEnergy =
-            runStage(Vs, source.F, emb, samples, targetSamples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
-        const Eigen::MatrixX3d Y = deformed(Vs, emb, U);
+    runStage(VsFair, source.F, emb, samples, targetSamples, faired, markers, params, sa, U, result.warnings, fitP.sub(0.0, 0.6));
+    // Bring the detail back: the smooth deformation found between the faired shapes is applied to
+    // the original source (same node displacements) and refined against the original target.
+    fitP.update(0.6, "fitting");
+    StageSettings sb;
+    sb.rounds = roundsB;
+    sb.stiffnessStart = std::min(params.stiffnessStart, 10 * params.stiffnessEnd);
+    sb.stiffnessEnd = params.stiffnessEnd;
+    result.finalEnergy =
+        runStage(Vs, source.F, emb, samples, targetSamples, orig, markers, params, sb, U, result.warnings, fitP.sub(0.6, 1.0));
+    const Eigen::MatrixX3d Y = deformed(Vs, emb, U);
 
-        // 5. Read off the correspondence.
-        const Progress outP = progress.sub(0.85, 1.0);
-        outP.update(0.0, "correspondence");
-        result.fittedSource.resize(Y.rows());
-        result.sourceOnTarget.resize(Y.rows());
-        for (Eigen::Index i = 0; i < Y.rows(); ++i) {
-            result.fittedSource[i] = Y.row(i).transpose() * diag + centre.transpose();
-            result.sourceOnTarget[i] = orig.tree.closest(Y.row(i).transpose()).position * diag + centre.transpose();
-        }
-        outP.update(0.3, "correspondence");
-        for (int m = 0; m < markers.size(); ++m)
-            result.markerResidual.push_back((Y.row(markers.pairs[m].source) - Vt.row(markers.pairs[m].target)).norm());
-        ClosestPointTree fitted;
-        fitted.build(TriMesh{Y, source.F});
-        outP.update(0.5, "correspondence");
-        result.targetToSource.resize(target.vertexCount());
-        result.targetResidual.resize(target.vertexCount());
-        // At a contact of two source parts the fitted copies of their coincident vertices are equally close:
-        // the tie goes to the part whose normal (then whose part) agrees with the target vertex's.
-        const TriMesh fittedMesh{Y, source.F};
-        const std::vector<ClosestPointTree::Hit> hits = closestMatches(fitted, fittedMesh, TriMesh{Vt, target.F});
-        for (int v = 0; v < target.vertexCount(); ++v) {
-            result.targetToSource[v] = hits[v].point;
-            result.targetResidual[v] = std::sqrt(hits[v].squaredDistance);
-        }
-        outP.update(1.0, "correspondence");
+    // 5. Read off the correspondence.
+    outP.update(0.0, "correspondence");
+    result.fittedSource.resize(Y.rows());
+    result.sourceOnTarget.resize(Y.rows());
+    const std::vector<ClosestPointTree::Hit> onTarget = orig.tree.closestAll(Y);
+    for (Eigen::Index i = 0; i < Y.rows(); ++i) {
+        result.fittedSource[i] = Y.row(i).transpose() * diag + centre.transpose();
+        result.sourceOnTarget[i] = onTarget[i].position * diag + centre.transpose();
     }
-
+    outP.update(0.3, "correspondence");
+    for (int m = 0; m < markers.size(); ++m)
+        result.markerResidual.push_back((Y.row(markers.pairs[m].source) - Vt.row(markers.pairs[m].target)).norm());
+    ClosestPointTree fitted;
+    fitted.build(TriMesh{Y, source.F});
+    outP.update(0.5, "correspondence");
+    result.targetToSource.resize(target.vertexCount());
+    result.targetResidual.resize(target.vertexCount());
+    // At a contact of two source parts the fitted copies of their coincident vertices are equally close:
+    // the tie goes to the part whose normal (then whose part) agrees with the target vertex's.
+    const TriMesh fittedMesh{Y, source.F};
+    const std::vector<ClosestPointTree::Hit> hits = closestMatches(fitted, fittedMesh, TriMesh{Vt, target.F});
+    for (int v = 0; v < target.vertexCount(); ++v) {
+        result.targetToSource[v] = hits[v].point;
+        result.targetResidual[v] = std::sqrt(hits[v].squaredDistance);
+    }
+    outP.update(1.0, "correspondence");
     // Inconsistent markers: pairs that the similarity cannot explain and the fit could not close.
     std::vector<int> order(markers.size());
     std::iota(order.begin(), order.end(), 0);
@@ -529,46 +600,54 @@ CorrespondenceResult fitAndReadOff(const TriMesh& source, const TriMesh& target,
     }
     if (listed > 0)
         result.warnings.push_back("marker pairs look inconsistent (residuals in bbox-diagonal units), worst: " + worst.str());
-    return result;
 }
 
 }  // namespace
 
-CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
-                                           const CorrespondenceParams& params, const Progress& progress) {
+std::vector<CorrespondenceResult> computeCorrespondences(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                                         const CorrespondenceParams& params,
+                                                         const std::vector<double>& stiffnessEnds, const Progress& progress) {
+    if (stiffnessEnds.empty()) return {};
     // Touching parts (kept apart by the weld for their weights) are one shape to the fit: fairing and fitting
     // run on the surfaces joined across their contacts, so a flap lying on a tunic is faired and fitted as
     // attached (as before parts were kept apart). The matches are then read off per part.
     const ContactWeld js = weldContacts(source), jt = weldContacts(target);
-    if (!js.changed && !jt.changed) return fitAndReadOff(source, target, markers, params, progress);
+    if (!js.changed && !jt.changed) return fitAndReadOff(source, target, markers, params, stiffnessEnds, progress);
     MarkerSet joined = markers;
     for (MarkerPair& p : joined.pairs) {
         p.source = p.source >= 0 && p.source < source.vertexCount() ? js.joined[p.source] : -1;
         p.target = p.target >= 0 && p.target < target.vertexCount() ? jt.joined[p.target] : -1;
     }
-    CorrespondenceResult r = fitAndReadOff(js.mesh, jt.mesh, joined, params, progress);
-    std::vector<Eigen::Vector3d> fitted(source.vertexCount()), onTarget(source.vertexCount());
-    TriMesh fittedSource{Eigen::MatrixX3d(source.vertexCount(), 3), source.F};
-    for (int v = 0; v < source.vertexCount(); ++v) {
-        fitted[v] = r.fittedSource[js.joined[v]];
-        onTarget[v] = r.sourceOnTarget[js.joined[v]];
-        fittedSource.V.row(v) = fitted[v].transpose();
-    }
-    r.fittedSource = std::move(fitted);
-    r.sourceOnTarget = std::move(onTarget);
-    // Each target vertex on the fitted source as given: at a contact the tie goes to the part whose normal
-    // (then whose part) agrees with the target vertex's own.
-    ClosestPointTree tree;
-    tree.build(fittedSource);
-    const std::vector<ClosestPointTree::Hit> hits = closestMatches(tree, fittedSource, target);
+    std::vector<CorrespondenceResult> results = fitAndReadOff(js.mesh, jt.mesh, joined, params, stiffnessEnds, progress);
     const double diag = boundingBoxDiagonal(target.V);
-    r.targetToSource.assign(target.vertexCount(), SurfacePoint{});
-    r.targetResidual.assign(target.vertexCount(), 0.0);
-    for (int v = 0; v < target.vertexCount(); ++v) {
-        r.targetToSource[v] = hits[v].point;
-        r.targetResidual[v] = std::sqrt(hits[v].squaredDistance) / diag;
+    for (CorrespondenceResult& r : results) {
+        std::vector<Eigen::Vector3d> fitted(source.vertexCount()), onTarget(source.vertexCount());
+        TriMesh fittedSource{Eigen::MatrixX3d(source.vertexCount(), 3), source.F};
+        for (int v = 0; v < source.vertexCount(); ++v) {
+            fitted[v] = r.fittedSource[js.joined[v]];
+            onTarget[v] = r.sourceOnTarget[js.joined[v]];
+            fittedSource.V.row(v) = fitted[v].transpose();
+        }
+        r.fittedSource = std::move(fitted);
+        r.sourceOnTarget = std::move(onTarget);
+        // Each target vertex on the fitted source as given: at a contact the tie goes to the part whose normal
+        // (then whose part) agrees with the target vertex's own.
+        ClosestPointTree tree;
+        tree.build(fittedSource);
+        const std::vector<ClosestPointTree::Hit> hits = closestMatches(tree, fittedSource, target);
+        r.targetToSource.assign(target.vertexCount(), SurfacePoint{});
+        r.targetResidual.assign(target.vertexCount(), 0.0);
+        for (int v = 0; v < target.vertexCount(); ++v) {
+            r.targetToSource[v] = hits[v].point;
+            r.targetResidual[v] = std::sqrt(hits[v].squaredDistance) / diag;
+        }
     }
-    return r;
+    return results;
+}
+
+CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                           const CorrespondenceParams& params, const Progress& progress) {
+    return computeCorrespondences(source, target, markers, params, {params.stiffnessEnd}, progress).front();
 }
 
 }  // namespace rt

@@ -63,4 +63,11 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
 CorrespondenceResult computeCorrespondence(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
                                            const CorrespondenceParams& params = {}, const Progress& progress = {});
 
+/// computeCorrespondence once per entry of `stiffnessEnds` (each overriding `params.stiffnessEnd`), sharing the
+/// alignment, fairing, deformation model, samples and target trees; the fits run in parallel (one per thread).
+/// Results in the order of `stiffnessEnds`, each as computeCorrespondence would give it.
+std::vector<CorrespondenceResult> computeCorrespondences(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
+                                                         const CorrespondenceParams& params,
+                                                         const std::vector<double>& stiffnessEnds, const Progress& progress = {});
+
 }  // namespace rt

@@ -136,19 +136,24 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
             throw InputError("<correspondence>", "was computed for other meshes (" + std::to_string(g.targetToSource.size()) +
                                                      " target vertices; the target has " + std::to_string(dst.mesh.vertexCount()) + ")");
         out.correspondence = g;
-    } else {
-        out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting,
-                                                   progress.sub(0.02, skinFitted ? 0.45 : 0.7));
     }
     // The weights read off a second, tighter fit (docs/quality.md): the skeleton wants the smooth map, the
-    // skin the one that follows the surface more closely.
+    // skin the one that follows the surface more closely. Both fits at once when both are computed (shared
+    // preparation, one thread each).
     std::optional<CorrespondenceResult> skinFit;
-    if (skinFitted) {
+    if (!closest && !params.givenCorrespondence) {
+        std::vector<double> ends{params.fitting.stiffnessEnd};
+        if (skinFitted) ends.push_back(params.skinStiffnessEnd);
+        std::vector<CorrespondenceResult> fits = computeCorrespondences(src.mesh, dst.mesh, markers, params.fitting, ends, progress.sub(0.02, 0.7));
+        out.correspondence = std::move(fits[0]);
+        if (skinFitted) skinFit = std::move(fits[1]);
+    } else if (skinFitted) {
         CorrespondenceParams fp = params.fitting;
         fp.stiffnessEnd = params.skinStiffnessEnd;
         skinFit = computeCorrespondence(src.mesh, dst.mesh, markers, fp, progress.sub(0.45, 0.7));
-        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
     }
+    if (skinFit)
+        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
     // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
     // exact matches (no marker-placement bias); elsewhere the fitted map stays.

@@ -46,38 +46,56 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
     // The kept distance shrinks each round (trimmed ICP): loose clothing near the body pulls the fit
     // outwards at first, then drops out once the shapes agree where they really coincide.
     double keep = params.keepDistance;
-    // Large targets: every stride-th target vertex (the fit has 7 unknowns).
-    const int stride = params.maxTargetSamples > 0 ? std::max(1, (target.vertexCount() + params.maxTargetSamples - 1) / params.maxTargetSamples) : 1;
+    // Large surfaces: every stride-th vertex of each (the fit has 7 unknowns).
+    const auto strideOf = [&](int n) {
+        return params.maxTargetSamples > 0 ? std::max(1, (n + params.maxTargetSamples - 1) / params.maxTargetSamples) : 1;
+    };
+    const int stride = strideOf(target.vertexCount()), sourceStride = strideOf(source.vertexCount());
+    // One tree over the unmoved source: the closest point of T(source) to q is T of the closest point of the
+    // source to T⁻¹(q) (T a similarity), so no tree is rebuilt per round.
+    const ClosestPointTree onSource = treeOver(source);
+    std::vector<int> targetSamples, sourceSamples;
+    for (int t = 0; t < target.vertexCount(); t += stride)
+        if (pairs[t]) targetSamples.push_back(t);
+    for (int v = 0; v < source.vertexCount(); v += sourceStride) sourceSamples.push_back(v);
+    std::vector<ClosestPointTree::Hit> targetHits(targetSamples.size()), sourceHits(sourceSamples.size());
     for (int round = 0; round < params.rounds; ++round) {
-        TriMesh moved = source;
         const Eigen::Matrix3d A = T.block<3, 3>(0, 0);
-        for (int v = 0; v < source.vertexCount(); ++v)
-            moved.V.row(v) = (A * source.V.row(v).transpose() + T.block<3, 1>(0, 3)).transpose();
-        const ClosestPointTree onSource = treeOver(moved);
+        const Eigen::Vector3d shift = T.block<3, 1>(0, 3);
+        const double scale = std::cbrt(A.determinant());
+        const Eigen::Matrix3d Ainv = A.inverse();
+        const auto move = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return A * p + shift; };
         std::vector<Eigen::Vector3d> from, to, normal;  // from: on the moved source; normal: of the target
         // Target vertices on the moved source ...
-        for (int t = 0; t < target.vertexCount(); t += stride) {
-            if (!pairs[t]) continue;
-            const ClosestPointTree::Hit hit = onSource.closestWithin(target.V.row(t).transpose(), keep * diag);
-            const SurfacePoint& sp = hit.point;
-            if (!sp.isValid() || !(std::sqrt(hit.squaredDistance) <= keep * diag)) continue;
+        const int nt = static_cast<int>(targetSamples.size()), ns = static_cast<int>(sourceSamples.size());
+#pragma omp parallel for schedule(static)
+        for (int i = 0; i < nt; ++i)
+            targetHits[i] = onSource.closestWithin(Ainv * (target.V.row(targetSamples[i]).transpose() - shift), keep * diag / scale);
+        for (int i = 0; i < nt; ++i) {
+            const int t = targetSamples[i];
+            const SurfacePoint& sp = targetHits[i].point;
+            if (!sp.isValid() || !(scale * std::sqrt(targetHits[i].squaredDistance) <= keep * diag)) continue;
             Eigen::Vector3d n = Eigen::Vector3d::Zero();
             for (int k = 0; k < 3; ++k) n += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
             if (n.norm() <= 0 || (A * n).normalized().dot(targetNormal(t)) < cosMax) continue;
-            from.push_back(evaluate(moved, sp));
+            from.push_back(move(targetHits[i].position));
             to.push_back(target.V.row(t).transpose());
             normal.push_back(targetNormal(t));
         }
         // ... and source vertices on the target (both shapes sampled evenly).
         if (params.bothDirections) {
-            for (int v = 0; v < source.vertexCount(); ++v) {
-                const ClosestPointTree::Hit hit = onTarget.closestWithin(moved.V.row(v).transpose(), keep * diag);
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < ns; ++i)
+                sourceHits[i] = onTarget.closestWithin(move(source.V.row(sourceSamples[i]).transpose()), keep * diag);
+            for (int i = 0; i < ns; ++i) {
+                const int v = sourceSamples[i];
+                const ClosestPointTree::Hit& hit = sourceHits[i];
                 if (!hit.point.isValid() || !(std::sqrt(hit.squaredDistance) <= keep * diag)) continue;
                 Eigen::Vector3d n = Eigen::Vector3d::Zero();
                 for (int k = 0; k < 3; ++k) n += hit.point.bary[k] * Nt.row(target.F(hit.point.face, k)).transpose();
                 if (n.norm() <= 0 || (A * Ns.row(v).transpose()).normalized().dot(n.normalized()) < cosMax) continue;
-                from.push_back(moved.V.row(v).transpose());
-                to.push_back(evaluate(target, hit.point));
+                from.push_back(move(source.V.row(v).transpose()));
+                to.push_back(hit.position);
                 normal.push_back(n.normalized());
             }
         }
@@ -141,9 +159,12 @@ double surfaceOverlap(const TriMesh& source, const TriMesh& target, const Eigen:
     const ClosestPointTree& onTarget = targetTree ? *targetTree : ownTree;
     const auto strideOf = [&](int n) { return maxSamples > 0 ? std::max(1, (n + maxSamples - 1) / maxSamples) : 1; };
     const int st = strideOf(target.vertexCount()), ss = strideOf(moved.vertexCount());
-    int a = 0, na = 0, b = 0, nb = 0;
-    for (int t = 0; t < target.vertexCount(); t += st, ++na) a += onSource.closestWithin(target.V.row(t).transpose(), tol).squaredDistance <= tol * tol;
-    for (int v = 0; v < moved.vertexCount(); v += ss, ++nb) b += onTarget.closestWithin(moved.V.row(v).transpose(), tol).squaredDistance <= tol * tol;
+    const int na = (target.vertexCount() + st - 1) / st, nb = (moved.vertexCount() + ss - 1) / ss;
+    int a = 0, b = 0;  // integer counts: the same sums whatever the thread count
+#pragma omp parallel for schedule(static) reduction(+ : a)
+    for (int i = 0; i < na; ++i) a += onSource.closestWithin(target.V.row(i * st).transpose(), tol).squaredDistance <= tol * tol;
+#pragma omp parallel for schedule(static) reduction(+ : b)
+    for (int i = 0; i < nb; ++i) b += onTarget.closestWithin(moved.V.row(i * ss).transpose(), tol).squaredDistance <= tol * tol;
     return 0.5 * (a / std::max(1.0, double(na)) + b / std::max(1.0, double(nb)));
 }
 
@@ -175,9 +196,8 @@ CorrespondenceResult closestPointCorrespondence(const TriMesh& source, const Tri
     if (!targetTree) ownTree = treeOver(target);
     const ClosestPointTree& onTarget = targetTree ? *targetTree : ownTree;
     r.sourceOnTarget.resize(source.vertexCount());
-    for (int v = 0; v < source.vertexCount(); ++v) {
-        r.sourceOnTarget[v] = evaluate(target, onTarget.closest(aligned.V.row(v).transpose()).point);
-    }
+    const std::vector<ClosestPointTree::Hit> onTargetHits = onTarget.closestAll(aligned.V);
+    for (int v = 0; v < source.vertexCount(); ++v) r.sourceOnTarget[v] = evaluate(target, onTargetHits[v].point);
     return r;
 }
 

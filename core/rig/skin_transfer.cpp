@@ -102,7 +102,9 @@ Eigen::VectorXd matchAgreement(const TriMesh& source, const TriMesh& target, con
     const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
     const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
     Eigen::VectorXd out = Eigen::VectorXd::Zero(target.vertexCount());
-    for (int t = 0; t < target.vertexCount(); ++t) {
+    const int n = target.vertexCount();
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < n; ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];
         if (!sp.isValid()) continue;
         Eigen::Vector3d v = Eigen::Vector3d::Zero();
@@ -144,6 +146,7 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
         const double len = v.norm();
         return len > 0 ? Eigen::Vector3d(v / len) : v;
     };
+#pragma omp parallel for schedule(static)
     for (int t = 0; t < n; ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];
         if (!sp.isValid()) continue;
@@ -167,11 +170,12 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
                                                        const std::vector<std::vector<Influence>>& sourceWeights,
                                                        const std::vector<SurfacePoint>& points) {
     std::vector<std::vector<Influence>> out(points.size());
-    std::map<int, double> acc;
-    for (size_t t = 0; t < points.size(); ++t) {
+    const int n = static_cast<int>(points.size());
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < n; ++t) {
         const SurfacePoint& sp = points[t];
         if (!sp.isValid()) continue;
-        acc.clear();
+        std::map<int, double> acc;
         for (int k = 0; k < 3; ++k)
             for (const Influence& inf : sourceWeights[source.F(sp.face, k)]) acc[inf.joint] += sp.bary[k] * inf.weight;
         for (const auto& [j, w] : acc)
@@ -287,16 +291,21 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         auto adj = vertexAdjacency(target);
         addContactNeighbours(adj, target, fixed);
         const double power = params.sharpenPower, d0 = params.sharpenDistance;
-        Eigen::MatrixXd next = Wd;
+        Eigen::MatrixXd next(nu, nj);  // the inpainted rows only (a dense #V × joints copy is 0.3 GiB at 1M vertices)
         for (int it = 0; it < params.smoothingIterations; ++it) {
-            for (int t : unknown) {
-                if (adj[t].empty()) continue;
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < nu; ++i) {
+                const int t = unknown[i];
+                if (adj[t].empty()) {
+                    next.row(i) = Wd.row(t);
+                    continue;
+                }
                 Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
                 for (int u : adj[t]) avg += Wd.row(u);
                 avg /= static_cast<double>(adj[t].size());
-                next.row(t) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
+                next.row(i) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
             }
-            for (int t : unknown) Wd.row(t) = next.row(t);
+            for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = next.row(i);
         }
         // Mirror vertices of a symmetric target get mirrored weights (the inpainting leans to whichever side
         // has more trusted matches; on a centre line that tips a 50/50 blend to one leg).
@@ -307,12 +316,14 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
                 const auto it = column.find(mj);
                 mirrorColumn[c] = it != column.end() ? it->second : c;
             }
-            const Eigen::MatrixXd before = Wd;
-            for (int t : unknown) {
-                const int m = symmetry->vertexMirror[t];
+            // `next` reused: the mirrored rows, written back once all are computed from the unmirrored ones.
+            for (int i = 0; i < nu; ++i) next.row(i) = Wd.row(unknown[i]);
+            for (int i = 0; i < nu; ++i) {
+                const int t = unknown[i], m = symmetry->vertexMirror[t];
                 if (m < 0) continue;
-                for (int c = 0; c < nj; ++c) Wd(t, mirrorColumn[c]) = 0.5 * (before(t, mirrorColumn[c]) + before(m, c));
+                for (int c = 0; c < nj; ++c) next(i, mirrorColumn[c]) = 0.5 * (Wd(t, mirrorColumn[c]) + Wd(m, c));
             }
+            for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = next.row(i);
         }
         if (power != 1.0)
             for (int t : unknown) {
