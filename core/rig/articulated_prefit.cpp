@@ -208,8 +208,11 @@ private:
         };
         double sumSq = 0;
         int counted = 0;
+        std::vector<ClosestPointTree::Hit> hits(n);  // the queries in parallel, the sums below in sample order
+#pragma omp parallel for schedule(static)
+        for (int i = 0; i < static_cast<int>(n); ++i) hits[i] = m_tree.closest(m_posed[i]);
         for (size_t i = 0; i < n; ++i) {
-            const ClosestPointTree::Hit hit = m_tree.closest(m_posed[i]);
+            const ClosestPointTree::Hit& hit = hits[i];
             if (!hit.point.isValid()) continue;
             const Eigen::Vector3d nt = m_targetFaceN.row(hit.point.face);
             if (nt.dot(m_posedN[i]) < cosMax) continue;
