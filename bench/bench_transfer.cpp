@@ -127,6 +127,7 @@ template <typename F>
 Row inChild(F work) {
     int fd[2];
     if (pipe(fd) != 0) return {};
+    std::fflush(stdout);  // else the child's exit or freopen writes the parent's buffered output again
     const pid_t pid = fork();
     if (pid == 0) {
         close(fd[0]);
@@ -160,6 +161,7 @@ BlenderRun runBlender(const Files& f, const std::string& script) {
     const std::string out = f.output + ".blender.glb";
     const double cpu0 = cpuSeconds(RUSAGE_CHILDREN);
     const auto t0 = Clock::now();
+    std::fflush(stdout);
     const pid_t pid = fork();
     if (pid == 0) {
         if (!freopen(log.c_str(), "w", stdout) || !freopen(log.c_str(), "a", stderr)) _exit(127);

@@ -12,7 +12,8 @@ namespace rt {
 // up to kLeafSize triangles a leaf), traversed nearer child first with the squared distance to each box as
 // the bound. It replaced CGAL's AABB_tree here (2-3x fewer cycles per query: Ericson's closest point on the
 // triangle instead of a projection through a constructed plane, and no KD-tree search for a start point).
-// The answer is the exact closest point; among triangles at exactly the same distance the first one met wins.
+// The answer is the exact closest point; among triangles at exactly the same distance the lowest face index
+// wins, so hints and traversal order never change it.
 namespace {
 
 constexpr int kLeafSize = 4;
@@ -66,17 +67,16 @@ void ClosestPointTree::Impl::build(std::vector<Box>& boxes, std::vector<Eigen::V
     while (!stack.empty()) {
         const Task t = stack.back();
         stack.pop_back();
-        Box box, cbox;
-        for (int i = t.begin; i < t.end; ++i) {
-            box.add(boxes[order[i]]);
-            cbox.add(centres[order[i]]);
-        }
-        nodes[t.node].box = box;
         if (t.end - t.begin <= kLeafSize) {
+            Box box;
+            for (int i = t.begin; i < t.end; ++i) box.add(boxes[order[i]]);
+            nodes[t.node].box = box;
             nodes[t.node].first = t.begin;
             nodes[t.node].count = t.end - t.begin;
             continue;
         }
+        Box cbox;  // of the centres: the split axis (inner boxes are summed up from the leaves below)
+        for (int i = t.begin; i < t.end; ++i) cbox.add(centres[order[i]]);
         int axis = 0;
         (cbox.hi - cbox.lo).maxCoeff(&axis);
         const int mid = (t.begin + t.end) / 2;
@@ -92,6 +92,12 @@ void ClosestPointTree::Impl::build(std::vector<Box>& boxes, std::vector<Eigen::V
         stack.push_back({left + 1, mid, t.end});
         stack.push_back({left, t.begin, mid});
     }
+    // Children come after their parent in `nodes`: backwards, every inner node sees finished children.
+    for (int i = static_cast<int>(nodes.size()) - 1; i >= 0; --i)
+        if (nodes[i].count == 0) {
+            nodes[i].box = nodes[nodes[i].first].box;
+            nodes[i].box.add(nodes[nodes[i].first + 1].box);
+        }
     // Triangles in tree order (a leaf's triangles lie together in memory).
     std::vector<std::array<Eigen::Vector3d, 3>> c(n);
     std::vector<int> f(n);
@@ -114,7 +120,9 @@ ClosestPointTree::Hit ClosestPointTree::Impl::nearest(const Eigen::Vector3d& p, 
         const auto& t = corners[tri];
         const Eigen::Vector3d b = closestBarycentric(t[0], t[1], t[2], p);
         const double d = (b[0] * t[0] + b[1] * t[1] + b[2] * t[2] - p).squaredNorm();
-        if (d < best || (bestTri < 0 && d <= best)) {
+        // Exactly equal distances go to the lowest face index: the answer does not depend on the hint or
+        // the traversal order.
+        if (d < best || (d == best && (bestTri < 0 || faceOf[tri] < faceOf[bestTri]))) {
             best = d;
             bestTri = tri;
             bestBary = b;
@@ -201,8 +209,18 @@ ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p, int hi
 std::vector<ClosestPointTree::Hit> ClosestPointTree::closestAll(const Eigen::MatrixX3d& points) const {
     const int n = static_cast<int>(points.rows());
     std::vector<Hit> out(n);
+    // In runs of kRun points, each hinted by the previous one's face (neighbouring rows are usually near one
+    // another): a tighter start bound. The hint never changes an answer, only the work.
+    constexpr int kRun = 32;
+    const int runs = (n + kRun - 1) / kRun;
 #pragma omp parallel for schedule(static) if (n > 256)
-    for (int i = 0; i < n; ++i) out[i] = closest(points.row(i).transpose());
+    for (int r = 0; r < runs; ++r) {
+        int hint = -1;
+        for (int i = r * kRun; i < std::min(n, (r + 1) * kRun); ++i) {
+            out[i] = closest(points.row(i).transpose(), hint);
+            hint = out[i].point.face;
+        }
+    }
     return out;
 }
 

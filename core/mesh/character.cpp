@@ -176,6 +176,7 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
     const double cell = 2 * tol;
 
     std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
+    grid.reserve(used.size());
     std::vector<Eigen::Vector3d> weldedPos;
     int index = 0;
     for (const auto& m : character.meshes) {
@@ -183,12 +184,22 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
             if (!used[index]) continue;
             const Eigen::Vector3d p = m.V.row(v).transpose();
             std::array<long long, 3> c;
-            // Clamped: with an edge-length tolerance a vertex at 1e30 would overflow the cell index.
-            for (int k = 0; k < 3; ++k) c[k] = static_cast<long long>(std::clamp(std::floor(p[k] / cell), -4e18, 4e18));
+            // Per axis, only the neighbour cell on the side p is nearer to can hold a position within tol (the
+            // cell is 2 tol wide); both near the middle. Same cells in the same order as all 27, minus empty ones.
+            std::array<int, 3> lo{}, hi{};
+            for (int k = 0; k < 3; ++k) {
+                // Clamped: with an edge-length tolerance a vertex at 1e30 would overflow the cell index.
+                const double q = std::clamp(std::floor(p[k] / cell), -4e18, 4e18);
+                c[k] = static_cast<long long>(q);
+                const double frac = p[k] / cell - q;
+                const bool exact = std::abs(q) < 1e9;  // else frac has too few digits: all three cells
+                lo[k] = exact && frac > 0.5 + 1e-6 ? 0 : -1;
+                hi[k] = exact && frac < 0.5 - 1e-6 ? 0 : 1;
+            }
             int found = -1;
-            for (int dx = -1; dx <= 1 && found < 0; ++dx)
-                for (int dy = -1; dy <= 1 && found < 0; ++dy)
-                    for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+            for (int dx = lo[0]; dx <= hi[0] && found < 0; ++dx)
+                for (int dy = lo[1]; dy <= hi[1] && found < 0; ++dy)
+                    for (int dz = lo[2]; dz <= hi[2] && found < 0; ++dz) {
                         auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
                         if (it == grid.end()) continue;
                         for (int w : it->second)
