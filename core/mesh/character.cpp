@@ -175,9 +175,12 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
     const double tol = std::max(relTolerance * medianEdgeLength(character), 1e-12);
     const double cell = 2 * tol;
 
-    std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> grid;
+    // Cell → its clusters as a list in order of creation (first, last; `nextInCell` links them): no vector
+    // per cell.
+    std::unordered_map<std::array<long long, 3>, std::pair<int, int>, CellHash> grid;
     grid.reserve(used.size());
     std::vector<Eigen::Vector3d> weldedPos;
+    std::vector<int> nextInCell;
     int index = 0;
     for (const auto& m : character.meshes) {
         for (int v = 0; v < m.vertexCount(); ++v, ++index) {
@@ -202,7 +205,7 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
                     for (int dz = lo[2]; dz <= hi[2] && found < 0; ++dz) {
                         auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
                         if (it == grid.end()) continue;
-                        for (int w : it->second)
+                        for (int w = it->second.first; w >= 0; w = nextInCell[w])
                             if ((weldedPos[w] - p).norm() <= tol) {
                                 found = w;
                                 break;
@@ -211,8 +214,10 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
             if (found < 0) {
                 found = static_cast<int>(weldedPos.size());
                 weldedPos.push_back(p);
+                nextInCell.push_back(-1);
                 s.originalOf.push_back(index);
-                grid[c].push_back(found);
+                const auto [it, fresh] = grid.try_emplace(c, found, found);
+                if (!fresh) nextInCell[it->second.second] = found, it->second.second = found;
             }
             s.weldedOf[index] = found;
         }
