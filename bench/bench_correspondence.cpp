@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_process.h"
 #include "core/correspondence/correspondence.h"
 #include "core/io/character_io.h"
 #include "core/markers/candidates.h"
@@ -26,15 +27,9 @@
 
 namespace {
 
+using rt::bench::cpuSeconds;
+using rt::bench::peakMiB;
 using Clock = std::chrono::steady_clock;
-
-double peakMiB() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-    return 0;
-}
 
 rt::TriMesh splitCentroids(const rt::TriMesh& m) {
     rt::TriMesh out;
@@ -70,12 +65,6 @@ struct Row {
     double meanResidual = 0;
     double cpu = 0;  // user+sys seconds of the correspondence run
 };
-
-double cpuSeconds() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 Row measure(const std::string& samples, const std::string& markers, const Level& level, rt::Solver solver,
             bool withCandidates) {

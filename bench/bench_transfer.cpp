@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_process.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/mesh/subdivide_character.h"
@@ -38,22 +39,10 @@ using namespace rt;
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using bench::cpuSeconds;
+using bench::peakMiB;
 
 double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
-
-double peakMiB() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-    return 0;
-}
-
-double cpuSeconds(int who) {
-    rusage u{};
-    getrusage(who, &u);
-    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 struct Level {
     const char* label;
@@ -102,11 +91,11 @@ Row measure(const Files& f, const std::string& markers) {
     job.target = f.target;
     job.markers = markers;
     job.output = f.output;
-    const double cpu0 = cpuSeconds(RUSAGE_SELF);
+    const double cpu0 = cpuSeconds();
     const auto t0 = Clock::now();
     const TransferResult res = runTransferJob(job);
     row.total = seconds(t0);
-    row.cpu = cpuSeconds(RUSAGE_SELF) - cpu0;
+    row.cpu = cpuSeconds() - cpu0;
     row.peak = peakMiB();
     for (const StageTiming& t : res.timings)
         for (int k = 0; k < kStageCount; ++k)

@@ -62,25 +62,10 @@ Mesh withoutVertexData(const Mesh& in) {
 }
 
 Mesh midpointOnce(const Mesh& in) {
-    std::map<std::pair<int, int>, int> mid;
     std::vector<std::pair<int, int>> parents;
     const int n = in.vertexCount();
-    auto midpoint = [&](int a, int b) {
-        const auto key = std::minmax(a, b);
-        const auto [it, inserted] = mid.emplace(key, n + static_cast<int>(parents.size()));
-        if (inserted) parents.push_back(key);
-        return it->second;
-    };
     Mesh out = withoutVertexData(in);
-    out.F.resize(4 * in.faceCount(), 3);
-    for (int f = 0; f < in.faceCount(); ++f) {
-        const int a = in.F(f, 0), b = in.F(f, 1), c = in.F(f, 2);
-        const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-        out.F.row(4 * f + 0) << a, ab, ca;
-        out.F.row(4 * f + 1) << ab, b, bc;
-        out.F.row(4 * f + 2) << ca, bc, c;
-        out.F.row(4 * f + 3) << ab, bc, ca;
-    }
+    out.F = subdivideMidpoint(TriMesh{in.V, in.F}, &parents).F;
     Interpolator interp(in, out, n + static_cast<int>(parents.size()));
     interp.copyOriginals();
     for (size_t i = 0; i < parents.size(); ++i) {

@@ -87,17 +87,15 @@ int connectedComponents(const TriMesh& mesh, std::vector<int>& comp) {
     return count;
 }
 
-TriMesh subdivideMidpoint(const TriMesh& mesh) {
+TriMesh subdivideMidpoint(const TriMesh& mesh, std::vector<std::pair<int, int>>* parents) {
     std::map<std::pair<int, int>, int> mid;
-    std::vector<Eigen::RowVector3d> extra;
-    int next = mesh.vertexCount();
+    std::vector<std::pair<int, int>> edges;
+    const int n = mesh.vertexCount();
     auto midpoint = [&](int a, int b) {
         const auto key = std::minmax(a, b);
-        auto it = mid.find(key);
-        if (it != mid.end()) return it->second;
-        extra.push_back(0.5 * (mesh.V.row(a) + mesh.V.row(b)));
-        mid.emplace(key, next);
-        return next++;
+        const auto [it, inserted] = mid.emplace(key, n + static_cast<int>(edges.size()));
+        if (inserted) edges.push_back(key);
+        return it->second;
     };
     TriMesh out;
     out.F.resize(mesh.faceCount() * 4, 3);
@@ -109,9 +107,10 @@ TriMesh subdivideMidpoint(const TriMesh& mesh) {
         out.F.row(4 * f + 2) << ca, bc, c;
         out.F.row(4 * f + 3) << ab, bc, ca;
     }
-    out.V.resize(next, 3);
-    out.V.topRows(mesh.vertexCount()) = mesh.V;
-    for (size_t i = 0; i < extra.size(); ++i) out.V.row(mesh.vertexCount() + i) = extra[i];
+    out.V.resize(n + static_cast<int>(edges.size()), 3);
+    out.V.topRows(n) = mesh.V;
+    for (size_t i = 0; i < edges.size(); ++i) out.V.row(n + i) = 0.5 * (mesh.V.row(edges[i].first) + mesh.V.row(edges[i].second));
+    if (parents) *parents = std::move(edges);
     return out;
 }
 

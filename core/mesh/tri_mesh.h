@@ -2,6 +2,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace rt {
@@ -35,8 +36,9 @@ Eigen::Vector3d evaluate(const TriMesh& mesh, const SurfacePoint& p);
 std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh);
 /// Connected component id per vertex (over faces); returns the number of components.
 int connectedComponents(const TriMesh& mesh, std::vector<int>& componentOfVertex);
-/// Loop-free 1:4 midpoint subdivision (each triangle into four); used for large test meshes.
-TriMesh subdivideMidpoint(const TriMesh& mesh);
+/// Loop-free 1:4 midpoint subdivision (each triangle into four); used for large test meshes. The original
+/// vertices keep their indices; new vertex n + i is the midpoint of edge `(*parents)[i]` (if asked for).
+TriMesh subdivideMidpoint(const TriMesh& mesh, std::vector<std::pair<int, int>>* parents = nullptr);
 /// Where the ray from `origin` along `direction` passes through the solid: with outward-facing triangles,
 /// the middle of the first stretch where the ray is nested deepest (a limb's entry and exit; inside a robe
 /// around the leg, the leg); otherwise (open or inconsistently wound meshes) the middle between the first hit
