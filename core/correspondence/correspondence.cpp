@@ -16,6 +16,7 @@
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/contact_weld.h"
 #include "core/correspondence/fit_solver.h"
+#include "core/correspondence/threads.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
 #include "core/markers/marker_spread.h"
@@ -608,6 +609,7 @@ std::vector<CorrespondenceResult> computeCorrespondences(const TriMesh& source, 
                                                          const CorrespondenceParams& params,
                                                          const std::vector<double>& stiffnessEnds, const Progress& progress) {
     if (stiffnessEnds.empty()) return {};
+    useIdleCores();
     // Touching parts (kept apart by the weld for their weights) are one shape to the fit: fairing and fitting
     // run on the surfaces joined across their contacts, so a flap lying on a tunic is faired and fitted as
     // attached (as before parts were kept apart). The matches are then read off per part.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <new>
 
+#include "core/correspondence/threads.h"
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
@@ -91,6 +92,7 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
 
 TransferResult transferRig(const Character& originalSource, const Character& target, const MarkerSet& markers,
                            const TransferParams& params, const Progress& progress) {
+    useIdleCores();
     if (params.nearestCopyBaseline) return nearestCopyResult(originalSource, target, markers, progress);
     const std::string srcName = originalSource.sourcePath.empty() ? "<source>" : originalSource.sourcePath;
     const std::string dstName = target.sourcePath.empty() ? "<target>" : target.sourcePath;

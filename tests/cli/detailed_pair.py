@@ -30,6 +30,7 @@ def transfer(cli, pair, out, threads=None):
     env = dict(os.environ)
     if threads is not None:
         env["OMP_NUM_THREADS"] = str(threads)
+        env["OMP_DYNAMIC"] = "false"  # exactly that many, whatever the machine's load
     run([cli, "transfer", "--quiet", "--source", src, "--target", tgt, "--markers", markers, "-o", out], env)
 
 
