@@ -247,10 +247,11 @@ int main(int argc, char** argv) {
     double load[3] = {0, 0, 0};
     if (getloadavg(load, 3) < 0) load[0] = -1;
     const char* threads = std::getenv("OMP_NUM_THREADS");
+    const char* dynamic = std::getenv("OMP_DYNAMIC");
     std::printf("m_naked -> f_dress, both subdivided (Ln: n 1:4 midpoint levels; 250k: 3 + two 1:3 centroid splits; 1M: the\n"
                 "616-vertex source onto f_dress 4 + 2), whole runTransferJob in a forked child; load average at start %.2f, "
-                "%ld cores online, OMP_NUM_THREADS=%s\n",
-                load[0], sysconf(_SC_NPROCESSORS_ONLN), threads ? threads : "(unset)");
+                "%ld cores online, OMP_NUM_THREADS=%s, OMP_DYNAMIC=%s\n",
+                load[0], sysconf(_SC_NPROCESSORS_ONLN), threads ? threads : "(unset)", dynamic ? dynamic : "(unset: dynamic)");
     std::printf("| row | source V | target V | load | weld | pose fit | corresp. | skeleton | skin | clips | export | total wall (s) | CPU (s) | exp | peak MiB | deform mean %% | deform max %% | joint mean %% | weight L1 |%s\n",
                 blender ? " Blender wall (s) | Blender transfer (s) | ratio |" : "");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|%s\n", blender ? "---:|---:|---:|" : "");
