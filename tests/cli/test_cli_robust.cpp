@@ -172,8 +172,10 @@ void TestCliRobust::fullDiskNamesTheOutput() {
 }
 
 void TestCliRobust::outOfMemoryNamesTheFile() {
-    // 250 MB of address space: enough to start and load, not to transfer 120k vertices (about 240 MB).
-    const Run r = cliLimited("ulimit -v 250000",
+    // 180 MB of address space: enough to start and load, not to transfer 120k vertices (200-250 MB since
+    // issue 13, which cut the closest-point trees; the limit was 250 MB before). Two threads whatever the
+    // machine: each OpenMP thread's stack takes address space too.
+    const Run r = cliLimited("ulimit -v 180000; export OMP_NUM_THREADS=2",
                              {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", m_big, "--markers",
                               kMarkers + "/m_naked_to_f_dress.json", "-o", m_dir.filePath("oom.glb"), "--quiet"});
     QCOMPARE(r.code, 1);
