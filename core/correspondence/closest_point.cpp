@@ -203,7 +203,12 @@ ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p, int hi
         return hit;
     }
     const int hintTri = hintFace >= 0 && hintFace < static_cast<int>(m_impl->triangleOf.size()) ? m_impl->triangleOf[hintFace] : -1;
-    return m_impl->nearest(p, std::numeric_limits<double>::infinity(), hintTri);
+    Hit hit = m_impl->nearest(p, std::numeric_limits<double>::infinity(), hintTri);
+    if (!hit.point.isValid()) {  // only for a non-finite query: some face all the same (callers index it)
+        hit.point.face = m_impl->faceOf[0];
+        hit.position = m_impl->corners[0][0];
+    }
+    return hit;
 }
 
 std::vector<ClosestPointTree::Hit> ClosestPointTree::closestAll(const Eigen::MatrixX3d& points) const {
