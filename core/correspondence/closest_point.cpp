@@ -206,7 +206,8 @@ ClosestPointTree::Hit ClosestPointTree::closest(const Eigen::Vector3d& p, int hi
     Hit hit = m_impl->nearest(p, std::numeric_limits<double>::infinity(), hintTri);
     if (!hit.point.isValid()) {  // only for a non-finite query: some face all the same (callers index it)
         hit.point.face = m_impl->faceOf[0];
-        hit.position = m_impl->corners[0][0];
+        const auto& c = m_impl->corners[0];
+        hit.position = (c[0] + c[1] + c[2]) / 3.0;  // SurfacePoint's default barycentrics
     }
     return hit;
 }

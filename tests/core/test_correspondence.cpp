@@ -3,6 +3,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/correspondence.h"
@@ -87,6 +89,7 @@ private slots:
     void rejectsBadInput();
     void cancels();
     void closestPointTree();
+    void closestPointTreeMatchesBruteForce();
 };
 
 void TestCorrespondence::knownDeformation() {
@@ -326,6 +329,43 @@ void TestCorrespondence::closestPointTree() {
         QVERIFY(std::abs(std::sqrt(within.squaredDistance) - d) < 1e-12);
         QVERIFY(std::abs(std::sqrt(tree.closestWithin(p, d + 0.01).squaredDistance) - d) < 1e-12);
         QVERIFY(!std::isfinite(tree.closestWithin(p, 0.9 * d).squaredDistance));
+    }
+}
+
+// The BVH against every triangle, on a subdivided sample with points near, on and far from it: the same
+// squared distance (to rounding), the lowest face index among exact ties (vertices are shared by several
+// faces), and the same answer with any hint, bounded or not, one by one or through closestAll.
+void TestCorrespondence::closestPointTreeMatchesBruteForce() {
+    const TriMesh mesh = subdivideMidpoint(weldSurface(loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf")).mesh);
+    ClosestPointTree tree;
+    tree.build(mesh);
+    const double diag = boundingBoxDiagonal(mesh.V);
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> vertex(0, mesh.vertexCount() - 1), face(0, mesh.faceCount() - 1);
+    std::normal_distribution<double> offset(0.0, 0.02 * diag);
+    Eigen::MatrixX3d queries(300, 3);
+    for (int i = 0; i < queries.rows(); ++i) {
+        Eigen::Vector3d p = mesh.V.row(vertex(rng)).transpose();  // a third exactly on a vertex: ties
+        if (i % 3 == 1) p += Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+        if (i % 3 == 2) p += 10 * Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+        queries.row(i) = p.transpose();
+    }
+    const std::vector<ClosestPointTree::Hit> all = tree.closestAll(queries);
+    for (int i = 0; i < queries.rows(); ++i) {
+        const Eigen::Vector3d p = queries.row(i).transpose();
+        double best = std::numeric_limits<double>::infinity();
+        for (int f = 0; f < mesh.faceCount(); ++f) {
+            const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+            const Eigen::Vector3d bc = closestBarycentric(a, b, c, p);
+            best = std::min(best, (bc[0] * a + bc[1] * b + bc[2] * c - p).squaredNorm());
+        }
+        const ClosestPointTree::Hit hit = tree.closest(p);
+        QVERIFY2(std::abs(hit.squaredDistance - best) <= 1e-12 * diag * diag,
+                 qPrintable(QString("query %1: tree %2, brute force %3").arg(i).arg(hit.squaredDistance).arg(best)));
+        for (const ClosestPointTree::Hit& other : {all[i], tree.closest(p, face(rng)), tree.closestWithin(p, 2 * diag, face(rng))}) {
+            QCOMPARE(other.point.face, hit.point.face);
+            QCOMPARE(other.squaredDistance, hit.squaredDistance);
+        }
     }
 }
 

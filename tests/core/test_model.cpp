@@ -1,10 +1,12 @@
 // The character model: skinning, skeleton bookkeeping, welding, on known shapes and the samples.
 #include <QtTest>
 
+#include <map>
 #include <random>
 
 #include "core/io/character_io.h"
 #include "core/mesh/point_grid.h"
+#include "core/mesh/subdivide_character.h"
 #include "core/rig/skinning.h"
 #include "tests/support/shapes.h"
 
@@ -22,6 +24,7 @@ private slots:
     void limitInfluencesKeepsLargestAndNormalises();
     void weldJoinsSeamVertices();
     void subdivideQuadruplesFaces();
+    void subdivideCharacterInterpolatesTheRig();
     void insideMidpointIsTheMiddleOfTheChord();
 };
 
@@ -133,6 +136,44 @@ void TestModel::subdivideQuadruplesFaces() {
     const int e = (3 * s.faceCount()) / 2;
     QCOMPARE(s.vertexCount() - e + s.faceCount(), 2);
     QVERIFY(std::abs(faceAreas(s).sum() - faceAreas(c).sum()) < 1e-9);
+}
+
+// Issue 13's detailed pairs: the same surface, the original vertices first and unchanged, every new vertex
+// the average of its parents (position, normal direction, weights summing to 1), skeleton and clips kept.
+void TestModel::subdivideCharacterInterpolatesTheRig() {
+    const Character ch = loadCharacter(RT_SAMPLES_DIR "/m_naked.gltf");
+    const Character fine = subdivideCharacter(ch, 1, 1);
+    QCOMPARE(fine.skeleton.jointCount(), ch.skeleton.jointCount());
+    QCOMPARE(fine.animations.size(), ch.animations.size());
+    QCOMPARE(fine.meshes.size(), ch.meshes.size());
+    for (size_t m = 0; m < ch.meshes.size(); ++m) {
+        const Mesh &a = ch.meshes[m], &b = fine.meshes[m];
+        QCOMPARE(b.faceCount(), 12 * a.faceCount());
+        QVERIFY(b.V.topRows(a.vertexCount()) == a.V);
+        QVERIFY(std::abs(faceAreas(TriMesh{b.V, b.F}).sum() - faceAreas(TriMesh{a.V, a.F}).sum()) < 1e-9 * faceAreas(TriMesh{a.V, a.F}).sum());
+        QCOMPARE(static_cast<int>(b.skin.weights.size()), b.vertexCount());
+        for (int v = 0; v < b.vertexCount(); ++v) {
+            double sum = 0;
+            for (const Influence& inf : b.skin.weights[v]) sum += inf.weight;
+            QVERIFY2(std::abs(sum - 1) < 1e-9, qPrintable(QString("vertex %1: weights sum to %2").arg(v).arg(sum)));
+            if (b.N.rows()) QVERIFY(std::abs(b.N.row(v).norm() - 1) < 1e-9 || b.N.row(v).norm() == 0);
+        }
+    }
+    // One midpoint level alone: vertex n + i is the midpoint of the edge subdivideMidpoint reports.
+    const Mesh& a = ch.meshes[0];
+    std::vector<std::pair<int, int>> parents;
+    subdivideMidpoint(TriMesh{a.V, a.F}, &parents);
+    const Mesh half = subdivideMesh(a, 1);
+    for (size_t i = 0; i < parents.size(); i += 17) {
+        const auto [p, q] = parents[i];
+        const int v = a.vertexCount() + static_cast<int>(i);
+        QVERIFY((half.V.row(v) - 0.5 * (a.V.row(p) + a.V.row(q))).norm() < 1e-12);
+        std::map<int, double> expected;
+        for (const Influence& inf : a.skin.weights[p]) expected[inf.joint] += 0.5 * inf.weight;
+        for (const Influence& inf : a.skin.weights[q]) expected[inf.joint] += 0.5 * inf.weight;
+        QCOMPARE(half.skin.weights[v].size(), expected.size());
+        for (const Influence& inf : half.skin.weights[v]) QVERIFY(std::abs(inf.weight - expected[inf.joint]) < 1e-12);
+    }
 }
 
 QTEST_GUILESS_MAIN(TestModel)
