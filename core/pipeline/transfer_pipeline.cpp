@@ -90,8 +90,12 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
     return out;
 }
 
-TransferResult transferRig(const Character& originalSource, const Character& target, const MarkerSet& markers,
-                           const TransferParams& params, const Progress& progress) {
+namespace {
+
+/// transferRig with the surfaces welded already (runTransferJob welds them for the markers; nullptr: weld here).
+TransferResult transferWelded(const Character& originalSource, const Character& target, const MarkerSet& markers,
+                              const TransferParams& params, const Progress& progress,
+                              const WeldedSurface* sourceWeld, const WeldedSurface* targetWeld) {
     useIdleCores();
     if (params.nearestCopyBaseline) return nearestCopyResult(originalSource, target, markers, progress);
     const std::string srcName = originalSource.sourcePath.empty() ? "<source>" : originalSource.sourcePath;
@@ -103,8 +107,8 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     TransferResult out;
     StageClock clock(out.timings);
     progress.update(0.0, "weld");
-    const WeldedSurface unposed = weldSurface(originalSource);
-    out.targetSurface = weldSurface(target);
+    const WeldedSurface unposed = sourceWeld ? *sourceWeld : weldSurface(originalSource);
+    out.targetSurface = targetWeld ? *targetWeld : weldSurface(target);
     const WeldedSurface& dst = out.targetSurface;
     checkWeldedSurface(originalSource, unposed, srcName);
     checkWeldedSurface(target, dst, dstName);
@@ -276,6 +280,13 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     return out;
 }
 
+}  // namespace
+
+TransferResult transferRig(const Character& originalSource, const Character& target, const MarkerSet& markers,
+                           const TransferParams& params, const Progress& progress) {
+    return transferWelded(originalSource, target, markers, params, progress, nullptr, nullptr);
+}
+
 namespace {
 
 /// runTransferJob without the error translation; `heavy`/`vertices`: the input a std::bad_alloc is blamed on.
@@ -301,7 +312,7 @@ TransferResult runJob(const TransferJob& job, const TransferParams& params, cons
 
     TransferParams jobParams = params;
     jobParams.jointPlacements.insert(jobParams.jointPlacements.end(), job.jointPlacements.begin(), job.jointPlacements.end());
-    TransferResult out = transferRig(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95));
+    TransferResult out = transferWelded(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95), &src, &dst);
     out.timings.insert(out.timings.begin(), StageTiming{"load", loadSeconds});
     out.warnings.insert(out.warnings.begin(), markerWarnings.begin(), markerWarnings.end());
     out.checkFailures = checkResult(out.character, target).failures;
