@@ -5,6 +5,7 @@
 #include <cmath>
 #include <new>
 
+#include "core/correspondence/threads.h"
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
@@ -89,8 +90,13 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
     return out;
 }
 
-TransferResult transferRig(const Character& originalSource, const Character& target, const MarkerSet& markers,
-                           const TransferParams& params, const Progress& progress) {
+namespace {
+
+/// transferRig with the surfaces welded already (runTransferJob welds them for the markers; nullptr: weld here).
+TransferResult transferWelded(const Character& originalSource, const Character& target, const MarkerSet& markers,
+                              const TransferParams& params, const Progress& progress,
+                              const WeldedSurface* sourceWeld, const WeldedSurface* targetWeld) {
+    useIdleCores();
     if (params.nearestCopyBaseline) return nearestCopyResult(originalSource, target, markers, progress);
     const std::string srcName = originalSource.sourcePath.empty() ? "<source>" : originalSource.sourcePath;
     const std::string dstName = target.sourcePath.empty() ? "<target>" : target.sourcePath;
@@ -101,8 +107,8 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     TransferResult out;
     StageClock clock(out.timings);
     progress.update(0.0, "weld");
-    const WeldedSurface unposed = weldSurface(originalSource);
-    out.targetSurface = weldSurface(target);
+    const WeldedSurface unposed = sourceWeld ? *sourceWeld : weldSurface(originalSource);
+    out.targetSurface = targetWeld ? *targetWeld : weldSurface(target);
     const WeldedSurface& dst = out.targetSurface;
     checkWeldedSurface(originalSource, unposed, srcName);
     checkWeldedSurface(target, dst, dstName);
@@ -136,19 +142,24 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
             throw InputError("<correspondence>", "was computed for other meshes (" + std::to_string(g.targetToSource.size()) +
                                                      " target vertices; the target has " + std::to_string(dst.mesh.vertexCount()) + ")");
         out.correspondence = g;
-    } else {
-        out.correspondence = computeCorrespondence(src.mesh, dst.mesh, markers, params.fitting,
-                                                   progress.sub(0.02, skinFitted ? 0.45 : 0.7));
     }
     // The weights read off a second, tighter fit (docs/quality.md): the skeleton wants the smooth map, the
-    // skin the one that follows the surface more closely.
+    // skin the one that follows the surface more closely. Both fits at once when both are computed (shared
+    // preparation, one thread each).
     std::optional<CorrespondenceResult> skinFit;
-    if (skinFitted) {
+    if (!closest && !params.givenCorrespondence) {
+        std::vector<double> ends{params.fitting.stiffnessEnd};
+        if (skinFitted) ends.push_back(params.skinStiffnessEnd);
+        std::vector<CorrespondenceResult> fits = computeCorrespondences(src.mesh, dst.mesh, markers, params.fitting, ends, progress.sub(0.02, 0.7));
+        out.correspondence = std::move(fits[0]);
+        if (skinFitted) skinFit = std::move(fits[1]);
+    } else if (skinFitted) {
         CorrespondenceParams fp = params.fitting;
         fp.stiffnessEnd = params.skinStiffnessEnd;
         skinFit = computeCorrespondence(src.mesh, dst.mesh, markers, fp, progress.sub(0.45, 0.7));
-        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
     }
+    if (skinFit)
+        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
     for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
     // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
     // exact matches (no marker-placement bias); elsewhere the fitted map stays.
@@ -269,6 +280,13 @@ TransferResult transferRig(const Character& originalSource, const Character& tar
     return out;
 }
 
+}  // namespace
+
+TransferResult transferRig(const Character& originalSource, const Character& target, const MarkerSet& markers,
+                           const TransferParams& params, const Progress& progress) {
+    return transferWelded(originalSource, target, markers, params, progress, nullptr, nullptr);
+}
+
 namespace {
 
 /// runTransferJob without the error translation; `heavy`/`vertices`: the input a std::bad_alloc is blamed on.
@@ -297,7 +315,7 @@ TransferResult runJob(const TransferJob& job, const TransferParams& params, cons
 
     TransferParams jobParams = params;
     jobParams.jointPlacements.insert(jobParams.jointPlacements.end(), job.jointPlacements.begin(), job.jointPlacements.end());
-    TransferResult out = transferRig(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95));
+    TransferResult out = transferWelded(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95), &src, &dst);
     out.timings.insert(out.timings.begin(), StageTiming{"load", loadSeconds});
     out.warnings.insert(out.warnings.begin(), markerWarnings.begin(), markerWarnings.end());
     out.checkFailures = checkResult(out.character, target).failures;
