@@ -1,15 +1,19 @@
 # rigtransfer_ui: Qt6 Widgets + VTK (VTK stays in viewports/).
 set(RT_UI_SOURCES
-  main_window.cpp main_window.h screenshot_tour.cpp
+  main_window.cpp main_window.h main_window_layout.cpp main_window_files.cpp screenshot_tour.cpp surface_of.cpp surface_of.h
   document.cpp document.h help_text.cpp help_text.h
-  steps/export_page.cpp steps/export_page.h steps/timeline.cpp steps/timeline.h steps/preview_actions.cpp
+  steps/step_page.cpp steps/step_page.h steps/load_page.cpp steps/load_page.h
+  steps/candidates_page.cpp steps/candidates_page.h steps/markers_page.cpp steps/markers_page.h
+  steps/correspondence_page.cpp steps/correspondence_page.h steps/transfer_page.cpp steps/transfer_page.h
+  steps/preview_page.cpp steps/preview_page.h steps/export_page.cpp steps/export_page.h steps/timeline.cpp steps/timeline.h steps/preview_actions.cpp
   steps/symmetric_placement.cpp symmetric_markers.cpp symmetric_markers.h
   steps/weight_tools.cpp steps/weight_tools.h weight_edits.cpp weight_edits.h
   view_actions.cpp joint_colors.cpp joint_colors.h skinned_positions.cpp skinned_positions.h
   commands/commands.cpp commands/commands.h
   models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h
   panels/character_panel.cpp panels/character_panel.h
-  workers/stage_worker.cpp workers/stage_worker.h
+  workers/stage_worker.cpp workers/stage_worker.h workers/stage_launcher.cpp workers/stage_launcher.h
+  workers/built_stages.cpp workers/built_stages.h
   viewports/vtk_viewport.cpp viewports/vtk_viewport.h viewports/gl_format.h
 )
 add_library(rigtransfer_ui STATIC ${RT_UI_SOURCES})

@@ -23,10 +23,12 @@ class QLineEdit;
 class QMenu;
 class QAction;
 class QFormLayout;
+class QVBoxLayout;
 
 namespace rt {
 struct Character;
 struct MarkerPair;
+struct Project;
 }
 
 namespace rt::ui {
@@ -40,6 +42,14 @@ class StageWorker;
 class MarkerTableModel;
 class CharacterPanel;
 class ExportPage;
+class StepPage;
+class LoadPage;
+class CandidatesPage;
+class MarkersPage;
+class CorrespondencePage;
+class TransferPage;
+class PreviewPage;
+class StageLauncher;
 class SkinnedPositions;
 class Timeline;
 class WeightTools;
@@ -128,12 +138,38 @@ protected:
     void closeEvent(QCloseEvent* e) override;
 
 private:
+    // ui/main_window_layout.cpp: the frame (step bar, views, page area, docks) and the menus.
     void buildUi();
+    void buildStepBar(QVBoxLayout* col);
+    void buildViews(QVBoxLayout* col);
+    void buildPageArea(QVBoxLayout* col);
+    /// One widget per step (ui/steps/), wired to the window's actions.
+    void buildStepPages();
+    void buildDocks();
+    QWidget* buildMarkerBox();
+    QWidget* buildLogBox();
     void buildMenus();
-    QWidget* buildStepPage(int step);
-    /// Step 6's page (ui/steps/preview_actions.cpp).
-    void buildPreviewPage(QFormLayout* form);
+    void buildFileMenu();
+    void buildEditMenu();
+    void buildViewMenu();
+    /// Step 6's page's widgets wired to the preview (ui/steps/preview_actions.cpp).
+    void connectPreviewPage();
     QWidget* buildViewPane(VtkViewport* view, const QString& title, QLabel** label);
+    static QString stepTitle(int step);
+    /// The screenshot tour's parts (ui/screenshot_tour.cpp): pairs picked without a marker file (candidates
+    /// by height), and the views after the export shot (frame selected, colour views, timeline and weights).
+    void pairCandidatesByHeight();
+    bool tourViews(const std::function<bool(const QString&)>& grabTo);
+    /// The document's and the worker's signals (main_window.cpp).
+    void connectDocument();
+    void connectWorker();
+    void connectViews();
+    /// Advances the preview's clip by the real time since the last tick.
+    void playTick();
+    /// The project's inputs checked and read again (main_window_files.cpp): a missing input is asked for.
+    bool locateInputs(Project& project, const QString& projectPath);
+    void applyOpenedProject(const Project& p, const QString& abs, std::shared_ptr<const LoadedCharacter> s,
+                            std::shared_ptr<const LoadedCharacter> t);
     void refreshViews();
     void refreshMarkers();
     void refreshCandidates();
@@ -177,7 +213,6 @@ private:
     bool saveAs();
     void addRecent(const QString& path);
     void rebuildRecentMenu();
-    bool startLoad(const QString& source, const QString& target, std::function<void(std::shared_ptr<const LoadedCharacter>, std::shared_ptr<const LoadedCharacter>)> apply);
 
     Document* m_doc = nullptr;
     StageWorker* m_worker = nullptr;
@@ -209,7 +244,6 @@ private:
     ExportPage* m_exportPage = nullptr;
     WeightTools* m_weightTools = nullptr;
     std::unique_ptr<SkinnedPositions> m_sourceSkin, m_targetSkin;  ///< playback: skins flattened per shown character
-    bool m_recomputing = false;    ///< the transfer runs again for a reopened project (no edit of it)
     int m_step = 0;
     bool m_quiet = false;
     FileLocator m_locator;
@@ -217,32 +251,21 @@ private:
     QString m_lastError;
     int m_pendingSource = -1, m_pendingTarget = -1;
 
-    // Step widgets.
-    QLabel* m_loadSummary = nullptr;
-    QSpinBox* m_k = nullptr;
-    QComboBox* m_distance = nullptr;
-    QSpinBox* m_seed = nullptr;
-    QPushButton* m_runCandidates = nullptr;
-    QCheckBox* m_clusterColors = nullptr;
-    QLabel* m_pairSummary = nullptr;
-    QComboBox* m_method = nullptr;
-    QComboBox* m_solver = nullptr;
-    QSpinBox* m_rounds = nullptr;
-    QDoubleSpinBox* m_markerWeight = nullptr;
-    QDoubleSpinBox* m_matchDistance = nullptr;  ///< % of the target's bbox diagonal
-    QDoubleSpinBox* m_matchAngle = nullptr;
-    QSpinBox* m_smoothing = nullptr;
-    QDoubleSpinBox* m_skinStiffness = nullptr;
-    QDoubleSpinBox* m_markerPull = nullptr;
-    QCheckBox* m_poseFit = nullptr;
-    QComboBox* m_placeJoint = nullptr;                ///< step 5: the joint placed by hand ...
-    std::array<QDoubleSpinBox*, 3> m_jointPos{};      ///< ... and its bind position
+    // Step pages (ui/steps/), in step order in m_pages.
+    std::array<StepPage*, kStepCount> m_stepPages{};
+    LoadPage* m_loadPage = nullptr;
+    CandidatesPage* m_candidatesPage = nullptr;
+    MarkersPage* m_markersPage = nullptr;
+    CorrespondencePage* m_correspondencePage = nullptr;
+    TransferPage* m_transferPage = nullptr;
+    PreviewPage* m_previewPage = nullptr;
+    StageLauncher* m_launcher = nullptr;
     void refreshJointEditor();
     /// Step 5's joint being placed: its index in the transferred rig, -1 if none (no rig, no editor).
     int jointBeingPlaced() const;
-    QPushButton* m_runCorr = nullptr;
-    QPushButton* m_runTransfer = nullptr;
-    QLabel* m_transferSummary = nullptr;
+    // Widgets of the pages the window drives directly (the preview, the colour toggles).
+    QCheckBox* m_clusterColors = nullptr;
+    QCheckBox* m_residualHeat = nullptr;
     QComboBox* m_clip = nullptr;
     QPushButton* m_play = nullptr;
     Timeline* m_timeline = nullptr;
@@ -250,12 +273,6 @@ private:
     QCheckBox* m_hidePropJoints = nullptr;
     QComboBox* m_speed = nullptr;
     QComboBox* m_heatJoint = nullptr;
-    QCheckBox* m_residualHeat = nullptr;
-    QComboBox* m_format = nullptr;
-    QSpinBox* m_maxInfluences = nullptr;
-    QLineEdit* m_exportPath = nullptr;
-    QPushButton* m_exportButton = nullptr;
-    QLabel* m_stageNote[kStepCount] = {};
 
     QByteArray m_defaultState;
     int m_clipIndex = -1;

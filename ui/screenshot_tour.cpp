@@ -49,7 +49,7 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     resetLayout();
     settle(500);
     int shot = 0;
-    auto grabTo = [&](const QString& name) {
+    const std::function<bool(const QString&)> grabTo = [&](const QString& name) {
         settle(300);
         m_sourceView->renderNow();
         m_targetView->renderNow();
@@ -74,25 +74,7 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
         // The landmark pairs of a marker file (what a user would have clicked; File > Import markers).
         if (!importMarkers(markers)) return false;
     } else {
-        // Pair candidates by height order: a crude stand-in for a user's choice on equally-proportioned samples.
-        const auto& pc = m_doc->project();
-        auto byHeight = [](const std::vector<int>& heads, const VtkViewport* v) {
-            std::vector<int> h = heads;
-            std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
-            return h;
-        };
-        std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
-        std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
-        const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
-        for (int i = 0; i < pairs; ++i) {
-            const int tv = t[i * static_cast<int>(t.size()) / pairs];
-            const Eigen::Vector3d x = m_targetView->weldedPosition(tv);
-            int best = s.front();
-            for (int c : s)
-                if ((m_sourceView->weldedPosition(c) - x).norm() < (m_sourceView->weldedPosition(best) - x).norm()) best = c;
-            onPicked(0, best, Qt::NoModifier);
-            onPicked(1, tv, Qt::NoModifier);
-        }
+        pairCandidatesByHeight();
     }
     if (m_doc->project().markers.size() > 0) m_doc->selectPair(0);
     if (!grabTo("pairs")) return false;
@@ -120,6 +102,33 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     setHeatJoint(-1);
     goToStep(6);
     if (!grabTo("export")) return false;
+    return tourViews(grabTo);
+}
+
+void MainWindow::pairCandidatesByHeight() {
+    // Pair candidates by height order: a crude stand-in for a user's choice on equally-proportioned samples.
+    const auto& pc = m_doc->project();
+    auto byHeight = [](const std::vector<int>& heads, const VtkViewport* v) {
+        std::vector<int> h = heads;
+        std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
+        return h;
+    };
+    std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
+    std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
+    const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
+    for (int i = 0; i < pairs; ++i) {
+        const int tv = t[i * static_cast<int>(t.size()) / pairs];
+        const Eigen::Vector3d x = m_targetView->weldedPosition(tv);
+        int best = s.front();
+        for (int c : s)
+            if ((m_sourceView->weldedPosition(c) - x).norm() < (m_sourceView->weldedPosition(best) - x).norm()) best = c;
+        onPicked(0, best, Qt::NoModifier);
+        onPicked(1, tv, Qt::NoModifier);
+    }
+}
+
+bool MainWindow::tourViews(const std::function<bool(const QString&)>& grabTo) {
+    const int spine = m_doc->source() ? m_doc->source()->character.skeleton.find("spine1") : -1;
     // Issue 15's views: frame selected on a pair, then the colour views after the transfer.
     goToStep(2);
     if (m_doc->project().markers.size() > 9) {

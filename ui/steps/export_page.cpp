@@ -10,6 +10,10 @@
 #include <QPushButton>
 #include <QSpinBox>
 
+#include "ui/commands/commands.h"
+#include "ui/document.h"
+#include "ui/workers/built_stages.h"
+
 namespace rt::ui {
 
 QString withExportSuffix(const QString& path, const QString& format) {
@@ -33,7 +37,8 @@ QString askSaveFileName(QWidget* parent, const QString& title, const QString& pr
     return dialog.selectedFiles().front();
 }
 
-ExportPage::ExportPage(QWidget* parent) : QWidget(parent) {
+ExportPage::ExportPage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent)
+    : StepPage(6, title, doc, worker, parent) {
     m_format = new QComboBox;
     m_format->setObjectName("exportFormat");
     m_format->addItems({"glb", "gltf", "dae"});
@@ -55,15 +60,14 @@ ExportPage::ExportPage(QWidget* parent) : QWidget(parent) {
     m_transfer = new QPushButton(tr("Run the transfer (step 5)"));
     m_transfer->setObjectName("exportRunTransfer");
     m_transfer->setToolTip(tr("A project keeps the correspondence, not the rig: the transfer makes it again"));
-    connect(m_format, &QComboBox::currentIndexChanged, this, &ExportPage::settingsEdited);
-    connect(m_maxInfluences, &QSpinBox::valueChanged, this, &ExportPage::settingsEdited);
-    connect(m_path, &QLineEdit::editingFinished, this, &ExportPage::settingsEdited);
+    connect(m_format, &QComboBox::currentIndexChanged, this, &ExportPage::push);
+    connect(m_maxInfluences, &QSpinBox::valueChanged, this, &ExportPage::push);
+    connect(m_path, &QLineEdit::editingFinished, this, &ExportPage::push);
     connect(browse, &QPushButton::clicked, this, &ExportPage::browseRequested);
     connect(m_export, &QPushButton::clicked, this, &ExportPage::exportRequested);
     connect(m_transfer, &QPushButton::clicked, this, &ExportPage::transferRequested);
     // Two rows: the page is narrow between the docks.
-    auto* grid = new QGridLayout(this);
-    grid->setContentsMargins(0, 0, 0, 0);
+    auto* grid = new QGridLayout;
     grid->addWidget(new QLabel(tr("format")), 0, 0);
     grid->addWidget(m_format, 0, 1);
     grid->addWidget(new QLabel(tr("max influences")), 0, 2);
@@ -75,6 +79,35 @@ ExportPage::ExportPage(QWidget* parent) : QWidget(parent) {
     row->addWidget(m_export);
     row->addWidget(m_transfer);
     grid->addLayout(row, 1, 0, 1, 5);
+    addRow(grid);
+}
+
+void ExportPage::push() {
+    ExportSettings e;
+    e.format = m_format->currentText().toStdString();
+    e.maxInfluences = m_maxInfluences->value();
+    e.path = m_path->text().toStdString();
+    commands::setExportSettings(*m_doc, e);
+}
+
+void ExportPage::setPath(const QString& path) {
+    m_path->setText(path);
+    push();
+}
+
+void ExportPage::showParameters() {
+    const ExportSettings& e = m_doc->project().exportSettings;
+    const QSignalBlocker b1(m_format), b2(m_maxInfluences), b3(m_path);
+    m_maxInfluences->setValue(e.maxInfluences);
+    m_format->setCurrentText(QString::fromStdString(e.format));
+    m_path->setText(QString::fromStdString(e.path));
+}
+
+void ExportPage::refresh() {
+    const bool rigged = m_doc->hasResult(Stage::Transfer);
+    m_export->setEnabled(!busy() && rigged);
+    m_transfer->setVisible(!rigged);
+    m_transfer->setEnabled(!busy() && transferBuiltIn() && m_doc->hasResult(Stage::Correspondence));
 }
 
 bool ExportPage::eventFilter(QObject* watched, QEvent* event) {
@@ -86,7 +119,7 @@ bool ExportPage::eventFilter(QObject* watched, QEvent* event) {
             return true;
         }
     }
-    return QWidget::eventFilter(watched, event);
+    return StepPage::eventFilter(watched, event);
 }
 
 }  // namespace rt::ui

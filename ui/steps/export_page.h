@@ -1,6 +1,6 @@
 #pragma once
 // Step 7: export settings, the path and the Export button.
-#include <QWidget>
+#include "ui/steps/step_page.h"
 
 class QComboBox;
 class QLineEdit;
@@ -19,19 +19,22 @@ QString askSaveFileName(QWidget* parent, const QString& title, const QString& pr
 
 /// The export step's widgets. Ctrl+E exports also while the cursor is in the path field (a line edit
 /// would otherwise take it as "end of line").
-class ExportPage : public QWidget {
+class ExportPage : public StepPage {
     Q_OBJECT
 public:
-    explicit ExportPage(QWidget* parent = nullptr);
+    ExportPage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent = nullptr);
     QComboBox* format() const { return m_format; }
     QSpinBox* maxInfluences() const { return m_maxInfluences; }
     QLineEdit* path() const { return m_path; }
     QPushButton* exportButton() const { return m_export; }
     /// "Run the transfer", shown while there is no rig to export.
     QPushButton* transferButton() const { return m_transfer; }
+    void refresh() override;
+    void showParameters() override;
+    /// Shows `path` and keeps it in the project's export settings (one undoable step).
+    void setPath(const QString& path);
 
 signals:
-    void settingsEdited();
     void browseRequested();
     void exportRequested();
     void transferRequested();
@@ -40,6 +43,8 @@ protected:
     bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
+    /// The fields into the project's export settings.
+    void push();
     QComboBox* m_format = nullptr;
     QSpinBox* m_maxInfluences = nullptr;
     QLineEdit* m_path = nullptr;

@@ -1,4 +1,4 @@
-// MainWindow's preview (step 6): its page, the pose the views show (clip, time, skinning into the views),
+// MainWindow's preview (step 6): its page's widgets wired up, the pose the views show (clip, time, skinning into the views),
 // the heat maps and skeleton overlays, the Play menu with frame and key steps and the loop range, and the
 // prop-joint filter. Out of main_window.cpp, which stays the window's frame.
 #include <QAction>
@@ -17,6 +17,7 @@
 #include "ui/main_window.h"
 #include "ui/panels/character_panel.h"
 #include "ui/skinned_positions.h"
+#include "ui/steps/preview_page.h"
 #include "ui/steps/timeline.h"
 #include "ui/steps/weight_tools.h"
 #include "ui/viewports/vtk_viewport.h"
@@ -39,16 +40,18 @@ std::vector<int> parentsOf(const Skeleton& sk) {
 
 }  // namespace
 
-void MainWindow::buildPreviewPage(QFormLayout* form) {
-    m_clip = new QComboBox;
+void MainWindow::connectPreviewPage() {
+    PreviewPage* page = m_previewPage;
+    m_clip = page->clip();
+    m_play = page->play();
+    m_timeline = page->timeline();
+    m_timeReadout = page->timeReadout();
+    m_speed = page->speed();
+    m_heatJoint = page->heatJoint();
+    m_hidePropJoints = page->hidePropJoints();
+    m_weightTools = page->weightTools();
     connect(m_clip, &QComboBox::currentIndexChanged, this, [this](int i) { setClip(i - 1); });
-    m_play = new QPushButton(tr("Play (Space)"));
-    m_play->setCheckable(true);
-    m_play->setShortcut(QKeySequence(Qt::Key_Space));
     connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
-    m_timeline = new Timeline;
-    m_timeReadout = new QLabel(tr("bind pose"));
-    m_timeReadout->setObjectName("timeReadout");
     // Scrubbing plays like playback (stand-ins, markers hidden); full detail on release.
     connect(m_timeline, &Timeline::scrubStarted, this, [this] {
         for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(true);
@@ -59,39 +62,10 @@ void MainWindow::buildPreviewPage(QFormLayout* form) {
     });
     connect(m_timeline, &Timeline::scrubbed, this, &MainWindow::setPlaybackTime);
     connect(m_timeline, &Timeline::loopChanged, this, [this] { m_timeReadout->setText(m_timeline->readout()); });
-    m_speed = new QComboBox;
-    m_speed->addItems({"0.25×", "0.5×", "1×", "2×"});
-    m_speed->setCurrentIndex(2);
     connect(m_speed, &QComboBox::currentIndexChanged, this, [this](int i) { m_speedFactor = std::pow(2.0, i - 2); });
-    m_heatJoint = new QComboBox;
     connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { setHeatJoint(i - 1); });
-    m_heatJoint->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
-    m_heatJoint->setMinimumContentsLength(14);
-    auto* row = new QHBoxLayout;
-    row->addWidget(new QLabel(tr("clip")));
-    row->addWidget(m_clip);
-    row->addWidget(m_play);
-    row->addWidget(m_timeline, 1);
-    form->addRow(row);
-    auto* row2 = new QHBoxLayout;
-    row2->addWidget(m_timeReadout);
-    row2->addStretch(1);
-    row2->addWidget(new QLabel(tr("speed")));
-    row2->addWidget(m_speed);
-    form->addRow(row2);
-    auto* row3 = new QHBoxLayout;
-    row3->addWidget(new QLabel(tr("weights of joint")));
-    row3->addWidget(m_heatJoint);
-    m_hidePropJoints = new QCheckBox(tr("hide prop joints"));
-    m_hidePropJoints->setObjectName("hidePropJoints");
-    m_hidePropJoints->setToolTip(tr("Hide the joints that drive no vertex (weapons, props) from the joint lists"));
     connect(m_hidePropJoints, &QCheckBox::toggled, this, &MainWindow::refreshPropJoints);
-    row3->addWidget(m_hidePropJoints);
-    row3->addStretch(1);
-    form->addRow(row3);
-    m_weightTools = new WeightTools(m_doc, m_targetView, [this] { return m_heatJointIndex; });
     connect(m_weightTools, &WeightTools::message, this, &MainWindow::log);
-    form->addRow(m_weightTools);
 }
 
 void MainWindow::refreshSkeletons() {

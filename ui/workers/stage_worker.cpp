@@ -1,7 +1,7 @@
 #include "ui/workers/stage_worker.h"
 
 #include <QPointer>
-#include <QtConcurrent/QtConcurrentRun>
+#include <QThread>
 #include <chrono>
 #include <mutex>
 #include <new>
@@ -15,6 +15,7 @@ StageWorker::StageWorker(QObject* parent) : QObject(parent) {}
 StageWorker::~StageWorker() {
     cancel();
     waitForDone();
+    delete m_thread;
 }
 
 bool StageWorker::start(const QString& name, StageJob job) {
@@ -23,24 +24,11 @@ bool StageWorker::start(const QString& name, StageJob job) {
     m_name = name;
     m_cancel = std::make_shared<std::atomic<bool>>(false);
     m_clock.start();
-    delete m_watcher;
-    m_watcher = new QFutureWatcher<Outcome>(this);
-    connect(m_watcher, &QFutureWatcher<Outcome>::finished, this, [this] {
-        Outcome o = m_watcher->result();
-        const QString name = m_name;
-        const double ms = static_cast<double>(m_clock.nsecsElapsed()) / 1e6;
-        m_running = false;
-        // Cancel pressed before the result reached the GUI thread: drop it, the user asked to stop.
-        if (o.cancelled || (m_cancel && m_cancel->load())) {
-            emit cancelled(name);
-        } else if (!o.error.isEmpty()) {
-            emit failed(name, o.error);
-        } else {
-            if (o.apply) o.apply();
-            emit finished(name, ms);
-        }
-    });
-
+    if (m_thread) {  // the previous stage's thread, ended (its result has been concluded)
+        m_thread->wait();
+        delete m_thread;
+        m_thread = nullptr;
+    }
     // Progress comes from the worker thread; throttle there, deliver queued on the GUI thread.
     QPointer<StageWorker> self(this);
     auto lastEmit = std::make_shared<std::atomic<long long>>(0);
@@ -58,8 +46,9 @@ bool StageWorker::start(const QString& name, StageJob job) {
     };
     rt::Progress progress(sink, m_cancel.get());
     auto cancelFlag = m_cancel;  // keeps the flag alive for the job
-    m_watcher->setFuture(QtConcurrent::run([job = std::move(job), progress, cancelFlag]() -> Outcome {
-        Outcome o;
+    auto outcome = std::make_shared<Outcome>();
+    m_thread = QThread::create([job = std::move(job), progress, cancelFlag, outcome] {
+        Outcome& o = *outcome;
         try {
             o.apply = job(progress);
             if (cancelFlag->load()) o.cancelled = true;
@@ -73,10 +62,28 @@ bool StageWorker::start(const QString& name, StageJob job) {
         } catch (...) {
             o.error = QStringLiteral("unknown error");
         }
-        return o;
-    }));
+    });
+    m_thread->setObjectName(QStringLiteral("stage: ") + name);
+    // Queued onto the GUI thread (this object's): the thread has run the job to its end.
+    connect(m_thread, &QThread::finished, this, [this, outcome] { conclude(*outcome); });
+    m_thread->start();
     emit started(name);
     return true;
+}
+
+void StageWorker::conclude(const Outcome& o) {
+    const QString name = m_name;
+    const double ms = static_cast<double>(m_clock.nsecsElapsed()) / 1e6;
+    m_running = false;
+    // Cancel pressed before the result reached the GUI thread: drop it, the user asked to stop.
+    if (o.cancelled || (m_cancel && m_cancel->load())) {
+        emit cancelled(name);
+    } else if (!o.error.isEmpty()) {
+        emit failed(name, o.error);
+    } else {
+        if (o.apply) o.apply();
+        emit finished(name, ms);
+    }
 }
 
 void StageWorker::cancel() {
@@ -84,7 +91,7 @@ void StageWorker::cancel() {
 }
 
 void StageWorker::waitForDone() {
-    if (m_watcher) m_watcher->waitForFinished();
+    if (m_thread) m_thread->wait();
 }
 
 }  // namespace rt::ui

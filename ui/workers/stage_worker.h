@@ -1,13 +1,14 @@
 #pragma once
-// Runs one stage at a time off the GUI thread on copies of its inputs.
+// Runs one stage at a time off the GUI thread (a QThread per stage) on copies of its inputs.
 #include <QElapsedTimer>
-#include <QFutureWatcher>
 #include <QObject>
 #include <atomic>
 #include <functional>
 #include <memory>
 
 #include "core/progress.h"
+
+class QThread;
 
 namespace rt::ui {
 
@@ -44,7 +45,9 @@ private:
         QString error;
         bool cancelled = false;
     };
-    QFutureWatcher<Outcome>* m_watcher = nullptr;
+    /// On the GUI thread once the stage's thread has ended: one of finished / failed / cancelled.
+    void conclude(const Outcome& o);
+    QThread* m_thread = nullptr;
     std::shared_ptr<std::atomic<bool>> m_cancel;
     QString m_name;
     QElapsedTimer m_clock;

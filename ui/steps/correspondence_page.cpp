@@ -1,0 +1,87 @@
+#include "ui/steps/correspondence_page.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QSpinBox>
+
+#include "ui/commands/commands.h"
+#include "ui/document.h"
+#include "ui/workers/built_stages.h"
+
+namespace rt::ui {
+
+namespace {
+
+QHBoxLayout* labelled(std::initializer_list<std::pair<QString, QWidget*>> fields) {
+    auto* row = new QHBoxLayout;
+    for (const auto& [label, field] : fields) {
+        row->addWidget(new QLabel(label));
+        row->addWidget(field);
+    }
+    row->addStretch(1);
+    return row;
+}
+
+}  // namespace
+
+CorrespondencePage::CorrespondencePage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent)
+    : StepPage(3, title, doc, worker, parent) {
+    m_method = new QComboBox;
+    m_method->addItem(tr("closest point after marker alignment (baseline)"), "closest");
+    if (correspondenceBuiltIn()) m_method->insertItem(0, tr("fitted (fair, fit, read back)"), "fitted");
+    m_solver = new QComboBox;
+    m_solver->addItems({"cholesky", "lbfgs", "cg", "lm"});
+    m_rounds = new QSpinBox;
+    m_rounds->setRange(1, 1000);
+    m_rounds->setValue(CorrespondenceParams{}.fairingRounds);
+    m_markerWeight = new QDoubleSpinBox;
+    m_markerWeight->setRange(1, 1e7);
+    m_markerWeight->setDecimals(0);
+    m_markerWeight->setValue(CorrespondenceParams{}.markerWeight);
+    connect(m_method, &QComboBox::currentIndexChanged, this, &CorrespondencePage::push);
+    connect(m_solver, &QComboBox::currentIndexChanged, this, &CorrespondencePage::push);
+    connect(m_rounds, &QSpinBox::valueChanged, this, &CorrespondencePage::push);
+    connect(m_markerWeight, &QDoubleSpinBox::valueChanged, this, &CorrespondencePage::push);
+    addRow(labelled({{tr("method"), m_method}}));
+    addRow(labelled({{tr("solver"), m_solver}, {tr("rounds"), m_rounds}, {tr("marker weight"), m_markerWeight}}));
+    auto* row = new QHBoxLayout;
+    m_run = new QPushButton(tr("Compute correspondence (Ctrl+Return)"));
+    connect(m_run, &QPushButton::clicked, this, &CorrespondencePage::runRequested);
+    row->addWidget(m_run);
+    m_residualHeat = new QCheckBox(tr("residual heat map"));
+    m_residualHeat->setObjectName("residualHeat");
+    row->addWidget(m_residualHeat);
+    row->addStretch(1);
+    addRow(row);
+}
+
+void CorrespondencePage::push() {
+    CorrespondenceParams p;
+    p.solver = static_cast<Solver>(m_solver->currentIndex());
+    p.fairingRounds = m_rounds->value();
+    p.markerWeight = m_markerWeight->value();
+    commands::setCorrespondenceParams(*m_doc, p, m_method->currentData().toString().toStdString());
+}
+
+void CorrespondencePage::showParameters() {
+    const Project& p = m_doc->project();
+    const QSignalBlocker b0(m_method), b1(m_solver), b2(m_rounds), b3(m_markerWeight);
+    const int mi = m_method->findData(QString::fromStdString(p.correspondenceMethod));
+    if (mi >= 0) m_method->setCurrentIndex(mi);
+    m_solver->setCurrentIndex(static_cast<int>(p.correspondenceParams.solver));
+    m_rounds->setValue(p.correspondenceParams.fairingRounds);
+    m_markerWeight->setValue(p.correspondenceParams.markerWeight);
+}
+
+void CorrespondencePage::refresh() {
+    const bool loaded = m_doc->source() && m_doc->target();
+    m_run->setEnabled(!busy() && loaded && m_doc->project().markers.size() >= 3);
+    setNote((m_doc->isStale(Stage::Correspondence) ? tr("Result is stale. ") : QString()) +
+            (correspondenceBuiltIn() ? QString() : tr("The fitted correspondence is not part of this build yet: the closest-point baseline is used.")));
+}
+
+}  // namespace rt::ui
