@@ -14,7 +14,8 @@ set(RT_UI_SOURCES
   panels/character_panel.cpp panels/character_panel.h
   workers/stage_worker.cpp workers/stage_worker.h workers/stage_launcher.cpp workers/stage_launcher.h
   workers/built_stages.cpp workers/built_stages.h
-  viewports/vtk_viewport.cpp viewports/vtk_viewport.h viewports/gl_format.h
+  viewports/vtk_viewport.cpp viewports/vtk_viewport.h viewports/vtk_scene.h viewports/gl_format.h
+  viewports/vtk_surface.cpp viewports/vtk_overlays.cpp viewports/vtk_camera.cpp viewports/vtk_picking.cpp viewports/vtk_input.cpp
 )
 add_library(rigtransfer_ui STATIC ${RT_UI_SOURCES})
 set_target_properties(rigtransfer_ui PROPERTIES AUTOMOC ON AUTORCC ON)

@@ -219,6 +219,14 @@ private:
     class GlWindow;
     friend class GlWindow;
     void initializeGL();
+    /// The render window and its callbacks (current context, frames, frame timing): vtk_viewport.cpp.
+    void installGlCallbacks();
+    /// The surface's, the overlays' and the heat bar's actors.
+    void buildActors();
+    /// The surface's texture (none when the file cannot be read): vtk_surface.cpp.
+    void loadTexture(const QString& path);
+    /// Starts computing the decimated stand-ins of a large surface on a worker thread.
+    void computeStandIns();
     void paintGL();
     void resizeGL(int w, int h);
     void requestFrame();
