@@ -13,9 +13,11 @@
 #include <QTemporaryDir>
 #include <QUrl>
 #include <QtTest>
+#include <atomic>
 #include <map>
 
 #include "core/correspondence/closest_point.h"
+#include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
@@ -157,6 +159,37 @@ private slots:
         QCOMPARE(static_cast<int>(p.targetCandidates.heads.size()), p.candidateParams.count);
         QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates.heads.size());
         QVERIFY(m_win->nextBlockedReason().isEmpty());
+    }
+
+    void stageRunsInItsOwnThread() {
+        // The job runs on the stage's QThread, its result is applied on the GUI thread, one stage at a time.
+        StageWorker worker;
+        QThread* jobThread = nullptr;
+        QString jobThreadName;
+        QThread* applyThread = nullptr;
+        std::atomic<bool> release{false};
+        QSignalSpy finished(&worker, &StageWorker::finished);
+        QVERIFY(worker.start("Probe", [&](const rt::Progress&) -> std::function<void()> {
+            jobThread = QThread::currentThread();
+            jobThreadName = jobThread->objectName();
+            while (!release.load()) QThread::msleep(1);
+            return [&] { applyThread = QThread::currentThread(); };
+        }));
+        QVERIFY(worker.isRunning());
+        QVERIFY2(!worker.start("Second", [](const rt::Progress&) { return std::function<void()>(); }),
+                 "a second stage waits for the first");
+        release = true;
+        QVERIFY(finished.wait(10000));
+        QVERIFY(!worker.isRunning());
+        QVERIFY(jobThread != nullptr);
+        QVERIFY(jobThread != qApp->thread());
+        QCOMPARE(jobThreadName, QString("stage: Probe"));
+        QCOMPARE(applyThread, qApp->thread());
+        // The next stage gets a thread of its own and the worker is free again.
+        QSignalSpy failed(&worker, &StageWorker::failed);
+        QVERIFY(worker.start("Failing", [](const rt::Progress&) -> std::function<void()> { throw rt::Error("no such thing"); }));
+        QVERIFY(failed.wait(10000));
+        QCOMPARE(failed.front().at(1).toString(), QString("no such thing"));
     }
 
     void cancelLeavesProjectUnchanged() {
