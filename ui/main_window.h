@@ -9,20 +9,15 @@
 class QLabel;
 class QPushButton;
 class QStackedWidget;
-class QSpinBox;
-class QDoubleSpinBox;
 class QComboBox;
 class QCheckBox;
-class QSlider;
 class QProgressBar;
 class QPlainTextEdit;
 class QTableView;
 class QTimer;
 class QToolButton;
-class QLineEdit;
 class QMenu;
 class QAction;
-class QFormLayout;
 class QVBoxLayout;
 
 namespace rt {

@@ -2,7 +2,6 @@
 // the heat maps and skeleton overlays, the Play menu with frame and key steps and the loop range, and the
 // prop-joint filter. Out of main_window.cpp, which stays the window's frame.
 #include <QAction>
-#include <QFormLayout>
 #include <QHBoxLayout>
 #include <QTimer>
 #include <QCheckBox>
