@@ -7,6 +7,7 @@
 #include <QDoubleSpinBox>
 #include <QMimeData>
 #include <QPlainTextEdit>
+#include <QPushButton>
 #include <QRegularExpression>
 #include <QSpinBox>
 #include <QTableView>
@@ -28,6 +29,7 @@
 #include "ui/document.h"
 #include "ui/main_window.h"
 #include "ui/models/marker_table_model.h"
+#include "ui/steps/transfer_page.h"
 #include "ui/viewports/vtk_viewport.h"
 
 using namespace rt;
@@ -190,6 +192,38 @@ private slots:
         QVERIFY(worker.start("Failing", [](const rt::Progress&) -> std::function<void()> { throw rt::Error("no such thing"); }));
         QVERIFY(failed.wait(10000));
         QCOMPARE(failed.front().at(1).toString(), QString("no such thing"));
+    }
+
+    void stepPageStandsAlone() {
+        // A step page needs only the document: an edited field is one undoable command, the project's
+        // settings come back into the fields without a second one, and refresh() says what can run.
+        Document doc;
+        StageWorker worker;
+        TransferPage page("Skeleton && skin", &doc, &worker);
+        auto* pull = page.findChild<QDoubleSpinBox*>("markerPull");
+        auto* poseFit = page.findChild<QCheckBox*>("poseFit");
+        QVERIFY(pull && poseFit);
+        QCOMPARE(pull->value(), TransferSettings{}.markerPull);
+        pull->setValue(0.25);
+        QCOMPARE(doc.project().transferSettings.markerPull, 0.25);
+        QCOMPARE(doc.undoStack()->count(), 1);
+        doc.undoStack()->undo();
+        page.showParameters();
+        QCOMPARE(pull->value(), TransferSettings{}.markerPull);
+        TransferSettings t;
+        t.poseFit = !t.poseFit;
+        t.markerPull = 0.5;
+        commands::setTransferSettings(doc, t);
+        const int undoCount = doc.undoStack()->count();
+        page.showParameters();
+        QCOMPARE(pull->value(), 0.5);
+        QCOMPARE(poseFit->isChecked(), t.poseFit);
+        QCOMPARE(doc.undoStack()->count(), undoCount);  // showing is no edit
+        page.refresh();
+        auto* run = page.findChild<QPushButton*>();
+        QVERIFY(run);
+        QVERIFY2(!run->isEnabled(), "no correspondence yet: nothing to transfer");
+        QCOMPARE(page.jointBeingPlaced(), -1);
     }
 
     void cancelLeavesProjectUnchanged() {
