@@ -7,15 +7,18 @@
 #include <QDoubleSpinBox>
 #include <QMimeData>
 #include <QPlainTextEdit>
+#include <QPushButton>
 #include <QRegularExpression>
 #include <QSpinBox>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QUrl>
 #include <QtTest>
+#include <atomic>
 #include <map>
 
 #include "core/correspondence/closest_point.h"
+#include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
@@ -26,6 +29,7 @@
 #include "ui/document.h"
 #include "ui/main_window.h"
 #include "ui/models/marker_table_model.h"
+#include "ui/steps/transfer_page.h"
 #include "ui/viewports/vtk_viewport.h"
 
 using namespace rt;
@@ -157,6 +161,69 @@ private slots:
         QCOMPARE(static_cast<int>(p.targetCandidates.heads.size()), p.candidateParams.count);
         QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates.heads.size());
         QVERIFY(m_win->nextBlockedReason().isEmpty());
+    }
+
+    void stageRunsInItsOwnThread() {
+        // The job runs on the stage's QThread, its result is applied on the GUI thread, one stage at a time.
+        StageWorker worker;
+        QThread* jobThread = nullptr;
+        QString jobThreadName;
+        QThread* applyThread = nullptr;
+        std::atomic<bool> release{false};
+        QSignalSpy finished(&worker, &StageWorker::finished);
+        QVERIFY(worker.start("Probe", [&](const rt::Progress&) -> std::function<void()> {
+            jobThread = QThread::currentThread();
+            jobThreadName = jobThread->objectName();
+            while (!release.load()) QThread::msleep(1);
+            return [&] { applyThread = QThread::currentThread(); };
+        }));
+        QVERIFY(worker.isRunning());
+        QVERIFY2(!worker.start("Second", [](const rt::Progress&) { return std::function<void()>(); }),
+                 "a second stage waits for the first");
+        release = true;
+        QVERIFY(finished.wait(10000));
+        QVERIFY(!worker.isRunning());
+        QVERIFY(jobThread != nullptr);
+        QVERIFY(jobThread != qApp->thread());
+        QCOMPARE(jobThreadName, QString("stage: Probe"));
+        QCOMPARE(applyThread, qApp->thread());
+        // The next stage gets a thread of its own and the worker is free again.
+        QSignalSpy failed(&worker, &StageWorker::failed);
+        QVERIFY(worker.start("Failing", [](const rt::Progress&) -> std::function<void()> { throw rt::Error("no such thing"); }));
+        QVERIFY(failed.wait(10000));
+        QCOMPARE(failed.front().at(1).toString(), QString("no such thing"));
+    }
+
+    void stepPageStandsAlone() {
+        // A step page needs only the document: an edited field is one undoable command, the project's
+        // settings come back into the fields without a second one, and refresh() says what can run.
+        Document doc;
+        StageWorker worker;
+        TransferPage page("Skeleton && skin", &doc, &worker);
+        auto* pull = page.findChild<QDoubleSpinBox*>("markerPull");
+        auto* poseFit = page.findChild<QCheckBox*>("poseFit");
+        QVERIFY(pull && poseFit);
+        QCOMPARE(pull->value(), TransferSettings{}.markerPull);
+        pull->setValue(0.25);
+        QCOMPARE(doc.project().transferSettings.markerPull, 0.25);
+        QCOMPARE(doc.undoStack()->count(), 1);
+        doc.undoStack()->undo();
+        page.showParameters();
+        QCOMPARE(pull->value(), TransferSettings{}.markerPull);
+        TransferSettings t;
+        t.poseFit = !t.poseFit;
+        t.markerPull = 0.5;
+        commands::setTransferSettings(doc, t);
+        const int undoCount = doc.undoStack()->count();
+        page.showParameters();
+        QCOMPARE(pull->value(), 0.5);
+        QCOMPARE(poseFit->isChecked(), t.poseFit);
+        QCOMPARE(doc.undoStack()->count(), undoCount);  // showing is no edit
+        page.refresh();
+        auto* run = page.findChild<QPushButton*>();
+        QVERIFY(run);
+        QVERIFY2(!run->isEnabled(), "no correspondence yet: nothing to transfer");
+        QCOMPARE(page.jointBeingPlaced(), -1);
     }
 
     void cancelLeavesProjectUnchanged() {
