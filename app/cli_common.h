@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/correspondence/correspondence.h"
+
 namespace rt::cli {
 
 /// Wrong command line: exit 64 with the command's synopsis.
@@ -13,6 +15,9 @@ class UsageError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
 };
+
+/// `--solver NAME` (rt::solverNames); any other name is a usage error naming the solvers.
+Solver solverOption(const std::string& name);
 
 /// `--name value`, `--flag`, `-o value` and positional arguments.
 class Args {

@@ -31,14 +31,6 @@ void writeJson(const nlohmann::json& j, const std::string& path) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-Solver parseSolver(const std::string& name) {
-    if (name == "cholesky") return Solver::Cholesky;
-    if (name == "lbfgs") return Solver::LBFGS;
-    if (name == "cg") return Solver::ConjugateGradient;
-    if (name == "lm") return Solver::LevenbergMarquardt;
-    throw UsageError("--solver must be cholesky, lbfgs, cg or lm (got '" + name + "')");
-}
-
 }  // namespace
 
 int runCandidates(const Args& args) {
@@ -77,7 +69,7 @@ int runCorrespond(const Args& args) {
     if (!args.has("source") || !args.has("target") || !args.has("markers") || !args.has("o"))
         throw UsageError("correspond needs --source, --target, --markers and -o");
     CorrespondenceParams params;
-    params.solver = parseSolver(args.value("solver", "cholesky"));
+    params.solver = solverOption(args.value("solver", "cholesky"));
     params.fairingRounds = args.integer("rounds", params.fairingRounds);
     if (params.fairingRounds < 1) throw UsageError("--rounds must be at least 1");
     const std::string sourcePath = args.value("source"), targetPath = args.value("target");

@@ -43,6 +43,14 @@ namespace rt::cli {
 
 const std::atomic<bool>* interruptFlag() { return &g_interrupted; }
 
+Solver solverOption(const std::string& name) {
+    try {
+        return solverFromName(name);
+    } catch (const InputError& e) {
+        throw UsageError(std::string("--solver: ") + e.problem());
+    }
+}
+
 Args::Args(std::vector<std::string> argv, std::vector<std::string> flags) {
     auto isFlag = [&](const std::string& n) {
         for (const auto& f : flags)

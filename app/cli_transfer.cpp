@@ -143,7 +143,7 @@ int runTransfer(const Args& args) {
     params.baseline = args.has("baseline") && baselineKind != "nearest";
     params.nearestCopyBaseline = baselineKind == "nearest";
     if (args.has("closest-point")) params.correspondence = CorrespondenceMethod::ClosestPoint;
-    if (args.has("solver")) params.fitting.solver = parseSolver(args.value("solver"));
+    if (args.has("solver")) params.fitting.solver = solverOption(args.value("solver"));
     params.skin.maxInfluences = args.integer("max-influences", params.skin.maxInfluences);
     if (params.skin.maxInfluences < 1 || params.skin.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
     params.skin.maxDistance = args.number("max-distance", params.skin.maxDistance);

@@ -134,9 +134,8 @@ int main(int argc, char** argv) {
     // 1:4 midpoint levels 1, 3, 4 of f_dress (1.9k, 30k, 119k) and level 3 + two 1:3 splits (266k).
     std::vector<Level> levels = {{"2k", 1, 0}, {"25k", 3, 0}, {"100k", 4, 0}, {"250k", 3, 2}};
     if (huge) levels = {{"1.2M triangles", 3, 2, 2, 4}};
-    const std::vector<std::pair<rt::Solver, const char*>> solvers = {
-        {rt::Solver::Cholesky, "cholesky"}, {rt::Solver::LBFGS, "lbfgs"}, {rt::Solver::ConjugateGradient, "cg"},
-        {rt::Solver::LevenbergMarquardt, "lm"}};
+    std::vector<std::pair<rt::Solver, const char*>> solvers;
+    for (const std::string& name : rt::solverNames()) solvers.emplace_back(rt::solverFromName(name), rt::solverName(rt::solverFromName(name)));
     double load[3] = {0, 0, 0};
     if (getloadavg(load, 3) < 0) load[0] = -1;
     std::printf("load average at start: %.2f (2-core machine; wall times grow with other load, CPU times less so)\n", load[0]);

@@ -10,6 +10,13 @@ namespace rt {
 
 enum class Solver { Cholesky, LBFGS, ConjugateGradient, LevenbergMarquardt };
 
+/// The one table of the solvers' names, as project files, the CLI, the app and the benchmarks write them:
+/// "cholesky", "lbfgs", "cg", "lm" (in the enum's order).
+const std::vector<std::string>& solverNames();
+const char* solverName(Solver solver);
+/// Inverse of solverName. \throws InputError("<input>", ...) listing the names, for any other name.
+Solver solverFromName(const std::string& name);
+
 struct CorrespondenceParams {
     Solver solver = Solver::Cholesky;
     int fairingRounds = 20;     ///< outer fair-and-fit rounds

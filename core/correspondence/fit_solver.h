@@ -56,6 +56,5 @@ public:
 FitSolveStats solveFit(const FitProblem& problem, Solver solver, Eigen::VectorXd& U, const Progress& progress = {},
                        FitCache* cache = nullptr);
 
-const char* solverName(Solver solver);
 
 }  // namespace rt

@@ -59,14 +59,6 @@ double TransferResult::totalSeconds() const {
     return s;
 }
 
-Solver parseSolver(const std::string& name) {
-    if (name == "cholesky") return Solver::Cholesky;
-    if (name == "lbfgs") return Solver::LBFGS;
-    if (name == "cg" || name == "ncg") return Solver::ConjugateGradient;
-    if (name == "lm") return Solver::LevenbergMarquardt;
-    throw InputError("--solver", "unknown solver '" + name + "' (cholesky, lbfgs, cg, lm)");
-}
-
 PreparedSource prepareSource(const Character& source, const WeldedSurface& sourceSurface,
                              const std::vector<std::vector<Influence>>& sourceWeights, const TriMesh& target,
                              const MarkerSet& markers, const TransferParams& params, const Progress& progress) {

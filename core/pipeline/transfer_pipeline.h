@@ -139,7 +139,5 @@ struct TransferJob {
 /// \throws like transferRig and loadCharacter/saveCharacter/loadMarkers.
 TransferResult runTransferJob(const TransferJob& job, const TransferParams& params = {}, const Progress& progress = {});
 
-/// Parses a solver name ("cholesky", "lbfgs", "cg", "lm"). \throws InputError for other names.
-Solver parseSolver(const std::string& name);
 
 }  // namespace rt

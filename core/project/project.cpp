@@ -173,22 +173,6 @@ CorrespondenceResult correspondenceFromJson(const json& j) {
 
 }  // namespace
 
-std::string solverName(Solver s) {
-    switch (s) {
-        case Solver::Cholesky: return "cholesky";
-        case Solver::LBFGS: return "lbfgs";
-        case Solver::ConjugateGradient: return "cg";
-        case Solver::LevenbergMarquardt: return "lm";
-    }
-    return "cholesky";
-}
-
-Solver solverFromName(const std::string& name) {
-    for (Solver s : {Solver::Cholesky, Solver::LBFGS, Solver::ConjugateGradient, Solver::LevenbergMarquardt})
-        if (solverName(s) == name) return s;
-    throw InputError("<input>", "unknown solver '" + name + "' (cholesky, lbfgs, cg, lm)");
-}
-
 void saveProject(const Project& p, const std::string& path) {
     const fs::path file = fs::absolute(path);
     const fs::path base = file.parent_path();

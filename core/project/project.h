@@ -71,9 +71,5 @@ std::vector<std::string> missingInputs(const Project& project);
 /// The `jointPlacements` array of project files and CLI job lists, given as JSON text:
 /// `[{"joint": NAME, "position": [x, y, z]}, ...]`. \throws InputError("<input>", problem).
 std::vector<JointPlacement> jointPlacementsFromJson(const std::string& text);
-/// Solver name as written in project files and shown in the UI ("cholesky", "lbfgs", "cg", "lm").
-std::string solverName(Solver s);
-/// Inverse of solverName. \throws InputError("<input>", ...) for an unknown name.
-Solver solverFromName(const std::string& name);
 
 }  // namespace rt

@@ -269,7 +269,7 @@ void TestCliTransfer::usageAndInputErrors() {
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
     const Run solver = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
                             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--solver", "simplex"});
-    QCOMPARE(solver.code, 2);
+    QCOMPARE(solver.code, 64);  // a usage error, as in correspond
     QVERIFY(solver.err.contains("simplex"));
     QCOMPARE(cli({"evaluate", "--result", "x.glb"}).code, 64);
     const Run staticRef = cli({"evaluate", "--result", kSamples + "/f_dress.gltf", "--reference", kSamples + "/f_dress.obj"});

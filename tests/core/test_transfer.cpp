@@ -687,8 +687,9 @@ void TestTransfer::rejectsBadInput() {
     QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(dst, dst, markers));  // static source
     Character empty;
     QVERIFY_THROWS_EXCEPTION(rt::InputError, transferRig(src, empty, markers));
-    QVERIFY_THROWS_EXCEPTION(rt::InputError, parseSolver("simplex"));
-    QCOMPARE(parseSolver("lbfgs"), Solver::LBFGS);
+    QVERIFY_THROWS_EXCEPTION(rt::InputError, solverFromName("simplex"));
+    for (const std::string& name : solverNames()) QCOMPARE(solverName(solverFromName(name)), name);  // one table
+    QCOMPARE(solverFromName("lbfgs"), Solver::LBFGS);
 }
 
 void TestTransfer::weightsReadOffTheTighterFit() {

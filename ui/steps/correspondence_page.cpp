@@ -34,7 +34,7 @@ CorrespondencePage::CorrespondencePage(const QString& title, Document* doc, cons
     m_method->addItem(tr("closest point after marker alignment (baseline)"), "closest");
     if (correspondenceBuiltIn()) m_method->insertItem(0, tr("fitted (fair, fit, read back)"), "fitted");
     m_solver = new QComboBox;
-    m_solver->addItems({"cholesky", "lbfgs", "cg", "lm"});
+    for (const std::string& name : solverNames()) m_solver->addItem(QString::fromStdString(name));
     m_rounds = new QSpinBox;
     m_rounds->setRange(1, 1000);
     m_rounds->setValue(CorrespondenceParams{}.fairingRounds);
