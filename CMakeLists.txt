@@ -30,7 +30,8 @@ endfunction()
 add_subdirectory(core)
 add_executable(rigtransfer-cli app/cli_main.cpp
   app/cli_transfer.cpp
-  app/cli_correspond.cpp)
+  app/cli_correspond.cpp
+  app/cli_suggest.cpp)
 target_link_libraries(rigtransfer-cli PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-cli)
 

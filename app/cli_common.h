@@ -49,5 +49,6 @@ int runTransfer(const Args& args);
 int runEvaluate(const Args& args);
 int runCandidates(const Args& args);
 int runCorrespond(const Args& args);
+int runSuggestMarkers(const Args& args);
 
 }  // namespace rt::cli

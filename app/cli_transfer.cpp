@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/io/json_file.h"
+#include "core/markers/suggest_markers.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
 #include "core/rig/rig_evaluation.h"
@@ -61,6 +62,17 @@ std::string fixed(double v, int digits) {
     std::ostringstream s;
     s << std::fixed << std::setprecision(digits) << v;
     return s.str();
+}
+
+/// Suggested pairs for a transfer without --markers, written to OUTPUT.suggested-markers.json (said on stdout).
+std::string suggestMarkersFor(const std::string& source, const std::string& target, const std::string& output) {
+    const std::string path = output + ".suggested-markers.json";
+    const MarkerSuggestion s = suggestMarkers(loadCharacter(source), loadCharacter(target), {}, Progress({}, interruptFlag()));
+    for (const auto& w : s.warnings) std::cerr << target << ": warning: suggested markers: " << w << "\n";
+    saveSuggestedMarkers(s, path, {source, target, "suggested by rigtransfer-cli transfer (no --markers)"});
+    std::cout << target << ": no --markers given: using " << s.pairs.size() << " suggested marker pairs (" << path << ", "
+              << fixed(s.seconds, 2) << " s)" << std::endl;
+    return path;
 }
 
 }  // namespace
@@ -115,15 +127,18 @@ int runTransfer(const Args& args) {
     const auto targets = args.values("target"), markers = args.values("markers");
     auto outputs = args.values("o");
     for (const auto& o : args.values("output")) outputs.push_back(o);
-    if (targets.size() != markers.size() || targets.size() != outputs.size())
-        throw UsageError("give one --markers and one -o per --target");
+    // No --markers at all: each target gets suggested pairs (issue 18), written beside its output.
+    const bool suggest = markers.empty() && !targets.empty();
+    if ((!suggest && targets.size() != markers.size()) || targets.size() != outputs.size())
+        throw UsageError("give one --markers (or none: suggested pairs) and one -o per --target");
     if (!targets.empty() && source.empty()) throw UsageError("transfer needs --source");
-    for (size_t i = 0; i < targets.size(); ++i) jobs.push_back({source, targets[i], markers[i], outputs[i]});
+    for (size_t i = 0; i < targets.size(); ++i)
+        jobs.push_back({source, targets[i], suggest ? suggestMarkersFor(source, targets[i], outputs[i]) : markers[i], outputs[i]});
     for (const auto& f : args.values("jobs")) {
         const auto more = jobsFromFile(f, source);
         jobs.insert(jobs.end(), more.begin(), more.end());
     }
-    if (jobs.empty()) throw UsageError("transfer needs --source S --target T --markers M.json -o OUT, or --jobs FILE");
+    if (jobs.empty()) throw UsageError("transfer needs --source S --target T [--markers M.json] -o OUT, or --jobs FILE");
     for (TransferJob& job : jobs) {
         job.snapMarkers = args.has("snap-markers");
         job.strictCheck = args.has("strict");

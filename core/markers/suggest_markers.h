@@ -1,0 +1,78 @@
+#pragma once
+// Suggested marker pairs (issue 18): pairs proposed without a hand-placed marker, for any topology.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/markers/marker_io.h"
+#include "core/markers/marker_set.h"
+#include "core/mesh/character.h"
+#include "core/progress.h"
+#include "core/rig/articulated_prefit.h"
+
+namespace rt {
+
+struct SuggestMarkersParams {
+    int count = 25;               ///< P-center heads: the source gets 2 × count, the target count (-k)
+    double minConfidence = 0.5;   ///< pairs below are dropped (unless one is needed to cover a joint chain)
+    /// A pair's confidence: exp(−(d/σ)²) (d: the posed source vertex to the target vertex, × target diagonal)
+    /// × the cosine of their normals (0 when opposed) × region agreement (the target vertex's nearest posed
+    /// source point is driven by the same joint or one next to it in the tree; else 0).
+    double distanceScale = 0.02;
+    /// A chain (an unbranched run of joints) whose own skin weight is at least this fraction of the whole
+    /// gets at least one pair, its best one even below minConfidence (if above `floorConfidence`).
+    double minChainMass = 0.01;
+    double floorConfidence = 0.05;
+    int alignSamples = 1500;      ///< surface samples per side for the flip search's distance scores
+    int refinedFlips = 4;         ///< the best flips (of the 24) refined by ICP before the pose fit
+    ArticulatedPrefitParams prefit;  ///< the pose fit (its marker term holds the alignment's pseudo-pairs)
+    double pseudoMarkerWeight = 0.01;
+};
+
+struct SuggestedPair {
+    MarkerPair pair;
+    double confidence = 0;
+    int joint = -1;               ///< the source vertex's dominant joint
+    bool chainCover = false;      ///< kept below minConfidence so that its chain has a pair
+};
+
+struct MarkerSuggestion {
+    std::vector<SuggestedPair> pairs;    ///< kept, best first
+    std::vector<SuggestedPair> dropped;  ///< scored but below minConfidence (or duplicates)
+    Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< the marker-free global similarity (source → target)
+    double alignmentDistance = 0;        ///< its mean surface distance both ways (× target diagonal)
+    double secondDistance = 0;           ///< the runner-up flip's (an ambiguity when close to alignmentDistance)
+    ArticulatedPrefitResult fit;         ///< the pose fit from that alignment
+    std::vector<std::string> uncoveredChains;  ///< chains without a usable pair (named by their first joint)
+    std::vector<std::string> warnings;
+    double seconds = 0;
+    MarkerSet markers() const;
+};
+
+/// The source (its skeleton, welded surface and weights) posed by a marker-free fit onto the target: a
+/// global similarity from the principal axes (the 24 axis flips scored by the surface distance both ways,
+/// the best refined by ICP), then the articulated pose fit (fitArticulatedPose) started there.
+/// Pairs: the P-center heads of both sides, each paired with the nearest vertex of the other side after the
+/// fit, scored by position, normal and skin region (SuggestMarkersParams); low-confidence pairs dropped,
+/// except the best of a joint chain that has none.
+/// \throws InputError for an unrigged source or an empty surface; Cancelled.
+MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
+                                const std::vector<std::vector<Influence>>& weights, const TriMesh& target,
+                                const SuggestMarkersParams& params = {}, const Progress& progress = {});
+
+/// The same on characters (their welded surfaces: marker indices as marker files hold them).
+MarkerSuggestion suggestMarkers(const Character& source, const Character& target,
+                                const SuggestMarkersParams& params = {}, const Progress& progress = {});
+
+/// Confidence of given pairs (e.g. hand-placed or edited ones) under the suggestion's fit: the same score as
+/// the suggested pairs get. A pair whose sides are swapped left/right or that pairs a hand with a foot lies
+/// far from the fitted pose and scores about 0.
+std::vector<double> pairConfidence(const MarkerSuggestion& fit, const Skeleton& skeleton, const TriMesh& source,
+                                   const std::vector<std::vector<Influence>>& weights, const TriMesh& target,
+                                   const MarkerSet& pairs, const SuggestMarkersParams& params = {});
+
+/// Writes the kept pairs as a marker file (marker_io.h format, readable by loadMarkers) with a
+/// "confidence" field per pair (and "suggested": true). \throws InputError naming `path`.
+void saveSuggestedMarkers(const MarkerSuggestion& suggestion, const std::string& path, const MarkerFileInfo& info = {});
+
+}  // namespace rt

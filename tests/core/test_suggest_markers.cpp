@@ -1,0 +1,120 @@
+// Suggested marker pairs (issue 18): a transfer with no hand-placed marker, and wrong pairs caught.
+#include <QtTest>
+
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
+#include "core/markers/suggest_markers.h"
+#include "core/pipeline/transfer_pipeline.h"
+#include "core/rig/rig_evaluation.h"
+#include "core/rig/target_maker.h"
+#include "tests/support/shapes.h"
+
+using namespace rt;
+
+namespace {
+
+const std::string kSamples = RT_SAMPLES_DIR;
+const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
+
+}  // namespace
+
+class TestSuggestMarkers : public QObject {
+    Q_OBJECT
+private slots:
+    void pairsLieOnTheSameSpotOfATurnedCopy_data();
+    void pairsLieOnTheSameSpotOfATurnedCopy();
+    void suggestedTransferMatchesTheCommittedMarkers();
+    void wrongPairsAreDropped();
+};
+
+void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
+    QTest::addColumn<double>("degrees");
+    QTest::newRow("0") << 0.0;
+    QTest::newRow("90") << 90.0;
+    QTest::newRow("137") << 137.0;
+    QTest::newRow("225") << 225.0;
+}
+
+/// m_naked onto its own static copy turned about the vertical and moved: every suggested pair must join a
+/// vertex with (nearly) the same vertex of the copy; a left/right or front/back flip would not.
+void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy() {
+    QFETCH(double, degrees);
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Eigen::Matrix4d A = similarityTransform(1.0, Eigen::Vector3d::UnitY(), degrees, Eigen::Vector3d(0.3, 0.1, -0.2));
+    const Character target = test::staticCopy(transformCharacter(source, A));
+    const MarkerSuggestion s = suggestMarkers(source, target);
+    const TriMesh tgt = weldSurface(target).mesh;
+    const double diag = boundingBoxDiagonal(tgt.V);
+    QVERIFY2(s.pairs.size() >= 10, qPrintable(QString("only %1 pairs").arg(s.pairs.size())));
+    QVERIFY(s.uncoveredChains.empty());
+    for (const SuggestedPair& p : s.pairs) {
+        const Eigen::Vector3d expected = A.block<3, 3>(0, 0) * p.pair.sourcePosition + A.block<3, 1>(0, 3);
+        const double off = (expected - p.pair.targetPosition).norm() / diag;
+        QVERIFY2(off < 0.02, qPrintable(QString("%1 off by %2 of the diagonal (confidence %3)")
+                                            .arg(QString::fromStdString(p.pair.name)).arg(off).arg(p.confidence)));
+        QVERIFY(p.confidence > 0 && p.confidence <= 1);
+    }
+}
+
+/// m_naked onto f_dress (another body, another topology): the transfer with the suggested pairs alone comes
+/// within issue 18's bounds of the one with the committed marker file (0.1 % mean, 1 % max deformation),
+/// scored against the committed file's transfer as reference... and the written file reads back.
+void TestSuggestMarkers::suggestedTransferMatchesTheCommittedMarkers() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = loadCharacter(kSamples + "/f_dress.gltf");
+    const Character target = test::staticCopy(reference);
+    const TriMesh src = weldSurface(source).mesh, dst = weldSurface(target).mesh;
+    const MarkerSet committed = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", src, dst);
+    const MarkerSuggestion s = suggestMarkers(source, target);
+    const QString file = QDir::temp().filePath("rt_suggested_markers.json");
+    saveSuggestedMarkers(s, file.toStdString());
+    const MarkerSet suggested = loadMarkers(file.toStdString(), src, dst);
+    QCOMPARE(suggested.size(), static_cast<int>(s.pairs.size()));
+    QFile::remove(file);
+    const RigEvaluation withCommitted = evaluateRig(transferRig(source, target, committed).character, reference);
+    const RigEvaluation withSuggested = evaluateRig(transferRig(source, target, suggested).character, reference);
+    qInfo("committed: mean %.4f %% max %.4f %%; suggested: mean %.4f %% max %.4f %%", withCommitted.deformMean,
+          withCommitted.deformMax, withSuggested.deformMean, withSuggested.deformMax);
+    QVERIFY(withSuggested.deformMean <= withCommitted.deformMean + 0.1);
+    QVERIFY(withSuggested.deformMax <= withCommitted.deformMax + 1.0);
+}
+
+/// The committed pairs score as confident under the marker-free fit; the same pairs with a hand's target on
+/// the other hand (left/right swapped) or on a foot score about 0 and are dropped.
+void TestSuggestMarkers::wrongPairsAreDropped() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character target = test::staticCopy(
+        transformCharacter(source, similarityTransform(1.0, Eigen::Vector3d::UnitY(), 90, Eigen::Vector3d::Zero())));
+    const WeldedSurface srcW = weldSurface(source);
+    const TriMesh src = srcW.mesh, dst = weldSurface(target).mesh;
+    const auto weights = weldedWeights(source, srcW);
+    const MarkerSet self = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src);
+    const MarkerSet right = moveMarkerTargets(self, dst);
+    const SuggestMarkersParams params;
+    const MarkerSuggestion s = suggestMarkers(source.skeleton, src, weights, dst, params);
+    const auto find = [&](const std::string& name) {
+        for (const MarkerPair& p : right.pairs)
+            if (p.name == name) return p;
+        QTest::qFail(("no pair " + name).c_str(), __FILE__, __LINE__);
+        return MarkerPair{};
+    };
+    MarkerSet wrong;
+    for (const auto& [from, to] : {std::pair{"hand_L", "hand_R"}, {"hand_R", "hand_L"}, {"elbow_L", "elbow_R"},
+                                   {"hand_L", "toe_L"}, {"hand_R", "heel_R"}}) {
+        MarkerPair p = find(from);
+        const MarkerPair q = find(to);
+        p.target = q.target;
+        p.targetPosition = q.targetPosition;
+        wrong.pairs.push_back(p);
+    }
+    const std::vector<double> good = pairConfidence(s, source.skeleton, src, weights, dst, right, params);
+    const std::vector<double> bad = pairConfidence(s, source.skeleton, src, weights, dst, wrong, params);
+    int kept = 0;
+    for (double c : good) kept += c >= params.minConfidence;
+    QVERIFY2(kept >= 0.8 * good.size(), qPrintable(QString("only %1 of %2 right pairs kept").arg(kept).arg(good.size())));
+    for (size_t i = 0; i < bad.size(); ++i)
+        QVERIFY2(bad[i] < 0.01, qPrintable(QString("wrong pair %1 scored %2").arg(i).arg(bad[i])));
+}
+
+QTEST_GUILESS_MAIN(TestSuggestMarkers)
+#include "test_suggest_markers.moc"
