@@ -139,7 +139,7 @@ struct Scorer {
         const auto back = posed.tree.closest(pt);
         const int s2 = back.point.isValid() ? nearestCorner(posed.mesh, back.point) : -1;
         const double region = s2 >= 0 && adjacent(posed.joint[s], posed.joint[s2]) ? 1.0 : 0.0;
-        return std::exp(-d * d) * cn * region;
+        return std::min(1.0, std::exp(-d * d) * cn * region);
     }
 };
 
