@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Issue 18's measurement: every case of issue 12's test set (`rigtransfer-make-targets --set`, cases.tsv),
+# plus cases turned about the vertical by further angles (`rigtransfer-turn-case`, the set's own way of
+# turning), transferred once with the case's committed/generated marker file and once with no --markers
+# (`transfer` then uses `suggest-markers`' pairs), both scored against the reference by
+# `rigtransfer-cli evaluate --json`. Prints a markdown table: per case the deformation mean and max of both,
+# their differences and whether the suggested transfer is within issue 18's bounds (mean within 0.1 %, max
+# within 1 % of the diagonal of the committed markers' transfer), then the count and the wall time.
+# Usage: scripts/suggest_set.sh BUILD_DIR OUT_DIR
+# RT_SET_FILTER: only the cases whose name matches this extended regular expression (default: all).
+# RT_TURNS: the extra angles (default "30 90 180 270"), applied to RT_TURN_CASES (default below).
+set -euo pipefail
+build="${1:-build}"; out="${2:-/tmp/rt-suggest-set}"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cli="$build/rigtransfer-cli"; samples="$root/resources/samples"; markers="$root/tests/data/markers"
+mkdir -p "$out/targets" "$out/results" "$out/turned"
+start=$(date +%s)
+"$build/rigtransfer-make-targets" --set "$samples" "$markers" "$out/targets" >"$out/make_targets.log"
+cases="$out/cases.tsv"
+cp "$out/targets/cases.tsv" "$cases"
+turn_cases="${RT_TURN_CASES:-m_naked_self f_dress m_robe m_naked_reposed horse_tessalian horse_celtic_front_fwd30}"
+for base in $turn_cases; do
+  line=$(awk -F'\t' -v n="$base" '$1 == n' "$out/targets/cases.tsv")
+  [ -n "$line" ] || continue
+  IFS=$'\t' read -r name group src tgt ref mk how same <<<"$line"
+  for deg in ${RT_TURNS:-30 90 180 270}; do
+    p="$out/turned/${name}_yaw$deg"
+    "$build/rigtransfer-turn-case" "$src" "$ref" "$mk" "$deg" "$p" >"$p.log" 2>&1 || continue
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t\n' "${name}_yaw$deg" turned "$src" "$p.obj" "$p.gltf" "$p.json" \
+      "$how, turned $deg deg about Y" >>"$cases"
+  done
+done
+
+score() {  # result reference json
+  rm -f "$3"
+  if [ -f "$1" ]; then "$cli" evaluate --json --result "$1" --reference "$2" >"$3" 2>>"$3.log" || rm -f "$3"; fi
+}
+tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same; do
+  if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
+  r="$out/results/$name"
+  rm -f "$r.glb" "$r.suggested.glb"
+  "$cli" transfer --quiet --source "$src" --target "$tgt" --markers "$mk" -o "$r.glb" >"$r.log" 2>&1 || true
+  "$cli" transfer --quiet --source "$src" --target "$tgt" -o "$r.suggested.glb" >"$r.suggested.log" 2>&1 || true
+  score "$r.glb" "$ref" "$r.json"
+  score "$r.suggested.glb" "$ref" "$r.suggested.json"
+done
+
+python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'PY'
+import json, re, sys
+cases, results, seconds, flt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)[0]
+    except (OSError, ValueError, IndexError):
+        return None
+def pairs(log):
+    try:
+        m = re.search(r"using (\d+) suggested marker pairs \([^,]*, ([0-9.]+) s\)", open(log).read())
+        return (m.group(1), m.group(2)) if m else ("-", "-")
+    except OSError:
+        return ("-", "-")
+print("| case | group | committed mean % | committed max % | suggested mean % | suggested max % | Δ mean | Δ max | pairs | suggest s | bounds |")
+print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
+n = ok = 0
+for line in open(cases).read().splitlines()[1:]:
+    name, group = line.split("\t")[:2]
+    if flt and not re.search(flt, name): continue
+    c, s = load(f"{results}/{name}.json"), load(f"{results}/{name}.suggested.json")
+    k, t = pairs(f"{results}/{name}.suggested.log")
+    n += 1
+    if c is None or s is None:
+        print(f"| {name} | {group} | {'failed' if c is None else '%.3f' % c['deformMeanPct']} | | {'failed' if s is None else '%.3f' % s['deformMeanPct']} | | | | {k} | {t} | {'suggested failed' if s is None else 'committed failed'} |")
+        continue
+    dm, dx = s["deformMeanPct"] - c["deformMeanPct"], s["deformMaxPct"] - c["deformMaxPct"]
+    miss = [x for x, bad in (("mean", dm > 0.1), ("max", dx > 1.0)) if bad]
+    ok += not miss
+    print(f"| {name} | {group} | {c['deformMeanPct']:.3f} | {c['deformMaxPct']:.3f} | {s['deformMeanPct']:.3f} | {s['deformMaxPct']:.3f} | {dm:+.3f} | {dx:+.3f} | {k} | {t} | {'ok' if not miss else 'misses ' + ', '.join(miss)} |")
+print(f"\n{ok} of {n} cases within issue 18's bounds (suggested within +0.1 % mean, +1 % max of the committed markers' transfer); {seconds} s")
+PY
