@@ -38,6 +38,12 @@ int runSuggestMarkers(const Args& args) {
             std::cout << "  " << std::left << std::setw(24) << p.pair.name << std::right << " confidence " << p.confidence
                       << (p.chainCover ? "  (covers its chain)" : "") << "\n";
     }
+    if (!args.has("quiet") && s.fit.posed) {
+        std::cout << "posed the source by its skeleton (degrees):";
+        for (size_t j = 0; j < s.fit.turnDegrees.size(); ++j)
+            if (s.fit.turnDegrees[j] > 0) std::cout << " " << src.skeleton.joints[j].name << " " << std::setprecision(1) << s.fit.turnDegrees[j];
+        std::cout << "\n";
+    }
     std::cout << "wrote " << output << ": " << s.pairs.size() << " suggested pairs (" << s.dropped.size()
               << " dropped), alignment distance " << std::setprecision(4) << 100 * s.alignmentDistance << " % of the diagonal, "
               << std::setprecision(2) << s.seconds << " s\n";

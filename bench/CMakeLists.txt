@@ -15,3 +15,8 @@ target_compile_definitions(rigtransfer-bench-transfer PRIVATE
   RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples"
   RT_BENCH_MARKERS="${PROJECT_SOURCE_DIR}/tests/data/markers")
 rt_warnings(rigtransfer-bench-transfer)
+
+add_executable(rigtransfer-bench-suggest bench_suggest.cpp)
+target_link_libraries(rigtransfer-bench-suggest PRIVATE rigtransfer_core)
+target_compile_definitions(rigtransfer-bench-suggest PRIVATE RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples")
+rt_warnings(rigtransfer-bench-suggest)

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <memory>
 #include <numeric>
 
 #include "core/correspondence/closest_point.h"
@@ -213,11 +214,6 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
         flips[i].distance = twoWayDistance(source, sourceTree, srcFine, target, targetTree, dstFine, flips[i].A, diag, 0.1);
     }
     std::sort(flips.begin(), flips.begin() + refined, [](const Flip& a, const Flip& b) { return a.distance < b.distance; });
-    out.alignment = flips[0].A;
-    out.alignmentDistance = flips[0].distance;
-    out.secondDistance = refined > 1 ? flips[1].distance : flips[0].distance;
-    if (out.secondDistance < 1.2 * out.alignmentDistance)
-        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance");
     progress.update(0.3, "suggest: pose fit");
 
     // 2. The pose: the articulated pre-fit, started from the alignment through pseudo-pairs (the source's
@@ -227,29 +223,68 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     const CandidateResult srcHeads = computeCandidates(source, cp, progress.sub(0.3, 0.4));
     cp.count = std::max(3, params.count);
     const CandidateResult dstHeads = computeCandidates(target, cp, progress.sub(0.4, 0.5));
-    MarkerSet pseudo;
-    for (int s : srcHeads.heads) {
-        const auto hit = targetTree.closest(apply(out.alignment, source.V.row(s).transpose()));
-        if (!hit.point.isValid()) continue;
-        MarkerPair p;
-        p.source = s;
-        p.target = nearestCorner(target, hit.point);
-        p.sourcePosition = source.V.row(s).transpose();
-        p.targetPosition = target.V.row(p.target).transpose();
-        pseudo.pairs.push_back(p);
+    // Each stage pairs the heads with their nearest target vertices under the last stage's pose; the first
+    // fit sees far residuals (a limb turned by 45 degrees lies beyond the default robust scale), the last
+    // the default ones.
+    const auto pseudoPairs = [&](const PosedSource* posedNow) {
+        MarkerSet pseudo;
+        for (int s : srcHeads.heads) {
+            const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
+                                               : apply(out.alignment, source.V.row(s).transpose());
+            const auto hit = targetTree.closest(x);
+            if (!hit.point.isValid()) continue;
+            MarkerPair p;
+            p.source = s;
+            p.target = nearestCorner(target, hit.point);
+            p.sourcePosition = source.V.row(s).transpose();
+            p.targetPosition = target.V.row(p.target).transpose();
+            pseudo.pairs.push_back(p);
+        }
+        return pseudo;
+    };
+    const auto identityFit = [&]() {
+        ArticulatedPrefitResult r;
+        r.motion.assign(J, Eigen::Matrix4d::Identity());
+        r.skinning = r.motion;
+        r.similarity = out.alignment;
+        return r;
+    };
+    const int stages = std::max(1, static_cast<int>(params.robustScales.size()));
+    const auto fitStage = [&](int stage, const PosedSource* now, const Progress& pr) {
+        ArticulatedPrefitParams pp = params.prefit;
+        pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
+        if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
+        if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
+        try {
+            ArticulatedPrefitResult r = fitArticulatedPose(skeleton, source, weights, target, pseudoPairs(now), pp, pr);
+            if (r.skinning.size() == static_cast<size_t>(J)) return r;
+        } catch (const InputError& e) {
+            out.warnings.push_back(std::string("pose fit skipped: ") + e.what());
+        }
+        return identityFit();
+    };
+    // The flips the alignment left close are told apart after the first stage of the pose fit (a body bent
+    // forward or with its arms raised fits a wrong flip rigidly about as well as the right one).
+    double bestDistance = 1e300;
+    int bestFlip = 0;
+    std::vector<double> afterFit;
+    for (int i = 0; i < refined; ++i) {
+        if (i > 0 && flips[i].distance > params.flipMargin * flips[0].distance) break;
+        out.alignment = flips[i].A;
+        ArticulatedPrefitResult r = fitStage(0, nullptr, progress.sub(0.5, 0.6));
+        const PosedSource p = posedSource(source, weights, r, J);
+        const double d = twoWayDistance(p.mesh, p.tree, srcFine, target, targetTree, dstFine, Eigen::Matrix4d::Identity(), diag, 0.1);
+        afterFit.push_back(d);
+        if (d < bestDistance) bestDistance = d, out.fit = r, out.alignmentDistance = d, bestFlip = i;
     }
-    ArticulatedPrefitParams pp = params.prefit;
-    pp.markerWeight = params.pseudoMarkerWeight;
-    try {
-        out.fit = fitArticulatedPose(skeleton, source, weights, target, pseudo, pp, progress.sub(0.5, 0.85));
-    } catch (const InputError& e) {
-        out.warnings.push_back(std::string("pose fit skipped: ") + e.what());
-        out.fit = {};
-    }
-    if (out.fit.skinning.size() != static_cast<size_t>(J)) {
-        out.fit.motion.assign(J, Eigen::Matrix4d::Identity());
-        out.fit.skinning = out.fit.motion;
-        out.fit.similarity = out.alignment;
+    out.alignment = flips[bestFlip].A;
+    std::sort(afterFit.begin(), afterFit.end());
+    out.secondDistance = afterFit.size() > 1 ? afterFit[1] : 1e300;
+    if (out.secondDistance < 1.2 * out.alignmentDistance)
+        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
+    for (int stage = 1; stage < stages; ++stage) {
+        const PosedSource now = posedSource(source, weights, out.fit, J);
+        out.fit = fitStage(stage, &now, progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages));
     }
     progress.update(0.85, "suggest: pairs");
 

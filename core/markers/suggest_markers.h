@@ -27,6 +27,16 @@ struct SuggestMarkersParams {
     int refinedFlips = 4;         ///< the best flips (of the 24) refined by ICP before the pose fit
     ArticulatedPrefitParams prefit;  ///< the pose fit (its marker term holds the alignment's pseudo-pairs)
     double pseudoMarkerWeight = 0.01;
+    double laterMarkerWeight = 1.0;  ///< ... in the later stages (their pairs carry the previous stage's pose)
+    /// The pose fit runs once per entry, with this robust scale (ArticulatedPrefitParams::robustScale), its
+    /// pseudo-pairs taken from the previous stage's pose: wide first (limbs far off), then the default.
+    std::vector<double> robustScales = {0.2, 0.1, 0.05, 0.02};
+    /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage;
+    /// the one nearest the target after it wins.
+    double flipMargin = 3.0;
+    /// The first stage's strong prior (ArticulatedPrefitParams::bindPriorStart and selectionPrior; 0: theirs):
+    /// without markers to pull a limb, the default prior keeps a limb turned by 45 degrees at its bind pose.
+    double firstPrior = 0;
 };
 
 struct SuggestedPair {
@@ -40,7 +50,7 @@ struct MarkerSuggestion {
     std::vector<SuggestedPair> pairs;    ///< kept, best first
     std::vector<SuggestedPair> dropped;  ///< scored but below minConfidence (or duplicates)
     Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< the marker-free global similarity (source → target)
-    double alignmentDistance = 0;        ///< its mean surface distance both ways (× target diagonal)
+    double alignmentDistance = 0;        ///< mean surface distance both ways after the first pose stage (× target diagonal)
     double secondDistance = 0;           ///< the runner-up flip's (an ambiguity when close to alignmentDistance)
     ArticulatedPrefitResult fit;         ///< the pose fit from that alignment
     std::vector<std::string> uncoveredChains;  ///< chains without a usable pair (named by their first joint)
