@@ -213,7 +213,8 @@ MarkerSet loadMarkers(const std::string& path, const TriMesh& source, const TriM
     return set;
 }
 
-void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info) {
+void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info,
+                 const std::vector<double>* confidence) {
     using nlohmann::json;
     json j;
     j["format"] = kFormat;
@@ -229,6 +230,7 @@ void saveMarkers(const MarkerSet& markers, const std::string& path, const Marker
         pj["sourcePosition"] = {p.sourcePosition.x(), p.sourcePosition.y(), p.sourcePosition.z()};
         pj["target"] = p.target;
         pj["targetPosition"] = {p.targetPosition.x(), p.targetPosition.y(), p.targetPosition.z()};
+        if (confidence && pairs.size() < confidence->size()) pj["confidence"] = std::round((*confidence)[pairs.size()] * 1e4) / 1e4;
         pairs.push_back(pj);
     }
     j["pairs"] = pairs;

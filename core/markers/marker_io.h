@@ -62,7 +62,10 @@ int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& tar
                    bool snapFarMarkers = false);
 
 /// Writes `markers` (indices and positions) as a version-kMarkerFileVersion marker file, atomically
-/// (written aside, then renamed). \throws InputError naming `path` when it cannot be written.
-void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info = {});
+/// (written aside, then renamed). `confidence` (optional, one per pair): written as each pair's
+/// "confidence" (suggested pairs, core/markers/suggest_markers.h; loadMarkers ignores it).
+/// \throws InputError naming `path` when it cannot be written.
+void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info = {},
+                 const std::vector<double>* confidence = nullptr);
 
 }  // namespace rt

@@ -5,8 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <memory>
 #include <numeric>
 
@@ -410,25 +408,9 @@ std::vector<double> pairConfidence(const MarkerSuggestion& fit, const Skeleton& 
 }
 
 void saveSuggestedMarkers(const MarkerSuggestion& suggestion, const std::string& path, const MarkerFileInfo& info) {
-    // The loader's format (saveMarkers), then a confidence per pair added to the same file.
-    saveMarkers(suggestion.markers(), path, info);
-    nlohmann::json j = nlohmann::json::parse(std::ifstream(path), nullptr, false);
-    if (j.is_discarded() || !j.contains("pairs")) throw InputError(path, "cannot read back the marker file just written");
-    for (size_t i = 0; i < suggestion.pairs.size() && i < j["pairs"].size(); ++i) {
-        j["pairs"][i]["confidence"] = std::round(suggestion.pairs[i].confidence * 1e4) / 1e4;
-        j["pairs"][i]["suggested"] = true;
-        if (suggestion.pairs[i].chainCover) j["pairs"][i]["chainCover"] = true;
-    }
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-        o << j.dump(1) << "\n";
-        if (!o) throw InputError(path, "cannot write marker file");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw InputError(path, "cannot write marker file (rename failed)");
-    }
+    std::vector<double> confidence;
+    for (const SuggestedPair& p : suggestion.pairs) confidence.push_back(p.confidence);
+    saveMarkers(suggestion.markers(), path, info, &confidence);
 }
 
 }  // namespace rt

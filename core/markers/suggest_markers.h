@@ -82,7 +82,7 @@ std::vector<double> pairConfidence(const MarkerSuggestion& fit, const Skeleton& 
                                    const MarkerSet& pairs, const SuggestMarkersParams& params = {});
 
 /// Writes the kept pairs as a marker file (marker_io.h format, readable by loadMarkers) with a
-/// "confidence" field per pair (and "suggested": true). \throws InputError naming `path`.
+/// "confidence" field per pair. \throws InputError naming `path`.
 void saveSuggestedMarkers(const MarkerSuggestion& suggestion, const std::string& path, const MarkerFileInfo& info = {});
 
 }  // namespace rt

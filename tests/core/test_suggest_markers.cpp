@@ -70,6 +70,13 @@ void TestSuggestMarkers::suggestedTransferMatchesTheCommittedMarkers() {
     saveSuggestedMarkers(s, file.toStdString());
     const MarkerSet suggested = loadMarkers(file.toStdString(), src, dst);
     QCOMPARE(suggested.size(), static_cast<int>(s.pairs.size()));
+    QFile f(file);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QJsonArray written = QJsonDocument::fromJson(f.readAll()).object()["pairs"].toArray();
+    QCOMPARE(written.size(), suggested.size());
+    for (int i = 0; i < written.size(); ++i)
+        QCOMPARE(written[i].toObject()["confidence"].toDouble(), std::round(s.pairs[i].confidence * 1e4) / 1e4);
+    f.close();
     QFile::remove(file);
     const RigEvaluation withCommitted = evaluateRig(transferRig(source, target, committed).character, reference);
     const RigEvaluation withSuggested = evaluateRig(transferRig(source, target, suggested).character, reference);
