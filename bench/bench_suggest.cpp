@@ -1,12 +1,14 @@
 // rigtransfer-bench-suggest: wall time of suggestMarkers (issue 18: ≤ 2 s for a 25k ↔ 25k pair) for
 // m_naked onto f_dress and horse_celtic onto horse_tessalian, both sides subdivided (midpoints; a new
 // vertex takes the mean weights of the old vertices next to it) to about 2k, 7k and 27k vertices.
-// usage: rigtransfer-bench-suggest [--repeat N]
+// usage: rigtransfer-bench-suggest [--repeat N] [--stages]   (--stages: seconds per progress step of the last run)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <string>
+#include <string_view>
 
 #include "core/io/character_io.h"
 #include "core/markers/suggest_markers.h"
@@ -43,8 +45,11 @@ void subdivide(TriMesh& mesh, std::vector<std::vector<Influence>>* weights) {
 
 int main(int argc, char** argv) {
     int repeat = 3;
-    for (int i = 1; i + 1 < argc; ++i)
-        if (!std::strcmp(argv[i], "--repeat")) repeat = std::atoi(argv[++i]);
+    bool stages = false;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--stages")) stages = true;
+    }
     const std::string samples = RT_BENCH_SAMPLES;
     std::printf("| pair | source vertices | target vertices | pairs | best of %d, s |\n| --- | ---: | ---: | ---: | ---: |\n", repeat);
     for (const auto& [from, to] : {std::pair{"m_naked.gltf", "f_dress.obj"}, {"horse_celtic.gltf", "horse_tessalian.obj"}}) {
@@ -56,13 +61,25 @@ int main(int argc, char** argv) {
             if (level > 0) subdivide(src, &weights), subdivide(dst, nullptr);
             double best = 1e300;
             size_t pairs = 0;
+            std::map<std::string, double> stageSeconds;  // --stages: where the time goes (last run)
             for (int r = 0; r < repeat; ++r) {
                 const auto t0 = std::chrono::steady_clock::now();
-                const MarkerSuggestion s = suggestMarkers(source.skeleton, src, weights, dst);
+                std::string step;
+                auto last = t0;
+                stageSeconds.clear();
+                const Progress progress([&](double, std::string_view name) {
+                    const auto now = std::chrono::steady_clock::now();
+                    if (!step.empty()) stageSeconds[step] += std::chrono::duration<double>(now - last).count();
+                    last = now;
+                    if (!name.empty()) step = std::string(name);
+                });
+                const MarkerSuggestion s = suggestMarkers(source.skeleton, src, weights, dst, {}, progress);
                 best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
                 pairs = s.pairs.size();
             }
             std::printf("| %s → %s | %d | %d | %zu | %.3f |\n", from, to, src.vertexCount(), dst.vertexCount(), pairs, best);
+            if (stages)
+                for (const auto& [name, sec] : stageSeconds) std::printf("|   %s | | | | %.3f |\n", name.c_str(), sec);
             std::fflush(stdout);
         }
     }

@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <unordered_map>
 #include <numeric>
 
 #include "core/correspondence/closest_point.h"
@@ -77,6 +79,60 @@ int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
     for (int i = 1; i < 3; ++i)
         if (p.bary[i] > p.bary[k]) k = i;
     return m.F(p.face, k);
+}
+
+/// A coarse copy of a surface for the pose fit: vertices clustered on a grid whose cell gives about
+/// `maxVertices` cells on the surface (cell² = area / maxVertices), faces that collapse dropped; weights
+/// averaged per cluster. Meshes up to 1.5 × maxVertices are kept as they are.
+struct Proxy {
+    TriMesh mesh;
+    std::vector<std::vector<Influence>> weights;
+};
+
+Proxy proxyOf(const TriMesh& m, const std::vector<std::vector<Influence>>* weights, int maxVertices) {
+    Proxy out;
+    if (maxVertices <= 0 || m.vertexCount() <= 1.5 * maxVertices) {
+        out.mesh = m;
+        if (weights) out.weights = *weights;
+        return out;
+    }
+    const double cell = std::sqrt(std::max(faceAreas(m).sum(), 1e-300) / maxVertices);
+    std::unordered_map<long long, int> index;
+    std::vector<int> of(m.vertexCount());
+    std::vector<Eigen::Vector3d> sum;
+    std::vector<int> count;
+    std::vector<std::map<int, double>> w;
+    for (int v = 0; v < m.vertexCount(); ++v) {
+        const Eigen::Vector3d p = m.V.row(v).transpose();
+        const long long key = (static_cast<long long>(std::floor(p.x() / cell)) & 0x1fffff) << 42 |
+                              (static_cast<long long>(std::floor(p.y() / cell)) & 0x1fffff) << 21 |
+                              (static_cast<long long>(std::floor(p.z() / cell)) & 0x1fffff);
+        const auto [it, fresh] = index.emplace(key, static_cast<int>(sum.size()));
+        if (fresh) sum.emplace_back(Eigen::Vector3d::Zero()), count.push_back(0), w.emplace_back();
+        of[v] = it->second;
+        sum[it->second] += p;
+        ++count[it->second];
+        if (weights)
+            for (const Influence& inf : (*weights)[v]) w[it->second][inf.joint] += inf.weight;
+    }
+    out.mesh.V.resize(static_cast<Eigen::Index>(sum.size()), 3);
+    for (size_t c = 0; c < sum.size(); ++c) out.mesh.V.row(c) = (sum[c] / count[c]).transpose();
+    std::vector<Eigen::Vector3i> faces;
+    for (int f = 0; f < m.faceCount(); ++f) {
+        const int a = of[m.F(f, 0)], b = of[m.F(f, 1)], c = of[m.F(f, 2)];
+        if (a != b && b != c && a != c) faces.emplace_back(a, b, c);
+    }
+    out.mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+    for (size_t f = 0; f < faces.size(); ++f) out.mesh.F.row(f) = faces[f].transpose();
+    if (weights) {
+        out.weights.resize(sum.size());
+        for (size_t c = 0; c < sum.size(); ++c) {
+            double total = 0;
+            for (const auto& [j, x] : w[c]) total += x;
+            for (const auto& [j, x] : w[c]) out.weights[c].push_back({j, x / total});
+        }
+    }
+    return out;
 }
 
 /// The source posed by the fit, in target space: positions, normals, each vertex's dominant joint, a tree.
@@ -163,20 +219,28 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     MarkerSuggestion out;
     const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
 
-    // 1. The global alignment: principal axes, scale from the spreads, the 24 turns that map the source's
-    // axes onto the target's (any order and sign, det +1), scored by the surface distance both ways.
+    // The fit runs on proxies of at most about `fitVertices` vertices (vertex clustering): the pose is the
+    // skeleton's, and a 25k mesh says no more about it than a 3k one.
+    const Proxy sourceProxy = proxyOf(source, &weights, params.fitVertices);
+    const Proxy targetProxy = proxyOf(target, nullptr, params.fitVertices);
+    const TriMesh& fs = sourceProxy.mesh;
+    const std::vector<std::vector<Influence>>& fw = sourceProxy.weights;
+    const TriMesh& ft = targetProxy.mesh;
+
+    // 1. The global alignment: principal axes, scale from the spreads, the 24 turns that map the fs's
+    // axes onto the ft's (any order and sign, det +1), scored by the surface distance both ways.
     progress.update(0.0, "suggest: align");
     Eigen::Vector3d cs, ct;
     Eigen::Matrix3d Bs, Bt;
     double ss, st;
-    principalAxes(source, cs, Bs, ss);
-    principalAxes(target, ct, Bt, st);
+    principalAxes(fs, cs, Bs, ss);
+    principalAxes(ft, ct, Bt, st);
     const double scale = st / ss;
-    ClosestPointTree sourceTree, targetTree;
-    sourceTree.build(source);
-    targetTree.build(target);
-    const std::vector<int> srcSamples = strided(source.vertexCount(), params.alignSamples / 3);
-    const std::vector<int> dstSamples = strided(target.vertexCount(), params.alignSamples / 3);
+    ClosestPointTree fsTree, ftTree;
+    fsTree.build(fs);
+    ftTree.build(ft);
+    const std::vector<int> srcSamples = strided(fs.vertexCount(), params.alignSamples / 3);
+    const std::vector<int> dstSamples = strided(ft.vertexCount(), params.alignSamples / 3);
     struct Flip {
         Eigen::Matrix4d A;
         double distance;
@@ -192,12 +256,12 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
             Eigen::Matrix4d A = Eigen::Matrix4d::Identity();
             A.block<3, 3>(0, 0) = scale * R;
             A.block<3, 1>(0, 3) = ct - scale * R * cs;
-            flips.push_back({A, twoWayDistance(source, sourceTree, srcSamples, target, targetTree, dstSamples, A, diag, 0.1)});
+            flips.push_back({A, twoWayDistance(fs, fsTree, srcSamples, ft, ftTree, dstSamples, A, diag, 0.1)});
         }
     std::sort(flips.begin(), flips.end(), [](const Flip& a, const Flip& b) { return a.distance < b.distance; });
     progress.checkCancelled();
-    const std::vector<int> srcFine = strided(source.vertexCount(), params.alignSamples);
-    const std::vector<int> dstFine = strided(target.vertexCount(), params.alignSamples);
+    const std::vector<int> srcFine = strided(fs.vertexCount(), params.alignSamples);
+    const std::vector<int> dstFine = strided(ft.vertexCount(), params.alignSamples);
     AlignmentRefinement icp;
     icp.rounds = 8;
     icp.keepDistance = 0.1;
@@ -208,34 +272,32 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     icp.maxTargetSamples = params.alignSamples;
     const int refined = std::min<int>(params.refinedFlips, static_cast<int>(flips.size()));
     for (int i = 0; i < refined; ++i) {
-        flips[i].A = refineAlignment(source, target, flips[i].A, icp, &targetTree);
-        flips[i].distance = twoWayDistance(source, sourceTree, srcFine, target, targetTree, dstFine, flips[i].A, diag, 0.1);
+        flips[i].A = refineAlignment(fs, ft, flips[i].A, icp, &ftTree);
+        flips[i].distance = twoWayDistance(fs, fsTree, srcFine, ft, ftTree, dstFine, flips[i].A, diag, 0.1);
     }
     std::sort(flips.begin(), flips.begin() + refined, [](const Flip& a, const Flip& b) { return a.distance < b.distance; });
     progress.update(0.3, "suggest: pose fit");
 
-    // 2. The pose: the articulated pre-fit, started from the alignment through pseudo-pairs (the source's
-    // P-center heads and their nearest target vertices) that hardly weigh against the surface terms.
+    // 2. The pose: the articulated pre-fit, started from the alignment through pseudo-pairs (the fs's
+    // P-center heads and their nearest ft vertices) that hardly weigh against the surface terms.
     CandidateParams cp;
     cp.count = std::max(3, 2 * params.count);
-    const CandidateResult srcHeads = computeCandidates(source, cp, progress.sub(0.3, 0.4));
-    cp.count = std::max(3, params.count);
-    const CandidateResult dstHeads = computeCandidates(target, cp, progress.sub(0.4, 0.5));
-    // Each stage pairs the heads with their nearest target vertices under the last stage's pose; the first
+    const CandidateResult fitHeads = computeCandidates(fs, cp, progress.sub(0.3, 0.4));
+    // Each stage pairs the heads with their nearest ft vertices under the last stage's pose; the first
     // fit sees far residuals (a limb turned by 45 degrees lies beyond the default robust scale), the last
     // the default ones.
     const auto pseudoPairs = [&](const PosedSource* posedNow) {
         MarkerSet pseudo;
-        for (int s : srcHeads.heads) {
+        for (int s : fitHeads.heads) {
             const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
-                                               : apply(out.alignment, source.V.row(s).transpose());
-            const auto hit = targetTree.closest(x);
+                                               : apply(out.alignment, fs.V.row(s).transpose());
+            const auto hit = ftTree.closest(x);
             if (!hit.point.isValid()) continue;
             MarkerPair p;
             p.source = s;
-            p.target = nearestCorner(target, hit.point);
-            p.sourcePosition = source.V.row(s).transpose();
-            p.targetPosition = target.V.row(p.target).transpose();
+            p.target = nearestCorner(ft, hit.point);
+            p.sourcePosition = fs.V.row(s).transpose();
+            p.targetPosition = ft.V.row(p.target).transpose();
             pseudo.pairs.push_back(p);
         }
         return pseudo;
@@ -254,7 +316,7 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
         if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
         if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
         try {
-            ArticulatedPrefitResult r = fitArticulatedPose(skeleton, source, weights, target, pseudoPairs(now), pp, pr);
+            ArticulatedPrefitResult r = fitArticulatedPose(skeleton, fs, fw, ft, pseudoPairs(now), pp, pr);
             if (r.skinning.size() == static_cast<size_t>(J)) return r;
         } catch (const InputError& e) {
             out.warnings.push_back(std::string("pose fit skipped: ") + e.what());
@@ -270,8 +332,8 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
         if (i > 0 && flips[i].distance > params.flipMargin * flips[0].distance) break;
         out.alignment = flips[i].A;
         ArticulatedPrefitResult r = fitStage(0, nullptr, progress.sub(0.5, 0.6));
-        const PosedSource p = posedSource(source, weights, r, J);
-        const double d = twoWayDistance(p.mesh, p.tree, srcFine, target, targetTree, dstFine, Eigen::Matrix4d::Identity(), diag, 0.1);
+        const PosedSource p = posedSource(fs, fw, r, J);
+        const double d = twoWayDistance(p.mesh, p.tree, srcFine, ft, ftTree, dstFine, Eigen::Matrix4d::Identity(), diag, 0.1);
         afterFit.push_back(d);
         if (d < bestDistance) bestDistance = d, out.fit = r, out.alignmentDistance = d, bestFlip = i;
     }
@@ -281,11 +343,18 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     if (out.secondDistance < 1.2 * out.alignmentDistance)
         out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
     for (int stage = 1; stage < stages; ++stage) {
-        const PosedSource now = posedSource(source, weights, out.fit, J);
+        const PosedSource now = posedSource(fs, fw, out.fit, J);
         out.fit = fitStage(stage, &now, progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages));
     }
     progress.update(0.85, "suggest: pairs");
 
+    CandidateParams cp3;
+    cp3.count = std::max(3, 2 * params.count);
+    const CandidateResult srcHeads = computeCandidates(source, cp3, progress.sub(0.85, 0.9));
+    cp3.count = std::max(3, params.count);
+    const CandidateResult dstHeads = computeCandidates(target, cp3, progress.sub(0.9, 0.95));
+    ClosestPointTree targetTree;
+    targetTree.build(target);
     // 3. Pairs from the heads of both sides, scored.
     const PosedSource posed = posedSource(source, weights, out.fit, J);
     const Eigen::MatrixX3d targetN = vertexNormals(target);
