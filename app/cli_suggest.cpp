@@ -24,12 +24,7 @@ int runSuggestMarkers(const Args& args) {
     const Character src = loadCharacter(source), dst = loadCharacter(target);
     printLoadWarnings(source, src);
     printLoadWarnings(target, dst);
-    MarkerSuggestion s;
-    try {
-        s = suggestMarkers(src, dst, params, Progress({}, interruptFlag()));
-    } catch (const InputError& e) {  // name the files, not "<source>"/"<target>"
-        throw InputError(e.path() == "<source>" ? source : e.path() == "<target>" ? target : e.path(), e.problem());
-    }
+    const MarkerSuggestion s = suggestMarkers(src, dst, params, Progress({}, interruptFlag()));
     for (const auto& w : s.warnings) std::cerr << "warning: " << w << "\n";
     saveSuggestedMarkers(s, output, {source, target, "suggested by rigtransfer-cli suggest-markers"});
     if (!args.has("quiet")) {

@@ -67,7 +67,9 @@ std::string fixed(double v, int digits) {
 /// Suggested pairs for a transfer without --markers, written to OUTPUT.suggested-markers.json (said on stdout).
 std::string suggestMarkersFor(const std::string& source, const std::string& target, const std::string& output) {
     const std::string path = output + ".suggested-markers.json";
-    const MarkerSuggestion s = suggestMarkers(loadCharacter(source), loadCharacter(target), {}, Progress({}, interruptFlag()));
+    const Character src = loadCharacter(source);  // the source first: its errors first
+    const Character dst = loadCharacter(target);
+    const MarkerSuggestion s = suggestMarkers(src, dst, {}, Progress({}, interruptFlag()));
     for (const auto& w : s.warnings) std::cerr << target << ": warning: suggested markers: " << w << "\n";
     saveSuggestedMarkers(s, path, {source, target, "suggested by rigtransfer-cli transfer (no --markers)"});
     std::cout << target << ": no --markers given: using " << s.pairs.size() << " suggested marker pairs (" << path << ", "

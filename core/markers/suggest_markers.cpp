@@ -459,7 +459,12 @@ MarkerSuggestion suggestMarkers(const Character& source, const Character& target
                                 const Progress& progress) {
     if (!source.isRigged()) throw InputError(source.sourcePath, "the source is not rigged (no skeleton or no skin weights)");
     const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
-    return suggestMarkers(source.skeleton, src.mesh, weldedWeights(source, src), dst.mesh, params, progress);
+    try {
+        return suggestMarkers(source.skeleton, src.mesh, weldedWeights(source, src), dst.mesh, params, progress);
+    } catch (const InputError& e) {  // name the files, not "<source>" / "<target>"
+        const std::string& file = e.path() == "<source>" ? source.sourcePath : e.path() == "<target>" ? target.sourcePath : e.path();
+        throw InputError(file.empty() ? e.path() : file, e.problem());
+    }
 }
 
 std::vector<double> pairConfidence(const MarkerSuggestion& fit, const Skeleton& skeleton, const TriMesh& source,

@@ -45,6 +45,7 @@ private slots:
     void batchWithBadJobFailsButWritesOthers();
     void jobListFile();
     void usageAndInputErrors();
+    void suggestedMarkersWithoutMarkerFile();
 };
 
 void TestCliTransfer::transferWritesGlbAndEvaluates() {
@@ -245,7 +246,13 @@ void TestCliTransfer::jobListFile() {
 
 void TestCliTransfer::usageAndInputErrors() {
     QCOMPARE(cli({"transfer"}).code, 64);
-    QCOMPARE(cli({"transfer", "--source", "a.gltf", "--target", "b.obj", "-o", "c.glb"}).code, 64);  // no markers
+    // No --markers: suggested pairs (issue 18), so a missing source is an input error naming it.
+    const Run noFile = cli({"transfer", "--source", "a.gltf", "--target", "b.obj", "-o", "c.glb"});
+    QCOMPARE(noFile.code, 2);
+    QVERIFY2(noFile.err.contains("a.gltf"), qPrintable(noFile.err));
+    QCOMPARE(cli({"transfer", "--source", "a.gltf", "--target", "b.obj", "--target", "d.obj", "--markers", "m.json", "-o",
+                  "c.glb", "-o", "e.glb"}).code,
+             64);  // --markers for one target of two
     QCOMPARE(cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
                   kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--max-influences", "9"})
                  .code,
@@ -275,6 +282,32 @@ void TestCliTransfer::usageAndInputErrors() {
     const Run staticRef = cli({"evaluate", "--result", kSamples + "/f_dress.gltf", "--reference", kSamples + "/f_dress.obj"});
     QCOMPARE(staticRef.code, 2);
     QVERIFY(staticRef.err.contains("not rigged"));
+}
+
+/// Issue 18: `suggest-markers` writes a marker file with a confidence per pair that `transfer` reads, and
+/// `transfer` without --markers uses suggestions, says so and leaves them beside its output.
+void TestCliTransfer::suggestedMarkersWithoutMarkerFile() {
+    QTemporaryDir dir;
+    const QString markers = dir.filePath("suggested.json"), out = dir.filePath("f_dress.glb");
+    Run r = cli({"suggest-markers", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "-o", markers});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains("suggested pairs"), qPrintable(r.out));
+    QFile f(markers);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QJsonArray pairs = QJsonDocument::fromJson(f.readAll()).object()["pairs"].toArray();
+    QVERIFY(pairs.size() >= 10);
+    for (const auto& p : pairs) {
+        const double c = p.toObject()["confidence"].toDouble(-1);
+        QVERIFY2(c > 0 && c <= 1, qPrintable(QString::number(c)));
+    }
+    r = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "-o", out});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains("no --markers given: using") && r.out.contains("f_dress.glb.suggested-markers.json"), qPrintable(r.out));
+    QVERIFY(QFileInfo(out).size() > 10000);
+    QVERIFY(QFileInfo::exists(out + ".suggested-markers.json"));
+    const QJsonObject e = evaluated(out, kSamples + "/f_dress.gltf");
+    QVERIFY2(numberOr(e["deformMeanPct"]) < 0.5, qPrintable(QString::number(numberOr(e["deformMeanPct"]))));
+    QCOMPARE(cli({"suggest-markers", "--source", kSamples + "/m_naked.gltf", "-o", markers}).code, 64);
 }
 
 QTEST_GUILESS_MAIN(TestCliTransfer)
