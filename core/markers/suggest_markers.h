@@ -23,7 +23,7 @@ struct SuggestMarkersParams {
     /// gets at least one pair, its best one even below minConfidence (if above `floorConfidence`).
     double minChainMass = 0.01;
     double floorConfidence = 0.05;
-    int fitVertices = 1500;       ///< the alignment and pose fit run on proxies of about this many vertices (0: the meshes)
+    int fitVertices = 1000;       ///< the alignment and pose fit run on proxies of about this many vertices (0: the meshes)
     int alignSamples = 1500;      ///< surface samples per side for the flip search's distance scores
     int refinedFlips = 4;         ///< the best flips (of the 24) refined by ICP before the pose fit
     ArticulatedPrefitParams prefit;  ///< the pose fit (its marker term holds the alignment's pseudo-pairs)
