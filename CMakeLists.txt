@@ -30,7 +30,8 @@ endfunction()
 add_subdirectory(core)
 add_executable(rigtransfer-cli app/cli_main.cpp
   app/cli_transfer.cpp
-  app/cli_correspond.cpp)
+  app/cli_correspond.cpp
+  app/cli_suggest.cpp)
 target_link_libraries(rigtransfer-cli PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-cli)
 
@@ -72,3 +73,6 @@ endif()
 add_executable(rigtransfer-make-targets tools/make_targets.cpp tools/test_set.cpp)
 target_link_libraries(rigtransfer-make-targets PRIVATE rigtransfer_core)
 rt_warnings(rigtransfer-make-targets)
+add_executable(rigtransfer-turn-case tools/turn_case.cpp)
+target_link_libraries(rigtransfer-turn-case PRIVATE rigtransfer_core)
+rt_warnings(rigtransfer-turn-case)
