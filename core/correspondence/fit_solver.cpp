@@ -331,25 +331,6 @@ FitSolveStats solveLM(const FitProblem& p, Eigen::VectorXd& U, const Progress& p
 
 }  // namespace
 
-const std::vector<std::string>& solverNames() {
-    static const std::vector<std::string> names = {"cholesky", "lbfgs", "cg", "lm"};
-    return names;
-}
-
-const char* solverName(Solver solver) {
-    const size_t i = static_cast<size_t>(solver);
-    return i < solverNames().size() ? solverNames()[i].c_str() : "?";
-}
-
-Solver solverFromName(const std::string& name) {
-    const std::vector<std::string>& names = solverNames();
-    for (size_t i = 0; i < names.size(); ++i)
-        if (names[i] == name) return static_cast<Solver>(i);
-    std::string list;
-    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw InputError("<input>", "unknown solver '" + name + "' (" + list + ")");
-}
-
 double fitEnergy(const FitProblem& p, const Eigen::VectorXd& U) {
     double e = 0;
     for (const FitTerm& t : p.terms) {
