@@ -1,1 +1,1 @@
-list(APPEND RT_CORE_SOURCES correspondence/correspondence.cpp correspondence/closest_point.cpp correspondence/closest_matches.cpp correspondence/contact_weld.cpp correspondence/fit_solver.cpp correspondence/solver_names.cpp correspondence/threads.cpp)
+list(APPEND RT_CORE_SOURCES correspondence/correspondence.cpp correspondence/closest_point.cpp correspondence/closest_matches.cpp correspondence/contact_weld.cpp correspondence/fit_solver.cpp correspondence/solver_names.cpp correspondence/rigid_fit.cpp correspondence/threads.cpp)

@@ -14,7 +14,7 @@
 #include "core/error.h"
 #include "core/markers/candidates.h"
 #include "core/rig/articulated_pose.h"
-#include "core/rig/closest_point.h"
+#include "core/correspondence/rigid_fit.h"
 
 namespace rt {
 namespace {

@@ -13,7 +13,7 @@
 #include "core/pipeline/input_checks.h"
 #include "core/pipeline/result_check.h"
 #include "core/rig/animation_transfer.h"
-#include "core/rig/closest_point.h"
+#include "core/correspondence/rigid_fit.h"
 #include "core/rig/nearest_copy.h"
 
 namespace rt {

@@ -7,7 +7,7 @@
 #include "core/mesh/character.h"
 #include "core/progress.h"
 #include "core/rig/articulated_prefit.h"
-#include "core/rig/closest_point.h"
+#include "core/correspondence/rigid_fit.h"
 #include "core/rig/joint_placement.h"
 #include "core/rig/skeleton_transfer.h"
 #include "core/rig/skin_transfer.h"

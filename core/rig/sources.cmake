@@ -1,5 +1,5 @@
 list(APPEND RT_CORE_SOURCES rig/skinning.cpp)
-list(APPEND RT_CORE_SOURCES rig/closest_point.cpp rig/skeleton_transfer.cpp rig/skin_transfer.cpp)
+list(APPEND RT_CORE_SOURCES rig/skeleton_transfer.cpp rig/skin_transfer.cpp)
 list(APPEND RT_CORE_SOURCES rig/animation_transfer.cpp rig/rig_evaluation.cpp)
 list(APPEND RT_CORE_SOURCES rig/target_maker.cpp rig/joint_placement.cpp)
 list(APPEND RT_CORE_SOURCES rig/articulated_prefit.cpp)

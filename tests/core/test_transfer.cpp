@@ -9,7 +9,7 @@
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
 #include "core/rig/animation_transfer.h"
-#include "core/rig/closest_point.h"
+#include "core/correspondence/rigid_fit.h"
 #include "core/rig/joint_placement.h"
 #include "core/rig/rig_evaluation.h"
 #include "core/rig/skinning.h"

@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/pipeline/input_checks.h"
-#include "core/rig/closest_point.h"
+#include "core/correspondence/rigid_fit.h"
 #include "core/rig/skinning.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"

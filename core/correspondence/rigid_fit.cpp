@@ -1,4 +1,4 @@
-#include "core/rig/closest_point.h"
+#include "core/correspondence/rigid_fit.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -1,4 +1,6 @@
 #pragma once
+// Rigid fits between two surfaces: the closest-point baseline correspondence, the ICP refinement of an
+// alignment, and the overlap of two aligned surfaces.
 
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/correspondence.h"
