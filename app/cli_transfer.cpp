@@ -202,6 +202,9 @@ int runTransfer(const Args& args) {
                 std::cout << tag << "stages:";
                 for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
                 std::cout << "\n";
+                if (r.prefit.lengthSetEvidence > 0)
+                    std::cout << tag << "bone lengths probed: evidence of the set " << fixed(r.prefit.lengthSetEvidence, 3)
+                              << " (kept from " << fixed(params.prefit.lengthSetEvidence, 1) << ")\n";
                 if (r.prefit.posed) {
                     std::cout << tag << "posed the source by its skeleton (degrees):";
                     for (size_t j = 0; j < r.prefit.turnDegrees.size(); ++j)

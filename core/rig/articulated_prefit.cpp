@@ -153,6 +153,7 @@ public:
                 ++out.iterations;
             }
         finish(out);
+        out.lengthSetEvidence = m_setEvidence;
         out.rmsBefore = std::max(firstRms, 0.0);
         out.rmsAfter = rms;
         progress.update(1.0, "pose fit");

@@ -83,6 +83,9 @@ struct ArticulatedPrefitResult {
     /// so its frame is the fitted one, turned or not; false for joints without geometry of their own.
     std::vector<bool> frameTrusted;
     Eigen::Matrix4d similarity = Eigen::Matrix4d::Identity();  ///< posed source → target
+    /// The probed bone lengths' evidence together (ArticulatedPrefitParams::lengthSetEvidence's measure;
+    /// 0 when no length was probed).
+    double lengthSetEvidence = 0;
     double rmsBefore = 0, rmsAfter = 0;  ///< RMS closest-point + marker residual (× target diagonal)
     int iterations = 0;
     bool posed = false;                ///< some joint turned (else the source is used as it is)
