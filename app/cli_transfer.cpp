@@ -98,6 +98,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.fitLengths", &f.fitLengths},
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},
                                                 {"prefit.lengthPriorKept", &f.lengthPriorKept},
+                                                {"prefit.lengthTrust", &f.lengthTrust},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};

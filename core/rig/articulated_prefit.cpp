@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/mesh/point_grid.h"
 #include "core/rig/articulated_pose.h"
+#include "core/rig/joint_symmetry.h"
 
 namespace rt {
 
@@ -122,6 +123,7 @@ public:
         m_boneAxis = boneAxes();
         m_selected.assign(m_J, true);
         m_lengthSelected.assign(m_J, true);
+        m_symmetry = findJointSymmetry(skeleton);
     }
     bool usable() const { return m_diag > 0 && !m_tree.isEmpty(); }
 
@@ -461,6 +463,12 @@ private:
         return out;
     }
 
+    /// Whether bone j's mirror bone (another joint) was probed at the same factor, within lengthZone.
+    bool mirrored(int j, const std::vector<double>& probed) const {
+        const int m = m_symmetry.found ? m_symmetry.mirror[j] : j;
+        return m != j && m_model.lengthVarOf(m) >= 0 && std::abs(probed[j] - probed[m]) <= std::log1p(m_params.lengthZone);
+    }
+
     /// Trust: a joint keeps its turn only where its own geometry now lies on the target (a knee under a robe
     /// does not: the robe is not the leg); a bone its length only where both ends' geometry does. Trusted
     /// joints' frames are settled (turned or not). Returns whether any unknown is kept.
@@ -471,11 +479,13 @@ private:
         const std::vector<double> c = m_params.minTrusted > 0 ? trustedFraction() : std::vector<double>(m_J, 1.0);
         const auto trustedJoint = [&](int j) { return c[j] < 0 || c[j] >= m_params.minTrusted; };
         bool any = false;
+        const std::vector<double> probed = m_state.logLengths;
         for (int j : m_model.freeJoints()) {
             out.frameTrusted[j] = c[j] >= m_params.minTrusted;
             if (c[j] >= 0 && !out.frameTrusted[j]) m_selected[j] = false;
             if (!m_selected[j]) m_state.turns[j] = Eigen::Matrix3d::Identity();
-            if (!trustedJoint(j) || !trustedJoint(m_sk.joints[j].parent)) m_lengthSelected[j] = false;
+            if ((!trustedJoint(j) || !trustedJoint(m_sk.joints[j].parent)) && !(!m_params.lengthTrust && mirrored(j, probed)))
+                m_lengthSelected[j] = false;
             if (m_params.lengthsProbed &&
                 (std::abs(m_state.logLengths[j]) <= std::log1p(m_params.lengthZone) * m_params.lengthSelection ||
                  evidence[j] < m_params.lengthEvidence || m_setEvidence < m_params.lengthSetEvidence))
@@ -535,6 +545,7 @@ private:
     std::vector<Residual> m_residuals;
     std::vector<bool> m_selected, m_lengthSelected;
     PointGrid m_grid;
+    JointSymmetry m_symmetry;
     PoseState m_state;
     PoseState m_selected0;
     double m_setEvidence = 0;  ///< the state at the selection (before the refinement)

@@ -60,6 +60,11 @@ struct ArticulatedPrefitParams {
     bool lengthPriorKept = false;    ///< true: that prior also while the kept ones are refined again (else bindPrior)
     double lengthEvidence = 0.1;     ///< a probed length is kept only when it explains this fraction of the data energy
     double lengthSetEvidence = 2.0;  ///< ... and all the probed lengths together explain this multiple of it
+    /// ... and both ends' own geometry lies on the target (minTrusted), when `lengthTrust`; when false, a bone
+    /// whose end is hidden (a leg under a skirt) may keep its length if its mirror bone (findJointSymmetry)
+    /// changed by the same factor, within lengthZone: bodies are re-proportioned on both sides alike, while a
+    /// wrong marker pair on one side is not mirrored (docs/quality.md, issue 12, session 7).
+    bool lengthTrust = false;
     int globalIterations = 4;       ///< rounds (closest points, then one Levenberg–Marquardt step) with the similarity only
     int annealIterations = 16;      ///< ... then with every joint free, the prior falling
     int finalIterations = 10;       ///< ... then the selected joints at the final prior

@@ -104,6 +104,7 @@ private slots:
     void recoversBoneLengthsNotAScale_data();
     void recoversBoneLengthsNotAScale();
     void keepsBoneLengthsOnAnotherOutfit();
+    void hiddenLegsKeepLengthsBothSidesAgreeOn();
 };
 
 void TestPrefit::recoversKnownPoses_data() {
@@ -272,6 +273,49 @@ void TestPrefit::keepsBoneLengthsOnAnotherOutfit() {
             QVERIFY2(fit.lengthFactor[j] == 1.0,
                      qPrintable(QString("%1 %2: %3").arg(name).arg(source.skeleton.joints[j].name.c_str()).arg(fit.lengthFactor[j])));
     }
+}
+
+void TestPrefit::hiddenLegsKeepLengthsBothSidesAgreeOn() {
+    // f_dress's legs x1.4 (its artist's rig, thighs and shins): under the skirt the legs' own geometry is not
+    // on the target, so only the markers (hips, knees, heels, toes) say how long they are. Both sides agree:
+    // the lengths are kept (the rule before session 7, `lengthTrust`, dropped them: joints 3 % off). A wrong
+    // pair on one side (the left knee's target on the left heel) is not mirrored: that side's thigh does
+    // not take the wrong length.
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character artist = loadCharacter(kSamples + "/f_dress.gltf");
+    const std::vector<std::string> legs = {"leg_L", "leg_R", "foot_L", "foot_R"};
+    std::vector<std::pair<std::string, double>> factors;
+    for (const std::string& b : legs) factors.emplace_back(b, 1.4);
+    const Character target = test::staticCopy(rescaleBones(artist, factors));
+    const WeldedSurface ws = weldSurface(source), wt = weldSurface(target);
+    const MarkerSet markers = moveMarkerTargets(
+        loadMarkers(kMarkers + "/m_naked_to_f_dress.json", ws.mesh, weldSurface(artist).mesh), wt.mesh);
+    const auto factorOf = [&](const ArticulatedPrefitResult& fit, const std::string& bone) {
+        return fit.lengthFactor[source.skeleton.find(bone)];
+    };
+    const std::vector<std::vector<Influence>> weights = weldedWeights(source, ws);
+    const ArticulatedPrefitResult fit = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, markers);
+    for (const std::string& b : legs) {
+        qInfo("%s: %.3f", b.c_str(), factorOf(fit, b));
+        QVERIFY2(std::abs(factorOf(fit, b) - 1.4) < 0.1, qPrintable(QString("%1: %2").arg(b.c_str()).arg(factorOf(fit, b))));
+    }
+    ArticulatedPrefitParams strict;
+    strict.lengthTrust = true;
+    const ArticulatedPrefitResult old = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, markers, strict);
+    for (const std::string& b : legs) QCOMPARE(factorOf(old, b), 1.0);
+
+    MarkerSet wrong = markers;
+    int knee = -1, heel = -1;
+    for (int m = 0; m < wrong.size(); ++m) {
+        if (wrong.pairs[m].name == "knee_L") knee = m;
+        if (wrong.pairs[m].name == "heel_L") heel = m;
+    }
+    QVERIFY(knee >= 0 && heel >= 0);
+    wrong.pairs[knee].target = wrong.pairs[heel].target;
+    wrong.pairs[knee].targetPosition = wrong.pairs[heel].targetPosition;
+    const ArticulatedPrefitResult bad = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, wrong);
+    qInfo("wrong left knee pair: thigh_L %.3f, thigh_R %.3f", factorOf(bad, "leg_L"), factorOf(bad, "leg_R"));
+    QVERIFY(factorOf(bad, "leg_L") < 1.5);
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)
