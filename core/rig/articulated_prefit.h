@@ -45,7 +45,9 @@ struct ArticulatedPrefitParams {
     double bindPriorStart = 1e-2;
     /// ... down to this, where the joints that still turned beyond the dead zone are selected; only those
     /// are then refined, at `bindPrior` (a weak prior: a real change of pose is recovered without bias).
-    double selectionPrior = 1e-2;
+    /// 1e-3 since session 7 (the sweep on the whole set, docs/quality.md: 1e-2 spread an arm's turn over the
+    /// spine and the shoulders).
+    double selectionPrior = 1e-3;
     /// ... a joint is selected when its turn survives this dead zone (degrees; shrunk as `deadZone`, it keeps
     /// more than 1e-9 rad from about a third of the zone on: in effect every joint the stage turned at all)
     double selectionZone = 6.0;
