@@ -105,6 +105,7 @@ private slots:
     void recoversBoneLengthsNotAScale();
     void keepsBoneLengthsOnAnotherOutfit();
     void hiddenLegsKeepLengthsBothSidesAgreeOn();
+    void armSwingIsNotSpreadOverTheSpine();
 };
 
 void TestPrefit::recoversKnownPoses_data() {
@@ -316,6 +317,35 @@ void TestPrefit::hiddenLegsKeepLengthsBothSidesAgreeOn() {
     const ArticulatedPrefitResult bad = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, wrong);
     qInfo("wrong left knee pair: thigh_L %.3f, thigh_R %.3f", factorOf(bad, "leg_L"), factorOf(bad, "leg_R"));
     QVERIFY(factorOf(bad, "leg_L") < 1.5);
+}
+
+void TestPrefit::armSwingIsNotSpreadOverTheSpine() {
+    // Both upper arms swung 60 deg forward, nothing else: the answer turns the upper arms alone. A strong
+    // prior at the selection (1e-2, before session 7) spread the swing over the spine and the shoulders
+    // (spine1 12 deg, chest 12 deg, upper arms 55 deg): two joints turned by half cost half as much.
+    Case c;
+    c.source = loadCharacter(kSamples + "/m_naked.gltf");
+    // As the set's m_naked_arms_fwd60 (tools/test_set.cpp): about the body's left-right axis.
+    c.reference = reposeCharacter(c.source, {{"arm_L", Eigen::Vector3d::UnitX(), -60}, {"arm_R", Eigen::Vector3d::UnitX(), -60}});
+    c.target = test::staticCopy(c.reference);
+    const TriMesh srcMesh = weldSurface(c.source).mesh;
+    c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/m_naked_to_m_naked.json", srcMesh, srcMesh),
+                                  weldSurface(c.target).mesh);
+    const WeldedSurface src = weldSurface(c.source), dst = weldSurface(c.target);
+    const std::vector<std::vector<Influence>> weights = weldedWeights(c.source, src);
+    const auto turn = [&](const ArticulatedPrefitResult& fit, const char* joint) {
+        return fit.turnDegrees[c.source.skeleton.find(joint)];
+    };
+    const ArticulatedPrefitResult fit = fitArticulatedPose(c.source.skeleton, src.mesh, weights, dst.mesh, c.markers);
+    qInfo("spine %.1f spine1 %.1f chest %.1f arm_L %.1f arm_R %.1f", turn(fit, "spine"), turn(fit, "spine1"),
+          turn(fit, "chest"), turn(fit, "arm_L"), turn(fit, "arm_R"));
+    for (const char* j : {"spine", "spine1", "chest"}) QVERIFY2(turn(fit, j) < 3, j);
+    for (const char* j : {"arm_L", "arm_R"}) QVERIFY2(std::abs(turn(fit, j) - 60) < 6, j);
+    ArticulatedPrefitParams strong;
+    strong.selectionPrior = 1e-2;
+    const ArticulatedPrefitResult spread = fitArticulatedPose(c.source.skeleton, src.mesh, weights, dst.mesh, c.markers, strong);
+    qInfo("selection prior 1e-2: spine1 %.1f chest %.1f", turn(spread, "spine1"), turn(spread, "chest"));
+    QVERIFY(turn(spread, "spine1") + turn(spread, "chest") > 10);
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)
