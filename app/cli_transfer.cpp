@@ -111,7 +111,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
     const std::map<std::string, int*> counts = {{"prefit.globalIterations", &f.globalIterations},
                                                 {"prefit.annealIterations", &f.annealIterations},
                                                 {"prefit.finalIterations", &f.finalIterations},
-                                                {"prefit.maxSamples", &f.maxSamples}};
+                                                {"prefit.maxSamples", &f.maxSamples},
+                                                {"prefit.pruneRounds", &f.pruneRounds}};
     if (auto it = numbers.find(name); it != numbers.end()) *it->second = value;
     else if (auto ct = counts.find(name); ct != counts.end()) *ct->second = static_cast<int>(value);
     else if (auto jt = flags.find(name); jt != flags.end()) *jt->second = value != 0;

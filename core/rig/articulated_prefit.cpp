@@ -148,12 +148,14 @@ public:
         // The model is chosen (trust); the kept unknowns are refined once more without those dropped, so a
         // turn does not keep what it made up for a dropped length (or the other way round).
         m_mu = 1e-4;
-        if (decide(out))
+        if (decide(out)) {
             for (int round = 0; round < m_params.finalIterations; ++round) {
                 rms = findResiduals();
                 step(true, m_params.bindPrior, true);
                 ++out.iterations;
             }
+            if (m_params.pruneRounds > 0) rms = prune(out);
+        }
         finish(out);
         out.lengthSetEvidence = m_setEvidence;
         out.rmsBefore = std::max(firstRms, 0.0);
@@ -365,6 +367,46 @@ private:
             }
             m_mu *= 4;
         }
+    }
+
+    /// This state's energy with its own closest points (the weak prior's), and its RMS residual.
+    std::pair<double, double> freshEnergy() {
+        const double rms = findResiduals();
+        return {energyOf(m_state, m_params.bindPrior, twistOf(true), true), rms};
+    }
+
+    /// Occam's test on each kept turn, smallest first: the turn goes back to the bind rotation and the other
+    /// kept unknowns are refined for `pruneRounds`; the simpler pose stays when its energy is no higher. A
+    /// turn the fit made up for another (a forearm bent while its upper arm swung short) does not survive
+    /// once the other is free to finish its turn; a real turn raises the energy. Returns the final RMS.
+    double prune(ArticulatedPrefitResult& out) {
+        auto [energy, rms] = freshEnergy();
+        std::vector<std::pair<double, int>> order;
+        for (int j : m_model.freeJoints())
+            if (m_selected[j]) order.emplace_back(Eigen::AngleAxisd(m_state.turns[j]).angle(), j);
+        std::sort(order.begin(), order.end());
+        for (const auto& [angle, j] : order) {
+            if (angle <= 0) continue;
+            const PoseState kept = m_state;
+            const double keptMu = m_mu;
+            m_selected[j] = false;
+            m_state.turns[j] = Eigen::Matrix3d::Identity();
+            for (int round = 0; round < m_params.pruneRounds; ++round) {
+                findResiduals();
+                step(true, m_params.bindPrior, true);
+                ++out.iterations;
+            }
+            const auto [e, r] = freshEnergy();
+            if (e <= energy) {
+                energy = e;
+                rms = r;
+            } else {
+                m_selected[j] = true;
+                m_state = kept;
+                m_mu = keptMu;
+            }
+        }
+        return rms;
     }
 
     /// Selection: a turn (a length change) within its dead zone under the strong prior is the bodies'

@@ -17,7 +17,7 @@ struct ArticulatedPrefitParams {
     double bindPrior = 1e-6;
     /// Extra prior on the twist part of a turn (about the bone towards the joint's child, or the joint's
     /// own axis when it has none): a round limb says little about its twist.
-    double twistPrior = 1e-3;
+    double twistPrior = 1e-4;  ///< 1e-3 before session 7 (the sweep: docs/quality.md): a swing about the body's axis has a twist part
     bool twistOnlyWhileSelecting = false; ///< true: the refinement of the selected joints leaves the twist free (drifts on other bodies: docs/quality.md)
     bool targetToSource = true;     ///< also the target samples → posed source term
     /// Bone lengths are unknowns too (one factor per bone from its parent; the parent's own vertices stretch
@@ -67,6 +67,9 @@ struct ArticulatedPrefitParams {
     /// changed by the same factor, within lengthZone: bodies are re-proportioned on both sides alike, while a
     /// wrong marker pair on one side is not mirrored (docs/quality.md, issue 12, session 7).
     bool lengthTrust = false;
+    /// After the fit, each kept turn is tried back at the bind rotation with the rest refined for this many
+    /// rounds, and stays there when the energy is no higher (PoseFitter::prune); 0: off.
+    int pruneRounds = 5;
     int globalIterations = 4;       ///< rounds (closest points, then one Levenberg–Marquardt step) with the similarity only
     int annealIterations = 16;      ///< ... then with every joint free, the prior falling
     int finalIterations = 10;       ///< ... then the selected joints at the final prior
