@@ -1,12 +1,11 @@
 // rigtransfer-cli candidates / correspond: marker candidates and dense correspondence (issue 3).
-#include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "app/cli_common.h"
 #include "core/correspondence/correspondence.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/io/character_io.h"
 #include "core/markers/candidates.h"
 #include "core/markers/marker_io.h"
@@ -15,19 +14,7 @@
 namespace rt::cli {
 namespace {
 
-void writeJson(const nlohmann::json& j, const std::string& path) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(path, "cannot write output file");
-        out << j.dump() << "\n";
-        if (!out) throw InputError(path, "cannot write output file");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw InputError(path, "cannot write output file");
-    }
-}
+void writeJson(const nlohmann::json& j, const std::string& path) { writeFileAtomically(path, j.dump() + "\n"); }
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 

@@ -14,9 +14,10 @@
 #include "core/io/character_io.h"
 #include "core/io/json_file.h"
 #include "core/markers/suggest_markers.h"
+#include "core/pipeline/project_stages.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
-#include "core/rig/rig_evaluation.h"
+#include "core/evaluation/rig_evaluation.h"
 
 namespace rt::cli {
 
@@ -146,7 +147,6 @@ int runTransfer(const Args& args) {
         job.strictCheck = args.has("strict");
     }
 
-    TransferParams params;
     // --baseline (closest point), --baseline nearest or --baseline=nearest (the nearest-vertex copy that keeps
     // the source skeleton), --baseline=closest. "baseline" is a flag, so a separate word arrives positional.
     std::string baselineKind = args.value("baseline");
@@ -157,22 +157,28 @@ int runTransfer(const Args& args) {
     }
     if (baselineKind != "" && baselineKind != "closest" && baselineKind != "nearest")
         throw UsageError("--baseline takes no value (closest point), 'closest' or 'nearest'");
+    const Solver solver = args.has("solver") ? solverOption(args.value("solver")) : CorrespondenceParams{}.solver;
+    const int maxInfluences = args.integer("max-influences", SkinTransferParams{}.maxInfluences);
+    if (maxInfluences < 1 || maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
+    // The app's step 5 settings from the options (the same defaults), mapped to the transfer's parameters by
+    // the pipeline as the app's are (transferParamsOf).
+    TransferSettings settings;
+    settings.maxDistance = args.number("max-distance", settings.maxDistance);
+    settings.maxNormalAngle = args.number("max-angle", settings.maxNormalAngle);
+    settings.smoothingIterations = args.integer("smooth", settings.smoothingIterations);
+    settings.skinStiffness = args.number("skin-stiffness", settings.skinStiffness);
+    if (!(settings.skinStiffness >= 0) || !std::isfinite(settings.skinStiffness))
+        throw UsageError("--skin-stiffness must be 0 (one fit for skeleton and skin) or a positive stiffness");
+    settings.markerPull = args.number("marker-pull", settings.markerPull);
+    if (!(settings.markerPull >= 0 && settings.markerPull <= 1))
+        throw UsageError("--marker-pull must be in 0..1 (0: markers do not move joints)");
+    settings.poseFit = !args.has("no-pose-fit");
+    TransferParams params = transferParamsOf(
+        settings, args.has("closest-point") ? CorrespondenceMethod::ClosestPoint : CorrespondenceMethod::Fitted);
     params.baseline = args.has("baseline") && baselineKind != "nearest";
     params.nearestCopyBaseline = baselineKind == "nearest";
-    if (args.has("closest-point")) params.correspondence = CorrespondenceMethod::ClosestPoint;
-    if (args.has("solver")) params.fitting.solver = solverOption(args.value("solver"));
-    params.skin.maxInfluences = args.integer("max-influences", params.skin.maxInfluences);
-    if (params.skin.maxInfluences < 1 || params.skin.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
-    params.skin.maxDistance = args.number("max-distance", params.skin.maxDistance);
-    params.skin.maxNormalAngle = args.number("max-angle", params.skin.maxNormalAngle);
-    params.skin.smoothingIterations = args.integer("smooth", params.skin.smoothingIterations);
-    params.skinStiffnessEnd = args.number("skin-stiffness", params.skinStiffnessEnd);
-    if (!(params.skinStiffnessEnd >= 0) || !std::isfinite(params.skinStiffnessEnd))
-        throw UsageError("--skin-stiffness must be 0 (one fit for skeleton and skin) or a positive stiffness");
-    params.skeleton.markerPull = args.number("marker-pull", params.skeleton.markerPull);
-    if (!(params.skeleton.markerPull >= 0 && params.skeleton.markerPull <= 1))
-        throw UsageError("--marker-pull must be in 0..1 (0: markers do not move joints)");
-    if (args.has("no-pose-fit")) params.prefit.enabled = false;
+    params.fitting.solver = solver;
+    params.skin.maxInfluences = maxInfluences;
     for (const auto& p : args.values("param")) setTransferParam(params, p);
     const bool quiet = args.has("quiet");
 

@@ -32,7 +32,7 @@
 #include "core/markers/marker_io.h"
 #include "core/mesh/subdivide_character.h"
 #include "core/pipeline/transfer_pipeline.h"
-#include "core/rig/rig_evaluation.h"
+#include "core/evaluation/rig_evaluation.h"
 
 using namespace rt;
 

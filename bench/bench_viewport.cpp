@@ -21,7 +21,7 @@
 #include <sys/resource.h>
 
 #include "core/io/character_io.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 #include "ui/skinned_positions.h"
 #include "ui/viewports/gl_format.h"
 #include "ui/viewports/vtk_viewport.h"

@@ -1,15 +1,15 @@
 # The core without Qt, as two static libraries:
-#   rigtransfer_base  the character model, import/export and skinning (Eigen + Assimp only)
+#   rigtransfer_base  the character model with its skinning, import/export (Eigen + Assimp only)
 #   rigtransfer_core  everything (adds markers, correspondence, rig transfer, project, pipeline: CGAL, Ceres)
 # The split keeps the sanitizer CI variant and the hostile-input suites, which only load files, from
 # compiling the CGAL/Ceres code. Each module lists its sources in <module>/sources.cmake.
 set(RT_CORE_SOURCES progress.cpp)
-foreach(module mesh io markers correspondence rig project pipeline)
+foreach(module mesh io markers correspondence rig evaluation project pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake)
   endif()
 endforeach()
-set(base_regex "^(progress\\.cpp|mesh/|io/|rig/skinning\\.cpp)")
+set(base_regex "^(progress\\.cpp|mesh/|io/)")
 set(RT_BASE_SOURCES ${RT_CORE_SOURCES})
 list(FILTER RT_BASE_SOURCES INCLUDE REGEX "${base_regex}")
 list(FILTER RT_CORE_SOURCES EXCLUDE REGEX "${base_regex}")

@@ -23,4 +23,5 @@ endfunction()
 
 rt_add_fuzzer(fuzz_marker_file fuzz_marker_file.cpp ${top}/core/markers/marker_io.cpp ${top}/core/mesh/tri_mesh.cpp ${top}/core/io/json_file.cpp)
 rt_add_fuzzer(fuzz_project_file fuzz_project_file.cpp ${top}/core/project/project.cpp ${top}/core/io/json_file.cpp
+              ${top}/core/io/atomic_file.cpp
               ${top}/core/correspondence/solver_names.cpp)

@@ -18,7 +18,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/mesh/subdivide_character.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 
 using namespace rt;
 

@@ -14,7 +14,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/rig/joint_renaming.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 
 namespace rt::tools {
 

@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 
 int main(int argc, char** argv) {
     using namespace rt;

@@ -27,8 +27,7 @@ Document::Document(QObject* parent) : QObject(parent) {}
 void Document::setState(const DocState& s) {
     const DocState old = m_state;
     m_state = s;
-    for (quint64 v : s.touched) m_serial = std::max(m_serial, v);
-    m_serial = std::max({m_serial, s.candidatesStamp, s.correspondenceStamp, s.transferStamp});
+    m_serial = std::max(m_serial, s.stamps.latest());
     const Project& a = old.project;
     const Project& b = s.project;
     if (old.source != s.source || old.target != s.target) emit inputsChanged();
@@ -39,7 +38,7 @@ void Document::setState(const DocState& s) {
         emit markersChanged();
         emit selectionChanged(m_selected);
     }
-    if (old.correspondenceStamp != s.correspondenceStamp || a.hasCorrespondence != b.hasCorrespondence)
+    if (old.stamps.correspondenceStamp != s.stamps.correspondenceStamp || a.hasCorrespondence() != b.hasCorrespondence())
         emit correspondenceChanged();
     if (old.transferred != s.transferred) emit transferChanged();
     emit parametersChanged();
@@ -47,33 +46,18 @@ void Document::setState(const DocState& s) {
 }
 
 quint64 Document::currentBasis(Stage stage) const {
-    quint64 b = 0;
-    for (int i = 0; i <= static_cast<int>(stage) && i < 5; ++i) b = std::max(b, m_state.touched[i]);
-    if (stage > Stage::Candidates && hasResult(Stage::Candidates)) b = std::max(b, m_state.candidatesStamp);
-    if (stage > Stage::Correspondence && hasResult(Stage::Correspondence)) b = std::max(b, m_state.correspondenceStamp);
-    return b;
+    return rt::currentBasis(m_state.stamps, results(), stage);
+}
+
+StageResults Document::results() const {
+    return stageResults(m_state.project, m_state.source && m_state.target, m_state.transferred != nullptr);
 }
 
 bool Document::hasResult(Stage stage) const {
-    switch (stage) {
-        case Stage::Load: return m_state.source && m_state.target;
-        case Stage::Candidates: return !m_state.project.sourceCandidates.heads.empty();
-        case Stage::Markers: return m_state.project.markers.size() > 0;
-        case Stage::Correspondence: return m_state.project.hasCorrespondence;
-        case Stage::Transfer: return m_state.transferred != nullptr;
-        default: return false;
-    }
+    return stage >= Stage::Load && stage < Stage::Count && results()[static_cast<int>(stage)];
 }
 
-bool Document::isStale(Stage stage) const {
-    if (!hasResult(stage)) return false;
-    switch (stage) {
-        case Stage::Candidates: return currentBasis(stage) > m_state.candidatesBasis;
-        case Stage::Correspondence: return currentBasis(stage) > m_state.correspondenceBasis;
-        case Stage::Transfer: return currentBasis(stage) > m_state.transferBasis;
-        default: return false;
-    }
-}
+bool Document::isStale(Stage stage) const { return rt::isStale(m_state.stamps, results(), stage); }
 
 void Document::setFilePath(const QString& p) {
     m_path = p;

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "core/mesh/character.h"
+#include "core/pipeline/stages.h"
 #include "core/project/project.h"
 
 namespace rt::ui {
@@ -19,8 +20,6 @@ struct LoadedCharacter {
     WeldedSurface welded;
     double loadMs = 0;
 };
-
-enum class Stage { Load = 0, Candidates = 1, Markers = 2, Correspondence = 3, Transfer = 4, Count = 5 };
 
 /// Everything an undo step can restore. Heavy parts are shared (immutable once made).
 struct DocState {
@@ -34,9 +33,7 @@ struct DocState {
     /// surface, which has the source's vertex order); null when the pose fit kept the source as it is, was
     /// off, or step 4 has not run in this session (a reopened project's correspondence keeps its result).
     std::shared_ptr<const Character> posedSource;
-    std::array<quint64, 5> touched{};               ///< serial of the last input change per stage
-    quint64 candidatesBasis = 0, correspondenceBasis = 0, transferBasis = 0;  ///< basis a result was computed on
-    quint64 candidatesStamp = 0, correspondenceStamp = 0, transferStamp = 0;  ///< when each result was applied
+    StageStamps stamps;  ///< input changes and what each result was computed on (core/pipeline/project_stages.h)
     /// One key per marker pair (its colour), kept when other pairs are deleted or reordered; empty or of
     /// another size (a project just opened): the row numbers.
     std::vector<int> markerKeys;
@@ -66,10 +63,10 @@ public:
     /// Replaces the state (called by commands only); emits the signals for what differs.
     void setState(const DocState& s);
     quint64 nextSerial() { return ++m_serial; }
-    /// The basis a result of `stage` would be computed on now.
+    /// The basis a result of `stage` would be computed on now (rt::currentBasis).
     quint64 currentBasis(Stage stage) const;
     bool hasResult(Stage stage) const;
-    /// A result exists but an earlier input changed since it was computed.
+    /// A result exists but an earlier input changed since it was computed (rt::isStale).
     bool isStale(Stage stage) const;
 
     QString filePath() const { return m_path; }
@@ -99,6 +96,8 @@ signals:
     void staleChanged();
 
 private:
+    StageResults results() const;
+
     DocState m_state;
     QUndoStack m_undo;
     QString m_path;

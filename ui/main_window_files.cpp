@@ -196,17 +196,16 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
         st.project.sourceCandidates = {};
         st.project.targetCandidates = {};
     }
-    if (st.project.hasCorrespondence && (!t || static_cast<int>(st.project.correspondence.targetToSource.size()) != t->welded.mesh.vertexCount())) {
+    if (st.project.correspondence && (!t || static_cast<int>(st.project.correspondence->targetToSource.size()) != t->welded.mesh.vertexCount())) {
         log(tr("cached correspondence does not fit the target any more: dropped"));
-        st.project.hasCorrespondence = false;
-        st.project.correspondence = {};
+        st.project.setCorrespondence(nullptr);
     }
     if (s) {  // the weight touch-up kept in the project, applied when the transfer runs again
         st.weightEdits = indexedWeightEdits(st.project.weightEdits, s->character.skeleton);
         if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from the project").arg(st.weightEdits.size()));
     }
-    st.candidatesStamp = st.candidatesBasis = 1;
-    st.correspondenceStamp = st.correspondenceBasis = 2;
+    st.stamps.candidatesStamp = st.stamps.candidatesBasis = 1;
+    st.stamps.correspondenceStamp = st.stamps.correspondenceBasis = 2;
     m_doc->reset(st, abs);
     if (abs == QFileInfo(autosavePath()).absoluteFilePath()) {
         // A recovered autosave: it belongs to the original project (if any) and is unsaved work.
@@ -220,9 +219,9 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
     }
     goToStep(p.wizardStep);
     // The project keeps the correspondence, not the rig: past step 4 the transfer is made again.
-    if (p.wizardStep >= 4 && m_doc->project().hasCorrespondence && hasTransferStage())
+    if (p.wizardStep >= 4 && m_doc->project().hasCorrespondence() && hasTransferStage())
         QTimer::singleShot(0, this, [this] {
-            if (m_doc->state().transferred || !m_doc->project().hasCorrespondence) return;
+            if (m_doc->state().transferred || !m_doc->project().hasCorrespondence()) return;
             log(tr("the project keeps the correspondence, not the rig: transferring again"));
             m_launcher->setRecomputing(true);
             if (!runTransfer()) m_launcher->setRecomputing(false);

@@ -80,13 +80,13 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     if (!grabTo("pairs")) return false;
     goToStep(3);
     if (m_doc->project().markers.size() >= 3) {
-        if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence)
+        if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence())
             m_residualHeat->setChecked(true);
     }
     if (!grabTo("correspondence")) return false;
     m_residualHeat->setChecked(false);
     goToStep(4);
-    if (hasTransferStage() && m_doc->project().hasCorrespondence) {
+    if (hasTransferStage() && m_doc->project().hasCorrespondence()) {
         runTransfer();
         waitForWorker(m_worker, 600000);
     }

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 namespace rt::ui {
 

@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "core/io/collada_writer.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 namespace rt::detail {
 

@@ -59,26 +59,27 @@ void readMtl(const std::filesystem::path& file, Character& ch, std::map<std::str
     }
 }
 
-}  // namespace
+/// An OBJ file read line by line: positions, normals, UVs, and the triangles by object and material (runs).
+class ObjParser {
+public:
+    ObjParser(const std::string& path, Character& ch) : m_path(path), m_ch(ch) {}
+    void parse(std::istream& in);
 
-Character readObj(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path, "cannot be opened for reading");
-    Character ch;
-    ch.sourcePath = path;
     std::vector<Eigen::Vector3d> positions, normals;
     std::vector<Eigen::Vector2d> uvs;
     std::vector<FaceRun> runs;
-    std::map<std::string, int> materialByName;
-    std::string object = "mesh", line;
-    int material = -1, lineNo = 0, pointsOrLines = 0;
-    auto fail = [&](const std::string& what) { throw InputError(path, "line " + std::to_string(lineNo) + ": " + what); };
-    auto run = [&]() -> FaceRun& {
-        if (runs.empty() || runs.back().object != object || runs.back().material != material)
-            runs.push_back({object, material, {}});
+    int pointsOrLines = 0;
+
+private:
+    [[noreturn]] void fail(const std::string& what) const {
+        throw InputError(m_path, "line " + std::to_string(m_lineNo) + ": " + what);
+    }
+    FaceRun& run() {
+        if (runs.empty() || runs.back().object != m_object || runs.back().material != m_material)
+            runs.push_back({m_object, m_material, {}});
         return runs.back();
-    };
-    auto index = [&](const std::string& tok, size_t count, const char* what) {
+    }
+    int index(const std::string& tok, size_t count, const char* what) const {
         if (tok.empty()) return -1;
         char* end = nullptr;
         const long i = std::strtol(tok.c_str(), &end, 10);
@@ -87,135 +88,171 @@ Character readObj(const std::string& path) {
         if (resolved < 0 || resolved >= static_cast<long>(count))
             fail(std::string(what) + " index " + tok + " is out of range (" + std::to_string(count) + " defined so far)");
         return static_cast<int>(resolved);
-    };
+    }
+    void vertexLine(const std::string& key, std::istringstream& ss);
+    void faceLine(std::istringstream& ss);
+    void useMaterial(const std::string& name);
+
+    const std::string& m_path;
+    Character& m_ch;
+    std::map<std::string, int> m_materialByName;
+    std::string m_object = "mesh";
+    int m_material = -1, m_lineNo = 0;
+};
+
+void ObjParser::vertexLine(const std::string& key, std::istringstream& ss) {
+    double a[3] = {0, 0, 0};
+    const int need = key == "vt" ? 2 : 3;
+    for (int k = 0; k < need; ++k) {
+        std::string tok;
+        if (!(ss >> tok)) {
+            if (key == "vt" && k == 1) break;  // 1D texture coordinate
+            fail("'" + key + "' needs " + std::to_string(need) + " numbers");
+        }
+        char* end = nullptr;
+        a[k] = std::strtod(tok.c_str(), &end);
+        if (*end) fail("'" + tok + "' is not a number");
+    }
+    if (key == "v") {
+        const Eigen::Vector3d p(a[0], a[1], a[2]);
+        if (!p.allFinite())
+            throw InputError(m_path, "vertex " + std::to_string(positions.size()) + " (line " + std::to_string(m_lineNo) +
+                                         ") has a non-finite (NaN or infinite) coordinate");
+        positions.push_back(p);
+    } else if (key == "vn") {
+        normals.emplace_back(a[0], a[1], a[2]);
+    } else {
+        uvs.emplace_back(a[0], a[1]);
+    }
+}
+
+void ObjParser::faceLine(std::istringstream& ss) {
+    std::vector<Corner> poly;
+    std::string tok;
+    while (ss >> tok) {
+        Corner c;
+        const auto s1 = tok.find('/');
+        c.v = index(tok.substr(0, s1), positions.size(), "vertex");
+        if (s1 != std::string::npos) {
+            const auto s2 = tok.find('/', s1 + 1);
+            c.t = index(tok.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1), uvs.size(), "texture");
+            if (s2 != std::string::npos) c.n = index(tok.substr(s2 + 1), normals.size(), "normal");
+        }
+        if (c.v < 0) fail("face corner '" + tok + "' has no vertex");
+        poly.push_back(c);
+    }
+    if (poly.size() < 3) {
+        ++pointsOrLines;
+        return;
+    }
+    for (size_t k = 1; k + 1 < poly.size(); ++k) run().triangles.push_back({poly[0], poly[k], poly[k + 1]});
+}
+
+void ObjParser::useMaterial(const std::string& name) {
+    auto it = m_materialByName.find(name);
+    if (it == m_materialByName.end()) {
+        Material m;
+        m.name = name;
+        it = m_materialByName.emplace(name, static_cast<int>(m_ch.materials.size())).first;
+        m_ch.materials.push_back(m);
+    }
+    m_material = it->second;
+}
+
+void ObjParser::parse(std::istream& in) {
+    std::string line;
     while (std::getline(in, line)) {
-        ++lineNo;
+        ++m_lineNo;
         if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
         std::istringstream ss(line);
         std::string key;
         if (!(ss >> key)) continue;
         if (key == "v" || key == "vn" || key == "vt") {
-            double a[3] = {0, 0, 0};
-            const int need = key == "vt" ? 2 : 3;
-            for (int k = 0; k < need; ++k) {
-                std::string tok;
-                if (!(ss >> tok)) {
-                    if (key == "vt" && k == 1) break;  // 1D texture coordinate
-                    fail("'" + key + "' needs " + std::to_string(need) + " numbers");
-                }
-                char* end = nullptr;
-                a[k] = std::strtod(tok.c_str(), &end);
-                if (*end) fail("'" + tok + "' is not a number");
-            }
-            if (key == "v") {
-                const Eigen::Vector3d p(a[0], a[1], a[2]);
-                if (!p.allFinite())
-                    throw InputError(path, "vertex " + std::to_string(positions.size()) + " (line " + std::to_string(lineNo) +
-                                               ") has a non-finite (NaN or infinite) coordinate");
-                positions.push_back(p);
-            } else if (key == "vn") {
-                normals.emplace_back(a[0], a[1], a[2]);
-            } else {
-                uvs.emplace_back(a[0], a[1]);
-            }
+            vertexLine(key, ss);
         } else if (key == "f") {
-            std::vector<Corner> poly;
-            std::string tok;
-            while (ss >> tok) {
-                Corner c;
-                const auto s1 = tok.find('/');
-                c.v = index(tok.substr(0, s1), positions.size(), "vertex");
-                if (s1 != std::string::npos) {
-                    const auto s2 = tok.find('/', s1 + 1);
-                    c.t = index(tok.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1), uvs.size(), "texture");
-                    if (s2 != std::string::npos) c.n = index(tok.substr(s2 + 1), normals.size(), "normal");
-                }
-                if (c.v < 0) fail("face corner '" + tok + "' has no vertex");
-                poly.push_back(c);
-            }
-            if (poly.size() < 3) {
-                ++pointsOrLines;
-                continue;
-            }
-            for (size_t k = 1; k + 1 < poly.size(); ++k) run().triangles.push_back({poly[0], poly[k], poly[k + 1]});
+            faceLine(ss);
         } else if (key == "p" || key == "l") {
             ++pointsOrLines;
         } else if (key == "o" || key == "g") {  // objects and groups: one mesh each (a group of its own file's parts)
-            object = trim(line.substr(line.find(key) + key.size()));
-            if (object.empty()) object = "mesh";
+            m_object = trim(line.substr(line.find(key) + key.size()));
+            if (m_object.empty()) m_object = "mesh";
         } else if (key == "usemtl") {
-            const std::string name = trim(line.substr(line.find("usemtl") + 6));
-            auto it = materialByName.find(name);
-            if (it == materialByName.end()) {
-                Material m;
-                m.name = name;
-                it = materialByName.emplace(name, static_cast<int>(ch.materials.size())).first;
-                ch.materials.push_back(m);
-            }
-            material = it->second;
+            useMaterial(trim(line.substr(line.find("usemtl") + 6)));
         } else if (key == "mtllib") {
             const std::string lib = trim(line.substr(line.find("mtllib") + 6));
-            readMtl(std::filesystem::path(path).parent_path() / lib, ch, materialByName);
+            readMtl(std::filesystem::path(m_path).parent_path() / lib, m_ch, m_materialByName);
         }  // s, vp, ...: no geometry of ours
     }
-    if (runs.empty()) {
-        if (pointsOrLines > 0) throw InputError(path, "contains only points or lines, not a triangle mesh");
-        throw InputError(path, positions.empty() ? "contains no geometry" : "has no faces (only vertices)");
+}
+
+/// One run as a mesh: in direct mode (one index for v, vt and vn) the file's vertices as they are, else a
+/// vertex per distinct (v, vt, vn) corner.
+Mesh meshOfRun(const FaceRun& r, const ObjParser& obj, bool direct) {
+    const auto& positions = obj.positions;
+    const auto& normals = obj.normals;
+    const auto& uvs = obj.uvs;
+    Mesh m;
+    m.name = r.object;
+    m.material = r.material;
+    std::vector<Corner> verts;
+    std::map<std::tuple<int, int, int>, int> idOf;
+    m.F.resize(static_cast<Eigen::Index>(r.triangles.size()), 3);
+    bool hasT = true, hasN = true;
+    if (direct)
+        for (int v = 0; v < static_cast<int>(positions.size()); ++v)
+            verts.push_back({v, v < static_cast<int>(uvs.size()) ? v : -1, v < static_cast<int>(normals.size()) ? v : -1});
+    for (size_t f = 0; f < r.triangles.size(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const Corner& c = r.triangles[f][k];
+            hasT = hasT && c.t >= 0;
+            hasN = hasN && c.n >= 0;
+            if (direct) {
+                m.F(f, k) = c.v;
+                continue;
+            }
+            auto [it, inserted] = idOf.emplace(std::make_tuple(c.v, c.t, c.n), static_cast<int>(verts.size()));
+            if (inserted) verts.push_back(c);
+            m.F(f, k) = it->second;
+        }
+    const int n = static_cast<int>(verts.size());
+    m.V.resize(n, 3);
+    if (hasN) m.N.resize(n, 3);
+    if (hasT) m.UV.resize(n, 2);
+    for (int i = 0; i < n; ++i) {
+        m.V.row(i) = positions[verts[i].v].transpose();
+        if (hasN) {
+            Eigen::Vector3d nv = verts[i].n >= 0 ? normals[verts[i].n] : Eigen::Vector3d::Zero();
+            if (!nv.allFinite()) nv.setZero();
+            if (nv.norm() > 0) nv.normalize();
+            m.N.row(i) = nv.transpose();
+        }
+        if (hasT) m.UV.row(i) = (verts[i].t >= 0 ? uvs[verts[i].t] : Eigen::Vector2d::Zero()).transpose();
     }
-    if (pointsOrLines) ch.warnings.push_back(std::to_string(pointsOrLines) + " point/line primitives dropped");
+    return m;
+}
+
+}  // namespace
+
+Character readObj(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path, "cannot be opened for reading");
+    Character ch;
+    ch.sourcePath = path;
+    ObjParser obj(path, ch);
+    obj.parse(in);
+    if (obj.runs.empty()) {
+        if (obj.pointsOrLines > 0) throw InputError(path, "contains only points or lines, not a triangle mesh");
+        throw InputError(path, obj.positions.empty() ? "contains no geometry" : "has no faces (only vertices)");
+    }
+    if (obj.pointsOrLines) ch.warnings.push_back(std::to_string(obj.pointsOrLines) + " point/line primitives dropped");
 
     // Direct mode: one mesh whose corners all use one index for v, vt and vn.
-    bool direct = runs.size() == 1;
-    for (const auto& r : runs)
+    bool direct = obj.runs.size() == 1;
+    for (const auto& r : obj.runs)
         for (const auto& tri : r.triangles)
             for (const Corner& c : tri)
                 direct = direct && (c.t < 0 || c.t == c.v) && (c.n < 0 || c.n == c.v);
-    for (const FaceRun& r : runs) {
-        Mesh m;
-        m.name = r.object;
-        m.material = r.material;
-        std::vector<Corner> verts;
-        std::map<std::tuple<int, int, int>, int> idOf;
-        m.F.resize(static_cast<Eigen::Index>(r.triangles.size()), 3);
-        bool hasT = true, hasN = true;
-        if (direct) {
-            for (int v = 0; v < static_cast<int>(positions.size()); ++v) {
-                verts.push_back({v, v < static_cast<int>(uvs.size()) ? v : -1, v < static_cast<int>(normals.size()) ? v : -1});
-            }
-            for (size_t f = 0; f < r.triangles.size(); ++f)
-                for (int k = 0; k < 3; ++k) {
-                    const Corner& c = r.triangles[f][k];
-                    m.F(f, k) = c.v;
-                    hasT = hasT && c.t >= 0;
-                    hasN = hasN && c.n >= 0;
-                }
-        } else {
-            for (size_t f = 0; f < r.triangles.size(); ++f)
-                for (int k = 0; k < 3; ++k) {
-                    const Corner& c = r.triangles[f][k];
-                    hasT = hasT && c.t >= 0;
-                    hasN = hasN && c.n >= 0;
-                    auto [it, inserted] = idOf.emplace(std::make_tuple(c.v, c.t, c.n), static_cast<int>(verts.size()));
-                    if (inserted) verts.push_back(c);
-                    m.F(f, k) = it->second;
-                }
-        }
-        const int n = static_cast<int>(verts.size());
-        m.V.resize(n, 3);
-        if (hasN) m.N.resize(n, 3);
-        if (hasT) m.UV.resize(n, 2);
-        for (int i = 0; i < n; ++i) {
-            m.V.row(i) = positions[verts[i].v].transpose();
-            if (hasN) {
-                Eigen::Vector3d nv = verts[i].n >= 0 ? normals[verts[i].n] : Eigen::Vector3d::Zero();
-                if (!nv.allFinite()) nv.setZero();
-                if (nv.norm() > 0) nv.normalize();
-                m.N.row(i) = nv.transpose();
-            }
-            if (hasT) m.UV.row(i) = (verts[i].t >= 0 ? uvs[verts[i].t] : Eigen::Vector2d::Zero()).transpose();
-        }
-        ch.meshes.push_back(std::move(m));
-    }
+    for (const FaceRun& r : obj.runs) ch.meshes.push_back(meshOfRun(r, obj, direct));
     return ch;
 }
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 namespace rt {
 

@@ -84,6 +84,162 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
 
 namespace {
 
+void checkTransferInputs(const Character& source, const Character& target, const MarkerSet& markers,
+                         const std::string& srcName, const std::string& dstName) {
+    if (!source.isRigged()) throw InputError(srcName, "the source is not rigged (no skeleton or no skin weights)");
+    if (target.vertexCount() == 0 || target.faceCount() == 0) throw InputError(dstName, "the target has no triangles");
+    if (markers.size() < 3) throw InputError("<markers>", "at least 3 marker pairs are needed");
+}
+
+/// The first correspondence into `out.correspondence` (closest points, the given one, or the fit) and the
+/// skin's second, tighter fit when it is computed (docs/quality.md): the skeleton wants the smooth map, the
+/// skin the one that follows the surface more closely. Both fits at once when both are computed (shared
+/// preparation, one thread each).
+std::optional<CorrespondenceResult> fitCorrespondences(const TriMesh& src, const TriMesh& dst, const MarkerSet& markers,
+                                                       const TransferParams& params, bool closest, TransferResult& out,
+                                                       const Progress& progress) {
+    const bool skinFitted = !closest && !params.closestPointForSkin && params.skinStiffnessEnd > 0 &&
+                            params.skinStiffnessEnd != params.fitting.stiffnessEnd;
+    if (closest) out.correspondence = closestPointCorrespondence(src, dst, markers);
+    else if (params.givenCorrespondence) {
+        const CorrespondenceResult& g = *params.givenCorrespondence;
+        bool fits = static_cast<int>(g.targetToSource.size()) == dst.vertexCount() &&
+                    static_cast<int>(g.targetResidual.size()) == dst.vertexCount() &&
+                    (g.sourceOnTarget.empty() || static_cast<int>(g.sourceOnTarget.size()) == src.vertexCount());
+        for (const SurfacePoint& p : g.targetToSource) fits = fits && p.face < src.faceCount();
+        if (!fits)
+            throw InputError("<correspondence>", "was computed for other meshes (" + std::to_string(g.targetToSource.size()) +
+                                                     " target vertices; the target has " + std::to_string(dst.vertexCount()) + ")");
+        out.correspondence = g;
+    }
+    std::optional<CorrespondenceResult> skinFit;
+    if (!closest && !params.givenCorrespondence) {
+        std::vector<double> ends{params.fitting.stiffnessEnd};
+        if (skinFitted) ends.push_back(params.skinStiffnessEnd);
+        std::vector<CorrespondenceResult> fits = computeCorrespondences(src, dst, markers, params.fitting, ends, progress.sub(0.02, 0.7));
+        out.correspondence = std::move(fits[0]);
+        if (skinFitted) skinFit = std::move(fits[1]);
+    } else if (skinFitted) {
+        CorrespondenceParams fp = params.fitting;
+        fp.stiffnessEnd = params.skinStiffnessEnd;
+        skinFit = computeCorrespondence(src, dst, markers, fp, progress.sub(0.45, 0.7));
+    }
+    if (skinFit)
+        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
+    for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
+    return skinFit;
+}
+
+/// Where the shapes already agree, plain closest points after `alignment` (ICP-refined) are the most exact
+/// matches (no marker-placement bias): `fitted` with them where they pass the trust test, and (unless
+/// `closest`, the closest-point method) only where they agree with the fitted map.
+CorrespondenceResult closestWhereTrusted(const CorrespondenceResult& fitted, const Eigen::Matrix4d& alignment, const TriMesh& src,
+                                         const TriMesh& dst, const TransferParams& params, bool closest,
+                                         const ClosestPointTree& targetTree) {
+    CorrespondenceResult c = fitted;
+    const CorrespondenceResult cp = closestPointCorrespondence(src, dst, alignment, &targetTree);
+    SkinTransferParams strict = params.skin;
+    strict.maxDistance *= params.closestPointTrust;
+    strict.maxNormalAngle *= params.closestPointTrust;
+    const std::vector<double> cpTrust = matchReliability(src, dst, cp, strict);
+    if (!closest) {
+        // ... and only where they agree with the fitted map: a closest point that slid along a limb
+        // of other proportions (a longer thigh) is near the surface but far from the fitted match.
+        const double agree = params.closestPointAgreement * boundingBoxDiagonal(src.V);
+        for (int t = 0; t < dst.vertexCount(); ++t)
+            if (cpTrust[t] > 0 && (!fitted.targetToSource[t].isValid() ||
+                                   (evaluate(src, cp.targetToSource[t]) - evaluate(src, fitted.targetToSource[t])).norm() <= agree)) {
+                c.targetToSource[t] = cp.targetToSource[t];
+                c.targetResidual[t] = cp.targetResidual[t];
+            }
+    } else {
+        c = cp;
+    }
+    c.alignment = alignment;
+    return c;
+}
+
+/// The skeleton's matches when they differ from the skin's (`out.correspondence`).
+struct SkeletonMatches {
+    CorrespondenceResult matches;
+    bool separate = false;
+};
+
+/// The skeleton fits on closest points where trusted (after the first refinement); the weights keep the
+/// fitted matches (closest points slide along limbs whose proportions differ and copy the wrong body's
+/// paint where the shapes differ), except where the tight alignment finds exactly coinciding bodies.
+SkeletonMatches refineWhereTrusted(const TriMesh& src, const TriMesh& dst, const TransferParams& params, bool closest,
+                                   std::optional<CorrespondenceResult> skinFit, const std::string& dstName,
+                                   ClosestPointTree& targetTree, TransferResult& out) {
+    SkeletonMatches sk;
+    targetTree.build(dst);
+    if (targetTree.isEmpty()) throw InputError(dstName, "the target has no non-degenerate triangle");
+    const Eigen::Matrix4d refined = refineAlignment(src, dst, out.correspondence.alignment, {}, &targetTree);
+    bool tightTaken = false;
+    Eigen::Matrix4d tight = refined;
+    if (params.tightAlignment.rounds > 0) {
+        tight = refineAlignment(src, dst, refined, params.tightAlignment, &targetTree);
+        const int samples = params.tightAlignment.maxTargetSamples;
+        const double before = surfaceOverlap(src, dst, refined, params.tightOverlapTolerance, samples, &targetTree);
+        const double after = surfaceOverlap(src, dst, tight, params.tightOverlapTolerance, samples, &targetTree);
+        tightTaken = after >= params.tightMinOverlap && after - before >= params.tightMinOverlapGain;
+    }
+    sk.matches = closestWhereTrusted(out.correspondence, tightTaken && !params.tightForSkinOnly ? tight : refined, src, dst,
+                                     params, closest, targetTree);
+    sk.separate = true;
+    if (skinFit) out.correspondence = std::move(*skinFit);
+    if (tightTaken) {
+        out.correspondence = closestWhereTrusted(out.correspondence, tight, src, dst, params, closest, targetTree);
+    } else if (params.closestPointForSkin || closest) {
+        out.correspondence = sk.matches;
+        sk.separate = false;
+    } else {
+        out.correspondence.alignment = refined;
+    }
+    return sk;
+}
+
+/// The skeleton fitted through its matches; its warnings, leg-length ratio, joints from geometry and the
+/// joints the markers slid go into `out`.
+SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const TriMesh& src,
+                                     const std::vector<std::vector<Influence>>& srcWeights, const TriMesh& dst,
+                                     const CorrespondenceResult& matches, const std::vector<double>& reliability,
+                                     const TransferParams& params, const ArticulatedPrefitResult& prefit,
+                                     const MarkerSet& markers, TransferResult& out) {
+    SkeletonTransferParams skeletonParams = params.skeleton;
+    if (params.settleFramesByPoseFit) skeletonParams.settledFrames = prefit.frameTrusted;
+    SkeletonTransferResult sk = transferSkeleton(sourceSkeleton, src, srcWeights, dst, matches, reliability, skeletonParams, &markers);
+    for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
+    out.legLengthRatio = sk.legLengthRatio;
+    out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));
+    const double noticeable = 1e-3 * boundingBoxDiagonal(dst.V);
+    for (int j = 0; j < static_cast<int>(sk.markerSlide.size()); ++j)
+        if (std::abs(sk.markerSlide[j]) > noticeable) out.markerSlides.emplace_back(sourceSkeleton.joints[j].name, sk.markerSlide[j]);
+    std::sort(out.markerSlides.begin(), out.markerSlides.end(),
+              [](const auto& a, const auto& b) { return std::abs(a.second) > std::abs(b.second); });
+    return sk;
+}
+
+/// The weights read off `out.correspondence`, untrusted vertices inpainted (mirrored on a symmetric target).
+SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<Influence>>& srcWeights, const TriMesh& dst,
+                             const Skeleton& targetSkeleton, const SkinTransferParams& skinParams, const TransferParams& params,
+                             const ClosestPointTree& targetTree, TransferResult& out, const Progress& progress) {
+    // Mirrors are needed for the vertices the skin inpaints (untrusted ones) only.
+    std::vector<int> untrusted;
+    for (int t = 0; t < dst.vertexCount(); ++t)
+        if (out.reliability[t] <= 0) untrusted.push_back(t);
+    const WeightSymmetry symmetry =
+        params.mirrorWeights && skinParams.inpaint && !untrusted.empty()
+            ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted)
+            : WeightSymmetry{};
+    SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry);
+    for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
+    out.matchedVertices = skin.matched;
+    out.inpaintedVertices = skin.inpainted;
+    out.unreachedVertices = skin.unreached;
+    return skin;
+}
+
 /// transferRig with the surfaces welded already (runTransferJob welds them for the markers; nullptr: weld here).
 TransferResult transferWelded(const Character& originalSource, const Character& target, const MarkerSet& markers,
                               const TransferParams& params, const Progress& progress,
@@ -92,9 +248,7 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     if (params.nearestCopyBaseline) return nearestCopyResult(originalSource, target, markers, progress);
     const std::string srcName = originalSource.sourcePath.empty() ? "<source>" : originalSource.sourcePath;
     const std::string dstName = target.sourcePath.empty() ? "<target>" : target.sourcePath;
-    if (!originalSource.isRigged()) throw InputError(srcName, "the source is not rigged (no skeleton or no skin weights)");
-    if (target.vertexCount() == 0 || target.faceCount() == 0) throw InputError(dstName, "the target has no triangles");
-    if (markers.size() < 3) throw InputError("<markers>", "at least 3 marker pairs are needed");
+    checkTransferInputs(originalSource, target, markers, srcName, dstName);
 
     TransferResult out;
     StageClock clock(out.timings);
@@ -121,94 +275,11 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
 
     progress.update(0.02, "correspondence");
     const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;
-    const bool skinFitted = !closest && !params.closestPointForSkin && params.skinStiffnessEnd > 0 &&
-                            params.skinStiffnessEnd != params.fitting.stiffnessEnd;
-    if (closest) out.correspondence = closestPointCorrespondence(src.mesh, dst.mesh, markers);
-    else if (params.givenCorrespondence) {
-        const CorrespondenceResult& g = *params.givenCorrespondence;
-        bool fits = static_cast<int>(g.targetToSource.size()) == dst.mesh.vertexCount() &&
-                    static_cast<int>(g.targetResidual.size()) == dst.mesh.vertexCount() &&
-                    (g.sourceOnTarget.empty() || static_cast<int>(g.sourceOnTarget.size()) == src.mesh.vertexCount());
-        for (const SurfacePoint& p : g.targetToSource) fits = fits && p.face < src.mesh.faceCount();
-        if (!fits)
-            throw InputError("<correspondence>", "was computed for other meshes (" + std::to_string(g.targetToSource.size()) +
-                                                     " target vertices; the target has " + std::to_string(dst.mesh.vertexCount()) + ")");
-        out.correspondence = g;
-    }
-    // The weights read off a second, tighter fit (docs/quality.md): the skeleton wants the smooth map, the
-    // skin the one that follows the surface more closely. Both fits at once when both are computed (shared
-    // preparation, one thread each).
-    std::optional<CorrespondenceResult> skinFit;
-    if (!closest && !params.givenCorrespondence) {
-        std::vector<double> ends{params.fitting.stiffnessEnd};
-        if (skinFitted) ends.push_back(params.skinStiffnessEnd);
-        std::vector<CorrespondenceResult> fits = computeCorrespondences(src.mesh, dst.mesh, markers, params.fitting, ends, progress.sub(0.02, 0.7));
-        out.correspondence = std::move(fits[0]);
-        if (skinFitted) skinFit = std::move(fits[1]);
-    } else if (skinFitted) {
-        CorrespondenceParams fp = params.fitting;
-        fp.stiffnessEnd = params.skinStiffnessEnd;
-        skinFit = computeCorrespondence(src.mesh, dst.mesh, markers, fp, progress.sub(0.45, 0.7));
-    }
-    if (skinFit)
-        for (const auto& w : skinFit->warnings) out.warnings.push_back("correspondence (skin): " + w);
-    for (const auto& w : out.correspondence.warnings) out.warnings.push_back("correspondence: " + w);
-    // Where the shapes already agree, plain closest points after an ICP-refined similarity are the most
-    // exact matches (no marker-placement bias); elsewhere the fitted map stays.
+    std::optional<CorrespondenceResult> skinFit = fitCorrespondences(src.mesh, dst.mesh, markers, params, closest, out, progress);
     ClosestPointTree targetTree;
-    const auto closestWhereTrusted = [&](const CorrespondenceResult& fitted, const Eigen::Matrix4d& alignment) {
-        CorrespondenceResult c = fitted;
-        const CorrespondenceResult cp = closestPointCorrespondence(src.mesh, dst.mesh, alignment, &targetTree);
-        SkinTransferParams strict = params.skin;
-        strict.maxDistance *= params.closestPointTrust;
-        strict.maxNormalAngle *= params.closestPointTrust;
-        const std::vector<double> cpTrust = matchReliability(src.mesh, dst.mesh, cp, strict);
-        if (!closest) {
-            // ... and only where they agree with the fitted map: a closest point that slid along a limb
-            // of other proportions (a longer thigh) is near the surface but far from the fitted match.
-            const double agree = params.closestPointAgreement * boundingBoxDiagonal(src.mesh.V);
-            for (int t = 0; t < dst.mesh.vertexCount(); ++t)
-                if (cpTrust[t] > 0 && (!fitted.targetToSource[t].isValid() ||
-                                       (evaluate(src.mesh, cp.targetToSource[t]) - evaluate(src.mesh, fitted.targetToSource[t])).norm() <= agree)) {
-                    c.targetToSource[t] = cp.targetToSource[t];
-                    c.targetResidual[t] = cp.targetResidual[t];
-                }
-        } else {
-            c = cp;
-        }
-        c.alignment = alignment;
-        return c;
-    };
-    // The skeleton fits on closest points where trusted (after the first refinement); the weights keep the
-    // fitted matches (closest points slide along limbs whose proportions differ and copy the wrong body's
-    // paint where the shapes differ), except where the tight alignment finds exactly coinciding bodies.
-    CorrespondenceResult skeletonCorr;
-    bool separateSkeletonCorr = false;
-    if (!params.baseline && params.closestPointWhereTrusted) {
-        targetTree.build(dst.mesh);
-        if (targetTree.isEmpty()) throw InputError(dstName, "the target has no non-degenerate triangle");
-        const Eigen::Matrix4d refined = refineAlignment(src.mesh, dst.mesh, out.correspondence.alignment, {}, &targetTree);
-        bool tightTaken = false;
-        Eigen::Matrix4d tight = refined;
-        if (params.tightAlignment.rounds > 0) {
-            tight = refineAlignment(src.mesh, dst.mesh, refined, params.tightAlignment, &targetTree);
-            const int samples = params.tightAlignment.maxTargetSamples;
-            const double before = surfaceOverlap(src.mesh, dst.mesh, refined, params.tightOverlapTolerance, samples, &targetTree);
-            const double after = surfaceOverlap(src.mesh, dst.mesh, tight, params.tightOverlapTolerance, samples, &targetTree);
-            tightTaken = after >= params.tightMinOverlap && after - before >= params.tightMinOverlapGain;
-        }
-        skeletonCorr = closestWhereTrusted(out.correspondence, tightTaken && !params.tightForSkinOnly ? tight : refined);
-        separateSkeletonCorr = true;
-        if (skinFit) out.correspondence = std::move(*skinFit);
-        if (tightTaken) {
-            out.correspondence = closestWhereTrusted(out.correspondence, tight);
-        } else if (params.closestPointForSkin || closest) {
-            out.correspondence = skeletonCorr;
-            separateSkeletonCorr = false;
-        } else {
-            out.correspondence.alignment = refined;
-        }
-    }
+    SkeletonMatches skeletonMatches;
+    if (!params.baseline && params.closestPointWhereTrusted)
+        skeletonMatches = refineWhereTrusted(src.mesh, dst.mesh, params, closest, std::move(skinFit), dstName, targetTree, out);
     clock.done("correspondence");
 
     // Trust per target vertex: used by both the skeleton fit and the skin.
@@ -216,42 +287,19 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     if (params.baseline) skinParams.inpaint = false;
     out.reliability = skinParams.inpaint ? matchReliability(src.mesh, dst.mesh, out.correspondence, skinParams)
                                          : std::vector<double>(dst.mesh.vertexCount(), 1.0);
-    const CorrespondenceResult& skCorr = separateSkeletonCorr ? skeletonCorr : out.correspondence;
+    const bool separate = skeletonMatches.separate;
+    const CorrespondenceResult& skCorr = separate ? skeletonMatches.matches : out.correspondence;
     const std::vector<double> skReliability =
-        separateSkeletonCorr ? matchReliability(src.mesh, dst.mesh, skeletonCorr, skinParams) : out.reliability;
+        separate ? matchReliability(src.mesh, dst.mesh, skeletonMatches.matches, skinParams) : out.reliability;
 
     progress.update(0.7, "skeleton");
-    SkeletonTransferParams skeletonParams = params.skeleton;
-    if (params.settleFramesByPoseFit) skeletonParams.settledFrames = prepared.prefit.frameTrusted;
-    const SkeletonTransferResult sk = transferSkeleton(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr,
-                                                       skReliability, skeletonParams, &markers);
-    for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
-    out.legLengthRatio = sk.legLengthRatio;
-    out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));
-    {
-        const double noticeable = 1e-3 * boundingBoxDiagonal(dst.mesh.V);
-        for (int j = 0; j < static_cast<int>(sk.markerSlide.size()); ++j)
-            if (std::abs(sk.markerSlide[j]) > noticeable) out.markerSlides.emplace_back(source.skeleton.joints[j].name, sk.markerSlide[j]);
-        std::sort(out.markerSlides.begin(), out.markerSlides.end(),
-                  [](const auto& a, const auto& b) { return std::abs(a.second) > std::abs(b.second); });
-    }
+    const SkeletonTransferResult sk = skeletonStage(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr, skReliability, params,
+                                                    prepared.prefit, markers, out);
     clock.done("skeleton");
 
     progress.update(0.75, "skin");
-    // Mirrors are needed for the vertices the skin inpaints (untrusted ones) only.
-    std::vector<int> untrusted;
-    for (int t = 0; t < dst.mesh.vertexCount(); ++t)
-        if (out.reliability[t] <= 0) untrusted.push_back(t);
-    const WeightSymmetry symmetry =
-        params.mirrorWeights && skinParams.inpaint && !untrusted.empty()
-            ? findWeightSymmetry(dst.mesh, sk.skeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted)
-            : WeightSymmetry{};
-    const SkinTransferResult skin = transferSkin(src.mesh, srcWeights, dst.mesh, out.correspondence, skinParams,
-                                                 progress.sub(0.75, 0.95), &symmetry);
-    for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
-    out.matchedVertices = skin.matched;
-    out.inpaintedVertices = skin.inpainted;
-    out.unreachedVertices = skin.unreached;
+    const SkinTransferResult skin = skinStage(src.mesh, srcWeights, dst.mesh, sk.skeleton, skinParams, params, targetTree, out,
+                                              progress.sub(0.75, 0.95));
     clock.done("skin");
 
     progress.update(0.95, "clips");

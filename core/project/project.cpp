@@ -1,16 +1,14 @@
 #include "core/project/project.h"
 
-#include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/io/json_file.h"
 
 namespace fs = std::filesystem;
@@ -136,7 +134,7 @@ CandidateResult candidatesFromJson(const json& j) {
     return c;
 }
 
-json correspondenceToJson(const CorrespondenceResult& r) {
+json correspondenceToJson(const CorrespondenceResult& r, const std::vector<double>& markerResidual) {
     json faces = json::array(), bary = json::array();
     for (const auto& sp : r.targetToSource) {
         faces.push_back(sp.face);
@@ -148,7 +146,7 @@ json correspondenceToJson(const CorrespondenceResult& r) {
     for (int i = 0; i < 4; ++i)
         for (int k = 0; k < 4; ++k) align.push_back(r.alignment(i, k));
     return {{"faces", faces}, {"bary", bary}, {"targetResidual", r.targetResidual}, {"sourceOnTarget", sot},
-            {"alignment", align}, {"markerResidual", r.markerResidual}, {"rounds", r.rounds},
+            {"alignment", align}, {"markerResidual", markerResidual}, {"rounds", r.rounds},
             {"finalEnergy", r.finalEnergy}, {"warnings", r.warnings}};
 }
 CorrespondenceResult correspondenceFromJson(const json& j) {
@@ -164,7 +162,9 @@ CorrespondenceResult correspondenceFromJson(const json& j) {
     if (align.size() == 16)
         for (int i = 0; i < 4; ++i)
             for (int k = 0; k < 4; ++k) r.alignment(i, k) = align[i * 4 + k].get<double>();
-    r.markerResidual = j.value("markerResidual", std::vector<double>{});
+    // A pair changed since step 4 has the residual NaN, which JSON writes as null.
+    for (const auto& m : j.value("markerResidual", json::array()))
+        r.markerResidual.push_back(m.is_null() ? std::numeric_limits<double>::quiet_NaN() : m.get<double>());
     r.rounds = intField(j, "rounds", 0, 0);
     r.finalEnergy = j.value("finalEnergy", 0.0);
     r.warnings = j.value("warnings", std::vector<std::string>{});
@@ -172,6 +172,11 @@ CorrespondenceResult correspondenceFromJson(const json& j) {
 }
 
 }  // namespace
+
+void Project::setCorrespondence(std::shared_ptr<const CorrespondenceResult> result) {
+    correspondence = std::move(result);
+    markerResidual = correspondence ? correspondence->markerResidual : std::vector<double>{};
+}
 
 void saveProject(const Project& p, const std::string& path) {
     const fs::path file = fs::absolute(path);
@@ -203,39 +208,16 @@ void saveProject(const Project& p, const std::string& path) {
     json results = json::object();
     if (!p.sourceCandidates.heads.empty()) results["sourceCandidates"] = candidatesToJson(p.sourceCandidates);
     if (!p.targetCandidates.heads.empty()) results["targetCandidates"] = candidatesToJson(p.targetCandidates);
-    if (p.hasCorrespondence) results["correspondence"] = correspondenceToJson(p.correspondence);
+    if (p.correspondence) results["correspondence"] = correspondenceToJson(*p.correspondence, p.markerResidual);
     j["results"] = results;
 
-    // Write aside in the same folder (same file system), then rename over the old file. The aside name is
-    // unique, so two saves at once (the app's autosave and a batch job, say) cannot write into one file.
-    static std::atomic<unsigned> saves{0};
-    std::random_device entropy;
-    char suffix[40];
-    std::snprintf(suffix, sizeof suffix, ".tmp-%08x%04x", entropy(), saves.fetch_add(1) & 0xffffu);
-    const fs::path tmp = file.string() + suffix;
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(file.string(), "cannot write (folder missing or not writable)");
-        out << j.dump(1) << '\n';
-        out.flush();
-        if (!out) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw InputError(file.string(), "write failed (disk full?)");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, file, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw InputError(file.string(), "cannot replace the file: " + ec.message());
-    }
+    writeFileAtomically(file.string(), j.dump(1) + "\n");
 }
 
 namespace {
 
-Project loadProjectFields(const std::string& path) {
-    const fs::path file = fs::absolute(path);
+/// The project file's JSON, its format and version checked.
+json projectFileJson(const fs::path& file) {
     JsonFileLimits limits;
     limits.maxBytes = kProjectFileMaxBytes;
     if (!fs::exists(file)) throw InputError(file.string(), "cannot open the project file (missing or unreadable)");
@@ -258,46 +240,57 @@ Project loadProjectFields(const std::string& path) {
         throw InputError(file.string(), "project format version " + std::to_string(version) +
                                             " is not supported (this build reads version 1 to " +
                                             std::to_string(Project::kFormatVersion) + ")");
+    return j;
+}
+
+/// The steps' settings: candidates, correspondence, transfer and export (missing keys keep their defaults).
+void settingsFromJson(const json& j, const fs::path& base, Project& p) {
+    if (j.contains("candidates")) {
+        const auto& c = j["candidates"];
+        p.candidateParams.count = intField(c, "count", p.candidateParams.count, 1);
+        p.candidateParams.geodesic = c.value("geodesic", p.candidateParams.geodesic);
+        p.candidateParams.seed = static_cast<unsigned>(c.contains("seed") ? integer(c["seed"], "seed", 0, std::numeric_limits<unsigned>::max())
+                                                                          : p.candidateParams.seed);
+    }
+    if (j.contains("correspondence")) {
+        const auto& c = j["correspondence"];
+        p.correspondenceMethod = c.value("method", p.correspondenceMethod);
+        if (p.correspondenceMethod != "fitted" && p.correspondenceMethod != "closest")
+            throw InputError("<input>", "unknown correspondence method '" + p.correspondenceMethod + "' (fitted, closest)");
+        p.correspondenceParams.solver = solverFromName(c.value("solver", std::string("cholesky")));
+        p.correspondenceParams.fairingRounds = intField(c, "fairingRounds", p.correspondenceParams.fairingRounds, 0);
+        p.correspondenceParams.markerWeight = c.value("markerWeight", p.correspondenceParams.markerWeight);
+    }
+    if (j.contains("transfer")) {
+        const auto& t = j["transfer"];
+        TransferSettings& ts = p.transferSettings;
+        ts.maxDistance = numberField(t, "maxDistance", ts.maxDistance, 1e-6, 1.0);
+        ts.maxNormalAngle = numberField(t, "maxNormalAngle", ts.maxNormalAngle, 0.1, 180.0);
+        ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
+        ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
+        ts.markerPull = numberField(t, "markerPull", ts.markerPull, 0.0, 1.0);
+        ts.poseFit = boolField(t, "poseFit", ts.poseFit);
+    }
+    if (j.contains("export")) {
+        const auto& e = j["export"];
+        p.exportSettings.format = e.value("format", p.exportSettings.format);
+        p.exportSettings.maxInfluences = intField(e, "maxInfluences", p.exportSettings.maxInfluences, 1, 8);
+        p.exportSettings.path = resolve(e.value("path", std::string()), base);
+    }
+}
+
+Project loadProjectFields(const std::string& path) {
+    const fs::path file = fs::absolute(path);
+    const json j = projectFileJson(file);
     const fs::path base = file.parent_path();
     Project p;
     try {
         const auto& inputs = j.at("inputs");
         p.sourcePath = resolve(inputs.value("source", std::string()), base);
         p.targetPath = resolve(inputs.value("target", std::string()), base);
-        if (j.contains("candidates")) {
-            const auto& c = j["candidates"];
-            p.candidateParams.count = intField(c, "count", p.candidateParams.count, 1);
-            p.candidateParams.geodesic = c.value("geodesic", p.candidateParams.geodesic);
-            p.candidateParams.seed = static_cast<unsigned>(c.contains("seed") ? integer(c["seed"], "seed", 0, std::numeric_limits<unsigned>::max())
-                                                                              : p.candidateParams.seed);
-        }
-        if (j.contains("correspondence")) {
-            const auto& c = j["correspondence"];
-            p.correspondenceMethod = c.value("method", p.correspondenceMethod);
-            if (p.correspondenceMethod != "fitted" && p.correspondenceMethod != "closest")
-                throw InputError("<input>", "unknown correspondence method '" + p.correspondenceMethod + "' (fitted, closest)");
-            p.correspondenceParams.solver = solverFromName(c.value("solver", std::string("cholesky")));
-            p.correspondenceParams.fairingRounds = intField(c, "fairingRounds", p.correspondenceParams.fairingRounds, 0);
-            p.correspondenceParams.markerWeight = c.value("markerWeight", p.correspondenceParams.markerWeight);
-        }
-        if (j.contains("transfer")) {
-            const auto& t = j["transfer"];
-            TransferSettings& ts = p.transferSettings;
-            ts.maxDistance = numberField(t, "maxDistance", ts.maxDistance, 1e-6, 1.0);
-            ts.maxNormalAngle = numberField(t, "maxNormalAngle", ts.maxNormalAngle, 0.1, 180.0);
-            ts.smoothingIterations = intField(t, "smoothing", ts.smoothingIterations, 0, 1000);
-            ts.skinStiffness = numberField(t, "skinStiffness", ts.skinStiffness, 0.0, 1.0);
-            ts.markerPull = numberField(t, "markerPull", ts.markerPull, 0.0, 1.0);
-            ts.poseFit = boolField(t, "poseFit", ts.poseFit);
-        }
+        settingsFromJson(j, base, p);
         if (j.contains("jointPlacements")) p.jointPlacements = placementsFromJson(j["jointPlacements"]);
         if (j.contains("weightEdits")) p.weightEdits = weightEditsFromJson(j["weightEdits"]);
-        if (j.contains("export")) {
-            const auto& e = j["export"];
-            p.exportSettings.format = e.value("format", p.exportSettings.format);
-            p.exportSettings.maxInfluences = intField(e, "maxInfluences", p.exportSettings.maxInfluences, 1, 8);
-            p.exportSettings.path = resolve(e.value("path", std::string()), base);
-        }
         for (const auto& m : j.value("markers", json::array())) {
             MarkerPair pair;
             pair.source = static_cast<int>(integer(m.at("source"), "marker source", -1, std::numeric_limits<int>::max()));
@@ -311,10 +304,8 @@ Project loadProjectFields(const std::string& path) {
             const auto& r = j["results"];
             if (r.contains("sourceCandidates")) p.sourceCandidates = candidatesFromJson(r["sourceCandidates"]);
             if (r.contains("targetCandidates")) p.targetCandidates = candidatesFromJson(r["targetCandidates"]);
-            if (r.contains("correspondence")) {
-                p.correspondence = correspondenceFromJson(r["correspondence"]);
-                p.hasCorrespondence = true;
-            }
+            if (r.contains("correspondence"))
+                p.setCorrespondence(std::make_shared<const CorrespondenceResult>(correspondenceFromJson(r["correspondence"])));
         }
     } catch (const InputError& e) {
         throw InputError(file.string(), e.problem());

@@ -1,4 +1,5 @@
 #pragma once
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +27,12 @@ struct TransferSettings {
     double skinStiffness = 1e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)
     double markerPull = 1.0;       ///< how far markers move joints whose geometry is untrusted (0..1; 0: off)
     bool poseFit = true;           ///< pose the source by its own skeleton onto the target first (TransferParams::prefit)
+
+    bool operator==(const TransferSettings& o) const {
+        return maxDistance == o.maxDistance && maxNormalAngle == o.maxNormalAngle &&
+               smoothingIterations == o.smoothingIterations && skinStiffness == o.skinStiffness &&
+               markerPull == o.markerPull && poseFit == o.poseFit;
+    }
 };
 
 /// Step 6's weight touch-up of one target vertex (welded index): its weights by joint name, replacing the
@@ -56,8 +63,16 @@ struct Project {
     // Cached results (empty = not computed). Index spaces: welded surfaces of source/target.
     CandidateResult sourceCandidates;
     CandidateResult targetCandidates;
-    bool hasCorrespondence = false;
-    CorrespondenceResult correspondence;
+    /// Step 4's result, shared and immutable (an undo step copies the pointer, not the matches); null: not
+    /// computed. Its own markerResidual is as computed; the pairs' current ones are `markerResidual`.
+    std::shared_ptr<const CorrespondenceResult> correspondence;
+    /// Per marker pair: its residual after step 4 (bbox-diagonal units; NaN where the pair changed since).
+    /// Saved as the correspondence's markerResidual.
+    std::vector<double> markerResidual;
+
+    bool hasCorrespondence() const { return correspondence != nullptr; }
+    /// Sets step 4's result (and the pairs' residuals from it), or clears both (null).
+    void setCorrespondence(std::shared_ptr<const CorrespondenceResult> result);
 };
 
 /// Writes `project` as versioned JSON, atomically (temporary file in the same folder, then rename).

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/mesh/character.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 namespace rt {
 

@@ -5,7 +5,7 @@
 #include "core/markers/marker_set.h"
 #include "core/mesh/character.h"
 #include "core/progress.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 namespace rt {
 

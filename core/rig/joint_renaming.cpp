@@ -69,26 +69,23 @@ ParsedName parseName(std::string n) {
     while (end > 0 && isDigit(core[end - 1])) --end;
     if (end < core.size() && end >= 3 && core[end - 1] == '.' && (core[end - 3] == '.' || core[end - 3] == '_'))
         core = core.substr(0, end - 1);
-    static const char* const kSuffixes[][2] = {{"_L", "_R"}, {".L", ".R"}, {"_l", "_r"}, {".l", ".r"}};
-    for (const auto& pair : kSuffixes)
-        for (int side = 0; side < 2; ++side) {
-            const std::string suffix = pair[side];
-            if (core.size() > suffix.size() && endsWith(core, suffix)) {
-                out.side = side == 0 ? Side::Left : Side::Right;
-                out.words = splitWords(core.substr(0, core.size() - suffix.size()));
-                return out;
+    // A side as a suffix of `s` or a prefix of it (left, right): the side and the words of the rest.
+    const auto sideAffix = [&out](const char* const (&affixes)[4][2], const std::string& s, bool prefix) {
+        for (const auto& pair : affixes)
+            for (int side = 0; side < 2; ++side) {
+                const std::string affix = pair[side];
+                if (s.size() > affix.size() && (prefix ? startsWith(s, affix) : endsWith(s, affix))) {
+                    out.side = side == 0 ? Side::Left : Side::Right;
+                    out.words = splitWords(prefix ? s.substr(affix.size()) : s.substr(0, s.size() - affix.size()));
+                    return true;
+                }
             }
-        }
-    static const char* const kPrefixes[][2] = {{"l_", "r_"}, {"L_", "R_"}, {"left_", "right_"}, {"Left_", "Right_"}};
-    for (const auto& pair : kPrefixes)
-        for (int side = 0; side < 2; ++side) {
-            const std::string prefix = pair[side];
-            if (n.size() > prefix.size() && startsWith(n, prefix)) {
-                out.side = side == 0 ? Side::Left : Side::Right;
-                out.words = splitWords(n.substr(prefix.size()));
-                return out;
-            }
-        }
+        return false;
+    };
+    static const char* const kSuffixes[4][2] = {{"_L", "_R"}, {".L", ".R"}, {"_l", "_r"}, {".l", ".r"}};
+    if (sideAffix(kSuffixes, core, false)) return out;
+    static const char* const kPrefixes[4][2] = {{"l_", "r_"}, {"L_", "R_"}, {"left_", "right_"}, {"Left_", "Right_"}};
+    if (sideAffix(kPrefixes, n, true)) return out;
     for (const char* w : {"Left", "Right"})  // LeftArm, LeftUpLeg (not "Leftover": a capital must follow)
         if (n.size() > std::string(w).size() && startsWith(n, w) && isUpper(n[std::string(w).size()])) {
             out.side = w[0] == 'L' ? Side::Left : Side::Right;
@@ -118,28 +115,29 @@ std::string camel(const std::vector<std::string>& words) {
 
 }  // namespace
 
+namespace {
+
+/// Every style and its name, in the order of allNamingStyles.
+const std::vector<std::pair<NamingStyle, const char*>>& styleNames() {
+    static const std::vector<std::pair<NamingStyle, const char*>> names = {
+        {NamingStyle::SuffixUnderscore, "suffix_underscore"}, {NamingStyle::PrefixLower, "prefix_lower"},
+        {NamingStyle::SuffixDot, "suffix_dot"},               {NamingStyle::Rigify, "rigify"},
+        {NamingStyle::LeftRightWord, "left_right_word"},      {NamingStyle::Mixamo, "mixamo"},
+        {NamingStyle::Biped, "biped"}};
+    return names;
+}
+
+}  // namespace
+
 std::vector<NamingStyle> allNamingStyles() {
-    return {NamingStyle::SuffixUnderscore, NamingStyle::PrefixLower, NamingStyle::SuffixDot, NamingStyle::Rigify,
-            NamingStyle::LeftRightWord,    NamingStyle::Mixamo,      NamingStyle::Biped};
+    std::vector<NamingStyle> styles;
+    for (const auto& [style, name] : styleNames()) styles.push_back(style);
+    return styles;
 }
 
 std::string namingStyleName(NamingStyle style) {
-    switch (style) {
-        case NamingStyle::SuffixUnderscore:
-            return "suffix_underscore";
-        case NamingStyle::PrefixLower:
-            return "prefix_lower";
-        case NamingStyle::SuffixDot:
-            return "suffix_dot";
-        case NamingStyle::Rigify:
-            return "rigify";
-        case NamingStyle::LeftRightWord:
-            return "left_right_word";
-        case NamingStyle::Mixamo:
-            return "mixamo";
-        case NamingStyle::Biped:
-            return "biped";
-    }
+    for (const auto& [s, name] : styleNames())
+        if (s == style) return name;
     return "suffix_underscore";
 }
 

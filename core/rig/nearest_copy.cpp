@@ -4,8 +4,8 @@
 
 #include "core/correspondence/correspondence.h"
 #include "core/error.h"
+#include "core/mesh/character_transform.h"
 #include "core/rig/skin_transfer.h"
-#include "core/rig/target_maker.h"
 
 namespace rt {
 

@@ -7,7 +7,7 @@
 
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/shapes.h"
 

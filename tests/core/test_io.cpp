@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/io/inspect.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

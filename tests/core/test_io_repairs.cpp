@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "core/io/character_io.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 using namespace rt;
 

@@ -7,7 +7,7 @@
 #include "core/io/character_io.h"
 #include "core/mesh/point_grid.h"
 #include "core/mesh/subdivide_character.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

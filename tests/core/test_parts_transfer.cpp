@@ -7,8 +7,8 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
-#include "core/rig/rig_evaluation.h"
-#include "core/rig/skinning.h"
+#include "core/evaluation/rig_evaluation.h"
+#include "core/mesh/skinning.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

@@ -6,8 +6,8 @@
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/rig/articulated_prefit.h"
-#include "core/rig/rig_evaluation.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/rig_evaluation.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

@@ -15,7 +15,7 @@
 #include "core/markers/marker_spread.h"
 #include "core/pipeline/result_check.h"
 #include "core/pipeline/transfer_pipeline.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

@@ -1,5 +1,5 @@
 // Issue 12's "joint renames into each naming style" as the test set makes them (tools/test_set.cpp, group
-// naming): the makers (core/rig/target_maker.h) find their Biped / horse joints on a character renamed into
+// naming): the makers (core/evaluation/target_maker.h) find their Biped / horse joints on a character renamed into
 // any NamingStyle and make the same mesh, and a renamed source and reference, written and loaded as the set
 // does, score exactly as the unrenamed pair under evaluateRig. (That the transferred weights themselves do
 // not change with the names is test_joint_symmetry's transferIgnoresNames.)
@@ -11,8 +11,8 @@
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/rig/joint_renaming.h"
-#include "core/rig/rig_evaluation.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/rig_evaluation.h"
+#include "core/evaluation/target_maker.h"
 
 using namespace rt;
 

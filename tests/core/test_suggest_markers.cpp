@@ -5,8 +5,8 @@
 #include "core/markers/marker_io.h"
 #include "core/markers/suggest_markers.h"
 #include "core/pipeline/transfer_pipeline.h"
-#include "core/rig/rig_evaluation.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/rig_evaluation.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

@@ -11,9 +11,9 @@
 #include "core/rig/animation_transfer.h"
 #include "core/correspondence/rigid_fit.h"
 #include "core/rig/joint_placement.h"
-#include "core/rig/rig_evaluation.h"
-#include "core/rig/skinning.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/rig_evaluation.h"
+#include "core/mesh/skinning.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;

@@ -9,7 +9,7 @@
 
 #include "core/error.h"
 #include "core/io/character_io.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 using nlohmann::json;
 

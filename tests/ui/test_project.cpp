@@ -8,6 +8,8 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/pipeline/project_stages.h"
+#include "core/pipeline/stages.h"
 #include "core/project/project.h"
 
 using namespace rt;
@@ -45,11 +47,13 @@ private slots:
         p.markers.pairs.push_back({7, 11, {0.5, 0, 0}, {0, 0.25, 0}});
         p.sourceCandidates.heads = {1, 2, 3};
         p.sourceCandidates.clusterOf = {0, 0, 1, 2};
-        p.hasCorrespondence = true;
-        p.correspondence.targetToSource = {{4, {0.2, 0.3, 0.5}}, {9, {1, 0, 0}}};
-        p.correspondence.targetResidual = {0.01, 0.02};
-        p.correspondence.alignment(0, 3) = 2.5;
-        p.correspondence.markerResidual = {0.1, 0.2};
+        CorrespondenceResult c;
+        c.targetToSource = {{4, {0.2, 0.3, 0.5}}, {9, {1, 0, 0}}};
+        c.targetResidual = {0.01, 0.02};
+        c.alignment(0, 3) = 2.5;
+        c.markerResidual = {0.1, 0.2};
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(c));
+        p.markerResidual[1] = std::numeric_limits<double>::quiet_NaN();  // the second pair moved since
         p.wizardStep = 3;
         p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5, false};
         p.jointPlacements = {{"leg_L", {0.3, 1.05, -0.04}}, {"hip", {0, 2.3, 0.01}}};
@@ -73,10 +77,14 @@ private slots:
         QCOMPARE(q.markers.pairs[0].targetPosition.z(), 6.0);
         QCOMPARE(q.sourceCandidates.heads, p.sourceCandidates.heads);
         QCOMPARE(q.sourceCandidates.clusterOf, p.sourceCandidates.clusterOf);
-        QVERIFY(q.hasCorrespondence);
-        QCOMPARE(q.correspondence.targetToSource[0].face, 4);
-        QCOMPARE(q.correspondence.targetToSource[0].bary.z(), 0.5);
-        QCOMPARE(q.correspondence.alignment(0, 3), 2.5);
+        QVERIFY(q.hasCorrespondence());
+        QCOMPARE(q.correspondence->targetToSource[0].face, 4);
+        QCOMPARE(q.correspondence->targetToSource[0].bary.z(), 0.5);
+        QCOMPARE(q.correspondence->alignment(0, 3), 2.5);
+        // The pairs' residuals are saved as the correspondence's (a pair changed since: NaN, written null).
+        QCOMPARE(q.markerResidual.size(), size_t(2));
+        QCOMPARE(q.markerResidual[0], 0.1);
+        QVERIFY(std::isnan(q.markerResidual[1]));
         QCOMPARE(q.wizardStep, 3);
         QCOMPARE(q.transferSettings.maxDistance, 0.015);
         QCOMPARE(q.transferSettings.maxNormalAngle, 30.0);
@@ -127,6 +135,75 @@ private slots:
         QVERIFY(TransferSettings{}.poseFit);
         write(file, R"({"format": "rigtransfer-project", "version": 1, "inputs": {}, "transfer": {"poseFit": false}})");
         QCOMPARE(loadProject(file).transferSettings.poseFit, false);
+    }
+
+    void stagesTakeTheirParametersFromTheProject() {
+        // core/pipeline decides for the app and the CLI: every step 5 setting reaches the transfer's parameters.
+        Project p;
+        p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5, false};
+        p.correspondenceParams.solver = Solver::LBFGS;
+        p.jointPlacements = {{"hip", {0, 2.3, 0.01}}};
+        p.candidateParams.count = 7;
+        TransferParams t = transferParamsOf(p);
+        QCOMPARE(t.skin.maxDistance, 0.015);
+        QCOMPARE(t.skin.maxNormalAngle, 30.0);
+        QCOMPARE(t.skin.smoothingIterations, 4);
+        QCOMPARE(t.skinStiffnessEnd, 0.0);
+        QCOMPARE(t.skeleton.markerPull, 0.5);
+        QCOMPARE(t.prefit.enabled, false);
+        QVERIFY(t.fitting.solver == Solver::LBFGS);
+        QCOMPARE(t.jointPlacements.size(), size_t(1));
+        QVERIFY(t.correspondence == CorrespondenceMethod::Fitted);
+        QVERIFY(transferParamsOf(p, false).correspondence == CorrespondenceMethod::ClosestPoint);
+        p.correspondenceMethod = "closest";
+        QVERIFY(transferParamsOf(p).correspondence == CorrespondenceMethod::ClosestPoint);
+        QCOMPARE(correspondenceMethodName(correspondenceMethodOf(p)), std::string("closest"));
+        QCOMPARE(candidateParamsOf(p).first.count, 14);  // the source gets 2k candidates, the target k
+        QCOMPARE(candidateParamsOf(p).second.count, 7);
+        // The correspondence is reused only while it is current.
+        QVERIFY(!reusableCorrespondence(p, false));
+        CorrespondenceResult c;
+        c.targetResidual = {0.25};
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(c));
+        QVERIFY(reusableCorrespondence(p, false));
+        QCOMPARE(reusableCorrespondence(p, false)->targetResidual, std::vector<double>{0.25});
+        QVERIFY(!reusableCorrespondence(p, true));
+    }
+
+    void staleResults() {
+        Project p;
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>());
+        StageStamps s;
+        const StageResults r = stageResults(p, true, true);
+        QVERIFY(r[int(Stage::Load)] && !r[int(Stage::Candidates)] && !r[int(Stage::Markers)]);
+        QVERIFY(r[int(Stage::Correspondence)] && r[int(Stage::Transfer)]);
+        s.touched[int(Stage::Markers)] = 3;
+        s.correspondenceBasis = 3, s.correspondenceStamp = 4;
+        s.transferBasis = 4, s.transferStamp = 5;
+        QCOMPARE(currentBasis(s, r, Stage::Correspondence), Serial(3));
+        QCOMPARE(currentBasis(s, r, Stage::Transfer), Serial(4));  // the correspondence it uses
+        QVERIFY(!isStale(s, r, Stage::Correspondence) && !isStale(s, r, Stage::Transfer));
+        s.touched[int(Stage::Correspondence)] = 6;  // a correspondence parameter changed: both are stale
+        QVERIFY(isStale(s, r, Stage::Correspondence) && isStale(s, r, Stage::Transfer));
+        QCOMPARE(s.latest(), Serial(6));
+        QVERIFY(!isStale(s, stageResults(p, true, false), Stage::Transfer));  // no rig: nothing stale
+    }
+
+    void markerResidualsInDiagonalUnits() {
+        TriMesh src, tgt;
+        src.V = Eigen::MatrixX3d::Zero(2, 3);
+        src.V(1, 0) = 1;
+        tgt.V = Eigen::MatrixX3d::Zero(2, 3);
+        tgt.V(1, 0) = 2;  // diagonal 2
+        MarkerSet m;
+        m.pairs.push_back({0, 0, {}, {}});
+        m.pairs.push_back({1, 1, {}, {}});
+        CorrespondenceResult r;  // identity alignment: the second marker lies 1 off, half the diagonal
+        fillMarkerResiduals(r, src, tgt, m);
+        QCOMPARE(r.markerResidual, (std::vector<double>{0.0, 0.5}));
+        r.markerResidual = {0.1};
+        fillMarkerResiduals(r, src, tgt, m);  // the method's own residuals stay
+        QCOMPARE(r.markerResidual, std::vector<double>{0.1});
     }
 
     void saveReplacesAtomically() {

@@ -22,7 +22,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
@@ -358,16 +358,20 @@ private slots:
         QCOMPARE(finished.count(), 1);
         QVERIFY(progress.count() >= 1);
         const Project& p = m_win->document()->project();
-        QVERIFY(p.hasCorrespondence);
-        QCOMPARE(static_cast<int>(p.correspondence.targetToSource.size()), m_win->document()->target()->welded.mesh.vertexCount());
-        QCOMPARE(p.correspondence.markerResidual.size(), p.markers.pairs.size());
+        QVERIFY(p.hasCorrespondence());
+        QCOMPARE(static_cast<int>(p.correspondence->targetToSource.size()), m_win->document()->target()->welded.mesh.vertexCount());
+        QCOMPARE(p.markerResidual.size(), p.markers.pairs.size());
+        QCOMPARE(p.correspondence->markerResidual, p.markerResidual);
         QVERIFY(m_win->nextBlockedReason().isEmpty());
 
-        // Undo of a stage restores the previous (absent) result; redo brings it back.
+        // Undo of a stage restores the previous (absent) result; redo brings it back. The undo steps share
+        // the one result (no copy): redo restores the very object.
+        const CorrespondenceResult* computed = p.correspondence.get();
         m_win->document()->undoStack()->undo();
-        QVERIFY(!m_win->document()->project().hasCorrespondence);
+        QVERIFY(!m_win->document()->project().hasCorrespondence());
         m_win->document()->undoStack()->redo();
-        QVERIFY(m_win->document()->project().hasCorrespondence);
+        QVERIFY(m_win->document()->project().hasCorrespondence());
+        QCOMPARE(m_win->document()->project().correspondence.get(), computed);
 
         m_win->goToStep(4);
         progress.clear();
@@ -597,8 +601,8 @@ private slots:
         }
         QCOMPARE(b.candidateParams.count, a.candidateParams.count);
         QCOMPARE(b.sourceCandidates.heads, a.sourceCandidates.heads);
-        QCOMPARE(b.hasCorrespondence, a.hasCorrespondence);
-        QCOMPARE(b.correspondence.targetToSource.size(), a.correspondence.targetToSource.size());
+        QCOMPARE(b.hasCorrespondence(), a.hasCorrespondence());
+        QCOMPARE(b.correspondence->targetToSource.size(), a.correspondence->targetToSource.size());
         QCOMPARE(w2.sourceView()->candidates().size(), a.sourceCandidates.heads.size());
         QVERIFY(!w2.document()->isDirty());
         QCOMPARE(w2.currentStep(), m_win->currentStep());
@@ -799,7 +803,7 @@ private slots:
         log->clear();
         QVERIFY(m_win->runCorrespondence());
         QVERIFY(test::waitForStage(m_win->worker(), 300000));
-        QVERIFY(doc->project().hasCorrespondence);
+        QVERIFY(doc->project().hasCorrespondence());
         QVERIFY(doc->state().posedSource);
 
         // The log names the turns, largest first; both arms are found near their 45°.
@@ -820,7 +824,7 @@ private slots:
         qInfo("step 4's source view: RMS %.4f from the target (the loaded source %.4f)", posedGap, loadedGap);
         QVERIFY(posedGap < 0.2 * loadedGap);
         double worst = 0;
-        for (double r : doc->project().correspondence.markerResidual) worst = std::max(worst, r);
+        for (double r : doc->project().markerResidual) worst = std::max(worst, r);
         qInfo("largest marker residual %.4f", worst);
         QVERIFY(worst < 0.02);
         m_win->goToStep(2);

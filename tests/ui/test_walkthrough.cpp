@@ -23,7 +23,7 @@
 #include <Eigen/Geometry>
 
 #include "core/io/character_io.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
@@ -83,7 +83,7 @@ class TestWalkthrough : public QObject {
         m_win->goToStep(3);
         QVERIFY(m_win->runCorrespondence());
         QVERIFY(test::waitForStage(m_win->worker()));
-        QVERIFY(doc()->project().hasCorrespondence);
+        QVERIFY(doc()->project().hasCorrespondence());
         m_win->goToStep(4);
         QVERIFY(m_win->runTransfer());
         QVERIFY(test::waitForStage(m_win->worker(), 300000));

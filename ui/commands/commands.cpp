@@ -38,7 +38,7 @@ void push(Document& doc, const QString& text, DocState after, int mergeId = kNoM
     doc.undoStack()->push(new StateCommand(doc, text, std::move(after), mergeId, key));
 }
 
-void touch(Document& doc, DocState& s, Stage stage) { s.touched[static_cast<int>(stage)] = doc.nextSerial(); }
+void touch(Document& doc, DocState& s, Stage stage) { s.stamps.touched[static_cast<int>(stage)] = doc.nextSerial(); }
 
 Eigen::Vector3d weldedPos(const LoadedCharacter* c, int v) {
     if (!c || v < 0 || v >= c->welded.mesh.vertexCount()) return Eigen::Vector3d::Zero();
@@ -51,14 +51,14 @@ struct PairRows {
     bool keyed, residuals;
     explicit PairRows(DocState& state)
         : s(state), keyed(state.markerKeys.size() == state.project.markers.pairs.size()),
-          residuals(state.project.correspondence.markerResidual.size() == state.project.markers.pairs.size()) {
+          residuals(state.project.markerResidual.size() == state.project.markers.pairs.size()) {
         if (!keyed) {  // a project just opened: the rows are the keys
             s.markerKeys.resize(s.project.markers.pairs.size());
             for (size_t i = 0; i < s.markerKeys.size(); ++i) s.markerKeys[i] = static_cast<int>(i);
             s.nextMarkerKey = std::max(s.nextMarkerKey, static_cast<int>(s.markerKeys.size()));
         }
     }
-    std::vector<double>& residual() { return s.project.correspondence.markerResidual; }
+    std::vector<double>& residual() { return s.project.markerResidual; }
     void insert(int row) {
         s.markerKeys.insert(s.markerKeys.begin() + row, s.nextMarkerKey++);
         if (residuals) residual().insert(residual().begin() + row, std::numeric_limits<double>::quiet_NaN());
@@ -126,8 +126,7 @@ KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharac
     const KeptMarkers kept = keepFittingMarkers(s, side, loaded.get());
     s.project.sourceCandidates = {};
     s.project.targetCandidates = {};
-    s.project.hasCorrespondence = false;
-    s.project.correspondence = {};
+    s.project.setCorrespondence(nullptr);
     s.posedSource = nullptr;
     s.project.jointPlacements.clear();  // positions on the old target / joints of the old source
     s.transferred = nullptr;
@@ -171,7 +170,7 @@ void addMarkerPairs(Document& doc, const std::vector<MarkerPair>& pairs, const Q
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text) {
     DocState s = doc.state();
     s.project.markers = markers;
-    s.project.correspondence.markerResidual.clear();  // residuals of other pairs
+    s.project.markerResidual.clear();  // residuals of other pairs
     s.markerKeys.clear();
     for (int i = 0; i < markers.size(); ++i) s.markerKeys.push_back(s.nextMarkerKey++);
     touch(doc, s, Stage::Markers);
@@ -262,10 +261,7 @@ void setCorrespondenceParams(Document& doc, const CorrespondenceParams& p, const
 
 void setTransferSettings(Document& doc, const TransferSettings& t) {
     const auto& c = doc.project().transferSettings;
-    if (c.maxDistance == t.maxDistance && c.maxNormalAngle == t.maxNormalAngle &&
-        c.smoothingIterations == t.smoothingIterations && c.skinStiffness == t.skinStiffness &&
-        c.markerPull == t.markerPull && c.poseFit == t.poseFit)
-        return;
+    if (c == t) return;
     DocState s = doc.state();
     // Step 4 computes its correspondence on the posed source: turning the pose fit on or off makes it stale.
     if (c.poseFit != t.poseFit) touch(doc, s, Stage::Correspondence);
@@ -319,21 +315,21 @@ void applyCandidates(Document& doc, const CandidateResult& source, const Candida
     DocState s = doc.state();
     s.project.sourceCandidates = source;
     s.project.targetCandidates = target;
-    s.candidatesBasis = basis;
-    s.candidatesStamp = doc.nextSerial();
+    s.stamps.candidatesBasis = basis;
+    s.stamps.candidatesStamp = doc.nextSerial();
     push(doc, QObject::tr("Compute marker candidates (%1 source, %2 target)").arg(source.heads.size()).arg(target.heads.size()),
          std::move(s));
 }
 
-void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
+void applyCorrespondence(Document& doc, std::shared_ptr<const CorrespondenceResult> result, quint64 basis,
                          std::shared_ptr<const Character> posedSource) {
     DocState s = doc.state();
-    s.project.correspondence = result;
+    const int rounds = result->rounds;
+    s.project.setCorrespondence(std::move(result));
     s.posedSource = std::move(posedSource);
-    s.project.hasCorrespondence = true;
-    s.correspondenceBasis = basis;
-    s.correspondenceStamp = doc.nextSerial();
-    push(doc, QObject::tr("Compute correspondence (%1 rounds)").arg(result.rounds), std::move(s));
+    s.stamps.correspondenceBasis = basis;
+    s.stamps.correspondenceStamp = doc.nextSerial();
+    push(doc, QObject::tr("Compute correspondence (%1 rounds)").arg(rounds), std::move(s));
 }
 
 void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis, std::vector<double> reliability) {
@@ -342,8 +338,8 @@ void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint
     s.transferReliability = std::move(reliability);
     if (s.transferred && s.target && !s.weightEdits.empty() && s.transferred->vertexCount() == s.target->character.vertexCount())
         s.transferred = withWeightEdits(*s.transferred, s.target->welded, s.weightEdits);  // the touch-up stays
-    s.transferBasis = basis;
-    s.transferStamp = doc.nextSerial();
+    s.stamps.transferBasis = basis;
+    s.stamps.transferStamp = doc.nextSerial();
     push(doc, QObject::tr("Transfer skeleton and skin"), std::move(s));
 }
 

@@ -41,7 +41,7 @@ void placeJoint(Document& doc, const std::string& joint, const Eigen::Vector3d& 
 /// Applies finished stage results; `basis` is Document::currentBasis() when the stage started.
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis);
 /// `posedSource`: the source as step 4 posed it (null: not posed), shown on step 4.
-void applyCorrespondence(Document& doc, const CorrespondenceResult& result, quint64 basis,
+void applyCorrespondence(Document& doc, std::shared_ptr<const CorrespondenceResult> result, quint64 basis,
                          std::shared_ptr<const Character> posedSource = nullptr);
 /// Weight touch-up: `edits` (all of them: welded target vertex → weights) become the project's, and the rig
 /// shows them at once. One undo step named `text`. No-op without a rig.

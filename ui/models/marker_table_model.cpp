@@ -41,8 +41,8 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
     if (!index.isValid() || index.row() >= static_cast<int>(pairs.size())) return {};
     const auto& p = pairs[index.row()];
     const auto& proj = m_doc->project();
-    const bool hasResidual = proj.hasCorrespondence && index.row() < static_cast<int>(proj.correspondence.markerResidual.size()) &&
-                             std::isfinite(proj.correspondence.markerResidual[index.row()]);  // NaN: the pair changed since
+    const bool hasResidual = proj.hasCorrespondence() && index.row() < static_cast<int>(proj.markerResidual.size()) &&
+                             std::isfinite(proj.markerResidual[index.row()]);  // NaN: the pair changed since
     if (role == Qt::DisplayRole || role == Qt::EditRole) {
         switch (index.column()) {
             case Number: return index.row() + 1;
@@ -50,14 +50,14 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
             case SourceVertex: return p.source;
             case TargetVertex: return p.target;
             case Residual:
-                return hasResidual ? QVariant(QString::number(proj.correspondence.markerResidual[index.row()], 'g', 3)) : QVariant("—");
+                return hasResidual ? QVariant(QString::number(proj.markerResidual[index.row()], 'g', 3)) : QVariant("—");
             case Status: {
                 const int nS = m_doc->source() ? m_doc->source()->welded.mesh.vertexCount() : 0;
                 const int nT = m_doc->target() ? m_doc->target()->welded.mesh.vertexCount() : 0;
                 if (p.source < 0 || p.source >= nS || p.target < 0 || p.target >= nT) return tr("invalid vertex");
                 for (int r = 0; r < index.row(); ++r)
                     if (pairs[r].source == p.source || pairs[r].target == p.target) return tr("duplicate of %1").arg(r + 1);
-                if (!proj.hasCorrespondence) return tr("paired");
+                if (!proj.hasCorrespondence()) return tr("paired");
                 return m_doc->isStale(Stage::Correspondence) ? tr("stale") : tr("fitted");
             }
         }

@@ -11,7 +11,7 @@
 #include <QMenuBar>
 #include <QPushButton>
 
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 #include "ui/document.h"
 #include "ui/main_window.h"
 #include "ui/panels/character_panel.h"
@@ -110,8 +110,8 @@ void MainWindow::refreshHeat() {
         m_sourceView->setHeatField({}, 0, 1, {});
     }
     const auto& rig = m_doc->state().transferred;
-    if (t && m_residual && m_step == 3 && p.hasCorrespondence && static_cast<int>(p.correspondence.targetResidual.size()) == t->welded.mesh.vertexCount()) {
-        const auto& r = p.correspondence.targetResidual;
+    if (t && m_residual && m_step == 3 && p.correspondence && static_cast<int>(p.correspondence->targetResidual.size()) == t->welded.mesh.vertexCount()) {
+        const auto& r = p.correspondence->targetResidual;
         double hi = 0;
         for (double x : r) hi = std::max(hi, x);
         m_targetView->setHeatField(r, 0, hi > 0 ? hi : 1, tr("residual"));

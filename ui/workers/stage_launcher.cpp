@@ -8,20 +8,13 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/pipeline/input_checks.h"
-#include "core/correspondence/rigid_fit.h"
-#include "core/rig/skinning.h"
+#include "core/pipeline/project_stages.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
 #include "ui/workers/built_stages.h"
 #include "ui/workers/stage_worker.h"
 #ifdef RT_HAVE_CANDIDATES
 #include "core/markers/candidates.h"
-#endif
-#ifdef RT_HAVE_CORRESPONDENCE
-#include "core/correspondence/correspondence.h"
-#endif
-#ifdef RT_HAVE_TRANSFER
-#include "core/pipeline/transfer_pipeline.h"
 #endif
 
 namespace rt::ui {
@@ -41,25 +34,6 @@ std::shared_ptr<const LoadedCharacter> loadOne(const QString& path, const rt::Pr
     lc->loadMs = t.nsecsElapsed() / 1e6;
     return lc;
 }
-
-#ifdef RT_HAVE_TRANSFER
-/// The transfer's parameters from the project's settings (steps 4 and 5). Step 4 poses the source with
-/// them (prepareSource), so its correspondence is the one transferRig would compute itself.
-TransferParams transferParamsOf(const Project& project, bool fitted) {
-    TransferParams params;
-    params.correspondence = fitted ? CorrespondenceMethod::Fitted : CorrespondenceMethod::ClosestPoint;
-    params.fitting = project.correspondenceParams;
-    const TransferSettings& ts = project.transferSettings;
-    params.prefit.enabled = ts.poseFit;
-    params.skin.maxDistance = ts.maxDistance;
-    params.skin.maxNormalAngle = ts.maxNormalAngle;
-    params.skin.smoothingIterations = ts.smoothingIterations;
-    params.skinStiffnessEnd = ts.skinStiffness;
-    params.skeleton.markerPull = ts.markerPull;
-    params.jointPlacements = project.jointPlacements;
-    return params;
-}
-#endif
 
 /// "posed the source: arm_L 45.0°, arm_R 45.0°" (largest turn first), or why it was not posed.
 QString poseFitSummary(const ArticulatedPrefitResult& fit, const Skeleton& skeleton, bool enabled) {
@@ -131,9 +105,7 @@ bool StageLauncher::candidates() {
     if (!m_doc->source() || !m_doc->target()) return false;
     const TriMesh src = m_doc->source()->welded.mesh;
     const TriMesh tgt = m_doc->target()->welded.mesh;
-    CandidateParams ps = m_doc->project().candidateParams;
-    CandidateParams pt = ps;
-    ps.count = 2 * pt.count;  // method: the source gets 2k candidates, the target k
+    const auto [ps, pt] = candidateParamsOf(m_doc->project());
     const quint64 basis = m_doc->currentBasis(Stage::Candidates);
     Document* doc = m_doc;
     return m_worker->start(tr("Candidates"), [=](const rt::Progress& pr) -> std::function<void()> {
@@ -147,61 +119,26 @@ bool StageLauncher::candidates() {
 }
 
 std::string StageLauncher::effectiveCorrespondenceMethod() const {
-    return correspondenceBuiltIn() && m_doc->project().correspondenceMethod == "fitted" ? "fitted" : "closest";
+    return correspondenceMethodName(correspondenceMethodOf(m_doc->project(), correspondenceBuiltIn()));
 }
 
 bool StageLauncher::correspondence() {
     if (!m_doc->source() || !m_doc->target()) return false;
     const auto source = m_doc->state().source;  // shared, immutable: no copy needed
-    const TriMesh tgt = m_doc->target()->welded.mesh;
+    const auto target = m_doc->state().target;
     const MarkerSet markers = m_doc->project().markers;
-    const CorrespondenceParams params = m_doc->project().correspondenceParams;
-    const bool fitted = effectiveCorrespondenceMethod() == "fitted";
-#ifdef RT_HAVE_TRANSFER
-    const TransferParams transfer = transferParamsOf(m_doc->project(), fitted);
-#endif
+    const TransferParams transfer = transferParamsOf(m_doc->project(), correspondenceBuiltIn());
     const quint64 basis = m_doc->currentBasis(Stage::Correspondence);
     Document* doc = m_doc;
     const StageFiles files = stageFiles(*m_doc);
     const auto work = [=](const rt::Progress& pr) -> std::function<void()> {
-        // The source posed onto the target first, as the transfer will pose it (same parameters): the
-        // correspondence handed to step 5 is then the one transferRig would compute itself.
-        TriMesh src = source->welded.mesh;
-        std::shared_ptr<const Character> posed;
+        CorrespondenceStage st = correspondenceStage(source->character, source->welded, target->welded.mesh, markers, transfer, pr);
         QString poseNote;
-#ifdef RT_HAVE_TRANSFER
-        if (fitted && source->character.isRigged()) {  // the baseline never poses the source
-            pr.update(0.0, "pose fit");
-            PreparedSource prepared =
-                prepareSource(source->character, source->welded, weldedWeights(source->character, source->welded), tgt,
-                              markers, transfer, pr.sub(0.0, 0.1));
-            src = prepared.surface.mesh;
-            if (prepared.prefit.posed) posed = std::make_shared<const Character>(std::move(prepared.character));
-            poseNote = poseFitSummary(prepared.prefit, source->character.skeleton, transfer.prefit.enabled);
-            for (const auto& w : prepared.prefit.warnings)
-                poseNote += QObject::tr("\n  pose fit warning: %1").arg(QString::fromStdString(w));
+        if (st.poseFitRan) {
+            poseNote = poseFitSummary(st.prefit, source->character.skeleton, transfer.prefit.enabled);
+            for (const auto& w : st.prefit.warnings) poseNote += QObject::tr("\n  pose fit warning: %1").arg(QString::fromStdString(w));
         }
-#endif
-        const rt::Progress rest = pr.sub(poseNote.isEmpty() ? 0.0 : 0.1, 1.0);
-        CorrespondenceResult r;
-        if (fitted) {
-#ifdef RT_HAVE_CORRESPONDENCE
-            r = computeCorrespondence(src, tgt, markers, params, rest);
-#endif
-        } else {
-            rest.update(0.05, "closest points");
-            r = closestPointCorrespondence(src, tgt, markers);
-        }
-        if (r.markerResidual.empty()) {
-            // Marker residual: distance of each aligned source marker from its target marker (bbox-diag units).
-            const double diag = std::max(1e-12, boundingBoxDiagonal(tgt.V));
-            for (const auto& m : markers.pairs) {
-                const Eigen::Vector4d x = r.alignment * src.V.row(m.source).transpose().homogeneous();
-                r.markerResidual.push_back((x.head<3>() - tgt.V.row(m.target).transpose()).norm() / diag);
-            }
-        }
-        pr.update(1.0, "done");
-        return [this, doc, r, basis, posed, poseNote] {
+        return [this, doc, r = std::make_shared<const CorrespondenceResult>(std::move(st.result)), basis, posed = st.posedSource, poseNote] {
             if (!poseNote.isEmpty()) emit message(tr("  %1").arg(poseNote));
             commands::applyCorrespondence(*doc, r, basis, posed);
         };
@@ -217,9 +154,9 @@ bool StageLauncher::transfer() {
     const auto src = m_doc->state().source;  // shared, immutable: no copy needed
     const auto tgt = m_doc->state().target;
     const MarkerSet markers = m_doc->project().markers;
-    TransferParams params = transferParamsOf(m_doc->project(), effectiveCorrespondenceMethod() == "fitted");
+    TransferParams params = transferParamsOf(m_doc->project(), correspondenceBuiltIn());
     // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
-    if (m_doc->project().hasCorrespondence && !m_doc->isStale(Stage::Correspondence)) params.givenCorrespondence = m_doc->project().correspondence;
+    params.givenCorrespondence = reusableCorrespondence(m_doc->project(), m_doc->isStale(Stage::Correspondence));
     const bool poseFitOn = params.prefit.enabled && params.correspondence == CorrespondenceMethod::Fitted;
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);
     Document* doc = m_doc;

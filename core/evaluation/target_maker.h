@@ -5,6 +5,7 @@
 
 #include "core/markers/marker_set.h"
 #include "core/mesh/character.h"
+#include "core/mesh/character_transform.h"
 
 namespace rt {
 
@@ -40,18 +41,6 @@ Character rescaleBones(const Character& character, const std::vector<std::pair<s
 /// The standard known-answer targets of the quality table (Biped names, any style: findJointInAnyStyle).
 std::vector<JointTurn> standardReposeTurns();                            ///< arms lowered 15°, legs apart 12°
 std::vector<std::pair<std::string, double>> standardBoneFactors();        ///< limbs 0.8-1.3
-
-/// A similarity x → s·R·x + t as a 4×4 matrix ([s·R t; 0 1]); `axis` need not be unit length.
-Eigen::Matrix4d similarityTransform(double scale, const Eigen::Vector3d& axis, double degrees,
-                                    const Eigen::Vector3d& translation);
-
-/// The whole character moved by `similarity` ([s·R t; 0 1], s > 0): mesh positions and normals, the
-/// skeleton (joint frames stay rigid: positions move by the similarity, orientations turn by R; every
-/// bone length scales by s; the turn and the move go into Skeleton::rootParent, so every local joint
-/// transform keeps its rotation) and the clips (translation keys scaled by s). Skin weights are unchanged.
-/// A turned, moved or rescaled copy with a known answer.
-/// \throws InputError if the matrix is not a similarity with positive scale.
-Character transformCharacter(const Character& character, const Eigen::Matrix4d& similarity);
 
 /// Every mesh split in two along a seam: a face goes to the second part when most of its corners have
 /// their dominant joint (largest weight) in the subtree of one of `partRoots`; each part is its own mesh

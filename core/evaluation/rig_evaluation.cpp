@@ -1,4 +1,4 @@
-#include "core/rig/rig_evaluation.h"
+#include "core/evaluation/rig_evaluation.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 namespace rt {
 
@@ -126,23 +126,17 @@ std::vector<Eigen::MatrixX3d> poseByRotations(const Character& character, const 
     return out;
 }
 
-RigEvaluation evaluateRig(const Character& result, const Character& reference, const RigEvaluationParams& params) {
-    if (!result.isRigged()) throw InputError(result.sourcePath.empty() ? "<result>" : result.sourcePath, "is not rigged");
-    if (!reference.isRigged())
-        throw InputError(reference.sourcePath.empty() ? "<reference>" : reference.sourcePath, "is not rigged");
-    RigEvaluation ev;
-    const Eigen::MatrixX3d Vref = allVertices(reference), Vres = allVertices(result);
-    ev.diagonal = boundingBoxDiagonal(Vref);
-    const double pct = 100.0 / std::max(ev.diagonal, 1e-300);
+namespace {
 
-    // Joints by name.
+std::string nameOr(const std::string& path, const char* placeholder) { return path.empty() ? placeholder : path; }
+
+/// Joints by name: the bind position errors (in % of the diagonal, `pct`). Returns the reference joint of
+/// each result joint (-1: no namesake).
+std::vector<int> scoreJoints(RigEvaluation& ev, const Character& result, const Character& reference, double pct) {
     const Skeleton& rs = result.skeleton;
     const Skeleton& fs = reference.skeleton;
-    std::vector<int> refOfRes(rs.jointCount(), -1), resOfRef(fs.jointCount(), -1);
-    for (int j = 0; j < rs.jointCount(); ++j) {
-        refOfRes[j] = fs.find(rs.joints[j].name);
-        if (refOfRes[j] >= 0) resOfRef[refOfRes[j]] = j;
-    }
+    std::vector<int> refOfRes(rs.jointCount(), -1);
+    for (int j = 0; j < rs.jointCount(); ++j) refOfRes[j] = fs.find(rs.joints[j].name);
     std::vector<bool> weighted(fs.jointCount(), false);
     for (const Mesh& m : reference.meshes)
         for (const auto& list : m.skin.weights)
@@ -159,31 +153,25 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
         ev.jointErrors.emplace_back(rs.joints[j].name, d * pct);
         if (d * pct > ev.jointMax) ev.jointMax = d * pct, ev.worstJoint = rs.joints[j].name;
     }
-    if (ev.matchedJoints == 0) throw InputError(result.sourcePath.empty() ? "<result>" : result.sourcePath,
-                                                "no joint name matches the reference skeleton");
+    if (ev.matchedJoints == 0) throw InputError(nameOr(result.sourcePath, "<result>"), "no joint name matches the reference skeleton");
     ev.jointMean = sum / ev.matchedJoints * pct;
     ev.jointMeanWeighted = countWeighted > 0 ? sumWeighted / countWeighted * pct : 0.0;
     if (ev.matchedJoints < fs.jointCount())
         ev.warnings.push_back(std::to_string(fs.jointCount() - ev.matchedJoints) + " reference joints have no namesake");
+    return refOfRes;
+}
 
-    // Vertices by position.
-    // Coincident vertices (the weld's tolerance) are told apart by their normals.
-    const std::vector<int> match = nearestRows(Vres, Vref, std::max(ev.diagonal * 0.01, 1e-9), allNormals(result),
-                                               allNormals(reference), 1e-7 * ev.diagonal);
-    ev.matchedVertices = static_cast<int>(match.size());
-    for (int i = 0; i < Vref.rows(); ++i)
-        ev.maxVertexMismatch = std::max(ev.maxVertexMismatch, (Vres.row(match[i]) - Vref.row(i)).norm() * pct);
-    if (ev.maxVertexMismatch > 1e-3)
-        ev.warnings.push_back("result and reference vertices differ by up to " + std::to_string(ev.maxVertexMismatch) +
-                              "% of the diagonal: not the same mesh?");
-
-    // Weights by joint name.
+/// Weights by joint name: the L1 difference per reference vertex (`match`: its result vertex), by dominant joint.
+void scoreWeights(RigEvaluation& ev, const Character& result, const Character& reference, const std::vector<int>& match,
+                  const std::vector<int>& refOfRes) {
+    const Skeleton& fs = reference.skeleton;
     const auto wRes = allWeights(result), wRef = allWeights(reference);
+    const int n = static_cast<int>(match.size());
     double l1sum = 0;
     std::vector<double> dense(fs.jointCount());
     ev.weightL1ByJoint.resize(fs.jointCount());
     for (int k = 0; k < fs.jointCount(); ++k) ev.weightL1ByJoint[k].joint = fs.joints[k].name;
-    for (int i = 0; i < Vref.rows(); ++i) {
+    for (int i = 0; i < n; ++i) {
         std::fill(dense.begin(), dense.end(), 0.0);
         double unmatched = 0;
         for (const Influence& w : wRef[i]) dense[w.joint] += w.weight;
@@ -205,9 +193,22 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
             ++ev.weightL1ByJoint[dominant].vertices;
         }
     }
-    ev.weightL1 = Vref.rows() > 0 ? l1sum / Vref.rows() : 0.0;
+    ev.weightL1 = n > 0 ? l1sum / n : 0.0;
+}
 
-    // Deformation over every frame of the reference clips.
+/// All meshes' posed vertices stacked, as allVertices stacks them.
+Eigen::MatrixX3d stacked(const std::vector<Eigen::MatrixX3d>& meshes, Eigen::Index rows) {
+    Eigen::MatrixX3d all(rows, 3);
+    int row = 0;
+    for (const auto& P : meshes) all.middleRows(row, P.rows()) = P, row += static_cast<int>(P.rows());
+    return all;
+}
+
+/// Deformation over every frame of the reference clips: both rigs posed by the reference's rotations.
+void scoreDeformation(RigEvaluation& ev, const Character& result, const Character& reference, const RigEvaluationParams& params,
+                      const std::vector<int>& match, const std::vector<int>& refOfRes, Eigen::Index resultRows, double pct) {
+    const Skeleton& fs = reference.skeleton;
+    const int n = static_cast<int>(match.size());
     double dsum = 0;
     long long dcount = 0;
     std::vector<int> identity(fs.jointCount());
@@ -225,14 +226,9 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
                 Eigen::Vector3d t, s;
                 decompose(local[k], t, rot[k], s);
             }
-            const auto Pref = poseByRotations(reference, identity, rot);
-            const auto Pres = poseByRotations(result, refOfRes, rot);
-            Eigen::MatrixX3d Aref(Vref.rows(), 3), Ares(Vres.rows(), 3);
-            int row = 0;
-            for (const auto& P : Pref) Aref.middleRows(row, P.rows()) = P, row += static_cast<int>(P.rows());
-            row = 0;
-            for (const auto& P : Pres) Ares.middleRows(row, P.rows()) = P, row += static_cast<int>(P.rows());
-            for (int i = 0; i < Vref.rows(); ++i) {
+            const Eigen::MatrixX3d Aref = stacked(poseByRotations(reference, identity, rot), n);
+            const Eigen::MatrixX3d Ares = stacked(poseByRotations(result, refOfRes, rot), resultRows);
+            for (int i = 0; i < n; ++i) {
                 const double d = (Ares.row(match[i]) - Aref.row(i)).norm() * pct;
                 if (!std::isfinite(d)) throw SolverError("posed result has non-finite vertex positions");
                 dsum += d;
@@ -243,9 +239,32 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
         }
     }
     if (!params.clip.empty() && ev.clips == 0)
-        throw InputError(reference.sourcePath.empty() ? "<reference>" : reference.sourcePath,
-                         "has no clip named '" + params.clip + "'");
+        throw InputError(nameOr(reference.sourcePath, "<reference>"), "has no clip named '" + params.clip + "'");
     ev.deformMean = dcount > 0 ? dsum / dcount : 0.0;
+}
+
+}  // namespace
+
+RigEvaluation evaluateRig(const Character& result, const Character& reference, const RigEvaluationParams& params) {
+    if (!result.isRigged()) throw InputError(nameOr(result.sourcePath, "<result>"), "is not rigged");
+    if (!reference.isRigged()) throw InputError(nameOr(reference.sourcePath, "<reference>"), "is not rigged");
+    RigEvaluation ev;
+    const Eigen::MatrixX3d Vref = allVertices(reference), Vres = allVertices(result);
+    ev.diagonal = boundingBoxDiagonal(Vref);
+    const double pct = 100.0 / std::max(ev.diagonal, 1e-300);
+    const std::vector<int> refOfRes = scoreJoints(ev, result, reference, pct);
+
+    // Vertices by position. Coincident vertices (the weld's tolerance) are told apart by their normals.
+    const std::vector<int> match = nearestRows(Vres, Vref, std::max(ev.diagonal * 0.01, 1e-9), allNormals(result),
+                                               allNormals(reference), 1e-7 * ev.diagonal);
+    ev.matchedVertices = static_cast<int>(match.size());
+    for (int i = 0; i < Vref.rows(); ++i)
+        ev.maxVertexMismatch = std::max(ev.maxVertexMismatch, (Vres.row(match[i]) - Vref.row(i)).norm() * pct);
+    if (ev.maxVertexMismatch > 1e-3)
+        ev.warnings.push_back("result and reference vertices differ by up to " + std::to_string(ev.maxVertexMismatch) +
+                              "% of the diagonal: not the same mesh?");
+    scoreWeights(ev, result, reference, match, refOfRes);
+    scoreDeformation(ev, result, reference, params, match, refOfRes, Vres.rows(), pct);
     return ev;
 }
 

@@ -1,4 +1,4 @@
-#include "core/rig/skinning.h"
+#include "core/mesh/skinning.h"
 
 #include <algorithm>
 
