@@ -124,7 +124,10 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
     }
 }
 
-int runTransfer(const Args& args) {
+namespace {
+
+/// The jobs of `transfer`: --target/--markers/-o triples (no --markers: suggested pairs) and --jobs files.
+std::vector<TransferJob> transferJobs(const Args& args) {
     const std::string source = args.value("source");
     std::vector<TransferJob> jobs;
     const auto targets = args.values("target"), markers = args.values("markers");
@@ -146,7 +149,12 @@ int runTransfer(const Args& args) {
         job.snapMarkers = args.has("snap-markers");
         job.strictCheck = args.has("strict");
     }
+    return jobs;
+}
 
+/// The transfer's parameters from the options: the step 5 settings as the app has them (TransferSettings,
+/// mapped by the pipeline's transferParamsOf), then the baselines, the solver, --max-influences and --param.
+TransferParams transferParamsFromOptions(const Args& args) {
     // --baseline (closest point), --baseline nearest or --baseline=nearest (the nearest-vertex copy that keeps
     // the source skeleton), --baseline=closest. "baseline" is a flag, so a separate word arrives positional.
     std::string baselineKind = args.value("baseline");
@@ -180,19 +188,78 @@ int runTransfer(const Args& args) {
     params.fitting.solver = solver;
     params.skin.maxInfluences = maxInfluences;
     for (const auto& p : args.values("param")) setTransferParam(params, p);
-    const bool quiet = args.has("quiet");
+    return params;
+}
 
-    struct Row {
-        std::string target, output, status, note;  ///< note: the result check's failures
-        int vertices = 0, matched = 0, inpainted = 0;
-        double seconds = 0;
-        int code = 0;
-    };
-    std::vector<Row> rows;
+/// A finished job's stages, pose fit and marker slides (not with --quiet).
+void printJobDetails(const std::string& tag, const TransferResult& r, const TransferParams& params) {
+    std::cout << tag << "stages:";
+    for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
+    std::cout << "\n";
+    if (r.prefit.lengthSetEvidence > 0)
+        std::cout << tag << "bone lengths probed: evidence of the set " << fixed(r.prefit.lengthSetEvidence, 3)
+                  << " (kept from " << fixed(params.prefit.lengthSetEvidence, 1) << ")\n";
+    if (r.prefit.posed) {
+        std::cout << tag << "posed the source by its skeleton (degrees):";
+        for (size_t j = 0; j < r.prefit.turnDegrees.size(); ++j)
+            if (r.prefit.turnDegrees[j] > 0)
+                std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.turnDegrees[j], 1);
+        std::cout << "\n";
+        bool any = false;
+        for (size_t j = 0; j < r.prefit.lengthFactor.size(); ++j)
+            if (r.prefit.lengthFactor[j] != 1.0) {
+                if (!any) std::cout << tag << "changed bone lengths (fitted / source):";
+                any = true;
+                std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.lengthFactor[j], 3);
+            }
+        if (any) std::cout << "\n";
+    }
+    if (!r.markerSlides.empty()) {
+        std::cout << tag << "slid along their bones by the markers:";
+        for (const auto& [name, d] : r.markerSlides) std::cout << " " << name << " " << fixed(d, 3);
+        std::cout << "\n";
+    }
+}
+
+/// One job's line in the closing table.
+struct JobRow {
+    std::string target, output, status, note;  ///< note: the result check's failures
+    int vertices = 0, matched = 0, inpainted = 0;
+    double seconds = 0;
+    int code = 0;
+};
+
+/// The closing table, a row per job, and the count of jobs that succeeded.
+void printJobTable(const std::vector<JobRow>& rows, const TransferParams& params) {
+    std::cout << "\n" << std::left << std::setw(4) << "job" << std::setw(40) << "target" << std::right << std::setw(8)
+              << "verts" << std::setw(9) << "matched" << std::setw(10) << "inpainted" << std::setw(9) << "time s"
+              << "  " << std::left << "result\n";
+    for (size_t i = 0; i < rows.size(); ++i) {
+        const JobRow& r = rows[i];
+        std::cout << std::left << std::setw(4) << (i + 1) << std::setw(40) << r.target << std::right << std::setw(8)
+                  << r.vertices << std::setw(9) << r.matched << std::setw(10) << r.inpainted << std::setw(9)
+                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output + r.note : r.status) << "\n";
+    }
+    int failed = 0;
+    int flagged = 0;
+    for (const auto& r : rows) failed += r.code != 0, flagged += r.code == 0 && !r.note.empty();
+    std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
+              << (flagged ? ", " + std::to_string(flagged) + " of them failing the result check (--strict refuses)" : "")
+              << (params.baseline ? " (closest-point baseline)" : params.nearestCopyBaseline ? " (nearest-copy baseline)" : "")
+              << "\n";
+}
+
+}  // namespace
+
+int runTransfer(const Args& args) {
+    const std::vector<TransferJob> jobs = transferJobs(args);
+    const TransferParams params = transferParamsFromOptions(args);
+    const bool quiet = args.has("quiet");
+    std::vector<JobRow> rows;
     int firstFailure = 0;
     for (size_t i = 0; i < jobs.size(); ++i) {
         const TransferJob& job = jobs[i];
-        Row row{job.target, job.output, "ok"};
+        JobRow row{job.target, job.output, "ok"};
         const std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(jobs.size()) + "] ";
         std::string lastStage;
         Progress progress([&](double fraction, std::string_view step) {
@@ -204,34 +271,7 @@ int runTransfer(const Args& args) {
         try {
             const TransferResult r = runTransferJob(job, params, progress);
             for (const auto& w : r.warnings) std::cerr << tag << "warning: " << w << "\n";
-            if (!quiet) {
-                std::cout << tag << "stages:";
-                for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
-                std::cout << "\n";
-                if (r.prefit.lengthSetEvidence > 0)
-                    std::cout << tag << "bone lengths probed: evidence of the set " << fixed(r.prefit.lengthSetEvidence, 3)
-                              << " (kept from " << fixed(params.prefit.lengthSetEvidence, 1) << ")\n";
-                if (r.prefit.posed) {
-                    std::cout << tag << "posed the source by its skeleton (degrees):";
-                    for (size_t j = 0; j < r.prefit.turnDegrees.size(); ++j)
-                        if (r.prefit.turnDegrees[j] > 0)
-                            std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.turnDegrees[j], 1);
-                    std::cout << "\n";
-                    bool any = false;
-                    for (size_t j = 0; j < r.prefit.lengthFactor.size(); ++j)
-                        if (r.prefit.lengthFactor[j] != 1.0) {
-                            if (!any) std::cout << tag << "changed bone lengths (fitted / source):";
-                            any = true;
-                            std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.lengthFactor[j], 3);
-                        }
-                    if (any) std::cout << "\n";
-                }
-                if (!r.markerSlides.empty()) {
-                    std::cout << tag << "slid along their bones by the markers:";
-                    for (const auto& [name, d] : r.markerSlides) std::cout << " " << name << " " << fixed(d, 3);
-                    std::cout << "\n";
-                }
-            }
+            if (!quiet) printJobDetails(tag, r, params);
             row.vertices = r.targetSurface.mesh.vertexCount();
             row.matched = r.matchedVertices;
             row.inpainted = r.inpaintedVertices;
@@ -258,22 +298,7 @@ int runTransfer(const Args& args) {
         }
         rows.push_back(row);
     }
-    std::cout << "\n" << std::left << std::setw(4) << "job" << std::setw(40) << "target" << std::right << std::setw(8)
-              << "verts" << std::setw(9) << "matched" << std::setw(10) << "inpainted" << std::setw(9) << "time s"
-              << "  " << std::left << "result\n";
-    for (size_t i = 0; i < rows.size(); ++i) {
-        const Row& r = rows[i];
-        std::cout << std::left << std::setw(4) << (i + 1) << std::setw(40) << r.target << std::right << std::setw(8)
-                  << r.vertices << std::setw(9) << r.matched << std::setw(10) << r.inpainted << std::setw(9)
-                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output + r.note : r.status) << "\n";
-    }
-    int failed = 0;
-    int flagged = 0;
-    for (const auto& r : rows) failed += r.code != 0, flagged += r.code == 0 && !r.note.empty();
-    std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
-              << (flagged ? ", " + std::to_string(flagged) + " of them failing the result check (--strict refuses)" : "")
-              << (params.baseline ? " (closest-point baseline)" : params.nearestCopyBaseline ? " (nearest-copy baseline)" : "")
-              << "\n";
+    printJobTable(rows, params);
     return firstFailure;
 }
 
