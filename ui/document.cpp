@@ -16,8 +16,12 @@ bool sameMarkers(const MarkerSet& a, const MarkerSet& b) {
     return true;
 }
 
-bool sameCandidates(const CandidateResult& a, const CandidateResult& b) {
-    return a.heads == b.heads && a.clusterOf == b.clusterOf;
+bool sameCandidates(const std::shared_ptr<const CandidateResult>& a, const std::shared_ptr<const CandidateResult>& b) {
+    if (a == b) return true;
+    static const CandidateResult none;
+    const CandidateResult& x = a ? *a : none;
+    const CandidateResult& y = b ? *b : none;
+    return x.heads == y.heads && x.clusterOf == y.clusterOf;
 }
 
 }  // namespace

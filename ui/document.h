@@ -26,7 +26,8 @@ struct DocState {
     Project project;
     std::shared_ptr<const LoadedCharacter> source, target;
     std::shared_ptr<const Character> transferred;  ///< the rigged target after step 5
-    std::vector<double> transferReliability;         ///< #target welded V: 1 matched, 0 inpainted (the trust view)
+    /// #target welded V: 1 matched, 0 inpainted (the trust view); shared like the rig (null: none).
+    std::shared_ptr<const std::vector<double>> transferReliability;
     /// Weight touch-up: welded target vertex → the weights the user gave it, applied on every transfer.
     std::map<int, std::vector<Influence>> weightEdits;
     /// The source as step 4 posed it onto the target (prepareSource; the correspondence indexes its welded

@@ -233,10 +233,13 @@ void MainWindow::refreshViews() {
 
 void MainWindow::refreshCandidates() {
     const Project& p = m_doc->project();
-    m_sourceView->setCandidates(p.sourceCandidates.heads);
-    m_targetView->setCandidates(p.targetCandidates.heads);
-    m_sourceView->setClusters(p.sourceCandidates.clusterOf);
-    m_targetView->setClusters(p.targetCandidates.clusterOf);
+    static const CandidateResult none;
+    const CandidateResult& source = p.sourceCandidates ? *p.sourceCandidates : none;
+    const CandidateResult& target = p.targetCandidates ? *p.targetCandidates : none;
+    m_sourceView->setCandidates(source.heads);
+    m_targetView->setCandidates(target.heads);
+    m_sourceView->setClusters(source.clusterOf);
+    m_targetView->setClusters(target.clusterOf);
     if (m_clusterColors && m_clusterColors->isChecked())
         for (auto* v : {m_sourceView, m_targetView}) v->setColorMode(VtkViewport::ColorMode::Clusters);
     refreshStepBar();

@@ -185,7 +185,9 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
     st.source = s;
     st.target = t;
     // Cached results must still fit the meshes (a changed file invalidates them).
-    auto fits = [](const CandidateResult& c, const LoadedCharacter* lc) {
+    auto fits = [](const std::shared_ptr<const CandidateResult>& cached, const LoadedCharacter* lc) {
+        if (!cached) return true;
+        const CandidateResult& c = *cached;
         if (!lc) return c.heads.empty();
         const int n = lc->welded.mesh.vertexCount();
         for (int h : c.heads) if (h < 0 || h >= n) return false;
@@ -193,8 +195,8 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
     };
     if (!fits(st.project.sourceCandidates, s.get()) || !fits(st.project.targetCandidates, t.get())) {
         log(tr("cached candidates do not fit the meshes any more: dropped"));
-        st.project.sourceCandidates = {};
-        st.project.targetCandidates = {};
+        st.project.sourceCandidates = nullptr;
+        st.project.targetCandidates = nullptr;
     }
     if (st.project.correspondence && (!t || static_cast<int>(st.project.correspondence->targetToSource.size()) != t->welded.mesh.vertexCount())) {
         log(tr("cached correspondence does not fit the target any more: dropped"));

@@ -113,8 +113,8 @@ void MainWindow::pairCandidatesByHeight() {
         std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
         return h;
     };
-    std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
-    std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
+    std::vector<int> s = byHeight(pc.sourceCandidates ? pc.sourceCandidates->heads : std::vector<int>{}, m_sourceView);
+    std::vector<int> t = byHeight(pc.targetCandidates ? pc.targetCandidates->heads : std::vector<int>{}, m_targetView);
     const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
     for (int i = 0; i < pairs; ++i) {
         const int tv = t[i * static_cast<int>(t.size()) / pairs];

@@ -44,8 +44,9 @@ void MainWindow::refreshJointColors() {
     setWeights(m_sourceView, s ? &s->character : nullptr, s ? &s->welded : nullptr);
     const bool rigFits = rig && t && rig->vertexCount() == t->character.vertexCount();
     setWeights(m_targetView, rigFits ? rig.get() : nullptr, t ? &t->welded : nullptr);
-    m_targetView->setVertexColors(Mode::Trust, rigFits ? trustColors(m_doc->state().transferReliability, t->welded.mesh)
-                                                       : std::vector<QColor>{});
+    const auto& reliability = m_doc->state().transferReliability;
+    m_targetView->setVertexColors(Mode::Trust, rigFits && reliability ? trustColors(*reliability, t->welded.mesh)
+                                                                      : std::vector<QColor>{});
     m_sourceView->setVertexColors(Mode::Trust, {});
 }
 

@@ -12,7 +12,7 @@ Serial StageStamps::latest() const {
 }
 
 StageResults stageResults(const Project& project, bool inputsLoaded, bool transferred) {
-    return {inputsLoaded, !project.sourceCandidates.heads.empty(), project.markers.size() > 0, project.hasCorrespondence(),
+    return {inputsLoaded, project.sourceCandidates && !project.sourceCandidates->heads.empty(), project.markers.size() > 0, project.hasCorrespondence(),
             transferred};
 }
 

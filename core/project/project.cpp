@@ -206,8 +206,8 @@ void saveProject(const Project& p, const std::string& path) {
         {"wizardStep", p.wizardStep},
     };
     json results = json::object();
-    if (!p.sourceCandidates.heads.empty()) results["sourceCandidates"] = candidatesToJson(p.sourceCandidates);
-    if (!p.targetCandidates.heads.empty()) results["targetCandidates"] = candidatesToJson(p.targetCandidates);
+    if (p.sourceCandidates && !p.sourceCandidates->heads.empty()) results["sourceCandidates"] = candidatesToJson(*p.sourceCandidates);
+    if (p.targetCandidates && !p.targetCandidates->heads.empty()) results["targetCandidates"] = candidatesToJson(*p.targetCandidates);
     if (p.correspondence) results["correspondence"] = correspondenceToJson(*p.correspondence, p.markerResidual);
     j["results"] = results;
 
@@ -302,8 +302,10 @@ Project loadProjectFields(const std::string& path) {
         p.wizardStep = intField(j, "wizardStep", 0, 0, 6);
         if (j.contains("results")) {
             const auto& r = j["results"];
-            if (r.contains("sourceCandidates")) p.sourceCandidates = candidatesFromJson(r["sourceCandidates"]);
-            if (r.contains("targetCandidates")) p.targetCandidates = candidatesFromJson(r["targetCandidates"]);
+            if (r.contains("sourceCandidates"))
+                p.sourceCandidates = std::make_shared<const CandidateResult>(candidatesFromJson(r["sourceCandidates"]));
+            if (r.contains("targetCandidates"))
+                p.targetCandidates = std::make_shared<const CandidateResult>(candidatesFromJson(r["targetCandidates"]));
             if (r.contains("correspondence"))
                 p.setCorrespondence(std::make_shared<const CorrespondenceResult>(correspondenceFromJson(r["correspondence"])));
         }

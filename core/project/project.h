@@ -60,9 +60,9 @@ struct Project {
     MarkerSet markers;
     int wizardStep = 0;  ///< 0-based step the user was on
 
-    // Cached results (empty = not computed). Index spaces: welded surfaces of source/target.
-    CandidateResult sourceCandidates;
-    CandidateResult targetCandidates;
+    // Cached results. Index spaces: welded surfaces of source/target.
+    /// Step 2's candidates of each side, shared and immutable like the correspondence; null: not computed.
+    std::shared_ptr<const CandidateResult> sourceCandidates, targetCandidates;
     /// Step 4's result, shared and immutable (an undo step copies the pointer, not the matches); null: not
     /// computed. Its own markerResidual is as computed; the pairs' current ones are `markerResidual`.
     std::shared_ptr<const CorrespondenceResult> correspondence;

@@ -45,8 +45,10 @@ private slots:
         p.exportSettings.path = m_tmp.filePath("out/walker.glb").toStdString();
         p.markers.pairs.push_back({3, 5, {1, 2, 3}, {4, 5, 6}});
         p.markers.pairs.push_back({7, 11, {0.5, 0, 0}, {0, 0.25, 0}});
-        p.sourceCandidates.heads = {1, 2, 3};
-        p.sourceCandidates.clusterOf = {0, 0, 1, 2};
+        CandidateResult heads;
+        heads.heads = {1, 2, 3};
+        heads.clusterOf = {0, 0, 1, 2};
+        p.sourceCandidates = std::make_shared<const CandidateResult>(heads);
         CorrespondenceResult c;
         c.targetToSource = {{4, {0.2, 0.3, 0.5}}, {9, {1, 0, 0}}};
         c.targetResidual = {0.01, 0.02};
@@ -75,8 +77,9 @@ private slots:
         QCOMPARE(q.markers.size(), 2);
         QCOMPARE(q.markers.pairs[1].target, 11);
         QCOMPARE(q.markers.pairs[0].targetPosition.z(), 6.0);
-        QCOMPARE(q.sourceCandidates.heads, p.sourceCandidates.heads);
-        QCOMPARE(q.sourceCandidates.clusterOf, p.sourceCandidates.clusterOf);
+        QVERIFY(q.sourceCandidates && !q.targetCandidates);  // none computed: none saved
+        QCOMPARE(q.sourceCandidates->heads, p.sourceCandidates->heads);
+        QCOMPARE(q.sourceCandidates->clusterOf, p.sourceCandidates->clusterOf);
         QVERIFY(q.hasCorrespondence());
         QCOMPARE(q.correspondence->targetToSource[0].face, 4);
         QCOMPARE(q.correspondence->targetToSource[0].bary.z(), 0.5);

@@ -157,9 +157,10 @@ private slots:
         QCOMPARE(finished.count(), 1);
         QVERIFY(progress.count() >= 1);
         const Project& p = m_win->document()->project();
-        QCOMPARE(static_cast<int>(p.sourceCandidates.heads.size()), 2 * p.candidateParams.count);
-        QCOMPARE(static_cast<int>(p.targetCandidates.heads.size()), p.candidateParams.count);
-        QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates.heads.size());
+        QVERIFY(p.sourceCandidates && p.targetCandidates);
+        QCOMPARE(static_cast<int>(p.sourceCandidates->heads.size()), 2 * p.candidateParams.count);
+        QCOMPARE(static_cast<int>(p.targetCandidates->heads.size()), p.candidateParams.count);
+        QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates->heads.size());
         QVERIFY(m_win->nextBlockedReason().isEmpty());
     }
 
@@ -227,7 +228,7 @@ private slots:
     }
 
     void cancelLeavesProjectUnchanged() {
-        const auto before = m_win->document()->project().sourceCandidates.heads;
+        const auto before = m_win->document()->project().sourceCandidates->heads;
         const int undoCount = m_win->document()->undoStack()->count();
         QSignalSpy cancelled(m_win->worker(), &StageWorker::cancelled);
         QSignalSpy finished(m_win->worker(), &StageWorker::finished);
@@ -237,7 +238,7 @@ private slots:
         QVERIFY(test::waitForStage(m_win->worker()));
         QCOMPARE(cancelled.count(), 1);
         QCOMPARE(finished.count(), 0);
-        QCOMPARE(m_win->document()->project().sourceCandidates.heads, before);
+        QCOMPARE(m_win->document()->project().sourceCandidates->heads, before);
         QCOMPARE(m_win->document()->undoStack()->count(), undoCount + 1);  // only the parameter change
         QVERIFY(m_win->document()->isStale(Stage::Candidates));
         m_win->document()->undoStack()->undo();  // back to the settings the candidates were computed with
@@ -600,10 +601,11 @@ private slots:
             QCOMPARE(b.markers.pairs[i].target, a.markers.pairs[i].target);
         }
         QCOMPARE(b.candidateParams.count, a.candidateParams.count);
-        QCOMPARE(b.sourceCandidates.heads, a.sourceCandidates.heads);
+        QVERIFY(b.sourceCandidates && a.sourceCandidates);
+        QCOMPARE(b.sourceCandidates->heads, a.sourceCandidates->heads);
         QCOMPARE(b.hasCorrespondence(), a.hasCorrespondence());
         QCOMPARE(b.correspondence->targetToSource.size(), a.correspondence->targetToSource.size());
-        QCOMPARE(w2.sourceView()->candidates().size(), a.sourceCandidates.heads.size());
+        QCOMPARE(w2.sourceView()->candidates().size(), a.sourceCandidates->heads.size());
         QVERIFY(!w2.document()->isDirty());
         QCOMPARE(w2.currentStep(), m_win->currentStep());
     }

@@ -124,13 +124,13 @@ KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharac
     (side == 0 ? s.project.sourcePath : s.project.targetPath) = loaded ? loaded->path : std::string();
     // Results index the old surface: they go (undo brings them back); markers stay where they still fit.
     const KeptMarkers kept = keepFittingMarkers(s, side, loaded.get());
-    s.project.sourceCandidates = {};
-    s.project.targetCandidates = {};
+    s.project.sourceCandidates = nullptr;
+    s.project.targetCandidates = nullptr;
     s.project.setCorrespondence(nullptr);
     s.posedSource = nullptr;
     s.project.jointPlacements.clear();  // positions on the old target / joints of the old source
     s.transferred = nullptr;
-    s.transferReliability.clear();
+    s.transferReliability = nullptr;
     if (side == 1) s.weightEdits.clear();  // vertices of the old target
     touch(doc, s, Stage::Load);
     const QString name = loaded ? QString::fromStdString(loaded->path).section('/', -1) : QString("none");
@@ -313,8 +313,8 @@ void editWeights(Document& doc, const std::map<int, std::vector<Influence>>& edi
 
 void applyCandidates(Document& doc, const CandidateResult& source, const CandidateResult& target, quint64 basis) {
     DocState s = doc.state();
-    s.project.sourceCandidates = source;
-    s.project.targetCandidates = target;
+    s.project.sourceCandidates = std::make_shared<const CandidateResult>(source);
+    s.project.targetCandidates = std::make_shared<const CandidateResult>(target);
     s.stamps.candidatesBasis = basis;
     s.stamps.candidatesStamp = doc.nextSerial();
     push(doc, QObject::tr("Compute marker candidates (%1 source, %2 target)").arg(source.heads.size()).arg(target.heads.size()),
@@ -335,7 +335,7 @@ void applyCorrespondence(Document& doc, std::shared_ptr<const CorrespondenceResu
 void applyTransfer(Document& doc, std::shared_ptr<const Character> rigged, quint64 basis, std::vector<double> reliability) {
     DocState s = doc.state();
     s.transferred = std::move(rigged);
-    s.transferReliability = std::move(reliability);
+    s.transferReliability = std::make_shared<const std::vector<double>>(std::move(reliability));
     if (s.transferred && s.target && !s.weightEdits.empty() && s.transferred->vertexCount() == s.target->character.vertexCount())
         s.transferred = withWeightEdits(*s.transferred, s.target->welded, s.weightEdits);  // the touch-up stays
     s.stamps.transferBasis = basis;
