@@ -27,12 +27,7 @@ std::vector<TransferJob> jobsFromFile(const std::string& path, const std::string
     JsonFileLimits limits;
     limits.maxBytes = kJobFileMaxBytes;
     const std::string text = readJsonFileText(path, "job list", limits);
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        throw InputError(path, std::string("not valid JSON (") + e.what() + ")");
-    }
+    nlohmann::json j = parseJsonText(text, path, "not valid JSON");
     if (j.is_object() && j.contains("jobs")) j = j["jobs"];
     if (!j.is_array()) throw InputError(path, "a job list is a JSON array (or {\"jobs\": [...]}) of job objects");
     std::vector<TransferJob> jobs;

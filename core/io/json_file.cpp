@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 
@@ -65,6 +66,14 @@ std::string readJsonFileText(const std::string& path, const std::string& what, c
         throw InputError(path, "nests arrays or objects more than " + std::to_string(limits.maxDepth) +
                                    " levels deep; not a " + what);
     return text;
+}
+
+nlohmann::json parseJsonText(const std::string& text, const std::string& path, const std::string& problem) {
+    try {
+        return nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path, problem + " (" + e.what() + ")");
+    }
 }
 
 }  // namespace rt

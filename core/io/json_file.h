@@ -1,5 +1,6 @@
 #pragma once
 #include <cstddef>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 namespace rt {
@@ -18,6 +19,9 @@ constexpr std::size_t kJobFileMaxBytes = 16u << 20;
 /// without parsing: its size, and its nesting depth by a scan that skips strings.
 /// \throws InputError naming `path`: missing or unreadable, too large (size and limit), nested too deeply.
 std::string readJsonFileText(const std::string& path, const std::string& what, const JsonFileLimits& limits);
+
+/// `text` (from readJsonFileText) parsed. \throws InputError(path, problem + " (" + the parser's message + ")").
+nlohmann::json parseJsonText(const std::string& text, const std::string& path, const std::string& problem);
 
 /// Nesting depth of arrays and objects in `text` (strings skipped; no other validation); stops
 /// counting once `stopAbove` is exceeded and returns that depth.

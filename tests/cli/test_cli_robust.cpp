@@ -85,6 +85,7 @@ private slots:
     void hugeMarkerFileIsRefusedBeforeParsing();
     void deepNestingIsRefused_data();
     void deepNestingIsRefused();
+    void truncatedJobListIsRefused();
     void deepProjectIsRefused();
     void interruptExits130AndCleansUp_data();
     void interruptExits130AndCleansUp();
@@ -197,6 +198,15 @@ void TestCliRobust::hugeMarkerFileIsRefusedBeforeParsing() {
     QVERIFY2(r.err.contains(path + ": is 50.0 MB; a marker file is at most 32.0 MB"), qPrintable(r.err));
     QVERIFY2(t.elapsed() < 10000, qPrintable(QString::number(t.elapsed())));
     QFile::remove(path);
+}
+
+void TestCliRobust::truncatedJobListIsRefused() {
+    // The parser's own words, behind the file's name (parseJsonText).
+    const QString path = m_dir.filePath("truncated_jobs.json");
+    QVERIFY(writeFile(path, "[{\"source\": "));
+    const Run r = rt::test::runCli({"transfer", "--jobs", path, "--quiet"});
+    QCOMPARE(r.code, 2);
+    QVERIFY2(r.err.contains(path + ": not valid JSON ([json.exception.parse_error.101]"), qPrintable(r.err));
 }
 
 void TestCliRobust::deepNestingIsRefused_data() {
