@@ -15,6 +15,7 @@
 #include <filesystem>
 
 #include "core/markers/marker_io.h"
+#include "core/pipeline/project_stages.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
 #include "ui/main_window.h"
@@ -185,29 +186,15 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
     st.source = s;
     st.target = t;
     // Cached results must still fit the meshes (a changed file invalidates them).
-    auto fits = [](const std::shared_ptr<const CandidateResult>& cached, const LoadedCharacter* lc) {
-        if (!cached) return true;
-        const CandidateResult& c = *cached;
-        if (!lc) return c.heads.empty();
-        const int n = lc->welded.mesh.vertexCount();
-        for (int h : c.heads) if (h < 0 || h >= n) return false;
-        return c.clusterOf.empty() || static_cast<int>(c.clusterOf.size()) == n;
-    };
-    if (!fits(st.project.sourceCandidates, s.get()) || !fits(st.project.targetCandidates, t.get())) {
-        log(tr("cached candidates do not fit the meshes any more: dropped"));
-        st.project.sourceCandidates = nullptr;
-        st.project.targetCandidates = nullptr;
-    }
-    if (st.project.correspondence && (!t || static_cast<int>(st.project.correspondence->targetToSource.size()) != t->welded.mesh.vertexCount())) {
-        log(tr("cached correspondence does not fit the target any more: dropped"));
-        st.project.setCorrespondence(nullptr);
-    }
+    const DroppedResults dropped = dropUnfitResults(st.project, s ? s->welded.mesh.vertexCount() : -1,
+                                                    t ? t->welded.mesh.vertexCount() : -1);
+    if (dropped.candidates) log(tr("cached candidates do not fit the meshes any more: dropped"));
+    if (dropped.correspondence) log(tr("cached correspondence does not fit the target any more: dropped"));
     if (s) {  // the weight touch-up kept in the project, applied when the transfer runs again
         st.weightEdits = indexedWeightEdits(st.project.weightEdits, s->character.skeleton);
         if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from the project").arg(st.weightEdits.size()));
     }
-    st.stamps.candidatesStamp = st.stamps.candidatesBasis = 1;
-    st.stamps.correspondenceStamp = st.stamps.correspondenceBasis = 2;
+    st.stamps = openedProjectStamps();
     m_doc->reset(st, abs);
     if (abs == QFileInfo(autosavePath()).absoluteFilePath()) {
         // A recovered autosave: it belongs to the original project (if any) and is unsaved work.

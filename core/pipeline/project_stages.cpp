@@ -47,6 +47,35 @@ std::optional<CorrespondenceResult> reusableCorrespondence(const Project& projec
     return *project.correspondence;
 }
 
+namespace {
+
+/// Candidates fit a surface of `n` vertices (-1: none loaded, so only no candidates fit).
+bool candidatesFit(const std::shared_ptr<const CandidateResult>& cached, int n) {
+    if (!cached) return true;
+    const CandidateResult& c = *cached;
+    if (n < 0) return c.heads.empty();
+    for (int h : c.heads)
+        if (h < 0 || h >= n) return false;
+    return c.clusterOf.empty() || static_cast<int>(c.clusterOf.size()) == n;
+}
+
+}  // namespace
+
+DroppedResults dropUnfitResults(Project& project, int sourceVertices, int targetVertices) {
+    DroppedResults dropped;
+    if (!candidatesFit(project.sourceCandidates, sourceVertices) || !candidatesFit(project.targetCandidates, targetVertices)) {
+        project.sourceCandidates = nullptr;
+        project.targetCandidates = nullptr;
+        dropped.candidates = true;
+    }
+    if (project.correspondence &&
+        (targetVertices < 0 || static_cast<int>(project.correspondence->targetToSource.size()) != targetVertices)) {
+        project.setCorrespondence(nullptr);
+        dropped.correspondence = true;
+    }
+    return dropped;
+}
+
 void fillMarkerResiduals(CorrespondenceResult& r, const TriMesh& src, const TriMesh& tgt, const MarkerSet& markers) {
     if (!r.markerResidual.empty()) return;
     const double diag = std::max(1e-12, boundingBoxDiagonal(tgt.V));

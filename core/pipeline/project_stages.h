@@ -33,6 +33,15 @@ std::pair<CandidateParams, CandidateParams> candidateParamsOf(const Project& pro
 /// current (computed, not stale), else none.
 std::optional<CorrespondenceResult> reusableCorrespondence(const Project& project, bool stale);
 
+/// What dropUnfitResults dropped.
+struct DroppedResults {
+    bool candidates = false, correspondence = false;
+};
+/// A reopened project's cached results checked against the loaded inputs' welded surfaces (a changed file
+/// invalidates them; -1: that input is not loaded). Dropped: the candidates of both sides when either has a
+/// head or a cluster map outside its surface, a correspondence computed for another target.
+DroppedResults dropUnfitResults(Project& project, int sourceVertices, int targetVertices);
+
 /// Per marker pair: the distance of the aligned source marker from its target marker in units of the target's
 /// bounding-box diagonal (CorrespondenceResult::markerResidual), filled when the method left it empty.
 void fillMarkerResiduals(CorrespondenceResult& result, const TriMesh& source, const TriMesh& target,

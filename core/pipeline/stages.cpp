@@ -11,6 +11,13 @@ Serial StageStamps::latest() const {
     return std::max({s, candidatesStamp, correspondenceStamp, transferStamp});
 }
 
+StageStamps openedProjectStamps() {
+    StageStamps s;
+    s.candidatesStamp = s.candidatesBasis = 1;
+    s.correspondenceStamp = s.correspondenceBasis = 2;
+    return s;
+}
+
 StageResults stageResults(const Project& project, bool inputsLoaded, bool transferred) {
     return {inputsLoaded, project.sourceCandidates && !project.sourceCandidates->heads.empty(), project.markers.size() > 0, project.hasCorrespondence(),
             transferred};

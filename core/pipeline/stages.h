@@ -19,6 +19,9 @@ struct StageStamps {
     Serial latest() const;                                                   ///< the largest serial in here
 };
 
+/// The stamps of a project just opened: the results it kept (candidates, correspondence) count as current.
+StageStamps openedProjectStamps();
+
 /// Which stages have a result (per Stage): both inputs loaded, candidates, markers, a correspondence, a rig.
 using StageResults = std::array<bool, kStageCount>;
 StageResults stageResults(const Project& project, bool inputsLoaded, bool transferred);

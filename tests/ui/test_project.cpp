@@ -192,6 +192,32 @@ private slots:
         QVERIFY(!isStale(s, stageResults(p, true, false), Stage::Transfer));  // no rig: nothing stale
     }
 
+    void reopenedResultsMustFitTheInputs() {
+        // A project's cached results against the inputs as loaded now (a changed file invalidates them).
+        Project p;
+        CandidateResult c;
+        c.heads = {0, 9};
+        c.clusterOf = std::vector<int>(10, 0);
+        p.sourceCandidates = p.targetCandidates = std::make_shared<const CandidateResult>(c);
+        CorrespondenceResult r;
+        r.targetToSource.resize(10);
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(r));
+        DroppedResults d = dropUnfitResults(p, 10, 10);
+        QVERIFY(!d.candidates && !d.correspondence);
+        QVERIFY(p.sourceCandidates && p.correspondence);
+        d = dropUnfitResults(p, 9, 10);  // the source lost a vertex: head 9 is outside, both sides go
+        QVERIFY(d.candidates && !d.correspondence);
+        QVERIFY(!p.sourceCandidates && !p.targetCandidates && p.correspondence);
+        d = dropUnfitResults(p, 9, 11);  // another target
+        QVERIFY(d.correspondence && !p.correspondence && p.markerResidual.empty());
+        // What a reopened project keeps counts as current.
+        p.sourceCandidates = std::make_shared<const CandidateResult>(c);
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(r));
+        const StageResults results = stageResults(p, true, false);
+        QVERIFY(!isStale(openedProjectStamps(), results, Stage::Candidates));
+        QVERIFY(!isStale(openedProjectStamps(), results, Stage::Correspondence));
+    }
+
     void markerResidualsInDiagonalUnits() {
         TriMesh src, tgt;
         src.V = Eigen::MatrixX3d::Zero(2, 3);
