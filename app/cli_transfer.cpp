@@ -11,13 +11,13 @@
 
 #include "app/cli_common.h"
 #include "core/error.h"
+#include "core/evaluation/rig_evaluation.h"
 #include "core/io/character_io.h"
 #include "core/io/json_file.h"
 #include "core/markers/suggest_markers.h"
 #include "core/pipeline/project_stages.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
-#include "core/evaluation/rig_evaluation.h"
 
 namespace rt::cli {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "core/rig/joint_renaming.h"
 #include "core/mesh/skinning.h"
+#include "core/rig/joint_renaming.h"
 
 namespace rt {
 

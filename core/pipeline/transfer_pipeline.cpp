@@ -5,6 +5,7 @@
 #include <cmath>
 #include <new>
 
+#include "core/correspondence/rigid_fit.h"
 #include "core/correspondence/threads.h"
 #include "core/error.h"
 #include "core/io/character_io.h"
@@ -13,7 +14,6 @@
 #include "core/pipeline/input_checks.h"
 #include "core/pipeline/result_check.h"
 #include "core/rig/animation_transfer.h"
-#include "core/correspondence/rigid_fit.h"
 #include "core/rig/nearest_copy.h"
 
 namespace rt {
