@@ -35,6 +35,18 @@ TransferParams transferParamsOf(const Project& project, bool fittedAvailable) {
     return params;
 }
 
+TransferParams transferStageParams(const Project& project, bool correspondenceStale, bool fittedAvailable) {
+    TransferParams params = transferParamsOf(project, fittedAvailable);
+    params.givenCorrespondence = reusableCorrespondence(project, correspondenceStale);
+    return params;
+}
+
+ExportOptions exportOptionsOf(const Project& project) {
+    ExportOptions options;
+    options.maxInfluences = project.exportSettings.maxInfluences;
+    return options;
+}
+
 std::pair<CandidateParams, CandidateParams> candidateParamsOf(const Project& project) {
     CandidateParams source = project.candidateParams;
     const CandidateParams target = project.candidateParams;

@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "core/io/character_io.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
 
@@ -25,6 +26,13 @@ TransferParams transferParamsOf(const TransferSettings& settings, Correspondence
 /// The app's step 4 poses the source with them (correspondenceStage), so its correspondence is the one
 /// transferRig would compute itself.
 TransferParams transferParamsOf(const Project& project, bool fittedAvailable = true);
+
+/// The app's step 5: transferParamsOf(project) with step 4's correspondence when it is current
+/// (`correspondenceStale` false; reusableCorrespondence), so the transfer does not compute it again.
+TransferParams transferStageParams(const Project& project, bool correspondenceStale, bool fittedAvailable = true);
+
+/// The export's options from the project's export settings (step 7).
+ExportOptions exportOptionsOf(const Project& project);
 
 /// The candidates' parameters for the source and the target: the source gets 2k candidates, the target k.
 std::pair<CandidateParams, CandidateParams> candidateParamsOf(const Project& project);

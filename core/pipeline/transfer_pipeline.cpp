@@ -59,12 +59,16 @@ double TransferResult::totalSeconds() const {
     return s;
 }
 
+bool posesSource(const TransferParams& params) {
+    return params.prefit.enabled && !params.baseline && params.correspondence != CorrespondenceMethod::ClosestPoint;
+}
+
 PreparedSource prepareSource(const Character& source, const WeldedSurface& sourceSurface,
                              const std::vector<std::vector<Influence>>& sourceWeights, const TriMesh& target,
                              const MarkerSet& markers, const TransferParams& params, const Progress& progress) {
     PreparedSource out;
     out.surface = sourceSurface;
-    if (!params.prefit.enabled || params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint) {
+    if (!posesSource(params)) {
         out.character = source;
         return out;
     }

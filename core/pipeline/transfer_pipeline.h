@@ -104,6 +104,10 @@ struct TransferResult {
 TransferResult transferRig(const Character& source, const Character& target, const MarkerSet& markers,
                            const TransferParams& params = {}, const Progress& progress = {});
 
+/// The transfer poses the source by its own skeleton first (prepareSource): the pose fit is on and neither
+/// the baseline nor the closest-point correspondence is asked for.
+bool posesSource(const TransferParams& params);
+
 /// The source as the transfer uses it: posed onto the target by its own skeleton (fitArticulatedPose)
 /// when `params.prefit.enabled` and not the baseline, else as it is. `surface` is `sourceSurface` with the
 /// posed positions (same vertex order and faces; markers keep their indices).

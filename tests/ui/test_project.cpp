@@ -171,6 +171,18 @@ private slots:
         QVERIFY(reusableCorrespondence(p, false));
         QCOMPARE(reusableCorrespondence(p, false)->targetResidual, std::vector<double>{0.25});
         QVERIFY(!reusableCorrespondence(p, true));
+        // Step 5 reuses it while current; the pose fit runs only with the fitted method.
+        QVERIFY(transferStageParams(p, false).givenCorrespondence);
+        QVERIFY(!transferStageParams(p, true).givenCorrespondence);
+        p.transferSettings.poseFit = true;
+        QVERIFY(!posesSource(transferParamsOf(p)));  // "closest" (set above)
+        p.correspondenceMethod = "fitted";
+        QVERIFY(posesSource(transferParamsOf(p)));
+        TransferParams baseline = transferParamsOf(p);
+        baseline.baseline = true;
+        QVERIFY(!posesSource(baseline));
+        p.exportSettings.maxInfluences = 3;
+        QCOMPARE(exportOptionsOf(p).maxInfluences, 3);
     }
 
     void staleResults() {

@@ -154,10 +154,10 @@ bool StageLauncher::transfer() {
     const auto src = m_doc->state().source;  // shared, immutable: no copy needed
     const auto tgt = m_doc->state().target;
     const MarkerSet markers = m_doc->project().markers;
-    TransferParams params = transferParamsOf(m_doc->project(), correspondenceBuiltIn());
     // The correspondence of step 4 (current, or Transfer would be disabled), not a second computation.
-    params.givenCorrespondence = reusableCorrespondence(m_doc->project(), m_doc->isStale(Stage::Correspondence));
-    const bool poseFitOn = params.prefit.enabled && params.correspondence == CorrespondenceMethod::Fitted;
+    const TransferParams params =
+        transferStageParams(m_doc->project(), m_doc->isStale(Stage::Correspondence), correspondenceBuiltIn());
+    const bool poseFitOn = posesSource(params);
     const quint64 basis = m_doc->currentBasis(Stage::Transfer);
     Document* doc = m_doc;
     const StageFiles files = stageFiles(*m_doc);
@@ -195,8 +195,7 @@ bool StageLauncher::transfer() {
 bool StageLauncher::exportRig(const QString& path) {
     const auto rig = m_doc->state().transferred;
     if (!rig) return false;
-    ExportOptions opt;
-    opt.maxInfluences = m_doc->project().exportSettings.maxInfluences;
+    const ExportOptions opt = exportOptionsOf(m_doc->project());
     const std::string p = path.toStdString();
     return m_worker->start(tr("Export"), [rig, opt, p, this](const rt::Progress& pr) -> std::function<void()> {
         pr.update(0.1, "writing");
