@@ -11,12 +11,13 @@
 
 #include "app/cli_common.h"
 #include "core/error.h"
+#include "core/evaluation/rig_evaluation.h"
 #include "core/io/character_io.h"
 #include "core/io/json_file.h"
 #include "core/markers/suggest_markers.h"
+#include "core/pipeline/project_stages.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/project/project.h"
-#include "core/rig/rig_evaluation.h"
 
 namespace rt::cli {
 
@@ -26,12 +27,7 @@ std::vector<TransferJob> jobsFromFile(const std::string& path, const std::string
     JsonFileLimits limits;
     limits.maxBytes = kJobFileMaxBytes;
     const std::string text = readJsonFileText(path, "job list", limits);
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        throw InputError(path, std::string("not valid JSON (") + e.what() + ")");
-    }
+    nlohmann::json j = parseJsonText(text, path, "not valid JSON");
     if (j.is_object() && j.contains("jobs")) j = j["jobs"];
     if (!j.is_array()) throw InputError(path, "a job list is a JSON array (or {\"jobs\": [...]}) of job objects");
     std::vector<TransferJob> jobs;
@@ -125,7 +121,10 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
     }
 }
 
-int runTransfer(const Args& args) {
+namespace {
+
+/// The jobs of `transfer`: --target/--markers/-o triples (no --markers: suggested pairs) and --jobs files.
+std::vector<TransferJob> transferJobs(const Args& args) {
     const std::string source = args.value("source");
     std::vector<TransferJob> jobs;
     const auto targets = args.values("target"), markers = args.values("markers");
@@ -147,8 +146,12 @@ int runTransfer(const Args& args) {
         job.snapMarkers = args.has("snap-markers");
         job.strictCheck = args.has("strict");
     }
+    return jobs;
+}
 
-    TransferParams params;
+/// The transfer's parameters from the options: the step 5 settings as the app has them (TransferSettings,
+/// mapped by the pipeline's transferParamsOf), then the baselines, the solver, --max-influences and --param.
+TransferParams transferParamsFromOptions(const Args& args) {
     // --baseline (closest point), --baseline nearest or --baseline=nearest (the nearest-vertex copy that keeps
     // the source skeleton), --baseline=closest. "baseline" is a flag, so a separate word arrives positional.
     std::string baselineKind = args.value("baseline");
@@ -159,36 +162,101 @@ int runTransfer(const Args& args) {
     }
     if (baselineKind != "" && baselineKind != "closest" && baselineKind != "nearest")
         throw UsageError("--baseline takes no value (closest point), 'closest' or 'nearest'");
+    const Solver solver = args.has("solver") ? solverOption(args.value("solver")) : CorrespondenceParams{}.solver;
+    const int maxInfluences = args.integer("max-influences", SkinTransferParams{}.maxInfluences);
+    if (maxInfluences < 1 || maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
+    // The app's step 5 settings from the options (the same defaults), mapped to the transfer's parameters by
+    // the pipeline as the app's are (transferParamsOf).
+    TransferSettings settings;
+    settings.maxDistance = args.number("max-distance", settings.maxDistance);
+    settings.maxNormalAngle = args.number("max-angle", settings.maxNormalAngle);
+    settings.smoothingIterations = args.integer("smooth", settings.smoothingIterations);
+    settings.skinStiffness = args.number("skin-stiffness", settings.skinStiffness);
+    if (!(settings.skinStiffness >= 0) || !std::isfinite(settings.skinStiffness))
+        throw UsageError("--skin-stiffness must be 0 (one fit for skeleton and skin) or a positive stiffness");
+    settings.markerPull = args.number("marker-pull", settings.markerPull);
+    if (!(settings.markerPull >= 0 && settings.markerPull <= 1))
+        throw UsageError("--marker-pull must be in 0..1 (0: markers do not move joints)");
+    settings.poseFit = !args.has("no-pose-fit");
+    TransferParams params = transferParamsOf(
+        settings, args.has("closest-point") ? CorrespondenceMethod::ClosestPoint : CorrespondenceMethod::Fitted);
     params.baseline = args.has("baseline") && baselineKind != "nearest";
     params.nearestCopyBaseline = baselineKind == "nearest";
-    if (args.has("closest-point")) params.correspondence = CorrespondenceMethod::ClosestPoint;
-    if (args.has("solver")) params.fitting.solver = solverOption(args.value("solver"));
-    params.skin.maxInfluences = args.integer("max-influences", params.skin.maxInfluences);
-    if (params.skin.maxInfluences < 1 || params.skin.maxInfluences > 8) throw UsageError("--max-influences must be 1..8");
-    params.skin.maxDistance = args.number("max-distance", params.skin.maxDistance);
-    params.skin.maxNormalAngle = args.number("max-angle", params.skin.maxNormalAngle);
-    params.skin.smoothingIterations = args.integer("smooth", params.skin.smoothingIterations);
-    params.skinStiffnessEnd = args.number("skin-stiffness", params.skinStiffnessEnd);
-    if (!(params.skinStiffnessEnd >= 0) || !std::isfinite(params.skinStiffnessEnd))
-        throw UsageError("--skin-stiffness must be 0 (one fit for skeleton and skin) or a positive stiffness");
-    params.skeleton.markerPull = args.number("marker-pull", params.skeleton.markerPull);
-    if (!(params.skeleton.markerPull >= 0 && params.skeleton.markerPull <= 1))
-        throw UsageError("--marker-pull must be in 0..1 (0: markers do not move joints)");
-    if (args.has("no-pose-fit")) params.prefit.enabled = false;
+    params.fitting.solver = solver;
+    params.skin.maxInfluences = maxInfluences;
     for (const auto& p : args.values("param")) setTransferParam(params, p);
-    const bool quiet = args.has("quiet");
+    return params;
+}
 
-    struct Row {
-        std::string target, output, status, note;  ///< note: the result check's failures
-        int vertices = 0, matched = 0, inpainted = 0;
-        double seconds = 0;
-        int code = 0;
-    };
-    std::vector<Row> rows;
+/// A finished job's stages, pose fit and marker slides (not with --quiet).
+void printJobDetails(const std::string& tag, const TransferResult& r, const TransferParams& params) {
+    std::cout << tag << "stages:";
+    for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
+    std::cout << "\n";
+    if (r.prefit.lengthSetEvidence > 0)
+        std::cout << tag << "bone lengths probed: evidence of the set " << fixed(r.prefit.lengthSetEvidence, 3)
+                  << " (kept from " << fixed(params.prefit.lengthSetEvidence, 1) << ")\n";
+    if (r.prefit.posed) {
+        std::cout << tag << "posed the source by its skeleton (degrees):";
+        for (size_t j = 0; j < r.prefit.turnDegrees.size(); ++j)
+            if (r.prefit.turnDegrees[j] > 0)
+                std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.turnDegrees[j], 1);
+        std::cout << "\n";
+        bool any = false;
+        for (size_t j = 0; j < r.prefit.lengthFactor.size(); ++j)
+            if (r.prefit.lengthFactor[j] != 1.0) {
+                if (!any) std::cout << tag << "changed bone lengths (fitted / source):";
+                any = true;
+                std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.lengthFactor[j], 3);
+            }
+        if (any) std::cout << "\n";
+    }
+    if (!r.markerSlides.empty()) {
+        std::cout << tag << "slid along their bones by the markers:";
+        for (const auto& [name, d] : r.markerSlides) std::cout << " " << name << " " << fixed(d, 3);
+        std::cout << "\n";
+    }
+}
+
+/// One job's line in the closing table.
+struct JobRow {
+    std::string target, output, status, note;  ///< note: the result check's failures
+    int vertices = 0, matched = 0, inpainted = 0;
+    double seconds = 0;
+    int code = 0;
+};
+
+/// The closing table, a row per job, and the count of jobs that succeeded.
+void printJobTable(const std::vector<JobRow>& rows, const TransferParams& params) {
+    std::cout << "\n" << std::left << std::setw(4) << "job" << std::setw(40) << "target" << std::right << std::setw(8)
+              << "verts" << std::setw(9) << "matched" << std::setw(10) << "inpainted" << std::setw(9) << "time s"
+              << "  " << std::left << "result\n";
+    for (size_t i = 0; i < rows.size(); ++i) {
+        const JobRow& r = rows[i];
+        std::cout << std::left << std::setw(4) << (i + 1) << std::setw(40) << r.target << std::right << std::setw(8)
+                  << r.vertices << std::setw(9) << r.matched << std::setw(10) << r.inpainted << std::setw(9)
+                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output + r.note : r.status) << "\n";
+    }
+    int failed = 0;
+    int flagged = 0;
+    for (const auto& r : rows) failed += r.code != 0, flagged += r.code == 0 && !r.note.empty();
+    std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
+              << (flagged ? ", " + std::to_string(flagged) + " of them failing the result check (--strict refuses)" : "")
+              << (params.baseline ? " (closest-point baseline)" : params.nearestCopyBaseline ? " (nearest-copy baseline)" : "")
+              << "\n";
+}
+
+}  // namespace
+
+int runTransfer(const Args& args) {
+    const std::vector<TransferJob> jobs = transferJobs(args);
+    const TransferParams params = transferParamsFromOptions(args);
+    const bool quiet = args.has("quiet");
+    std::vector<JobRow> rows;
     int firstFailure = 0;
     for (size_t i = 0; i < jobs.size(); ++i) {
         const TransferJob& job = jobs[i];
-        Row row{job.target, job.output, "ok"};
+        JobRow row{job.target, job.output, "ok"};
         const std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(jobs.size()) + "] ";
         std::string lastStage;
         Progress progress([&](double fraction, std::string_view step) {
@@ -200,34 +268,7 @@ int runTransfer(const Args& args) {
         try {
             const TransferResult r = runTransferJob(job, params, progress);
             for (const auto& w : r.warnings) std::cerr << tag << "warning: " << w << "\n";
-            if (!quiet) {
-                std::cout << tag << "stages:";
-                for (const auto& t : r.timings) std::cout << " " << t.stage << " " << fixed(t.seconds * 1000, 1) << " ms";
-                std::cout << "\n";
-                if (r.prefit.lengthSetEvidence > 0)
-                    std::cout << tag << "bone lengths probed: evidence of the set " << fixed(r.prefit.lengthSetEvidence, 3)
-                              << " (kept from " << fixed(params.prefit.lengthSetEvidence, 1) << ")\n";
-                if (r.prefit.posed) {
-                    std::cout << tag << "posed the source by its skeleton (degrees):";
-                    for (size_t j = 0; j < r.prefit.turnDegrees.size(); ++j)
-                        if (r.prefit.turnDegrees[j] > 0)
-                            std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.turnDegrees[j], 1);
-                    std::cout << "\n";
-                    bool any = false;
-                    for (size_t j = 0; j < r.prefit.lengthFactor.size(); ++j)
-                        if (r.prefit.lengthFactor[j] != 1.0) {
-                            if (!any) std::cout << tag << "changed bone lengths (fitted / source):";
-                            any = true;
-                            std::cout << " " << r.character.skeleton.joints[j].name << " " << fixed(r.prefit.lengthFactor[j], 3);
-                        }
-                    if (any) std::cout << "\n";
-                }
-                if (!r.markerSlides.empty()) {
-                    std::cout << tag << "slid along their bones by the markers:";
-                    for (const auto& [name, d] : r.markerSlides) std::cout << " " << name << " " << fixed(d, 3);
-                    std::cout << "\n";
-                }
-            }
+            if (!quiet) printJobDetails(tag, r, params);
             row.vertices = r.targetSurface.mesh.vertexCount();
             row.matched = r.matchedVertices;
             row.inpainted = r.inpaintedVertices;
@@ -254,22 +295,7 @@ int runTransfer(const Args& args) {
         }
         rows.push_back(row);
     }
-    std::cout << "\n" << std::left << std::setw(4) << "job" << std::setw(40) << "target" << std::right << std::setw(8)
-              << "verts" << std::setw(9) << "matched" << std::setw(10) << "inpainted" << std::setw(9) << "time s"
-              << "  " << std::left << "result\n";
-    for (size_t i = 0; i < rows.size(); ++i) {
-        const Row& r = rows[i];
-        std::cout << std::left << std::setw(4) << (i + 1) << std::setw(40) << r.target << std::right << std::setw(8)
-                  << r.vertices << std::setw(9) << r.matched << std::setw(10) << r.inpainted << std::setw(9)
-                  << fixed(r.seconds, 3) << "  " << std::left << (r.code == 0 ? "wrote " + r.output + r.note : r.status) << "\n";
-    }
-    int failed = 0;
-    int flagged = 0;
-    for (const auto& r : rows) failed += r.code != 0, flagged += r.code == 0 && !r.note.empty();
-    std::cout << (rows.size() - failed) << " of " << rows.size() << " jobs succeeded"
-              << (flagged ? ", " + std::to_string(flagged) + " of them failing the result check (--strict refuses)" : "")
-              << (params.baseline ? " (closest-point baseline)" : params.nearestCopyBaseline ? " (nearest-copy baseline)" : "")
-              << "\n";
+    printJobTable(rows, params);
     return firstFailure;
 }
 

@@ -15,6 +15,7 @@
 #include <filesystem>
 
 #include "core/markers/marker_io.h"
+#include "core/pipeline/project_stages.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
 #include "ui/main_window.h"
@@ -185,28 +186,15 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
     st.source = s;
     st.target = t;
     // Cached results must still fit the meshes (a changed file invalidates them).
-    auto fits = [](const CandidateResult& c, const LoadedCharacter* lc) {
-        if (!lc) return c.heads.empty();
-        const int n = lc->welded.mesh.vertexCount();
-        for (int h : c.heads) if (h < 0 || h >= n) return false;
-        return c.clusterOf.empty() || static_cast<int>(c.clusterOf.size()) == n;
-    };
-    if (!fits(st.project.sourceCandidates, s.get()) || !fits(st.project.targetCandidates, t.get())) {
-        log(tr("cached candidates do not fit the meshes any more: dropped"));
-        st.project.sourceCandidates = {};
-        st.project.targetCandidates = {};
-    }
-    if (st.project.hasCorrespondence && (!t || static_cast<int>(st.project.correspondence.targetToSource.size()) != t->welded.mesh.vertexCount())) {
-        log(tr("cached correspondence does not fit the target any more: dropped"));
-        st.project.hasCorrespondence = false;
-        st.project.correspondence = {};
-    }
+    const DroppedResults dropped = dropUnfitResults(st.project, s ? s->welded.mesh.vertexCount() : -1,
+                                                    t ? t->welded.mesh.vertexCount() : -1);
+    if (dropped.candidates) log(tr("cached candidates do not fit the meshes any more: dropped"));
+    if (dropped.correspondence) log(tr("cached correspondence does not fit the target any more: dropped"));
     if (s) {  // the weight touch-up kept in the project, applied when the transfer runs again
         st.weightEdits = indexedWeightEdits(st.project.weightEdits, s->character.skeleton);
         if (!st.weightEdits.empty()) log(tr("%1 touched-up vertices' weights kept from the project").arg(st.weightEdits.size()));
     }
-    st.candidatesStamp = st.candidatesBasis = 1;
-    st.correspondenceStamp = st.correspondenceBasis = 2;
+    st.stamps = openedProjectStamps();
     m_doc->reset(st, abs);
     if (abs == QFileInfo(autosavePath()).absoluteFilePath()) {
         // A recovered autosave: it belongs to the original project (if any) and is unsaved work.
@@ -220,9 +208,9 @@ void MainWindow::applyOpenedProject(const Project& p, const QString& abs, std::s
     }
     goToStep(p.wizardStep);
     // The project keeps the correspondence, not the rig: past step 4 the transfer is made again.
-    if (p.wizardStep >= 4 && m_doc->project().hasCorrespondence && hasTransferStage())
+    if (p.wizardStep >= 4 && m_doc->project().hasCorrespondence() && hasTransferStage())
         QTimer::singleShot(0, this, [this] {
-            if (m_doc->state().transferred || !m_doc->project().hasCorrespondence) return;
+            if (m_doc->state().transferred || !m_doc->project().hasCorrespondence()) return;
             log(tr("the project keeps the correspondence, not the rig: transferring again"));
             m_launcher->setRecomputing(true);
             if (!runTransfer()) m_launcher->setRecomputing(false);

@@ -80,13 +80,13 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     if (!grabTo("pairs")) return false;
     goToStep(3);
     if (m_doc->project().markers.size() >= 3) {
-        if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence)
+        if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence())
             m_residualHeat->setChecked(true);
     }
     if (!grabTo("correspondence")) return false;
     m_residualHeat->setChecked(false);
     goToStep(4);
-    if (hasTransferStage() && m_doc->project().hasCorrespondence) {
+    if (hasTransferStage() && m_doc->project().hasCorrespondence()) {
         runTransfer();
         waitForWorker(m_worker, 600000);
     }
@@ -113,8 +113,8 @@ void MainWindow::pairCandidatesByHeight() {
         std::sort(h.begin(), h.end(), [v](int a, int b) { return v->weldedPosition(a).y() > v->weldedPosition(b).y(); });
         return h;
     };
-    std::vector<int> s = byHeight(pc.sourceCandidates.heads, m_sourceView);
-    std::vector<int> t = byHeight(pc.targetCandidates.heads, m_targetView);
+    std::vector<int> s = byHeight(pc.sourceCandidates ? pc.sourceCandidates->heads : std::vector<int>{}, m_sourceView);
+    std::vector<int> t = byHeight(pc.targetCandidates ? pc.targetCandidates->heads : std::vector<int>{}, m_targetView);
     const int pairs = std::min<int>({6, static_cast<int>(s.size()), static_cast<int>(t.size())});
     for (int i = 0; i < pairs; ++i) {
         const int tv = t[i * static_cast<int>(t.size()) / pairs];

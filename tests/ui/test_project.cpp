@@ -8,6 +8,8 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/pipeline/project_stages.h"
+#include "core/pipeline/stages.h"
 #include "core/project/project.h"
 
 using namespace rt;
@@ -43,13 +45,17 @@ private slots:
         p.exportSettings.path = m_tmp.filePath("out/walker.glb").toStdString();
         p.markers.pairs.push_back({3, 5, {1, 2, 3}, {4, 5, 6}});
         p.markers.pairs.push_back({7, 11, {0.5, 0, 0}, {0, 0.25, 0}});
-        p.sourceCandidates.heads = {1, 2, 3};
-        p.sourceCandidates.clusterOf = {0, 0, 1, 2};
-        p.hasCorrespondence = true;
-        p.correspondence.targetToSource = {{4, {0.2, 0.3, 0.5}}, {9, {1, 0, 0}}};
-        p.correspondence.targetResidual = {0.01, 0.02};
-        p.correspondence.alignment(0, 3) = 2.5;
-        p.correspondence.markerResidual = {0.1, 0.2};
+        CandidateResult heads;
+        heads.heads = {1, 2, 3};
+        heads.clusterOf = {0, 0, 1, 2};
+        p.sourceCandidates = std::make_shared<const CandidateResult>(heads);
+        CorrespondenceResult c;
+        c.targetToSource = {{4, {0.2, 0.3, 0.5}}, {9, {1, 0, 0}}};
+        c.targetResidual = {0.01, 0.02};
+        c.alignment(0, 3) = 2.5;
+        c.markerResidual = {0.1, 0.2};
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(c));
+        p.markerResidual[1] = std::numeric_limits<double>::quiet_NaN();  // the second pair moved since
         p.wizardStep = 3;
         p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5, false};
         p.jointPlacements = {{"leg_L", {0.3, 1.05, -0.04}}, {"hip", {0, 2.3, 0.01}}};
@@ -71,12 +77,17 @@ private slots:
         QCOMPARE(q.markers.size(), 2);
         QCOMPARE(q.markers.pairs[1].target, 11);
         QCOMPARE(q.markers.pairs[0].targetPosition.z(), 6.0);
-        QCOMPARE(q.sourceCandidates.heads, p.sourceCandidates.heads);
-        QCOMPARE(q.sourceCandidates.clusterOf, p.sourceCandidates.clusterOf);
-        QVERIFY(q.hasCorrespondence);
-        QCOMPARE(q.correspondence.targetToSource[0].face, 4);
-        QCOMPARE(q.correspondence.targetToSource[0].bary.z(), 0.5);
-        QCOMPARE(q.correspondence.alignment(0, 3), 2.5);
+        QVERIFY(q.sourceCandidates && !q.targetCandidates);  // none computed: none saved
+        QCOMPARE(q.sourceCandidates->heads, p.sourceCandidates->heads);
+        QCOMPARE(q.sourceCandidates->clusterOf, p.sourceCandidates->clusterOf);
+        QVERIFY(q.hasCorrespondence());
+        QCOMPARE(q.correspondence->targetToSource[0].face, 4);
+        QCOMPARE(q.correspondence->targetToSource[0].bary.z(), 0.5);
+        QCOMPARE(q.correspondence->alignment(0, 3), 2.5);
+        // The pairs' residuals are saved as the correspondence's (a pair changed since: NaN, written null).
+        QCOMPARE(q.markerResidual.size(), size_t(2));
+        QCOMPARE(q.markerResidual[0], 0.1);
+        QVERIFY(std::isnan(q.markerResidual[1]));
         QCOMPARE(q.wizardStep, 3);
         QCOMPARE(q.transferSettings.maxDistance, 0.015);
         QCOMPARE(q.transferSettings.maxNormalAngle, 30.0);
@@ -127,6 +138,113 @@ private slots:
         QVERIFY(TransferSettings{}.poseFit);
         write(file, R"({"format": "rigtransfer-project", "version": 1, "inputs": {}, "transfer": {"poseFit": false}})");
         QCOMPARE(loadProject(file).transferSettings.poseFit, false);
+    }
+
+    void stagesTakeTheirParametersFromTheProject() {
+        // core/pipeline decides for the app and the CLI: every step 5 setting reaches the transfer's parameters.
+        Project p;
+        p.transferSettings = {0.015, 30.0, 4, 0.0, 0.5, false};
+        p.correspondenceParams.solver = Solver::LBFGS;
+        p.jointPlacements = {{"hip", {0, 2.3, 0.01}}};
+        p.candidateParams.count = 7;
+        TransferParams t = transferParamsOf(p);
+        QCOMPARE(t.skin.maxDistance, 0.015);
+        QCOMPARE(t.skin.maxNormalAngle, 30.0);
+        QCOMPARE(t.skin.smoothingIterations, 4);
+        QCOMPARE(t.skinStiffnessEnd, 0.0);
+        QCOMPARE(t.skeleton.markerPull, 0.5);
+        QCOMPARE(t.prefit.enabled, false);
+        QVERIFY(t.fitting.solver == Solver::LBFGS);
+        QCOMPARE(t.jointPlacements.size(), size_t(1));
+        QVERIFY(t.correspondence == CorrespondenceMethod::Fitted);
+        QVERIFY(transferParamsOf(p, false).correspondence == CorrespondenceMethod::ClosestPoint);
+        p.correspondenceMethod = "closest";
+        QVERIFY(transferParamsOf(p).correspondence == CorrespondenceMethod::ClosestPoint);
+        QCOMPARE(correspondenceMethodName(correspondenceMethodOf(p)), std::string("closest"));
+        QCOMPARE(candidateParamsOf(p).first.count, 14);  // the source gets 2k candidates, the target k
+        QCOMPARE(candidateParamsOf(p).second.count, 7);
+        // The correspondence is reused only while it is current.
+        QVERIFY(!reusableCorrespondence(p, false));
+        CorrespondenceResult c;
+        c.targetResidual = {0.25};
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(c));
+        QVERIFY(reusableCorrespondence(p, false));
+        QCOMPARE(reusableCorrespondence(p, false)->targetResidual, std::vector<double>{0.25});
+        QVERIFY(!reusableCorrespondence(p, true));
+        // Step 5 reuses it while current; the pose fit runs only with the fitted method.
+        QVERIFY(transferStageParams(p, false).givenCorrespondence);
+        QVERIFY(!transferStageParams(p, true).givenCorrespondence);
+        p.transferSettings.poseFit = true;
+        QVERIFY(!posesSource(transferParamsOf(p)));  // "closest" (set above)
+        p.correspondenceMethod = "fitted";
+        QVERIFY(posesSource(transferParamsOf(p)));
+        TransferParams baseline = transferParamsOf(p);
+        baseline.baseline = true;
+        QVERIFY(!posesSource(baseline));
+        p.exportSettings.maxInfluences = 3;
+        QCOMPARE(exportOptionsOf(p).maxInfluences, 3);
+    }
+
+    void staleResults() {
+        Project p;
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>());
+        StageStamps s;
+        const StageResults r = stageResults(p, true, true);
+        QVERIFY(r[int(Stage::Load)] && !r[int(Stage::Candidates)] && !r[int(Stage::Markers)]);
+        QVERIFY(r[int(Stage::Correspondence)] && r[int(Stage::Transfer)]);
+        s.touched[int(Stage::Markers)] = 3;
+        s.correspondenceBasis = 3, s.correspondenceStamp = 4;
+        s.transferBasis = 4, s.transferStamp = 5;
+        QCOMPARE(currentBasis(s, r, Stage::Correspondence), Serial(3));
+        QCOMPARE(currentBasis(s, r, Stage::Transfer), Serial(4));  // the correspondence it uses
+        QVERIFY(!isStale(s, r, Stage::Correspondence) && !isStale(s, r, Stage::Transfer));
+        s.touched[int(Stage::Correspondence)] = 6;  // a correspondence parameter changed: both are stale
+        QVERIFY(isStale(s, r, Stage::Correspondence) && isStale(s, r, Stage::Transfer));
+        QCOMPARE(s.latest(), Serial(6));
+        QVERIFY(!isStale(s, stageResults(p, true, false), Stage::Transfer));  // no rig: nothing stale
+    }
+
+    void reopenedResultsMustFitTheInputs() {
+        // A project's cached results against the inputs as loaded now (a changed file invalidates them).
+        Project p;
+        CandidateResult c;
+        c.heads = {0, 9};
+        c.clusterOf = std::vector<int>(10, 0);
+        p.sourceCandidates = p.targetCandidates = std::make_shared<const CandidateResult>(c);
+        CorrespondenceResult r;
+        r.targetToSource.resize(10);
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(r));
+        DroppedResults d = dropUnfitResults(p, 10, 10);
+        QVERIFY(!d.candidates && !d.correspondence);
+        QVERIFY(p.sourceCandidates && p.correspondence);
+        d = dropUnfitResults(p, 9, 10);  // the source lost a vertex: head 9 is outside, both sides go
+        QVERIFY(d.candidates && !d.correspondence);
+        QVERIFY(!p.sourceCandidates && !p.targetCandidates && p.correspondence);
+        d = dropUnfitResults(p, 9, 11);  // another target
+        QVERIFY(d.correspondence && !p.correspondence && p.markerResidual.empty());
+        // What a reopened project keeps counts as current.
+        p.sourceCandidates = std::make_shared<const CandidateResult>(c);
+        p.setCorrespondence(std::make_shared<const CorrespondenceResult>(r));
+        const StageResults results = stageResults(p, true, false);
+        QVERIFY(!isStale(openedProjectStamps(), results, Stage::Candidates));
+        QVERIFY(!isStale(openedProjectStamps(), results, Stage::Correspondence));
+    }
+
+    void markerResidualsInDiagonalUnits() {
+        TriMesh src, tgt;
+        src.V = Eigen::MatrixX3d::Zero(2, 3);
+        src.V(1, 0) = 1;
+        tgt.V = Eigen::MatrixX3d::Zero(2, 3);
+        tgt.V(1, 0) = 2;  // diagonal 2
+        MarkerSet m;
+        m.pairs.push_back({0, 0, {}, {}});
+        m.pairs.push_back({1, 1, {}, {}});
+        CorrespondenceResult r;  // identity alignment: the second marker lies 1 off, half the diagonal
+        fillMarkerResiduals(r, src, tgt, m);
+        QCOMPARE(r.markerResidual, (std::vector<double>{0.0, 0.5}));
+        r.markerResidual = {0.1};
+        fillMarkerResiduals(r, src, tgt, m);  // the method's own residuals stay
+        QCOMPARE(r.markerResidual, std::vector<double>{0.1});
     }
 
     void saveReplacesAtomically() {

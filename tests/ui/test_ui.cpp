@@ -22,7 +22,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
-#include "core/rig/target_maker.h"
+#include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 #include "tests/ui/ui_test_support.h"
 #include "ui/commands/commands.h"
@@ -157,9 +157,10 @@ private slots:
         QCOMPARE(finished.count(), 1);
         QVERIFY(progress.count() >= 1);
         const Project& p = m_win->document()->project();
-        QCOMPARE(static_cast<int>(p.sourceCandidates.heads.size()), 2 * p.candidateParams.count);
-        QCOMPARE(static_cast<int>(p.targetCandidates.heads.size()), p.candidateParams.count);
-        QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates.heads.size());
+        QVERIFY(p.sourceCandidates && p.targetCandidates);
+        QCOMPARE(static_cast<int>(p.sourceCandidates->heads.size()), 2 * p.candidateParams.count);
+        QCOMPARE(static_cast<int>(p.targetCandidates->heads.size()), p.candidateParams.count);
+        QCOMPARE(m_win->sourceView()->candidates().size(), p.sourceCandidates->heads.size());
         QVERIFY(m_win->nextBlockedReason().isEmpty());
     }
 
@@ -227,7 +228,7 @@ private slots:
     }
 
     void cancelLeavesProjectUnchanged() {
-        const auto before = m_win->document()->project().sourceCandidates.heads;
+        const auto before = m_win->document()->project().sourceCandidates->heads;
         const int undoCount = m_win->document()->undoStack()->count();
         QSignalSpy cancelled(m_win->worker(), &StageWorker::cancelled);
         QSignalSpy finished(m_win->worker(), &StageWorker::finished);
@@ -237,7 +238,7 @@ private slots:
         QVERIFY(test::waitForStage(m_win->worker()));
         QCOMPARE(cancelled.count(), 1);
         QCOMPARE(finished.count(), 0);
-        QCOMPARE(m_win->document()->project().sourceCandidates.heads, before);
+        QCOMPARE(m_win->document()->project().sourceCandidates->heads, before);
         QCOMPARE(m_win->document()->undoStack()->count(), undoCount + 1);  // only the parameter change
         QVERIFY(m_win->document()->isStale(Stage::Candidates));
         m_win->document()->undoStack()->undo();  // back to the settings the candidates were computed with
@@ -358,16 +359,20 @@ private slots:
         QCOMPARE(finished.count(), 1);
         QVERIFY(progress.count() >= 1);
         const Project& p = m_win->document()->project();
-        QVERIFY(p.hasCorrespondence);
-        QCOMPARE(static_cast<int>(p.correspondence.targetToSource.size()), m_win->document()->target()->welded.mesh.vertexCount());
-        QCOMPARE(p.correspondence.markerResidual.size(), p.markers.pairs.size());
+        QVERIFY(p.hasCorrespondence());
+        QCOMPARE(static_cast<int>(p.correspondence->targetToSource.size()), m_win->document()->target()->welded.mesh.vertexCount());
+        QCOMPARE(p.markerResidual.size(), p.markers.pairs.size());
+        QCOMPARE(p.correspondence->markerResidual, p.markerResidual);
         QVERIFY(m_win->nextBlockedReason().isEmpty());
 
-        // Undo of a stage restores the previous (absent) result; redo brings it back.
+        // Undo of a stage restores the previous (absent) result; redo brings it back. The undo steps share
+        // the one result (no copy): redo restores the very object.
+        const CorrespondenceResult* computed = p.correspondence.get();
         m_win->document()->undoStack()->undo();
-        QVERIFY(!m_win->document()->project().hasCorrespondence);
+        QVERIFY(!m_win->document()->project().hasCorrespondence());
         m_win->document()->undoStack()->redo();
-        QVERIFY(m_win->document()->project().hasCorrespondence);
+        QVERIFY(m_win->document()->project().hasCorrespondence());
+        QCOMPARE(m_win->document()->project().correspondence.get(), computed);
 
         m_win->goToStep(4);
         progress.clear();
@@ -596,10 +601,11 @@ private slots:
             QCOMPARE(b.markers.pairs[i].target, a.markers.pairs[i].target);
         }
         QCOMPARE(b.candidateParams.count, a.candidateParams.count);
-        QCOMPARE(b.sourceCandidates.heads, a.sourceCandidates.heads);
-        QCOMPARE(b.hasCorrespondence, a.hasCorrespondence);
-        QCOMPARE(b.correspondence.targetToSource.size(), a.correspondence.targetToSource.size());
-        QCOMPARE(w2.sourceView()->candidates().size(), a.sourceCandidates.heads.size());
+        QVERIFY(b.sourceCandidates && a.sourceCandidates);
+        QCOMPARE(b.sourceCandidates->heads, a.sourceCandidates->heads);
+        QCOMPARE(b.hasCorrespondence(), a.hasCorrespondence());
+        QCOMPARE(b.correspondence->targetToSource.size(), a.correspondence->targetToSource.size());
+        QCOMPARE(w2.sourceView()->candidates().size(), a.sourceCandidates->heads.size());
         QVERIFY(!w2.document()->isDirty());
         QCOMPARE(w2.currentStep(), m_win->currentStep());
     }
@@ -799,7 +805,7 @@ private slots:
         log->clear();
         QVERIFY(m_win->runCorrespondence());
         QVERIFY(test::waitForStage(m_win->worker(), 300000));
-        QVERIFY(doc->project().hasCorrespondence);
+        QVERIFY(doc->project().hasCorrespondence());
         QVERIFY(doc->state().posedSource);
 
         // The log names the turns, largest first; both arms are found near their 45°.
@@ -820,7 +826,7 @@ private slots:
         qInfo("step 4's source view: RMS %.4f from the target (the loaded source %.4f)", posedGap, loadedGap);
         QVERIFY(posedGap < 0.2 * loadedGap);
         double worst = 0;
-        for (double r : doc->project().correspondence.markerResidual) worst = std::max(worst, r);
+        for (double r : doc->project().markerResidual) worst = std::max(worst, r);
         qInfo("largest marker residual %.4f", worst);
         QVERIFY(worst < 0.02);
         m_win->goToStep(2);
