@@ -13,6 +13,10 @@ struct MarkerPair {
     Eigen::Vector3d sourcePosition = Eigen::Vector3d::Zero();
     Eigen::Vector3d targetPosition = Eigen::Vector3d::Zero();
     std::string name;  ///< optional label ("head_top", "hand_L", ...), kept in marker files
+    /// Proposed by suggestMarkers (core/markers/suggest_markers.h) and not yet accepted by the user (the
+    /// app's step 3 shows it as suggested). Used by the stages like any other pair.
+    bool suggested = false;
+    double confidence = -1;  ///< the suggestion's confidence (0..1); -1: placed by hand
 };
 
 /// Ordered marker pairs (index spaces: WeldedSurface::mesh of source and of target).

@@ -1,7 +1,13 @@
 #include "core/markers/suggest_markers.h"
 
 #include <Eigen/Eigenvalues>
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <functional>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -72,6 +78,45 @@ double twoWayDistance(const TriMesh& source, const ClosestPointTree& sourceTree,
         back += std::isfinite(hit.squaredDistance) ? std::min(cap, scale * std::sqrt(hit.squaredDistance) / diag) : cap;
     }
     return 0.5 * (sum / std::max<size_t>(1, sourceSamples.size()) + back / std::max<size_t>(1, targetSamples.size()));
+}
+
+/// fn(i, progress) for every i in [0, n), side by side on up to `threads` threads, each one
+/// running its OpenMP regions on itself alone (the work is deterministic: the same results as one after
+/// the other). i = 0 runs on the calling thread and reports through `progress`, the others only see its
+/// cancellation. The first failure (by index) is rethrown once all have ended.
+void runSideBySide(int threads, int n, const std::function<void(int, const Progress&)>& fn, const Progress& progress) {
+    const int workers = std::min(n, threads);
+    if (workers <= 1) {
+        for (int i = 0; i < n; ++i) fn(i, progress);
+        return;
+    }
+    std::vector<std::exception_ptr> errors(n);
+    std::atomic<int> next{1};
+    const Progress quiet = progress.cancelOnly();
+    const auto run = [&](int i, const Progress& pr) {
+        try {
+            fn(i, pr);
+        } catch (...) {
+            errors[i] = std::current_exception();
+        }
+    };
+    const auto rest = [&] {
+        for (int i; (i = next++) < n;) run(i, quiet);
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w)
+        pool.emplace_back([&] {
+            omp_set_num_threads(1);
+            rest();
+        });
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(1);
+    run(0, progress);
+    rest();
+    omp_set_num_threads(before);
+    for (auto& t : pool) t.join();
+    for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
 }
 
 int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
@@ -202,7 +247,11 @@ struct Scorer {
 
 MarkerSet MarkerSuggestion::markers() const {
     MarkerSet set;
-    for (const SuggestedPair& p : pairs) set.pairs.push_back(p.pair);
+    for (const SuggestedPair& p : pairs) {
+        set.pairs.push_back(p.pair);
+        set.pairs.back().suggested = true;
+        set.pairs.back().confidence = p.confidence;
+    }
     return set;
 }
 
@@ -210,6 +259,14 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
                                 const std::vector<std::vector<Influence>>& weights, const TriMesh& target,
                                 const SuggestMarkersParams& params, const Progress& progress) {
     const auto t0 = std::chrono::steady_clock::now();
+    // The threads: whole fits side by side, OpenMP's regions inside them on one thread (they are small
+    // on the proxies: a second thread mostly waits at their barriers). The caller's setting comes back.
+    const int threads = std::max(1, omp_get_max_threads());
+    struct RestoreThreads {
+        int n;
+        ~RestoreThreads() { omp_set_num_threads(n); }
+    } restoreThreads{threads};
+    omp_set_num_threads(1);
     const int J = skeleton.jointCount();
     if (J == 0) throw InputError("<source>", "the source has no skeleton: nothing to suggest markers for");
     if (static_cast<int>(weights.size()) != source.vertexCount())
@@ -271,10 +328,10 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     icp.bothDirections = true;
     icp.maxTargetSamples = params.alignSamples;
     const int refined = std::min<int>(params.refinedFlips, static_cast<int>(flips.size()));
-    for (int i = 0; i < refined; ++i) {
+    runSideBySide(threads, refined, [&](int i, const Progress&) {  // each flip's refinement on its own
         flips[i].A = refineAlignment(fs, ft, flips[i].A, icp, &ftTree);
         flips[i].distance = twoWayDistance(fs, fsTree, srcFine, ft, ftTree, dstFine, flips[i].A, diag, 0.1);
-    }
+    }, progress.sub(0.0, 0.3));
     std::sort(flips.begin(), flips.begin() + refined, [](const Flip& a, const Flip& b) { return a.distance < b.distance; });
     progress.update(0.3, "suggest: pose fit");
 
@@ -283,14 +340,52 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     CandidateParams cp;
     cp.count = std::max(3, 2 * params.count);
     const CandidateResult fitHeads = computeCandidates(fs, cp, progress.sub(0.3, 0.4));
+
+    // What step 3 needs of the whole meshes does not depend on the fit: the heads of both sides, the target's
+    // tree and normals, made beside the fit (the same results as after it). The source's heads are the fit's
+    // when the fit runs on the source itself.
+    CandidateResult srcHeads, dstHeads;
+    ClosestPointTree targetTree;
+    Eigen::MatrixX3d targetN;
+    std::exception_ptr sideError;
+    std::vector<std::thread> sideJobs;
+    {
+        const bool sameSource = sourceProxy.mesh.V.rows() == source.V.rows() && sourceProxy.mesh.F.rows() == source.F.rows();
+        if (sameSource) srcHeads = fitHeads;
+        const Progress quiet = progress.cancelOnly();
+        const auto side = [&, sameSource, quiet] {
+            try {
+                omp_set_num_threads(1);  // this thread's own regions; the fit keeps the others
+                CandidateParams c;
+                c.count = std::max(3, 2 * params.count);
+                if (!sameSource) srcHeads = computeCandidates(source, c, quiet);
+                c.count = std::max(3, params.count);
+                dstHeads = computeCandidates(target, c, quiet);
+                targetTree.build(target);
+                targetN = vertexNormals(target);
+            } catch (...) {
+                sideError = std::current_exception();
+            }
+        };
+        if (threads > 1) sideJobs.emplace_back(side);
+        else side();
+    }
+    // A failure or cancellation of the fit waits for the side job before the stack unwinds.
+    struct JoinOnExit {
+        std::vector<std::thread>& jobs;
+        ~JoinOnExit() {
+            for (auto& t : jobs)
+                if (t.joinable()) t.join();
+        }
+    } joinOnExit{sideJobs};
     // Each stage pairs the heads with their nearest ft vertices under the last stage's pose; the first
     // fit sees far residuals (a limb turned by 45 degrees lies beyond the default robust scale), the last
     // the default ones.
-    const auto pseudoPairs = [&](const PosedSource* posedNow) {
+    const auto pseudoPairs = [&](const PosedSource* posedNow, const Eigen::Matrix4d& alignment) {
         MarkerSet pseudo;
         for (int s : fitHeads.heads) {
             const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
-                                               : apply(out.alignment, fs.V.row(s).transpose());
+                                               : apply(alignment, fs.V.row(s).transpose());
             const auto hit = ftTree.closest(x);
             if (!hit.point.isValid()) continue;
             MarkerPair p;
@@ -302,40 +397,51 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
         }
         return pseudo;
     };
-    const auto identityFit = [&]() {
+    const auto identityFit = [&](const Eigen::Matrix4d& alignment) {
         ArticulatedPrefitResult r;
         r.motion.assign(J, Eigen::Matrix4d::Identity());
         r.skinning = r.motion;
-        r.similarity = out.alignment;
+        r.similarity = alignment;
         return r;
     };
     const int stages = std::max(1, static_cast<int>(params.robustScales.size()));
-    const auto fitStage = [&](int stage, const PosedSource* now, const Progress& pr) {
+    // One stage of the pose fit from `alignment` (the first stage) or from the pose `now`; a skipped fit's
+    // reason goes to `warnings`.
+    const auto fitStage = [&](int stage, const PosedSource* now, const Eigen::Matrix4d& alignment, const Progress& pr,
+                              std::vector<std::string>& warnings) {
         ArticulatedPrefitParams pp = params.prefit;
         pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
         if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
         if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
         try {
-            ArticulatedPrefitResult r = fitArticulatedPose(skeleton, fs, fw, ft, pseudoPairs(now), pp, pr);
+            ArticulatedPrefitResult r = fitArticulatedPose(skeleton, fs, fw, ft, pseudoPairs(now, alignment), pp, pr);
             if (r.skinning.size() == static_cast<size_t>(J)) return r;
         } catch (const InputError& e) {
-            out.warnings.push_back(std::string("pose fit skipped: ") + e.what());
+            warnings.push_back(std::string("pose fit skipped: ") + e.what());
         }
-        return identityFit();
+        return identityFit(alignment);
     };
     // The flips the alignment left close are told apart after the first stage of the pose fit (a body bent
-    // forward or with its arms raised fits a wrong flip rigidly about as well as the right one).
+    // forward or with its arms raised fits a wrong flip rigidly about as well as the right one). Those fits
+    // are independent of each other: they run side by side (each on one thread; the same results as one
+    // after the other), the first flip's reporting progress.
+    int tried = 0;
+    while (tried < refined && (tried == 0 || flips[tried].distance <= params.flipMargin * flips[0].distance)) ++tried;
+    std::vector<ArticulatedPrefitResult> firstFits(tried);
+    std::vector<std::vector<std::string>> firstWarnings(tried);
+    const auto firstStage = [&](int i, const Progress& pr) {
+        firstFits[i] = fitStage(0, nullptr, flips[i].A, pr, firstWarnings[i]);
+    };
+    runSideBySide(threads, tried, firstStage, progress.sub(0.5, 0.6));
     double bestDistance = 1e300;
     int bestFlip = 0;
     std::vector<double> afterFit;
-    for (int i = 0; i < refined; ++i) {
-        if (i > 0 && flips[i].distance > params.flipMargin * flips[0].distance) break;
-        out.alignment = flips[i].A;
-        ArticulatedPrefitResult r = fitStage(0, nullptr, progress.sub(0.5, 0.6));
-        const PosedSource p = posedSource(fs, fw, r, J);
+    for (int i = 0; i < tried; ++i) {
+        for (const std::string& w : firstWarnings[i]) out.warnings.push_back(w);
+        const PosedSource p = posedSource(fs, fw, firstFits[i], J);
         const double d = twoWayDistance(p.mesh, p.tree, srcFine, ft, ftTree, dstFine, Eigen::Matrix4d::Identity(), diag, 0.1);
         afterFit.push_back(d);
-        if (d < bestDistance) bestDistance = d, out.fit = r, out.alignmentDistance = d, bestFlip = i;
+        if (d < bestDistance) bestDistance = d, out.fit = firstFits[i], out.alignmentDistance = d, bestFlip = i;
     }
     out.alignment = flips[bestFlip].A;
     std::sort(afterFit.begin(), afterFit.end());
@@ -344,20 +450,15 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
         out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
     for (int stage = 1; stage < stages; ++stage) {
         const PosedSource now = posedSource(fs, fw, out.fit, J);
-        out.fit = fitStage(stage, &now, progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages));
+        out.fit = fitStage(stage, &now, out.alignment, progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages),
+                           out.warnings);
     }
     progress.update(0.85, "suggest: pairs");
+    for (auto& t : sideJobs) t.join();
+    if (sideError) std::rethrow_exception(sideError);
 
-    CandidateParams cp3;
-    cp3.count = std::max(3, 2 * params.count);
-    const CandidateResult srcHeads = computeCandidates(source, cp3, progress.sub(0.85, 0.9));
-    cp3.count = std::max(3, params.count);
-    const CandidateResult dstHeads = computeCandidates(target, cp3, progress.sub(0.9, 0.95));
-    ClosestPointTree targetTree;
-    targetTree.build(target);
     // 3. Pairs from the heads of both sides, scored.
     const PosedSource posed = posedSource(source, weights, out.fit, J);
-    const Eigen::MatrixX3d targetN = vertexNormals(target);
     const Scorer scorer{skeleton, target, targetN, posed, diag, params};
     std::vector<SuggestedPair> all;
     const auto add = [&](int s, int t) {

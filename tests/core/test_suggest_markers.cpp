@@ -1,9 +1,11 @@
 // Suggested marker pairs (issue 18): a transfer with no hand-placed marker, and wrong pairs caught.
 #include <QtTest>
+#include <omp.h>
 
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/markers/suggest_markers.h"
+#include "core/mesh/subdivide_character.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/rig/rig_evaluation.h"
 #include "core/rig/target_maker.h"
@@ -25,6 +27,7 @@ private slots:
     void pairsLieOnTheSameSpotOfATurnedCopy();
     void suggestedTransferMatchesTheCommittedMarkers();
     void wrongPairsAreDropped();
+    void sameSuggestionOnOneAndTwoThreads();
 };
 
 void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
@@ -125,3 +128,29 @@ void TestSuggestMarkers::wrongPairsAreDropped() {
 
 QTEST_GUILESS_MAIN(TestSuggestMarkers)
 #include "test_suggest_markers.moc"
+
+/// The fits of the flips run side by side and the whole meshes' heads beside the fit: on one thread and on
+/// two the suggestion is the same, pair for pair (both sides subdivided once, so the fit runs on proxies),
+/// and the caller's OpenMP thread count is what it was.
+void TestSuggestMarkers::sameSuggestionOnOneAndTwoThreads() {
+    const Character source = subdivideCharacter(loadCharacter(kSamples + "/m_naked.gltf"), 1);
+    const Character target = subdivideCharacter(loadCharacter(kSamples + "/f_dress.obj"), 1);
+    QVERIFY(weldSurface(source).mesh.vertexCount() > 1500);  // above SuggestMarkersParams::fitVertices × 1.5
+    const int before = omp_get_max_threads();
+    std::vector<MarkerSuggestion> runs;
+    for (int threads : {1, 2}) {
+        omp_set_num_threads(threads);
+        runs.push_back(suggestMarkers(source, target));
+        QCOMPARE(omp_get_max_threads(), threads);
+    }
+    omp_set_num_threads(before);
+    QVERIFY(runs[0].pairs.size() >= 20);
+    QCOMPARE(runs[1].pairs.size(), runs[0].pairs.size());
+    for (size_t i = 0; i < runs[0].pairs.size(); ++i) {
+        QCOMPARE(runs[1].pairs[i].pair.source, runs[0].pairs[i].pair.source);
+        QCOMPARE(runs[1].pairs[i].pair.target, runs[0].pairs[i].pair.target);
+        QCOMPARE(runs[1].pairs[i].confidence, runs[0].pairs[i].confidence);
+    }
+    QCOMPARE(runs[1].alignmentDistance, runs[0].alignmentDistance);
+    QCOMPARE(runs[1].warnings, runs[0].warnings);
+}
