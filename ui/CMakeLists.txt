@@ -6,14 +6,14 @@ set(RT_UI_SOURCES
   steps/candidates_page.cpp steps/candidates_page.h steps/markers_page.cpp steps/markers_page.h
   steps/correspondence_page.cpp steps/correspondence_page.h steps/transfer_page.cpp steps/transfer_page.h
   steps/preview_page.cpp steps/preview_page.h steps/export_page.cpp steps/export_page.h steps/timeline.cpp steps/timeline.h steps/preview_actions.cpp
-  steps/symmetric_placement.cpp symmetric_markers.cpp symmetric_markers.h
+  steps/symmetric_placement.cpp steps/suggested_pairs.cpp symmetric_markers.cpp symmetric_markers.h
   steps/weight_tools.cpp steps/weight_tools.h weight_edits.cpp weight_edits.h
   view_actions.cpp joint_colors.cpp joint_colors.h skinned_positions.cpp skinned_positions.h
   commands/commands.cpp commands/commands.h
   models/marker_table_model.cpp models/marker_table_model.h models/marker_colors.h
   panels/character_panel.cpp panels/character_panel.h
   workers/stage_worker.cpp workers/stage_worker.h workers/stage_launcher.cpp workers/stage_launcher.h
-  workers/built_stages.cpp workers/built_stages.h
+  workers/built_stages.cpp workers/built_stages.h workers/suggest_launcher.cpp
   viewports/vtk_viewport.cpp viewports/vtk_viewport.h viewports/vtk_scene.h viewports/gl_format.h
   viewports/vtk_surface.cpp viewports/vtk_overlays.cpp viewports/vtk_camera.cpp viewports/vtk_picking.cpp viewports/vtk_input.cpp
 )

@@ -11,7 +11,8 @@ namespace {
 bool sameMarkers(const MarkerSet& a, const MarkerSet& b) {
     if (a.size() != b.size()) return false;
     for (int i = 0; i < a.size(); ++i)
-        if (a.pairs[i].source != b.pairs[i].source || a.pairs[i].target != b.pairs[i].target || a.pairs[i].name != b.pairs[i].name)
+        if (a.pairs[i].source != b.pairs[i].source || a.pairs[i].target != b.pairs[i].target || a.pairs[i].name != b.pairs[i].name ||
+            a.pairs[i].suggested != b.pairs[i].suggested || a.pairs[i].confidence != b.pairs[i].confidence)
             return false;
     return true;
 }

@@ -87,6 +87,10 @@ public:
     bool openProject(const QString& path);
     bool saveProjectAs(const QString& path);
     bool runCandidates();
+    /// Step 3's "Suggest pairs" (issue 18; ui/steps/suggested_pairs.cpp): runs in the worker; false if it cannot start.
+    bool suggestPairs();
+    /// Accepts the suggested pairs selected in the marker table (or all of them): one undo step.
+    int acceptSuggestedPairs(bool all);
     bool runCorrespondence();
     bool runTransfer();
     bool exportResult(const QString& path);

@@ -212,6 +212,8 @@ void MainWindow::buildStepPages() {
         for (auto* v : {m_sourceView, m_targetView}) v->setColorMode(on ? VtkViewport::ColorMode::Clusters : VtkViewport::ColorMode::Shaded);
     });
     m_markersPage = new MarkersPage(stepTitle(2), m_doc, m_worker);
+    connect(m_markersPage, &MarkersPage::suggestRequested, this, &MainWindow::suggestPairs);
+    connect(m_markersPage, &MarkersPage::acceptRequested, this, &MainWindow::acceptSuggestedPairs);
     m_correspondencePage = new CorrespondencePage(stepTitle(3), m_doc, m_worker);
     connect(m_correspondencePage, &CorrespondencePage::runRequested, this, &MainWindow::runCorrespondence);
     m_residualHeat = m_correspondencePage->residualHeat();

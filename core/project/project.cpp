@@ -177,9 +177,15 @@ void saveProject(const Project& p, const std::string& path) {
     const fs::path file = fs::absolute(path);
     const fs::path base = file.parent_path();
     json markers = json::array();
-    for (const auto& m : p.markers.pairs)
-        markers.push_back({{"source", m.source}, {"target", m.target}, {"sourcePosition", vec3(m.sourcePosition)},
-                           {"targetPosition", vec3(m.targetPosition)}});
+    for (const auto& m : p.markers.pairs) {
+        json pj = {{"source", m.source}, {"target", m.target}, {"sourcePosition", vec3(m.sourcePosition)},
+                   {"targetPosition", vec3(m.targetPosition)}};
+        // Optional (older files have none): the name, and a suggested pair's state and confidence (issue 18).
+        if (!m.name.empty()) pj["name"] = m.name;
+        if (m.suggested) pj["suggested"] = true;
+        if (m.confidence >= 0) pj["confidence"] = m.confidence;
+        markers.push_back(pj);
+    }
     json j = {
         {"format", "rigtransfer-project"},
         {"version", Project::kFormatVersion},
@@ -304,6 +310,9 @@ Project loadProjectFields(const std::string& path) {
             pair.target = static_cast<int>(integer(m.at("target"), "marker target", -1, std::numeric_limits<int>::max()));
             if (m.contains("sourcePosition")) pair.sourcePosition = vec3(m["sourcePosition"]);
             if (m.contains("targetPosition")) pair.targetPosition = vec3(m["targetPosition"]);
+            pair.name = m.value("name", std::string());
+            pair.suggested = m.value("suggested", false);
+            if (m.contains("confidence")) pair.confidence = numberField(m, "confidence", -1.0, 0.0, 1.0);
             p.markers.pairs.push_back(pair);
         }
         p.wizardStep = intField(j, "wizardStep", 0, 0, 6);

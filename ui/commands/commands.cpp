@@ -168,6 +168,55 @@ void addMarkerPairs(Document& doc, const std::vector<MarkerPair>& pairs, const Q
     push(doc, text, std::move(s));
 }
 
+int applySuggestedPairs(Document& doc, const std::vector<MarkerPair>& suggested) {
+    DocState s = doc.state();
+    PairRows rows(s);
+    auto& v = s.project.markers.pairs;
+    int replaced = 0;
+    for (int r = static_cast<int>(v.size()) - 1; r >= 0; --r)
+        if (v[r].suggested) v.erase(v.begin() + r), rows.erase(r), ++replaced;
+    int added = 0;
+    for (MarkerPair p : suggested) {
+        bool used = false;
+        for (const MarkerPair& q : v) used = used || q.source == p.source || q.target == p.target;
+        if (used) continue;
+        p.suggested = true;
+        p.sourcePosition = weldedPos(doc.source(), p.source);
+        p.targetPosition = weldedPos(doc.target(), p.target);
+        v.push_back(p);
+        rows.insert(static_cast<int>(v.size()) - 1);
+        ++added;
+    }
+    if (added == 0 && replaced == 0) return 0;
+    touch(doc, s, Stage::Markers);
+    push(doc, QObject::tr("Suggest %1 marker pairs").arg(added), std::move(s));
+    return added;
+}
+
+std::vector<int> suggestedRows(const Document& doc) {
+    std::vector<int> rows;
+    const auto& v = doc.project().markers.pairs;
+    for (int r = 0; r < static_cast<int>(v.size()); ++r)
+        if (v[r].suggested) rows.push_back(r);
+    return rows;
+}
+
+int acceptMarkerPairs(Document& doc, std::vector<int> rows) {
+    DocState s = doc.state();
+    auto& v = s.project.markers.pairs;
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    std::vector<int> accepted;
+    for (int r : rows)
+        if (r >= 0 && r < static_cast<int>(v.size()) && v[r].suggested) v[r].suggested = false, accepted.push_back(r);
+    if (accepted.empty()) return 0;
+    // Which pairs are used does not change: no result becomes stale.
+    push(doc, accepted.size() == 1 ? QObject::tr("Accept suggested pair %1").arg(accepted.front() + 1)
+                                   : QObject::tr("Accept %1 suggested pairs").arg(accepted.size()),
+         std::move(s));
+    return static_cast<int>(accepted.size());
+}
+
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text) {
     DocState s = doc.state();
     s.project.markers = markers;
@@ -200,6 +249,7 @@ void moveMarker(Document& doc, int row, int side, int vertex) {
     auto& v = s.project.markers.pairs;
     if (row < 0 || row >= static_cast<int>(v.size())) return;
     pr.changed(row);
+    if (v[row].suggested) v[row].suggested = false, v[row].confidence = -1;  // placed by the user now
     if (side == 0) {
         if (v[row].source == vertex) return;
         v[row].source = vertex;

@@ -20,10 +20,20 @@ KeptMarkers setInput(Document& doc, int side, std::shared_ptr<const LoadedCharac
 void addMarkerPair(Document& doc, const MarkerPair& pair, int row = -1);
 /// Appends several pairs as one undo step (a pair and its mirror image).
 void addMarkerPairs(Document& doc, const std::vector<MarkerPair>& pairs, const QString& text);
+/// Suggested pairs (issue 18, "Suggest pairs" on step 3) as one undo step: the suggestions not yet accepted
+/// are replaced by `suggested` (each kept with MarkerPair::suggested and its confidence); a suggestion on a
+/// vertex another pair already uses is left out. Returns how many were added.
+int applySuggestedPairs(Document& doc, const std::vector<MarkerPair>& suggested);
+/// Accepts suggested pairs `rows` (no longer marked as suggested; the confidence stays) as one undo step;
+/// rows not suggested are skipped. Returns how many were accepted.
+int acceptMarkerPairs(Document& doc, std::vector<int> rows);
+/// The rows of the suggested pairs not yet accepted.
+std::vector<int> suggestedRows(const Document& doc);
 /// Replaces all marker pairs (marker file import).
 void setMarkers(Document& doc, const MarkerSet& markers, const QString& text);
 void removeMarkerPairs(Document& doc, std::vector<int> rows);
-/// Moves one end (side 0 source, 1 target) of pair `row` to welded vertex `vertex`.
+/// Moves one end (side 0 source, 1 target) of pair `row` to welded vertex `vertex`. A suggested pair so
+/// moved is the user's own: no longer suggested, no confidence.
 void moveMarker(Document& doc, int row, int side, int vertex);
 void reorderMarkerPair(Document& doc, int from, int to);
 /// Names pair `row` ("hand_L"; kept in marker files and the project).

@@ -1,6 +1,8 @@
 #include "ui/models/marker_table_model.h"
 
 #include <QColor>
+#include <QFont>
+#include <algorithm>
 #include <cmath>
 
 #include "ui/commands/commands.h"
@@ -57,11 +59,20 @@ QVariant MarkerTableModel::data(const QModelIndex& index, int role) const {
                 if (p.source < 0 || p.source >= nS || p.target < 0 || p.target >= nT) return tr("invalid vertex");
                 for (int r = 0; r < index.row(); ++r)
                     if (pairs[r].source == p.source || pairs[r].target == p.target) return tr("duplicate of %1").arg(r + 1);
+                if (p.suggested) return tr("suggested %1").arg(std::max(0.0, p.confidence), 0, 'f', 2);
                 if (!proj.hasCorrespondence) return tr("paired");
                 return m_doc->isStale(Stage::Correspondence) ? tr("stale") : tr("fitted");
             }
         }
     }
+    if (role == Qt::FontRole && p.suggested) {  // a suggestion not yet accepted (issue 18)
+        QFont f;
+        f.setItalic(true);
+        return f;
+    }
+    if (role == Qt::ToolTipRole && (p.suggested || p.confidence >= 0))
+        return p.suggested ? tr("Suggested pair, confidence %1: accept it, move a marker or delete it").arg(p.confidence, 0, 'f', 2)
+                           : tr("Accepted suggestion, confidence %1").arg(p.confidence, 0, 'f', 2);
     if (role == Qt::DecorationRole && index.column() == Number) return markerColor(markerKey(m_doc->state(), index.row()));
     if (role == Qt::TextAlignmentRole && index.column() != Status && index.column() != Name) return int(Qt::AlignRight | Qt::AlignVCenter);
     return {};

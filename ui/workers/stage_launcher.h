@@ -24,6 +24,9 @@ public:
     bool candidates();
     bool correspondence();
     bool transfer();
+    /// Step 3's "Suggest pairs" (core/markers/suggest_markers.h; ui/workers/suggest_launcher.cpp): the
+    /// suggestions replace the ones not yet accepted (one undo step). False if a stage runs or an input is missing.
+    bool suggestPairs();
     /// Writes the transferred rig to `path` with the project's export settings.
     bool exportRig(const QString& path);
 
