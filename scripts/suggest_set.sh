@@ -9,6 +9,8 @@
 # Usage: scripts/suggest_set.sh BUILD_DIR OUT_DIR
 # RT_SET_FILTER: only the cases whose name matches this extended regular expression (default: all).
 # RT_TURNS: the extra angles (default "30 90 180 270"), applied to RT_TURN_CASES (default below).
+# RT_MIRROR_TURNS: the angles of the cases mirrored in depth (default "0 90"), of RT_MIRROR_CASES (default:
+# RT_TURN_CASES).
 set -euo pipefail
 build="${1:-build}"; out="${2:-/tmp/rt-suggest-set}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -31,6 +33,22 @@ for base in $turn_cases; do
   done
 done
 
+# Mirrored in depth (`rigtransfer-turn-case --mirror-depth`): the target is the reference's static copy with
+# z → −z (then turned by the angle), scored against the reference turned by 180° more, the rig a symmetric
+# body so mirrored has; its markers are the turned ones snapped onto the mirrored target.
+mirror_cases="${RT_MIRROR_CASES:-$turn_cases}"
+for base in $mirror_cases; do
+  line=$(awk -F'\t' -v n="$base" '$1 == n' "$out/targets/cases.tsv")
+  [ -n "$line" ] || continue
+  IFS=$'\t' read -r name group src tgt ref mk how same <<<"$line"
+  for deg in ${RT_MIRROR_TURNS:-0 90}; do
+    p="$out/turned/${name}_mirror$deg"
+    "$build/rigtransfer-turn-case" --mirror-depth "$src" "$ref" "$mk" "$deg" "$p" >"$p.log" 2>&1 || continue
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t\n' "${name}_mirror$deg" mirrored "$src" "$p.obj" "$p.gltf" "$p.json" \
+      "$how, mirrored in depth, turned $deg deg about Y" >>"$cases"
+  done
+done
+
 score() {  # result reference json
   rm -f "$3"
   if [ -f "$1" ]; then "$cli" evaluate --json --result "$1" --reference "$2" >"$3" 2>>"$3.log" || rm -f "$3"; fi
@@ -46,7 +64,7 @@ tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same
 done
 
 python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'PY'
-import json, re, sys
+import json, os, re, sys
 cases, results, seconds, flt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
 def load(path):
     try:
@@ -75,6 +93,10 @@ for line in open(cases).read().splitlines()[1:]:
     dm, dx = s["deformMeanPct"] - c["deformMeanPct"], s["deformMaxPct"] - c["deformMaxPct"]
     miss = [x for x, bad in (("mean", dm > 0.1), ("max", dx > 1.0)) if bad]
     ok += not miss
-    print(f"| {name} | {group} | {c['deformMeanPct']:.3f} | {c['deformMaxPct']:.3f} | {s['deformMeanPct']:.3f} | {s['deformMaxPct']:.3f} | {dm:+.3f} | {dx:+.3f} | {k} | {t} | {'ok' if not miss else 'misses ' + ', '.join(miss)} |")
+    note = ""
+    if group == "mirrored":  # the body's own asymmetry: the mirrored target against the turned reference
+        m = re.search(r"vertices differ by up to ([0-9.]+)%", open(f"{results}/{name}.json.log").read() if os.path.exists(f"{results}/{name}.json.log") else "")
+        note = f" (joints {c['jointMeanPct']:.2f} / {s['jointMeanPct']:.2f} %, vertex mismatch {float(m.group(1)):.2f} %)" if m else f" (joints {c['jointMeanPct']:.2f} / {s['jointMeanPct']:.2f} %)"
+    print(f"| {name} | {group} | {c['deformMeanPct']:.3f} | {c['deformMaxPct']:.3f} | {s['deformMeanPct']:.3f} | {s['deformMaxPct']:.3f} | {dm:+.3f} | {dx:+.3f} | {k} | {t} | {'ok' if not miss else 'misses ' + ', '.join(miss)}{note} |")
 print(f"\n{ok} of {n} cases within issue 18's bounds (suggested within +0.1 % mean, +1 % max of the committed markers' transfer); {seconds} s")
 PY
