@@ -47,10 +47,7 @@ private slots:
     void initTestCase() {
         QVERIFY(m_tmp.isValid());
         m_win = std::make_unique<MainWindow>();
-        m_win->setQuietDialogs(true);
-        QVERIFY(test::showActive(m_win.get()));
-        QVERIFY(m_win->loadInputs(sample("m_naked.gltf"), sample("f_dress.obj")));
-        QVERIFY(test::waitForStage(m_win->worker()));
+        QVERIFY(test::showAndLoad(m_win.get(), sample("m_naked.gltf"), sample("f_dress.obj")));
         QVERIFY(doc()->source() && doc()->target());
         m_win->goToStep(2);
         const LoadedCharacter& s = *doc()->source();

@@ -34,6 +34,14 @@ inline bool waitForStage(rt::ui::StageWorker* w, int timeoutMs = 120000) {
     return !w->isRunning();
 }
 
+/// A MainWindow (template: no include here) with quiet dialogs, shown and active, `source` and `target`
+/// loaded; false if any of it fails.
+template <typename Window>
+bool showAndLoad(Window* w, const QString& source, const QString& target) {
+    w->setQuietDialogs(true);
+    return showActive(w) && w->loadInputs(source, target) && waitForStage(w->worker());
+}
+
 /// Waits until the worker has ended and no stage follows within 100 ms (a reopened project on a step past
 /// the correspondence runs the transfer again right after the load).
 inline bool waitUntilIdle(rt::ui::StageWorker* w, int timeoutMs = 120000) {
