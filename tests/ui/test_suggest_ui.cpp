@@ -221,11 +221,7 @@ private slots:
         QCOMPARE(open, suggestedCount());
         QVERIFY(open > 0 && open < back.markers.size());
         MainWindow w2;
-        w2.setQuietDialogs(true);
-        w2.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&w2));
-        QVERIFY(w2.openProject(path));
-        QVERIFY(test::waitUntilIdle(w2.worker()));
+        QVERIFY(test::showAndOpen(&w2, path));
         QCOMPARE(static_cast<int>(commands::suggestedRows(*w2.document()).size()), open);
         QVERIFY(w2.findChild<MarkersPage*>()->acceptAllButton()->isEnabled());
     }

@@ -55,4 +55,13 @@ inline bool waitUntilIdle(rt::ui::StageWorker* w, int timeoutMs = 120000) {
     return !w->isRunning();
 }
 
+/// A second MainWindow with quiet dialogs, shown, that opened the project `path` and is idle again (its
+/// load and any stage it starts after it); false if any of it fails.
+template <typename Window>
+bool showAndOpen(Window* w, const QString& path) {
+    w->setQuietDialogs(true);
+    w->show();
+    return QTest::qWaitForWindowExposed(w) && w->openProject(path) && waitUntilIdle(w->worker());
+}
+
 }  // namespace rt::test
