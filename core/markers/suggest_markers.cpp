@@ -4,9 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <atomic>
 #include <exception>
-#include <functional>
 #include <thread>
 #include <chrono>
 #include <cmath>
@@ -19,6 +17,7 @@
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
+#include "core/markers/side_by_side.h"
 #include "core/rig/articulated_pose.h"
 #include "core/correspondence/rigid_fit.h"
 
@@ -78,45 +77,6 @@ double twoWayDistance(const TriMesh& source, const ClosestPointTree& sourceTree,
         back += std::isfinite(hit.squaredDistance) ? std::min(cap, scale * std::sqrt(hit.squaredDistance) / diag) : cap;
     }
     return 0.5 * (sum / std::max<size_t>(1, sourceSamples.size()) + back / std::max<size_t>(1, targetSamples.size()));
-}
-
-/// fn(i, progress) for every i in [0, n), side by side on up to `threads` threads, each one
-/// running its OpenMP regions on itself alone (the work is deterministic: the same results as one after
-/// the other). i = 0 runs on the calling thread and reports through `progress`, the others only see its
-/// cancellation. The first failure (by index) is rethrown once all have ended.
-void runSideBySide(int threads, int n, const std::function<void(int, const Progress&)>& fn, const Progress& progress) {
-    const int workers = std::min(n, threads);
-    if (workers <= 1) {
-        for (int i = 0; i < n; ++i) fn(i, progress);
-        return;
-    }
-    std::vector<std::exception_ptr> errors(n);
-    std::atomic<int> next{1};
-    const Progress quiet = progress.cancelOnly();
-    const auto run = [&](int i, const Progress& pr) {
-        try {
-            fn(i, pr);
-        } catch (...) {
-            errors[i] = std::current_exception();
-        }
-    };
-    const auto rest = [&] {
-        for (int i; (i = next++) < n;) run(i, quiet);
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < workers; ++w)
-        pool.emplace_back([&] {
-            omp_set_num_threads(1);
-            rest();
-        });
-    const int before = omp_get_max_threads();
-    omp_set_num_threads(1);
-    run(0, progress);
-    rest();
-    omp_set_num_threads(before);
-    for (auto& t : pool) t.join();
-    for (const auto& e : errors)
-        if (e) std::rethrow_exception(e);
 }
 
 int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
