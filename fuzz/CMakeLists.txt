@@ -21,7 +21,8 @@ function(rt_add_fuzzer name)
   target_link_options(${name} PRIVATE ${flags})
 endfunction()
 
-rt_add_fuzzer(fuzz_marker_file fuzz_marker_file.cpp ${top}/core/markers/marker_io.cpp ${top}/core/mesh/tri_mesh.cpp ${top}/core/io/json_file.cpp)
+rt_add_fuzzer(fuzz_marker_file fuzz_marker_file.cpp ${top}/core/markers/marker_io.cpp ${top}/core/mesh/tri_mesh.cpp ${top}/core/io/json_file.cpp
+              ${top}/core/io/atomic_file.cpp)
 rt_add_fuzzer(fuzz_project_file fuzz_project_file.cpp ${top}/core/project/project.cpp ${top}/core/io/json_file.cpp
               ${top}/core/io/atomic_file.cpp
               ${top}/core/correspondence/solver_names.cpp)

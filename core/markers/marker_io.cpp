@@ -2,13 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/io/json_file.h"
 
 namespace rt {
@@ -234,17 +234,7 @@ void saveMarkers(const MarkerSet& markers, const std::string& path, const Marker
         pairs.push_back(pj);
     }
     j["pairs"] = pairs;
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(path, "cannot write marker file");
-        out << j.dump(1) << "\n";
-        if (!out) throw InputError(path, "cannot write marker file");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw InputError(path, "cannot write marker file (rename failed)");
-    }
+    writeFileAtomically(path, j.dump(1) + "\n");
 }
 
 }  // namespace rt
