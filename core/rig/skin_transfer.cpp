@@ -23,6 +23,18 @@ Eigen::Vector3d faceNormal(const Eigen::Vector3d& a, const Eigen::Vector3d& b, c
     return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
 }
 
+/// Shortest screening length of the inpainting's pull towards an untrusted vertex's own match (× diagonal).
+constexpr double kPullLength = 0.02;
+
+/// Barycentric vertex areas (a third of each adjacent face's area), #V.
+Eigen::VectorXd vertexAreas(const TriMesh& mesh) {
+    const Eigen::VectorXd fa = faceAreas(mesh);
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(mesh.vertexCount());
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) out[mesh.F(f, k)] += fa[f] / 3;
+    return out;
+}
+
 /// Off-diagonal Laplacian weights (symmetric, non-negative), #V×#V.
 Eigen::SparseMatrix<double> adjacencyWeights(const TriMesh& mesh, bool cotangent) {
     std::vector<Eigen::Triplet<double>> trip;
@@ -298,9 +310,14 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         const int nu = static_cast<int>(unknown.size());
         Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, nj);
         const Eigen::VectorXd pull = params.matchPull > 0 ? matchAgreement(source, target, corr) : Eigen::VectorXd::Zero(n);
+        // The pull's strength relative to the degree screens the inpainting over about half an edge, which
+        // shrinks with the mesh (issue 13: a finer mesh kept more of each untrusted vertex's own match). It is
+        // capped at the strength of a pull per unit area (the vertex's barycentric area) with a screening length
+        // of kPullLength × diagonal: coarse meshes keep the degree-relative pull, finer ones converge.
+        const Eigen::VectorXd area = vertexAreas(target) / std::pow(boundingBoxDiagonal(target.V), 2);
         for (int c = 0; c < A.outerSize(); ++c) {
             if (slot[c] < 0) continue;
-            const double alpha = params.matchPull * pull[c] * degree[c];
+            const double alpha = params.matchPull * pull[c] * std::min(degree[c], area[c] / (kPullLength * kPullLength));
             trip.emplace_back(slot[c], slot[c], degree[c] + alpha);
             if (alpha > 0)
                 for (const Influence& inf : matchedWeights[c]) rhs(slot[c], column[inf.joint]) += alpha * inf.weight;
