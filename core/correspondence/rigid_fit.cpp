@@ -70,7 +70,8 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
         const int nt = static_cast<int>(targetSamples.size()), ns = static_cast<int>(sourceSamples.size());
 #pragma omp parallel for schedule(static)
         for (int i = 0; i < nt; ++i)
-            targetHits[i] = onSource.closestWithin(Ainv * (target.V.row(targetSamples[i]).transpose() - shift), keep * diag / scale);
+            targetHits[i] = onSource.closestWithin(Ainv * (target.V.row(targetSamples[i]).transpose() - shift), keep * diag / scale,
+                                                   targetHits[i].point.face);  // last round's face: a hint only
         for (int i = 0; i < nt; ++i) {
             const int t = targetSamples[i];
             const SurfacePoint& sp = targetHits[i].point;
@@ -86,7 +87,8 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
         if (params.bothDirections) {
 #pragma omp parallel for schedule(static)
             for (int i = 0; i < ns; ++i)
-                sourceHits[i] = onTarget.closestWithin(move(source.V.row(sourceSamples[i]).transpose()), keep * diag);
+                sourceHits[i] = onTarget.closestWithin(move(source.V.row(sourceSamples[i]).transpose()), keep * diag,
+                                                       sourceHits[i].point.face);
             for (int i = 0; i < ns; ++i) {
                 const int v = sourceSamples[i];
                 const ClosestPointTree::Hit& hit = sourceHits[i];
