@@ -59,6 +59,24 @@ void readMtl(const std::filesystem::path& file, Character& ch, std::map<std::str
     }
 }
 
+/// Whitespace-separated tokens of one line, as `std::istringstream >>` splits them (without a stream per line).
+class Tokens {
+public:
+    explicit Tokens(const std::string& line) : m_s(line) {}
+    bool next(std::string& out) {
+        while (m_i < m_s.size() && std::isspace(static_cast<unsigned char>(m_s[m_i]))) ++m_i;
+        if (m_i >= m_s.size()) return false;
+        const size_t start = m_i;
+        while (m_i < m_s.size() && !std::isspace(static_cast<unsigned char>(m_s[m_i]))) ++m_i;
+        out.assign(m_s, start, m_i - start);
+        return true;
+    }
+
+private:
+    const std::string& m_s;
+    size_t m_i = 0;
+};
+
 }  // namespace
 
 Character readObj(const std::string& path) {
@@ -70,7 +88,8 @@ Character readObj(const std::string& path) {
     std::vector<Eigen::Vector2d> uvs;
     std::vector<FaceRun> runs;
     std::map<std::string, int> materialByName;
-    std::string object = "mesh", line;
+    std::string object = "mesh", line, key, tok;
+    std::vector<Corner> poly;
     int material = -1, lineNo = 0, pointsOrLines = 0;
     auto fail = [&](const std::string& what) { throw InputError(path, "line " + std::to_string(lineNo) + ": " + what); };
     auto run = [&]() -> FaceRun& {
@@ -91,15 +110,13 @@ Character readObj(const std::string& path) {
     while (std::getline(in, line)) {
         ++lineNo;
         if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-        std::istringstream ss(line);
-        std::string key;
-        if (!(ss >> key)) continue;
+        Tokens ss(line);
+        if (!ss.next(key)) continue;
         if (key == "v" || key == "vn" || key == "vt") {
             double a[3] = {0, 0, 0};
             const int need = key == "vt" ? 2 : 3;
             for (int k = 0; k < need; ++k) {
-                std::string tok;
-                if (!(ss >> tok)) {
+                if (!ss.next(tok)) {
                     if (key == "vt" && k == 1) break;  // 1D texture coordinate
                     fail("'" + key + "' needs " + std::to_string(need) + " numbers");
                 }
@@ -119,9 +136,8 @@ Character readObj(const std::string& path) {
                 uvs.emplace_back(a[0], a[1]);
             }
         } else if (key == "f") {
-            std::vector<Corner> poly;
-            std::string tok;
-            while (ss >> tok) {
+            poly.clear();
+            while (ss.next(tok)) {
                 Corner c;
                 const auto s1 = tok.find('/');
                 c.v = index(tok.substr(0, s1), positions.size(), "vertex");
