@@ -129,18 +129,12 @@ ClosestPointTree::Hit ClosestPointTree::Impl::nearest(const Eigen::Vector3d& p, 
         }
     };
     if (hintTri >= 0) test(hintTri);
-    struct Entry {
-        int node;
-        double d2;
-    };
-    Entry stack[128];
+    int stack[128];
     int top = 0;
-    const double d0 = nodes[0].box.squaredDistance(p);
-    if (d0 <= best) stack[top++] = {0, d0};
+    if (nodes[0].box.squaredDistance(p) <= best) stack[top++] = 0;
     while (top > 0) {
-        const Entry e = stack[--top];
-        if (e.d2 > best) continue;
-        const Node& node = nodes[e.node];
+        const Node& node = nodes[stack[--top]];
+        if (node.box.squaredDistance(p) > best) continue;
         if (node.count > 0) {
             for (int i = node.first; i < node.first + node.count; ++i)
                 if (i != hintTri) test(i);
@@ -150,11 +144,11 @@ ClosestPointTree::Hit ClosestPointTree::Impl::nearest(const Eigen::Vector3d& p, 
         const double dl = nodes[l].box.squaredDistance(p), dr = nodes[r].box.squaredDistance(p);
         // The nearer child is searched first (pushed last).
         if (dl <= dr) {
-            if (dr <= best) stack[top++] = {r, dr};
-            if (dl <= best) stack[top++] = {l, dl};
+            if (dr <= best) stack[top++] = r;
+            if (dl <= best) stack[top++] = l;
         } else {
-            if (dl <= best) stack[top++] = {l, dl};
-            if (dr <= best) stack[top++] = {r, dr};
+            if (dl <= best) stack[top++] = l;
+            if (dr <= best) stack[top++] = r;
         }
     }
     if (bestTri < 0) return hit;
