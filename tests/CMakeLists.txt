@@ -30,7 +30,7 @@ foreach(t thread_determinism resolution_independence)
            $<TARGET_FILE:rigtransfer-cli> $<TARGET_FILE:rigtransfer-make-targets> ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_${t} PROPERTIES LABELS "cli" TIMEOUT 600)
 endforeach()
-# Not met yet (docs/performance.md, "Resolution"): at level 2 the mean error is 27 % and the max 74 % above the
+# Not met yet (docs/performance.md, "Resolution", session 7): at level 2 the mean error is 24 % and the max 52 % above the
 # unsubdivided pair's. Shown by ctest as disabled until the method is resolution-free.
 set_tests_properties(test_resolution_independence PROPERTIES DISABLED TRUE)
 if(RT_BUILD_GUI)
