@@ -100,6 +100,7 @@ private slots:
     void identityTransferIsExact();
     void inpaintingFillsUntrustedRegionSmoothly();
     void isolatedMatchIsInpainted();
+    void inpaintingPullDoesNotGrowWithResolution();
     void limitsInfluencesAndHandlesComponents();
     void animationTranslationsFollowBoneLengths();
     void samplesScoreAndBeatBaseline_data();
@@ -259,6 +260,61 @@ void TestTransfer::isolatedMatchIsInpainted() {
         for (int k = 0; k < 3; ++k)
             if (mesh.F(f, k) == v) corr.targetToSource[v] = {f, Eigen::Vector3d::Unit(k)};
     QCOMPARE(transferSkin(mesh, w, mesh, corr, params).inpainted, 0);
+}
+
+void TestTransfer::inpaintingPullDoesNotGrowWithResolution() {
+    // Issue 13: a flat strip onto itself (every match exact and agreeing); the middle (0.25 < x < 0.75) is
+    // declared untrusted (residual over the threshold), so it is inpainted between joint 0 on the left and
+    // joint 1 on the right, with the pull towards its own matches, which all say joint 0 (the source's step
+    // is at x = 0.75). Joint 1 then reaches into the middle over the pull's screening length, which must not
+    // shrink with the edges: the strip at 40 and at 160 cells along x gives about the same weight at x = 0.7.
+    // (A pull relative to each vertex's Laplacian degree screened over half an edge: 4x shorter at 160.)
+    const auto solve = [](int nx) {
+        const int ny = nx / 4;
+        TriMesh m;
+        m.V.resize((nx + 1) * (ny + 1), 3);
+        for (int j = 0; j <= ny; ++j)
+            for (int i = 0; i <= nx; ++i) m.V.row(j * (nx + 1) + i) = Eigen::RowVector3d(double(i) / nx, 0.25 * j / ny, 0.0);
+        m.F.resize(2 * nx * ny, 3);
+        int f = 0;
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+                m.F.row(f++) = Eigen::RowVector3i(a, b, d);
+                m.F.row(f++) = Eigen::RowVector3i(a, d, c);
+            }
+        std::vector<std::vector<Influence>> w(m.vertexCount());
+        CorrespondenceResult corr;
+        corr.targetToSource.resize(m.vertexCount());
+        corr.targetResidual.assign(m.vertexCount(), 0.0);
+        for (int v = 0; v < m.vertexCount(); ++v) {
+            const double x = m.V(v, 0);
+            w[v] = {{x < 0.75 - 1e-9 ? 0 : 1, 1.0}};
+            if (x > 0.25 + 1e-9 && x < 0.75 - 1e-9) corr.targetResidual[v] = 0.1;
+        }
+        for (int f2 = 0; f2 < m.faceCount(); ++f2)
+            for (int k = 0; k < 3; ++k) corr.targetToSource[m.F(f2, k)] = {f2, Eigen::Vector3d::Unit(k)};
+        SkinTransferParams params;
+        params.smoothingIterations = 0;  // the inpainting alone
+        params.sharpenPower = 1.0;
+        const SkinTransferResult r = transferSkin(m, w, m, corr, params);
+        // Joint 1's weight at x = 0.7 (a vertex column of both strips), mean over the strip's width.
+        double sum = 0;
+        int count = 0;
+        for (int v = 0; v < m.vertexCount(); ++v)
+            if (std::abs(m.V(v, 0) - 0.7) < 1e-9) {
+                for (const Influence& i : r.weights[v]) sum += i.joint == 1 ? i.weight : 0.0;
+                ++count;
+            }
+        return std::make_pair(r.inpainted, sum / count);
+    };
+    const auto [coarseInpainted, coarse] = solve(40);
+    const auto [fineInpainted, fine] = solve(160);
+    qInfo("joint 1 at x = 0.7: %.4f (40 cells, %d inpainted), %.4f (160 cells, %d inpainted)", coarse, coarseInpainted,
+          fine, fineInpainted);
+    QVERIFY(coarseInpainted > 0 && fineInpainted > 10 * coarseInpainted);
+    QVERIFY(coarse > 0.01 && fine > 0.01);  // joint 1 reaches in: the inpainting blends, not a copy of the matches
+    QVERIFY2(std::abs(fine - coarse) < 0.3 * coarse, "the pull's reach changed with the resolution");
 }
 
 void TestTransfer::inpaintingFillsUntrustedRegionSmoothly() {
