@@ -12,6 +12,15 @@
 
 namespace rt {
 
+/// The pose fit's settings for suggestions (SuggestMarkersParams::prefit).
+inline ArticulatedPrefitParams suggestionPrefit() {
+    ArticulatedPrefitParams p;
+    p.selectionPrior = 1e-2;
+    p.twistPrior = 1e-3;
+    p.pruneRounds = 0;
+    return p;
+}
+
 struct SuggestMarkersParams {
     int count = 25;               ///< P-center heads: the source gets 2 × count, the target count (-k)
     double minConfidence = 0.5;   ///< pairs below are dropped (unless one is needed to cover a joint chain)
@@ -26,7 +35,10 @@ struct SuggestMarkersParams {
     int fitVertices = 1000;       ///< the alignment and pose fit run on proxies of about this many vertices (0: the meshes)
     int alignSamples = 1500;      ///< surface samples per side for the flip search's distance scores
     int refinedFlips = 4;         ///< the best flips (of the 24) refined by ICP before the pose fit
-    ArticulatedPrefitParams prefit;  ///< the pose fit (its marker term holds the alignment's pseudo-pairs)
+    /// The pose fit (its marker term holds the alignment's pseudo-pairs). Its settings before session 7: the
+    /// transfer's later ones (selection prior 1e-3, twist prior 1e-4, Occam's test) were swept with committed
+    /// markers; with pseudo-pairs they lose the arms raised 45 deg (docs/quality.md, issue 18).
+    ArticulatedPrefitParams prefit = suggestionPrefit();
     double pseudoMarkerWeight = 0.01;
     double laterMarkerWeight = 1.0;  ///< ... in the later stages (their pairs carry the previous stage's pose)
     /// The pose fit runs once per entry, with this robust scale (ArticulatedPrefitParams::robustScale), its
