@@ -24,7 +24,7 @@ struct SkeletonTransferParams {
     /// Take each bone's twist from a rigid fit of the geometry it drives (else: inherited from the parent,
     /// frames only swing to follow their children).
     bool twistFromGeometry = false;
-    /// Frame turns of about this angle (degrees) and below are shrunk (see transferSkeleton).
+    /// Frame turns of about this angle (degrees) and below are shrunk (see shrinkTurn, bone_frames.h).
     double swingDeadZone = 6.0;
     /// How sharp the shrinkage is: a turn of angle a becomes a·r/(1 + r), r = (a/swingDeadZone)^k. Large k
     /// keeps the source's frames below the zone and turns fully above it (k = 2 was the earlier soft form).
@@ -75,6 +75,8 @@ struct SkeletonTransferResult {
 /// from its parent–child line (chainConfidencePower); joints without samples move with their parent. Bone frames start from the parent's
 /// turn and swing so a single child stays exactly along the bone axis (small turns shrunk as noise).
 /// globalBind / localBind / inverseBind are consistent (the bind pose reproduces the target rest shape).
+/// The steps are callable on their own: joint_kernel_fit.h (samples, position and frame fits), marker_pull.h,
+/// chain_prior.h, bone_frames.h.
 /// \param source, sourceWeights  the source's welded surface and its per-vertex weights
 /// \param target  the target's welded surface; \param corr  targetToSource (#target.V) and alignment
 /// \param reliability  #target.V values in [0,1] (how far each match can be trusted); empty = all 1

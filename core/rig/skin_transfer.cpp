@@ -1,7 +1,5 @@
 #include "core/rig/skin_transfer.h"
 
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +10,7 @@
 #include "core/correspondence/contact_weld.h"
 #include "core/error.h"
 #include "core/rig/joint_symmetry.h"
+#include "core/rig/weight_inpainting.h"
 
 namespace rt {
 
@@ -21,112 +20,6 @@ Eigen::Vector3d faceNormal(const Eigen::Vector3d& a, const Eigen::Vector3d& b, c
     const Eigen::Vector3d n = (b - a).cross(c - a);
     const double len = n.norm();
     return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-}
-
-/// Shortest screening length of the inpainting's pull towards an untrusted vertex's own match (× diagonal).
-constexpr double kPullLength = 0.02;
-
-/// Barycentric vertex areas (a third of each adjacent face's area), #V.
-Eigen::VectorXd vertexAreas(const TriMesh& mesh) {
-    const Eigen::VectorXd fa = faceAreas(mesh);
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(mesh.vertexCount());
-    for (int f = 0; f < mesh.faceCount(); ++f)
-        for (int k = 0; k < 3; ++k) out[mesh.F(f, k)] += fa[f] / 3;
-    return out;
-}
-
-/// Off-diagonal Laplacian weights (symmetric, non-negative), #V×#V.
-Eigen::SparseMatrix<double> adjacencyWeights(const TriMesh& mesh, bool cotangent) {
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(mesh.faceCount() * 6);
-    for (int f = 0; f < mesh.faceCount(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const int i = mesh.F(f, (k + 1) % 3), j = mesh.F(f, (k + 2) % 3), o = mesh.F(f, k);
-            double w = 1.0;
-            if (cotangent) {
-                const Eigen::Vector3d a = mesh.V.row(i) - mesh.V.row(o), b = mesh.V.row(j) - mesh.V.row(o);
-                const double cr = a.cross(b).norm();
-                w = cr > 1e-300 ? 0.5 * a.dot(b) / cr : 0.0;
-            } else {
-                w = 0.5;  // each interior edge is seen twice
-            }
-            trip.emplace_back(i, j, w);
-            trip.emplace_back(j, i, w);
-        }
-    Eigen::SparseMatrix<double> A(mesh.vertexCount(), mesh.vertexCount());
-    A.setFromTriplets(trip.begin(), trip.end());
-    // Clamp: negative cotangent weights (obtuse triangles) break the maximum principle (weights leave [0,1]).
-    double mean = 0;
-    int count = 0;
-    for (int c = 0; c < A.outerSize(); ++c)
-        for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
-            if (it.value() > 0) mean += it.value(), ++count;
-    mean = count > 0 ? mean / count : 1.0;
-    for (int c = 0; c < A.outerSize(); ++c)
-        for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
-            it.valueRef() = std::max(it.value(), 1e-3 * mean);
-    return A;
-}
-
-/// `A` with an edge between coincident vertices of touching parts (weldSurface keeps them apart) where one of
-/// them is inpainted, as strong as the inpainted vertex's own neighbourhood (its degree): an untrusted vertex at
-/// a contact (a flap's edge lying on the body) is inpainted from both sides, as it was when the weld joined
-/// them. Trusted vertices keep their own part's weights (touching boxes rigid to different bones).
-Eigen::SparseMatrix<double> withContactEdges(const Eigen::SparseMatrix<double>& A, const TriMesh& target,
-                                             const std::vector<char>& fixed) {
-    const ContactWeld joined = weldContacts(target);
-    if (!joined.changed) return A;
-    std::vector<std::vector<int>> copies(joined.mesh.vertexCount());
-    for (int v = 0; v < target.vertexCount(); ++v) copies[joined.joined[v]].push_back(v);
-    Eigen::VectorXd degree = Eigen::VectorXd::Zero(A.rows());
-    for (int c = 0; c < A.outerSize(); ++c)
-        for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) degree[it.row()] += it.value();
-    std::vector<Eigen::Triplet<double>> trip;
-    for (const auto& list : copies)
-        for (size_t i = 0; i < list.size(); ++i)
-            for (size_t j = i + 1; j < list.size(); ++j) {
-                const int a = list[i], b = list[j];
-                if (fixed[a] && fixed[b]) continue;
-                const double w = std::max(fixed[a] ? 0.0 : degree[a], fixed[b] ? 0.0 : degree[b]);
-                trip.emplace_back(a, b, w);
-                trip.emplace_back(b, a, w);
-            }
-    Eigen::SparseMatrix<double> C(A.rows(), A.cols());
-    C.setFromTriplets(trip.begin(), trip.end());
-    return A + C;
-}
-
-/// The smoothing passes see the same contacts: an inpainted vertex's coincident copies count as neighbours.
-void addContactNeighbours(std::vector<std::vector<int>>& adj, const TriMesh& target, const std::vector<char>& fixed) {
-    const ContactWeld joined = weldContacts(target);
-    if (!joined.changed) return;
-    std::vector<std::vector<int>> copies(joined.mesh.vertexCount());
-    for (int v = 0; v < target.vertexCount(); ++v) copies[joined.joined[v]].push_back(v);
-    const std::vector<std::vector<int>> own = adj;
-    for (const auto& list : copies)
-        for (int a : list)
-            for (int b : list)
-                if (a != b && !fixed[a]) adj[a].insert(adj[a].end(), own[b].begin(), own[b].end());
-}
-
-/// Per target vertex max(0, cos)^2 of the angle between its normal and its match's (aligned) normal.
-Eigen::VectorXd matchAgreement(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr) {
-    const Eigen::MatrixX3d Nt = vertexNormals(target), Ns = vertexNormals(source);
-    const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(target.vertexCount());
-    const int n = target.vertexCount();
-#pragma omp parallel for schedule(static)
-    for (int t = 0; t < n; ++t) {
-        const SurfacePoint& sp = corr.targetToSource[t];
-        if (!sp.isValid()) continue;
-        Eigen::Vector3d v = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 3; ++k) v += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
-        v = A * v;
-        if (v.norm() <= 0) continue;
-        const double c = std::max(0.0, Nt.row(t).dot(v.normalized().transpose()));
-        out[t] = c * c;
-    }
-    return out;
 }
 
 /// A trusted match whose joints none of its neighbours' matches has (a fingertip beside a thigh matched to the
@@ -161,6 +54,44 @@ void dropIsolatedMatches(const TriMesh& target, const std::vector<std::vector<In
         }
         if (others >= 2 && !any) reliability[t] = 0.0;
     }
+}
+
+/// Which vertices the inpainting solves: all but the trusted ones (out.matched) and those of components
+/// (and isolated vertices) that no trusted match reaches, which keep their untrusted matches (out.unreached).
+InpaintingUnknowns findUnknowns(const TriMesh& target, const SkinTransferParams& params, SkinTransferResult& out) {
+    const int n = target.vertexCount();
+    std::vector<int> comp;
+    const int ncomp = connectedComponents(target, comp);
+    std::vector<int> trustedInComp(ncomp, 0);
+    for (int t = 0; t < n; ++t)
+        if (out.reliability[t] > 0) ++trustedInComp[comp[t]];
+    std::vector<bool> hasFace(n, false);
+    for (int f = 0; f < target.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) hasFace[target.F(f, k)] = true;
+    std::vector<char> fixed(n, 0);
+    for (int t = 0; t < n; ++t) {
+        if (out.reliability[t] > 0) {
+            fixed[t] = 1;
+            ++out.matched;
+        } else if (trustedInComp[comp[t]] == 0 || !hasFace[t]) {
+            fixed[t] = 1;
+            ++out.unreached;
+        }
+    }
+    int unreachedComps = 0;
+    for (int c = 0; c < ncomp; ++c) unreachedComps += trustedInComp[c] == 0;
+    if (unreachedComps > 0 && params.inpaint)
+        out.warnings.push_back(std::to_string(unreachedComps) +
+                               " target component(s) have no trusted match; their weights are copied from the closest matches");
+    std::vector<int> unknown;
+    std::vector<int> slot(n, -1);
+    for (int t = 0; t < n; ++t)
+        if (!fixed[t]) {
+            slot[t] = static_cast<int>(unknown.size());
+            unknown.push_back(t);
+        }
+    out.inpainted = static_cast<int>(unknown.size());
+    return {std::move(fixed), std::move(unknown), std::move(slot)};
 }
 
 }  // namespace
@@ -251,30 +182,8 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     if (params.inpaint) dropIsolatedMatches(target, matchedWeights, out.reliability);
     progress.update(0.2, "matching");
 
-    // Components (and isolated vertices) that no trusted match reaches keep their untrusted matches.
-    std::vector<int> comp;
-    const int ncomp = connectedComponents(target, comp);
-    std::vector<int> trustedInComp(ncomp, 0);
-    for (int t = 0; t < n; ++t)
-        if (out.reliability[t] > 0) ++trustedInComp[comp[t]];
-    std::vector<bool> hasFace(n, false);
-    for (int f = 0; f < target.faceCount(); ++f)
-        for (int k = 0; k < 3; ++k) hasFace[target.F(f, k)] = true;
-    std::vector<char> fixed(n, 0);
-    for (int t = 0; t < n; ++t) {
-        if (out.reliability[t] > 0) {
-            fixed[t] = 1;
-            ++out.matched;
-        } else if (trustedInComp[comp[t]] == 0 || !hasFace[t]) {
-            fixed[t] = 1;
-            ++out.unreached;
-        }
-    }
-    int unreachedComps = 0;
-    for (int c = 0; c < ncomp; ++c) unreachedComps += trustedInComp[c] == 0;
-    if (unreachedComps > 0 && params.inpaint)
-        out.warnings.push_back(std::to_string(unreachedComps) +
-                               " target component(s) have no trusted match; their weights are copied from the closest matches");
+    const InpaintingUnknowns u = findUnknowns(target, params, out);
+    const std::vector<char>& fixed = u.fixed;
 
     // Joints present anywhere: the dense working columns.
     std::map<int, int> column;
@@ -291,103 +200,16 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         if (fixed[t])
             for (const Influence& inf : matchedWeights[t]) Wd(t, column[inf.joint]) += inf.weight;
 
-    std::vector<int> unknown;
-    std::vector<int> slot(n, -1);
-    for (int t = 0; t < n; ++t)
-        if (!fixed[t]) {
-            slot[t] = static_cast<int>(unknown.size());
-            unknown.push_back(t);
-        }
-    out.inpainted = static_cast<int>(unknown.size());
-
-    if (!unknown.empty()) {
-        Eigen::SparseMatrix<double> A = adjacencyWeights(target, params.cotangent);
-        A = withContactEdges(A, target, fixed);
-        Eigen::VectorXd degree = Eigen::VectorXd::Zero(n);
-        for (int c = 0; c < A.outerSize(); ++c)
-            for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) degree[it.row()] += it.value();
-        std::vector<Eigen::Triplet<double>> trip;
-        const int nu = static_cast<int>(unknown.size());
-        Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, nj);
-        const Eigen::VectorXd pull = params.matchPull > 0 ? matchAgreement(source, target, corr) : Eigen::VectorXd::Zero(n);
-        // The pull's strength relative to the degree screens the inpainting over about half an edge, which
-        // shrinks with the mesh (issue 13: a finer mesh kept more of each untrusted vertex's own match). It is
-        // capped at the strength of a pull per unit area (the vertex's barycentric area) with a screening length
-        // of kPullLength × diagonal: coarse meshes keep the degree-relative pull, finer ones converge.
-        const Eigen::VectorXd area = vertexAreas(target) / std::pow(boundingBoxDiagonal(target.V), 2);
-        for (int c = 0; c < A.outerSize(); ++c) {
-            if (slot[c] < 0) continue;
-            const double alpha = params.matchPull * pull[c] * std::min(degree[c], area[c] / (kPullLength * kPullLength));
-            trip.emplace_back(slot[c], slot[c], degree[c] + alpha);
-            if (alpha > 0)
-                for (const Influence& inf : matchedWeights[c]) rhs(slot[c], column[inf.joint]) += alpha * inf.weight;
-            for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) {
-                const int r = static_cast<int>(it.row());
-                if (slot[r] >= 0) trip.emplace_back(slot[r], slot[c], -it.value());
-                else rhs.row(slot[c]) += it.value() * Wd.row(r);
-            }
-        }
-        Eigen::SparseMatrix<double> L(nu, nu);
-        L.setFromTriplets(trip.begin(), trip.end());
-        progress.update(0.4, "inpainting");
-        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
-        if (solver.info() != Eigen::Success) throw SolverError("weight inpainting: the Laplacian system is singular");
-        const Eigen::MatrixXd X = solver.solve(rhs);
-        if (solver.info() != Eigen::Success || !X.allFinite()) throw SolverError("weight inpainting failed to solve");
-        for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = X.row(i);
-        progress.update(0.8, "inpainting");
-
+    if (!u.unknown.empty()) {
+        solveInpainting(source, target, corr, matchedWeights, column, u, params, progress, Wd);
         // Averaging passes, then a sharpening of the inpainted weights (w^p, renormalised) for vertices far
         // from the source surface: loose clothing follows its dominant bone more than the smooth blend of
         // the inpainting suggests.
-        auto adj = vertexAdjacency(target);
-        addContactNeighbours(adj, target, fixed);
-        const double power = params.sharpenPower, d0 = params.sharpenDistance;
-        Eigen::MatrixXd next(nu, nj);  // the inpainted rows only (a dense #V × joints copy is 0.3 GiB at 1M vertices)
-        for (int it = 0; it < params.smoothingIterations; ++it) {
-#pragma omp parallel for schedule(static)
-            for (int i = 0; i < nu; ++i) {
-                const int t = unknown[i];
-                if (adj[t].empty()) {
-                    next.row(i) = Wd.row(t);
-                    continue;
-                }
-                Eigen::RowVectorXd avg = Eigen::RowVectorXd::Zero(nj);
-                for (int u : adj[t]) avg += Wd.row(u);
-                avg /= static_cast<double>(adj[t].size());
-                next.row(i) = (1 - params.smoothingStrength) * Wd.row(t) + params.smoothingStrength * avg;
-            }
-            for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = next.row(i);
-        }
+        smoothInpainted(target, u, params, Wd);
         // Mirror vertices of a symmetric target get mirrored weights (the inpainting leans to whichever side
         // has more trusted matches; on a centre line that tips a 50/50 blend to one leg).
-        if (symmetry && !symmetry->isEmpty()) {
-            std::vector<int> mirrorColumn(nj);
-            for (int c = 0; c < nj; ++c) {
-                const int j = jointOf[c], mj = j < static_cast<int>(symmetry->jointMirror.size()) ? symmetry->jointMirror[j] : j;
-                const auto it = column.find(mj);
-                mirrorColumn[c] = it != column.end() ? it->second : c;
-            }
-            // `next` reused: the mirrored rows, written back once all are computed from the unmirrored ones.
-            for (int i = 0; i < nu; ++i) next.row(i) = Wd.row(unknown[i]);
-            for (int i = 0; i < nu; ++i) {
-                const int t = unknown[i], m = symmetry->vertexMirror[t];
-                if (m < 0) continue;
-                for (int c = 0; c < nj; ++c) next(i, mirrorColumn[c]) = 0.5 * (Wd(t, mirrorColumn[c]) + Wd(m, c));
-            }
-            for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = next.row(i);
-        }
-        if (power != 1.0)
-            for (int t : unknown) {
-                const double d = t < static_cast<int>(corr.targetResidual.size()) ? corr.targetResidual[t] : 0.0;
-                const double g = 1 + (power - 1) * (d0 > 0 ? std::clamp(d / d0 - 1, 0.0, 1.0) : 1.0);
-                double sum = 0;
-                for (int c = 0; c < nj; ++c) {
-                    Wd(t, c) = std::pow(std::max(0.0, Wd(t, c)), g);
-                    sum += Wd(t, c);
-                }
-                if (sum > 0) Wd.row(t) /= sum;
-            }
+        if (symmetry && !symmetry->isEmpty()) symmetriseInpainted(*symmetry, jointOf, column, u, Wd);
+        sharpenInpainted(corr, u, params, Wd);
     }
 
     Skin skin;

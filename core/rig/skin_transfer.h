@@ -73,6 +73,7 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 /// one sparse Cholesky factorisation); components no trusted match reaches copy
 /// their (untrusted) matches. Then optional smoothing, symmetrisation of the inpainted weights with their
 /// mirror vertices (`symmetry`, if given and not empty), sharpening, normalisation and the influence limit.
+/// (The inpainting's steps: weight_inpainting.h.)
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
                                 const SkinTransferParams& params = {}, const Progress& progress = {},
