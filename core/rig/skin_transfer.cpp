@@ -16,12 +16,6 @@ namespace rt {
 
 namespace {
 
-Eigen::Vector3d faceNormal(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    const double len = n.norm();
-    return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-}
-
 /// A trusted match whose joints none of its neighbours' matches has (a fingertip beside a thigh matched to the
 /// thigh, after a marker pulled the fit across the gap) is no match: weights change gradually along a part,
 /// so a vertex shares some joint with at least one neighbour. It is inpainted from them instead.
