@@ -46,6 +46,38 @@ double agreement(const TriMesh& surface, const Eigen::MatrixX3d& Ns, const Surfa
     return ns.norm() > 0 ? ns.normalized().dot(nq) : -1.0;
 }
 
+/// The partner of each query part (of `queryParts`): the surface part more than half of its single-candidate
+/// vertices (`votes`: (query part, surface part) → vertices) land on, else -1; and `typical`, the distance its
+/// vertices on the partner match at (90th percentile of `out`'s distances, `partOfHit` the part of each hit).
+std::vector<int> partnersOf(const std::map<std::pair<int, int>, int>& votes, int queryParts, const std::vector<int>& queryPartOf,
+                            const std::vector<int>& partOfHit, const std::vector<ClosestPointTree::Hit>& out,
+                            std::vector<double>& typical) {
+    const int n = static_cast<int>(partOfHit.size());
+    std::vector<int> partner(queryParts, -1);
+    std::vector<int> total(queryParts, 0), most(queryParts, 0);
+    for (const auto& [key, count] : votes) {
+        total[key.first] += count;
+        if (count > most[key.first]) most[key.first] = count, partner[key.first] = key.second;
+    }
+    std::vector<std::vector<double>> distances(queryParts);
+    for (int v = 0; v < n; ++v)
+        if (partner[queryPartOf[v]] == partOfHit[v])
+            distances[queryPartOf[v]].push_back(std::sqrt(out[v].squaredDistance));
+    typical.assign(queryParts, 0.0);
+    for (int q = 0; q < queryParts; ++q) {
+        if (2 * most[q] <= total[q] || distances[q].empty()) {
+            partner[q] = -1;
+            continue;
+        }
+        auto& d = distances[q];
+        const auto k = d.begin() + static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(d.size() - 1));
+        std::nth_element(d.begin(), k, d.end());
+        typical[q] = *k;
+    }
+    return partner;
+}
+
+
 }  // namespace
 
 std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, const TriMesh& surface,
@@ -100,27 +132,8 @@ std::vector<ClosestPointTree::Hit> closestMatches(const ClosestPointTree& tree, 
     // it is nearly as close: within the distance the part's vertices typically match at (90th percentile),
     // and with a normal that agrees at least as well. Where the surfaces do not coincide (another
     // tessellation), a vertex at the contact is otherwise closer to the other part by the fit's error there.
-    std::vector<int> partner(queryParts, -1);
-    std::vector<int> total(queryParts, 0), most(queryParts, 0);
-    for (const auto& [key, count] : votes) {
-        total[key.first] += count;
-        if (count > most[key.first]) most[key.first] = count, partner[key.first] = key.second;
-    }
-    std::vector<std::vector<double>> distances(queryParts);
-    for (int v = 0; v < n; ++v)
-        if (partner[queryPartOf[v]] == partOfHit[v])
-            distances[queryPartOf[v]].push_back(std::sqrt(out[v].squaredDistance));
-    std::vector<double> typical(queryParts, 0.0);
-    for (int q = 0; q < queryParts; ++q) {
-        if (2 * most[q] <= total[q] || distances[q].empty()) {
-            partner[q] = -1;
-            continue;
-        }
-        auto& d = distances[q];
-        const auto k = d.begin() + static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(d.size() - 1));
-        std::nth_element(d.begin(), k, d.end());
-        typical[q] = *k;
-    }
+    std::vector<double> typical;
+    const std::vector<int> partner = partnersOf(votes, queryParts, queryPartOf, partOfHit, out, typical);
     for (int v = 0; v < n; ++v) {
         const int q = queryPartOf[v];
         if (partner[q] < 0 || partOfHit[v] == partner[q]) continue;

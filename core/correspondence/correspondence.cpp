@@ -1,43 +1,27 @@
 #include "core/correspondence/correspondence.h"
 
 #include <Eigen/Geometry>
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <numeric>
 #include <random>
-#include <unordered_map>
 #include <sstream>
 
 #include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/contact_weld.h"
-#include "core/correspondence/fit_solver.h"
+#include "core/correspondence/embedding.h"
+#include "core/correspondence/fairing.h"
+#include "core/correspondence/fit_stage.h"
 #include "core/correspondence/threads.h"
 #include "core/error.h"
-#include "core/markers/candidates.h"
 #include "core/markers/marker_spread.h"
 
 namespace rt {
 namespace {
 
 constexpr const char* kInput = "<correspondence input>";
-
-std::vector<std::pair<int, int>> uniqueEdges(const Eigen::MatrixX3i& F) {
-    std::vector<std::pair<int, int>> e;
-    e.reserve(F.rows() * 3);
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const int a = F(f, k), b = F(f, (k + 1) % 3);
-            if (a != b) e.emplace_back(std::min(a, b), std::max(a, b));
-        }
-    std::sort(e.begin(), e.end());
-    e.erase(std::unique(e.begin(), e.end()), e.end());
-    return e;
-}
 
 void validate(const TriMesh& m, const char* which) {
     // "<source>" / "<target>": the pipeline (nameInputFile) puts in the file's name.
@@ -48,6 +32,21 @@ void validate(const TriMesh& m, const char* which) {
     if (m.F.minCoeff() < 0 || m.F.maxCoeff() >= m.vertexCount())
         throw InputError(file, std::string(which) + " mesh has face indices out of range");
 }
+
+// The preconditions of fitAndReadOff, checked before any work.
+void checkInputs(const TriMesh& source, const TriMesh& target, const MarkerSet& markers, const CorrespondenceParams& params) {
+    validate(source, "source");
+    validate(target, "target");
+    if (markers.size() < 3)
+        throw InputError("<markers>", "at least 3 marker pairs are needed, got " + std::to_string(markers.size()));
+    for (int i = 0; i < markers.size(); ++i) {
+        const MarkerPair& p = markers.pairs[i];
+        if (p.source < 0 || p.source >= source.vertexCount() || p.target < 0 || p.target >= target.vertexCount())
+            throw InputError("<markers>", "marker pair " + std::to_string(i) + " refers to a vertex out of range");
+    }
+    if (params.fairingRounds < 1) throw InputError(kInput, "fairingRounds must be at least 1");
+}
+
 
 /// Runs `a` and `b` at the same time (two OpenMP sections; one after the other without threads) and
 /// rethrows the first failure once both have ended (an exception must not leave a parallel region).
@@ -73,315 +72,49 @@ void inParallel(A&& a, B&& b) {
         if (e) std::rethrow_exception(e);
 }
 
-// Implicit fairing with the markers pulled to common positions:
-//   ((D+I) + t·(D − A) + w·Σ e_m e_mᵀ) X = (D+I) X0 + w·goal,   t = (length / mean edge length)²
-// (uniform graph Laplacian; robust to degenerate triangles, where cotangent weights break).
-Eigen::MatrixX3d fair(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& markerVertex,
-                      const std::vector<Eigen::Vector3d>& goal, double length) {
-    const int n = static_cast<int>(V.rows());
-    const auto edges = uniqueEdges(F);
-    double h = 0;
-    int used = 0;
-    for (const auto& [a, b] : edges) {
-        const double l = (V.row(a) - V.row(b)).norm();
-        if (l > 0) {
-            h += l;
-            ++used;
-        }
+// The vertices of `mesh` on a face of positive area, in order; more than `cap` (when `cap` >= 0) are cut to a
+// random `cap` of them (std::mt19937 seeded with `seed`, kept in order).
+std::vector<int> verticesOnFaces(const TriMesh& mesh, int cap, unsigned seed) {
+    std::vector<int> samples;
+    std::vector<char> onFace(mesh.vertexCount(), 0);
+    const Eigen::VectorXd A = faceAreas(mesh);
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        if (A[f] > 0)
+            for (int k = 0; k < 3; ++k) onFace[mesh.F(f, k)] = 1;
+    for (int v = 0; v < mesh.vertexCount(); ++v)
+        if (onFace[v]) samples.push_back(v);
+    if (cap >= 0 && static_cast<int>(samples.size()) > cap) {
+        std::mt19937 rng(seed);
+        std::shuffle(samples.begin(), samples.end(), rng);
+        samples.resize(cap);
+        std::sort(samples.begin(), samples.end());
     }
-    if (used == 0 || length <= 0) return V;
-    h /= used;
-    const double t = std::pow(length / h, 2);
-    std::vector<double> degree(n, 0.0);
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(edges.size() * 2 + n + markerVertex.size());
-    for (const auto& [a, b] : edges) {
-        degree[a] += 1;
-        degree[b] += 1;
-        trip.emplace_back(a, b, -t);
-        trip.emplace_back(b, a, -t);
-    }
-    double meanDegree = 0;
-    for (double d : degree) meanDegree += d;
-    meanDegree /= std::max(n, 1);
-    Eigen::MatrixX3d rhs(n, 3);
-    for (int i = 0; i < n; ++i) {
-        trip.emplace_back(i, i, degree[i] + 1 + t * degree[i]);
-        rhs.row(i) = (degree[i] + 1) * V.row(i);
-    }
-    const double w = 1e3 * (1 + t) * (meanDegree + 1);
-    for (size_t m = 0; m < markerVertex.size(); ++m) {
-        trip.emplace_back(markerVertex[m], markerVertex[m], w);
-        rhs.row(markerVertex[m]) += w * goal[m].transpose();
-    }
-    Eigen::SparseMatrix<double> K(n, n);
-    K.setFromTriplets(trip.begin(), trip.end());
-    // K is symmetric and diagonally dominant: Jacobi-preconditioned CG from the unfaired positions
-    // converges in a few hundred iterations even at 250k vertices, far cheaper than a factorisation.
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg(K);
-    cg.setTolerance(1e-7);
-    cg.setMaxIterations(2000);
-    Eigen::MatrixX3d X(n, 3);
-    for (int k = 0; k < 3; ++k) {
-        X.col(k) = cg.solveWithGuess(rhs.col(k), V.col(k));
-        if (cg.info() != Eigen::Success && cg.error() > 1e-4) {
-            Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);  // slow but certain
-            if (ldlt.info() != Eigen::Success) throw SolverError("fairing: factorisation failed");
-            X = ldlt.solve(rhs);
-            break;
-        }
-    }
-    if (!X.allFinite()) throw SolverError("fairing: solve failed");
-    return X;
+    return samples;
 }
 
-// Source vertex positions = rest + Σ weight·U[node]: every vertex its own node (small meshes) or a
-// blend of the nearby geodesic P-center nodes (large meshes; the deformation is smooth anyway).
-struct Embedding {
-    int nodes = 0;
-    std::vector<std::array<int, 4>> node;
-    std::vector<std::array<double, 4>> weight;
-    std::vector<int> count;
-    std::vector<std::pair<int, int>> edges;
-};
-
-Embedding buildEmbedding(const TriMesh& mesh, int maxNodes, int reducedNodes, const Progress& progress) {
-    Embedding e;
-    const int n = mesh.vertexCount();
-    e.node.resize(n);
-    e.weight.resize(n);
-    e.count.assign(n, 1);
-    if (n <= maxNodes) {
-        e.nodes = n;
-        for (int i = 0; i < n; ++i) {
-            e.node[i] = {i, 0, 0, 0};
-            e.weight[i] = {1, 0, 0, 0};
-        }
-        e.edges = uniqueEdges(mesh.F);
-        return e;
+// Inconsistent markers: pairs that the similarity cannot explain and the fit could not close (at most the 5
+// worst, by alignment residual) go to one warning.
+void warnInconsistentMarkers(const MarkerSet& markers, CorrespondenceResult& result) {
+    std::vector<int> order(markers.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return result.alignmentResidual[a] > result.alignmentResidual[b]; });
+    std::vector<double> sorted = result.alignmentResidual;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::ostringstream worst;
+    int listed = 0;
+    for (int m : order) {
+        const bool outlier = result.alignmentResidual[m] > std::max(4 * median, 0.08);
+        const bool unresolved = result.markerResidual[m] > 0.02;
+        if (!outlier && !unresolved) continue;
+        if (listed == 5) break;
+        const MarkerPair& p = markers.pairs[m];
+        worst << (listed ? ", " : "") << "pair " << m << (p.name.empty() ? "" : " '" + p.name + "'")
+              << " (aligned " << result.alignmentResidual[m] << ", fitted " << result.markerResidual[m] << ")";
+        ++listed;
     }
-    CandidateParams cp;
-    cp.count = std::max(1, std::min(reducedNodes, maxNodes));
-    cp.geodesic = true;
-    cp.seed = 1;
-    const CandidateResult cr = computeCandidates(mesh, cp, progress);
-    e.nodes = static_cast<int>(cr.heads.size());
-    std::vector<std::pair<int, int>> ne;
-    for (const auto& [a, b] : uniqueEdges(mesh.F)) {
-        const int ca = cr.clusterOf[a], cb = cr.clusterOf[b];
-        if (ca != cb) ne.emplace_back(std::min(ca, cb), std::max(ca, cb));
-    }
-    std::sort(ne.begin(), ne.end());
-    ne.erase(std::unique(ne.begin(), ne.end()), ne.end());
-    e.edges = ne;
-    std::vector<std::vector<int>> nbr(e.nodes);
-    for (const auto& [a, b] : ne) {
-        nbr[a].push_back(b);
-        nbr[b].push_back(a);
-    }
-    std::vector<std::pair<double, int>> cand;
-    for (int v = 0; v < n; ++v) {
-        const int c = cr.clusterOf[v];
-        cand.clear();
-        const Eigen::RowVector3d p = mesh.V.row(v);
-        cand.emplace_back((mesh.V.row(cr.heads[c]) - p).norm(), c);
-        for (int o : nbr[c]) cand.emplace_back((mesh.V.row(cr.heads[o]) - p).norm(), o);
-        std::sort(cand.begin(), cand.end());
-        const int k = std::min<int>(4, static_cast<int>(cand.size()));
-        const double dmax = cand.size() > 4 ? cand[4].first : 1.5 * cand[k - 1].first + 1e-12;
-        double sum = 0;
-        e.count[v] = k;
-        for (int a = 0; a < k; ++a) {
-            e.node[v][a] = cand[a].second;
-            e.weight[v][a] = std::pow(std::max(0.0, 1 - cand[a].first / std::max(dmax, 1e-300)), 2);
-            sum += e.weight[v][a];
-        }
-        if (sum <= 0) {
-            e.count[v] = 1;
-            e.node[v] = {c, 0, 0, 0};
-            e.weight[v] = {1, 0, 0, 0};
-        } else {
-            for (int a = 0; a < k; ++a) e.weight[v][a] /= sum;
-        }
-    }
-    return e;
-}
-
-Eigen::MatrixX3d deformed(const Eigen::MatrixX3d& rest, const Embedding& e, const Eigen::VectorXd& U) {
-    Eigen::MatrixX3d Y = rest;
-    const int n = static_cast<int>(rest.rows());
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; ++i)
-        for (int a = 0; a < e.count[i]; ++a) Y.row(i) += e.weight[i][a] * U.segment<3>(3 * e.node[i][a]).transpose();
-    return Y;
-}
-
-struct FitTarget {
-    TriMesh mesh;
-    Eigen::MatrixX3d normals;
-    ClosestPointTree tree;
-    std::vector<Eigen::Vector3d> markerGoal;
-};
-
-FitTarget makeTarget(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const MarkerSet& markers) {
-    FitTarget t;
-    t.mesh.V = V;
-    t.mesh.F = F;
-    t.normals = vertexNormals(t.mesh);
-    t.tree.build(t.mesh);
-    for (const MarkerPair& p : markers.pairs) t.markerGoal.push_back(V.row(p.target).transpose());
-    return t;
-}
-
-struct StageSettings {
-    int rounds = 10;
-    double stiffnessStart = 1, stiffnessEnd = 1e-3;
-};
-
-// Rounds of: closest points on the target (with rejection) → linearised energy → solve; stiffness
-// decreasing geometrically.
-double runStage(const Eigen::MatrixX3d& rest, const Eigen::MatrixX3i& sourceF, const Embedding& emb,
-                const std::vector<int>& samples, const std::vector<int>& targetSamples, const FitTarget& target, const MarkerSet& markers,
-                const CorrespondenceParams& params, const StageSettings& stage, Eigen::VectorXd& U,
-                std::vector<std::string>& warnings, const Progress& progress) {
-    const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
-    const double invNs = 1.0 / std::max<size_t>(samples.size(), 1);
-    double energy = 0;
-    bool warnedUnconverged = false;
-    std::vector<int> hint(rest.rows(), -1);  // last round's closest face per sample
-    // Only the samples and their 1-rings are evaluated per round (not the whole, possibly huge, mesh).
-    std::vector<std::vector<int>> facesOf(rest.rows());
-    {
-        std::vector<char> isSample(rest.rows(), 0);
-        for (int j : samples) isSample[j] = 1;
-        for (Eigen::Index f = 0; f < sourceF.rows(); ++f)
-            for (int k = 0; k < 3; ++k)
-                if (isSample[sourceF(f, k)]) facesOf[sourceF(f, k)].push_back(static_cast<int>(f));
-    }
-    std::vector<int> ring;
-    for (int j : samples)
-        for (int f : facesOf[j])
-            for (int k = 0; k < 3; ++k) ring.push_back(sourceF(f, k));
-    std::sort(ring.begin(), ring.end());
-    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-    Eigen::MatrixX3d Y = rest;
-    std::vector<Eigen::Vector3d> sampleNormal(rest.rows(), Eigen::Vector3d::Zero());
-    FitCache cache;                          // sparsity pattern and symbolic factorisation, reused
-    std::vector<ClosestPointTree::Hit> hits(samples.size());
-    for (int r = 0; r < stage.rounds; ++r) {
-        const double s = stage.rounds > 1 ? double(r) / (stage.rounds - 1) : 1.0;
-        FitProblem fp;
-        fp.nodes = emb.nodes;
-        fp.edges = emb.edges;
-        fp.stiffness = stage.stiffnessStart * std::pow(stage.stiffnessEnd / stage.stiffnessStart, s);
-        const int nring = static_cast<int>(ring.size()), nsamples = static_cast<int>(samples.size());
-#pragma omp parallel for schedule(static)
-        for (int r = 0; r < nring; ++r) {
-            const int i = ring[r];
-            Y.row(i) = rest.row(i);
-            for (int a = 0; a < emb.count[i]; ++a) Y.row(i) += emb.weight[i][a] * U.segment<3>(3 * emb.node[i][a]).transpose();
-        }
-        // The samples' normals and closest points in parallel (each on its own), the terms in sample order.
-#pragma omp parallel for schedule(static)
-        for (int k = 0; k < nsamples; ++k) {
-            const int j = samples[k];
-            Eigen::Vector3d ns = Eigen::Vector3d::Zero();
-            for (int f : facesOf[j]) {
-                const Eigen::Vector3d a = Y.row(sourceF(f, 0)), b = Y.row(sourceF(f, 1)), c = Y.row(sourceF(f, 2));
-                ns += (b - a).cross(c - a);
-            }
-            if (ns.squaredNorm() > 0) ns.normalize();
-            sampleNormal[j] = ns;
-            hits[k] = target.tree.closestWithin(Y.row(j).transpose(), params.maxDistance, hint[j]);
-            hint[j] = hits[k].point.face;
-        }
-        fp.terms.reserve(samples.size() + markers.pairs.size());
-        for (int k = 0; k < nsamples; ++k) {
-            const int j = samples[k];
-            const Eigen::Vector3d& ns = sampleNormal[j];
-            const ClosestPointTree::Hit& hit = hits[k];
-            if (!(hit.squaredDistance <= params.maxDistance * params.maxDistance)) continue;
-            const auto f = target.mesh.F.row(hit.point.face);
-            Eigen::Vector3d nt = hit.point.bary[0] * target.normals.row(f[0]) + hit.point.bary[1] * target.normals.row(f[1]) +
-                                 hit.point.bary[2] * target.normals.row(f[2]);
-            if (nt.squaredNorm() <= 0) continue;
-            nt.normalize();
-            if (ns.dot(nt) < cosMax) continue;
-            FitTerm t;
-            t.count = emb.count[j];
-            t.node = emb.node[j];
-            t.weight = emb.weight[j];
-            t.offset = rest.row(j).transpose() - hit.position;
-            t.normal = nt;
-            t.wPlane = invNs;
-            t.wPoint = 0.1 * invNs;
-            fp.terms.push_back(t);
-        }
-        // Coverage (target → source): target samples pull the nearest source sample, so parts of the
-        // target without an obvious counterpart (a skirt between the legs) still get covered.
-        if (!targetSamples.empty() && params.coverageWeight > 0) {
-            const double wCover = params.coverageWeight / targetSamples.size();
-            // Uniform grid (cell = maxDistance) over the current sample positions: 27 cells per query.
-            const double cell = std::max(params.maxDistance, 1e-6);
-            auto key = [cell](const Eigen::Vector3d& p, int dx, int dy, int dz) {
-                const long long x = static_cast<long long>(std::floor(p.x() / cell)) + dx + (1 << 20);
-                const long long y = static_cast<long long>(std::floor(p.y() / cell)) + dy + (1 << 20);
-                const long long z = static_cast<long long>(std::floor(p.z() / cell)) + dz + (1 << 20);
-                return (x << 42) | (y << 21) | z;
-            };
-            std::unordered_map<long long, std::vector<int>> grid;
-            for (int j : samples) grid[key(Y.row(j).transpose(), 0, 0, 0)].push_back(j);
-            for (int t : targetSamples) {
-                const Eigen::Vector3d q = target.mesh.V.row(t);
-                int best = -1;
-                double bestD = params.maxDistance * params.maxDistance;
-                for (int dx = -1; dx <= 1; ++dx)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dz = -1; dz <= 1; ++dz) {
-                            const auto it = grid.find(key(q, dx, dy, dz));
-                            if (it == grid.end()) continue;
-                            for (int j : it->second) {
-                                const double d = (Y.row(j).transpose() - q).squaredNorm();
-                                if (d < bestD) {
-                                    bestD = d;
-                                    best = j;
-                                }
-                            }
-                        }
-                if (best < 0) continue;
-                const Eigen::Vector3d nt = target.normals.row(t);
-                if (nt.squaredNorm() <= 0 || sampleNormal[best].dot(nt) < cosMax) continue;
-                FitTerm term;
-                term.count = emb.count[best];
-                term.node = emb.node[best];
-                term.weight = emb.weight[best];
-                term.offset = rest.row(best).transpose() - q;
-                term.normal = nt;
-                term.wPlane = wCover;
-                term.wPoint = 0.1 * wCover;
-                fp.terms.push_back(term);
-            }
-        }
-        for (size_t m = 0; m < markers.pairs.size(); ++m) {
-            const int v = markers.pairs[m].source;
-            FitTerm t;
-            t.count = emb.count[v];
-            t.node = emb.node[v];
-            t.weight = emb.weight[v];
-            t.offset = rest.row(v).transpose() - target.markerGoal[m];
-            t.wPoint = params.markerWeight * invNs;
-            fp.terms.push_back(t);
-        }
-        const FitSolveStats st = solveFit(fp, params.solver, U, progress.sub(s, s), &cache);
-        if (!st.converged && !warnedUnconverged) {
-            warnings.push_back(std::string("fitting (") + solverName(params.solver) +
-                               ") stopped before full convergence in some rounds: " + st.message);
-            warnedUnconverged = true;
-        }
-        energy = st.energy;
-        progress.update(double(r + 1) / stage.rounds, "fitting");
-    }
-    return energy;
+    if (listed > 0)
+        result.warnings.push_back("marker pairs look inconsistent (residuals in bbox-diagonal units), worst: " + worst.str());
 }
 
 }  // namespace
@@ -421,16 +154,7 @@ void fitOne(const TriMesh& source, const TriMesh& target, const MarkerSet& marke
 std::vector<CorrespondenceResult> fitAndReadOff(const TriMesh& source, const TriMesh& target, const MarkerSet& markers,
                                                 const CorrespondenceParams& params, const std::vector<double>& stiffnessEnds,
                                                 const Progress& progress) {
-    validate(source, "source");
-    validate(target, "target");
-    if (markers.size() < 3)
-        throw InputError("<markers>", "at least 3 marker pairs are needed, got " + std::to_string(markers.size()));
-    for (int i = 0; i < markers.size(); ++i) {
-        const MarkerPair& p = markers.pairs[i];
-        if (p.source < 0 || p.source >= source.vertexCount() || p.target < 0 || p.target >= target.vertexCount())
-            throw InputError("<markers>", "marker pair " + std::to_string(i) + " refers to a vertex out of range");
-    }
-    if (params.fairingRounds < 1) throw InputError(kInput, "fairingRounds must be at least 1");
+    checkInputs(source, target, markers, params);
     CorrespondenceResult result;
 
     // 1. Similarity alignment; everything below runs in target space scaled to unit diagonal.
@@ -459,8 +183,8 @@ std::vector<CorrespondenceResult> fitAndReadOff(const TriMesh& source, const Tri
     }
     // Both meshes at once (independent solves); a failure is rethrown after both ended.
     Eigen::MatrixX3d VsFair, VtFair;
-    inParallel([&] { VsFair = fair(Vs, source.F, srcMarker, common, params.fairingLength); },
-               [&] { VtFair = fair(Vt, target.F, tgtMarker, common, params.fairingLength); });
+    inParallel([&] { VsFair = fairMesh(Vs, source.F, srcMarker, common, params.fairingLength); },
+               [&] { VtFair = fairMesh(Vt, target.F, tgtMarker, common, params.fairingLength); });
     fairP.update(1.0, "fairing");
 
     // 3. Deformation model and data samples of the source.
@@ -468,40 +192,8 @@ std::vector<CorrespondenceResult> fitAndReadOff(const TriMesh& source, const Tri
     fitP.update(0.0, "fitting");
     const Embedding emb = buildEmbedding(TriMesh{Vs, source.F}, params.maxNodes, params.reducedNodes, Progress());
     result.nodes = emb.nodes;
-    std::vector<int> samples;
-    {
-        std::vector<char> onFace(source.vertexCount(), 0);
-        const Eigen::VectorXd A = faceAreas(source);
-        for (int f = 0; f < source.faceCount(); ++f)
-            if (A[f] > 0)
-                for (int k = 0; k < 3; ++k) onFace[source.F(f, k)] = 1;
-        for (int v = 0; v < source.vertexCount(); ++v)
-            if (onFace[v]) samples.push_back(v);
-        if (static_cast<int>(samples.size()) > params.maxSamples && params.maxSamples > 0) {
-            std::mt19937 rng(7);
-            std::shuffle(samples.begin(), samples.end(), rng);
-            samples.resize(params.maxSamples);
-            std::sort(samples.begin(), samples.end());
-        }
-    }
-
-    std::vector<int> targetSamples;
-    {
-        std::vector<char> onFace(target.vertexCount(), 0);
-        const Eigen::VectorXd A = faceAreas(target);
-        for (int f = 0; f < target.faceCount(); ++f)
-            if (A[f] > 0)
-                for (int k = 0; k < 3; ++k) onFace[target.F(f, k)] = 1;
-        for (int v = 0; v < target.vertexCount(); ++v)
-            if (onFace[v]) targetSamples.push_back(v);
-        const int cap = std::max(0, params.coverageSamples);
-        if (static_cast<int>(targetSamples.size()) > cap) {
-            std::mt19937 rng(11);
-            std::shuffle(targetSamples.begin(), targetSamples.end(), rng);
-            targetSamples.resize(cap);
-            std::sort(targetSamples.begin(), targetSamples.end());
-        }
-    }
+    const std::vector<int> samples = verticesOnFaces(source, params.maxSamples > 0 ? params.maxSamples : -1, 7);
+    const std::vector<int> targetSamples = verticesOnFaces(target, std::max(0, params.coverageSamples), 11);
 
     // 4. Fit the faired source onto the faired target, then bring the detail back: each source vertex
     //    moves to the same face/barycentrics on the original target, and a finishing stage fits there.
@@ -580,27 +272,7 @@ void fitOne(const TriMesh& source, const TriMesh& target, const MarkerSet& marke
         result.targetResidual[v] = std::sqrt(hits[v].squaredDistance);
     }
     outP.update(1.0, "correspondence");
-    // Inconsistent markers: pairs that the similarity cannot explain and the fit could not close.
-    std::vector<int> order(markers.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return result.alignmentResidual[a] > result.alignmentResidual[b]; });
-    std::vector<double> sorted = result.alignmentResidual;
-    std::sort(sorted.begin(), sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    std::ostringstream worst;
-    int listed = 0;
-    for (int m : order) {
-        const bool outlier = result.alignmentResidual[m] > std::max(4 * median, 0.08);
-        const bool unresolved = result.markerResidual[m] > 0.02;
-        if (!outlier && !unresolved) continue;
-        if (listed == 5) break;
-        const MarkerPair& p = markers.pairs[m];
-        worst << (listed ? ", " : "") << "pair " << m << (p.name.empty() ? "" : " '" + p.name + "'")
-              << " (aligned " << result.alignmentResidual[m] << ", fitted " << result.markerResidual[m] << ")";
-        ++listed;
-    }
-    if (listed > 0)
-        result.warnings.push_back("marker pairs look inconsistent (residuals in bbox-diagonal units), worst: " + worst.str());
+    warnInconsistentMarkers(markers, result);
 }
 
 }  // namespace

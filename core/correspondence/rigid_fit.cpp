@@ -20,6 +20,77 @@ ClosestPointTree treeOver(const TriMesh& mesh) {
     if (tree.isEmpty()) throw InputError("<input>", "mesh has no non-degenerate triangle");
     return tree;
 }
+
+// One step of the similarity fit taking the paired points `from` onto `to` (`normal`: the target's normal at
+// each pair): linearised point-to-plane (plus `params.pointWeight` × point-to-point) or Umeyama. False when
+// the fit is not finite (the refinement stops there).
+bool similarityStep(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
+                    const std::vector<Eigen::Vector3d>& normal, const AlignmentRefinement& params, Eigen::Matrix4d& step) {
+    step = Eigen::Matrix4d::Identity();
+    if (params.pointToPlane) {
+        // Linearised point-to-plane similarity about the centroid c: m' = c + (1 + σ)(m - c) + ω × (m - c) + δ,
+        // with a small point-to-point share that keeps the tangential directions determined.
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const auto& m : from) c += m;
+        c /= static_cast<double>(from.size());
+        Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
+        Eigen::Matrix<double, 7, 1> g = Eigen::Matrix<double, 7, 1>::Zero();
+        const double mu = params.pointWeight;
+        for (size_t i = 0; i < from.size(); ++i) {
+            const Eigen::Vector3d d = from[i] - c, e = from[i] - to[i], n = normal[i];
+            Eigen::Matrix<double, 7, 1> a;
+            a << d.cross(n), n.dot(d), n;
+            H += a * a.transpose();
+            g += a * n.dot(e);
+            if (mu > 0) {
+                // Point-to-point rows: J = [-[d]x, d, I] (3×7).
+                Eigen::Matrix<double, 3, 7> J;
+                J << 0, d.z(), -d.y(), d.x(), 1, 0, 0,
+                    -d.z(), 0, d.x(), d.y(), 0, 1, 0,
+                    d.y(), -d.x(), 0, d.z(), 0, 0, 1;
+                H += mu * J.transpose() * J;
+                g += mu * J.transpose() * e;
+            }
+        }
+        const Eigen::Matrix<double, 7, 1> x = H.ldlt().solve(-g);
+        if (!x.allFinite()) return false;
+        const Eigen::Vector3d w = x.head<3>();
+        const Eigen::Matrix3d R = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+                                               : Eigen::Matrix3d::Identity();
+        step.block<3, 3>(0, 0) = (1 + x[3]) * R;
+        step.block<3, 1>(0, 3) = c + x.tail<3>() - step.block<3, 3>(0, 0) * c;
+        return true;
+    }
+    Eigen::Matrix3Xd F(3, from.size()), G(3, to.size());
+    for (size_t i = 0; i < from.size(); ++i) F.col(i) = from[i], G.col(i) = to[i];
+    step = Eigen::umeyama(F, G, true);
+    return step.allFinite();
+}
+
+// The source samples' closest points on the target under the similarity (A, shift), as pairs added to
+// from/to/normal: those within `maxDistance` whose normals agree (cosine >= cosMax). `hits` holds last round's
+// hits (their faces are hints only) and gets this round's.
+void addSourcePairs(const TriMesh& source, const Eigen::MatrixX3d& Ns, const TriMesh& target, const Eigen::MatrixX3d& Nt,
+                    const ClosestPointTree& onTarget, const std::vector<int>& sourceSamples, const Eigen::Matrix3d& A,
+                    const Eigen::Vector3d& shift, double maxDistance, double cosMax, std::vector<ClosestPointTree::Hit>& hits,
+                    std::vector<Eigen::Vector3d>& from, std::vector<Eigen::Vector3d>& to, std::vector<Eigen::Vector3d>& normal) {
+    const auto move = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return A * p + shift; };
+    const int ns = static_cast<int>(sourceSamples.size());
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < ns; ++i)
+        hits[i] = onTarget.closestWithin(move(source.V.row(sourceSamples[i]).transpose()), maxDistance, hits[i].point.face);
+    for (int i = 0; i < ns; ++i) {
+        const int v = sourceSamples[i];
+        const ClosestPointTree::Hit& hit = hits[i];
+        if (!hit.point.isValid() || !(std::sqrt(hit.squaredDistance) <= maxDistance)) continue;
+        Eigen::Vector3d n = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 3; ++k) n += hit.point.bary[k] * Nt.row(target.F(hit.point.face, k)).transpose();
+        if (n.norm() <= 0 || (A * Ns.row(v).transpose()).normalized().dot(n.normalized()) < cosMax) continue;
+        from.push_back(move(source.V.row(v).transpose()));
+        to.push_back(hit.position);
+        normal.push_back(n.normalized());
+    }
+}
 }  // namespace
 
 Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, const Eigen::Matrix4d& alignment,
@@ -67,7 +138,7 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
         const auto move = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return A * p + shift; };
         std::vector<Eigen::Vector3d> from, to, normal;  // from: on the moved source; normal: of the target
         // Target vertices on the moved source ...
-        const int nt = static_cast<int>(targetSamples.size()), ns = static_cast<int>(sourceSamples.size());
+        const int nt = static_cast<int>(targetSamples.size());
 #pragma omp parallel for schedule(static)
         for (int i = 0; i < nt; ++i)
             targetHits[i] = onSource.closestWithin(Ainv * (target.V.row(targetSamples[i]).transpose() - shift), keep * diag / scale,
@@ -84,65 +155,13 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
             normal.push_back(targetNormal(t));
         }
         // ... and source vertices on the target (both shapes sampled evenly).
-        if (params.bothDirections) {
-#pragma omp parallel for schedule(static)
-            for (int i = 0; i < ns; ++i)
-                sourceHits[i] = onTarget.closestWithin(move(source.V.row(sourceSamples[i]).transpose()), keep * diag,
-                                                       sourceHits[i].point.face);
-            for (int i = 0; i < ns; ++i) {
-                const int v = sourceSamples[i];
-                const ClosestPointTree::Hit& hit = sourceHits[i];
-                if (!hit.point.isValid() || !(std::sqrt(hit.squaredDistance) <= keep * diag)) continue;
-                Eigen::Vector3d n = Eigen::Vector3d::Zero();
-                for (int k = 0; k < 3; ++k) n += hit.point.bary[k] * Nt.row(target.F(hit.point.face, k)).transpose();
-                if (n.norm() <= 0 || (A * Ns.row(v).transpose()).normalized().dot(n.normalized()) < cosMax) continue;
-                from.push_back(move(source.V.row(v).transpose()));
-                to.push_back(hit.position);
-                normal.push_back(n.normalized());
-            }
-        }
+        if (params.bothDirections)
+            addSourcePairs(source, Ns, target, Nt, onTarget, sourceSamples, A, shift, keep * diag, cosMax, sourceHits, from, to,
+                           normal);
         if (from.size() < 10) break;
-        Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
-        if (params.pointToPlane) {
-            // Linearised point-to-plane similarity about the centroid c: m' = c + (1 + σ)(m - c) + ω × (m - c) + δ,
-            // with a small point-to-point share that keeps the tangential directions determined.
-            Eigen::Vector3d c = Eigen::Vector3d::Zero();
-            for (const auto& m : from) c += m;
-            c /= static_cast<double>(from.size());
-            Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
-            Eigen::Matrix<double, 7, 1> g = Eigen::Matrix<double, 7, 1>::Zero();
-            const double mu = params.pointWeight;
-            for (size_t i = 0; i < from.size(); ++i) {
-                const Eigen::Vector3d d = from[i] - c, e = from[i] - to[i], n = normal[i];
-                Eigen::Matrix<double, 7, 1> a;
-                a << d.cross(n), n.dot(d), n;
-                H += a * a.transpose();
-                g += a * n.dot(e);
-                if (mu > 0) {
-                    // Point-to-point rows: J = [-[d]x, d, I] (3×7).
-                    Eigen::Matrix<double, 3, 7> J;
-                    J << 0, d.z(), -d.y(), d.x(), 1, 0, 0,
-                        -d.z(), 0, d.x(), d.y(), 0, 1, 0,
-                        d.y(), -d.x(), 0, d.z(), 0, 0, 1;
-                    H += mu * J.transpose() * J;
-                    g += mu * J.transpose() * e;
-                }
-            }
-            const Eigen::Matrix<double, 7, 1> x = H.ldlt().solve(-g);
-            if (!x.allFinite()) break;
-            const Eigen::Vector3d w = x.head<3>();
-            const Eigen::Matrix3d R = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
-                                                   : Eigen::Matrix3d::Identity();
-            step.block<3, 3>(0, 0) = (1 + x[3]) * R;
-            step.block<3, 1>(0, 3) = c + x.tail<3>() - step.block<3, 3>(0, 0) * c;
-            T = step * T;
-        } else {
-            Eigen::Matrix3Xd F(3, from.size()), G(3, to.size());
-            for (size_t i = 0; i < from.size(); ++i) F.col(i) = from[i], G.col(i) = to[i];
-            step = Eigen::umeyama(F, G, true);
-            if (!step.allFinite()) break;
-            T = step * T;
-        }
+        Eigen::Matrix4d step;
+        if (!similarityStep(from, to, normal, params, step)) break;
+        T = step * T;
         if (params.minKeepDistance > 0) keep = std::max(params.shrink * keep, params.minKeepDistance);
     }
     return T;

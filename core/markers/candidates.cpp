@@ -71,112 +71,109 @@ std::vector<int> headQuota(int k, const std::vector<double>& area, const std::ve
     return quota;
 }
 
-}  // namespace
+// The connected components of a mesh and how many heads each gets.
+struct Components {
+    std::vector<int> comp;  // #V: component of each vertex
+    int count = 0;
+    std::vector<double> weight;  // area, or vertex count when no component has area
+    std::vector<int> size;       // vertices
+    std::vector<int> quota;      // heads still to place
+    std::vector<std::vector<int>> verticesOf;
+};
 
-CandidateResult computeCandidates(const TriMesh& mesh, const CandidateParams& params, const Progress& progress) {
+Components componentsWithQuota(const TriMesh& mesh, int k) {
+    Components cs;
     const int nv = mesh.vertexCount();
-    CandidateResult result;
-    if (nv == 0) throw InputError("<mesh>", "cannot place marker candidates on an empty mesh");
-    if (params.count < 1) throw InputError("<mesh>", "candidate count must be at least 1");
-    const int k = std::min(params.count, nv);
-
-    std::vector<int> comp;
-    const int nc = connectedComponents(mesh, comp);
+    cs.count = connectedComponents(mesh, cs.comp);
+    const int nc = cs.count;
     std::vector<double> area(nc, 0.0);
-    std::vector<int> size(nc, 0);
+    cs.size.assign(nc, 0);
     const Eigen::VectorXd A = faceAreas(mesh);
-    for (int f = 0; f < mesh.faceCount(); ++f) area[comp[mesh.F(f, 0)]] += A[f];
-    for (int v = 0; v < nv; ++v) ++size[comp[v]];
+    for (int f = 0; f < mesh.faceCount(); ++f) area[cs.comp[mesh.F(f, 0)]] += A[f];
+    for (int v = 0; v < nv; ++v) ++cs.size[cs.comp[v]];
     // Components without area (isolated vertices, fully degenerate pieces) only get heads when
     // there is nothing else.
     bool anyArea = false;
     for (double a : area) anyArea = anyArea || a > 0;
-    std::vector<double> weight = area;
+    cs.weight = area;
     if (!anyArea)
-        for (int c = 0; c < nc; ++c) weight[c] = size[c];
-    std::vector<int> eligible = size;
+        for (int c = 0; c < nc; ++c) cs.weight[c] = cs.size[c];
+    std::vector<int> eligible = cs.size;
     for (int c = 0; c < nc; ++c)
-        if (weight[c] <= 0) eligible[c] = 0;
-    std::vector<int> quota = headQuota(k, weight, eligible);
+        if (cs.weight[c] <= 0) eligible[c] = 0;
+    cs.quota = headQuota(k, cs.weight, eligible);
+    cs.verticesOf.resize(nc);
+    for (int v = 0; v < nv; ++v) cs.verticesOf[cs.comp[v]].push_back(v);
+    return cs;
+}
 
-    std::vector<std::vector<int>> verticesOf(nc);
-    for (int v = 0; v < nv; ++v) verticesOf[comp[v]].push_back(v);
+// Places heads one by one, keeping each vertex's distance to the nearest head (geodesic along the edges, or
+// Euclidean within its component) and that head's cluster in `result`; a head uses up its component's quota.
+class HeadPlacer {
+public:
+    HeadPlacer(const TriMesh& mesh, bool geodesic, Components& cs, CandidateResult& result)
+        : m_mesh(mesh), m_geodesic(geodesic), m_cs(cs), m_result(result),
+          m_dist(mesh.vertexCount(), std::numeric_limits<double>::infinity()) {
+        result.clusterOf.assign(mesh.vertexCount(), -1);
+        if (geodesic) m_graph = buildGraph(mesh);
+    }
+    const std::vector<double>& dist() const { return m_dist; }
 
-    const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> dist(nv, inf);
-    result.clusterOf.assign(nv, -1);
-    EdgeGraph graph;
-    if (params.geodesic) graph = buildGraph(mesh);
-
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-    auto addHead = [&](int h) {
-        const int id = static_cast<int>(result.heads.size());
-        result.heads.push_back(h);
-        --quota[comp[h]];
-        dist[h] = 0;
-        result.clusterOf[h] = id;
-        if (params.geodesic) {
+    void add(int h) {
+        const int id = static_cast<int>(m_result.heads.size());
+        m_result.heads.push_back(h);
+        --m_cs.quota[m_cs.comp[h]];
+        m_dist[h] = 0;
+        m_result.clusterOf[h] = id;
+        if (m_geodesic) {
             // Incremental Dijkstra: only vertices that get closer to the new head are touched.
-            heap.emplace(0.0, h);
-            while (!heap.empty()) {
-                const auto [d, v] = heap.top();
-                heap.pop();
-                if (d > dist[v]) continue;
-                for (int e = graph.start[v]; e < graph.start[v + 1]; ++e) {
-                    const int u = graph.to[e];
-                    const double nd = d + graph.length[e];
-                    if (nd < dist[u]) {
-                        dist[u] = nd;
-                        result.clusterOf[u] = id;
-                        heap.emplace(nd, u);
+            m_heap.emplace(0.0, h);
+            while (!m_heap.empty()) {
+                const auto [d, v] = m_heap.top();
+                m_heap.pop();
+                if (d > m_dist[v]) continue;
+                for (int e = m_graph.start[v]; e < m_graph.start[v + 1]; ++e) {
+                    const int u = m_graph.to[e];
+                    const double nd = d + m_graph.length[e];
+                    if (nd < m_dist[u]) {
+                        m_dist[u] = nd;
+                        m_result.clusterOf[u] = id;
+                        m_heap.emplace(nd, u);
                     }
                 }
             }
         } else {
-            const Eigen::RowVector3d p = mesh.V.row(h);
-            for (int v : verticesOf[comp[h]]) {
-                const double d = (mesh.V.row(v) - p).norm();
-                if (d < dist[v]) {
-                    dist[v] = d;
-                    result.clusterOf[v] = id;
+            const Eigen::RowVector3d p = m_mesh.V.row(h);
+            for (int v : m_cs.verticesOf[m_cs.comp[h]]) {
+                const double d = (m_mesh.V.row(v) - p).norm();
+                if (d < m_dist[v]) {
+                    m_dist[v] = d;
+                    m_result.clusterOf[v] = id;
                 }
             }
         }
-    };
-
-    // First head of each component: drawn from the seed (the largest component first).
-    std::mt19937 rng(params.seed);
-    std::vector<int> order(nc);
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return weight[a] > weight[b]; });
-    for (int c : order) {
-        if (quota[c] <= 0) continue;
-        std::uniform_int_distribution<int> pick(0, size[c] - 1);
-        addHead(verticesOf[c][pick(rng)]);
-        progress.update(double(result.heads.size()) / k, "marker candidates");
-    }
-    // Gonzalez: the next head is the vertex farthest from all heads, among components with quota left.
-    while (static_cast<int>(result.heads.size()) < k) {
-        int best = -1;
-        double bestD = -1;
-        for (int v = 0; v < nv; ++v)
-            if (quota[comp[v]] > 0 && dist[v] > bestD) {
-                bestD = dist[v];
-                best = v;
-            }
-        if (best < 0 || bestD <= 0) break;  // every remaining vertex coincides with a head
-        addHead(best);
-        if (result.heads.size() % 8 == 0) progress.update(double(result.heads.size()) / k, "marker candidates");
     }
 
-    // Vertices of components without heads: nearest head in space (not counted in the radius).
-    for (int v = 0; v < nv; ++v) {
+private:
+    using Item = std::pair<double, int>;
+    const TriMesh& m_mesh;
+    const bool m_geodesic;
+    Components& m_cs;
+    CandidateResult& m_result;
+    std::vector<double> m_dist;
+    EdgeGraph m_graph;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> m_heap;
+};
+
+// Vertices of components without heads: nearest head in space (not counted in the radius); the others set
+// the coverage radius.
+void finishClusters(const TriMesh& mesh, const std::vector<double>& dist, CandidateResult& result) {
+    for (int v = 0; v < mesh.vertexCount(); ++v) {
         if (result.clusterOf[v] >= 0) {
             result.coverageRadius = std::max(result.coverageRadius, dist[v]);
             continue;
         }
-        double bestD = inf;
+        double bestD = std::numeric_limits<double>::infinity();
         for (size_t h = 0; h < result.heads.size(); ++h) {
             const double d = (mesh.V.row(v) - mesh.V.row(result.heads[h])).squaredNorm();
             if (d < bestD) {
@@ -185,6 +182,45 @@ CandidateResult computeCandidates(const TriMesh& mesh, const CandidateParams& pa
             }
         }
     }
+}
+
+}  // namespace
+
+CandidateResult computeCandidates(const TriMesh& mesh, const CandidateParams& params, const Progress& progress) {
+    const int nv = mesh.vertexCount();
+    CandidateResult result;
+    if (nv == 0) throw InputError("<mesh>", "cannot place marker candidates on an empty mesh");
+    if (params.count < 1) throw InputError("<mesh>", "candidate count must be at least 1");
+    const int k = std::min(params.count, nv);
+    Components cs = componentsWithQuota(mesh, k);
+    HeadPlacer placer(mesh, params.geodesic, cs, result);
+    const std::vector<double>& dist = placer.dist();
+
+    // First head of each component: drawn from the seed (the largest component first).
+    std::mt19937 rng(params.seed);
+    std::vector<int> order(cs.count);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cs.weight[a] > cs.weight[b]; });
+    for (int c : order) {
+        if (cs.quota[c] <= 0) continue;
+        std::uniform_int_distribution<int> pick(0, cs.size[c] - 1);
+        placer.add(cs.verticesOf[c][pick(rng)]);
+        progress.update(double(result.heads.size()) / k, "marker candidates");
+    }
+    // Gonzalez: the next head is the vertex farthest from all heads, among components with quota left.
+    while (static_cast<int>(result.heads.size()) < k) {
+        int best = -1;
+        double bestD = -1;
+        for (int v = 0; v < nv; ++v)
+            if (cs.quota[cs.comp[v]] > 0 && dist[v] > bestD) {
+                bestD = dist[v];
+                best = v;
+            }
+        if (best < 0 || bestD <= 0) break;  // every remaining vertex coincides with a head
+        placer.add(best);
+        if (result.heads.size() % 8 == 0) progress.update(double(result.heads.size()) / k, "marker candidates");
+    }
+    finishClusters(mesh, dist, result);
     progress.update(1.0, "marker candidates");
     return result;
 }

@@ -1,6 +1,5 @@
 #include "core/markers/suggest_markers.h"
 
-#include <Eigen/Eigenvalues>
 #include <omp.h>
 
 #include <algorithm>
@@ -17,67 +16,12 @@
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
+#include "core/markers/flip_alignment.h"
 #include "core/markers/side_by_side.h"
 #include "core/rig/articulated_pose.h"
-#include "core/correspondence/rigid_fit.h"
 
 namespace rt {
 namespace {
-
-Eigen::Vector3d apply(const Eigen::Matrix4d& A, const Eigen::Vector3d& p) {
-    return A.block<3, 3>(0, 0) * p + A.block<3, 1>(0, 3);
-}
-
-std::vector<int> strided(int n, int maxCount) {
-    std::vector<int> out;
-    const int step = std::max(1, n / std::max(1, maxCount));
-    for (int i = 0; i < n; i += step) out.push_back(i);
-    return out;
-}
-
-/// Area-weighted centroid and principal axes (columns, by falling variance) of a surface.
-void principalAxes(const TriMesh& m, Eigen::Vector3d& centre, Eigen::Matrix3d& axes, double& spread) {
-    const Eigen::VectorXd area = faceAreas(m);
-    double total = 0;
-    centre.setZero();
-    for (int f = 0; f < m.faceCount(); ++f) {
-        const Eigen::Vector3d c = (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3.0;
-        centre += area[f] * c;
-        total += area[f];
-    }
-    if (total <= 0) throw InputError("<surface>", "the surface has no area");
-    centre /= total;
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (int f = 0; f < m.faceCount(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d d = m.V.row(m.F(f, k)).transpose() - centre;
-            C += area[f] / 3.0 * d * d.transpose();
-        }
-    C /= total;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
-    axes = eig.eigenvectors().rowwise().reverse();  // largest first
-    spread = std::sqrt(std::max(C.trace(), 1e-300));
-}
-
-/// Mean surface distance both ways under `A` (source → target), each sample's distance capped at `cap`
-/// (× target diagonal; a part that one side lacks counts once, not without bound).
-double twoWayDistance(const TriMesh& source, const ClosestPointTree& sourceTree, const std::vector<int>& sourceSamples,
-                      const TriMesh& target, const ClosestPointTree& targetTree, const std::vector<int>& targetSamples,
-                      const Eigen::Matrix4d& A, double diag, double cap) {
-    const double scale = std::cbrt(std::abs(A.block<3, 3>(0, 0).determinant()));
-    const Eigen::Matrix4d Ainv = A.inverse();
-    double sum = 0;
-    for (int v : sourceSamples) {
-        const auto hit = targetTree.closestWithin(apply(A, source.V.row(v).transpose()), cap * diag);
-        sum += std::isfinite(hit.squaredDistance) ? std::min(cap, std::sqrt(hit.squaredDistance) / diag) : cap;
-    }
-    double back = 0;
-    for (int v : targetSamples) {
-        const auto hit = sourceTree.closestWithin(apply(Ainv, target.V.row(v).transpose()), cap * diag / scale);
-        back += std::isfinite(hit.squaredDistance) ? std::min(cap, scale * std::sqrt(hit.squaredDistance) / diag) : cap;
-    }
-    return 0.5 * (sum / std::max<size_t>(1, sourceSamples.size()) + back / std::max<size_t>(1, targetSamples.size()));
-}
 
 int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
     int k = 0;
@@ -171,7 +115,7 @@ PosedSource posedSource(const TriMesh& source, const std::vector<std::vector<Inf
             if (inf.weight > best) best = inf.weight, out.joint[v] = inf.joint;
         }
         if (sum <= 0) x = h.head<3>(), L.setIdentity(), sum = 1;
-        out.mesh.V.row(v) = apply(fit.similarity, x / sum).transpose();
+        out.mesh.V.row(v) = applyTransform(fit.similarity, x / sum).transpose();
         const Eigen::Vector3d n = S * L * N0.row(v).transpose();
         if (n.norm() > 0) out.N.row(v) = n.normalized().transpose();
     }
@@ -200,6 +144,274 @@ struct Scorer {
         const int s2 = back.point.isValid() ? nearestCorner(posed.mesh, back.point) : -1;
         const double region = s2 >= 0 && adjacent(posed.joint[s], posed.joint[s2]) ? 1.0 : 0.0;
         return std::min(1.0, std::exp(-d * d) * cn * region);
+    }
+};
+
+// The pose fit's inputs: the proxies of both sides (fs with its weights fw, ft), their trees, the samples of
+// the surface distance and the target diagonal.
+struct FitInputs {
+    const Skeleton& skeleton;
+    const TriMesh& fs;
+    const std::vector<std::vector<Influence>>& fw;
+    const TriMesh& ft;
+    const SuggestMarkersParams& params;
+    double diag;
+    int J;
+    ClosestPointTree fsTree, ftTree;
+    std::vector<int> srcFine, dstFine;  // samples of the fine surface distance
+};
+
+// What step 3 needs of the whole meshes does not depend on the fit: the heads of both sides, the target's
+// tree and normals, made on a thread of their own beside the fit (the same results as after it). The
+// source's heads are the fit's when the fit runs on the source itself. A failure or cancellation of the fit
+// waits for the job before the stack unwinds.
+class WholeMeshJob {
+public:
+    CandidateResult srcHeads, dstHeads;
+    ClosestPointTree targetTree;
+    Eigen::MatrixX3d targetN;
+
+    void start(const TriMesh& source, const TriMesh& target, const Proxy& sourceProxy, const CandidateResult& fitHeads,
+               const SuggestMarkersParams& params, int threads, const Progress& progress) {
+        const bool sameSource = sourceProxy.mesh.V.rows() == source.V.rows() && sourceProxy.mesh.F.rows() == source.F.rows();
+        if (sameSource) srcHeads = fitHeads;
+        const Progress quiet = progress.cancelOnly();
+        const auto side = [&, sameSource, quiet] {
+            try {
+                omp_set_num_threads(1);  // this thread's own regions; the fit keeps the others
+                CandidateParams c;
+                c.count = std::max(3, 2 * params.count);
+                if (!sameSource) srcHeads = computeCandidates(source, c, quiet);
+                c.count = std::max(3, params.count);
+                dstHeads = computeCandidates(target, c, quiet);
+                targetTree.build(target);
+                targetN = vertexNormals(target);
+            } catch (...) {
+                m_error = std::current_exception();
+            }
+        };
+        if (threads > 1) m_thread = std::thread(side);
+        else side();
+    }
+    /// Waits for the job; rethrows its failure.
+    void finish() {
+        if (m_thread.joinable()) m_thread.join();
+        if (m_error) std::rethrow_exception(m_error);
+    }
+    ~WholeMeshJob() {
+        if (m_thread.joinable()) m_thread.join();
+    }
+
+private:
+    std::thread m_thread;
+    std::exception_ptr m_error;
+};
+
+// The fs's P-center heads paired with their nearest ft vertices under the pose `posedNow` (or, before the
+// first stage, the `alignment`): pseudo-pairs that hardly weigh against the surface terms.
+MarkerSet pseudoPairs(const FitInputs& in, const std::vector<int>& heads, const PosedSource* posedNow,
+                      const Eigen::Matrix4d& alignment) {
+    MarkerSet pseudo;
+    for (int s : heads) {
+        const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
+                                           : applyTransform(alignment, in.fs.V.row(s).transpose());
+        const auto hit = in.ftTree.closest(x);
+        if (!hit.point.isValid()) continue;
+        MarkerPair p;
+        p.source = s;
+        p.target = nearestCorner(in.ft, hit.point);
+        p.sourcePosition = in.fs.V.row(s).transpose();
+        p.targetPosition = in.ft.V.row(p.target).transpose();
+        pseudo.pairs.push_back(p);
+    }
+    return pseudo;
+}
+
+// One stage of the pose fit from `alignment` (the first stage) or from the pose `now`. Each stage pairs the
+// heads with their nearest ft vertices under the last stage's pose; the first fit sees far residuals (a limb
+// turned by 45 degrees lies beyond the default robust scale), the last the default ones. A skipped fit's
+// reason goes to `warnings`, and the pose stays the alignment's.
+ArticulatedPrefitResult fitStage(const FitInputs& in, const std::vector<int>& heads, int stage, const PosedSource* now,
+                                 const Eigen::Matrix4d& alignment, const Progress& pr, std::vector<std::string>& warnings) {
+    const SuggestMarkersParams& params = in.params;
+    ArticulatedPrefitParams pp = params.prefit;
+    pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
+    if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
+    if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
+    try {
+        ArticulatedPrefitResult r = fitArticulatedPose(in.skeleton, in.fs, in.fw, in.ft, pseudoPairs(in, heads, now, alignment), pp, pr);
+        if (r.skinning.size() == static_cast<size_t>(in.J)) return r;
+    } catch (const InputError& e) {
+        warnings.push_back(std::string("pose fit skipped: ") + e.what());
+    }
+    ArticulatedPrefitResult r;
+    r.motion.assign(in.J, Eigen::Matrix4d::Identity());
+    r.skinning = r.motion;
+    r.similarity = alignment;
+    return r;
+}
+
+// Step 2, the pose: the articulated pre-fit in stages, started from the alignment. The flips the alignment
+// left close are told apart after the first stage (a body bent forward or with its arms raised fits a wrong
+// flip rigidly about as well as the right one). Those fits are independent of each other: they run side by
+// side (each on one thread; the same results as one after the other), the first flip's reporting progress.
+// Sets out.fit, out.alignment, out.alignmentDistance, out.secondDistance and the fit's warnings.
+void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vector<AlignmentFlip>& flips, int refined, int threads,
+             MarkerSuggestion& out, const Progress& progress) {
+    const SuggestMarkersParams& params = in.params;
+    const int stages = std::max(1, static_cast<int>(params.robustScales.size()));
+    int tried = 0;
+    while (tried < refined && (tried == 0 || flips[tried].distance <= params.flipMargin * flips[0].distance)) ++tried;
+    std::vector<ArticulatedPrefitResult> firstFits(tried);
+    std::vector<std::vector<std::string>> firstWarnings(tried);
+    const auto firstStage = [&](int i, const Progress& pr) {
+        firstFits[i] = fitStage(in, heads, 0, nullptr, flips[i].A, pr, firstWarnings[i]);
+    };
+    runSideBySide(threads, tried, firstStage, progress.sub(0.5, 0.6));
+    double bestDistance = 1e300;
+    int bestFlip = 0;
+    std::vector<double> afterFit;
+    for (int i = 0; i < tried; ++i) {
+        for (const std::string& w : firstWarnings[i]) out.warnings.push_back(w);
+        const PosedSource p = posedSource(in.fs, in.fw, firstFits[i], in.J);
+        const double d = twoWayDistance(p.mesh, p.tree, in.srcFine, in.ft, in.ftTree, in.dstFine, Eigen::Matrix4d::Identity(),
+                                        in.diag, 0.1);
+        afterFit.push_back(d);
+        if (d < bestDistance) bestDistance = d, out.fit = firstFits[i], out.alignmentDistance = d, bestFlip = i;
+    }
+    out.alignment = flips[bestFlip].A;
+    std::sort(afterFit.begin(), afterFit.end());
+    out.secondDistance = afterFit.size() > 1 ? afterFit[1] : 1e300;
+    if (out.secondDistance < 1.2 * out.alignmentDistance)
+        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
+    for (int stage = 1; stage < stages; ++stage) {
+        const PosedSource now = posedSource(in.fs, in.fw, out.fit, in.J);
+        out.fit = fitStage(in, heads, stage, &now, out.alignment,
+                           progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages), out.warnings);
+    }
+}
+
+// Steps 3-5 on the whole meshes under the fitted pose: candidate pairs and their scores.
+struct PairPicker {
+    const Skeleton& skeleton;
+    const TriMesh& source;
+    const std::vector<std::vector<Influence>>& weights;
+    const TriMesh& target;
+    const PosedSource& posed;
+    const WholeMeshJob& whole;
+    const Scorer& scorer;
+    const SuggestMarkersParams& params;
+    double diag;
+
+    SuggestedPair make(int s, int t) const {
+        SuggestedPair p;
+        p.pair.source = s;
+        p.pair.target = t;
+        p.pair.sourcePosition = source.V.row(s).transpose();
+        p.pair.targetPosition = target.V.row(t).transpose();
+        p.joint = posed.joint[s];
+        p.pair.name = p.joint >= 0 ? skeleton.joints[p.joint].name : std::string("surface");
+        p.confidence = scorer.score(s, t);
+        return p;
+    }
+    // No two kept pairs on one vertex or within 1 % of the diagonal of each other.
+    bool clashes(const std::vector<SuggestedPair>& kept, const SuggestedPair& p) const {
+        for (const SuggestedPair& q : kept)
+            if (q.pair.source == p.pair.source || q.pair.target == p.pair.target ||
+                (q.pair.targetPosition - p.pair.targetPosition).norm() < 0.01 * diag)
+                return true;
+        return false;
+    }
+    // Step 3: pairs from the heads of both sides (each head with the nearest vertex of the other side),
+    // most confident first.
+    std::vector<SuggestedPair> headPairs() const {
+        std::vector<SuggestedPair> all;
+        for (int s : whole.srcHeads.heads) {
+            const auto hit = whole.targetTree.closest(posed.mesh.V.row(s).transpose());
+            if (hit.point.isValid()) all.push_back(make(s, nearestCorner(target, hit.point)));
+        }
+        for (int t : whole.dstHeads.heads) {
+            const auto hit = posed.tree.closest(target.V.row(t).transpose());
+            if (hit.point.isValid()) all.push_back(make(nearestCorner(posed.mesh, hit.point), t));
+        }
+        std::stable_sort(all.begin(), all.end(),
+                         [](const SuggestedPair& a, const SuggestedPair& b) { return a.confidence > b.confidence; });
+        return all;
+    }
+    // Step 4: the confident pairs that clash with none kept before them go to out.pairs, the others to out.dropped.
+    void keepConfident(const std::vector<SuggestedPair>& all, MarkerSuggestion& out) const {
+        for (const SuggestedPair& p : all) {
+            if (p.confidence >= params.minConfidence && !clashes(out.pairs, p)) out.pairs.push_back(p);
+            else out.dropped.push_back(p);
+        }
+    }
+    // The chain of each joint (the first joint of its chain): a joint continues its parent's chain when it is
+    // the only branch with geometry; `chainMass` gets each chain's skin weight, `totalMass` all of it.
+    std::vector<int> chains(std::vector<double>& chainMass, double& totalMass) const {
+        const int J = skeleton.jointCount();
+        std::vector<double> own(J, 0.0);
+        totalMass = 0;
+        for (const auto& list : weights)
+            for (const Influence& inf : list)
+                if (inf.joint >= 0 && inf.joint < J) own[inf.joint] += inf.weight, totalMass += inf.weight;
+        const std::vector<double> sub = subtreeWeights(skeleton, weights);
+        std::vector<int> branches(J, 0);
+        for (int j = 0; j < J; ++j)
+            if (skeleton.joints[j].parent >= 0 && sub[j] > 0) ++branches[skeleton.joints[j].parent];
+        std::vector<int> chainOf(J);
+        for (int j = 0; j < J; ++j) {  // parents first
+            const int p = skeleton.joints[j].parent;
+            chainOf[j] = p >= 0 && branches[p] == 1 && skeleton.joints[p].parent >= 0 ? chainOf[p] : j;
+        }
+        chainMass.assign(J, 0.0);
+        for (int j = 0; j < J; ++j) chainMass[chainOf[j]] += own[j];
+        return chainOf;
+    }
+    // The best pair of chain `c` that clashes with no kept pair: among the dropped ones, or else (below the
+    // floor) among the chain's own vertices, every k-th, with their nearest target vertices.
+    SuggestedPair bestOfChain(int c, const std::vector<int>& chainOf, const MarkerSuggestion& out) const {
+        SuggestedPair best;
+        best.confidence = -1;
+        for (const SuggestedPair& p : out.dropped)
+            if (p.joint >= 0 && chainOf[p.joint] == c && p.confidence > best.confidence && !clashes(out.pairs, p)) best = p;
+        if (best.confidence >= params.floorConfidence) return best;
+        std::vector<int> verts;
+        for (int v = 0; v < source.vertexCount(); ++v)
+            if (posed.joint[v] >= 0 && chainOf[posed.joint[v]] == c) verts.push_back(v);
+        const int step = std::max<int>(1, static_cast<int>(verts.size()) / 300);
+        for (size_t i = 0; i < verts.size(); i += step) {
+            const auto hit = whole.targetTree.closest(posed.mesh.V.row(verts[i]).transpose());
+            if (!hit.point.isValid()) continue;
+            const SuggestedPair p = make(verts[i], nearestCorner(target, hit.point));
+            if (p.confidence > best.confidence && !clashes(out.pairs, p)) best = p;
+        }
+        return best;
+    }
+    // Step 5: every joint chain with geometry keeps a pair: its best, among the heads' pairs or else its own
+    // vertices; the chains left without one are named in a warning.
+    void coverChains(MarkerSuggestion& out) const {
+        std::vector<double> chainMass;
+        double totalMass = 0;
+        const std::vector<int> chainOf = chains(chainMass, totalMass);
+        const int J = skeleton.jointCount();
+        std::vector<bool> covered(J, false);
+        for (const SuggestedPair& p : out.pairs)
+            if (p.joint >= 0) covered[chainOf[p.joint]] = true;
+        for (int c = 0; c < J; ++c) {
+            if (chainOf[c] != c || covered[c] || chainMass[c] < params.minChainMass * totalMass) continue;
+            SuggestedPair best = bestOfChain(c, chainOf, out);
+            if (best.confidence >= params.floorConfidence) {
+                best.chainCover = true;
+                out.pairs.push_back(best);
+            } else {
+                out.uncoveredChains.push_back(skeleton.joints[c].name);
+            }
+        }
+        if (!out.uncoveredChains.empty()) {
+            std::string names;
+            for (const auto& n : out.uncoveredChains) names += (names.empty() ? "" : ", ") + n;
+            out.warnings.push_back("no confident pair for the joint chain(s) starting at " + names);
+        }
     }
 };
 
@@ -240,273 +452,36 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     // skeleton's, and a 25k mesh says no more about it than a 3k one.
     const Proxy sourceProxy = proxyOf(source, &weights, params.fitVertices);
     const Proxy targetProxy = proxyOf(target, nullptr, params.fitVertices);
-    const TriMesh& fs = sourceProxy.mesh;
-    const std::vector<std::vector<Influence>>& fw = sourceProxy.weights;
-    const TriMesh& ft = targetProxy.mesh;
 
-    // 1. The global alignment: principal axes, scale from the spreads, the 24 turns that map the fs's
-    // axes onto the ft's (any order and sign, det +1), scored by the surface distance both ways.
+    // 1. The global alignment.
     progress.update(0.0, "suggest: align");
-    Eigen::Vector3d cs, ct;
-    Eigen::Matrix3d Bs, Bt;
-    double ss, st;
-    principalAxes(fs, cs, Bs, ss);
-    principalAxes(ft, ct, Bt, st);
-    const double scale = st / ss;
-    ClosestPointTree fsTree, ftTree;
-    fsTree.build(fs);
-    ftTree.build(ft);
-    const std::vector<int> srcSamples = strided(fs.vertexCount(), params.alignSamples / 3);
-    const std::vector<int> dstSamples = strided(ft.vertexCount(), params.alignSamples / 3);
-    struct Flip {
-        Eigen::Matrix4d A;
-        double distance;
-    };
-    std::vector<Flip> flips;
-    const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-    for (const auto& perm : perms)
-        for (int signs = 0; signs < 8; ++signs) {
-            Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
-            for (int k = 0; k < 3; ++k) P(perm[k], k) = (signs >> k & 1) ? -1.0 : 1.0;
-            const Eigen::Matrix3d R = Bt * P * Bs.transpose();
-            if (R.determinant() < 0) continue;
-            Eigen::Matrix4d A = Eigen::Matrix4d::Identity();
-            A.block<3, 3>(0, 0) = scale * R;
-            A.block<3, 1>(0, 3) = ct - scale * R * cs;
-            flips.push_back({A, twoWayDistance(fs, fsTree, srcSamples, ft, ftTree, dstSamples, A, diag, 0.1)});
-        }
-    std::sort(flips.begin(), flips.end(), [](const Flip& a, const Flip& b) { return a.distance < b.distance; });
-    progress.checkCancelled();
-    const std::vector<int> srcFine = strided(fs.vertexCount(), params.alignSamples);
-    const std::vector<int> dstFine = strided(ft.vertexCount(), params.alignSamples);
-    AlignmentRefinement icp;
-    icp.rounds = 8;
-    icp.keepDistance = 0.1;
-    icp.minKeepDistance = 0.02;
-    icp.shrink = 0.7;
-    icp.maxNormalAngle = 60.0;
-    icp.bothDirections = true;
-    icp.maxTargetSamples = params.alignSamples;
-    const int refined = std::min<int>(params.refinedFlips, static_cast<int>(flips.size()));
-    runSideBySide(threads, refined, [&](int i, const Progress&) {  // each flip's refinement on its own
-        flips[i].A = refineAlignment(fs, ft, flips[i].A, icp, &ftTree);
-        flips[i].distance = twoWayDistance(fs, fsTree, srcFine, ft, ftTree, dstFine, flips[i].A, diag, 0.1);
-    }, progress.sub(0.0, 0.3));
-    std::sort(flips.begin(), flips.begin() + refined, [](const Flip& a, const Flip& b) { return a.distance < b.distance; });
+    FitInputs in{skeleton, sourceProxy.mesh, sourceProxy.weights, targetProxy.mesh, params, diag, J, {}, {}, {}, {}};
+    in.fsTree.build(in.fs);
+    in.ftTree.build(in.ft);
+    in.srcFine = stridedIndices(in.fs.vertexCount(), params.alignSamples);
+    in.dstFine = stridedIndices(in.ft.vertexCount(), params.alignSamples);
+    const FlipSearch search{in.fs, in.fsTree, in.ft, in.ftTree, in.srcFine, in.dstFine, diag, params.alignSamples, params.refinedFlips};
+    int refined = 0;
+    const std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));
     progress.update(0.3, "suggest: pose fit");
 
     // 2. The pose: the articulated pre-fit, started from the alignment through pseudo-pairs (the fs's
-    // P-center heads and their nearest ft vertices) that hardly weigh against the surface terms.
+    // P-center heads and their nearest ft vertices), beside the whole meshes' heads and trees for step 3.
     CandidateParams cp;
     cp.count = std::max(3, 2 * params.count);
-    const CandidateResult fitHeads = computeCandidates(fs, cp, progress.sub(0.3, 0.4));
-
-    // What step 3 needs of the whole meshes does not depend on the fit: the heads of both sides, the target's
-    // tree and normals, made beside the fit (the same results as after it). The source's heads are the fit's
-    // when the fit runs on the source itself.
-    CandidateResult srcHeads, dstHeads;
-    ClosestPointTree targetTree;
-    Eigen::MatrixX3d targetN;
-    std::exception_ptr sideError;
-    std::vector<std::thread> sideJobs;
-    {
-        const bool sameSource = sourceProxy.mesh.V.rows() == source.V.rows() && sourceProxy.mesh.F.rows() == source.F.rows();
-        if (sameSource) srcHeads = fitHeads;
-        const Progress quiet = progress.cancelOnly();
-        const auto side = [&, sameSource, quiet] {
-            try {
-                omp_set_num_threads(1);  // this thread's own regions; the fit keeps the others
-                CandidateParams c;
-                c.count = std::max(3, 2 * params.count);
-                if (!sameSource) srcHeads = computeCandidates(source, c, quiet);
-                c.count = std::max(3, params.count);
-                dstHeads = computeCandidates(target, c, quiet);
-                targetTree.build(target);
-                targetN = vertexNormals(target);
-            } catch (...) {
-                sideError = std::current_exception();
-            }
-        };
-        if (threads > 1) sideJobs.emplace_back(side);
-        else side();
-    }
-    // A failure or cancellation of the fit waits for the side job before the stack unwinds.
-    struct JoinOnExit {
-        std::vector<std::thread>& jobs;
-        ~JoinOnExit() {
-            for (auto& t : jobs)
-                if (t.joinable()) t.join();
-        }
-    } joinOnExit{sideJobs};
-    // Each stage pairs the heads with their nearest ft vertices under the last stage's pose; the first
-    // fit sees far residuals (a limb turned by 45 degrees lies beyond the default robust scale), the last
-    // the default ones.
-    const auto pseudoPairs = [&](const PosedSource* posedNow, const Eigen::Matrix4d& alignment) {
-        MarkerSet pseudo;
-        for (int s : fitHeads.heads) {
-            const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
-                                               : apply(alignment, fs.V.row(s).transpose());
-            const auto hit = ftTree.closest(x);
-            if (!hit.point.isValid()) continue;
-            MarkerPair p;
-            p.source = s;
-            p.target = nearestCorner(ft, hit.point);
-            p.sourcePosition = fs.V.row(s).transpose();
-            p.targetPosition = ft.V.row(p.target).transpose();
-            pseudo.pairs.push_back(p);
-        }
-        return pseudo;
-    };
-    const auto identityFit = [&](const Eigen::Matrix4d& alignment) {
-        ArticulatedPrefitResult r;
-        r.motion.assign(J, Eigen::Matrix4d::Identity());
-        r.skinning = r.motion;
-        r.similarity = alignment;
-        return r;
-    };
-    const int stages = std::max(1, static_cast<int>(params.robustScales.size()));
-    // One stage of the pose fit from `alignment` (the first stage) or from the pose `now`; a skipped fit's
-    // reason goes to `warnings`.
-    const auto fitStage = [&](int stage, const PosedSource* now, const Eigen::Matrix4d& alignment, const Progress& pr,
-                              std::vector<std::string>& warnings) {
-        ArticulatedPrefitParams pp = params.prefit;
-        pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
-        if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
-        if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
-        try {
-            ArticulatedPrefitResult r = fitArticulatedPose(skeleton, fs, fw, ft, pseudoPairs(now, alignment), pp, pr);
-            if (r.skinning.size() == static_cast<size_t>(J)) return r;
-        } catch (const InputError& e) {
-            warnings.push_back(std::string("pose fit skipped: ") + e.what());
-        }
-        return identityFit(alignment);
-    };
-    // The flips the alignment left close are told apart after the first stage of the pose fit (a body bent
-    // forward or with its arms raised fits a wrong flip rigidly about as well as the right one). Those fits
-    // are independent of each other: they run side by side (each on one thread; the same results as one
-    // after the other), the first flip's reporting progress.
-    int tried = 0;
-    while (tried < refined && (tried == 0 || flips[tried].distance <= params.flipMargin * flips[0].distance)) ++tried;
-    std::vector<ArticulatedPrefitResult> firstFits(tried);
-    std::vector<std::vector<std::string>> firstWarnings(tried);
-    const auto firstStage = [&](int i, const Progress& pr) {
-        firstFits[i] = fitStage(0, nullptr, flips[i].A, pr, firstWarnings[i]);
-    };
-    runSideBySide(threads, tried, firstStage, progress.sub(0.5, 0.6));
-    double bestDistance = 1e300;
-    int bestFlip = 0;
-    std::vector<double> afterFit;
-    for (int i = 0; i < tried; ++i) {
-        for (const std::string& w : firstWarnings[i]) out.warnings.push_back(w);
-        const PosedSource p = posedSource(fs, fw, firstFits[i], J);
-        const double d = twoWayDistance(p.mesh, p.tree, srcFine, ft, ftTree, dstFine, Eigen::Matrix4d::Identity(), diag, 0.1);
-        afterFit.push_back(d);
-        if (d < bestDistance) bestDistance = d, out.fit = firstFits[i], out.alignmentDistance = d, bestFlip = i;
-    }
-    out.alignment = flips[bestFlip].A;
-    std::sort(afterFit.begin(), afterFit.end());
-    out.secondDistance = afterFit.size() > 1 ? afterFit[1] : 1e300;
-    if (out.secondDistance < 1.2 * out.alignmentDistance)
-        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
-    for (int stage = 1; stage < stages; ++stage) {
-        const PosedSource now = posedSource(fs, fw, out.fit, J);
-        out.fit = fitStage(stage, &now, out.alignment, progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages),
-                           out.warnings);
-    }
+    const CandidateResult fitHeads = computeCandidates(in.fs, cp, progress.sub(0.3, 0.4));
+    WholeMeshJob whole;
+    whole.start(source, target, sourceProxy, fitHeads, params, threads, progress);
+    fitPose(in, fitHeads.heads, flips, refined, threads, out, progress);
     progress.update(0.85, "suggest: pairs");
-    for (auto& t : sideJobs) t.join();
-    if (sideError) std::rethrow_exception(sideError);
+    whole.finish();
 
-    // 3. Pairs from the heads of both sides, scored.
+    // 3.-5. Pairs from the heads of both sides, scored; the confident ones kept; every chain covered.
     const PosedSource posed = posedSource(source, weights, out.fit, J);
-    const Scorer scorer{skeleton, target, targetN, posed, diag, params};
-    std::vector<SuggestedPair> all;
-    const auto add = [&](int s, int t) {
-        SuggestedPair p;
-        p.pair.source = s;
-        p.pair.target = t;
-        p.pair.sourcePosition = source.V.row(s).transpose();
-        p.pair.targetPosition = target.V.row(t).transpose();
-        p.joint = posed.joint[s];
-        p.pair.name = p.joint >= 0 ? skeleton.joints[p.joint].name : std::string("surface");
-        p.confidence = scorer.score(s, t);
-        all.push_back(p);
-    };
-    for (int s : srcHeads.heads) {
-        const auto hit = targetTree.closest(posed.mesh.V.row(s).transpose());
-        if (hit.point.isValid()) add(s, nearestCorner(target, hit.point));
-    }
-    for (int t : dstHeads.heads) {
-        const auto hit = posed.tree.closest(target.V.row(t).transpose());
-        if (hit.point.isValid()) add(nearestCorner(posed.mesh, hit.point), t);
-    }
-    std::stable_sort(all.begin(), all.end(), [](const SuggestedPair& a, const SuggestedPair& b) { return a.confidence > b.confidence; });
-
-    // 4. Keep the confident ones (no two on one vertex or within 1 % of the diagonal of each other).
-    const auto clash = [&](const SuggestedPair& p) {
-        for (const SuggestedPair& q : out.pairs)
-            if (q.pair.source == p.pair.source || q.pair.target == p.pair.target ||
-                (q.pair.targetPosition - p.pair.targetPosition).norm() < 0.01 * diag)
-                return true;
-        return false;
-    };
-    for (const SuggestedPair& p : all) {
-        if (p.confidence >= params.minConfidence && !clash(p)) out.pairs.push_back(p);
-        else out.dropped.push_back(p);
-    }
-
-    // 5. Every joint chain with geometry keeps a pair: its best, among the heads' pairs or else its own vertices.
-    std::vector<double> own(J, 0.0);
-    double totalMass = 0;
-    for (const auto& list : weights)
-        for (const Influence& inf : list)
-            if (inf.joint >= 0 && inf.joint < J) own[inf.joint] += inf.weight, totalMass += inf.weight;
-    const std::vector<double> sub = subtreeWeights(skeleton, weights);
-    std::vector<int> branches(J, 0);
-    for (int j = 0; j < J; ++j)
-        if (skeleton.joints[j].parent >= 0 && sub[j] > 0) ++branches[skeleton.joints[j].parent];
-    std::vector<int> chainOf(J);
-    for (int j = 0; j < J; ++j) {  // parents first: a joint continues its parent's chain when it is the only branch
-        const int p = skeleton.joints[j].parent;
-        chainOf[j] = p >= 0 && branches[p] == 1 && skeleton.joints[p].parent >= 0 ? chainOf[p] : j;
-    }
-    std::vector<double> chainMass(J, 0.0);
-    for (int j = 0; j < J; ++j) chainMass[chainOf[j]] += own[j];
-    std::vector<bool> covered(J, false);
-    for (const SuggestedPair& p : out.pairs)
-        if (p.joint >= 0) covered[chainOf[p.joint]] = true;
-    for (int c = 0; c < J; ++c) {
-        if (chainOf[c] != c || covered[c] || chainMass[c] < params.minChainMass * totalMass) continue;
-        SuggestedPair best;
-        best.confidence = -1;
-        for (const SuggestedPair& p : out.dropped)
-            if (p.joint >= 0 && chainOf[p.joint] == c && p.confidence > best.confidence && !clash(p)) best = p;
-        if (best.confidence < params.floorConfidence) {  // the chain's own vertices, every k-th
-            std::vector<int> verts;
-            for (int v = 0; v < source.vertexCount(); ++v)
-                if (posed.joint[v] >= 0 && chainOf[posed.joint[v]] == c) verts.push_back(v);
-            const int step = std::max<int>(1, static_cast<int>(verts.size()) / 300);
-            for (size_t i = 0; i < verts.size(); i += step) {
-                const auto hit = targetTree.closest(posed.mesh.V.row(verts[i]).transpose());
-                if (!hit.point.isValid()) continue;
-                const size_t before = all.size();
-                add(verts[i], nearestCorner(target, hit.point));
-                if (all.back().confidence > best.confidence && !clash(all.back())) best = all.back();
-                all.resize(before);
-            }
-        }
-        if (best.confidence >= params.floorConfidence) {
-            best.chainCover = true;
-            out.pairs.push_back(best);
-        } else {
-            out.uncoveredChains.push_back(skeleton.joints[c].name);
-        }
-    }
-    if (!out.uncoveredChains.empty()) {
-        std::string names;
-        for (const auto& n : out.uncoveredChains) names += (names.empty() ? "" : ", ") + n;
-        out.warnings.push_back("no confident pair for the joint chain(s) starting at " + names);
-    }
+    const Scorer scorer{skeleton, target, whole.targetN, posed, diag, params};
+    const PairPicker picker{skeleton, source, weights, target, posed, whole, scorer, params, diag};
+    picker.keepConfident(picker.headPairs(), out);
+    picker.coverChains(out);
     std::stable_sort(out.pairs.begin(), out.pairs.end(),
                      [](const SuggestedPair& a, const SuggestedPair& b) { return a.confidence > b.confidence; });
     if (out.pairs.size() < 3) throw InputError("<target>", "fewer than 3 marker pairs could be suggested (" +

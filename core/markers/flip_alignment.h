@@ -1,0 +1,53 @@
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/mesh/tri_mesh.h"
+#include "core/progress.h"
+
+namespace rt {
+
+class ClosestPointTree;
+
+/// The affine map `A` (4×4, last row 0 0 0 1) applied to the point `p`.
+inline Eigen::Vector3d applyTransform(const Eigen::Matrix4d& A, const Eigen::Vector3d& p) {
+    return A.block<3, 3>(0, 0) * p + A.block<3, 1>(0, 3);
+}
+
+/// Every k-th of the indices 0..n-1, k = max(1, n / maxCount): about `maxCount` of them, in order.
+std::vector<int> stridedIndices(int n, int maxCount);
+
+/// Mean surface distance both ways under `A` (source → target), each sample's distance capped at `cap`
+/// (× target diagonal `diag`; a part that one side lacks counts once, not without bound). The trees are
+/// built over their meshes; the samples index their vertices.
+double twoWayDistance(const TriMesh& source, const ClosestPointTree& sourceTree, const std::vector<int>& sourceSamples,
+                      const TriMesh& target, const ClosestPointTree& targetTree, const std::vector<int>& targetSamples,
+                      const Eigen::Matrix4d& A, double diag, double cap);
+
+/// One turn of the global alignment (a similarity, source → target) and its surface distance.
+struct AlignmentFlip {
+    Eigen::Matrix4d A;
+    double distance;
+};
+
+/// What the flip search needs: both surfaces, their trees, the fine distance samples, the target diagonal.
+struct FlipSearch {
+    const TriMesh& source;
+    const ClosestPointTree& sourceTree;
+    const TriMesh& target;
+    const ClosestPointTree& targetTree;
+    const std::vector<int>& sourceFine;  ///< samples of the refined flips' distance (stridedIndices)
+    const std::vector<int>& targetFine;
+    double diag;
+    int samples = 1500;   ///< samples per side of the fine distance; a third of them score the 24 flips
+    int refine = 4;       ///< the best flips refined by ICP
+};
+
+/// The global alignment of marker suggestion: principal axes (area-weighted), scale from the spreads, the 24
+/// turns that map the source's axes onto the target's (any order and sign, det +1), scored by twoWayDistance
+/// (cap 0.1); the best `search.refine` refined by ICP (refineAlignment, side by side on `threads`) and scored
+/// on the fine samples. Returns the 24 flips, the `refined` first (sorted by distance), then the others
+/// (sorted by their coarse distance). \throws InputError for a surface without area, Cancelled.
+std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads, int& refined, const Progress& progress);
+
+}  // namespace rt
