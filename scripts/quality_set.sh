@@ -24,10 +24,7 @@ transfer() {  # output log source target markers [options...]
   rm -f "$o"
   "$cli" transfer --quiet --source "$s" --target "$t" --markers "$m" -o "$o" "$@" >"$log" 2>&1 || true
 }
-score() {  # result reference json
-  rm -f "$3"
-  if [ -f "$1" ]; then "$cli" evaluate --json --result "$1" --reference "$2" >"$3" 2>>"$3.log" || rm -f "$3"; fi
-}
+. "$root/scripts/set_common.sh"  # score()
 
 tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same; do
   if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
@@ -41,15 +38,11 @@ tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same
   score "$r.nearest.glb" "$ref" "$r.nearest.json"
 done
 
-python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'EOF'
+RT_SCRIPTS="$root/scripts" python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'EOF'
 import json, os, re, sys
-cases, results, seconds, flt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)[0]
-    except (OSError, ValueError, IndexError):
-        return None
+sys.path.insert(0, os.environ["RT_SCRIPTS"])
+from set_results import arguments, load
+cases, results, seconds, flt = arguments()
 # Issue 12, "Done when": every case mean <= 0.5 %, max <= 5 %, joint mean <= 0.5 %, weight L1 <= 0.15, and the
 # method beats both baselines in mean and max; the invariance cases also joints <= 1e-4 of the diagonal
 # (0.01 %), weight L1 <= 0.01, deformation max <= 0.05 % (the 0.1 deg frame bound is not measured by evaluate).

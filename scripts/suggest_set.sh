@@ -49,10 +49,7 @@ for base in $mirror_cases; do
   done
 done
 
-score() {  # result reference json
-  rm -f "$3"
-  if [ -f "$1" ]; then "$cli" evaluate --json --result "$1" --reference "$2" >"$3" 2>>"$3.log" || rm -f "$3"; fi
-}
+. "$root/scripts/set_common.sh"  # score()
 tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same; do
   if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
   r="$out/results/$name"
@@ -63,15 +60,11 @@ tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same
   score "$r.suggested.glb" "$ref" "$r.suggested.json"
 done
 
-python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'PY'
+RT_SCRIPTS="$root/scripts" python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'PY'
 import json, os, re, sys
-cases, results, seconds, flt = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)[0]
-    except (OSError, ValueError, IndexError):
-        return None
+sys.path.insert(0, os.environ["RT_SCRIPTS"])
+from set_results import arguments, load
+cases, results, seconds, flt = arguments()
 def pairs(log):
     try:
         m = re.search(r"using (\d+) suggested marker pairs \([^,]*, ([0-9.]+) s\)", open(log).read())

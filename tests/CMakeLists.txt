@@ -19,6 +19,11 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME test_doc_examples COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_doc_examples.py
          $<TARGET_FILE:rigtransfer-cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_doc_examples PROPERTIES LABELS "cli;docs" TIMEOUT 900)
+# Issue 17's house rules: no file in core/, ui/ or app/ over 600 lines, no function over 80 (the scanner first
+# checks itself on code with known answers).
+add_test(NAME test_house_rules_scanner COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/house_rules.py --self-test)
+add_test(NAME test_house_rules COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/house_rules.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_house_rules_scanner test_house_rules PROPERTIES LABELS "docs" TIMEOUT 120)
 # Issue 16: a fixed, seeded set of mutated inputs through `transfer` itself (no signal, no timeout, exit 0
 # only with an output that reads as a rigged character).
 add_test(NAME test_mutated_transfer COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/mutated_transfer.py
