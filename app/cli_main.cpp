@@ -140,7 +140,7 @@ const std::vector<Command>& commands() {
         {"convert", "convert IN OUT [--max-influences N]   re-export a character (.glb .gltf .dae .fbx .obj)", runConvert, {}},
         {"transfer", "transfer --source S --target T [--markers M.json] -o OUT.glb [more --target/--markers/-o] [--jobs J.json] [--solver NAME] [--max-influences N] [--baseline [nearest]] [--closest-point] [--max-distance F] [--max-angle DEG] [--smooth N] [--skin-stiffness S] [--marker-pull F] [--no-pose-fit] [--param NAME=VALUE] [--snap-markers] [--strict] [--quiet]", runTransfer,
          {"baseline", "closest-point", "quiet", "no-pose-fit", "snap-markers", "strict"}},
-        {"evaluate", "evaluate --result OUT.glb --reference REF.gltf [--baseline B.glb] [--clip NAME] [--joints N] [--json]   joint, weight, deformation error", runEvaluate,
+        {"evaluate", "evaluate --result OUT.glb --reference REF.gltf [--baseline B.glb] [--clip NAME] [--joints N] [--vertices N] [--json]   joint, weight, deformation error", runEvaluate,
          {"json"}},
         {"candidates", "candidates MESH -k K [--geodesic|--euclidean] [--seed S] -o heads.json   marker candidates", runCandidates, {"geodesic", "euclidean"}},
         {"correspond", "correspond --source S --target T --markers M.json [--solver cholesky|lbfgs|cg|lm] [--rounds N] -o corr.json", runCorrespond, {}},

@@ -299,6 +299,54 @@ int runTransfer(const Args& args) {
     return firstFailure;
 }
 
+int positiveCount(const Args& args, const std::string& option) {
+    int n = 0;
+    try {
+        n = std::stoi(args.value(option));
+    } catch (const std::exception&) {
+    }
+    if (n <= 0) throw UsageError("--" + option + " needs a positive number");
+    return n;
+}
+
+/// The `n` largest weights of one vertex as "name 0.62 name 0.31".
+std::string topWeights(const std::vector<Influence>& weights, const Skeleton& skeleton, int n) {
+    std::vector<Influence> w = weights;
+    std::sort(w.begin(), w.end(), [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
+    std::string out;
+    for (int i = 0; i < n && i < static_cast<int>(w.size()); ++i)
+        out += (i ? " " : "") + skeleton.joints[w[i].joint].name + " " + fixed(w[i].weight, 2);
+    return out.empty() ? "(none)" : out;
+}
+
+/// `evaluate --vertices N`: the first result's N worst vertices (largest posed distance over the frames), with
+/// where they are, the clip, and their largest weights in the reference and in the result; then each further
+/// result (a baseline) at the same vertices.
+void printWorstVertices(const std::vector<std::pair<std::string, RigEvaluation>>& cols, const std::vector<Character>& results,
+                        const Character& ref, int n) {
+    std::vector<Eigen::Vector3d> V;
+    for (const auto& m : ref.meshes)
+        for (int v = 0; v < m.vertexCount(); ++v) V.push_back(m.V.row(v).transpose());
+    const auto wRef = stackedWeights(ref);
+    std::vector<std::vector<std::vector<Influence>>> wRes;
+    for (const auto& r : results) wRes.push_back(stackedWeights(r));
+    const RigEvaluation& first = cols.front().second;
+    std::vector<int> order(first.vertexErrors.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return first.vertexErrors[a].deformMax > first.vertexErrors[b].deformMax; });
+    std::cout << "worst vertices of " << cols.front().first << " (reference vertex, position; reference weights; per result: max %, clip, weights):\n";
+    for (int k = 0; k < n && k < static_cast<int>(order.size()); ++k) {
+        const int i = order[k];
+        std::cout << "  " << i << " (" << fixed(V[i].x(), 3) << ", " << fixed(V[i].y(), 3) << ", " << fixed(V[i].z(), 3) << ") "
+                  << topWeights(wRef[i], ref.skeleton, 3) << "\n";
+        for (size_t c = 0; c < cols.size(); ++c) {
+            const auto& ve = cols[c].second.vertexErrors[i];
+            std::cout << "      " << fixed(ve.deformMax, 3) << "% " << ve.clip << ": " << topWeights(wRes[c][ve.resultVertex], results[c].skeleton, 3)
+                      << (c ? "  (" + cols[c].first + ")" : "") << "\n";
+        }
+    }
+}
+
 int runEvaluate(const Args& args) {
     std::vector<std::string> results = args.values("result");
     const std::string reference = args.value("reference");
@@ -308,8 +356,10 @@ int runEvaluate(const Args& args) {
     params.clip = args.value("clip");
     const Character ref = loadCharacter(reference);
     std::vector<std::pair<std::string, RigEvaluation>> cols;
-    for (const auto& f : results) cols.emplace_back(f, evaluateRig(loadCharacter(f), ref, params));
-    for (const auto& f : baselines) cols.emplace_back(f + " (baseline)", evaluateRig(loadCharacter(f), ref, params));
+    std::vector<Character> loaded;
+    for (const auto& f : results) loaded.push_back(loadCharacter(f)), cols.emplace_back(f, evaluateRig(loaded.back(), ref, params));
+    for (const auto& f : baselines)
+        loaded.push_back(loadCharacter(f)), cols.emplace_back(f + " (baseline)", evaluateRig(loaded.back(), ref, params));
     if (args.has("json")) {
         nlohmann::json out = nlohmann::json::array();
         for (const auto& [name, e] : cols)
@@ -337,13 +387,9 @@ int runEvaluate(const Args& args) {
                   << e.frames << "\n";
         for (const auto& w : e.warnings) std::cerr << "warning: " << name << ": " << w << "\n";
     }
+    if (args.has("vertices")) printWorstVertices(cols, loaded, ref, positiveCount(args, "vertices"));
     if (args.has("joints")) {  // the worst joints of each result, worst first
-        int n = 0;
-        try {
-            n = std::stoi(args.value("joints"));
-        } catch (const std::exception&) {
-        }
-        if (n <= 0) throw UsageError("--joints needs a positive number of joints");
+        const int n = positiveCount(args, "joints");
         for (const auto& [name, e] : cols) {
             auto errs = e.jointErrors;
             std::sort(errs.begin(), errs.end(), [](const auto& a, const auto& b) { return a.second > b.second; });

@@ -100,13 +100,17 @@ std::vector<int> nearestRows(const Eigen::MatrixX3d& data, const Eigen::MatrixX3
     return out;
 }
 
-std::vector<std::vector<Influence>> allWeights(const Character& ch) {
+}  // namespace
+
+std::vector<std::vector<Influence>> stackedWeights(const Character& ch) {
     std::vector<std::vector<Influence>> out;
     for (const auto& m : ch.meshes)
         for (int v = 0; v < m.vertexCount(); ++v) out.push_back(m.skin.isEmpty() ? std::vector<Influence>{} : m.skin.weights[v]);
     return out;
 }
 
+namespace {
+std::vector<std::vector<Influence>> allWeights(const Character& ch) { return stackedWeights(ch); }
 }  // namespace
 
 std::vector<Eigen::MatrixX3d> poseByRotations(const Character& character, const std::vector<int>& jointOfRef,
@@ -213,6 +217,8 @@ void scoreDeformation(RigEvaluation& ev, const Character& result, const Characte
     long long dcount = 0;
     std::vector<int> identity(fs.jointCount());
     for (int k = 0; k < fs.jointCount(); ++k) identity[k] = k;
+    ev.vertexErrors.assign(n, {});
+    for (int i = 0; i < n; ++i) ev.vertexErrors[i].resultVertex = match[i];
     for (int c = 0; c < static_cast<int>(reference.animations.size()); ++c) {
         const Animation& clip = reference.animations[c];
         if (!params.clip.empty() && clip.name != params.clip) continue;
@@ -234,6 +240,7 @@ void scoreDeformation(RigEvaluation& ev, const Character& result, const Characte
                 dsum += d;
                 ++dcount;
                 ev.deformMax = std::max(ev.deformMax, d);
+                if (d > ev.vertexErrors[i].deformMax) ev.vertexErrors[i].deformMax = d, ev.vertexErrors[i].clip = clip.name;
             }
             ++ev.frames;
         }

@@ -38,6 +38,14 @@ struct RigEvaluation {
     std::vector<RegionError> weightL1ByJoint;
     int clips = 0, frames = 0;
     double deformMean = 0, deformMax = 0;      ///< posed vertex distance over all frames (% of diagonal)
+    /// Per reference vertex (allVertices order): its largest posed distance over all frames (% of diagonal),
+    /// the clip where it was reached, and its matched result vertex: where the result goes wrong.
+    struct VertexError {
+        double deformMax = 0;
+        std::string clip;
+        int resultVertex = -1;
+    };
+    std::vector<VertexError> vertexErrors;
     std::vector<std::string> warnings;
 };
 
@@ -46,6 +54,9 @@ struct RigEvaluation {
 /// (joints matched by name) and keep their own bind translations (root translation left out).
 /// \throws InputError if either character is not rigged or no joint names match.
 RigEvaluation evaluateRig(const Character& result, const Character& reference, const RigEvaluationParams& params = {});
+
+/// Every mesh's skin weights stacked in mesh order (the vertex order of RigEvaluation::vertexErrors).
+std::vector<std::vector<Influence>> stackedWeights(const Character& character);
 
 /// Positions of every mesh of `character` posed by the given local rotations per joint name.
 /// Helper of evaluateRig, exposed for tests.

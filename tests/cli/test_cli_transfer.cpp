@@ -1,4 +1,5 @@
 // rigtransfer-cli transfer / evaluate as a user runs them: exit codes, batch behaviour, tables.
+#include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -19,8 +20,10 @@ const QString kSamples = RT_SAMPLES_DIR;
 const QString kMarkers = RT_TEST_DATA_DIR "/markers";
 
 /// `evaluate --json` of one result: its row, or an empty object if evaluate failed.
-QJsonObject evaluated(const QString& result, const QString& reference) {
-    const Run e = cli({"evaluate", "--result", result, "--reference", reference, "--json"});
+QJsonObject evaluated(const QString& result, const QString& reference, const QString& clip = {}) {
+    QStringList args = {"evaluate", "--result", result, "--reference", reference, "--json"};
+    if (!clip.isEmpty()) args << "--clip" << clip;
+    const Run e = cli(args);
     const QJsonArray a = QJsonDocument::fromJson(e.out.toUtf8()).array();
     return e.code == 0 && a.size() == 1 ? a[0].toObject() : QJsonObject();
 }
@@ -111,6 +114,27 @@ void TestCliTransfer::transferWritesGlbAndEvaluates() {
     QVERIFY2(weighted.startsWith("joint mean over the joints with weights") && weighted.endsWith('%'), qPrintable(r.out));
     QVERIFY2(worstRegions.startsWith("weight L1 by region") && worstRegions.count('(') == 4, qPrintable(r.out));
     QCOMPARE(cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--joints", "many"}).code, 64);
+    // --vertices 2: the two worst vertices, each with its reference weights and one line per result (here
+    // the result and the baseline); the first line's error is the table's deform max, the next is no larger.
+    r = cli({"evaluate", "--result", out, "--baseline", base, "--reference", kSamples + "/f_dress.gltf", "--clip", "walk",
+             "--vertices", "2"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    {
+        const QStringList all = r.out.split('\n', Qt::SkipEmptyParts);
+        const int at = all.indexOf(QRegularExpression("^worst vertices of .*"));
+        QVERIFY2(at >= 0 && all.size() == at + 7, qPrintable(r.out));
+        const QRegularExpression pct("^\\s+([0-9.]+)% walk: ");
+        const auto errorOf = [&](int line) {
+            const auto m = pct.match(all[line]);
+            return m.hasMatch() ? m.captured(1).toDouble() : -1.0;
+        };
+        QVERIFY2(all[at + 3].endsWith("(baseline))") && all[at + 1].contains(QRegularExpression("\\) \\w+ [0-9.]+")),
+                 qPrintable(r.out));
+        const QJsonObject walk = evaluated(out, kSamples + "/f_dress.gltf", "walk");
+        QVERIFY2(std::abs(errorOf(at + 2) - numberOr(walk["deformMaxPct"])) < 1e-3, qPrintable(r.out));
+        QVERIFY(errorOf(at + 5) >= 0 && errorOf(at + 5) <= errorOf(at + 2));
+    }
+    QCOMPARE(cli({"evaluate", "--result", out, "--reference", kSamples + "/f_dress.gltf", "--vertices", "0"}).code, 64);
     // --skin-stiffness 0: one fit for skeleton and skin, as before the skin had its own (docs/quality.md).
     const QString oneFit = dir.filePath("f_dress_one_fit.glb");
     r = cli({"transfer", "--quiet", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
