@@ -13,6 +13,7 @@
 #include "core/markers/marker_spread.h"
 #include "core/pipeline/input_checks.h"
 #include "core/pipeline/result_check.h"
+#include "core/rig/part_weights.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/nearest_copy.h"
 
@@ -310,6 +311,7 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     out.character = riggedCopy(target, sk.skeleton, {});
     Character& ch = out.character;
     applyWeldedWeights(ch, dst, skin.weights);
+    if (skinParams.inpaint) readOwnPartWeights(ch, dst, source, src, out.correspondence, out.reliability, skinParams.maxInfluences);
     // Clip translations keep the source's units: bone-length ratios against the source as it came (the
     // pose fit may have changed its bone lengths).
     const double rootRatio = prepared.prefit.posed ? legLengthRatio(originalSource.skeleton, sk.skeleton, originalSource) : sk.legLengthRatio;

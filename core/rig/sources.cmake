@@ -1,6 +1,6 @@
 list(APPEND RT_CORE_SOURCES rig/skeleton_transfer.cpp rig/skin_transfer.cpp)
 list(APPEND RT_CORE_SOURCES rig/joint_kernel_fit.cpp rig/marker_pull.cpp rig/chain_prior.cpp rig/bone_frames.cpp)
-list(APPEND RT_CORE_SOURCES rig/weight_inpainting.cpp)
+list(APPEND RT_CORE_SOURCES rig/weight_inpainting.cpp rig/part_weights.cpp)
 list(APPEND RT_CORE_SOURCES rig/animation_transfer.cpp)
 list(APPEND RT_CORE_SOURCES rig/joint_placement.cpp)
 list(APPEND RT_CORE_SOURCES rig/articulated_prefit.cpp)

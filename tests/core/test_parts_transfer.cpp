@@ -8,6 +8,7 @@
 #include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/evaluation/rig_evaluation.h"
+#include "core/evaluation/target_maker.h"
 #include "core/mesh/skinning.h"
 #include "tests/support/shapes.h"
 
@@ -137,6 +138,7 @@ private slots:
     void closestPointTiesAtContacts();
     void sampleWithTouchingPartsOntoItsOwnObj();
     void sampleWithTouchingPartsFromAnotherSample();
+    void seamCopiesWithOwnWeightsOntoTheirOwnObj();
 };
 
 void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
@@ -389,6 +391,50 @@ void TestPartsTransfer::sampleWithTouchingPartsFromAnotherSample() {
           e.weightL1);
     QVERIFY2(e.deformMean <= 0.2395, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
     QVERIFY(e.weightL1 <= 0.1195);
+}
+
+void TestPartsTransfer::seamCopiesWithOwnWeightsOntoTheirOwnObj() {
+    // Point 4's second half: "weld for the correspondence but read the weights for each original vertex from
+    // its own part". m_naked split at the hips into body and legs, each part weighted by its own side's joints
+    // (splitCharacter with ownSideWeights: the seam's two copies differ), onto its own OBJ. The weld joins the
+    // seam (one surface), so the welded source had the body's copy there and both target copies took it (a
+    // leg's seam copy with hip 1.00 where its own says thigh 1.00: deformation max 18.2 %, weight L1 0.063).
+    const Character whole = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character src = rt::splitCharacter(whole, {"thigh_L", "thigh_R"}, true);
+    const Character dst = staticCharacter(src);
+    QCOMPARE(src.meshes.size(), size_t(2));
+    const WeldedSurface ws = weldSurface(src), wd = weldSurface(dst);
+    QCOMPARE(ws.mesh.vertexCount(), weldSurface(whole).mesh.vertexCount());  // the seam is welded
+    const Eigen::MatrixX3d V = ws.mesh.V;
+    const auto nearest = [](const Eigen::MatrixX3d& P, const Eigen::Vector3d& p) {
+        Eigen::Index best = 0;
+        (P.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
+        return static_cast<int>(best);
+    };
+    MarkerSet markers;
+    for (int i = 0; i < V.rows(); i += 23) {  // spread pairs, each vertex onto itself
+        MarkerPair p;
+        p.source = i;
+        p.sourcePosition = V.row(i).transpose();
+        p.target = nearest(wd.mesh.V, p.sourcePosition);
+        p.targetPosition = wd.mesh.V.row(p.target).transpose();
+        markers.pairs.push_back(p);
+    }
+    const TransferResult r = transferRig(src, dst, markers);
+    const RigEvaluation e = evaluateRig(r.character, src);
+    qInfo("split m_naked (own-side weights) onto its own OBJ: deformation max %.2e %%, weight L1 %.2e, L1 max %.2e",
+          e.deformMax, e.weightL1, e.weightL1Max);
+    QVERIFY2(e.weightL1Max <= 0.01, qPrintable(QString("weight L1 max %1").arg(e.weightL1Max)));
+    QVERIFY2(e.deformMax <= 0.05, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
+    // The seam's copies differ in the result as they do in the source.
+    int differing = 0;
+    const auto& upper = r.character.meshes[0], &lower = r.character.meshes[1];
+    for (int a = 0; a < upper.vertexCount(); ++a) {
+        const int b = nearest(lower.V, upper.V.row(a).transpose());
+        if ((lower.V.row(b) - upper.V.row(a)).norm() > 1e-9) continue;
+        differing += upper.skin.weights[a].front().joint != lower.skin.weights[b].front().joint;
+    }
+    QVERIFY2(differing > 0, "no seam vertex keeps a different dominant joint per part");
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)

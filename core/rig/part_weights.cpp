@@ -1,0 +1,121 @@
+#include "core/rig/part_weights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace rt {
+
+namespace {
+
+/// The source's copies: per welded vertex, each mesh's first copy (mesh, vertex).
+struct SourceCopies {
+    std::vector<std::vector<std::pair<int, int>>> copies;
+    std::vector<char> differs;  ///< copies in two meshes with different weights
+    bool any = false;
+};
+
+double distanceL1(const std::vector<Influence>& a, const std::vector<Influence>& b) {
+    std::map<int, double> d;
+    for (const Influence& x : a) d[x.joint] += x.weight;
+    for (const Influence& x : b) d[x.joint] -= x.weight;
+    double sum = 0;
+    for (const auto& [j, w] : d) sum += std::abs(w);
+    return sum;
+}
+
+SourceCopies sourceCopies(const Character& source, const WeldedSurface& surface) {
+    SourceCopies out;
+    out.copies.resize(surface.mesh.vertexCount());
+    out.differs.assign(surface.mesh.vertexCount(), 0);
+    for (size_t m = 0; m < source.meshes.size(); ++m) {
+        const Mesh& mesh = source.meshes[m];
+        if (mesh.skin.isEmpty()) continue;
+        for (int v = 0; v < mesh.vertexCount(); ++v) {
+            const int w = surface.welded(static_cast<int>(m), v);
+            if (w < 0) continue;
+            auto& list = out.copies[w];
+            if (std::any_of(list.begin(), list.end(), [&](const auto& c) { return c.first == static_cast<int>(m); })) continue;
+            if (!list.empty()) {
+                const auto& first = source.meshes[list.front().first].skin.weights[list.front().second];
+                if (distanceL1(first, mesh.skin.weights[v]) > 1e-9) out.differs[w] = 1, out.any = true;
+            }
+            list.emplace_back(static_cast<int>(m), v);
+        }
+    }
+    return out;
+}
+
+/// The one source mesh holding all three corners of welded face f (-1: none or several).
+int meshOfFace(const SourceCopies& c, const TriMesh& mesh, int f) {
+    int found = -1;
+    for (const auto& [m, v] : c.copies[mesh.F(f, 0)]) {
+        bool all = true;
+        for (int k = 1; k < 3 && all; ++k) {
+            const auto& list = c.copies[mesh.F(f, k)];
+            all = std::any_of(list.begin(), list.end(), [&](const auto& x) { return x.first == m; });
+        }
+        if (!all) continue;
+        if (found >= 0) return -1;
+        found = m;
+    }
+    return found;
+}
+
+}  // namespace
+
+int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, const Character& source,
+                       const WeldedSurface& sourceSurface, const CorrespondenceResult& corr,
+                       const std::vector<double>& reliability, int maxInfluences) {
+    const SourceCopies copies = sourceCopies(source, sourceSurface);
+    if (!copies.any || corr.targetToSource.size() != static_cast<size_t>(targetSurface.mesh.vertexCount())) return 0;
+    const TriMesh& sm = sourceSurface.mesh;
+    const auto matchOf = [&](int m, int v) -> const SurfacePoint* {
+        const int t = targetSurface.welded(m, v);
+        if (t < 0 || !corr.targetToSource[t].isValid()) return nullptr;
+        return &corr.targetToSource[t];
+    };
+    int changed = 0;
+    for (size_t mt = 0; mt < target.meshes.size(); ++mt) {
+        Mesh& mesh = target.meshes[mt];
+        if (mesh.skin.weights.size() != static_cast<size_t>(mesh.vertexCount())) continue;
+        // The source mesh this target mesh corresponds to: where most of its matches lie.
+        std::map<int, int> votes;
+        for (int v = 0; v < mesh.vertexCount(); ++v)
+            if (const SurfacePoint* sp = matchOf(static_cast<int>(mt), v)) {
+                const int s = meshOfFace(copies, sm, sp->face);
+                if (s >= 0) ++votes[s];
+            }
+        int own = -1, best = 0;
+        for (const auto& [s, n] : votes)
+            if (n > best) best = n, own = s;
+        if (own < 0) continue;
+        for (int v = 0; v < mesh.vertexCount(); ++v) {
+            const SurfacePoint* sp = matchOf(static_cast<int>(mt), v);
+            const int t = targetSurface.welded(static_cast<int>(mt), v);
+            if (!sp || !(reliability[t] > 0)) continue;
+            bool seam = false;
+            for (int k = 0; k < 3; ++k) seam = seam || copies.differs[sm.F(sp->face, k)];
+            if (!seam) continue;
+            std::map<int, double> acc;
+            for (int k = 0; k < 3; ++k) {
+                const auto& list = copies.copies[sm.F(sp->face, k)];
+                if (list.empty()) continue;
+                auto it = std::find_if(list.begin(), list.end(), [&](const auto& c) { return c.first == own; });
+                const auto& [m, i] = it != list.end() ? *it : list.front();
+                for (const Influence& inf : source.meshes[m].skin.weights[i]) acc[inf.joint] += sp->bary[k] * inf.weight;
+            }
+            Skin one;
+            one.weights.resize(1);
+            for (const auto& [j, w] : acc)
+                if (w > 0) one.weights[0].push_back({j, w});
+            if (one.weights[0].empty()) continue;
+            one.limitInfluences(maxInfluences);
+            mesh.skin.weights[v] = one.weights[0];
+            ++changed;
+        }
+    }
+    return changed;
+}
+
+}  // namespace rt

@@ -1,0 +1,24 @@
+#pragma once
+// Each original vertex reads its own part's weights (issue 12, point 4): a source made of parts that meet
+// along a seam (a limb as its own mesh, layered pieces sharing an edge) is welded into one surface for the
+// correspondence, but its seam's copies may carry different weights, one set per part. Where a target
+// vertex's match touches such a seam, each of its own copies reads the weights of the source mesh that its
+// own mesh corresponds to.
+#include <vector>
+
+#include "core/correspondence/correspondence.h"
+#include "core/mesh/character.h"
+
+namespace rt {
+
+/// `target` (rigged already: its weights from the welded target surface) is changed where a trusted target
+/// vertex (`reliability` > 0, per welded target vertex) is matched (`corr`, onto the welded source surface)
+/// to a face with a corner whose source copies differ in weight between meshes: each original copy of it in
+/// target mesh m then interpolates the weights of the copies in source mesh s(m) (the source mesh most of m's
+/// matches lie on; a corner with no copy there keeps its welded weights), limited to `maxInfluences`.
+/// Nothing changes when no source seam has differing copies. Returns the number of vertices changed.
+int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, const Character& source,
+                       const WeldedSurface& sourceSurface, const CorrespondenceResult& corr,
+                       const std::vector<double>& reliability, int maxInfluences);
+
+}  // namespace rt
