@@ -54,8 +54,8 @@ tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same
   if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
   r="$out/results/$name"
   rm -f "$r.glb" "$r.suggested.glb"
-  "$cli" transfer --quiet --source "$src" --target "$tgt" --markers "$mk" -o "$r.glb" >"$r.log" 2>&1 || true
-  "$cli" transfer --quiet --source "$src" --target "$tgt" -o "$r.suggested.glb" >"$r.suggested.log" 2>&1 || true
+  "$cli" transfer --quiet --source "$src" --target "$tgt" --markers "$mk" -o "$r.glb" ${RT_TRANSFER_OPTS:-} >"$r.log" 2>&1 || true
+  "$cli" transfer --quiet --source "$src" --target "$tgt" -o "$r.suggested.glb" ${RT_TRANSFER_OPTS:-} >"$r.suggested.log" 2>&1 || true
   score "$r.glb" "$ref" "$r.json"
   score "$r.suggested.glb" "$ref" "$r.suggested.json"
 done

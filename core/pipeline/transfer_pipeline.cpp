@@ -245,6 +245,16 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
     return skin;
 }
 
+/// Trust for the skeleton fit: the skin's test at params.skeletonMaxDistance (the baseline trusts every match).
+std::vector<double> skeletonReliability(const TriMesh& src, const TriMesh& dst, const CorrespondenceResult& matches,
+                                        const SkinTransferParams& skinParams, const TransferParams& params,
+                                        const std::vector<double>& skinReliability) {
+    if (!skinParams.inpaint) return skinReliability;
+    SkinTransferParams trust = skinParams;
+    trust.maxDistance = params.skeletonMaxDistance;
+    return matchReliability(src, dst, matches, trust);
+}
+
 /// transferRig with the surfaces welded already (runTransferJob welds them for the markers; nullptr: weld here).
 TransferResult transferWelded(const Character& originalSource, const Character& target, const MarkerSet& markers,
                               const TransferParams& params, const Progress& progress,
@@ -294,8 +304,7 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
                                          : std::vector<double>(dst.mesh.vertexCount(), 1.0);
     const bool separate = skeletonMatches.separate;
     const CorrespondenceResult& skCorr = separate ? skeletonMatches.matches : out.correspondence;
-    const std::vector<double> skReliability =
-        separate ? matchReliability(src.mesh, dst.mesh, skeletonMatches.matches, skinParams) : out.reliability;
+    const std::vector<double> skReliability = skeletonReliability(src.mesh, dst.mesh, skCorr, skinParams, params, out.reliability);
 
     progress.update(0.7, "skeleton");
     const SkeletonTransferResult sk = skeletonStage(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr, skReliability, params,

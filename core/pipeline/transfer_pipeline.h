@@ -58,6 +58,10 @@ struct TransferParams {
     double tightMinOverlapGain = 0.15;
     bool tightForSkinOnly = true;     ///< the skeleton keeps the first refinement's matches
     SkinTransferParams skin;          ///< thresholds, inpainting, maxInfluences
+    /// A match is trusted for the skeleton fit within this distance (× target diagonal; the normal test is the
+    /// skin's). The skin's own, skin.maxDistance, is tighter (0.01 since session 8: cloth that floats a little
+    /// off the body is inpainted rather than copied from the body below; the sweep is in docs/quality.md).
+    double skeletonMaxDistance = 0.02;
     /// On a bilaterally symmetric target (findWeightSymmetry), inpainted weights are averaged with their
     /// mirror vertices' (left/right joints swapped) before the sharpening.
     bool mirrorWeights = true;

@@ -21,7 +21,7 @@ struct ExportSettings {
 /// Transfer step settings (step 5). Defaults are TransferParams' (core/pipeline/transfer_pipeline.h; a test
 /// keeps them equal).
 struct TransferSettings {
-    double maxDistance = 0.02;     ///< a match is trusted within this × the target's bbox diagonal ...
+    double maxDistance = 0.01;     ///< a match is trusted within this × the target's bbox diagonal ...
     double maxNormalAngle = 45.0;  ///< ... and this normal angle (degrees); others are inpainted
     int smoothingIterations = 8;   ///< averaging passes over the inpainted weights
     double skinStiffness = 1e-4;   ///< final stiffness of the skin's own fit (0: the skeleton's fit)

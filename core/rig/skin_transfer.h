@@ -9,7 +9,7 @@
 namespace rt {
 
 struct SkinTransferParams {
-    double maxDistance = 0.02;      ///< a match is trusted within this distance (× target bbox diagonal)
+    double maxDistance = 0.01;      ///< a match is trusted within this distance (× target bbox diagonal; 0.02 before session 8)
     double maxNormalAngle = 45.0;   ///< ... and when the normals differ by at most this (degrees)
     bool inpaint = true;            ///< false: every target vertex copies its match (the closest-point baseline)
     /// Pull of an untrusted vertex towards its own (closest) match's weights in the inpainting, relative to

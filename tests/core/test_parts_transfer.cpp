@@ -378,8 +378,9 @@ void TestPartsTransfer::sampleWithTouchingPartsOntoItsOwnObj() {
 
 void TestPartsTransfer::sampleWithTouchingPartsFromAnotherSample() {
     // m_naked onto the hero (whose flap touches the tunic): as good as when the weld joined the parts (deformation
-    // mean 0.239 %, weight L1 0.119). The fit sees the parts joined across the contact, the flap's edge vertices
-    // are trusted by the joined surface's normal too, and those still inpainted are inpainted from both sides.
+    // mean 0.239 %, weight L1 0.119 with the skin's trust distance at 0.02 × diagonal; at 0.01 since session 8,
+    // 0.2527 % and 0.1221: docs/quality.md). The fit sees the parts joined across the contact, the flap's edge
+    // vertices are trusted by the joined surface's normal too, and those still inpainted are inpainted from both sides.
     const Character src = loadCharacter(kSamples + "/m_naked.gltf");
     const Character reference = loadCharacter(kSamples + "/m_hero_tunic.gltf");
     const Character dst = loadCharacter(kSamples + "/m_hero_tunic.obj");
@@ -389,8 +390,8 @@ void TestPartsTransfer::sampleWithTouchingPartsFromAnotherSample() {
     const RigEvaluation e = evaluateRig(r.character, reference);
     qInfo("m_naked onto m_hero_tunic: deformation mean %.4f max %.3f %%, weight L1 %.4f", e.deformMean, e.deformMax,
           e.weightL1);
-    QVERIFY2(e.deformMean <= 0.2395, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
-    QVERIFY(e.weightL1 <= 0.1195);
+    QVERIFY2(e.deformMean <= 0.2530, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
+    QVERIFY(e.weightL1 <= 0.1225);
 }
 
 void TestPartsTransfer::seamCopiesWithOwnWeightsOntoTheirOwnObj() {
