@@ -227,15 +227,17 @@ SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const TriMe
 
 /// The weights read off `out.correspondence`, untrusted vertices inpainted (mirrored on a symmetric target).
 SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<Influence>>& srcWeights, const TriMesh& dst,
-                             const Skeleton& targetSkeleton, const SkinTransferParams& skinParams, const TransferParams& params,
-                             const ClosestPointTree& targetTree, TransferResult& out, const Progress& progress) {
+                             const Skeleton& sourceSkeleton, const Skeleton& targetSkeleton, const SkinTransferParams& skinParams,
+                             const TransferParams& params, const ClosestPointTree& targetTree, TransferResult& out,
+                             const Progress& progress) {
     // Mirrors are needed for the vertices the skin inpaints (untrusted ones) only.
     std::vector<int> untrusted;
     for (int t = 0; t < dst.vertexCount(); ++t)
         if (out.reliability[t] <= 0) untrusted.push_back(t);
     const WeightSymmetry symmetry =
         params.mirrorWeights && skinParams.inpaint && !untrusted.empty()
-            ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted)
+            ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted,
+                                 &sourceSkeleton)
             : WeightSymmetry{};
     SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
@@ -312,7 +314,7 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     clock.done("skeleton");
 
     progress.update(0.75, "skin");
-    const SkinTransferResult skin = skinStage(src.mesh, srcWeights, dst.mesh, sk.skeleton, skinParams, params, targetTree, out,
+    const SkinTransferResult skin = skinStage(src.mesh, srcWeights, dst.mesh, source.skeleton, sk.skeleton, skinParams, params, targetTree, out,
                                               progress.sub(0.75, 0.95));
     clock.done("skin");
 

@@ -183,6 +183,16 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     std::map<int, int> column;
     for (int t = 0; t < n; ++t)
         for (const Influence& inf : matchedWeights[t]) column.emplace(inf.joint, 0);
+    // The mirror of every joint present too: a side whose matches all went elsewhere (a fingertip matched
+    // to the hand) still receives its own joints when the other side's weights are mirrored onto it (else
+    // a left fingertip kept the right fingertip's joint).
+    if (symmetry && !symmetry->isEmpty()) {
+        std::vector<int> present;
+        for (const auto& [j, c] : column) present.push_back(j);
+        for (int j : present)
+            if (j >= 0 && j < static_cast<int>(symmetry->jointMirror.size()) && symmetry->jointMirror[j] >= 0)
+                column.emplace(symmetry->jointMirror[j], 0);
+    }
     std::vector<int> jointOf;
     for (auto& [j, c] : column) {
         c = static_cast<int>(jointOf.size());
@@ -221,12 +231,17 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
 }
 
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance, double minFraction,
-                                  const ClosestPointTree* sharedTree, const std::vector<int>* vertices) {
+                                  const ClosestPointTree* sharedTree, const std::vector<int>* vertices,
+                                  const Skeleton* pairing) {
     WeightSymmetry out;
     // Sides from the skeleton's own mirror symmetry, not from joint names (Rigify, Mixamo, Biped, l_/r_ ...).
     const JointSymmetry joints = findJointSymmetry(skeleton);
     if (!joints.found || mesh.vertexCount() == 0) return out;
-    const std::vector<int>& jm = joints.mirror;
+    std::vector<int> jm = joints.mirror;
+    if (pairing && pairing->jointCount() == skeleton.jointCount()) {
+        const JointSymmetry paired = findJointSymmetry(*pairing);
+        if (paired.found) jm = paired.mirror;
+    }
     ClosestPointTree ownTree;
     if (!sharedTree) ownTree.build(mesh);
     const ClosestPointTree& tree = sharedTree ? *sharedTree : ownTree;

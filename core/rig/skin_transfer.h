@@ -51,9 +51,12 @@ struct WeightSymmetry {
 /// have one.
 /// The test looks at up to 2 000 vertices (every k-th); mirrors are then found for `vertices` only (all when
 /// null; the others get -1). (`tree`: one already built over `mesh`, reused.)
+/// `pairing`: when given and symmetric, the joint pairs are its own (the source's: which joints are left and
+/// right is the rig's, not where a transfer placed them; a fingertip placed a little off its mirror position
+/// is still the other fingertip's pair), the plane still `skeleton`'s.
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance = 0.005,
                                   double minFraction = 0.9, const class ClosestPointTree* tree = nullptr,
-                                  const std::vector<int>* vertices = nullptr);
+                                  const std::vector<int>* vertices = nullptr, const Skeleton* pairing = nullptr);
 
 /// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
 /// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face

@@ -148,6 +148,7 @@ private slots:
     void noSymmetryNoPairs();
     void surfaceMustBeSymmetricToo();
     void weightSymmetryIgnoresNames();
+    void weightSymmetryPairsByTheRig();
     void transferIgnoresNames();
     void renamesIntoEveryStyle();
     void parsesStyleNames();
@@ -390,6 +391,25 @@ void TestJointSymmetry::weightSymmetryIgnoresNames() {
     for (int m : horseSymmetry.vertexMirror) mirrored += m >= 0;
     QVERIFY2(mirrored >= 0.9 * horseMesh.vertexCount(),
              qPrintable(QString("horse: %1 of %2").arg(mirrored).arg(horseMesh.vertexCount())));
+}
+
+void TestJointSymmetry::weightSymmetryPairsByTheRig() {
+    // The skin mirrors inpainted weights by the joint pairs of the source rig, not of the placed skeleton: a
+    // transferred fingertip placed off its mirror position is still the other fingertip's pair. (With the
+    // placed skeleton's pairs a left fingertip inpainted from the right one's weights kept fingertip_R:
+    // m_naked_tpose with suggested markers, deformation max 55.1 %, now 3.3 %; docs/quality.md.)
+    const Character original = loadCharacter(kSamples + "/m_naked.gltf");
+    const TriMesh mesh = weldSurface(original).mesh;
+    Skeleton placed = original.skeleton;
+    const int tip = placed.find("fingertip_L");
+    QVERIFY(tip >= 0);
+    placed.joints[tip].globalBind(1, 3) += 0.3;  // 8 % of the diagonal off its mirror position
+    const WeightSymmetry byPlaced = findWeightSymmetry(mesh, placed);
+    QVERIFY(!byPlaced.isEmpty());
+    QCOMPARE(byPlaced.jointMirror[tip], tip);  // the placed skeleton alone leaves it unpaired
+    const WeightSymmetry byRig = findWeightSymmetry(mesh, placed, 0.005, 0.9, nullptr, nullptr, &original.skeleton);
+    QCOMPARE(byRig.jointMirror, pairsByOriginalNames(original.skeleton));
+    QCOMPARE(byRig.vertexMirror, byPlaced.vertexMirror);
 }
 
 void TestJointSymmetry::transferIgnoresNames() {
