@@ -268,27 +268,48 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
         firstFits[i] = fitStage(in, heads, 0, nullptr, flips[i].A, pr, firstWarnings[i]);
     };
     runSideBySide(threads, tried, firstStage, progress.sub(0.5, 0.6));
-    double bestDistance = 1e300;
-    int bestFlip = 0;
-    std::vector<double> afterFit;
+    const auto distanceOf = [&](const ArticulatedPrefitResult& fit) {
+        const PosedSource p = posedSource(in.fs, in.fw, fit, in.J);
+        return twoWayDistance(p.mesh, p.tree, in.srcFine, in.ft, in.ftTree, in.dstFine, Eigen::Matrix4d::Identity(), in.diag, 0.1);
+    };
+    std::vector<std::pair<double, int>> afterFit;
     for (int i = 0; i < tried; ++i) {
         for (const std::string& w : firstWarnings[i]) out.warnings.push_back(w);
-        const PosedSource p = posedSource(in.fs, in.fw, firstFits[i], in.J);
-        const double d = twoWayDistance(p.mesh, p.tree, in.srcFine, in.ft, in.ftTree, in.dstFine, Eigen::Matrix4d::Identity(),
-                                        in.diag, 0.1);
-        afterFit.push_back(d);
-        if (d < bestDistance) bestDistance = d, out.fit = firstFits[i], out.alignmentDistance = d, bestFlip = i;
+        afterFit.emplace_back(distanceOf(firstFits[i]), i);
     }
-    out.alignment = flips[bestFlip].A;
     std::sort(afterFit.begin(), afterFit.end());
-    out.secondDistance = afterFit.size() > 1 ? afterFit[1] : 1e300;
-    if (out.secondDistance < 1.2 * out.alignmentDistance)
-        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
-    for (int stage = 1; stage < stages; ++stage) {
-        const PosedSource now = posedSource(in.fs, in.fw, out.fit, in.J);
-        out.fit = fitStage(in, heads, stage, &now, out.alignment,
-                           progress.sub(0.6 + 0.25 * (stage - 1) / stages, 0.6 + 0.25 * stage / stages), out.warnings);
+    out.secondDistance = afterFit.size() > 1 ? afterFit[1].first : 1e300;
+    // Flips the first stage leaves close (within 20 %) are both fitted to the end, and the one whose final
+    // pose lies nearer wins: a T-posed body bent forward fits a left/right-swapped flip about as well until
+    // the arms and legs have turned.
+    const bool close = out.secondDistance < 1.2 * afterFit[0].first;
+    const int finalists = close ? 2 : 1;
+    std::vector<ArticulatedPrefitResult> fits(finalists);
+    std::vector<std::vector<std::string>> warnings(finalists);
+    const auto laterStages = [&](int f, const Progress& pr) {
+        const int i = afterFit[f].second;
+        fits[f] = firstFits[i];
+        for (int stage = 1; stage < stages; ++stage) {
+            const PosedSource now = posedSource(in.fs, in.fw, fits[f], in.J);
+            fits[f] = fitStage(in, heads, stage, &now, flips[i].A, pr.sub(static_cast<double>(stage - 1) / stages,
+                                                                            static_cast<double>(stage) / stages), warnings[f]);
+        }
+    };
+    runSideBySide(threads, finalists, laterStages, progress.sub(0.6, 0.85));
+    int best = 0;
+    double bestDistance = afterFit[0].first;
+    if (close) {
+        const double d0 = distanceOf(fits[0]), d1 = distanceOf(fits[1]);
+        best = d1 < d0 ? 1 : 0;
+        bestDistance = std::min(d0, d1);
+        out.secondDistance = std::max(d0, d1);
+        if (out.secondDistance < 1.2 * bestDistance)
+            out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
     }
+    for (const std::string& w : warnings[best]) out.warnings.push_back(w);
+    out.fit = fits[best];
+    out.alignment = flips[afterFit[best].second].A;
+    out.alignmentDistance = close ? bestDistance : afterFit[0].first;
 }
 
 // Steps 3-5 on the whole meshes under the fitted pose: candidate pairs and their scores.

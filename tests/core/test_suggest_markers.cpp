@@ -27,6 +27,7 @@ private slots:
     void pairsLieOnTheSameSpotOfATurnedCopy();
     void suggestedTransferMatchesTheCommittedMarkers();
     void wrongPairsAreDropped();
+    void closeFlipsAreFittedToTheEnd();
     void sameSuggestionOnOneAndTwoThreads();
 };
 
@@ -129,6 +130,23 @@ void TestSuggestMarkers::wrongPairsAreDropped() {
 }
 
 QTEST_GUILESS_MAIN(TestSuggestMarkers)
+void TestSuggestMarkers::closeFlipsAreFittedToTheEnd() {
+    // m_robe re-posed (arms lowered 15 deg, legs apart 12 deg each): after the pose fit's first stage the best
+    // two flips lie within 20 % of each other, and the first stage's winner is the wrong one. Fitted to the
+    // end, the right one wins (here, in memory: with the first stage's pick the suggested transfer's mean was
+    // 10.6 %, max 65.9 %; now 3.38 / 16.2 %. The set's case, through its OBJ: 23.4 / 89.1 -> 2.45 / 20.4 %;
+    // the committed markers give 0.61 / 11.2 %). Still far from the committed pairs: issue 18 is open.
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = reposeCharacter(loadCharacter(kSamples + "/m_robe.gltf"), standardReposeTurns());
+    const Character target = test::staticCopy(reference);
+    const MarkerSuggestion s = suggestMarkers(source, target);
+    MarkerSet markers;
+    for (const SuggestedPair& p : s.pairs) markers.pairs.push_back(p.pair);
+    const RigEvaluation e = evaluateRig(transferRig(source, target, markers).character, reference);
+    qInfo("m_robe re-posed with %zu suggested pairs: mean %.3f %% max %.3f %%", s.pairs.size(), e.deformMean, e.deformMax);
+    QVERIFY2(e.deformMean < 5.0, qPrintable(QString("mean %1 %").arg(e.deformMean)));
+}
+
 #include "test_suggest_markers.moc"
 
 /// The fits of the flips run side by side and the whole meshes' heads beside the fit: on one thread and on
