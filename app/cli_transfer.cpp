@@ -95,6 +95,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},
                                                 {"prefit.lengthPriorKept", &f.lengthPriorKept},
                                                 {"prefit.lengthTrust", &f.lengthTrust},
+                                                {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};

@@ -239,7 +239,7 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
             ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &untrusted,
                                  &sourceSkeleton)
             : WeightSymmetry{};
-    SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry);
+    SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry, &targetSkeleton);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
     out.matchedVertices = skin.matched;
     out.inpaintedVertices = skin.inpainted;

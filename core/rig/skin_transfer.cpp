@@ -9,6 +9,7 @@
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/contact_weld.h"
 #include "core/error.h"
+#include "core/rig/articulated_pose.h"
 #include "core/rig/joint_symmetry.h"
 #include "core/rig/weight_inpainting.h"
 
@@ -88,6 +89,51 @@ InpaintingUnknowns findUnknowns(const TriMesh& target, const SkinTransferParams&
     return {std::move(fixed), std::move(unknown), std::move(slot)};
 }
 
+/// SkinTransferParams::pastBoneEndToChild on the unknown rows.
+void giveWeightPastBoneEnds(const TriMesh& target, const Skeleton& sk, const std::vector<std::vector<Influence>>& sourceWeights,
+                            const std::vector<int>& jointOf, std::map<int, int>& column, const InpaintingUnknowns& u,
+                            Eigen::MatrixXd& Wd) {
+    const std::vector<double> below = subtreeWeights(sk, sourceWeights);
+    const int nj = static_cast<int>(Wd.cols());
+    std::vector<int> childColumn(nj, -1);
+    std::vector<Eigen::Vector3d> from(nj), axis(nj);
+    std::vector<double> length(nj, 0.0);
+    for (int c = 0; c < nj; ++c) {
+        const int j = jointOf[c];
+        if (j < 0 || j >= sk.jointCount()) continue;
+        int best = -1;
+        for (int ch : sk.children(j))
+            if (below[ch] > 0 && (best < 0 || below[ch] > below[best])) best = ch;
+        if (best < 0) continue;
+        const auto it = column.find(best);
+        if (it == column.end()) continue;
+        from[c] = sk.joints[j].globalBind.block<3, 1>(0, 3);
+        const Eigen::Vector3d d = Eigen::Vector3d(sk.joints[best].globalBind.block<3, 1>(0, 3)) - from[c];
+        length[c] = d.norm();
+        if (length[c] <= 0) continue;
+        axis[c] = d / length[c];
+        childColumn[c] = it->second;
+    }
+    // ... and only onto a child whose own bone the vertex lies along (within its span): past the shin's end
+    // a robe's hem is not the foot's.
+    const auto alongChild = [&](int c, const Eigen::Vector3d& x) {
+        const int k = childColumn[c];
+        if (length[k] <= 0) return false;
+        const double s = (x - from[k]).dot(axis[k]);
+        return s >= 0 && s <= length[k];
+    };
+    for (int t : u.unknown) {
+        const Eigen::Vector3d x = target.V.row(t).transpose();
+        Eigen::RowVectorXd w = Wd.row(t);
+        for (int c = 0; c < nj; ++c)
+            if (childColumn[c] >= 0 && w[c] > 0 && (x - from[c]).dot(axis[c]) > length[c] && alongChild(c, x)) {
+                w[childColumn[c]] += w[c];
+                w[c] = 0;
+            }
+        Wd.row(t) = w;
+    }
+}
+
 }  // namespace
 
 std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
@@ -159,7 +205,7 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
                                 const SkinTransferParams& params, const Progress& progress,
-                                const WeightSymmetry* symmetry) {
+                                const WeightSymmetry* symmetry, const Skeleton* bones) {
     const int n = target.vertexCount();
     if (static_cast<int>(corr.targetToSource.size()) != n)
         throw InputError("<correspondence>", "the correspondence does not match the target surface");
@@ -214,6 +260,7 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         // has more trusted matches; on a centre line that tips a 50/50 blend to one leg).
         if (symmetry && !symmetry->isEmpty()) symmetriseInpainted(*symmetry, jointOf, column, u, Wd);
         sharpenInpainted(corr, u, params, Wd);
+        if (params.pastBoneEndToChild && bones) giveWeightPastBoneEnds(target, *bones, sourceWeights, jointOf, column, u, Wd);
     }
 
     Skin skin;

@@ -25,6 +25,10 @@ struct SkinTransferParams {
     /// than this, linearly between (0: everywhere)
     double sharpenDistance = 0.001;
     int maxInfluences = 4;          ///< kept per vertex (1..8), renormalised
+    /// Inpainted weights past a bone's end: a vertex whose projection on the bone of joint j (to its child
+    /// with the most weight below it) lies beyond the child joint gives j's weight to that child (a skirt's
+    /// hem below the knee follows the shin, not the thigh). Needs the target skeleton (transferSkin's `bones`).
+    bool pastBoneEndToChild = true;
 };
 
 struct SkinTransferResult {
@@ -80,7 +84,7 @@ std::vector<std::vector<Influence>> interpolateWeights(const TriMesh& source,
 SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::vector<Influence>>& sourceWeights,
                                 const TriMesh& target, const CorrespondenceResult& corr,
                                 const SkinTransferParams& params = {}, const Progress& progress = {},
-                                const WeightSymmetry* symmetry = nullptr);
+                                const WeightSymmetry* symmetry = nullptr, const Skeleton* bones = nullptr);
 
 /// Writes welded-surface weights onto the character's meshes (every original vertex takes the weights of
 /// its welded vertex; one no face uses, those of the nearest welded vertex).

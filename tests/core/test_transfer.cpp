@@ -100,6 +100,7 @@ private slots:
     void identityTransferIsExact();
     void inpaintingFillsUntrustedRegionSmoothly();
     void isolatedMatchIsInpainted();
+    void hemBelowTheKneeFollowsTheShin();
     void inpaintingPullDoesNotGrowWithResolution();
     void limitsInfluencesAndHandlesComponents();
     void animationTranslationsFollowBoneLengths();
@@ -1003,4 +1004,44 @@ void TestTransfer::splitCharacterDuplicatesTheSeam() {
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)
+void TestTransfer::hemBelowTheKneeFollowsTheShin() {
+    // f_dress's skirt hem lies 0.18 below the knee (4 % of the diagonal); inpainted from the hips down, its
+    // centre took the thighs (thigh_L 0.38, thigh_R 0.38, leg_L 0.12) where the artist has the shins (leg_L
+    // 0.48, leg_R 0.48). SkinTransferParams::pastBoneEndToChild: a vertex past the thigh bone's end and along
+    // the shin's gives the thigh's weight to the shin.
+    const Character src = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dst = loadCharacter(kSamples + "/f_dress.obj");
+    const Character ref = loadCharacter(kSamples + "/f_dress.gltf");
+    const MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_f_dress.json", weldSurface(src).mesh, weldSurface(dst).mesh);
+    // The weight of the shins (leg_L + leg_R) at the vertex nearest p.
+    const auto shinsAt = [](const Character& ch, const Eigen::Vector3d& p) {
+        double best = 1e300, shins = -1;
+        for (const Mesh& m : ch.meshes)
+            for (int v = 0; v < m.vertexCount(); ++v)
+                if (const double d = (m.V.row(v).transpose() - p).norm(); d < best) {
+                    best = d;
+                    shins = 0;
+                    for (const Influence& w : m.skin.weights[v]) {
+                        const std::string& name = ch.skeleton.joints[w.joint].name;
+                        if (name == "leg_L" || name == "leg_R") shins += w.weight;
+                    }
+                }
+        return shins;
+    };
+    const Eigen::Vector3d hemCentre(0.0, 1.075, 0.212);
+    QVERIFY(shinsAt(ref, hemCentre) > 0.9);
+    TransferParams params;
+    const TransferResult with = transferRig(src, dst, markers, params);
+    params.skin.pastBoneEndToChild = false;
+    const TransferResult without = transferRig(src, dst, markers, params);
+    const RigEvaluation a = evaluateRig(with.character, ref), b = evaluateRig(without.character, ref);
+    qInfo("f_dress hem centre: shins %.2f (thighs past their end: %.2f); deformation max %.3f %% (%.3f %%), L1 %.4f (%.4f)",
+          shinsAt(with.character, hemCentre), shinsAt(without.character, hemCentre), a.deformMax, b.deformMax, a.weightL1,
+          b.weightL1);
+    QVERIFY(shinsAt(without.character, hemCentre) < 0.3);
+    QVERIFY(shinsAt(with.character, hemCentre) > 0.7);
+    QVERIFY(a.deformMax < b.deformMax - 0.5);
+    QVERIFY(a.weightL1 < b.weightL1);
+}
+
 #include "test_transfer.moc"
