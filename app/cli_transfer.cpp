@@ -89,7 +89,9 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone},
         {"prefit.lengthZone", &f.lengthZone},         {"prefit.lengthSelection", &f.lengthSelection},
         {"prefit.lengthProbePrior", &f.lengthProbePrior}, {"prefit.lengthEvidence", &f.lengthEvidence},
-        {"prefit.lengthSetEvidence", &f.lengthSetEvidence}, {"fitting.markerWeight", &params.fitting.markerWeight}};
+        {"prefit.lengthSetEvidence", &f.lengthSetEvidence}, {"fitting.markerWeight", &params.fitting.markerWeight},
+        {"skin.sharpenPower", &params.skin.sharpenPower},   {"skin.matchPull", &params.skin.matchPull},
+        {"skeletonMaxDistance", &params.skeletonMaxDistance}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.fitLengths", &f.fitLengths},
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},
@@ -97,6 +99,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.lengthTrust", &f.lengthTrust},
                                                 {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
+                                                {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};
     if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
