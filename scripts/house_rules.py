@@ -77,8 +77,6 @@ def functions(text):
     head_start = 0
     func_open = None
     for pos, c in enumerate(text):
-        if c in ";{}" and not stack or (stack and stack[-1] == "scope" and c in ";{}"):
-            pass
         if c == "{":
             inside_function = any(s == "function" for s in stack)
             head = text[head_start:pos]
@@ -149,6 +147,10 @@ def main():
     parser.add_argument("--list", type=int, default=0, help="print the N longest functions")
     args = parser.parse_args()
 
+    missing = [d for d in SOURCE_DIRS if not os.path.isdir(os.path.join(args.root, d))]
+    if missing:
+        print(f"house rules: {args.root}: no {', '.join(missing)} folder (not the repository's root?)")
+        return 2
     broken = 0
     longest = []
     for top in SOURCE_DIRS:

@@ -9,6 +9,8 @@
 # Usage: scripts/quality_set.sh BUILD_DIR OUT_DIR
 # RT_TRANSFER_OPTS: extra options for the method's transfer (not the baselines'), e.g. "--skin-stiffness 5e-4".
 # RT_SET_FILTER: only the cases whose name matches this extended regular expression (default: all).
+# The last lines: the count, the method's sums of means and maxima outside naming/invariance (the figures the
+# sweeps in docs/quality.md compare), and the naming check.
 set -euo pipefail
 build="${1:-build}"; out="${2:-/tmp/rt-quality-set}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -74,6 +76,7 @@ print("| case | group | deform mean % | deform max % | joint mean % | weight L1 
 print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
 rows = met = same = renamed = 0
 groups = {}
+sums = [0.0, 0.0, 0]  # the method's means and maxima over the cases outside naming/invariance
 with open(cases) as tsv:
     next(tsv)
     for line in tsv:
@@ -89,12 +92,15 @@ with open(cases) as tsv:
             else:
                 same += 1
         rows += 1; met += not miss
+        if m is not None and group not in ("naming", "invariance"):
+            sums[0] += round(m["deformMeanPct"], 3); sums[1] += round(m["deformMaxPct"], 3); sums[2] += 1
         g = groups.setdefault(group, [0, 0]); g[0] += 1; g[1] += not miss
         print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, group, f(m, "deformMeanPct"), f(m, "deformMaxPct"),
               f(m, "jointMeanPct"), f(m, "weightL1"), f(c, "deformMeanPct"), f(c, "deformMaxPct"), f(n, "deformMeanPct"),
               f(n, "deformMaxPct"), "ok" if not miss else "misses: " + ", ".join(miss)))
 print()
 print("%d of %d cases meet every bound (%s); %d s" % (met, rows, ", ".join("%s %d/%d" % (k, v[1], v[0]) for k, v in groups.items()), seconds))
+print("method, the %d cases outside naming/invariance: sum of the means %.3f, sum of the maxima %.2f" % (sums[2], sums[0], sums[1]))
 if renamed:
     print("naming: %d of %d renamed cases score as their unrenamed case (method and both baselines, within 1e-9)" % (same, renamed))
 EOF

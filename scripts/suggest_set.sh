@@ -74,6 +74,7 @@ def pairs(log):
 print("| case | group | committed mean % | committed max % | suggested mean % | suggested max % | Δ mean | Δ max | pairs | suggest s | bounds |")
 print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
 n = ok = 0
+sums = [0.0, 0.0, 0.0, 0.0]
 for line in open(cases).read().splitlines()[1:]:
     name, group = line.split("\t")[:2]
     if flt and not re.search(flt, name): continue
@@ -86,10 +87,12 @@ for line in open(cases).read().splitlines()[1:]:
     dm, dx = s["deformMeanPct"] - c["deformMeanPct"], s["deformMaxPct"] - c["deformMaxPct"]
     miss = [x for x, bad in (("mean", dm > 0.1), ("max", dx > 1.0)) if bad]
     ok += not miss
+    sums = [a + round(b, 3) for a, b in zip(sums, (c["deformMeanPct"], c["deformMaxPct"], s["deformMeanPct"], s["deformMaxPct"]))]
     note = ""
     if group == "mirrored":  # the body's own asymmetry: the mirrored target against the turned reference
         m = re.search(r"vertices differ by up to ([0-9.]+)%", open(f"{results}/{name}.json.log").read() if os.path.exists(f"{results}/{name}.json.log") else "")
         note = f" (joints {c['jointMeanPct']:.2f} / {s['jointMeanPct']:.2f} %, vertex mismatch {float(m.group(1)):.2f} %)" if m else f" (joints {c['jointMeanPct']:.2f} / {s['jointMeanPct']:.2f} %)"
     print(f"| {name} | {group} | {c['deformMeanPct']:.3f} | {c['deformMaxPct']:.3f} | {s['deformMeanPct']:.3f} | {s['deformMaxPct']:.3f} | {dm:+.3f} | {dx:+.3f} | {k} | {t} | {'ok' if not miss else 'misses ' + ', '.join(miss)}{note} |")
 print(f"\n{ok} of {n} cases within issue 18's bounds (suggested within +0.1 % mean, +1 % max of the committed markers' transfer); {seconds} s")
+print(f"sums over the cases both transfers scored: committed markers mean {sums[0]:.3f} max {sums[1]:.2f}; suggested mean {sums[2]:.3f} max {sums[3]:.2f}")
 PY
