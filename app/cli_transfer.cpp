@@ -304,11 +304,7 @@ int runTransfer(const Args& args) {
 }
 
 int positiveCount(const Args& args, const std::string& option) {
-    int n = 0;
-    try {
-        n = std::stoi(args.value(option));
-    } catch (const std::exception&) {
-    }
+    const int n = args.integer(option, 0);
     if (n <= 0) throw UsageError("--" + option + " needs a positive number");
     return n;
 }
@@ -328,9 +324,7 @@ std::string topWeights(const std::vector<Influence>& weights, const Skeleton& sk
 /// result (a baseline) at the same vertices.
 void printWorstVertices(const std::vector<std::pair<std::string, RigEvaluation>>& cols, const std::vector<Character>& results,
                         const Character& ref, int n) {
-    std::vector<Eigen::Vector3d> V;
-    for (const auto& m : ref.meshes)
-        for (int v = 0; v < m.vertexCount(); ++v) V.push_back(m.V.row(v).transpose());
+    const Eigen::MatrixX3d V = stackedPositions(ref);
     const auto wRef = stackedWeights(ref);
     std::vector<std::vector<std::vector<Influence>>> wRes;
     for (const auto& r : results) wRes.push_back(stackedWeights(r));
@@ -341,7 +335,7 @@ void printWorstVertices(const std::vector<std::pair<std::string, RigEvaluation>>
     std::cout << "worst vertices of " << cols.front().first << " (reference vertex, position; reference weights; per result: max %, clip, weights):\n";
     for (int k = 0; k < n && k < static_cast<int>(order.size()); ++k) {
         const int i = order[k];
-        std::cout << "  " << i << " (" << fixed(V[i].x(), 3) << ", " << fixed(V[i].y(), 3) << ", " << fixed(V[i].z(), 3) << ") "
+        std::cout << "  " << i << " (" << fixed(V(i, 0), 3) << ", " << fixed(V(i, 1), 3) << ", " << fixed(V(i, 2), 3) << ") "
                   << topWeights(wRef[i], ref.skeleton, 3) << "\n";
         for (size_t c = 0; c < cols.size(); ++c) {
             const auto& ve = cols[c].second.vertexErrors[i];
@@ -356,6 +350,9 @@ int runEvaluate(const Args& args) {
     const std::string reference = args.value("reference");
     if (results.empty() || reference.empty()) throw UsageError("evaluate needs --result FILE and --reference FILE");
     const std::vector<std::string> baselines = args.values("baseline");
+    // The counts first, so a bad one is refused before any file is read.
+    const int worstVertices = args.has("vertices") ? positiveCount(args, "vertices") : 0;
+    const int worstJoints = args.has("joints") ? positiveCount(args, "joints") : 0;
     RigEvaluationParams params;
     params.clip = args.value("clip");
     const Character ref = loadCharacter(reference);
@@ -391,9 +388,9 @@ int runEvaluate(const Args& args) {
                   << e.frames << "\n";
         for (const auto& w : e.warnings) std::cerr << "warning: " << name << ": " << w << "\n";
     }
-    if (args.has("vertices")) printWorstVertices(cols, loaded, ref, positiveCount(args, "vertices"));
-    if (args.has("joints")) {  // the worst joints of each result, worst first
-        const int n = positiveCount(args, "joints");
+    if (worstVertices > 0) printWorstVertices(cols, loaded, ref, worstVertices);
+    if (worstJoints > 0) {  // the worst joints of each result, worst first
+        const int n = worstJoints;
         for (const auto& [name, e] : cols) {
             auto errs = e.jointErrors;
             std::sort(errs.begin(), errs.end(), [](const auto& a, const auto& b) { return a.second > b.second; });

@@ -86,7 +86,6 @@ def functions(text):
                 stack.append("init")  # m_b{a} in a constructor's initialiser list: still the head
                 continue
             else:
-                head = text[head_start:pos]
                 flat = " ".join(head.split())
                 if TRANSPARENT.search(flat) and "(" not in flat.split("{")[0].split(":")[0]:
                     stack.append("scope")

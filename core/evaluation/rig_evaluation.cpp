@@ -18,7 +18,9 @@ struct CellHash {
     }
 };
 
-Eigen::MatrixX3d allVertices(const Character& ch) {
+}  // namespace
+
+Eigen::MatrixX3d stackedPositions(const Character& ch) {
     Eigen::MatrixX3d V(ch.vertexCount(), 3);
     int row = 0;
     for (const auto& m : ch.meshes) {
@@ -27,6 +29,8 @@ Eigen::MatrixX3d allVertices(const Character& ch) {
     }
     return V;
 }
+
+namespace {
 
 /// Per vertex of every mesh its normal: the stored one, else the mesh's vertex normal.
 Eigen::MatrixX3d allNormals(const Character& ch) {
@@ -109,9 +113,6 @@ std::vector<std::vector<Influence>> stackedWeights(const Character& ch) {
     return out;
 }
 
-namespace {
-std::vector<std::vector<Influence>> allWeights(const Character& ch) { return stackedWeights(ch); }
-}  // namespace
 
 std::vector<Eigen::MatrixX3d> poseByRotations(const Character& character, const std::vector<int>& jointOfRef,
                                                const std::vector<Eigen::Quaterniond>& refRotations) {
@@ -169,7 +170,7 @@ std::vector<int> scoreJoints(RigEvaluation& ev, const Character& result, const C
 void scoreWeights(RigEvaluation& ev, const Character& result, const Character& reference, const std::vector<int>& match,
                   const std::vector<int>& refOfRes) {
     const Skeleton& fs = reference.skeleton;
-    const auto wRes = allWeights(result), wRef = allWeights(reference);
+    const auto wRes = stackedWeights(result), wRef = stackedWeights(reference);
     const int n = static_cast<int>(match.size());
     double l1sum = 0;
     std::vector<double> dense(fs.jointCount());
@@ -200,7 +201,7 @@ void scoreWeights(RigEvaluation& ev, const Character& result, const Character& r
     ev.weightL1 = n > 0 ? l1sum / n : 0.0;
 }
 
-/// All meshes' posed vertices stacked, as allVertices stacks them.
+/// All meshes' posed vertices stacked, as stackedPositions stacks them.
 Eigen::MatrixX3d stacked(const std::vector<Eigen::MatrixX3d>& meshes, Eigen::Index rows) {
     Eigen::MatrixX3d all(rows, 3);
     int row = 0;
@@ -256,7 +257,7 @@ RigEvaluation evaluateRig(const Character& result, const Character& reference, c
     if (!result.isRigged()) throw InputError(nameOr(result.sourcePath, "<result>"), "is not rigged");
     if (!reference.isRigged()) throw InputError(nameOr(reference.sourcePath, "<reference>"), "is not rigged");
     RigEvaluation ev;
-    const Eigen::MatrixX3d Vref = allVertices(reference), Vres = allVertices(result);
+    const Eigen::MatrixX3d Vref = stackedPositions(reference), Vres = stackedPositions(result);
     ev.diagonal = boundingBoxDiagonal(Vref);
     const double pct = 100.0 / std::max(ev.diagonal, 1e-300);
     const std::vector<int> refOfRes = scoreJoints(ev, result, reference, pct);

@@ -38,7 +38,7 @@ struct RigEvaluation {
     std::vector<RegionError> weightL1ByJoint;
     int clips = 0, frames = 0;
     double deformMean = 0, deformMax = 0;      ///< posed vertex distance over all frames (% of diagonal)
-    /// Per reference vertex (allVertices order): its largest posed distance over all frames (% of diagonal),
+    /// Per reference vertex (stackedPositions order): its largest posed distance over all frames (% of diagonal),
     /// the clip where it was reached, and its matched result vertex: where the result goes wrong.
     struct VertexError {
         double deformMax = 0;
@@ -55,7 +55,9 @@ struct RigEvaluation {
 /// \throws InputError if either character is not rigged or no joint names match.
 RigEvaluation evaluateRig(const Character& result, const Character& reference, const RigEvaluationParams& params = {});
 
-/// Every mesh's skin weights stacked in mesh order (the vertex order of RigEvaluation::vertexErrors).
+/// Every mesh's vertex positions and skin weights stacked in mesh order (the vertex order of
+/// RigEvaluation::vertexErrors).
+Eigen::MatrixX3d stackedPositions(const Character& character);
 std::vector<std::vector<Influence>> stackedWeights(const Character& character);
 
 /// Positions of every mesh of `character` posed by the given local rotations per joint name.

@@ -91,7 +91,7 @@ InpaintingUnknowns findUnknowns(const TriMesh& target, const SkinTransferParams&
 
 /// SkinTransferParams::pastBoneEndToChild on the unknown rows.
 void giveWeightPastBoneEnds(const TriMesh& target, const Skeleton& sk, const std::vector<std::vector<Influence>>& sourceWeights,
-                            const std::vector<int>& jointOf, std::map<int, int>& column, const InpaintingUnknowns& u,
+                            const std::vector<int>& jointOf, const std::map<int, int>& column, const InpaintingUnknowns& u,
                             Eigen::MatrixXd& Wd) {
     const std::vector<double> below = subtreeWeights(sk, sourceWeights);
     const int nj = static_cast<int>(Wd.cols());
