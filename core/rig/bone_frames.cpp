@@ -25,6 +25,34 @@ Eigen::Matrix3d shrinkTurn(const Eigen::Matrix3d& turn, double zone, double shar
     return aa.toRotationMatrix();
 }
 
+Eigen::Matrix3d nearestAxisTurn(const Eigen::Matrix3d& turn) {
+    // The image of each axis is a signed axis: try the 6 × 4 choices of the first two (the third follows).
+    Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
+    double bestTrace = -4;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            if (a == b) continue;
+            for (int sa : {1, -1})
+                for (int sb : {1, -1}) {
+                    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+                    P(a, 0) = sa;
+                    P(b, 1) = sb;
+                    P.col(2) = P.col(0).cross(P.col(1));
+                    const double t = (P.transpose() * turn).trace();
+                    if (t > bestTrace + 1e-12) {
+                        bestTrace = t;
+                        best = P;
+                    }
+                }
+        }
+    return best;
+}
+
+Eigen::Matrix3d shrinkTurnToAxes(const Eigen::Matrix3d& turn, double zone, double sharpness) {
+    const Eigen::Matrix3d P = nearestAxisTurn(turn);
+    return P * shrinkTurn(P.transpose() * turn, zone, sharpness);
+}
+
 namespace {
 
 /// The turn of frame `frame` that takes its children's source directions (first, frame-relative before the
@@ -57,8 +85,9 @@ void swingBoneFrames(const Skeleton& sourceSkeleton, const std::vector<std::vect
                      std::vector<Eigen::Matrix3d>& dR) {
     const int J = sourceSkeleton.jointCount();
     // The root starts from the alignment's rotation, shrunk like every other turn (a whole-body turn of a
-    // degree from the marker/ICP fit would otherwise swing every limb under every clip).
-    const Eigen::Matrix3d rootTurn = shrinkTurn(alignRot, params.swingDeadZone, params.swingDeadZoneSharpness);
+    // degree from the marker/ICP fit would otherwise swing every limb under every clip), about the nearest
+    // axis turn: a target written facing another axis keeps that turn exactly and loses the same noise.
+    const Eigen::Matrix3d rootTurn = shrinkTurnToAxes(alignRot, params.swingDeadZone, params.swingDeadZoneSharpness);
     for (int j = 0; j < J; ++j) {
         if (!params.twistFromGeometry) {
             const int parent = sourceSkeleton.joints[j].parent;

@@ -18,8 +18,17 @@ Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& H);
 /// every clip; large turns stay.
 Eigen::Matrix3d shrinkTurn(const Eigen::Matrix3d& turn, double zone, double sharpness);
 
+/// Of the 24 turns that map the coordinate axes onto the axes (signed permutations, determinant 1), the one
+/// nearest `turn` (largest trace of its product with turn^T). Files are written in axis conventions
+/// (Y- or Z-up, facing ±X or ±Z): a whole character turned between two files is one of these plus noise.
+Eigen::Matrix3d nearestAxisTurn(const Eigen::Matrix3d& turn);
+
+/// `turn` shrunk as shrinkTurn about its nearest axis turn: the small turn that remains is noise whether
+/// the target was written in the source's axes or in others (identity: exactly shrinkTurn).
+Eigen::Matrix3d shrinkTurnToAxes(const Eigen::Matrix3d& turn, double zone, double sharpness);
+
 /// Turns each frame so its children stay along their bone axes, joints in order (parents first). Without
-/// params.twistFromGeometry a frame starts from its parent's turn (the root's from `alignRot`, shrunk) and
+/// params.twistFromGeometry a frame starts from its parent's turn (the root's from `alignRot`, shrunk about its nearest axis turn) and
 /// only swings (a fitted twist about the bone is noisy, and any error there turns the whole limb once clips
 /// play); with it, from its own `dR[j]`. One child: the shortest arc onto its new direction; several: the
 /// nearest rotation of their length-weighted directions (and a little of the starting frame). The turn is

@@ -12,7 +12,9 @@
 #include "core/correspondence/rigid_fit.h"
 #include "core/rig/joint_placement.h"
 #include "core/evaluation/rig_evaluation.h"
+#include "core/mesh/character_transform.h"
 #include "core/mesh/skinning.h"
+#include "core/rig/bone_frames.h"
 #include "core/evaluation/target_maker.h"
 #include "tests/support/shapes.h"
 
@@ -101,6 +103,8 @@ private slots:
     void inpaintingFillsUntrustedRegionSmoothly();
     void isolatedMatchIsInpainted();
     void hemBelowTheKneeFollowsTheShin();
+    void targetInOtherAxesGetsTheTurnedRig_data();
+    void targetInOtherAxesGetsTheTurnedRig();
     void inpaintingPullDoesNotGrowWithResolution();
     void limitsInfluencesAndHandlesComponents();
     void animationTranslationsFollowBoneLengths();
@@ -1001,6 +1005,53 @@ void TestTransfer::splitCharacterDuplicatesTheSeam() {
     };
     QVERIFY(mixedVertices(split) > 0);
     QCOMPARE(mixedVertices(parts), 0);
+}
+
+void TestTransfer::targetInOtherAxesGetsTheTurnedRig_data() {
+    QTest::addColumn<QString>("sample");
+    QTest::addColumn<double>("axisX");
+    QTest::addColumn<double>("degrees");
+    QTest::newRow("f_dress facing +X (a quarter about Y)") << "f_dress" << 0.0 << 90.0;
+    QTest::newRow("f_dress facing -Z (half a turn)") << "f_dress" << 0.0 << 180.0;
+    QTest::newRow("m_robe written Z-up (-90 about X)") << "m_robe" << 1.0 << -90.0;
+}
+
+void TestTransfer::targetInOtherAxesGetsTheTurnedRig() {
+    // A target written facing another axis (or Z-up), moved, with the markers moved along: the rig is the
+    // unturned target's rig, turned and moved, and it plays the same. The whole-body turn's noise from the
+    // marker/ICP fit (about 0.7 deg on f_dress) is dropped about the nearest axis turn, not only about the
+    // identity (before: f_dress turned a quarter scored 0.416 % mean against 0.382 % unturned).
+    QFETCH(QString, sample);
+    QFETCH(double, axisX);
+    QFETCH(double, degrees);
+    const SamplePair pair = loadSamplePair(sample.toStdString());
+    const double diag = pair.reference.bounds().diagonal().norm();
+    const Eigen::Vector3d axis = axisX > 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Matrix4d T = similarityTransform(1.0, axis, degrees, Eigen::Vector3d(0.3, -0.2, 0.5) * diag);
+    const Eigen::Matrix3d R = T.block<3, 3>(0, 0);
+    QVERIFY((nearestAxisTurn(R) - R).norm() < 1e-12);
+    const Character moved = transformCharacter(pair.target, T);
+    const MarkerSet markers = moveMarkerTargets(pair.markers, weldSurface(moved).mesh);
+    const Character plain = transferRig(pair.source, pair.target, pair.markers).character;
+    const Character turned = transferRig(pair.source, moved, markers).character;
+    double worst = 0;
+    for (int j = 0; j < plain.skeleton.jointCount(); ++j) {
+        const Eigen::Vector4d p = T * plain.skeleton.joints[j].globalBind.col(3);
+        worst = std::max(worst, (turned.skeleton.joints[j].globalBind.col(3) - p).norm() / diag);
+    }
+    const RigEvaluation a = evaluateRig(plain, pair.reference), b = evaluateRig(turned, transformCharacter(pair.reference, T));
+    qInfo("%s: joints within %.2e of the diagonal; deform %.4f / %.4f %% turned, %.4f / %.4f %% not", qPrintable(sample),
+          worst, b.deformMean, b.deformMax, a.deformMean, a.deformMax);
+    QVERIFY(worst < 1e-4);
+    QCOMPARE_LE(std::abs(b.deformMean - a.deformMean), 1e-3);
+    QCOMPARE_LE(std::abs(b.deformMax - a.deformMax), 1e-2);
+    QCOMPARE_LE(std::abs(b.weightL1 - a.weightL1), 1e-4);
+    // Near an axis turn, a turn is that axis turn and a small remainder: shrunk away below the dead zone.
+    const Eigen::Matrix3d noise = Eigen::AngleAxisd(0.7 * M_PI / 180, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    QVERIFY((nearestAxisTurn(R * noise) - R).norm() < 1e-12);
+    QVERIFY((shrinkTurnToAxes(R * noise, 6.0, 16.0) - R).norm() < 1e-9);
+    const Eigen::Matrix3d large = Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    QVERIFY((shrinkTurnToAxes(R * large, 6.0, 16.0) - R * large).norm() < 1e-9);
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)
