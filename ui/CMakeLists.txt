@@ -2,7 +2,7 @@
 set(RT_UI_SOURCES
   main_window.cpp main_window.h main_window_layout.cpp main_window_files.cpp screenshot_tour.cpp surface_of.cpp surface_of.h
   document.cpp document.h help_text.cpp help_text.h
-  steps/step_page.cpp steps/step_page.h steps/load_page.cpp steps/load_page.h
+  steps/step_page.cpp steps/step_page.h steps/page_widgets.cpp steps/page_widgets.h steps/load_page.cpp steps/load_page.h
   steps/candidates_page.cpp steps/candidates_page.h steps/markers_page.cpp steps/markers_page.h
   steps/correspondence_page.cpp steps/correspondence_page.h steps/transfer_page.cpp steps/transfer_page.h
   steps/preview_page.cpp steps/preview_page.h steps/export_page.cpp steps/export_page.h steps/timeline.cpp steps/timeline.h steps/preview_actions.cpp

@@ -3,12 +3,12 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QHBoxLayout>
-#include <QLabel>
 #include <QPushButton>
 #include <QSpinBox>
 
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 #include "ui/workers/built_stages.h"
 
 namespace rt::ui {
@@ -26,23 +26,9 @@ CandidatesPage::CandidatesPage(const QString& title, Document* doc, const StageW
     connect(m_k, &QSpinBox::valueChanged, this, &CandidatesPage::push);
     connect(m_distance, &QComboBox::currentIndexChanged, this, &CandidatesPage::push);
     connect(m_seed, &QSpinBox::valueChanged, this, &CandidatesPage::push);
-    auto* row = new QHBoxLayout;
-    row->addWidget(new QLabel(tr("k (target; source gets 2k)")));
-    row->addWidget(m_k);
-    row->addWidget(new QLabel(tr("distance")));
-    row->addWidget(m_distance);
-    row->addWidget(new QLabel(tr("seed")));
-    row->addWidget(m_seed);
-    row->addStretch(1);
-    addRow(row);
-    row = new QHBoxLayout;
-    m_run = new QPushButton(tr("Compute candidates (Ctrl+Return)"));
-    connect(m_run, &QPushButton::clicked, this, &CandidatesPage::runRequested);
-    row->addWidget(m_run);
+    addRow(labelledRow({{tr("k (target; source gets 2k)"), m_k}, {tr("distance"), m_distance}, {tr("seed"), m_seed}}));
     m_clusterColors = new QCheckBox(tr("colour clusters"));
-    row->addWidget(m_clusterColors);
-    row->addStretch(1);
-    addRow(row);
+    addRow(widgetRow({makeRunButton(tr("Compute candidates (Ctrl+Return)")), m_clusterColors}));
 }
 
 void CandidatesPage::push() {
@@ -63,7 +49,7 @@ void CandidatesPage::showParameters() {
 
 void CandidatesPage::refresh() {
     const bool loaded = m_doc->source() && m_doc->target();
-    m_run->setEnabled(!busy() && loaded && candidatesBuiltIn());
+    setRunEnabled(loaded && candidatesBuiltIn());
     setNote(candidatesBuiltIn() ? QString() : tr("The candidate stage is not part of this build yet: Ctrl+click any vertex to pair."));
 }
 

@@ -4,7 +4,6 @@
 
 class QCheckBox;
 class QComboBox;
-class QPushButton;
 class QSpinBox;
 
 namespace rt::ui {
@@ -23,7 +22,6 @@ private:
     QSpinBox* m_k = nullptr;
     QComboBox* m_distance = nullptr;
     QSpinBox* m_seed = nullptr;
-    QPushButton* m_run = nullptr;
     QCheckBox* m_clusterColors = nullptr;
 };
 

@@ -4,29 +4,15 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QHBoxLayout>
-#include <QLabel>
 #include <QPushButton>
 #include <QSpinBox>
 
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 #include "ui/workers/built_stages.h"
 
 namespace rt::ui {
-
-namespace {
-
-QHBoxLayout* labelled(std::initializer_list<std::pair<QString, QWidget*>> fields) {
-    auto* row = new QHBoxLayout;
-    for (const auto& [label, field] : fields) {
-        row->addWidget(new QLabel(label));
-        row->addWidget(field);
-    }
-    row->addStretch(1);
-    return row;
-}
-
-}  // namespace
 
 CorrespondencePage::CorrespondencePage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent)
     : StepPage(3, title, doc, worker, parent) {
@@ -46,17 +32,11 @@ CorrespondencePage::CorrespondencePage(const QString& title, Document* doc, cons
     connect(m_solver, &QComboBox::currentIndexChanged, this, &CorrespondencePage::push);
     connect(m_rounds, &QSpinBox::valueChanged, this, &CorrespondencePage::push);
     connect(m_markerWeight, &QDoubleSpinBox::valueChanged, this, &CorrespondencePage::push);
-    addRow(labelled({{tr("method"), m_method}}));
-    addRow(labelled({{tr("solver"), m_solver}, {tr("rounds"), m_rounds}, {tr("marker weight"), m_markerWeight}}));
-    auto* row = new QHBoxLayout;
-    m_run = new QPushButton(tr("Compute correspondence (Ctrl+Return)"));
-    connect(m_run, &QPushButton::clicked, this, &CorrespondencePage::runRequested);
-    row->addWidget(m_run);
+    addRow(labelledRow({{tr("method"), m_method}}));
+    addRow(labelledRow({{tr("solver"), m_solver}, {tr("rounds"), m_rounds}, {tr("marker weight"), m_markerWeight}}));
     m_residualHeat = new QCheckBox(tr("residual heat map"));
     m_residualHeat->setObjectName("residualHeat");
-    row->addWidget(m_residualHeat);
-    row->addStretch(1);
-    addRow(row);
+    addRow(widgetRow({makeRunButton(tr("Compute correspondence (Ctrl+Return)")), m_residualHeat}));
 }
 
 void CorrespondencePage::push() {
@@ -79,7 +59,7 @@ void CorrespondencePage::showParameters() {
 
 void CorrespondencePage::refresh() {
     const bool loaded = m_doc->source() && m_doc->target();
-    m_run->setEnabled(!busy() && loaded && m_doc->project().markers.size() >= 3);
+    setRunEnabled(loaded && m_doc->project().markers.size() >= 3);
     setNote((m_doc->isStale(Stage::Correspondence) ? tr("Result is stale. ") : QString()) +
             (correspondenceBuiltIn() ? QString() : tr("The fitted correspondence is not part of this build yet: the closest-point baseline is used.")));
 }

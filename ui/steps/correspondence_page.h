@@ -5,7 +5,6 @@
 class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
-class QPushButton;
 class QSpinBox;
 
 namespace rt::ui {
@@ -24,7 +23,6 @@ private:
     QComboBox* m_solver = nullptr;
     QSpinBox* m_rounds = nullptr;
     QDoubleSpinBox* m_markerWeight = nullptr;
-    QPushButton* m_run = nullptr;
     QCheckBox* m_residualHeat = nullptr;
 };
 

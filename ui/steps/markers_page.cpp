@@ -5,6 +5,7 @@
 #include <QPushButton>
 
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 
 namespace rt::ui {
 
@@ -19,25 +20,17 @@ MarkersPage::MarkersPage(const QString& title, Document* doc, const StageWorker*
     help->setObjectName("pairHelp");
     help->setWordWrap(true);
     addRow(help);
-    auto* row = new QHBoxLayout;
-    m_suggest = new QPushButton(tr("Suggest pairs"));
-    m_suggest->setObjectName("suggestPairs");
-    m_suggest->setToolTip(tr("Propose marker pairs from the characters alone (the source posed onto the target by its "
-                             "skeleton); they appear in the table as suggested, with their confidence"));
-    m_accept = new QPushButton(tr("Accept selected"));
-    m_accept->setObjectName("acceptSuggested");
-    m_accept->setToolTip(tr("The selected suggested pairs become ordinary pairs (one undo step)"));
-    m_acceptAll = new QPushButton(tr("Accept all"));
-    m_acceptAll->setObjectName("acceptAllSuggested");
-    m_acceptAll->setToolTip(tr("Every suggested pair becomes an ordinary pair (one undo step)"));
+    m_suggest = namedButton(tr("Suggest pairs"), "suggestPairs",
+                            tr("Propose marker pairs from the characters alone (the source posed onto the target by its "
+                               "skeleton); they appear in the table as suggested, with their confidence"));
+    m_accept = namedButton(tr("Accept selected"), "acceptSuggested",
+                           tr("The selected suggested pairs become ordinary pairs (one undo step)"));
+    m_acceptAll = namedButton(tr("Accept all"), "acceptAllSuggested",
+                              tr("Every suggested pair becomes an ordinary pair (one undo step)"));
     connect(m_suggest, &QPushButton::clicked, this, &MarkersPage::suggestRequested);
     connect(m_accept, &QPushButton::clicked, this, [this] { emit acceptRequested(false); });
     connect(m_acceptAll, &QPushButton::clicked, this, [this] { emit acceptRequested(true); });
-    row->addWidget(m_suggest);
-    row->addWidget(m_accept);
-    row->addWidget(m_acceptAll);
-    row->addStretch(1);
-    addRow(row);
+    addRow(widgetRow({m_suggest, m_accept, m_acceptAll}));
     addRow(m_summary);
 }
 

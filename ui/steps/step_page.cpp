@@ -2,6 +2,7 @@
 
 #include <QFormLayout>
 #include <QLabel>
+#include <QPushButton>
 
 #include "ui/workers/stage_worker.h"
 
@@ -23,5 +24,15 @@ void StepPage::addRow(QWidget* w) { m_form->insertRow(m_form->rowCount() - 1, w)
 void StepPage::addRow(QLayout* l) { m_form->insertRow(m_form->rowCount() - 1, l); }
 
 bool StepPage::busy() const { return m_worker && m_worker->isRunning(); }
+
+QPushButton* StepPage::makeRunButton(const QString& text) {
+    m_run = new QPushButton(text);
+    connect(m_run, &QPushButton::clicked, this, &StepPage::runRequested);
+    return m_run;
+}
+
+void StepPage::setRunEnabled(bool ready) {
+    if (m_run) m_run->setEnabled(!busy() && ready);
+}
 
 }  // namespace rt::ui

@@ -5,6 +5,7 @@
 class QFormLayout;
 class QLabel;
 class QLayout;
+class QPushButton;
 
 namespace rt::ui {
 
@@ -32,12 +33,17 @@ protected:
     void addRow(QWidget* w);
     void addRow(QLayout* l);
     bool busy() const;
+    /// Makes the page's Run button (a click emits runRequested) for the page to lay out.
+    QPushButton* makeRunButton(const QString& text);
+    /// Run is enabled when the page says it is `ready` and no stage is running.
+    void setRunEnabled(bool ready);
     Document* m_doc = nullptr;
     const StageWorker* m_worker = nullptr;
 
 private:
     QFormLayout* m_form = nullptr;
     QLabel* m_note = nullptr;
+    QPushButton* m_run = nullptr;
 };
 
 }  // namespace rt::ui

@@ -11,6 +11,7 @@
 
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 #include "ui/workers/built_stages.h"
 
 namespace rt::ui {
@@ -32,12 +33,10 @@ QDoubleSpinBox* doubleField(const char* name, double lo, double hi, int decimals
 TransferPage::TransferPage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent)
     : StepPage(4, title, doc, worker, parent) {
     buildSettings();
-    m_run = new QPushButton(tr("Transfer skeleton and skin (Ctrl+Return)"));
-    connect(m_run, &QPushButton::clicked, this, &TransferPage::runRequested);
     m_summary = new QLabel;
     m_summary->setWordWrap(true);
     auto* runRow = new QHBoxLayout;
-    runRow->addWidget(m_run);
+    runRow->addWidget(makeRunButton(tr("Transfer skeleton and skin (Ctrl+Return)")));
     runRow->addWidget(m_summary, 1);
     addRow(runRow);
     buildJointEditor();
@@ -106,10 +105,6 @@ void TransferPage::buildJointEditor() {
     m_placeJoint->setToolTip(tr("A joint of the transferred skeleton to place by hand"));
     connect(m_placeJoint, &QComboBox::currentIndexChanged, this, &TransferPage::jointChosen);
     auto* jointRow = new QHBoxLayout;
-    auto* jointNameRow = new QHBoxLayout;
-    jointNameRow->addWidget(new QLabel(tr("place joint")));
-    jointNameRow->addWidget(m_placeJoint);
-    jointNameRow->addStretch(1);
     const char* axes[3] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
         m_jointPos[k] = doubleField("", -1e4, 1e4, 3, 0.0, {});
@@ -128,7 +123,7 @@ void TransferPage::buildJointEditor() {
         jointRow->addWidget(m_jointPos[k]);
     }
     jointRow->addStretch(1);
-    addRow(jointNameRow);
+    addRow(labelledRow({{tr("place joint"), m_placeJoint}}));
     addRow(jointRow);
 }
 
@@ -156,7 +151,7 @@ void TransferPage::showParameters() {
 }
 
 void TransferPage::refresh() {
-    m_run->setEnabled(!busy() && transferBuiltIn() && m_doc->hasResult(Stage::Correspondence));
+    setRunEnabled(transferBuiltIn() && m_doc->hasResult(Stage::Correspondence));
     setNote(transferBuiltIn() ? (m_doc->isStale(Stage::Transfer) ? tr("Result is stale.") : QString())
                               : tr("The skeleton and skin transfer stage is not part of this build yet."));
     const auto& r = m_doc->state().transferred;

@@ -8,7 +8,6 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
-class QPushButton;
 class QSpinBox;
 
 namespace rt::ui {
@@ -42,7 +41,6 @@ private:
     QCheckBox* m_poseFit = nullptr;
     QComboBox* m_placeJoint = nullptr;            ///< the joint placed by hand ...
     std::array<QDoubleSpinBox*, 3> m_jointPos{};  ///< ... and its bind position
-    QPushButton* m_run = nullptr;
     QLabel* m_summary = nullptr;
 };
 

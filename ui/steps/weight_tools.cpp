@@ -10,6 +10,7 @@
 #include "core/rig/joint_symmetry.h"
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 #include "ui/symmetric_markers.h"
 #include "ui/viewports/vtk_viewport.h"
 
@@ -22,9 +23,7 @@ WeightTools::WeightTools(Document* doc, VtkViewport* target, std::function<int()
     row->setContentsMargins(0, 0, 0, 0);
     row->addWidget(new QLabel(tr("weights:")));
     auto button = [&](const QString& text, const QString& name, const QString& tip, auto fn) {
-        auto* b = new QPushButton(text);
-        b->setObjectName(name);
-        b->setToolTip(tip);
+        QPushButton* b = namedButton(text, name, tip);
         connect(b, &QPushButton::clicked, this, fn);
         row->addWidget(b);
         return b;
