@@ -172,7 +172,7 @@ void MainWindow::playTick() {
     if (!c || m_clipIndex < 0 || m_clipIndex >= static_cast<int>(c->animations.size())) return;
     const double d = std::max(1e-3, c->animations[m_clipIndex].duration);
     // Real time, not ticks: a slow frame (software GL) must not slow the clip down.
-    const double dt = std::min(0.25, m_playClock.restart() / 1000.0) * m_speedFactor;
+    const double dt = std::min(0.25, m_playClock.restart() / 1000.0) * m_previewPage->speed();
     m_played += dt;
     // Inside the loop range (the whole clip unless one is set).
     const double in = m_timeline->loopIn(), out = m_timeline->duration() > 0 ? m_timeline->loopOut() : d;
@@ -240,7 +240,7 @@ void MainWindow::refreshCandidates() {
     m_targetView->setCandidates(target.heads);
     m_sourceView->setClusters(source.clusterOf);
     m_targetView->setClusters(target.clusterOf);
-    if (m_clusterColors && m_clusterColors->isChecked())
+    if (m_candidatesPage->clusterColors()->isChecked())
         for (auto* v : {m_sourceView, m_targetView}) v->setColorMode(VtkViewport::ColorMode::Clusters);
     refreshStepBar();
 }

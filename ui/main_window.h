@@ -9,8 +9,6 @@
 class QLabel;
 class QPushButton;
 class QStackedWidget;
-class QComboBox;
-class QCheckBox;
 class QProgressBar;
 class QPlainTextEdit;
 class QTableView;
@@ -235,11 +233,11 @@ private:
     QMenu* m_recentMenu = nullptr;
     QTimer* m_autosave = nullptr;
     QTimer* m_playTimer = nullptr;
-    QAction* m_moveMode = nullptr;
+    QAction* m_moveMode = nullptr;   ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
     QAction* m_symmetric = nullptr;  ///< Edit ▸ Symmetric placement (Shift+M)
     /// The inputs' mirror planes (source, target), found when symmetric placement first needs them.
     std::shared_ptr<const std::pair<MirrorPlane, MirrorPlane>> m_planes;
-    QLabel* m_statusHint = nullptr;  ///< Edit ▸ Move markers (M): a click moves the selected pair's marker
+    QLabel* m_statusHint = nullptr;  ///< the status bar's hint for what the user does now
     ExportPage* m_exportPage = nullptr;
     WeightTools* m_weightTools = nullptr;
     std::unique_ptr<SkinnedPositions> m_sourceSkin, m_targetSkin;  ///< playback: skins flattened per shown character
@@ -262,23 +260,14 @@ private:
     void refreshJointEditor();
     /// Step 5's joint being placed: its index in the transferred rig, -1 if none (no rig, no editor).
     int jointBeingPlaced() const;
-    // Widgets of the pages the window drives directly (the preview, the colour toggles).
-    QCheckBox* m_clusterColors = nullptr;
-    QCheckBox* m_residualHeat = nullptr;
-    QComboBox* m_clip = nullptr;
-    QPushButton* m_play = nullptr;
+    /// The preview page's timeline (the Play menu steps and loops it).
     Timeline* m_timeline = nullptr;
-    QLabel* m_timeReadout = nullptr;
-    QCheckBox* m_hidePropJoints = nullptr;
-    QComboBox* m_speed = nullptr;
-    QComboBox* m_heatJoint = nullptr;
 
     QByteArray m_defaultState;
     int m_clipIndex = -1;
     double m_time = 0;
     double m_played = 0;
     QElapsedTimer m_playClock;
-    double m_speedFactor = 1.0;
     int m_heatJointIndex = -1;
     bool m_residual = false;
 };

@@ -85,7 +85,7 @@ bool MainWindow::exportResult(const QString& path) {
     }
     const QString chosen = resolvedExportPath(path);
     if (chosen.isEmpty()) return false;  // the dialog was cancelled
-    if (chosen != m_exportPage->path()->text()) m_exportPage->setPath(chosen);
+    if (chosen != m_exportPage->path()) m_exportPage->setPath(chosen);
     return m_launcher->exportRig(chosen);
 }
 
@@ -98,8 +98,8 @@ QString MainWindow::resolvedExportPath(const QString& path) {
     QString p = path;
     if (p.isEmpty()) {
         const QString target = m_doc->target() ? QString::fromStdString(m_doc->target()->path) : QString();
-        const QString proposal = m_exportPage->path()->text().isEmpty() ? proposedExportPath(target, format)
-                                                                : withExportSuffix(m_exportPage->path()->text(), format);
+        const QString proposal = m_exportPage->path().isEmpty() ? proposedExportPath(target, format)
+                                                                : withExportSuffix(m_exportPage->path(), format);
         p = chooseSaveFile(tr("Export rigged target"), proposal,
                            tr("glTF binary (*.glb);;glTF (*.gltf);;Collada (*.dae);;FBX (*.fbx)"), format);
     }

@@ -207,8 +207,7 @@ void MainWindow::buildStepPages() {
     connect(m_loadPage, &LoadPage::loadRequested, this, &MainWindow::loadInput);
     m_candidatesPage = new CandidatesPage(stepTitle(1), m_doc, m_worker);
     connect(m_candidatesPage, &CandidatesPage::runRequested, this, &MainWindow::runCandidates);
-    m_clusterColors = m_candidatesPage->clusterColors();
-    connect(m_clusterColors, &QCheckBox::toggled, this, [this](bool on) {
+    connect(m_candidatesPage->clusterColors(), &QCheckBox::toggled, this, [this](bool on) {
         for (auto* v : {m_sourceView, m_targetView}) v->setColorMode(on ? VtkViewport::ColorMode::Clusters : VtkViewport::ColorMode::Shaded);
     });
     m_markersPage = new MarkersPage(stepTitle(2), m_doc, m_worker);
@@ -216,8 +215,7 @@ void MainWindow::buildStepPages() {
     connect(m_markersPage, &MarkersPage::acceptRequested, this, &MainWindow::acceptSuggestedPairs);
     m_correspondencePage = new CorrespondencePage(stepTitle(3), m_doc, m_worker);
     connect(m_correspondencePage, &CorrespondencePage::runRequested, this, &MainWindow::runCorrespondence);
-    m_residualHeat = m_correspondencePage->residualHeat();
-    connect(m_residualHeat, &QCheckBox::toggled, this, &MainWindow::setResidualHeat);
+    connect(m_correspondencePage->residualHeat(), &QCheckBox::toggled, this, &MainWindow::setResidualHeat);
     m_transferPage = new TransferPage(stepTitle(4), m_doc, m_worker);
     connect(m_transferPage, &TransferPage::runRequested, this, &MainWindow::runTransfer);
     connect(m_transferPage, &TransferPage::jointChosen, this, &MainWindow::refreshJointEditor);
@@ -228,7 +226,7 @@ void MainWindow::buildStepPages() {
         const QString p = resolvedExportPath({});
         if (!p.isEmpty()) m_exportPage->setPath(p);
     });
-    connect(m_exportPage, &ExportPage::exportRequested, this, [this] { exportResult(m_exportPage->path()->text()); });
+    connect(m_exportPage, &ExportPage::exportRequested, this, [this] { exportResult(m_exportPage->path()); });
     connect(m_exportPage, &ExportPage::transferRequested, this, [this] {
         goToStep(4);
         runTransfer();
@@ -403,8 +401,8 @@ void MainWindow::buildFileMenu() {
     file->addAction(tr("&Save"), QKeySequence::Save, this, [this] { save(); });
     file->addAction(tr("Save &as…"), QKeySequence::SaveAs, this, [this] { saveAs(); });
     file->addSeparator();
-    file->addAction(tr("Load &source…"), this, [this] { goToStep(0); m_loadPage->sourceButton()->click(); });
-    file->addAction(tr("Load &target…"), this, [this] { goToStep(0); m_loadPage->targetButton()->click(); });
+    file->addAction(tr("Load &source…"), this, [this] { goToStep(0); m_loadPage->chooseFile(0); });
+    file->addAction(tr("Load &target…"), this, [this] { goToStep(0); m_loadPage->chooseFile(1); });
     file->addSeparator();
     file->addAction(tr("&Import markers…"), this, [this] {
         const QString p = QFileDialog::getOpenFileName(this, tr("Import marker pairs"), {}, tr("Marker files (*.json);;All files (*)"));

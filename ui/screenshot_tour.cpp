@@ -12,6 +12,8 @@
 
 #include "ui/document.h"
 #include "ui/main_window.h"
+#include "ui/steps/candidates_page.h"
+#include "ui/steps/correspondence_page.h"
 #include "ui/steps/timeline.h"
 #include "ui/steps/weight_tools.h"
 #include "ui/viewports/vtk_viewport.h"
@@ -65,10 +67,10 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     goToStep(1);
     if (hasCandidatesStage()) {
         if (!runCandidates() || !waitForWorker(m_worker, 300000)) return false;
-        m_clusterColors->setChecked(true);
+        m_candidatesPage->clusterColors()->setChecked(true);
     }
     if (!grabTo("candidates")) return false;
-    m_clusterColors->setChecked(false);
+    m_candidatesPage->clusterColors()->setChecked(false);
     goToStep(2);
     if (!markers.isEmpty()) {
         // The landmark pairs of a marker file (what a user would have clicked; File > Import markers).
@@ -81,10 +83,10 @@ bool MainWindow::runScreenshotTour(const QString& dir, const QString& source, co
     goToStep(3);
     if (m_doc->project().markers.size() >= 3) {
         if (runCorrespondence() && waitForWorker(m_worker, 600000) && m_doc->project().hasCorrespondence())
-            m_residualHeat->setChecked(true);
+            m_correspondencePage->residualHeat()->setChecked(true);
     }
     if (!grabTo("correspondence")) return false;
-    m_residualHeat->setChecked(false);
+    m_correspondencePage->residualHeat()->setChecked(false);
     goToStep(4);
     if (hasTransferStage() && m_doc->project().hasCorrespondence()) {
         runTransfer();

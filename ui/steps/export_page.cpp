@@ -12,6 +12,7 @@
 
 #include "ui/commands/commands.h"
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 #include "ui/workers/built_stages.h"
 
 namespace rt::ui {
@@ -54,12 +55,10 @@ ExportPage::ExportPage(const QString& title, Document* doc, const StageWorker* w
     m_path->installEventFilter(this);
     auto* browse = new QPushButton(tr("…"));
     browse->setToolTip(tr("Choose the file"));
-    m_export = new QPushButton(tr("Export (Ctrl+E)"));
-    m_export->setObjectName("exportButton");
+    m_export = namedButton(tr("Export (Ctrl+E)"), "exportButton");
     m_export->setShortcut(QKeySequence("Ctrl+E"));
-    m_transfer = new QPushButton(tr("Run the transfer (step 5)"));
-    m_transfer->setObjectName("exportRunTransfer");
-    m_transfer->setToolTip(tr("A project keeps the correspondence, not the rig: the transfer makes it again"));
+    m_transfer = namedButton(tr("Run the transfer (step 5)"), "exportRunTransfer",
+                             tr("A project keeps the correspondence, not the rig: the transfer makes it again"));
     connect(m_format, &QComboBox::currentIndexChanged, this, &ExportPage::push);
     connect(m_maxInfluences, &QSpinBox::valueChanged, this, &ExportPage::push);
     connect(m_path, &QLineEdit::editingFinished, this, &ExportPage::push);
@@ -89,6 +88,8 @@ void ExportPage::push() {
     e.path = m_path->text().toStdString();
     commands::setExportSettings(*m_doc, e);
 }
+
+QString ExportPage::path() const { return m_path->text(); }
 
 void ExportPage::setPath(const QString& path) {
     m_path->setText(path);

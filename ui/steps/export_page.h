@@ -23,14 +23,10 @@ class ExportPage : public StepPage {
     Q_OBJECT
 public:
     ExportPage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent = nullptr);
-    QComboBox* format() const { return m_format; }
-    QSpinBox* maxInfluences() const { return m_maxInfluences; }
-    QLineEdit* path() const { return m_path; }
-    QPushButton* exportButton() const { return m_export; }
-    /// "Run the transfer", shown while there is no rig to export.
-    QPushButton* transferButton() const { return m_transfer; }
     void refresh() override;
     void showParameters() override;
+    /// The path field as typed ("" : Export asks where).
+    QString path() const;
     /// Shows `path` and keeps it in the project's export settings (one undoable step).
     void setPath(const QString& path);
 
@@ -49,7 +45,7 @@ private:
     QSpinBox* m_maxInfluences = nullptr;
     QLineEdit* m_path = nullptr;
     QPushButton* m_export = nullptr;
-    QPushButton* m_transfer = nullptr;
+    QPushButton* m_transfer = nullptr;  ///< "Run the transfer", shown while there is no rig to export
 };
 
 }  // namespace rt::ui

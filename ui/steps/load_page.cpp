@@ -6,28 +6,28 @@
 #include <QPushButton>
 
 #include "ui/document.h"
+#include "ui/steps/page_widgets.h"
 
 namespace rt::ui {
 
 LoadPage::LoadPage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent)
     : StepPage(0, title, doc, worker, parent) {
-    auto* row = new QHBoxLayout;
-    m_source = new QPushButton(tr("Load source…"));
-    m_target = new QPushButton(tr("Load target…"));
-    connect(m_source, &QPushButton::clicked, this, [this] {
-        const QString p = QFileDialog::getOpenFileName(this, tr("Rigged source character"), {}, tr("Characters (*.gltf *.glb *.dae *.fbx *.obj);;All files (*)"));
-        if (!p.isEmpty()) emit loadRequested(0, p);
-    });
-    connect(m_target, &QPushButton::clicked, this, [this] {
-        const QString p = QFileDialog::getOpenFileName(this, tr("Static target mesh"), {}, tr("Meshes (*.obj *.gltf *.glb *.dae *.fbx);;All files (*)"));
-        if (!p.isEmpty()) emit loadRequested(1, p);
-    });
-    row->addWidget(m_source);
-    row->addWidget(m_target);
-    row->addStretch(1);
-    addRow(row);
+    auto* source = new QPushButton(tr("Load source…"));
+    auto* target = new QPushButton(tr("Load target…"));
+    connect(source, &QPushButton::clicked, this, [this] { chooseFile(0); });
+    connect(target, &QPushButton::clicked, this, [this] { chooseFile(1); });
+    addRow(widgetRow({source, target}));
     m_summary = new QLabel(tr("Drop a rigged character on the left view and a static mesh on the right one."));
     addRow(m_summary);
+}
+
+void LoadPage::chooseFile(int side) {
+    const QString p =
+        side == 0 ? QFileDialog::getOpenFileName(this, tr("Rigged source character"), {},
+                                                 tr("Characters (*.gltf *.glb *.dae *.fbx *.obj);;All files (*)"))
+                  : QFileDialog::getOpenFileName(this, tr("Static target mesh"), {},
+                                                 tr("Meshes (*.obj *.gltf *.glb *.dae *.fbx);;All files (*)"));
+    if (!p.isEmpty()) emit loadRequested(side, p);
 }
 
 void LoadPage::refresh() {

@@ -3,7 +3,6 @@
 #include "ui/steps/step_page.h"
 
 class QLabel;
-class QPushButton;
 
 namespace rt::ui {
 
@@ -11,9 +10,8 @@ class LoadPage : public StepPage {
     Q_OBJECT
 public:
     LoadPage(const QString& title, Document* doc, const StageWorker* worker, QWidget* parent = nullptr);
-    /// File ▸ Load source/target click these.
-    QPushButton* sourceButton() const { return m_source; }
-    QPushButton* targetButton() const { return m_target; }
+    /// Asks for the file of `side` (0 source, 1 target): the page's buttons and File ▸ Load source/target.
+    void chooseFile(int side);
     void refresh() override;
 
 signals:
@@ -21,8 +19,6 @@ signals:
     void loadRequested(int side, const QString& path);
 
 private:
-    QPushButton* m_source = nullptr;
-    QPushButton* m_target = nullptr;
     QLabel* m_summary = nullptr;
 };
 

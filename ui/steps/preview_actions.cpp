@@ -1,15 +1,9 @@
-// MainWindow's preview (step 6): its page's widgets wired up, the pose the views show (clip, time, skinning into the views),
+// MainWindow's preview (step 6): its page's choices wired up, the pose the views show (clip, time, skinning into the views),
 // the heat maps and skeleton overlays, the Play menu with frame and key steps and the loop range, and the
 // prop-joint filter. Out of main_window.cpp, which stays the window's frame.
 #include <QAction>
-#include <QHBoxLayout>
 #include <QTimer>
-#include <QCheckBox>
-#include <QComboBox>
-#include <QLabel>
-#include <QListView>
 #include <QMenuBar>
-#include <QPushButton>
 
 #include "core/mesh/skinning.h"
 #include "ui/document.h"
@@ -40,17 +34,10 @@ std::vector<int> parentsOf(const Skeleton& sk) {
 }  // namespace
 
 void MainWindow::connectPreviewPage() {
-    PreviewPage* page = m_previewPage;
-    m_clip = page->clip();
-    m_play = page->play();
-    m_timeline = page->timeline();
-    m_timeReadout = page->timeReadout();
-    m_speed = page->speed();
-    m_heatJoint = page->heatJoint();
-    m_hidePropJoints = page->hidePropJoints();
-    m_weightTools = page->weightTools();
-    connect(m_clip, &QComboBox::currentIndexChanged, this, [this](int i) { setClip(i - 1); });
-    connect(m_play, &QPushButton::toggled, this, [this](bool on) { setPlaying(on); });
+    m_timeline = m_previewPage->timeline();
+    m_weightTools = m_previewPage->weightTools();
+    connect(m_previewPage, &PreviewPage::clipChosen, this, &MainWindow::setClip);
+    connect(m_previewPage, &PreviewPage::playToggled, this, &MainWindow::setPlaying);
     // Scrubbing plays like playback (stand-ins, markers hidden); full detail on release.
     connect(m_timeline, &Timeline::scrubStarted, this, [this] {
         for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(true);
@@ -60,10 +47,8 @@ void MainWindow::connectPreviewPage() {
             for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(false);
     });
     connect(m_timeline, &Timeline::scrubbed, this, &MainWindow::setPlaybackTime);
-    connect(m_timeline, &Timeline::loopChanged, this, [this] { m_timeReadout->setText(m_timeline->readout()); });
-    connect(m_speed, &QComboBox::currentIndexChanged, this, [this](int i) { m_speedFactor = std::pow(2.0, i - 2); });
-    connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { setHeatJoint(i - 1); });
-    connect(m_hidePropJoints, &QCheckBox::toggled, this, &MainWindow::refreshPropJoints);
+    connect(m_previewPage, &PreviewPage::heatJointChosen, this, &MainWindow::setHeatJoint);
+    connect(m_previewPage, &PreviewPage::propJointsHiddenChanged, this, &MainWindow::refreshPropJoints);
     connect(m_weightTools, &WeightTools::message, this, &MainWindow::log);
 }
 
@@ -129,10 +114,7 @@ void MainWindow::refreshHeat() {
 void MainWindow::setClip(int clip) {
     const LoadedCharacter* s = m_doc->source();
     m_clipIndex = (s && clip >= 0 && clip < static_cast<int>(s->character.animations.size())) ? clip : -1;
-    {
-        const QSignalBlocker b(m_clip);
-        m_clip->setCurrentIndex(m_clipIndex + 1);
-    }
+    m_previewPage->showClip(m_clipIndex);
     m_time = 0;
     if (m_clipIndex >= 0) {
         const Animation& a = s->character.animations[m_clipIndex];
@@ -155,9 +137,7 @@ void MainWindow::setPlaying(bool on) {
         m_playTimer->stop();
     }
     for (VtkViewport* v : {m_sourceView, m_targetView}) v->setPlaybackMode(on);  // markers hidden, stand-ins play
-    const QSignalBlocker b(m_play);
-    m_play->setChecked(on);
-    m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));
+    m_previewPage->showPlaying(on);
 }
 
 bool MainWindow::isPlaying() const { return m_playTimer->isActive(); }
@@ -170,8 +150,7 @@ void MainWindow::setPlaybackTime(double seconds) {
 void MainWindow::applyPose() {
     const LoadedCharacter* s = m_doc->source();
     if (!s) return;
-    m_timeline->setTime(m_time);
-    m_timeReadout->setText(m_timeline->readout());
+    m_previewPage->showTime(m_time);
     const int shown = shownClip();
     // Skinned on the CPU straight into the views' vertex arrays (no pipeline rebuilt, no copies per frame).
     auto pose = [this](VtkViewport* view, SkinnedPositions& skin, const Character& c, int clip) {
@@ -201,10 +180,7 @@ const Character& MainWindow::shownSource() const {
 
 void MainWindow::setHeatJoint(int joint) {
     m_heatJointIndex = joint;
-    {
-        const QSignalBlocker b(m_heatJoint);
-        m_heatJoint->setCurrentIndex(joint + 1);
-    }
+    m_previewPage->showHeatJoint(joint);
     if (joint < 0) {
         m_sourceView->setColorMode(VtkViewport::ColorMode::Shaded);
     }
@@ -249,19 +225,17 @@ void MainWindow::buildPlayMenu() {
 }
 
 void MainWindow::refreshPropJoints() {
-    const bool hide = m_hidePropJoints && m_hidePropJoints->isChecked();
+    const bool hide = m_previewPage->hidesPropJoints();
     m_sourcePanel->setPropJointsHidden(hide);
     m_targetPanel->setPropJointsHidden(hide);
-    auto* list = qobject_cast<QListView*>(m_heatJoint->view());
     const LoadedCharacter* s = m_doc->source();
-    if (!list || !s) return;
+    if (!s) return;
     std::vector<char> drives(s->character.skeleton.jointCount(), 0);
     for (const Mesh& m : s->character.meshes)
         for (const auto& weights : m.skin.weights)
             for (const Influence& inf : weights)
                 if (inf.joint >= 0 && inf.joint < static_cast<int>(drives.size()) && inf.weight > 0) drives[inf.joint] = 1;
-    for (int j = 0; j < static_cast<int>(drives.size()) && j + 1 < m_heatJoint->count(); ++j)
-        list->setRowHidden(j + 1, hide && !drives[j]);  // row 0: "(none)"
+    m_previewPage->filterPropJoints(drives);
 }
 
 }  // namespace rt::ui

@@ -4,7 +4,9 @@
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QListView>
 #include <QPushButton>
+#include <cmath>
 
 #include "ui/document.h"
 #include "ui/steps/timeline.h"
@@ -51,6 +53,11 @@ PreviewPage::PreviewPage(const QString& title, Document* doc, const StageWorker*
     addRow(row3);
     m_weightTools = new WeightTools(doc, targetView, std::move(heatJoint));
     addRow(m_weightTools);
+    connect(m_clip, &QComboBox::currentIndexChanged, this, [this](int i) { emit clipChosen(i - 1); });
+    connect(m_play, &QPushButton::toggled, this, &PreviewPage::playToggled);
+    connect(m_timeline, &Timeline::loopChanged, this, [this] { m_timeReadout->setText(m_timeline->readout()); });
+    connect(m_heatJoint, &QComboBox::currentIndexChanged, this, [this](int i) { emit heatJointChosen(i - 1); });
+    connect(m_hidePropJoints, &QCheckBox::toggled, this, &PreviewPage::propJointsHiddenChanged);
 }
 
 void PreviewPage::showInputs() {
@@ -63,6 +70,39 @@ void PreviewPage::showInputs() {
     if (!s) return;
     for (const auto& a : s->character.animations) m_clip->addItem(QString::fromStdString(a.name));
     for (const auto& j : s->character.skeleton.joints) m_heatJoint->addItem(QString::fromStdString(j.name));
+}
+
+void PreviewPage::showClip(int clip) {
+    const QSignalBlocker b(m_clip);
+    m_clip->setCurrentIndex(clip + 1);
+}
+
+void PreviewPage::showPlaying(bool on) {
+    const QSignalBlocker b(m_play);
+    m_play->setChecked(on);
+    m_play->setText(on ? tr("Pause (Space)") : tr("Play (Space)"));
+}
+
+void PreviewPage::showHeatJoint(int joint) {
+    const QSignalBlocker b(m_heatJoint);
+    m_heatJoint->setCurrentIndex(joint + 1);
+}
+
+void PreviewPage::showTime(double seconds) {
+    m_timeline->setTime(seconds);
+    m_timeReadout->setText(m_timeline->readout());
+}
+
+double PreviewPage::speed() const { return std::pow(2.0, m_speed->currentIndex() - 2); }
+
+bool PreviewPage::hidesPropJoints() const { return m_hidePropJoints->isChecked(); }
+
+void PreviewPage::filterPropJoints(const std::vector<char>& drives) {
+    auto* list = qobject_cast<QListView*>(m_heatJoint->view());
+    if (!list) return;
+    const bool hide = hidesPropJoints();
+    for (int j = 0; j < static_cast<int>(drives.size()) && j + 1 < m_heatJoint->count(); ++j)
+        list->setRowHidden(j + 1, hide && !drives[j]);  // row 0: "(none)"
 }
 
 }  // namespace rt::ui
