@@ -21,6 +21,25 @@
 
 namespace rt::ui {
 
+namespace {
+
+// The input of the candidate and the marker glyphs: a point per glyph and its RGB colour (array "color").
+struct GlyphCloud {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkUnsignedCharArray> colors;
+
+    GlyphCloud() {
+        colors->SetNumberOfComponents(3);
+        colors->SetName("color");
+    }
+    void add(const Eigen::Vector3d& p, const QColor& c) {
+        points->InsertNextPoint(p.x(), p.y(), p.z());
+        colors->InsertNextTuple3(c.red(), c.green(), c.blue());
+    }
+};
+
+}  // namespace
+
 Eigen::Vector3d VtkViewport::weldedPosition(int v) const {
     const auto& W = m_scene->surface.weldedV;
     if (v < 0 || v >= W.rows()) return Eigen::Vector3d::Zero();
@@ -34,20 +53,15 @@ void VtkViewport::setCandidates(const std::vector<int>& weldedVertices) {
 }
 
 void VtkViewport::rebuildCandidateGlyphs() {
-    Scene& s = *m_scene;
-    vtkNew<vtkPoints> pts;
-    vtkNew<vtkUnsignedCharArray> colors;
-    colors->SetNumberOfComponents(3);
-    colors->SetName("color");
+    GlyphCloud glyphs;
     for (size_t i = 0; i < m_candidates.size(); ++i) {
-        const Eigen::Vector3d p = weldedPosition(m_candidates[i]);
-        pts->InsertNextPoint(p.x(), p.y(), p.z());
         const QColor c = m_clusters.empty() ? QColor(250, 215, 60) : clusterColor(static_cast<int>(i));
-        colors->InsertNextTuple3(c.red(), c.green(), c.blue());
+        glyphs.add(weldedPosition(m_candidates[i]), c);
     }
+    Scene& s = *m_scene;
     s.candidatePoints->Initialize();
-    s.candidatePoints->SetPoints(pts);
-    s.candidatePoints->GetPointData()->SetScalars(colors);
+    s.candidatePoints->SetPoints(glyphs.points);
+    s.candidatePoints->GetPointData()->SetScalars(glyphs.colors);
     s.candidateMapper->SetScaleFactor(0.006 * meshScale());
 }
 
@@ -174,19 +188,14 @@ void VtkViewport::rebuildMarkers() {
     Scene& s = *m_scene;
     for (auto& l : s.labels) s.overlay->RemoveActor(l);
     s.labels.clear();
-    vtkNew<vtkPoints> pts;
-    vtkNew<vtkUnsignedCharArray> colors;
-    colors->SetNumberOfComponents(3);
-    colors->SetName("color");
+    GlyphCloud glyphs;
     vtkNew<vtkFloatArray> scale;
     scale->SetName("scale");
     const double r = 0.009 * meshScale();
     for (const auto& m : m_markers) {
         if (m.vertex < 0 || m.vertex >= s.surface.weldedV.rows()) continue;
         const Eigen::Vector3d p = weldedPosition(m.vertex);
-        pts->InsertNextPoint(p.x(), p.y(), p.z());
-        const QColor c = m.selected ? m.color.lighter(140) : m.color;
-        colors->InsertNextTuple3(c.red(), c.green(), c.blue());
+        glyphs.add(p, m.selected ? m.color.lighter(140) : m.color);
         scale->InsertNextValue(float(m.selected ? 1.8 * r : r));
         auto label = vtkSmartPointer<vtkBillboardTextActor3D>::New();
         label->SetInput(QString::number(m.number).toUtf8().constData());
@@ -203,8 +212,8 @@ void VtkViewport::rebuildMarkers() {
         s.labels.push_back(label);
     }
     s.markerPoints->Initialize();
-    s.markerPoints->SetPoints(pts);
-    s.markerPoints->GetPointData()->AddArray(colors);
+    s.markerPoints->SetPoints(glyphs.points);
+    s.markerPoints->GetPointData()->AddArray(glyphs.colors);
     s.markerPoints->GetPointData()->AddArray(scale);
     s.markerMapper->SetScaleFactor(1.0);
 }
