@@ -123,8 +123,10 @@ PosedSource posedSource(const TriMesh& source, const std::vector<std::vector<Inf
     return out;
 }
 
+// A pair's confidence under the fitted pose: the two points near each other (× distanceScale of the diagonal),
+// their normals alike, and the posed source's vertex nearest the target point on the same or an adjacent joint.
 struct Scorer {
-    const Skeleton& sk;
+    const Skeleton& skeleton;
     const TriMesh& target;
     const Eigen::MatrixX3d& targetN;
     const PosedSource& posed;
@@ -134,7 +136,7 @@ struct Scorer {
     bool adjacent(int a, int b) const {
         if (a == b) return true;
         if (a < 0 || b < 0) return false;
-        return sk.joints[a].parent == b || sk.joints[b].parent == a;
+        return skeleton.joints[a].parent == b || skeleton.joints[b].parent == a;
     }
     double score(int s, int t) const {
         const Eigen::Vector3d ps = posed.mesh.V.row(s).transpose(), pt = target.V.row(t).transpose();
@@ -312,17 +314,11 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     out.alignmentDistance = close ? bestDistance : afterFit[0].first;
 }
 
-// Steps 3-5 on the whole meshes under the fitted pose: candidate pairs and their scores.
-struct PairPicker {
-    const Skeleton& skeleton;
+// Steps 3-5 on the whole meshes under the fitted pose: candidate pairs, scored by the Scorer it extends.
+struct PairPicker : Scorer {
     const TriMesh& source;
     const std::vector<std::vector<Influence>>& weights;
-    const TriMesh& target;
-    const PosedSource& posed;
     const WholeMeshJob& whole;
-    const Scorer& scorer;
-    const SuggestMarkersParams& params;
-    double diag;
 
     SuggestedPair make(int s, int t) const {
         SuggestedPair p;
@@ -332,7 +328,7 @@ struct PairPicker {
         p.pair.targetPosition = target.V.row(t).transpose();
         p.joint = posed.joint[s];
         p.pair.name = p.joint >= 0 ? skeleton.joints[p.joint].name : std::string("surface");
-        p.confidence = scorer.score(s, t);
+        p.confidence = score(s, t);
         return p;
     }
     // No two kept pairs on one vertex or within 1 % of the diagonal of each other.
@@ -499,8 +495,7 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
 
     // 3.-5. Pairs from the heads of both sides, scored; the confident ones kept; every chain covered.
     const PosedSource posed = posedSource(source, weights, out.fit, J);
-    const Scorer scorer{skeleton, target, whole.targetN, posed, diag, params};
-    const PairPicker picker{skeleton, source, weights, target, posed, whole, scorer, params, diag};
+    const PairPicker picker{{skeleton, target, whole.targetN, posed, diag, params}, source, weights, whole};
     picker.keepConfident(picker.headPairs(), out);
     picker.coverChains(out);
     std::stable_sort(out.pairs.begin(), out.pairs.end(),
