@@ -37,7 +37,7 @@ struct ArticulatedPrefitParams {
     /// cannot tell from noise). 0: off.
     double minTrusted = 0.7;
     double trustDistance = 0.02;
-    double trustAngle = 45.0;
+    double trustAngle = 45.0;  ///< degrees
     int maxSamples = 2000;          ///< per direction (source vertices, target vertices), evenly strided
     /// The prior starts at this and falls geometrically to `bindPrior` over the annealing rounds: the
     /// turns the data ask for most come first, and the fit stays on the branch that starts at the bind
