@@ -26,7 +26,7 @@ transfer() {  # output log source target markers [options...]
   rm -f "$o"
   "$cli" transfer --quiet --source "$s" --target "$t" --markers "$m" -o "$o" "$@" >"$log" 2>&1 || true
 }
-. "$root/scripts/set_common.sh"  # score()
+. "$root/scripts/set_common.sh"  # score(), table()
 
 tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same; do
   if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
@@ -40,9 +40,8 @@ tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same
   score "$r.nearest.glb" "$ref" "$r.nearest.json"
 done
 
-RT_SCRIPTS="$root/scripts" python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'EOF'
-import json, os, re, sys
-sys.path.insert(0, os.environ["RT_SCRIPTS"])
+table <<'EOF'
+import os, re
 from set_results import arguments, load
 cases, results, seconds, flt = arguments()
 # Issue 12, "Done when": every case mean <= 0.5 %, max <= 5 %, joint mean <= 0.5 %, weight L1 <= 0.15, and the

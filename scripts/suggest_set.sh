@@ -49,7 +49,7 @@ for base in $mirror_cases; do
   done
 done
 
-. "$root/scripts/set_common.sh"  # score()
+. "$root/scripts/set_common.sh"  # score(), table()
 tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same; do
   if [ -n "${RT_SET_FILTER:-}" ] && ! [[ "$name" =~ $RT_SET_FILTER ]]; then continue; fi
   r="$out/results/$name"
@@ -60,9 +60,8 @@ tail -n +2 "$cases" | while IFS=$'\t' read -r name group src tgt ref mk how same
   score "$r.suggested.glb" "$ref" "$r.suggested.json"
 done
 
-RT_SCRIPTS="$root/scripts" python3 - "$cases" "$out/results" "$(( $(date +%s) - start ))" "${RT_SET_FILTER:-}" <<'PY'
-import json, os, re, sys
-sys.path.insert(0, os.environ["RT_SCRIPTS"])
+table <<'PY'
+import os, re
 from set_results import arguments, load
 cases, results, seconds, flt = arguments()
 def pairs(log):
