@@ -91,6 +91,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.lengthProbePrior", &f.lengthProbePrior}, {"prefit.lengthEvidence", &f.lengthEvidence},
         {"prefit.lengthSetEvidence", &f.lengthSetEvidence}, {"fitting.markerWeight", &params.fitting.markerWeight},
         {"skin.sharpenPower", &params.skin.sharpenPower},   {"skin.matchPull", &params.skin.matchPull},
+        {"skin.sharpenDistance", &params.skin.sharpenDistance},
         {"skeletonMaxDistance", &params.skeletonMaxDistance}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.fitLengths", &f.fitLengths},
@@ -99,7 +100,6 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.lengthTrust", &f.lengthTrust},
                                                 {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
-                                                {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};
     if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
@@ -112,7 +112,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.annealIterations", &f.annealIterations},
                                                 {"prefit.finalIterations", &f.finalIterations},
                                                 {"prefit.maxSamples", &f.maxSamples},
-                                                {"prefit.pruneRounds", &f.pruneRounds}};
+                                                {"prefit.pruneRounds", &f.pruneRounds},
+                                                {"skin.smoothingIterations", &params.skin.smoothingIterations}};
     if (auto it = numbers.find(name); it != numbers.end()) *it->second = value;
     else if (auto ct = counts.find(name); ct != counts.end()) *ct->second = static_cast<int>(value);
     else if (auto jt = flags.find(name); jt != flags.end()) *jt->second = value != 0;

@@ -12,23 +12,20 @@
 #include <memory>
 #include <unordered_map>
 #include <numeric>
+#include <optional>
 
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
 #include "core/markers/candidates.h"
 #include "core/markers/flip_alignment.h"
 #include "core/markers/side_by_side.h"
+#include "core/markers/suggestion_pose.h"
 #include "core/rig/articulated_pose.h"
 
 namespace rt {
 namespace {
 
-int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
-    int k = 0;
-    for (int i = 1; i < 3; ++i)
-        if (p.bary[i] > p.bary[k]) k = i;
-    return m.F(p.face, k);
-}
+using namespace suggestion;
 
 /// A coarse copy of a surface for the pose fit: vertices clustered on a grid whose cell gives about
 /// `maxVertices` cells on the surface (cell² = area / maxVertices), faces that collapse dropped; weights
@@ -84,45 +81,6 @@ Proxy proxyOf(const TriMesh& m, const std::vector<std::vector<Influence>>* weigh
     return out;
 }
 
-/// The source posed by the fit, in target space: positions, normals, each vertex's dominant joint, a tree.
-struct PosedSource {
-    TriMesh mesh;
-    Eigen::MatrixX3d N;
-    std::vector<int> joint;
-    ClosestPointTree tree;
-};
-
-PosedSource posedSource(const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
-                        const ArticulatedPrefitResult& fit, int J) {
-    PosedSource out;
-    out.mesh = source;
-    const Eigen::MatrixX3d N0 = vertexNormals(source);
-    out.N = N0;
-    out.joint.assign(source.vertexCount(), -1);
-    const Eigen::Matrix3d S = fit.similarity.block<3, 3>(0, 0);
-    for (int v = 0; v < source.vertexCount(); ++v) {
-        const Eigen::Vector4d h(source.V(v, 0), source.V(v, 1), source.V(v, 2), 1.0);
-        Eigen::Vector3d x = Eigen::Vector3d::Zero();
-        Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
-        double sum = 0, best = 0;
-        for (const Influence& inf : weights[v]) {
-            if (inf.joint < 0 || inf.joint >= J || inf.weight <= 0) continue;
-            const Eigen::Matrix4d& M = static_cast<int>(fit.skinning.size()) == J ? fit.skinning[inf.joint]
-                                                                                  : Eigen::Matrix4d::Identity().eval();
-            x += inf.weight * (M * h).head<3>();
-            L += inf.weight * M.block<3, 3>(0, 0);
-            sum += inf.weight;
-            if (inf.weight > best) best = inf.weight, out.joint[v] = inf.joint;
-        }
-        if (sum <= 0) x = h.head<3>(), L.setIdentity(), sum = 1;
-        out.mesh.V.row(v) = applyTransform(fit.similarity, x / sum).transpose();
-        const Eigen::Vector3d n = S * L * N0.row(v).transpose();
-        if (n.norm() > 0) out.N.row(v) = n.normalized().transpose();
-    }
-    out.tree.build(out.mesh);
-    return out;
-}
-
 // A pair's confidence under the fitted pose: the two points near each other (× distanceScale of the diagonal),
 // their normals alike, and the posed source's vertex nearest the target point on the same or an adjacent joint.
 struct Scorer {
@@ -147,20 +105,6 @@ struct Scorer {
         const double region = s2 >= 0 && adjacent(posed.joint[s], posed.joint[s2]) ? 1.0 : 0.0;
         return std::min(1.0, std::exp(-d * d) * cn * region);
     }
-};
-
-// The pose fit's inputs: the proxies of both sides (fs with its weights fw, ft), their trees, the samples of
-// the surface distance and the target diagonal.
-struct FitInputs {
-    const Skeleton& skeleton;
-    const TriMesh& fs;
-    const std::vector<std::vector<Influence>>& fw;
-    const TriMesh& ft;
-    const SuggestMarkersParams& params;
-    double diag;
-    int J;
-    ClosestPointTree fsTree, ftTree;
-    std::vector<int> srcFine, dstFine;  // samples of the fine surface distance
 };
 
 // What step 3 needs of the whole meshes does not depend on the fit: the heads of both sides, the target's
@@ -208,111 +152,6 @@ private:
     std::thread m_thread;
     std::exception_ptr m_error;
 };
-
-// The fs's P-center heads paired with their nearest ft vertices under the pose `posedNow` (or, before the
-// first stage, the `alignment`): pseudo-pairs that hardly weigh against the surface terms.
-MarkerSet pseudoPairs(const FitInputs& in, const std::vector<int>& heads, const PosedSource* posedNow,
-                      const Eigen::Matrix4d& alignment) {
-    MarkerSet pseudo;
-    for (int s : heads) {
-        const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
-                                           : applyTransform(alignment, in.fs.V.row(s).transpose());
-        const auto hit = in.ftTree.closest(x);
-        if (!hit.point.isValid()) continue;
-        MarkerPair p;
-        p.source = s;
-        p.target = nearestCorner(in.ft, hit.point);
-        p.sourcePosition = in.fs.V.row(s).transpose();
-        p.targetPosition = in.ft.V.row(p.target).transpose();
-        pseudo.pairs.push_back(p);
-    }
-    return pseudo;
-}
-
-// One stage of the pose fit from `alignment` (the first stage) or from the pose `now`. Each stage pairs the
-// heads with their nearest ft vertices under the last stage's pose; the first fit sees far residuals (a limb
-// turned by 45 degrees lies beyond the default robust scale), the last the default ones. A skipped fit's
-// reason goes to `warnings`, and the pose stays the alignment's.
-ArticulatedPrefitResult fitStage(const FitInputs& in, const std::vector<int>& heads, int stage, const PosedSource* now,
-                                 const Eigen::Matrix4d& alignment, const Progress& pr, std::vector<std::string>& warnings) {
-    const SuggestMarkersParams& params = in.params;
-    ArticulatedPrefitParams pp = params.prefit;
-    pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
-    if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
-    if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
-    try {
-        ArticulatedPrefitResult r = fitArticulatedPose(in.skeleton, in.fs, in.fw, in.ft, pseudoPairs(in, heads, now, alignment), pp, pr);
-        if (r.skinning.size() == static_cast<size_t>(in.J)) return r;
-    } catch (const InputError& e) {
-        warnings.push_back(std::string("pose fit skipped: ") + e.what());
-    }
-    ArticulatedPrefitResult r;
-    r.motion.assign(in.J, Eigen::Matrix4d::Identity());
-    r.skinning = r.motion;
-    r.similarity = alignment;
-    return r;
-}
-
-// Step 2, the pose: the articulated pre-fit in stages, started from the alignment. The flips the alignment
-// left close are told apart after the first stage (a body bent forward or with its arms raised fits a wrong
-// flip rigidly about as well as the right one). Those fits are independent of each other: they run side by
-// side (each on one thread; the same results as one after the other), the first flip's reporting progress.
-// Sets out.fit, out.alignment, out.alignmentDistance, out.secondDistance and the fit's warnings.
-void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vector<AlignmentFlip>& flips, int refined, int threads,
-             MarkerSuggestion& out, const Progress& progress) {
-    const SuggestMarkersParams& params = in.params;
-    const int stages = std::max(1, static_cast<int>(params.robustScales.size()));
-    int tried = 0;
-    while (tried < refined && (tried == 0 || flips[tried].distance <= params.flipMargin * flips[0].distance)) ++tried;
-    std::vector<ArticulatedPrefitResult> firstFits(tried);
-    std::vector<std::vector<std::string>> firstWarnings(tried);
-    const auto firstStage = [&](int i, const Progress& pr) {
-        firstFits[i] = fitStage(in, heads, 0, nullptr, flips[i].A, pr, firstWarnings[i]);
-    };
-    runSideBySide(threads, tried, firstStage, progress.sub(0.5, 0.6));
-    const auto distanceOf = [&](const ArticulatedPrefitResult& fit) {
-        const PosedSource p = posedSource(in.fs, in.fw, fit, in.J);
-        return twoWayDistance(p.mesh, p.tree, in.srcFine, in.ft, in.ftTree, in.dstFine, Eigen::Matrix4d::Identity(), in.diag, 0.1);
-    };
-    std::vector<std::pair<double, int>> afterFit;
-    for (int i = 0; i < tried; ++i) {
-        for (const std::string& w : firstWarnings[i]) out.warnings.push_back(w);
-        afterFit.emplace_back(distanceOf(firstFits[i]), i);
-    }
-    std::sort(afterFit.begin(), afterFit.end());
-    out.secondDistance = afterFit.size() > 1 ? afterFit[1].first : 1e300;
-    // Flips the first stage leaves close (within 20 %) are both fitted to the end, and the one whose final
-    // pose lies nearer wins: a T-posed body bent forward fits a left/right-swapped flip about as well until
-    // the arms and legs have turned.
-    const bool close = out.secondDistance < 1.2 * afterFit[0].first;
-    const int finalists = close ? 2 : 1;
-    std::vector<ArticulatedPrefitResult> fits(finalists);
-    std::vector<std::vector<std::string>> warnings(finalists);
-    const auto laterStages = [&](int f, const Progress& pr) {
-        const int i = afterFit[f].second;
-        fits[f] = firstFits[i];
-        for (int stage = 1; stage < stages; ++stage) {
-            const PosedSource now = posedSource(in.fs, in.fw, fits[f], in.J);
-            fits[f] = fitStage(in, heads, stage, &now, flips[i].A, pr.sub(static_cast<double>(stage - 1) / stages,
-                                                                            static_cast<double>(stage) / stages), warnings[f]);
-        }
-    };
-    runSideBySide(threads, finalists, laterStages, progress.sub(0.6, 0.85));
-    int best = 0;
-    double bestDistance = afterFit[0].first;
-    if (close) {
-        const double d0 = distanceOf(fits[0]), d1 = distanceOf(fits[1]);
-        best = d1 < d0 ? 1 : 0;
-        bestDistance = std::min(d0, d1);
-        out.secondDistance = std::max(d0, d1);
-        if (out.secondDistance < 1.2 * bestDistance)
-            out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
-    }
-    for (const std::string& w : warnings[best]) out.warnings.push_back(w);
-    out.fit = fits[best];
-    out.alignment = flips[afterFit[best].second].A;
-    out.alignmentDistance = close ? bestDistance : afterFit[0].first;
-}
 
 // Steps 3-5 on the whole meshes under the fitted pose: candidate pairs, scored by the Scorer it extends.
 struct PairPicker : Scorer {
@@ -472,11 +311,12 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
 
     // 1. The global alignment.
     progress.update(0.0, "suggest: align");
-    FitInputs in{skeleton, sourceProxy.mesh, sourceProxy.weights, targetProxy.mesh, params, diag, J, {}, {}, {}, {}};
+    FitInputs in{skeleton, sourceProxy.mesh, sourceProxy.weights, targetProxy.mesh, params, diag, J, {}, {}, {}, {}, {}};
     in.fsTree.build(in.fs);
     in.ftTree.build(in.ft);
     in.srcFine = stridedIndices(in.fs.vertexCount(), params.alignSamples);
     in.dstFine = stridedIndices(in.ft.vertexCount(), params.alignSamples);
+    in.ftN = vertexNormals(in.ft);
     const FlipSearch search{in.fs, in.fsTree, in.ft, in.ftTree, in.srcFine, in.dstFine, diag, params.alignSamples, params.refinedFlips};
     int refined = 0;
     const std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));
@@ -494,7 +334,7 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     whole.finish();
 
     // 3.-5. Pairs from the heads of both sides, scored; the confident ones kept; every chain covered.
-    const PosedSource posed = posedSource(source, weights, out.fit, J);
+    const PosedSource posed = posedBySuggestion(skeleton, source, weights, out);
     const PairPicker picker{{skeleton, target, whole.targetN, posed, diag, params}, source, weights, whole};
     picker.keepConfident(picker.headPairs(), out);
     picker.coverChains(out);
@@ -522,7 +362,7 @@ MarkerSuggestion suggestMarkers(const Character& source, const Character& target
 std::vector<double> pairConfidence(const MarkerSuggestion& fit, const Skeleton& skeleton, const TriMesh& source,
                                    const std::vector<std::vector<Influence>>& weights, const TriMesh& target,
                                    const MarkerSet& pairs, const SuggestMarkersParams& params) {
-    const PosedSource posed = posedSource(source, weights, fit.fit, skeleton.jointCount());
+    const PosedSource posed = posedBySuggestion(skeleton, source, weights, fit);
     const Eigen::MatrixX3d targetN = vertexNormals(target);
     const Scorer scorer{skeleton, target, targetN, posed, std::max(boundingBoxDiagonal(target.V), 1e-12), params};
     std::vector<double> out;

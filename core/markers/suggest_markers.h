@@ -8,6 +8,7 @@
 #include "core/markers/marker_set.h"
 #include "core/mesh/character.h"
 #include "core/progress.h"
+#include "core/markers/limb_search.h"
 #include "core/rig/articulated_prefit.h"
 
 namespace rt {
@@ -50,6 +51,12 @@ struct SuggestMarkersParams {
     /// The first stage's strong prior (ArticulatedPrefitParams::bindPriorStart and selectionPrior; 0: theirs):
     /// without markers to pull a limb, the default prior keeps a limb turned by 45 degrees at its bind pose.
     double firstPrior = 0;
+    /// Before the fit, each limb is turned by a discrete search to where it lies on the target (limb_search.h):
+    /// the fit then starts in the right basin when the rest poses differ by more than its pairing reaches.
+    LimbSearchParams limbSearch;
+    /// ... the fit from the searched pose is kept when its surface distance both ways ends at least this
+    /// fraction below the fit from the first stage's pose.
+    double searchMargin = 0.15;
 };
 
 struct SuggestedPair {
@@ -65,7 +72,10 @@ struct MarkerSuggestion {
     Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< the marker-free global similarity (source → target)
     double alignmentDistance = 0;        ///< mean surface distance both ways after the first pose stage (× target diagonal)
     double secondDistance = 0;           ///< the runner-up flip's (an ambiguity when close to alignmentDistance)
-    ArticulatedPrefitResult fit;         ///< the pose fit from that alignment
+    /// The poses the fit below starts from, in order: each a per-joint skinning of the source posed by the ones
+    /// before (the first stage's fit, then the limb search's turns; empty: the fit is of the source itself).
+    std::vector<Matrix4dList> startPoses;
+    ArticulatedPrefitResult fit;         ///< the pose fit from that alignment (of the source posed by startPoses)
     std::vector<std::string> uncoveredChains;  ///< chains without a usable pair (named by their first joint)
     std::vector<std::string> warnings;
     double seconds = 0;

@@ -4,7 +4,9 @@
 
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/markers/limb_search.h"
 #include "core/markers/suggest_markers.h"
+#include "core/correspondence/closest_point.h"
 #include "core/mesh/subdivide_character.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/evaluation/rig_evaluation.h"
@@ -29,6 +31,8 @@ private slots:
     void wrongPairsAreDropped();
     void closeFlipsAreFittedToTheEnd();
     void sameSuggestionOnOneAndTwoThreads();
+    void limbSearchTurnsTheLimbsThatMoved();
+    void limbSearchReachesWhatTheFitAloneCannot();
 };
 
 void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
@@ -127,6 +131,73 @@ void TestSuggestMarkers::wrongPairsAreDropped() {
     QVERIFY2(kept >= 0.8 * good.size(), qPrintable(QString("only %1 of %2 right pairs kept").arg(kept).arg(good.size())));
     for (size_t i = 0; i < bad.size(); ++i)
         QVERIFY2(bad[i] < 0.01, qPrintable(QString("wrong pair %1 scored %2").arg(i).arg(bad[i])));
+}
+
+/// The limb search alone, on m_naked onto its own copy with the arms swung 60 deg forward (the source's own
+/// rig re-posed: a known answer) under the exact alignment: the upper arms turn by about 60 deg (the grid's
+/// 30/60/90 and the 15 deg refinement), the legs and the spine do not; onto the unposed copy nothing turns.
+void TestSuggestMarkers::limbSearchTurnsTheLimbsThatMoved() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const WeldedSurface srcW = weldSurface(source);
+    const auto weights = weldedWeights(source, srcW);
+    const std::vector<JointTurn> forward = {{"arm_L", Eigen::Vector3d::UnitX(), -60}, {"arm_R", Eigen::Vector3d::UnitX(), -60}};
+    for (const bool posed : {true, false}) {
+        const TriMesh target = weldSurface(test::staticCopy(posed ? reposeCharacter(source, forward) : source)).mesh;
+        ClosestPointTree tree;
+        tree.build(target);
+        const LimbSearchResult r = searchLimbTurns(source.skeleton, srcW.mesh, weights, Eigen::Matrix4d::Identity(), target, tree,
+                                                   vertexNormals(target));
+        QString turned;
+        for (int j : r.turned)
+            turned += QString(" %1 %2").arg(QString::fromStdString(source.skeleton.joints[j].name))
+                          .arg(Eigen::AngleAxisd(r.turns[j]).angle() * 180 / M_PI, 0, 'f', 1);
+        qInfo("%s: turned%s", posed ? "arms forward 60" : "unposed", qPrintable(turned));
+        if (!posed) {
+            QVERIFY2(r.turned.empty(), qPrintable(turned));
+            continue;
+        }
+        for (const char* arm : {"arm_L", "arm_R"}) {
+            const int j = source.skeleton.find(arm);
+            const double angle = Eigen::AngleAxisd(r.turns[j]).angle() * 180 / M_PI;
+            QVERIFY2(std::abs(angle - 60) <= 20, qPrintable(QString("%1 turned %2 deg").arg(arm).arg(angle)));
+        }
+        for (const char* still : {"spine", "thigh_L", "thigh_R", "leg_L", "leg_R"}) {
+            const int j = source.skeleton.find(still);
+            QVERIFY2(Eigen::AngleAxisd(r.turns[j]).angle() < 1e-9, still);
+        }
+    }
+}
+
+/// With no marker, m_naked onto its copy with the arms swung 60 deg forward: the pose fit alone stays near the
+/// bind pose and pairs the hands with the thighs (the transfer's mean deformation error 6.6 % before the
+/// search); with the search the suggested transfer plays within 1 % mean and 5 % max of the diagonal. The
+/// unposed real pair (f_dress) keeps the suggestion it had: the searched fit is not kept there.
+void TestSuggestMarkers::limbSearchReachesWhatTheFitAloneCannot() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const std::vector<JointTurn> forward = {{"arm_L", Eigen::Vector3d::UnitX(), -60}, {"arm_R", Eigen::Vector3d::UnitX(), -60}};
+    const Character reference = reposeCharacter(source, forward);
+    const Character target = test::staticCopy(reference);
+    SuggestMarkersParams without;
+    without.limbSearch.enabled = false;
+    const auto score = [&](const Character& tgt, const Character& ref, const SuggestMarkersParams& params, size_t& poses) {
+        const MarkerSuggestion s = suggestMarkers(source, tgt, params);
+        poses = s.startPoses.size();
+        return evaluateRig(transferRig(source, tgt, s.markers()).character, ref);
+    };
+    size_t posesWith = 0, posesWithout = 0;
+    const RigEvaluation a = score(target, reference, {}, posesWith), b = score(target, reference, without, posesWithout);
+    qInfo("arms forward 60, suggested pairs: mean %.3f %% max %.3f %% (search), %.3f %% / %.3f %% (without)", a.deformMean,
+          a.deformMax, b.deformMean, b.deformMax);
+    QCOMPARE(posesWith, size_t(2));  // the first stage's pose and the search's
+    QCOMPARE(posesWithout, size_t(0));
+    QVERIFY(a.deformMean < 1.0);
+    QVERIFY(a.deformMax < 5.0);
+    QVERIFY(b.deformMean > 3.0);
+    const Character dress = loadCharacter(kSamples + "/f_dress.gltf");
+    const RigEvaluation c = score(test::staticCopy(dress), dress, {}, posesWith), d = score(test::staticCopy(dress), dress, without, posesWithout);
+    qInfo("f_dress, suggested pairs: mean %.3f %% (search), %.3f %% (without)", c.deformMean, d.deformMean);
+    QCOMPARE(posesWith, size_t(0));
+    QCOMPARE(c.deformMean, d.deformMean);
 }
 
 QTEST_GUILESS_MAIN(TestSuggestMarkers)

@@ -1,0 +1,283 @@
+#include "core/markers/limb_search.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "core/correspondence/closest_point.h"
+#include "core/rig/articulated_pose.h"
+
+namespace rt {
+namespace {
+
+/// The 13 axes through a cube's centre and its faces, edges and corners (one of each ± pair).
+std::vector<Eigen::Vector3d> cubeAxes() {
+    std::vector<Eigen::Vector3d> axes;
+    for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+            for (int z = -1; z <= 1; ++z) {
+                const Eigen::Vector3d a(x, y, z);
+                // One of each pair: the first non-zero coordinate positive.
+                const double lead = x != 0 ? x : y != 0 ? y : z;
+                if (lead > 0) axes.push_back(a.normalized());
+            }
+    return axes;
+}
+
+/// The cost of a pose for the samples of one segment: each sample's robust residual to the target surface
+/// (1 where the normals disagree).
+struct SegmentCost {
+    const TriMesh& source;
+    const Eigen::MatrixX3d& sourceN;
+    const std::vector<std::vector<Influence>>& weights;
+    const Eigen::Matrix4d& alignment;
+    const TriMesh& target;
+    const ClosestPointTree& tree;
+    const Eigen::MatrixX3d& targetN;
+    double sigma, cosMax;
+
+    double operator()(const ArticulatedPose& pose, const std::vector<int>& samples) const {
+        const Eigen::Matrix3d A = alignment.block<3, 3>(0, 0);
+        const Eigen::Vector3d t = alignment.block<3, 1>(0, 3);
+        double sum = 0;
+        for (int v : samples) {
+            const Eigen::Vector3d y = A * pose.pose(v, nullptr) + t;
+            const Eigen::Vector3d n = (A * pose.blendedRotation(v) * sourceN.row(v).transpose()).normalized();
+            const ClosestPointTree::Hit hit = tree.closest(y);
+            if (!hit.point.isValid()) {
+                sum += 1;
+                continue;
+            }
+            Eigen::Vector3d nt = Eigen::Vector3d::Zero();
+            for (int k = 0; k < 3; ++k) nt += hit.point.bary[k] * targetN.row(target.F(hit.point.face, k)).transpose();
+            if (nt.norm() <= 0 || nt.normalized().dot(n) < cosMax) {
+                sum += 1;
+                continue;
+            }
+            const double r = (y - hit.position).norm() / sigma;
+            sum += std::min(1.0, r * r);
+        }
+        return samples.empty() ? 0.0 : sum / samples.size();
+    }
+};
+
+/// Every k-th of `list`, at most `count`.
+std::vector<int> strided(const std::vector<int>& list, int count) {
+    if (static_cast<int>(list.size()) <= count) return list;
+    std::vector<int> kept;
+    const double step = static_cast<double>(list.size()) / count;
+    for (int i = 0; i < count; ++i) kept.push_back(list[static_cast<size_t>(i * step)]);
+    return kept;
+}
+
+std::vector<int> iota(int n) {
+    std::vector<int> all(n);
+    for (int i = 0; i < n; ++i) all[i] = i;
+    return all;
+}
+
+/// The target side of the score: target samples, each explained by its nearest posed source sample.
+struct CoverCost {
+    std::vector<Eigen::Vector3d> targets;
+    double sigma = 1;
+
+    /// Per target sample, its squared distance to the nearest of `points`.
+    std::vector<double> nearest(const std::vector<Eigen::Vector3d>& points) const {
+        std::vector<double> d(targets.size(), 1e300);
+        for (size_t t = 0; t < targets.size(); ++t)
+            for (const Eigen::Vector3d& p : points) d[t] = std::min(d[t], (targets[t] - p).squaredNorm());
+        return d;
+    }
+    /// Per target sample min(1, (d/σ)²), d to the nearest of `moving` or of the samples that do not move
+    /// (`still`: their squared distances).
+    std::vector<double> costs(const std::vector<double>& still, const std::vector<Eigen::Vector3d>& moving) const {
+        std::vector<double> c = nearest(moving);
+        for (size_t t = 0; t < targets.size(); ++t) c[t] = std::min(1.0, std::min(still[t], c[t]) / (sigma * sigma));
+        return c;
+    }
+    /// What the target loses: Σ of the rises of `costs` over `before` (what it gains is not counted: the
+    /// parts a segment would newly explain may be its children's to reach).
+    double loss(const std::vector<double>& still, const std::vector<Eigen::Vector3d>& moving, const std::vector<double>& before) const {
+        const std::vector<double> c = costs(still, moving);
+        double total = 0;
+        for (size_t t = 0; t < targets.size(); ++t) total += std::max(0.0, c[t] - before[t]);
+        return total;
+    }
+};
+
+/// The search, joint by joint (parents first): candidate turns scored by the joint's own segment on the
+/// target (SegmentCost) and by the target it leaves unexplained (CoverCost).
+class LimbSearch {
+public:
+    LimbSearch(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+               const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
+               const Eigen::MatrixX3d& targetN, const LimbSearchParams& params)
+        : m_sk(sk), m_weights(weights), m_params(params), m_sourceN(vertexNormals(source)),
+          m_diag(std::max(boundingBoxDiagonal(target.V), 1e-12)),
+          m_cost{source, m_sourceN, weights, alignment, target, targetTree, targetN, params.robustScale * m_diag,
+                 std::cos(params.maxNormalAngle * M_PI / 180.0)},
+          m_pose(sk, source, weights, false), m_A(alignment.block<3, 3>(0, 0)), m_t(alignment.block<3, 1>(0, 3)) {
+        const int J = sk.jointCount();
+        m_mass.assign(J, 0.0);
+        m_dominant.assign(source.vertexCount(), -1);
+        m_segments.assign(J, {});
+        for (int v = 0; v < source.vertexCount(); ++v) {
+            double w = 0;
+            for (const Influence& inf : weights[v]) {
+                if (inf.joint < 0 || inf.joint >= J) continue;
+                m_mass[inf.joint] += inf.weight;
+                m_total += inf.weight;
+                if (inf.weight > w) m_dominant[v] = inf.joint, w = inf.weight;
+            }
+            if (m_dominant[v] >= 0) m_segments[m_dominant[v]].push_back(v);
+        }
+        for (auto& list : m_segments) list = strided(list, params.samples);
+        m_cover.sigma = params.robustScale * m_diag;
+        for (int v : strided(iota(target.vertexCount()), params.coverSamples)) m_cover.targets.push_back(target.V.row(v).transpose());
+        m_sourceSamples = strided(iota(source.vertexCount()), 2 * params.coverSamples);
+        m_perSample = static_cast<double>(m_cover.targets.size()) / std::max<size_t>(1, m_sourceSamples.size());
+        m_turns.assign(J, Eigen::Matrix3d::Identity());
+        m_logLengths.assign(J, 0.0);
+    }
+
+    LimbSearchResult run() {
+        LimbSearchResult out;
+        for (int j = 0; j < m_sk.jointCount(); ++j)
+            if (m_sk.joints[j].parent >= 0 && m_mass[j] >= m_params.minMass * m_total && !m_segments[j].empty() && searchJoint(j))
+                out.turned.push_back(j);
+        m_pose.set(m_turns, m_logLengths);
+        out.turns = m_turns;
+        out.motion = m_pose.motion();
+        out.skinning = m_pose.skinning();
+        return out;
+    }
+
+private:
+    Eigen::Vector3d posed(int v) const { return m_A * m_pose.pose(v, nullptr) + m_t; }
+
+    /// Tries the turns of joint j; keeps the best when it pays (LimbSearchParams::minGain, maxCost).
+    bool searchJoint(int j) {
+        m_pose.set(m_turns, m_logLengths);
+        const double before = m_cost(m_pose, m_segments[j]);
+        if (before < m_params.minCost) return false;
+        // The joint's own segment moves with the turn; every other sample counts where it is now, its
+        // children's too (they are searched next: a clavicle must not turn so that the arm it carries lies
+        // better).
+        m_moving.clear();
+        std::vector<Eigen::Vector3d> stillPoints;
+        for (int v : m_sourceSamples) {
+            if (m_dominant[v] == j) m_moving.push_back(v);
+            else stillPoints.push_back(posed(v));
+        }
+        m_still = m_cover.nearest(stillPoints);
+        m_coverBefore = m_cover.costs(m_still, movedPoints());
+        // The target's loss counted per own-segment sample: the segment's share of the target.
+        m_segmentTargets = std::max(1.0, m_perSample * static_cast<double>(m_moving.size()));
+        Candidate best{m_turns[j], before, before};
+        tryTurns(j, m_turns[j], m_params.angles, best);
+        if (m_params.refineAngle > 0) tryTurns(j, best.turn, {m_params.refineAngle}, best);
+        if (best.score > (1.0 - m_params.minGain) * before || best.own > m_params.maxCost) return false;
+        m_turns[j] = best.turn;
+        return true;
+    }
+
+    struct Candidate {
+        Eigen::Matrix3d turn;
+        double score, own;
+    };
+
+    /// Turns `from` about each axis by ± each angle; `best` keeps the lowest score.
+    void tryTurns(int j, const Eigen::Matrix3d& from, const std::vector<double>& angles, Candidate& best) {
+        std::vector<Eigen::Matrix3d> turns = m_turns;
+        for (const Eigen::Vector3d& axis : m_axes)
+            for (double a : angles)
+                for (double sign : {1.0, -1.0}) {
+                    turns[j] = Eigen::AngleAxisd(sign * a * M_PI / 180.0, axis).toRotationMatrix() * from;
+                    m_pose.set(turns, m_logLengths);
+                    const double own = m_cost(m_pose, m_segments[j]);
+                    if (own >= best.score) continue;  // the cover term below only adds to a turn that fits
+                    const double score = own + m_cover.loss(m_still, movedPoints(), m_coverBefore) / m_segmentTargets +
+                                         m_params.anglePenalty * a * M_PI / 180.0;
+                    if (score < best.score) best = {turns[j], score, own};
+                }
+    }
+
+    std::vector<Eigen::Vector3d> movedPoints() const {
+        std::vector<Eigen::Vector3d> pts;
+        for (int v : m_moving) pts.push_back(posed(v));
+        return pts;
+    }
+
+    const Skeleton& m_sk;
+    const std::vector<std::vector<Influence>>& m_weights;
+    const LimbSearchParams& m_params;
+    const Eigen::MatrixX3d m_sourceN;
+    const double m_diag;
+    const SegmentCost m_cost;
+    ArticulatedPose m_pose;
+    const Eigen::Matrix3d m_A;
+    const Eigen::Vector3d m_t;
+    const std::vector<Eigen::Vector3d> m_axes = cubeAxes();
+    std::vector<double> m_mass;
+    double m_total = 0;
+    std::vector<int> m_dominant;
+    std::vector<std::vector<int>> m_segments;  // per joint, its own segment's samples
+    CoverCost m_cover;
+    std::vector<int> m_sourceSamples;
+    double m_perSample = 1;
+    std::vector<Eigen::Matrix3d> m_turns;
+    std::vector<double> m_logLengths;
+    // The joint being searched: its moving samples, the others' squared distances, the cover before.
+    std::vector<int> m_moving;
+    std::vector<double> m_still;
+    std::vector<double> m_coverBefore;
+    double m_segmentTargets = 1;
+};
+
+}  // namespace
+
+LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+                                 const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
+                                 const Eigen::MatrixX3d& targetN, const LimbSearchParams& params) {
+    const int J = sk.jointCount();
+    if (!params.enabled || J == 0 || source.vertexCount() == 0 || targetTree.isEmpty()) {
+        LimbSearchResult out;
+        out.turns.assign(J, Eigen::Matrix3d::Identity());
+        out.motion.assign(J, Eigen::Matrix4d::Identity());
+        out.skinning = out.motion;
+        return out;
+    }
+    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params).run();
+}
+
+TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning) {
+    TriMesh out = source;
+    const int J = static_cast<int>(skinning.size());
+    for (int v = 0; v < source.vertexCount(); ++v) {
+        const Eigen::Vector4d h(source.V(v, 0), source.V(v, 1), source.V(v, 2), 1.0);
+        Eigen::Vector3d x = Eigen::Vector3d::Zero();
+        double sum = 0;
+        for (const Influence& inf : weights[v]) {
+            if (inf.joint < 0 || inf.joint >= J || inf.weight <= 0) continue;
+            x += inf.weight * (skinning[inf.joint] * h).head<3>();
+            sum += inf.weight;
+        }
+        if (sum > 0) out.V.row(v) = (x / sum).transpose();
+    }
+    return out;
+}
+
+Skeleton poseSkeleton(const Skeleton& sk, const Matrix4dList& motion) {
+    Skeleton out = sk;
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        Joint& joint = out.joints[j];
+        joint.globalBind = motion[j] * sk.joints[j].globalBind;
+        joint.inverseBind = joint.globalBind.inverse();
+        const int p = joint.parent;
+        joint.localBind = p >= 0 ? Eigen::Matrix4d(out.joints[p].inverseBind * joint.globalBind)
+                                 : Eigen::Matrix4d(sk.rootParent.inverse() * joint.globalBind);
+    }
+    return out;
+}
+
+}  // namespace rt

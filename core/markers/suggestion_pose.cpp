@@ -1,0 +1,269 @@
+#include "core/markers/suggestion_pose.h"
+
+#include <algorithm>
+#include <optional>
+
+#include "core/error.h"
+#include "core/markers/limb_search.h"
+#include "core/markers/side_by_side.h"
+
+namespace rt::suggestion {
+
+PosedSource posedSource(const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+                        const ArticulatedPrefitResult& fit, int J) {
+    PosedSource out;
+    out.mesh = source;
+    const Eigen::MatrixX3d N0 = vertexNormals(source);
+    out.N = N0;
+    out.joint.assign(source.vertexCount(), -1);
+    const Eigen::Matrix3d S = fit.similarity.block<3, 3>(0, 0);
+    for (int v = 0; v < source.vertexCount(); ++v) {
+        const Eigen::Vector4d h(source.V(v, 0), source.V(v, 1), source.V(v, 2), 1.0);
+        Eigen::Vector3d x = Eigen::Vector3d::Zero();
+        Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+        double sum = 0, best = 0;
+        for (const Influence& inf : weights[v]) {
+            if (inf.joint < 0 || inf.joint >= J || inf.weight <= 0) continue;
+            const Eigen::Matrix4d& M = static_cast<int>(fit.skinning.size()) == J ? fit.skinning[inf.joint]
+                                                                                  : Eigen::Matrix4d::Identity().eval();
+            x += inf.weight * (M * h).head<3>();
+            L += inf.weight * M.block<3, 3>(0, 0);
+            sum += inf.weight;
+            if (inf.weight > best) best = inf.weight, out.joint[v] = inf.joint;
+        }
+        if (sum <= 0) x = h.head<3>(), L.setIdentity(), sum = 1;
+        out.mesh.V.row(v) = applyTransform(fit.similarity, x / sum).transpose();
+        const Eigen::Vector3d n = S * L * N0.row(v).transpose();
+        if (n.norm() > 0) out.N.row(v) = n.normalized().transpose();
+    }
+    out.tree.build(out.mesh);
+    return out;
+}
+
+PosedSource posedBySuggestion(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+                              const MarkerSuggestion& s) {
+    TriMesh posed = source;
+    for (const Matrix4dList& skinning : s.startPoses) posed = poseBySkinning(posed, weights, skinning);
+    return posedSource(posed, weights, s.fit, sk.jointCount());
+}
+
+namespace {
+
+// Where a flip's fit starts: the proxy source and its skeleton, as they are or posed (`poses`: the skinning
+// matrices that took them there, in order).
+struct FitStart {
+    Skeleton skeleton;
+    TriMesh fs;
+    std::vector<Matrix4dList> poses;
+};
+
+// After the first stage: the limb search from its pose (a limb that stage left far off, as a T-posed
+// target's arms, is turned to where it lies on the target); nullopt when no limb turned.
+std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from, const ArticulatedPrefitResult& first) {
+    if (first.skinning.size() != static_cast<size_t>(in.J)) return std::nullopt;
+    FitStart posed;
+    posed.skeleton = poseSkeleton(from.skeleton, first.motion);
+    posed.fs = poseBySkinning(from.fs, in.fw, first.skinning);
+    const LimbSearchResult search = searchLimbTurns(posed.skeleton, posed.fs, in.fw, first.similarity, in.ft, in.ftTree, in.ftN,
+                                                    in.params.limbSearch);
+    if (search.turned.empty()) return std::nullopt;
+    FitStart s;
+    s.skeleton = poseSkeleton(posed.skeleton, search.motion);
+    s.fs = poseBySkinning(posed.fs, in.fw, search.skinning);
+    s.poses = from.poses;
+    s.poses.push_back(first.skinning);
+    s.poses.push_back(search.skinning);
+    return s;
+}
+
+// The fs's P-center heads paired with their nearest ft vertices under the pose `posedNow` (or, before the
+// first stage, the `alignment`): pseudo-pairs that hardly weigh against the surface terms.
+MarkerSet pseudoPairs(const FitInputs& in, const FitStart& start, const std::vector<int>& heads, const PosedSource* posedNow,
+                      const Eigen::Matrix4d& alignment) {
+    MarkerSet pseudo;
+    for (int s : heads) {
+        const Eigen::Vector3d x = posedNow ? Eigen::Vector3d(posedNow->mesh.V.row(s).transpose())
+                                           : applyTransform(alignment, start.fs.V.row(s).transpose());
+        const auto hit = in.ftTree.closest(x);
+        if (!hit.point.isValid()) continue;
+        MarkerPair p;
+        p.source = s;
+        p.target = nearestCorner(in.ft, hit.point);
+        p.sourcePosition = start.fs.V.row(s).transpose();
+        p.targetPosition = in.ft.V.row(p.target).transpose();
+        pseudo.pairs.push_back(p);
+    }
+    return pseudo;
+}
+
+// One stage of the pose fit from `alignment` (the first stage) or from the pose `now`. Each stage pairs the
+// heads with their nearest ft vertices under the last stage's pose; the first fit sees far residuals (a limb
+// turned by 45 degrees lies beyond the default robust scale), the last the default ones. A skipped fit's
+// reason goes to `warnings`, and the pose stays the alignment's.
+ArticulatedPrefitResult fitStage(const FitInputs& in, const FitStart& start, const std::vector<int>& heads, int stage, const PosedSource* now,
+                                 const Eigen::Matrix4d& alignment, const Progress& pr, std::vector<std::string>& warnings) {
+    const SuggestMarkersParams& params = in.params;
+    ArticulatedPrefitParams pp = params.prefit;
+    pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
+    if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
+    if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
+    try {
+        ArticulatedPrefitResult r =
+            fitArticulatedPose(start.skeleton, start.fs, in.fw, in.ft, pseudoPairs(in, start, heads, now, alignment), pp, pr);
+        if (r.skinning.size() == static_cast<size_t>(in.J)) return r;
+    } catch (const InputError& e) {
+        warnings.push_back(std::string("pose fit skipped: ") + e.what());
+    }
+    ArticulatedPrefitResult r;
+    r.motion.assign(in.J, Eigen::Matrix4d::Identity());
+    r.skinning = r.motion;
+    r.similarity = alignment;
+    return r;
+}
+
+// A fit after the first stage: from which start, its result and warnings.
+struct Run {
+    int finalist = 0;
+    const FitStart* start = nullptr;
+    ArticulatedPrefitResult fit;
+    std::vector<std::string> warnings;
+};
+
+// The pose fit of one suggestion: the first stage from each close flip, then the later stages of the
+// finalists, each from the first stage's pose and from the limb search's.
+class PoseFit {
+public:
+    PoseFit(const FitInputs& in, const std::vector<int>& heads, const std::vector<AlignmentFlip>& flips, int threads)
+        : m_in(in), m_heads(heads), m_flips(flips), m_threads(threads), m_plain{in.skeleton, in.fs, {}},
+          m_stages(std::max(1, static_cast<int>(in.params.robustScales.size()))) {}
+
+    double distanceOf(const ArticulatedPrefitResult& fit, const FitStart& start) const {
+        const PosedSource p = posedSource(start.fs, m_in.fw, fit, m_in.J);
+        return twoWayDistance(p.mesh, p.tree, m_in.srcFine, m_in.ft, m_in.ftTree, m_in.dstFine, Eigen::Matrix4d::Identity(),
+                              m_in.diag, 0.1);
+    }
+
+    // The first stage from each of the first `tried` flips, side by side; the flips sorted by the distance
+    // after it (afterFit: distance, flip).
+    void firstStages(int tried, MarkerSuggestion& out, const Progress& progress) {
+        m_firstFits.assign(tried, {});
+        std::vector<std::vector<std::string>> warnings(tried);
+        runSideBySide(m_threads, tried, [&](int i, const Progress& pr) {
+            m_firstFits[i] = fitStage(m_in, m_plain, m_heads, 0, nullptr, m_flips[i].A, pr, warnings[i]);
+        }, progress);
+        for (int i = 0; i < tried; ++i) {
+            for (const std::string& w : warnings[i]) out.warnings.push_back(w);
+            m_afterFit.emplace_back(distanceOf(m_firstFits[i], m_plain), i);
+        }
+        std::sort(m_afterFit.begin(), m_afterFit.end());
+    }
+
+    // Each finalist goes on from the first stage's pose, and also from the limb search's pose when that
+    // turned a limb (a limb the first stage left far off, as a T-posed target's arms).
+    void laterStages(int finalists, const Progress& progress) {
+        m_searched.assign(finalists, std::nullopt);
+        runSideBySide(m_threads, finalists, [&](int f, const Progress&) {
+            m_searched[f] = searchedStart(m_in, m_plain, m_firstFits[flipOf(f)]);
+        }, progress.sub(0.0, 0.1));
+        m_runs.clear();
+        for (int f = 0; f < finalists; ++f) {
+            m_runs.push_back({f, &m_plain, {}, {}});
+            if (m_searched[f]) m_runs.push_back({f, &*m_searched[f], {}, {}});
+        }
+        runSideBySide(m_threads, static_cast<int>(m_runs.size()), [&](int r, const Progress& pr) { runLater(m_runs[r], pr); },
+                      progress.sub(0.1, 1.0));
+    }
+
+    // Per finalist: its plain run's distance (the flips are told apart by it, as without the search) and the
+    // run kept. The searched fit is kept only when it ends clearly nearer the target (searchMargin): a body
+    // built differently fits a turned limb a little better, while its artist's bones stand as the source's
+    // (f_dress: arms turned 29 deg).
+    void keep(int finalists, std::vector<double>& plainDistance, std::vector<double>& keptDistance, std::vector<int>& kept) const {
+        plainDistance.assign(finalists, 0.0);
+        keptDistance.assign(finalists, 0.0);
+        kept.assign(finalists, 0);
+        for (int f = 0, r = 0; f < finalists; ++f) {
+            plainDistance[f] = keptDistance[f] = distanceOf(m_runs[r].fit, m_plain);
+            kept[f] = r;
+            if (m_searched[f]) {
+                const double d = distanceOf(m_runs[r + 1].fit, *m_searched[f]);
+                if (d < (1.0 - m_in.params.searchMargin) * plainDistance[f]) kept[f] = r + 1, keptDistance[f] = d;
+            }
+            r += m_searched[f] ? 2 : 1;
+        }
+    }
+
+    const std::vector<std::pair<double, int>>& afterFit() const { return m_afterFit; }
+    const Run& run(int r) const { return m_runs[r]; }
+    int flipOf(int finalist) const { return m_afterFit[finalist].second; }
+
+private:
+    void runLater(Run& run, const Progress& pr) const {
+        const int i = flipOf(run.finalist);
+        run.fit = m_firstFits[i];
+        if (run.start != &m_plain) {  // the search's pose carries the first stage's: the fit goes on from identity
+            run.fit = ArticulatedPrefitResult();
+            run.fit.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
+            run.fit.skinning = run.fit.motion;
+            run.fit.similarity = m_firstFits[i].similarity;
+        }
+        for (int stage = 1; stage < m_stages; ++stage) {
+            const PosedSource now = posedSource(run.start->fs, m_in.fw, run.fit, m_in.J);
+            run.fit = fitStage(m_in, *run.start, m_heads, stage, &now, m_flips[i].A,
+                               pr.sub(static_cast<double>(stage - 1) / m_stages, static_cast<double>(stage) / m_stages), run.warnings);
+        }
+    }
+
+    const FitInputs& m_in;
+    const std::vector<int>& m_heads;
+    const std::vector<AlignmentFlip>& m_flips;
+    int m_threads;
+    const FitStart m_plain;
+    int m_stages;
+    std::vector<ArticulatedPrefitResult> m_firstFits;
+    std::vector<std::pair<double, int>> m_afterFit;
+    std::vector<std::optional<FitStart>> m_searched;
+    std::vector<Run> m_runs;
+};
+
+}  // namespace
+
+// The flips the alignment left close are told apart after the first stage (a body bent forward or with its
+// arms raised fits a wrong flip rigidly about as well as the right one). Those fits are independent of each
+// other: they run side by side (each on one thread; the same results as one after the other).
+void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vector<AlignmentFlip>& flips, int refined, int threads,
+             MarkerSuggestion& out, const Progress& progress) {
+    const SuggestMarkersParams& params = in.params;
+    int tried = 0;
+    while (tried < refined && (tried == 0 || flips[tried].distance <= params.flipMargin * flips[0].distance)) ++tried;
+    PoseFit fit(in, heads, flips, threads);
+    fit.firstStages(tried, out, progress.sub(0.5, 0.6));
+    const auto& afterFit = fit.afterFit();
+    out.secondDistance = afterFit.size() > 1 ? afterFit[1].first : 1e300;
+    // Flips the first stage leaves close (within 20 %) are both fitted to the end, and the one whose final
+    // pose lies nearer wins: a T-posed body bent forward fits a left/right-swapped flip about as well until
+    // the arms and legs have turned.
+    const bool close = out.secondDistance < 1.2 * afterFit[0].first;
+    const int finalists = close ? 2 : 1;
+    fit.laterStages(finalists, progress.sub(0.6, 0.85));
+    std::vector<double> plainDistance, keptDistance;
+    std::vector<int> kept;
+    fit.keep(finalists, plainDistance, keptDistance, kept);
+    int best = 0;
+    double bestDistance = kept[0] != 0 ? keptDistance[0] : afterFit[0].first;
+    if (close) {
+        best = plainDistance[1] < plainDistance[0] ? 1 : 0;
+        bestDistance = keptDistance[best];
+        out.secondDistance = std::max(plainDistance[0], plainDistance[1]);
+        if (out.secondDistance < 1.2 * std::min(plainDistance[0], plainDistance[1]))
+            out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
+    }
+    const Run& run = fit.run(kept[best]);
+    for (const std::string& w : run.warnings) out.warnings.push_back(w);
+    out.fit = run.fit;
+    out.startPoses = run.start->poses;
+    out.alignment = flips[fit.flipOf(best)].A;
+    out.alignmentDistance = bestDistance;
+}
+
+}  // namespace rt::suggestion
