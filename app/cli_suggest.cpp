@@ -33,8 +33,14 @@ int runSuggestMarkers(const Args& args) {
             std::cout << "  " << std::left << std::setw(24) << p.pair.name << std::right << " confidence " << p.confidence
                       << (p.chainCover ? "  (covers its chain)" : "") << "\n";
     }
+    if (!args.has("quiet") && !s.searchDegrees.empty()) {
+        std::cout << "limb search, turned first (degrees):";
+        for (size_t j = 0; j < s.searchDegrees.size(); ++j)
+            if (s.searchDegrees[j] > 0) std::cout << " " << src.skeleton.joints[j].name << " " << std::setprecision(1) << s.searchDegrees[j];
+        std::cout << "\n";
+    }
     if (!args.has("quiet") && s.fit.posed) {
-        std::cout << "posed the source by its skeleton (degrees):";
+        std::cout << (s.startPoses.empty() ? "posed the source by its skeleton (degrees):" : "then posed by its skeleton (degrees):");
         for (size_t j = 0; j < s.fit.turnDegrees.size(); ++j)
             if (s.fit.turnDegrees[j] > 0) std::cout << " " << src.skeleton.joints[j].name << " " << std::setprecision(1) << s.fit.turnDegrees[j];
         std::cout << "\n";

@@ -75,6 +75,7 @@ struct MarkerSuggestion {
     /// The poses the fit below starts from, in order: each a per-joint skinning of the source posed by the ones
     /// before (the first stage's fit, then the limb search's turns; empty: the fit is of the source itself).
     std::vector<Matrix4dList> startPoses;
+    std::vector<double> searchDegrees;   ///< per joint, the limb search's turn among those poses (empty: none kept)
     ArticulatedPrefitResult fit;         ///< the pose fit from that alignment (of the source posed by startPoses)
     std::vector<std::string> uncoveredChains;  ///< chains without a usable pair (named by their first joint)
     std::vector<std::string> warnings;

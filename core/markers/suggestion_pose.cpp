@@ -55,6 +55,7 @@ struct FitStart {
     Skeleton skeleton;
     TriMesh fs;
     std::vector<Matrix4dList> poses;
+    std::vector<double> searchDegrees;  // per joint, the limb search's turn (empty: not searched)
 };
 
 // After the first stage: the limb search from its pose (a limb that stage left far off, as a T-posed
@@ -73,6 +74,8 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     s.poses = from.poses;
     s.poses.push_back(first.skinning);
     s.poses.push_back(search.skinning);
+    s.searchDegrees.assign(in.J, 0.0);
+    for (int j : search.turned) s.searchDegrees[j] = Eigen::AngleAxisd(search.turns[j]).angle() * 180.0 / M_PI;
     return s;
 }
 
@@ -134,7 +137,7 @@ struct Run {
 class PoseFit {
 public:
     PoseFit(const FitInputs& in, const std::vector<int>& heads, const std::vector<AlignmentFlip>& flips, int threads)
-        : m_in(in), m_heads(heads), m_flips(flips), m_threads(threads), m_plain{in.skeleton, in.fs, {}},
+        : m_in(in), m_heads(heads), m_flips(flips), m_threads(threads), m_plain{in.skeleton, in.fs, {}, {}},
           m_stages(std::max(1, static_cast<int>(in.params.robustScales.size()))) {}
 
     double distanceOf(const ArticulatedPrefitResult& fit, const FitStart& start) const {
@@ -262,6 +265,7 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     for (const std::string& w : run.warnings) out.warnings.push_back(w);
     out.fit = run.fit;
     out.startPoses = run.start->poses;
+    out.searchDegrees = run.start->searchDegrees;
     out.alignment = flips[fit.flipOf(best)].A;
     out.alignmentDistance = bestDistance;
 }

@@ -316,6 +316,8 @@ void TestCliTransfer::suggestedMarkersWithoutMarkerFile() {
     Run r = cli({"suggest-markers", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "-o", markers});
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY2(r.out.contains("suggested pairs"), qPrintable(r.out));
+    // f_dress stands as m_naked does: the fit from the limb search's pose is not kept, and not reported.
+    QVERIFY2(!r.out.contains("limb search"), qPrintable(r.out));
     QFile f(markers);
     QVERIFY(f.open(QIODevice::ReadOnly));
     const QJsonArray pairs = QJsonDocument::fromJson(f.readAll()).object()["pairs"].toArray();
