@@ -27,9 +27,7 @@ std::vector<Eigen::Vector3d> cubeAxes() {
 /// The cost of a pose for the samples of one segment: each sample's robust residual to the target surface
 /// (1 where the normals disagree).
 struct SegmentCost {
-    const TriMesh& source;
     const Eigen::MatrixX3d& sourceN;
-    const std::vector<std::vector<Influence>>& weights;
     const Eigen::Matrix4d& alignment;
     const TriMesh& target;
     const ClosestPointTree& tree;
@@ -112,9 +110,9 @@ public:
     LimbSearch(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                const Eigen::MatrixX3d& targetN, const LimbSearchParams& params)
-        : m_sk(sk), m_weights(weights), m_params(params), m_sourceN(vertexNormals(source)),
+        : m_sk(sk), m_params(params), m_sourceN(vertexNormals(source)),
           m_diag(std::max(boundingBoxDiagonal(target.V), 1e-12)),
-          m_cost{source, m_sourceN, weights, alignment, target, targetTree, targetN, params.robustScale * m_diag,
+          m_cost{m_sourceN, alignment, target, targetTree, targetN, params.robustScale * m_diag,
                  std::cos(params.maxNormalAngle * M_PI / 180.0)},
           m_pose(sk, source, weights, false), m_A(alignment.block<3, 3>(0, 0)), m_t(alignment.block<3, 1>(0, 3)) {
         const int J = sk.jointCount();
@@ -209,7 +207,6 @@ private:
     }
 
     const Skeleton& m_sk;
-    const std::vector<std::vector<Influence>>& m_weights;
     const LimbSearchParams& m_params;
     const Eigen::MatrixX3d m_sourceN;
     const double m_diag;

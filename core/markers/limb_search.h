@@ -1,8 +1,8 @@
 #pragma once
-// Before the suggestion's pose fit (suggest_markers.h): each limb turned, by a discrete search, to where it
-// lies on the target. The local fit (Levenberg–Marquardt on closest points) stays in the basin of the bind
-// pose: a T-posed target's arms lie 50° above an A-posed source's, beyond what any closest-point pairing of
-// the rigidly aligned bodies reaches.
+// Within the suggestion's pose fit (suggestion_pose.h), after its first stage: each limb that lies off the
+// target turned, by a discrete search, to where it lies on it. The local fit (Levenberg–Marquardt on closest
+// points) stays in the basin of the bind pose: a T-posed target's arms lie 50–70° above an A-posed source's,
+// beyond what any closest-point pairing reaches.
 #include <Eigen/Core>
 #include <vector>
 
@@ -42,7 +42,8 @@ struct LimbSearchParams {
     double refineAngle = 15.0;
     int samples = 200;  ///< per joint, its own segment's vertices evenly strided
     /// The target samples (and twice as many posed source samples) of the score's other side: a turn also
-    /// pays for the target it leaves unexplained by the posed source, or gains by what it explains.
+    /// pays for the target it leaves unexplained by the posed source (what it newly explains is not counted:
+    /// that may be its children's to reach).
     int coverSamples = 300;
 };
 
@@ -57,7 +58,7 @@ struct LimbSearchResult {
 /// Turns the joints of `sk` (the skinned `source` with `weights`) one at a time, parents first, to the turn
 /// of a fixed set that lies the joint's own segment best on `target` (under `alignment`, source → target
 /// space; `targetN` the target's vertex normals, `targetTree` built over it), counting also the target it
-/// then explains or leaves unexplained.
+/// then leaves unexplained.
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                                  const Eigen::MatrixX3d& targetN, const LimbSearchParams& params = {});

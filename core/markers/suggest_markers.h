@@ -56,7 +56,7 @@ struct SuggestMarkersParams {
     LimbSearchParams limbSearch;
     /// ... the fit from the searched pose is kept when its surface distance both ways ends at least this
     /// fraction below the fit from the first stage's pose.
-    double searchMargin = 0.15;
+    double searchMargin = 0.10;
 };
 
 struct SuggestedPair {
