@@ -140,9 +140,13 @@ public:
 
     LimbSearchResult run() {
         LimbSearchResult out;
+        std::vector<char> turned(m_sk.jointCount(), 0);
+        for (int pass = 0; pass < m_params.passes; ++pass)
+            for (int j = 0; j < m_sk.jointCount(); ++j)
+                if (m_sk.joints[j].parent >= 0 && m_mass[j] >= m_params.minMass * m_total && !m_segments[j].empty() && searchJoint(j))
+                    turned[j] = 1;
         for (int j = 0; j < m_sk.jointCount(); ++j)
-            if (m_sk.joints[j].parent >= 0 && m_mass[j] >= m_params.minMass * m_total && !m_segments[j].empty() && searchJoint(j))
-                out.turned.push_back(j);
+            if (turned[j]) out.turned.push_back(j);
         m_pose.set(m_turns, m_logLengths);
         out.turns = m_turns;
         out.motion = m_pose.motion();

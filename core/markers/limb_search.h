@@ -40,6 +40,7 @@ struct LimbSearchParams {
     /// same axes by ± `refineAngle` from the best (degrees).
     std::vector<double> angles = {30.0, 60.0, 90.0, 120.0};
     double refineAngle = 15.0;
+    int passes = 1;     ///< passes over the joints (2: a parent searched again once its children turned; no better, docs/quality.md)
     int samples = 200;  ///< per joint, its own segment's vertices evenly strided
     /// The target samples (and twice as many posed source samples) of the score's other side: a turn also
     /// pays for the target it leaves unexplained by the posed source (what it newly explains is not counted:
@@ -51,7 +52,7 @@ struct LimbSearchResult {
     /// Per joint: its turn relative to its parent, about its bind position, in bind space (ArticulatedPose's
     /// turns); identity where none was kept.
     std::vector<Eigen::Matrix3d> turns;
-    std::vector<int> turned;  ///< the joints that kept a turn, in search order
+    std::vector<int> turned;  ///< the joints that kept a turn, in joint order
     Matrix4dList motion, skinning;  ///< per joint, of the turns (ArticulatedPose's)
 };
 
