@@ -15,37 +15,35 @@ class ClosestPointTree;
 
 struct LimbSearchParams {
     bool enabled = true;
-    /// Joints that carry at least this fraction of the skin weight themselves are searched (parents first),
-    /// each on its own segment (the vertices it dominates): a clavicle must not lift the whole arm because
-    /// the arm lies higher, the upper arm then turns by itself.
+    /// Which joints: those that carry at least `minMass` of the skin weight themselves, parents first, each
+    /// scored on its own segment (the vertices it dominates: a clavicle must not lift the whole arm because
+    /// the arm lies higher; the upper arm then turns by itself), and only while that segment lies off the
+    /// target, its mean cost at least `minCost` (one that mostly fits is left to the local fit: a clavicle
+    /// turned a little for the blend at a raised arm's shoulder carries the arm with it).
     double minMass = 0.02;
-    /// A sample's residual r (× target diagonal) costs min(1, (r/σ)²) ...
-    double robustScale = 0.03;
-    /// ... and 1 when the normals at it differ by more than this (degrees): an arm pressed into the torso lies
-    /// near the torso's surface but faces the wrong way on one side.
-    double maxNormalAngle = 60.0;
-    /// A joint is searched only when its segment's mean cost is at least this (it lies off the target): one
-    /// that mostly fits is left to the local fit (a clavicle turned a little to fit the blend at the shoulder
-    /// of a raised arm carries the arm with it).
     double minCost = 0.05;
-    /// A joint keeps the best turn when it lowers its segment's score by at least this fraction ...
-    double minGain = 0.25;
-    /// ... and only when the segment then lies on the target: its mean cost at most this (a robe far from
-    /// the body fits no turn well, and some large turn always fits a few of its samples by chance).
-    double maxCost = 0.5;
-    /// Of turns that cost about the same, the smaller wins: this much cost per radian of turn is added (a
-    /// segment's twist about its bone hardly changes its cost).
+    int passes = 1;              ///< passes over the joints (2: a parent searched again after its children; no better)
+    int samples = 200;           ///< per joint, its own segment's vertices evenly strided
+    /// The score of a turn: per segment sample min(1, (r/σ)²), r its residual (× target diagonal, σ =
+    /// `robustScale`), 1 where the normals differ by more than `maxNormalAngle` degrees (an arm pressed into
+    /// the torso lies near its surface but faces the wrong way on one side); plus what the turn leaves
+    /// unexplained of `coverSamples` target samples, each by its nearest of twice as many posed source
+    /// samples (what it newly explains is not counted: that may be its children's to reach); plus
+    /// `anglePenalty` per radian (of turns that cost about the same the smaller wins: a twist about the
+    /// bone hardly changes the cost).
+    double robustScale = 0.03;
+    double maxNormalAngle = 60.0;
+    int coverSamples = 300;
     double anglePenalty = 0.02;
-    /// The turns tried: about 13 axes (the cube's faces, edges and corners) by ± each angle, then about the
-    /// same axes by ± `refineAngle` from the best (degrees).
+    /// Kept: the best turn when it lowers the score by at least `minGain` and the segment then lies on the
+    /// target, its own mean cost at most `maxCost` (a robe far from the body fits no turn well, and some
+    /// large turn always fits a few of its samples by chance).
+    double minGain = 0.25;
+    double maxCost = 0.5;
+    /// The turns tried: 13 axes (a cube's faces, edges and corners) by ± each of `angles`, then the same
+    /// axes by ± `refineAngle` from the best (degrees).
     std::vector<double> angles = {30.0, 60.0, 90.0, 120.0};
     double refineAngle = 15.0;
-    int passes = 1;     ///< passes over the joints (2: a parent searched again once its children turned; no better, docs/quality.md)
-    int samples = 200;  ///< per joint, its own segment's vertices evenly strided
-    /// The target samples (and twice as many posed source samples) of the score's other side: a turn also
-    /// pays for the target it leaves unexplained by the posed source (what it newly explains is not counted:
-    /// that may be its children's to reach).
-    int coverSamples = 300;
 };
 
 struct LimbSearchResult {
