@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "core/correspondence/closest_point.h"
 #include "core/rig/articulated_pose.h"
@@ -68,10 +69,17 @@ std::vector<int> strided(const std::vector<int>& list, int count) {
     return kept;
 }
 
-std::vector<int> iota(int n) {
-    std::vector<int> all(n);
-    for (int i = 0; i < n; ++i) all[i] = i;
-    return all;
+/// The same of 0 … n−1.
+std::vector<int> strided(int n, int count) {
+    if (n <= count) {
+        std::vector<int> all(n);
+        std::iota(all.begin(), all.end(), 0);
+        return all;
+    }
+    std::vector<int> kept;
+    const double step = static_cast<double>(n) / count;
+    for (int i = 0; i < count; ++i) kept.push_back(static_cast<int>(i * step));
+    return kept;
 }
 
 /// The target side of the score: target samples, each explained by its nearest posed source sample.
@@ -131,8 +139,8 @@ public:
         }
         for (auto& list : m_segments) list = strided(list, params.samples);
         m_cover.sigma = params.robustScale * m_diag;
-        for (int v : strided(iota(target.vertexCount()), params.coverSamples)) m_cover.targets.push_back(target.V.row(v).transpose());
-        m_sourceSamples = strided(iota(source.vertexCount()), 2 * params.coverSamples);
+        for (int v : strided(target.vertexCount(), params.coverSamples)) m_cover.targets.push_back(target.V.row(v).transpose());
+        m_sourceSamples = strided(source.vertexCount(), 2 * params.coverSamples);
         m_perSample = static_cast<double>(m_cover.targets.size()) / std::max<size_t>(1, m_sourceSamples.size());
         m_turns.assign(J, Eigen::Matrix3d::Identity());
         m_logLengths.assign(J, 0.0);
@@ -270,14 +278,8 @@ TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Infl
 
 Skeleton poseSkeleton(const Skeleton& sk, const Matrix4dList& motion) {
     Skeleton out = sk;
-    for (int j = 0; j < sk.jointCount(); ++j) {
-        Joint& joint = out.joints[j];
-        joint.globalBind = motion[j] * sk.joints[j].globalBind;
-        joint.inverseBind = joint.globalBind.inverse();
-        const int p = joint.parent;
-        joint.localBind = p >= 0 ? Eigen::Matrix4d(out.joints[p].inverseBind * joint.globalBind)
-                                 : Eigen::Matrix4d(sk.rootParent.inverse() * joint.globalBind);
-    }
+    for (int j = 0; j < sk.jointCount(); ++j) out.joints[j].globalBind = motion[j] * sk.joints[j].globalBind;
+    out.updateLocalsFromGlobals();
     return out;
 }
 

@@ -12,7 +12,6 @@
 #include <memory>
 #include <unordered_map>
 #include <numeric>
-#include <optional>
 
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
