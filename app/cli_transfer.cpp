@@ -108,6 +108,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
     const double value = std::strtod(text.c_str(), &end);
     if (text.empty() || *end != '\0' || !std::isfinite(value) || value < 0)
         throw UsageError("--param " + name + " needs a non-negative number, got '" + text + "'");
+    constexpr int kMaxCount = 1000000;
     const std::map<std::string, int*> counts = {{"prefit.globalIterations", &f.globalIterations},
                                                 {"prefit.annealIterations", &f.annealIterations},
                                                 {"prefit.finalIterations", &f.finalIterations},
@@ -115,7 +116,13 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.pruneRounds", &f.pruneRounds},
                                                 {"skin.smoothingIterations", &params.skin.smoothingIterations}};
     if (auto it = numbers.find(name); it != numbers.end()) *it->second = value;
-    else if (auto ct = counts.find(name); ct != counts.end()) *ct->second = static_cast<int>(value);
+    else if (auto ct = counts.find(name); ct != counts.end()) {
+        // A count is a whole number of a sane size (a cast of 1e20 to int is undefined, and a billion rounds
+        // would not end).
+        if (value != std::floor(value) || value > kMaxCount)
+            throw UsageError("--param " + name + " needs a whole number up to " + std::to_string(kMaxCount) + ", got '" + text + "'");
+        *ct->second = static_cast<int>(value);
+    }
     else if (auto jt = flags.find(name); jt != flags.end()) *jt->second = value != 0;
     else {
         std::string known;

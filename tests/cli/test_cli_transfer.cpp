@@ -298,6 +298,12 @@ void TestCliTransfer::usageAndInputErrors() {
     QVERIFY2(unknown.err.contains("prefit.bindPrior"), qPrintable(unknown.err));
     for (const char* bad : {"prefit.bindPrior=abc", "prefit.bindPrior=-1", "prefit.bindPrior", "prefit.bindPrior="})
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
+    // ... and counts whole numbers of a sane size, said by name.
+    for (const char* bad : {"skin.smoothingIterations=1e20", "prefit.maxSamples=2.5"}) {
+        const Run r = cli(pair + QStringList{"--param", bad});
+        QCOMPARE(r.code, 64);
+        QVERIFY2(r.err.contains("whole number") && r.err.contains(QString(bad).section('=', 0, 0)), qPrintable(r.err));
+    }
     const Run solver = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj",
                             "--markers", kMarkers + "/m_naked_to_f_dress.json", "-o", "x.glb", "--solver", "simplex"});
     QCOMPARE(solver.code, 64);  // a usage error, as in correspond
