@@ -201,14 +201,9 @@ struct PairPicker : Scorer {
         }
     }
     // The chain of each joint (the first joint of its chain): a joint continues its parent's chain when it is
-    // the only branch with geometry; `chainMass` gets each chain's skin weight, `totalMass` all of it.
-    std::vector<int> chains(std::vector<double>& chainMass, double& totalMass) const {
+    // the only branch with geometry.
+    std::vector<int> chains() const {
         const int J = skeleton.jointCount();
-        std::vector<double> own(J, 0.0);
-        totalMass = 0;
-        for (const auto& list : weights)
-            for (const Influence& inf : list)
-                if (inf.joint >= 0 && inf.joint < J) own[inf.joint] += inf.weight, totalMass += inf.weight;
         const std::vector<double> sub = subtreeWeights(skeleton, weights);
         std::vector<int> branches(J, 0);
         for (int j = 0; j < J; ++j)
@@ -218,21 +213,19 @@ struct PairPicker : Scorer {
             const int p = skeleton.joints[j].parent;
             chainOf[j] = p >= 0 && branches[p] == 1 && skeleton.joints[p].parent >= 0 ? chainOf[p] : j;
         }
-        chainMass.assign(J, 0.0);
-        for (int j = 0; j < J; ++j) chainMass[chainOf[j]] += own[j];
         return chainOf;
     }
-    // The best pair of chain `c` that clashes with no kept pair: among the dropped ones, or else (below the
-    // floor) among the chain's own vertices, every k-th, with their nearest target vertices.
-    SuggestedPair bestOfChain(int c, const std::vector<int>& chainOf, const MarkerSuggestion& out) const {
+    // The best pair of group `g` (groupOf: each joint's group) that clashes with no kept pair: among the dropped
+    // ones, or else (below `floor`) among the group's own vertices, every k-th, with their nearest target vertices.
+    SuggestedPair bestOfGroup(int g, const std::vector<int>& groupOf, double floor, const MarkerSuggestion& out) const {
         SuggestedPair best;
         best.confidence = -1;
         for (const SuggestedPair& p : out.dropped)
-            if (p.joint >= 0 && chainOf[p.joint] == c && p.confidence > best.confidence && !clashes(out.pairs, p)) best = p;
-        if (best.confidence >= params.floorConfidence) return best;
+            if (p.joint >= 0 && groupOf[p.joint] == g && p.confidence > best.confidence && !clashes(out.pairs, p)) best = p;
+        if (best.confidence >= floor) return best;
         std::vector<int> verts;
         for (int v = 0; v < source.vertexCount(); ++v)
-            if (posed.joint[v] >= 0 && chainOf[posed.joint[v]] == c) verts.push_back(v);
+            if (posed.joint[v] >= 0 && groupOf[posed.joint[v]] == g) verts.push_back(v);
         const int step = std::max<int>(1, static_cast<int>(verts.size()) / 300);
         for (size_t i = 0; i < verts.size(); i += step) {
             const auto hit = whole.targetTree.closest(posed.mesh.V.row(verts[i]).transpose());
@@ -242,31 +235,46 @@ struct PairPicker : Scorer {
         }
         return best;
     }
-    // Step 5: every joint chain with geometry keeps a pair: its best, among the heads' pairs or else its own
-    // vertices; the chains left without one are named in a warning.
-    void coverChains(MarkerSuggestion& out) const {
-        std::vector<double> chainMass;
-        double totalMass = 0;
-        const std::vector<int> chainOf = chains(chainMass, totalMass);
+    // Every group (groupOf[j]: the first joint of j's group) whose own skin weight is at least `minMass` of
+    // the whole and that has no kept pair gets its best one if it scores at least `floor`; returns the groups
+    // left without.
+    std::vector<int> coverGroups(const std::vector<int>& groupOf, double minMass, double floor, MarkerSuggestion& out) const {
         const int J = skeleton.jointCount();
+        std::vector<double> mass(J, 0.0);
+        double total = 0;
+        for (const auto& list : weights)
+            for (const Influence& inf : list)
+                if (inf.joint >= 0 && inf.joint < J) mass[groupOf[inf.joint]] += inf.weight, total += inf.weight;
         std::vector<bool> covered(J, false);
         for (const SuggestedPair& p : out.pairs)
-            if (p.joint >= 0) covered[chainOf[p.joint]] = true;
-        for (int c = 0; c < J; ++c) {
-            if (chainOf[c] != c || covered[c] || chainMass[c] < params.minChainMass * totalMass) continue;
-            SuggestedPair best = bestOfChain(c, chainOf, out);
-            if (best.confidence >= params.floorConfidence) {
+            if (p.joint >= 0) covered[groupOf[p.joint]] = true;
+        std::vector<int> left;
+        for (int g = 0; g < J; ++g) {
+            if (groupOf[g] != g || covered[g] || mass[g] < minMass * total) continue;
+            SuggestedPair best = bestOfGroup(g, groupOf, floor, out);
+            if (best.confidence >= floor) {
                 best.chainCover = true;
                 out.pairs.push_back(best);
             } else {
-                out.uncoveredChains.push_back(skeleton.joints[c].name);
+                left.push_back(g);
             }
         }
+        return left;
+    }
+    // Step 5: every joint chain with geometry keeps a pair (its best, among the heads' pairs or else its own
+    // vertices; the chains left without one are named in a warning); then every joint with enough weight
+    // gets one if it scores well enough.
+    void coverChains(MarkerSuggestion& out) const {
+        for (int c : coverGroups(chains(), params.minChainMass, params.floorConfidence, out))
+            out.uncoveredChains.push_back(skeleton.joints[c].name);
         if (!out.uncoveredChains.empty()) {
             std::string names;
             for (const auto& n : out.uncoveredChains) names += (names.empty() ? "" : ", ") + n;
             out.warnings.push_back("no confident pair for the joint chain(s) starting at " + names);
         }
+        std::vector<int> self(skeleton.jointCount());
+        for (int j = 0; j < skeleton.jointCount(); ++j) self[j] = j;
+        coverGroups(self, params.minJointMass, params.jointFloorConfidence, out);
     }
 };
 

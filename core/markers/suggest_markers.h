@@ -33,6 +33,11 @@ struct SuggestMarkersParams {
     /// gets at least one pair, its best one even below minConfidence (if above `floorConfidence`).
     double minChainMass = 0.01;
     double floorConfidence = 0.05;
+    /// Then every joint whose own skin weight is at least this fraction gets a pair too, its best one if it
+    /// scores at least `jointFloorConfidence`: a long chain held by one pair at its end leaves the joints
+    /// between free (a knee under a robe).
+    double minJointMass = 0.01;
+    double jointFloorConfidence = 0.5;
     int fitVertices = 1000;       ///< the alignment and pose fit run on proxies of about this many vertices (0: the meshes)
     int alignSamples = 1500;      ///< surface samples per side for the flip search's distance scores
     int refinedFlips = 4;         ///< the best flips (of the 24) refined by ICP before the pose fit

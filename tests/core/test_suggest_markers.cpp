@@ -1,6 +1,7 @@
 // Suggested marker pairs (issue 18): a transfer with no hand-placed marker, and wrong pairs caught.
 #include <QtTest>
 #include <omp.h>
+#include <set>
 
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
@@ -33,6 +34,7 @@ private slots:
     void sameSuggestionOnOneAndTwoThreads();
     void limbSearchTurnsTheLimbsThatMoved();
     void limbSearchReachesWhatTheFitAloneCannot();
+    void everyWeightedJointGetsAPair();
 };
 
 void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
@@ -244,4 +246,35 @@ void TestSuggestMarkers::sameSuggestionOnOneAndTwoThreads() {
     }
     QCOMPARE(runs[1].alignmentDistance, runs[0].alignmentDistance);
     QCOMPARE(runs[1].warnings, runs[0].warnings);
+}
+
+/// A robe hides the knees: the leg chain (thigh, shin, foot) had pairs only at its ends, the knees slid 3 % of
+/// the diagonal and the mean doubled. Every joint with 1 % of the weight now gets its best pair when it is
+/// confident; with that rule off (minJointMass above 1) the shins have none.
+void TestSuggestMarkers::everyWeightedJointGetsAPair() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = loadCharacter(kSamples + "/m_robe.gltf");
+    const Character target = test::staticCopy(reference);
+    const TriMesh src = weldSurface(source).mesh, dst = weldSurface(target).mesh;
+    const MarkerSet committed = loadMarkers(kMarkers + "/m_naked_to_m_robe.json", src, dst);
+    SuggestMarkersParams off;
+    off.minJointMass = 2.0;
+    const MarkerSuggestion with = suggestMarkers(source, target), without = suggestMarkers(source, target, off);
+    const auto pairedJoints = [&](const MarkerSuggestion& s) {
+        std::set<std::string> names;
+        for (const SuggestedPair& p : s.pairs) names.insert(source.skeleton.joints[p.joint].name);
+        return names;
+    };
+    const std::set<std::string> a = pairedJoints(with), b = pairedJoints(without);
+    for (const char* shin : {"leg_L", "leg_R"}) {
+        QVERIFY2(a.count(shin), shin);
+        QVERIFY2(!b.count(shin), shin);
+    }
+    const double committedMean = evaluateRig(transferRig(source, target, committed).character, reference).deformMean;
+    const RigEvaluation e = evaluateRig(transferRig(source, target, with.markers()).character, reference);
+    const RigEvaluation f = evaluateRig(transferRig(source, target, without.markers()).character, reference);
+    qInfo("m_robe: committed mean %.3f %%, suggested %.3f %% (every joint), %.3f %% (chains only)", committedMean,
+          e.deformMean, f.deformMean);
+    QVERIFY(e.deformMean <= committedMean + 0.1);
+    QVERIFY(f.deformMean > committedMean + 0.15);  // outside issue 18's bound (0.1), with room
 }
