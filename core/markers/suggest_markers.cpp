@@ -236,9 +236,10 @@ struct PairPicker : Scorer {
         return best;
     }
     // Every group (groupOf[j]: the first joint of j's group) whose own skin weight is at least `minMass` of
-    // the whole and that has no kept pair gets its best one if it scores at least `floor`; returns the groups
-    // left without.
-    std::vector<int> coverGroups(const std::vector<int>& groupOf, double minMass, double floor, MarkerSuggestion& out) const {
+    // the whole and that has no kept pair gets its best one if it scores at least `floor` (marked as a cover
+    // when `markCover`); returns the groups left without.
+    std::vector<int> coverGroups(const std::vector<int>& groupOf, double minMass, double floor, bool markCover,
+                                 MarkerSuggestion& out) const {
         const int J = skeleton.jointCount();
         std::vector<double> mass(J, 0.0);
         double total = 0;
@@ -253,7 +254,7 @@ struct PairPicker : Scorer {
             if (groupOf[g] != g || covered[g] || mass[g] < minMass * total) continue;
             SuggestedPair best = bestOfGroup(g, groupOf, floor, out);
             if (best.confidence >= floor) {
-                best.chainCover = true;
+                best.chainCover = markCover;
                 out.pairs.push_back(best);
             } else {
                 left.push_back(g);
@@ -265,7 +266,7 @@ struct PairPicker : Scorer {
     // vertices; the chains left without one are named in a warning); then every joint with enough weight
     // gets one if it scores well enough.
     void coverChains(MarkerSuggestion& out) const {
-        for (int c : coverGroups(chains(), params.minChainMass, params.floorConfidence, out))
+        for (int c : coverGroups(chains(), params.minChainMass, params.floorConfidence, true, out))
             out.uncoveredChains.push_back(skeleton.joints[c].name);
         if (!out.uncoveredChains.empty()) {
             std::string names;
@@ -274,7 +275,7 @@ struct PairPicker : Scorer {
         }
         std::vector<int> self(skeleton.jointCount());
         for (int j = 0; j < skeleton.jointCount(); ++j) self[j] = j;
-        coverGroups(self, params.minJointMass, params.jointFloorConfidence, out);
+        coverGroups(self, params.minJointMass, params.jointFloorConfidence, false, out);
     }
 };
 
