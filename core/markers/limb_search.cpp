@@ -7,6 +7,7 @@
 
 #include "core/correspondence/closest_point.h"
 #include "core/rig/articulated_pose.h"
+#include "core/rig/joint_symmetry.h"
 
 namespace rt {
 namespace {
@@ -117,8 +118,9 @@ class LimbSearch {
 public:
     LimbSearch(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
-               const Eigen::MatrixX3d& targetN, const LimbSearchParams& params)
-        : m_sk(sk), m_params(params), m_sourceN(vertexNormals(source)),
+               const Eigen::MatrixX3d& targetN, const LimbSearchParams& params, const JointSymmetry* symmetry)
+        : m_sk(sk), m_symmetry(symmetry && symmetry->found && params.mirrorProposals ? symmetry : nullptr), m_params(params),
+          m_sourceN(vertexNormals(source)),
           m_diag(std::max(boundingBoxDiagonal(target.V), 1e-12)),
           m_cost{m_sourceN, alignment, target, targetTree, targetN, params.robustScale * m_diag,
                  std::cos(params.maxNormalAngle * M_PI / 180.0)},
@@ -151,8 +153,18 @@ public:
         std::vector<char> turned(m_sk.jointCount(), 0);
         for (int pass = 0; pass < m_params.passes; ++pass)
             for (int j = 0; j < m_sk.jointCount(); ++j)
-                if (m_sk.joints[j].parent >= 0 && m_mass[j] >= m_params.minMass * m_total && !m_segments[j].empty() && searchJoint(j))
-                    turned[j] = 1;
+                if (searched(j) && searchJoint(j, nullptr)) turned[j] = 1;
+        if (m_symmetry) {
+            const Eigen::Vector3d n = m_symmetry->normal.normalized();
+            const Eigen::Matrix3d S = Eigen::Matrix3d::Identity() - 2.0 * n * n.transpose();
+            for (int j = 0; j < m_sk.jointCount(); ++j) {
+                const int m = m_symmetry->mirror[j];
+                if (m == j || m < 0 || !searched(j) || !turned[m]) continue;
+                const Eigen::Matrix3d proposal = S * m_turns[m] * S;  // a turn in bind space, mirrored
+                if (Eigen::AngleAxisd(proposal * m_turns[j].transpose()).angle() * 180.0 / M_PI <= m_params.refineAngle) continue;
+                if (searchJoint(j, &proposal)) turned[j] = 1;
+            }
+        }
         for (int j = 0; j < m_sk.jointCount(); ++j)
             if (turned[j]) out.turned.push_back(j);
         m_pose.set(m_turns, m_logLengths);
@@ -165,8 +177,13 @@ public:
 private:
     Eigen::Vector3d posed(int v) const { return m_A * m_pose.pose(v, nullptr) + m_t; }
 
-    /// Tries the turns of joint j; keeps the best when it pays (LimbSearchParams::minGain, maxCost).
-    bool searchJoint(int j) {
+    bool searched(int j) const {
+        return m_sk.joints[j].parent >= 0 && m_mass[j] >= m_params.minMass * m_total && !m_segments[j].empty();
+    }
+
+    /// Tries the turns of joint j (the fixed set about its turn, or else `proposal` and the refinement about
+    /// it); keeps the best when it pays (LimbSearchParams::minGain, maxCost).
+    bool searchJoint(int j, const Eigen::Matrix3d* proposal) {
         m_pose.set(m_turns, m_logLengths);
         const double before = m_cost(m_pose, m_segments[j]);
         if (before < m_params.minCost) return false;
@@ -184,7 +201,12 @@ private:
         // The target's loss counted per own-segment sample: the segment's share of the target.
         m_segmentTargets = std::max(1.0, m_perSample * static_cast<double>(m_moving.size()));
         Candidate best{m_turns[j], before, before};
-        tryTurns(j, m_turns[j], m_params.angles, best);
+        if (proposal) {
+            tryTurn(j, *proposal, Eigen::AngleAxisd(*proposal * m_turns[j].transpose()).angle(), best);
+            if (best.score >= before) return false;
+        } else {
+            tryTurns(j, m_turns[j], m_params.angles, best);
+        }
         if (m_params.refineAngle > 0) tryTurns(j, best.turn, {m_params.refineAngle}, best);
         if (best.score > (1.0 - m_params.minGain) * before || best.own > m_params.maxCost) return false;
         m_turns[j] = best.turn;
@@ -198,18 +220,21 @@ private:
 
     /// Turns `from` about each axis by ± each angle; `best` keeps the lowest score.
     void tryTurns(int j, const Eigen::Matrix3d& from, const std::vector<double>& angles, Candidate& best) {
-        std::vector<Eigen::Matrix3d> turns = m_turns;
         for (const Eigen::Vector3d& axis : m_axes)
             for (double a : angles)
-                for (double sign : {1.0, -1.0}) {
-                    turns[j] = Eigen::AngleAxisd(sign * a * M_PI / 180.0, axis).toRotationMatrix() * from;
-                    m_pose.set(turns, m_logLengths);
-                    const double own = m_cost(m_pose, m_segments[j]);
-                    if (own >= best.score) continue;  // the cover term below only adds to a turn that fits
-                    const double score = own + m_cover.loss(m_still, movedPoints(), m_coverBefore) / m_segmentTargets +
-                                         m_params.anglePenalty * a * M_PI / 180.0;
-                    if (score < best.score) best = {turns[j], score, own};
-                }
+                for (double sign : {1.0, -1.0})
+                    tryTurn(j, Eigen::AngleAxisd(sign * a * M_PI / 180.0, axis).toRotationMatrix() * from, a * M_PI / 180.0, best);
+    }
+
+    /// Joint j at `turn` (`radians` from where the search of it started); `best` keeps the lowest score.
+    void tryTurn(int j, const Eigen::Matrix3d& turn, double radians, Candidate& best) {
+        std::vector<Eigen::Matrix3d> turns = m_turns;
+        turns[j] = turn;
+        m_pose.set(turns, m_logLengths);
+        const double own = m_cost(m_pose, m_segments[j]);
+        if (own >= best.score) return;  // the cover term below only adds to a turn that fits
+        const double score = own + m_cover.loss(m_still, movedPoints(), m_coverBefore) / m_segmentTargets + m_params.anglePenalty * radians;
+        if (score < best.score) best = {turn, score, own};
     }
 
     std::vector<Eigen::Vector3d> movedPoints() const {
@@ -219,6 +244,7 @@ private:
     }
 
     const Skeleton& m_sk;
+    const JointSymmetry* m_symmetry;
     const LimbSearchParams& m_params;
     const Eigen::MatrixX3d m_sourceN;
     const double m_diag;
@@ -247,7 +273,8 @@ private:
 
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
-                                 const Eigen::MatrixX3d& targetN, const LimbSearchParams& params) {
+                                 const Eigen::MatrixX3d& targetN, const LimbSearchParams& params,
+                                 const JointSymmetry* symmetry) {
     const int J = sk.jointCount();
     if (!params.enabled || J == 0 || source.vertexCount() == 0 || targetTree.isEmpty()) {
         LimbSearchResult out;
@@ -256,7 +283,7 @@ LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, cons
         out.skinning = out.motion;
         return out;
     }
-    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params).run();
+    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params, symmetry).run();
 }
 
 TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning) {

@@ -12,6 +12,7 @@
 namespace rt {
 
 class ClosestPointTree;
+struct JointSymmetry;
 
 struct LimbSearchParams {
     bool enabled = true;
@@ -44,6 +45,11 @@ struct LimbSearchParams {
     /// axes by ± `refineAngle` from the best (degrees).
     std::vector<double> angles = {30.0, 60.0, 90.0, 120.0};
     double refineAngle = 15.0;
+    /// With a mirror symmetry of the skeleton: after the pass, each joint whose mirror joint kept a turn
+    /// tries that turn mirrored (then ± `refineAngle` about it), kept by the same rules. The greedy pass can
+    /// settle one side in a poorer turn than the other (a T-posed target: one upper arm 30°, its elbow bent
+    /// to make up, the other arm 105°).
+    bool mirrorProposals = true;
 };
 
 struct LimbSearchResult {
@@ -57,10 +63,12 @@ struct LimbSearchResult {
 /// Turns the joints of `sk` (the skinned `source` with `weights`) one at a time, parents first, to the turn
 /// of a fixed set that lies the joint's own segment best on `target` (under `alignment`, source → target
 /// space; `targetN` the target's vertex normals, `targetTree` built over it), counting also the target it
-/// then leaves unexplained.
+/// then leaves unexplained. `symmetry` (optional, of `sk`'s joints; its plane in `sk`'s space): the mirror
+/// joints' turns are also tried mirrored (LimbSearchParams::mirrorProposals).
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
-                                 const Eigen::MatrixX3d& targetN, const LimbSearchParams& params = {});
+                                 const Eigen::MatrixX3d& targetN, const LimbSearchParams& params = {},
+                                 const JointSymmetry* symmetry = nullptr);
 
 /// `source` posed by per-joint skinning matrices (linear blend skinning).
 TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning);

@@ -62,6 +62,10 @@ struct SuggestMarkersParams {
     /// ... the fit from the searched pose is kept when its surface distance both ways ends at least this
     /// fraction below the fit from the first stage's pose.
     double searchMargin = 0.10;
+    /// A fit that ends farther than this (mean surface distance both ways, × target diagonal) is said to be
+    /// poor in a warning: its pairs are likely wrong. On the suggest set the fits that work end at 0.0–2.3 %,
+    /// the one that fails (T-pose + legs apart + spine forward, 26 % mean error) at 3.8 %.
+    double poorFitDistance = 0.03;
 };
 
 struct SuggestedPair {

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/markers/limb_search.h"
 #include "core/markers/side_by_side.h"
+#include "core/rig/joint_symmetry.h"
 
 namespace rt::suggestion {
 
@@ -65,8 +66,10 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     FitStart posed;
     posed.skeleton = poseSkeleton(from.skeleton, first.motion);
     posed.fs = poseBySkinning(from.fs, in.fw, first.skinning);
+    // The mirror pairs and plane of the unposed rig (the first stage moved the joints a little).
+    const JointSymmetry symmetry = findJointSymmetry(from.skeleton);
     const LimbSearchResult search = searchLimbTurns(posed.skeleton, posed.fs, in.fw, first.similarity, in.ft, in.ftTree, in.ftN,
-                                                    in.params.limbSearch);
+                                                    in.params.limbSearch, &symmetry);
     if (search.turned.empty()) return std::nullopt;
     FitStart s;
     s.skeleton = poseSkeleton(posed.skeleton, search.motion);
@@ -177,8 +180,7 @@ public:
                       progress.sub(0.1, 1.0));
     }
 
-    // Per finalist: its plain run's distance (the flips are told apart by it, as without the search) and the
-    // run kept. The searched fit is kept only when it ends clearly nearer the target (searchMargin): a body
+    // Per finalist: its plain run's distance and the run kept (the flips are told apart by it). The searched fit is kept only when it ends clearly nearer the target (searchMargin): a body
     // built differently fits a turned limb a little better, while its artist's bones stand as the source's
     // (f_dress: arms turned 29 deg).
     void keep(int finalists, std::vector<double>& plainDistance, std::vector<double>& keptDistance, std::vector<int>& kept) const {
@@ -255,10 +257,12 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     int best = 0;
     double bestDistance = kept[0] != 0 ? keptDistance[0] : afterFit[0].first;
     if (close) {
-        best = plainDistance[1] < plainDistance[0] ? 1 : 0;
+        // Told apart by the fits kept: a T-posed dress fits a flip turned a quarter as well as the right one
+        // until the arms are searched (2.15 % both, plain; the right one searched 0.79 %).
+        best = keptDistance[1] < keptDistance[0] ? 1 : 0;
         bestDistance = keptDistance[best];
-        out.secondDistance = std::max(plainDistance[0], plainDistance[1]);
-        if (out.secondDistance < 1.2 * std::min(plainDistance[0], plainDistance[1]))
+        out.secondDistance = keptDistance[1 - best];
+        if (out.secondDistance < 1.2 * bestDistance)
             out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
     }
     const Run& run = fit.run(kept[best]);

@@ -35,6 +35,8 @@ private slots:
     void limbSearchTurnsTheLimbsThatMoved();
     void limbSearchReachesWhatTheFitAloneCannot();
     void everyWeightedJointGetsAPair();
+    void mirroredTurnsRaiseBothArms();
+    void poorFitIsSaid();
 };
 
 void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
@@ -277,4 +279,58 @@ void TestSuggestMarkers::everyWeightedJointGetsAPair() {
           e.deformMean, f.deformMean);
     QVERIFY(e.deformMean <= committedMean + 0.1);
     QVERIFY(f.deformMean > committedMean + 0.15);  // outside issue 18's bound (0.1), with room
+}
+
+/// f_dress re-posed to a T-pose (the set's f_dress_tpose, built here): the greedy limb search raised one arm
+/// 30 deg with its elbow bent and the other 105 deg; and the flip turned a quarter fitted as near as the right
+/// one before the search (the plain fits tie), so it was taken: 9 % mean. Each joint now also tries its
+/// mirror joint's turn mirrored, and the flips are told apart by the fits kept.
+void TestSuggestMarkers::mirroredTurnsRaiseBothArms() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character dress = loadCharacter(kSamples + "/f_dress.gltf");
+    const Character reference = reposeCharacter(dress, tPoseTurns(dress));
+    const Character target = test::staticCopy(reference);
+    SuggestMarkersParams greedy;
+    greedy.limbSearch.mirrorProposals = false;
+    const MarkerSuggestion s = suggestMarkers(source, target), g = suggestMarkers(source, target, greedy);
+    QVERIFY(!s.searchDegrees.empty());
+    QVERIFY(!g.searchDegrees.empty());
+    const auto turnOf = [&](const MarkerSuggestion& m, const char* name) {
+        for (int j = 0; j < source.skeleton.jointCount(); ++j)
+            if (source.skeleton.joints[j].name == name) return m.searchDegrees[j];
+        return -1.0;
+    };
+    const auto turn = [&](const char* name) { return turnOf(s, name); };
+    qInfo("greedy only: arm_L %.1f arm_R %.1f", turnOf(g, "arm_L"), turnOf(g, "arm_R"));
+    QVERIFY(std::abs(turnOf(g, "arm_L") - turnOf(g, "arm_R")) > 30.0);
+    qInfo("searched turns: arm_L %.1f arm_R %.1f forearm_L %.1f forearm_R %.1f", turn("arm_L"), turn("arm_R"),
+          turn("forearm_L"), turn("forearm_R"));
+    QVERIFY(std::abs(turn("arm_L") - turn("arm_R")) < 15.0);
+    QVERIFY(turn("arm_L") > 45.0);
+    // The alignment faces the right way: the source's front (+Z) stays the target's front.
+    QVERIFY((s.alignment.block<3, 1>(0, 2).normalized().z() > 0.9));
+    const RigEvaluation e = evaluateRig(transferRig(source, target, s.markers()).character, reference);
+    qInfo("f_dress T-posed, suggested pairs: mean %.3f %% max %.3f %%", e.deformMean, e.deformMax);
+    QVERIFY(e.deformMean < 1.5);
+    QVERIFY(e.deformMax < 20.0);
+    for (const std::string& w : s.warnings) QVERIFY2(w.find("poor fit") == std::string::npos, w.c_str());
+}
+
+/// A pose no fit reaches (the set's m_naked_combo_b: T-pose, legs apart 30, spine forward 30; 26 % mean error
+/// with its suggested pairs) is not silent: the suggestion warns that its fit is poor.
+void TestSuggestMarkers::poorFitIsSaid() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    std::vector<JointTurn> turns = tPoseTurns(source);
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
+    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
+    turns.insert(turns.end(), more.begin(), more.end());
+    const MarkerSuggestion s = suggestMarkers(source, test::staticCopy(reposeCharacter(source, turns)));
+    const auto said = [](const MarkerSuggestion& m) {
+        for (const std::string& w : m.warnings)
+            if (w.find("poor fit") != std::string::npos) return true;
+        return false;
+    };
+    qInfo("distance after the fit %.2f %% of the diagonal", 100 * s.alignmentDistance);
+    QVERIFY(said(s));
+    QVERIFY(!said(suggestMarkers(source, test::staticCopy(reposeCharacter(source, tPoseTurns(source))))));
 }
