@@ -92,7 +92,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.lengthSetEvidence", &f.lengthSetEvidence}, {"fitting.markerWeight", &params.fitting.markerWeight},
         {"skin.sharpenPower", &params.skin.sharpenPower},   {"skin.matchPull", &params.skin.matchPull},
         {"skin.sharpenDistance", &params.skin.sharpenDistance},
-        {"skeletonMaxDistance", &params.skeletonMaxDistance}};
+        {"skeletonMaxDistance", &params.skeletonMaxDistance},
+        {"planeAsymmetry", &params.planeAsymmetry}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.fitLengths", &f.fitLengths},
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},

@@ -65,6 +65,10 @@ struct TransferParams {
     /// On a bilaterally symmetric target (findWeightSymmetry), inpainted weights are averaged with their
     /// mirror vertices' (left/right joints swapped) before the sharpening.
     bool mirrorWeights = true;
+    /// ... and, when the source's own vertices on its mirror plane have symmetric weights (their mean
+    /// planeWeightAsymmetry at most this; 0: off), the target's trusted vertices on the plane get symmetric
+    /// weights too.
+    double planeAsymmetry = 0.05;
     /// Joints placed by hand (the app's step 5), applied to the transferred rig at the end (placeJoints).
     std::vector<JointPlacement> jointPlacements;
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's

@@ -134,6 +134,19 @@ void giveWeightPastBoneEnds(const TriMesh& target, const Skeleton& sk, const std
     }
 }
 
+/// WeightSymmetry::symmetricPlane on the trusted rows: those on the plane whose match lies off the source's
+/// take symmetric weights; returns how many.
+int symmetriseTrustedOnPlane(const WeightSymmetry& symmetry, const std::vector<int>& jointOf, const std::map<int, int>& column,
+                             const std::vector<char>& fixed, const std::vector<double>& reliability, Eigen::MatrixXd& Wd) {
+    std::vector<int> onPlane;
+    for (int t = 0; t < static_cast<int>(fixed.size()); ++t)
+        if (fixed[t] && reliability[t] > 0 && symmetry.vertexMirror[t] == t && t < static_cast<int>(symmetry.offPlaneMatch.size()) &&
+            symmetry.offPlaneMatch[t])
+            onPlane.push_back(t);
+    symmetriseRows(symmetry, jointOf, column, onPlane, Wd);
+    return static_cast<int>(onPlane.size());
+}
+
 }  // namespace
 
 std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
@@ -249,6 +262,10 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     for (int t = 0; t < n; ++t)
         if (fixed[t])
             for (const Influence& inf : matchedWeights[t]) Wd(t, column[inf.joint]) += inf.weight;
+    // Trusted vertices on the plane of a target whose source has symmetric plane weights: symmetric too,
+    // before they constrain the inpainting.
+    if (symmetry && !symmetry->isEmpty() && symmetry->symmetricPlane)
+        out.symmetrisedOnPlane = symmetriseTrustedOnPlane(*symmetry, jointOf, column, fixed, out.reliability, Wd);
 
     if (!u.unknown.empty()) {
         solveInpainting(source, target, corr, matchedWeights, column, u, params, progress, Wd);
@@ -322,6 +339,25 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     out.vertexMirror = std::move(vm);
     out.jointMirror = jm;
     return out;
+}
+
+double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<std::vector<Influence>>& weights) {
+    double sum = 0;
+    int count = 0;
+    const int nj = static_cast<int>(symmetry.jointMirror.size());
+    for (size_t v = 0; v < symmetry.vertexMirror.size() && v < weights.size(); ++v) {
+        if (symmetry.vertexMirror[v] != static_cast<int>(v)) continue;
+        std::map<int, double> diff;
+        for (const Influence& inf : weights[v]) {
+            diff[inf.joint] += inf.weight;
+            diff[inf.joint >= 0 && inf.joint < nj ? symmetry.jointMirror[inf.joint] : inf.joint] -= inf.weight;
+        }
+        double l1 = 0;
+        for (const auto& [j, d] : diff) l1 += std::abs(d);
+        sum += 0.5 * l1;
+        ++count;
+    }
+    return count > 0 ? sum / count : -1.0;
 }
 
 void applyWeldedWeights(Character& character, const WeldedSurface& surface,

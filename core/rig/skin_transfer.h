@@ -37,6 +37,7 @@ struct SkinTransferResult {
     int matched = 0;                              ///< trusted vertices (weights interpolated)
     int inpainted = 0;                            ///< vertices solved by the Laplacian
     int unreached = 0;                            ///< vertices in components without a trusted match (copied)
+    int symmetrisedOnPlane = 0;                   ///< trusted vertices on the plane given symmetric weights
     std::vector<std::string> warnings;
 };
 
@@ -46,6 +47,14 @@ struct SkinTransferResult {
 struct WeightSymmetry {
     std::vector<int> vertexMirror;
     std::vector<int> jointMirror;
+    /// The target's trusted vertices on the plane (their own mirror) get mirror-symmetric weights too: set
+    /// when the source's own plane vertices have them (planeWeightAsymmetry), so a rig whose artist weighted
+    /// the centre line to one side keeps it. A trusted match can lie beside the plane on the source: a
+    /// skirt's centre line between the legs matched to one shin.
+    bool symmetricPlane = false;
+    /// ... those whose match lies off the source's plane only (#target; empty: none): a match on the plane
+    /// keeps the source's own plane weights, whatever their small asymmetry (the invariance).
+    std::vector<char> offPlaneMatch;
     bool isEmpty() const { return vertexMirror.empty(); }
 };
 
@@ -61,6 +70,11 @@ struct WeightSymmetry {
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance = 0.005,
                                   double minFraction = 0.9, const class ClosestPointTree* tree = nullptr,
                                   const std::vector<int>* vertices = nullptr, const Skeleton* pairing = nullptr);
+
+/// Mean over the vertices on the mirror plane (symmetry.vertexMirror[v] == v) of ½‖w(v) − w̃(v)‖₁, w̃ the
+/// weights with each joint swapped for its mirror joint (0: the plane's weights are symmetric, 1: all on one
+/// side); -1 when no vertex lies on the plane.
+double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<std::vector<Influence>>& weights);
 
 /// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
 /// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face

@@ -187,10 +187,9 @@ void smoothInpainted(const TriMesh& target, const InpaintingUnknowns& u, const S
     }
 }
 
-void symmetriseInpainted(const WeightSymmetry& symmetry, const std::vector<int>& jointOf,
-                         const std::map<int, int>& column, const InpaintingUnknowns& u, Eigen::MatrixXd& Wd) {
-    const std::vector<int>& unknown = u.unknown;
-    const int nu = static_cast<int>(unknown.size()), nj = static_cast<int>(Wd.cols());
+void symmetriseRows(const WeightSymmetry& symmetry, const std::vector<int>& jointOf, const std::map<int, int>& column,
+                    const std::vector<int>& rows, Eigen::MatrixXd& Wd) {
+    const int nr = static_cast<int>(rows.size()), nj = static_cast<int>(Wd.cols());
     std::vector<int> mirrorColumn(nj);
     for (int c = 0; c < nj; ++c) {
         const int j = jointOf[c], mj = j < static_cast<int>(symmetry.jointMirror.size()) ? symmetry.jointMirror[j] : j;
@@ -198,14 +197,19 @@ void symmetriseInpainted(const WeightSymmetry& symmetry, const std::vector<int>&
         mirrorColumn[c] = it != column.end() ? it->second : c;
     }
     // The mirrored rows, written back once all are computed from the unmirrored ones.
-    Eigen::MatrixXd next(nu, nj);
-    for (int i = 0; i < nu; ++i) next.row(i) = Wd.row(unknown[i]);
-    for (int i = 0; i < nu; ++i) {
-        const int t = unknown[i], m = symmetry.vertexMirror[t];
+    Eigen::MatrixXd next(nr, nj);
+    for (int i = 0; i < nr; ++i) next.row(i) = Wd.row(rows[i]);
+    for (int i = 0; i < nr; ++i) {
+        const int t = rows[i], m = symmetry.vertexMirror[t];
         if (m < 0) continue;
         for (int c = 0; c < nj; ++c) next(i, mirrorColumn[c]) = 0.5 * (Wd(t, mirrorColumn[c]) + Wd(m, c));
     }
-    for (int i = 0; i < nu; ++i) Wd.row(unknown[i]) = next.row(i);
+    for (int i = 0; i < nr; ++i) Wd.row(rows[i]) = next.row(i);
+}
+
+void symmetriseInpainted(const WeightSymmetry& symmetry, const std::vector<int>& jointOf,
+                         const std::map<int, int>& column, const InpaintingUnknowns& u, Eigen::MatrixXd& Wd) {
+    symmetriseRows(symmetry, jointOf, column, u.unknown, Wd);
 }
 
 void sharpenInpainted(const CorrespondenceResult& corr, const InpaintingUnknowns& u, const SkinTransferParams& params,

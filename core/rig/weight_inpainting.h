@@ -40,8 +40,12 @@ void solveInpainting(const TriMesh& source, const TriMesh& target, const Corresp
 void smoothInpainted(const TriMesh& target, const InpaintingUnknowns& u, const SkinTransferParams& params,
                      Eigen::MatrixXd& Wd);
 
-/// Each unknown vertex with a mirror vertex takes the mean of its weights and its mirror's mirrored weights
+/// Each vertex of `rows` with a mirror vertex takes the mean of its weights and its mirror's mirrored weights
 /// (joint j ↔ symmetry.jointMirror[j]; all rows computed from the unmirrored ones).
+void symmetriseRows(const WeightSymmetry& symmetry, const std::vector<int>& jointOf, const std::map<int, int>& column,
+                    const std::vector<int>& rows, Eigen::MatrixXd& Wd);
+
+/// symmetriseRows on the unknown vertices.
 void symmetriseInpainted(const WeightSymmetry& symmetry, const std::vector<int>& jointOf,
                          const std::map<int, int>& column, const InpaintingUnknowns& u, Eigen::MatrixXd& Wd);
 

@@ -37,6 +37,7 @@ private slots:
     void everyWeightedJointGetsAPair();
     void mirroredTurnsRaiseBothArms();
     void poorFitIsSaid();
+    void centreLineStaysSymmetric();
 };
 
 void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
@@ -333,4 +334,52 @@ void TestSuggestMarkers::poorFitIsSaid() {
     qInfo("distance after the fit %.2f %% of the diagonal", 100 * s.alignmentDistance);
     QVERIFY(said(s));
     QVERIFY(!said(suggestMarkers(source, test::staticCopy(reposeCharacter(source, tPoseTurns(source))))));
+}
+
+/// f_armor_dress with suggested pairs: the skirt's centre line between the legs (the artist: leg_L 0.48,
+/// leg_R 0.48) was matched to the right shin (leg_R 0.89, 15 % max error). The source's own plane vertices
+/// have symmetric weights, so the target's get them too where their match lies off the source's plane.
+void TestSuggestMarkers::centreLineStaysSymmetric() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = loadCharacter(kSamples + "/f_armor_dress.gltf");
+    const Character target = test::staticCopy(reference);
+    const MarkerSet pairs = suggestMarkers(source, target).markers();
+    TransferParams off;
+    off.planeAsymmetry = 0;
+    const Character with = transferRig(source, target, pairs).character, without = transferRig(source, target, pairs, off).character;
+    const auto jointOf = [](const Character& c, const char* name) {
+        for (int j = 0; j < c.skeleton.jointCount(); ++j)
+            if (c.skeleton.joints[j].name == name) return j;
+        return -1;
+    };
+    // The worst leg_L / leg_R imbalance over the reference's centre-line vertices weighted to both shins.
+    const auto imbalance = [&](const Character& result) {
+        const int l = jointOf(result, "leg_L"), r = jointOf(result, "leg_R"), rl = jointOf(reference, "leg_L"),
+                  rr = jointOf(reference, "leg_R");
+        double worst = 0;
+        int count = 0;
+        const auto weight = [](const std::vector<Influence>& w, int j) {
+            for (const Influence& i : w)
+                if (i.joint == j) return i.weight;
+            return 0.0;
+        };
+        for (size_t m = 0; m < reference.meshes.size(); ++m)
+            for (int v = 0; v < reference.meshes[m].vertexCount(); ++v) {
+                const auto& ref = reference.meshes[m].skin.weights[v];
+                if (std::abs(reference.meshes[m].V(v, 0)) > 1e-3 || weight(ref, rl) < 0.3 || weight(ref, rr) < 0.3) continue;
+                const auto& w = result.meshes[m].skin.weights[v];
+                worst = std::max(worst, std::abs(weight(w, l) - weight(w, r)));
+                ++count;
+            }
+        return std::make_pair(worst, count);
+    };
+    const auto [a, n] = imbalance(with);
+    const auto [b, m] = imbalance(without);
+    qInfo("%d centre-line vertices between the shins: worst leg_L - leg_R %.3f (symmetric plane), %.3f (off)", n, a, b);
+    QVERIFY(n >= 5);
+    QVERIFY(a < 0.1);
+    QVERIFY(b > 0.5);
+    const RigEvaluation e = evaluateRig(with, reference), f = evaluateRig(without, reference);
+    qInfo("deformation max %.2f %% (symmetric plane), %.2f %% (off)", e.deformMax, f.deformMax);
+    QVERIFY(e.deformMax < f.deformMax - 3.0);
 }
