@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <cmath>
+#include <cstdlib>
 #include <utility>
 
 namespace rt {
@@ -53,6 +54,15 @@ Eigen::Matrix3d shrinkTurnToAxes(const Eigen::Matrix3d& turn, double zone, doubl
     return P * shrinkTurn(P.transpose() * turn, zone, sharpness);
 }
 
+Eigen::Matrix3d shrinkTurnToAxes(const Eigen::Matrix3d& turn, double zone, double sharpness, const Eigen::Vector3d& up) {
+    const Eigen::Matrix3d P = nearestAxisTurn(turn);
+    const Eigen::Matrix3d rest = P.transpose() * turn;
+    const Eigen::Vector3d u = up.normalized();
+    const Eigen::Matrix3d swing = shortestArcRotation(u, rest * u);  // rest = swing · twist, twist about u
+    const Eigen::Matrix3d twist = swing.transpose() * rest;
+    return P * shrinkTurn(swing, zone, sharpness) * shrinkTurn(twist, zone, sharpness);
+}
+
 namespace {
 
 /// The turn of frame `frame` that takes its children's source directions (first, frame-relative before the
@@ -86,8 +96,11 @@ void swingBoneFrames(const Skeleton& sourceSkeleton, const std::vector<std::vect
     const int J = sourceSkeleton.jointCount();
     // The root starts from the alignment's rotation, shrunk like every other turn (a whole-body turn of a
     // degree from the marker/ICP fit would otherwise swing every limb under every clip), about the nearest
-    // axis turn: a target written facing another axis keeps that turn exactly and loses the same noise.
-    const Eigen::Matrix3d rootTurn = shrinkTurnToAxes(alignRot, params.swingDeadZone, params.swingDeadZoneSharpness);
+    // axis turn: a target written facing another axis keeps that turn exactly and loses the same noise. The
+    // rest of the turn is shrunk as a swing (a tilt of the up axis, Y) after a twist about it, each by
+    // itself: a target turned about the vertical by any angle keeps that turn and loses the tilt's noise.
+    const Eigen::Matrix3d rootTurn = shrinkTurnToAxes(alignRot, params.swingDeadZone, params.swingDeadZoneSharpness,
+                                                      Eigen::Vector3d::UnitY());
     for (int j = 0; j < J; ++j) {
         if (!params.twistFromGeometry) {
             const int parent = sourceSkeleton.joints[j].parent;

@@ -27,6 +27,10 @@ Eigen::Matrix3d nearestAxisTurn(const Eigen::Matrix3d& turn);
 /// the target was written in the source's axes or in others (identity: exactly shrinkTurn).
 Eigen::Matrix3d shrinkTurnToAxes(const Eigen::Matrix3d& turn, double zone, double sharpness);
 
+/// The same with the remainder from the axis turn split into a swing of `up` and a twist about it, each
+/// shrunk by itself: a turn about `up` by any angle keeps that angle and loses a small tilt.
+Eigen::Matrix3d shrinkTurnToAxes(const Eigen::Matrix3d& turn, double zone, double sharpness, const Eigen::Vector3d& up);
+
 /// Turns each frame so its children stay along their bone axes, joints in order (parents first). Without
 /// params.twistFromGeometry a frame starts from its parent's turn (the root's from `alignRot`, shrunk about its nearest axis turn) and
 /// only swings (a fitted twist about the bone is noisy, and any error there turns the whole limb once clips

@@ -105,6 +105,8 @@ private slots:
     void hemBelowTheKneeFollowsTheShin();
     void targetInOtherAxesGetsTheTurnedRig_data();
     void targetInOtherAxesGetsTheTurnedRig();
+    void targetTurnedAboutTheVerticalPlaysTheSame_data();
+    void targetTurnedAboutTheVerticalPlaysTheSame();
     void inpaintingPullDoesNotGrowWithResolution();
     void limitsInfluencesAndHandlesComponents();
     void animationTranslationsFollowBoneLengths();
@@ -1052,6 +1054,34 @@ void TestTransfer::targetInOtherAxesGetsTheTurnedRig() {
     QVERIFY((shrinkTurnToAxes(R * noise, 6.0, 16.0) - R).norm() < 1e-9);
     const Eigen::Matrix3d large = Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
     QVERIFY((shrinkTurnToAxes(R * large, 6.0, 16.0) - R * large).norm() < 1e-9);
+}
+
+void TestTransfer::targetTurnedAboutTheVerticalPlaysTheSame_data() {
+    QTest::addColumn<QString>("sample");
+    QTest::addColumn<double>("degrees");
+    QTest::newRow("f_dress 30") << "f_dress" << 30.0;
+    QTest::newRow("f_dress 137") << "f_dress" << 137.0;
+    QTest::newRow("m_robe 30") << "m_robe" << 30.0;
+}
+
+void TestTransfer::targetTurnedAboutTheVerticalPlaysTheSame() {
+    // A target turned about the vertical by an angle far from every axis turn, moved, the markers moved
+    // along: the root's turn keeps the angle and loses the fit's tilt noise (swing and twist shrunk apart),
+    // so the rig plays as the unturned one's. Before, the whole turn was kept with its noise: f_dress turned
+    // 30 deg scored 0.542 % mean against 0.382 % unturned.
+    QFETCH(QString, sample);
+    QFETCH(double, degrees);
+    const SamplePair pair = loadSamplePair(sample.toStdString());
+    const double diag = pair.reference.bounds().diagonal().norm();
+    const Eigen::Matrix4d T = similarityTransform(1.0, Eigen::Vector3d::UnitY(), degrees, Eigen::Vector3d(0.3, -0.2, 0.5) * diag);
+    const Character moved = transformCharacter(pair.target, T);
+    const MarkerSet markers = moveMarkerTargets(pair.markers, weldSurface(moved).mesh);
+    const RigEvaluation a = evaluateRig(transferRig(pair.source, pair.target, pair.markers).character, pair.reference);
+    const RigEvaluation b = evaluateRig(transferRig(pair.source, moved, markers).character, transformCharacter(pair.reference, T));
+    qInfo("%s turned %.0f: deform %.4f / %.4f %% turned, %.4f / %.4f %% not", qPrintable(sample), degrees, b.deformMean,
+          b.deformMax, a.deformMean, a.deformMax);
+    QCOMPARE_LE(std::abs(b.deformMean - a.deformMean), 0.02);
+    QCOMPARE_LE(std::abs(b.deformMax - a.deformMax), 0.5);
 }
 
 QTEST_GUILESS_MAIN(TestTransfer)
