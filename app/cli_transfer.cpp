@@ -61,12 +61,18 @@ std::string fixed(double v, int digits) {
 }
 
 /// Suggested pairs for a transfer without --markers, written to OUTPUT.suggested-markers.json (said on stdout).
-std::string suggestMarkersFor(const std::string& source, const std::string& target, const std::string& output) {
+/// A poor fit (SuggestMarkersParams::poorFitDistance) goes to `failures`: the job's result then fails its
+/// check (refused with --strict).
+std::string suggestMarkersFor(const std::string& source, const std::string& target, const std::string& output,
+                              std::vector<std::string>& failures) {
     const std::string path = output + ".suggested-markers.json";
     const Character src = loadCharacter(source);  // the source first: its errors first
     const Character dst = loadCharacter(target);
     const MarkerSuggestion s = suggestMarkers(src, dst, {}, Progress({}, interruptFlag()));
     for (const auto& w : s.warnings) std::cerr << target << ": warning: suggested markers: " << w << "\n";
+    if (s.alignmentDistance > SuggestMarkersParams{}.poorFitDistance)
+        failures.push_back("the suggested marker pairs come from a poor fit (" + fixed(100 * s.alignmentDistance, 1) +
+                           " % of the diagonal); place markers by hand");
     saveSuggestedMarkers(s, path, {source, target, "suggested by rigtransfer-cli transfer (no --markers)"});
     std::cout << target << ": no --markers given: using " << s.pairs.size() << " suggested marker pairs (" << path << ", "
               << fixed(s.seconds, 2) << " s)" << std::endl;
@@ -148,8 +154,14 @@ std::vector<TransferJob> transferJobs(const Args& args) {
     if ((!suggest && targets.size() != markers.size()) || targets.size() != outputs.size())
         throw UsageError("give one --markers (or none: suggested pairs) and one -o per --target");
     if (!targets.empty() && source.empty()) throw UsageError("transfer needs --source");
-    for (size_t i = 0; i < targets.size(); ++i)
-        jobs.push_back({source, targets[i], suggest ? suggestMarkersFor(source, targets[i], outputs[i]) : markers[i], outputs[i]});
+    for (size_t i = 0; i < targets.size(); ++i) {
+        TransferJob job;
+        job.source = source;
+        job.target = targets[i];
+        job.markers = suggest ? suggestMarkersFor(source, targets[i], outputs[i], job.knownFailures) : markers[i];
+        job.output = outputs[i];
+        jobs.push_back(std::move(job));
+    }
     for (const auto& f : args.values("jobs")) {
         const auto more = jobsFromFile(f, source);
         jobs.insert(jobs.end(), more.begin(), more.end());
@@ -269,7 +281,10 @@ int runTransfer(const Args& args) {
     int firstFailure = 0;
     for (size_t i = 0; i < jobs.size(); ++i) {
         const TransferJob& job = jobs[i];
-        JobRow row{job.target, job.output, "ok"};
+        JobRow row;
+        row.target = job.target;
+        row.output = job.output;
+        row.status = "ok";
         const std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(jobs.size()) + "] ";
         std::string lastStage;
         Progress progress([&](double fraction, std::string_view step) {

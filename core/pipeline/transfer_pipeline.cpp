@@ -425,7 +425,8 @@ TransferResult runJob(const TransferJob& job, const TransferParams& params, cons
     TransferResult out = transferWelded(source, target, markers, jobParams, progress.sub(0.05, job.output.empty() ? 1.0 : 0.95), &src, &dst);
     out.timings.insert(out.timings.begin(), StageTiming{"load", loadSeconds});
     out.warnings.insert(out.warnings.begin(), markerWarnings.begin(), markerWarnings.end());
-    out.checkFailures = checkResult(out.character, target).failures;
+    out.checkFailures = job.knownFailures;
+    for (const std::string& f : checkResult(out.character, target).failures) out.checkFailures.push_back(f);
     if (job.strictCheck && !out.checkFailures.empty())
         throw InputError(job.target, "the result fails its check (strict): " + out.checkFailures.front());
     if (!job.output.empty()) {

@@ -142,6 +142,9 @@ struct TransferJob {
     /// A result failing checkResult is an InputError naming the target (else its failures are listed in
     /// TransferResult::checkFailures and the file is written).
     bool strictCheck = false;
+    /// Failures known before the transfer (suggested pairs from a poor fit), listed first among the result's
+    /// checkFailures: refused like them when `strictCheck`.
+    std::vector<std::string> knownFailures;
 };
 
 /// Loads, transfers and (if `job.output` is set) exports with `maxInfluences` per vertex. The timings

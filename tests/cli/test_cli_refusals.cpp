@@ -58,6 +58,7 @@ private slots:
     void nearlyCollinearMarkers();
     void markerFileMadeBeforeTheTurn();
     void resultCheckWarnsOrRefuses();
+    void poorSuggestionFailsTheCheck();
 };
 
 void TestCliRefusals::fullDiskWhileWritingObj() {
@@ -171,6 +172,36 @@ void TestCliRefusals::resultCheckWarnsOrRefuses() {
     QVERIFY2(r.err.contains(kSamples + "/f_dress.obj: the result fails its check (strict): 1 joint lies far outside"),
              qPrintable(r.err));
     QVERIFY(!QFile::exists(out));
+}
+
+void TestCliRefusals::poorSuggestionFailsTheCheck() {
+    // No --markers onto a pose the suggestion's fit cannot reach (m_naked T-posed, legs apart 30, spine forward
+    // 30: the set's m_naked_combo_b, 26 % mean error with its suggested pairs): said as a failed result check,
+    // and refused with --strict, naming the target.
+    QTemporaryDir dir;
+    const Character source = loadCharacter((kSamples + "/m_naked.gltf").toStdString());
+    std::vector<JointTurn> turns = tPoseTurns(source);
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
+    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
+    turns.insert(turns.end(), more.begin(), more.end());
+    const QString target = dir.filePath("posed.obj"), out = dir.filePath("posed.glb");
+    saveCharacter(test::staticCopy(reposeCharacter(source, turns)), target.toStdString());
+    const QStringList transfer = {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", target, "-o", out};
+    Run r = cli(transfer);
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.err.contains("a poor fit"), qPrintable(r.err));
+    QVERIFY2(r.out.contains("1 of 1 jobs succeeded, 1 of them failing the result check"), qPrintable(r.out));
+    QVERIFY(QFile::remove(out));
+    r = cli(transfer + QStringList{"--strict"});
+    QCOMPARE(r.code, 2);
+    QVERIFY2(r.err.contains(target + ": the result fails its check (strict): the suggested marker pairs come from a poor fit"),
+             qPrintable(r.err));
+    QVERIFY(!QFile::exists(out));
+    // The same without a poor fit (T-posed only): no failure.
+    saveCharacter(test::staticCopy(reposeCharacter(source, tPoseTurns(source))), target.toStdString());
+    r = cli(transfer + QStringList{"--strict"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(!r.err.contains("poor fit"), qPrintable(r.err));
 }
 
 QTEST_GUILESS_MAIN(TestCliRefusals)
