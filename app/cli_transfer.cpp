@@ -70,7 +70,7 @@ std::string suggestMarkersFor(const std::string& source, const std::string& targ
     const Character dst = loadCharacter(target);
     const MarkerSuggestion s = suggestMarkers(src, dst, {}, Progress({}, interruptFlag()));
     for (const auto& w : s.warnings) std::cerr << target << ": warning: suggested markers: " << w << "\n";
-    if (s.alignmentDistance > SuggestMarkersParams{}.poorFitDistance)
+    if (s.poorFit)
         failures.push_back("the suggested marker pairs come from a poor fit (" + fixed(100 * s.alignmentDistance, 1) +
                            " % of the diagonal); place markers by hand");
     saveSuggestedMarkers(s, path, {source, target, "suggested by rigtransfer-cli transfer (no --markers)"});

@@ -338,7 +338,8 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     WholeMeshJob whole;
     whole.start(source, target, sourceProxy, fitHeads, params, threads, progress);
     fitPose(in, fitHeads.heads, flips, refined, threads, out, progress);
-    if (out.alignmentDistance > params.poorFitDistance) {
+    out.poorFit = out.alignmentDistance > params.poorFitDistance;
+    if (out.poorFit) {
         char text[200];
         std::snprintf(text, sizeof text, "the posed source lies %.1f %% of the diagonal from the target (more than %.1f %%): "
                       "a poor fit, the suggested pairs are likely wrong; check them or place pairs by hand",

@@ -79,7 +79,8 @@ struct MarkerSuggestion {
     std::vector<SuggestedPair> pairs;    ///< kept, best first
     std::vector<SuggestedPair> dropped;  ///< scored but below minConfidence (or duplicates)
     Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< the marker-free global similarity (source → target)
-    double alignmentDistance = 0;        ///< mean surface distance both ways after the first pose stage (× target diagonal)
+    double alignmentDistance = 0;        ///< mean surface distance both ways after the pose fit kept (× target diagonal)
+    bool poorFit = false;                ///< alignmentDistance above SuggestMarkersParams::poorFitDistance (warned)
     double secondDistance = 0;           ///< the runner-up flip's (an ambiguity when close to alignmentDistance)
     /// The poses the fit below starts from, in order: each a per-joint skinning of the source posed by the ones
     /// before (the first stage's fit, then the limb search's turns; empty: the fit is of the source itself).

@@ -10,7 +10,6 @@
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
-#include "core/rig/joint_symmetry.h"
 #include "core/markers/marker_spread.h"
 #include "core/pipeline/input_checks.h"
 #include "core/pipeline/result_check.h"
@@ -226,42 +225,6 @@ SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const TriMe
     return sk;
 }
 
-/// Per target vertex: its match lies farther than 0.5 % of the source's diagonal (findWeightSymmetry's
-/// tolerance) from the source skeleton's mirror plane (all 0 when it has none).
-std::vector<char> matchesOffPlane(const TriMesh& src, const Skeleton& sourceSkeleton, const CorrespondenceResult& corr) {
-    std::vector<char> off(corr.targetToSource.size(), 0);
-    const JointSymmetry plane = findJointSymmetry(sourceSkeleton);
-    if (!plane.found) return off;
-    const double tol = 0.005 * std::max(boundingBoxDiagonal(src.V), 1e-12);
-    const Eigen::Vector3d n = plane.normal.normalized();
-    for (size_t t = 0; t < off.size(); ++t) {
-        const SurfacePoint& sp = corr.targetToSource[t];
-        if (!sp.isValid()) continue;
-        Eigen::Vector3d q = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 3; ++k) q += sp.bary[k] * src.V.row(src.F(sp.face, k)).transpose();
-        off[t] = std::abs(n.dot(q - plane.point)) > tol;
-    }
-    return off;
-}
-
-/// The target's vertices within 0.5 % of its diagonal of the target skeleton's mirror plane are their own
-/// mirrors, whether or not the whole mesh is symmetric (an outfit with a prop on one side); the joint pairs
-/// are the source rig's.
-void addPlaneVertices(const TriMesh& dst, const Skeleton& targetSkeleton, const Skeleton& sourceSkeleton, WeightSymmetry& symmetry) {
-    const JointSymmetry plane = findJointSymmetry(targetSkeleton);
-    if (!plane.found) return;
-    if (symmetry.jointMirror.empty()) {
-        const JointSymmetry pairs = findJointSymmetry(sourceSkeleton);
-        if (!pairs.found || pairs.mirror.size() != plane.mirror.size()) return;
-        symmetry.jointMirror = pairs.mirror;
-    }
-    if (symmetry.vertexMirror.empty()) symmetry.vertexMirror.assign(dst.vertexCount(), -1);
-    const double tol = 0.005 * std::max(boundingBoxDiagonal(dst.V), 1e-12);
-    const Eigen::Vector3d n = plane.normal.normalized();
-    for (int t = 0; t < dst.vertexCount(); ++t)
-        if (std::abs(n.dot(dst.V.row(t).transpose() - plane.point)) <= tol) symmetry.vertexMirror[t] = t;
-}
-
 /// The weights read off `out.correspondence`, untrusted vertices inpainted (mirrored on a symmetric target).
 SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<Influence>>& srcWeights, const TriMesh& dst,
                              const Skeleton& sourceSkeleton, const Skeleton& targetSkeleton, const SkinTransferParams& skinParams,
@@ -269,11 +232,8 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
                              const Progress& progress) {
     // The source's plane: are its weights there symmetric (then the target's trusted plane vertices get
     // symmetric weights too)?
-    bool symmetricPlane = false;
-    if (params.mirrorWeights && skinParams.inpaint && params.planeAsymmetry > 0) {
-        const double a = planeWeightAsymmetry(findWeightSymmetry(src, sourceSkeleton), srcWeights);
-        symmetricPlane = a >= 0 && a <= params.planeAsymmetry;
-    }
+    const bool symmetricPlane = params.mirrorWeights && skinParams.inpaint && params.planeAsymmetry > 0 &&
+                                hasSymmetricPlaneWeights(src, srcWeights, sourceSkeleton, params.planeAsymmetry);
     // Mirrors are needed for the vertices the skin inpaints (untrusted ones), and with a symmetric plane for
     // the trusted ones on it.
     std::vector<int> mirrored;
@@ -284,11 +244,7 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
             ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &mirrored,
                                  &sourceSkeleton)
             : WeightSymmetry{};
-    symmetry.symmetricPlane = symmetricPlane;
-    if (symmetricPlane) {
-        addPlaneVertices(dst, targetSkeleton, sourceSkeleton, symmetry);
-        symmetry.offPlaneMatch = matchesOffPlane(src, sourceSkeleton, out.correspondence);
-    }
+    if (symmetricPlane) addSymmetricPlane(src, sourceSkeleton, dst, targetSkeleton, out.correspondence, symmetry);
     SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry, &targetSkeleton);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
     out.matchedVertices = skin.matched;

@@ -360,6 +360,35 @@ double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<st
     return count > 0 ? sum / count : -1.0;
 }
 
+bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+                              const Skeleton& sourceSkeleton, double maxAsymmetry) {
+    const double a = planeWeightAsymmetry(findWeightSymmetry(source, sourceSkeleton), weights);
+    return a >= 0 && a <= maxAsymmetry;
+}
+
+void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, const TriMesh& target, const Skeleton& targetSkeleton,
+                       const CorrespondenceResult& corr, WeightSymmetry& symmetry) {
+    const JointSymmetry sourcePlane = findJointSymmetry(sourceSkeleton), targetPlane = findJointSymmetry(targetSkeleton);
+    if (!sourcePlane.found || !targetPlane.found || sourcePlane.mirror.size() != targetPlane.mirror.size()) return;
+    // The distance of x from a plane, × the diagonal of `mesh`.
+    const auto within = [](const JointSymmetry& plane, const TriMesh& mesh, const Eigen::Vector3d& x) {
+        return std::abs((x - plane.point).dot(plane.normal)) <= 0.005 * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+    };
+    symmetry.symmetricPlane = true;
+    if (symmetry.jointMirror.empty()) symmetry.jointMirror = sourcePlane.mirror;
+    if (symmetry.vertexMirror.empty()) symmetry.vertexMirror.assign(target.vertexCount(), -1);
+    for (int t = 0; t < target.vertexCount(); ++t)
+        if (within(targetPlane, target, target.V.row(t).transpose())) symmetry.vertexMirror[t] = t;
+    symmetry.offPlaneMatch.assign(corr.targetToSource.size(), 0);
+    for (size_t t = 0; t < corr.targetToSource.size(); ++t) {
+        const SurfacePoint& sp = corr.targetToSource[t];
+        if (!sp.isValid()) continue;
+        Eigen::Vector3d q = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 3; ++k) q += sp.bary[k] * source.V.row(source.F(sp.face, k)).transpose();
+        symmetry.offPlaneMatch[t] = !within(sourcePlane, source, q);
+    }
+}
+
 void applyWeldedWeights(Character& character, const WeldedSurface& surface,
                         const std::vector<std::vector<Influence>>& weights) {
     for (size_t m = 0; m < character.meshes.size(); ++m) {

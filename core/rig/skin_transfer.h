@@ -76,6 +76,20 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
 /// side); -1 when no vertex lies on the plane.
 double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<std::vector<Influence>>& weights);
 
+/// Whether the source's own plane vertices (findWeightSymmetry of `source` and its skeleton) have symmetric
+/// weights: planeWeightAsymmetry at most `maxAsymmetry` (false when the source has no plane vertices).
+bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
+                              const Skeleton& sourceSkeleton, double maxAsymmetry);
+
+/// Sets WeightSymmetry::symmetricPlane on the target's `symmetry` (from findWeightSymmetry; empty when the
+/// target mesh is not symmetric): the target's vertices within 0.5 % of its diagonal of the target skeleton's
+/// plane become their own mirrors, whether or not the whole mesh is symmetric (an outfit with a prop on one
+/// side), the joint pairs being the source rig's when the symmetry has none; `offPlaneMatch` marks the
+/// vertices whose match (`corr`) lies farther than 0.5 % of the source's diagonal from the source skeleton's
+/// plane. Nothing when either skeleton has no plane.
+void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, const TriMesh& target, const Skeleton& targetSkeleton,
+                       const CorrespondenceResult& corr, WeightSymmetry& symmetry);
+
 /// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
 /// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face
 /// is taken on the aligned source and on the source moved onto the target (`sourceOnTarget`); either agreeing
