@@ -226,14 +226,16 @@ SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const TriMe
 }
 
 /// The weights read off `out.correspondence`, untrusted vertices inpainted (mirrored on a symmetric target).
+/// `src`: the source posed onto the target; `rest` / `restSkeleton`: as it came (same topology), which the questions of the rig's own symmetry are asked of: a pose fit that turned one arm a
+/// little further than the other leaves the rig as symmetric as it was.
 SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<Influence>>& srcWeights, const TriMesh& dst,
-                             const Skeleton& sourceSkeleton, const Skeleton& targetSkeleton, const SkinTransferParams& skinParams,
-                             const TransferParams& params, const ClosestPointTree& targetTree, TransferResult& out,
-                             const Progress& progress) {
+                             const TriMesh& rest, const Skeleton& restSkeleton,
+                             const Skeleton& targetSkeleton, const SkinTransferParams& skinParams, const TransferParams& params,
+                             const ClosestPointTree& targetTree, TransferResult& out, const Progress& progress) {
     // The source's plane: are its weights there symmetric (then the target's trusted plane vertices get
     // symmetric weights too)?
     const bool symmetricPlane = params.mirrorWeights && skinParams.inpaint && params.planeAsymmetry > 0 &&
-                                hasSymmetricPlaneWeights(src, srcWeights, sourceSkeleton, params.planeAsymmetry);
+                                hasSymmetricPlaneWeights(rest, srcWeights, restSkeleton, params.planeAsymmetry);
     // Mirrors are needed for the vertices the skin inpaints (untrusted ones), and with a symmetric plane for
     // the trusted ones on it.
     std::vector<int> mirrored;
@@ -242,9 +244,9 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
     WeightSymmetry symmetry =
         params.mirrorWeights && skinParams.inpaint && !mirrored.empty()
             ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, targetTree.isEmpty() ? nullptr : &targetTree, &mirrored,
-                                 &sourceSkeleton)
+                                 &restSkeleton)
             : WeightSymmetry{};
-    if (symmetricPlane) addSymmetricPlane(src, sourceSkeleton, dst, targetSkeleton, out.correspondence, symmetry);
+    if (symmetricPlane) addSymmetricPlane(rest, restSkeleton, dst, targetSkeleton, out.correspondence, symmetry, &targetTree);
     SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry, &targetSkeleton);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
     out.matchedVertices = skin.matched;
@@ -320,7 +322,8 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     clock.done("skeleton");
 
     progress.update(0.75, "skin");
-    const SkinTransferResult skin = skinStage(src.mesh, srcWeights, dst.mesh, source.skeleton, sk.skeleton, skinParams, params, targetTree, out,
+    const SkinTransferResult skin = skinStage(src.mesh, srcWeights, dst.mesh, unposed.mesh, originalSource.skeleton, sk.skeleton,
+                                              skinParams, params, targetTree, out,
                                               progress.sub(0.75, 0.95));
     clock.done("skin");
 

@@ -6,6 +6,8 @@
 #include <map>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+
 #include "core/correspondence/closest_point.h"
 #include "core/correspondence/contact_weld.h"
 #include "core/error.h"
@@ -311,9 +313,14 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     const ClosestPointTree& tree = sharedTree ? *sharedTree : ownTree;
     if (tree.isEmpty()) return out;
     const double tol = tolerance * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+    Eigen::Vector3d normal = joints.normal, point = joints.point;
+    mirrorPlaneOnSurface(mesh, tree, tolerance, 4 * tolerance, normal, point);
+    out.hasPlane = true;
+    out.planeNormal = normal;
+    out.planePoint = point;
     const auto mirrorOf = [&](int v) {
         const Eigen::Vector3d x = mesh.V.row(v).transpose();
-        const Eigen::Vector3d y = joints.reflect(x);
+        const Eigen::Vector3d y = x - 2 * (x - point).dot(normal) * normal;
         const ClosestPointTree::Hit hit = tree.closestWithin(y, tol);
         if (!hit.point.isValid()) return -1;
         int best = -1;
@@ -339,6 +346,57 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     out.vertexMirror = std::move(vm);
     out.jointMirror = jm;
     return out;
+}
+
+bool mirrorPlaneOnSurface(const TriMesh& mesh, const ClosestPointTree& tree, double tolerance, double gate,
+                          Eigen::Vector3d& normal, Eigen::Vector3d& point) {
+    if (tree.isEmpty() || mesh.vertexCount() == 0) return false;
+    const double diagonal = std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+    const int stride = std::max(1, (mesh.vertexCount() + 1999) / 2000);
+    const auto reflect = [](const Eigen::Vector3d& n, const Eigen::Vector3d& p, const Eigen::Vector3d& x) {
+        return Eigen::Vector3d(x - 2 * (x - p).dot(n) * n);
+    };
+    const auto mirrored = [&](const Eigen::Vector3d& n, const Eigen::Vector3d& p) {
+        int count = 0;
+        for (int v = 0; v < mesh.vertexCount(); v += stride)
+            count += tree.closestWithin(reflect(n, p, mesh.V.row(v).transpose()), tolerance * diagonal).point.isValid();
+        return count;
+    };
+    Eigen::Vector3d n = normal, p = point;
+    for (int round = 0; round < 16; ++round) {
+        const double within = std::max(gate * std::pow(0.5, round), 2 * tolerance) * diagonal;
+        Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d midpoints = Eigen::Vector3d::Zero();
+        int pairs = 0;
+        for (int v = 0; v < mesh.vertexCount(); v += stride) {
+            const Eigen::Vector3d x = mesh.V.row(v).transpose();
+            const Eigen::Vector3d y = reflect(n, p, x);
+            const ClosestPointTree::Hit hit = tree.closestWithin(y, within);
+            if (!hit.point.isValid()) continue;
+            // The partner: the hit face's corner nearest the reflection (a mirrored tessellation's own mirror
+            // vertex, which a surface point would slide past).
+            Eigen::Vector3d c = hit.position;
+            double best = std::numeric_limits<double>::infinity();
+            for (int k = 0; k < 3; ++k) {
+                const Eigen::Vector3d u = mesh.V.row(mesh.F(hit.point.face, k)).transpose();
+                if ((u - y).norm() < best) best = (u - y).norm(), c = u;
+            }
+            const Eigen::Vector3d d = x - c;
+            scatter += d * d.transpose();
+            midpoints += 0.5 * (x + c);
+            ++pairs;
+        }
+        if (pairs < 3) break;
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+        Eigen::Vector3d m = eigen.eigenvectors().col(2);
+        if (m.dot(n) < 0) m = -m;
+        n = m.normalized();
+        p = midpoints / pairs;
+    }
+    if (mirrored(n, p) <= mirrored(normal, point)) return false;
+    normal = n;
+    point = p;
+    return true;
 }
 
 double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<std::vector<Influence>>& weights) {
@@ -367,7 +425,7 @@ bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vect
 }
 
 void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, const TriMesh& target, const Skeleton& targetSkeleton,
-                       const CorrespondenceResult& corr, WeightSymmetry& symmetry) {
+                       const CorrespondenceResult& corr, WeightSymmetry& symmetry, const ClosestPointTree* targetTree) {
     const JointSymmetry sourcePlane = findJointSymmetry(sourceSkeleton), targetPlane = findJointSymmetry(targetSkeleton);
     if (!sourcePlane.found || !targetPlane.found || sourcePlane.mirror.size() != targetPlane.mirror.size()) return;
     // The distance of x from a plane, × the diagonal of `mesh`.
@@ -377,8 +435,26 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
     symmetry.symmetricPlane = true;
     if (symmetry.jointMirror.empty()) symmetry.jointMirror = sourcePlane.mirror;
     if (symmetry.vertexMirror.empty()) symmetry.vertexMirror.assign(target.vertexCount(), -1);
+    JointSymmetry plane = targetPlane;  // the surface's refinement of it where findWeightSymmetry made one
+    if (symmetry.hasPlane) plane.normal = symmetry.planeNormal, plane.point = symmetry.planePoint;
+    ClosestPointTree ownTree;
+    if (!targetTree || targetTree->isEmpty()) ownTree.build(target);
+    const ClosestPointTree& tree = targetTree && !targetTree->isEmpty() ? *targetTree : ownTree;
+    // Its own mirror: no other vertex of the surface nearer its reflection than itself (a horse's chest
+    // between the forelegs has vertex pairs 0.4 % of the diagonal either side of the plane).
+    const auto ownMirror = [&](int t) {
+        const Eigen::Vector3d x = target.V.row(t).transpose(), y = plane.reflect(x);
+        const double own = (x - y).norm();
+        const ClosestPointTree::Hit hit = tree.closestWithin(y, own);
+        if (!hit.point.isValid()) return true;
+        for (int k = 0; k < 3; ++k) {
+            const int u = target.F(hit.point.face, k);
+            if (u != t && (target.V.row(u).transpose() - y).norm() < own) return false;
+        }
+        return true;
+    };
     for (int t = 0; t < target.vertexCount(); ++t)
-        if (within(targetPlane, target, target.V.row(t).transpose())) symmetry.vertexMirror[t] = t;
+        if (within(plane, target, target.V.row(t).transpose()) && ownMirror(t)) symmetry.vertexMirror[t] = t;
     symmetry.offPlaneMatch.assign(corr.targetToSource.size(), 0);
     for (size_t t = 0; t < corr.targetToSource.size(); ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];

@@ -55,13 +55,19 @@ struct WeightSymmetry {
     /// ... those whose match lies off the source's plane only (#target; empty: none): a match on the plane
     /// keeps the source's own plane weights, whatever their small asymmetry (the invariance).
     std::vector<char> offPlaneMatch;
+    /// The mirror plane the vertex mirrors were sought about (findWeightSymmetry: the skeleton's, refined on
+    /// the surface), set whenever the skeleton has one, even when the mesh is not symmetric.
+    bool hasPlane = false;
+    Eigen::Vector3d planeNormal = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d planePoint = Eigen::Vector3d::Zero();
     bool isEmpty() const { return vertexMirror.empty(); }
 };
 
 /// The mirror plane is the one between the skeleton's left/right joint pairs found by findJointSymmetry
-/// (normal: their mean left − right direction, through their mean midpoint); a vertex's mirror is the vertex within
-/// `tolerance` × diagonal of its mirrored position. Symmetric when at least `minFraction` of the vertices
-/// have one.
+/// (normal: their mean left − right direction, through their mean midpoint), refined on the surface (a
+/// skeleton placed a little asymmetrically tilts its plane; the surface's own symmetry does not: see
+/// mirrorPlaneOnSurface); a vertex's mirror is the vertex within `tolerance` × diagonal of its mirrored
+/// position. Symmetric when at least `minFraction` of the vertices have one.
 /// The test looks at up to 2 000 vertices (every k-th); mirrors are then found for `vertices` only (all when
 /// null; the others get -1). (`tree`: one already built over `mesh`, reused.)
 /// `pairing`: when given and symmetric, the joint pairs are its own (the source's: which joints are left and
@@ -70,6 +76,15 @@ struct WeightSymmetry {
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance = 0.005,
                                   double minFraction = 0.9, const class ClosestPointTree* tree = nullptr,
                                   const std::vector<int>* vertices = nullptr, const Skeleton* pairing = nullptr);
+
+/// A mirror plane (unit `normal`, `point` on it) refined on `mesh` by a few rounds of symmetric ICP over up
+/// to 2 000 of its vertices: each pairs with the surface point closest to its reflection when that lies
+/// within `gate` (× diagonal; halved after the first round, down to `tolerance`), and the plane becomes the
+/// pairs' bisector (normal: the principal direction of vertex − partner, point: the mean midpoint). Kept
+/// only when it mirrors more of those vertices within `tolerance` × diagonal than the plane it started
+/// from; returns whether it moved.
+bool mirrorPlaneOnSurface(const TriMesh& mesh, const class ClosestPointTree& tree, double tolerance, double gate,
+                          Eigen::Vector3d& normal, Eigen::Vector3d& point);
 
 /// Mean over the vertices on the mirror plane (symmetry.vertexMirror[v] == v) of ½‖w(v) − w̃(v)‖₁, w̃ the
 /// weights with each joint swapped for its mirror joint (0: the plane's weights are symmetric, 1: all on one
@@ -82,13 +97,15 @@ bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vect
                               const Skeleton& sourceSkeleton, double maxAsymmetry);
 
 /// Sets WeightSymmetry::symmetricPlane on the target's `symmetry` (from findWeightSymmetry; empty when the
-/// target mesh is not symmetric): the target's vertices within 0.5 % of its diagonal of the target skeleton's
-/// plane become their own mirrors, whether or not the whole mesh is symmetric (an outfit with a prop on one
-/// side), the joint pairs being the source rig's when the symmetry has none; `offPlaneMatch` marks the
+/// target mesh is not symmetric): the target's vertices within 0.5 % of its diagonal of the plane
+/// (`symmetry`'s, refined on the surface, else the target skeleton's) that are their own mirror (no other
+/// vertex nearer their reflection; `targetTree`: one built over `target`, else built here) become their own
+/// mirrors, whether or not the whole mesh is symmetric (an outfit with a prop on one side), the joint pairs being the source rig's when the symmetry has none; `offPlaneMatch` marks the
 /// vertices whose match (`corr`) lies farther than 0.5 % of the source's diagonal from the source skeleton's
 /// plane. Nothing when either skeleton has no plane.
 void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, const TriMesh& target, const Skeleton& targetSkeleton,
-                       const CorrespondenceResult& corr, WeightSymmetry& symmetry);
+                       const CorrespondenceResult& corr, WeightSymmetry& symmetry,
+                       const class ClosestPointTree* targetTree = nullptr);
 
 /// Per target vertex: 1 if its match is trusted (distance and normal-angle thresholds), else 0.
 /// The match distance is `corr.targetResidual` (bbox-diagonal units); the normal of the matched source face

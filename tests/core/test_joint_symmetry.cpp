@@ -6,6 +6,7 @@
 #include <random>
 #include <set>
 
+#include "core/correspondence/closest_point.h"
 #include "core/error.h"
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
@@ -149,6 +150,8 @@ private slots:
     void surfaceMustBeSymmetricToo();
     void weightSymmetryIgnoresNames();
     void weightSymmetryPairsByTheRig();
+    void weightSymmetryTakesTheSurfacesPlane();
+    void planeVerticesAreTheirOwnMirror();
     void transferIgnoresNames();
     void renamesIntoEveryStyle();
     void parsesStyleNames();
@@ -410,6 +413,99 @@ void TestJointSymmetry::weightSymmetryPairsByTheRig() {
     const WeightSymmetry byRig = findWeightSymmetry(mesh, placed, 0.005, 0.9, nullptr, nullptr, &original.skeleton);
     QCOMPARE(byRig.jointMirror, pairsByOriginalNames(original.skeleton));
     QCOMPARE(byRig.vertexMirror, byPlaced.vertexMirror);
+}
+
+void TestJointSymmetry::weightSymmetryTakesTheSurfacesPlane() {
+    // A skeleton placed a little askew (a transfer's, from suggested pairs: its plane 1.2° off on f_dress
+    // bent forward, so only 251 of 470 vertices found a mirror and the skirt's centre line went to one shin,
+    // max 15.8 %) still mirrors the surface by the surface's own plane.
+    const Character original = loadCharacter(kSamples + "/m_naked.gltf");
+    const TriMesh mesh = weldSurface(original).mesh;
+    const WeightSymmetry upright = findWeightSymmetry(mesh, original.skeleton);
+    QVERIFY(!upright.isEmpty() && upright.hasPlane);
+    Skeleton askew = original.skeleton;
+    const Eigen::Vector3d hip = askew.joints[askew.find("hip")].globalBind.block<3, 1>(0, 3);
+    const double diagonal = boundingBoxDiagonal(mesh.V);
+    Eigen::Affine3d turn = Eigen::Translation3d(hip + Eigen::Vector3d(0.004 * diagonal, 0, 0)) *
+                           Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(-hip);
+    for (Joint& j : askew.joints) j.globalBind = turn.matrix() * j.globalBind;
+    const JointSymmetry plane = findJointSymmetry(askew);
+    QVERIFY(plane.found);
+    // The premise: the askew plane alone mirrors too few vertices for a symmetric mesh.
+    ClosestPointTree tree;
+    tree.build(mesh);
+    int mirroredByJoints = 0;
+    for (int v = 0; v < mesh.vertexCount(); ++v)
+        mirroredByJoints += tree.closestWithin(plane.reflect(mesh.V.row(v).transpose()), 0.005 * diagonal).point.isValid();
+    QVERIFY2(mirroredByJoints < 0.9 * mesh.vertexCount(),
+             qPrintable(QString("the askew plane mirrors %1 of %2").arg(mirroredByJoints).arg(mesh.vertexCount())));
+    const WeightSymmetry fromSurface = findWeightSymmetry(mesh, askew);
+    QVERIFY(!fromSurface.isEmpty());
+    const double degrees = std::acos(std::min(1.0, std::abs(fromSurface.planeNormal.dot(upright.planeNormal)))) * 180 / M_PI;
+    QVERIFY2(degrees < 0.1, qPrintable(QString("the refined plane is %1 deg off").arg(degrees)));
+    QVERIFY(std::abs((fromSurface.planePoint - upright.planePoint).dot(upright.planeNormal)) < 1e-3 * diagonal);
+    // The mirrors are the upright skeleton's, but where two vertices lie within the tolerance of each other
+    // (the mesh has near-coincident ones) either is a mirror.
+    int differ = 0, mirrored = 0;
+    for (int v = 0; v < mesh.vertexCount(); ++v) {
+        const int a = fromSurface.vertexMirror[v], b = upright.vertexMirror[v];
+        mirrored += a >= 0;
+        if (a == b) continue;
+        ++differ;
+        QVERIFY2(a >= 0 && b >= 0 && (mesh.V.row(a) - mesh.V.row(b)).norm() <= 0.005 * diagonal,
+                 qPrintable(QString("vertex %1: mirror %2, the upright skeleton's %3").arg(v).arg(a).arg(b)));
+    }
+    qInfo("askew skeleton: %d of %d vertices mirrored (the askew plane alone: %d), %d by a near-coincident vertex",
+          mirrored, mesh.vertexCount(), mirroredByJoints, differ);
+    QCOMPARE(mirrored, mesh.vertexCount());
+    QVERIFY(differ <= 0.02 * mesh.vertexCount());
+    QCOMPARE(fromSurface.jointMirror, upright.jointMirror);
+}
+
+void TestJointSymmetry::planeVerticesAreTheirOwnMirror() {
+    // The horse made taller (×1.6): the plane's tolerance (0.5 % of the diagonal) then reaches the vertex
+    // pairs either side of the chest's centre line between the forelegs (0.04 from it). They are each
+    // other's mirrors, not plane vertices: made their own mirror (as in horse_celtic_prop14) they were given
+    // the average of both forelegs' weights, max 5.3 %.
+    const Character horse = loadCharacter(kSamples + "/horse_celtic.gltf");
+    TriMesh tall = weldSurface(horse).mesh;
+    tall.V.col(1) *= 1.6;
+    Skeleton skeleton = horse.skeleton;
+    for (Joint& j : skeleton.joints) j.globalBind(1, 3) *= 1.6;
+    WeightSymmetry symmetry = findWeightSymmetry(tall, skeleton);
+    QVERIFY(!symmetry.isEmpty() && symmetry.hasPlane);
+    const Eigen::Vector3d n = symmetry.planeNormal, p = symmetry.planePoint;
+    const double tolerance = 0.005 * boundingBoxDiagonal(tall.V);
+    const auto reflect = [&](int v) -> Eigen::Vector3d {
+        const Eigen::Vector3d x = tall.V.row(v).transpose();
+        return x - 2 * (x - p).dot(n) * n;
+    };
+    // Nearest vertex to v's reflection other than v, and its distance.
+    const auto nearestOther = [&](int v) {
+        const Eigen::Vector3d y = reflect(v);
+        double best = std::numeric_limits<double>::infinity();
+        for (int u = 0; u < tall.vertexCount(); ++u)
+            if ((tall.V.row(u) - tall.V.row(v)).norm() > 1e-9) best = std::min(best, (tall.V.row(u).transpose() - y).norm());
+        return best;
+    };
+    int pairsNearThePlane = 0;
+    for (int v = 0; v < tall.vertexCount(); ++v) {
+        const double off = std::abs((tall.V.row(v).transpose() - p).dot(n));
+        if (off <= tolerance && off > 0.25 * tolerance && nearestOther(v) < 0.1 * off) ++pairsNearThePlane;
+    }
+    QVERIFY2(pairsNearThePlane > 0, "the premise: vertex pairs within the plane's tolerance");
+    addSymmetricPlane(weldSurface(horse).mesh, horse.skeleton, tall, skeleton, CorrespondenceResult{}, symmetry);
+    QVERIFY(symmetry.symmetricPlane);
+    int onPlane = 0;
+    for (int v = 0; v < tall.vertexCount(); ++v) {
+        if (symmetry.vertexMirror[v] != v) continue;
+        ++onPlane;
+        const double own = (reflect(v) - tall.V.row(v).transpose()).norm();
+        QVERIFY2(nearestOther(v) >= own - 1e-12,
+                 qPrintable(QString("vertex %1 is its own mirror, %2 off the plane, with another vertex nearer its reflection")
+                                .arg(v).arg(own / 2)));
+    }
+    QVERIFY(onPlane > 10);
 }
 
 void TestJointSymmetry::transferIgnoresNames() {

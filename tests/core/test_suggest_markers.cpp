@@ -356,10 +356,21 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
     const Character reference = loadCharacter(kSamples + "/f_armor_dress.gltf");
     const Character target = test::staticCopy(reference);
-    const MarkerSet pairs = suggestMarkers(source, target).markers();
+    // The same outfit made lopsided as a mesh (its left arm bent forward, as an outfit with a prop on one side
+    // is): fewer than 90 % of its vertices have a mirror, so the inpainted vertices get no mirror averaging and
+    // only the plane's own rule keeps the centre line symmetric.
+    Character lopsided = target;
+    int moved = 0, total = 0;
+    for (Mesh& mesh : lopsided.meshes)
+        for (int v = 0; v < mesh.vertexCount(); ++v, ++total)
+            if (mesh.V(v, 0) > 0.45) mesh.V(v, 2) += 0.6 * (mesh.V(v, 0) - 0.45), ++moved;
+    qInfo("lopsided: %d of %d vertices moved", moved, total);
     TransferParams off;
     off.planeAsymmetry = 0;
+    const MarkerSet pairs = suggestMarkers(source, target).markers(), lopsidedPairs = suggestMarkers(source, lopsided).markers();
     const Character with = transferRig(source, target, pairs).character, without = transferRig(source, target, pairs, off).character;
+    const Character lopsidedWith = transferRig(source, lopsided, lopsidedPairs).character,
+                    lopsidedWithout = transferRig(source, lopsided, lopsidedPairs, off).character;
     const auto jointOf = [](const Character& c, const char* name) {
         for (int j = 0; j < c.skeleton.jointCount(); ++j)
             if (c.skeleton.joints[j].name == name) return j;
@@ -388,11 +399,17 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
     };
     const auto [a, n] = imbalance(with);
     const auto [b, m] = imbalance(without);
-    qInfo("%d centre-line vertices between the shins: worst leg_L - leg_R %.3f (symmetric plane), %.3f (off)", n, a, b);
+    const auto [c, k] = imbalance(lopsidedWith);
+    const auto [d, l] = imbalance(lopsidedWithout);
+    qInfo("%d centre-line vertices between the shins: worst leg_L - leg_R %.3f (symmetric plane), %.3f (off); lopsided %.3f, %.3f",
+          n, a, b, c, d);
     QVERIFY(n >= 5);
     QVERIFY(a < 0.1);
-    QVERIFY(b > 0.5);
+    QVERIFY(c < 0.1);
+    QVERIFY(d > 0.5);
     const RigEvaluation e = evaluateRig(with, reference), f = evaluateRig(without, reference);
     qInfo("deformation max %.2f %% (symmetric plane), %.2f %% (off)", e.deformMax, f.deformMax);
-    QVERIFY(e.deformMax < f.deformMax - 3.0);
+    // 15.27 % before either rule (session 10); the symmetric outfit now gets its mirror averaging from the mesh.
+    QVERIFY(e.deformMax < 10.0);
+    QVERIFY(e.deformMax <= f.deformMax + 1e-6);
 }
