@@ -390,8 +390,14 @@ bool mirrorPlaneOnSurface(const TriMesh& mesh, const ClosestPointTree& tree, dou
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
         Eigen::Vector3d m = eigen.eigenvectors().col(2);
         if (m.dot(n) < 0) m = -m;
-        n = m.normalized();
-        p = midpoints / pairs;
+        m.normalize();
+        const Eigen::Vector3d q = midpoints / pairs;
+        // Settled: the plane moved less than 10⁻⁵ of the diagonal and 10⁻⁵ rad (every later round the same).
+        const bool settled = round > 0 && std::abs((q - p).dot(m)) < 1e-5 * diagonal && (m - n).norm() < 1e-5 &&
+                             within <= 2 * tolerance * diagonal;
+        n = m;
+        p = q;
+        if (settled) break;
     }
     if (mirrored(n, p) <= mirrored(normal, point)) return false;
     normal = n;
@@ -420,7 +426,15 @@ double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<st
 
 bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                               const Skeleton& sourceSkeleton, double maxAsymmetry) {
-    const double a = planeWeightAsymmetry(findWeightSymmetry(source, sourceSkeleton), weights);
+    // Only the vertices near the skeleton's plane can be on the plane (the refined one stays within a few
+    // tenths of a per cent of it on a symmetric source): their mirrors alone are sought.
+    const JointSymmetry plane = findJointSymmetry(sourceSkeleton);
+    if (!plane.found) return false;
+    const double band = 0.02 * std::max(boundingBoxDiagonal(source.V), 1e-12);
+    std::vector<int> near;
+    for (int v = 0; v < source.vertexCount(); ++v)
+        if (std::abs((source.V.row(v).transpose() - plane.point).dot(plane.normal)) <= band) near.push_back(v);
+    const double a = planeWeightAsymmetry(findWeightSymmetry(source, sourceSkeleton, 0.005, 0.9, nullptr, &near), weights);
     return a >= 0 && a <= maxAsymmetry;
 }
 
@@ -428,10 +442,12 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
                        const CorrespondenceResult& corr, WeightSymmetry& symmetry, const ClosestPointTree* targetTree) {
     const JointSymmetry sourcePlane = findJointSymmetry(sourceSkeleton), targetPlane = findJointSymmetry(targetSkeleton);
     if (!sourcePlane.found || !targetPlane.found || sourcePlane.mirror.size() != targetPlane.mirror.size()) return;
-    // The distance of x from a plane, × the diagonal of `mesh`.
-    const auto within = [](const JointSymmetry& plane, const TriMesh& mesh, const Eigen::Vector3d& x) {
-        return std::abs((x - plane.point).dot(plane.normal)) <= 0.005 * std::max(boundingBoxDiagonal(mesh.V), 1e-12);
+    // Whether x lies within 0.5 % of `diagonal` of a plane.
+    const auto within = [](const JointSymmetry& plane, double diagonal, const Eigen::Vector3d& x) {
+        return std::abs((x - plane.point).dot(plane.normal)) <= 0.005 * diagonal;
     };
+    const double sourceDiagonal = std::max(boundingBoxDiagonal(source.V), 1e-12),
+                 targetDiagonal = std::max(boundingBoxDiagonal(target.V), 1e-12);
     symmetry.symmetricPlane = true;
     if (symmetry.jointMirror.empty()) symmetry.jointMirror = sourcePlane.mirror;
     if (symmetry.vertexMirror.empty()) symmetry.vertexMirror.assign(target.vertexCount(), -1);
@@ -454,14 +470,14 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
         return true;
     };
     for (int t = 0; t < target.vertexCount(); ++t)
-        if (within(plane, target, target.V.row(t).transpose()) && ownMirror(t)) symmetry.vertexMirror[t] = t;
+        if (within(plane, targetDiagonal, target.V.row(t).transpose()) && ownMirror(t)) symmetry.vertexMirror[t] = t;
     symmetry.offPlaneMatch.assign(corr.targetToSource.size(), 0);
     for (size_t t = 0; t < corr.targetToSource.size(); ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];
         if (!sp.isValid()) continue;
         Eigen::Vector3d q = Eigen::Vector3d::Zero();
         for (int k = 0; k < 3; ++k) q += sp.bary[k] * source.V.row(source.F(sp.face, k)).transpose();
-        symmetry.offPlaneMatch[t] = !within(sourcePlane, source, q);
+        symmetry.offPlaneMatch[t] = !within(sourcePlane, sourceDiagonal, q);
     }
 }
 
