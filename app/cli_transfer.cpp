@@ -99,13 +99,15 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"skin.sharpenPower", &params.skin.sharpenPower},   {"skin.matchPull", &params.skin.matchPull},
         {"skin.sharpenDistance", &params.skin.sharpenDistance},
         {"skeletonMaxDistance", &params.skeletonMaxDistance},
-        {"planeAsymmetry", &params.planeAsymmetry}};
+        {"planeAsymmetry", &params.planeAsymmetry},
+        {"symmetricSkeletonZone", &params.symmetricSkeletonZone}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.fitLengths", &f.fitLengths},
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},
                                                 {"prefit.lengthPriorKept", &f.lengthPriorKept},
                                                 {"prefit.lengthTrust", &f.lengthTrust},
                                                 {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
+                                                {"symmetricSkeleton", &params.symmetricSkeleton},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};

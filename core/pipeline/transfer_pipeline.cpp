@@ -16,6 +16,7 @@
 #include "core/rig/part_weights.h"
 #include "core/rig/animation_transfer.h"
 #include "core/rig/nearest_copy.h"
+#include "core/rig/skeleton_mirror.h"
 
 namespace rt {
 
@@ -206,14 +207,22 @@ SkeletonMatches refineWhereTrusted(const TriMesh& src, const TriMesh& dst, const
 
 /// The skeleton fitted through its matches; its warnings, leg-length ratio, joints from geometry and the
 /// joints the markers slid go into `out`.
-SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const TriMesh& src,
+/// `rest`: the source's rig as it came (its joint pairs; symmetricSkeleton).
+SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const Skeleton& rest, const TriMesh& src,
                                      const std::vector<std::vector<Influence>>& srcWeights, const TriMesh& dst,
-                                     const CorrespondenceResult& matches, const std::vector<double>& reliability,
-                                     const TransferParams& params, const ArticulatedPrefitResult& prefit,
-                                     const MarkerSet& markers, TransferResult& out) {
+                                     const ClosestPointTree& targetTree, const CorrespondenceResult& matches,
+                                     const std::vector<double>& reliability, const TransferParams& params,
+                                     const ArticulatedPrefitResult& prefit, const MarkerSet& markers, TransferResult& out) {
     SkeletonTransferParams skeletonParams = params.skeleton;
     if (params.settleFramesByPoseFit) skeletonParams.settledFrames = prefit.frameTrusted;
-    SkeletonTransferResult sk = transferSkeleton(sourceSkeleton, src, srcWeights, dst, matches, reliability, skeletonParams, &markers);
+    SkeletonMirror mirror;
+    if (params.symmetricSkeleton && !params.baseline) {
+        ClosestPointTree ownTree;
+        if (targetTree.isEmpty()) ownTree.build(dst);
+        mirror = findSkeletonMirror(rest, srcWeights, src, dst, targetTree.isEmpty() ? ownTree : targetTree, matches, reliability);
+    }
+    SkeletonTransferResult sk = transferSkeleton(sourceSkeleton, src, srcWeights, dst, matches, reliability, skeletonParams,
+                                                 &markers, mirror.isEmpty() ? nullptr : &mirror, params.symmetricSkeletonZone);
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
     out.legLengthRatio = sk.legLengthRatio;
     out.jointsFromGeometry = static_cast<int>(std::count(sk.placedFromGeometry.begin(), sk.placedFromGeometry.end(), true));
@@ -318,8 +327,8 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     const std::vector<double> skReliability = skeletonReliability(src.mesh, dst.mesh, skCorr, skinParams, params, out.reliability);
 
     progress.update(0.7, "skeleton");
-    const SkeletonTransferResult sk = skeletonStage(source.skeleton, src.mesh, srcWeights, dst.mesh, skCorr, skReliability, params,
-                                                    prepared.prefit, markers, out);
+    const SkeletonTransferResult sk = skeletonStage(source.skeleton, originalSource.skeleton, src.mesh, srcWeights, dst.mesh,
+                                                    targetTree, skCorr, skReliability, params, prepared.prefit, markers, out);
     clock.done("skeleton");
 
     progress.update(0.75, "skin");

@@ -69,6 +69,11 @@ struct TransferParams {
     /// planeWeightAsymmetry at most this; 0: off), the target's trusted vertices on the plane get symmetric
     /// weights too.
     double planeAsymmetry = 0.05;
+    /// A mirror-symmetric target of a symmetric rig keeps a symmetric skeleton: joints placed differently on
+    /// the two sides are averaged with their mirrors where the target's geometry stands alike about both
+    /// (findSkeletonMirror, symmetriseJoints: core/rig/skeleton_mirror.h).
+    bool symmetricSkeleton = true;
+    double symmetricSkeletonZone = 0.0025;  ///< ... less a dead zone of this × the diagonal (symmetriseJoints)
     /// Joints placed by hand (the app's step 5), applied to the transferred rig at the end (placeJoints).
     std::vector<JointPlacement> jointPlacements;
     /// The closest-point baseline: closest-point correspondence, every vertex copies its closest point's

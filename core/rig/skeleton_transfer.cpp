@@ -10,6 +10,7 @@
 #include "core/rig/chain_prior.h"
 #include "core/rig/joint_kernel_fit.h"
 #include "core/rig/marker_pull.h"
+#include "core/rig/skeleton_mirror.h"
 
 namespace rt {
 
@@ -152,7 +153,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
                                         const std::vector<std::vector<Influence>>& sourceWeights,
                                         const TriMesh& target, const CorrespondenceResult& corr,
                                         const std::vector<double>& reliability, const SkeletonTransferParams& params,
-                                        const MarkerSet* markers) {
+                                        const MarkerSet* markers, const SkeletonMirror* mirror, double mirrorDeadZone) {
     const int J = sourceSkeleton.jointCount();
     if (J == 0) throw InputError("<source>", "the source has no skeleton");
     if (static_cast<int>(corr.targetToSource.size()) != target.vertexCount())
@@ -196,6 +197,7 @@ SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const Tr
     for (int c = 0; c < J; ++c) hasGeometry[c] = n > 0 && samples.W.col(c).sum() > 0;
     applyChainPrior(sourceSkeleton, st.children, hasGeometry, st.conf, out.placedFromGeometry, st.p, align.rotation,
                     align.scale, params.chainConfidencePower, st.q);
+    if (mirror) symmetriseJoints(*mirror, st.q, mirrorDeadZone);
     swingBoneFrames(sourceSkeleton, st.children, st.p, align.rotation, params, st.q, st.dR);
     writeBindPose(sourceSkeleton, st, out.skeleton);
 

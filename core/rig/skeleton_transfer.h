@@ -81,12 +81,15 @@ struct SkeletonTransferResult {
 /// \param target  the target's welded surface; \param corr  targetToSource (#target.V) and alignment
 /// \param reliability  #target.V values in [0,1] (how far each match can be trusted); empty = all 1
 /// \param markers  the marker pairs (welded-surface indices), or null: see `SkeletonTransferParams::markerPull`
+/// \param mirror  when given, the placed joints are made symmetric where it says (symmetriseJoints,
+/// skeleton_mirror.h, with `mirrorDeadZone`) before the frames are turned
 SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const TriMesh& source,
                                         const std::vector<std::vector<Influence>>& sourceWeights,
                                         const TriMesh& target, const CorrespondenceResult& corr,
                                         const std::vector<double>& reliability = {},
                                         const SkeletonTransferParams& params = {},
-                                        const MarkerSet* markers = nullptr);
+                                        const MarkerSet* markers = nullptr, const struct SkeletonMirror* mirror = nullptr,
+                                        double mirrorDeadZone = 0.0025);
 
 /// Target / source length of the chain from the root to the lowest source joint with `drives[j]` (it
 /// dominates some geometry): the root translation scale of transferAnimations. 1 if there is none.

@@ -288,11 +288,17 @@ void TestSuggestMarkers::everyWeightedJointGetsAPair() {
     }
     const double committedMean = evaluateRig(transferRig(source, target, committed).character, reference).deformMean;
     const RigEvaluation e = evaluateRig(transferRig(source, target, with.markers()).character, reference);
-    const RigEvaluation f = evaluateRig(transferRig(source, target, without.markers()).character, reference);
-    qInfo("m_robe: committed mean %.3f %%, suggested %.3f %% (every joint), %.3f %% (chains only)", committedMean,
-          e.deformMean, f.deformMean);
+    // The rule's own effect is measured with the skeleton's mirror averaging off: with it, the shins placed
+    // without a pair are also averaged with each other, which covers part of what the pairs give.
+    TransferParams unmirrored;
+    unmirrored.symmetricSkeleton = false;
+    const RigEvaluation f = evaluateRig(transferRig(source, target, without.markers(), unmirrored).character, reference);
+    const RigEvaluation g = evaluateRig(transferRig(source, target, without.markers()).character, reference);
+    qInfo("m_robe: committed mean %.3f %%, suggested %.3f %% (every joint), %.3f %% (chains only; %.3f %% with the "
+          "skeleton's mirror averaging)", committedMean, e.deformMean, f.deformMean, g.deformMean);
     QVERIFY(e.deformMean <= committedMean + 0.1);
     QVERIFY(f.deformMean > committedMean + 0.15);  // outside issue 18's bound (0.1), with room
+    QVERIFY(g.deformMean < f.deformMean);
 }
 
 /// f_dress re-posed to a T-pose (the set's f_dress_tpose, built here): the greedy limb search raised one arm

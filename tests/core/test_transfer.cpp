@@ -850,16 +850,24 @@ void TestTransfer::markersPlaceHiddenKnees() {
     }
     QVERIFY(kneeMarker >= 0 && heelMarker >= 0);
     wrong.pairs[kneeMarker].target = wrong.pairs[heelMarker].target;
+    // The skeleton's mirror averaging is off here, so the pull alone is measured; with it the other knee,
+    // placed by its own right pair, halves the wrong slide.
     TransferParams given;
+    given.symmetricSkeleton = false;
     given.givenCorrespondence = computeCorrespondence(weldSurface(src).mesh, weldSurface(dst).mesh, markers, given.fitting);
     const Character folded = transferRig(src, dst, wrong, given).character;
+    TransferParams mirrored = given;
+    mirrored.symmetricSkeleton = true;
+    const Character averaged = transferRig(src, dst, wrong, mirrored).character;
     given.skeleton.markerPull = 0;
     const Character kept = transferRig(src, dst, wrong, given).character;
     const double slide = (jointAt(folded, "leg_L") - jointAt(kept, "leg_L")).norm(),
-                 bone = (jointAt(kept, "leg_L") - jointAt(kept, "thigh_L")).norm();
-    qInfo("wrong knee pair: slide %.3f of a %.3f bone", slide, bone);
+                 bone = (jointAt(kept, "leg_L") - jointAt(kept, "thigh_L")).norm(),
+                 slideAveraged = (jointAt(averaged, "leg_L") - jointAt(kept, "leg_L")).norm();
+    qInfo("wrong knee pair: slide %.3f of a %.3f bone (%.3f with the mirror averaging)", slide, bone, slideAveraged);
     QVERIFY(slide > 0.25 * bone);
     QVERIFY(slide <= 0.5 * bone + 1e-9);
+    QVERIFY(slideAveraged < 0.75 * slide);
 }
 
 void TestTransfer::hiddenKneesStayInLineWithTheLeg() {

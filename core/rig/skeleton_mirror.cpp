@@ -1,0 +1,119 @@
+#include "core/rig/skeleton_mirror.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/correspondence/closest_point.h"
+#include "core/rig/joint_symmetry.h"
+#include "core/rig/skin_transfer.h"
+
+namespace rt {
+namespace {
+
+/// The joint with the most weight at a surface point (its corners' weights, interpolated); -1 when none.
+int dominantJoint(const TriMesh& mesh, const std::vector<std::vector<Influence>>& weights, const SurfacePoint& sp, int J) {
+    if (!sp.isValid()) return -1;
+    std::vector<double> w(J, 0.0);
+    for (int k = 0; k < 3; ++k)
+        for (const Influence& inf : weights[mesh.F(sp.face, k)])
+            if (inf.joint >= 0 && inf.joint < J) w[inf.joint] += sp.bary[k] * inf.weight;
+    const auto best = std::max_element(w.begin(), w.end());
+    return *best > 0 ? static_cast<int>(best - w.begin()) : -1;
+}
+
+}  // namespace
+
+SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::vector<Influence>>& weights, const TriMesh& source,
+                                  const TriMesh& target, const ClosestPointTree& tree, const CorrespondenceResult& corr,
+                                  const std::vector<double>& reliability, const SkeletonMirrorParams& params) {
+    SkeletonMirror out;
+    const int J = rest.jointCount();
+    const int n = target.vertexCount();
+    if (J == 0 || n == 0 || tree.isEmpty() || static_cast<int>(corr.targetToSource.size()) != n ||
+        static_cast<int>(weights.size()) != source.vertexCount())
+        return out;
+    const JointSymmetry joints = findJointSymmetry(rest);
+    if (!joints.found) return out;
+
+    // The plane in the target's space: the rest rig's, by the alignment (normals by its inverse transpose),
+    // then refined on the surface; it must mirror the target as findWeightSymmetry asks.
+    const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
+    const Eigen::Vector3d a = corr.alignment.block<3, 1>(0, 3);
+    Eigen::Vector3d normal = (A.inverse().transpose() * joints.normal).normalized(), point = A * joints.point + a;
+    mirrorPlaneOnSurface(target, tree, params.tolerance, 4 * params.tolerance, normal, point);
+    const double diagonal = std::max(boundingBoxDiagonal(target.V), 1e-12), tol = params.tolerance * diagonal;
+    const auto reflect = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(x - 2 * (x - point).dot(normal) * normal); };
+    const int stride = std::max(1, (n + 1999) / 2000);
+    int mirrored = 0, tested = 0;
+    for (int v = 0; v < n; v += stride, ++tested)
+        mirrored += tree.closestWithin(reflect(target.V.row(v).transpose()), tol).point.isValid();
+    if (mirrored < 0.9 * tested) return out;
+
+    // Each trusted target vertex's joint (its match's dominant one) and its mirror point's joint.
+    std::vector<int> own(n, -1);
+    for (int t = 0; t < n; ++t)
+        if (reliability.empty() || reliability[t] > 0) own[t] = dominantJoint(source, weights, corr.targetToSource[t], J);
+    std::vector<int> count(J, 0), agree(J, 0);
+    for (int t = 0; t < n; ++t) {
+        // A vertex on the plane is its own mirror: it says nothing of the two sides.
+        if (own[t] < 0 || std::abs((target.V.row(t).transpose() - point).dot(normal)) <= tol) continue;
+        ++count[own[t]];
+        const ClosestPointTree::Hit hit = tree.closestWithin(reflect(target.V.row(t).transpose()), tol);
+        if (!hit.point.isValid()) continue;
+        int k = 0;
+        hit.point.bary.maxCoeff(&k);
+        const int corner = target.F(hit.point.face, k);
+        const int other = own[corner] >= 0 ? own[corner] : dominantJoint(source, weights, corr.targetToSource[corner], J);
+        const int m = joints.mirror[own[t]];
+        agree[own[t]] += other >= 0 && (other == m || rest.joints[other].parent == m || rest.joints[m].parent == other);
+    }
+    out.jointMirror = joints.mirror;
+    out.symmetric.assign(J, 0);
+    const auto fine = [&](int j) { return agree[j] >= params.minAgreement * count[j]; };
+    for (int j = 0; j < J; ++j) {  // parents first: a joint with too few vertices takes its parent's verdict
+        const int m = joints.mirror[j];
+        if (count[j] >= params.minVertices && count[m] >= params.minVertices) out.symmetric[j] = fine(j) && fine(m);
+        else out.symmetric[j] = rest.joints[j].parent >= 0 && out.symmetric[rest.joints[j].parent];
+    }
+    // A joint that is its own mirror is on the plane, or unpaired (a shield on one arm): only the first kind
+    // is kept on the plane (within 1 % of the rig's size of it).
+    Eigen::AlignedBox3d box;
+    for (const Joint& joint : rest.joints) box.extend(joint.globalBind.block<3, 1>(0, 3));
+    const double size = std::max(box.diagonal().norm(), 1e-12);
+    for (int j = 0; j < J; ++j) {
+        const bool unpaired = joints.mirror[j] == j &&
+                              std::abs((rest.joints[j].globalBind.block<3, 1>(0, 3) - joints.point).dot(joints.normal)) > 0.01 * size;
+        if (unpaired) out.symmetric[j] = 0;
+    }
+    for (int j = 0; j < J; ++j) out.symmetric[j] = out.symmetric[j] && out.symmetric[joints.mirror[j]];
+    out.normal = normal;
+    out.point = point;
+    out.diagonal = diagonal;
+    // The rig's own asymmetry, about its own plane, carried into the target's space by the alignment.
+    out.ownAsymmetry.resize(J);
+    for (int j = 0; j < J; ++j) {
+        const Eigen::Vector3d pj = rest.joints[j].globalBind.block<3, 1>(0, 3),
+                              pm = rest.joints[joints.mirror[j]].globalBind.block<3, 1>(0, 3);
+        out.ownAsymmetry[j] = A * (0.5 * (pj - joints.reflect(pm)));
+    }
+    return out;
+}
+
+void symmetriseJoints(const SkeletonMirror& mirror, std::vector<Eigen::Vector3d>& q, double deadZone) {
+    if (mirror.isEmpty() || mirror.jointMirror.size() != q.size()) return;
+    const auto reflect = [&](const Eigen::Vector3d& x) {
+        return Eigen::Vector3d(x - 2 * (x - mirror.point).dot(mirror.normal) * mirror.normal);
+    };
+    const std::vector<Eigen::Vector3d> placed = q;
+    const double zone = deadZone * mirror.diagonal;
+    for (size_t j = 0; j < q.size(); ++j) {
+        if (!mirror.symmetric[j]) continue;
+        const size_t m = static_cast<size_t>(mirror.jointMirror[j]);
+        // Halfway to the mirror joint's reflection (plus the rig's own asymmetry), less the dead zone.
+        const Eigen::Vector3d c = 0.5 * (reflect(placed[m]) + 2 * mirror.ownAsymmetry[j] - placed[j]);
+        const double length = c.norm();
+        if (length > zone) q[j] = placed[j] + (1 - zone / length) * c;
+    }
+}
+
+}  // namespace rt
