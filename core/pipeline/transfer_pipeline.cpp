@@ -216,11 +216,8 @@ SkeletonTransferResult skeletonStage(const Skeleton& sourceSkeleton, const Skele
     SkeletonTransferParams skeletonParams = params.skeleton;
     if (params.settleFramesByPoseFit) skeletonParams.settledFrames = prefit.frameTrusted;
     SkeletonMirror mirror;
-    if (params.symmetricSkeleton && !params.baseline) {
-        ClosestPointTree ownTree;
-        if (targetTree.isEmpty()) ownTree.build(dst);
-        mirror = findSkeletonMirror(rest, srcWeights, src, dst, targetTree.isEmpty() ? ownTree : targetTree, matches, reliability);
-    }
+    if (params.symmetricSkeleton && !params.baseline && !targetTree.isEmpty())
+        mirror = findSkeletonMirror(rest, srcWeights, src, dst, targetTree, matches, reliability);
     SkeletonTransferResult sk = transferSkeleton(sourceSkeleton, src, srcWeights, dst, matches, reliability, skeletonParams,
                                                  &markers, mirror.isEmpty() ? nullptr : &mirror, params.symmetricSkeletonZone);
     for (const auto& w : sk.warnings) out.warnings.push_back("skeleton: " + w);
@@ -311,10 +308,11 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     progress.update(0.02, "correspondence");
     const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;
     std::optional<CorrespondenceResult> skinFit = fitCorrespondences(src.mesh, dst.mesh, markers, params, closest, out, progress);
-    ClosestPointTree targetTree;
+    ClosestPointTree targetTree;  // the closest-point pass's, else built for the skeleton's and the skin's symmetry
     SkeletonMatches skeletonMatches;
     if (!params.baseline && params.closestPointWhereTrusted)
         skeletonMatches = refineWhereTrusted(src.mesh, dst.mesh, params, closest, std::move(skinFit), dstName, targetTree, out);
+    if (targetTree.isEmpty() && !params.baseline && (params.symmetricSkeleton || params.mirrorWeights)) targetTree.build(dst.mesh);
     clock.done("correspondence");
 
     // Trust per target vertex: used by both the skeleton fit and the skin.

@@ -13,12 +13,52 @@ namespace {
 /// The joint with the most weight at a surface point (its corners' weights, interpolated); -1 when none.
 int dominantJoint(const TriMesh& mesh, const std::vector<std::vector<Influence>>& weights, const SurfacePoint& sp, int J) {
     if (!sp.isValid()) return -1;
-    std::vector<double> w(J, 0.0);
+    // At most 3 × (influences per vertex) joints: a short list, not a vector of every joint.
+    std::vector<std::pair<int, double>> w;
     for (int k = 0; k < 3; ++k)
-        for (const Influence& inf : weights[mesh.F(sp.face, k)])
-            if (inf.joint >= 0 && inf.joint < J) w[inf.joint] += sp.bary[k] * inf.weight;
-    const auto best = std::max_element(w.begin(), w.end());
-    return *best > 0 ? static_cast<int>(best - w.begin()) : -1;
+        for (const Influence& inf : weights[mesh.F(sp.face, k)]) {
+            if (inf.joint < 0 || inf.joint >= J) continue;
+            auto it = std::find_if(w.begin(), w.end(), [&](const auto& e) { return e.first == inf.joint; });
+            if (it == w.end()) w.emplace_back(inf.joint, sp.bary[k] * inf.weight);
+            else it->second += sp.bary[k] * inf.weight;
+        }
+    int best = -1;
+    double bw = 0;
+    for (const auto& [j, x] : w)
+        if (x > bw || (x == bw && x > 0 && j < best)) bw = x, best = j;
+    return best;
+}
+
+/// Per joint, over up to 20 000 of the trusted target vertices off the plane (every k-th) whose match it
+/// dominates: how many there are (`count`) and how many have a mirror point on the surface whose nearest
+/// vertex's match is dominated by its mirror joint or one next to that (`agree`).
+void countAgreement(const Skeleton& rest, const std::vector<int>& mirror, const std::vector<std::vector<Influence>>& weights,
+                    const TriMesh& source, const TriMesh& target, const ClosestPointTree& tree, const CorrespondenceResult& corr,
+                    const std::vector<double>& reliability, const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double tol,
+                    std::vector<int>& count, std::vector<int>& agree) {
+    const int J = rest.jointCount(), n = target.vertexCount();
+    const auto reflect = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(x - 2 * (x - point).dot(normal) * normal); };
+    std::vector<int> own(n, -2);  // -2: not looked up yet
+    const auto jointOf = [&](int t) {
+        if (own[t] == -2)
+            own[t] = reliability.empty() || reliability[t] > 0 ? dominantJoint(source, weights, corr.targetToSource[t], J) : -1;
+        return own[t];
+    };
+    const int every = std::max(1, (n + 19999) / 20000);
+    for (int t = 0; t < n; t += every) {
+        // A vertex on the plane is its own mirror: it says nothing of the two sides.
+        const int j = jointOf(t);
+        if (j < 0 || std::abs((target.V.row(t).transpose() - point).dot(normal)) <= tol) continue;
+        ++count[j];
+        const ClosestPointTree::Hit hit = tree.closestWithin(reflect(target.V.row(t).transpose()), tol);
+        if (!hit.point.isValid()) continue;
+        int k = 0;
+        hit.point.bary.maxCoeff(&k);
+        const int corner = target.F(hit.point.face, k);
+        const int other = jointOf(corner) >= 0 ? own[corner] : dominantJoint(source, weights, corr.targetToSource[corner], J);
+        const int m = mirror[j];
+        agree[j] += other >= 0 && (other == m || rest.joints[other].parent == m || rest.joints[m].parent == other);
+    }
 }
 
 }  // namespace
@@ -49,24 +89,8 @@ SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::v
         mirrored += tree.closestWithin(reflect(target.V.row(v).transpose()), tol).point.isValid();
     if (mirrored < 0.9 * tested) return out;
 
-    // Each trusted target vertex's joint (its match's dominant one) and its mirror point's joint.
-    std::vector<int> own(n, -1);
-    for (int t = 0; t < n; ++t)
-        if (reliability.empty() || reliability[t] > 0) own[t] = dominantJoint(source, weights, corr.targetToSource[t], J);
     std::vector<int> count(J, 0), agree(J, 0);
-    for (int t = 0; t < n; ++t) {
-        // A vertex on the plane is its own mirror: it says nothing of the two sides.
-        if (own[t] < 0 || std::abs((target.V.row(t).transpose() - point).dot(normal)) <= tol) continue;
-        ++count[own[t]];
-        const ClosestPointTree::Hit hit = tree.closestWithin(reflect(target.V.row(t).transpose()), tol);
-        if (!hit.point.isValid()) continue;
-        int k = 0;
-        hit.point.bary.maxCoeff(&k);
-        const int corner = target.F(hit.point.face, k);
-        const int other = own[corner] >= 0 ? own[corner] : dominantJoint(source, weights, corr.targetToSource[corner], J);
-        const int m = joints.mirror[own[t]];
-        agree[own[t]] += other >= 0 && (other == m || rest.joints[other].parent == m || rest.joints[m].parent == other);
-    }
+    countAgreement(rest, joints.mirror, weights, source, target, tree, corr, reliability, point, normal, tol, count, agree);
     out.jointMirror = joints.mirror;
     out.symmetric.assign(J, 0);
     const auto fine = [&](int j) { return agree[j] >= params.minAgreement * count[j]; };
