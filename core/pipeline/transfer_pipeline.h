@@ -71,7 +71,7 @@ struct TransferParams {
     double planeAsymmetry = 0.05;
     /// A mirror-symmetric target of a symmetric rig keeps a symmetric skeleton: joints placed differently on
     /// the two sides are averaged with their mirrors where the target's geometry stands alike about both
-    /// (findSkeletonMirror, symmetriseJoints: core/rig/skeleton_mirror.h).
+    /// (findSkeletonMirror, symmetriseJoints: core/rig/skeleton_mirror.h). Not in the baselines.
     bool symmetricSkeleton = true;
     double symmetricSkeletonZone = 0.0025;  ///< ... less a dead zone of this × the diagonal (symmetriseJoints)
     /// Joints placed by hand (the app's step 5), applied to the transferred rig at the end (placeJoints).

@@ -12,7 +12,7 @@ namespace {
 
 /// The joint with the most weight at a surface point (its corners' weights, interpolated); -1 when none.
 int dominantJoint(const TriMesh& mesh, const std::vector<std::vector<Influence>>& weights, const SurfacePoint& sp, int J) {
-    if (!sp.isValid()) return -1;
+    if (!sp.isValid() || sp.face >= mesh.faceCount()) return -1;
     // At most 3 × (influences per vertex) joints: a short list, not a vector of every joint.
     std::vector<std::pair<int, double>> w;
     for (int k = 0; k < 3; ++k)
@@ -70,7 +70,8 @@ SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::v
     const int J = rest.jointCount();
     const int n = target.vertexCount();
     if (J == 0 || n == 0 || tree.isEmpty() || static_cast<int>(corr.targetToSource.size()) != n ||
-        static_cast<int>(weights.size()) != source.vertexCount())
+        static_cast<int>(weights.size()) != source.vertexCount() ||
+        (!reliability.empty() && static_cast<int>(reliability.size()) != n))
         return out;
     const JointSymmetry joints = findJointSymmetry(rest);
     if (!joints.found) return out;
@@ -124,19 +125,21 @@ SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::v
 }
 
 void symmetriseJoints(const SkeletonMirror& mirror, std::vector<Eigen::Vector3d>& q, double deadZone) {
-    if (mirror.isEmpty() || mirror.jointMirror.size() != q.size()) return;
+    if (mirror.isEmpty() || mirror.jointMirror.size() != q.size() || mirror.symmetric.size() != q.size() ||
+        mirror.ownAsymmetry.size() != q.size())
+        return;
     const auto reflect = [&](const Eigen::Vector3d& x) {
         return Eigen::Vector3d(x - 2 * (x - mirror.point).dot(mirror.normal) * mirror.normal);
     };
     const std::vector<Eigen::Vector3d> placed = q;
-    const double zone = deadZone * mirror.diagonal;
+    const double zone = std::max(deadZone, 0.0) * mirror.diagonal;
     for (size_t j = 0; j < q.size(); ++j) {
         if (!mirror.symmetric[j]) continue;
         const size_t m = static_cast<size_t>(mirror.jointMirror[j]);
         // Halfway to the mirror joint's reflection (plus the rig's own asymmetry), less the dead zone.
         const Eigen::Vector3d c = 0.5 * (reflect(placed[m]) + 2 * mirror.ownAsymmetry[j] - placed[j]);
         const double length = c.norm();
-        if (length > zone) q[j] = placed[j] + (1 - zone / length) * c;
+        if (length > zone && length > 0) q[j] = placed[j] + (1 - zone / length) * c;
     }
 }
 

@@ -14,7 +14,7 @@ class ClosestPointTree;
 /// What symmetriseJoints needs: the rest rig's joint pairs, which of them the target's geometry shows
 /// symmetric, the target's mirror plane, and the rig's own asymmetry in the target's space.
 struct SkeletonMirror {
-    std::vector<int> jointMirror;         ///< per joint: its mirror joint in the source rig (itself: on the plane)
+    std::vector<int> jointMirror;         ///< per joint: its mirror joint in the source rig (itself: on the plane, or unpaired)
     std::vector<char> symmetric;          ///< per joint: the target stands alike about it and its mirror
     Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< the target's mirror plane: unit normal ...
     Eigen::Vector3d point = Eigen::Vector3d::Zero();    ///< ... and a point on it
@@ -29,11 +29,12 @@ struct SkeletonMirrorParams {
     /// A point has a mirror when its reflection lies within this × the target's diagonal of the surface.
     double tolerance = 0.005;
     /// A joint pair is symmetric when at least this fraction of the trusted target vertices of each (their
-    /// match's dominant joint) has a mirror point whose nearest vertex's match is dominated by the other
-    /// joint or one next to it (its parent or a child: the matches' borders between joints are not exact);
-    /// vertices within `tolerance` of the plane are left out (their own mirrors).
+    /// match's dominant joint; up to 20 000 of the target's vertices are looked at, every k-th) has a mirror
+    /// point on the surface whose face's corner of the largest barycentric weight has a match dominated by
+    /// the other joint or one next to it (its parent or a child: the matches' borders between joints are not
+    /// exact); vertices within `tolerance` of the plane are left out (their own mirrors).
     double minAgreement = 0.9;
-    /// Joints with fewer trusted vertices than this take their parent's verdict (a fingertip, a prop).
+    /// Joints with fewer of those looked-at vertices than this take their parent's verdict (a fingertip, a prop).
     int minVertices = 3;
 };
 

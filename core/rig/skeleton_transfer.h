@@ -82,7 +82,9 @@ struct SkeletonTransferResult {
 /// \param reliability  #target.V values in [0,1] (how far each match can be trusted); empty = all 1
 /// \param markers  the marker pairs (welded-surface indices), or null: see `SkeletonTransferParams::markerPull`
 /// \param mirror  when given, the placed joints are made symmetric where it says (symmetriseJoints,
-/// skeleton_mirror.h, with `mirrorDeadZone`) before the frames are turned
+/// skeleton_mirror.h, with `mirrorDeadZone`) after the marker pull and the chain prior, before the frames
+/// are turned: a wrong marker pair on one side moves its joint half as far (SkeletonTransferResult::
+/// markerSlide still says how far the markers themselves slid it)
 SkeletonTransferResult transferSkeleton(const Skeleton& sourceSkeleton, const TriMesh& source,
                                         const std::vector<std::vector<Influence>>& sourceWeights,
                                         const TriMesh& target, const CorrespondenceResult& corr,

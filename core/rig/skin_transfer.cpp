@@ -388,8 +388,10 @@ bool mirrorPlaneOnSurface(const TriMesh& mesh, const ClosestPointTree& tree, dou
         }
         if (pairs < 3) break;
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+        if (eigen.eigenvalues()[2] <= 1e-24 * diagonal * diagonal) break;  // every pair on the plane: no direction
         Eigen::Vector3d m = eigen.eigenvectors().col(2);
         if (m.dot(n) < 0) m = -m;
+        if (m.dot(normal) < std::cos(15.0 * M_PI / 180.0)) return false;  // not a refinement of the start any more
         m.normalize();
         const Eigen::Vector3d q = midpoints / pairs;
         // Settled: the plane moved less than 10⁻⁵ of the diagonal and 10⁻⁵ rad (every later round the same).
@@ -461,12 +463,11 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
     const auto ownMirror = [&](int t) {
         const Eigen::Vector3d x = target.V.row(t).transpose(), y = plane.reflect(x);
         const double own = (x - y).norm();
-        const ClosestPointTree::Hit hit = tree.closestWithin(y, own);
-        if (!hit.point.isValid()) return true;
-        for (int k = 0; k < 3; ++k) {
-            const int u = target.F(hit.point.face, k);
-            if (u != t && (target.V.row(u).transpose() - y).norm() < own) return false;
-        }
+        for (int f : tree.facesNear(y, own))
+            for (int k = 0; k < 3; ++k) {
+                const int u = target.F(f, k);
+                if (u != t && (target.V.row(u).transpose() - y).norm() < own) return false;
+            }
         return true;
     };
     for (int t = 0; t < target.vertexCount(); ++t)

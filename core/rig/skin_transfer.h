@@ -56,7 +56,8 @@ struct WeightSymmetry {
     /// keeps the source's own plane weights, whatever their small asymmetry (the invariance).
     std::vector<char> offPlaneMatch;
     /// The mirror plane the vertex mirrors were sought about (findWeightSymmetry: the skeleton's, refined on
-    /// the surface), set whenever the skeleton has one, even when the mesh is not symmetric.
+    /// the surface), set whenever the skeleton has one and the mesh has faces, even when the mesh is not
+    /// symmetric.
     bool hasPlane = false;
     Eigen::Vector3d planeNormal = Eigen::Vector3d::UnitX();
     Eigen::Vector3d planePoint = Eigen::Vector3d::Zero();
@@ -77,12 +78,13 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
                                   double minFraction = 0.9, const class ClosestPointTree* tree = nullptr,
                                   const std::vector<int>* vertices = nullptr, const Skeleton* pairing = nullptr);
 
-/// A mirror plane (unit `normal`, `point` on it) refined on `mesh` by a few rounds of symmetric ICP over up
-/// to 2 000 of its vertices: each pairs with the surface point closest to its reflection when that lies
-/// within `gate` (× diagonal; halved after the first round, down to `tolerance`), and the plane becomes the
-/// pairs' bisector (normal: the principal direction of vertex − partner, point: the mean midpoint). Kept
-/// only when it mirrors more of those vertices within `tolerance` × diagonal than the plane it started
-/// from; returns whether it moved.
+/// A mirror plane (unit `normal`, `point` on it) refined on `mesh` by up to 16 rounds of symmetric ICP over
+/// up to 2 000 of its vertices: each pairs with the corner nearest its reflection of the face closest to
+/// that reflection, when the face lies within `gate` (× diagonal; halved each round, down to 2 × `tolerance`),
+/// and the plane becomes the pairs' bisector (normal: the principal direction of vertex − partner, point:
+/// the mean midpoint); the rounds stop once the plane has settled. Kept only when it mirrors more of those
+/// vertices within `tolerance` × diagonal than the plane it started from, and its normal stays within 15° of
+/// the start's; returns whether it moved.
 bool mirrorPlaneOnSurface(const TriMesh& mesh, const class ClosestPointTree& tree, double tolerance, double gate,
                           Eigen::Vector3d& normal, Eigen::Vector3d& point);
 

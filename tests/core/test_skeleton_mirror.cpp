@@ -74,6 +74,16 @@ void TestSkeletonMirror::ownRigIsLeftAsItIs() {
         qInfo("not symmetric: %s", qPrintable(off));
         QVERIFY(paired >= 10);
         QVERIFY(symmetric >= paired);
+        // The limbs in particular (m_naked; the horse's legs but its thighs, whose artist weighted the two
+        // sides' thighs differently).
+        const std::vector<std::string> limbs = std::string(name) == "m_naked"
+            ? std::vector<std::string>{"shoulder_L", "arm_L", "forearm_L", "hand_L", "thigh_L", "leg_L", "foot_L"}
+            : std::vector<std::string>{"l_upperarm", "l_arm"};
+        for (const std::string& limb : limbs) {
+            const int j = f.character.skeleton.find(limb);
+            QVERIFY2(j >= 0 && mirror.symmetric[j] && mirror.symmetric[mirror.jointMirror[j]] && mirror.jointMirror[j] != j,
+                     limb.c_str());
+        }
         std::vector<Eigen::Vector3d> q = jointPositions(f.character.skeleton);
         const std::vector<Eigen::Vector3d> before = q;
         symmetriseJoints(mirror, q);
@@ -90,18 +100,24 @@ void TestSkeletonMirror::askewJointsAreAveraged() {
     const double diagonal = boundingBoxDiagonal(f.surface.mesh.V);
     std::vector<Eigen::Vector3d> q = jointPositions(sk);
     const std::vector<Eigen::Vector3d> rest = q;
-    // The left arm placed 2 % of the diagonal too high, as a transfer from pairs suggested on one side may.
-    const Eigen::Vector3d off(0, 0.02 * diagonal, 0);
+    // The left arm placed 2 % of the diagonal too high and 1 % too far out, as a transfer from pairs
+    // suggested on one side may: each side moves halfway to the other's reflection, less the dead zone
+    // (0.25 % of the diagonal), the right one reflected (out becomes out on its own side).
+    const Eigen::Vector3d off(0.01 * diagonal, 0.02 * diagonal, 0);
     for (const char* name : {"arm_L", "forearm_L", "hand_L"}) q[sk.find(name)] += off;
     symmetriseJoints(mirror, q);
+    const Eigen::Vector3d n = mirror.normal, reflected = off - 2 * off.dot(n) * n;
+    const double step = 0.5 * off.norm() - 0.0025 * diagonal;
     for (const char* side : {"arm", "forearm", "hand"}) {
         const int l = sk.find(std::string(side) + "_L"), r = sk.find(std::string(side) + "_R");
         QVERIFY(mirror.symmetric[l] && mirror.symmetric[r]);
-        // Each side moves halfway to the other, less the dead zone (0.25 %): the left 0.75 % of the diagonal
-        // down, the right as much up.
-        const double left = (q[l] - rest[l]).dot(off.normalized()) / diagonal, right = (q[r] - rest[r]).dot(off.normalized()) / diagonal;
-        QVERIFY2(std::abs(left - 0.0125) < 1e-3 && std::abs(right - 0.0075) < 1e-3,
-                 qPrintable(QString("%1: left %2, right %3 of the diagonal up").arg(side).arg(left).arg(right)));
+        const Eigen::Vector3d left = q[l] - rest[l], right = q[r] - rest[r];
+        const Eigen::Vector3d wantLeft = off - step * off.normalized(), wantRight = step * reflected.normalized();
+        QVERIFY2((left - wantLeft).norm() < 1e-6 * diagonal && (right - wantRight).norm() < 1e-6 * diagonal,
+                 qPrintable(QString("%1: left (%2 %3 %4), right (%5 %6 %7) of the diagonal")
+                                .arg(side).arg(left.x() / diagonal).arg(left.y() / diagonal).arg(left.z() / diagonal)
+                                .arg(right.x() / diagonal).arg(right.y() / diagonal).arg(right.z() / diagonal)));
+        QVERIFY(right.x() < 0);  // out on the right side is −x
     }
     for (const char* name : {"thigh_L", "leg_L", "chest", "head"}) QCOMPARE((q[sk.find(name)] - rest[sk.find(name)]).norm(), 0.0);
 }

@@ -371,6 +371,9 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
         for (int v = 0; v < mesh.vertexCount(); ++v, ++total)
             if (mesh.V(v, 0) > 0.45) mesh.V(v, 2) += 0.6 * (mesh.V(v, 0) - 0.45), ++moved;
     qInfo("lopsided: %d of %d vertices moved", moved, total);
+    QVERIFY(moved > 0.1 * total);
+    QVERIFY(!findWeightSymmetry(weldSurface(target).mesh, reference.skeleton).isEmpty());
+    QVERIFY(findWeightSymmetry(weldSurface(lopsided).mesh, reference.skeleton).isEmpty());
     TransferParams off;
     off.planeAsymmetry = 0;
     const MarkerSet pairs = suggestMarkers(source, target).markers(), lopsidedPairs = suggestMarkers(source, lopsided).markers();
