@@ -337,11 +337,18 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     for (int v = 0; v < mesh.vertexCount(); v += stride, ++tested) found += mirrorOf(v) >= 0;
     if (found < minFraction * tested) return out;
     std::vector<int> vm(mesh.vertexCount(), -1);
-    if (vertices) {
-        for (int v : *vertices)
-            if (v >= 0 && v < mesh.vertexCount()) vm[v] = mirrorOf(v);
-    } else {
-        for (int v = 0; v < mesh.vertexCount(); ++v) vm[v] = mirrorOf(v);
+    std::vector<int> all;
+    if (!vertices) {
+        all.resize(mesh.vertexCount());
+        for (int v = 0; v < mesh.vertexCount(); ++v) all[v] = v;
+    }
+    const std::vector<int>& wanted = vertices ? *vertices : all;
+    const int count = static_cast<int>(wanted.size());
+    // Each vertex's own answer (the tree is read-only): the same whatever the thread count.
+#pragma omp parallel for schedule(static) if (count > 4096)
+    for (int i = 0; i < count; ++i) {
+        const int v = wanted[i];
+        if (v >= 0 && v < mesh.vertexCount()) vm[v] = mirrorOf(v);
     }
     out.vertexMirror = std::move(vm);
     out.jointMirror = jm;
@@ -463,11 +470,20 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
     const auto ownMirror = [&](int t) {
         const Eigen::Vector3d x = target.V.row(t).transpose(), y = plane.reflect(x);
         const double own = (x - y).norm();
-        for (int f : tree.facesNear(y, own))
+        const auto nearer = [&](int f) {
             for (int k = 0; k < 3; ++k) {
                 const int u = target.F(f, k);
-                if (u != t && (target.V.row(u).transpose() - y).norm() < own) return false;
+                if (u != t && (target.V.row(u).transpose() - y).norm() < own) return true;
             }
+            return false;
+        };
+        // The face closest to the reflection first (it mostly holds the mirror vertex), then every face
+        // within `own` of it (few: a vertex on the plane has a small `own`).
+        const ClosestPointTree::Hit hit = tree.closestWithin(y, own);
+        if (!hit.point.isValid()) return true;
+        if (nearer(hit.point.face)) return false;
+        for (int f : tree.facesNear(y, own))
+            if (nearer(f)) return false;
         return true;
     };
     for (int t = 0; t < target.vertexCount(); ++t)
