@@ -345,7 +345,7 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     const std::vector<int>& wanted = vertices ? *vertices : all;
     const int count = static_cast<int>(wanted.size());
     // Each vertex's own answer (the tree is read-only): the same whatever the thread count.
-#pragma omp parallel for schedule(static) if (count > 4096)
+#pragma omp parallel for schedule(static) if (count > 1024)
     for (int i = 0; i < count; ++i) {
         const int v = wanted[i];
         if (v >= 0 && v < mesh.vertexCount()) vm[v] = mirrorOf(v);
