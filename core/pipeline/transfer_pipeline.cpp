@@ -248,12 +248,10 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
     for (int t = 0; t < dst.vertexCount(); ++t)
         if (out.reliability[t] <= 0 || symmetricPlane) mirrored.push_back(t);
     const bool mirrors = params.mirrorWeights && skinParams.inpaint && !mirrored.empty();
-    ClosestPointTree ownTree;  // one tree over the target for both symmetry steps
-    if (targetTree.isEmpty() && (mirrors || symmetricPlane)) ownTree.build(dst);
-    const ClosestPointTree& tree = targetTree.isEmpty() ? ownTree : targetTree;
+    const ClosestPointTree* tree = targetTree.isEmpty() ? nullptr : &targetTree;  // transferWelded builds it
     WeightSymmetry symmetry =
-        mirrors ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, &tree, &mirrored, &restSkeleton) : WeightSymmetry{};
-    if (symmetricPlane) addSymmetricPlane(rest, restSkeleton, dst, targetSkeleton, out.correspondence, symmetry, &tree);
+        mirrors ? findWeightSymmetry(dst, targetSkeleton, 0.005, 0.9, tree, &mirrored, &restSkeleton) : WeightSymmetry{};
+    if (symmetricPlane) addSymmetricPlane(rest, restSkeleton, dst, targetSkeleton, out.correspondence, symmetry, tree);
     SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry, &targetSkeleton);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
     out.matchedVertices = skin.matched;

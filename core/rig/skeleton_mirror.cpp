@@ -5,7 +5,7 @@
 
 #include "core/correspondence/closest_point.h"
 #include "core/rig/joint_symmetry.h"
-#include "core/rig/skin_transfer.h"
+#include "core/rig/mirror_plane.h"
 
 namespace rt {
 namespace {
@@ -37,7 +37,7 @@ void countAgreement(const Skeleton& rest, const std::vector<int>& mirror, const 
                     const std::vector<double>& reliability, const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double tol,
                     std::vector<int>& count, std::vector<int>& agree) {
     const int J = rest.jointCount(), n = target.vertexCount();
-    const auto reflect = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(x - 2 * (x - point).dot(normal) * normal); };
+    const auto reflect = [&](const Eigen::Vector3d& x) { return reflectInPlane(normal, point, x); };
     std::vector<int> own(n, -2);  // -2: not looked up yet
     const auto jointOf = [&](int t) {
         if (own[t] == -2)
@@ -83,11 +83,8 @@ SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::v
     Eigen::Vector3d normal = (A.inverse().transpose() * joints.normal).normalized(), point = A * joints.point + a;
     mirrorPlaneOnSurface(target, tree, params.tolerance, 4 * params.tolerance, normal, point);
     const double diagonal = std::max(boundingBoxDiagonal(target.V), 1e-12), tol = params.tolerance * diagonal;
-    const auto reflect = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(x - 2 * (x - point).dot(normal) * normal); };
-    const int stride = std::max(1, (n + 1999) / 2000);
-    int mirrored = 0, tested = 0;
-    for (int v = 0; v < n; v += stride, ++tested)
-        mirrored += tree.closestWithin(reflect(target.V.row(v).transpose()), tol).point.isValid();
+    const int stride = std::max(1, (n + 1999) / 2000), tested = (n + stride - 1) / stride;
+    const int mirrored = countMirrored(target, tree, normal, point, params.tolerance, stride);
     if (mirrored < 0.9 * tested) return out;
 
     std::vector<int> count(J, 0), agree(J, 0);
@@ -128,9 +125,7 @@ void symmetriseJoints(const SkeletonMirror& mirror, std::vector<Eigen::Vector3d>
     if (mirror.isEmpty() || mirror.jointMirror.size() != q.size() || mirror.symmetric.size() != q.size() ||
         mirror.ownAsymmetry.size() != q.size())
         return;
-    const auto reflect = [&](const Eigen::Vector3d& x) {
-        return Eigen::Vector3d(x - 2 * (x - mirror.point).dot(mirror.normal) * mirror.normal);
-    };
+    const auto reflect = [&](const Eigen::Vector3d& x) { return reflectInPlane(mirror.normal, mirror.point, x); };
     const std::vector<Eigen::Vector3d> placed = q;
     const double zone = std::max(deadZone, 0.0) * mirror.diagonal;
     for (size_t j = 0; j < q.size(); ++j) {

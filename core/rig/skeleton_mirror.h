@@ -41,7 +41,7 @@ struct SkeletonMirrorParams {
 /// The mirror of a transfer onto `target`, from the rest rig `rest` (its joint pairs: findJointSymmetry) and
 /// the correspondence `corr` (matches on a surface with `rest`'s topology and `weights`; its alignment maps
 /// the rest rig into the target's space). The plane: the rest rig's, mapped by the alignment, refined on the
-/// target's surface (mirrorPlaneOnSurface). Empty when the rig has no mirror or the target's surface
+/// target's surface (mirrorPlaneOnSurface, mirror_plane.h). Empty when the rig has no mirror or the target's surface
 /// is not symmetric (findWeightSymmetry's test: 90 % of the vertices mirrored). `tree`: built over `target`.
 SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::vector<Influence>>& weights, const TriMesh& source,
                                   const TriMesh& target, const ClosestPointTree& tree, const CorrespondenceResult& corr,

@@ -67,7 +67,7 @@ struct WeightSymmetry {
 /// The mirror plane is the one between the skeleton's left/right joint pairs found by findJointSymmetry
 /// (normal: their mean left − right direction, through their mean midpoint), refined on the surface (a
 /// skeleton placed a little asymmetrically tilts its plane; the surface's own symmetry does not: see
-/// mirrorPlaneOnSurface); a vertex's mirror is the vertex within `tolerance` × diagonal of its mirrored
+/// mirrorPlaneOnSurface, mirror_plane.h); a vertex's mirror is the vertex within `tolerance` × diagonal of its mirrored
 /// position. Symmetric when at least `minFraction` of the vertices have one.
 /// The test looks at up to 2 000 vertices (every k-th); mirrors are then found for `vertices` only (all when
 /// null; the others get -1). (`tree`: one already built over `mesh`, reused.)
@@ -77,16 +77,6 @@ struct WeightSymmetry {
 WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton, double tolerance = 0.005,
                                   double minFraction = 0.9, const class ClosestPointTree* tree = nullptr,
                                   const std::vector<int>* vertices = nullptr, const Skeleton* pairing = nullptr);
-
-/// A mirror plane (unit `normal`, `point` on it) refined on `mesh` by up to 16 rounds of symmetric ICP over
-/// up to 2 000 of its vertices: each pairs with the corner nearest its reflection of the face closest to
-/// that reflection, when the face lies within `gate` (× diagonal; halved each round, down to 2 × `tolerance`),
-/// and the plane becomes the pairs' bisector (normal: the principal direction of vertex − partner, point:
-/// the mean midpoint); the rounds stop once the plane has settled. Kept only when it mirrors more of those
-/// vertices within `tolerance` × diagonal than the plane it started from, and its normal stays within 15° of
-/// the start's; returns whether it moved.
-bool mirrorPlaneOnSurface(const TriMesh& mesh, const class ClosestPointTree& tree, double tolerance, double gate,
-                          Eigen::Vector3d& normal, Eigen::Vector3d& point);
 
 /// Mean over the vertices on the mirror plane (symmetry.vertexMirror[v] == v) of ½‖w(v) − w̃(v)‖₁, w̃ the
 /// weights with each joint swapped for its mirror joint (0: the plane's weights are symmetric, 1: all on one

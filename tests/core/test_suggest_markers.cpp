@@ -12,6 +12,7 @@
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/evaluation/rig_evaluation.h"
 #include "core/evaluation/target_maker.h"
+#include "tests/support/sample_pair.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;
@@ -21,21 +22,9 @@ namespace {
 const std::string kSamples = RT_SAMPLES_DIR;
 const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
 
-/// m_naked onto a sample's static copy: the sample's artist rig is the reference, its committed marker file
-/// the hand-placed pairs.
-struct RealPair {
-    Character source, reference, target;
-    MarkerSet committed;
-};
-
-RealPair realPair(const std::string& name) {
-    RealPair p;
-    p.source = loadCharacter(kSamples + "/m_naked.gltf");
-    p.reference = loadCharacter(kSamples + "/" + name + ".gltf");
-    p.target = test::staticCopy(p.reference);
-    p.committed = loadMarkers(kMarkers + "/m_naked_to_" + name + ".json", weldSurface(p.source).mesh, weldSurface(p.target).mesh);
-    return p;
-}
+/// m_naked onto a sample's static copy (test::loadSamplePair from the artist rig): the rig is the reference,
+/// the committed marker file the hand-placed pairs.
+test::SamplePair realPair(const std::string& name) { return test::loadSamplePair(name, false); }
 
 }  // namespace
 
@@ -91,9 +80,9 @@ void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy() {
 /// 8: with the skin's tighter trust distance the committed markers' f_dress max fell 8.32 -> 6.80 %, the
 /// suggested pairs' only 8.50 -> 8.19 %, so f_dress misses the max bound now; docs/quality.md, issue 18.)
 void TestSuggestMarkers::suggestedTransferMatchesTheCommittedMarkers() {
-    const RealPair pair = realPair("m_pants");
+    const test::SamplePair pair = realPair("m_pants");
     const Character &source = pair.source, &reference = pair.reference, &target = pair.target;
-    const MarkerSet& committed = pair.committed;
+    const MarkerSet& committed = pair.markers;
     const TriMesh src = weldSurface(source).mesh, dst = weldSurface(target).mesh;
     const MarkerSuggestion s = suggestMarkers(source, target);
     const QString file = QDir::temp().filePath("rt_suggested_markers.json");
@@ -270,9 +259,9 @@ void TestSuggestMarkers::sameSuggestionOnOneAndTwoThreads() {
 /// the diagonal and the mean doubled. Every joint with 1 % of the weight now gets its best pair when it is
 /// confident; with that rule off (minJointMass above 1) the shins have none.
 void TestSuggestMarkers::everyWeightedJointGetsAPair() {
-    const RealPair pair = realPair("m_robe");
+    const test::SamplePair pair = realPair("m_robe");
     const Character &source = pair.source, &reference = pair.reference, &target = pair.target;
-    const MarkerSet& committed = pair.committed;
+    const MarkerSet& committed = pair.markers;
     SuggestMarkersParams off;
     off.minJointMass = 2.0;
     const MarkerSuggestion with = suggestMarkers(source, target), without = suggestMarkers(source, target, off);

@@ -16,6 +16,7 @@
 #include "core/mesh/skinning.h"
 #include "core/rig/bone_frames.h"
 #include "core/evaluation/target_maker.h"
+#include "tests/support/sample_pair.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;
@@ -45,20 +46,8 @@ Character staticOf(const Character& ch) {
     return out;
 }
 
-/// A committed sample pair: m_naked (source), NAME.obj (target), NAME.gltf (the artist's rig) and the markers.
-struct SamplePair {
-    Character source, target, reference;
-    MarkerSet markers;
-};
-
-SamplePair loadSamplePair(const std::string& name) {
-    SamplePair s;
-    s.source = loadCharacter(kSamples + "/m_naked.gltf");
-    s.target = loadCharacter(kSamples + "/" + name + ".obj");
-    s.reference = loadCharacter(kSamples + "/" + name + ".gltf");
-    s.markers = loadMarkers(kMarkers + "/m_naked_to_" + name + ".json", weldSurface(s.source).mesh, weldSurface(s.target).mesh);
-    return s;
-}
+using test::loadSamplePair;
+using test::SamplePair;
 
 /// A joint's bind position, far away if the character has no such joint.
 Eigen::Vector3d jointAt(const Character& c, const std::string& joint) {
