@@ -7,6 +7,7 @@
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "core/correspondence/closest_matches.h"
 #include "core/correspondence/closest_point.h"
@@ -131,8 +132,9 @@ Eigen::Matrix4d markerSimilarity(const TriMesh& source, const TriMesh& target, c
                                                                         : p.targetPosition;
     }
     // Nearly collinear markers leave the rotation about their line to noise (kMinMarkerSpread).
-    for (const auto& [X, side] : {std::pair<const Eigen::Matrix3Xd*, const char*>{&src, "source"}, {&dst, "target"}}) {
-        const std::string problem = markerSpreadProblem(*X, markers, side);
+    for (const auto& [X, side, mesh] : {std::tuple<const Eigen::Matrix3Xd*, const char*, const TriMesh*>{&src, "source", &source},
+                                        {&dst, "target", &target}}) {
+        const std::string problem = markerSpreadProblem(*X, markers, side, requiredMarkerSpread(*mesh));
         if (!problem.empty()) throw InputError("<markers>", problem);
     }
     Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);

@@ -63,6 +63,13 @@ double twoWayDistance(const TriMesh& source, const ClosestPointTree& sourceTree,
     return 0.5 * (sum / std::max<size_t>(1, sourceSamples.size()) + back / std::max<size_t>(1, targetSamples.size()));
 }
 
+double turnAngle(const Eigen::Matrix4d& A) {
+    const Eigen::Matrix3d M = A.block<3, 3>(0, 0);
+    const double scale = std::cbrt(M.determinant());
+    if (!(scale > 0)) return M_PI;
+    return std::acos(std::clamp((M.trace() / scale - 1.0) / 2.0, -1.0, 1.0));
+}
+
 std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads, int& refined, const Progress& progress) {
     const TriMesh &fs = search.source, &ft = search.target;
     Eigen::Vector3d cs, ct;
@@ -104,6 +111,8 @@ std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads,
                                            flips[i].A, search.diag, 0.1);
     }, progress);
     std::sort(flips.begin(), flips.begin() + refined, closer);
+    const int first = tieWinner(refined, [&](int i) { return flips[i].distance; }, [&](int i) { return turnAngle(flips[i].A); });
+    std::rotate(flips.begin(), flips.begin() + first, flips.begin() + first + 1);
     return flips;
 }
 

@@ -30,6 +30,24 @@ struct AlignmentFlip {
     double distance;
 };
 
+/// The angle (radians, 0 to π) of the turn in the similarity `A` (its 3×3 block divided by its scale).
+double turnAngle(const Eigen::Matrix4d& A);
+
+/// Flips whose surface distances (× target diagonal) differ by at most this are a tie: a surface symmetric
+/// under the turn between them (a strip, a box, a bar) fits both alike, and only the rig tells them apart.
+/// The smaller turn wins, so a target that stands as the source keeps the source's orientation.
+constexpr double kFlipTie = 1e-4;
+
+/// The index (below `count`) of the entry that wins among ties: `distance` sorted ascending; of the entries
+/// within kFlipTie of the first, the one whose `turn` is smallest (the first of equal turns).
+template <class Distance, class Turn>
+int tieWinner(int count, Distance distance, Turn turn) {
+    int best = 0;
+    for (int i = 1; i < count && distance(i) <= distance(0) + kFlipTie; ++i)
+        if (turn(i) < turn(best) - 1e-9) best = i;
+    return best;
+}
+
 /// What the flip search needs: both surfaces, their trees, the fine distance samples, the target diagonal.
 struct FlipSearch {
     const TriMesh& source;

@@ -1,7 +1,9 @@
 #include "core/markers/marker_spread.h"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cstdio>
+#include <tuple>
 #include <utility>
 
 #include "core/error.h"
@@ -50,18 +52,25 @@ MarkerSpread measureMarkerSpread(const Eigen::Matrix3Xd& positions) {
     return out;
 }
 
-std::string markerSpreadProblem(const Eigen::Matrix3Xd& positions, const MarkerSet& markers, const std::string& side) {
+double requiredMarkerSpread(const TriMesh& surface) {
+    if (surface.vertexCount() < 3) return kMinMarkerSpread;
+    const MarkerSpread own = measureMarkerSpread(surface.V.transpose());
+    return own.coincident ? kMinMarkerSpread : std::min(kMinMarkerSpread, kSurfaceSpreadShare * own.acrossLine);
+}
+
+std::string markerSpreadProblem(const Eigen::Matrix3Xd& positions, const MarkerSet& markers, const std::string& side,
+                                double required) {
     const MarkerSpread s = measureMarkerSpread(positions);
     const std::string all = "all " + std::to_string(positions.cols()) + " marker pairs";
     if (s.coincident) return all + " lie at one point on the " + side + "; add pairs spread over the surface";
-    if (s.acrossLine >= kMinMarkerSpread) return {};
+    if (s.acrossLine >= required) return {};
     return all + " lie near one line on the " + side + " (from " + pairLabel(markers, s.lineStart) + " to " +
            pairLabel(markers, s.lineEnd) + "; they spread across it by " + percent(s.acrossLine) +
-           " of their spread along it, at least " + percent(kMinMarkerSpread) +
+           " of their spread along it, at least " + percent(required) +
            " is needed); add a pair away from that line";
 }
 
-void checkMarkerSpread(const MarkerSet& markers, const std::string& path) {
+void checkMarkerSpread(const MarkerSet& markers, const std::string& path, const TriMesh* source, const TriMesh* target) {
     if (markers.size() < 3) return;  // the stages report too few pairs themselves
     const int n = markers.size();
     Eigen::Matrix3Xd src(3, n), dst(3, n);
@@ -69,8 +78,11 @@ void checkMarkerSpread(const MarkerSet& markers, const std::string& path) {
         src.col(i) = markers.pairs[i].sourcePosition;
         dst.col(i) = markers.pairs[i].targetPosition;
     }
-    for (const auto& [X, side] : {std::pair<const Eigen::Matrix3Xd*, const char*>{&src, "source"}, {&dst, "target"}}) {
-        const std::string problem = markerSpreadProblem(*X, markers, side);
+    const double required[2] = {source ? requiredMarkerSpread(*source) : kMinMarkerSpread,
+                                target ? requiredMarkerSpread(*target) : kMinMarkerSpread};
+    for (const auto& [X, side, need] : {std::tuple<const Eigen::Matrix3Xd*, const char*, double>{&src, "source", required[0]},
+                                        {&dst, "target", required[1]}}) {
+        const std::string problem = markerSpreadProblem(*X, markers, side, need);
         if (!problem.empty()) throw InputError(path, problem);
     }
 }

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "core/markers/marker_set.h"
+#include "core/mesh/tri_mesh.h"
 
 namespace rt {
 
@@ -11,6 +12,14 @@ namespace rt {
 /// noise: the similarity alignment and every stage after it are then arbitrary (issue 16: three pairs 1e-4
 /// off a line gave joints 47 % of the diagonal off). Margin: marker_spread.cpp.
 constexpr double kMinMarkerSpread = 0.05;
+/// On a surface that is itself thin (a bar, a tail, a rope: σ2/σ1 of its vertices below 2 × kMinMarkerSpread)
+/// the markers need only this share of the surface's own spread: they cannot spread further across than the
+/// surface does, and what fixes the turn about the line is their spread against the surface's cross-section.
+constexpr double kSurfaceSpreadShare = 0.5;
+
+/// The spread (σ2/σ1) markers on `surface` need: min(kMinMarkerSpread, kSurfaceSpreadShare × the surface's
+/// own σ2/σ1); kMinMarkerSpread for an empty surface.
+double requiredMarkerSpread(const TriMesh& surface);
 
 /// How one side's marker positions (#pairs columns) spread: σ2/σ1 of the centred positions (0 when they lie
 /// on a line or coincide) and the two pairs furthest apart along the principal axis (the line's ends).
@@ -21,12 +30,15 @@ struct MarkerSpread {
 };
 MarkerSpread measureMarkerSpread(const Eigen::Matrix3Xd& positions);
 
-/// "" when `positions` (one side of `markers`; `side` is "source" or "target") spread at least
-/// kMinMarkerSpread across their line, else the problem and which pair to add, for InputError.
-std::string markerSpreadProblem(const Eigen::Matrix3Xd& positions, const MarkerSet& markers, const std::string& side);
+/// "" when `positions` (one side of `markers`; `side` is "source" or "target") spread at least `required`
+/// across their line, else the problem and which pair to add, for InputError.
+std::string markerSpreadProblem(const Eigen::Matrix3Xd& positions, const MarkerSet& markers, const std::string& side,
+                                double required = kMinMarkerSpread);
 
-/// Checks both sides' stored positions. \throws InputError(path, markerSpreadProblem(...)) when either is
-/// nearly degenerate (fewer than 3 pairs are left to the stages that need them).
-void checkMarkerSpread(const MarkerSet& markers, const std::string& path);
+/// Checks both sides' stored positions against requiredMarkerSpread of the two surfaces (kMinMarkerSpread
+/// without them). \throws InputError(path, markerSpreadProblem(...)) when either is nearly degenerate (fewer
+/// than 3 pairs are left to the stages that need them).
+void checkMarkerSpread(const MarkerSet& markers, const std::string& path, const TriMesh* source = nullptr,
+                       const TriMesh* target = nullptr);
 
 }  // namespace rt

@@ -1,6 +1,7 @@
 #include "core/markers/suggestion_pose.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "core/error.h"
@@ -162,6 +163,9 @@ public:
             m_afterFit.emplace_back(distanceOf(m_firstFits[i], m_plain), i);
         }
         std::sort(m_afterFit.begin(), m_afterFit.end());
+        const int first = tieWinner(tried, [&](int i) { return m_afterFit[i].first; },
+                                    [&](int i) { return turnAngle(m_flips[m_afterFit[i].second].A); });
+        std::rotate(m_afterFit.begin(), m_afterFit.begin() + first, m_afterFit.begin() + first + 1);
     }
 
     // Each finalist goes on from the first stage's pose, and also from the limb search's pose when that
@@ -260,6 +264,8 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
         // Told apart by the fits kept: a T-posed dress fits a flip turned a quarter as well as the right one
         // until the arms are searched (2.15 % both, plain; the right one searched 0.79 %).
         best = keptDistance[1] < keptDistance[0] ? 1 : 0;
+        if (std::abs(keptDistance[1] - keptDistance[0]) <= kFlipTie)  // a tie: the smaller turn (kFlipTie)
+            best = turnAngle(flips[fit.flipOf(1)].A) < turnAngle(flips[fit.flipOf(0)].A) - 1e-9 ? 1 : 0;
         bestDistance = keptDistance[best];
         out.secondDistance = keptDistance[1 - best];
         if (out.secondDistance < 1.2 * bestDistance)

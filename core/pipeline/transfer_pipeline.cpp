@@ -254,6 +254,13 @@ SkinTransferResult skinStage(const TriMesh& src, const std::vector<std::vector<I
     if (symmetricPlane) addSymmetricPlane(rest, restSkeleton, dst, targetSkeleton, out.correspondence, symmetry, tree);
     SkinTransferResult skin = transferSkin(src, srcWeights, dst, out.correspondence, skinParams, progress, &symmetry, &targetSkeleton);
     for (const auto& w : skin.warnings) out.warnings.push_back("skin: " + w);
+    // Fewer influences than the source uses change how it deforms: said, not silent.
+    size_t used = 0;
+    for (const auto& w : srcWeights) used = std::max(used, w.size());
+    if (used > static_cast<size_t>(skinParams.maxInfluences))
+        out.warnings.push_back("skin: the source uses up to " + std::to_string(used) + " joint influences per vertex; " +
+                               std::to_string(skinParams.maxInfluences) +
+                               " are kept (more with --max-influences, up to 8: glTF readers commonly expect 4)");
     out.matchedVertices = skin.matched;
     out.inpaintedVertices = skin.inpainted;
     out.unreachedVertices = skin.unreached;
@@ -382,7 +389,7 @@ TransferResult runJob(const TransferJob& job, const TransferParams& params, cons
     checkWeldedSurface(source, src, job.source);
     checkWeldedSurface(target, dst, job.target);
     const MarkerSet markers = loadMarkers(job.markers, src.mesh, dst.mesh, &markerWarnings, nullptr, job.snapMarkers);
-    checkMarkerSpread(markers, job.markers);
+    checkMarkerSpread(markers, job.markers, &src.mesh, &dst.mesh);
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     TransferParams jobParams = params;

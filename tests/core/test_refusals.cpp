@@ -174,6 +174,28 @@ void TestRefusals::nearlyCollinearMarkersAreRefused() {
     MarkerSet same;
     for (int i = 0; i < 4; ++i) same.pairs.push_back({-1, -1, Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(i, 0, i * i), ""});
     QVERIFY_THROWS_EXCEPTION(InputError, checkMarkerSpread(same, "m.json"));
+
+    // On a thin surface (a bar 40 long, radius 0.5: σ2/σ1 about 0.02) pairs cannot spread further across than
+    // it does: pairs on its rim at both ends and the middle (σ2/σ1 0.03) pass against the bar's own spread,
+    // and are refused without the surfaces. A sample's surface keeps the full threshold.
+    const TriMesh bar = test::cylinder(0.5, 40.0, 16, 40);
+    const double need = requiredMarkerSpread(bar);
+    qInfo("the bar needs %.4f", need);
+    QVERIFY(need < 0.5 * kMinMarkerSpread && need > 0.001);
+    MarkerSet rim;
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d(0, 20, 0.5), Eigen::Vector3d(-0.5, 40, 0),
+                                     Eigen::Vector3d(0, 40, -0.5)})
+        rim.pairs.push_back({-1, -1, p, p, ""});
+    const double across = measureMarkerSpread(columns({rim.pairs[0].sourcePosition, rim.pairs[1].sourcePosition,
+                                                       rim.pairs[2].sourcePosition, rim.pairs[3].sourcePosition}))
+                              .acrossLine;
+    QVERIFY2(across > need && across < kMinMarkerSpread, qPrintable(QString::number(across)));
+    QVERIFY_THROWS_EXCEPTION(InputError, checkMarkerSpread(rim, "m.json"));
+    checkMarkerSpread(rim, "m.json", &bar, &bar);  // throws if refused
+    QVERIFY_THROWS_EXCEPTION(InputError, markerSimilarity(none, none, rim));
+    QVERIFY(markerSimilarity(bar, bar, rim).allFinite());
+    for (const char* sample : {"m_naked.gltf", "horse_celtic.gltf"})
+        QCOMPARE(requiredMarkerSpread(weldSurface(loadCharacter(kSamples + "/" + sample)).mesh), kMinMarkerSpread);
 }
 
 void TestRefusals::weldOfEverySampleIsUnchanged_data() {

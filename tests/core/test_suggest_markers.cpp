@@ -5,6 +5,7 @@
 
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/markers/marker_spread.h"
 #include "core/markers/limb_search.h"
 #include "core/markers/suggest_markers.h"
 #include "core/correspondence/closest_point.h"
@@ -43,6 +44,8 @@ private slots:
     void mirroredTurnsRaiseBothArms();
     void poorFitIsSaid();
     void centreLineStaysSymmetric();
+    void otherRigsOntoTheirOwnShape_data();
+    void otherRigsOntoTheirOwnShape();
 };
 
 void TestSuggestMarkers::pairsLieOnTheSameSpotOfATurnedCopy_data() {
@@ -410,4 +413,43 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
     // 15.27 % before either rule (session 10); the symmetric outfit now gets its mirror averaging from the mesh.
     QVERIFY(e.deformMax < 10.0);
     QVERIFY(e.deformMax <= f.deformMax + 1e-6);
+}
+
+void TestSuggestMarkers::otherRigsOntoTheirOwnShape_data() {
+    QTest::addColumn<QString>("file");
+    // A flat strip of two bones (glTF's simple skin): turned a half turn in its plane it is the same surface,
+    // so two flips tie exactly; the upside-down one played the strip 65 % of the diagonal off on average.
+    QTest::newRow("strip") << "/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf";
+    // A bar 39 times as long as wide with a chain of bones: every suggested pair lies within 3.3 % of its
+    // length from one line, below kMinMarkerSpread, and the transfer was refused.
+    QTest::newRow("bar") << "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+}
+
+/// Rigs from outside the samples onto their own static shape with suggested pairs: the rig comes back.
+void TestSuggestMarkers::otherRigsOntoTheirOwnShape() {
+    QFETCH(QString, file);
+    const Character source = loadCharacter(file.toStdString());
+    const Character target = test::staticCopy(source);
+    const TriMesh src = weldSurface(source).mesh, dst = weldSurface(target).mesh;
+    const MarkerSet pairs = suggestMarkers(source, target).markers();
+    QVERIFY(pairs.size() >= 3);
+    checkMarkerSpread(pairs, "suggested.json", &src, &dst);  // throws if refused
+    // As many influences as the source uses (the bar: up to 6; the default keeps 4 and says so).
+    TransferParams params;
+    params.skin.maxInfluences = 8;
+    const RigEvaluation e = evaluateRig(transferRig(source, target, pairs, params).character, source);
+    qInfo("%d pairs; joints %.4f %%, weight L1 %.4f, deformation mean %.4f %% max %.4f %%", pairs.size(), e.jointMax,
+          e.weightL1, e.deformMean, e.deformMax);
+    QVERIFY(e.jointMax < 0.01);
+    QVERIFY(e.weightL1 < 0.01);
+    QVERIFY(e.deformMax < 0.05);
+    // With the default 4 the pruning is said (the bar), and only then (the strip uses 2).
+    size_t used = 0;
+    for (const Mesh& m : source.meshes)
+        for (const auto& w : m.skin.weights) used = std::max(used, w.size());
+    bool said = false;
+    for (const std::string& w : transferRig(source, target, pairs).warnings)
+        said = said || w.find("the source uses up to " + std::to_string(used) + " joint influences") != std::string::npos;
+    QCOMPARE(said, used > 4);
+    QCOMPARE(used, QTest::currentDataTag() == QString("bar") ? size_t(6) : size_t(2));
 }
