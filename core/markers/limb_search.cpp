@@ -137,8 +137,10 @@ public:
                 m_total += inf.weight;
                 if (inf.weight > w) m_dominant[v] = inf.joint, w = inf.weight;
             }
-            if (m_dominant[v] >= 0) m_segments[m_dominant[v]].push_back(v);
         }
+        groupLightChains();
+        for (int v = 0; v < source.vertexCount(); ++v)
+            if (m_dominant[v] >= 0) m_segments[m_group[m_dominant[v]]].push_back(v);
         for (auto& list : m_segments) list = strided(list, params.samples);
         m_cover.sigma = params.robustScale * m_diag;
         for (int v : strided(target.vertexCount(), params.coverSamples)) m_cover.targets.push_back(target.V.row(v).transpose());
@@ -178,7 +180,35 @@ private:
     Eigen::Vector3d posed(int v) const { return m_A * m_pose.pose(v, nullptr) + m_t; }
 
     bool searched(int j) const {
-        return m_sk.joints[j].parent >= 0 && m_mass[j] >= m_params.minMass * m_total && !m_segments[j].empty();
+        return m_sk.joints[j].parent >= 0 && (m_mass[j] >= m_params.minMass * m_total || m_chainTop[j]) &&
+               !m_segments[j].empty();
+    }
+
+    /// m_group: per joint, the joint whose search moves its vertices; itself, or the top of the light chain
+    /// it belongs to (LimbSearchParams::lightChains). Joints come parents first.
+    void groupLightChains() {
+        const int J = m_sk.jointCount();
+        const double least = m_params.minMass * m_total;
+        std::vector<double> subtree = m_mass;
+        std::vector<char> allLight(J, 1);
+        for (int j = J - 1; j >= 0; --j) {
+            if (m_mass[j] >= least) allLight[j] = 0;
+            const int p = m_sk.joints[j].parent;
+            if (p < 0) continue;
+            subtree[p] += subtree[j];
+            if (!allLight[j]) allLight[p] = 0;
+        }
+        m_group.resize(J);
+        m_chainTop.assign(J, 0);
+        for (int j = 0; j < J; ++j) {
+            const int p = m_sk.joints[j].parent;
+            m_group[j] = j;
+            if (p >= 0 && (m_chainTop[p] || m_group[p] != p)) {
+                m_group[j] = m_group[p];
+            } else if (m_params.lightChains && p >= 0 && allLight[j] && !allLight[p] && subtree[j] >= least) {
+                m_chainTop[j] = 1;
+            }
+        }
     }
 
     /// Tries the turns of joint j (the fixed set about its turn, or else `proposal` and the refinement about
@@ -193,7 +223,7 @@ private:
         m_moving.clear();
         std::vector<Eigen::Vector3d> stillPoints;
         for (int v : m_sourceSamples) {
-            if (m_dominant[v] == j) m_moving.push_back(v);
+            if (m_dominant[v] >= 0 && m_group[m_dominant[v]] == j) m_moving.push_back(v);
             else stillPoints.push_back(posed(v));
         }
         m_still = m_cover.nearest(stillPoints);
@@ -256,7 +286,9 @@ private:
     std::vector<double> m_mass;
     double m_total = 0;
     std::vector<int> m_dominant;
-    std::vector<std::vector<int>> m_segments;  // per joint, its own segment's samples
+    std::vector<int> m_group;                  // per joint, the joint whose search moves it (groupLightChains)
+    std::vector<char> m_chainTop;              // per joint, 1 at the top of a light chain
+    std::vector<std::vector<int>> m_segments;  // per joint, its own segment's samples (a light chain's: all of them)
     CoverCost m_cover;
     std::vector<int> m_sourceSamples;
     double m_perSample = 1;
