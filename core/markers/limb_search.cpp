@@ -237,7 +237,8 @@ private:
         } else {
             tryTurns(j, m_turns[j], m_params.angles, best);
         }
-        if (m_params.refineAngle > 0) tryTurns(j, best.turn, {m_params.refineAngle}, best);
+        for (int level = 0; level < m_params.refineLevels && m_params.refineAngle > 0; ++level)
+            tryTurns(j, best.turn, {std::ldexp(m_params.refineAngle, -level)}, best);
         if (best.score > (1.0 - m_params.minGain) * before || best.own > m_params.maxCost) return false;
         m_turns[j] = best.turn;
         return true;

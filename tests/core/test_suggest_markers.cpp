@@ -44,6 +44,7 @@ private slots:
     void mirroredTurnsRaiseBothArms();
     void poorFitIsSaid();
     void centreLineStaysSymmetric();
+    void aLightChainIsSearchedAsOne();
     void otherRigsOntoTheirOwnShape_data();
     void otherRigsOntoTheirOwnShape();
 };
@@ -210,6 +211,31 @@ void TestSuggestMarkers::limbSearchReachesWhatTheFitAloneCannot() {
     qInfo("f_dress, suggested pairs: mean %.3f %% (search), %.3f %% (without)", c.deformMean, d.deformMean);
     QCOMPARE(posesWith, size_t(0));
     QCOMPARE(c.deformMean, d.deformMean);
+}
+
+/// horse_celtic onto its copy with the tail raised 45 deg at tail_base: no tail joint carries 2 % of the
+/// weight (0-0.8 % each, 4 % together), so no joint of it was searched, the tail's end took tail4's weights
+/// and played 19 % of the diagonal off. As one chain turned at its top it lies on the raised tail.
+void TestSuggestMarkers::aLightChainIsSearchedAsOne() {
+    const Character source = loadCharacter(kSamples + "/horse_celtic.gltf");
+    const Character reference = reposeCharacter(source, {{"tail_base", Eigen::Vector3d::UnitX(), 45}});
+    const Character target = test::staticCopy(reference);
+    SuggestMarkersParams single;
+    single.limbSearch.lightChains = false;
+    const auto score = [&](const SuggestMarkersParams& params, double& tailTurn) {
+        const MarkerSuggestion s = suggestMarkers(source, target, params);
+        const int tailBase = source.skeleton.find("tail_base");
+        tailTurn = s.searchDegrees.empty() ? 0.0 : s.searchDegrees[tailBase];
+        return evaluateRig(transferRig(source, target, s.markers()).character, reference);
+    };
+    double turnChain = 0, turnSingle = 0;
+    const RigEvaluation chain = score({}, turnChain), alone = score(single, turnSingle);
+    qInfo("tail up 45, suggested pairs: searched %.1f deg, max %.3f %%; joints alone: %.1f deg, max %.3f %%", turnChain,
+          chain.deformMax, turnSingle, alone.deformMax);
+    QVERIFY(std::abs(turnChain - 45) <= 15);
+    QCOMPARE(turnSingle, 0.0);
+    QVERIFY(chain.deformMax < 5.0);
+    QVERIFY(alone.deformMax > 10.0);
 }
 
 QTEST_GUILESS_MAIN(TestSuggestMarkers)
