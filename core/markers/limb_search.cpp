@@ -237,7 +237,13 @@ private:
         } else {
             tryTurns(j, m_turns[j], m_params.angles, best);
         }
-        for (int level = 0; level < m_params.refineLevels && m_params.refineAngle > 0; ++level)
+        int level = 0;
+        for (; level < m_params.refineLevels && m_params.refineAngle > 0; ++level)
+            tryTurns(j, best.turn, {std::ldexp(m_params.refineAngle, -level)}, best);
+        // A turn that pays but lies just off the target may be the grid's coarseness (polishLevels).
+        for (int more = 0; more < m_params.polishLevels && m_params.refineAngle > 0 && best.own > m_params.maxCost &&
+                           best.score <= (1.0 - m_params.minGain) * before;
+             ++more, ++level)
             tryTurns(j, best.turn, {std::ldexp(m_params.refineAngle, -level)}, best);
         if (best.score > (1.0 - m_params.minGain) * before || best.own > m_params.maxCost) return false;
         m_turns[j] = best.turn;

@@ -50,6 +50,11 @@ struct LimbSearchParams {
     std::vector<double> angles = {30.0, 60.0, 90.0, 120.0};
     double refineAngle = 15.0;
     int refineLevels = 1;  ///< refinements, each at half the angle of the one before (15, 7.5, 3.75 ...)
+    /// A turn that pays (minGain) but leaves its segment just off the target (above maxCost) is refined this
+    /// many more times, each at half the angle, before it is refused: the grid's coarseness leaves the end
+    /// of a long segment (a tail raised 45°, found at 49.5°) beyond the robust scale. Only turns that would
+    /// be refused change.
+    int polishLevels = 2;
     /// With a mirror symmetry of the skeleton: after the pass, each joint whose mirror joint kept a turn
     /// tries that turn mirrored (then ± `refineAngle` about it), kept by the same rules. The greedy pass can
     /// settle one side in a poorer turn than the other (a T-posed target: one upper arm 30°, its elbow bent
