@@ -108,6 +108,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.lengthTrust", &f.lengthTrust},
                                                 {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"symmetricSkeleton", &params.symmetricSkeleton},
+                                                {"unmarkedLimbs", &params.unmarkedLimbs.enabled},
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};

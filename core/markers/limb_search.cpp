@@ -118,7 +118,8 @@ class LimbSearch {
 public:
     LimbSearch(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
-               const Eigen::MatrixX3d& targetN, const LimbSearchParams& params, const JointSymmetry* symmetry)
+               const Eigen::MatrixX3d& targetN, const LimbSearchParams& params, const JointSymmetry* symmetry,
+               const std::vector<int>* pinned)
         : m_sk(sk), m_symmetry(symmetry && symmetry->found && params.mirrorProposals ? symmetry : nullptr), m_params(params),
           m_sourceN(vertexNormals(source)),
           m_diag(std::max(boundingBoxDiagonal(target.V), 1e-12)),
@@ -139,6 +140,12 @@ public:
             }
         }
         groupLightChains();
+        // A pinned vertex holds its dominant joint and every joint above it.
+        m_pinned.assign(J, 0);
+        if (pinned)
+            for (int v : *pinned)
+                for (int j = v >= 0 && v < source.vertexCount() ? m_dominant[v] : -1; j >= 0 && !m_pinned[j]; j = sk.joints[j].parent)
+                    m_pinned[j] = 1;
         for (int v = 0; v < source.vertexCount(); ++v)
             if (m_dominant[v] >= 0) m_segments[m_group[m_dominant[v]]].push_back(v);
         for (auto& list : m_segments) list = strided(list, params.samples);
@@ -180,7 +187,7 @@ private:
     Eigen::Vector3d posed(int v) const { return m_A * m_pose.pose(v, nullptr) + m_t; }
 
     bool searched(int j) const {
-        return m_sk.joints[j].parent >= 0 && (m_mass[j] >= m_params.minMass * m_total || m_chainTop[j]) &&
+        return m_sk.joints[j].parent >= 0 && !m_pinned[j] && (m_mass[j] >= m_params.minMass * m_total || m_chainTop[j]) &&
                !m_segments[j].empty();
     }
 
@@ -295,6 +302,7 @@ private:
     std::vector<int> m_dominant;
     std::vector<int> m_group;                  // per joint, the joint whose search moves it (groupLightChains)
     std::vector<char> m_chainTop;              // per joint, 1 at the top of a light chain
+    std::vector<char> m_pinned;                // per joint, 1 when a pinned vertex lies in its subtree
     std::vector<std::vector<int>> m_segments;  // per joint, its own segment's samples (a light chain's: all of them)
     CoverCost m_cover;
     std::vector<int> m_sourceSamples;
@@ -313,7 +321,7 @@ private:
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                                  const Eigen::MatrixX3d& targetN, const LimbSearchParams& params,
-                                 const JointSymmetry* symmetry) {
+                                 const JointSymmetry* symmetry, const std::vector<int>* pinned) {
     const int J = sk.jointCount();
     if (!params.enabled || J == 0 || source.vertexCount() == 0 || targetTree.isEmpty()) {
         LimbSearchResult out;
@@ -322,7 +330,7 @@ LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, cons
         out.skinning = out.motion;
         return out;
     }
-    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params, symmetry).run();
+    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params, symmetry, pinned).run();
 }
 
 TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning) {

@@ -74,11 +74,13 @@ struct LimbSearchResult {
 /// of a fixed set that lies the joint's own segment best on `target` (under `alignment`, source → target
 /// space; `targetN` the target's vertex normals, `targetTree` built over it), counting also the target it
 /// then leaves unexplained. `symmetry` (optional, of `sk`'s joints; its plane in `sk`'s space): the mirror
-/// joints' turns are also tried mirrored (LimbSearchParams::mirrorProposals).
+/// joints' turns are also tried mirrored (LimbSearchParams::mirrorProposals). `pinned` (optional, source
+/// vertices: the markers'): a joint is not searched when a pinned vertex is dominated by it or by a joint
+/// below it (the markers place that chain).
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                                  const Eigen::MatrixX3d& targetN, const LimbSearchParams& params = {},
-                                 const JointSymmetry* symmetry = nullptr);
+                                 const JointSymmetry* symmetry = nullptr, const std::vector<int>* pinned = nullptr);
 
 /// `source` posed by per-joint skinning matrices (linear blend skinning).
 TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning);

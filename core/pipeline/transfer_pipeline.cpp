@@ -67,28 +67,46 @@ bool posesSource(const TransferParams& params) {
 
 PreparedSource prepareSource(const Character& source, const WeldedSurface& sourceSurface,
                              const std::vector<std::vector<Influence>>& sourceWeights, const TriMesh& target,
-                             const MarkerSet& markers, const TransferParams& params, const Progress& progress) {
+                             const MarkerSet& markers, const TransferParams& params, const Progress& progress,
+                             const ClosestPointTree* targetTree) {
     PreparedSource out;
     out.surface = sourceSurface;
     if (!posesSource(params)) {
         out.character = source;
         return out;
     }
-    out.prefit = fitArticulatedPose(source.skeleton, sourceSurface.mesh, sourceWeights, target, markers, params.prefit, progress);
+    const ArticulatedPrefitResult first =
+        fitArticulatedPose(source.skeleton, sourceSurface.mesh, sourceWeights, target, markers, params.prefit, progress.sub(0.0, 0.7));
+    PosedFit posed{first.posed ? poseCharacterBind(source, first.motion, first.skinning) : source, sourceSurface, first};
+    if (first.posed) takePosedPositions(posed.surface, posed.character);
+    if (params.unmarkedLimbs.enabled) {
+        ClosestPointTree own;
+        if (!targetTree) own.build(target);
+        const auto turned = searchUnmarkedLimbs(posed, source.skeleton, sourceWeights, target, targetTree ? *targetTree : own,
+                                                markers, params.prefit, params.unmarkedLimbs, progress.sub(0.7, 1.0));
+        if (!turned.empty()) {
+            std::string line = "the limb search turned the joints no marker reaches first (degrees):";
+            for (const auto& [name, degrees] : turned) line += " " + name + " " + std::to_string(std::lround(degrees));
+            posed.fit.warnings.push_back(line);
+        }
+    }
+    out.prefit = posed.fit;
     if (!out.prefit.posed) {
         out.character = source;
         return out;
     }
-    out.character = poseCharacterBind(source, out.prefit.motion, out.prefit.skinning);
-    for (int w = 0; w < out.surface.mesh.vertexCount(); ++w) {
-        const int o = out.surface.originalOf[w];
-        const auto m = std::upper_bound(out.surface.meshOffset.begin(), out.surface.meshOffset.end(), o) - out.surface.meshOffset.begin() - 1;
-        out.surface.mesh.V.row(w) = out.character.meshes[m].V.row(o - out.surface.meshOffset[m]);
-    }
+    out.character = std::move(posed.character);
+    out.surface = std::move(posed.surface);
     return out;
 }
 
 namespace {
+
+void checkMarkerIndices(const MarkerSet& markers, const TriMesh& src, const TriMesh& dst) {
+    for (const MarkerPair& p : markers.pairs)
+        if (p.source >= src.vertexCount() || p.target >= dst.vertexCount())
+            throw InputError("<markers>", "a marker index lies outside the welded surfaces");
+}
 
 void checkTransferInputs(const Character& source, const Character& target, const MarkerSet& markers,
                          const std::string& srcName, const std::string& dstName) {
@@ -178,7 +196,7 @@ SkeletonMatches refineWhereTrusted(const TriMesh& src, const TriMesh& dst, const
                                    std::optional<CorrespondenceResult> skinFit, const std::string& dstName,
                                    ClosestPointTree& targetTree, TransferResult& out) {
     SkeletonMatches sk;
-    targetTree.build(dst);
+    if (targetTree.isEmpty()) targetTree.build(dst);
     if (targetTree.isEmpty()) throw InputError(dstName, "the target has no non-degenerate triangle");
     const Eigen::Matrix4d refined = refineAlignment(src, dst, out.correspondence.alignment, {}, &targetTree);
     bool tightTaken = false;
@@ -296,14 +314,15 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     checkWeldedSurface(originalSource, unposed, srcName);
     checkWeldedSurface(target, dst, dstName);
     const std::vector<std::vector<Influence>> srcWeights = weldedWeights(originalSource, unposed);
-    for (const MarkerPair& p : markers.pairs)
-        if (p.source >= unposed.mesh.vertexCount() || p.target >= dst.mesh.vertexCount())
-            throw InputError("<markers>", "a marker index lies outside the welded surfaces");
+    checkMarkerIndices(markers, unposed.mesh, dst.mesh);
     clock.done("weld");
 
     // The source posed onto the target by its own skeleton: from here on it is "the source".
     progress.update(0.01, "pose fit");
-    PreparedSource prepared = prepareSource(originalSource, unposed, srcWeights, dst.mesh, markers, params, progress.sub(0.01, 0.02));
+    ClosestPointTree targetTree;  // built once: the pose fit's limb search, the closest-point pass, the symmetries
+    if (!params.baseline) targetTree.build(dst.mesh);
+    PreparedSource prepared =
+        prepareSource(originalSource, unposed, srcWeights, dst.mesh, markers, params, progress.sub(0.01, 0.02), &targetTree);
     out.prefit = prepared.prefit;
     for (const auto& w : prepared.prefit.warnings) out.warnings.push_back("pose fit: " + w);
     const Character& source = prepared.character;
@@ -313,11 +332,9 @@ TransferResult transferWelded(const Character& originalSource, const Character& 
     progress.update(0.02, "correspondence");
     const bool closest = params.baseline || params.correspondence == CorrespondenceMethod::ClosestPoint;
     std::optional<CorrespondenceResult> skinFit = fitCorrespondences(src.mesh, dst.mesh, markers, params, closest, out, progress);
-    ClosestPointTree targetTree;  // the closest-point pass's, else built for the skeleton's and the skin's symmetry
     SkeletonMatches skeletonMatches;
     if (!params.baseline && params.closestPointWhereTrusted)
         skeletonMatches = refineWhereTrusted(src.mesh, dst.mesh, params, closest, std::move(skinFit), dstName, targetTree, out);
-    if (targetTree.isEmpty() && !params.baseline && (params.symmetricSkeleton || params.mirrorWeights)) targetTree.build(dst.mesh);
     clock.done("correspondence");
 
     // Trust per target vertex: used by both the skeleton fit and the skin.

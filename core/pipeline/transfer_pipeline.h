@@ -8,6 +8,7 @@
 #include "core/progress.h"
 #include "core/rig/articulated_prefit.h"
 #include "core/correspondence/rigid_fit.h"
+#include "core/pipeline/unmarked_limbs.h"
 #include "core/rig/joint_placement.h"
 #include "core/rig/skeleton_transfer.h"
 #include "core/rig/skin_transfer.h"
@@ -29,6 +30,9 @@ struct TransferParams {
     /// Frames whose geometry the pose fit found on the target keep its orientation in the skeleton transfer
     /// (SkeletonTransferParams::settledFrames); the others still swing towards their children.
     bool settleFramesByPoseFit = true;
+    /// After the pose fit, the limbs no marker reaches that it left off the target are searched and the fit
+    /// run again from there (core/pipeline/unmarked_limbs.h). Not in the baselines.
+    UnmarkedLimbParams unmarkedLimbs;
     /// A fitted correspondence already computed on these welded surfaces (the app's step 4): used instead
     /// of computing it again. Must match the surfaces' vertex and face counts (else InputError).
     std::optional<CorrespondenceResult> givenCorrespondence;
@@ -122,8 +126,9 @@ TransferResult transferRig(const Character& source, const Character& target, con
 bool posesSource(const TransferParams& params);
 
 /// The source as the transfer uses it: posed onto the target by its own skeleton (fitArticulatedPose)
-/// when `params.prefit.enabled` and not the baseline, else as it is. `surface` is `sourceSurface` with the
-/// posed positions (same vertex order and faces; markers keep their indices).
+/// when `params.prefit.enabled` and not the baseline, else as it is; then the limbs no marker reaches
+/// (params.unmarkedLimbs; `targetTree` over `target`, or nullptr: built here). `surface` is `sourceSurface`
+/// with the posed positions (same vertex order and faces; markers keep their indices).
 struct PreparedSource {
     Character character;
     WeldedSurface surface;
@@ -131,7 +136,8 @@ struct PreparedSource {
 };
 PreparedSource prepareSource(const Character& source, const WeldedSurface& sourceSurface,
                              const std::vector<std::vector<Influence>>& sourceWeights, const TriMesh& target,
-                             const MarkerSet& markers, const TransferParams& params, const Progress& progress = {});
+                             const MarkerSet& markers, const TransferParams& params, const Progress& progress = {},
+                             const ClosestPointTree* targetTree = nullptr);
 
 /// One file-to-file transfer: the batch unit of rigtransfer-cli and the app.
 struct TransferJob {

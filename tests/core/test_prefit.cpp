@@ -162,6 +162,9 @@ void TestPrefit::reposedHorseMeetsTheBounds_data() {
     QTest::newRow("hind legs back 30") << "hind";
     QTest::newRow("neck raised 30") << "neck up";
     QTest::newRow("neck lowered 30") << "neck down";
+    // No marker on the tail (the committed pairs have none): the fit alone left it hanging, its end took
+    // tail4's weights, max 17.9 %; the limb search for the limbs no marker reaches raises it first.
+    QTest::newRow("tail raised 45") << "tail up";
 }
 
 void TestPrefit::reposedHorseMeetsTheBounds() {
@@ -172,6 +175,7 @@ void TestPrefit::reposedHorseMeetsTheBounds() {
     if (pose == "hind") turns = {{"l_thigh", x, 30}, {"r_thigh", x, 30}};
     if (pose == "neck up") turns = {{"neck", x, -30}};
     if (pose == "neck down") turns = {{"neck", x, 30}};
+    if (pose == "tail up") turns = {{"tail_base", x, 45}};
     const Character reference = reposeCharacter(horse, turns);
     const Character target = test::staticCopy(reference);
     const TriMesh src = weldSurface(horse).mesh;
@@ -183,6 +187,17 @@ void TestPrefit::reposedHorseMeetsTheBounds() {
           s.closest.deformMax, s.nearest.deformMean, s.nearest.deformMax);
     const QString miss = missedBounds(s);
     QVERIFY2(miss.isEmpty(), qPrintable(miss));
+    if (pose != "tail up") return;
+    TransferParams without;
+    without.unmarkedLimbs.enabled = false;
+    const TransferResult r = transferRig(horse, target, markers, without), with = transferRig(horse, target, markers);
+    const RigEvaluation e = evaluateRig(r.character, reference);
+    qInfo("without the search: %.3f / %.3f %%", e.deformMean, e.deformMax);
+    QVERIFY(e.deformMax > 10.0);
+    QVERIFY(std::abs(with.prefit.turnDegrees[horse.skeleton.find("tail_base")] - 45.0) < 10.0);
+    bool said = false;
+    for (const std::string& w : with.warnings) said = said || w.find("no marker reaches first (degrees): tail_base") != std::string::npos;
+    QVERIFY(said);
 }
 
 void TestPrefit::posedHumansBeatTheBaselines_data() { recoversKnownPoses_data(); }

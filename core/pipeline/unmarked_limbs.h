@@ -1,0 +1,51 @@
+#pragma once
+// After the pose fit (prepareSource): a limb that no marker reaches and that the fit left off the target (a
+// tail raised 45° against the source's hanging one lies beyond any closest-point pairing) is turned by the
+// limb search of marker suggestion (core/markers/limb_search.h), and the pose fit runs again from there.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/markers/limb_search.h"
+#include "core/markers/marker_set.h"
+#include "core/mesh/character.h"
+#include "core/progress.h"
+#include "core/rig/articulated_prefit.h"
+
+namespace rt {
+
+class ClosestPointTree;
+
+struct UnmarkedLimbParams {
+    bool enabled = true;
+    /// The search: every joint whose subtree holds no marker's source vertex (LimbSearchParams' rules).
+    LimbSearchParams search;
+    /// The fit from the searched pose is kept when it ends at least this fraction nearer the target (mean
+    /// surface distance both ways) than the first fit: a body built differently fits some turned limb a
+    /// little better by chance (SuggestMarkersParams::searchMargin, the same 10 %).
+    double margin = 0.10;
+};
+
+/// The source as the pose fit left it: the character posed (its bind pose the fitted pose), its welded
+/// surface with the posed positions, and the fit.
+struct PosedFit {
+    Character character;
+    WeldedSurface surface;
+    ArticulatedPrefitResult fit;
+};
+
+/// `surface` with the positions of `posed` (same welded vertex order; posed from the character it welds).
+void takePosedPositions(WeldedSurface& surface, const Character& posed);
+
+/// Searches the limbs no marker reaches on `posed` (UnmarkedLimbParams) and fits again from the turned pose;
+/// when that fit is kept, `posed` becomes it (its fit's motion, skinning, turns and lengths composed with the
+/// first fit's and the search's, from the unposed source) and the joints turned come back with their search
+/// turn in degrees; else `posed` is left alone and the list is empty. `weights` index the welded surface;
+/// `targetTree` is built over `target`. \throws Cancelled.
+std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed, const Skeleton& unposedSkeleton,
+                                                                const std::vector<std::vector<Influence>>& weights,
+                                                                const TriMesh& target, const ClosestPointTree& targetTree,
+                                                                const MarkerSet& markers, const ArticulatedPrefitParams& prefit,
+                                                                const UnmarkedLimbParams& params, const Progress& progress = {});
+
+}  // namespace rt
