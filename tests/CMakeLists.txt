@@ -35,6 +35,10 @@ foreach(t thread_determinism resolution_independence)
            $<TARGET_FILE:rigtransfer-cli> $<TARGET_FILE:rigtransfer-make-targets> ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_${t} PROPERTIES LABELS "cli" TIMEOUT 600)
 endforeach()
+# Issue 12: a rig from outside the samples (assimp-testmodels' BCN_Epileptic) re-posed, with suggested pairs.
+add_test(NAME test_other_rigs COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/other_rigs.py
+         $<TARGET_FILE:rigtransfer-cli> $<TARGET_FILE:rigtransfer-make-targets>)
+set_tests_properties(test_other_rigs PROPERTIES LABELS "cli" TIMEOUT 600)
 # Not met yet (docs/performance.md, "Resolution", session 7): at level 2 the mean error is 24 % and the max 52 % above the
 # unsubdivided pair's. Shown by ctest as disabled until the method is resolution-free.
 set_tests_properties(test_resolution_independence PROPERTIES DISABLED TRUE)

@@ -10,7 +10,13 @@
 // With --subdivide (issue 13): rigtransfer-make-targets --subdivide MIDPOINT CENTROID IN OUT [STATIC_OUT] writes IN
 // refined by MIDPOINT 1:4 and CENTROID 1:3 splits (rt::subdivideCharacter: same surface, weights interpolated)
 // to OUT and, if given, without its rig to STATIC_OUT (a detailed target and its reference).
+//
+// With --repose: rigtransfer-make-targets --repose IN REFERENCE_OUT STATIC_OUT JOINT:X,Y,Z:DEGREES... writes IN
+// re-posed by its own rig (rt::reposeCharacter; each turn about the axis X,Y,Z in the character's space, in
+// order) to REFERENCE_OUT and without its rig to STATIC_OUT: a known-answer target for any rigged file.
+#include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "tools/test_set.h"
 
@@ -69,10 +75,32 @@ int main(int argc, char** argv) {
             if (argc == 7) saveCharacter(staticCharacter(fine), argv[6]);
             std::cout << "wrote " << argv[5] << " (" << fine.vertexCount() << " vertices)" << (argc == 7 ? " and " + std::string(argv[6]) : "") << "\n";
         });
+    if (argc >= 6 && std::string(argv[1]) == "--repose")
+        return guarded([&] {
+            std::vector<JointTurn> turns;
+            for (int i = 5; i < argc; ++i) {
+                std::string joint, axis, degrees;
+                std::istringstream spec(argv[i]);
+                JointTurn turn;
+                if (!std::getline(spec, joint, ':') || !std::getline(spec, axis, ':') || !std::getline(spec, degrees) ||
+                    std::sscanf(axis.c_str(), "%lf,%lf,%lf", &turn.axis.x(), &turn.axis.y(), &turn.axis.z()) != 3 ||
+                    !(turn.axis.norm() > 0))
+                    throw InputError(argv[i], "a turn is JOINT:X,Y,Z:DEGREES (e.g. arm_L:0,0,1:45)");
+                turn.joint = joint;
+                turn.axis.normalize();
+                turn.degrees = std::stod(degrees);
+                turns.push_back(turn);
+            }
+            const Character moved = reposeCharacter(loadCharacter(argv[2]), turns);
+            saveCharacter(moved, argv[3]);
+            saveCharacter(staticCharacter(moved), argv[4]);
+            std::cout << "wrote " << argv[3] << " and " << argv[4] << " (" << turns.size() << " turns)\n";
+        });
     if (argc < 4) {
         std::cerr << "usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]\n"
                      "       rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR\n"
-                     "       rigtransfer-make-targets --subdivide MIDPOINT CENTROID IN OUT [STATIC_OUT]\n";
+                     "       rigtransfer-make-targets --subdivide MIDPOINT CENTROID IN OUT [STATIC_OUT]\n"
+                     "       rigtransfer-make-targets --repose IN REFERENCE_OUT STATIC_OUT JOINT:X,Y,Z:DEGREES...\n";
         return 64;
     }
     const std::string samples = argv[1], markerDir = argv[2], out = argv[3];
