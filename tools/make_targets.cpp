@@ -14,7 +14,9 @@
 // With --repose: rigtransfer-make-targets --repose IN REFERENCE_OUT STATIC_OUT JOINT:X,Y,Z:DEGREES... writes IN
 // re-posed by its own rig (rt::reposeCharacter; each turn about the axis X,Y,Z in the character's space, in
 // order) to REFERENCE_OUT and without its rig to STATIC_OUT: a known-answer target for any rigged file.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -86,9 +88,12 @@ int main(int argc, char** argv) {
                     std::sscanf(axis.c_str(), "%lf,%lf,%lf", &turn.axis.x(), &turn.axis.y(), &turn.axis.z()) != 3 ||
                     !(turn.axis.norm() > 0))
                     throw InputError(argv[i], "a turn is JOINT:X,Y,Z:DEGREES (e.g. arm_L:0,0,1:45)");
+                char* end = nullptr;
+                turn.degrees = std::strtod(degrees.c_str(), &end);
+                if (degrees.empty() || *end != '\0' || !std::isfinite(turn.degrees))
+                    throw InputError(argv[i], "a turn is JOINT:X,Y,Z:DEGREES (e.g. arm_L:0,0,1:45)");
                 turn.joint = joint;
                 turn.axis.normalize();
-                turn.degrees = std::stod(degrees);
                 turns.push_back(turn);
             }
             const Character moved = reposeCharacter(loadCharacter(argv[2]), turns);

@@ -64,7 +64,8 @@ struct FlipSearch {
 /// The global alignment of marker suggestion: principal axes (area-weighted), scale from the spreads, the 24
 /// turns that map the source's axes onto the target's (any order and sign, det +1), scored by twoWayDistance
 /// (cap 0.1); the best `search.refine` refined by ICP (refineAlignment, side by side on `threads`) and scored
-/// on the fine samples. Returns the 24 flips, the `refined` first (sorted by distance), then the others
+/// on the fine samples. Returns the 24 flips, the `refined` first (sorted by distance, except that a tie's
+/// winner, tieWinner, comes first), then the others
 /// (sorted by their coarse distance). \throws InputError for a surface without area, Cancelled.
 std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads, int& refined, const Progress& progress);
 

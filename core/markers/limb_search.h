@@ -22,9 +22,9 @@ struct LimbSearchParams {
     /// target, its mean cost at least `minCost` (one that mostly fits is left to the local fit: a clavicle
     /// turned a little for the blend at a raised arm's shoulder carries the arm with it).
     double minMass = 0.02;
-    /// A chain of joints each lighter than that (a tail, a ponytail), together at least `minMass`, hanging
-    /// from a heavier joint: searched as one segment, turned at its top (a horse's tail: eight joints of
-    /// 0-0.8 % each, 4 % together).
+    /// A subtree of joints each lighter than that (a tail, a ponytail; branched too, as a jaw with its lip),
+    /// together at least `minMass`, whose parent's subtree holds a heavier joint: searched as one segment,
+    /// turned rigidly at its top (a horse's tail: eight joints of 0-0.8 % each, 4 % together).
     bool lightChains = true;
     double minCost = 0.05;
     int passes = 1;              ///< passes over the joints (2: a parent searched again after its children; no better)

@@ -55,7 +55,8 @@ MarkerSpread measureMarkerSpread(const Eigen::Matrix3Xd& positions) {
 double requiredMarkerSpread(const TriMesh& surface) {
     if (surface.vertexCount() < 3) return kMinMarkerSpread;
     const MarkerSpread own = measureMarkerSpread(surface.V.transpose());
-    return own.coincident ? kMinMarkerSpread : std::min(kMinMarkerSpread, kSurfaceSpreadShare * own.acrossLine);
+    return own.coincident ? kMinMarkerSpread
+                          : std::clamp(kSurfaceSpreadShare * own.acrossLine, kLeastMarkerSpread, kMinMarkerSpread);
 }
 
 std::string markerSpreadProblem(const Eigen::Matrix3Xd& positions, const MarkerSet& markers, const std::string& side,

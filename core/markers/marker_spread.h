@@ -16,9 +16,12 @@ constexpr double kMinMarkerSpread = 0.05;
 /// the markers need only this share of the surface's own spread: they cannot spread further across than the
 /// surface does, and what fixes the turn about the line is their spread against the surface's cross-section.
 constexpr double kSurfaceSpreadShare = 0.5;
+/// ... but never less than this (a surface that is nearly a line leaves the turn about it free whatever the
+/// markers do; issue 16's three pairs 1e-4 off a line stay refused on any surface).
+constexpr double kLeastMarkerSpread = 0.005;
 
-/// The spread (σ2/σ1) markers on `surface` need: min(kMinMarkerSpread, kSurfaceSpreadShare × the surface's
-/// own σ2/σ1); kMinMarkerSpread for an empty surface.
+/// The spread (σ2/σ1) markers on `surface` need: kSurfaceSpreadShare × the surface's own σ2/σ1 (of its
+/// vertices), within [kLeastMarkerSpread, kMinMarkerSpread]; kMinMarkerSpread for an empty surface.
 double requiredMarkerSpread(const TriMesh& surface);
 
 /// How one side's marker positions (#pairs columns) spread: σ2/σ1 of the centred positions (0 when they lie

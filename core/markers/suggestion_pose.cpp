@@ -163,6 +163,7 @@ public:
             m_afterFit.emplace_back(distanceOf(m_firstFits[i], m_plain), i);
         }
         std::sort(m_afterFit.begin(), m_afterFit.end());
+        if (tried == 0) return;
         const int first = tieWinner(tried, [&](int i) { return m_afterFit[i].first; },
                                     [&](int i) { return turnAngle(m_flips[m_afterFit[i].second].A); });
         std::rotate(m_afterFit.begin(), m_afterFit.begin() + first, m_afterFit.begin() + first + 1);

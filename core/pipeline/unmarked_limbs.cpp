@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/correspondence/closest_point.h"
+#include "core/error.h"
 #include "core/markers/flip_alignment.h"
 #include "core/rig/joint_symmetry.h"
 
@@ -73,7 +74,11 @@ std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed,
     turned.character = poseCharacterBind(posed.character, search.motion, search.skinning);
     turned.surface = posed.surface;
     takePosedPositions(turned.surface, turned.character);
-    turned.fit = fitArticulatedPose(turned.character.skeleton, turned.surface.mesh, weights, target, markers, prefit, progress);
+    try {
+        turned.fit = fitArticulatedPose(turned.character.skeleton, turned.surface.mesh, weights, target, markers, prefit, progress);
+    } catch (const InputError&) {
+        return {};  // the turned pose is refused (markers' spread on the moved surface): the first fit stands
+    }
     const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
     const double before = distanceToTarget(posed.surface.mesh, posed.fit.similarity, target, targetTree, diag);
     const Character refitted = turned.fit.posed

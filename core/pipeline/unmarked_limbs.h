@@ -38,9 +38,13 @@ struct PosedFit {
 void takePosedPositions(WeldedSurface& surface, const Character& posed);
 
 /// Searches the limbs no marker reaches on `posed` (UnmarkedLimbParams) and fits again from the turned pose;
-/// when that fit is kept, `posed` becomes it (its fit's motion, skinning, turns and lengths composed with the
-/// first fit's and the search's, from the unposed source) and the joints turned come back with their search
-/// turn in degrees; else `posed` is left alone and the list is empty. `weights` index the welded surface;
+/// when that fit is kept, `posed` becomes it and the joints turned come back with their search turn in
+/// degrees; else (nothing turned, no nearer, or the second fit refused) `posed` is left alone and the list is
+/// empty. The kept fit reads as one fit from the unposed source: motions composed (exact), turns and lengths
+/// from them, skinning matrices composed (exact for a vertex of one influence; at blends the character and
+/// surface, skinned three times in a row, are the authoritative pose), and the second fit's trust per joint:
+/// a turn the search made is judged from the turned pose (it was kept because the whole source then lies
+/// nearer the target) and is not sent back to the bind rotation. `weights` index the welded surface;
 /// `targetTree` is built over `target`. \throws Cancelled.
 std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed, const Skeleton& unposedSkeleton,
                                                                 const std::vector<std::vector<Influence>>& weights,

@@ -28,10 +28,15 @@ def main():
     cli, make_targets = sys.argv[1], sys.argv[2]
     failures = []
     with tempfile.TemporaryDirectory() as tmp:
-        bad = subprocess.run([make_targets, "--repose", MODEL, os.path.join(tmp, "r.glb"), os.path.join(tmp, "s.obj"),
-                              "B_Hip_Left:0,0,0:20"], capture_output=True, text=True)
-        if bad.returncode != 2 or "JOINT:X,Y,Z:DEGREES" not in bad.stderr:
-            failures.append("a zero axis: exit %d, %s" % (bad.returncode, bad.stderr.strip()))
+        for spec in ["B_Hip_Left:0,0,0:20", "B_Hip_Left:0,1,0:20abc", "B_Hip_Left:0,1:20", "B_Hip_Left"]:
+            bad = subprocess.run([make_targets, "--repose", MODEL, os.path.join(tmp, "r.glb"), os.path.join(tmp, "s.obj"),
+                                  spec], capture_output=True, text=True)
+            if bad.returncode != 2 or "JOINT:X,Y,Z:DEGREES" not in bad.stderr:
+                failures.append("turn %s: exit %d, %s" % (spec, bad.returncode, bad.stderr.strip()))
+        unknown = subprocess.run([make_targets, "--repose", MODEL, os.path.join(tmp, "r.glb"), os.path.join(tmp, "s.obj"),
+                                  "no_such_joint:0,1,0:20"], capture_output=True, text=True)
+        if unknown.returncode != 2 or "no_such_joint" not in unknown.stderr:
+            failures.append("an unknown joint: exit %d, %s" % (unknown.returncode, unknown.stderr.strip()))
         for pose, turns in POSES.items():
             ref, tgt = os.path.join(tmp, "ref.glb"), os.path.join(tmp, "tgt.obj")
             out, closest = os.path.join(tmp, "out.glb"), os.path.join(tmp, "closest.glb")

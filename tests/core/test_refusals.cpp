@@ -194,6 +194,12 @@ void TestRefusals::nearlyCollinearMarkersAreRefused() {
     checkMarkerSpread(rim, "m.json", &bar, &bar);  // throws if refused
     QVERIFY_THROWS_EXCEPTION(InputError, markerSimilarity(none, none, rim));
     QVERIFY(markerSimilarity(bar, bar, rim).allFinite());
+    // A surface that is nearly a line still asks for kLeastMarkerSpread: pairs exactly on its axis are refused.
+    const TriMesh wire = test::cylinder(1e-4, 40.0, 8, 40);
+    QCOMPARE(requiredMarkerSpread(wire), kLeastMarkerSpread);
+    MarkerSet onAxis;
+    for (double y : {0.0, 13.0, 40.0}) onAxis.pairs.push_back({-1, -1, Eigen::Vector3d(0, y, 0), Eigen::Vector3d(0, y, 0), ""});
+    QVERIFY_THROWS_EXCEPTION(InputError, checkMarkerSpread(onAxis, "m.json", &wire, &wire));
     for (const char* sample : {"m_naked.gltf", "horse_celtic.gltf"})
         QCOMPARE(requiredMarkerSpread(weldSurface(loadCharacter(kSamples + "/" + sample)).mesh), kMinMarkerSpread);
 }

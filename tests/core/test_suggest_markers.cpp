@@ -45,6 +45,7 @@ private slots:
     void poorFitIsSaid();
     void centreLineStaysSymmetric();
     void aLightChainIsSearchedAsOne();
+    void pinnedChainsAreNotSearched();
     void otherRigsOntoTheirOwnShape_data();
     void otherRigsOntoTheirOwnShape();
 };
@@ -226,7 +227,9 @@ void TestSuggestMarkers::aLightChainIsSearchedAsOne() {
         const MarkerSuggestion s = suggestMarkers(source, target, params);
         const int tailBase = source.skeleton.find("tail_base");
         tailTurn = s.searchDegrees.empty() ? 0.0 : s.searchDegrees[tailBase];
-        return evaluateRig(transferRig(source, target, s.markers()).character, reference);
+        TransferParams transfer;  // the transfer's own search of unmarked limbs alike
+        transfer.unmarkedLimbs.search.lightChains = params.limbSearch.lightChains;
+        return evaluateRig(transferRig(source, target, s.markers(), transfer).character, reference);
     };
     double turnChain = 0, turnSingle = 0;
     const RigEvaluation chain = score({}, turnChain), alone = score(single, turnSingle);
@@ -439,6 +442,33 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
     // 15.27 % before either rule (session 10); the symmetric outfit now gets its mirror averaging from the mesh.
     QVERIFY(e.deformMax < 10.0);
     QVERIFY(e.deformMax <= f.deformMax + 1e-6);
+}
+
+/// The limb search under the exact alignment, the horse onto its copy with the tail raised 45 deg: the tail
+/// (a light chain) turns at tail_base; a pinned vertex on tail4 (a marker there) holds the chain and every
+/// joint above it, so nothing turns; pins out of range are ignored.
+void TestSuggestMarkers::pinnedChainsAreNotSearched() {
+    const Character source = loadCharacter(kSamples + "/horse_celtic.gltf");
+    const WeldedSurface srcW = weldSurface(source);
+    const auto weights = weldedWeights(source, srcW);
+    const TriMesh target = weldSurface(test::staticCopy(reposeCharacter(source, {{"tail_base", Eigen::Vector3d::UnitX(), 45}}))).mesh;
+    ClosestPointTree tree;
+    tree.build(target);
+    const int tail4 = source.skeleton.find("tail4"), tailBase = source.skeleton.find("tail_base");
+    int onTail4 = -1;
+    for (int v = 0; v < srcW.mesh.vertexCount() && onTail4 < 0; ++v)
+        for (const Influence& i : weights[v])
+            if (i.joint == tail4 && i.weight > 0.9) onTail4 = v;
+    QVERIFY(onTail4 >= 0);
+    const auto turned = [&](const std::vector<int>* pinned) {
+        const LimbSearchResult r = searchLimbTurns(source.skeleton, srcW.mesh, weights, Eigen::Matrix4d::Identity(), target, tree,
+                                                   vertexNormals(target), {}, nullptr, pinned);
+        return r.turned;
+    };
+    const std::vector<int> free = turned(nullptr), outOfRange = {-1, srcW.mesh.vertexCount()}, pin = {onTail4};
+    QCOMPARE(free, std::vector<int>{tailBase});
+    QCOMPARE(turned(&outOfRange), free);
+    QVERIFY(turned(&pin).empty());
 }
 
 void TestSuggestMarkers::otherRigsOntoTheirOwnShape_data() {
