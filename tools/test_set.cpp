@@ -251,6 +251,22 @@ public:
 
     std::vector<SetCase> cases() const { return m_cases; }
 
+    /// The other way round: the re-posed sample of case `of` (written before) is the source, the sample's own
+    /// OBJ the target and its rig the reference (a source in another rest pose, as a T-posed game rig onto an
+    /// A-posed body); the case's markers with their sides swapped, by position.
+    void reversed(const std::string& group, const std::string& of, const std::string& sample, const std::string& how) {
+        const auto it = std::find_if(m_cases.begin(), m_cases.end(), [&](const SetCase& c) { return c.name == of; });
+        if (it == m_cases.end()) throw InputError(of, "no such case to reverse");
+        MarkerSet m = loadMarkers(it->markers);
+        for (MarkerPair& p : m.pairs) {
+            std::swap(p.sourcePosition, p.targetPosition);
+            p.source = p.target = -1;
+        }
+        const std::string source = it->reference;
+        addCase(of + "_reversed", group, of, source, m_samples + "/" + sample + ".obj", m_samples + "/" + sample + ".gltf", m,
+                how);
+    }
+
 private:
     std::string m_samples, m_markers, m_out;
     std::map<std::string, Character> m_loaded;
@@ -316,6 +332,16 @@ void horseCases(SetWriter& w) {
                "leg bones (3 per leg) and neck bones (neck1, neck2, head) x1.4");
 }
 
+/// Sources in another rest pose (session 12): the re-posed cases the other way round.
+void reversedCases(SetWriter& w) {
+    const std::string g = "reversed";
+    for (const char* tag : {"tpose", "arms_down60", "arms_fwd60", "legs_apart30", "combo_a", "combo_b"})
+        w.reversed(g, std::string("m_naked_") + tag, "m_naked", std::string("m_naked_") + tag + " as the source onto m_naked.obj");
+    for (const char* tag : {"front_fwd30", "tail_up45"})
+        w.reversed(g, std::string("horse_celtic_") + tag, "horse_celtic",
+                   std::string("horse_celtic_") + tag + " as the source onto horse_celtic.obj");
+}
+
 void invarianceCases(SetWriter& w) {
     for (const char* n : {"m_naked", "f_dress", "m_robe", "f_armor_dress", "m_hero_tunic", "m_pants", "horse_celtic",
                           "horse_tessalian"})
@@ -366,6 +392,7 @@ std::vector<SetCase> writeTestSet(const std::string& samplesDir, const std::stri
     issue4Cases(w);
     humanCases(w);
     horseCases(w);
+    reversedCases(w);
     invarianceCases(w);
     w.split("m_naked", "m_naked", "split", {"thigh_L", "thigh_R"}, false,
             "two meshes split at the hips by dominant joint (legs: thigh_L/R subtrees), seam vertices in both");

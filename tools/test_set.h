@@ -8,7 +8,7 @@ namespace rt::tools {
 /// One row of the set: transfer `source` onto `target` with `markers`, score against `reference`.
 struct SetCase {
     std::string name;   ///< unique, also the file stem of generated cases
-    std::string group;  ///< issue4, human, human-clothed, horse, invariance, multi-part, real, naming
+    std::string group;  ///< issue4, human, human-clothed, horse, reversed, invariance, multi-part, real, naming
     std::string source, target, reference, markers;  ///< paths
     std::string how;                                 ///< one line: how the target and its known answer were made
     std::string sameAs;  ///< naming cases: the unrenamed case whose numbers this one must equal (else empty)

@@ -363,12 +363,63 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     return out;
 }
 
+std::vector<double> clipTurnRange(const Character& character) {
+    const Skeleton& sk = character.skeleton;
+    std::vector<double> out(sk.jointCount(), 0.0);
+    for (const Animation& clip : character.animations)
+        for (const JointTrack& track : clip.tracks) {
+            if (track.joint < 0 || track.joint >= sk.jointCount()) continue;
+            const Eigen::Quaterniond bind(sk.joints[track.joint].localBind.block<3, 3>(0, 0).normalized());
+            for (const auto& key : track.rotation)
+                out[track.joint] = std::max(out[track.joint], bind.angularDistance(key.value.normalized()) * 180.0 / M_PI);
+        }
+    return out;
+}
+
+namespace {
+
+/// SuggestMarkersParams::turnBeyondClips: the joints the fitted pose turns beyond their clips, poor when
+/// they carry enough of the skin (turnBeyondClipsMass).
+void flagTurnsBeyondClips(const Character& source, const SuggestMarkersParams& params, MarkerSuggestion& s) {
+    const Skeleton& sk = source.skeleton;
+    if (params.turnBeyondClips <= 0 || s.fit.turnDegrees.size() != static_cast<size_t>(sk.jointCount())) return;
+    const std::vector<double> range = clipTurnRange(source);
+    std::vector<double> mass(sk.jointCount(), 0.0);
+    double total = 0;
+    for (const Mesh& m : source.meshes)
+        for (const auto& w : m.skin.weights)
+            for (const Influence& i : w)
+                if (i.joint >= 0 && i.joint < sk.jointCount() && i.weight > 0) mass[i.joint] += i.weight, total += i.weight;
+    int worst = -1;
+    double worstExcess = 0, worstTurn = 0, beyond = 0;
+    for (int j = 0; j < sk.jointCount(); ++j) {
+        if (mass[j] <= 0) continue;
+        const double turn = (s.searchDegrees.size() > static_cast<size_t>(j) ? s.searchDegrees[j] : 0.0) + s.fit.turnDegrees[j];
+        const double excess = turn - (std::max(range[j], params.turnBeyondClips) + params.turnBeyondClips);
+        if (excess <= 0) continue;
+        beyond += mass[j];
+        if (excess > worstExcess) worst = j, worstExcess = excess, worstTurn = turn;
+    }
+    if (worst < 0 || beyond < params.turnBeyondClipsMass * total) return;
+    char text[400];
+    std::snprintf(text, sizeof text, "the fitted pose turns joints carrying %.0f %% of the skin beyond anything the source's clips do "
+                  "(worst: '%s' by %.0f degrees, where the clips turn it at most %.0f): a poor fit, the suggested pairs are "
+                  "likely wrong; check them or place pairs by hand", 100 * beyond / total, sk.joints[worst].name.c_str(),
+                  worstTurn, range[worst]);
+    s.warnings.push_back(text);
+    s.poorFit = true;
+}
+
+}  // namespace
+
 MarkerSuggestion suggestMarkers(const Character& source, const Character& target, const SuggestMarkersParams& params,
                                 const Progress& progress) {
     if (!source.isRigged()) throw InputError(source.sourcePath, "the source is not rigged (no skeleton or no skin weights)");
     const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
     try {
-        return suggestMarkers(source.skeleton, src.mesh, weldedWeights(source, src), dst.mesh, params, progress);
+        MarkerSuggestion s = suggestMarkers(source.skeleton, src.mesh, weldedWeights(source, src), dst.mesh, params, progress);
+        flagTurnsBeyondClips(source, params, s);
+        return s;
     } catch (const InputError& e) {  // name the files, not "<source>" / "<target>"
         const std::string& file = e.path() == "<source>" ? source.sourcePath : e.path() == "<target>" ? target.sourcePath : e.path();
         throw InputError(file.empty() ? e.path() : file, e.problem());

@@ -66,6 +66,13 @@ struct SuggestMarkersParams {
     /// poor in a warning: its pairs are likely wrong. On the suggest set the fits that work end at 0.0–2.3 %,
     /// the one that fails (T-pose + legs apart + spine forward, 26 % mean error) at 3.8 %.
     double poorFitDistance = 0.03;
+    /// With the source's clips (the Character overload): a weighted joint that the fitted pose turns further
+    /// than max(its widest turn in the clips, this) + this (degrees) against its bind rotation makes the fit
+    /// poor too: it fits the surface with a pose the rig never takes (a neck turned 122° where the clips turn
+    /// it 9°). On the suggest set every case it flags fails issue 18's bounds (session 12, docs/quality.md:
+    /// 20-65° flag the same cases, 18° would flag a horse's neck raised 30° that its clips turn 11°).
+    double turnBeyondClips = 45.0;
+    double turnBeyondClipsMass = 0.05;  ///< ... when such joints carry at least this share of the skin weight
 };
 
 struct SuggestedPair {
@@ -80,7 +87,7 @@ struct MarkerSuggestion {
     std::vector<SuggestedPair> dropped;  ///< scored but below minConfidence (or duplicates)
     Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< the marker-free global similarity (source → target)
     double alignmentDistance = 0;        ///< mean surface distance both ways after the pose fit kept (× target diagonal)
-    bool poorFit = false;                ///< alignmentDistance above SuggestMarkersParams::poorFitDistance (warned)
+    bool poorFit = false;                ///< alignmentDistance above poorFitDistance, or a turn beyond the clips (warned)
     double secondDistance = 0;           ///< the runner-up flip's (an ambiguity when close to alignmentDistance)
     /// The poses the fit below starts from, in order: each a per-joint skinning of the source posed by the ones
     /// before (the first stage's fit, then the limb search's turns; empty: the fit is of the source itself).
@@ -104,7 +111,12 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
                                 const std::vector<std::vector<Influence>>& weights, const TriMesh& target,
                                 const SuggestMarkersParams& params = {}, const Progress& progress = {});
 
-/// The same on characters (their welded surfaces: marker indices as marker files hold them).
+/// Per joint: the widest turn (degrees) the character's clips give it against its bind rotation (0 for a
+/// joint without rotation keys).
+std::vector<double> clipTurnRange(const Character& character);
+
+/// The same on characters (their welded surfaces: marker indices as marker files hold them); with the
+/// source's clips also the turn test of SuggestMarkersParams::turnBeyondClips.
 MarkerSuggestion suggestMarkers(const Character& source, const Character& target,
                                 const SuggestMarkersParams& params = {}, const Progress& progress = {});
 

@@ -58,6 +58,7 @@ struct FitStart {
     TriMesh fs;
     std::vector<Matrix4dList> poses;
     std::vector<double> searchDegrees;  // per joint, the limb search's turn (empty: not searched)
+    Eigen::Matrix4d similarity = Eigen::Matrix4d::Identity();  // a searched start's: the alignment it was searched under
 };
 
 // After the first stage: the limb search from its pose (a limb that stage left far off, as a T-posed
@@ -78,6 +79,7 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     s.poses = from.poses;
     s.poses.push_back(first.skinning);
     s.poses.push_back(search.skinning);
+    s.similarity = first.similarity;
     s.searchDegrees.assign(in.J, 0.0);
     for (int j : search.turned) s.searchDegrees[j] = Eigen::AngleAxisd(search.turns[j]).angle() * 180.0 / M_PI;
     return s;
@@ -169,17 +171,30 @@ public:
         std::rotate(m_afterFit.begin(), m_afterFit.begin() + first, m_afterFit.begin() + first + 1);
     }
 
-    // Each finalist goes on from the first stage's pose, and also from the limb search's pose when that
-    // turned a limb (a limb the first stage left far off, as a T-posed target's arms).
+    // Each finalist goes on from the first stage's pose, and also from the limb search's poses where that
+    // turned a limb (a limb the first stage left far off, as a T-posed target's arms): one search from the
+    // first stage's pose and one from the bind pose under the flip's alignment. The first stage's compromise
+    // can leave a limb where no turn of it lies on the target (a T-posed source onto arms hanging 70 deg
+    // lower: the first stage tilts the body and turns nothing; searched from there, the upper arm only twists).
     void laterStages(int finalists, const Progress& progress) {
-        m_searched.assign(finalists, std::nullopt);
-        runSideBySide(m_threads, finalists, [&](int f, const Progress&) {
-            m_searched[f] = searchedStart(m_in, m_plain, m_firstFits[flipOf(f)]);
+        m_searched.assign(2 * finalists, std::nullopt);
+        runSideBySide(m_threads, 2 * finalists, [&](int k, const Progress&) {
+            const int f = k / 2;
+            if (k % 2 == 0) {
+                m_searched[k] = searchedStart(m_in, m_plain, m_firstFits[flipOf(f)]);
+                return;
+            }
+            ArticulatedPrefitResult bind;
+            bind.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
+            bind.skinning = bind.motion;
+            bind.similarity = m_flips[flipOf(f)].A;
+            m_searched[k] = searchedStart(m_in, m_plain, bind);
         }, progress.sub(0.0, 0.1));
         m_runs.clear();
         for (int f = 0; f < finalists; ++f) {
             m_runs.push_back({f, &m_plain, {}, {}});
-            if (m_searched[f]) m_runs.push_back({f, &*m_searched[f], {}, {}});
+            for (int k = 2 * f; k < 2 * f + 2; ++k)
+                if (m_searched[k]) m_runs.push_back({f, &*m_searched[k], {}, {}});
         }
         runSideBySide(m_threads, static_cast<int>(m_runs.size()), [&](int r, const Progress& pr) { runLater(m_runs[r], pr); },
                       progress.sub(0.1, 1.0));
@@ -195,11 +210,12 @@ public:
         for (int f = 0, r = 0; f < finalists; ++f) {
             plainDistance[f] = keptDistance[f] = distanceOf(m_runs[r].fit, m_plain);
             kept[f] = r;
-            if (m_searched[f]) {
-                const double d = distanceOf(m_runs[r + 1].fit, *m_searched[f]);
-                if (d < (1.0 - m_in.params.searchMargin) * plainDistance[f]) kept[f] = r + 1, keptDistance[f] = d;
+            double searched = 1e300;  // the nearer of the searched runs, kept when clearly nearer than the plain one
+            for (int s = r + 1; s < static_cast<int>(m_runs.size()) && m_runs[s].finalist == f; ++s) {
+                const double d = distanceOf(m_runs[s].fit, *m_runs[s].start);
+                if (d < searched && d < (1.0 - m_in.params.searchMargin) * plainDistance[f]) kept[f] = s, keptDistance[f] = searched = d;
             }
-            r += m_searched[f] ? 2 : 1;
+            while (r < static_cast<int>(m_runs.size()) && m_runs[r].finalist == f) ++r;
         }
     }
 
@@ -215,7 +231,7 @@ private:
             run.fit = ArticulatedPrefitResult();
             run.fit.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
             run.fit.skinning = run.fit.motion;
-            run.fit.similarity = m_firstFits[i].similarity;
+            run.fit.similarity = run.start->similarity;
         }
         for (int stage = 1; stage < m_stages; ++stage) {
             const PosedSource now = posedSource(run.start->fs, m_in.fw, run.fit, m_in.J);

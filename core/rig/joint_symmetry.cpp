@@ -332,7 +332,11 @@ JointSymmetry findJointSymmetry(const Skeleton& skeleton, const TriMesh* surface
         out.onPlane = match.onPlane;
         out.meanError = match.error / match.matched;
         out.surfaceFraction = surfaceFraction;
-        for (int j = 0; j < n; ++j) out.mirror[j] = match.mirror[j] >= 0 ? match.mirror[j] : j;
+        out.matched.assign(n, 0);
+        for (int j = 0; j < n; ++j) {
+            out.mirror[j] = match.mirror[j] >= 0 ? match.mirror[j] : j;
+            out.matched[j] = match.mirror[j] >= 0;
+        }
         break;
     }
     return out;

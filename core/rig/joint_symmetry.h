@@ -38,6 +38,7 @@ struct JointSymmetryParams {
 /// A bilateral (mirror) symmetry of a skeleton: the plane and every joint's mirror joint.
 struct JointSymmetry {
     std::vector<int> mirror;                            ///< #joints: mirror joint; itself on the plane or unpaired
+    std::vector<char> matched;                          ///< #joints: 1 when paired or on the plane (found only)
     Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< unit normal of the mirror plane
     Eigen::Vector3d point = Eigen::Vector3d::Zero();    ///< on the plane: the mean midpoint of the pairs
     bool found = false;                                 ///< false: no plane; every joint its own mirror

@@ -302,10 +302,17 @@ WeightSymmetry findWeightSymmetry(const TriMesh& mesh, const Skeleton& skeleton,
     // Sides from the skeleton's own mirror symmetry, not from joint names (Rigify, Mixamo, Biped, l_/r_ ...).
     const JointSymmetry joints = findJointSymmetry(skeleton);
     if (!joints.found || mesh.vertexCount() == 0) return out;
-    std::vector<int> jm = joints.mirror;
+    // An unmatched joint (off the plane, no pair) is -1: a weight on it has no mirror (symmetriseRows).
+    const auto mirrorsOf = [](const JointSymmetry& s) {
+        std::vector<int> m = s.mirror;
+        for (size_t j = 0; j < m.size() && j < s.matched.size(); ++j)
+            if (!s.matched[j]) m[j] = -1;
+        return m;
+    };
+    std::vector<int> jm = mirrorsOf(joints);
     if (pairing && pairing->jointCount() == skeleton.jointCount()) {
         const JointSymmetry paired = findJointSymmetry(*pairing);
-        if (paired.found) jm = paired.mirror;
+        if (paired.found) jm = mirrorsOf(paired);
     }
     ClosestPointTree ownTree;
     if (!sharedTree) ownTree.build(mesh);
@@ -363,7 +370,8 @@ double planeWeightAsymmetry(const WeightSymmetry& symmetry, const std::vector<st
         std::map<int, double> diff;
         for (const Influence& inf : weights[v]) {
             diff[inf.joint] += inf.weight;
-            diff[inf.joint >= 0 && inf.joint < nj ? symmetry.jointMirror[inf.joint] : inf.joint] -= inf.weight;
+            const int m = inf.joint >= 0 && inf.joint < nj ? symmetry.jointMirror[inf.joint] : inf.joint;
+            diff[m >= 0 ? m : inf.joint] -= inf.weight;
         }
         double l1 = 0;
         for (const auto& [j, d] : diff) l1 += std::abs(d);

@@ -42,8 +42,9 @@ struct SkinTransferResult {
 };
 
 /// A bilateral symmetry of the target: each vertex's mirror vertex (-1: none) and each joint's mirror joint
-/// (by the skeleton's mirror symmetry, findJointSymmetry, whatever the names; itself on the plane or when it
-/// has none). Empty when the skeleton or the mesh is not symmetric.
+/// (by the skeleton's mirror symmetry, findJointSymmetry, whatever the names; itself on the plane, -1 when the
+/// symmetry left it unmatched: off the plane with no pair, as a foot whose knee the source holds bent). Empty
+/// when the skeleton or the mesh is not symmetric.
 struct WeightSymmetry {
     std::vector<int> vertexMirror;
     std::vector<int> jointMirror;

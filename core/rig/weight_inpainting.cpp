@@ -191,17 +191,26 @@ void symmetriseRows(const WeightSymmetry& symmetry, const std::vector<int>& join
                     const std::vector<int>& rows, Eigen::MatrixXd& Wd) {
     const int nr = static_cast<int>(rows.size()), nj = static_cast<int>(Wd.cols());
     std::vector<int> mirrorColumn(nj);
+    std::vector<char> unmatched(nj, 0);  // a joint the symmetry left without a mirror (jointMirror -1)
     for (int c = 0; c < nj; ++c) {
         const int j = jointOf[c], mj = j < static_cast<int>(symmetry.jointMirror.size()) ? symmetry.jointMirror[j] : j;
+        unmatched[c] = mj < 0;
         const auto it = column.find(mj);
         mirrorColumn[c] = it != column.end() ? it->second : c;
     }
+    // A vertex weighted to an unmatched joint, or whose mirror is, keeps its weights: averaging would blend a
+    // left foot with the right one (0.5 / 0.5) where the source's own bent knee hid the feet's pairing.
+    const auto blocked = [&](int t, int m) {
+        for (int c = 0; c < nj; ++c)
+            if (unmatched[c] && (Wd(t, c) > 0 || Wd(m, c) > 0)) return true;
+        return false;
+    };
     // The mirrored rows, written back once all are computed from the unmirrored ones.
     Eigen::MatrixXd next(nr, nj);
     for (int i = 0; i < nr; ++i) next.row(i) = Wd.row(rows[i]);
     for (int i = 0; i < nr; ++i) {
         const int t = rows[i], m = symmetry.vertexMirror[t];
-        if (m < 0) continue;
+        if (m < 0 || blocked(t, m)) continue;
         for (int c = 0; c < nj; ++c) next(i, mirrorColumn[c]) = 0.5 * (Wd(t, mirrorColumn[c]) + Wd(m, c));
     }
     for (int i = 0; i < nr; ++i) Wd.row(rows[i]) = next.row(i);

@@ -14,6 +14,7 @@
 #include "core/rig/joint_renaming.h"
 #include "core/rig/joint_symmetry.h"
 #include "core/rig/skin_transfer.h"
+#include "core/rig/weight_inpainting.h"
 
 using namespace rt;
 
@@ -39,6 +40,21 @@ std::vector<int> pairsByOriginalNames(const Skeleton& sk) {
         const int k = other == n ? -1 : sk.find(other);
         out[j] = k >= 0 ? k : j;
     }
+    return out;
+}
+
+/// The skin's joint pairs (WeightSymmetry::jointMirror) of a sample: its name pairs, the weightless props
+/// that pair with nothing and lie off the plane unmatched (-1); every weighted joint must be matched.
+std::vector<int> skinPairs(const Character& ch) {
+    std::vector<int> out = pairsByOriginalNames(ch.skeleton);
+    const JointSymmetry sym = findJointSymmetry(ch.skeleton);
+    std::vector<char> weighted(ch.skeleton.jointCount(), 0);
+    for (const Mesh& m : ch.meshes)
+        for (const auto& w : m.skin.weights)
+            for (const Influence& i : w)
+                if (i.joint >= 0 && i.joint < ch.skeleton.jointCount() && i.weight > 0) weighted[i.joint] = 1;
+    for (int j = 0; j < ch.skeleton.jointCount(); ++j)
+        if (!sym.matched[j]) out[j] = weighted[j] ? -2 : -1;  // -2: never equal, a weighted joint left unmatched
     return out;
 }
 
@@ -139,6 +155,7 @@ double skeletonSize(const Skeleton& sk) {
 class TestJointSymmetry : public QObject {
     Q_OBJECT
 private slots:
+    void unmatchedJointsAreNotAveraged();
     void samplesPairAsTheirNamesSay_data();
     void samplesPairAsTheirNamesSay();
     void pairsSurviveTurningMovingAndScaling_data();
@@ -369,6 +386,30 @@ void TestJointSymmetry::surfaceMustBeSymmetricToo() {
     QCOMPARE(without.pairs, 0);
 }
 
+void TestJointSymmetry::unmatchedJointsAreNotAveraged() {
+    // Joints 0 and 1 are a pair, joint 2 is left unmatched (a foot whose knee the source holds bent); vertices
+    // 0 ↔ 1 and 2 ↔ 3 are mirrors. The pair's vertices average with their mirrors, joints swapped; vertex 2
+    // (weighted to the unmatched joint) and vertex 3 (whose mirror is) keep theirs, where averaging blended a
+    // left foot with the right one (m_naked_combo_a as the source onto m_naked, suggested pairs: 36.8 % max).
+    WeightSymmetry symmetry;
+    symmetry.vertexMirror = {1, 0, 3, 2};
+    symmetry.jointMirror = {1, 0, -1};
+    const std::vector<int> jointOf = {0, 1, 2};
+    const std::map<int, int> column = {{0, 0}, {1, 1}, {2, 2}};
+    Eigen::MatrixXd W(4, 3);
+    W << 0.8, 0.2, 0.0,  //
+        0.0, 1.0, 0.0,   //
+        0.0, 0.3, 0.7,   //
+        0.9, 0.1, 0.0;
+    const Eigen::MatrixXd before = W;
+    symmetriseRows(symmetry, jointOf, column, {0, 1, 2, 3}, W);
+    QCOMPARE(W(0, 0), 0.9);  // (0.8 + mirror's 1.0) / 2
+    QCOMPARE(W(0, 1), 0.1);
+    QCOMPARE(W(1, 1), 0.9);
+    QVERIFY(W.row(2).isApprox(before.row(2)));
+    QVERIFY(W.row(3).isApprox(before.row(3)));
+}
+
 void TestJointSymmetry::weightSymmetryIgnoresNames() {
     const Character original = loadCharacter(kSamples + "/m_naked.gltf");
     const TriMesh mesh = weldSurface(original).mesh;
@@ -378,7 +419,7 @@ void TestJointSymmetry::weightSymmetryIgnoresNames() {
     for (int m : byOriginal.vertexMirror) mirrored += m >= 0;
     QVERIFY2(mirrored >= 0.9 * mesh.vertexCount(),
              qPrintable(QString("%1 of %2").arg(mirrored).arg(mesh.vertexCount())));
-    QCOMPARE(byOriginal.jointMirror, pairsByOriginalNames(original.skeleton));
+    QCOMPARE(byOriginal.jointMirror, skinPairs(original));
     for (NamingStyle style : {NamingStyle::Rigify, NamingStyle::PrefixLower, NamingStyle::Biped}) {
         const WeightSymmetry renamed = findWeightSymmetry(mesh, renameJoints(original, style).skeleton);
         QCOMPARE(renamed.vertexMirror, byOriginal.vertexMirror);
@@ -389,7 +430,7 @@ void TestJointSymmetry::weightSymmetryIgnoresNames() {
     const TriMesh horseMesh = weldSurface(horse).mesh;
     const WeightSymmetry horseSymmetry = findWeightSymmetry(horseMesh, horse.skeleton);
     QVERIFY(!horseSymmetry.isEmpty());
-    QCOMPARE(horseSymmetry.jointMirror, pairsByOriginalNames(horse.skeleton));
+    QCOMPARE(horseSymmetry.jointMirror, skinPairs(horse));
     mirrored = 0;
     for (int m : horseSymmetry.vertexMirror) mirrored += m >= 0;
     QVERIFY2(mirrored >= 0.9 * horseMesh.vertexCount(),
@@ -409,9 +450,9 @@ void TestJointSymmetry::weightSymmetryPairsByTheRig() {
     placed.joints[tip].globalBind(1, 3) += 0.3;  // 8 % of the diagonal off its mirror position
     const WeightSymmetry byPlaced = findWeightSymmetry(mesh, placed);
     QVERIFY(!byPlaced.isEmpty());
-    QCOMPARE(byPlaced.jointMirror[tip], tip);  // the placed skeleton alone leaves it unpaired
+    QCOMPARE(byPlaced.jointMirror[tip], -1);  // the placed skeleton alone leaves it unmatched: no mirror
     const WeightSymmetry byRig = findWeightSymmetry(mesh, placed, 0.005, 0.9, nullptr, nullptr, &original.skeleton);
-    QCOMPARE(byRig.jointMirror, pairsByOriginalNames(original.skeleton));
+    QCOMPARE(byRig.jointMirror, skinPairs(original));
     QCOMPARE(byRig.vertexMirror, byPlaced.vertexMirror);
 }
 

@@ -46,6 +46,7 @@ private slots:
     void centreLineStaysSymmetric();
     void aLightChainIsSearchedAsOne();
     void pinnedChainsAreNotSearched();
+    void aSourceInAnotherRestPose();
     void otherRigsOntoTheirOwnShape_data();
     void otherRigsOntoTheirOwnShape();
 };
@@ -241,6 +242,24 @@ void TestSuggestMarkers::aLightChainIsSearchedAsOne() {
     QVERIFY(alone.deformMax > 10.0);
 }
 
+/// A source in another rest pose: m_naked T-posed (its arms turned 70 deg up) onto its own A-posed copy, with
+/// suggested pairs. The first stage of the pose fit tilts the body and turns nothing; the limb search from
+/// there only twisted the upper arms (6.5 % mean, 37 % max of the diagonal). Searched also from the bind pose
+/// under the flip's alignment, the arms come down and the rig plays within issue 12's bounds.
+void TestSuggestMarkers::aSourceInAnotherRestPose() {
+    const Character plain = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character source = reposeCharacter(plain, tPoseTurns(plain));
+    const Character target = test::staticCopy(plain);
+    const MarkerSuggestion s = suggestMarkers(source, target);
+    const int arm = source.skeleton.find("arm_L");
+    const double lowered = s.searchDegrees.empty() ? 0.0 : s.searchDegrees[arm];
+    const RigEvaluation e = evaluateRig(transferRig(source, target, s.markers()).character, plain);
+    qInfo("T-posed source, suggested pairs: arm_L searched %.1f deg; mean %.3f %% max %.3f %%", lowered, e.deformMean, e.deformMax);
+    QVERIFY(std::abs(lowered - 70) <= 15);
+    QVERIFY(e.deformMean < 0.5);
+    QVERIFY(e.deformMax < 5.0);
+}
+
 QTEST_GUILESS_MAIN(TestSuggestMarkers)
 void TestSuggestMarkers::closeFlipsAreFittedToTheEnd() {
     // m_robe re-posed (arms lowered 15 deg, legs apart 12 deg each): after the pose fit's first stage the best
@@ -343,7 +362,10 @@ void TestSuggestMarkers::mirroredTurnsRaiseBothArms() {
     };
     const auto turn = [&](const char* name) { return turnOf(s, name); };
     qInfo("greedy only: arm_L %.1f arm_R %.1f", turnOf(g, "arm_L"), turnOf(g, "arm_R"));
-    QVERIFY(std::abs(turnOf(g, "arm_L") - turnOf(g, "arm_R")) > 30.0);
+    // Session 10: 30 and 105 deg. Since session 12 the search also starts from the bind pose under the flip
+    // (aSourceInAnotherRestPose), and that start raises both arms greedily too (75 / 62 deg), so here the
+    // mirror proposals change nothing any more; both must still raise both arms.
+    QVERIFY(turnOf(g, "arm_L") > 45.0 && turnOf(g, "arm_R") > 45.0);
     qInfo("searched turns: arm_L %.1f arm_R %.1f forearm_L %.1f forearm_R %.1f", turn("arm_L"), turn("arm_R"),
           turn("forearm_L"), turn("forearm_R"));
     QVERIFY(std::abs(turn("arm_L") - turn("arm_R")) < 15.0);
@@ -373,6 +395,13 @@ void TestSuggestMarkers::poorFitIsSaid() {
     };
     qInfo("distance after the fit %.2f %% of the diagonal", 100 * s.alignmentDistance);
     QVERIFY(said(s));
+    // Since session 12 the fit reaches 1.4 % (the limb search from the bind pose too), below poorFitDistance,
+    // with joints turned far beyond the rig's clips (a neck by 122 degrees): the turn test says it.
+    bool byTurns = false;
+    for (const std::string& w : s.warnings) byTurns = byTurns || w.find("beyond anything the source's clips do") != std::string::npos;
+    QVERIFY(byTurns || s.alignmentDistance > SuggestMarkersParams{}.poorFitDistance);
+    QCOMPARE(clipTurnRange(source).size(), size_t(source.skeleton.jointCount()));
+    QVERIFY(clipTurnRange(source)[source.skeleton.find("arm_L")] > 20);  // the clips swing the arms
     QVERIFY(!said(suggestMarkers(source, test::staticCopy(reposeCharacter(source, tPoseTurns(source))))));
 }
 
