@@ -380,16 +380,13 @@ namespace {
 
 /// SuggestMarkersParams::turnBeyondClips: the joints the fitted pose turns beyond their clips, poor when
 /// they carry enough of the skin (turnBeyondClipsMass).
-void flagTurnsBeyondClips(const Character& source, const SuggestMarkersParams& params, MarkerSuggestion& s) {
+void flagTurnsBeyondClips(const Character& source, const std::vector<std::vector<Influence>>& weights,
+                          const SuggestMarkersParams& params, MarkerSuggestion& s) {
     const Skeleton& sk = source.skeleton;
     if (params.turnBeyondClips <= 0 || s.fit.turnDegrees.size() != static_cast<size_t>(sk.jointCount())) return;
     const std::vector<double> range = clipTurnRange(source);
-    std::vector<double> mass(sk.jointCount(), 0.0);
-    double total = 0;
-    for (const Mesh& m : source.meshes)
-        for (const auto& w : m.skin.weights)
-            for (const Influence& i : w)
-                if (i.joint >= 0 && i.joint < sk.jointCount() && i.weight > 0) mass[i.joint] += i.weight, total += i.weight;
+    const std::vector<double> mass = jointWeights(sk, weights);
+    const double total = std::accumulate(mass.begin(), mass.end(), 0.0);
     int worst = -1;
     double worstExcess = 0, worstTurn = 0, beyond = 0;
     for (int j = 0; j < sk.jointCount(); ++j) {
@@ -417,8 +414,9 @@ MarkerSuggestion suggestMarkers(const Character& source, const Character& target
     if (!source.isRigged()) throw InputError(source.sourcePath, "the source is not rigged (no skeleton or no skin weights)");
     const WeldedSurface src = weldSurface(source), dst = weldSurface(target);
     try {
-        MarkerSuggestion s = suggestMarkers(source.skeleton, src.mesh, weldedWeights(source, src), dst.mesh, params, progress);
-        flagTurnsBeyondClips(source, params, s);
+        const std::vector<std::vector<Influence>> weights = weldedWeights(source, src);
+        MarkerSuggestion s = suggestMarkers(source.skeleton, src.mesh, weights, dst.mesh, params, progress);
+        flagTurnsBeyondClips(source, weights, params, s);
         return s;
     } catch (const InputError& e) {  // name the files, not "<source>" / "<target>"
         const std::string& file = e.path() == "<source>" ? source.sourcePath : e.path() == "<target>" ? target.sourcePath : e.path();

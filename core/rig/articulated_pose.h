@@ -12,14 +12,21 @@
 
 namespace rt {
 
-/// Per joint: the skin weight summed over every vertex, of the joint and all joints below it (how much
-/// geometry moves when it turns).
-inline std::vector<double> subtreeWeights(const Skeleton& sk, const std::vector<std::vector<Influence>>& weights) {
+/// Per joint: its own skin weight summed over every vertex.
+inline std::vector<double> jointWeights(const Skeleton& sk, const std::vector<std::vector<Influence>>& weights) {
     const int J = sk.jointCount();
     std::vector<double> mass(J, 0.0);
     for (const auto& list : weights)
         for (const Influence& inf : list)
             if (inf.joint >= 0 && inf.joint < J) mass[inf.joint] += inf.weight;
+    return mass;
+}
+
+/// Per joint: the skin weight summed over every vertex, of the joint and all joints below it (how much
+/// geometry moves when it turns).
+inline std::vector<double> subtreeWeights(const Skeleton& sk, const std::vector<std::vector<Influence>>& weights) {
+    const int J = sk.jointCount();
+    std::vector<double> mass = jointWeights(sk, weights);
     for (int j = J - 1; j >= 0; --j)  // topological order: children after their parents
         if (sk.joints[j].parent >= 0) mass[sk.joints[j].parent] += mass[j];
     return mass;
