@@ -395,6 +395,43 @@ bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vect
     return a >= 0 && a <= maxAsymmetry;
 }
 
+namespace {
+/// A plane match whose weights come more than this share from source vertices off the plane (a face between
+/// two one-sided vertices) reads one side's weights: it is symmetrised as a match off the plane is. Swept on
+/// the quality set: 0.01 / 0.1 / 0.5 change only m_hero_tunic alike (0.244 -> 0.223 % mean), 0.01 also moves
+/// four cases by noise and one reversed horse's max up (1.07 -> 1.46 %).
+constexpr double kOffPlaneShare = 0.1;
+
+/// Per vertex of `mesh`, 1 when it lies within `band` of `plane` and is its own mirror: no other vertex is
+/// nearer its reflection than itself (m_naked's crotch has a vertex 0.25 % of the diagonal either side of
+/// the plane, each weighted to its own thigh: they mirror each other, neither is on the plane).
+std::vector<char> ownPlaneVertices(const TriMesh& mesh, const JointSymmetry& plane, double band) {
+    std::vector<int> near;
+    for (int v = 0; v < mesh.vertexCount(); ++v)
+        if (std::abs((mesh.V.row(v).transpose() - plane.point).dot(plane.normal)) <= band) near.push_back(v);
+    std::vector<char> out(mesh.vertexCount(), 0);
+    if (near.empty()) return out;
+    // Sorted along the axis they spread most on: a reflection's rivals lie within `own` of it on that axis.
+    Eigen::Vector3d lo = mesh.V.row(near[0]).transpose(), hi = lo;
+    for (int v : near) lo = lo.cwiseMin(mesh.V.row(v).transpose()), hi = hi.cwiseMax(mesh.V.row(v).transpose());
+    int axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    std::sort(near.begin(), near.end(), [&](int a, int b) { return mesh.V(a, axis) < mesh.V(b, axis) || (mesh.V(a, axis) == mesh.V(b, axis) && a < b); });
+    std::vector<double> key(near.size());
+    for (size_t i = 0; i < near.size(); ++i) key[i] = mesh.V(near[i], axis);
+    for (int v : near) {
+        const Eigen::Vector3d x = mesh.V.row(v).transpose(), y = plane.reflect(x);
+        const double own = (x - y).norm();
+        bool nearer = false;
+        for (auto i = std::lower_bound(key.begin(), key.end(), y[axis] - own) - key.begin();
+             !nearer && i < static_cast<long>(near.size()) && key[i] <= y[axis] + own; ++i)
+            nearer = near[i] != v && (mesh.V.row(near[i]).transpose() - y).norm() < own;
+        out[v] = !nearer;
+    }
+    return out;
+}
+}  // namespace
+
 void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, const TriMesh& target, const Skeleton& targetSkeleton,
                        const CorrespondenceResult& corr, WeightSymmetry& symmetry, const ClosestPointTree* targetTree) {
     const JointSymmetry sourcePlane = findJointSymmetry(sourceSkeleton), targetPlane = findJointSymmetry(targetSkeleton);
@@ -436,13 +473,19 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
     };
     for (int t = 0; t < target.vertexCount(); ++t)
         if (within(plane, targetDiagonal, target.V.row(t).transpose()) && ownMirror(t)) symmetry.vertexMirror[t] = t;
+    const std::vector<char> sourceOnPlane = ownPlaneVertices(source, sourcePlane, 0.005 * sourceDiagonal);
     symmetry.offPlaneMatch.assign(corr.targetToSource.size(), 0);
     for (size_t t = 0; t < corr.targetToSource.size(); ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];
         if (!sp.isValid()) continue;
         Eigen::Vector3d q = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 3; ++k) q += sp.bary[k] * source.V.row(source.F(sp.face, k)).transpose();
-        symmetry.offPlaneMatch[t] = !within(sourcePlane, sourceDiagonal, q);
+        double offShare = 0;  // of the match's weights, the share read from source vertices off the plane
+        for (int k = 0; k < 3; ++k) {
+            const Eigen::Vector3d c = source.V.row(source.F(sp.face, k)).transpose();
+            q += sp.bary[k] * c;
+            if (!sourceOnPlane[source.F(sp.face, k)]) offShare += std::max(0.0, sp.bary[k]);
+        }
+        symmetry.offPlaneMatch[t] = !within(sourcePlane, sourceDiagonal, q) || offShare > kOffPlaneShare;
     }
 }
 

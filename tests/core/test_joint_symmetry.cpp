@@ -169,6 +169,7 @@ private slots:
     void weightSymmetryPairsByTheRig();
     void weightSymmetryTakesTheSurfacesPlane();
     void planeVerticesAreTheirOwnMirror();
+    void planeMatchesBetweenSidesAreSymmetrised();
     void transferIgnoresNames();
     void renamesIntoEveryStyle();
     void parsesStyleNames();
@@ -547,6 +548,47 @@ void TestJointSymmetry::planeVerticesAreTheirOwnMirror() {
                                 .arg(v).arg(own / 2)));
     }
     QVERIFY(onPlane > 10);
+}
+
+void TestJointSymmetry::planeMatchesBetweenSidesAreSymmetrised() {
+    // m_naked's crotch has no vertex on the plane: two vertices 0.011 either side of it, each weighted to
+    // its own thigh. m_hero_tunic's crotch vertex on the plane (x = 0) matches within the plane's tolerance,
+    // on a face of those two. Read as it was, it took one thigh's weights (thigh_R 0.99; the artist has
+    // 0.52 / 0.48, 11 % max error); its weights come from off-plane vertices, so it is symmetrised.
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character target = loadCharacter(kSamples + "/m_hero_tunic.obj");
+    const WeldedSurface src = weldSurface(source);
+    const auto sourceWeights = weldedWeights(source, src);
+    const int thighL = source.skeleton.find("thigh_L"), thighR = source.skeleton.find("thigh_R");
+    QVERIFY(thighL >= 0 && thighR >= 0);
+    const auto weightOf = [](const std::vector<Influence>& w, int joint) {
+        double sum = 0;
+        for (const Influence& inf : w) sum += inf.joint == joint ? inf.weight : 0.0;
+        return sum;
+    };
+    int oneSided = 0;  // the premise: the source's crotch vertices near the plane are one-sided
+    for (int v = 0; v < src.mesh.vertexCount(); ++v) {
+        const Eigen::Vector3d x = src.mesh.V.row(v).transpose();
+        if ((x - Eigen::Vector3d(0, 1.798, 0.008)).norm() > 0.02) continue;
+        QVERIFY(std::abs(x.x()) > 0.005 && std::abs(x.x()) < 0.02);
+        QVERIFY(std::max(weightOf(sourceWeights[v], thighL), weightOf(sourceWeights[v], thighR)) > 0.95);
+        ++oneSided;
+    }
+    QCOMPARE(oneSided, 2);
+    const MarkerSet markers =
+        loadMarkers(kMarkers + "/m_naked_to_m_hero_tunic.json", src.mesh, weldSurface(target).mesh);
+    const TransferResult result = transferRig(source, target, markers);
+    const auto weights = weldedWeights(result.character, result.targetSurface);
+    int crotch = 0;
+    for (int t = 0; t < result.targetSurface.mesh.vertexCount(); ++t) {
+        const Eigen::Vector3d x = result.targetSurface.mesh.V.row(t).transpose();
+        if ((x - Eigen::Vector3d(0, 1.522, 0.006)).norm() > 1e-3) continue;
+        ++crotch;
+        const double l = weightOf(weights[t], thighL), r = weightOf(weights[t], thighR);
+        QVERIFY2(l > 0.4 && r > 0.4 && std::abs(l - r) < 0.02,
+                 qPrintable(QString("crotch vertex %1: thigh_L %2, thigh_R %3").arg(t).arg(l).arg(r)));
+    }
+    QCOMPARE(crotch, 1);
 }
 
 void TestJointSymmetry::transferIgnoresNames() {
