@@ -20,6 +20,8 @@
 #include "core/markers/side_by_side.h"
 #include "core/markers/suggestion_pose.h"
 #include "core/rig/articulated_pose.h"
+#include "core/rig/joint_symmetry.h"
+#include "core/rig/mirror_plane.h"
 
 namespace rt {
 namespace {
@@ -79,6 +81,10 @@ Proxy proxyOf(const TriMesh& m, const std::vector<std::vector<Influence>>* weigh
     }
     return out;
 }
+
+// Mirror images (step 6) are sought within this × the diagonal of each side's reflection (the skin's mirror
+// tolerance, findWeightSymmetry).
+constexpr double kMirrorTolerance = 0.005;
 
 // A pair's confidence under the fitted pose: the two points near each other (× distanceScale of the diagonal),
 // their normals alike, and the posed source's vertex nearest the target point on the same or an adjacent joint.
@@ -277,6 +283,51 @@ struct PairPicker : Scorer {
         for (int j = 0; j < skeleton.jointCount(); ++j) self[j] = j;
         coverGroups(self, params.minJointMass, params.jointFloorConfidence, false, out);
     }
+    // Step 6: with a mirror symmetry on both sides, each kept pair's mirror image (the source vertex nearest
+    // its reflection in the rig's plane, the target vertex nearest its reflection in the target's plane),
+    // kept by the same rules (minConfidence, no clash): a symmetric character gets symmetric pairs, so neither
+    // side's knee is placed by pairs the other lacks. Where the target is posed asymmetrically (a head turned,
+    // one knee bent) the mirrored pair lies off the posed source and scores low. Returns how many were added.
+    int mirrorPairs(const Eigen::Matrix4d& similarity, MarkerSuggestion& out) const {
+        const JointSymmetry rig = findJointSymmetry(skeleton);
+        if (!rig.found) return 0;
+        const double sourceTolerance = kMirrorTolerance * std::max(boundingBoxDiagonal(source.V), 1e-12);
+        // The target's plane: the rig's under the fit's similarity, refined on the target's surface.
+        const Eigen::Matrix3d R = similarity.block<3, 3>(0, 0);
+        Eigen::Vector3d normal = (R * rig.normal).normalized(), point = applyTransform(similarity, rig.point);
+        mirrorPlaneOnSurface(target, whole.targetTree, kMirrorTolerance, 0.05, normal, point);
+        const int stride = std::max(1, target.vertexCount() / 2000);
+        const int tested = (target.vertexCount() + stride - 1) / stride;
+        if (countMirrored(target, whole.targetTree, normal, point, kMirrorTolerance, stride) < params.minMirrored * tested) return 0;
+        const auto sourceMirror = [&](int v) {
+            const Eigen::Vector3d y = rig.reflect(source.V.row(v).transpose());
+            int best = -1;
+            double bestDistance = sourceTolerance;
+            for (int u = 0; u < source.vertexCount(); ++u) {
+                const double d = (source.V.row(u).transpose() - y).norm();
+                if (d <= bestDistance) best = u, bestDistance = d;
+            }
+            return best;
+        };
+        const auto targetMirror = [&](int t) {
+            const Eigen::Vector3d y = reflectInPlane(normal, point, target.V.row(t).transpose());
+            const auto hit = whole.targetTree.closest(y);
+            if (!hit.point.isValid()) return -1;
+            const int u = nearestCorner(target, hit.point);
+            return (target.V.row(u).transpose() - y).norm() <= kMirrorTolerance * diag ? u : -1;
+        };
+        const std::vector<SuggestedPair> kept = out.pairs;
+        int added = 0;
+        for (const SuggestedPair& p : kept) {
+            const int s = sourceMirror(p.pair.source), t = targetMirror(p.pair.target);
+            if (s < 0 || t < 0 || s == p.pair.source) continue;  // none, or on the plane
+            const SuggestedPair m = make(s, t);
+            if (m.confidence < params.minConfidence || clashes(out.pairs, m)) continue;
+            out.pairs.push_back(m);
+            ++added;
+        }
+        return added;
+    }
 };
 
 }  // namespace
@@ -354,6 +405,7 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     const PairPicker picker{{skeleton, target, whole.targetN, posed, diag, params}, source, weights, whole};
     picker.keepConfident(picker.headPairs(), out);
     picker.coverChains(out);
+    if (params.mirrorPairs) picker.mirrorPairs(out.fit.similarity, out);
     std::stable_sort(out.pairs.begin(), out.pairs.end(),
                      [](const SuggestedPair& a, const SuggestedPair& b) { return a.confidence > b.confidence; });
     if (out.pairs.size() < 3) throw InputError("<target>", "fewer than 3 marker pairs could be suggested (" +

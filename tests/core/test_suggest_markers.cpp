@@ -47,6 +47,7 @@ private slots:
     void aLightChainIsSearchedAsOne();
     void pinnedChainsAreNotSearched();
     void aSourceInAnotherRestPose();
+    void pairsComeInMirrorImages();
     void otherRigsOntoTheirOwnShape_data();
     void otherRigsOntoTheirOwnShape();
 };
@@ -313,9 +314,12 @@ void TestSuggestMarkers::everyWeightedJointGetsAPair() {
     const test::SamplePair pair = realPair("m_robe");
     const Character &source = pair.source, &reference = pair.reference, &target = pair.target;
     const MarkerSet& committed = pair.markers;
-    SuggestMarkersParams off;
+    // The rule's own effect: the mirror images of the pairs (mirrorPairs) off in both runs, since they
+    // cover part of what it gives.
+    SuggestMarkersParams on, off;
+    on.mirrorPairs = off.mirrorPairs = false;
     off.minJointMass = 2.0;
-    const MarkerSuggestion with = suggestMarkers(source, target), without = suggestMarkers(source, target, off);
+    const MarkerSuggestion with = suggestMarkers(source, target, on), without = suggestMarkers(source, target, off);
     const auto pairedJoints = [&](const MarkerSuggestion& s) {
         std::set<std::string> names;
         for (const SuggestedPair& p : s.pairs) names.insert(source.skeleton.joints[p.joint].name);
@@ -471,6 +475,43 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
     // 15.27 % before either rule (session 10); the symmetric outfit now gets its mirror averaging from the mesh.
     QVERIFY(e.deformMax < 10.0);
     QVERIFY(e.deformMax <= f.deformMax + 1e-6);
+}
+
+/// On a symmetric pair (m_naked onto the artist-rigged f_armor_dress, both symmetric about x = 0), every pair
+/// off the plane has its mirror image among the pairs (mirrorPairs); without the step many do not (the left
+/// knee had pairs the right one lacked: the suggested transfer's max was 6.5 %, now within issue 18's bound of
+/// the committed markers' 5.4 %). Every added pair scores as a kept pair must.
+void TestSuggestMarkers::pairsComeInMirrorImages() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character target = loadCharacter(kSamples + "/f_armor_dress.obj");
+    SuggestMarkersParams off;
+    off.mirrorPairs = false;
+    const MarkerSuggestion with = suggestMarkers(source, target), without = suggestMarkers(source, target, off);
+    const double diag = boundingBoxDiagonal(weldSurface(target).mesh.V);
+    // Pairs off the plane, and how many of them have a pair at their mirror image (both ends within 1.5 %).
+    const auto mirrored = [&](const MarkerSuggestion& s) {
+        int off = 0, paired = 0;
+        for (const SuggestedPair& p : s.pairs) {
+            if (std::abs(p.pair.targetPosition.x()) < 0.01 * diag) continue;
+            ++off;
+            for (const SuggestedPair& q : s.pairs) {
+                const Eigen::Vector3d ms(-p.pair.sourcePosition.x(), p.pair.sourcePosition.y(), p.pair.sourcePosition.z()),
+                    mt(-p.pair.targetPosition.x(), p.pair.targetPosition.y(), p.pair.targetPosition.z());
+                if ((q.pair.sourcePosition - ms).norm() < 0.015 * diag && (q.pair.targetPosition - mt).norm() < 0.015 * diag) {
+                    ++paired;
+                    break;
+                }
+            }
+        }
+        return std::make_pair(off, paired);
+    };
+    const auto [a, b] = mirrored(with);
+    const auto [c, d] = mirrored(without);
+    qInfo("pairs off the plane with a mirror image: %d of %d (mirrorPairs), %d of %d (off)", b, a, d, c);
+    QVERIFY(c - d >= 5);  // the premise: the pairs alone are not symmetric
+    QVERIFY(b >= 0.9 * a);  // a mirror image may clash with a pair beside it, or score too low
+    QVERIFY(with.pairs.size() > without.pairs.size());
+    for (const SuggestedPair& p : with.pairs) QVERIFY(p.confidence >= SuggestMarkersParams{}.minConfidence || p.chainCover);
 }
 
 /// The limb search under the exact alignment, the horse onto its copy with the tail raised 45 deg: the tail
