@@ -286,47 +286,40 @@ struct PairPicker : Scorer {
     // Step 6: with a mirror symmetry on both sides, each kept pair's mirror image (the source vertex nearest
     // its reflection in the rig's plane, the target vertex nearest its reflection in the target's plane),
     // kept by the same rules (minConfidence, no clash): a symmetric character gets symmetric pairs, so neither
-    // side's knee is placed by pairs the other lacks. Where the target is posed asymmetrically (a head turned,
-    // one knee bent) the mirrored pair lies off the posed source and scores low. Returns how many were added.
-    int mirrorPairs(const Eigen::Matrix4d& similarity, MarkerSuggestion& out) const {
+    // side's knee is placed by pairs the other lacks. The target counts as symmetric by its surface (a
+    // vertex's reflection within the tolerance of the surface, as the skeleton's mirror asks,
+    // findSkeletonMirror); where it is posed asymmetrically the image lies off the posed source and scores
+    // low.
+    void mirrorPairs(const Eigen::Matrix4d& similarity, MarkerSuggestion& out) const {
         const JointSymmetry rig = findJointSymmetry(skeleton);
-        if (!rig.found) return 0;
-        const double sourceTolerance = kMirrorTolerance * std::max(boundingBoxDiagonal(source.V), 1e-12);
-        // The target's plane: the rig's under the fit's similarity, refined on the target's surface.
-        const Eigen::Matrix3d R = similarity.block<3, 3>(0, 0);
-        Eigen::Vector3d normal = (R * rig.normal).normalized(), point = applyTransform(similarity, rig.point);
-        mirrorPlaneOnSurface(target, whole.targetTree, kMirrorTolerance, 0.05, normal, point);
-        const int stride = std::max(1, target.vertexCount() / 2000);
-        const int tested = (target.vertexCount() + stride - 1) / stride;
-        if (countMirrored(target, whole.targetTree, normal, point, kMirrorTolerance, stride) < params.minMirrored * tested) return 0;
-        const auto sourceMirror = [&](int v) {
-            const Eigen::Vector3d y = rig.reflect(source.V.row(v).transpose());
-            int best = -1;
-            double bestDistance = sourceTolerance;
-            for (int u = 0; u < source.vertexCount(); ++u) {
-                const double d = (source.V.row(u).transpose() - y).norm();
-                if (d <= bestDistance) best = u, bestDistance = d;
-            }
-            return best;
-        };
-        const auto targetMirror = [&](int t) {
-            const Eigen::Vector3d y = reflectInPlane(normal, point, target.V.row(t).transpose());
-            const auto hit = whole.targetTree.closest(y);
+        if (!rig.found) return;
+        // The target's plane: the rig's by the fit's similarity (normals by its inverse transpose), refined on
+        // the target's surface.
+        const Eigen::Matrix3d A = similarity.block<3, 3>(0, 0);
+        Eigen::Vector3d normal = (A.inverse().transpose() * rig.normal).normalized(), point = applyTransform(similarity, rig.point);
+        mirrorPlaneOnSurface(target, whole.targetTree, kMirrorTolerance, 4 * kMirrorTolerance, normal, point);
+        const int n = target.vertexCount();
+        const int stride = std::max(1, (n + 1999) / 2000), tested = (n + stride - 1) / stride;
+        if (countMirrored(target, whole.targetTree, normal, point, kMirrorTolerance, stride) < params.minMirrored * tested) return;
+        ClosestPointTree sourceTree;
+        sourceTree.build(source);
+        const double sourceDiagonal = std::max(boundingBoxDiagonal(source.V), 1e-12);
+        // The vertex of `mesh` nearest the point y (through `tree`), when within the tolerance × `diagonal`.
+        const auto nearestVertex = [](const TriMesh& mesh, const ClosestPointTree& tree, const Eigen::Vector3d& y, double diagonal) {
+            const auto hit = tree.closest(y);
             if (!hit.point.isValid()) return -1;
-            const int u = nearestCorner(target, hit.point);
-            return (target.V.row(u).transpose() - y).norm() <= kMirrorTolerance * diag ? u : -1;
+            const int u = nearestCorner(mesh, hit.point);
+            return (mesh.V.row(u).transpose() - y).norm() <= kMirrorTolerance * diagonal ? u : -1;
         };
         const std::vector<SuggestedPair> kept = out.pairs;
-        int added = 0;
         for (const SuggestedPair& p : kept) {
-            const int s = sourceMirror(p.pair.source), t = targetMirror(p.pair.target);
+            const int s = nearestVertex(source, sourceTree, rig.reflect(source.V.row(p.pair.source).transpose()), sourceDiagonal);
+            const int t = nearestVertex(target, whole.targetTree, reflectInPlane(normal, point, target.V.row(p.pair.target).transpose()), diag);
             if (s < 0 || t < 0 || s == p.pair.source) continue;  // none, or on the plane
             const SuggestedPair m = make(s, t);
             if (m.confidence < params.minConfidence || clashes(out.pairs, m)) continue;
             out.pairs.push_back(m);
-            ++added;
         }
-        return added;
     }
 };
 

@@ -73,10 +73,11 @@ struct SuggestMarkersParams {
     /// 20-65° flag the same cases, 18° would flag a horse's neck raised 30° that its clips turn 11°).
     double turnBeyondClips = 45.0;
     double turnBeyondClipsMass = 0.05;  ///< ... when such joints carry at least this share of the skin weight
-    /// With a mirror symmetry of the rig and of the target (at least `minMirrored` of the target's vertices
-    /// mirrored within 0.5 % of its diagonal), each kept pair's mirror image is added when it scores at
-    /// least minConfidence and clashes with no kept pair.
+    /// With a mirror symmetry of the rig and of the target, each kept pair's mirror image is added when it
+    /// scores at least minConfidence and clashes with no kept pair.
     bool mirrorPairs = true;
+    /// The target is symmetric when at least this fraction of its vertices (up to 2 000) have their reflection
+    /// within 0.5 % of its diagonal of its surface, about the rig's plane under the fit refined on the surface.
     double minMirrored = 0.9;
 };
 

@@ -406,9 +406,12 @@ constexpr double kOffPlaneShare = 0.1;
 /// nearer its reflection than itself (m_naked's crotch has a vertex 0.25 % of the diagonal either side of
 /// the plane, each weighted to its own thigh: they mirror each other, neither is on the plane).
 std::vector<char> ownPlaneVertices(const TriMesh& mesh, const JointSymmetry& plane, double band) {
+    // A vertex at distance d from the plane is rivalled by vertices within 2 d of its reflection, so up to
+    // 3 d from the plane: candidates come from three times the band.
+    const auto offPlane = [&](int v) { return std::abs((mesh.V.row(v).transpose() - plane.point).dot(plane.normal)); };
     std::vector<int> near;
     for (int v = 0; v < mesh.vertexCount(); ++v)
-        if (std::abs((mesh.V.row(v).transpose() - plane.point).dot(plane.normal)) <= band) near.push_back(v);
+        if (offPlane(v) <= 3 * band) near.push_back(v);
     std::vector<char> out(mesh.vertexCount(), 0);
     if (near.empty()) return out;
     // Sorted along the axis they spread most on: a reflection's rivals lie within `own` of it on that axis.
@@ -420,11 +423,12 @@ std::vector<char> ownPlaneVertices(const TriMesh& mesh, const JointSymmetry& pla
     std::vector<double> key(near.size());
     for (size_t i = 0; i < near.size(); ++i) key[i] = mesh.V(near[i], axis);
     for (int v : near) {
+        if (offPlane(v) > band) continue;
         const Eigen::Vector3d x = mesh.V.row(v).transpose(), y = plane.reflect(x);
         const double own = (x - y).norm();
         bool nearer = false;
-        for (auto i = std::lower_bound(key.begin(), key.end(), y[axis] - own) - key.begin();
-             !nearer && i < static_cast<long>(near.size()) && key[i] <= y[axis] + own; ++i)
+        for (std::ptrdiff_t i = std::lower_bound(key.begin(), key.end(), y[axis] - own) - key.begin();
+             !nearer && i < static_cast<std::ptrdiff_t>(near.size()) && key[i] <= y[axis] + own; ++i)
             nearer = near[i] != v && (mesh.V.row(near[i]).transpose() - y).norm() < own;
         out[v] = !nearer;
     }
@@ -473,7 +477,8 @@ void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, co
     };
     for (int t = 0; t < target.vertexCount(); ++t)
         if (within(plane, targetDiagonal, target.V.row(t).transpose()) && ownMirror(t)) symmetry.vertexMirror[t] = t;
-    const std::vector<char> sourceOnPlane = ownPlaneVertices(source, sourcePlane, 0.005 * sourceDiagonal);
+    const std::vector<char> sourceOnPlane =
+        corr.targetToSource.empty() ? std::vector<char>() : ownPlaneVertices(source, sourcePlane, 0.005 * sourceDiagonal);
     symmetry.offPlaneMatch.assign(corr.targetToSource.size(), 0);
     for (size_t t = 0; t < corr.targetToSource.size(); ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];

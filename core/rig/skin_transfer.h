@@ -53,8 +53,11 @@ struct WeightSymmetry {
     /// the centre line to one side keeps it. A trusted match can lie beside the plane on the source: a
     /// skirt's centre line between the legs matched to one shin.
     bool symmetricPlane = false;
-    /// ... those whose match lies off the source's plane only (#target; empty: none): a match on the plane
-    /// keeps the source's own plane weights, whatever their small asymmetry (the invariance).
+    /// ... those whose match does not read the source's own plane vertices only (#target; empty: none): a
+    /// match off the source's plane, or one that takes more than a tenth of its weights from source
+    /// vertices that are not their own mirror on the plane (a face between two one-sided vertices beside it).
+    /// A match on the source's plane vertices keeps their weights, whatever their small asymmetry (the
+    /// invariance: a vertex matched onto itself).
     std::vector<char> offPlaneMatch;
     /// The mirror plane the vertex mirrors were sought about (findWeightSymmetry: the skeleton's, refined on
     /// the surface), set whenever the skeleton has one and the mesh has faces, even when the mesh is not
@@ -95,7 +98,9 @@ bool hasSymmetricPlaneWeights(const TriMesh& source, const std::vector<std::vect
 /// vertex nearer their reflection; `targetTree`: one built over `target`, else built here) become their own
 /// mirrors, whether or not the whole mesh is symmetric (an outfit with a prop on one side), the joint pairs being the source rig's when the symmetry has none; `offPlaneMatch` marks the
 /// vertices whose match (`corr`) lies farther than 0.5 % of the source's diagonal from the source skeleton's
-/// plane. Nothing when either skeleton has no plane.
+/// plane, or takes more than 0.1 of its barycentric weight from source vertices that are not on that plane
+/// and their own mirror (within the same 0.5 %, no other vertex nearer their reflection). Nothing when either
+/// skeleton has no plane.
 void addSymmetricPlane(const TriMesh& source, const Skeleton& sourceSkeleton, const TriMesh& target, const Skeleton& targetSkeleton,
                        const CorrespondenceResult& corr, WeightSymmetry& symmetry,
                        const class ClosestPointTree* targetTree = nullptr);

@@ -6,8 +6,10 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/markers/marker_spread.h"
+#include "core/markers/flip_alignment.h"
 #include "core/markers/limb_search.h"
 #include "core/markers/suggest_markers.h"
+#include "core/mesh/character_transform.h"
 #include "core/correspondence/closest_point.h"
 #include "core/mesh/subdivide_character.h"
 #include "core/pipeline/transfer_pipeline.h"
@@ -484,32 +486,44 @@ void TestSuggestMarkers::centreLineStaysSymmetric() {
 void TestSuggestMarkers::pairsComeInMirrorImages() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
     const Character target = loadCharacter(kSamples + "/f_armor_dress.obj");
-    SuggestMarkersParams off;
-    off.mirrorPairs = false;
-    const MarkerSuggestion with = suggestMarkers(source, target), without = suggestMarkers(source, target, off);
+    // The target also turned 90 deg about the vertical, scaled x2 and moved: the target's plane is the rig's
+    // under the fit's similarity, so the images must lie about the moved plane (checked in the target's
+    // own frame, `back` undoing the move).
+    Eigen::Matrix4d move = Eigen::Matrix4d::Identity();
+    move.block<3, 3>(0, 0) = 2.0 * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    move.block<3, 1>(0, 3) = Eigen::Vector3d(5, -1, 3);
+    const Character moved = transformCharacter(target, move);
+    SuggestMarkersParams noImages;
+    noImages.mirrorPairs = false;
     const double diag = boundingBoxDiagonal(weldSurface(target).mesh.V);
-    // Pairs off the plane, and how many of them have a pair at their mirror image (both ends within 1.5 %).
-    const auto mirrored = [&](const MarkerSuggestion& s) {
-        int off = 0, paired = 0;
+    // Pairs off the plane (x = 0 in the target's frame), and how many have a pair at their mirror image (both
+    // ends within 1.5 % of the diagonal).
+    const auto mirrored = [&](const MarkerSuggestion& s, const Eigen::Matrix4d& back) {
+        const auto own = [&](const Eigen::Vector3d& x) { return applyTransform(back, x); };
+        const auto flip = [](Eigen::Vector3d x) { return x.x() = -x.x(), x; };
+        int offPlane = 0, paired = 0;
         for (const SuggestedPair& p : s.pairs) {
-            if (std::abs(p.pair.targetPosition.x()) < 0.01 * diag) continue;
-            ++off;
-            for (const SuggestedPair& q : s.pairs) {
-                const Eigen::Vector3d ms(-p.pair.sourcePosition.x(), p.pair.sourcePosition.y(), p.pair.sourcePosition.z()),
-                    mt(-p.pair.targetPosition.x(), p.pair.targetPosition.y(), p.pair.targetPosition.z());
-                if ((q.pair.sourcePosition - ms).norm() < 0.015 * diag && (q.pair.targetPosition - mt).norm() < 0.015 * diag) {
+            if (std::abs(own(p.pair.targetPosition).x()) < 0.01 * diag) continue;
+            ++offPlane;
+            for (const SuggestedPair& q : s.pairs)
+                if ((q.pair.sourcePosition - flip(p.pair.sourcePosition)).norm() < 0.015 * diag &&
+                    (own(q.pair.targetPosition) - flip(own(p.pair.targetPosition))).norm() < 0.015 * diag) {
                     ++paired;
                     break;
                 }
-            }
         }
-        return std::make_pair(off, paired);
+        return std::make_pair(offPlane, paired);
     };
-    const auto [a, b] = mirrored(with);
-    const auto [c, d] = mirrored(without);
-    qInfo("pairs off the plane with a mirror image: %d of %d (mirrorPairs), %d of %d (off)", b, a, d, c);
-    QVERIFY(c - d >= 5);  // the premise: the pairs alone are not symmetric
+    const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
+    const MarkerSuggestion with = suggestMarkers(source, target), without = suggestMarkers(source, target, noImages);
+    const auto [a, b] = mirrored(with, identity);
+    const auto [c, d] = mirrored(without, identity);
+    const auto [e, f] = mirrored(suggestMarkers(source, moved), move.inverse());
+    qInfo("pairs off the plane with a mirror image: %d of %d (mirrorPairs), %d of %d (off), %d of %d (moved target)", b, a, d, c,
+          f, e);
+    QVERIFY(c - d >= 5);    // the premise: the pairs alone are not symmetric
     QVERIFY(b >= 0.9 * a);  // a mirror image may clash with a pair beside it, or score too low
+    QVERIFY(f >= 0.9 * e);
     QVERIFY(with.pairs.size() > without.pairs.size());
     for (const SuggestedPair& p : with.pairs) QVERIFY(p.confidence >= SuggestMarkersParams{}.minConfidence || p.chainCover);
 }
