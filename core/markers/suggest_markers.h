@@ -50,6 +50,13 @@ struct SuggestMarkersParams {
     /// The pose fit runs once per entry, with this robust scale (ArticulatedPrefitParams::robustScale), its
     /// pseudo-pairs taken from the previous stage's pose: wide first (limbs far off), then the default.
     std::vector<double> robustScales = {0.2, 0.1, 0.05, 0.02};
+    /// The dead zone and the selection zone of the stages after the first (degrees; ArticulatedPrefitParams::
+    /// deadZone, selectionZone; < 0: the prefit's own, 6). The suggestion's pose places the pairs: an arm
+    /// left 10 deg off (dropped as small by the transfer's 6 deg zone, which guards a rig against the noise
+    /// between two bodies) slides every pair on it. Swept on the suggest set: 6 / 3 / 1 give 105 / 106 / 105
+    /// of 130, suggested means 53.81 / 53.24 / 53.23 and maxima 427.7 / 425.3 / 446.3 (docs/quality.md,
+    /// issue 18, session 13).
+    double laterDeadZone = 3.0;
     /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage;
     /// the one nearest the target after it wins.
     double flipMargin = 3.0;

@@ -116,6 +116,7 @@ ArticulatedPrefitResult fitStage(const FitInputs& in, const FitStart& start, con
     pp.markerWeight = stage == 0 ? params.pseudoMarkerWeight : params.laterMarkerWeight;
     if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
     if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
+    if (stage > 0 && params.laterDeadZone >= 0) pp.deadZone = pp.selectionZone = params.laterDeadZone;
     try {
         ArticulatedPrefitResult r =
             fitArticulatedPose(start.skeleton, start.fs, in.fw, in.ft, pseudoPairs(in, start, heads, now, alignment), pp, pr);
