@@ -90,7 +90,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.bindPrior", &f.bindPrior},           {"prefit.bindPriorStart", &f.bindPriorStart},
         {"prefit.selectionPrior", &f.selectionPrior}, {"prefit.selectionZone", &f.selectionZone},
         {"prefit.twistPrior", &f.twistPrior},         {"prefit.markerWeight", &f.markerWeight},
-        {"prefit.robustScale", &f.robustScale},       {"prefit.maxNormalAngle", &f.maxNormalAngle},
+        {"prefit.robustScale", &f.robustScale},       {"prefit.markerMeanCap", &f.markerMeanCap},       {"prefit.maxNormalAngle", &f.maxNormalAngle},
         {"prefit.minTrusted", &f.minTrusted},         {"prefit.trustDistance", &f.trustDistance},
         {"prefit.trustAngle", &f.trustAngle},         {"prefit.deadZone", &f.deadZone},
         {"prefit.lengthZone", &f.lengthZone},         {"prefit.lengthSelection", &f.lengthSelection},

@@ -21,12 +21,22 @@ enum class CorrespondenceMethod {
     ClosestPoint,  ///< closest point after the marker similarity (the baseline's correspondence)
 };
 
+/// The pose fit's settings for a transfer (TransferParams::prefit): the marker term a mean over at most 50
+/// pairs (markerMeanCap; hand-placed sets have about 25, suggested ones 40-100). Swept on the suggest set:
+/// no cap / 50 / 30 give suggested means 53.24 / 52.19 / 52.14 and maxima 425.3 / 416.2 / 418.4, 30 with
+/// one reversed case 0.44 -> 1.65 %; every committed marker file has at most 28 pairs.
+inline ArticulatedPrefitParams transferPrefit() {
+    ArticulatedPrefitParams p;
+    p.markerMeanCap = 50;
+    return p;
+}
+
 struct TransferParams {
     CorrespondenceMethod correspondence = CorrespondenceMethod::Fitted;
     CorrespondenceParams fitting;     ///< solver etc. for CorrespondenceMethod::Fitted
     /// The source posed by its own skeleton onto the target first (fitArticulatedPose); everything after
     /// (correspondence, trust tests, skeleton, skin, clips) works from the posed source. Not in the baseline.
-    ArticulatedPrefitParams prefit;
+    ArticulatedPrefitParams prefit = transferPrefit();
     /// Frames whose geometry the pose fit found on the target keep its orientation in the skeleton transfer
     /// (SkeletonTransferParams::settledFrames); the others still swing towards their children.
     bool settleFramesByPoseFit = true;

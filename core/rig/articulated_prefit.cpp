@@ -191,12 +191,14 @@ private:
                 m_residuals.push_back({m_srcSamples[i], m_posedN[i], y, robust(dist) / m_dstSamples.size()});
             }
         }
+        const double markerCount = m_params.markerMeanCap > 0 ? std::min<double>(m_marks.size(), m_params.markerMeanCap)
+                                                               : static_cast<double>(m_marks.size());
         for (const MarkerPair* m : m_marks) {
             const Eigen::Vector3d y = m_target.V.row(m->target).transpose();
             sumSq += (place(m_state, m->source) - y).squaredNorm() / (m_diag * m_diag);
             ++counted;
             for (int a = 0; a < 3; ++a)
-                m_residuals.push_back({m->source, Eigen::Vector3d::Unit(a), y, m_params.markerWeight / m_marks.size()});
+                m_residuals.push_back({m->source, Eigen::Vector3d::Unit(a), y, m_params.markerWeight / markerCount});
         }
         m_centre = Eigen::Vector3d::Zero();
         for (const Eigen::Vector3d& p : m_posed) m_centre += p;

@@ -26,6 +26,11 @@ struct ArticulatedPrefitParams {
     double lengthZone = 0.05;       ///< length changes below about this fraction are dropped like small turns
     /// Weight of the marker term against each surface term (both are means over their residuals).
     double markerWeight = 1.0;
+    /// > 0: the marker term is a mean over at most this many pairs (a larger set: each pair weighs as one of
+    /// this many). 0: over all of them. A set of suggested pairs spread over the whole body (40-100 pairs)
+    /// otherwise weighs each pair on a limb less than a hand-placed set whose pairs sit on the limbs
+    /// (transferPrefit sets it; docs/quality.md, issue 18, session 13).
+    double markerMeanCap = 0;
     /// Robust scale of the closest-point residuals (× target diagonal): a residual r counts with weight
     /// 1/(1 + (r/σ)²)².
     double robustScale = 0.02;

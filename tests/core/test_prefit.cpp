@@ -4,6 +4,7 @@
 
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
+#include "core/markers/suggest_markers.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/rig/articulated_prefit.h"
 #include "core/evaluation/rig_evaluation.h"
@@ -106,6 +107,7 @@ private slots:
     void keepsBoneLengthsOnAnotherOutfit();
     void hiddenLegsKeepLengthsBothSidesAgreeOn();
     void armSwingIsNotSpreadOverTheSpine();
+    void manyPairsStillPullTheLimbs();
 };
 
 void TestPrefit::recoversKnownPoses_data() {
@@ -367,4 +369,27 @@ void TestPrefit::armSwingIsNotSpreadOverTheSpine() {
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)
+/// The marker term is a mean over the pairs. Suggested pairs are spread over the whole body (the horse with
+/// its front legs swung 30 deg forward, as the set's horse_celtic_front_fwd30: 109), so each pair on the
+/// legs weighed a quarter of what a hand-placed set of 28 gives it, and the legs turned less than the pairs say.
+/// With the mean over at most 50 pairs (transferPrefit's markerMeanCap) the suggested transfer comes nearer
+/// (the suggest set: 0.300 -> 0.214 % mean on this case; the committed markers' transfer scores 0.300 %).
+void TestPrefit::manyPairsStillPullTheLimbs() {
+    const Character source = loadCharacter(kSamples + "/horse_celtic.gltf");
+    const Character reference =
+        reposeCharacter(source, {{"l_upperarm", Eigen::Vector3d::UnitX(), -30}, {"r_upperarm", Eigen::Vector3d::UnitX(), -30}});
+    const Character target = test::staticCopy(reference);
+    const MarkerSet pairs = suggestMarkers(source, target).markers();
+    QVERIFY(pairs.size() > 50);  // the premise: more pairs than the cap
+    QCOMPARE(transferPrefit().markerMeanCap, 50.0);
+    TransferParams mean;
+    mean.prefit.markerMeanCap = 0;
+    const RigEvaluation all = evaluateRig(transferRig(source, target, pairs, mean).character, reference);
+    const RigEvaluation capped = evaluateRig(transferRig(source, target, pairs).character, reference);
+    qInfo("%d suggested pairs: deformation mean %.3f %% max %.3f %% (mean over all pairs), %.3f %% / %.3f %% (over at most 50)",
+          pairs.size(), all.deformMean, all.deformMax, capped.deformMean, capped.deformMax);
+    QVERIFY(capped.deformMean < all.deformMean - 0.05);
+    QVERIFY(capped.deformMax < all.deformMax);
+}
+
 #include "test_prefit.moc"
