@@ -33,7 +33,7 @@ void principalAxes(const TriMesh& m, Eigen::Vector3d& centre, Eigen::Matrix3d& a
     C /= total;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
     axes = eig.eigenvectors().rowwise().reverse();  // largest first
-    spread = getenv("RT_AREA") ? std::sqrt(total) : std::sqrt(std::max(C.trace(), 1e-300));
+    spread = std::sqrt(std::max(C.trace(), 1e-300));
 }
 
 }  // namespace

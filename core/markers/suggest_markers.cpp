@@ -293,14 +293,11 @@ struct PairPicker : Scorer {
     void mirrorPairs(const Eigen::Matrix4d& similarity, MarkerSuggestion& out) const {
         const JointSymmetry rig = findJointSymmetry(skeleton);
         if (!rig.found) return;
-        // The target's plane: the rig's by the fit's similarity (normals by its inverse transpose), refined on
-        // the target's surface.
-        const Eigen::Matrix3d A = similarity.block<3, 3>(0, 0);
-        Eigen::Vector3d normal = (A.inverse().transpose() * rig.normal).normalized(), point = applyTransform(similarity, rig.point);
-        mirrorPlaneOnSurface(target, whole.targetTree, kMirrorTolerance, 4 * kMirrorTolerance, normal, point);
-        const int n = target.vertexCount();
-        const int stride = std::max(1, (n + 1999) / 2000), tested = (n + stride - 1) / stride;
-        if (countMirrored(target, whole.targetTree, normal, point, kMirrorTolerance, stride) < params.minMirrored * tested) return;
+        // The target's plane: the rig's by the fit's similarity, refined on the target's surface.
+        Eigen::Vector3d normal, point;
+        if (!mirrorPlaneUnder(similarity, rig.normal, rig.point, target, whole.targetTree, kMirrorTolerance, params.minMirrored, normal,
+                              point))
+            return;
         ClosestPointTree sourceTree;
         sourceTree.build(source);
         const double sourceDiagonal = std::max(boundingBoxDiagonal(source.V), 1e-12);

@@ -72,4 +72,16 @@ bool mirrorPlaneOnSurface(const TriMesh& mesh, const ClosestPointTree& tree, dou
     return true;
 }
 
+bool mirrorPlaneUnder(const Eigen::Matrix4d& A, const Eigen::Vector3d& rigNormal, const Eigen::Vector3d& rigPoint, const TriMesh& mesh,
+                      const ClosestPointTree& tree, double tolerance, double minFraction, Eigen::Vector3d& normal,
+                      Eigen::Vector3d& point) {
+    const Eigen::Matrix3d R = A.block<3, 3>(0, 0);
+    normal = (R.inverse().transpose() * rigNormal).normalized();
+    point = R * rigPoint + A.block<3, 1>(0, 3);
+    mirrorPlaneOnSurface(mesh, tree, tolerance, 4 * tolerance, normal, point);
+    const int n = mesh.vertexCount();
+    const int stride = std::max(1, (n + 1999) / 2000), tested = (n + stride - 1) / stride;
+    return countMirrored(mesh, tree, normal, point, tolerance, stride) >= minFraction * tested;
+}
+
 }  // namespace rt

@@ -27,4 +27,12 @@ int countMirrored(const TriMesh& mesh, const ClosestPointTree& tree, const Eigen
 bool mirrorPlaneOnSurface(const TriMesh& mesh, const ClosestPointTree& tree, double tolerance, double gate,
                           Eigen::Vector3d& normal, Eigen::Vector3d& point);
 
+/// A rig's mirror plane (`rigNormal`, `rigPoint`, in the rig's space) taken into `mesh`'s space by the
+/// similarity `A` (normals by its inverse transpose), refined on `mesh` (mirrorPlaneOnSurface, gate 4 ×
+/// `tolerance`) into `normal`, `point`; returns whether at least `minFraction` of `mesh`'s vertices (up to
+/// 2 000, every k-th) then have their reflection within `tolerance` × its diagonal of the surface.
+bool mirrorPlaneUnder(const Eigen::Matrix4d& A, const Eigen::Vector3d& rigNormal, const Eigen::Vector3d& rigPoint, const TriMesh& mesh,
+                      const ClosestPointTree& tree, double tolerance, double minFraction, Eigen::Vector3d& normal,
+                      Eigen::Vector3d& point);
+
 }  // namespace rt

@@ -78,14 +78,10 @@ SkeletonMirror findSkeletonMirror(const Skeleton& rest, const std::vector<std::v
 
     // The plane in the target's space: the rest rig's, by the alignment (normals by its inverse transpose),
     // then refined on the surface; it must mirror the target as findWeightSymmetry asks.
+    Eigen::Vector3d normal, point;
+    if (!mirrorPlaneUnder(corr.alignment, joints.normal, joints.point, target, tree, params.tolerance, 0.9, normal, point)) return out;
     const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
-    const Eigen::Vector3d a = corr.alignment.block<3, 1>(0, 3);
-    Eigen::Vector3d normal = (A.inverse().transpose() * joints.normal).normalized(), point = A * joints.point + a;
-    mirrorPlaneOnSurface(target, tree, params.tolerance, 4 * params.tolerance, normal, point);
     const double diagonal = std::max(boundingBoxDiagonal(target.V), 1e-12), tol = params.tolerance * diagonal;
-    const int stride = std::max(1, (n + 1999) / 2000), tested = (n + stride - 1) / stride;
-    const int mirrored = countMirrored(target, tree, normal, point, params.tolerance, stride);
-    if (mirrored < 0.9 * tested) return out;
 
     std::vector<int> count(J, 0), agree(J, 0);
     countAgreement(rest, joints.mirror, weights, source, target, tree, corr, reliability, point, normal, tol, count, agree);
