@@ -57,6 +57,13 @@ struct SuggestMarkersParams {
     /// of 130, suggested means 53.81 / 53.24 / 53.23 and maxima 427.7 / 425.3 / 446.3 (docs/quality.md,
     /// issue 18, session 13).
     double laterDeadZone = 3.0;
+    /// In the stages after the first, from a limb search's pose, the joints the search turned have this factor on
+    /// their prior (ArticulatedPrefitParams::jointPriorScale), and it pulls them towards undoing the search's
+    /// turn rather than towards the searched pose (jointPriorCentre). The search's grid leaves a turn up to its
+    /// last step off, and a child turned to make up for its parent's error (a hand turned 25° under an arm
+    /// raised 43° of 45) is otherwise held there by the full prior: the later fit turned nothing (1: so, the
+    /// searched pose as the bind pose). Swept on the suggest set (docs/quality.md, issue 18, session 14).
+    double searchedPrior = 0.03;
     /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage;
     /// the one nearest the target after it wins.
     double flipMargin = 3.0;

@@ -58,6 +58,7 @@ struct FitStart {
     TriMesh fs;
     std::vector<Matrix4dList> poses;
     std::vector<double> searchDegrees;  // per joint, the limb search's turn (empty: not searched)
+    std::vector<Eigen::Vector3d> undoSearch;  // per joint, the turn (rotation vector) of the searched skeleton that undoes it
     Eigen::Matrix4d similarity = Eigen::Matrix4d::Identity();  // a searched start's: the alignment it was searched under
 };
 
@@ -82,6 +83,15 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     s.similarity = first.similarity;
     s.searchDegrees.assign(in.J, 0.0);
     for (int j : search.turned) s.searchDegrees[j] = Eigen::AngleAxisd(search.turns[j]).angle() * 180.0 / M_PI;
+    // On the searched skeleton a turn D_j composes as R_p D_j (ArticulatedPose); undoing the search's S_j under
+    // its parent's motion R_p takes D_j = R_p S_jᵀ R_pᵀ.
+    s.undoSearch.assign(in.J, Eigen::Vector3d::Zero());
+    for (int j : search.turned) {
+        const int p = posed.skeleton.joints[j].parent;
+        const Eigen::Matrix3d Rp = p >= 0 ? Eigen::Matrix3d(search.motion[p].block<3, 3>(0, 0)) : Eigen::Matrix3d::Identity();
+        const Eigen::AngleAxisd undo(Rp * search.turns[j].transpose() * Rp.transpose());
+        s.undoSearch[j] = undo.angle() * undo.axis();
+    }
     return s;
 }
 
@@ -117,6 +127,14 @@ ArticulatedPrefitResult fitStage(const FitInputs& in, const FitStart& start, con
     if (!params.robustScales.empty()) pp.robustScale = params.robustScales[stage];
     if (stage == 0 && params.firstPrior > 0) pp.bindPriorStart = pp.selectionPrior = params.firstPrior;
     if (stage > 0 && params.laterDeadZone >= 0) pp.deadZone = pp.selectionZone = params.laterDeadZone;
+    if (stage > 0 && !start.undoSearch.empty() && params.searchedPrior != 1.0) {
+        // The joints the limb search turned: their prior weakened and pulled towards undoing the search's turn
+        // (SuggestMarkersParams::searchedPrior).
+        pp.jointPriorScale.assign(in.J, 1.0);
+        for (int j = 0; j < in.J; ++j)
+            if (start.searchDegrees[j] > 0) pp.jointPriorScale[j] = params.searchedPrior;
+        pp.jointPriorCentre = start.undoSearch;
+    }
     try {
         ArticulatedPrefitResult r =
             fitArticulatedPose(start.skeleton, start.fs, in.fw, in.ft, pseudoPairs(in, start, heads, now, alignment), pp, pr);
@@ -144,7 +162,7 @@ struct Run {
 class PoseFit {
 public:
     PoseFit(const FitInputs& in, const std::vector<int>& heads, const std::vector<AlignmentFlip>& flips, int threads)
-        : m_in(in), m_heads(heads), m_flips(flips), m_threads(threads), m_plain{in.skeleton, in.fs, {}, {}},
+        : m_in(in), m_heads(heads), m_flips(flips), m_threads(threads), m_plain{in.skeleton, in.fs, {}, {}, {}},
           m_stages(std::max(1, static_cast<int>(in.params.robustScales.size()))) {}
 
     double distanceOf(const ArticulatedPrefitResult& fit, const FitStart& start) const {

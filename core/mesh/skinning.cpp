@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/error.h"
+
 namespace rt {
 
 namespace {
@@ -107,6 +109,29 @@ std::vector<Eigen::MatrixX3d> poseCharacter(const Character& character, int clip
     const Matrix4dList skin = skinningMatrices(sk, globalPose(sk, local));
     std::vector<Eigen::MatrixX3d> out;
     for (const auto& m : character.meshes) out.push_back(skinMesh(m, skin));
+    return out;
+}
+
+Character poseCharacterBind(const Character& character, const Matrix4dList& motion, const Matrix4dList& skinning) {
+    Character out = character;
+    const int J = character.skeleton.jointCount();
+    if (static_cast<int>(motion.size()) != J || static_cast<int>(skinning.size()) != J)
+        throw InputError(character.sourcePath, "pose does not match the skeleton");
+    for (Mesh& mesh : out.meshes) {
+        if (mesh.skin.isEmpty()) continue;
+        mesh.V = skinMesh(mesh, skinning);
+        if (mesh.N.rows() != mesh.V.rows()) continue;
+        for (int v = 0; v < mesh.vertexCount(); ++v) {
+            Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+            for (const Influence& w : mesh.skin.weights[v])
+                if (w.joint >= 0 && w.joint < J) L += w.weight * skinning[w.joint].block<3, 3>(0, 0);
+            if (std::abs(L.determinant()) <= 1e-300) continue;
+            const Eigen::Vector3d n = L.inverse().transpose() * mesh.N.row(v).transpose();
+            if (n.norm() > 0) mesh.N.row(v) = n.normalized().transpose();
+        }
+    }
+    for (int j = 0; j < J; ++j) out.skeleton.joints[j].globalBind = motion[j] * character.skeleton.joints[j].globalBind;
+    out.skeleton.updateLocalsFromGlobals();
     return out;
 }
 

@@ -20,6 +20,11 @@ Matrix4dList skinningMatrices(const Skeleton& skeleton, const Matrix4dList& glob
 Eigen::MatrixX3d skinMesh(const Mesh& mesh, const Matrix4dList& skinning);
 /// Every mesh of `character` posed at (`clip`, `time`); clip -1 is the bind pose.
 std::vector<Eigen::MatrixX3d> poseCharacter(const Character& character, int clip, double time);
+/// The character posed by per-joint motions and skinning matrices (as the pose fit gives them,
+/// core/rig/articulated_prefit.h), the posed pose becoming its bind pose: meshes skinned by `skinning` (normals
+/// turned), joints' global binds = motion × bind; weights and clips unchanged (clips hold local rotations, so
+/// the character moves as before, from another rest pose). \throws InputError if the pose does not match.
+Character poseCharacterBind(const Character& character, const Matrix4dList& motion, const Matrix4dList& skinning);
 /// Decomposes an affine matrix into translation, rotation, scale (no shear).
 void decompose(const Eigen::Matrix4d& m, Eigen::Vector3d& t, Eigen::Quaterniond& r, Eigen::Vector3d& s);
 Eigen::Matrix4d compose(const Eigen::Vector3d& t, const Eigen::Quaterniond& r, const Eigen::Vector3d& s);

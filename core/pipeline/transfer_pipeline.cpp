@@ -11,6 +11,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/markers/marker_spread.h"
+#include "core/mesh/skinning.h"
 #include "core/pipeline/input_checks.h"
 #include "core/pipeline/result_check.h"
 #include "core/rig/part_weights.h"

@@ -7,6 +7,7 @@
 #include "core/correspondence/closest_point.h"
 #include "core/error.h"
 #include "core/markers/flip_alignment.h"
+#include "core/mesh/skinning.h"
 #include "core/rig/joint_symmetry.h"
 
 namespace rt {

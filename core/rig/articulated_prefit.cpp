@@ -211,13 +211,19 @@ private:
     double lengthPrior(double lambda, bool refining) const {
         return refining && (m_probing || m_params.lengthPriorKept) ? std::max(lambda, m_params.lengthProbePrior) : lambda;
     }
+    double priorScale(int j) const {
+        return j < static_cast<int>(m_params.jointPriorScale.size()) ? m_params.jointPriorScale[j] : 1.0;
+    }
+    Eigen::Vector3d priorCentre(int j) const {
+        return j < static_cast<int>(m_params.jointPriorCentre.size()) ? m_params.jointPriorCentre[j] : Eigen::Vector3d::Zero();
+    }
     double priorEnergy(const PoseState& st, double lambda, double twist, bool refining) const {
         const double l = lengthPrior(lambda, refining);
         double e = 0;
         for (int j : m_model.freeJoints()) {
             const Eigen::AngleAxisd aa(st.turns[j]);
-            const Eigen::Vector3d theta = aa.angle() * aa.axis();
-            e += lambda * theta.squaredNorm() + twist * std::pow(m_boneAxis[j].dot(theta), 2) +
+            const Eigen::Vector3d theta = aa.angle() * aa.axis(), off = theta - priorCentre(j);
+            e += lambda * priorScale(j) * off.squaredNorm() + twist * std::pow(m_boneAxis[j].dot(theta), 2) +
                  l * st.logLengths[j] * st.logLengths[j];
         }
         return e;
@@ -269,11 +275,12 @@ private:
         for (int j : m_model.freeJoints()) {
             parentRot[j] = m_model.parentRotation(j);
             const Eigen::AngleAxisd aa(m_state.turns[j]);
-            const Eigen::Vector3d theta = aa.angle() * aa.axis();
+            const Eigen::Vector3d theta = aa.angle() * aa.axis(), off = theta - priorCentre(j);
             const int ok = 7 + 3 * m_model.varOf(j);
             const Eigen::Vector3d a = parentRot[j] * m_boneAxis[j];
-            ne.H.block<3, 3>(ok, ok) += lambda * Eigen::Matrix3d::Identity() + twist * a * a.transpose();
-            ne.g.segment<3>(ok) += lambda * parentRot[j] * theta + twist * a * m_boneAxis[j].dot(theta);
+            const double turnPrior = lambda * priorScale(j);  // pulls `off` to 0
+            ne.H.block<3, 3>(ok, ok) += turnPrior * Eigen::Matrix3d::Identity() + twist * a * a.transpose();
+            ne.g.segment<3>(ok) += turnPrior * parentRot[j] * off + twist * a * m_boneAxis[j].dot(theta);
             if (m_model.lengthVarOf(j) >= 0) {
                 const double l = lengthPrior(lambda, refining);
                 ne.H(lenIndex(j), lenIndex(j)) += l;
@@ -571,29 +578,6 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
     PoseFitter fitter(skeleton, source, weights, target, marks, params);
     if (!fitter.usable()) return out;
     return fitter.run(markerSimilarity(source, target, markers), progress);
-}
-
-Character poseCharacterBind(const Character& character, const Matrix4dList& motion, const Matrix4dList& skinning) {
-    Character out = character;
-    const int J = character.skeleton.jointCount();
-    if (static_cast<int>(motion.size()) != J || static_cast<int>(skinning.size()) != J)
-        throw InputError(character.sourcePath, "pose does not match the skeleton");
-    for (Mesh& mesh : out.meshes) {
-        if (mesh.skin.isEmpty()) continue;
-        mesh.V = skinMesh(mesh, skinning);
-        if (mesh.N.rows() != mesh.V.rows()) continue;
-        for (int v = 0; v < mesh.vertexCount(); ++v) {
-            Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
-            for (const Influence& w : mesh.skin.weights[v])
-                if (w.joint >= 0 && w.joint < J) L += w.weight * skinning[w.joint].block<3, 3>(0, 0);
-            if (std::abs(L.determinant()) <= 1e-300) continue;
-            const Eigen::Vector3d n = L.inverse().transpose() * mesh.N.row(v).transpose();
-            if (n.norm() > 0) mesh.N.row(v) = n.normalized().transpose();
-        }
-    }
-    for (int j = 0; j < J; ++j) out.skeleton.joints[j].globalBind = motion[j] * character.skeleton.joints[j].globalBind;
-    out.skeleton.updateLocalsFromGlobals();
-    return out;
 }
 
 }  // namespace rt

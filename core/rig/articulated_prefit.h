@@ -17,6 +17,13 @@ struct ArticulatedPrefitParams {
     double bindPrior = 1e-6;
     /// Extra prior on the twist part of a turn (about the bone towards the joint's child, or the joint's
     /// own axis when it has none): a round limb says little about its twist.
+    /// Per joint, a factor on the prior towards the bind pose (the turn's, not the twist's; empty: 1 for every
+    /// joint).
+    std::vector<double> jointPriorScale;
+    /// Per joint, where that prior pulls its turn (the rotation vector of the turn D_j, ArticulatedPose; empty: the
+    /// bind pose, 0). The twist prior keeps pulling towards 0: centred there too, the suggest set lost two cases
+    /// (docs/quality.md, issue 18, session 14).
+    std::vector<Eigen::Vector3d> jointPriorCentre;
     double twistPrior = 1e-4;  ///< 1e-3 before session 7 (the sweep: docs/quality.md): a swing about the body's axis has a twist part
     bool twistOnlyWhileSelecting = false; ///< true: the refinement of the selected joints leaves the twist free (drifts on other bodies: docs/quality.md)
     bool targetToSource = true;     ///< also the target samples → posed source term
@@ -132,11 +139,5 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
                                            const TriMesh& target, const MarkerSet& markers,
                                            const ArticulatedPrefitParams& params = {},
                                            const Progress& progress = {});
-
-/// The character posed by per-joint motions and skinning matrices (ArticulatedPrefitResult), the posed pose
-/// becoming its bind pose: meshes skinned by `skinning` (normals turned), joints' global binds = motion ×
-/// bind; weights and clips unchanged (clips hold local rotations, so the character moves as before, from
-/// another rest pose).
-Character poseCharacterBind(const Character& character, const Matrix4dList& motion, const Matrix4dList& skinning);
 
 }  // namespace rt

@@ -42,6 +42,7 @@ private slots:
     void sameSuggestionOnOneAndTwoThreads();
     void limbSearchTurnsTheLimbsThatMoved();
     void limbSearchReachesWhatTheFitAloneCannot();
+    void searchedTurnsAreRefinedFreely();
     void everyWeightedJointGetsAPair();
     void mirroredTurnsRaiseBothArms();
     void poorFitIsSaid();
@@ -216,6 +217,40 @@ void TestSuggestMarkers::limbSearchReachesWhatTheFitAloneCannot() {
     qInfo("f_dress, suggested pairs: mean %.3f %% (search), %.3f %% (without)", c.deformMean, d.deformMean);
     QCOMPARE(posesWith, size_t(0));
     QCOMPARE(c.deformMean, d.deformMean);
+}
+
+/// m_naked onto its copy with the arms raised 45 deg, the left knee bent 45 and the head turned 45 (the test set's
+/// m_naked_combo_a). The search raises the arms 43 and 48 deg, bends the knee 39 and turns each hand 25 to make up.
+/// With the searched pose as the bind pose of the later stages (searchedPrior 1) they turned nothing more, and the
+/// suggested transfer played 0.26 % mean, 2.2 % max (the committed markers: 0.11 / 0.61 %). With the searched
+/// joints' prior weakened towards undoing the search it plays as the committed markers do.
+void TestSuggestMarkers::searchedTurnsAreRefinedFreely() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const std::vector<JointTurn> combo = {{"arm_L", Eigen::Vector3d::UnitZ(), 45}, {"arm_R", Eigen::Vector3d::UnitZ(), -45},
+                                          {"leg_L", Eigen::Vector3d::UnitX(), 45}, {"head", Eigen::Vector3d::UnitY(), 45}};
+    const Character reference = reposeCharacter(source, combo);
+    // Through an OBJ file, as the test set (rigtransfer-make-targets --set) and the CLI have it.
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const std::string obj = dir.filePath("combo_a.obj").toStdString();
+    saveCharacter(staticCharacter(reference), obj);
+    const Character target = loadCharacter(obj);
+    SuggestMarkersParams held;
+    held.searchedPrior = 1.0;
+    const auto score = [&](const SuggestMarkersParams& params, size_t& poses) {
+        const MarkerSuggestion s = suggestMarkers(source, target, params);
+        poses = s.startPoses.size();
+        return evaluateRig(transferRig(source, target, s.markers()).character, reference);
+    };
+    size_t posesFree = 0, posesHeld = 0;
+    const RigEvaluation a = score({}, posesFree), b = score(held, posesHeld);
+    qInfo("arms up 45 + knee 45 + head 45, suggested pairs: mean %.3f %% max %.3f %% (searched joints free), %.3f %% / %.3f %% (held)",
+          a.deformMean, a.deformMax, b.deformMean, b.deformMax);
+    QCOMPARE(posesFree, size_t(2));  // both from the search's pose
+    QCOMPARE(posesHeld, size_t(2));
+    QVERIFY(a.deformMean < 0.15);
+    QVERIFY(a.deformMax < 1.0);
+    QVERIFY(b.deformMean > 0.2);
 }
 
 /// horse_celtic onto its copy with the tail raised 45 deg at tail_base: no tail joint carries 2 % of the
