@@ -61,8 +61,9 @@ struct SuggestMarkersParams {
     /// their prior (ArticulatedPrefitParams::jointPriorScale), and it pulls them towards undoing the search's
     /// turn rather than towards the searched pose (jointPriorCentre). The search's grid leaves a turn up to its
     /// last step off, and a child turned to make up for its parent's error (a hand turned 25° under an arm
-    /// raised 43° of 45) is otherwise held there by the full prior: the later fit turned nothing (1: so, the
-    /// searched pose as the bind pose). Swept on the suggest set (docs/quality.md, issue 18, session 14).
+    /// raised 43° of 45) was held there by the full prior: the later stages turned nothing. 1: the searched pose
+    /// is their bind pose under the full prior, as before. Swept on the suggest set (1 / 0.1 / 0.03 / 0.01 /
+    /// 0.001: 106 / 108 / 109 / 109 / 108 of 130; docs/quality.md, issue 18, session 14).
     double searchedPrior = 0.03;
     /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage;
     /// the one nearest the target after it wins.

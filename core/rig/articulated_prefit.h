@@ -15,15 +15,15 @@ struct ArticulatedPrefitParams {
     /// squared residual (× target diagonal)². A joint whose geometry moves little when it turns (a short
     /// bone, a prop joint) stays at its bind rotation; a limb whose surface disagrees turns.
     double bindPrior = 1e-6;
-    /// Extra prior on the twist part of a turn (about the bone towards the joint's child, or the joint's
-    /// own axis when it has none): a round limb says little about its twist.
-    /// Per joint, a factor on the prior towards the bind pose (the turn's, not the twist's; empty: 1 for every
-    /// joint).
+    /// Per joint, a factor on that prior (bindPrior and, while annealing, bindPriorStart and selectionPrior; not on
+    /// the twist prior). Empty: 1 for every joint.
     std::vector<double> jointPriorScale;
-    /// Per joint, where that prior pulls its turn (the rotation vector of the turn D_j, ArticulatedPose; empty: the
-    /// bind pose, 0). The twist prior keeps pulling towards 0: centred there too, the suggest set lost two cases
+    /// Per joint, where that prior pulls the joint's turn: the rotation vector of ArticulatedPose's turn D_j (empty:
+    /// 0, the bind pose). The twist prior still pulls towards 0: centred there too, the suggest set lost two cases
     /// (docs/quality.md, issue 18, session 14).
     std::vector<Eigen::Vector3d> jointPriorCentre;
+    /// Extra prior on the twist part of a turn (about the bone towards the joint's child, or the joint's
+    /// own axis when it has none): a round limb says little about its twist.
     double twistPrior = 1e-4;  ///< 1e-3 before session 7 (the sweep: docs/quality.md): a swing about the body's axis has a twist part
     bool twistOnlyWhileSelecting = false; ///< true: the refinement of the selected joints leaves the twist free (drifts on other bodies: docs/quality.md)
     bool targetToSource = true;     ///< also the target samples → posed source term
