@@ -64,11 +64,11 @@ std::string fixed(double v, int digits) {
 /// A poor fit (SuggestMarkersParams::poorFitDistance) goes to `failures`: the job's result then fails its
 /// check (refused with --strict).
 std::string suggestMarkersFor(const std::string& source, const std::string& target, const std::string& output,
-                              std::vector<std::string>& failures) {
+                              const SuggestMarkersParams& params, std::vector<std::string>& failures) {
     const std::string path = output + ".suggested-markers.json";
     const Character src = loadCharacter(source);  // the source first: its errors first
     const Character dst = loadCharacter(target);
-    const MarkerSuggestion s = suggestMarkers(src, dst, {}, Progress({}, interruptFlag()));
+    const MarkerSuggestion s = suggestMarkers(src, dst, params, Progress({}, interruptFlag()));
     for (const auto& w : s.warnings) std::cerr << target << ": warning: suggested markers: " << w << "\n";
     if (s.poorFit)
         failures.push_back("the suggested marker pairs come from a poor fit (" + fixed(100 * s.alignmentDistance, 1) +
@@ -79,12 +79,49 @@ std::string suggestMarkersFor(const std::string& source, const std::string& targ
     return path;
 }
 
+/// The suggestion's constants that `--param suggest.NAME=VALUE` sets (a transfer without --markers).
+std::map<std::string, double*> suggestParamTable(SuggestMarkersParams& s) {
+    return {{"suggest.searchedPrior", &s.searchedPrior}, {"suggest.laterDeadZone", &s.laterDeadZone}};
+}
+
+/// The number of `--param NAME=VALUE` (a usage error unless non-negative and finite).
+double paramNumber(const std::string& assignment, size_t eq) {
+    if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
+    const std::string text = assignment.substr(eq + 1);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(value) || value < 0)
+        throw UsageError("--param " + assignment.substr(0, eq) + " needs a non-negative number, got '" + text + "'");
+    return value;
+}
+
+/// `--param suggest.NAME=VALUE` of the options: the suggestion's constants, for the sweeps in docs/quality.md.
+SuggestMarkersParams suggestParamsFromOptions(const Args& args) {
+    SuggestMarkersParams params;
+    const std::map<std::string, double*> numbers = suggestParamTable(params);
+    for (const auto& assignment : args.values("param")) {
+        const size_t eq = assignment.find('=');
+        const std::string name = assignment.substr(0, eq);
+        if (name.rfind("suggest.", 0) != 0) continue;  // the transfer's (setTransferParam)
+        const auto it = numbers.find(name);
+        if (it == numbers.end()) {
+            std::string known;
+            for (const auto& [n, _] : numbers) known += " " + n;
+            throw UsageError("unknown --param '" + name + "' (known:" + known + ")");
+        }
+        *it->second = paramNumber(assignment, eq);
+    }
+    return params;
+}
+
 }  // namespace
 
-/// `--param NAME=VALUE`: the pose fit's constants, for the sweeps in docs/quality.md.
+/// `--param NAME=VALUE`: the pose fit's constants, for the sweeps in docs/quality.md (`suggest.*`: see
+/// suggestParamsFromOptions).
 void setTransferParam(TransferParams& params, const std::string& assignment) {
     const size_t eq = assignment.find('=');
     const std::string name = assignment.substr(0, eq);
+    if (name.rfind("suggest.", 0) == 0) return;
     ArticulatedPrefitParams& f = params.prefit;
     const std::map<std::string, double*> numbers = {
         {"prefit.bindPrior", &f.bindPrior},           {"prefit.bindPriorStart", &f.bindPriorStart},
@@ -112,12 +149,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"skeleton.swingFrames", &params.skeleton.swingFrames},
                                                 {"settleFramesByPoseFit", &params.settleFramesByPoseFit},
                                                 {"prefit.twistOnlyWhileSelecting", &f.twistOnlyWhileSelecting}};
-    if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
-    const std::string text = assignment.substr(eq + 1);
-    char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    if (text.empty() || *end != '\0' || !std::isfinite(value) || value < 0)
-        throw UsageError("--param " + name + " needs a non-negative number, got '" + text + "'");
+    const std::string text = assignment.substr(eq == std::string::npos ? assignment.size() : eq + 1);
+    const double value = paramNumber(assignment, eq);
     constexpr int kMaxCount = 1000000;
     const std::map<std::string, int*> counts = {{"prefit.globalIterations", &f.globalIterations},
                                                 {"prefit.annealIterations", &f.annealIterations},
@@ -139,6 +172,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         for (const auto& [n, _] : numbers) known += " " + n;
         for (const auto& [n, _] : flags) known += " " + n;
         for (const auto& [n, _] : counts) known += " " + n;
+        SuggestMarkersParams suggest;
+        for (const auto& [n, _] : suggestParamTable(suggest)) known += " " + n;
         throw UsageError("unknown --param '" + name + "' (known:" + known + ")");
     }
 }
@@ -154,6 +189,7 @@ std::vector<TransferJob> transferJobs(const Args& args) {
     for (const auto& o : args.values("output")) outputs.push_back(o);
     // No --markers at all: each target gets suggested pairs (issue 18), written beside its output.
     const bool suggest = markers.empty() && !targets.empty();
+    const SuggestMarkersParams suggestParams = suggestParamsFromOptions(args);
     if ((!suggest && targets.size() != markers.size()) || targets.size() != outputs.size())
         throw UsageError("give one --markers (or none: suggested pairs) and one -o per --target");
     if (!targets.empty() && source.empty()) throw UsageError("transfer needs --source");
@@ -161,7 +197,7 @@ std::vector<TransferJob> transferJobs(const Args& args) {
         TransferJob job;
         job.source = source;
         job.target = targets[i];
-        job.markers = suggest ? suggestMarkersFor(source, targets[i], outputs[i], job.knownFailures) : markers[i];
+        job.markers = suggest ? suggestMarkersFor(source, targets[i], outputs[i], suggestParams, job.knownFailures) : markers[i];
         job.output = outputs[i];
         jobs.push_back(std::move(job));
     }

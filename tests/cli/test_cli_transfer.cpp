@@ -296,7 +296,14 @@ void TestCliTransfer::usageAndInputErrors() {
     const Run unknown = cli(pair + QStringList{"--param", "prefit.wobble=1"});
     QCOMPARE(unknown.code, 64);
     QVERIFY2(unknown.err.contains("prefit.bindPrior"), qPrintable(unknown.err));
+    QVERIFY2(unknown.err.contains("suggest.searchedPrior"), qPrintable(unknown.err));
     for (const char* bad : {"prefit.bindPrior=abc", "prefit.bindPrior=-1", "prefit.bindPrior", "prefit.bindPrior="})
+        QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
+    // The suggestion's (used without --markers) are checked with --markers too.
+    const Run unknownSuggest = cli(pair + QStringList{"--param", "suggest.wobble=1"});
+    QCOMPARE(unknownSuggest.code, 64);
+    QVERIFY2(unknownSuggest.err.contains("suggest.searchedPrior"), qPrintable(unknownSuggest.err));
+    for (const char* bad : {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x"})
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
     // ... and counts whole numbers of a sane size, said by name.
     for (const char* bad : {"skin.smoothingIterations=1e20", "prefit.maxSamples=2.5"}) {
