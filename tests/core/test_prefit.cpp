@@ -368,7 +368,6 @@ void TestPrefit::armSwingIsNotSpreadOverTheSpine() {
     QVERIFY(turn(spread, "spine1") + turn(spread, "chest") > 10);
 }
 
-QTEST_GUILESS_MAIN(TestPrefit)
 /// The marker term is a mean over the pairs. Suggested pairs are spread over the whole body (the horse with
 /// its front legs swung 30 deg forward, as the set's horse_celtic_front_fwd30: 109), so each pair on the
 /// legs weighed a quarter of what a hand-placed set of 28 gives it, and the legs turned less than the pairs say.
@@ -392,4 +391,5 @@ void TestPrefit::manyPairsStillPullTheLimbs() {
     QVERIFY(capped.deformMax < all.deformMax);
 }
 
+QTEST_GUILESS_MAIN(TestPrefit)
 #include "test_prefit.moc"
