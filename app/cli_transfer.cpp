@@ -84,6 +84,9 @@ std::map<std::string, double*> suggestParamTable(SuggestMarkersParams& s) {
     return {{"suggest.searchedPrior", &s.searchedPrior}, {"suggest.laterDeadZone", &s.laterDeadZone}};
 }
 
+/// ... and its switches (0 off, else on).
+std::map<std::string, bool*> suggestFlagTable(SuggestMarkersParams& s) { return {{"suggest.symmetricSearch", &s.symmetricSearch}}; }
+
 /// The number of `--param NAME=VALUE` (a usage error unless non-negative and finite).
 double paramNumber(const std::string& assignment, size_t eq) {
     if (eq == std::string::npos) throw UsageError("--param needs NAME=VALUE, got '" + assignment + "'");
@@ -99,17 +102,21 @@ double paramNumber(const std::string& assignment, size_t eq) {
 SuggestMarkersParams suggestParamsFromOptions(const Args& args) {
     SuggestMarkersParams params;
     const std::map<std::string, double*> numbers = suggestParamTable(params);
+    const std::map<std::string, bool*> flags = suggestFlagTable(params);
     for (const auto& assignment : args.values("param")) {
         const size_t eq = assignment.find('=');
         const std::string name = assignment.substr(0, eq);
         if (name.rfind("suggest.", 0) != 0) continue;  // the transfer's (setTransferParam)
-        const auto it = numbers.find(name);
-        if (it == numbers.end()) {
+        if (const auto it = numbers.find(name); it != numbers.end()) {
+            *it->second = paramNumber(assignment, eq);
+        } else if (const auto jt = flags.find(name); jt != flags.end()) {
+            *jt->second = paramNumber(assignment, eq) != 0;
+        } else {
             std::string known;
             for (const auto& [n, _] : numbers) known += " " + n;
+            for (const auto& [n, _] : flags) known += " " + n;
             throw UsageError("unknown --param '" + name + "' (known:" + known + ")");
         }
-        *it->second = paramNumber(assignment, eq);
     }
     return params;
 }
@@ -139,6 +146,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"planeAsymmetry", &params.planeAsymmetry},
         {"symmetricSkeletonZone", &params.symmetricSkeletonZone}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
+                                                {"prefit.refitAfterZones", &f.refitAfterZones},
                                                 {"prefit.fitLengths", &f.fitLengths},
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},
                                                 {"prefit.lengthPriorKept", &f.lengthPriorKept},

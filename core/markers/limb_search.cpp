@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include "core/correspondence/closest_point.h"
@@ -119,8 +120,9 @@ public:
     LimbSearch(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                const Eigen::MatrixX3d& targetN, const LimbSearchParams& params, const JointSymmetry* symmetry,
-               const std::vector<int>* pinned)
-        : m_sk(sk), m_symmetry(symmetry && symmetry->found && params.mirrorProposals ? symmetry : nullptr), m_params(params),
+               const std::vector<int>* pinned, bool symmetricTarget)
+        : m_sk(sk), m_symmetricTarget(symmetricTarget),
+          m_symmetry(symmetry && symmetry->found && params.mirrorProposals ? symmetry : nullptr), m_params(params),
           m_sourceN(vertexNormals(source)),
           m_diag(std::max(boundingBoxDiagonal(target.V), 1e-12)),
           m_cost{m_sourceN, alignment, target, targetTree, targetN, params.robustScale * m_diag,
@@ -174,6 +176,7 @@ public:
                 if (searchJoint(j, &proposal)) turned[j] = 1;
             }
         }
+        if (m_symmetry && m_symmetricTarget) symmetrize(turned);
         for (int j = 0; j < m_sk.jointCount(); ++j)
             if (turned[j]) out.turned.push_back(j);
         m_pose.set(m_turns, m_logLengths);
@@ -184,6 +187,46 @@ public:
     }
 
 private:
+    /// A source and a target both symmetric about the rig's plane stand in mirror poses. Each limb (the mirror
+    /// pairs of joints below one pair, the one on the plane normal's side and its mirror) is tried with either
+    /// side's turns mirrored onto the other; that is kept when it lies both sides' segments nearer the target
+    /// than the turns the greedy search left.
+    void symmetrize(std::vector<char>& turned) {
+        const Eigen::Vector3d n = m_symmetry->normal.normalized();
+        const Eigen::Matrix3d S = Eigen::Matrix3d::Identity() - 2.0 * n * n.transpose();
+        const auto paired = [&](int j) { return j >= 0 && m_symmetry->mirror[j] >= 0 && m_symmetry->mirror[j] != j; };
+        // By the limb's top joint: (the joint on the normal's side, its mirror).
+        std::map<int, std::vector<std::pair<int, int>>> limbs;
+        for (int j = 0; j < m_sk.jointCount(); ++j) {
+            if (!paired(j) || n.dot(m_sk.joints[j].globalBind.block<3, 1>(0, 3) - m_symmetry->point) <= 0) continue;
+            int top = j;
+            while (paired(m_sk.joints[top].parent)) top = m_sk.joints[top].parent;
+            limbs[top].emplace_back(j, m_symmetry->mirror[j]);
+        }
+        for (const auto& [top, pairs] : limbs) {
+            bool any = false;
+            for (const auto& [a, b] : pairs) any = any || turned[a] || turned[b];
+            if (!any) continue;
+            const auto cost = [&](const std::vector<Eigen::Matrix3d>& turns) {
+                m_pose.set(turns, m_logLengths);
+                double total = 0;
+                for (const auto& [a, b] : pairs)
+                    for (int k : {a, b}) total += m_cost(m_pose, m_segments[k]) * static_cast<double>(m_segments[k].size());
+                return total;
+            };
+            std::vector<Eigen::Matrix3d> first = m_turns, second = m_turns;
+            for (const auto& [a, b] : pairs) {
+                first[b] = S * m_turns[a] * S;
+                second[a] = S * m_turns[b] * S;
+            }
+            const double now = cost(m_turns), c1 = cost(first), c2 = cost(second);
+            if (std::min(c1, c2) >= now) continue;
+            m_turns = c1 <= c2 ? first : second;
+            for (const auto& [a, b] : pairs)
+                for (int k : {a, b}) turned[k] = Eigen::AngleAxisd(m_turns[k]).angle() > 1e-9;
+        }
+    }
+
     Eigen::Vector3d posed(int v) const { return m_A * m_pose.pose(v, nullptr) + m_t; }
 
     bool searched(int j) const {
@@ -288,6 +331,7 @@ private:
     }
 
     const Skeleton& m_sk;
+    const bool m_symmetricTarget;
     const JointSymmetry* m_symmetry;
     const LimbSearchParams& m_params;
     const Eigen::MatrixX3d m_sourceN;
@@ -321,7 +365,7 @@ private:
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                                  const Eigen::MatrixX3d& targetN, const LimbSearchParams& params,
-                                 const JointSymmetry* symmetry, const std::vector<int>* pinned) {
+                                 const JointSymmetry* symmetry, const std::vector<int>* pinned, bool symmetricTarget) {
     const int J = sk.jointCount();
     if (!params.enabled || J == 0 || source.vertexCount() == 0 || targetTree.isEmpty()) {
         LimbSearchResult out;
@@ -330,7 +374,7 @@ LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, cons
         out.skinning = out.motion;
         return out;
     }
-    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params, symmetry, pinned).run();
+    return LimbSearch(sk, source, weights, alignment, target, targetTree, targetN, params, symmetry, pinned, symmetricTarget).run();
 }
 
 TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning) {

@@ -76,11 +76,14 @@ struct LimbSearchResult {
 /// then leaves unexplained. `symmetry` (optional, of `sk`'s joints; its plane in `sk`'s space): the mirror
 /// joints' turns are also tried mirrored (LimbSearchParams::mirrorProposals). `pinned` (optional, source
 /// vertices: the markers'): a joint is not searched when a pinned vertex is dominated by it or by a joint
-/// below it (the markers place that chain).
+/// below it (the markers place that chain). `symmetricTarget` (with `symmetry`): the source and the target
+/// are both symmetric, so each limb's mirror joints also try either side's turns mirrored, kept where that
+/// lies both sides' segments nearer the target (SuggestMarkersParams::symmetricSearch).
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                                  const Eigen::MatrixX3d& targetN, const LimbSearchParams& params = {},
-                                 const JointSymmetry* symmetry = nullptr, const std::vector<int>* pinned = nullptr);
+                                 const JointSymmetry* symmetry = nullptr, const std::vector<int>* pinned = nullptr,
+                                 bool symmetricTarget = false);
 
 /// `source` posed by per-joint skinning matrices (linear blend skinning).
 TriMesh poseBySkinning(const TriMesh& source, const std::vector<std::vector<Influence>>& weights, const Matrix4dList& skinning);

@@ -82,10 +82,6 @@ Proxy proxyOf(const TriMesh& m, const std::vector<std::vector<Influence>>* weigh
     return out;
 }
 
-// Mirror images (step 6) are sought within this × the diagonal of each side's reflection (the skin's mirror
-// tolerance, findWeightSymmetry).
-constexpr double kMirrorTolerance = 0.005;
-
 // A pair's confidence under the fitted pose: the two points near each other (× distanceScale of the diagonal),
 // their normals alike, and the posed source's vertex nearest the target point on the same or an adjacent joint.
 struct Scorer {

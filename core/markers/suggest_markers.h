@@ -94,6 +94,14 @@ struct SuggestMarkersParams {
     /// The target is symmetric when at least this fraction of its vertices (up to 2 000) have their reflection
     /// within 0.5 % of its diagonal of its surface, about the rig's plane under the fit refined on the surface.
     double minMirrored = 0.9;
+    /// With a mirror symmetry of the rig, a source and a target that are both symmetric by that test (the
+    /// source about the rig's plane, the target about it under the first stage's fit) stand in mirror poses:
+    /// after the limb search each limb also tries either side's turns mirrored onto the other, kept when that
+    /// lies both sides nearer the target than the turns the search left (searchLimbTurns' `symmetricTarget`).
+    /// Joint by joint the search can settle a small joint on one side in a turn its mirror does not take (a
+    /// T-posed source onto arms hanging: a finger turned 48° on one side, 12° on the other; docs/quality.md,
+    /// issue 18, session 15).
+    bool symmetricSearch = true;
 };
 
 struct SuggestedPair {

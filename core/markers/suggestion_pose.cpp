@@ -8,6 +8,7 @@
 #include "core/markers/limb_search.h"
 #include "core/markers/side_by_side.h"
 #include "core/rig/joint_symmetry.h"
+#include "core/rig/mirror_plane.h"
 
 namespace rt::suggestion {
 
@@ -71,8 +72,16 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     posed.fs = poseBySkinning(from.fs, in.fw, first.skinning);
     // The mirror pairs and plane of the unposed rig (the first stage moved the joints a little).
     const JointSymmetry symmetry = findJointSymmetry(from.skeleton);
+    // Both sides symmetric: mirror poses (SuggestMarkersParams::symmetricSearch).
+    Eigen::Vector3d normal, point;
+    const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
+    const bool mirrorPose = in.params.symmetricSearch && symmetry.found &&
+                            mirrorPlaneUnder(identity, symmetry.normal, symmetry.point, in.fs, in.fsTree, kMirrorTolerance,
+                                             in.params.minMirrored, normal, point) &&
+                            mirrorPlaneUnder(first.similarity, symmetry.normal, symmetry.point, in.ft, in.ftTree, kMirrorTolerance,
+                                             in.params.minMirrored, normal, point);
     const LimbSearchResult search = searchLimbTurns(posed.skeleton, posed.fs, in.fw, first.similarity, in.ft, in.ftTree, in.ftN,
-                                                    in.params.limbSearch, &symmetry);
+                                                    in.params.limbSearch, &symmetry, nullptr, mirrorPose);
     if (search.turned.empty()) return std::nullopt;
     FitStart s;
     s.skeleton = poseSkeleton(posed.skeleton, search.motion);

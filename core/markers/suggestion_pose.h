@@ -11,6 +11,11 @@
 
 namespace rt::suggestion {
 
+/// Mirror images are sought within this × the diagonal of each side's reflection (the skin's mirror
+/// tolerance, findWeightSymmetry): the pairs' mirror images (step 6) and the mirror poses of the limb
+/// search (SuggestMarkersParams::symmetricSearch).
+constexpr double kMirrorTolerance = 0.005;
+
 /// The mesh vertex of `p`'s face nearest `p` (its largest barycentric).
 inline int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
     int k = 0;

@@ -32,6 +32,25 @@ inline std::vector<double> subtreeWeights(const Skeleton& sk, const std::vector<
     return mass;
 }
 
+/// Per joint its bone axis (bind space): towards its child with the most geometry below it, else from its
+/// parent; zero for a root with no child apart. The pose fit's twist prior is on the turn about it.
+inline std::vector<Eigen::Vector3d> boneAxes(const Skeleton& sk, const std::vector<std::vector<Influence>>& weights) {
+    const int J = sk.jointCount();
+    std::vector<Eigen::Vector3d> axis(J, Eigen::Vector3d::Zero());
+    const std::vector<double> below = subtreeWeights(sk, weights);
+    const auto pos = [&](int j) { return Eigen::Vector3d(sk.joints[j].globalBind.block<3, 1>(0, 3)); };
+    for (int j = 0; j < J; ++j) {
+        int best = -1;
+        for (int c : sk.children(j))
+            if ((pos(c) - pos(j)).norm() > 0 && (best < 0 || below[c] > below[best])) best = c;
+        const int p = sk.joints[j].parent;
+        const Eigen::Vector3d d = best >= 0 ? Eigen::Vector3d(pos(best) - pos(j))
+                                            : (p >= 0 ? Eigen::Vector3d(pos(j) - pos(p)) : Eigen::Vector3d::Zero());
+        if (d.norm() > 0) axis[j] = d.normalized();
+    }
+    return axis;
+}
+
 /// The pose: per joint a turn D_j about its bind position c_j (relative to its parent) and a length factor
 /// f_j = e^ℓ_j of the bone from its parent. The joint's rigid motion is E_j = E_p ∘ T_j ∘ Rot_{c_j}(D_j), T_j
 /// the translation by (f_j − 1)(c_j − c_p); its skinning matrix is M_j = E_j ∘ St_j, St_j the stretch of the

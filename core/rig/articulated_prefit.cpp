@@ -73,7 +73,7 @@ public:
         m_srcSamples = strided(source.vertexCount(), params.maxSamples);
         m_dstSamples = strided(target.vertexCount(), params.maxSamples);
         m_unknowns = 7 + 3 * m_model.freeCount() + m_model.lengthCount();
-        m_boneAxis = boneAxes();
+        m_boneAxis = boneAxes(m_sk, m_weights);
         m_selected.assign(m_J, true);
         m_lengthSelected.assign(m_J, true);
         m_symmetry = findJointSymmetry(skeleton);
@@ -102,12 +102,12 @@ public:
         // turn does not keep what it made up for a dropped length (or the other way round).
         m_mu = 1e-4;
         if (decide(out)) {
-            for (int round = 0; round < m_params.finalIterations; ++round) {
-                rms = findResiduals();
-                step(true, m_params.bindPrior, true);
-                ++out.iterations;
-            }
+            rms = refine(m_params.finalIterations, out, rms);
             if (m_params.pruneRounds > 0) rms = prune(out);
+            if (m_params.refitAfterZones && dropInZones()) {
+                m_mu = 1e-4;  // a new model: the damping starts again, as after decide()
+                rms = refine(m_params.finalIterations, out, rms);
+            }
         }
         finish(out);
         out.lengthSetEvidence = m_setEvidence;
@@ -127,24 +127,6 @@ private:
         return m_params.bindPriorStart * std::pow(m_params.selectionPrior / m_params.bindPriorStart, std::min(f, 1.0));
     }
     Eigen::Vector3d place(const PoseState& st, int v) const { return st.s * st.R * m_model.pose(v, nullptr) + st.t; }
-
-    /// Each free joint's bone axis (bind space): towards its child with the most geometry below it, else
-    /// from its parent. Its twist about that axis gets the extra prior.
-    std::vector<Eigen::Vector3d> boneAxes() const {
-        std::vector<Eigen::Vector3d> axis(m_J, Eigen::Vector3d::Zero());
-        const std::vector<double> below = subtreeWeights(m_sk, m_weights);
-        const auto pos = [&](int j) { return Eigen::Vector3d(m_sk.joints[j].globalBind.block<3, 1>(0, 3)); };
-        for (int j = 0; j < m_J; ++j) {
-            int best = -1;
-            for (int c : m_sk.children(j))
-                if ((pos(c) - pos(j)).norm() > 0 && (best < 0 || below[c] > below[best])) best = c;
-            const int p = m_sk.joints[j].parent;
-            const Eigen::Vector3d d = best >= 0 ? Eigen::Vector3d(pos(best) - pos(j))
-                                                : (p >= 0 ? Eigen::Vector3d(pos(j) - pos(p)) : Eigen::Vector3d::Zero());
-            if (d.norm() > 0) axis[j] = d.normalized();
-        }
-        return axis;
-    }
 
     /// This round's closest points at the current pose (both directions) and the markers; returns the RMS
     /// distance (× diagonal).
@@ -341,6 +323,30 @@ private:
     /// kept unknowns are refined for `pruneRounds`; the simpler pose stays when its energy is no higher. A
     /// turn the fit made up for another (a forearm bent while its upper arm swung short) does not survive
     /// once the other is free to finish its turn; a real turn raises the energy. Returns the final RMS.
+    /// `rounds` steps of the kept unknowns at the final prior; the last round's RMS (`rms` after none).
+    double refine(int rounds, ArticulatedPrefitResult& out, double rms) {
+        for (int round = 0; round < rounds; ++round) {
+            rms = findResiduals();
+            step(true, m_params.bindPrior, true);
+            ++out.iterations;
+        }
+        return rms;
+    }
+
+    /// The turns within the dead zone (deadZone) and the length changes within theirs (lengthZone) are
+    /// dropped before the last refinement (ArticulatedPrefitParams::refitAfterZones); returns whether any was.
+    bool dropInZones() {
+        bool any = false;
+        for (int j : m_model.freeJoints()) {
+            const bool turn = m_selected[j] && Eigen::AngleAxisd(m_state.turns[j]).angle() < m_params.deadZone * M_PI / 180.0;
+            const bool length = m_lengthSelected[j] && std::abs(m_state.logLengths[j]) < std::log1p(m_params.lengthZone);
+            if (turn) m_selected[j] = false, m_state.turns[j].setIdentity();
+            if (length) m_lengthSelected[j] = false, m_state.logLengths[j] = 0.0;
+            any = any || turn || length;
+        }
+        return any;
+    }
+
     double prune(ArticulatedPrefitResult& out) {
         auto [energy, rms] = freshEnergy();
         std::vector<std::pair<double, int>> order;
@@ -353,11 +359,7 @@ private:
             const double keptMu = m_mu;
             m_selected[j] = false;
             m_state.turns[j] = Eigen::Matrix3d::Identity();
-            for (int round = 0; round < m_params.pruneRounds; ++round) {
-                findResiduals();
-                step(true, m_params.bindPrior, true);
-                ++out.iterations;
-            }
+            refine(m_params.pruneRounds, out, rms);
             const auto [e, r] = freshEnergy();
             if (e <= energy) {
                 energy = e;

@@ -89,6 +89,10 @@ struct ArticulatedPrefitParams {
     /// the same shrinkage as the skeleton transfer's frames, SkeletonTransferParams::swingDeadZone); 0: off.
     double deadZone = 6.0;
     double deadZoneSharpness = 16.0;
+    /// true: the turns and length changes within their dead zones are dropped and the kept ones refined once
+    /// more before the zones are applied, so the joints below make up for what was dropped (a shoulder's 4°
+    /// dropped at the end left the arm it carries 4° off: an arm swung forward 60° played 0.55 % mean).
+    bool refitAfterZones = true;
 };
 
 struct ArticulatedPrefitResult {

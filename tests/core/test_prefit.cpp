@@ -108,6 +108,8 @@ private slots:
     void hiddenLegsKeepLengthsBothSidesAgreeOn();
     void armSwingIsNotSpreadOverTheSpine();
     void manyPairsStillPullTheLimbs();
+    void droppedTurnsAreMadeUpFor_data();
+    void droppedTurnsAreMadeUpFor();
 };
 
 void TestPrefit::recoversKnownPoses_data() {
@@ -200,6 +202,48 @@ void TestPrefit::reposedHorseMeetsTheBounds() {
     bool said = false;
     for (const std::string& w : with.warnings) said = said || w.find("no marker reaches first (degrees): tail_base") != std::string::npos;
     QVERIFY(said);
+}
+
+void TestPrefit::droppedTurnsAreMadeUpFor_data() {
+    QTest::addColumn<QString>("pose");
+    QTest::newRow("m_naked arms 60 below level") << "arms 60 below level";
+    QTest::newRow("m_naked arms raised 45") << "arms raised 45";
+    QTest::newRow("horse_celtic hind legs back 30") << "hind";
+}
+
+/// The turns within the dead zone are dropped before the last refinement, so the joints below them make up
+/// for them (ArticulatedPrefitParams::refitAfterZones). Dropped only at the end, a small turn the fit gave a
+/// clavicle or a pelvis left what it carries that much off: the arms lowered 60 deg played 0.30 % mean, the
+/// horse's hind legs swung back 30 deg 2.6 % max (the test set's cases; here with the same markers).
+void TestPrefit::droppedTurnsAreMadeUpFor() {
+    QFETCH(QString, pose);
+    Case c;
+    if (pose == "hind") {
+        c.source = loadCharacter(kSamples + "/horse_celtic.gltf");
+        c.reference = reposeCharacter(c.source, {{"l_thigh", Eigen::Vector3d::UnitX(), 30}, {"r_thigh", Eigen::Vector3d::UnitX(), 30}});
+        c.target = test::staticCopy(c.reference);
+        const TriMesh src = weldSurface(c.source).mesh;
+        c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src), weldSurface(c.target).mesh);
+    } else {
+        c = reposedNaked(pose);
+    }
+    if (pose == "arms 60 below level") {  // the test set's arms_down60: from the T-pose, lowered straight
+        std::vector<JointTurn> turns = tPoseTurns(c.source);
+        turns.push_back({"arm_L", Eigen::Vector3d::UnitZ(), -60});
+        turns.push_back({"arm_R", Eigen::Vector3d::UnitZ(), 60});
+        c.reference = reposeCharacter(c.source, turns);
+        c.target = test::staticCopy(c.reference);
+        const TriMesh src = weldSurface(c.source).mesh;
+        c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src), weldSurface(c.target).mesh);
+    }
+    TransferParams atTheEnd;
+    atTheEnd.prefit.refitAfterZones = false;
+    const RigEvaluation a = evaluateRig(transferRig(c.source, c.target, c.markers).character, c.reference);
+    const RigEvaluation b = evaluateRig(transferRig(c.source, c.target, c.markers, atTheEnd).character, c.reference);
+    qInfo("%s: %.3f / %.3f %% (refined after the zones), %.3f / %.3f %% (zones at the end)", qPrintable(pose), a.deformMean,
+          a.deformMax, b.deformMean, b.deformMax);
+    QVERIFY(a.deformMean < 0.7 * b.deformMean);
+    QVERIFY(a.deformMax < b.deformMax);
 }
 
 void TestPrefit::posedHumansBeatTheBaselines_data() { recoversKnownPoses_data(); }
@@ -357,12 +401,13 @@ void TestPrefit::armSwingIsNotSpreadOverTheSpine() {
     qInfo("spine %.1f spine1 %.1f chest %.1f arm_L %.1f arm_R %.1f", turn(fit, "spine"), turn(fit, "spine1"),
           turn(fit, "chest"), turn(fit, "arm_L"), turn(fit, "arm_R"));
     for (const char* j : {"spine", "spine1", "chest"}) QVERIFY2(turn(fit, j) < 3, j);
-    // Not yet the answer: the upper arms reach 54 deg and the forearms bend by 6 (docs/quality.md).
+    // Not yet the answer: the upper arms reach 56.5 deg (the twist prior; docs/quality.md).
     for (const char* j : {"arm_L", "arm_R"}) QVERIFY2(turn(fit, j) > 50 && turn(fit, j) < 65, j);
     ArticulatedPrefitParams strong;  // the settings before session 7
     strong.selectionPrior = 1e-2;
     strong.twistPrior = 1e-3;
     strong.pruneRounds = 0;
+    strong.refitAfterZones = false;
     const ArticulatedPrefitResult spread = fitArticulatedPose(c.source.skeleton, src.mesh, weights, dst.mesh, c.markers, strong);
     qInfo("before: spine1 %.1f chest %.1f forearm_L %.1f", turn(spread, "spine1"), turn(spread, "chest"), turn(spread, "forearm_L"));
     QVERIFY(turn(spread, "spine1") + turn(spread, "chest") > 10);
@@ -373,6 +418,8 @@ void TestPrefit::armSwingIsNotSpreadOverTheSpine() {
 /// legs weighed a quarter of what a hand-placed set of 28 gives it, and the legs turned less than the pairs say.
 /// With the mean over at most 50 pairs (transferPrefit's markerMeanCap) the suggested transfer comes nearer
 /// (the suggest set: 0.300 -> 0.214 % mean on this case; the committed markers' transfer scores 0.300 %).
+/// Since the turns dropped by the dead zone are made up for (session 15) both come near the answer, the
+/// cap still nearer: 0.020 / 0.141 % over all pairs, 0.013 / 0.091 % over at most 50.
 void TestPrefit::manyPairsStillPullTheLimbs() {
     const Character source = loadCharacter(kSamples + "/horse_celtic.gltf");
     const Character reference =
@@ -387,8 +434,9 @@ void TestPrefit::manyPairsStillPullTheLimbs() {
     const RigEvaluation capped = evaluateRig(transferRig(source, target, pairs).character, reference);
     qInfo("%d suggested pairs: deformation mean %.3f %% max %.3f %% (mean over all pairs), %.3f %% / %.3f %% (over at most 50)",
           pairs.size(), all.deformMean, all.deformMax, capped.deformMean, capped.deformMax);
-    QVERIFY(capped.deformMean < all.deformMean - 0.05);
+    QVERIFY(capped.deformMean < all.deformMean);
     QVERIFY(capped.deformMax < all.deformMax);
+    QVERIFY(capped.deformMean < 0.05);
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)

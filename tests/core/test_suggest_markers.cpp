@@ -9,6 +9,7 @@
 #include "core/markers/flip_alignment.h"
 #include "core/markers/limb_search.h"
 #include "core/markers/suggest_markers.h"
+#include "core/markers/suggestion_pose.h"
 #include "core/mesh/character_transform.h"
 #include "core/correspondence/closest_point.h"
 #include "core/mesh/subdivide_character.h"
@@ -50,6 +51,7 @@ private slots:
     void aLightChainIsSearchedAsOne();
     void pinnedChainsAreNotSearched();
     void aSourceInAnotherRestPose();
+    void symmetricBodiesGetMirrorLimbs();
     void pairsComeInMirrorImages();
     void otherRigsOntoTheirOwnShape_data();
     void otherRigsOntoTheirOwnShape();
@@ -296,6 +298,38 @@ void TestSuggestMarkers::aSourceInAnotherRestPose() {
     QVERIFY(std::abs(lowered - 70) <= 15);
     QVERIFY(e.deformMean < 0.5);
     QVERIFY(e.deformMax < 5.0);
+}
+
+/// The same T-posed source onto its A-posed copy: both are symmetric, so the limb search gives the arms mirror
+/// turns where they lie both arms nearer the target. Searched one joint at a time, the right finger kept 48 deg
+/// where the left took 12 (the truth: 0), and the posed source lay 0.43 % of the diagonal from the copy on
+/// average (the right hand 1.8 %); 0.31 % since the pose fit makes up for the turns its dead zone drops, and
+/// 0.18 % with the mirror turns.
+void TestSuggestMarkers::symmetricBodiesGetMirrorLimbs() {
+    const Character plain = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character source = reposeCharacter(plain, tPoseTurns(plain));
+    const Character target = test::staticCopy(plain);
+    const WeldedSurface ws = weldSurface(source), wp = weldSurface(plain);
+    QCOMPARE(ws.mesh.vertexCount(), wp.mesh.vertexCount());
+    const std::vector<std::vector<Influence>> weights = weldedWeights(source, ws);
+    const double diag = boundingBoxDiagonal(wp.mesh.V);
+    const auto posedError = [&](const SuggestMarkersParams& params, double& fingers) {
+        const MarkerSuggestion s = suggestMarkers(source, target, params);
+        const suggestion::PosedSource p = suggestion::posedBySuggestion(source.skeleton, ws.mesh, weights, s);
+        const int left = source.skeleton.find("finger_L"), right = source.skeleton.find("finger_R");
+        fingers = s.searchDegrees.empty() ? 0.0 : std::abs(s.searchDegrees[left] - s.searchDegrees[right]);
+        return (p.mesh.V - wp.mesh.V).rowwise().norm().mean() / diag * 100;
+    };
+    SuggestMarkersParams alone;
+    alone.symmetricSearch = false;
+    double mirrored = 0, single = 0;
+    const double a = posedError({}, mirrored), b = posedError(alone, single);
+    qInfo("T-posed source: posed source %.3f %% from the copy (fingers' searched turns %.1f deg apart), %.3f %% (%.1f deg) "
+          "searched one joint at a time", a, mirrored, b, single);
+    QVERIFY(a < 0.24);
+    QVERIFY(mirrored < 1.0);
+    QVERIFY(b > 0.26);
+    QVERIFY(single > 20);
 }
 
 QTEST_GUILESS_MAIN(TestSuggestMarkers)
