@@ -303,8 +303,16 @@ void TestCliTransfer::usageAndInputErrors() {
     const Run unknownSuggest = cli(pair + QStringList{"--param", "suggest.wobble=1"});
     QCOMPARE(unknownSuggest.code, 64);
     QVERIFY2(unknownSuggest.err.contains("suggest.searchedPrior"), qPrintable(unknownSuggest.err));
-    for (const char* bad : {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x"})
+    QVERIFY2(unknownSuggest.err.contains("suggest.symmetricSearch"), qPrintable(unknownSuggest.err));
+    for (const char* bad : {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x", "suggest.symmetricSearch=on"})
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
+    // Switches take 0 (off) or another number (on).
+    QTemporaryDir switches;
+    for (const char* on : {"suggest.symmetricSearch=0", "prefit.refitAfterZones=0"}) {
+        const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
+                           kMarkers + "/m_naked_to_f_dress.json", "-o", switches.filePath("x.glb"), "--quiet", "--param", on});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+    }
     // ... and counts whole numbers of a sane size, said by name.
     for (const char* bad : {"skin.smoothingIterations=1e20", "prefit.maxSamples=2.5"}) {
         const Run r = cli(pair + QStringList{"--param", bad});
