@@ -224,10 +224,8 @@ void TestPrefit::droppedTurnsAreMadeUpFor() {
         c.target = test::staticCopy(c.reference);
         const TriMesh src = weldSurface(c.source).mesh;
         c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src), weldSurface(c.target).mesh);
-    } else {
-        c = reposedNaked(pose);
-    }
-    if (pose == "arms 60 below level") {  // the test set's arms_down60: from the T-pose, lowered straight
+    } else if (pose == "arms 60 below level") {  // the test set's arms_down60: from the T-pose, lowered straight
+        c.source = loadCharacter(kSamples + "/m_naked.gltf");
         std::vector<JointTurn> turns = tPoseTurns(c.source);
         turns.push_back({"arm_L", Eigen::Vector3d::UnitZ(), -60});
         turns.push_back({"arm_R", Eigen::Vector3d::UnitZ(), 60});
@@ -235,6 +233,8 @@ void TestPrefit::droppedTurnsAreMadeUpFor() {
         c.target = test::staticCopy(c.reference);
         const TriMesh src = weldSurface(c.source).mesh;
         c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src), weldSurface(c.target).mesh);
+    } else {
+        c = reposedNaked(pose);
     }
     TransferParams atTheEnd;
     atTheEnd.prefit.refitAfterZones = false;
