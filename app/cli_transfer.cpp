@@ -85,7 +85,9 @@ std::map<std::string, double*> suggestParamTable(SuggestMarkersParams& s) {
 }
 
 /// ... and its switches (0 off, else on).
-std::map<std::string, bool*> suggestFlagTable(SuggestMarkersParams& s) { return {{"suggest.symmetricSearch", &s.symmetricSearch}}; }
+std::map<std::string, bool*> suggestFlagTable(SuggestMarkersParams& s) {
+    return {{"suggest.symmetricSearch", &s.symmetricSearch}};
+}
 
 /// The number of `--param NAME=VALUE` (a usage error unless non-negative and finite).
 double paramNumber(const std::string& assignment, size_t eq) {

@@ -76,9 +76,9 @@ struct LimbSearchResult {
 /// then leaves unexplained. `symmetry` (optional, of `sk`'s joints; its plane in `sk`'s space): the mirror
 /// joints' turns are also tried mirrored (LimbSearchParams::mirrorProposals). `pinned` (optional, source
 /// vertices: the markers'): a joint is not searched when a pinned vertex is dominated by it or by a joint
-/// below it (the markers place that chain). `symmetricTarget` (with `symmetry`): the source and the target
-/// are both symmetric, so each limb's mirror joints also try either side's turns mirrored, kept where that
-/// lies both sides' segments nearer the target (SuggestMarkersParams::symmetricSearch).
+/// below it (the markers place that chain). `symmetricTarget` (with `symmetry` and `mirrorProposals`): the
+/// source and the target are both symmetric, so each limb's mirror joints also try either side's turns
+/// mirrored, kept where that lies both sides' segments nearer the target (SuggestMarkersParams::symmetricSearch).
 LimbSearchResult searchLimbTurns(const Skeleton& sk, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                                  const Eigen::Matrix4d& alignment, const TriMesh& target, const ClosestPointTree& targetTree,
                                  const Eigen::MatrixX3d& targetN, const LimbSearchParams& params = {},

@@ -97,7 +97,8 @@ struct SuggestMarkersParams {
     /// With a mirror symmetry of the rig, a source and a target that are both symmetric by that test (the
     /// source about the rig's plane, the target about it under the first stage's fit) stand in mirror poses:
     /// after the limb search each limb also tries either side's turns mirrored onto the other, kept when that
-    /// lies both sides nearer the target than the turns the search left (searchLimbTurns' `symmetricTarget`).
+    /// lies both sides nearer the target than the turns the search left (searchLimbTurns' `symmetricTarget`;
+    /// with `limbSearch.mirrorProposals` only).
     /// Joint by joint the search can settle a small joint on one side in a turn its mirror does not take (a
     /// T-posed source onto arms hanging: a finger turned 48° on one side, 12° on the other; docs/quality.md,
     /// issue 18, session 15).

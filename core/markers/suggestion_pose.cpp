@@ -75,11 +75,12 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     // Both sides symmetric: mirror poses (SuggestMarkersParams::symmetricSearch).
     Eigen::Vector3d normal, point;
     const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
-    const bool mirrorPose = in.params.symmetricSearch && symmetry.found &&
-                            mirrorPlaneUnder(identity, symmetry.normal, symmetry.point, in.fs, in.fsTree, kMirrorTolerance,
-                                             in.params.minMirrored, normal, point) &&
-                            mirrorPlaneUnder(first.similarity, symmetry.normal, symmetry.point, in.ft, in.ftTree, kMirrorTolerance,
-                                             in.params.minMirrored, normal, point);
+    const auto symmetric = [&](const Eigen::Matrix4d& A, const TriMesh& mesh, const ClosestPointTree& tree) {
+        return mirrorPlaneUnder(A, symmetry.normal, symmetry.point, mesh, tree, kMirrorTolerance, in.params.minMirrored, normal,
+                                point);
+    };
+    const bool mirrorPose = in.params.symmetricSearch && symmetry.found && symmetric(identity, in.fs, in.fsTree) &&
+                            symmetric(first.similarity, in.ft, in.ftTree);
     const LimbSearchResult search = searchLimbTurns(posed.skeleton, posed.fs, in.fw, first.similarity, in.ft, in.ftTree, in.ftN,
                                                     in.params.limbSearch, &symmetry, nullptr, mirrorPose);
     if (search.turned.empty()) return std::nullopt;

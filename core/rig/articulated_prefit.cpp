@@ -319,10 +319,6 @@ private:
         return {energyOf(m_state, m_params.bindPrior, twistOf(true), true), rms};
     }
 
-    /// Occam's test on each kept turn, smallest first: the turn goes back to the bind rotation and the other
-    /// kept unknowns are refined for `pruneRounds`; the simpler pose stays when its energy is no higher. A
-    /// turn the fit made up for another (a forearm bent while its upper arm swung short) does not survive
-    /// once the other is free to finish its turn; a real turn raises the energy. Returns the final RMS.
     /// `rounds` steps of the kept unknowns at the final prior; the last round's RMS (`rms` after none).
     double refine(int rounds, ArticulatedPrefitResult& out, double rms) {
         for (int round = 0; round < rounds; ++round) {
@@ -334,19 +330,30 @@ private:
     }
 
     /// The turns within the dead zone (deadZone) and the length changes within theirs (lengthZone) are
-    /// dropped before the last refinement (ArticulatedPrefitParams::refitAfterZones); returns whether any was.
+    /// dropped before the last refinement (ArticulatedPrefitParams::refitAfterZones); a joint whose mirror
+    /// joint (findJointSymmetry) also has one goes by the pair's mean, so the pair is kept or dropped together
+    /// (clavicles at 5.9° and 6.1°). Returns whether any was dropped.
     bool dropInZones() {
-        bool any = false;
+        const auto angle = [&](int j) { return m_selected[j] ? Eigen::AngleAxisd(m_state.turns[j]).angle() : 0.0; };
+        const auto length = [&](int j) { return m_lengthSelected[j] ? std::abs(m_state.logLengths[j]) : 0.0; };
+        const auto paired = [&](int j, const auto& size) {
+            const int m = m_symmetry.found ? m_symmetry.mirror[j] : j;
+            return m >= 0 && m != j && size(m) > 0 ? 0.5 * (size(j) + size(m)) : size(j);
+        };
+        std::vector<int> turns, lengths;
         for (int j : m_model.freeJoints()) {
-            const bool turn = m_selected[j] && Eigen::AngleAxisd(m_state.turns[j]).angle() < m_params.deadZone * M_PI / 180.0;
-            const bool length = m_lengthSelected[j] && std::abs(m_state.logLengths[j]) < std::log1p(m_params.lengthZone);
-            if (turn) m_selected[j] = false, m_state.turns[j].setIdentity();
-            if (length) m_lengthSelected[j] = false, m_state.logLengths[j] = 0.0;
-            any = any || turn || length;
+            if (angle(j) > 0 && paired(j, angle) < m_params.deadZone * M_PI / 180.0) turns.push_back(j);
+            if (length(j) > 0 && paired(j, length) < std::log1p(m_params.lengthZone)) lengths.push_back(j);
         }
-        return any;
+        for (int j : turns) m_selected[j] = false, m_state.turns[j].setIdentity();
+        for (int j : lengths) m_lengthSelected[j] = false, m_state.logLengths[j] = 0.0;
+        return !turns.empty() || !lengths.empty();
     }
 
+    /// Occam's test on each kept turn, smallest first: the turn goes back to the bind rotation and the other
+    /// kept unknowns are refined for `pruneRounds`; the simpler pose stays when its energy is no higher. A
+    /// turn the fit made up for another (a forearm bent while its upper arm swung short) does not survive
+    /// once the other is free to finish its turn; a real turn raises the energy. Returns the final RMS.
     double prune(ArticulatedPrefitResult& out) {
         auto [energy, rms] = freshEnergy();
         std::vector<std::pair<double, int>> order;
@@ -359,7 +366,7 @@ private:
             const double keptMu = m_mu;
             m_selected[j] = false;
             m_state.turns[j] = Eigen::Matrix3d::Identity();
-            refine(m_params.pruneRounds, out, rms);
+            refine(m_params.pruneRounds, out, 0.0);  // the energy and RMS from freshEnergy below
             const auto [e, r] = freshEnergy();
             if (e <= energy) {
                 energy = e;

@@ -304,13 +304,14 @@ void TestCliTransfer::usageAndInputErrors() {
     QCOMPARE(unknownSuggest.code, 64);
     QVERIFY2(unknownSuggest.err.contains("suggest.searchedPrior"), qPrintable(unknownSuggest.err));
     QVERIFY2(unknownSuggest.err.contains("suggest.symmetricSearch"), qPrintable(unknownSuggest.err));
-    for (const char* bad : {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x", "suggest.symmetricSearch=on"})
+    for (const char* bad :
+         {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x", "suggest.symmetricSearch=on"})
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
-    // Switches take 0 (off) or another number (on).
+    // Switches take 0 (off) or another number (on): both names are known (suggest.* is only read without --markers).
     QTemporaryDir switches;
-    for (const char* on : {"suggest.symmetricSearch=0", "prefit.refitAfterZones=0"}) {
+    for (const char* off : {"suggest.symmetricSearch=0", "prefit.refitAfterZones=0"}) {
         const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
-                           kMarkers + "/m_naked_to_f_dress.json", "-o", switches.filePath("x.glb"), "--quiet", "--param", on});
+                           kMarkers + "/m_naked_to_f_dress.json", "-o", switches.filePath("x.glb"), "--quiet", "--param", off});
         QVERIFY2(r.code == 0, qPrintable(r.err));
     }
     // ... and counts whole numbers of a sane size, said by name.

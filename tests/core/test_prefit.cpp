@@ -220,10 +220,12 @@ void TestPrefit::droppedTurnsAreMadeUpFor() {
     Case c;
     if (pose == "hind") {
         c.source = loadCharacter(kSamples + "/horse_celtic.gltf");
-        c.reference = reposeCharacter(c.source, {{"l_thigh", Eigen::Vector3d::UnitX(), 30}, {"r_thigh", Eigen::Vector3d::UnitX(), 30}});
+        const Eigen::Vector3d x = Eigen::Vector3d::UnitX();
+        c.reference = reposeCharacter(c.source, {{"l_thigh", x, 30}, {"r_thigh", x, 30}});
         c.target = test::staticCopy(c.reference);
         const TriMesh src = weldSurface(c.source).mesh;
-        c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src), weldSurface(c.target).mesh);
+        const MarkerSet self = loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src);
+        c.markers = moveMarkerTargets(self, weldSurface(c.target).mesh);
     } else if (pose == "arms 60 below level") {  // the test set's arms_down60: from the T-pose, lowered straight
         c.source = loadCharacter(kSamples + "/m_naked.gltf");
         std::vector<JointTurn> turns = tPoseTurns(c.source);
@@ -232,7 +234,8 @@ void TestPrefit::droppedTurnsAreMadeUpFor() {
         c.reference = reposeCharacter(c.source, turns);
         c.target = test::staticCopy(c.reference);
         const TriMesh src = weldSurface(c.source).mesh;
-        c.markers = moveMarkerTargets(loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src), weldSurface(c.target).mesh);
+        const MarkerSet self = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src);
+        c.markers = moveMarkerTargets(self, weldSurface(c.target).mesh);
     } else {
         c = reposedNaked(pose);
     }

@@ -225,7 +225,9 @@ void TestSuggestMarkers::limbSearchReachesWhatTheFitAloneCannot() {
 /// m_naked_combo_a). The search raises the arms 43 and 48 deg, bends the knee 39 and turns each hand 25 to make up.
 /// With the searched pose as the bind pose of the later stages (searchedPrior 1) they turned nothing more, and the
 /// suggested transfer played 0.26 % mean, 2.2 % max (the committed markers: 0.11 / 0.61 %). With the searched
-/// joints' prior weakened towards undoing the search it plays as the committed markers do.
+/// joints' prior weakened towards undoing the search it plays as the committed markers do (since session 15,
+/// whose pose fit makes up for the turns its dead zone drops: 0.046 / 1.04 % against the committed markers'
+/// 0.028 / 0.91 %; held, 0.20 / 1.77 %).
 void TestSuggestMarkers::searchedTurnsAreRefinedFreely() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
     const std::vector<JointTurn> combo = {{"arm_L", Eigen::Vector3d::UnitZ(), 45}, {"arm_R", Eigen::Vector3d::UnitZ(), -45},
@@ -250,9 +252,10 @@ void TestSuggestMarkers::searchedTurnsAreRefinedFreely() {
           a.deformMean, a.deformMax, b.deformMean, b.deformMax);
     QCOMPARE(posesFree, size_t(2));  // both from the search's pose
     QCOMPARE(posesHeld, size_t(2));
-    QVERIFY(a.deformMean < 0.15);
-    QVERIFY(a.deformMax < 1.0);
-    QVERIFY(b.deformMean > 0.2);
+    QVERIFY(a.deformMean < 0.1);
+    QVERIFY(a.deformMax < 1.3);
+    QVERIFY(b.deformMean > 0.15);
+    QVERIFY(b.deformMax > a.deformMax + 0.5);
 }
 
 /// horse_celtic onto its copy with the tail raised 45 deg at tail_base: no tail joint carries 2 % of the
@@ -313,11 +316,12 @@ void TestSuggestMarkers::symmetricBodiesGetMirrorLimbs() {
     QCOMPARE(ws.mesh.vertexCount(), wp.mesh.vertexCount());
     const std::vector<std::vector<Influence>> weights = weldedWeights(source, ws);
     const double diag = boundingBoxDiagonal(wp.mesh.V);
+    const int left = source.skeleton.find("finger_L"), right = source.skeleton.find("finger_R");
+    QVERIFY(left >= 0 && right >= 0);
     const auto posedError = [&](const SuggestMarkersParams& params, double& fingers) {
         const MarkerSuggestion s = suggestMarkers(source, target, params);
         const suggestion::PosedSource p = suggestion::posedBySuggestion(source.skeleton, ws.mesh, weights, s);
-        const int left = source.skeleton.find("finger_L"), right = source.skeleton.find("finger_R");
-        fingers = s.searchDegrees.empty() ? 0.0 : std::abs(s.searchDegrees[left] - s.searchDegrees[right]);
+        fingers = s.searchDegrees.empty() ? -1.0 : std::abs(s.searchDegrees[left] - s.searchDegrees[right]);  // -1: not searched
         return (p.mesh.V - wp.mesh.V).rowwise().norm().mean() / diag * 100;
     };
     SuggestMarkersParams alone;
@@ -327,7 +331,7 @@ void TestSuggestMarkers::symmetricBodiesGetMirrorLimbs() {
     qInfo("T-posed source: posed source %.3f %% from the copy (fingers' searched turns %.1f deg apart), %.3f %% (%.1f deg) "
           "searched one joint at a time", a, mirrored, b, single);
     QVERIFY(a < 0.24);
-    QVERIFY(mirrored < 1.0);
+    QVERIFY(mirrored >= 0 && mirrored < 1.0);
     QVERIFY(b > 0.26);
     QVERIFY(single > 20);
 }
