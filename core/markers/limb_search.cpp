@@ -195,15 +195,14 @@ private:
         const Eigen::Vector3d n = m_symmetry->normal.normalized();
         const Eigen::Matrix3d S = Eigen::Matrix3d::Identity() - 2.0 * n * n.transpose();
         const auto paired = [&](int j) { return j >= 0 && m_symmetry->mirror[j] >= 0 && m_symmetry->mirror[j] != j; };
-        // By the limb's top joint on the normal's side: (its joint, the mirror joint). The side is the top's (a
-        // hand may cross the plane in the pose searched from; its limb stays one).
+        // By the limb's top joint: (the joint on the normal's side, its mirror). Each joint's own side (tried: the
+        // top joint's for the whole limb, for a hand that crosses the plane; worse on the suggest set, docs/quality.md).
         std::map<int, std::vector<std::pair<int, int>>> limbs;
         for (int j = 0; j < m_sk.jointCount(); ++j) {
-            if (!paired(j)) continue;
+            if (!paired(j) || n.dot(m_sk.joints[j].globalBind.block<3, 1>(0, 3) - m_symmetry->point) <= 0) continue;
             int top = j;
             while (paired(m_sk.joints[top].parent)) top = m_sk.joints[top].parent;
-            if (n.dot(m_sk.joints[top].globalBind.block<3, 1>(0, 3) - m_symmetry->point) > 0)
-                limbs[top].emplace_back(j, m_symmetry->mirror[j]);
+            limbs[top].emplace_back(j, m_symmetry->mirror[j]);
         }
         for (const auto& [top, pairs] : limbs) {
             bool any = false;
@@ -217,9 +216,9 @@ private:
                 return total;
             };
             std::vector<Eigen::Matrix3d> first = m_turns, second = m_turns;
-            for (const auto& [a, b] : pairs) {  // only onto joints the search turns
-                if (searched(b)) first[b] = S * m_turns[a] * S;
-                if (searched(a)) second[a] = S * m_turns[b] * S;
+            for (const auto& [a, b] : pairs) {
+                first[b] = S * m_turns[a] * S;
+                second[a] = S * m_turns[b] * S;
             }
             const double now = cost(m_turns), c1 = cost(first), c2 = cost(second);
             if (std::min(c1, c2) >= now) continue;

@@ -330,24 +330,21 @@ private:
     }
 
     /// The turns within the dead zone (deadZone) and the length changes within theirs (lengthZone) are
-    /// dropped before the last refinement (ArticulatedPrefitParams::refitAfterZones); a joint whose mirror
-    /// joint (findJointSymmetry) also has one goes by the pair's mean, so the pair is kept or dropped together
-    /// (clavicles at 5.9° and 6.1°). Returns whether any was dropped.
+    /// dropped before the last refinement (ArticulatedPrefitParams::refitAfterZones); returns whether any was.
+    /// (Tried: a joint whose mirror joint also turned going by the pair's mean, so the pair is dropped or kept
+    /// together. Worse on the sets: docs/quality.md, issue 12, session 15.)
     bool dropInZones() {
-        const auto angle = [&](int j) { return m_selected[j] ? Eigen::AngleAxisd(m_state.turns[j]).angle() : 0.0; };
-        const auto length = [&](int j) { return m_lengthSelected[j] ? std::abs(m_state.logLengths[j]) : 0.0; };
-        const auto paired = [&](int j, const auto& size) {
-            const int m = m_symmetry.found ? m_symmetry.mirror[j] : j;
-            return m >= 0 && m != j && size(m) > 0 ? 0.5 * (size(j) + size(m)) : size(j);
-        };
-        std::vector<int> turns, lengths;
+        bool any = false;
         for (int j : m_model.freeJoints()) {
-            if (angle(j) > 0 && paired(j, angle) < m_params.deadZone * M_PI / 180.0) turns.push_back(j);
-            if (length(j) > 0 && paired(j, length) < std::log1p(m_params.lengthZone)) lengths.push_back(j);
+            const double angle = m_selected[j] ? Eigen::AngleAxisd(m_state.turns[j]).angle() : 0.0;
+            const double length = m_lengthSelected[j] ? std::abs(m_state.logLengths[j]) : 0.0;
+            const bool turn = angle > 0 && angle < m_params.deadZone * M_PI / 180.0;
+            const bool stretch = length > 0 && length < std::log1p(m_params.lengthZone);
+            if (turn) m_selected[j] = false, m_state.turns[j].setIdentity();
+            if (stretch) m_lengthSelected[j] = false, m_state.logLengths[j] = 0.0;
+            any = any || turn || stretch;
         }
-        for (int j : turns) m_selected[j] = false, m_state.turns[j].setIdentity();
-        for (int j : lengths) m_lengthSelected[j] = false, m_state.logLengths[j] = 0.0;
-        return !turns.empty() || !lengths.empty();
+        return any;
     }
 
     /// Occam's test on each kept turn, smallest first: the turn goes back to the bind rotation and the other

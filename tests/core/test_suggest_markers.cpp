@@ -226,7 +226,7 @@ void TestSuggestMarkers::limbSearchReachesWhatTheFitAloneCannot() {
 /// With the searched pose as the bind pose of the later stages (searchedPrior 1) they turned nothing more, and the
 /// suggested transfer played 0.26 % mean, 2.2 % max (the committed markers: 0.11 / 0.61 %). With the searched
 /// joints' prior weakened towards undoing the search it plays as the committed markers do (since session 15,
-/// whose pose fit makes up for the turns its dead zone drops: 0.046 / 1.04 % against the committed markers'
+/// whose pose fit makes up for the turns its dead zone drops: 0.027 / 0.90 % against the committed markers'
 /// 0.028 / 0.91 %; held, 0.20 / 1.77 %).
 void TestSuggestMarkers::searchedTurnsAreRefinedFreely() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
@@ -253,7 +253,7 @@ void TestSuggestMarkers::searchedTurnsAreRefinedFreely() {
     QCOMPARE(posesFree, size_t(2));  // both from the search's pose
     QCOMPARE(posesHeld, size_t(2));
     QVERIFY(a.deformMean < 0.1);
-    QVERIFY(a.deformMax < 1.3);
+    QVERIFY(a.deformMax < 1.0);
     QVERIFY(b.deformMean > 0.15);
     QVERIFY(b.deformMax > a.deformMax + 0.5);
 }
