@@ -356,12 +356,17 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
 
     // 1. The global alignment.
     progress.update(0.0, "suggest: align");
-    FitInputs in{skeleton, sourceProxy.mesh, sourceProxy.weights, targetProxy.mesh, params, diag, J, {}, {}, {}, {}, {}};
+    FitInputs in{skeleton, sourceProxy.mesh, sourceProxy.weights, targetProxy.mesh, params, diag, J, {}, {}, {}, {}, {}, {}, false};
     in.fsTree.build(in.fs);
     in.ftTree.build(in.ft);
     in.srcFine = stridedIndices(in.fs.vertexCount(), params.alignSamples);
     in.dstFine = stridedIndices(in.ft.vertexCount(), params.alignSamples);
     in.ftN = vertexNormals(in.ft);
+    in.symmetry = findJointSymmetry(skeleton);
+    Eigen::Vector3d planeNormal, planePoint;
+    in.sourceMirrored = params.symmetricSearch && in.symmetry.found &&
+                        mirrorPlaneUnder(Eigen::Matrix4d::Identity(), in.symmetry.normal, in.symmetry.point, in.fs, in.fsTree,
+                                         kMirrorTolerance, params.minMirrored, planeNormal, planePoint);
     const FlipSearch search{in.fs, in.fsTree, in.ft, in.ftTree, in.srcFine, in.dstFine, diag, params.alignSamples, params.refinedFlips};
     int refined = 0;
     const std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));

@@ -71,16 +71,11 @@ std::optional<FitStart> searchedStart(const FitInputs& in, const FitStart& from,
     posed.skeleton = poseSkeleton(from.skeleton, first.motion);
     posed.fs = poseBySkinning(from.fs, in.fw, first.skinning);
     // The mirror pairs and plane of the unposed rig (the first stage moved the joints a little).
-    const JointSymmetry symmetry = findJointSymmetry(from.skeleton);
-    // Both sides symmetric: mirror poses (SuggestMarkersParams::symmetricSearch).
+    const JointSymmetry& symmetry = in.symmetry;
+    // Both sides symmetric: mirror poses (SuggestMarkersParams::symmetricSearch; the source tested once, in.sourceMirrored).
     Eigen::Vector3d normal, point;
-    const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
-    const auto symmetric = [&](const Eigen::Matrix4d& A, const TriMesh& mesh, const ClosestPointTree& tree) {
-        return mirrorPlaneUnder(A, symmetry.normal, symmetry.point, mesh, tree, kMirrorTolerance, in.params.minMirrored, normal,
-                                point);
-    };
-    const bool mirrorPose = in.params.symmetricSearch && symmetry.found && symmetric(identity, in.fs, in.fsTree) &&
-                            symmetric(first.similarity, in.ft, in.ftTree);
+    const bool mirrorPose = in.sourceMirrored && mirrorPlaneUnder(first.similarity, symmetry.normal, symmetry.point, in.ft, in.ftTree,
+                                                                  kMirrorTolerance, in.params.minMirrored, normal, point);
     const LimbSearchResult search = searchLimbTurns(posed.skeleton, posed.fs, in.fw, first.similarity, in.ft, in.ftTree, in.ftN,
                                                     in.params.limbSearch, &symmetry, nullptr, mirrorPose);
     if (search.turned.empty()) return std::nullopt;

@@ -8,6 +8,7 @@
 #include "core/correspondence/closest_point.h"
 #include "core/markers/flip_alignment.h"
 #include "core/markers/suggest_markers.h"
+#include "core/rig/joint_symmetry.h"
 
 namespace rt::suggestion {
 
@@ -53,6 +54,8 @@ struct FitInputs {
     ClosestPointTree fsTree, ftTree;
     std::vector<int> srcFine, dstFine;  // samples of the fine surface distance
     Eigen::MatrixX3d ftN;               // ft's vertex normals (the limb search's)
+    JointSymmetry symmetry;             // the rig's mirror pairs and plane (findJointSymmetry)
+    bool sourceMirrored = false;        // fs is symmetric about that plane (SuggestMarkersParams::symmetricSearch)
 };
 
 /// Step 2 of suggestMarkers, the pose: the articulated pre-fit in stages, started from the alignment flips

@@ -57,18 +57,23 @@ struct Case {
     MarkerSet markers;
 };
 
-/// m_naked re-posed by `turns`: the reference (the rig moved), its static copy (the target) and the
-/// self marker file with the target side moved along.
-Case reposedNaked(const QString& pose) {
+/// The sample `name` (loaded as `source`) re-posed by `turns`: the reference (the rig moved), its static copy
+/// (the target) and the sample's self marker file with the target side moved along.
+Case reposedSample(const Character& source, const std::string& name, const std::vector<JointTurn>& turns) {
     Case c;
-    c.source = loadCharacter(kSamples + "/m_naked.gltf");
-    const std::vector<JointTurn> turns = turnsOf(pose, c.source);
+    c.source = source;
     const TriMesh src = weldSurface(c.source).mesh;
     c.reference = reposeCharacter(c.source, turns);
     c.target = test::staticCopy(c.reference);
-    const MarkerSet self = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src);
+    const MarkerSet self = loadMarkers(kMarkers + "/" + name + "_to_" + name + ".json", src, src);
     c.markers = moveMarkerTargets(self, weldSurface(c.target).mesh);
     return c;
+}
+
+/// m_naked re-posed by the turns named `pose` (turnsOf).
+Case reposedNaked(const QString& pose) {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    return reposedSample(source, "m_naked", turnsOf(pose, source));
 }
 
 /// A swing of `joint` forward (towards +Z): about the axis across its bone and the facing direction.
@@ -180,11 +185,9 @@ void TestPrefit::reposedHorseMeetsTheBounds() {
     if (pose == "neck up") turns = {{"neck", x, -30}};
     if (pose == "neck down") turns = {{"neck", x, 30}};
     if (pose == "tail up") turns = {{"tail_base", x, 45}};
-    const Character reference = reposeCharacter(horse, turns);
-    const Character target = test::staticCopy(reference);
-    const TriMesh src = weldSurface(horse).mesh;
-    const MarkerSet markers =
-        moveMarkerTargets(loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src), weldSurface(target).mesh);
+    const Case c = reposedSample(horse, "horse_celtic", turns);
+    const Character &reference = c.reference, &target = c.target;
+    const MarkerSet& markers = c.markers;
     const Scores s = scoreAll(horse, target, reference, markers);
     qInfo("%s: %.3f / %.3f %%, joints %.3f %%, L1 %.4f; closest %.3f / %.3f, nearest %.3f / %.3f", qPrintable(pose),
           s.method.deformMean, s.method.deformMax, s.method.jointMean, s.method.weightL1, s.closest.deformMean,
@@ -219,23 +222,14 @@ void TestPrefit::droppedTurnsAreMadeUpFor() {
     QFETCH(QString, pose);
     Case c;
     if (pose == "hind") {
-        c.source = loadCharacter(kSamples + "/horse_celtic.gltf");
         const Eigen::Vector3d x = Eigen::Vector3d::UnitX();
-        c.reference = reposeCharacter(c.source, {{"l_thigh", x, 30}, {"r_thigh", x, 30}});
-        c.target = test::staticCopy(c.reference);
-        const TriMesh src = weldSurface(c.source).mesh;
-        const MarkerSet self = loadMarkers(kMarkers + "/horse_celtic_to_horse_celtic.json", src, src);
-        c.markers = moveMarkerTargets(self, weldSurface(c.target).mesh);
+        c = reposedSample(loadCharacter(kSamples + "/horse_celtic.gltf"), "horse_celtic", {{"l_thigh", x, 30}, {"r_thigh", x, 30}});
     } else if (pose == "arms 60 below level") {  // the test set's arms_down60: from the T-pose, lowered straight
-        c.source = loadCharacter(kSamples + "/m_naked.gltf");
-        std::vector<JointTurn> turns = tPoseTurns(c.source);
+        const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+        std::vector<JointTurn> turns = tPoseTurns(source);
         turns.push_back({"arm_L", Eigen::Vector3d::UnitZ(), -60});
         turns.push_back({"arm_R", Eigen::Vector3d::UnitZ(), 60});
-        c.reference = reposeCharacter(c.source, turns);
-        c.target = test::staticCopy(c.reference);
-        const TriMesh src = weldSurface(c.source).mesh;
-        const MarkerSet self = loadMarkers(kMarkers + "/m_naked_to_m_naked.json", src, src);
-        c.markers = moveMarkerTargets(self, weldSurface(c.target).mesh);
+        c = reposedSample(source, "m_naked", turns);
     } else {
         c = reposedNaked(pose);
     }
