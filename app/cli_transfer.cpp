@@ -81,12 +81,15 @@ std::string suggestMarkersFor(const std::string& source, const std::string& targ
 
 /// The suggestion's constants that `--param suggest.NAME=VALUE` sets (a transfer without --markers).
 std::map<std::string, double*> suggestParamTable(SuggestMarkersParams& s) {
-    return {{"suggest.searchedPrior", &s.searchedPrior}, {"suggest.laterDeadZone", &s.laterDeadZone}};
+    return {{"suggest.searchedPrior", &s.searchedPrior},
+            {"suggest.laterDeadZone", &s.laterDeadZone},
+            {"suggest.candidateMargin", &s.candidateMargin},
+            {"suggest.finalistMargin", &s.finalistMargin}};
 }
 
 /// ... and its switches (0 off, else on).
 std::map<std::string, bool*> suggestFlagTable(SuggestMarkersParams& s) {
-    return {{"suggest.symmetricSearch", &s.symmetricSearch}};
+    return {{"suggest.symmetricSearch", &s.symmetricSearch}, {"suggest.scaleFromArea", &s.scaleFromArea}};
 }
 
 /// The number of `--param NAME=VALUE` (a usage error unless non-negative and finite).

@@ -77,7 +77,8 @@ std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads,
     double ss, st;
     principalAxes(fs, cs, Bs, ss);
     principalAxes(ft, ct, Bt, st);
-    const double scale = st / ss;
+    double scale = st / ss;
+    if (search.scaleFromArea) scale = std::min(scale, std::sqrt(faceAreas(ft).sum() / faceAreas(fs).sum()));
     const std::vector<int> srcSamples = stridedIndices(fs.vertexCount(), search.samples / 3);
     const std::vector<int> dstSamples = stridedIndices(ft.vertexCount(), search.samples / 3);
     std::vector<AlignmentFlip> flips;

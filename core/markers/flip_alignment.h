@@ -59,14 +59,19 @@ struct FlipSearch {
     double diag;
     int samples = 1500;   ///< samples per side of the fine distance; a third of them score the 24 flips
     int refine = 4;       ///< the best flips refined by ICP
+    /// The scale: the smaller of the spreads' ratio and the square root of the areas' ratio. Re-posing keeps a
+    /// skinned surface's area (m_naked's re-poses of the test set: 0.998-1.023) but not its spread (arms level
+    /// 1.150, T-pose with legs apart and spine bent 1.175); clothes add to both (m_robe: spread 1.147, area
+    /// 1.349), so the smaller is the nearer. false: the spreads' ratio alone.
+    bool scaleFromArea = true;
 };
 
-/// The global alignment of marker suggestion: principal axes (area-weighted), scale from the spreads, the 24
-/// turns that map the source's axes onto the target's (any order and sign, det +1), scored by twoWayDistance
-/// (cap 0.1); the best `search.refine` refined by ICP (refineAlignment, side by side on `threads`) and scored
-/// on the fine samples. Returns the 24 flips, the `refined` first (sorted by distance, except that a tie's
-/// winner, tieWinner, comes first), then the others
-/// (sorted by their coarse distance). \throws InputError for a surface without area, Cancelled.
+/// The global alignment of marker suggestion: principal axes (area-weighted), scale from the spreads and the
+/// areas (FlipSearch::scaleFromArea), the 24 turns that map the source's axes onto the target's (any order and
+/// sign, det +1), scored by twoWayDistance (cap 0.1); the best `search.refine` refined by ICP (refineAlignment,
+/// side by side on `threads`) and scored on the fine samples. Returns the 24 flips, the `refined` first (sorted
+/// by distance, except that a tie's winner, tieWinner, comes first), then the others (sorted by their coarse
+/// distance). \throws InputError for a surface without area, Cancelled.
 std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads, int& refined, const Progress& progress);
 
 }  // namespace rt

@@ -367,7 +367,8 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     in.sourceMirrored = params.symmetricSearch && in.symmetry.found &&
                         mirrorPlaneUnder(Eigen::Matrix4d::Identity(), in.symmetry.normal, in.symmetry.point, in.fs, in.fsTree,
                                          kMirrorTolerance, params.minMirrored, planeNormal, planePoint);
-    const FlipSearch search{in.fs, in.fsTree, in.ft, in.ftTree, in.srcFine, in.dstFine, diag, params.alignSamples, params.refinedFlips};
+    const FlipSearch search{in.fs, in.fsTree, in.ft, in.ftTree, in.srcFine, in.dstFine, diag, params.alignSamples,
+                            params.refinedFlips, params.scaleFromArea};
     int refined = 0;
     const std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));
     progress.update(0.3, "suggest: pose fit");

@@ -41,6 +41,9 @@ struct SuggestMarkersParams {
     int fitVertices = 1000;       ///< the alignment and pose fit run on proxies of about this many vertices (0: the meshes)
     int alignSamples = 1500;      ///< surface samples per side for the flip search's distance scores
     int refinedFlips = 4;         ///< the best flips (of the 24) refined by ICP before the pose fit
+    /// The flips' scale: the smaller of the surfaces' spreads ratio and the square root of their areas' ratio
+    /// (FlipSearch::scaleFromArea; false: the spreads' alone, as before session 16).
+    bool scaleFromArea = true;
     /// The pose fit (its marker term holds the alignment's pseudo-pairs). Its settings before session 7: the
     /// transfer's later ones (selection prior 1e-3, twist prior 1e-4, Occam's test) were swept with committed
     /// markers; with pseudo-pairs they lose the arms raised 45 deg (docs/quality.md, issue 18).
@@ -68,6 +71,13 @@ struct SuggestMarkersParams {
     /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage;
     /// the one nearest the target after it wins.
     double flipMargin = 3.0;
+    /// Of those, the ones the first stage leaves within this factor of the nearest are limb-searched (1: only the
+    /// nearest) ...
+    double candidateMargin = 1.5;
+    /// ... and the ones whose reach (the nearest of the first stage's pose and the searched poses) lies within this
+    /// factor of the nearest reach are fitted to the end; the one nearest the target after that wins. Before
+    /// session 16 the two nearest after the first stage went on when within 1.2 of each other, else the nearest.
+    double finalistMargin = 1.0;
     /// The first stage's strong prior (ArticulatedPrefitParams::bindPriorStart and selectionPrior; 0: theirs):
     /// without markers to pull a limb, the default prior keeps a limb turned by 45 degrees at its bind pose.
     double firstPrior = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <optional>
 
 #include "core/error.h"
@@ -195,33 +196,57 @@ public:
         std::rotate(m_afterFit.begin(), m_afterFit.begin() + first, m_afterFit.begin() + first + 1);
     }
 
-    // Each finalist goes on from the first stage's pose, and also from the limb search's poses where that
-    // turned a limb (a limb the first stage left far off, as a T-posed target's arms): one search from the
-    // first stage's pose and one from the bind pose under the flip's alignment. The first stage's compromise
-    // can leave a limb where no turn of it lies on the target (a T-posed source onto arms hanging 70 deg
-    // lower: the first stage tilts the body and turns nothing; searched from there, the upper arm only twists).
-    void laterStages(int finalists, const Progress& progress) {
-        m_searched.assign(2 * finalists, std::nullopt);
-        runSideBySide(m_threads, 2 * finalists, [&](int k, const Progress&) {
-            const int f = k / 2;
+    // Each candidate (the first `candidates` flips after the first stage) is searched, from the first stage's
+    // pose and from the bind pose under the flip's alignment: the first stage's compromise can leave a limb
+    // where no turn of it lies on the target (a T-posed source onto arms hanging 70 deg lower: the first stage
+    // tilts the body and turns nothing; searched from there, the upper arm only twists). A candidate's reach
+    // is the nearest of its first stage's pose and its searched poses.
+    void searchStarts(int candidates, const Progress& progress) {
+        m_searched.assign(2 * candidates, std::nullopt);
+        runSideBySide(m_threads, 2 * candidates, [&](int k, const Progress&) {
+            const int flip = m_afterFit[k / 2].second;
             if (k % 2 == 0) {
-                m_searched[k] = searchedStart(m_in, m_plain, m_firstFits[flipOf(f)]);
+                m_searched[k] = searchedStart(m_in, m_plain, m_firstFits[flip]);
                 return;
             }
             ArticulatedPrefitResult bind;
             bind.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
             bind.skinning = bind.motion;
-            bind.similarity = m_flips[flipOf(f)].A;
+            bind.similarity = m_flips[flip].A;
             m_searched[k] = searchedStart(m_in, m_plain, bind);
-        }, progress.sub(0.0, 0.1));
+        }, progress);
+        m_reach.assign(candidates, 0.0);
+        for (int c = 0; c < candidates; ++c) {
+            m_reach[c] = m_afterFit[c].first;
+            for (int k = 2 * c; k < 2 * c + 2; ++k)
+                if (m_searched[k]) {
+                    ArticulatedPrefitResult held;  // the searched pose as it is
+                    held.similarity = m_searched[k]->similarity;
+                    m_reach[c] = std::min(m_reach[c], distanceOf(held, *m_searched[k]));
+                }
+        }
+    }
+
+    // The finalists: the candidates whose reach is within `margin` of the nearest one's, nearest first.
+    void chooseFinalists(double margin) {
+        std::vector<int> order(m_reach.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return m_reach[a] < m_reach[b]; });
+        m_finalists.clear();
+        for (int c : order)
+            if (m_finalists.empty() || m_reach[c] < margin * m_reach[order[0]]) m_finalists.push_back(c);
+    }
+
+    // Each finalist goes on from the first stage's pose and from its searched poses.
+    void laterStages(const Progress& progress) {
         m_runs.clear();
-        for (int f = 0; f < finalists; ++f) {
+        for (int f = 0; f < finalistCount(); ++f) {
             m_runs.push_back({f, &m_plain, {}, {}});
-            for (int k = 2 * f; k < 2 * f + 2; ++k)
+            for (int k = 2 * m_finalists[f]; k < 2 * m_finalists[f] + 2; ++k)
                 if (m_searched[k]) m_runs.push_back({f, &*m_searched[k], {}, {}});
         }
         runSideBySide(m_threads, static_cast<int>(m_runs.size()), [&](int r, const Progress& pr) { runLater(m_runs[r], pr); },
-                      progress.sub(0.1, 1.0));
+                      progress);
     }
 
     // Per finalist: its plain run's distance and the run kept (the flips are told apart by it). The searched fit is kept only when it ends clearly nearer the target (searchMargin): a body
@@ -245,7 +270,9 @@ public:
 
     const std::vector<std::pair<double, int>>& afterFit() const { return m_afterFit; }
     const Run& run(int r) const { return m_runs[r]; }
-    int flipOf(int finalist) const { return m_afterFit[finalist].second; }
+    int finalistCount() const { return static_cast<int>(m_finalists.size()); }
+    int flipOf(int finalist) const { return m_afterFit[m_finalists[finalist]].second; }
+    double firstDistance(int finalist) const { return m_afterFit[m_finalists[finalist]].first; }
 
 private:
     void runLater(Run& run, const Progress& pr) const {
@@ -272,7 +299,9 @@ private:
     int m_stages;
     std::vector<ArticulatedPrefitResult> m_firstFits;
     std::vector<std::pair<double, int>> m_afterFit;
-    std::vector<std::optional<FitStart>> m_searched;
+    std::vector<std::optional<FitStart>> m_searched;  // per candidate, two
+    std::vector<double> m_reach;                       // per candidate
+    std::vector<int> m_finalists;                      // candidates, nearest reach first
     std::vector<Run> m_runs;
 };
 
@@ -290,25 +319,35 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     fit.firstStages(tried, out, progress.sub(0.5, 0.6));
     const auto& afterFit = fit.afterFit();
     out.secondDistance = afterFit.size() > 1 ? afterFit[1].first : 1e300;
-    // Flips the first stage leaves close (within 20 %) are both fitted to the end, and the one whose final
-    // pose lies nearer wins: a T-posed body bent forward fits a left/right-swapped flip about as well until
-    // the arms and legs have turned.
-    const bool close = out.secondDistance < 1.2 * afterFit[0].first;
-    const int finalists = close ? 2 : 1;
-    fit.laterStages(finalists, progress.sub(0.6, 0.85));
+    // Flips the first stage leaves within `candidateMargin` of the nearest are searched, and those whose reach
+    // then lies within `finalistMargin` of the nearest are fitted to the end; the one whose final pose lies
+    // nearest wins. A T-posed body bent forward fits a left/right-swapped flip about as well until the arms and
+    // legs have turned; with the arms swung forward a flip turned a quarter ends the first stage nearer than the
+    // right one (1.43 against 1.84 %), but searched the right one reaches 0.20 % and the other 1.22 %.
+    int candidates = 1;
+    while (candidates < static_cast<int>(afterFit.size()) && afterFit[candidates].first < params.candidateMargin * afterFit[0].first)
+        ++candidates;
+    fit.searchStarts(candidates, progress.sub(0.6, 0.65));
+    fit.chooseFinalists(params.finalistMargin);
+    const int finalists = fit.finalistCount();
+    fit.laterStages(progress.sub(0.65, 0.85));
     std::vector<double> plainDistance, keptDistance;
     std::vector<int> kept;
     fit.keep(finalists, plainDistance, keptDistance, kept);
     int best = 0;
-    double bestDistance = kept[0] != 0 ? keptDistance[0] : afterFit[0].first;
-    if (close) {
+    double bestDistance = kept[0] != 0 ? keptDistance[0] : fit.firstDistance(0);
+    if (finalists > 1) {
         // Told apart by the fits kept: a T-posed dress fits a flip turned a quarter as well as the right one
-        // until the arms are searched (2.15 % both, plain; the right one searched 0.79 %).
-        best = keptDistance[1] < keptDistance[0] ? 1 : 0;
-        if (std::abs(keptDistance[1] - keptDistance[0]) <= kFlipTie)  // a tie: the smaller turn (kFlipTie)
-            best = turnAngle(flips[fit.flipOf(1)].A) < turnAngle(flips[fit.flipOf(0)].A) - 1e-9 ? 1 : 0;
+        // until the arms are searched (2.15 % both, plain; the right one searched 0.79 %). A tie: the smaller turn.
+        std::vector<int> order(finalists);
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return keptDistance[a] < keptDistance[b]; });
+        best = order[tieWinner(finalists, [&](int i) { return keptDistance[order[i]]; },
+                               [&](int i) { return turnAngle(flips[fit.flipOf(order[i])].A); })];
         bestDistance = keptDistance[best];
-        out.secondDistance = keptDistance[1 - best];
+        out.secondDistance = 1e300;
+        for (int f = 0; f < finalists; ++f)
+            if (f != best) out.secondDistance = std::min(out.secondDistance, keptDistance[f]);
         if (out.secondDistance < 1.2 * bestDistance)
             out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
     }

@@ -303,13 +303,15 @@ void TestCliTransfer::usageAndInputErrors() {
     const Run unknownSuggest = cli(pair + QStringList{"--param", "suggest.wobble=1"});
     QCOMPARE(unknownSuggest.code, 64);
     QVERIFY2(unknownSuggest.err.contains("suggest.searchedPrior"), qPrintable(unknownSuggest.err));
-    QVERIFY2(unknownSuggest.err.contains("suggest.symmetricSearch"), qPrintable(unknownSuggest.err));
+    for (const char* name : {"suggest.symmetricSearch", "suggest.candidateMargin", "suggest.finalistMargin", "suggest.scaleFromArea"})
+        QVERIFY2(unknownSuggest.err.contains(name), qPrintable(unknownSuggest.err));
     for (const char* bad :
-         {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x", "suggest.symmetricSearch=on"})
+         {"suggest.searchedPrior=-1", "suggest.searchedPrior", "suggest.laterDeadZone=x", "suggest.symmetricSearch=on",
+          "suggest.finalistMargin=-2", "suggest.scaleFromArea=yes"})
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
     // Switches take 0 (off) or another number (on): both names are known (suggest.* is only read without --markers).
     QTemporaryDir switches;
-    for (const char* off : {"suggest.symmetricSearch=0", "prefit.refitAfterZones=0"}) {
+    for (const char* off : {"suggest.symmetricSearch=0", "suggest.scaleFromArea=0", "suggest.finalistMargin=1", "prefit.refitAfterZones=0"}) {
         const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
                            kMarkers + "/m_naked_to_f_dress.json", "-o", switches.filePath("x.glb"), "--quiet", "--param", off});
         QVERIFY2(r.code == 0, qPrintable(r.err));

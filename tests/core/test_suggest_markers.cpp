@@ -40,6 +40,8 @@ private slots:
     void suggestedTransferMatchesTheCommittedMarkers();
     void wrongPairsAreDropped();
     void closeFlipsAreFittedToTheEnd();
+    void flipsAFirstStageMisranksAreFittedToTheEnd();
+    void flipScaleComesFromTheArea();
     void sameSuggestionOnOneAndTwoThreads();
     void limbSearchTurnsTheLimbsThatMoved();
     void limbSearchReachesWhatTheFitAloneCannot();
@@ -339,10 +341,11 @@ void TestSuggestMarkers::symmetricBodiesGetMirrorLimbs() {
 QTEST_GUILESS_MAIN(TestSuggestMarkers)
 void TestSuggestMarkers::closeFlipsAreFittedToTheEnd() {
     // m_robe re-posed (arms lowered 15 deg, legs apart 12 deg each): after the pose fit's first stage the best
-    // two flips lie within 20 % of each other, and the first stage's winner is the wrong one. Fitted to the
-    // end, the right one wins (here, in memory: with the first stage's pick the suggested transfer's mean was
-    // 10.6 %, max 65.9 %; now 3.38 / 16.2 %. The set's case, through its OBJ: 23.4 / 89.1 -> 2.45 / 20.4 %;
-    // the committed markers give 0.61 / 11.2 %). Still far from the committed pairs: issue 18 is open.
+    // two flips lie within 20 % of each other, and the first stage's winner is the wrong one. Searched (since
+    // session 16; fitted to the end before), the right one wins (here, in memory: with the first stage's pick
+    // the suggested transfer's mean was 10.6 %, max 65.9 %; when first fixed 3.38 / 16.2 %, since session 15
+    // 0.89 / 51.8 %, the max a fingertip weighted to the thigh it hangs beside. The set's case, through its OBJ:
+    // 23.4 / 89.1 -> 1.45 / 36.1 %; the committed markers give 0.59 / 9.9 %). Issue 18 is open.
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
     const Character reference = reposeCharacter(loadCharacter(kSamples + "/m_robe.gltf"), standardReposeTurns());
     const Character target = test::staticCopy(reference);
@@ -352,6 +355,63 @@ void TestSuggestMarkers::closeFlipsAreFittedToTheEnd() {
     const RigEvaluation e = evaluateRig(transferRig(source, target, markers).character, reference);
     qInfo("m_robe re-posed with %zu suggested pairs: mean %.3f %% max %.3f %%", s.pairs.size(), e.deformMean, e.deformMax);
     QVERIFY2(e.deformMean < 5.0, qPrintable(QString("mean %1 %").arg(e.deformMean)));
+}
+
+/// m_naked onto its copy with the arms swung 60 deg forward (the set's m_naked_arms_fwd60). At the flips' scale
+/// from the area (flipScaleComesFromTheArea) the first stage ranks a flip turned about 95 deg first (1.43 % of the
+/// diagonal against the right one's 1.84 %): before session 16 only that one went on (it ends 1.2 % off). Both
+/// are searched now, the right one reaches 0.20 % (the other 1.22 %), and it alone is fitted to the end.
+void TestSuggestMarkers::flipsAFirstStageMisranksAreFittedToTheEnd() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const std::vector<JointTurn> forward = {{"arm_L", Eigen::Vector3d::UnitX(), -60}, {"arm_R", Eigen::Vector3d::UnitX(), -60}};
+    // Through an OBJ file, as the test set and the CLI have it (in memory the first stage ranks the right flip first).
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const std::string obj = dir.filePath("arms_fwd60.obj").toStdString();
+    saveCharacter(staticCharacter(reposeCharacter(source, forward)), obj);
+    const Character target = loadCharacter(obj);
+    SuggestMarkersParams narrow;
+    narrow.candidateMargin = 1.0;
+    const MarkerSuggestion now = suggestMarkers(source, target), before = suggestMarkers(source, target, narrow);
+    qInfo("arms forward 60: turn %.1f deg, distance %.3f %%; turn %.1f deg, %.3f %% (the first stage's nearest only)",
+          turnAngle(now.alignment) * 180 / M_PI, 100 * now.alignmentDistance, turnAngle(before.alignment) * 180 / M_PI,
+          100 * before.alignmentDistance);
+    QVERIFY(turnAngle(now.alignment) * 180 / M_PI < 30);
+    QVERIFY(now.alignmentDistance < 0.002);
+    QVERIFY(turnAngle(before.alignment) * 180 / M_PI > 60);
+    QVERIFY(before.alignmentDistance > 0.01);
+}
+
+/// The flips' scale (before ICP: the flips past the refined ones keep it) on bodies whose true scale is 1: the
+/// source's own rig in the set's m_naked_combo_b pose (T-pose, legs apart 30, spine forward 30) spreads 1.18 times
+/// as far but keeps its area (1.02); m_robe, the same biped clothed, adds to both (spread 1.15, area 1.35).
+void TestSuggestMarkers::flipScaleComesFromTheArea() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    std::vector<JointTurn> turns = tPoseTurns(source);
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
+    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
+    turns.insert(turns.end(), more.begin(), more.end());
+    const TriMesh fs = weldSurface(source).mesh;
+    ClosestPointTree fsTree;
+    fsTree.build(fs);
+    const auto scaleOnto = [&](const Character& target, bool fromArea) {
+        const TriMesh ft = weldSurface(target).mesh;
+        ClosestPointTree ftTree;
+        ftTree.build(ft);
+        const std::vector<int> sf = stridedIndices(fs.vertexCount(), 1500), tf = stridedIndices(ft.vertexCount(), 1500);
+        FlipSearch search{fs, fsTree, ft, ftTree, sf, tf, boundingBoxDiagonal(ft.V), 1500, 4, fromArea};
+        int refined = 0;
+        const std::vector<AlignmentFlip> flips = alignmentFlips(search, 1, refined, {});
+        return std::cbrt(flips.back().A.block<3, 3>(0, 0).determinant());
+    };
+    const Character posed = test::staticCopy(reposeCharacter(source, turns)), robe = test::staticCopy(loadCharacter(kSamples + "/m_robe.gltf"));
+    const double posedArea = scaleOnto(posed, true), posedSpread = scaleOnto(posed, false);
+    const double robeArea = scaleOnto(robe, true), robeSpread = scaleOnto(robe, false);
+    qInfo("combo_b pose: %.3f (area) %.3f (spreads); m_robe: %.3f / %.3f", posedArea, posedSpread, robeArea, robeSpread);
+    QVERIFY(std::abs(posedArea - 1) < 0.03);
+    QVERIFY(posedSpread > 1.12);
+    QVERIFY(std::abs(robeArea - robeSpread) < 1e-12);  // the spreads' ratio is the smaller there
+    QVERIFY(robeSpread < 1.2);
 }
 
 #include "test_suggest_markers.moc"
