@@ -30,6 +30,15 @@ const std::string kMarkers = RT_TEST_DATA_DIR "/markers";
 /// the committed marker file the hand-placed pairs.
 test::SamplePair realPair(const std::string& name) { return test::loadSamplePair(name, false); }
 
+/// The set's m_naked_combo_b pose of a Biped: T-pose, legs apart 30 deg each, spine forward 30 (10 a joint).
+std::vector<JointTurn> comboBTurns(const Character& biped) {
+    std::vector<JointTurn> turns = tPoseTurns(biped);
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
+    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
+    turns.insert(turns.end(), more.begin(), more.end());
+    return turns;
+}
+
 }  // namespace
 
 class TestSuggestMarkers : public QObject {
@@ -387,10 +396,7 @@ void TestSuggestMarkers::flipsAFirstStageMisranksAreFittedToTheEnd() {
 /// as far but keeps its area (1.02); m_robe, the same biped clothed, adds to both (spread 1.15, area 1.35).
 void TestSuggestMarkers::flipScaleComesFromTheArea() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
-    std::vector<JointTurn> turns = tPoseTurns(source);
-    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
-    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
-    turns.insert(turns.end(), more.begin(), more.end());
+    const std::vector<JointTurn> turns = comboBTurns(source);
     const TriMesh fs = weldSurface(source).mesh;
     ClosestPointTree fsTree;
     fsTree.build(fs);
@@ -519,13 +525,11 @@ void TestSuggestMarkers::mirroredTurnsRaiseBothArms() {
 }
 
 /// A pose no fit reaches (the set's m_naked_combo_b: T-pose, legs apart 30, spine forward 30; 26 % mean error
-/// with its suggested pairs) is not silent: the suggestion warns that its fit is poor.
+/// with its suggested pairs, 3.5 % since session 16's flip scale) is not silent: the suggestion warns that its
+/// fit is poor.
 void TestSuggestMarkers::poorFitIsSaid() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
-    std::vector<JointTurn> turns = tPoseTurns(source);
-    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
-    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
-    turns.insert(turns.end(), more.begin(), more.end());
+    const std::vector<JointTurn> turns = comboBTurns(source);
     const MarkerSuggestion s = suggestMarkers(source, test::staticCopy(reposeCharacter(source, turns)));
     const auto said = [](const MarkerSuggestion& m) {
         for (const std::string& w : m.warnings)
