@@ -105,7 +105,7 @@ std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads,
     icp.maxNormalAngle = 60.0;
     icp.bothDirections = true;
     icp.maxTargetSamples = search.samples;
-    refined = std::min<int>(search.refine, static_cast<int>(flips.size()));
+    refined = std::clamp(search.refine, 1, static_cast<int>(flips.size()));  // at least the best one
     runSideBySide(threads, refined, [&](int i, const Progress&) {  // each flip's refinement on its own
         flips[i].A = refineAlignment(fs, ft, flips[i].A, icp, &search.targetTree);
         flips[i].distance = twoWayDistance(fs, search.sourceTree, search.sourceFine, ft, search.targetTree, search.targetFine,

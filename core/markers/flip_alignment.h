@@ -58,11 +58,12 @@ struct FlipSearch {
     const std::vector<int>& targetFine;
     double diag;
     int samples = 1500;   ///< samples per side of the fine distance; a third of them score the 24 flips
-    int refine = 4;       ///< the best flips refined by ICP
+    int refine = 4;       ///< the best flips refined by ICP (at least 1)
     /// The scale: the smaller of the spreads' ratio and the square root of the areas' ratio. Re-posing keeps a
-    /// skinned surface's area (m_naked's re-poses of the test set: 0.998-1.023) but not its spread (arms level
-    /// 1.150, T-pose with legs apart and spine bent 1.175); clothes add to both (m_robe: spread 1.147, area
-    /// 1.349), so the smaller is the nearer. false: the spreads' ratio alone.
+    /// skinned surface's area (m_naked's re-poses of the test set: square root of the areas' ratio 0.998-1.023)
+    /// but not its spread (arms level 1.150, T-pose with legs apart and spine bent 1.175); clothes add to both
+    /// (m_robe: spreads 1.147, square root of the areas 1.349), so the smaller is the nearer. false: the
+    /// spreads' ratio alone.
     bool scaleFromArea = true;
 };
 

@@ -68,15 +68,17 @@ struct SuggestMarkersParams {
     /// is their bind pose under the full prior, as before. Swept on the suggest set (1 / 0.1 / 0.03 / 0.01 /
     /// 0.001: 106 / 108 / 109 / 109 / 108 of 130; docs/quality.md, issue 18, session 14).
     double searchedPrior = 0.03;
-    /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage;
-    /// the one nearest the target after it wins.
+    /// Flips whose rigid distance is within this factor of the best one are each posed by the first stage
+    /// (which of them go on: candidateMargin, finalistMargin).
     double flipMargin = 3.0;
-    /// Of those, the ones the first stage leaves within this factor of the nearest are limb-searched (1: only the
-    /// nearest) ...
+    /// Of those, the ones the first stage leaves within this factor of the nearest are limb-searched (1: the
+    /// nearest, and a flip tied with it, kFlipTie) ...
     double candidateMargin = 1.5;
     /// ... and the ones whose reach (the nearest of the first stage's pose and the searched poses) lies within this
-    /// factor of the nearest reach are fitted to the end; the one nearest the target after that wins. Before
-    /// session 16 the two nearest after the first stage went on when within 1.2 of each other, else the nearest.
+    /// factor of the nearest reach are fitted to the end (1: the nearest alone); the one nearest the target after
+    /// that wins. 1.0 / 1.2 / every candidate give the same suggest set, and 1.0 costs least (docs/quality.md,
+    /// issue 18, session 16). A runner-up within 1.2 of the winner's reach is warned as an ambiguous alignment.
+    /// Before session 16 the two nearest after the first stage went on when within 1.2 of each other.
     double finalistMargin = 1.0;
     /// The first stage's strong prior (ArticulatedPrefitParams::bindPriorStart and selectionPrior; 0: theirs):
     /// without markers to pull a limb, the default prior keeps a limb turned by 45 degrees at its bind pose.
@@ -128,7 +130,7 @@ struct MarkerSuggestion {
     Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  ///< the marker-free global similarity (source → target)
     double alignmentDistance = 0;        ///< mean surface distance both ways after the pose fit kept (× target diagonal)
     bool poorFit = false;                ///< alignmentDistance above poorFitDistance, or a turn beyond the clips (warned)
-    double secondDistance = 0;           ///< the runner-up flip's (an ambiguity when close to alignmentDistance)
+    double secondDistance = 0;           ///< the runner-up flip's: after the first stage, or its kept fit's when it went on too
     /// The poses the fit below starts from, in order: each a per-joint skinning of the source posed by the ones
     /// before (the first stage's fit, then the limb search's turns; empty: the fit is of the source itself).
     std::vector<Matrix4dList> startPoses;

@@ -203,28 +203,26 @@ public:
     // is the nearest of its first stage's pose and its searched poses.
     void searchStarts(int candidates, const Progress& progress) {
         m_searched.assign(2 * candidates, std::nullopt);
+        std::vector<double> searchedDistance(2 * candidates, 1e300);
         runSideBySide(m_threads, 2 * candidates, [&](int k, const Progress&) {
             const int flip = m_afterFit[k / 2].second;
             if (k % 2 == 0) {
                 m_searched[k] = searchedStart(m_in, m_plain, m_firstFits[flip]);
-                return;
+            } else {
+                ArticulatedPrefitResult bind;
+                bind.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
+                bind.skinning = bind.motion;
+                bind.similarity = m_flips[flip].A;
+                m_searched[k] = searchedStart(m_in, m_plain, bind);
             }
-            ArticulatedPrefitResult bind;
-            bind.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
-            bind.skinning = bind.motion;
-            bind.similarity = m_flips[flip].A;
-            m_searched[k] = searchedStart(m_in, m_plain, bind);
+            if (!m_searched[k]) return;
+            ArticulatedPrefitResult held;  // the searched pose as it is
+            held.similarity = m_searched[k]->similarity;
+            searchedDistance[k] = distanceOf(held, *m_searched[k]);
         }, progress);
         m_reach.assign(candidates, 0.0);
-        for (int c = 0; c < candidates; ++c) {
-            m_reach[c] = m_afterFit[c].first;
-            for (int k = 2 * c; k < 2 * c + 2; ++k)
-                if (m_searched[k]) {
-                    ArticulatedPrefitResult held;  // the searched pose as it is
-                    held.similarity = m_searched[k]->similarity;
-                    m_reach[c] = std::min(m_reach[c], distanceOf(held, *m_searched[k]));
-                }
-        }
+        for (int c = 0; c < candidates; ++c)
+            m_reach[c] = std::min({m_afterFit[c].first, searchedDistance[2 * c], searchedDistance[2 * c + 1]});
     }
 
     // The finalists: the candidates whose reach is within `margin` of the nearest one's, nearest first.
@@ -235,6 +233,7 @@ public:
         m_finalists.clear();
         for (int c : order)
             if (m_finalists.empty() || m_reach[c] < margin * m_reach[order[0]]) m_finalists.push_back(c);
+        m_runnerUpReach = order.size() > 1 ? m_reach[order[1]] : 1e300;
     }
 
     // Each finalist goes on from the first stage's pose and from its searched poses.
@@ -273,6 +272,9 @@ public:
     int finalistCount() const { return static_cast<int>(m_finalists.size()); }
     int flipOf(int finalist) const { return m_afterFit[m_finalists[finalist]].second; }
     double firstDistance(int finalist) const { return m_afterFit[m_finalists[finalist]].first; }
+    int candidateOf(int finalist) const { return m_finalists[finalist]; }
+    double runnerUpReach() const { return m_runnerUpReach; }
+    double reachOf(int finalist) const { return m_reach[m_finalists[finalist]]; }
 
 private:
     void runLater(Run& run, const Progress& pr) const {
@@ -302,6 +304,7 @@ private:
     std::vector<std::optional<FitStart>> m_searched;  // per candidate, two
     std::vector<double> m_reach;                       // per candidate
     std::vector<int> m_finalists;                      // candidates, nearest reach first
+    double m_runnerUpReach = 1e300;                    // the second nearest candidate's reach
     std::vector<Run> m_runs;
 };
 
@@ -318,7 +321,6 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     PoseFit fit(in, heads, flips, threads);
     fit.firstStages(tried, out, progress.sub(0.5, 0.6));
     const auto& afterFit = fit.afterFit();
-    out.secondDistance = afterFit.size() > 1 ? afterFit[1].first : 1e300;
     // Flips the first stage leaves within `candidateMargin` of the nearest are searched, and those whose reach
     // then lies within `finalistMargin` of the nearest are fitted to the end; the one whose final pose lies
     // nearest wins. A T-posed body bent forward fits a left/right-swapped flip about as well until the arms and
@@ -335,7 +337,11 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     std::vector<int> kept;
     fit.keep(finalists, plainDistance, keptDistance, kept);
     int best = 0;
-    double bestDistance = kept[0] != 0 ? keptDistance[0] : fit.firstDistance(0);
+    double bestDistance = keptDistance[0];
+    // The runner-up: the nearest other candidate after the first stage, or the other finalists' kept fits.
+    out.secondDistance = 1e300;
+    for (int c = 0; c < static_cast<int>(afterFit.size()); ++c)
+        if (c != fit.candidateOf(0)) out.secondDistance = std::min(out.secondDistance, afterFit[c].first);
     if (finalists > 1) {
         // Told apart by the fits kept: a T-posed dress fits a flip turned a quarter as well as the right one
         // until the arms are searched (2.15 % both, plain; the right one searched 0.79 %). A tie: the smaller turn.
@@ -350,6 +356,8 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
             if (f != best) out.secondDistance = std::min(out.secondDistance, keptDistance[f]);
         if (out.secondDistance < 1.2 * bestDistance)
             out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
+    } else if (fit.runnerUpReach() < 1.2 * fit.reachOf(0)) {
+        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the limb search");
     }
     const Run& run = fit.run(kept[best]);
     for (const std::string& w : run.warnings) out.warnings.push_back(w);
