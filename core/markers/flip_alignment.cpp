@@ -12,15 +12,16 @@
 namespace rt {
 namespace {
 
-/// Area-weighted centroid and principal axes (columns, by falling variance) of a surface.
-void principalAxes(const TriMesh& m, Eigen::Vector3d& centre, Eigen::Matrix3d& axes, double& spread) {
-    const Eigen::VectorXd area = faceAreas(m);
+/// Area-weighted centroid and principal axes (columns, by falling variance) of a surface, its spread (RMS
+/// radius) and its area.
+void principalAxes(const TriMesh& m, Eigen::Vector3d& centre, Eigen::Matrix3d& axes, double& spread, double& area) {
+    const Eigen::VectorXd faceArea = faceAreas(m);
     double total = 0;
     centre.setZero();
     for (int f = 0; f < m.faceCount(); ++f) {
         const Eigen::Vector3d c = (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3.0;
-        centre += area[f] * c;
-        total += area[f];
+        centre += faceArea[f] * c;
+        total += faceArea[f];
     }
     if (total <= 0) throw InputError("<surface>", "the surface has no area");
     centre /= total;
@@ -28,12 +29,13 @@ void principalAxes(const TriMesh& m, Eigen::Vector3d& centre, Eigen::Matrix3d& a
     for (int f = 0; f < m.faceCount(); ++f)
         for (int k = 0; k < 3; ++k) {
             const Eigen::Vector3d d = m.V.row(m.F(f, k)).transpose() - centre;
-            C += area[f] / 3.0 * d * d.transpose();
+            C += faceArea[f] / 3.0 * d * d.transpose();
         }
     C /= total;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
     axes = eig.eigenvectors().rowwise().reverse();  // largest first
     spread = std::sqrt(std::max(C.trace(), 1e-300));
+    area = faceArea.sum();
 }
 
 }  // namespace
@@ -74,11 +76,10 @@ std::vector<AlignmentFlip> alignmentFlips(const FlipSearch& search, int threads,
     const TriMesh &fs = search.source, &ft = search.target;
     Eigen::Vector3d cs, ct;
     Eigen::Matrix3d Bs, Bt;
-    double ss, st;
-    principalAxes(fs, cs, Bs, ss);
-    principalAxes(ft, ct, Bt, st);
-    double scale = st / ss;
-    if (search.scaleFromArea) scale = std::min(scale, std::sqrt(faceAreas(ft).sum() / faceAreas(fs).sum()));
+    double ss, st, as, at;
+    principalAxes(fs, cs, Bs, ss, as);
+    principalAxes(ft, ct, Bt, st, at);
+    const double scale = search.scaleFromArea ? std::min(st / ss, std::sqrt(at / as)) : st / ss;
     const std::vector<int> srcSamples = stridedIndices(fs.vertexCount(), search.samples / 3);
     const std::vector<int> dstSamples = stridedIndices(ft.vertexCount(), search.samples / 3);
     std::vector<AlignmentFlip> flips;

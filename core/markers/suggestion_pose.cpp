@@ -53,6 +53,15 @@ PosedSource posedBySuggestion(const Skeleton& sk, const TriMesh& source, const s
 
 namespace {
 
+// The bind pose under `similarity`: every joint at its bind rotation.
+ArticulatedPrefitResult bindPoseUnder(int J, const Eigen::Matrix4d& similarity) {
+    ArticulatedPrefitResult r;
+    r.motion.assign(J, Eigen::Matrix4d::Identity());
+    r.skinning = r.motion;
+    r.similarity = similarity;
+    return r;
+}
+
 // Where a flip's fit starts: the proxy source and its skeleton, as they are or posed (`poses`: the skinning
 // matrices that took them there, in order).
 struct FitStart {
@@ -148,11 +157,7 @@ ArticulatedPrefitResult fitStage(const FitInputs& in, const FitStart& start, con
     } catch (const InputError& e) {
         warnings.push_back(std::string("pose fit skipped: ") + e.what());
     }
-    ArticulatedPrefitResult r;
-    r.motion.assign(in.J, Eigen::Matrix4d::Identity());
-    r.skinning = r.motion;
-    r.similarity = alignment;
-    return r;
+    return bindPoseUnder(in.J, alignment);
 }
 
 // A fit after the first stage: from which start, its result and warnings.
@@ -206,19 +211,9 @@ public:
         std::vector<double> searchedDistance(2 * candidates, 1e300);
         runSideBySide(m_threads, 2 * candidates, [&](int k, const Progress&) {
             const int flip = m_afterFit[k / 2].second;
-            if (k % 2 == 0) {
-                m_searched[k] = searchedStart(m_in, m_plain, m_firstFits[flip]);
-            } else {
-                ArticulatedPrefitResult bind;
-                bind.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
-                bind.skinning = bind.motion;
-                bind.similarity = m_flips[flip].A;
-                m_searched[k] = searchedStart(m_in, m_plain, bind);
-            }
-            if (!m_searched[k]) return;
-            ArticulatedPrefitResult held;  // the searched pose as it is
-            held.similarity = m_searched[k]->similarity;
-            searchedDistance[k] = distanceOf(held, *m_searched[k]);
+            m_searched[k] = searchedStart(m_in, m_plain, k % 2 == 0 ? m_firstFits[flip] : bindPoseUnder(m_in.J, m_flips[flip].A));
+            if (m_searched[k])  // the searched pose as it is
+                searchedDistance[k] = distanceOf(bindPoseUnder(m_in.J, m_searched[k]->similarity), *m_searched[k]);
         }, progress);
         m_reach.assign(candidates, 0.0);
         for (int c = 0; c < candidates; ++c)
@@ -271,20 +266,16 @@ public:
     const Run& run(int r) const { return m_runs[r]; }
     int finalistCount() const { return static_cast<int>(m_finalists.size()); }
     int flipOf(int finalist) const { return m_afterFit[m_finalists[finalist]].second; }
-    double firstDistance(int finalist) const { return m_afterFit[m_finalists[finalist]].first; }
     int candidateOf(int finalist) const { return m_finalists[finalist]; }
-    double runnerUpReach() const { return m_runnerUpReach; }
-    double reachOf(int finalist) const { return m_reach[m_finalists[finalist]]; }
+    /// Whether another candidate's reach lies within `factor` of the nearest one's.
+    bool runnerUpWithin(double factor) const { return m_runnerUpReach < factor * m_reach[m_finalists[0]]; }
 
 private:
     void runLater(Run& run, const Progress& pr) const {
         const int i = flipOf(run.finalist);
         run.fit = m_firstFits[i];
         if (run.start != &m_plain) {  // the search's pose carries the first stage's: the fit goes on from identity
-            run.fit = ArticulatedPrefitResult();
-            run.fit.motion.assign(m_in.J, Eigen::Matrix4d::Identity());
-            run.fit.skinning = run.fit.motion;
-            run.fit.similarity = run.start->similarity;
+            run.fit = bindPoseUnder(m_in.J, run.start->similarity);
         }
         for (int stage = 1; stage < m_stages; ++stage) {
             const PosedSource now = posedSource(run.start->fs, m_in.fw, run.fit, m_in.J);
@@ -338,10 +329,11 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     fit.keep(finalists, plainDistance, keptDistance, kept);
     int best = 0;
     double bestDistance = keptDistance[0];
-    // The runner-up: the nearest other candidate after the first stage, or the other finalists' kept fits.
-    out.secondDistance = 1e300;
-    for (int c = 0; c < static_cast<int>(afterFit.size()); ++c)
-        if (c != fit.candidateOf(0)) out.secondDistance = std::min(out.secondDistance, afterFit[c].first);
+    const auto ambiguous = [&](const char* after) {
+        out.warnings.push_back(std::string("the global alignment is ambiguous: the two best flips lie within 20 % in surface "
+                                           "distance after the ") + after);
+    };
+    out.secondDistance = 1e300;  // the runner-up: the other finalists' kept fits, or the other flips after the first stage
     if (finalists > 1) {
         // Told apart by the fits kept: a T-posed dress fits a flip turned a quarter as well as the right one
         // until the arms are searched (2.15 % both, plain; the right one searched 0.79 %). A tie: the smaller turn.
@@ -351,13 +343,13 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
         best = order[tieWinner(finalists, [&](int i) { return keptDistance[order[i]]; },
                                [&](int i) { return turnAngle(flips[fit.flipOf(order[i])].A); })];
         bestDistance = keptDistance[best];
-        out.secondDistance = 1e300;
         for (int f = 0; f < finalists; ++f)
             if (f != best) out.secondDistance = std::min(out.secondDistance, keptDistance[f]);
-        if (out.secondDistance < 1.2 * bestDistance)
-            out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the pose fit");
-    } else if (fit.runnerUpReach() < 1.2 * fit.reachOf(0)) {
-        out.warnings.push_back("the global alignment is ambiguous: the two best flips lie within 20 % in surface distance after the limb search");
+        if (out.secondDistance < 1.2 * bestDistance) ambiguous("pose fit");
+    } else {
+        for (int c = 0; c < static_cast<int>(afterFit.size()); ++c)
+            if (c != fit.candidateOf(0)) out.secondDistance = std::min(out.secondDistance, afterFit[c].first);
+        if (fit.runnerUpWithin(1.2)) ambiguous("limb search");
     }
     const Run& run = fit.run(kept[best]);
     for (const std::string& w : run.warnings) out.warnings.push_back(w);
