@@ -14,7 +14,7 @@
 #include "fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const std::string dir = "/tmp/rt-fuzz-project-" + std::to_string(getpid());
+    static const std::string dir = rt::fuzz::scratchDir() + "/rt-fuzz-project-" + std::to_string(getpid());
     static const bool made = [] { return mkdir(dir.c_str(), 0700) == 0 || errno == EEXIST; }();
     if (!made) return 0;
     const std::string path = rt::fuzz::writeInput("project", ".rtproj", data, size);

@@ -22,16 +22,16 @@ for harness in build-fuzz/fuzz_*; do
   name="$(basename "$harness")"; corpus="fuzz/corpus/${name#fuzz_}"
   corpus="${corpus%_file}s"
   [ -d "$corpus" ] || corpus="fuzz/corpus/${name#fuzz_}"
-  scratch="$(mktemp -d)"
+  scratch="$(mktemp -d)"; files="$(mktemp -d)"  # new inputs; the harness's own scratch files ($TMPDIR)
   echo "fuzz: $name, $runs inputs over $corpus"
-  if "$harness" -seed=1 -runs="$runs" -max_total_time=900 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
+  if TMPDIR="$files" "$harness" -seed=1 -runs="$runs" -max_total_time=900 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/ \
        "$scratch" "$corpus" > "build-fuzz/$name.log" 2>&1; then
     passed=$((passed + 1)); tail -n 2 "build-fuzz/$name.log"
   else
     failed=$((failed + 1)); tail -n 40 "build-fuzz/$name.log"
     echo "fuzz: $name found a failure: add the input from build-fuzz/artifacts to tests/data as a regression file"
   fi
-  rm -rf "$scratch"
+  rm -rf "$scratch" "$files"
 done
 echo "fuzz: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
