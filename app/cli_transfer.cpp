@@ -148,6 +148,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"skin.sharpenPower", &params.skin.sharpenPower},   {"skin.matchPull", &params.skin.matchPull},
         {"skin.sharpenDistance", &params.skin.sharpenDistance},
         {"skeletonMaxDistance", &params.skeletonMaxDistance},
+        {"skeleton.tangentialTranslation", &params.skeleton.tangentialTranslation},
         {"planeAsymmetry", &params.planeAsymmetry},
         {"symmetricSkeletonZone", &params.symmetricSkeletonZone}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},

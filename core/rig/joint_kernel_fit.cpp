@@ -41,6 +41,7 @@ JointSamples gatherJointSamples(const TriMesh& source, const std::vector<std::ve
     std::vector<Eigen::Vector3d>& x = out.x;
     std::vector<double>& r = out.r;
     Eigen::MatrixXd& W = out.W;
+    const Eigen::MatrixX3d Ns = vertexNormals(source);
     {
         std::vector<int> used;
         for (int t = 0; t < target.vertexCount(); ++t) {
@@ -54,6 +55,9 @@ JointSamples gatherJointSamples(const TriMesh& source, const std::vector<std::ve
             const SurfacePoint& sp = corr.targetToSource[t];
             s.push_back(evaluate(source, sp));
             x.push_back(target.V.row(t).transpose());
+            Eigen::Vector3d nn = Eigen::Vector3d::Zero();
+            for (int k = 0; k < 3; ++k) nn += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
+            out.n.push_back(nn.norm() > 0 ? Eigen::Vector3d(nn.normalized()) : Eigen::Vector3d::Zero());
             double st = 0;
             for (int k = 0; k < 3; ++k) st += sp.bary[k] * stretchTrust[source.F(sp.face, k)];
             r.push_back((reliability.empty() ? 1.0 : reliability[t]) * st);
@@ -67,7 +71,7 @@ JointSamples gatherJointSamples(const TriMesh& source, const std::vector<std::ve
     if (params.bothDirections && static_cast<int>(corr.sourceOnTarget.size()) == source.vertexCount()) {
         TriMesh moved = source;
         for (int v = 0; v < source.vertexCount(); ++v) moved.V.row(v) = corr.sourceOnTarget[v].transpose();
-        const Eigen::MatrixX3d Ns = vertexNormals(source), Nm = vertexNormals(moved);
+        const Eigen::MatrixX3d Nm = vertexNormals(moved);
         const Eigen::Matrix3d A = corr.alignment.block<3, 3>(0, 0);
         const Eigen::Vector3d At = corr.alignment.block<3, 1>(0, 3);
         const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
@@ -87,12 +91,34 @@ JointSamples gatherJointSamples(const TriMesh& source, const std::vector<std::ve
             const int v = used[i];
             s.push_back(source.V.row(v).transpose());
             x.push_back(corr.sourceOnTarget[v]);
+            out.n.push_back(Ns.row(v).transpose());
             r.push_back(stretchTrust[v]);
             for (const Influence& inf : sourceWeights[v])
                 if (inf.joint >= 0 && inf.joint < J) W(first + i, inf.joint) += inf.weight;
         }
     }
     return out;
+}
+
+Eigen::Vector3d tangentialTranslation(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
+                                      const std::vector<Eigen::Vector3d>& normal, const std::vector<double>& weight,
+                                      double scale, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& full,
+                                      double fullWeight) {
+    // min Σ wᵢ |Pᵢ (sR fᵢ + t − xᵢ)|² + λ Σwᵢ |t − t_full|², Pᵢ = I − mᵢmᵢᵀ, mᵢ = R nᵢ.
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    double sum = 0;
+    for (size_t i = 0; i < from.size(); ++i) {
+        const Eigen::Vector3d m = rotation * normal[i];
+        const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - m * m.transpose();
+        M += weight[i] * P;
+        b += weight[i] * P * (to[i] - scale * rotation * from[i]);
+        sum += weight[i];
+    }
+    M += fullWeight * sum * Eigen::Matrix3d::Identity();
+    b += fullWeight * sum * full;
+    const Eigen::Vector3d t = M.ldlt().solve(b);
+    return t.allFinite() ? t : full;
 }
 
 JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std::vector<int>& children,
@@ -111,7 +137,7 @@ JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std:
     if (static_cast<int>(dist.size()) < params.kernelNeighbours) return out;
     std::nth_element(dist.begin(), dist.begin() + (params.kernelNeighbours - 1), dist.end());
     const double sigma = std::max(dist[params.kernelNeighbours - 1], 1e-9);
-    std::vector<Eigen::Vector3d> fs, fx;
+    std::vector<Eigen::Vector3d> fs, fx, fn;
     std::vector<double> fw;
     double all = 0, trusted = 0;
     for (int i = 0; i < n; ++i) {
@@ -123,6 +149,7 @@ JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std:
         trusted += r[i] * g;
         fs.push_back(s[i]);
         fx.push_back(samples.x[i]);
+        fn.push_back(samples.n[i]);
         fw.push_back(r[i] * g);
     }
     out.confidence = all > 0 ? trusted / all : 0.0;
@@ -131,6 +158,7 @@ JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std:
     Eigen::Vector3d t;
     if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples &&
         fitSimilarity(fs, fx, fw, out.scale, out.rotation, t, fixedScale)) {
+        if (params.tangentialTranslation > 0) t = tangentialTranslation(fs, fx, fn, fw, out.scale, out.rotation, t, params.tangentialTranslation);
         out.position = out.scale * out.rotation * p + t;
         out.placed = true;
     }

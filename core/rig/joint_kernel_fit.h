@@ -12,6 +12,7 @@ namespace rt {
 /// point `x[i]`, trusted `r[i]` (reliability × stretch trust), with weight W(i, j) on joint j.
 struct JointSamples {
     std::vector<Eigen::Vector3d> s, x;
+    std::vector<Eigen::Vector3d> n;  ///< the source's unit normal at s[i]
     std::vector<double> r;
     Eigen::MatrixXd W;  ///< #samples × J, dense
     int count() const { return static_cast<int>(s.size()); }
@@ -39,6 +40,14 @@ struct JointPositionFit {
     Eigen::Matrix3d rotation; ///< the similarity's rotation (valid when placed)
     Eigen::Vector3d position; ///< where it takes the joint (valid when placed)
 };
+
+/// The translation of the similarity (scale, rotation) taking `from` onto `to` measured along the source
+/// surface only (offsets along each sample's turned `normal` left out), held towards `full` with `fullWeight`
+/// × the total weight (SkeletonTransferParams::tangentialTranslation).
+Eigen::Vector3d tangentialTranslation(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to,
+                                      const std::vector<Eigen::Vector3d>& normal, const std::vector<double>& weight,
+                                      double scale, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& full,
+                                      double fullWeight);
 
 /// Joint j's position: a similarity (at `fixedScale` when > 0) fitted on the samples related to it (weight on
 /// j and its `children` above params.minInfluence), Gaussian in the distance to the joint `p` (sigma: the

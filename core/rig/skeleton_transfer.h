@@ -39,6 +39,11 @@ struct SkeletonTransferParams {
     /// Move a single child onto its parent's bone axis after the shrunk turn (so it stays exactly along it).
     bool snapChildren = false;
     bool localScale = false;        ///< fit a scale per joint (else rigid local fits at the alignment's scale)
+    /// > 0: a joint's position takes the translation of its local fit from the samples' offsets along the
+    /// source surface only (the part along the surface normal, cloth standing off the body, does not move a
+    /// joint); the translation along directions no sample's tangent plane spans stays the full fit's,
+    /// with this weight (× the samples' total) against it. 0: the full fit's translation.
+    double tangentialTranslation = 0.01;
     /// Where a joint's geometry is untrusted (a knee under a robe), the user's marker pairs near it say how
     /// far along its bone it went: the joint slides along the bone from its parent by (1 − c^confidencePower)
     /// × markerPull of the markers' mean residual (less its part along the target normal, the clothing's

@@ -297,7 +297,8 @@ void TestCliTransfer::usageAndInputErrors() {
     QCOMPARE(unknown.code, 64);
     QVERIFY2(unknown.err.contains("prefit.bindPrior"), qPrintable(unknown.err));
     QVERIFY2(unknown.err.contains("suggest.searchedPrior"), qPrintable(unknown.err));
-    for (const char* bad : {"prefit.bindPrior=abc", "prefit.bindPrior=-1", "prefit.bindPrior", "prefit.bindPrior="})
+    QVERIFY2(unknown.err.contains("skeleton.tangentialTranslation"), qPrintable(unknown.err));
+    for (const char* bad : {"prefit.bindPrior=abc", "skeleton.tangentialTranslation=-0.1", "prefit.bindPrior=-1", "prefit.bindPrior", "prefit.bindPrior="})
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
     // The suggestion's (used without --markers) are checked with --markers too.
     const Run unknownSuggest = cli(pair + QStringList{"--param", "suggest.wobble=1"});
@@ -311,7 +312,8 @@ void TestCliTransfer::usageAndInputErrors() {
         QCOMPARE(cli(pair + QStringList{"--param", bad}).code, 64);
     // Switches take 0 (off) or another number (on): both names are known (suggest.* is only read without --markers).
     QTemporaryDir switches;
-    for (const char* off : {"suggest.symmetricSearch=0", "suggest.scaleFromArea=0", "suggest.finalistMargin=1", "prefit.refitAfterZones=0"}) {
+    for (const char* off : {"suggest.symmetricSearch=0", "suggest.scaleFromArea=0", "suggest.finalistMargin=1", "prefit.refitAfterZones=0",
+                            "skeleton.tangentialTranslation=0"}) {
         const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
                            kMarkers + "/m_naked_to_f_dress.json", "-o", switches.filePath("x.glb"), "--quiet", "--param", off});
         QVERIFY2(r.code == 0, qPrintable(r.err));
