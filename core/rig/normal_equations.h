@@ -1,9 +1,10 @@
 #pragma once
-/// Dense normal equations of a linearised least-squares energy, for the articulated pose fit
-/// (core/rig/articulated_prefit.cpp): rows are gathered into a Jacobian, multiplied out at once and
-/// solved with a Levenberg-Marquardt damping, some unknowns pinned.
+/// Normal equations of a linearised least-squares energy, for the articulated pose fit
+/// (core/rig/articulated_prefit.cpp): sparse rows added into H = JᵀJ and g = Jᵀr, solved with a
+/// Levenberg-Marquardt damping, some unknowns pinned.
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -11,29 +12,36 @@
 namespace rt {
 
 /// Normal equations of the linearised energy over the unknowns: 7 for the similarity (rotation about the
-/// centre, log-scale, translation), 3 per free joint's turn, 1 per bone length. Rows are gathered into a
-/// dense Jacobian and multiplied out at once (a few thousand rows × about a hundred unknowns).
+/// centre, log-scale, translation), 3 per free joint's turn, 1 per bone length. Each row touches the
+/// similarity and the turns of its vertex's chain only (a few dozen of about a hundred unknowns), so it is
+/// added to H and g as the sparse row it is: a tenth of the work of multiplying out the dense Jacobian.
 class NormalEquations {
 public:
-    NormalEquations(int unknowns, int rows) : m_n(unknowns) {
-        m_J.setZero(rows, unknowns);
-        m_r.setZero(rows);
+    NormalEquations(int unknowns, int /*rows*/) : m_n(unknowns) {
+        H.setZero(unknowns, unknowns);
+        g.setZero(unknowns);
     }
-    /// One scalar residual r and its gradient as sparse (column, value) entries.
+    /// One scalar residual r and its gradient as sparse (column, value) entries (a column may repeat: its
+    /// values add up).
     void add(double weight, double r, const std::vector<std::pair<int, double>>& row) {
-        if (weight <= 0 || m_rows >= m_J.rows()) return;
-        const double w = std::sqrt(weight);
-        for (const auto& [a, va] : row) m_J(m_rows, a) += w * va;
-        m_r[m_rows++] = w * r;
+        if (weight <= 0) return;
+        m_row = row;
+        std::sort(m_row.begin(), m_row.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+        size_t n = 0;  // merged: one entry per column
+        for (size_t i = 0; i < m_row.size(); ++i) {
+            if (n > 0 && m_row[n - 1].first == m_row[i].first) m_row[n - 1].second += m_row[i].second;
+            else m_row[n++] = m_row[i];
+        }
+        for (size_t i = 0; i < n; ++i) {
+            const auto [a, va] = m_row[i];
+            const double wa = weight * va;
+            g[a] += wa * r;
+            double* column = &H(0, a);
+            for (size_t k = 0; k <= i; ++k) column[m_row[k].first] += wa * m_row[k].second;  // the upper triangle
+        }
     }
     /// H = JᵀJ and g = Jᵀr of the rows added; then priors go straight into H and g.
-    void finish() {
-        const auto J = m_J.topRows(m_rows);
-        H.setZero(m_n, m_n);
-        H.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
-        H = H.selfadjointView<Eigen::Lower>();
-        g = J.transpose() * m_r.head(m_rows);
-    }
+    void finish() { H.triangularView<Eigen::StrictlyLower>() = H.transpose(); }
     /// (H + μ diag(H) + ε) δ = −g with the inactive unknowns pinned at 0.
     Eigen::VectorXd solve(const std::vector<bool>& active, double mu) const {
         Eigen::MatrixXd A = H;
@@ -53,9 +61,8 @@ public:
     Eigen::VectorXd g;
 
 private:
-    int m_n, m_rows = 0;
-    Eigen::MatrixXd m_J;
-    Eigen::VectorXd m_r;
+    int m_n;
+    std::vector<std::pair<int, double>> m_row;  // add's sorted copy
 };
 
 }  // namespace rt

@@ -249,6 +249,26 @@ void TestModel::pointGridFindsTheNearestPoint() {
         }
         QVERIFY(found > 100 && found < 300);  // both kinds of answer were tested
     }
+    // Points spread far apart for their cell (a box of 10^18 cells): the grid takes larger cells and still
+    // answers the nearest point; with no points, -1.
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> spread(300);
+    for (auto& p : spread) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    spread.push_back(Eigen::Vector3d(1e4, 1e4, 1e4));
+    PointGrid grid;
+    grid.build(spread, 1e-2);
+    for (int q = 0; q < 100; ++q) {
+        const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+        int best = -1;
+        double bd = 0.25;
+        for (int i = 0; i < static_cast<int>(spread.size()); ++i)
+            if ((spread[i] - x).squaredNorm() < bd) bd = (spread[i] - x).squaredNorm(), best = i;
+        QCOMPARE(grid.nearest(x, 0.5), best);
+    }
+    QCOMPARE(grid.nearest(Eigen::Vector3d(1e4, 1e4, 1e4 + 0.1), 0.5), 300);
+    const std::vector<Eigen::Vector3d> none;
+    grid.build(none, 1.0);
+    QCOMPARE(grid.nearest(Eigen::Vector3d::Zero(), 10.0), -1);
 }
 
 #include "test_model.moc"

@@ -366,29 +366,33 @@ void TestSuggestMarkers::closeFlipsAreFittedToTheEnd() {
     QVERIFY2(e.deformMean < 5.0, qPrintable(QString("mean %1 %").arg(e.deformMean)));
 }
 
-/// m_naked onto its copy with the arms swung 60 deg forward (the set's m_naked_arms_fwd60). At the flips' scale
-/// from the area (flipScaleComesFromTheArea) the first stage ranks a flip turned about 95 deg first (1.43 % of the
-/// diagonal against the right one's 1.84 %): before session 16 only that one went on (it ends 1.2 % off). Both
-/// are searched now, the right one reaches 0.20 % (the other 1.22 %), and it alone is fitted to the end.
+/// m_naked onto its copy in the set's m_naked_combo_a pose (arms raised 45 deg, left knee bent 45, head turned 45).
+/// The first stage ranks a flip turned about 74 deg first: with only that one going on (candidateMargin 1, as
+/// before session 16) the fit ends 0.33 % of the diagonal off. The flips near it are searched now, the right
+/// one reaches 0.07 % and is fitted to the end. (Until session 17 the arms swung 60 deg forward showed this; the
+/// pose fit's sparse normal equations, the same sums in another order, rank the right flip first there.)
 void TestSuggestMarkers::flipsAFirstStageMisranksAreFittedToTheEnd() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
-    const std::vector<JointTurn> forward = {{"arm_L", Eigen::Vector3d::UnitX(), -60}, {"arm_R", Eigen::Vector3d::UnitX(), -60}};
-    // Through an OBJ file, as the test set and the CLI have it (in memory the first stage ranks the right flip first).
+    const std::vector<JointTurn> comboA = {{"arm_L", Eigen::Vector3d::UnitZ(), 45},
+                                           {"arm_R", Eigen::Vector3d::UnitZ(), -45},
+                                           {"leg_L", Eigen::Vector3d::UnitX(), 45},
+                                           {"head", Eigen::Vector3d::UnitY(), 45}};
+    // Through an OBJ file, as the test set and the CLI have it.
     QTemporaryDir dir;
     QVERIFY(dir.isValid());
-    const std::string obj = dir.filePath("arms_fwd60.obj").toStdString();
-    saveCharacter(staticCharacter(reposeCharacter(source, forward)), obj);
+    const std::string obj = dir.filePath("combo_a.obj").toStdString();
+    saveCharacter(staticCharacter(reposeCharacter(source, comboA)), obj);
     const Character target = loadCharacter(obj);
     SuggestMarkersParams narrow;
     narrow.candidateMargin = 1.0;
     const MarkerSuggestion now = suggestMarkers(source, target), before = suggestMarkers(source, target, narrow);
-    qInfo("arms forward 60: turn %.1f deg, distance %.3f %%; turn %.1f deg, %.3f %% (the first stage's nearest only)",
+    qInfo("combo_a: turn %.1f deg, distance %.3f %%; turn %.1f deg, %.3f %% (the first stage's nearest only)",
           turnAngle(now.alignment) * 180 / M_PI, 100 * now.alignmentDistance, turnAngle(before.alignment) * 180 / M_PI,
           100 * before.alignmentDistance);
     QVERIFY(turnAngle(now.alignment) * 180 / M_PI < 30);
-    QVERIFY(now.alignmentDistance < 0.002);
+    QVERIFY(now.alignmentDistance < 0.0015);
     QVERIFY(turnAngle(before.alignment) * 180 / M_PI > 60);
-    QVERIFY(before.alignmentDistance > 0.01);
+    QVERIFY(before.alignmentDistance > 0.0025);
 }
 
 /// The flips' scale (before ICP: the flips past the refined ones keep it) on bodies whose true scale is 1: the
