@@ -171,7 +171,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.finalIterations", &f.finalIterations},
                                                 {"prefit.maxSamples", &f.maxSamples},
                                                 {"prefit.pruneRounds", &f.pruneRounds},
-                                                {"skin.smoothingIterations", &params.skin.smoothingIterations}};
+                                                {"skin.smoothingIterations", &params.skin.smoothingIterations},
+                                                {"skin.strayHops", &params.skin.strayHops}};
     if (auto it = numbers.find(name); it != numbers.end()) *it->second = value;
     else if (auto ct = counts.find(name); ct != counts.end()) {
         // A count is a whole number of a sane size (a cast of 1e20 to int is undefined, and a billion rounds

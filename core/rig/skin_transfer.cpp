@@ -13,6 +13,7 @@
 #include "core/rig/joint_symmetry.h"
 #include "core/rig/mirror_plane.h"
 #include "core/rig/weight_inpainting.h"
+#include "core/rig/weight_touchup.h"
 
 namespace rt {
 
@@ -286,6 +287,7 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     for (int t = 0; t < n; ++t)
         for (int c = 0; c < nj; ++c)
             if (Wd(t, c) > 1e-9) skin.weights[t].push_back({jointOf[c], Wd(t, c)});
+    if (params.inpaint && bones) out.strays = replaceStrayWeights(skin.weights, vertexAdjacency(target), *bones, params.strayHops);
     skin.limitInfluences(params.maxInfluences);
     int empty = 0;
     for (const auto& w : skin.weights) empty += w.empty();

@@ -29,6 +29,9 @@ struct SkinTransferParams {
     /// with the most weight below it) lies beyond the child joint gives j's weight to that child (a skirt's
     /// hem below the knee follows the shin, not the thigh). Needs the target skeleton (transferSkin's `bones`).
     bool pastBoneEndToChild = true;
+    /// A vertex whose dominant joint lies at least this many bones from every neighbour's dominant joint takes
+    /// its neighbours' mean weights (replaceStrayWeights; needs the skeleton, transferSkin's `bones`). 0: off.
+    int strayHops = 3;
 };
 
 struct SkinTransferResult {
@@ -38,6 +41,7 @@ struct SkinTransferResult {
     int inpainted = 0;                            ///< vertices solved by the Laplacian
     int unreached = 0;                            ///< vertices in components without a trusted match (copied)
     int symmetrisedOnPlane = 0;                   ///< trusted vertices on the plane given symmetric weights
+    int strays = 0;                               ///< vertices given their neighbours' weights (strayHops)
     std::vector<std::string> warnings;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <queue>
 
 namespace rt {
 
@@ -106,6 +107,59 @@ void mirrorWeights(VertexWeights& W, const std::vector<int>& mirrorOf, const std
         W[v] = asList(out);
         normalizeOne(W[v]);
     }
+}
+
+int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
+                        int minHops) {
+    const int J = skeleton.jointCount();
+    if (minHops <= 0 || J == 0) return 0;
+    // Bones between every two joints (breadth first over the tree from each).
+    std::vector<std::vector<int>> adjacent(J);
+    for (int j = 0; j < J; ++j)
+        if (skeleton.joints[j].parent >= 0) adjacent[j].push_back(skeleton.joints[j].parent), adjacent[skeleton.joints[j].parent].push_back(j);
+    std::vector<std::vector<int>> hops(J, std::vector<int>(J, J + 1));
+    for (int s = 0; s < J; ++s) {
+        std::queue<int> open;
+        open.push(s);
+        hops[s][s] = 0;
+        while (!open.empty()) {
+            const int a = open.front();
+            open.pop();
+            for (int b : adjacent[a])
+                if (hops[s][b] > hops[s][a] + 1) hops[s][b] = hops[s][a] + 1, open.push(b);
+        }
+    }
+    const auto dominant = [&](const std::vector<Influence>& list) {
+        int best = -1;
+        double bw = 0;
+        for (const Influence& i : list)
+            if (i.joint >= 0 && i.joint < J && i.weight > bw) bw = i.weight, best = i.joint;
+        return best;
+    };
+    std::vector<int> dom(W.size());
+    for (size_t v = 0; v < W.size(); ++v) dom[v] = dominant(W[v]);
+    std::vector<char> stray(W.size(), 0);
+    for (size_t v = 0; v < W.size() && v < neighbours.size(); ++v) {
+        if (dom[v] < 0) continue;
+        int nearest = J + 1, counted = 0;
+        for (int u : neighbours[v])
+            if (dom[u] >= 0) nearest = std::min(nearest, hops[dom[v]][dom[u]]), ++counted;
+        stray[v] = counted > 0 && nearest >= minHops;
+    }
+    int replaced = 0;
+    const VertexWeights before = W;
+    for (size_t v = 0; v < W.size(); ++v) {
+        if (!stray[v]) continue;
+        std::map<int, double> mean;
+        for (int u : neighbours[v])
+            if (!stray[u])
+                for (const Influence& i : before[u]) mean[i.joint] += i.weight;
+        if (mean.empty()) continue;
+        W[v] = asList(mean);
+        normalizeOne(W[v]);
+        ++replaced;
+    }
+    return replaced;
 }
 
 std::vector<double> brushFalloff(const TriMesh& mesh, const Eigen::Vector3d& center, double radius) {

@@ -27,6 +27,14 @@ void paintWeight(VertexWeights& W, const std::vector<double>& amount, int joint,
 void mirrorWeights(VertexWeights& W, const std::vector<int>& mirrorOf, const std::vector<int>& jointMirror,
                    const std::vector<char>& receive);
 
+/// Stray vertices: a vertex whose largest weight is on a joint at least `minHops` bones away in the skeleton's
+/// tree from the largest-weight joint of every one of its neighbours (a fingertip weighted to the thigh it
+/// touches) takes the mean of its neighbours' weights. Weights change gradually over a surface: artist rigs
+/// have no such vertex at 3 hops (the samples and the test set's references), while an isolated wrong match can.
+/// Returns how many vertices were replaced. `minHops` <= 0: none.
+int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
+                        int minHops);
+
 /// A brush's strength per vertex: (1 − (d/radius)²)² within `radius` of `center`, 0 outside. #V values.
 std::vector<double> brushFalloff(const TriMesh& mesh, const Eigen::Vector3d& center, double radius);
 

@@ -101,6 +101,32 @@ private slots:
         QCOMPARE(weightOf(W[0], 0), 0.7);  // the left side keeps its own
     }
 
+    void strayVerticesTakeTheirNeighboursWeights() {
+        // A chain of six joints 0-1-2-3-4-5; a strip of 2 × 6 vertices all on joint 5 but three: vertex 1 on
+        // joint 0 (5 bones away from its neighbours'), vertex 3 on joint 2 (3 bones), vertex 11 on joint 3 (2).
+        Skeleton sk;
+        for (int j = 0; j < 6; ++j) {
+            Joint joint;
+            joint.name = "j" + std::to_string(j);
+            joint.parent = j - 1;
+            sk.joints.push_back(joint);
+        }
+        const auto n = vertexAdjacency(strip(6));
+        VertexWeights W(12, {{5, 1.0}});
+        W[1] = {{0, 0.9}, {1, 0.1}};
+        W[3] = {{2, 1.0}};
+        W[11] = {{3, 0.8}, {5, 0.2}};
+        QCOMPARE(replaceStrayWeights(W, n, sk, 3), 2);
+        QCOMPARE(weightOf(W[1], 5), 1.0);  // the mean of its neighbours, all on joint 5
+        QCOMPARE(weightOf(W[3], 5), 1.0);
+        QCOMPARE(weightOf(W[11], 3), 0.8);  // two bones from its neighbours: a blend an artist may paint, kept
+        VertexWeights again(12, {{5, 1.0}});
+        again[1] = {{0, 1.0}};
+        QCOMPARE(replaceStrayWeights(again, n, sk, 0), 0);  // off
+        QCOMPARE(weightOf(again[1], 0), 1.0);
+        QCOMPARE(replaceStrayWeights(again, n, sk, 6), 0);  // five bones: not beyond six
+    }
+
     void brushFallsOffToZero() {
         const TriMesh m = strip(5);
         const auto a = brushFalloff(m, Eigen::Vector3d(0, 0, 0), 2.0);
