@@ -319,7 +319,7 @@ void TestCliTransfer::usageAndInputErrors() {
         QVERIFY2(r.code == 0, qPrintable(r.err));
     }
     // ... and counts whole numbers of a sane size, said by name.
-    for (const char* bad : {"skin.smoothingIterations=1e20", "prefit.maxSamples=2.5"}) {
+    for (const char* bad : {"skin.smoothingIterations=1e20", "prefit.maxSamples=2.5", "skin.strayHops=2.5"}) {
         const Run r = cli(pair + QStringList{"--param", bad});
         QCOMPARE(r.code, 64);
         QVERIFY2(r.err.contains("whole number") && r.err.contains(QString(bad).section('=', 0, 0)), qPrintable(r.err));
