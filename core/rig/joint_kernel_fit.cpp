@@ -138,6 +138,7 @@ JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std:
     std::nth_element(dist.begin(), dist.begin() + (params.kernelNeighbours - 1), dist.end());
     const double sigma = std::max(dist[params.kernelNeighbours - 1], 1e-9);
     std::vector<Eigen::Vector3d> fs, fx, fn;
+    const bool haveNormals = samples.n.size() == s.size();  // samples built without normals: the full fit
     std::vector<double> fw;
     double all = 0, trusted = 0;
     for (int i = 0; i < n; ++i) {
@@ -149,7 +150,7 @@ JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std:
         trusted += r[i] * g;
         fs.push_back(s[i]);
         fx.push_back(samples.x[i]);
-        fn.push_back(samples.n[i]);
+        if (haveNormals) fn.push_back(samples.n[i]);
         fw.push_back(r[i] * g);
     }
     out.confidence = all > 0 ? trusted / all : 0.0;
@@ -158,7 +159,7 @@ JointPositionFit fitJointPosition(const JointSamples& samples, int j, const std:
     Eigen::Vector3d t;
     if (sw2 > 0 && sw * sw / sw2 >= params.minEffectiveSamples &&
         fitSimilarity(fs, fx, fw, out.scale, out.rotation, t, fixedScale)) {
-        if (params.tangentialTranslation > 0) t = tangentialTranslation(fs, fx, fn, fw, out.scale, out.rotation, t, params.tangentialTranslation);
+        if (params.tangentialTranslation > 0 && haveNormals) t = tangentialTranslation(fs, fx, fn, fw, out.scale, out.rotation, t, params.tangentialTranslation);
         out.position = out.scale * out.rotation * p + t;
         out.placed = true;
     }

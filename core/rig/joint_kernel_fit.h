@@ -12,7 +12,7 @@ namespace rt {
 /// point `x[i]`, trusted `r[i]` (reliability × stretch trust), with weight W(i, j) on joint j.
 struct JointSamples {
     std::vector<Eigen::Vector3d> s, x;
-    std::vector<Eigen::Vector3d> n;  ///< the source's unit normal at s[i]
+    std::vector<Eigen::Vector3d> n;  ///< the source's unit normal at s[i] (empty: the fits take the full translation)
     std::vector<double> r;
     Eigen::MatrixXd W;  ///< #samples × J, dense
     int count() const { return static_cast<int>(s.size()); }
