@@ -288,6 +288,10 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
         for (int c = 0; c < nj; ++c)
             if (Wd(t, c) > 1e-9) skin.weights[t].push_back({jointOf[c], Wd(t, c)});
     if (params.inpaint && bones) out.strays = replaceStrayWeights(skin.weights, vertexAdjacency(target), *bones, params.strayHops);
+    if (out.strays > 0)
+        out.warnings.push_back(std::to_string(out.strays) + (out.strays == 1 ? " vertex was" : " vertices were") +
+                               " weighted to a joint far from all its neighbours' (a hand on the thigh it touches) and took "
+                               "their weights instead");
     skin.limitInfluences(params.maxInfluences);
     int empty = 0;
     for (const auto& w : skin.weights) empty += w.empty();
