@@ -146,7 +146,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"prefit.lengthProbePrior", &f.lengthProbePrior}, {"prefit.lengthEvidence", &f.lengthEvidence},
         {"prefit.lengthSetEvidence", &f.lengthSetEvidence}, {"fitting.markerWeight", &params.fitting.markerWeight},
         {"skin.sharpenPower", &params.skin.sharpenPower},   {"skin.matchPull", &params.skin.matchPull},
-        {"skin.sharpenDistance", &params.skin.sharpenDistance},
+        {"skin.sharpenDistance", &params.skin.sharpenDistance}, {"skin.touchDistance", &params.skin.touchDistance}, {"skin.touchAngle", &params.skin.touchAngle},
         {"skeletonMaxDistance", &params.skeletonMaxDistance},
         {"skeleton.tangentialTranslation", &params.skeleton.tangentialTranslation},
         {"planeAsymmetry", &params.planeAsymmetry},

@@ -149,6 +149,16 @@ int symmetriseTrustedOnPlane(const WeightSymmetry& symmetry, const std::vector<i
     return static_cast<int>(onPlane.size());
 }
 
+/// The stray vertices take their neighbours' weights (SkinTransferParams::strayHops), said in a warning.
+void replaceStrays(const TriMesh& target, const Skeleton& bones, const SkinTransferParams& params,
+                   std::vector<std::vector<Influence>>& weights, SkinTransferResult& out) {
+    out.strays = replaceStrayWeights(weights, vertexAdjacency(target), bones, params.strayHops);
+    if (out.strays > 0)
+        out.warnings.push_back(std::to_string(out.strays) + (out.strays == 1 ? " vertex was" : " vertices were") +
+                               " weighted to a joint far from all its neighbours' (a hand on the thigh it touches) and took "
+                               "their weights instead");
+}
+
 }  // namespace
 
 std::vector<double> matchReliability(const TriMesh& source, const TriMesh& target, const CorrespondenceResult& corr,
@@ -187,8 +197,9 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
         const Eigen::Vector3d nt = Nt.row(t).transpose();
         Eigen::Vector3d n1 = A * interpolated(Ns, source, sp);
         if (n1.norm() > 0) n1.normalize();
-        bool ok = nt.dot(n1) >= cosMax;
-        if (!ok && haveMoved) ok = nt.dot(interpolated(Nm, source, sp)) >= cosMax;
+        const double cosHere = d <= params.touchDistance ? std::min(cosMax, std::cos(params.touchAngle * M_PI / 180.0)) : cosMax;
+        bool ok = nt.dot(n1) >= cosHere;
+        if (!ok && haveMoved) ok = nt.dot(interpolated(Nm, source, sp)) >= cosHere;
         if (!ok && Nj.rows() > 0) {
             const Eigen::Vector3d nj = Nj.row(joined.joined[t]).transpose();
             ok = nj.dot(n1) >= cosMax || (haveMoved && nj.dot(interpolated(Nm, source, sp)) >= cosMax);
@@ -287,11 +298,7 @@ SkinTransferResult transferSkin(const TriMesh& source, const std::vector<std::ve
     for (int t = 0; t < n; ++t)
         for (int c = 0; c < nj; ++c)
             if (Wd(t, c) > 1e-9) skin.weights[t].push_back({jointOf[c], Wd(t, c)});
-    if (params.inpaint && bones) out.strays = replaceStrayWeights(skin.weights, vertexAdjacency(target), *bones, params.strayHops);
-    if (out.strays > 0)
-        out.warnings.push_back(std::to_string(out.strays) + (out.strays == 1 ? " vertex was" : " vertices were") +
-                               " weighted to a joint far from all its neighbours' (a hand on the thigh it touches) and took "
-                               "their weights instead");
+    if (params.inpaint && bones) replaceStrays(target, *bones, params, skin.weights, out);
     skin.limitInfluences(params.maxInfluences);
     int empty = 0;
     for (const auto& w : skin.weights) empty += w.empty();

@@ -11,6 +11,12 @@ namespace rt {
 struct SkinTransferParams {
     double maxDistance = 0.01;      ///< a match is trusted within this distance (× target bbox diagonal; 0.02 before session 8)
     double maxNormalAngle = 45.0;   ///< ... and when the normals differ by at most this (degrees)
+    /// A match this close (× diagonal: the surfaces touch) is trusted with normals up to `touchAngle` apart:
+    /// at a crease (a bent knee's back, cloth folded onto the body) the two surfaces' normals differ by more
+    /// than maxNormalAngle where the match itself is right; a gap's wrong side (the other leg) is never this
+    /// close. 0: off. Swept with the quality set (docs/quality.md, issue 12, session 17).
+    double touchDistance = 0.001;
+    double touchAngle = 75.0;
     bool inpaint = true;            ///< false: every target vertex copies its match (the closest-point baseline)
     /// Pull of an untrusted vertex towards its own (closest) match's weights in the inpainting, relative to
     /// its Laplacian degree, scaled by the normal agreement max(0, cos)^2 of the match (0: pure inpainting).

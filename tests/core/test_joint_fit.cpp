@@ -1,10 +1,14 @@
-// The skeleton transfer's local joint fits (core/rig/joint_kernel_fit.h): cloth standing off the body does not
-// move a joint, a moved limb does; and on a real dressed sample the joints land nearer the artist's.
+// The transfer's local fits and trust tests: cloth standing off the body does not move a joint
+// (core/rig/joint_kernel_fit.h), a moved limb does, and on a real dressed sample the joints land nearer the
+// artist's; a match where the surfaces touch is trusted at a crease (SkinTransferParams::touchDistance).
 #include <QtTest>
 
 #include <cmath>
 
 #include "core/evaluation/rig_evaluation.h"
+#include "core/evaluation/target_maker.h"
+#include "core/io/character_io.h"
+#include "core/markers/marker_io.h"
 #include "core/pipeline/transfer_pipeline.h"
 #include "core/rig/joint_kernel_fit.h"
 #include "tests/support/sample_pair.h"
@@ -48,6 +52,7 @@ class TestJointFit : public QObject {
 private slots:
     void clothOffTheBodyDoesNotMoveTheJoint();
     void dressedSampleGetsTheArtistsJoints();
+    void touchingMatchesAreTrustedAtACrease();
 };
 
 void TestJointFit::clothOffTheBodyDoesNotMoveTheJoint() {
@@ -79,6 +84,25 @@ void TestJointFit::dressedSampleGetsTheArtistsJoints() {
                              .arg(full.deformMean, 0, 'f', 3).arg(along.deformMean, 0, 'f', 3);
     QVERIFY2(along.jointMean < 0.9 * full.jointMean && along.deformMean < 0.95 * full.deformMean, qPrintable(text));
     QVERIFY2(along.jointMean < 0.45 && along.deformMean < 0.36, qPrintable(text));
+}
+
+void TestJointFit::touchingMatchesAreTrustedAtACrease() {
+    // m_naked onto its own rig with the left knee bent 45 deg (the set's m_naked_knee45; known answer: the rig
+    // moved). At the back of the bent knee the posed source and the target touch, but their normals there differ
+    // by more than the 45 deg of the trust test: those vertices were inpainted, one of them 1.07 % off (max).
+    const std::string samples = RT_SAMPLES_DIR, markers = RT_TEST_DATA_DIR "/markers";
+    const Character source = loadCharacter(samples + "/m_naked.gltf");
+    const Character reference = reposeCharacter(source, {{"leg_L", Eigen::Vector3d::UnitX(), 45}});
+    const Character target = test::staticCopy(reference);
+    const TriMesh src = weldSurface(source).mesh;
+    const MarkerSet m = moveMarkerTargets(loadMarkers(markers + "/m_naked_to_m_naked.json", src, src), weldSurface(target).mesh);
+    TransferParams p;
+    const RigEvaluation touching = evaluateRig(transferRig(source, target, m, p).character, reference);
+    p.skin.touchDistance = 0;
+    const RigEvaluation strict = evaluateRig(transferRig(source, target, m, p).character, reference);
+    const QString text = QString("max %1 % (touching trusted), %2 % (not)").arg(touching.deformMax).arg(strict.deformMax);
+    QVERIFY2(touching.deformMax < 0.3 && strict.deformMax > 0.6, qPrintable(text));
+    QVERIFY2(touching.deformMean <= strict.deformMean + 1e-6, qPrintable(text));
 }
 
 QTEST_GUILESS_MAIN(TestJointFit)
