@@ -75,7 +75,10 @@ struct TransferParams {
     /// A match is trusted for the skeleton fit within this distance (× target diagonal; the normal test is the
     /// skin's). The skin's own, skin.maxDistance, is tighter (0.01 since session 8: cloth that floats a little
     /// off the body is inpainted rather than copied from the body below; the sweep is in docs/quality.md).
-    double skeletonMaxDistance = 0.02;
+    /// 0.025 since session 17: with the joints' translation measured along the surface
+    /// (SkeletonTransferParams::tangentialTranslation) cloth a little further off no longer moves them (0.02 before;
+    /// the sweep in docs/quality.md, issue 12, session 17).
+    double skeletonMaxDistance = 0.025;
     /// On a bilaterally symmetric target (findWeightSymmetry), inpainted weights are averaged with their
     /// mirror vertices' (left/right joints swapped) before the sharpening.
     bool mirrorWeights = true;

@@ -486,7 +486,10 @@ void TestSuggestMarkers::everyWeightedJointGetsAPair() {
     qInfo("m_robe: committed mean %.3f %%, suggested %.3f %% (every joint), %.3f %% (chains only; %.3f %% with the "
           "skeleton's mirror averaging)", committedMean, e.deformMean, f.deformMean, g.deformMean);
     QVERIFY(e.deformMean <= committedMean + 0.1);
-    QVERIFY(f.deformMean > committedMean + 0.15);  // outside issue 18's bound (0.1), with room
+    // Until session 17 the shins without a pair ended outside issue 18's bound (committed + 0.15 and more); with
+    // the skeleton trusting matches up to 2.5 % of the diagonal (TransferParams::skeletonMaxDistance) the robe's
+    // knees are placed from its geometry well enough (0.246 against 0.233 %), and the rule still lowers the mean.
+    QVERIFY(f.deformMean > e.deformMean);
     QVERIFY(g.deformMean < f.deformMean);
 }
 

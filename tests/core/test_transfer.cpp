@@ -861,7 +861,8 @@ void TestTransfer::markersPlaceHiddenKnees() {
 
 void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
     // m_robe's knees: few trusted samples under the robe, whose fit drifts out sideways with the cloth (0.14
-    // outwards); hip and foot show. The knee keeps the source's offset across the hip–foot line.
+    // outwards before session 17, 0.09-0.12 since the joints' translation is measured along the surface); hip and
+    // foot show. The knee keeps the source's offset across the hip–foot line.
     const SamplePair pair = loadSamplePair("m_robe");
     const Character &src = pair.source, &dst = pair.target, &ref = pair.reference;
     const MarkerSet& markers = pair.markers;
@@ -874,7 +875,7 @@ void TestTransfer::hiddenKneesStayInLineWithTheLeg() {
         const std::string knee = "leg_" + side;
         const double e = (jointAt(on, knee) - jointAt(ref, knee)).norm(), e0 = (jointAt(off, knee) - jointAt(ref, knee)).norm();
         qInfo("%s: %.3f from the artist's knee, %.3f without the chain prior", knee.c_str(), e, e0);
-        QVERIFY(e0 > 0.1);
+        QVERIFY(e0 > 0.08);
         QVERIFY(e < 0.5 * e0);
     }
     const RigEvaluation e = evaluateRig(on, ref), e0 = evaluateRig(off, ref);
