@@ -41,8 +41,7 @@ std::vector<Candidate> candidatesNear(const ClosestPointTree& tree, const TriMes
 /// Cosine between the query normal `nq` and the surface's interpolated vertex normal at `sp` (-1: none).
 double agreement(const TriMesh& surface, const Eigen::MatrixX3d& Ns, const SurfacePoint& sp,
                  const Eigen::Vector3d& nq) {
-    Eigen::Vector3d ns = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k) ns += sp.bary[k] * Ns.row(surface.F(sp.face, k)).transpose();
+    const Eigen::Vector3d ns = interpolateAt(surface, Ns, sp);
     return ns.norm() > 0 ? ns.normalized().dot(nq) : -1.0;
 }
 

@@ -83,8 +83,7 @@ void addSourcePairs(const TriMesh& source, const Eigen::MatrixX3d& Ns, const Tri
         const int v = sourceSamples[i];
         const ClosestPointTree::Hit& hit = hits[i];
         if (!hit.point.isValid() || !(std::sqrt(hit.squaredDistance) <= maxDistance)) continue;
-        Eigen::Vector3d n = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 3; ++k) n += hit.point.bary[k] * Nt.row(target.F(hit.point.face, k)).transpose();
+        const Eigen::Vector3d n = interpolateAt(target, Nt, hit.point);
         if (n.norm() <= 0 || (A * Ns.row(v).transpose()).normalized().dot(n.normalized()) < cosMax) continue;
         from.push_back(move(source.V.row(v).transpose()));
         to.push_back(hit.position);
@@ -147,8 +146,7 @@ Eigen::Matrix4d refineAlignment(const TriMesh& source, const TriMesh& target, co
             const int t = targetSamples[i];
             const SurfacePoint& sp = targetHits[i].point;
             if (!sp.isValid() || !(scale * std::sqrt(targetHits[i].squaredDistance) <= keep * diag)) continue;
-            Eigen::Vector3d n = Eigen::Vector3d::Zero();
-            for (int k = 0; k < 3; ++k) n += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
+            const Eigen::Vector3d n = interpolateAt(source, Ns, sp);
             if (n.norm() <= 0 || (A * n).normalized().dot(targetNormal(t)) < cosMax) continue;
             from.push_back(move(targetHits[i].position));
             to.push_back(target.V.row(t).transpose());

@@ -53,6 +53,9 @@ PosedSource posedBySuggestion(const Skeleton& sk, const TriMesh& source, const s
 
 namespace {
 
+// A runner-up flip within this factor of the winner's distance makes the alignment ambiguous (a warning).
+constexpr double kAmbiguousReach = 1.2;
+
 // The bind pose under `similarity`: every joint at its bind rotation.
 ArticulatedPrefitResult bindPoseUnder(int J, const Eigen::Matrix4d& similarity) {
     ArticulatedPrefitResult r;
@@ -315,8 +318,8 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
     // Flips the first stage leaves within `candidateMargin` of the nearest are searched, and those whose reach
     // then lies within `finalistMargin` of the nearest are fitted to the end; the one whose final pose lies
     // nearest wins. A T-posed body bent forward fits a left/right-swapped flip about as well until the arms and
-    // legs have turned; with the arms swung forward a flip turned a quarter ends the first stage nearer than the
-    // right one (1.43 against 1.84 %), but searched the right one reaches 0.20 % and the other 1.22 %.
+    // legs have turned; with the arms raised, a knee bent and the head turned (the set's m_naked_combo_a) a flip
+    // turned 74 deg ends the first stage nearest, but searched the right one reaches 0.07 % and the other 0.33 %.
     int candidates = 1;
     while (candidates < static_cast<int>(afterFit.size()) && afterFit[candidates].first < params.candidateMargin * afterFit[0].first)
         ++candidates;
@@ -345,11 +348,11 @@ void fitPose(const FitInputs& in, const std::vector<int>& heads, const std::vect
         bestDistance = keptDistance[best];
         for (int f = 0; f < finalists; ++f)
             if (f != best) out.secondDistance = std::min(out.secondDistance, keptDistance[f]);
-        if (out.secondDistance < 1.2 * bestDistance) ambiguous("pose fit");
+        if (out.secondDistance < kAmbiguousReach * bestDistance) ambiguous("pose fit");
     } else {
         for (int c = 0; c < static_cast<int>(afterFit.size()); ++c)
             if (c != fit.candidateOf(0)) out.secondDistance = std::min(out.secondDistance, afterFit[c].first);
-        if (fit.runnerUpWithin(1.2)) ambiguous("limb search");
+        if (fit.runnerUpWithin(kAmbiguousReach)) ambiguous("limb search");
     }
     const Run& run = fit.run(kept[best]);
     for (const std::string& w : run.warnings) out.warnings.push_back(w);

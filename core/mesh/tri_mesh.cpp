@@ -47,6 +47,12 @@ Eigen::Vector3d evaluate(const TriMesh& mesh, const SurfacePoint& p) {
            p.bary[2] * mesh.V.row(f[2]).transpose();
 }
 
+Eigen::Vector3d interpolateAt(const TriMesh& mesh, const Eigen::MatrixX3d& perVertex, const SurfacePoint& p) {
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) v += p.bary[k] * perVertex.row(mesh.F(p.face, k)).transpose();
+    return v;
+}
+
 std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh) {
     std::vector<std::vector<int>> adj(mesh.vertexCount());
     for (int f = 0; f < mesh.faceCount(); ++f)

@@ -32,6 +32,9 @@ Eigen::MatrixX3d vertexNormals(const TriMesh& mesh);
 Eigen::VectorXd faceAreas(const TriMesh& mesh);
 /// Position of a surface point.
 Eigen::Vector3d evaluate(const TriMesh& mesh, const SurfacePoint& p);
+/// Per-vertex vectors (#V×3, e.g. vertexNormals) interpolated at a surface point by its barycentrics (not
+/// renormalised).
+Eigen::Vector3d interpolateAt(const TriMesh& mesh, const Eigen::MatrixX3d& perVertex, const SurfacePoint& p);
 /// Vertex → neighbouring vertices (sorted, unique).
 std::vector<std::vector<int>> vertexAdjacency(const TriMesh& mesh);
 /// Connected component id per vertex (over faces); returns the number of components.

@@ -232,7 +232,7 @@ private:
         m_model.set(m_state.turns, m_state.logLengths);
         const int K = m_model.freeCount();
         const auto lenIndex = [&](int j) { return lengthIndex(j); };
-        NormalEquations ne(m_unknowns, static_cast<int>(m_residuals.size()));
+        NormalEquations ne(m_unknowns);
         std::vector<std::pair<int, Eigen::Vector3d>> lever, lengthLever;
         std::vector<std::pair<int, double>> row;
         for (const Residual& r : m_residuals) {

@@ -55,8 +55,7 @@ JointSamples gatherJointSamples(const TriMesh& source, const std::vector<std::ve
             const SurfacePoint& sp = corr.targetToSource[t];
             s.push_back(evaluate(source, sp));
             x.push_back(target.V.row(t).transpose());
-            Eigen::Vector3d nn = Eigen::Vector3d::Zero();
-            for (int k = 0; k < 3; ++k) nn += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
+            const Eigen::Vector3d nn = interpolateAt(source, Ns, sp);
             out.n.push_back(nn.norm() > 0 ? Eigen::Vector3d(nn.normalized()) : Eigen::Vector3d::Zero());
             double st = 0;
             for (int k = 0; k < 3; ++k) st += sp.bary[k] * stretchTrust[source.F(sp.face, k)];

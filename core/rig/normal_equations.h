@@ -17,7 +17,7 @@ namespace rt {
 /// added to H and g as the sparse row it is: a tenth of the work of multiplying out the dense Jacobian.
 class NormalEquations {
 public:
-    NormalEquations(int unknowns, int /*rows*/) : m_n(unknowns) {
+    explicit NormalEquations(int unknowns) : m_n(unknowns) {
         H.setZero(unknowns, unknowns);
         g.setZero(unknowns);
     }

@@ -177,14 +177,14 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
         Nm = vertexNormals(moved);
     }
     const double cosMax = std::cos(params.maxNormalAngle * M_PI / 180.0);
+    const double cosTouching = std::min(cosMax, std::cos(params.touchAngle * M_PI / 180.0));  // touchDistance
     // At a contact (coincident vertices of touching parts) the surface the fit matched is the one joined across
     // the contact: its normal also counts (a flap's edge vertex has a normal of the flap's few faces only).
     const ContactWeld joined = weldContacts(target);
     Eigen::MatrixX3d Nj;
     if (joined.changed) Nj = vertexNormals(joined.mesh);
     auto interpolated = [](const Eigen::MatrixX3d& N, const TriMesh& m, const SurfacePoint& sp) {
-        Eigen::Vector3d v = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 3; ++k) v += sp.bary[k] * N.row(m.F(sp.face, k)).transpose();
+        const Eigen::Vector3d v = interpolateAt(m, N, sp);
         const double len = v.norm();
         return len > 0 ? Eigen::Vector3d(v / len) : v;
     };
@@ -197,7 +197,7 @@ std::vector<double> matchReliability(const TriMesh& source, const TriMesh& targe
         const Eigen::Vector3d nt = Nt.row(t).transpose();
         Eigen::Vector3d n1 = A * interpolated(Ns, source, sp);
         if (n1.norm() > 0) n1.normalize();
-        const double cosHere = d <= params.touchDistance ? std::min(cosMax, std::cos(params.touchAngle * M_PI / 180.0)) : cosMax;
+        const double cosHere = d <= params.touchDistance ? cosTouching : cosMax;
         bool ok = nt.dot(n1) >= cosHere;
         if (!ok && haveMoved) ok = nt.dot(interpolated(Nm, source, sp)) >= cosHere;
         if (!ok && Nj.rows() > 0) {

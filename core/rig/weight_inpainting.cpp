@@ -74,9 +74,7 @@ Eigen::VectorXd matchAgreement(const TriMesh& source, const TriMesh& target, con
     for (int t = 0; t < n; ++t) {
         const SurfacePoint& sp = corr.targetToSource[t];
         if (!sp.isValid()) continue;
-        Eigen::Vector3d v = Eigen::Vector3d::Zero();
-        for (int k = 0; k < 3; ++k) v += sp.bary[k] * Ns.row(source.F(sp.face, k)).transpose();
-        v = A * v;
+        const Eigen::Vector3d v = A * interpolateAt(source, Ns, sp);
         if (v.norm() <= 0) continue;
         const double c = std::max(0.0, Nt.row(t).dot(v.normalized().transpose()));
         out[t] = c * c;
