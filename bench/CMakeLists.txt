@@ -21,3 +21,7 @@ add_executable(rigtransfer-bench-suggest bench_suggest.cpp)
 target_link_libraries(rigtransfer-bench-suggest PRIVATE rigtransfer_core)
 target_compile_definitions(rigtransfer-bench-suggest PRIVATE RT_BENCH_SAMPLES="${PROJECT_SOURCE_DIR}/resources/samples")
 rt_warnings(rigtransfer-bench-suggest)
+
+add_executable(rigtransfer-count-strays count_strays.cpp)
+target_link_libraries(rigtransfer-count-strays PRIVATE rigtransfer_core)
+rt_warnings(rigtransfer-count-strays)
