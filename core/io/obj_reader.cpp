@@ -1,10 +1,13 @@
 #include "core/io/obj_reader.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
 #include <tuple>
 
 #include "core/error.h"
@@ -23,11 +26,53 @@ struct FaceRun {
     std::vector<std::array<Corner, 3>> triangles;
 };
 
-std::string trim(std::string s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-    size_t i = 0;
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    return s.substr(i);
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+
+std::string_view trim(std::string_view s) {
+    while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
+    while (!s.empty() && isSpace(s.front())) s.remove_prefix(1);
+    return s;
+}
+
+/// The white-space separated words of one line, in order.
+class Words {
+public:
+    explicit Words(std::string_view line) : m_line(line) {}
+    bool next(std::string_view& word) {
+        while (m_at < m_line.size() && isSpace(m_line[m_at])) ++m_at;
+        if (m_at == m_line.size()) return false;
+        const size_t start = m_at;
+        while (m_at < m_line.size() && !isSpace(m_line[m_at])) ++m_at;
+        word = m_line.substr(start, m_at - start);
+        return true;
+    }
+    std::string_view rest() const { return trim(m_line.substr(m_at)); }
+
+private:
+    std::string_view m_line;
+    size_t m_at = 0;
+};
+
+/// The whole word as a number (std::from_chars: locale-independent, and no string per word; what it does not
+/// take, a '+' sign or a hexadecimal number, goes to strtod/strtol as before). False if any of it is left over.
+bool parseNumber(std::string_view word, double& out) {
+    const char* last = word.data() + word.size();
+    const auto [end, ec] = std::from_chars(word.data(), last, out);
+    if (ec == std::errc() && end == last) return true;
+    const std::string copy(word);
+    char* rest = nullptr;
+    out = std::strtod(copy.c_str(), &rest);
+    return *rest == '\0';
+}
+
+bool parseNumber(std::string_view word, long& out) {
+    const char* last = word.data() + word.size();
+    const auto [end, ec] = std::from_chars(word.data(), last, out);
+    if (ec == std::errc() && end == last) return true;
+    const std::string copy(word);
+    char* rest = nullptr;
+    out = std::strtol(copy.c_str(), &rest, 10);
+    return *rest == '\0';
 }
 
 void readMtl(const std::filesystem::path& file, Character& ch, std::map<std::string, int>& byName) {
@@ -44,7 +89,7 @@ void readMtl(const std::filesystem::path& file, Character& ch, std::map<std::str
         if (!(ss >> key) || key[0] == '#') continue;
         if (key == "newmtl") {
             Material m;
-            m.name = trim(line.substr(line.find("newmtl") + 6));
+            m.name = trim(std::string_view(line).substr(line.find("newmtl") + 6));
             byName[m.name] = current = static_cast<int>(ch.materials.size());
             ch.materials.push_back(m);
         } else if (current >= 0 && key == "Kd") {
@@ -52,7 +97,7 @@ void readMtl(const std::filesystem::path& file, Character& ch, std::map<std::str
             ss >> r >> g >> b;
             ch.materials[current].baseColor = Eigen::Vector4d(r, g, b, 1);
         } else if (current >= 0 && key == "map_Kd") {
-            std::string rest = trim(line.substr(line.find("map_Kd") + 6));
+            const std::string rest(trim(std::string_view(line).substr(line.find("map_Kd") + 6)));
             const auto space = rest.find_last_of(" \t");  // options (-s, -o ...) precede the file name
             ch.materials[current].baseColorTexture = space == std::string::npos ? rest : rest.substr(space + 1);
         }
@@ -63,6 +108,7 @@ void readMtl(const std::filesystem::path& file, Character& ch, std::map<std::str
 class ObjParser {
 public:
     ObjParser(const std::string& path, Character& ch) : m_path(path), m_ch(ch) {}
+    /// The lines of `in` (split at '\n' as std::getline does), read in blocks.
     void parse(std::istream& in);
 
     std::vector<Eigen::Vector3d> positions, normals;
@@ -75,22 +121,24 @@ private:
         throw InputError(m_path, "line " + std::to_string(m_lineNo) + ": " + what);
     }
     FaceRun& run() {
-        if (runs.empty() || runs.back().object != m_object || runs.back().material != m_material)
+        if (!m_runCurrent && (runs.empty() || runs.back().object != m_object || runs.back().material != m_material))
             runs.push_back({m_object, m_material, {}});
+        m_runCurrent = true;
         return runs.back();
     }
-    int index(const std::string& tok, size_t count, const char* what) const {
-        if (tok.empty()) return -1;
-        char* end = nullptr;
-        const long i = std::strtol(tok.c_str(), &end, 10);
-        if (*end || i == 0) fail(std::string("bad ") + what + " index '" + tok + "'");
+    int index(std::string_view word, size_t count, const char* what) const {
+        if (word.empty()) return -1;
+        long i = 0;
+        if (!parseNumber(word, i) || i == 0) fail(std::string("bad ") + what + " index '" + std::string(word) + "'");
         const long resolved = i > 0 ? i - 1 : static_cast<long>(count) + i;
         if (resolved < 0 || resolved >= static_cast<long>(count))
-            fail(std::string(what) + " index " + tok + " is out of range (" + std::to_string(count) + " defined so far)");
+            fail(std::string(what) + " index " + std::string(word) + " is out of range (" + std::to_string(count) +
+                 " defined so far)");
         return static_cast<int>(resolved);
     }
-    void vertexLine(const std::string& key, std::istringstream& ss);
-    void faceLine(std::istringstream& ss);
+    void line(std::string_view text);
+    void vertexLine(std::string_view key, Words& words);
+    void faceLine(Words& words);
     void useMaterial(const std::string& name);
 
     const std::string& m_path;
@@ -98,20 +146,20 @@ private:
     std::map<std::string, int> m_materialByName;
     std::string m_object = "mesh";
     int m_material = -1, m_lineNo = 0;
+    bool m_runCurrent = false;  // no o, g or usemtl line since runs.back() was last asked for
+    std::vector<Corner> m_polygon;
 };
 
-void ObjParser::vertexLine(const std::string& key, std::istringstream& ss) {
+void ObjParser::vertexLine(std::string_view key, Words& words) {
     double a[3] = {0, 0, 0};
     const int need = key == "vt" ? 2 : 3;
     for (int k = 0; k < need; ++k) {
-        std::string tok;
-        if (!(ss >> tok)) {
+        std::string_view word;
+        if (!words.next(word)) {
             if (key == "vt" && k == 1) break;  // 1D texture coordinate
-            fail("'" + key + "' needs " + std::to_string(need) + " numbers");
+            fail("'" + std::string(key) + "' needs " + std::to_string(need) + " numbers");
         }
-        char* end = nullptr;
-        a[k] = std::strtod(tok.c_str(), &end);
-        if (*end) fail("'" + tok + "' is not a number");
+        if (!parseNumber(word, a[k])) fail("'" + std::string(word) + "' is not a number");
     }
     if (key == "v") {
         const Eigen::Vector3d p(a[0], a[1], a[2]);
@@ -126,26 +174,29 @@ void ObjParser::vertexLine(const std::string& key, std::istringstream& ss) {
     }
 }
 
-void ObjParser::faceLine(std::istringstream& ss) {
-    std::vector<Corner> poly;
-    std::string tok;
-    while (ss >> tok) {
+void ObjParser::faceLine(Words& words) {
+    std::vector<Corner>& poly = m_polygon;
+    poly.clear();
+    std::string_view word;
+    while (words.next(word)) {
         Corner c;
-        const auto s1 = tok.find('/');
-        c.v = index(tok.substr(0, s1), positions.size(), "vertex");
-        if (s1 != std::string::npos) {
-            const auto s2 = tok.find('/', s1 + 1);
-            c.t = index(tok.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1), uvs.size(), "texture");
-            if (s2 != std::string::npos) c.n = index(tok.substr(s2 + 1), normals.size(), "normal");
+        const auto s1 = word.find('/');
+        c.v = index(word.substr(0, s1), positions.size(), "vertex");
+        if (s1 != std::string_view::npos) {
+            const auto s2 = word.find('/', s1 + 1);
+            c.t = index(word.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1), uvs.size(),
+                        "texture");
+            if (s2 != std::string_view::npos) c.n = index(word.substr(s2 + 1), normals.size(), "normal");
         }
-        if (c.v < 0) fail("face corner '" + tok + "' has no vertex");
+        if (c.v < 0) fail("face corner '" + std::string(word) + "' has no vertex");
         poly.push_back(c);
     }
     if (poly.size() < 3) {
         ++pointsOrLines;
         return;
     }
-    for (size_t k = 1; k + 1 < poly.size(); ++k) run().triangles.push_back({poly[0], poly[k], poly[k + 1]});
+    FaceRun& r = run();
+    for (size_t k = 1; k + 1 < poly.size(); ++k) r.triangles.push_back({poly[0], poly[k], poly[k + 1]});
 }
 
 void ObjParser::useMaterial(const std::string& name) {
@@ -157,32 +208,54 @@ void ObjParser::useMaterial(const std::string& name) {
         m_ch.materials.push_back(m);
     }
     m_material = it->second;
+    m_runCurrent = false;
+}
+
+void ObjParser::line(std::string_view text) {
+    ++m_lineNo;
+    if (const auto hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
+    Words words(text);
+    std::string_view key;
+    if (!words.next(key)) return;
+    if (key == "v" || key == "vn" || key == "vt") {
+        vertexLine(key, words);
+    } else if (key == "f") {
+        faceLine(words);
+    } else if (key == "p" || key == "l") {
+        ++pointsOrLines;
+    } else if (key == "o" || key == "g") {  // objects and groups: one mesh each (a group of its own file's parts)
+        std::string object(words.rest());
+        if (object.empty()) object = "mesh";
+        m_object = std::move(object);
+        m_runCurrent = false;
+    } else if (key == "usemtl") {
+        useMaterial(std::string(words.rest()));
+    } else if (key == "mtllib") {
+        const std::string lib(words.rest());
+        readMtl(std::filesystem::path(m_path).parent_path() / lib, m_ch, m_materialByName);
+    }  // s, vp, ...: no geometry of ours
 }
 
 void ObjParser::parse(std::istream& in) {
-    std::string line;
-    while (std::getline(in, line)) {
-        ++m_lineNo;
-        if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-        std::istringstream ss(line);
-        std::string key;
-        if (!(ss >> key)) continue;
-        if (key == "v" || key == "vn" || key == "vt") {
-            vertexLine(key, ss);
-        } else if (key == "f") {
-            faceLine(ss);
-        } else if (key == "p" || key == "l") {
-            ++pointsOrLines;
-        } else if (key == "o" || key == "g") {  // objects and groups: one mesh each (a group of its own file's parts)
-            m_object = trim(line.substr(line.find(key) + key.size()));
-            if (m_object.empty()) m_object = "mesh";
-        } else if (key == "usemtl") {
-            useMaterial(trim(line.substr(line.find("usemtl") + 6)));
-        } else if (key == "mtllib") {
-            const std::string lib = trim(line.substr(line.find("mtllib") + 6));
-            readMtl(std::filesystem::path(m_path).parent_path() / lib, m_ch, m_materialByName);
-        }  // s, vp, ...: no geometry of ours
+    // Blocks of 4 MiB, not one string per line through a stream per line (a 250 MB file took 6 s); a line
+    // that runs over a block's end is carried into the next.
+    std::vector<char> block(std::size_t(4) << 20);
+    std::string carry;
+    while (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0) {
+        const std::string_view chunk(block.data(), static_cast<size_t>(in.gcount()));
+        size_t start = 0;
+        for (size_t end; (end = chunk.find('\n', start)) != std::string_view::npos; start = end + 1) {
+            if (carry.empty()) {
+                line(chunk.substr(start, end - start));
+            } else {
+                carry.append(chunk.substr(start, end - start));
+                line(carry);
+                carry.clear();
+            }
+        }
+        carry.append(chunk.substr(start));
     }
+    if (!carry.empty()) line(carry);
 }
 
 /// One run as a mesh: in direct mode (one index for v, vt and vn) the file's vertices as they are, else a

@@ -77,7 +77,8 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
         return out;
     }
     const ArticulatedPrefitResult first =
-        fitArticulatedPose(source.skeleton, sourceSurface.mesh, sourceWeights, target, markers, params.prefit, progress.sub(0.0, 0.7));
+        fitArticulatedPose(source.skeleton, sourceSurface.mesh, sourceWeights, target, markers, params.prefit, progress.sub(0.0, 0.7),
+                           targetTree);
     PosedFit posed{first.posed ? poseCharacterBind(source, first.motion, first.skinning) : source, sourceSurface, first};
     if (first.posed) takePosedPositions(posed.surface, posed.character);
     if (params.unmarkedLimbs.enabled) {

@@ -76,7 +76,8 @@ std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed,
     turned.surface = posed.surface;
     takePosedPositions(turned.surface, turned.character);
     try {
-        turned.fit = fitArticulatedPose(turned.character.skeleton, turned.surface.mesh, weights, target, markers, prefit, progress);
+        turned.fit = fitArticulatedPose(turned.character.skeleton, turned.surface.mesh, weights, target, markers, prefit, progress,
+                                        &targetTree);
     } catch (const InputError&) {
         return {};  // the turned pose is refused (markers' spread on the moved surface): the first fit stands
     }

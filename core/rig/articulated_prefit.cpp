@@ -57,11 +57,13 @@ double shrinkValue(double a, double zone, double sharpness) {
 class PoseFitter {
 public:
     PoseFitter(const Skeleton& skeleton, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
-               const TriMesh& target, const std::vector<const MarkerPair*>& marks, const ArticulatedPrefitParams& params)
+               const TriMesh& target, const std::vector<const MarkerPair*>& marks, const ArticulatedPrefitParams& params,
+               const ClosestPointTree* targetTree)
         : m_sk(skeleton), m_source(source), m_weights(weights), m_target(target), m_marks(marks), m_params(params),
           m_model(skeleton, source, weights, params.fitLengths), m_J(skeleton.jointCount()) {
         m_diag = boundingBoxDiagonal(target.V);
-        m_tree.build(target);
+        if (targetTree && !targetTree->isEmpty()) m_tree = targetTree;  // the caller's, of this same surface
+        else m_ownTree.build(target);
         m_targetFaceN.resize(target.faceCount(), 3);
         for (int f = 0; f < target.faceCount(); ++f) {
             const Eigen::Vector3d a = target.V.row(target.F(f, 0)), b = target.V.row(target.F(f, 1)), c = target.V.row(target.F(f, 2));
@@ -78,7 +80,7 @@ public:
         m_lengthSelected.assign(m_J, true);
         m_symmetry = findJointSymmetry(skeleton);
     }
-    bool usable() const { return m_diag > 0 && !m_tree.isEmpty(); }
+    bool usable() const { return m_diag > 0 && !m_tree->isEmpty(); }
 
     ArticulatedPrefitResult run(const Eigen::Matrix4d& start, const Progress& progress) {
         ArticulatedPrefitResult out;
@@ -150,7 +152,7 @@ private:
         int counted = 0;
         std::vector<ClosestPointTree::Hit> hits(n);  // the queries in parallel, the sums below in sample order
 #pragma omp parallel for schedule(static)
-        for (int i = 0; i < static_cast<int>(n); ++i) hits[i] = m_tree.closest(m_posed[i]);
+        for (int i = 0; i < static_cast<int>(n); ++i) hits[i] = m_tree->closest(m_posed[i]);
         for (size_t i = 0; i < n; ++i) {
             const ClosestPointTree::Hit& hit = hits[i];
             if (!hit.point.isValid()) continue;
@@ -401,7 +403,7 @@ private:
         std::vector<double> trusted(m_J, 0.0), all(m_J, 0.0);
         const double cosMax = std::cos(m_params.trustAngle * M_PI / 180.0);
         for (int v : m_srcSamples) {
-            const ClosestPointTree::Hit hit = m_tree.closest(place(m_state, v));
+            const ClosestPointTree::Hit hit = m_tree->closest(place(m_state, v));
             const Eigen::Vector3d n = (m_state.R * m_model.blendedRotation(v) * m_sourceN.row(v).transpose()).normalized();
             bool ok = hit.point.isValid() && std::sqrt(hit.squaredDistance) <= m_params.trustDistance * m_diag;
             if (ok) {
@@ -547,7 +549,8 @@ private:
     double m_diag = 0, m_mu = 1e-4;
     bool m_probing = m_params.lengthsProbed;
     int m_unknowns = 0;
-    ClosestPointTree m_tree;
+    ClosestPointTree m_ownTree;
+    const ClosestPointTree* m_tree = &m_ownTree;
     Eigen::MatrixX3d m_targetFaceN, m_sourceN, m_targetN;
     std::vector<int> m_srcSamples, m_dstSamples;
     std::vector<Eigen::Vector3d> m_boneAxis, m_posed, m_posedN;
@@ -566,7 +569,8 @@ private:
 ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMesh& source,
                                            const std::vector<std::vector<Influence>>& weights,
                                            const TriMesh& target, const MarkerSet& markers,
-                                           const ArticulatedPrefitParams& params, const Progress& progress) {
+                                           const ArticulatedPrefitParams& params, const Progress& progress,
+                                           const ClosestPointTree* targetTree) {
     const int J = skeleton.jointCount();
     if (static_cast<int>(weights.size()) != source.vertexCount())
         throw InputError("<source>", "skin weights do not match the source surface");
@@ -581,7 +585,7 @@ ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMe
             marks.push_back(&m);
     if (marks.size() < 3) throw InputError("<markers>", "at least 3 marker pairs are needed for the pose fit");
     if (J == 0 || target.faceCount() == 0 || source.faceCount() == 0) return out;
-    PoseFitter fitter(skeleton, source, weights, target, marks, params);
+    PoseFitter fitter(skeleton, source, weights, target, marks, params, targetTree);
     if (!fitter.usable()) return out;
     return fitter.run(markerSimilarity(source, target, markers), progress);
 }

@@ -9,6 +9,8 @@
 
 namespace rt {
 
+class ClosestPointTree;
+
 struct ArticulatedPrefitParams {
     bool enabled = true;
     /// Prior towards the bind pose: a joint turned by θ radians costs `bindPrior` θ² in units of the mean
@@ -137,11 +139,12 @@ struct ArticulatedPrefitResult {
 /// its length where either end fails; the kept unknowns are refined again; the dead zones last.
 /// \param source, weights  the source's welded surface (#V×3, source space) and its per-vertex weights
 /// \param target  the target's welded surface; \param markers  pairs on the two welded surfaces (>= 3)
+/// \param targetTree  a closest-point tree of `target` itself, shared with the caller (nullptr: the fit builds one)
 /// \throws InputError for fewer than 3 usable markers or sizes that do not match; Cancelled.
 ArticulatedPrefitResult fitArticulatedPose(const Skeleton& skeleton, const TriMesh& source,
                                            const std::vector<std::vector<Influence>>& weights,
                                            const TriMesh& target, const MarkerSet& markers,
                                            const ArticulatedPrefitParams& params = {},
-                                           const Progress& progress = {});
+                                           const Progress& progress = {}, const ClosestPointTree* targetTree = nullptr);
 
 }  // namespace rt

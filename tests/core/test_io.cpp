@@ -133,6 +133,7 @@ private slots:
     void exportObjIsStatic();
     void quadsAreTriangulated();
     void objKeepsTheFilesVertexOrder();
+    void objWordsAndLines();
     void loadRejectsBadFiles_data();
     void loadRejectsBadFiles();
     void assimpInvalidCorpusNeverCrashes();
@@ -290,6 +291,56 @@ void TestIo::objKeepsTheFilesVertexOrder() {
     QCOMPARE(grouped.meshes[0].name, std::string("body"));
     QCOMPARE(grouped.meshes[1].name, std::string("belt"));
     QCOMPARE(weldSurface(grouped).mesh.vertexCount(), 4);
+}
+
+// The OBJ reader splits lines at '\n' (a '\r' before it is white space), words at any white space, and numbers
+// with std::from_chars, passing what that does not take ('+1', hexadecimal) to strtod/strtol. It reads the file in
+// 4 MiB blocks: a line longer than a block, and lines across a block's end, read as any other, and the line
+// numbers of errors count every line.
+void TestIo::objWordsAndLines() {
+    QTemporaryDir dir;
+    const auto write = [&](const QString& name, const QByteArray& text) {
+        const QString path = dir.filePath(name);
+        QFile f(path);
+        if (!f.open(QIODevice::WriteOnly)) return QString();
+        f.write(text);
+        return path;
+    };
+    QByteArray text = "# a comment\r\nv\t+1 0x1p-1 -0 # after a vertex\r\nv 1e2 .5 0\v\nv 0 1 0\f\r\n";
+    text += "# " + QByteArray(5 << 20, 'x') + "\r\n";  // longer than a block
+    QByteArray many;
+    for (int i = 0; i < 200000; ++i) many += "vn 0 0 1\n";  // 1.8 MB: the next lines cross the first block's end
+    text += many;
+    text += "vt 0.25\r\nvt 0.5 0.75 1\r\ng\tbody \r\nf -3/1/1\t-2/2/2 -1/1/3 \r\nusemtl skin\nf 1//1 2//1 3//1";  // no last newline
+    const std::string path = write("words.obj", text).toStdString();
+    const Character ch = loadCharacter(path);
+    QCOMPARE(ch.meshes.size(), size_t(2));
+    QCOMPARE(ch.meshes[0].name, std::string("body"));
+    QCOMPARE(ch.meshes[1].name, std::string("body"));
+    QCOMPARE(ch.materials.size(), size_t(1));
+    QCOMPARE(ch.materials[0].name, std::string("skin"));
+    QCOMPARE(ch.meshes[1].material, 0);
+    const Mesh& m = ch.meshes[0];
+    QCOMPARE(m.vertexCount(), 3);  // corners with different v, vt, vn indices: one vertex per distinct triple
+    QCOMPARE(m.V(0, 0), 1.0);
+    QCOMPARE(m.V(0, 1), 0.5);
+    QCOMPARE(m.V(1, 0), 100.0);
+    QCOMPARE(m.V(1, 1), 0.5);
+    QCOMPARE(m.UV(0, 0), 0.25);  // a 1D texture coordinate: v = 0
+    QCOMPARE(m.UV(0, 1), 0.0);
+    QCOMPARE(m.UV(1, 1), 0.75);
+    QCOMPARE(ch.meshes[1].faceCount(), 1);
+
+    // An error's line number counts the lines before it, the long one and those across the block's end too.
+    const QByteArray bad = "v 0 0 0\n# " + QByteArray(5 << 20, 'x') + "\n" + many + "v 1 2 three\n";
+    const std::string badPath = write("bad_words.obj", bad).toStdString();
+    try {
+        loadCharacter(badPath);
+        QFAIL("a word that is not a number was read");
+    } catch (const InputError& e) {
+        const std::string msg = e.what();
+        QVERIFY2(msg.find("line 200003: 'three' is not a number") != std::string::npos, msg.c_str());
+    }
 }
 
 void TestIo::loadRejectsBadFiles_data() {
