@@ -157,6 +157,7 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
                                                 {"prefit.lengthsProbed", &f.lengthsProbed},
                                                 {"prefit.lengthPriorKept", &f.lengthPriorKept},
                                                 {"prefit.lengthTrust", &f.lengthTrust},
+                                                {"prefit.hiddenChainTop", &f.hiddenChainTop},
                                                 {"skin.pastBoneEndToChild", &params.skin.pastBoneEndToChild},
                                                 {"symmetricSkeleton", &params.symmetricSkeleton},
                                                 {"unmarkedLimbs", &params.unmarkedLimbs.enabled},

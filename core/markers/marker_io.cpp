@@ -122,6 +122,12 @@ MarkerSet loadMarkers(const std::string& path, MarkerFileInfo* info) {
             if (!pj["name"].is_string()) throw InputError(path, what + " name is not a string");
             p.name = pj["name"].get<std::string>();
         }
+        if (pj.contains("confidence")) {  // a suggested pair's (saveSuggestedMarkers)
+            const auto& c = pj["confidence"];
+            if (!c.is_number() || !(c.get<double>() >= 0.0 && c.get<double>() <= 1.0))
+                throw InputError(path, what + " confidence must be a number from 0 to 1");
+            p.confidence = c.get<double>();
+        }
         p.source = readIndex(pj, "source", path, what + " source");
         p.target = readIndex(pj, "target", path, what + " target");
         const bool hasSourcePos = pj.contains("sourcePosition");

@@ -25,9 +25,13 @@ enum class CorrespondenceMethod {
 /// pairs (markerMeanCap; hand-placed sets have about 25, suggested ones 40-100). Swept on the suggest set:
 /// no cap / 50 / 30 give suggested means 53.24 / 52.19 / 52.14 and maxima 425.3 / 416.2 / 418.4, 30 with
 /// one reversed case 0.44 -> 1.65 %; every committed marker file has at most 28 pairs.
+/// A hidden chain turns at its top where the marker pairs below it are left off (hiddenChainTop: legs apart
+/// under a skirt; docs/quality.md, "Issue 12, session 18"). Not in the suggestion's own pose fit, whose
+/// pseudo-pairs are the previous pose's nearest vertices and say nothing of where a foot lies.
 inline ArticulatedPrefitParams transferPrefit() {
     ArticulatedPrefitParams p;
     p.markerMeanCap = 50;
+    p.hiddenChainTop = true;
     return p;
 }
 

@@ -52,6 +52,13 @@ struct ArticulatedPrefitParams {
     double minTrusted = 0.7;
     double trustDistance = 0.02;
     double trustAngle = 45.0;  ///< degrees
+    /// A chain of joints whose own geometry fails that test and lies mostly under the target's surface (legs
+    /// under a skirt), below a joint that passes it: when, after the test and the refinement, the hand-placed
+    /// marker pairs on the trusted geometry below the chain (the feet) lie more than trustDistance off (RMS),
+    /// the chain's top joint turns again, the hidden joints below it stay at their bind rotations, and the
+    /// refinement leaves out the closest-point residuals of the hidden geometry (the cloth is not the leg): the
+    /// pairs and the trusted surface below say the turn. Off here; on in the transfer (transferPrefit).
+    bool hiddenChainTop = false;
     int maxSamples = 2000;          ///< per direction (source vertices, target vertices), evenly strided
     /// The prior starts at this and falls geometrically to `bindPrior` over the annealing rounds: the
     /// turns the data ask for most come first, and the fit stays on the branch that starts at the bind

@@ -3,7 +3,7 @@ list(APPEND RT_CORE_SOURCES rig/joint_kernel_fit.cpp rig/marker_pull.cpp rig/cha
 list(APPEND RT_CORE_SOURCES rig/weight_inpainting.cpp rig/part_weights.cpp)
 list(APPEND RT_CORE_SOURCES rig/animation_transfer.cpp)
 list(APPEND RT_CORE_SOURCES rig/joint_placement.cpp)
-list(APPEND RT_CORE_SOURCES rig/articulated_prefit.cpp)
+list(APPEND RT_CORE_SOURCES rig/articulated_prefit.cpp rig/pose_fitter.cpp rig/pose_fitter_trust.cpp)
 list(APPEND RT_CORE_SOURCES rig/nearest_copy.cpp)
 list(APPEND RT_CORE_SOURCES rig/joint_symmetry.cpp rig/joint_renaming.cpp rig/skeleton_mirror.cpp rig/mirror_plane.cpp)
 list(APPEND RT_CORE_SOURCES rig/weight_touchup.cpp)

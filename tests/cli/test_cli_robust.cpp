@@ -136,6 +136,21 @@ void TestCliRobust::messagesNameTheFile_data() {
     }
     QTest::newRow("two marker pairs") << kSamples + "/m_naked.gltf" << kSamples + "/f_dress.obj" << dir + "/two_pairs.json"
                                       << dir + "/two_pairs.json" << "at least 3 marker pairs are needed";
+    // A suggested pair's confidence (suggest-markers writes one per pair) outside 0..1.
+    {
+        QFile in(kMarkers + "/m_naked_to_f_dress.json");
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        QJsonObject o = QJsonDocument::fromJson(in.readAll()).object();
+        QJsonArray pairs = o["pairs"].toArray();
+        QJsonObject p = pairs[3].toObject();
+        p["confidence"] = 1.5;
+        pairs[3] = p;
+        o["pairs"] = pairs;
+        QVERIFY(writeFile(dir + "/bad_confidence.json", QJsonDocument(o).toJson()));
+    }
+    QTest::newRow("confidence out of range") << kSamples + "/m_naked.gltf" << kSamples + "/f_dress.obj"
+                                             << dir + "/bad_confidence.json" << dir + "/bad_confidence.json"
+                                             << "pair 3 confidence must be a number from 0 to 1";
 }
 
 void TestCliRobust::messagesNameTheFile() {

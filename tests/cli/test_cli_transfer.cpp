@@ -313,7 +313,7 @@ void TestCliTransfer::usageAndInputErrors() {
     // Switches take 0 (off) or another number (on): both names are known (suggest.* is only read without --markers).
     QTemporaryDir switches;
     for (const char* off : {"suggest.symmetricSearch=0", "suggest.scaleFromArea=0", "suggest.finalistMargin=1", "prefit.refitAfterZones=0",
-                            "skeleton.tangentialTranslation=0"}) {
+                            "skeleton.tangentialTranslation=0", "prefit.hiddenChainTop=0"}) {
         const Run r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", kSamples + "/f_dress.obj", "--markers",
                            kMarkers + "/m_naked_to_f_dress.json", "-o", switches.filePath("x.glb"), "--quiet", "--param", off});
         QVERIFY2(r.code == 0, qPrintable(r.err));

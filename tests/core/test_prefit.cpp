@@ -111,6 +111,7 @@ private slots:
     void recoversBoneLengthsNotAScale();
     void keepsBoneLengthsOnAnotherOutfit();
     void hiddenLegsKeepLengthsBothSidesAgreeOn();
+    void hiddenLegsTurnAtTheirTop();
     void armSwingIsNotSpreadOverTheSpine();
     void manyPairsStillPullTheLimbs();
     void droppedTurnsAreMadeUpFor_data();
@@ -375,6 +376,48 @@ void TestPrefit::hiddenLegsKeepLengthsBothSidesAgreeOn() {
     const ArticulatedPrefitResult bad = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, wrong);
     qInfo("wrong left knee pair: thigh_L %.3f, thigh_R %.3f", factorOf(bad, "leg_L"), factorOf(bad, "leg_R"));
     QVERIFY(factorOf(bad, "leg_L") < 1.5);
+}
+
+void TestPrefit::hiddenLegsTurnAtTheirTop() {
+    // f_dress's own rig with the legs apart 12 deg each (thighs; its feet below the skirt move out with them),
+    // m_naked's committed pairs moved along. The thighs' and shins' own geometry is under the skirt, so the trust
+    // test undoes their turns, and the feet then lie off their pairs: ArticulatedPrefitParams::hiddenChainTop
+    // turns the thighs again (the tops of the hidden chains), with the shins at their bind rotations and the
+    // skirt's residuals left out, so the feet's pairs and surface say the turn.
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character artist = loadCharacter(kSamples + "/f_dress.gltf");
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+    const Character reference = reposeCharacter(artist, {{"thigh_L", z, 12.0}, {"thigh_R", z, -12.0}});
+    const Character target = test::staticCopy(reference);
+    const WeldedSurface ws = weldSurface(source), wt = weldSurface(target);
+    const MarkerSet markers = moveMarkerTargets(
+        loadMarkers(kMarkers + "/m_naked_to_f_dress.json", ws.mesh, weldSurface(artist).mesh), wt.mesh);
+    const std::vector<std::vector<Influence>> weights = weldedWeights(source, ws);
+    const auto turn = [&](const ArticulatedPrefitResult& fit, const std::string& joint) {
+        return fit.turnDegrees[source.skeleton.find(joint)];
+    };
+    ArticulatedPrefitParams on = transferPrefit(), off = on;
+    QVERIFY(on.hiddenChainTop);
+    off.hiddenChainTop = false;
+    const ArticulatedPrefitResult with = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, markers, on);
+    const ArticulatedPrefitResult without = fitArticulatedPose(source.skeleton, ws.mesh, weights, wt.mesh, markers, off);
+    for (const char* j : {"thigh_L", "thigh_R", "leg_L", "leg_R"})
+        qInfo("%s: %.1f deg (%.1f without the rule)", j, turn(with, j), turn(without, j));
+    for (const char* j : {"thigh_L", "thigh_R"}) {
+        QVERIFY2(std::abs(turn(with, j) - 12.0) < 1.5, j);
+        QCOMPARE(turn(without, j), 0.0);
+    }
+    for (const char* j : {"leg_L", "leg_R"}) QCOMPARE(turn(with, j), 0.0);
+
+    // The whole transfer: lower mean deformation and joint error against the artist's rig moved the same way.
+    TransferParams p;
+    const RigEvaluation a = evaluateRig(transferRig(source, target, markers, p).character, reference);
+    p.prefit.hiddenChainTop = false;
+    const RigEvaluation b = evaluateRig(transferRig(source, target, markers, p).character, reference);
+    qInfo("deformation mean %.3f / %.3f %%, joints %.3f / %.3f %% (with / without the rule)", a.deformMean, b.deformMean,
+          a.jointMean, b.jointMean);
+    QVERIFY(a.deformMean < 0.8 * b.deformMean);
+    QVERIFY(a.jointMean < b.jointMean);
 }
 
 void TestPrefit::armSwingIsNotSpreadOverTheSpine() {
