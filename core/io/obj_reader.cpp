@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string_view>
 #include <tuple>
+#include <type_traits>
 
 #include "core/error.h"
 
@@ -55,23 +56,15 @@ private:
 
 /// The whole word as a number (std::from_chars: locale-independent, and no string per word; what it does not
 /// take, a '+' sign or a hexadecimal number, goes to strtod/strtol as before). False if any of it is left over.
-bool parseNumber(std::string_view word, double& out) {
+template <typename Number>
+bool parseNumber(std::string_view word, Number& out) {
     const char* last = word.data() + word.size();
     const auto [end, ec] = std::from_chars(word.data(), last, out);
     if (ec == std::errc() && end == last) return true;
     const std::string copy(word);
     char* rest = nullptr;
-    out = std::strtod(copy.c_str(), &rest);
-    return *rest == '\0';
-}
-
-bool parseNumber(std::string_view word, long& out) {
-    const char* last = word.data() + word.size();
-    const auto [end, ec] = std::from_chars(word.data(), last, out);
-    if (ec == std::errc() && end == last) return true;
-    const std::string copy(word);
-    char* rest = nullptr;
-    out = std::strtol(copy.c_str(), &rest, 10);
+    if constexpr (std::is_floating_point_v<Number>) out = std::strtod(copy.c_str(), &rest);
+    else out = std::strtol(copy.c_str(), &rest, 10);
     return *rest == '\0';
 }
 
