@@ -141,11 +141,8 @@ std::vector<bool> PoseFitter::hiddenChains() {
     }
     m_hiddenVertex.assign(m_source.vertexCount(), 0);
     for (int v = 0; v < m_source.vertexCount(); ++v) {
-        int best = -1;
-        double w = 0;
-        for (const Influence& inf : m_weights[v])
-            if (inf.joint >= 0 && inf.joint < m_J && inf.weight > w) best = inf.joint, w = inf.weight;
-        m_hiddenVertex[v] = best >= 0 && inChain[best];
+        const int d = dominant(v);
+        m_hiddenVertex[v] = d >= 0 && inChain[d];
     }
     return top;
 }
