@@ -63,7 +63,8 @@ int resolveMarkers(MarkerSet& markers, const TriMesh& source, const TriMesh& tar
 
 /// Writes `markers` (indices and positions) as a version-kMarkerFileVersion marker file, atomically
 /// (written aside, then renamed). `confidence` (optional, one per pair): written as each pair's
-/// "confidence" (suggested pairs, core/markers/suggest_markers.h; loadMarkers ignores it).
+/// "confidence" (suggested pairs, core/markers/suggest_markers.h; loadMarkers reads it back into
+/// MarkerPair::confidence, refusing one outside 0..1).
 /// \throws InputError naming `path` when it cannot be written.
 void saveMarkers(const MarkerSet& markers, const std::string& path, const MarkerFileInfo& info = {},
                  const std::vector<double>* confidence = nullptr);

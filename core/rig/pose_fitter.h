@@ -46,6 +46,8 @@ public:
     PoseFitter(const Skeleton& skeleton, const TriMesh& source, const std::vector<std::vector<Influence>>& weights,
                const TriMesh& target, const std::vector<const MarkerPair*>& marks, const ArticulatedPrefitParams& params,
                const ClosestPointTree* targetTree);
+    PoseFitter(const PoseFitter&) = delete;  // m_tree may point at its own m_ownTree
+    PoseFitter& operator=(const PoseFitter&) = delete;
     bool usable() const { return m_diag > 0 && !m_tree->isEmpty(); }
 
     ArticulatedPrefitResult run(const Eigen::Matrix4d& start, const Progress& progress);

@@ -306,12 +306,19 @@ void TestIo::objWordsAndLines() {
         f.write(text);
         return path;
     };
+    // A comment that pads `text` so the next line starts `before` bytes ahead of a block's end (8 MiB).
+    const auto padTo = [](QByteArray& text, int before) {
+        const int n = (8 << 20) - before - static_cast<int>(text.size()) - 2;
+        text += "#" + QByteArray(std::max(n, 0), 'x') + "\n";
+    };
     QByteArray text = "# a comment\r\nv\t+1 0x1p-1 -0 # after a vertex\r\nv 1e2 .5 0\v\nv 0 1 0\f\r\n";
-    text += "# " + QByteArray(5 << 20, 'x') + "\r\n";  // longer than a block
+    text += "# " + QByteArray(5 << 20, 'x') + "\r\n";  // longer than a block: across the first block's end
     QByteArray many;
-    for (int i = 0; i < 200000; ++i) many += "vn 0 0 1\n";  // 1.8 MB: the next lines cross the first block's end
+    for (int i = 0; i < 200000; ++i) many += "vn 0 0 1\n";
     text += many;
-    text += "vt 0.25\r\nvt 0.5 0.75 1\r\ng\tbody \r\nf -3/1/1\t-2/2/2 -1/1/3 \r\nusemtl skin\nf 1//1 2//1 3//1";  // no last newline
+    padTo(text, 3);
+    text += "v 7.25 8.5 9\n";  // "v 7" in the second block, ".25 8.5 9" in the third
+    text += "vt 0.25\r\nvt 0.5 0.75 1\r\ng\tbody \r\nf 1/1/1\t2/2/2 -1/1/3 \r\nusemtl skin\nf 1//1 2//1 3//1";  // no last newline
     const std::string path = write("words.obj", text).toStdString();
     const Character ch = loadCharacter(path);
     QCOMPARE(ch.meshes.size(), size_t(2));
@@ -326,20 +333,27 @@ void TestIo::objWordsAndLines() {
     QCOMPARE(m.V(0, 1), 0.5);
     QCOMPARE(m.V(1, 0), 100.0);
     QCOMPARE(m.V(1, 1), 0.5);
+    QCOMPARE(m.V(2, 0), 7.25);  // the vertex across the block's end
+    QCOMPARE(m.V(2, 1), 8.5);
+    QCOMPARE(m.V(2, 2), 9.0);
     QCOMPARE(m.UV(0, 0), 0.25);  // a 1D texture coordinate: v = 0
     QCOMPARE(m.UV(0, 1), 0.0);
     QCOMPARE(m.UV(1, 1), 0.75);
     QCOMPARE(ch.meshes[1].faceCount(), 1);
 
-    // An error's line number counts the lines before it, the long one and those across the block's end too.
-    const QByteArray bad = "v 0 0 0\n# " + QByteArray(5 << 20, 'x') + "\n" + many + "v 1 2 three\n";
+    // An error's line number counts every line before it, the long one too; the bad line lies across a block's end.
+    QByteArray bad = "v 0 0 0\n# " + QByteArray(5 << 20, 'x') + "\n" + many;
+    padTo(bad, 5);
+    const int line = static_cast<int>(bad.count('\n')) + 1;
+    bad += "v 1 2 three\n";
     const std::string badPath = write("bad_words.obj", bad).toStdString();
     try {
         loadCharacter(badPath);
         QFAIL("a word that is not a number was read");
     } catch (const InputError& e) {
         const std::string msg = e.what();
-        QVERIFY2(msg.find("line 200003: 'three' is not a number") != std::string::npos, msg.c_str());
+        const std::string expected = "line " + std::to_string(line) + ": 'three' is not a number";
+        QVERIFY2(msg.find(expected) != std::string::npos, msg.c_str());
     }
 }
 
