@@ -14,6 +14,15 @@ struct Influence {
     double weight = 0.0;
 };
 
+/// The joint in [0, jointCount) with the largest positive weight in `influences` (the first of equals); -1 if none.
+inline int dominantJoint(const std::vector<Influence>& influences, int jointCount) {
+    int best = -1;
+    double w = 0;
+    for (const Influence& inf : influences)
+        if (inf.joint >= 0 && inf.joint < jointCount && inf.weight > w) best = inf.joint, w = inf.weight;
+    return best;
+}
+
 /// Sparse per-vertex joint weights of one mesh (empty = mesh not skinned).
 struct Skin {
     std::vector<std::vector<Influence>> weights;  ///< #V lists, each sorted by decreasing weight

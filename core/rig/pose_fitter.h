@@ -106,12 +106,12 @@ private:
     /// Per joint: the weighted fraction of its own samples that lie on the target (distance and normals).
     /// Per joint, the weight of its own samples (`all`), of those on the target (`trusted`: within trustDistance,
     /// normals within trustAngle) and of the others under the target's surface (`under`: a leg inside a skirt, by
-    /// the nearest face's normal), at the pose `st`.
+    /// the nearest face's normal), at the current pose.
     struct TrustSums {
         std::vector<double> all, trusted, under;
         double fraction(int j) const { return all[j] > 0 ? trusted[j] / all[j] : -1.0; }  // -1: no geometry of its own
     };
-    TrustSums trustSums(const PoseState& st);
+    TrustSums trustSums();
     std::vector<double> trustedFraction(const TrustSums& t) const;
 
     /// Per probed bone length: the energy its change alone explains (the rise of the round's energy when it
@@ -122,11 +122,14 @@ private:
     /// ArticulatedPrefitParams::hiddenChainTop, after the trust test and the refinement: the tops of hidden chains
     /// (a joint whose own geometry failed the test and lies mostly under the target's surface, whose parent's did
     /// not) where the hand-placed marker pairs on the trusted geometry below are left off by more than
-    /// trustDistance (RMS): they turn again. Fills
-    /// m_hiddenVertex with the vertices whose dominant joint lies in such a chain (from its top down while hidden).
-    std::vector<bool> hiddenChains();
+    /// trustDistance (RMS): they turn again; per top, its own pairs below. Fills m_hiddenVertex with the vertices
+    /// whose dominant joint lies in such a chain (from its top down while hidden).
+    struct HiddenTops {
+        std::vector<bool> top;
+        std::vector<std::vector<const MarkerPair*>> pairs;
+    };
+    HiddenTops hiddenChains();
 
-    /// The tops of hidden chains (hiddenChains) turn again; whether there are any.
     /// RMS distance of `pairs` (source vertex posed, target vertex) at the current state.
     double pairResidual(const std::vector<const MarkerPair*>& pairs);
 
@@ -159,7 +162,6 @@ private:
     ClosestPointTree m_ownTree;
     TrustSums m_decided;  ///< decide(): the trust test's sums
     std::vector<char> m_hiddenVertex;  ///< hiddenChains: source vertices whose closest-point residuals are left out
-    std::vector<std::vector<const MarkerPair*>> m_topPairs;  ///< hiddenChains: per candidate top, the pairs below it
     const ClosestPointTree* m_tree = &m_ownTree;
     Eigen::MatrixX3d m_targetFaceN, m_sourceN, m_targetN;
     std::vector<int> m_srcSamples, m_dstSamples;

@@ -5,7 +5,8 @@
 
 namespace rt::detail {
 
-PoseFitter::TrustSums PoseFitter::trustSums(const PoseState& st) {
+PoseFitter::TrustSums PoseFitter::trustSums() {
+    const PoseState& st = m_state;
     m_model.set(st.turns, st.logLengths);
     TrustSums out{std::vector<double>(m_J, 0.0), std::vector<double>(m_J, 0.0), std::vector<double>(m_J, 0.0)};
     const double cosMax = std::cos(m_params.trustAngle * M_PI / 180.0);
@@ -27,7 +28,6 @@ PoseFitter::TrustSums PoseFitter::trustSums(const PoseState& st) {
                 if (under) out.under[inf.joint] += inf.weight;
             }
     }
-    m_model.set(m_state.turns, m_state.logLengths);
     return out;
 }
 
@@ -86,7 +86,7 @@ std::vector<double> PoseFitter::lengthEvidence() {
     return out;
 }
 
-std::vector<bool> PoseFitter::hiddenChains() {
+PoseFitter::HiddenTops PoseFitter::hiddenChains() {
     const TrustSums& at = m_decided;
     const auto hidden = [&](int j) { return j >= 0 && at.all[j] > 0 && at.trusted[j] < m_params.minTrusted * at.all[j]; };
     const auto below = [&](int k, int j) {  // k lies below j
@@ -94,16 +94,13 @@ std::vector<bool> PoseFitter::hiddenChains() {
             if (p == j) return true;
         return false;
     };
-    std::vector<bool> top(m_J, false), inChain(m_J, false);
-    m_topPairs.assign(m_J, {});
-    if (at.all.empty()) return top;
-    const auto dominant = [&](int v) {
-        int best = -1;
-        double w = 0;
-        for (const Influence& inf : m_weights[v])
-            if (inf.joint >= 0 && inf.joint < m_J && inf.weight > w) best = inf.joint, w = inf.weight;
-        return best;
-    };
+    HiddenTops out;
+    std::vector<bool>& top = out.top;
+    top.assign(m_J, false);
+    out.pairs.assign(m_J, {});
+    std::vector<bool> inChain(m_J, false);
+    if (at.all.empty()) return out;
+    const auto dominant = [&](int v) { return dominantJoint(m_weights[v], m_J); };
     // Per candidate top: the hand-placed marker pairs on the trusted geometry below it (a foot below a leg in
     // a skirt). A suggested pair (it has a confidence) was placed by the suggestion's own pose: it says nothing
     // of a turn that pose did not find.
@@ -128,10 +125,10 @@ std::vector<bool> PoseFitter::hiddenChains() {
         std::vector<const MarkerPair*> pairs = pairsBelow[j];
         if (mj != j && mj >= 0 && candidate[mj]) pairs.insert(pairs.end(), pairsBelow[mj].begin(), pairsBelow[mj].end());
         top[j] = !pairs.empty() && pairResidual(pairs) > m_params.trustDistance * m_diag;
-        m_topPairs[j] = pairsBelow[j];
+        out.pairs[j] = pairsBelow[j];
         any = any || top[j];
     }
-    if (!any) return top;
+    if (!any) return out;
     // A joint is in a chain when it and every joint up to the chain's top are hidden (parents come first in
     // no guaranteed order: walk up).
     for (int j = 0; j < m_J; ++j) {
@@ -144,7 +141,7 @@ std::vector<bool> PoseFitter::hiddenChains() {
         const int d = dominant(v);
         m_hiddenVertex[v] = d >= 0 && inChain[d];
     }
-    return top;
+    return out;
 }
 
 double PoseFitter::pairResidual(const std::vector<const MarkerPair*>& pairs) {
@@ -158,7 +155,8 @@ bool PoseFitter::reviveHiddenTops(ArticulatedPrefitResult& out, double& rms) {
     const PoseState before = m_state;
     const std::vector<bool> selectedBefore = m_selected;
     const double muBefore = m_mu;
-    const std::vector<bool> top = hiddenChains();
+    const HiddenTops tops = hiddenChains();
+    const std::vector<bool>& top = tops.top;
     bool any = false;
     for (int j : m_model.freeJoints())
         if (top[j]) m_selected[j] = true, any = true;
@@ -167,7 +165,7 @@ bool PoseFitter::reviveHiddenTops(ArticulatedPrefitResult& out, double& rms) {
     const double revived = refine(m_params.finalIterations, out, rms);
     bool ok = true;
     for (int j : m_model.freeJoints())
-        if (top[j]) ok = ok && pairResidual(m_topPairs[j]) <= m_params.trustDistance * m_diag;
+        if (top[j]) ok = ok && pairResidual(tops.pairs[j]) <= m_params.trustDistance * m_diag;
     if (!ok) {
         m_state = before;
         m_selected = selectedBefore;
@@ -188,7 +186,7 @@ bool PoseFitter::decide(ArticulatedPrefitResult& out) {
     const std::vector<double> evidence = m_params.lengthsProbed ? lengthEvidence() : std::vector<double>(m_J, 1e300);
     m_probing = false;
     out.frameTrusted.assign(m_J, false);
-    m_decided = m_params.minTrusted > 0 ? trustSums(m_state) : TrustSums{};
+    m_decided = m_params.minTrusted > 0 ? trustSums() : TrustSums{};
     const std::vector<double> c = m_params.minTrusted > 0 ? trustedFraction(m_decided) : std::vector<double>(m_J, 1.0);
     const auto trustedJoint = [&](int j) { return c[j] < 0 || c[j] >= m_params.minTrusted; };
     bool any = false;

@@ -129,15 +129,8 @@ int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& n
                 if (hops[s][b] > hops[s][a] + 1) hops[s][b] = hops[s][a] + 1, open.push(b);
         }
     }
-    const auto dominant = [&](const std::vector<Influence>& list) {
-        int best = -1;
-        double bw = 0;
-        for (const Influence& i : list)
-            if (i.joint >= 0 && i.joint < J && i.weight > bw) bw = i.weight, best = i.joint;
-        return best;
-    };
     std::vector<int> dom(W.size());
-    for (size_t v = 0; v < W.size(); ++v) dom[v] = dominant(W[v]);
+    for (size_t v = 0; v < W.size(); ++v) dom[v] = dominantJoint(W[v], J);
     std::vector<char> stray(W.size(), 0);
     for (size_t v = 0; v < W.size() && v < neighbours.size(); ++v) {
         if (dom[v] < 0) continue;
