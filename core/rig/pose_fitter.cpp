@@ -116,8 +116,14 @@ double PoseFitter::findResiduals() {
     double sumSq = 0;
     int counted = 0;
     std::vector<ClosestPointTree::Hit> hits(n);  // the queries in parallel, the sums below in sample order
+    // Each sample's last face is the hint of its next query (the pose moves little between rounds): less work,
+    // the same answers (ClosestPointTree: a hint never changes one).
+    m_sampleFace.resize(n, -1);
 #pragma omp parallel for schedule(static)
-    for (int i = 0; i < static_cast<int>(n); ++i) hits[i] = m_tree->closest(m_posed[i]);
+    for (int i = 0; i < static_cast<int>(n); ++i) {
+        hits[i] = m_tree->closest(m_posed[i], m_sampleFace[i]);
+        m_sampleFace[i] = hits[i].point.face;
+    }
     const auto hidden = [&](int i) { return !m_hiddenVertex.empty() && m_hiddenVertex[m_srcSamples[i]]; };
     for (size_t i = 0; i < n; ++i) {
         const ClosestPointTree::Hit& hit = hits[i];

@@ -165,6 +165,7 @@ private:
     const ClosestPointTree* m_tree = &m_ownTree;
     Eigen::MatrixX3d m_targetFaceN, m_sourceN, m_targetN;
     std::vector<int> m_srcSamples, m_dstSamples;
+    std::vector<int> m_sampleFace;  ///< per source sample, the target face of its last closest-point query (the next one's hint)
     std::vector<Eigen::Vector3d> m_boneAxis, m_posed, m_posedN;
     Eigen::Vector3d m_centre = Eigen::Vector3d::Zero();
     std::vector<Residual> m_residuals;

@@ -10,9 +10,10 @@ PoseFitter::TrustSums PoseFitter::trustSums() {
     m_model.set(st.turns, st.logLengths);
     TrustSums out{std::vector<double>(m_J, 0.0), std::vector<double>(m_J, 0.0), std::vector<double>(m_J, 0.0)};
     const double cosMax = std::cos(m_params.trustAngle * M_PI / 180.0);
-    for (int v : m_srcSamples) {
+    for (size_t i = 0; i < m_srcSamples.size(); ++i) {
+        const int v = m_srcSamples[i];
         const Eigen::Vector3d x = place(st, v);
-        const ClosestPointTree::Hit hit = m_tree->closest(x);
+        const ClosestPointTree::Hit hit = m_tree->closest(x, i < m_sampleFace.size() ? m_sampleFace[i] : -1);
         const Eigen::Vector3d n = (st.R * m_model.blendedRotation(v) * m_sourceN.row(v).transpose()).normalized();
         bool ok = hit.point.isValid() && std::sqrt(hit.squaredDistance) <= m_params.trustDistance * m_diag;
         if (ok) {
