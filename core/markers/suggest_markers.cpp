@@ -316,6 +316,37 @@ struct PairPicker : Scorer {
     }
 };
 
+/// The alignment "as placed": the target as it stands in the source's frame and units (identity), beside the flips
+/// (SuggestMarkersParams::asPlaced). The flips' ICP fits the whole body rigidly, so a body bent forward or with
+/// its legs apart tilts and shrinks the flip (m_naked, T-pose + legs apart 30 + spine forward 30: turned 22 deg,
+/// scale 0.89, its pose fit ending 1.0 % from the target); characters from one pipeline share a frame, and there
+/// the files' own placement is the right start. It goes in among the refined flips by its fine distance (so the
+/// flip margin decides whether it is posed at all: a target placed elsewhere or in other units is not), unless a
+/// refined flip already places the source's samples within `near` (RMS, × diagonal) of where they stand: from
+/// there the fit reaches the placement as it would from the placement itself (the subdivided m_naked → f_dress
+/// pair: its best flip 2.1 % off the placement, both fits ending at 1.213 %; m_naked_combo_b's 10 %).
+void addAsPlaced(const FlipSearch& search, double near, std::vector<AlignmentFlip>& flips, int& refined) {
+    const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+    for (int i = 0; i < refined; ++i) {
+        double sum = 0;
+        for (int v : search.sourceFine) {
+            const Eigen::Vector3d x = search.source.V.row(v).transpose();
+            sum += (applyTransform(flips[i].A, x) - x).squaredNorm();
+        }
+        const double rms = std::sqrt(sum / std::max<size_t>(1, search.sourceFine.size()));
+        if (rms < near * search.diag) return;
+    }
+    AlignmentFlip placed{I, twoWayDistance(search.source, search.sourceTree, search.sourceFine, search.target, search.targetTree,
+                                           search.targetFine, I, search.diag, 0.1)};
+    placed.placed = true;
+    // Among the refined ones by distance; the first (the tie winner) stays first unless clearly farther.
+    int at = 1;
+    while (at < refined && flips[at].distance <= placed.distance) ++at;
+    if (placed.distance < flips[0].distance - kFlipTie) at = 0;
+    flips.insert(flips.begin() + at, placed);
+    ++refined;
+}
+
 }  // namespace
 
 MarkerSet MarkerSuggestion::markers() const {
@@ -370,7 +401,9 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
     const FlipSearch search{in.fs, in.fsTree, in.ft, in.ftTree, in.srcFine, in.dstFine, diag, params.alignSamples,
                             params.refinedFlips, params.scaleFromArea};
     int refined = 0;
-    const std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));
+    std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));
+    // Nearer than a poor fit's distance (poorFitDistance) to a flip, the placement is no other start.
+    if (params.asPlaced) addAsPlaced(search, params.poorFitDistance, flips, refined);
     progress.update(0.3, "suggest: pose fit");
 
     // 2. The pose: the articulated pre-fit, started from the alignment through pseudo-pairs (the fs's

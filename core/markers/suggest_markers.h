@@ -44,6 +44,9 @@ struct SuggestMarkersParams {
     /// The flips' scale: the smaller of the surfaces' spreads ratio and the square root of their areas' ratio
     /// (FlipSearch::scaleFromArea; false: the spreads' alone, as before session 16).
     bool scaleFromArea = true;
+    /// Also pose the source from the alignment as placed (the target as it stands in the source's frame and
+    /// units), among the refined flips by its surface distance (suggest_markers.cpp, addAsPlaced).
+    bool asPlaced = true;
     /// The pose fit (its marker term holds the alignment's pseudo-pairs). Its settings before session 7: the
     /// transfer's later ones (selection prior 1e-3, twist prior 1e-4, Occam's test) were swept with committed
     /// markers; with pseudo-pairs they lose the arms raised 45 deg (docs/quality.md, issue 18).
@@ -78,7 +81,9 @@ struct SuggestMarkersParams {
     /// factor of the nearest reach are fitted to the end (1: the nearest alone); the one nearest the target after
     /// that wins. 1.0 / 1.2 / every candidate give the same suggest set, and 1.0 costs least (docs/quality.md,
     /// issue 18, session 16). A runner-up within 1.2 of the winner's reach is warned as an ambiguous alignment.
-    /// Before session 16 the two nearest after the first stage went on when within 1.2 of each other.
+    /// Before session 16 the two nearest after the first stage went on when within 1.2 of each other. Since
+    /// session 19 the runner-up goes on too when one of the two is the alignment as placed (asPlaced) and they
+    /// lie within 1.2 of each other (suggestion_pose.cpp, chooseFinalists).
     double finalistMargin = 1.0;
     /// The first stage's strong prior (ArticulatedPrefitParams::bindPriorStart and selectionPrior; 0: theirs):
     /// without markers to pull a limb, the default prior keeps a limb turned by 45 degrees at its bind pose.

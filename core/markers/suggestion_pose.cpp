@@ -223,7 +223,10 @@ public:
             m_reach[c] = std::min({m_afterFit[c].first, searchedDistance[2 * c], searchedDistance[2 * c + 1]});
     }
 
-    // The finalists: the candidates whose reach is within `margin` of the nearest one's, nearest first.
+    // The finalists: the candidates whose reach is within `margin` of the nearest one's, nearest first; and when
+    // the nearest two are the alignment as placed and a flip within kAmbiguousReach of each other, both: the
+    // placement's limb search can reach a little nearer and still end farther (m_naked_combo_a: 0.0028 against
+    // a flip's 0.0031, ending at 0.18 % against 0.07 %).
     void chooseFinalists(double margin) {
         std::vector<int> order(m_reach.size());
         std::iota(order.begin(), order.end(), 0);
@@ -232,6 +235,10 @@ public:
         for (int c : order)
             if (m_finalists.empty() || m_reach[c] < margin * m_reach[order[0]]) m_finalists.push_back(c);
         m_runnerUpReach = order.size() > 1 ? m_reach[order[1]] : 1e300;
+        const auto placed = [&](int c) { return m_flips[m_afterFit[c].second].placed; };
+        if (m_finalists.size() == 1 && order.size() > 1 && placed(order[0]) != placed(order[1]) &&
+            m_reach[order[1]] < kAmbiguousReach * m_reach[order[0]])
+            m_finalists.push_back(order[1]);
     }
 
     // Each finalist goes on from the first stage's pose and from its searched poses.

@@ -8,6 +8,7 @@
 #include "core/io/character_io.h"
 #include "core/markers/marker_io.h"
 #include "core/evaluation/target_maker.h"
+#include "core/mesh/character_transform.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/shapes.h"
 
@@ -176,8 +177,9 @@ void TestCliRefusals::resultCheckWarnsOrRefuses() {
 
 void TestCliRefusals::poorSuggestionFailsTheCheck() {
     // No --markers onto a pose the suggestion's fit cannot reach (m_naked T-posed, legs apart 30, spine forward
-    // 30: the set's m_naked_combo_b, 26 % mean error with its suggested pairs): said as a failed result check,
-    // and refused with --strict, naming the target.
+    // 30: the set's m_naked_combo_b, 26 % mean error with its suggested pairs; facing away since session 19, when
+    // the alignment as placed fits it as it stands): said as a failed result check, and refused with --strict,
+    // naming the target.
     QTemporaryDir dir;
     const Character source = loadCharacter((kSamples + "/m_naked.gltf").toStdString());
     std::vector<JointTurn> turns = tPoseTurns(source);
@@ -185,7 +187,8 @@ void TestCliRefusals::poorSuggestionFailsTheCheck() {
     const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
     turns.insert(turns.end(), more.begin(), more.end());
     const QString target = dir.filePath("posed.obj"), out = dir.filePath("posed.glb");
-    saveCharacter(test::staticCopy(reposeCharacter(source, turns)), target.toStdString());
+    const Eigen::Matrix4d half = similarityTransform(1.0, Eigen::Vector3d::UnitY(), 180, Eigen::Vector3d::Zero());
+    saveCharacter(test::staticCopy(transformCharacter(reposeCharacter(source, turns), half)), target.toStdString());
     const QStringList transfer = {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", target, "-o", out};
     Run r = cli(transfer);
     QVERIFY2(r.code == 0, qPrintable(r.err));

@@ -51,6 +51,7 @@ private slots:
     void closeFlipsAreFittedToTheEnd();
     void flipsAFirstStageMisranksAreFittedToTheEnd();
     void flipScaleComesFromTheArea();
+    void aBentBodyStartsAsPlaced();
     void sameSuggestionOnOneAndTwoThreads();
     void limbSearchTurnsTheLimbsThatMoved();
     void limbSearchReachesWhatTheFitAloneCannot();
@@ -424,6 +425,34 @@ void TestSuggestMarkers::flipScaleComesFromTheArea() {
     QVERIFY(robeSpread < 1.2);
 }
 
+/// The source's own rig in the set's m_naked_combo_b pose (T-pose, legs apart 30, spine forward 30), through an
+/// OBJ: the flips' ICP fits the whole body rigidly and tilts with the bent spine (turned 22 deg, scale 0.89),
+/// and no pose fit from there finds the pose (1.0 % of the diagonal off, the suggested transfer's mean 3.7 %).
+/// The alignment as placed (SuggestMarkersParams::asPlaced) is posed too, and wins.
+void TestSuggestMarkers::aBentBodyStartsAsPlaced() {
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = reposeCharacter(source, comboBTurns(source));
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const std::string obj = dir.filePath("combo_b.obj").toStdString();
+    saveCharacter(staticCharacter(reference), obj);
+    const Character target = loadCharacter(obj);
+    SuggestMarkersParams flipsOnly;
+    flipsOnly.asPlaced = false;
+    const MarkerSuggestion now = suggestMarkers(source, target), before = suggestMarkers(source, target, flipsOnly);
+    qInfo("combo_b: turn %.1f deg, distance %.3f %%; flips only: turn %.1f deg, %.3f %%", turnAngle(now.alignment) * 180 / M_PI,
+          100 * now.alignmentDistance, turnAngle(before.alignment) * 180 / M_PI, 100 * before.alignmentDistance);
+    QVERIFY(turnAngle(now.alignment) * 180 / M_PI < 1);
+    QVERIFY(now.alignmentDistance < 0.003);
+    QVERIFY(turnAngle(before.alignment) * 180 / M_PI > 10);
+    QVERIFY(before.alignmentDistance > 0.008);
+    MarkerSet markers;
+    for (const SuggestedPair& p : now.pairs) markers.pairs.push_back(p.pair);
+    const RigEvaluation e = evaluateRig(transferRig(source, target, markers).character, reference);
+    qInfo("combo_b with %zu suggested pairs: mean %.3f %% max %.3f %%", now.pairs.size(), e.deformMean, e.deformMax);
+    QVERIFY2(e.deformMean < 0.5, qPrintable(QString("mean %1 %").arg(e.deformMean)));
+}
+
 #include "test_suggest_markers.moc"
 
 /// The fits of the flips run side by side and the whole meshes' heads beside the fit: on one thread and on
@@ -532,12 +561,15 @@ void TestSuggestMarkers::mirroredTurnsRaiseBothArms() {
 }
 
 /// A pose no fit reaches (the set's m_naked_combo_b: T-pose, legs apart 30, spine forward 30; 26 % mean error
-/// with its suggested pairs, 3.5 % since session 16's flip scale) is not silent: the suggestion warns that its
-/// fit is poor.
+/// with its suggested pairs, 3.5 % since session 16's flip scale; turned half a turn since session 19, when the
+/// placement fits it unturned) is not silent: the suggestion warns that its fit is poor.
 void TestSuggestMarkers::poorFitIsSaid() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
     const std::vector<JointTurn> turns = comboBTurns(source);
-    const MarkerSuggestion s = suggestMarkers(source, test::staticCopy(reposeCharacter(source, turns)));
+    // Turned half a turn about the vertical (facing away): the alignment as placed is no start
+    // (aBentBodyStartsAsPlaced fits the unturned pose since session 19), and from the flips the fit stays poor.
+    const Eigen::Matrix4d half = similarityTransform(1.0, Eigen::Vector3d::UnitY(), 180, Eigen::Vector3d::Zero());
+    const MarkerSuggestion s = suggestMarkers(source, test::staticCopy(transformCharacter(reposeCharacter(source, turns), half)));
     const auto said = [](const MarkerSuggestion& m) {
         for (const std::string& w : m.warnings)
             if (w.find("poor fit") != std::string::npos) return true;
