@@ -14,6 +14,9 @@
 // With --repose: rigtransfer-make-targets --repose IN REFERENCE_OUT STATIC_OUT JOINT:X,Y,Z:DEGREES... writes IN
 // re-posed by its own rig (rt::reposeCharacter; each turn about the axis X,Y,Z in the character's space, in
 // order) to REFERENCE_OUT and without its rig to STATIC_OUT: a known-answer target for any rigged file.
+// With --symmetrise: rigtransfer-make-targets --symmetrise IN OUT writes the nearest mirror-symmetric rig to IN's
+// (rt::symmetrisedRig); `rigtransfer-cli evaluate --result OUT --reference IN` then scores the artist's own
+// asymmetry, which no transfer that keeps mirror vertices mirrored can get below.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -101,11 +104,19 @@ int main(int argc, char** argv) {
             saveCharacter(staticCharacter(moved), argv[4]);
             std::cout << "wrote " << argv[3] << " and " << argv[4] << " (" << turns.size() << " turns)\n";
         });
+    if (argc == 4 && std::string(argv[1]) == "--symmetrise")
+        return guarded([&] {
+            int mirrored = 0;
+            const Character sym = symmetrisedRig(loadCharacter(argv[2]), &mirrored);
+            saveCharacter(sym, argv[3]);
+            std::cout << "wrote " << argv[3] << " (" << mirrored << " of " << sym.vertexCount() << " vertices averaged with their mirror)\n";
+        });
     if (argc < 4) {
         std::cerr << "usage: rigtransfer-make-targets SAMPLES_DIR MARKERS_DIR OUT_DIR [NAME...]\n"
                      "       rigtransfer-make-targets --set SAMPLES_DIR MARKERS_DIR OUT_DIR\n"
                      "       rigtransfer-make-targets --subdivide MIDPOINT CENTROID IN OUT [STATIC_OUT]\n"
-                     "       rigtransfer-make-targets --repose IN REFERENCE_OUT STATIC_OUT JOINT:X,Y,Z:DEGREES...\n";
+                     "       rigtransfer-make-targets --repose IN REFERENCE_OUT STATIC_OUT JOINT:X,Y,Z:DEGREES...\n"
+                     "       rigtransfer-make-targets --symmetrise IN OUT\n";
         return 64;
     }
     const std::string samples = argv[1], markerDir = argv[2], out = argv[3];

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/mesh/skinning.h"
 #include "core/rig/joint_renaming.h"
+#include "core/rig/skin_transfer.h"
 
 namespace rt {
 
@@ -251,6 +252,41 @@ MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget
     MarkerSet out = markers;
     for (MarkerPair& p : out.pairs)
         if (p.target >= 0 && p.target < movedTarget.vertexCount()) p.targetPosition = movedTarget.V.row(p.target).transpose();
+    return out;
+}
+
+Character symmetrisedRig(const Character& character, int* mirrored) {
+    if (!character.isRigged()) throw InputError(character.sourcePath, "is not rigged");
+    const WeldedSurface surface = weldSurface(character);
+    const WeightSymmetry symmetry = findWeightSymmetry(surface.mesh, character.skeleton);
+    if (symmetry.isEmpty()) throw InputError(character.sourcePath, "has no mirror symmetry (mesh and skeleton)");
+    const std::vector<std::vector<Influence>> W = weldedWeights(character, surface);
+    const int J = character.skeleton.jointCount();
+    const auto mirrorJoint = [&](int j) {
+        return j >= 0 && j < static_cast<int>(symmetry.jointMirror.size()) && symmetry.jointMirror[j] >= 0 ? symmetry.jointMirror[j] : j;
+    };
+    Character out = character;
+    int count = 0;
+    for (size_t m = 0; m < out.meshes.size(); ++m) {
+        Mesh& mesh = out.meshes[m];
+        if (mesh.skin.weights.size() != static_cast<size_t>(mesh.vertexCount())) continue;
+        for (int v = 0; v < mesh.vertexCount(); ++v) {
+            const int w = surface.welded(static_cast<int>(m), v);
+            const int u = w >= 0 ? symmetry.vertexMirror[w] : -1;
+            if (u < 0) continue;
+            std::vector<double> sum(J, 0.0);
+            for (const Influence& inf : mesh.skin.weights[v])
+                if (inf.joint >= 0 && inf.joint < J) sum[inf.joint] += 0.5 * inf.weight;
+            for (const Influence& inf : W[u])
+                if (inf.joint >= 0 && inf.joint < J) sum[mirrorJoint(inf.joint)] += 0.5 * inf.weight;
+            std::vector<Influence> averaged;
+            for (int j = 0; j < J; ++j)
+                if (sum[j] > 0) averaged.push_back({j, sum[j]});
+            mesh.skin.weights[v] = averaged;
+            ++count;
+        }
+    }
+    if (mirrored) *mirrored = count;
     return out;
 }
 

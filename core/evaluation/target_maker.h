@@ -54,6 +54,14 @@ std::vector<std::pair<std::string, double>> standardBoneFactors();        ///< l
 Character splitCharacter(const Character& character, const std::vector<std::string>& partRoots,
                          bool ownSideWeights = false);
 
+/// The nearest mirror-symmetric rig to `character`'s: every vertex's weights averaged with its mirror vertex's,
+/// each joint swapped for its mirror joint (findWeightSymmetry on the welded surface: the skeleton's mirror
+/// plane refined on the surface, joints paired by geometry). Scored against `character` by evaluateRig, it says
+/// how far any transfer that gives mirror vertices mirror weights must stay from the artist's rig (the artist's
+/// own asymmetry). Vertices with no mirror keep their weights; `mirrored` (if given) counts those that have one.
+/// \throws InputError if the character is not rigged or has no mirror symmetry.
+Character symmetrisedRig(const Character& character, int* mirrored = nullptr);
+
 /// The turns that bring a Biped's upper arms and forearms level (T-pose), measured on `biped`'s own rest
 /// pose (arm_L → forearm_L → hand_L and the right side, in any naming style) in the frontal plane; the
 /// turns name `biped`'s own joints.

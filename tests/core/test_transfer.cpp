@@ -118,6 +118,7 @@ private slots:
     void rejectsBadInput();
     void nearestCopyKeepsTheSkeletonUnderASimilarity();
     void splitCharacterDuplicatesTheSeam();
+    void symmetrisedRigShowsTheArtistsAsymmetry();
 };
 
 void TestTransfer::cylinderLandsOnKnownJointsAndWeights_data() {
@@ -1121,6 +1122,28 @@ void TestTransfer::hemBelowTheKneeFollowsTheShin() {
     QVERIFY(shinsAt(with.character, hemCentre) > 0.7);
     QVERIFY(a.deformMax < b.deformMax - 0.5);
     QVERIFY(a.weightL1 < b.weightL1);
+}
+
+/// The nearest mirror-symmetric rig to an artist's (symmetrisedRig) scores the artist's own asymmetry: m_naked is
+/// nearly symmetric (max 0.5 %), m_hero_tunic's front flap is weighted to the right leg (leg_R 0.68, thigh_R
+/// 0.20, leg_L 0.13 on its centre line), so any transfer that keeps mirror vertices mirrored stays about 15 % of
+/// the diagonal off there (the method's transfer: 16.3 %); a lopsided body (one arm bent) has no symmetry to use.
+void TestTransfer::symmetrisedRigShowsTheArtistsAsymmetry() {
+    const Character naked = loadCharacter(kSamples + "/m_naked.gltf");
+    int mirrored = 0;
+    const RigEvaluation self = evaluateRig(symmetrisedRig(naked, &mirrored), naked);
+    qInfo("m_naked symmetrised: %d of %d vertices mirrored, mean %.4f %% max %.3f %% L1 %.4f", mirrored, naked.vertexCount(),
+          self.deformMean, self.deformMax, self.weightL1);
+    QCOMPARE(mirrored, naked.vertexCount());
+    QVERIFY(self.weightL1 < 0.002);
+    QVERIFY(self.deformMax < 1.0);
+    const Character tunic = loadCharacter(kSamples + "/m_hero_tunic.gltf");
+    const RigEvaluation flap = evaluateRig(symmetrisedRig(tunic), tunic);
+    qInfo("m_hero_tunic symmetrised: mean %.3f %% max %.3f %%", flap.deformMean, flap.deformMax);
+    QVERIFY(flap.deformMax > 12);
+    QVERIFY(flap.deformMean < 0.2);
+    const Character lopsided = reposeCharacter(naked, {{"arm_L", Eigen::Vector3d::UnitX(), 60}});
+    QVERIFY_THROWS_EXCEPTION(InputError, symmetrisedRig(lopsided));
 }
 
 #include "test_transfer.moc"
