@@ -316,28 +316,23 @@ struct PairPicker : Scorer {
     }
 };
 
-/// The alignment "as placed": the target as it stands in the source's frame and units (identity), beside the flips
-/// (SuggestMarkersParams::asPlaced). The flips' ICP fits the whole body rigidly, so a body bent forward or with
-/// its legs apart tilts and shrinks the flip (m_naked, T-pose + legs apart 30 + spine forward 30: turned 22 deg,
-/// scale 0.89, its pose fit ending 1.0 % from the target); characters from one pipeline share a frame, and there
-/// the files' own placement is the right start. It goes in among the refined flips by its fine distance (so the
-/// flip margin decides whether it is posed at all: a target placed elsewhere or in other units is not), unless a
-/// refined flip already places the source's samples within `near` (RMS, × diagonal) of where they stand: from
-/// there the fit reaches the placement as it would from the placement itself (the subdivided m_naked → f_dress
-/// pair: its best flip 2.1 % off the placement, both fits ending at 1.213 %; m_naked_combo_b's 10 %).
-void addAsPlaced(const FlipSearch& search, double near, std::vector<AlignmentFlip>& flips, int& refined) {
-    const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+/// A placement P among the refined flips by its fine distance (so the flip margin decides whether it is posed at
+/// all: a target placed elsewhere or in other units is not), unless a refined flip already places the source's
+/// samples within `near` (RMS, × diagonal) of where P does: from there the fit reaches P as it would from P itself
+/// (the subdivided m_naked → f_dress pair: its best flip 2.1 % off the placement, both fits ending at 1.213 %;
+/// m_naked_combo_b's 10 %).
+void addPlacement(const FlipSearch& search, double near, const Eigen::Matrix4d& P, std::vector<AlignmentFlip>& flips, int& refined) {
     for (int i = 0; i < refined; ++i) {
         double sum = 0;
         for (int v : search.sourceFine) {
             const Eigen::Vector3d x = search.source.V.row(v).transpose();
-            sum += (applyTransform(flips[i].A, x) - x).squaredNorm();
+            sum += (applyTransform(flips[i].A, x) - applyTransform(P, x)).squaredNorm();
         }
         const double rms = std::sqrt(sum / std::max<size_t>(1, search.sourceFine.size()));
         if (rms < near * search.diag) return;
     }
-    AlignmentFlip placed{I, twoWayDistance(search.source, search.sourceTree, search.sourceFine, search.target, search.targetTree,
-                                           search.targetFine, I, search.diag, 0.1)};
+    AlignmentFlip placed{P, twoWayDistance(search.source, search.sourceTree, search.sourceFine, search.target, search.targetTree,
+                                           search.targetFine, P, search.diag, 0.1)};
     placed.placed = true;
     // Among the refined ones by distance; the first (the tie winner) stays first unless clearly farther.
     int at = 1;
@@ -345,6 +340,31 @@ void addAsPlaced(const FlipSearch& search, double near, std::vector<AlignmentFli
     if (placed.distance < flips[0].distance - kFlipTie) at = 0;
     flips.insert(flips.begin() + at, placed);
     ++refined;
+}
+
+/// The alignment "as placed": the target as it stands in the source's frame and units (identity), and the same
+/// turned about the vertical (Y, as every character is imported) by a tilted flip's turn about it, beside the
+/// flips (SuggestMarkersParams::asPlaced). The flips' ICP fits the whole body rigidly, so a body bent forward or
+/// with its legs apart tilts and shrinks the flip (m_naked, T-pose + legs apart 30 + spine forward 30: turned 22
+/// deg, scale 0.89, its pose fit ending 1.0 % from the target; turned a quarter about the vertical, 11 % mean
+/// error with no poor-fit warning). Characters from one pipeline share their frame and units and stand upright;
+/// there the files' placement, or its turn about the vertical, is the right start.
+void addAsPlaced(const FlipSearch& search, double near, double tilt, std::vector<AlignmentFlip>& flips, int& refined) {
+    std::vector<Eigen::Matrix4d> placements{Eigen::Matrix4d::Identity()};
+    // The turn about the vertical of each flip the rigid fit cannot tell from the best (within kAmbiguousReach)
+    // that tilts the source more than `tilt` (degrees) but keeps it upright (its up in the upper half): a flip
+    // standing upright is its own placement. (From every refined flip: m_naked_combo_a's flips turned 74 and 90
+    // deg, 9 deg tilted and 1.3-1.4 times as far as the best, gave a placement that won, 0.026 -> 0.188 %. From the
+    // best alone: combo_b turned 45 deg, whose best flip is upside down, stayed at 4.0 %.)
+    for (int i = 0; i < refined && flips[i].distance <= kAmbiguousReach * flips[0].distance; ++i) {
+        const Eigen::Matrix3d R = flips[i].A.block<3, 3>(0, 0) / std::cbrt(flips[i].A.block<3, 3>(0, 0).determinant());
+        const Eigen::Vector3d x = R * Eigen::Vector3d::UnitX(), up = R * Eigen::Vector3d::UnitY();
+        if (up.y() <= 0 || up.y() > std::cos(tilt * M_PI / 180.0) || std::hypot(x.x(), x.z()) <= 0) continue;
+        Eigen::Matrix4d turned = Eigen::Matrix4d::Identity();
+        turned.block<3, 3>(0, 0) = Eigen::AngleAxisd(std::atan2(-x.z(), x.x()), Eigen::Vector3d::UnitY()).toRotationMatrix();
+        placements.push_back(turned);
+    }
+    for (const Eigen::Matrix4d& P : placements) addPlacement(search, near, P, flips, refined);
 }
 
 }  // namespace
@@ -402,8 +422,8 @@ MarkerSuggestion suggestMarkers(const Skeleton& skeleton, const TriMesh& source,
                             params.refinedFlips, params.scaleFromArea};
     int refined = 0;
     std::vector<AlignmentFlip> flips = alignmentFlips(search, threads, refined, progress.sub(0.0, 0.3));
-    // Nearer than a poor fit's distance (poorFitDistance) to a flip, the placement is no other start.
-    if (params.asPlaced) addAsPlaced(search, params.poorFitDistance, flips, refined);
+    // Within a poor fit's distance of a flip a placement is no other start; within the dead zone a flip is upright.
+    if (params.asPlaced) addAsPlaced(search, params.poorFitDistance, params.prefit.deadZone, flips, refined);
     progress.update(0.3, "suggest: pose fit");
 
     // 2. The pose: the articulated pre-fit, started from the alignment through pseudo-pairs (the fs's

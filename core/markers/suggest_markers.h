@@ -45,7 +45,8 @@ struct SuggestMarkersParams {
     /// (FlipSearch::scaleFromArea; false: the spreads' alone, as before session 16).
     bool scaleFromArea = true;
     /// Also pose the source from the alignment as placed (the target as it stands in the source's frame and
-    /// units), among the refined flips by its surface distance (suggest_markers.cpp, addAsPlaced).
+    /// units) and from it turned about the vertical as a tilted flip is, among the refined flips by their surface
+    /// distance (suggest_markers.cpp, addAsPlaced).
     bool asPlaced = true;
     /// The pose fit (its marker term holds the alignment's pseudo-pairs). Its settings before session 7: the
     /// transfer's later ones (selection prior 1e-3, twist prior 1e-4, Occam's test) were swept with committed

@@ -53,8 +53,6 @@ PosedSource posedBySuggestion(const Skeleton& sk, const TriMesh& source, const s
 
 namespace {
 
-// A runner-up flip within this factor of the winner's distance makes the alignment ambiguous (a warning).
-constexpr double kAmbiguousReach = 1.2;
 
 // The bind pose under `similarity`: every joint at its bind rotation.
 ArticulatedPrefitResult bindPoseUnder(int J, const Eigen::Matrix4d& similarity) {

@@ -17,6 +17,10 @@ namespace rt::suggestion {
 /// search (SuggestMarkersParams::symmetricSearch).
 constexpr double kMirrorTolerance = 0.005;
 
+/// A runner-up within this factor of the winner's distance makes the alignment ambiguous (a warning); the
+/// placements (suggest_markers.cpp, addAsPlaced) take their turns from the flips within it of the best.
+constexpr double kAmbiguousReach = 1.2;
+
 /// The mesh vertex of `p`'s face nearest `p` (its largest barycentric).
 inline int nearestCorner(const TriMesh& m, const SurfacePoint& p) {
     int k = 0;

@@ -176,19 +176,12 @@ void TestCliRefusals::resultCheckWarnsOrRefuses() {
 }
 
 void TestCliRefusals::poorSuggestionFailsTheCheck() {
-    // No --markers onto a pose the suggestion's fit cannot reach (m_naked T-posed, legs apart 30, spine forward
-    // 30: the set's m_naked_combo_b, 26 % mean error with its suggested pairs; facing away since session 19, when
-    // the alignment as placed fits it as it stands): said as a failed result check, and refused with --strict,
-    // naming the target.
+    // No --markers onto a shape no pose of the source reaches (m_naked onto the horse; until session 19 the set's
+    // m_naked_combo_b, which the alignment as placed now fits): said as a failed result check, and refused with
+    // --strict, naming the target.
     QTemporaryDir dir;
     const Character source = loadCharacter((kSamples + "/m_naked.gltf").toStdString());
-    std::vector<JointTurn> turns = tPoseTurns(source);
-    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), x = Eigen::Vector3d::UnitX();
-    const std::vector<JointTurn> more = {{"thigh_L", z, 30}, {"thigh_R", z, -30}, {"spine", x, 10}, {"spine1", x, 10}, {"chest", x, 10}};
-    turns.insert(turns.end(), more.begin(), more.end());
-    const QString target = dir.filePath("posed.obj"), out = dir.filePath("posed.glb");
-    const Eigen::Matrix4d half = similarityTransform(1.0, Eigen::Vector3d::UnitY(), 180, Eigen::Vector3d::Zero());
-    saveCharacter(test::staticCopy(transformCharacter(reposeCharacter(source, turns), half)), target.toStdString());
+    const QString target = kSamples + "/horse_celtic.obj", out = dir.filePath("horse.glb");
     const QStringList transfer = {"transfer", "--source", kSamples + "/m_naked.gltf", "--target", target, "-o", out};
     Run r = cli(transfer);
     QVERIFY2(r.code == 0, qPrintable(r.err));
@@ -200,9 +193,10 @@ void TestCliRefusals::poorSuggestionFailsTheCheck() {
     QVERIFY2(r.err.contains(target + ": the result fails its check (strict): the suggested marker pairs come from a poor fit"),
              qPrintable(r.err));
     QVERIFY(!QFile::exists(out));
-    // The same without a poor fit (T-posed only): no failure.
-    saveCharacter(test::staticCopy(reposeCharacter(source, tPoseTurns(source))), target.toStdString());
-    r = cli(transfer + QStringList{"--strict"});
+    // Without a poor fit (m_naked T-posed): no failure.
+    const QString posed = dir.filePath("posed.obj");
+    saveCharacter(test::staticCopy(reposeCharacter(source, tPoseTurns(source))), posed.toStdString());
+    r = cli({"transfer", "--source", kSamples + "/m_naked.gltf", "--target", posed, "-o", out, "--strict"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY2(!r.err.contains("poor fit"), qPrintable(r.err));
 }

@@ -428,7 +428,8 @@ void TestSuggestMarkers::flipScaleComesFromTheArea() {
 /// The source's own rig in the set's m_naked_combo_b pose (T-pose, legs apart 30, spine forward 30), through an
 /// OBJ: the flips' ICP fits the whole body rigidly and tilts with the bent spine (turned 22 deg, scale 0.89),
 /// and no pose fit from there finds the pose (1.0 % of the diagonal off, the suggested transfer's mean 3.7 %).
-/// The alignment as placed (SuggestMarkersParams::asPlaced) is posed too, and wins.
+/// The alignment as placed (SuggestMarkersParams::asPlaced) is posed too, and wins; turned about the vertical, the
+/// placement turned alike.
 void TestSuggestMarkers::aBentBodyStartsAsPlaced() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
     const Character reference = reposeCharacter(source, comboBTurns(source));
@@ -451,6 +452,23 @@ void TestSuggestMarkers::aBentBodyStartsAsPlaced() {
     const RigEvaluation e = evaluateRig(transferRig(source, target, markers).character, reference);
     qInfo("combo_b with %zu suggested pairs: mean %.3f %% max %.3f %%", now.pairs.size(), e.deformMean, e.deformMax);
     QVERIFY2(e.deformMean < 0.5, qPrintable(QString("mean %1 %").arg(e.deformMean)));
+    // Turned a quarter about the vertical (about the origin, as a file turned in place): the best flip's turn
+    // about the vertical, without its tilt, is a placement too. Before: 1.02 % off, the suggested transfer 11.4 %
+    // mean with no poor-fit warning.
+    const Eigen::Matrix4d quarter = similarityTransform(1.0, Eigen::Vector3d::UnitY(), 90, Eigen::Vector3d::Zero());
+    const Character turnedReference = transformCharacter(reference, quarter);
+    const std::string turnedObj = dir.filePath("combo_b_turned.obj").toStdString();
+    saveCharacter(staticCharacter(turnedReference), turnedObj);
+    const Character turned = loadCharacter(turnedObj);
+    const MarkerSuggestion t = suggestMarkers(source, turned);
+    qInfo("combo_b turned a quarter: turn %.1f deg, distance %.3f %%", turnAngle(t.alignment) * 180 / M_PI, 100 * t.alignmentDistance);
+    QVERIFY(std::abs(turnAngle(t.alignment) * 180 / M_PI - 90) < 1);
+    QVERIFY(t.alignmentDistance < 0.003);
+    MarkerSet turnedMarkers;
+    for (const SuggestedPair& p : t.pairs) turnedMarkers.pairs.push_back(p.pair);
+    const RigEvaluation te = evaluateRig(transferRig(source, turned, turnedMarkers).character, turnedReference);
+    qInfo("combo_b turned with %zu suggested pairs: mean %.3f %% max %.3f %%", t.pairs.size(), te.deformMean, te.deformMax);
+    QVERIFY2(te.deformMean < 0.5, qPrintable(QString("mean %1 %").arg(te.deformMean)));
 }
 
 #include "test_suggest_markers.moc"
@@ -560,16 +578,13 @@ void TestSuggestMarkers::mirroredTurnsRaiseBothArms() {
     for (const std::string& w : s.warnings) QVERIFY2(w.find("poor fit") == std::string::npos, w.c_str());
 }
 
-/// A pose no fit reaches (the set's m_naked_combo_b: T-pose, legs apart 30, spine forward 30; 26 % mean error
-/// with its suggested pairs, 3.5 % since session 16's flip scale; turned half a turn since session 19, when the
-/// placement fits it unturned) is not silent: the suggestion warns that its fit is poor.
+/// A shape no pose of the source reaches is not silent: the suggestion warns that its fit is poor. Until session
+/// 19 the example was the set's m_naked_combo_b (T-pose, legs apart 30, spine forward 30: 26 % mean error with its
+/// suggested pairs, 3.5 % since session 16's flip scale), which the alignment as placed now fits (and turned
+/// alike, aBentBodyStartsAsPlaced); now m_naked onto the horse.
 void TestSuggestMarkers::poorFitIsSaid() {
     const Character source = loadCharacter(kSamples + "/m_naked.gltf");
-    const std::vector<JointTurn> turns = comboBTurns(source);
-    // Turned half a turn about the vertical (facing away): the alignment as placed is no start
-    // (aBentBodyStartsAsPlaced fits the unturned pose since session 19), and from the flips the fit stays poor.
-    const Eigen::Matrix4d half = similarityTransform(1.0, Eigen::Vector3d::UnitY(), 180, Eigen::Vector3d::Zero());
-    const MarkerSuggestion s = suggestMarkers(source, test::staticCopy(transformCharacter(reposeCharacter(source, turns), half)));
+    const MarkerSuggestion s = suggestMarkers(source, test::staticCopy(loadCharacter(kSamples + "/horse_celtic.gltf")));
     const auto said = [](const MarkerSuggestion& m) {
         for (const std::string& w : m.warnings)
             if (w.find("poor fit") != std::string::npos) return true;
@@ -577,8 +592,8 @@ void TestSuggestMarkers::poorFitIsSaid() {
     };
     qInfo("distance after the fit %.2f %% of the diagonal", 100 * s.alignmentDistance);
     QVERIFY(said(s));
-    // Since session 12 the fit reaches 1.4 % (the limb search from the bind pose too), below poorFitDistance,
-    // with joints turned far beyond the rig's clips (a neck by 122 degrees): the turn test says it.
+    // The fit ends within poorFitDistance (2.5 %), with joints turned far beyond the rig's clips (a finger by 145
+    // degrees): the turn test says it.
     bool byTurns = false;
     for (const std::string& w : s.warnings) byTurns = byTurns || w.find("beyond anything the source's clips do") != std::string::npos;
     QVERIFY(byTurns || s.alignmentDistance > SuggestMarkersParams{}.poorFitDistance);
