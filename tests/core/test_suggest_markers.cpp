@@ -39,6 +39,13 @@ std::vector<JointTurn> comboBTurns(const Character& biped) {
     return turns;
 }
 
+/// `rig`'s static copy written as an OBJ file into `dir` and read back, as the test set and the CLI have a target.
+Character throughObj(const Character& rig, const QTemporaryDir& dir, const QString& name) {
+    const std::string obj = dir.filePath(name).toStdString();
+    saveCharacter(staticCharacter(rig), obj);
+    return loadCharacter(obj);
+}
+
 }  // namespace
 
 class TestSuggestMarkers : public QObject {
@@ -248,9 +255,7 @@ void TestSuggestMarkers::searchedTurnsAreRefinedFreely() {
     // Through an OBJ file, as the test set (rigtransfer-make-targets --set) and the CLI have it.
     QTemporaryDir dir;
     QVERIFY(dir.isValid());
-    const std::string obj = dir.filePath("combo_a.obj").toStdString();
-    saveCharacter(staticCharacter(reference), obj);
-    const Character target = loadCharacter(obj);
+    const Character target = throughObj(reference, dir, "combo_a.obj");
     SuggestMarkersParams held;
     held.searchedPrior = 1.0;
     const auto score = [&](const SuggestMarkersParams& params, size_t& poses) {
@@ -435,9 +440,7 @@ void TestSuggestMarkers::aBentBodyStartsAsPlaced() {
     const Character reference = reposeCharacter(source, comboBTurns(source));
     QTemporaryDir dir;
     QVERIFY(dir.isValid());
-    const std::string obj = dir.filePath("combo_b.obj").toStdString();
-    saveCharacter(staticCharacter(reference), obj);
-    const Character target = loadCharacter(obj);
+    const Character target = throughObj(reference, dir, "combo_b.obj");
     SuggestMarkersParams flipsOnly;
     flipsOnly.asPlaced = false;
     const MarkerSuggestion now = suggestMarkers(source, target), before = suggestMarkers(source, target, flipsOnly);
@@ -457,9 +460,7 @@ void TestSuggestMarkers::aBentBodyStartsAsPlaced() {
     // mean with no poor-fit warning.
     const Eigen::Matrix4d quarter = similarityTransform(1.0, Eigen::Vector3d::UnitY(), 90, Eigen::Vector3d::Zero());
     const Character turnedReference = transformCharacter(reference, quarter);
-    const std::string turnedObj = dir.filePath("combo_b_turned.obj").toStdString();
-    saveCharacter(staticCharacter(turnedReference), turnedObj);
-    const Character turned = loadCharacter(turnedObj);
+    const Character turned = throughObj(turnedReference, dir, "combo_b_turned.obj");
     const MarkerSuggestion t = suggestMarkers(source, turned);
     qInfo("combo_b turned a quarter: turn %.1f deg, distance %.3f %%", turnAngle(t.alignment) * 180 / M_PI, 100 * t.alignmentDistance);
     QVERIFY(std::abs(turnAngle(t.alignment) * 180 / M_PI - 90) < 1);
