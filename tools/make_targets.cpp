@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
         return guarded([&] {
             int mirrored = 0;
             const Character sym = symmetrisedRig(loadCharacter(argv[2]), &mirrored);
-            saveCharacter(sym, argv[3]);
+            saveCharacter(sym, argv[3], ExportOptions{8});  // the averaged lists whole (up to 8 influences)
             std::cout << "wrote " << argv[3] << " (" << mirrored << " of " << sym.vertexCount() << " vertices averaged with their mirror)\n";
         });
     if (argc < 4) {

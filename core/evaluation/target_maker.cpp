@@ -285,6 +285,7 @@ Character symmetrisedRig(const Character& character, int* mirrored) {
             mesh.skin.weights[v] = averaged;
             ++count;
         }
+        mesh.skin.limitInfluences(8);  // sorted by weight and renormalised, as a Skin's lists are
     }
     if (mirrored) *mirrored = count;
     return out;

@@ -28,7 +28,7 @@ double twoWayDistance(const TriMesh& source, const ClosestPointTree& sourceTree,
 struct AlignmentFlip {
     Eigen::Matrix4d A;
     double distance;
-    bool placed = false;  ///< the alignment as placed (the identity; suggest_markers.cpp, addAsPlaced), not a flip
+    bool placed = false;  ///< a placement (the identity, or it turned about the vertical; suggest_markers.cpp, addAsPlaced), not a flip
 };
 
 /// The angle (radians, 0 to π) of the turn in the similarity `A` (its 3×3 block divided by its scale).

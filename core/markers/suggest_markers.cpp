@@ -316,12 +316,13 @@ struct PairPicker : Scorer {
     }
 };
 
-/// A placement P among the refined flips by its fine distance (so the flip margin decides whether it is posed at
-/// all: a target placed elsewhere or in other units is not), unless a refined flip already places the source's
-/// samples within `near` (RMS, × diagonal) of where P does: from there the fit reaches P as it would from P itself
-/// (the subdivided m_naked → f_dress pair: its best flip 2.1 % off the placement, both fits ending at 1.213 %;
-/// m_naked_combo_b's 10 %).
+/// A placement P among the refined flips by its fine distance alone (so the flip margin decides whether it is posed
+/// at all: a target placed elsewhere or in other units is not), unless a refined flip or a placement added before
+/// already places the source's samples within `near` (RMS, × diagonal) of where P does: from there the fit reaches
+/// P as it would from P itself (the subdivided m_naked → f_dress pair: its best flip 2.1 % off the placement, both
+/// fits ending at 1.213 %; m_naked_combo_b's 10 %).
 void addPlacement(const FlipSearch& search, double near, const Eigen::Matrix4d& P, std::vector<AlignmentFlip>& flips, int& refined) {
+    if (search.sourceFine.empty()) return;
     for (int i = 0; i < refined; ++i) {
         double sum = 0;
         for (int v : search.sourceFine) {
@@ -357,9 +358,11 @@ void addAsPlaced(const FlipSearch& search, double near, double tilt, std::vector
     // deg, 9 deg tilted and 1.3-1.4 times as far as the best, gave a placement that won, 0.026 -> 0.188 %. From the
     // best alone: combo_b turned 45 deg, whose best flip is upside down, stayed at 4.0 %.)
     for (int i = 0; i < refined && flips[i].distance <= kAmbiguousReach * flips[0].distance; ++i) {
-        const Eigen::Matrix3d R = flips[i].A.block<3, 3>(0, 0) / std::cbrt(flips[i].A.block<3, 3>(0, 0).determinant());
+        const double scale = std::cbrt(flips[i].A.block<3, 3>(0, 0).determinant());
+        if (!(scale > 0)) continue;
+        const Eigen::Matrix3d R = flips[i].A.block<3, 3>(0, 0) / scale;
         const Eigen::Vector3d x = R * Eigen::Vector3d::UnitX(), up = R * Eigen::Vector3d::UnitY();
-        if (up.y() <= 0 || up.y() > std::cos(tilt * M_PI / 180.0) || std::hypot(x.x(), x.z()) <= 0) continue;
+        if (!(up.y() > 0 && up.y() <= std::cos(tilt * M_PI / 180.0))) continue;  // upright (x then leaves the vertical) and tilted
         Eigen::Matrix4d turned = Eigen::Matrix4d::Identity();
         turned.block<3, 3>(0, 0) = Eigen::AngleAxisd(std::atan2(-x.z(), x.x()), Eigen::Vector3d::UnitY()).toRotationMatrix();
         placements.push_back(turned);

@@ -97,7 +97,8 @@ struct SuggestMarkersParams {
     double searchMargin = 0.10;
     /// A fit that ends farther than this (mean surface distance both ways, × target diagonal) is said to be
     /// poor in a warning: its pairs are likely wrong. On the suggest set the fits that work end at 0.0–2.3 %,
-    /// the one that fails (T-pose + legs apart + spine forward, 26 % mean error) at 3.8 %.
+    /// the one that failed (T-pose + legs apart + spine forward, 26 % mean error; since session 19 its placement
+    /// fits it) at 3.8 %. Also how near a flip must place the source for a placement to add no start (asPlaced).
     double poorFitDistance = 0.03;
     /// With the source's clips (the Character overload): a weighted joint that the fitted pose turns further
     /// than max(its widest turn in the clips, this) + this (degrees) against its bind rotation makes the fit

@@ -53,7 +53,6 @@ PosedSource posedBySuggestion(const Skeleton& sk, const TriMesh& source, const s
 
 namespace {
 
-
 // The bind pose under `similarity`: every joint at its bind rotation.
 ArticulatedPrefitResult bindPoseUnder(int J, const Eigen::Matrix4d& similarity) {
     ArticulatedPrefitResult r;

@@ -593,11 +593,12 @@ void TestSuggestMarkers::poorFitIsSaid() {
     };
     qInfo("distance after the fit %.2f %% of the diagonal", 100 * s.alignmentDistance);
     QVERIFY(said(s));
-    // The fit ends within poorFitDistance (2.5 %), with joints turned far beyond the rig's clips (a finger by 145
-    // degrees): the turn test says it.
+    // The fit ends within poorFitDistance (2.4 % of 3 %), with joints turned far beyond the rig's clips (a finger by
+    // 145 degrees): the turn test says it.
     bool byTurns = false;
     for (const std::string& w : s.warnings) byTurns = byTurns || w.find("beyond anything the source's clips do") != std::string::npos;
-    QVERIFY(byTurns || s.alignmentDistance > SuggestMarkersParams{}.poorFitDistance);
+    QVERIFY(byTurns);
+    QVERIFY(s.alignmentDistance <= SuggestMarkersParams{}.poorFitDistance);
     QCOMPARE(clipTurnRange(source).size(), size_t(source.skeleton.jointCount()));
     QVERIFY(clipTurnRange(source)[source.skeleton.find("arm_L")] > 20);  // the clips swing the arms
     QVERIFY(!said(suggestMarkers(source, test::staticCopy(reposeCharacter(source, tPoseTurns(source))))));
