@@ -20,7 +20,7 @@ start=$(date +%s)
 "$build/rigtransfer-make-targets" --set "$samples" "$markers" "$out/targets" >"$out/make_targets.log"
 cases="$out/cases.tsv"
 cp "$out/targets/cases.tsv" "$cases"
-turn_cases="${RT_TURN_CASES:-m_naked_self f_dress m_robe m_naked_reposed horse_tessalian horse_celtic_front_fwd30}"
+turn_cases="${RT_TURN_CASES:-m_naked_self f_dress m_robe m_naked_reposed horse_tessalian horse_celtic_front_fwd30 m_naked_combo_b}"
 for base in $turn_cases; do
   line=$(awk -F'\t' -v n="$base" '$1 == n' "$out/targets/cases.tsv")
   [ -n "$line" ] || continue
