@@ -7,6 +7,7 @@
 #include "core/mesh/skinning.h"
 #include "core/rig/joint_renaming.h"
 #include "core/rig/skin_transfer.h"
+#include "core/rig/weight_touchup.h"
 
 namespace rt {
 
@@ -260,11 +261,9 @@ Character symmetrisedRig(const Character& character, int* mirrored) {
     const WeldedSurface surface = weldSurface(character);
     const WeightSymmetry symmetry = findWeightSymmetry(surface.mesh, character.skeleton);
     if (symmetry.isEmpty()) throw InputError(character.sourcePath, "has no mirror symmetry (mesh and skeleton)");
-    const std::vector<std::vector<Influence>> W = weldedWeights(character, surface);
-    const int J = character.skeleton.jointCount();
-    const auto mirrorJoint = [&](int j) {
-        return j >= 0 && j < static_cast<int>(symmetry.jointMirror.size()) && symmetry.jointMirror[j] >= 0 ? symmetry.jointMirror[j] : j;
-    };
+    // Each welded vertex's mirror's weights, joints swapped for their mirrors (the weight tools' mirror).
+    VertexWeights mirror = weldedWeights(character, surface);
+    mirrorWeights(mirror, symmetry.vertexMirror, symmetry.jointMirror, std::vector<char>(mirror.size(), 1));
     Character out = character;
     int count = 0;
     for (size_t m = 0; m < out.meshes.size(); ++m) {
@@ -272,20 +271,13 @@ Character symmetrisedRig(const Character& character, int* mirrored) {
         if (mesh.skin.weights.size() != static_cast<size_t>(mesh.vertexCount())) continue;
         for (int v = 0; v < mesh.vertexCount(); ++v) {
             const int w = surface.welded(static_cast<int>(m), v);
-            const int u = w >= 0 ? symmetry.vertexMirror[w] : -1;
-            if (u < 0) continue;
-            std::vector<double> sum(J, 0.0);
-            for (const Influence& inf : mesh.skin.weights[v])
-                if (inf.joint >= 0 && inf.joint < J) sum[inf.joint] += 0.5 * inf.weight;
-            for (const Influence& inf : W[u])
-                if (inf.joint >= 0 && inf.joint < J) sum[mirrorJoint(inf.joint)] += 0.5 * inf.weight;
-            std::vector<Influence> averaged;
-            for (int j = 0; j < J; ++j)
-                if (sum[j] > 0) averaged.push_back({j, sum[j]});
-            mesh.skin.weights[v] = averaged;
+            if (w < 0 || symmetry.vertexMirror[w] < 0) continue;
+            std::vector<Influence>& own = mesh.skin.weights[v];
+            for (Influence& inf : own) inf.weight *= 0.5;
+            for (const Influence& inf : mirror[w]) own.push_back({inf.joint, 0.5 * inf.weight});
             ++count;
         }
-        mesh.skin.limitInfluences(8);  // sorted by weight and renormalised, as a Skin's lists are
+        mesh.skin.limitInfluences(8);  // repeated joints merged, sorted by weight and renormalised
     }
     if (mirrored) *mirrored = count;
     return out;
