@@ -168,14 +168,35 @@ public:
         saveCharacter(parts, gltf);
         saveCharacter(staticCharacter(parts), obj);
         const WeldedSurface source = weldSurface(loadCharacter(gltf)), own = weldSurface(loadCharacter(obj));
-        MarkerSet m = snapMarkerTargets(markers(target, target), own.mesh);
-        for (MarkerPair& p : m.pairs) {
-            Eigen::Index best = 0;
-            (source.mesh.V.rowwise() - p.sourcePosition.transpose()).rowwise().squaredNorm().minCoeff(&best);
-            p.source = static_cast<int>(best);
-            p.sourcePosition = source.mesh.V.row(best).transpose();
-        }
-        addCase(name, "invariance", name, gltf, obj, gltf, m, how);
+        addCase(name, "invariance", name, gltf, obj, gltf,
+                snapMarkerSources(snapMarkerTargets(markers(target, target), own.mesh), source.mesh), how);
+    }
+
+    /// A character of touching parts onto itself re-posed by its own rig (point 4 across a pose change): the
+    /// sample split as split() with own-side weights is the source (OUT/NAME_parts_rig.gltf), the same rig
+    /// re-posed the reference, so each part must read its weights from its own part of the source while
+    /// the seam's copies move apart. The committed NAME_to_NAME markers, snapped onto the parts by position
+    /// and moved along with the target. (Until session 20 the set had the unsplit sample as the source onto
+    /// the parts' OBJ, with own-side weights as the reference: the same input as the `_split` case with
+    /// another answer, which no transfer can meet; docs/quality.md, issue 12 session 20.)
+    void partsReposed(const std::string& target, const std::vector<std::string>& partRoots,
+                      const std::vector<JointTurn>& turns, const std::string& how) {
+        const Character parts = splitCharacter(sample(target), partRoots, true);
+        const std::string sourcePath = written(parts, target + "_parts_rig");
+        const WeldedSurface source = weldSurface(loadCharacter(sourcePath)), own = weldSurface(parts);
+        const Character moved = reposeCharacter(parts, turns);
+        MarkerSet m = snapMarkerSources(snapMarkerTargets(markers(target, target), own.mesh), source.mesh);
+        // Through the original vertices: parts that touch weld apart, parts moved apart weld by position, so
+        // the two welded surfaces number their vertices differently.
+        const WeldedSurface movedWeld = weldSurface(moved);
+        for (MarkerPair& p : m.pairs)
+            p.targetPosition = movedWeld.mesh.V.row(movedWeld.weldedOf[own.originalOf[p.target]]).transpose();
+        const std::string name = target + "_parts_reposed";
+        const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
+        saveCharacter(moved, gltf);
+        saveCharacter(staticCharacter(moved), obj);
+        addCase(name, "multi-part", target + "_parts_rig", sourcePath, obj, gltf,
+                snapMarkerTargets(m, weldSurface(loadCharacter(obj)).mesh), how);
     }
 
     /// `character` written as OUT/NAME.gltf; its path.
@@ -396,14 +417,14 @@ std::vector<SetCase> writeTestSet(const std::string& samplesDir, const std::stri
     invarianceCases(w);
     w.split("m_naked", "m_naked", "split", {"thigh_L", "thigh_R"}, false,
             "two meshes split at the hips by dominant joint (legs: thigh_L/R subtrees), seam vertices in both");
-    w.split("m_naked", "m_naked", "parts", {"thigh_L", "thigh_R"}, true,
-            "split at the hips as m_naked_split, each part weighted by its own side's joints only (the seam's copies "
-            "differ)");
+    w.partsReposed("m_naked", {"thigh_L", "thigh_R"}, legsApart(30),
+                   "m_naked split at the hips as m_naked_split, each part weighted by its own side's joints only (the "
+                   "seam's copies differ), onto itself with the legs apart 30 deg each");
     w.split("horse_celtic", "horse_celtic", "split", {"neck"}, false,
             "two meshes split at the neck by dominant joint (neck subtree), seam vertices in both");
-    w.split("horse_celtic", "horse_celtic", "parts", {"neck"}, true,
-            "split at the neck as horse_celtic_split, each part weighted by its own side's joints only (the seam's "
-            "copies differ)");
+    w.partsReposed("horse_celtic", {"neck"}, {{"neck", V::UnitX(), -30}},
+                   "horse_celtic split at the neck as horse_celtic_split, own-side weights, onto itself with the neck "
+                   "raised 30 deg");
     w.partsSelf("m_naked", {"thigh_L", "thigh_R"},
                 "m_naked_parts (legs their own meshes, each part weighted by its own side's joints) onto its own OBJ");
     w.partsSelf("horse_celtic", {"neck"},

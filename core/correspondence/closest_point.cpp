@@ -269,31 +269,23 @@ std::vector<int> ClosestPointTree::facesNear(const Eigen::Vector3d& p, double ra
 
 Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                                    const Eigen::Vector3d& p) {
-    // Ericson, Real-Time Collision Detection, 5.1.5: region tests, robust for skinny triangles.
-    const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    // Ericson, Real-Time Collision Detection, 5.1.5: region tests in his order, robust for skinny triangles.
+    const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a, bp = p - b, cp = p - c;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap), d3 = ab.dot(bp), d4 = ac.dot(bp), d5 = ab.dot(cp), d6 = ac.dot(cp);
+    const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+    // The point at `t` from corner `from` to corner `to`.
+    const auto onEdge = [](double t, int from, int to) {
+        Eigen::Vector3d bary = Eigen::Vector3d::Zero();
+        bary[from] = 1 - t;
+        bary[to] = t;
+        return bary;
+    };
     if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-    const Eigen::Vector3d bp = p - b;
-    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
     if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        const double v = d1 / (d1 - d3);
-        return {1 - v, v, 0};
-    }
-    const Eigen::Vector3d cp = p - c;
-    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return onEdge(d1 / (d1 - d3), 0, 1);
     if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        const double w = d2 / (d2 - d6);
-        return {1 - w, 0, w};
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return {0, 1 - w, w};
-    }
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return onEdge(d2 / (d2 - d6), 0, 2);
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return onEdge((d4 - d3) / ((d4 - d3) + (d5 - d6)), 1, 2);
     const double denom = va + vb + vc;
     if (!(denom > 0)) return {1, 0, 0};
     const double v = vb / denom, w = vc / denom;

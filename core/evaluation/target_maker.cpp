@@ -234,18 +234,31 @@ std::vector<JointTurn> tPoseTurns(const Character& biped) {
     return turns;
 }
 
+namespace {
+
+/// The vertex of `mesh` nearest `position`, and its position.
+void snapToNearest(const TriMesh& mesh, int& index, Eigen::Vector3d& position) {
+    int best = 0;
+    double bd = 1e300;
+    for (int v = 0; v < mesh.vertexCount(); ++v) {
+        const double d = (mesh.V.row(v).transpose() - position).squaredNorm();
+        if (d < bd) bd = d, best = v;
+    }
+    index = best;
+    position = mesh.V.row(best).transpose();
+}
+
+}  // namespace
+
 MarkerSet snapMarkerTargets(const MarkerSet& markers, const TriMesh& target) {
     MarkerSet m = markers;
-    for (MarkerPair& p : m.pairs) {
-        int best = 0;
-        double bd = 1e300;
-        for (int v = 0; v < target.vertexCount(); ++v) {
-            const double d = (target.V.row(v).transpose() - p.targetPosition).squaredNorm();
-            if (d < bd) bd = d, best = v;
-        }
-        p.target = best;
-        p.targetPosition = target.V.row(best).transpose();
-    }
+    for (MarkerPair& p : m.pairs) snapToNearest(target, p.target, p.targetPosition);
+    return m;
+}
+
+MarkerSet snapMarkerSources(const MarkerSet& markers, const TriMesh& source) {
+    MarkerSet m = markers;
+    for (MarkerPair& p : m.pairs) snapToNearest(source, p.source, p.sourcePosition);
     return m;
 }
 

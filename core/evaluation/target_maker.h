@@ -75,4 +75,7 @@ MarkerSet moveMarkerTargets(const MarkerSet& markers, const TriMesh& movedTarget
 /// stored target position (a written and re-read file may order its vertices differently).
 MarkerSet snapMarkerTargets(const MarkerSet& markers, const TriMesh& target);
 
+/// The same for the source side: each pair takes the vertex of `source` nearest its stored source position.
+MarkerSet snapMarkerSources(const MarkerSet& markers, const TriMesh& source);
+
 }  // namespace rt

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
+#include <numeric>
 #include <unordered_map>
 #include <utility>
 
@@ -228,6 +230,9 @@ void weldByPosition(const Character& character, double relTolerance, WeldedSurfa
 /// no cluster holds two parts.
 void splitByPart(const MeshParts& parts, WeldedSurface& s) {
     const int clusters = static_cast<int>(s.originalOf.size());
+    s.clusterOf.resize(clusters);
+    std::iota(s.clusterOf.begin(), s.clusterOf.end(), 0);
+    const std::vector<int> clusterOfOriginal = s.weldedOf;
     std::vector<int> firstPart(clusters, -1);
     bool mixed = false;
     for (size_t v = 0; v < s.weldedOf.size(); ++v) {
@@ -256,8 +261,40 @@ void splitByPart(const MeshParts& parts, WeldedSurface& s) {
         s.weldedOf[v] = it->second;
     }
     s.keptApart = static_cast<int>(originalOf.size()) - clusters;
+    s.clusterOf.resize(originalOf.size());
+    for (size_t w = 0; w < originalOf.size(); ++w) s.clusterOf[w] = clusterOfOriginal[originalOf[w]];
     s.originalOf = std::move(originalOf);
     s.partOf = std::move(partOf);
+}
+
+/// The positions the parts are found on: each position cluster (`s.weldedOf`), split where the copies of a
+/// rigged mesh carry different weights (by more than kPartWeightDifference, L1), so a seam between them
+/// joins no faces: the meshes of a character made of parts meet there, each with its own weights, and stay
+/// apart. `positionOf` per original vertex; returns the number of positions.
+int weightedPositions(const Character& character, const WeldedSurface& s, std::vector<int>& positionOf) {
+    positionOf = s.weldedOf;
+    int positions = static_cast<int>(s.originalOf.size());
+    // Per cluster, its weight classes: (first original vertex's weights, position id).
+    std::vector<std::vector<std::pair<const std::vector<Influence>*, int>>> classes(s.originalOf.size());
+    for (size_t mi = 0; mi < character.meshes.size(); ++mi) {
+        const Mesh& m = character.meshes[mi];
+        if (m.skin.weights.size() != static_cast<size_t>(m.vertexCount())) continue;
+        for (int v = 0; v < m.vertexCount(); ++v) {
+            const int o = s.meshOffset[mi] + v, cluster = s.weldedOf[o];
+            if (cluster < 0) continue;
+            auto& list = classes[cluster];
+            const auto it = std::find_if(list.begin(), list.end(), [&](const auto& c) {
+                return weightDistance(*c.first, m.skin.weights[v]) <= kPartWeightDifference;
+            });
+            if (it != list.end()) {
+                positionOf[o] = it->second;
+            } else {
+                positionOf[o] = list.empty() ? cluster : positions++;
+                list.emplace_back(&m.skin.weights[v], positionOf[o]);
+            }
+        }
+    }
+    return positions;
 }
 
 }  // namespace
@@ -283,6 +320,15 @@ Character riggedCopy(const Character& target, const Skeleton& skeleton, const st
     return ch;
 }
 
+double weightDistance(const std::vector<Influence>& a, const std::vector<Influence>& b) {
+    std::map<int, double> d;
+    for (const Influence& x : a) d[x.joint] += x.weight;
+    for (const Influence& x : b) d[x.joint] -= x.weight;
+    double sum = 0;
+    for (const auto& [j, w] : d) sum += std::abs(w);
+    return sum;
+}
+
 WeldedSurface weldSurface(const Character& character, double relTolerance) {
     WeldedSurface s;
     int total = 0, totalFaces = 0;
@@ -303,10 +349,11 @@ WeldedSurface weldSurface(const Character& character, double relTolerance) {
     Eigen::MatrixX3d allV(total, 3);
     for (size_t mi = 0; mi < character.meshes.size(); ++mi)
         allV.middleRows(s.meshOffset[mi], character.meshes[mi].vertexCount()) = character.meshes[mi].V;
-    Eigen::MatrixX3d clusterV(static_cast<Eigen::Index>(s.originalOf.size()), 3);
-    for (size_t i = 0; i < s.originalOf.size(); ++i)
-        clusterV.row(static_cast<Eigen::Index>(i)) = allV.row(s.originalOf[i]);
-    const MeshParts parts = findMeshParts(all, s.weldedOf, clusterV);
+    std::vector<int> positionOf;
+    Eigen::MatrixX3d positionV(weightedPositions(character, s, positionOf), 3);
+    for (size_t o = 0; o < positionOf.size(); ++o)
+        if (positionOf[o] >= 0) positionV.row(positionOf[o]) = allV.row(s.originalOf[s.weldedOf[o]]);
+    const MeshParts parts = findMeshParts(all, positionOf, positionV);
     s.partCount = parts.count;
     splitByPart(parts, s);
 

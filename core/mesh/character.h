@@ -137,13 +137,16 @@ Character riggedCopy(const Character& target, const Skeleton& skeleton, const st
 /// Vertices are welded only inside a part (findMeshParts over all meshes, core/mesh/mesh_parts.h): where
 /// separate parts touch (a sleeve end on an arm, the boxes of a box character), their coincident vertices
 /// stay apart, so each keeps its own weights. A character whose parts touch nowhere welds purely by
-/// position (as before parts existed: marker files of such characters keep their indices).
+/// position (as before parts existed: marker files of such characters keep their indices). In a rigged
+/// character, meshes whose coincident copies carry different weights (kPartWeightDifference) meet as parts
+/// there: a box character or a limb weighted as its own piece is not glued into one weight set.
 struct WeldedSurface {
     TriMesh mesh;
     std::vector<int> meshOffset;  ///< first concatenated index of each character mesh
     std::vector<int> weldedOf;    ///< concatenated original vertex → welded vertex (-1: no face uses it)
     std::vector<int> originalOf;  ///< welded vertex → one concatenated original vertex (its first)
     std::vector<int> partOf;      ///< welded vertex → part (-1: no face uses it)
+    std::vector<int> clusterOf;   ///< welded vertex → its position cluster (copies kept apart by part share one)
     int partCount = 0;            ///< parts of the character (MeshParts::count)
     int droppedFaces = 0;         ///< faces that became degenerate by welding (removed)
     int keptApart = 0;            ///< welded vertices more than a pure position weld gives (touching parts)
@@ -151,6 +154,15 @@ struct WeldedSurface {
     /// Welded index of vertex `v` of character mesh `m`.
     int welded(int m, int v) const { return weldedOf[meshOffset[m] + v]; }
 };
+
+/// Coincident copies of a rigged character's vertex whose weights differ by more than this (L1 distance of
+/// the weight lists, 0-2) belong to different parts: above the noise of 8-bit weights (2 × 4/255 for four
+/// influences), below any deliberate difference (the samples' copies are equal to the last bit; a limb
+/// weighted as its own piece differs by 2).
+constexpr double kPartWeightDifference = 0.05;
+
+/// L1 distance between two weight lists (Σ over joints of |a − b|, 0..2 for normalised lists).
+double weightDistance(const std::vector<Influence>& a, const std::vector<Influence>& b);
 
 /// Welds vertices closer than `relTolerance` × the median edge length that belong to the same part. Vertices
 /// no face uses are left out before anything is measured (weldedOf -1), so neither the tolerance nor the

@@ -3,42 +3,47 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 
 namespace rt {
 
 namespace {
 
-/// The source's copies: per welded vertex, each mesh's first copy (mesh, vertex).
+/// The source's copies: per position cluster (WeldedSurface::clusterOf: welded vertices kept apart as parts
+/// share one), each mesh's first copy (mesh, vertex).
 struct SourceCopies {
     std::vector<std::vector<std::pair<int, int>>> copies;
     std::vector<char> differs;  ///< copies in two meshes with different weights
+    std::vector<int> clusterOf;  ///< welded vertex → cluster
     bool any = false;
-};
 
-double distanceL1(const std::vector<Influence>& a, const std::vector<Influence>& b) {
-    std::map<int, double> d;
-    for (const Influence& x : a) d[x.joint] += x.weight;
-    for (const Influence& x : b) d[x.joint] -= x.weight;
-    double sum = 0;
-    for (const auto& [j, w] : d) sum += std::abs(w);
-    return sum;
-}
+    const std::vector<std::pair<int, int>>& of(int welded) const { return copies[clusterOf[welded]]; }
+    bool differsAt(int welded) const { return differs[clusterOf[welded]] != 0; }
+};
 
 SourceCopies sourceCopies(const Character& source, const WeldedSurface& surface) {
     SourceCopies out;
-    out.copies.resize(surface.mesh.vertexCount());
-    out.differs.assign(surface.mesh.vertexCount(), 0);
+    const int n = surface.mesh.vertexCount();
+    out.clusterOf = surface.clusterOf;
+    if (out.clusterOf.size() != static_cast<size_t>(n)) {
+        out.clusterOf.resize(n);
+        std::iota(out.clusterOf.begin(), out.clusterOf.end(), 0);
+    }
+    const int clusters = n ? *std::max_element(out.clusterOf.begin(), out.clusterOf.end()) + 1 : 0;
+    out.copies.resize(clusters);
+    out.differs.assign(clusters, 0);
     for (size_t m = 0; m < source.meshes.size(); ++m) {
         const Mesh& mesh = source.meshes[m];
         if (mesh.skin.isEmpty()) continue;
         for (int v = 0; v < mesh.vertexCount(); ++v) {
             const int w = surface.welded(static_cast<int>(m), v);
             if (w < 0) continue;
-            auto& list = out.copies[w];
-            if (std::any_of(list.begin(), list.end(), [&](const auto& c) { return c.first == static_cast<int>(m); })) continue;
+            const int c = out.clusterOf[w];
+            auto& list = out.copies[c];
+            if (std::any_of(list.begin(), list.end(), [&](const auto& x) { return x.first == static_cast<int>(m); })) continue;
             if (!list.empty()) {
                 const auto& first = source.meshes[list.front().first].skin.weights[list.front().second];
-                if (distanceL1(first, mesh.skin.weights[v]) > 1e-9) out.differs[w] = 1, out.any = true;
+                if (weightDistance(first, mesh.skin.weights[v]) > 1e-9) out.differs[c] = 1, out.any = true;
             }
             list.emplace_back(static_cast<int>(m), v);
         }
@@ -49,10 +54,10 @@ SourceCopies sourceCopies(const Character& source, const WeldedSurface& surface)
 /// The one source mesh holding all three corners of welded face f (-1: none or several).
 int meshOfFace(const SourceCopies& c, const TriMesh& mesh, int f) {
     int found = -1;
-    for (const auto& [m, v] : c.copies[mesh.F(f, 0)]) {
+    for (const auto& [m, v] : c.of(mesh.F(f, 0))) {
         bool all = true;
         for (int k = 1; k < 3 && all; ++k) {
-            const auto& list = c.copies[mesh.F(f, k)];
+            const auto& list = c.of(mesh.F(f, k));
             all = std::any_of(list.begin(), list.end(), [&](const auto& x) { return x.first == m; });
         }
         if (!all) continue;
@@ -95,11 +100,11 @@ int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, co
             const int t = targetSurface.welded(static_cast<int>(mt), v);
             if (!sp || !(reliability[t] > 0)) continue;
             bool seam = false;
-            for (int k = 0; k < 3; ++k) seam = seam || copies.differs[sm.F(sp->face, k)];
+            for (int k = 0; k < 3; ++k) seam = seam || copies.differsAt(sm.F(sp->face, k));
             if (!seam) continue;
             std::map<int, double> acc;
             for (int k = 0; k < 3; ++k) {
-                const auto& list = copies.copies[sm.F(sp->face, k)];
+                const auto& list = copies.of(sm.F(sp->face, k));
                 if (list.empty()) continue;
                 auto it = std::find_if(list.begin(), list.end(), [&](const auto& c) { return c.first == own; });
                 const auto& [m, i] = it != list.end() ? *it : list.front();

@@ -2,6 +2,7 @@
 // whole, and touching parts rigid to different bones keep their own weights and separate when posed.
 #include <QtTest>
 #include <functional>
+#include <set>
 
 #include "core/correspondence/closest_matches.h"
 #include "core/io/character_io.h"
@@ -139,6 +140,9 @@ private slots:
     void sampleWithTouchingPartsOntoItsOwnObj();
     void sampleWithTouchingPartsFromAnotherSample();
     void seamCopiesWithOwnWeightsOntoTheirOwnObj();
+    void seamWeightsDecideTheParts();
+    void partsRigOntoItselfReposed_data();
+    void partsRigOntoItselfReposed();
 };
 
 void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
@@ -405,7 +409,13 @@ void TestPartsTransfer::seamCopiesWithOwnWeightsOntoTheirOwnObj() {
     const Character dst = staticCharacter(src);
     QCOMPARE(src.meshes.size(), size_t(2));
     const WeldedSurface ws = weldSurface(src), wd = weldSurface(dst);
-    QCOMPARE(ws.mesh.vertexCount(), weldSurface(whole).mesh.vertexCount());  // the seam is welded
+    // Since session 20 the rigged source's seam, whose copies differ in weight, is a contact of two parts (its
+    // copies kept apart); the static OBJ's seam is one surface, welded as the whole.
+    QCOMPARE(ws.partCount, 2);
+    QCOMPARE(ws.mesh.vertexCount(), weldSurface(whole).mesh.vertexCount() + ws.keptApart);
+    QVERIFY(ws.keptApart >= 8);
+    QCOMPARE(wd.partCount, 1);
+    QCOMPARE(wd.mesh.vertexCount(), weldSurface(whole).mesh.vertexCount());
     const Eigen::MatrixX3d V = ws.mesh.V;
     const auto nearest = [](const Eigen::MatrixX3d& P, const Eigen::Vector3d& p) {
         Eigen::Index best = 0;
@@ -436,6 +446,112 @@ void TestPartsTransfer::seamCopiesWithOwnWeightsOntoTheirOwnObj() {
         differing += upper.skin.weights[a].front().joint != lower.skin.weights[b].front().joint;
     }
     QVERIFY2(differing > 0, "no seam vertex keeps a different dominant joint per part");
+}
+
+void TestPartsTransfer::seamWeightsDecideTheParts() {
+    // A rigged character of two meshes that continue one another (m_naked split at the hips, the seam's
+    // vertices in both): one surface when the seam's copies carry the same weights, or weights that differ by
+    // less than kPartWeightDifference (8-bit rounding); two parts meeting at the seam when they differ more.
+    const Character whole = loadCharacter(kSamples + "/m_naked.gltf");
+    const int welded = weldSurface(whole).mesh.vertexCount();
+    Character same = rt::splitCharacter(whole, {"thigh_L", "thigh_R"}, false);
+    const WeldedSurface ws = weldSurface(same);
+    QCOMPARE(ws.partCount, 1);
+    QCOMPARE(ws.keptApart, 0);
+    QCOMPARE(ws.mesh.vertexCount(), welded);
+    // The legs' seam copies: mesh 1's vertices at a position mesh 0 uses too.
+    std::vector<int> seam;
+    for (int v = 0; v < same.meshes[1].vertexCount(); ++v) {
+        const int w = ws.welded(1, v);
+        for (int u = 0; u < same.meshes[0].vertexCount() && w >= 0; ++u)
+            if (ws.welded(0, u) == w) {
+                seam.push_back(v);
+                break;
+            }
+    }
+    QVERIFY(seam.size() >= 8);
+    const auto reweighted = [&](double by) {
+        Character c = same;
+        for (int v : seam) {
+            auto& list = c.meshes[1].skin.weights[v];
+            list.front().weight -= by / 2;
+            list.push_back({list.front().joint == 0 ? 1 : 0, by / 2});  // L1 distance `by` from the other copy
+        }
+        return weldSurface(c);
+    };
+    const WeldedSurface rounded = reweighted(0.5 * kPartWeightDifference);
+    QCOMPARE(rounded.partCount, 1);
+    QCOMPARE(rounded.keptApart, 0);
+    const WeldedSurface apart = reweighted(2.0 * kPartWeightDifference);
+    QCOMPARE(apart.partCount, 2);
+    std::set<int> seamPositions;  // mesh 1 has UV-seam copies of its own on the seam
+    for (int v : seam) seamPositions.insert(ws.welded(1, v));
+    const int kept = static_cast<int>(seamPositions.size());
+    QCOMPARE(apart.keptApart, kept);
+    QCOMPARE(apart.mesh.vertexCount(), welded + kept);
+    QCOMPARE(apart.mesh.faceCount(), ws.mesh.faceCount());
+    for (int v : seam) {  // the two copies: one position cluster, two parts
+        const int a = apart.welded(1, v);
+        int b = -1;
+        for (int u = 0; u < same.meshes[0].vertexCount(); ++u)
+            if (ws.welded(0, u) == ws.welded(1, v)) b = apart.welded(0, u);
+        QVERIFY(a != b && b >= 0);
+        QCOMPARE(apart.clusterOf[a], apart.clusterOf[b]);
+        QVERIFY(apart.partOf[a] != apart.partOf[b]);
+        QCOMPARE((apart.mesh.V.row(a) - apart.mesh.V.row(b)).norm(), 0.0);
+    }
+    // A static copy has no weights to tell: one surface.
+    QCOMPARE(weldSurface(staticCharacter(rt::splitCharacter(whole, {"thigh_L", "thigh_R"}, true))).partCount, 1);
+}
+
+void TestPartsTransfer::partsRigOntoItselfReposed_data() {
+    QTest::addColumn<QString>("name");
+    QTest::addColumn<QString>("partRoot");
+    QTest::addColumn<QString>("turned");
+    QTest::addColumn<double>("degrees");
+    QTest::newRow("m_naked, legs their own part, apart 30") << "m_naked" << "thigh_L" << "thigh_L" << 30.0;
+    QTest::newRow("horse_celtic, the neck its own part, raised 30") << "horse_celtic" << "neck" << "neck" << -30.0;
+}
+
+void TestPartsTransfer::partsRigOntoItselfReposed() {
+    QFETCH(QString, name);
+    QFETCH(QString, partRoot);
+    QFETCH(QString, turned);
+    QFETCH(double, degrees);
+    // A character of parts weighted each to its own side's joints (the seam's copies differ), onto itself
+    // re-posed by its own rig: the seam opens in the target, and each part must read its weights from its
+    // own part of the source. Welded into one surface (as before session 20) the source's seam kept the body's
+    // weights, so the posed source did not open where the target did and the leg's seam vertices took the
+    // hip's weights (quality set, m_naked_parts_reposed: deformation max 7.3 %, the horse's 5.3 %).
+    const Character whole = loadCharacter(kSamples + "/" + name.toStdString() + ".gltf");
+    std::vector<std::string> roots{partRoot.toStdString()};
+    if (name == "m_naked") roots.push_back("thigh_R");
+    const Character src = rt::splitCharacter(whole, roots, true);
+    std::vector<JointTurn> turns{{turned.toStdString(), Eigen::Vector3d::UnitZ(), degrees}};
+    if (name == "m_naked") turns.push_back({"thigh_R", Eigen::Vector3d::UnitZ(), -degrees});
+    else turns.front().axis = Eigen::Vector3d::UnitX();
+    const Character reference = reposeCharacter(src, turns);
+    const Character dst = staticCharacter(reference);
+    const WeldedSurface ws = weldSurface(src), wr = weldSurface(reference), wd = weldSurface(dst);
+    QCOMPARE(ws.partCount, 2);
+    // Pairs spread over the body, each source vertex onto its re-posed position.
+    MarkerSet markers;
+    for (int i = 0; i < ws.mesh.vertexCount(); i += 19) {
+        MarkerPair p;
+        p.source = i;
+        p.sourcePosition = ws.mesh.V.row(i).transpose();
+        const Eigen::Vector3d moved = wr.mesh.V.row(wr.weldedOf[ws.originalOf[i]]).transpose();
+        p.target = nearestVertex(wd.mesh, moved);
+        p.targetPosition = wd.mesh.V.row(p.target).transpose();
+        markers.pairs.push_back(p);
+    }
+    const TransferResult r = transferRig(src, dst, markers);
+    const RigEvaluation e = evaluateRig(r.character, reference);
+    qInfo("%s parts onto itself re-posed: deformation mean %.3f max %.3f %%, joint max %.3f %%, weight L1 %.4f",
+          qPrintable(name), e.deformMean, e.deformMax, e.jointMax, e.weightL1);
+    QVERIFY2(e.deformMax <= 0.5, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
+    QVERIFY2(e.weightL1 <= 0.01, qPrintable(QString("weight L1 %1").arg(e.weightL1)));
+    QCOMPARE(r.character.meshes.size(), size_t(2));
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)
