@@ -138,8 +138,10 @@ Character riggedCopy(const Character& target, const Skeleton& skeleton, const st
 /// separate parts touch (a sleeve end on an arm, the boxes of a box character), their coincident vertices
 /// stay apart, so each keeps its own weights. A character whose parts touch nowhere welds purely by
 /// position (as before parts existed: marker files of such characters keep their indices). In a rigged
-/// character, meshes whose coincident copies carry different weights (kPartWeightDifference) meet as parts
-/// there: a box character or a limb weighted as its own piece is not glued into one weight set.
+/// character, coincident copies that carry different weights (kPartWeightDifference; in one mesh or in
+/// several) join no faces, so where they cut the surface apart (a box character, a limb weighted as its own
+/// piece) the pieces meet as parts and are not glued into one weight set; a seam that does not cut the surface
+/// apart stays one part and welds as before. A rigged file used as a target welds by its own weights too.
 struct WeldedSurface {
     TriMesh mesh;
     std::vector<int> meshOffset;  ///< first concatenated index of each character mesh

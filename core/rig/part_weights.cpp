@@ -9,15 +9,20 @@ namespace rt {
 
 namespace {
 
+/// One original copy of a source position: its mesh, its vertex there, its welded vertex.
+struct Copy {
+    int mesh, vertex, welded;
+};
+
 /// The source's copies: per position cluster (WeldedSurface::clusterOf: welded vertices kept apart as parts
-/// share one), each mesh's first copy (mesh, vertex).
+/// share one), the first copy of each (mesh, welded vertex).
 struct SourceCopies {
-    std::vector<std::vector<std::pair<int, int>>> copies;
-    std::vector<char> differs;  ///< copies in two meshes with different weights
+    std::vector<std::vector<Copy>> copies;
+    std::vector<char> differs;  ///< copies with different weights
     std::vector<int> clusterOf;  ///< welded vertex → cluster
     bool any = false;
 
-    const std::vector<std::pair<int, int>>& of(int welded) const { return copies[clusterOf[welded]]; }
+    const std::vector<Copy>& of(int welded) const { return copies[clusterOf[welded]]; }
     bool differsAt(int welded) const { return differs[clusterOf[welded]] != 0; }
 };
 
@@ -40,12 +45,13 @@ SourceCopies sourceCopies(const Character& source, const WeldedSurface& surface)
             if (w < 0) continue;
             const int c = out.clusterOf[w];
             auto& list = out.copies[c];
-            if (std::any_of(list.begin(), list.end(), [&](const auto& x) { return x.first == static_cast<int>(m); })) continue;
+            if (std::any_of(list.begin(), list.end(), [&](const Copy& x) { return x.mesh == static_cast<int>(m) && x.welded == w; }))
+                continue;
             if (!list.empty()) {
-                const auto& first = source.meshes[list.front().first].skin.weights[list.front().second];
+                const auto& first = source.meshes[list.front().mesh].skin.weights[list.front().vertex];
                 if (weightDistance(first, mesh.skin.weights[v]) > 1e-9) out.differs[c] = 1, out.any = true;
             }
-            list.emplace_back(static_cast<int>(m), v);
+            list.push_back({static_cast<int>(m), v, w});
         }
     }
     return out;
@@ -54,11 +60,13 @@ SourceCopies sourceCopies(const Character& source, const WeldedSurface& surface)
 /// The one source mesh holding all three corners of welded face f (-1: none or several).
 int meshOfFace(const SourceCopies& c, const TriMesh& mesh, int f) {
     int found = -1;
-    for (const auto& [m, v] : c.of(mesh.F(f, 0))) {
+    for (const Copy& first : c.of(mesh.F(f, 0))) {
+        const int m = first.mesh;
+        if (m == found) continue;  // another copy of the same mesh at this corner
         bool all = true;
         for (int k = 1; k < 3 && all; ++k) {
             const auto& list = c.of(mesh.F(f, k));
-            all = std::any_of(list.begin(), list.end(), [&](const auto& x) { return x.first == m; });
+            all = std::any_of(list.begin(), list.end(), [&](const Copy& x) { return x.mesh == m; });
         }
         if (!all) continue;
         if (found >= 0) return -1;
@@ -104,11 +112,18 @@ int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, co
             if (!seam) continue;
             std::map<int, double> acc;
             for (int k = 0; k < 3; ++k) {
-                const auto& list = copies.of(sm.F(sp->face, k));
+                const int corner = sm.F(sp->face, k);
+                const auto& list = copies.of(corner);
                 if (list.empty()) continue;
-                auto it = std::find_if(list.begin(), list.end(), [&](const auto& c) { return c.first == own; });
-                const auto& [m, i] = it != list.end() ? *it : list.front();
-                for (const Influence& inf : source.meshes[m].skin.weights[i]) acc[inf.joint] += sp->bary[k] * inf.weight;
+                // The corner's own copy in the target mesh's source mesh, else that mesh's copy kept apart at the
+                // same position, else the corner's own copy in another mesh.
+                const auto find = [&](auto&& wanted) { return std::find_if(list.begin(), list.end(), wanted); };
+                auto it = find([&](const Copy& c) { return c.mesh == own && c.welded == corner; });
+                if (it == list.end()) it = find([&](const Copy& c) { return c.mesh == own; });
+                if (it == list.end()) it = find([&](const Copy& c) { return c.welded == corner; });
+                const Copy& copy = it != list.end() ? *it : list.front();
+                for (const Influence& inf : source.meshes[copy.mesh].skin.weights[copy.vertex])
+                    acc[inf.joint] += sp->bary[k] * inf.weight;
             }
             Skin one;
             one.weights.resize(1);

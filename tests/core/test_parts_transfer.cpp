@@ -479,9 +479,11 @@ void TestPartsTransfer::seamWeightsDecideTheParts() {
         }
         return weldSurface(c);
     };
+    QCOMPARE(ws.clusterOf.size(), static_cast<size_t>(ws.mesh.vertexCount()));
     const WeldedSurface rounded = reweighted(0.5 * kPartWeightDifference);
     QCOMPARE(rounded.partCount, 1);
     QCOMPARE(rounded.keptApart, 0);
+    QCOMPARE(rounded.clusterOf.size(), static_cast<size_t>(rounded.mesh.vertexCount()));
     const WeldedSurface apart = reweighted(2.0 * kPartWeightDifference);
     QCOMPARE(apart.partCount, 2);
     std::set<int> seamPositions;  // mesh 1 has UV-seam copies of its own on the seam
