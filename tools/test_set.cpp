@@ -199,6 +199,25 @@ public:
                 snapMarkerTargets(m, weldSurface(loadCharacter(obj)).mesh), how);
     }
 
+    /// A character of parts onto another character cut into parts at the same joints (point 4 between two
+    /// bodies): the source sample split with own-side weights (OUT/SOURCE_parts_rig.gltf, written by
+    /// partsReposed first) onto the target sample split alike, whose own-side rig is the reference; the
+    /// committed SOURCE_to_TARGET markers snapped onto both by position. The two are cut where each artist's
+    /// weights put the seam, so the pieces meet at other places.
+    void partsOnto(const std::string& source, const std::string& target, const std::vector<std::string>& partRoots,
+                   const std::string& how) {
+        const std::string sourcePath = m_out + "/" + source + "_parts_rig.gltf";
+        const WeldedSurface sourceParts = weldSurface(loadCharacter(sourcePath));
+        const Character parts = splitCharacter(sample(target), partRoots, true);
+        const std::string name = target + "_parts";
+        const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
+        saveCharacter(parts, gltf);
+        saveCharacter(staticCharacter(parts), obj);
+        const MarkerSet m = snapMarkerSources(markers(source, target), sourceParts.mesh);
+        addCase(name, "multi-part", source + "_parts_rig", sourcePath, obj, gltf,
+                snapMarkerTargets(m, weldSurface(loadCharacter(obj)).mesh), how);
+    }
+
     /// `character` written as OUT/NAME.gltf; its path.
     std::string written(const Character& character, const std::string& name) {
         const std::string path = m_out + "/" + name + ".gltf";
@@ -425,6 +444,13 @@ std::vector<SetCase> writeTestSet(const std::string& samplesDir, const std::stri
     w.partsReposed("horse_celtic", {"neck"}, {{"neck", V::UnitX(), -30}},
                    "horse_celtic split at the neck as horse_celtic_split, own-side weights, onto itself with the neck "
                    "raised 30 deg");
+    for (const char* t : {"f_dress", "m_pants"})
+        w.partsOnto("m_naked", t, {"thigh_L", "thigh_R"},
+                    "m_naked_parts_rig (split at the hips, own-side weights) onto the sample split alike, its own-side "
+                    "rig the reference; committed markers");
+    w.partsOnto("horse_celtic", "horse_tessalian", {"neck"},
+                "horse_celtic_parts_rig (split at the neck, own-side weights) onto horse_tessalian split alike; "
+                "committed markers");
     w.partsSelf("m_naked", {"thigh_L", "thigh_R"},
                 "m_naked_parts (legs their own meshes, each part weighted by its own side's joints) onto its own OBJ");
     w.partsSelf("horse_celtic", {"neck"},

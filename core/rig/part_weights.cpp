@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
 
 namespace rt {
 
@@ -75,6 +76,31 @@ int meshOfFace(const SourceCopies& c, const TriMesh& mesh, int f) {
     return found;
 }
 
+/// `mesh`'s weights restricted to the joints that weigh on `piece` (renormalised; a vertex with none of them
+/// keeps its weights). Returns the number of vertices changed.
+int keepJointsOf(const Mesh& piece, Mesh& mesh, int maxInfluences) {
+    std::set<int> joints;
+    for (const auto& list : piece.skin.weights)
+        for (const Influence& inf : list)
+            if (inf.weight > 0) joints.insert(inf.joint);
+    int changed = 0;
+    for (auto& list : mesh.skin.weights) {
+        Skin one;
+        one.weights.resize(1);
+        double kept = 0, all = 0;
+        for (const Influence& inf : list) {
+            all += inf.weight;
+            if (joints.count(inf.joint)) one.weights[0].push_back(inf), kept += inf.weight;
+        }
+        if (!(kept > 0) || kept >= all) continue;
+        for (Influence& inf : one.weights[0]) inf.weight /= kept;
+        one.limitInfluences(maxInfluences);
+        list = one.weights[0];
+        ++changed;
+    }
+    return changed;
+}
+
 }  // namespace
 
 int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, const Character& source,
@@ -99,9 +125,11 @@ int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, co
                 const int s = meshOfFace(copies, sm, sp->face);
                 if (s >= 0) ++votes[s];
             }
-        int own = -1, best = 0;
-        for (const auto& [s, n] : votes)
+        int own = -1, best = 0, total = 0;
+        for (const auto& [s, n] : votes) {
+            total += n;
             if (n > best) best = n, own = s;
+        }
         if (own < 0) continue;
         for (int v = 0; v < mesh.vertexCount(); ++v) {
             const SurfacePoint* sp = matchOf(static_cast<int>(mt), v);
@@ -134,6 +162,10 @@ int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, co
             mesh.skin.weights[v] = one.weights[0];
             ++changed;
         }
+        // A target mesh that is a piece of its own (nearly all its matches on one source mesh) moves with that
+        // source mesh's joints only: a match across the seam (the pieces of two characters are cut at other
+        // places) does not bring in the other piece's joints.
+        if (best >= kOwnMeshShare * total) changed += keepJointsOf(source.meshes[own], mesh, maxInfluences);
     }
     return changed;
 }

@@ -11,11 +11,20 @@
 
 namespace rt {
 
+/// The share of a target mesh's matches that must lie on one source mesh for the target mesh to be taken as
+/// that mesh's counterpart piece (readOwnPartWeights). A single mesh over a source of two pieces has 57-62 %
+/// on the larger one (m_pants, f_dress onto m_naked split at the hips); the pieces of another character cut
+/// at the hips have 97-100 % on their counterparts.
+constexpr double kOwnMeshShare = 0.9;
+
 /// `target` (rigged already: its weights from the welded target surface) is changed where a trusted target
 /// vertex (`reliability` > 0, per welded target vertex) is matched (`corr`, onto the welded source surface)
 /// to a face with a corner whose source copies differ in weight between meshes: each original copy of it in
 /// target mesh m then interpolates the weights of the copies in source mesh s(m) (the source mesh most of m's
 /// matches lie on; a corner with no copy there keeps its welded weights), limited to `maxInfluences`.
+/// Then a target mesh whose matches lie on s(m) for at least kOwnMeshShare of them (a piece of its own, as the
+/// source's pieces are) keeps only the joints that weigh on s(m), renormalised: a piece cut elsewhere than the
+/// source's does not take the neighbouring piece's joints where its matches cross the seam.
 /// Nothing changes when no source seam has differing copies. Returns the number of vertices changed.
 int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, const Character& source,
                        const WeldedSurface& sourceSurface, const CorrespondenceResult& corr,

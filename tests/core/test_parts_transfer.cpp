@@ -143,6 +143,7 @@ private slots:
     void seamWeightsDecideTheParts();
     void partsRigOntoItselfReposed_data();
     void partsRigOntoItselfReposed();
+    void piecesOfAnotherBodyKeepTheirJoints();
 };
 
 void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
@@ -554,6 +555,42 @@ void TestPartsTransfer::partsRigOntoItselfReposed() {
     QVERIFY2(e.deformMax <= 0.5, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
     QVERIFY2(e.weightL1 <= 0.01, qPrintable(QString("weight L1 %1").arg(e.weightL1)));
     QCOMPARE(r.character.meshes.size(), size_t(2));
+}
+
+void TestPartsTransfer::piecesOfAnotherBodyKeepTheirJoints() {
+    // m_naked split at the hips with own-side weights onto m_pants split alike (the set's m_pants_parts): the
+    // two artists' weights cut the hips at other places, so some matches of a piece cross the seam onto the
+    // other piece of the source. Each target mesh (97-100 % of its matches on its counterpart, kOwnMeshShare)
+    // keeps the joints of its counterpart only. Before: the buttock's body vertices took thigh 0.90
+    // (deformation max 16.9 %); now hip (9.05 %, the rest the reference's own mixed vertices).
+    const Character naked = loadCharacter(kSamples + "/m_naked.gltf"), pants = loadCharacter(kSamples + "/m_pants.gltf");
+    const std::vector<std::string> roots{"thigh_L", "thigh_R"};
+    const Character src = rt::splitCharacter(naked, roots, true), reference = rt::splitCharacter(pants, roots, true);
+    const Character dst = staticCharacter(reference);
+    const WeldedSurface ws = weldSurface(src), wd = weldSurface(dst);
+    MarkerSet markers = loadMarkers(kMarkers + "/m_naked_to_m_pants.json", weldSurface(naked).mesh, weldSurface(pants).mesh);
+    markers = snapMarkerTargets(snapMarkerSources(markers, ws.mesh), wd.mesh);
+    const TransferResult r = transferRig(src, dst, markers);
+    QCOMPARE(r.character.meshes.size(), size_t(2));
+    for (int m = 0; m < 2; ++m) {
+        std::set<int> own;
+        for (const auto& list : src.meshes[m].skin.weights)
+            for (const Influence& inf : list) own.insert(inf.joint);
+        int mixed = 0, kept = 0;  // vertices with both pieces' joints; with the other piece's only (left as they were)
+        for (const auto& list : r.character.meshes[m].skin.weights) {
+            int a = 0, b = 0;
+            for (const Influence& inf : list) (own.count(inf.joint) ? a : b) += inf.weight > 0;
+            mixed += a > 0 && b > 0;
+            kept += a == 0 && b > 0;
+        }
+        QVERIFY2(mixed == 0, qPrintable(QString("mesh %1: %2 vertices mix the two pieces' joints").arg(m).arg(mixed)));
+        QVERIFY(kept <= 3);
+    }
+    const RigEvaluation e = evaluateRig(r.character, reference);
+    qInfo("m_naked pieces onto m_pants pieces: deformation mean %.3f max %.3f %%, weight L1 %.4f", e.deformMean,
+          e.deformMax, e.weightL1);
+    QVERIFY2(e.deformMax <= 10.0, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
+    QVERIFY2(e.deformMean <= 0.14, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)
