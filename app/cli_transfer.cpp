@@ -150,7 +150,8 @@ void setTransferParam(TransferParams& params, const std::string& assignment) {
         {"skeletonMaxDistance", &params.skeletonMaxDistance},
         {"skeleton.tangentialTranslation", &params.skeleton.tangentialTranslation},
         {"planeAsymmetry", &params.planeAsymmetry},
-        {"symmetricSkeletonZone", &params.symmetricSkeletonZone}};
+        {"symmetricSkeletonZone", &params.symmetricSkeletonZone},
+        {"unmarkedLimbs.farPair", &params.unmarkedLimbs.farPair}};
     const std::map<std::string, bool*> flags = {{"prefit.targetToSource", &f.targetToSource},
                                                 {"prefit.refitAfterZones", &f.refitAfterZones},
                                                 {"prefit.fitLengths", &f.fitLengths},

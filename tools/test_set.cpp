@@ -345,6 +345,12 @@ void humanCases(SetWriter& w) {
         w.rescaled(c, "m_naked", t, "prop07", bipedProportions(0.7), "arms, legs, torso bones x0.7");
         w.rescaled(c, "m_naked", t, "prop14", bipedProportions(1.4), "arms, legs, torso bones x1.4");
     }
+    // The outfits added in session 15 in another rest pose too (session 20).
+    for (const char* t : {"f_armor_dress", "m_hero_tunic", "m_pants"}) {
+        const std::string c = "human-clothed";
+        w.reposed(c, "m_naked", t, "arms_up45", armsRaised(45), "arm_L/arm_R raised 45 deg (sample markers moved along)");
+        w.reposed(c, "m_naked", t, "legs_apart30", legsApart(30), "thigh_L/thigh_R each 30 deg outward");
+    }
 }
 
 /// Issue 4's targets (rigtransfer-make-targets without --set, scripts/quality.sh), so the set shows that

@@ -87,7 +87,7 @@ PreparedSource prepareSource(const Character& source, const WeldedSurface& sourc
         const auto turned = searchUnmarkedLimbs(posed, source.skeleton, sourceWeights, target, targetTree ? *targetTree : own,
                                                 markers, params.prefit, params.unmarkedLimbs, progress.sub(0.7, 1.0));
         if (!turned.empty()) {
-            std::string line = "the limb search turned the joints no marker reaches first (degrees):";
+            std::string line = "the limb search turned the joints no marker reaches, or whose pairs the first fit left far off, first (degrees):";
             for (const auto& [name, degrees] : turned) line += " " + name + " " + std::to_string(std::lround(degrees));
             posed.fit.warnings.push_back(line);
         }

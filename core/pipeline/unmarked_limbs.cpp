@@ -45,6 +45,50 @@ std::vector<double> relativeTurns(const Skeleton& sk, const Matrix4dList& motion
     return out;
 }
 
+/// Distance of pair `p`'s source vertex on `posed` under `similarity` from its target position.
+double pairDistance(const MarkerPair& p, const TriMesh& posed, const Eigen::Matrix4d& similarity) {
+    return (applyTransform(similarity, posed.V.row(p.source).transpose()) - p.targetPosition).norm();
+}
+
+/// RMS of pairDistance over the pairs `which`.
+double rmsDistance(const MarkerSet& markers, const std::vector<int>& which, const TriMesh& posed,
+                   const Eigen::Matrix4d& similarity) {
+    double sum = 0;
+    for (int i : which) sum += std::pow(pairDistance(markers.pairs[i], posed, similarity), 2);
+    return which.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(which.size()));
+}
+
+/// The limbs that pairs left far off free: per joint 1 when it lies in the subtree of a chain's top, the chain
+/// running from the dominant joint of a pair farther than `far` (× `diag`) from its target position under the
+/// fit (`posed`: the posed surface, `similarity`) up to the joint below the first one with two weighted branches.
+/// `farPairs` gets those pairs' indices.
+std::vector<char> farLimbs(const Skeleton& sk, const TriMesh& posed, const Eigen::Matrix4d& similarity,
+                           const std::vector<std::vector<Influence>>& weights, const MarkerSet& markers, double far,
+                           double diag, std::vector<int>& farPairs) {
+    const int J = sk.jointCount();
+    std::vector<char> weighted(J, 0);  // the joint's subtree carries weight
+    for (const auto& list : weights)
+        for (const Influence& inf : list)
+            if (inf.joint >= 0 && inf.joint < J && inf.weight > 0)
+                for (int j = inf.joint; j >= 0 && !weighted[j]; j = sk.joints[j].parent) weighted[j] = 1;
+    std::vector<int> branches(J, 0);
+    for (int j = 0; j < J; ++j)
+        if (weighted[j] && sk.joints[j].parent >= 0) ++branches[sk.joints[j].parent];
+    std::vector<char> top(J, 0), freed(J, 0);
+    farPairs.clear();
+    for (int i = 0; far > 0 && i < markers.size(); ++i) {
+        const MarkerPair& p = markers.pairs[i];
+        if (p.source < 0 || p.source >= posed.vertexCount() || !(pairDistance(p, posed, similarity) > far * diag)) continue;
+        farPairs.push_back(i);
+        int j = dominantJoint(weights[p.source], J);
+        while (j >= 0 && sk.joints[j].parent >= 0 && branches[sk.joints[j].parent] <= 1) j = sk.joints[j].parent;
+        if (j >= 0 && sk.joints[j].parent >= 0) top[j] = 1;
+    }
+    for (int j = 0; j < J; ++j)  // parents come first
+        freed[j] = top[j] || (sk.joints[j].parent >= 0 && freed[sk.joints[j].parent]);
+    return freed;
+}
+
 }  // namespace
 
 void takePosedPositions(WeldedSurface& surface, const Character& posed) {
@@ -55,16 +99,21 @@ void takePosedPositions(WeldedSurface& surface, const Character& posed) {
     }
 }
 
-std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed, const Skeleton& unposedSkeleton,
-                                                                const std::vector<std::vector<Influence>>& weights,
-                                                                const TriMesh& target, const ClosestPointTree& targetTree,
-                                                                const MarkerSet& markers, const ArticulatedPrefitParams& prefit,
-                                                                const UnmarkedLimbParams& params, const Progress& progress) {
+namespace {
+
+/// One limb search on `posed` with `pinned` (source vertices), the fit again from the turned pose, and the
+/// choice: kept when the fit ends nearer the target by params.margin and, with `farPairs`, brings those pairs
+/// within the pose fit's trust distance (RMS; ArticulatedPrefitParams::trustDistance × target diagonal). Kept: `posed` becomes it (as one fit from the unposed
+/// source) and the turned joints come back with their search turn in degrees.
+std::vector<std::pair<std::string, double>> searchAndFit(PosedFit& posed, const Skeleton& unposedSkeleton,
+                                                         const std::vector<std::vector<Influence>>& weights,
+                                                         const TriMesh& target, const ClosestPointTree& targetTree,
+                                                         const MarkerSet& markers, const ArticulatedPrefitParams& prefit,
+                                                         const UnmarkedLimbParams& params, const std::vector<int>& pinned,
+                                                         const std::vector<int>& farPairs, const Progress& progress) {
     const Skeleton& sk = posed.character.skeleton;
     const int J = sk.jointCount();
-    if (!params.enabled || targetTree.isEmpty() || J == 0 || posed.fit.motion.size() != static_cast<size_t>(J)) return {};
-    std::vector<int> pinned;
-    for (const MarkerPair& p : markers.pairs) pinned.push_back(p.source);
+    const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
     const JointSymmetry symmetry = findJointSymmetry(unposedSkeleton);
     const LimbSearchResult search = searchLimbTurns(sk, posed.surface.mesh, weights, posed.fit.similarity, target, targetTree,
                                                     vertexNormals(target), params.search, &symmetry, &pinned);
@@ -81,7 +130,6 @@ std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed,
     } catch (const InputError&) {
         return {};  // the turned pose is refused (markers' spread on the moved surface): the first fit stands
     }
-    const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
     const double before = distanceToTarget(posed.surface.mesh, posed.fit.similarity, target, targetTree, diag);
     const Character refitted = turned.fit.posed
                                    ? poseCharacterBind(turned.character, turned.fit.motion, turned.fit.skinning)
@@ -90,6 +138,11 @@ std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed,
     takePosedPositions(refittedSurface, refitted);
     const double after = distanceToTarget(refittedSurface.mesh, turned.fit.similarity, target, targetTree, diag);
     if (!(after < (1.0 - params.margin) * before)) return {};
+    // Where far pairs freed a limb, the search must also bring them near: under a robe the surface says little,
+    // and a turn the grid found (a thigh 25° out where it is 12°) fits the cloth about as well as the right one.
+    if (!farPairs.empty() &&
+        !(rmsDistance(markers, farPairs, refittedSurface.mesh, turned.fit.similarity) <= prefit.trustDistance * diag))
+        return {};
 
     // Kept: one fit from the unposed source, as the later stages and the report expect.
     ArticulatedPrefitResult fit = turned.fit;
@@ -106,6 +159,37 @@ std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed,
     posed.character = refitted;
     posed.surface = std::move(refittedSurface);
     posed.fit = std::move(fit);
+    return out;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> searchUnmarkedLimbs(PosedFit& posed, const Skeleton& unposedSkeleton,
+                                                                const std::vector<std::vector<Influence>>& weights,
+                                                                const TriMesh& target, const ClosestPointTree& targetTree,
+                                                                const MarkerSet& markers, const ArticulatedPrefitParams& prefit,
+                                                                const UnmarkedLimbParams& params, const Progress& progress) {
+    const Skeleton& sk = posed.character.skeleton;
+    const int J = sk.jointCount();
+    if (!params.enabled || targetTree.isEmpty() || J == 0 || posed.fit.motion.size() != static_cast<size_t>(J)) return {};
+    // The limbs no marker reaches: every pair pins its vertex's dominant joint and the joints above it.
+    std::vector<int> pinned;
+    for (const MarkerPair& p : markers.pairs) pinned.push_back(p.source);
+    std::vector<std::pair<std::string, double>> out =
+        searchAndFit(posed, unposedSkeleton, weights, target, targetTree, markers, prefit, params, pinned, {}, progress);
+    // Then the limbs whose pairs the fit left far off, alone: every vertex outside them pins.
+    std::vector<int> farPairs;
+    const double diag = std::max(boundingBoxDiagonal(target.V), 1e-12);
+    const std::vector<char> freed =
+        farLimbs(sk, posed.surface.mesh, posed.fit.similarity, weights, markers, params.farPair, diag, farPairs);
+    if (farPairs.empty()) return out;
+    pinned.clear();
+    for (int v = 0; v < static_cast<int>(weights.size()); ++v) {
+        const int j = dominantJoint(weights[v], J);
+        if (j >= 0 && !freed[j]) pinned.push_back(v);
+    }
+    const auto more = searchAndFit(posed, unposedSkeleton, weights, target, targetTree, markers, prefit, params, pinned, farPairs, progress);
+    out.insert(out.end(), more.begin(), more.end());
     return out;
 }
 

@@ -24,6 +24,14 @@ struct UnmarkedLimbParams {
     /// surface distance both ways) than the first fit: a body built differently fits some turned limb a
     /// little better by chance (SuggestMarkersParams::searchMargin, the same 10 %).
     double margin = 0.10;
+    /// A marker pair the first fit leaves farther off than this (× target diagonal) does not pin its limb: the
+    /// chain it lies on, from its vertex's dominant joint up to the joint below the first one with two weighted
+    /// branches (a leg under a dress, from the foot to the thigh), is searched too, and every pair on that chain
+    /// leaves the pins. 0: every pair pins its limb (as before session 20).
+    /// Those limbs are searched alone, after the limbs no marker reaches, and the fit from there is kept only
+    /// when it also brings those pairs within the pose fit's trust distance (RMS; under a robe the surface says
+    /// little, and a thigh turned 25° out where it is 12° fits the cloth about as well as the right turn).
+    double farPair = 0.05;
 };
 
 /// The source as the pose fit left it: the character posed (its bind pose the fitted pose), its welded
@@ -37,7 +45,8 @@ struct PosedFit {
 /// `surface` with the positions of `posed` (same welded vertex order; posed from the character it welds).
 void takePosedPositions(WeldedSurface& surface, const Character& posed);
 
-/// Searches the limbs no marker reaches on `posed` (UnmarkedLimbParams) and fits again from the turned pose;
+/// Searches the limbs no marker reaches, or whose pairs the fit left far off (UnmarkedLimbParams::farPair), on
+/// `posed` and fits again from the turned pose;
 /// when that fit is kept, `posed` becomes it and the joints turned come back with their search turn in
 /// degrees; else (nothing turned, no nearer, or the second fit refused) `posed` is left alone and the list is
 /// empty. The kept fit reads as one fit from the unposed source: motions composed (exact), turns and lengths

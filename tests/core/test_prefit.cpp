@@ -114,6 +114,7 @@ private slots:
     void hiddenLegsTurnAtTheirTop();
     void armSwingIsNotSpreadOverTheSpine();
     void manyPairsStillPullTheLimbs();
+    void farPairsFreeTheirLimbForTheSearch();
     void droppedTurnsAreMadeUpFor_data();
     void droppedTurnsAreMadeUpFor();
 };
@@ -204,7 +205,7 @@ void TestPrefit::reposedHorseMeetsTheBounds() {
     QVERIFY(e.deformMax > 10.0);
     QVERIFY(std::abs(with.prefit.turnDegrees[horse.skeleton.find("tail_base")] - 45.0) < 10.0);
     bool said = false;
-    for (const std::string& w : with.warnings) said = said || w.find("no marker reaches first (degrees): tail_base") != std::string::npos;
+    for (const std::string& w : with.warnings) said = said || w.find("first fit left far off, first (degrees): tail_base") != std::string::npos;
     QVERIFY(said);
 }
 
@@ -477,6 +478,32 @@ void TestPrefit::manyPairsStillPullTheLimbs() {
     QVERIFY(capped.deformMean < all.deformMean);
     QVERIFY(capped.deformMax < all.deformMax);
     QVERIFY(capped.deformMean < 0.05);
+}
+
+void TestPrefit::farPairsFreeTheirLimbForTheSearch() {
+    // f_armor_dress with the legs apart 30° each, suggested pairs only (as `transfer` without --markers): the
+    // legs are hidden by the dress down to the ankles, so the pose fit from the source's rest pose turned the
+    // feet 68° towards the pairs on them, 22 % of the diagonal away, instead of the thighs (deformation mean
+    // 2.98 %). The pairs the fit leaves farther off than UnmarkedLimbParams::farPair no longer pin their leg:
+    // the limb search turns the thighs 30° and the fit from there ends near the committed markers' result.
+    const Character source = loadCharacter(kSamples + "/m_naked.gltf");
+    const Character reference = reposeCharacter(loadCharacter(kSamples + "/f_armor_dress.gltf"),
+                                                 {{"thigh_L", Eigen::Vector3d::UnitZ(), 30}, {"thigh_R", Eigen::Vector3d::UnitZ(), -30}});
+    const Character target = test::staticCopy(reference);
+    const MarkerSet pairs = suggestMarkers(source, target).markers();
+    TransferParams pinned;
+    pinned.unmarkedLimbs.farPair = 0;
+    const TransferResult before = transferRig(source, target, pairs, pinned), after = transferRig(source, target, pairs);
+    const RigEvaluation eb = evaluateRig(before.character, reference), ea = evaluateRig(after.character, reference);
+    const int thigh = source.skeleton.find("thigh_L"), foot = source.skeleton.find("foot_L");
+    qInfo("%d suggested pairs: every pair pinning %.3f / %.3f %% (thigh_L %.1f, foot_L %.1f deg); far pairs free "
+          "%.3f / %.3f %% (thigh_L %.1f, foot_L %.1f deg)",
+          pairs.size(), eb.deformMean, eb.deformMax, before.prefit.turnDegrees[thigh], before.prefit.turnDegrees[foot],
+          ea.deformMean, ea.deformMax, after.prefit.turnDegrees[thigh], after.prefit.turnDegrees[foot]);
+    QVERIFY(eb.deformMean > 1.0);  // the premise
+    QVERIFY(std::abs(after.prefit.turnDegrees[thigh] - 30.0) < 5.0);
+    QVERIFY(after.prefit.turnDegrees[foot] < 10.0);
+    QVERIFY(ea.deformMean < 0.6);
 }
 
 QTEST_GUILESS_MAIN(TestPrefit)
