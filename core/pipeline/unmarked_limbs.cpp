@@ -60,8 +60,9 @@ double rmsDistance(const MarkerSet& markers, const std::vector<int>& which, cons
 
 /// The limbs that pairs left far off free: per joint 1 when it lies in the subtree of a chain's top, the chain
 /// running from the dominant joint of a pair farther than `far` (× `diag`) from its target position under the
-/// fit (`posed`: the posed surface, `similarity`) up to the joint below the first one with two weighted branches.
-/// `farPairs` gets those pairs' indices.
+/// fit (`posed`: the posed surface, `similarity`) up to the joint below the first one with two weighted branches,
+/// when that top's subtree carries less than half of the weight (a limb, not the upper body). `farPairs` gets the
+/// pairs that freed a limb.
 std::vector<char> farLimbs(const Skeleton& sk, const TriMesh& posed, const Eigen::Matrix4d& similarity,
                            const std::vector<std::vector<Influence>>& weights, const MarkerSet& markers, double far,
                            double diag, std::vector<int>& farPairs) {
@@ -74,15 +75,24 @@ std::vector<char> farLimbs(const Skeleton& sk, const TriMesh& posed, const Eigen
     std::vector<int> branches(J, 0);
     for (int j = 0; j < J; ++j)
         if (weighted[j] && sk.joints[j].parent >= 0) ++branches[sk.joints[j].parent];
+    std::vector<double> mass(J, 0.0);  // weight in the joint's subtree (children come after their parents)
+    double total = 0;
+    for (const auto& list : weights)
+        for (const Influence& inf : list)
+            if (inf.joint >= 0 && inf.joint < J && inf.weight > 0) mass[inf.joint] += inf.weight, total += inf.weight;
+    for (int j = J - 1; j >= 0; --j)
+        if (sk.joints[j].parent >= 0) mass[sk.joints[j].parent] += mass[j];
     std::vector<char> top(J, 0), freed(J, 0);
     farPairs.clear();
+    const int n = std::min(posed.vertexCount(), static_cast<int>(weights.size()));
     for (int i = 0; far > 0 && i < markers.size(); ++i) {
         const MarkerPair& p = markers.pairs[i];
-        if (p.source < 0 || p.source >= posed.vertexCount() || !(pairDistance(p, posed, similarity) > far * diag)) continue;
-        farPairs.push_back(i);
+        if (p.source < 0 || p.source >= n || !(pairDistance(p, posed, similarity) > far * diag)) continue;
         int j = dominantJoint(weights[p.source], J);
         while (j >= 0 && sk.joints[j].parent >= 0 && branches[sk.joints[j].parent] <= 1) j = sk.joints[j].parent;
-        if (j >= 0 && sk.joints[j].parent >= 0) top[j] = 1;
+        if (j < 0 || sk.joints[j].parent < 0 || !(mass[j] < 0.5 * total)) continue;
+        top[j] = 1;
+        farPairs.push_back(i);
     }
     for (int j = 0; j < J; ++j)  // parents come first
         freed[j] = top[j] || (sk.joints[j].parent >= 0 && freed[sk.joints[j].parent]);

@@ -45,11 +45,11 @@ struct PosedFit {
 /// `surface` with the positions of `posed` (same welded vertex order; posed from the character it welds).
 void takePosedPositions(WeldedSurface& surface, const Character& posed);
 
-/// Searches the limbs no marker reaches, or whose pairs the fit left far off (UnmarkedLimbParams::farPair), on
-/// `posed` and fits again from the turned pose;
-/// when that fit is kept, `posed` becomes it and the joints turned come back with their search turn in
-/// degrees; else (nothing turned, no nearer, or the second fit refused) `posed` is left alone and the list is
-/// empty. The kept fit reads as one fit from the unposed source: motions composed (exact), turns and lengths
+/// Searches the limbs no marker reaches on `posed` and fits again from the turned pose; then, alone, the limbs
+/// whose pairs the fit left far off (UnmarkedLimbParams::farPair). Each of the two that is kept replaces `posed`
+/// and its joints come back with their search turn in degrees (a joint may appear in both, the second turn
+/// measured from the first's pose); one not kept (nothing turned, no nearer, the far pairs not brought near, or
+/// the fit refused) leaves `posed` as it was. The kept fit reads as one fit from the unposed source: motions composed (exact), turns and lengths
 /// from them, skinning matrices composed (exact for a vertex of one influence; at blends the character and
 /// surface, skinned three times in a row, are the authoritative pose), and the second fit's trust per joint:
 /// a turn the search made is judged from the turned pose (it was kept because the whole source then lies
