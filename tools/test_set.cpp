@@ -103,12 +103,16 @@ public:
     /// along) are resolved against the written OBJ as it loads again.
     void generated(const std::string& group, const std::string& source, const std::string& name, const Character& moved,
                    const MarkerSet& markers, const std::string& how) {
+        generatedFrom(group, source, m_samples + "/" + source + ".gltf", name, moved, markers, how);
+    }
+    /// The same from a source that is not a sample (`sourceName`, its file `sourcePath`).
+    void generatedFrom(const std::string& group, const std::string& sourceName, const std::string& sourcePath,
+                       const std::string& name, const Character& moved, const MarkerSet& markers, const std::string& how) {
         const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
         saveCharacter(moved, gltf);
         saveCharacter(staticCharacter(moved), obj);
         const WeldedSurface target = weldSurface(loadCharacter(obj));
-        addCase(name, group, source, m_samples + "/" + source + ".gltf", obj, gltf,
-                snapMarkerTargets(markers, target.mesh), how);
+        addCase(name, group, sourceName, sourcePath, obj, gltf, snapMarkerTargets(markers, target.mesh), how);
     }
 
     /// Writes OUT/SOURCE_to_NAME.json (`sourceName`: the source's name in it) and adds the case.
@@ -191,12 +195,7 @@ public:
         const WeldedSurface movedWeld = weldSurface(moved);
         for (MarkerPair& p : m.pairs)
             p.targetPosition = movedWeld.mesh.V.row(movedWeld.weldedOf[own.originalOf[p.target]]).transpose();
-        const std::string name = target + "_parts_reposed";
-        const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
-        saveCharacter(moved, gltf);
-        saveCharacter(staticCharacter(moved), obj);
-        addCase(name, "multi-part", target + "_parts_rig", sourcePath, obj, gltf,
-                snapMarkerTargets(m, weldSurface(loadCharacter(obj)).mesh), how);
+        generatedFrom("multi-part", target + "_parts_rig", sourcePath, target + "_parts_reposed", moved, m, how);
     }
 
     /// A character of parts onto another character cut into parts at the same joints (point 4 between two
@@ -208,14 +207,9 @@ public:
                    const std::string& how) {
         const std::string sourcePath = m_out + "/" + source + "_parts_rig.gltf";
         const WeldedSurface sourceParts = weldSurface(loadCharacter(sourcePath));
-        const Character parts = splitCharacter(sample(target), partRoots, true);
-        const std::string name = target + "_parts";
-        const std::string gltf = m_out + "/" + name + ".gltf", obj = m_out + "/" + name + ".obj";
-        saveCharacter(parts, gltf);
-        saveCharacter(staticCharacter(parts), obj);
-        const MarkerSet m = snapMarkerSources(markers(source, target), sourceParts.mesh);
-        addCase(name, "multi-part", source + "_parts_rig", sourcePath, obj, gltf,
-                snapMarkerTargets(m, weldSurface(loadCharacter(obj)).mesh), how);
+        generatedFrom("multi-part", source + "_parts_rig", sourcePath, target + "_parts",
+                      splitCharacter(sample(target), partRoots, true),
+                      snapMarkerSources(markers(source, target), sourceParts.mesh), how);
     }
 
     /// `character` written as OUT/NAME.gltf; its path.

@@ -11,16 +11,6 @@ namespace rt::ui {
 
 namespace {
 
-int nearestVertex(const TriMesh& m, const Eigen::Vector3d& x) {
-    int best = -1;
-    double d2 = std::numeric_limits<double>::infinity();
-    for (int v = 0; v < m.vertexCount(); ++v) {
-        const double d = (m.V.row(v).transpose() - x).squaredNorm();
-        if (d < d2) d2 = d, best = v;
-    }
-    return best;
-}
-
 std::string otherSide(const std::string& name) {
     static const std::pair<const char*, const char*> sides[] = {{"_L", "_R"}, {".L", ".R"}, {"_l", "_r"},
                                                                 {"Left", "Right"}, {"left", "right"}};
@@ -71,8 +61,8 @@ std::optional<MarkerPair> mirroredPair(const MarkerPair& pair, const TriMesh& so
     if (sourcePlane.distance(s) < 0.02 * boundingBoxDiagonal(source.V) || targetPlane.distance(t) < 0.02 * boundingBoxDiagonal(target.V))
         return std::nullopt;
     MarkerPair m;
-    m.source = nearestVertex(source, sourcePlane.reflect(s));
-    m.target = nearestVertex(target, targetPlane.reflect(t));
+    m.source = nearestVertex(source.V, sourcePlane.reflect(s));
+    m.target = nearestVertex(target.V, targetPlane.reflect(t));
     if (m.source < 0 || m.target < 0 || (m.source == pair.source && m.target == pair.target)) return std::nullopt;
     m.sourcePosition = source.V.row(m.source).transpose();
     m.targetPosition = target.V.row(m.target).transpose();

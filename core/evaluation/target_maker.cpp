@@ -1,5 +1,6 @@
 #include "core/evaluation/target_maker.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 
@@ -236,16 +237,10 @@ std::vector<JointTurn> tPoseTurns(const Character& biped) {
 
 namespace {
 
-/// The vertex of `mesh` nearest `position`, and its position.
+/// The vertex of `mesh` nearest `position`, and its position (vertex 0 for a non-finite position).
 void snapToNearest(const TriMesh& mesh, int& index, Eigen::Vector3d& position) {
-    int best = 0;
-    double bd = 1e300;
-    for (int v = 0; v < mesh.vertexCount(); ++v) {
-        const double d = (mesh.V.row(v).transpose() - position).squaredNorm();
-        if (d < bd) bd = d, best = v;
-    }
-    index = best;
-    position = mesh.V.row(best).transpose();
+    index = std::max(0, nearestVertex(mesh.V, position));
+    position = mesh.V.row(index).transpose();
 }
 
 }  // namespace

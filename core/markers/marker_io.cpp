@@ -36,19 +36,6 @@ int readIndex(const nlohmann::json& pair, const char* key, const std::string& pa
     return static_cast<int>(v);
 }
 
-int nearestVertex(const Eigen::MatrixX3d& V, const Eigen::Vector3d& p) {
-    int best = -1;
-    double bestD = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < V.rows(); ++i) {
-        const double d = (V.row(i).transpose() - p).squaredNorm();
-        if (d < bestD) {
-            bestD = d;
-            best = static_cast<int>(i);
-        }
-    }
-    return best;
-}
-
 /// One side of one pair against its mesh. `replaced`: the index changed; `far`: the stored position lies
 /// further than `far` from every vertex (the mesh moved after the file was made), left unresolved unless `snap`.
 struct Resolution {

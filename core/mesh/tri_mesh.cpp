@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -16,6 +17,19 @@ Eigen::AlignedBox3d boundingBox(const Eigen::MatrixX3d& V) {
 double boundingBoxDiagonal(const Eigen::MatrixX3d& V) {
     if (V.rows() == 0) return 0.0;
     return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+int nearestVertex(const Eigen::MatrixX3d& V, const Eigen::Vector3d& p) {
+    int best = -1;
+    double bestD = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+        const double d = (V.row(i).transpose() - p).squaredNorm();
+        if (d < bestD) {
+            bestD = d;
+            best = static_cast<int>(i);
+        }
+    }
+    return best;
 }
 
 Eigen::MatrixX3d vertexNormals(const TriMesh& mesh) {

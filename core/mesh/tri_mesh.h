@@ -26,6 +26,8 @@ struct SurfacePoint {
 Eigen::AlignedBox3d boundingBox(const Eigen::MatrixX3d& V);
 /// Length of the bounding-box diagonal (0 for an empty set).
 double boundingBoxDiagonal(const Eigen::MatrixX3d& V);
+/// The row of `V` nearest `p` (the first of equals; -1 for an empty set or a non-finite `p`).
+int nearestVertex(const Eigen::MatrixX3d& V, const Eigen::Vector3d& p);
 /// Area-weighted vertex normals, #V×3, unit length (zero for isolated vertices).
 Eigen::MatrixX3d vertexNormals(const TriMesh& mesh);
 /// Face areas, #F.

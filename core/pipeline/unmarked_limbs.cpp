@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/markers/flip_alignment.h"
 #include "core/mesh/skinning.h"
+#include "core/rig/articulated_pose.h"
 #include "core/rig/joint_symmetry.h"
 
 namespace rt {
@@ -67,21 +68,14 @@ std::vector<char> farLimbs(const Skeleton& sk, const TriMesh& posed, const Eigen
                            const std::vector<std::vector<Influence>>& weights, const MarkerSet& markers, double far,
                            double diag, std::vector<int>& farPairs) {
     const int J = sk.jointCount();
-    std::vector<char> weighted(J, 0);  // the joint's subtree carries weight
-    for (const auto& list : weights)
-        for (const Influence& inf : list)
-            if (inf.joint >= 0 && inf.joint < J && inf.weight > 0)
-                for (int j = inf.joint; j >= 0 && !weighted[j]; j = sk.joints[j].parent) weighted[j] = 1;
-    std::vector<int> branches(J, 0);
-    for (int j = 0; j < J; ++j)
-        if (weighted[j] && sk.joints[j].parent >= 0) ++branches[sk.joints[j].parent];
-    std::vector<double> mass(J, 0.0);  // weight in the joint's subtree (children come after their parents)
+    const std::vector<double> mass = subtreeWeights(sk, weights);  // per joint, the weight it moves
     double total = 0;
-    for (const auto& list : weights)
-        for (const Influence& inf : list)
-            if (inf.joint >= 0 && inf.joint < J && inf.weight > 0) mass[inf.joint] += inf.weight, total += inf.weight;
-    for (int j = J - 1; j >= 0; --j)
-        if (sk.joints[j].parent >= 0) mass[sk.joints[j].parent] += mass[j];
+    std::vector<int> branches(J, 0);  // per joint, its children that move weight
+    for (int j = 0; j < J; ++j) {
+        const int parent = sk.joints[j].parent;
+        if (parent < 0) total += mass[j];
+        else if (mass[j] > 0) ++branches[parent];
+    }
     std::vector<char> top(J, 0), freed(J, 0);
     farPairs.clear();
     const int n = std::min(posed.vertexCount(), static_cast<int>(weights.size()));
@@ -113,8 +107,9 @@ namespace {
 
 /// One limb search on `posed` with `pinned` (source vertices), the fit again from the turned pose, and the
 /// choice: kept when the fit ends nearer the target by params.margin and, with `farPairs`, brings those pairs
-/// within the pose fit's trust distance (RMS; ArticulatedPrefitParams::trustDistance × target diagonal). Kept: `posed` becomes it (as one fit from the unposed
-/// source) and the turned joints come back with their search turn in degrees.
+/// within the pose fit's trust distance (RMS; ArticulatedPrefitParams::trustDistance × target diagonal).
+/// Kept: `posed` becomes it (as one fit from the unposed source) and the turned joints come back with their
+/// search turn in degrees.
 std::vector<std::pair<std::string, double>> searchAndFit(PosedFit& posed, const Skeleton& unposedSkeleton,
                                                          const std::vector<std::vector<Influence>>& weights,
                                                          const TriMesh& target, const ClosestPointTree& targetTree,
