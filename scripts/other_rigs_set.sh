@@ -43,4 +43,12 @@ arms raised 45|B_UpperArm_Left:0,1,0:45 B_UpperArm_Right:0,1,0:-45
 ponytail raised 45|B_PTail1:1,0,0:45
 legs apart 20|B_Hip_Left:0,1,0:20 B_Hip_Right:0,1,0:-20
 all three and spine 20|B_UpperArm_Left:0,1,0:45 B_UpperArm_Right:0,1,0:-45 B_PTail1:1,0,0:45 B_Hip_Left:0,1,0:20 B_Hip_Right:0,1,0:-20 B_Spine2:1,0,0:20
+head turned 40|B_Neck:0,0,1:40
+spine bent 20|B_Spine2:1,0,0:20
+arms raised 45 and spine 20|B_UpperArm_Left:0,1,0:45 B_UpperArm_Right:0,1,0:-45 B_Spine2:1,0,0:20
+arms raised 45 and legs apart 20|B_UpperArm_Left:0,1,0:45 B_UpperArm_Right:0,1,0:-45 B_Hip_Left:0,1,0:20 B_Hip_Right:0,1,0:-20
+arms lowered 30|B_UpperArm_Left:0,1,0:-30 B_UpperArm_Right:0,1,0:30
+elbows bent 40|B_ForeArm_Left:1,0,0:40 B_ForeArm_Right:1,0,0:40
+forearms twisted 40|B_ForeArm_Left:0,0,1:40 B_ForeArm_Right:0,0,1:-40
+knee bent 40|B_Knee_Left:1,0,0:-40
 EOF

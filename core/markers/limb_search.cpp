@@ -176,6 +176,7 @@ public:
                 if (searchJoint(j, &proposal)) turned[j] = 1;
             }
         }
+        if (m_params.parentCarries) carryOffSegments(turned);
         if (m_symmetry && m_symmetricTarget) symmetrize(turned);
         for (int j = 0; j < m_sk.jointCount(); ++j)
             if (turned[j]) out.turned.push_back(j);
@@ -228,6 +229,43 @@ private:
         }
     }
 
+    /// LimbSearchParams::parentCarries. A joint is a rider of the nearest searched joint above it when it is
+    /// not searched itself (a ponytail, an eye, a jaw: each too light).
+    void carryOffSegments(std::vector<char>& turned) {
+        const int J = m_sk.jointCount();
+        std::vector<std::vector<int>> carried(J);  // per searched joint: its riders, then its searched children
+        for (int d = 0; d < J; ++d) {
+            if (searched(d) || m_group[d] != d || m_segments[d].empty()) continue;
+            int a = m_sk.joints[d].parent;
+            while (a >= 0 && !searched(m_group[a])) a = m_sk.joints[a].parent;
+            if (a >= 0) carried[m_group[a]].push_back(d);
+        }
+        for (int c = 0; c < J; ++c) {
+            const int p = m_sk.joints[c].parent;
+            if (p >= 0 && searched(c) && m_group[c] == c && searched(p) && m_group[p] == p) carried[p].push_back(c);
+        }
+        for (int p = 0; p < J; ++p) {
+            if (!searched(p) || m_group[p] != p || carried[p].empty()) continue;
+            m_pose.set(m_turns, m_logLengths);
+            const double ownBefore = m_cost(m_pose, m_segments[p]);
+            if (ownBefore >= m_params.minCost && turned[p]) continue;  // off itself, and the pass turned it
+            std::vector<int> off;
+            for (int d : carried[p])
+                if (m_cost(m_pose, m_segments[d]) >= m_params.minCost) off.push_back(d);
+            if (off.empty()) continue;
+            const Eigen::Matrix3d was = m_turns[p];
+            if (!searchJoint(p, nullptr, off)) continue;
+            m_pose.set(m_turns, m_logLengths);
+            if (m_cost(m_pose, m_segments[p]) >= std::max(ownBefore, m_params.minCost)) {  // the carrier must not lie farther off
+                m_turns[p] = was;
+                continue;
+            }
+            turned[p] = 1;
+            for (int c : off)
+                if (searched(c) && searchJoint(c, nullptr)) turned[c] = 1;
+        }
+    }
+
     Eigen::Vector3d posed(int v) const { return m_A * m_pose.pose(v, nullptr) + m_t; }
 
     bool searched(int j) const {
@@ -264,9 +302,17 @@ private:
 
     /// Tries the turns of joint j (the fixed set about its turn, or else `proposal` and the refinement about
     /// it); keeps the best when it pays (LimbSearchParams::minGain, maxCost).
-    bool searchJoint(int j, const Eigen::Matrix3d* proposal) {
+    bool searchJoint(int j, const Eigen::Matrix3d* proposal, const std::vector<int>& carried = {}) {
+        // Scored on its own segment and the carried joints' (carryOffSegments), which move with it.
+        m_scored = m_segments[j];
+        std::vector<char> moves(m_sk.jointCount(), 0);
+        moves[j] = 1;
+        for (int c : carried) {
+            m_scored.insert(m_scored.end(), m_segments[c].begin(), m_segments[c].end());
+            moves[c] = 1;
+        }
         m_pose.set(m_turns, m_logLengths);
-        const double before = m_cost(m_pose, m_segments[j]);
+        const double before = m_cost(m_pose, m_scored);
         if (before < m_params.minCost) return false;
         // The joint's own segment moves with the turn; every other sample counts where it is now, its
         // children's too (they are searched next: a clavicle must not turn so that the arm it carries lies
@@ -274,7 +320,7 @@ private:
         m_moving.clear();
         std::vector<Eigen::Vector3d> stillPoints;
         for (int v : m_sourceSamples) {
-            if (m_dominant[v] >= 0 && m_group[m_dominant[v]] == j) m_moving.push_back(v);
+            if (m_dominant[v] >= 0 && moves[m_group[m_dominant[v]]]) m_moving.push_back(v);
             else stillPoints.push_back(posed(v));
         }
         m_still = m_cover.nearest(stillPoints);
@@ -319,7 +365,7 @@ private:
         std::vector<Eigen::Matrix3d> turns = m_turns;
         turns[j] = turn;
         m_pose.set(turns, m_logLengths);
-        const double own = m_cost(m_pose, m_segments[j]);
+        const double own = m_cost(m_pose, m_scored);
         if (own >= best.score) return;  // the cover term below only adds to a turn that fits
         const double score = own + m_cover.loss(m_still, movedPoints(), m_coverBefore) / m_segmentTargets + m_params.anglePenalty * radians;
         if (score < best.score) best = {turn, score, own};
@@ -356,6 +402,7 @@ private:
     std::vector<double> m_logLengths;
     // The joint being searched: its moving samples, the others' squared distances, the cover before.
     std::vector<int> m_moving;
+    std::vector<int> m_scored;  // the samples the joint being searched is scored on
     std::vector<double> m_still;
     std::vector<double> m_coverBefore;
     double m_segmentTargets = 1;

@@ -60,6 +60,14 @@ struct LimbSearchParams {
     /// settle one side in a poorer turn than the other (a T-posed target: one upper arm 30°, its elbow bent
     /// to make up, the other arm 105°).
     bool mirrorProposals = true;
+    /// After the pass and the mirrored proposals, a joint with off-lying segments below it (its riders, the
+    /// joints below it too light to be searched, and its searched children, each with a mean cost of at least
+    /// `minCost`) is searched again, scored on its own segment and those together, unless its own segment lies
+    /// off too and the pass turned it. The turn is kept when its own segment does not lie farther off than
+    /// before (or stays below minCost); each searched child carried is then searched again. A head turned 40°
+    /// about its neck lies nearly on itself: the grid's 30° and 60° fit its round segment worse than no turn,
+    /// and only the ponytail, the eyes and the jaw show the turn clearly.
+    bool parentCarries = true;
 };
 
 struct LimbSearchResult {

@@ -14,6 +14,9 @@ POSES = {
     "arms raised 45": ["B_UpperArm_Left:0,1,0:45", "B_UpperArm_Right:0,1,0:-45"],
     "ponytail raised 45": ["B_PTail1:1,0,0:45"],
     "legs apart 20": ["B_Hip_Left:0,1,0:20", "B_Hip_Right:0,1,0:-20"],
+    # The head's round segment lies nearly on itself; only its ponytail, eyes and jaw show the turn
+    # (LimbSearchParams::parentCarries; before it, mean 1.19 %).
+    "head turned 40": ["B_Neck:0,0,1:40"],
 }
 
 

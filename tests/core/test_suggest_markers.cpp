@@ -69,6 +69,7 @@ private slots:
     void centreLineStaysSymmetric();
     void aLightChainIsSearchedAsOne();
     void pinnedChainsAreNotSearched();
+    void aHeadTurnedOnItselfIsCarried();
     void aSourceInAnotherRestPose();
     void symmetricBodiesGetMirrorLimbs();
     void pairsComeInMirrorImages();
@@ -746,6 +747,53 @@ void TestSuggestMarkers::pinnedChainsAreNotSearched() {
     QCOMPARE(free, std::vector<int>{tailBase});
     QCOMPARE(turned(&outOfRange), free);
     QVERIFY(turned(&pin).empty());
+}
+
+/// The limb search under the exact alignment, a rig with a head (assimp-testmodels' BCN_Epileptic.X: a face, eyes
+/// and a ponytail) onto its copy with the head turned 40 deg about the neck (the vertical): the head's round
+/// segment fits the grid's 30 and 60 deg worse than no turn, so the pass leaves it; only the ponytail, the eyes
+/// and the jaw show the turn. Carried (LimbSearchParams::parentCarries) the neck turns by 40 +- 7.5 deg about
+/// the vertical, and only joints below it turn (an eye, a sphere, fits any turn); without it the neck does not
+/// turn. Onto the unposed copy nothing turns either way.
+void TestSuggestMarkers::aHeadTurnedOnItselfIsCarried() {
+    const Character source = loadCharacter("/usr/share/assimp/models/X/BCN_Epileptic.X");
+    const WeldedSurface srcW = weldSurface(source);
+    const auto weights = weldedWeights(source, srcW);
+    const int neck = source.skeleton.find("B_Neck");
+    QVERIFY(neck >= 0);
+    for (const bool posed : {true, false}) {
+        const TriMesh target =
+            weldSurface(test::staticCopy(posed ? reposeCharacter(source, {{"B_Neck", Eigen::Vector3d::UnitZ(), 40}}) : source)).mesh;
+        ClosestPointTree tree;
+        tree.build(target);
+        for (const bool carries : {true, false}) {
+            LimbSearchParams params;
+            params.parentCarries = carries;
+            const LimbSearchResult r = searchLimbTurns(source.skeleton, srcW.mesh, weights, Eigen::Matrix4d::Identity(), target,
+                                                       tree, vertexNormals(target), params);
+            QString turned;
+            for (int j : r.turned)
+                turned += QString(" %1 %2").arg(QString::fromStdString(source.skeleton.joints[j].name))
+                              .arg(Eigen::AngleAxisd(r.turns[j]).angle() * 180 / M_PI, 0, 'f', 1);
+            qInfo("%s, %s: turned%s", posed ? "head turned 40" : "unposed", carries ? "carried" : "not carried", qPrintable(turned));
+            if (!posed) {
+                QVERIFY2(r.turned.empty(), qPrintable(turned));
+                continue;
+            }
+            const Eigen::AngleAxisd turn(r.turns[neck]);
+            if (!carries) {  // the pass alone leaves the head
+                QVERIFY2(turn.angle() < 1e-9, qPrintable(turned));
+                continue;
+            }
+            QVERIFY2(std::abs(turn.angle() * 180 / M_PI - 40) <= 7.5, qPrintable(turned));
+            QVERIFY2(turn.axis().dot(Eigen::Vector3d::UnitZ()) > 0.95, qPrintable(turned));
+            for (int j : r.turned) {  // nothing above the head turns
+                int a = j;
+                while (a >= 0 && a != neck) a = source.skeleton.joints[a].parent;
+                QVERIFY2(a == neck, qPrintable(turned));
+            }
+        }
+    }
 }
 
 void TestSuggestMarkers::otherRigsOntoTheirOwnShape_data() {
