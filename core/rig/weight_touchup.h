@@ -31,7 +31,13 @@ void mirrorWeights(VertexWeights& W, const std::vector<int>& mirrorOf, const std
 /// tree from the largest-weight joint of every one of its neighbours (a fingertip weighted to the thigh it
 /// touches) takes the mean of its neighbours' weights. Weights change gradually over a surface: artist rigs
 /// have no such vertex at 3 hops (the samples and the test set's references), while an isolated wrong match can.
-/// Returns how many vertices were replaced. `minHops` <= 0: none.
+/// So does a patch of them: the vertices joined across edges whose two largest-weight joints lie fewer than
+/// `minHops` bones apart, or one above the other (a horse's tail tip folded onto its root is weighted so), is
+/// stray when it meets the rest only across larger jumps between branches and has fewer than a tenth of the
+/// vertices of the patches it meets (a hand's fingers weighted to the thigh they touch); its vertices take
+/// their neighbours' weights from the patch's edge inwards. Within two edges of a replaced vertex, a share on
+/// a joint one of them had, far from the vertex's own joint and from every neighbour's, is then dropped (the
+/// thigh's share of a finger blended with the patch). Returns how many vertices changed. `minHops` <= 0: none.
 int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
                         int minHops);
 

@@ -17,6 +17,9 @@ POSES = {
     # The head's round segment lies nearly on itself; only its ponytail, eyes and jaw show the turn
     # (LimbSearchParams::parentCarries; before it, mean 1.19 %).
     "head turned 40": ["B_Neck:0,0,1:40"],
+    # The hands turn onto the thighs: fingers matched to the thigh they touch are a stray patch (weight_touchup's
+    # replaceStrayWeights; before it, max 52 %).
+    "forearms twisted 40": ["B_ForeArm_Left:0,0,1:40", "B_ForeArm_Right:0,0,1:-40"],
 }
 
 

@@ -127,6 +127,48 @@ private slots:
         QCOMPARE(replaceStrayWeights(again, n, sk, 6), 0);  // five bones: not beyond six
     }
 
+    void strayPatchesTakeTheWeightsAroundThem() {
+        // Two branches from joint 0: 0-1-2 (an arm) and 0-3-4-5 (a leg); joint 2 is 5 bones from joint 5, joint
+        // 0 three bones above it.
+        Skeleton sk;
+        for (int parent : {-1, 0, 1, 0, 3, 4}) {
+            Joint joint;
+            joint.name = "j" + std::to_string(sk.joints.size());
+            joint.parent = parent;
+            sk.joints.push_back(joint);
+        }
+        // On a strip of 2 × 40 all on joint 5, columns 5-6 (four vertices, each beside another of them) on joint
+        // 2 (fingers weighted to the thigh they touch): the whole patch takes joint 5, its inner vertices from
+        // the ones replaced first. Vertex 4 beside it blends both (0.4 on joint 2): once the patch is gone, no
+        // neighbour is near joint 2, and that share is dropped too.
+        const auto n = vertexAdjacency(strip(40));
+        const std::vector<int> block = {5, 6, 45, 46};
+        VertexWeights patch(80, {{5, 1.0}});
+        for (int v : block) patch[v] = {{2, 1.0}};
+        patch[4] = {{5, 0.6}, {2, 0.4}};
+        QCOMPARE(replaceStrayWeights(patch, n, sk, 3), 5);
+        for (int v : {4, 5, 6, 45, 46}) QCOMPARE(weightOf(patch[v], 5), 1.0);
+        // The same patch on joint 0, three bones above joint 5 in one line (a tail's tip folded onto its root):
+        // kept, but for a single vertex so far from all its neighbours.
+        VertexWeights line(80, {{5, 1.0}});
+        for (int v : block) line[v] = {{0, 1.0}};
+        QCOMPARE(replaceStrayWeights(line, n, sk, 3), 0);
+        line[6] = line[45] = line[46] = {{5, 1.0}};
+        QCOMPARE(replaceStrayWeights(line, n, sk, 3), 1);
+        // Half the strip on joint 2, half on joint 5, and a blend where they meet (a hem between the legs):
+        // neither half is a tenth of the other, all kept.
+        VertexWeights halves(80, {{5, 1.0}});
+        for (int i = 0; i < 20; ++i) halves[i] = halves[40 + i] = {{2, 1.0}};
+        halves[20] = {{5, 0.6}, {2, 0.4}};
+        QCOMPARE(replaceStrayWeights(halves, n, sk, 3), 0);
+        QCOMPARE(weightOf(halves[0], 2), 1.0);
+        QCOMPARE(weightOf(halves[20], 2), 0.4);
+        // A patch of 8 in 80 (columns 5-8) is a tenth of the 72 around it: kept.
+        VertexWeights tenth(80, {{5, 1.0}});
+        for (int v : {5, 6, 7, 8, 45, 46, 47, 48}) tenth[v] = {{2, 1.0}};
+        QCOMPARE(replaceStrayWeights(tenth, n, sk, 3), 0);
+    }
+
     void brushFallsOffToZero() {
         const TriMesh m = strip(5);
         const auto a = brushFalloff(m, Eigen::Vector3d(0, 0, 0), 2.0);
