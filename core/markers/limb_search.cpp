@@ -261,7 +261,7 @@ private:
                 continue;
             }
             turned[p] = 1;
-            for (int c : off)
+            for (int c : carried[p])  // the searched children, those that lay on the target too: p's turn moved them
                 if (searched(c) && searchJoint(c, nullptr)) turned[c] = 1;
         }
     }

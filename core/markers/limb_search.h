@@ -64,7 +64,7 @@ struct LimbSearchParams {
     /// joints below it too light to be searched, and its searched children, each with a mean cost of at least
     /// `minCost`) is searched again, scored on its own segment and those together, unless its own segment lies
     /// off too and the pass turned it. The turn is kept when its own segment does not lie farther off than
-    /// before (or stays below minCost); each searched child carried is then searched again. A head turned 40°
+    /// before (or stays below minCost); each of its searched children is then searched again. A head turned 40°
     /// about its neck lies nearly on itself: the grid's 30° and 60° fit its round segment worse than no turn,
     /// and only the ponytail, the eyes and the jaw show the turn clearly.
     bool parentCarries = true;

@@ -151,42 +151,122 @@ bool isFar(const Skeleton& skeleton, const std::vector<std::vector<int>>& hops, 
 
 /// replaceStrayWeights' patches: vertices joined across each edge whose two largest-weight joints (`dom`) lie
 /// fewer than `minHops` bones apart or one above the other (a tail's tip folded onto its root is a line an
-/// artist's weights can jump along; two branches are not). Per vertex, 1 when its patch meets the rest of the
+/// artist's weights can jump along; two branches are not). A patch is stray when it meets the rest of the
 /// surface only across larger jumps and is smaller than kStrayPatchShare of the patches it meets together.
-std::vector<char> strayPatches(const std::vector<int>& dom, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
-                               const std::vector<std::vector<int>>& hops, int minHops) {
+struct StrayPatches {
+    std::vector<int> patch;  ///< per vertex, its patch (-1: no weights)
+    std::vector<char> stray; ///< per patch
+};
+
+StrayPatches strayPatches(const std::vector<int>& dom, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
+                          const std::vector<std::vector<int>>& hops, int minHops) {
     const size_t n = std::min(dom.size(), neighbours.size());
     const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n && dom[u] >= 0; };
-    std::vector<int> patch(n, -1), size;
+    StrayPatches out;
+    out.patch.assign(n, -1);
+    std::vector<int> size;
     for (size_t s = 0; s < n; ++s) {
-        if (dom[s] < 0 || patch[s] >= 0) continue;
+        if (dom[s] < 0 || out.patch[s] >= 0) continue;
         const int id = static_cast<int>(size.size());
         size.push_back(0);
         std::queue<size_t> open;
         open.push(s);
-        patch[s] = id;
+        out.patch[s] = id;
         while (!open.empty()) {
             const size_t v = open.front();
             open.pop();
             ++size[id];
-            for (int u : neighbours[v]) {
-                if (!inMesh(u) || patch[u] >= 0) continue;
-                if (!isFar(skeleton, hops, minHops, dom[v], dom[u])) patch[u] = id, open.push(u);
-            }
+            for (int u : neighbours[v])
+                if (inMesh(u) && out.patch[u] < 0 && !isFar(skeleton, hops, minHops, dom[v], dom[u])) out.patch[u] = id, open.push(u);
         }
     }
     std::vector<std::set<int>> meets(size.size());
     for (size_t v = 0; v < n; ++v)
         for (int u : neighbours[v])
-            if (patch[v] >= 0 && inMesh(u) && patch[u] != patch[v]) meets[patch[v]].insert(patch[u]);
-    std::vector<char> stray(n, 0);
-    for (size_t v = 0; v < n; ++v) {
-        if (patch[v] < 0) continue;
+            if (out.patch[v] >= 0 && inMesh(u) && out.patch[u] != out.patch[v]) meets[out.patch[v]].insert(out.patch[u]);
+    out.stray.assign(size.size(), 0);
+    for (size_t p = 0; p < size.size(); ++p) {
         double around = 0;
-        for (int q : meets[patch[v]]) around += size[q];
-        stray[v] = around > 0 && size[patch[v]] < kStrayPatchShare * around;
+        for (int q : meets[p]) around += size[q];
+        out.stray[p] = around > 0 && size[p] < kStrayPatchShare * around;
     }
-    return stray;
+    return out;
+}
+
+/// The stray vertices take their neighbours' mean weights, from the settled ones inwards: layer by layer in
+/// edges from the nearest settled vertex, each layer from the ones before it. Returns how many took weights.
+int fillFromOutside(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const std::vector<char>& stray) {
+    const size_t n = std::min(W.size(), neighbours.size());
+    const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n; };
+    std::vector<int> layer(n, -1);
+    std::vector<std::vector<size_t>> layers(1);
+    for (size_t v = 0; v < n; ++v)
+        if (stray[v])
+            for (int u : neighbours[v])
+                if (inMesh(u) && !stray[u] && layer[v] < 0) layer[v] = 0, layers[0].push_back(v);
+    for (size_t l = 0; l < layers.size(); ++l) {
+        std::vector<size_t> next;
+        for (size_t v : layers[l])
+            for (int u : neighbours[v])
+                if (inMesh(u) && stray[u] && layer[u] < 0) layer[u] = static_cast<int>(l) + 1, next.push_back(u);
+        if (!next.empty()) layers.push_back(std::move(next));
+    }
+    int filled = 0;
+    for (size_t l = 0; l < layers.size(); ++l) {
+        std::vector<std::vector<Influence>> rows;
+        for (size_t v : layers[l]) {
+            std::map<int, double> mean;
+            for (int u : neighbours[v])
+                if (inMesh(u) && (!stray[u] || (layer[u] >= 0 && layer[u] < static_cast<int>(l))))
+                    for (const Influence& i : W[u]) mean[i.joint] += i.weight;
+            rows.push_back(asList(mean));
+            normalizeOne(rows.back());
+        }
+        for (size_t k = 0; k < rows.size(); ++k) W[layers[l][k]] = rows[k];
+        filled += static_cast<int>(rows.size());
+    }
+    return filled;
+}
+
+/// Within two edges of a stray patch of two or more vertices that took its neighbours' weights, a share on one of its former joints
+/// that lies far from the vertex's own joint and from every neighbour's (the thigh's in a finger blended with
+/// the patch) is dropped.
+void trimAroundPatches(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
+                       const std::vector<std::vector<int>>& hops, int minHops, const StrayPatches& patches,
+                       const std::vector<int>& formerDom) {
+    const int J = skeleton.jointCount();
+    const size_t n = std::min(W.size(), neighbours.size());
+    const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n; };
+    std::map<int, std::vector<size_t>> members;
+    for (size_t v = 0; v < n; ++v)
+        if (patches.patch[v] >= 0 && patches.stray[patches.patch[v]]) members[patches.patch[v]].push_back(v);
+    std::vector<int> dom(n);
+    for (size_t v = 0; v < n; ++v) dom[v] = dominantJoint(W[v], J);
+    const VertexWeights settled = W;
+    for (const auto& [id, list] : members) {
+        if (list.size() < 2) continue;  // a single vertex: its neighbours' blends stay as they are
+        std::set<int> former;
+        std::set<size_t> ring(list.begin(), list.end());
+        for (size_t v : list) former.insert(formerDom[v]);
+        for (int step = 0; step < 2; ++step)
+            for (size_t v : std::vector<size_t>(ring.begin(), ring.end()))
+                for (int u : neighbours[v])
+                    if (inMesh(u)) ring.insert(static_cast<size_t>(u));
+        for (size_t v : ring) {
+            if (dom[v] < 0) continue;
+            const auto far = [&](const Influence& i) {
+                if (!former.count(i.joint) || !isFar(skeleton, hops, minHops, i.joint, dom[v])) return false;
+                for (int u : neighbours[v])
+                    if (inMesh(u) && dom[u] >= 0 && !isFar(skeleton, hops, minHops, i.joint, dom[u])) return false;
+                return true;
+            };
+            std::vector<Influence> kept = settled[v];
+            kept.erase(std::remove_if(kept.begin(), kept.end(), far), kept.end());
+            if (kept.size() == settled[v].size() || kept.empty()) continue;
+            W[v] = kept;
+            normalizeOne(W[v]);
+        }
+    }
 }
 
 }  // namespace
@@ -200,66 +280,19 @@ int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& n
     std::vector<int> dom(W.size());
     for (size_t v = 0; v < W.size(); ++v) dom[v] = dominantJoint(W[v], J);
     // A vertex far from every neighbour, or a patch of them.
-    std::vector<char> stray = strayPatches(dom, neighbours, skeleton, hops, minHops);
+    const StrayPatches patches = strayPatches(dom, neighbours, skeleton, hops, minHops);
+    std::vector<char> stray(n, 0);
     for (size_t v = 0; v < n; ++v) {
         if (dom[v] < 0) continue;
+        stray[v] = patches.stray[patches.patch[v]];
         int nearest = J + 1, counted = 0;
         for (int u : neighbours[v])
-            if (dom[u] >= 0) nearest = std::min(nearest, hops[dom[v]][dom[u]]), ++counted;
+            if (u >= 0 && static_cast<size_t>(u) < n && dom[u] >= 0) nearest = std::min(nearest, hops[dom[v]][dom[u]]), ++counted;
         if (counted > 0 && nearest >= minHops) stray[v] = 1;
     }
-    // From a patch's edge inwards: each round, a stray vertex beside settled ones takes their mean weights.
-    std::vector<char> touched(n, 0);
-    for (bool changed = true; changed;) {
-        changed = false;
-        const VertexWeights before = W;
-        const std::vector<char> wasStray = stray;
-        for (size_t v = 0; v < n; ++v) {
-            if (!wasStray[v]) continue;
-            std::map<int, double> mean;
-            for (int u : neighbours[v])
-                if (u >= 0 && static_cast<size_t>(u) < n && !wasStray[u])
-                    for (const Influence& i : before[u]) mean[i.joint] += i.weight;
-            if (mean.empty()) continue;
-            W[v] = asList(mean);
-            normalizeOne(W[v]);
-            stray[v] = 0;
-            touched[v] = 1;
-            changed = true;
-        }
-    }
-    // Then, within two edges of a replaced vertex, a share on one of those vertices' former joints that lies far
-    // from the vertex's own joint and from every neighbour's (the thigh's in a finger blended with the patch
-    // that was) is dropped.
-    std::set<int> former;
-    std::vector<char> near(n, 0);
-    for (size_t v = 0; v < n; ++v)
-        if (touched[v]) former.insert(dom[v]), near[v] = 1;
-    for (int ring = 0; ring < 2; ++ring) {
-        const std::vector<char> was = near;
-        for (size_t v = 0; v < n; ++v)
-            if (was[v])
-                for (int u : neighbours[v])
-                    if (u >= 0 && static_cast<size_t>(u) < n) near[u] = 1;
-    }
-    for (size_t v = 0; v < n; ++v) dom[v] = dominantJoint(W[v], J);
-    const VertexWeights settled = W;
-    for (size_t v = 0; v < n; ++v) {
-        if (!near[v] || dom[v] < 0) continue;
-        const auto far = [&](const Influence& i) {
-            if (!former.count(i.joint) || !isFar(skeleton, hops, minHops, i.joint, dom[v])) return false;
-            for (int u : neighbours[v])
-                if (u >= 0 && static_cast<size_t>(u) < n && dom[u] >= 0 && !isFar(skeleton, hops, minHops, i.joint, dom[u])) return false;
-            return true;
-        };
-        std::vector<Influence> kept = settled[v];
-        kept.erase(std::remove_if(kept.begin(), kept.end(), far), kept.end());
-        if (kept.size() == settled[v].size() || kept.empty()) continue;
-        W[v] = kept;
-        normalizeOne(W[v]);
-        touched[v] = 1;
-    }
-    return static_cast<int>(std::count(touched.begin(), touched.end(), 1));
+    const int replaced = fillFromOutside(W, neighbours, stray);
+    trimAroundPatches(W, neighbours, skeleton, hops, minHops, patches, dom);
+    return replaced;
 }
 
 std::vector<double> brushFalloff(const TriMesh& mesh, const Eigen::Vector3d& center, double radius) {

@@ -35,9 +35,10 @@ void mirrorWeights(VertexWeights& W, const std::vector<int>& mirrorOf, const std
 /// `minHops` bones apart, or one above the other (a horse's tail tip folded onto its root is weighted so), is
 /// stray when it meets the rest only across larger jumps between branches and has fewer than a tenth of the
 /// vertices of the patches it meets (a hand's fingers weighted to the thigh they touch); its vertices take
-/// their neighbours' weights from the patch's edge inwards. Within two edges of a replaced vertex, a share on
-/// a joint one of them had, far from the vertex's own joint and from every neighbour's, is then dropped (the
-/// thigh's share of a finger blended with the patch). Returns how many vertices changed. `minHops` <= 0: none.
+/// their neighbours' weights from the patch's edge inwards. Within two edges of a replaced patch of two or more,
+/// a share on a joint one of its vertices had, far from the vertex's own joint and from every neighbour's, is
+/// then dropped (the thigh's share of a finger blended with the patch). Returns how many vertices took their
+/// neighbours' weights (not those whose share was dropped). `minHops` <= 0: none.
 int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
                         int minHops);
 

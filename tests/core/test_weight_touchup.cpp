@@ -146,8 +146,14 @@ private slots:
         VertexWeights patch(80, {{5, 1.0}});
         for (int v : block) patch[v] = {{2, 1.0}};
         patch[4] = {{5, 0.6}, {2, 0.4}};
-        QCOMPARE(replaceStrayWeights(patch, n, sk, 3), 5);
+        QCOMPARE(replaceStrayWeights(patch, n, sk, 3), 4);  // the four took weights; vertex 4 lost a share
         for (int v : {4, 5, 6, 45, 46}) QCOMPARE(weightOf(patch[v], 5), 1.0);
+        // Columns 5-8: the inner columns 6-7 touch no settled vertex and take their weights from 5 and 8.
+        VertexWeights deep(80, {{5, 1.0}});
+        for (int v : {5, 6, 7, 45, 46, 47}) deep[v] = {{2, 1.0}};
+        deep[6] = deep[46] = {{1, 1.0}};  // joint 1 (four bones from 5) inside, to see where the inner ones' weights come from
+        QCOMPARE(replaceStrayWeights(deep, n, sk, 3), 6);
+        for (int v : {5, 6, 7, 45, 46, 47}) QCOMPARE(weightOf(deep[v], 5), 1.0);
         // The same patch on joint 0, three bones above joint 5 in one line (a tail's tip folded onto its root):
         // kept, but for a single vertex so far from all its neighbours.
         VertexWeights line(80, {{5, 1.0}});
@@ -163,7 +169,7 @@ private slots:
         QCOMPARE(replaceStrayWeights(halves, n, sk, 3), 0);
         QCOMPARE(weightOf(halves[0], 2), 1.0);
         QCOMPARE(weightOf(halves[20], 2), 0.4);
-        // A patch of 8 in 80 (columns 5-8) is a tenth of the 72 around it: kept.
+        // A patch of 8 in 80 (columns 5-8) is just over a tenth of the 72 around it: kept.
         VertexWeights tenth(80, {{5, 1.0}});
         for (int v : {5, 6, 7, 8, 45, 46, 47, 48}) tenth[v] = {{2, 1.0}};
         QCOMPARE(replaceStrayWeights(tenth, n, sk, 3), 0);
