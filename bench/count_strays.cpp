@@ -1,6 +1,7 @@
 // Counts the stray vertices of rigged characters (SkinTransferParams::strayHops, replaceStrayWeights): the
 // sweep that chose the rule's constant (docs/quality.md, issue 12, session 17). For each file, at each count of
-// bones: how many vertices have a dominant joint at least that many bones from every neighbour's.
+// bones: how many vertices have a dominant joint at least that many bones from every neighbour's, or lie in a
+// small patch of such vertices on another branch (session 21).
 // usage: rigtransfer-count-strays [--hops 2,3,4] FILE...   (exit 2 when a file cannot be read as a rigged character)
 #include <cstdio>
 #include <cstdlib>
