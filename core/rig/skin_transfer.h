@@ -36,7 +36,9 @@ struct SkinTransferParams {
     /// hem below the knee follows the shin, not the thigh). Needs the target skeleton (transferSkin's `bones`).
     bool pastBoneEndToChild = true;
     /// A vertex whose dominant joint lies at least this many bones from every neighbour's dominant joint takes
-    /// its neighbours' mean weights (replaceStrayWeights; needs the skeleton, transferSkin's `bones`). 0: off.
+    /// its neighbours' mean weights, and so does a small patch of them on another branch of the skeleton (a
+    /// hand's fingers weighted to the thigh they touch; replaceStrayWeights; needs the skeleton, transferSkin's
+    /// `bones`). 0: off.
     int strayHops = 3;
 };
 
