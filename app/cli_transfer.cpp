@@ -89,7 +89,10 @@ std::map<std::string, double*> suggestParamTable(SuggestMarkersParams& s) {
 
 /// ... and its switches (0 off, else on).
 std::map<std::string, bool*> suggestFlagTable(SuggestMarkersParams& s) {
-    return {{"suggest.symmetricSearch", &s.symmetricSearch}, {"suggest.scaleFromArea", &s.scaleFromArea}, {"suggest.asPlaced", &s.asPlaced}};
+    return {{"suggest.symmetricSearch", &s.symmetricSearch},
+            {"suggest.scaleFromArea", &s.scaleFromArea},
+            {"suggest.asPlaced", &s.asPlaced},
+            {"suggest.parentCarries", &s.limbSearch.parentCarries}};
 }
 
 /// The number of `--param NAME=VALUE` (a usage error unless non-negative and finite).

@@ -1,6 +1,7 @@
 #include "core/rig/weight_touchup.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <map>
 #include <queue>
 #include <set>
@@ -139,15 +140,18 @@ std::vector<std::vector<int>> boneHops(const Skeleton& skeleton) {
     return hops;
 }
 
-/// Whether joints a and b lie at least `minHops` bones apart on two branches (neither above the other).
-bool isFar(const Skeleton& skeleton, const std::vector<std::vector<int>>& hops, int minHops, int a, int b) {
-    if (hops[a][b] < minHops) return false;
-    for (int j = skeleton.joints[b].parent; j >= 0; j = skeleton.joints[j].parent)
-        if (j == a) return false;
-    for (int j = skeleton.joints[a].parent; j >= 0; j = skeleton.joints[j].parent)
-        if (j == b) return false;
-    return true;
-}
+/// The bones between every two joints and each joint's depth: whether two lie far apart on two branches.
+struct BoneDistances {
+    std::vector<std::vector<int>> hops;
+    std::vector<int> depth;
+
+    explicit BoneDistances(const Skeleton& skeleton) : hops(boneHops(skeleton)) {
+        for (int j = 0; j < skeleton.jointCount(); ++j) depth.push_back(skeleton.depth(j));
+    }
+    /// At least `minHops` bones apart and neither above the other (then the bones between them would be the
+    /// difference of their depths).
+    bool isFar(int minHops, int a, int b) const { return hops[a][b] >= minHops && hops[a][b] != std::abs(depth[a] - depth[b]); }
+};
 
 /// replaceStrayWeights' patches: vertices joined across each edge whose two largest-weight joints (`dom`) lie
 /// fewer than `minHops` bones apart or one above the other (a tail's tip folded onto its root is a line an
@@ -158,8 +162,8 @@ struct StrayPatches {
     std::vector<char> stray; ///< per patch
 };
 
-StrayPatches strayPatches(const std::vector<int>& dom, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
-                          const std::vector<std::vector<int>>& hops, int minHops) {
+StrayPatches strayPatches(const std::vector<int>& dom, const std::vector<std::vector<int>>& neighbours, const BoneDistances& bones,
+                          int minHops) {
     const size_t n = std::min(dom.size(), neighbours.size());
     const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n && dom[u] >= 0; };
     StrayPatches out;
@@ -177,7 +181,7 @@ StrayPatches strayPatches(const std::vector<int>& dom, const std::vector<std::ve
             open.pop();
             ++size[id];
             for (int u : neighbours[v])
-                if (inMesh(u) && out.patch[u] < 0 && !isFar(skeleton, hops, minHops, dom[v], dom[u])) out.patch[u] = id, open.push(u);
+                if (inMesh(u) && out.patch[u] < 0 && !bones.isFar(minHops, dom[v], dom[u])) out.patch[u] = id, open.push(u);
         }
     }
     std::vector<std::set<int>> meets(size.size());
@@ -228,13 +232,12 @@ int fillFromOutside(VertexWeights& W, const std::vector<std::vector<int>>& neigh
     return filled;
 }
 
-/// Within two edges of a stray patch of two or more vertices that took its neighbours' weights, a share on one of its former joints
-/// that lies far from the vertex's own joint and from every neighbour's (the thigh's in a finger blended with
-/// the patch) is dropped.
-void trimAroundPatches(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
-                       const std::vector<std::vector<int>>& hops, int minHops, const StrayPatches& patches,
-                       const std::vector<int>& formerDom) {
-    const int J = skeleton.jointCount();
+/// Within two edges of a stray patch of two or more vertices that took its neighbours' weights, a share on one
+/// of its former joints that lies far from the vertex's own joint and from every neighbour's (the thigh's in a
+/// finger blended with the patch) is dropped.
+void trimAroundPatches(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const BoneDistances& bones, int minHops,
+                       const StrayPatches& patches, const std::vector<int>& formerDom) {
+    const int J = static_cast<int>(bones.depth.size());
     const size_t n = std::min(W.size(), neighbours.size());
     const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n; };
     std::map<int, std::vector<size_t>> members;
@@ -255,9 +258,9 @@ void trimAroundPatches(VertexWeights& W, const std::vector<std::vector<int>>& ne
         for (size_t v : ring) {
             if (dom[v] < 0) continue;
             const auto far = [&](const Influence& i) {
-                if (!former.count(i.joint) || !isFar(skeleton, hops, minHops, i.joint, dom[v])) return false;
+                if (!former.count(i.joint) || !bones.isFar(minHops, i.joint, dom[v])) return false;
                 for (int u : neighbours[v])
-                    if (inMesh(u) && dom[u] >= 0 && !isFar(skeleton, hops, minHops, i.joint, dom[u])) return false;
+                    if (inMesh(u) && dom[u] >= 0 && !bones.isFar(minHops, i.joint, dom[u])) return false;
                 return true;
             };
             std::vector<Influence> kept = settled[v];
@@ -275,12 +278,13 @@ int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& n
                         int minHops) {
     const int J = skeleton.jointCount();
     if (minHops <= 0 || J == 0) return 0;
-    const std::vector<std::vector<int>> hops = boneHops(skeleton);
+    const BoneDistances bones(skeleton);
+    const std::vector<std::vector<int>>& hops = bones.hops;
     const size_t n = std::min(W.size(), neighbours.size());
     std::vector<int> dom(W.size());
     for (size_t v = 0; v < W.size(); ++v) dom[v] = dominantJoint(W[v], J);
     // A vertex far from every neighbour, or a patch of them.
-    const StrayPatches patches = strayPatches(dom, neighbours, skeleton, hops, minHops);
+    const StrayPatches patches = strayPatches(dom, neighbours, bones, minHops);
     std::vector<char> stray(n, 0);
     for (size_t v = 0; v < n; ++v) {
         if (dom[v] < 0) continue;
@@ -291,7 +295,7 @@ int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& n
         if (counted > 0 && nearest >= minHops) stray[v] = 1;
     }
     const int replaced = fillFromOutside(W, neighbours, stray);
-    trimAroundPatches(W, neighbours, skeleton, hops, minHops, patches, dom);
+    trimAroundPatches(W, neighbours, bones, minHops, patches, dom);
     return replaced;
 }
 
