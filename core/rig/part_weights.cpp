@@ -6,6 +6,9 @@
 #include <numeric>
 #include <set>
 
+#include "core/mesh/tri_mesh.h"
+#include "core/rig/weight_touchup.h"
+
 namespace rt {
 
 namespace {
@@ -76,15 +79,19 @@ int meshOfFace(const SourceCopies& c, const TriMesh& mesh, int f) {
     return found;
 }
 
-/// `mesh`'s weights restricted to the joints that weigh on `piece` (renormalised; a vertex with none of them
-/// keeps its weights). Returns the number of vertices changed.
+/// `mesh`'s weights restricted to the joints that weigh on `piece` (renormalised). A vertex with none of them
+/// (a piece cut above the source's seam: its top band matched on the other piece) takes its neighbours' weights
+/// from the vertices that kept some, edge by edge inwards (fillFromOutside); one no such vertex reaches keeps
+/// its weights. Returns the number of vertices changed.
 int keepJointsOf(const Mesh& piece, Mesh& mesh, int maxInfluences) {
     std::set<int> joints;
     for (const auto& list : piece.skin.weights)
         for (const Influence& inf : list)
             if (inf.weight > 0) joints.insert(inf.joint);
     int changed = 0;
-    for (auto& list : mesh.skin.weights) {
+    std::vector<char> none(mesh.skin.weights.size(), 0);
+    for (size_t v = 0; v < mesh.skin.weights.size(); ++v) {
+        auto& list = mesh.skin.weights[v];
         Skin one;
         one.weights.resize(1);
         double kept = 0, all = 0;
@@ -92,10 +99,22 @@ int keepJointsOf(const Mesh& piece, Mesh& mesh, int maxInfluences) {
             all += inf.weight;
             if (joints.count(inf.joint)) one.weights[0].push_back(inf), kept += inf.weight;
         }
+        none[v] = all > 0 && !(kept > 0);
         if (!(kept > 0) || kept >= all) continue;
         for (Influence& inf : one.weights[0]) inf.weight /= kept;
         one.limitInfluences(maxInfluences);
         list = one.weights[0];
+        ++changed;
+    }
+    if (std::find(none.begin(), none.end(), 1) == none.end()) return changed;
+    const VertexWeights before = mesh.skin.weights;
+    fillFromOutside(mesh.skin.weights, vertexAdjacency(TriMesh{mesh.V, mesh.F}), none);
+    for (size_t v = 0; v < none.size(); ++v) {
+        if (!none[v] || weightDistance(before[v], mesh.skin.weights[v]) <= 0) continue;
+        Skin one;
+        one.weights = {mesh.skin.weights[v]};
+        one.limitInfluences(maxInfluences);
+        mesh.skin.weights[v] = one.weights[0];
         ++changed;
     }
     return changed;

@@ -197,41 +197,6 @@ StrayPatches strayPatches(const std::vector<int>& dom, const std::vector<std::ve
     return out;
 }
 
-/// The stray vertices take their neighbours' mean weights, from the settled ones inwards: layer by layer in
-/// edges from the nearest settled vertex, each layer from the ones before it. Returns how many took weights.
-int fillFromOutside(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const std::vector<char>& stray) {
-    const size_t n = std::min(W.size(), neighbours.size());
-    const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n; };
-    std::vector<int> layer(n, -1);
-    std::vector<std::vector<size_t>> layers(1);
-    for (size_t v = 0; v < n; ++v)
-        if (stray[v])
-            for (int u : neighbours[v])
-                if (inMesh(u) && !stray[u] && layer[v] < 0) layer[v] = 0, layers[0].push_back(v);
-    for (size_t l = 0; l < layers.size(); ++l) {
-        std::vector<size_t> next;
-        for (size_t v : layers[l])
-            for (int u : neighbours[v])
-                if (inMesh(u) && stray[u] && layer[u] < 0) layer[u] = static_cast<int>(l) + 1, next.push_back(u);
-        if (!next.empty()) layers.push_back(std::move(next));
-    }
-    int filled = 0;
-    for (size_t l = 0; l < layers.size(); ++l) {
-        std::vector<std::vector<Influence>> rows;
-        for (size_t v : layers[l]) {
-            std::map<int, double> mean;
-            for (int u : neighbours[v])
-                if (inMesh(u) && (!stray[u] || (layer[u] >= 0 && layer[u] < static_cast<int>(l))))
-                    for (const Influence& i : W[u]) mean[i.joint] += i.weight;
-            rows.push_back(asList(mean));
-            normalizeOne(rows.back());
-        }
-        for (size_t k = 0; k < rows.size(); ++k) W[layers[l][k]] = rows[k];
-        filled += static_cast<int>(rows.size());
-    }
-    return filled;
-}
-
 /// Within two edges of a stray patch of two or more vertices that took its neighbours' weights, a share on one
 /// of its former joints that lies far from the vertex's own joint and from every neighbour's (the thigh's in a
 /// finger blended with the patch) is dropped.
@@ -273,6 +238,39 @@ void trimAroundPatches(VertexWeights& W, const std::vector<std::vector<int>>& ne
 }
 
 }  // namespace
+
+int fillFromOutside(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const std::vector<char>& unsettled) {
+    const size_t n = std::min(W.size(), neighbours.size());
+    const auto inMesh = [&](int u) { return u >= 0 && static_cast<size_t>(u) < n; };
+    std::vector<int> layer(n, -1);
+    std::vector<std::vector<size_t>> layers(1);
+    for (size_t v = 0; v < n; ++v)
+        if (unsettled[v])
+            for (int u : neighbours[v])
+                if (inMesh(u) && !unsettled[u] && layer[v] < 0) layer[v] = 0, layers[0].push_back(v);
+    for (size_t l = 0; l < layers.size(); ++l) {
+        std::vector<size_t> next;
+        for (size_t v : layers[l])
+            for (int u : neighbours[v])
+                if (inMesh(u) && unsettled[u] && layer[u] < 0) layer[u] = static_cast<int>(l) + 1, next.push_back(u);
+        if (!next.empty()) layers.push_back(std::move(next));
+    }
+    int filled = 0;
+    for (size_t l = 0; l < layers.size(); ++l) {
+        std::vector<std::vector<Influence>> rows;
+        for (size_t v : layers[l]) {
+            std::map<int, double> mean;
+            for (int u : neighbours[v])
+                if (inMesh(u) && (!unsettled[u] || (layer[u] >= 0 && layer[u] < static_cast<int>(l))))
+                    for (const Influence& i : W[u]) mean[i.joint] += i.weight;
+            rows.push_back(asList(mean));
+            normalizeOne(rows.back());
+        }
+        for (size_t k = 0; k < rows.size(); ++k) W[layers[l][k]] = rows[k];
+        filled += static_cast<int>(rows.size());
+    }
+    return filled;
+}
 
 int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
                         int minHops) {

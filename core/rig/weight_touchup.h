@@ -42,6 +42,11 @@ void mirrorWeights(VertexWeights& W, const std::vector<int>& mirrorOf, const std
 int replaceStrayWeights(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const Skeleton& skeleton,
                         int minHops);
 
+/// The vertices marked `unsettled` take their neighbours' mean weights, from the settled ones inwards: layer
+/// by layer in edges from the nearest settled vertex, each layer from the ones before it. A vertex no settled
+/// vertex reaches keeps its weights. Returns how many took weights.
+int fillFromOutside(VertexWeights& W, const std::vector<std::vector<int>>& neighbours, const std::vector<char>& unsettled);
+
 /// A brush's strength per vertex: (1 − (d/radius)²)² within `radius` of `center`, 0 outside. #V values.
 std::vector<double> brushFalloff(const TriMesh& mesh, const Eigen::Vector3d& center, double radius);
 

@@ -562,7 +562,9 @@ void TestPartsTransfer::piecesOfAnotherBodyKeepTheirJoints() {
     // two artists' weights cut the hips at other places, so some matches of a piece cross the seam onto the
     // other piece of the source. Each target mesh (97-100 % of its matches on its counterpart, kOwnMeshShare)
     // keeps the joints of its counterpart only. Before: the buttock's body vertices took thigh 0.90
-    // (deformation max 16.9 %); now hip (9.05 %, the rest the reference's own mixed vertices).
+    // (deformation max 16.9 %); then hip (9.05 %: the legs' top band, cut above the source's seam, matched on
+    // the body piece alone and kept its hip and spine); now that band takes its own piece's neighbours' weights
+    // (5.06 %, as the unsplit pair's 5.08 %: the trousers' hem, the artists' own convention).
     const Character naked = loadCharacter(kSamples + "/m_naked.gltf"), pants = loadCharacter(kSamples + "/m_pants.gltf");
     const std::vector<std::string> roots{"thigh_L", "thigh_R"};
     const Character src = rt::splitCharacter(naked, roots, true), reference = rt::splitCharacter(pants, roots, true);
@@ -584,12 +586,12 @@ void TestPartsTransfer::piecesOfAnotherBodyKeepTheirJoints() {
             kept += a == 0 && b > 0;
         }
         QVERIFY2(mixed == 0, qPrintable(QString("mesh %1: %2 vertices mix the two pieces' joints").arg(m).arg(mixed)));
-        QVERIFY(kept <= 3);
+        QVERIFY2(kept == 0, qPrintable(QString("mesh %1: %2 vertices with the other piece's joints only").arg(m).arg(kept)));
     }
     const RigEvaluation e = evaluateRig(r.character, reference);
     qInfo("m_naked pieces onto m_pants pieces: deformation mean %.3f max %.3f %%, weight L1 %.4f", e.deformMean,
           e.deformMax, e.weightL1);
-    QVERIFY2(e.deformMax <= 10.0, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
+    QVERIFY2(e.deformMax <= 5.5, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
     QVERIFY2(e.deformMean <= 0.14, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
 }
 
