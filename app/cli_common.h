@@ -8,6 +8,10 @@
 
 #include "core/correspondence/correspondence.h"
 
+namespace rt {
+struct SuggestMarkersParams;
+}
+
 namespace rt::cli {
 
 /// Wrong command line: exit 64 with the command's synopsis.
@@ -29,6 +33,8 @@ public:
     double number(const std::string& name, double fallback) const;
     int integer(const std::string& name, int fallback) const;
     const std::vector<std::string>& positional() const { return m_positional; }
+    /// The option names given (without dashes), each once.
+    std::vector<std::string> names() const;
 
 private:
     std::map<std::string, std::vector<std::string>> m_options;
@@ -41,6 +47,13 @@ struct Command {
     int (*run)(const Args& args);
     std::vector<std::string> flags;  ///< options that take no value
 };
+
+/// The options `command` takes: every `--name` and `-x` of its synopsis, and `--output` where it has `-o`.
+std::vector<std::string> knownOptions(const Command& command);
+
+/// A usage error for the first option in `args` that `command` does not take (a typo such as `--marker` would
+/// otherwise run the transfer without markers), naming the nearest known one.
+void rejectUnknownOptions(const Command& command, const Args& args);
 
 /// Set by SIGINT / SIGTERM (cli_main.cpp): long stages get it through their Progress and stop with
 /// Cancelled (exit 130); a second signal ends the process at once.
@@ -55,5 +68,9 @@ int runEvaluate(const Args& args);
 int runCandidates(const Args& args);
 int runCorrespond(const Args& args);
 int runSuggestMarkers(const Args& args);
+
+/// `--param suggest.NAME=VALUE` of the options (cli_transfer.cpp): the suggestion's constants, for `transfer`
+/// without --markers and for `suggest-markers`; other names are left to the transfer (setTransferParam).
+SuggestMarkersParams suggestParamsFromOptions(const Args& args);
 
 }  // namespace rt::cli

@@ -1,6 +1,8 @@
 // rigtransfer-cli: the batch front end over rigtransfer_core.
 // Exit codes: 0 ok, 1 other error, 2 bad input, 3 solver failure, 130 cancelled, 64 usage.
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
@@ -77,6 +79,65 @@ Args::Args(std::vector<std::string> argv, std::vector<std::string> flags) {
     }
 }
 
+std::vector<std::string> Args::names() const {
+    std::vector<std::string> out;
+    for (const auto& [name, _] : m_options) out.push_back(name);
+    return out;
+}
+
+std::vector<std::string> knownOptions(const Command& command) {
+    std::vector<std::string> out;
+    const std::string text = command.synopsis;
+    for (size_t i = 0; i < text.size(); ++i) {
+        if (text[i] != '-' || (i > 0 && text[i - 1] != ' ' && text[i - 1] != '[' && text[i - 1] != '|' && text[i - 1] != '/'))
+            continue;
+        size_t j = i + 1 < text.size() && text[i + 1] == '-' ? i + 2 : i + 1;
+        const size_t from = j;
+        while (j < text.size() && (std::islower(static_cast<unsigned char>(text[j])) || (j > from && text[j] == '-'))) ++j;
+        if (j > from) out.push_back(text.substr(from, j - from));
+        i = j;
+    }
+    if (std::find(out.begin(), out.end(), "o") != out.end()) out.push_back("output");
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+namespace {
+
+/// Edits (insert, delete, replace) from a to b.
+size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diagonal = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diagonal = up;
+        }
+    }
+    return row[b.size()];
+}
+
+}  // namespace
+
+void rejectUnknownOptions(const Command& command, const Args& args) {
+    const std::vector<std::string> known = knownOptions(command);
+    for (const std::string& name : args.names()) {
+        if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+        std::string nearest;
+        size_t best = std::string::npos;
+        for (const std::string& k : known)
+            if (const size_t d = editDistance(name, k); d < best) best = d, nearest = k;
+        std::string text = "unknown option " + std::string(name.size() > 1 ? "--" : "-") + name + " for " + command.name;
+        if (!nearest.empty() && best <= std::max<size_t>(2, name.size() / 3))
+            text += " (did you mean " + std::string(nearest.size() > 1 ? "--" : "-") + nearest + "?)";
+        throw UsageError(text);
+    }
+}
+
 std::string Args::value(const std::string& name, const std::string& fallback) const {
     auto it = m_options.find(name);
     return it == m_options.end() ? fallback : it->second.back();
@@ -144,7 +205,7 @@ const std::vector<Command>& commands() {
          {"json"}},
         {"candidates", "candidates MESH -k K [--geodesic|--euclidean] [--seed S] -o heads.json   marker candidates", runCandidates, {"geodesic", "euclidean"}},
         {"correspond", "correspond --source S --target T --markers M.json [--solver cholesky|lbfgs|cg|lm] [--rounds N] -o corr.json", runCorrespond, {}},
-        {"suggest-markers", "suggest-markers --source S --target T [-k N] [--min-confidence C] -o M.json [--quiet]   marker pairs proposed with a confidence each", runSuggestMarkers, {"quiet"}},
+        {"suggest-markers", "suggest-markers --source S --target T [-k N] [--min-confidence C] [--param suggest.NAME=VALUE] -o M.json [--quiet]   marker pairs proposed with a confidence each", runSuggestMarkers, {"quiet"}},
     };
     return table;
 }
@@ -176,6 +237,7 @@ int main(int argc, char** argv) {
         if (args[0] != cmd.name) continue;
         try {
             const rt::cli::Args parsed(std::vector<std::string>(args.begin() + 1, args.end()), cmd.flags);
+            rt::cli::rejectUnknownOptions(cmd, parsed);
             installInterruptHandlers();
             const int rc = cmd.run(parsed);
             // Interrupted where no stage looks at the flag (loading, writing): the work done is whole.

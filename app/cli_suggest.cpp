@@ -16,7 +16,10 @@ int runSuggestMarkers(const Args& args) {
     std::string output = args.value("o", args.value("output"));
     if (source.empty() || target.empty() || output.empty())
         throw UsageError("suggest-markers needs --source S --target T -o M.json");
-    SuggestMarkersParams params;
+    for (const std::string& assignment : args.values("param"))
+        if (assignment.rfind("suggest.", 0) != 0)
+            throw UsageError("suggest-markers takes only --param suggest.NAME=VALUE, got '" + assignment + "'");
+    SuggestMarkersParams params = suggestParamsFromOptions(args);
     params.count = args.integer("k", params.count);
     if (params.count < 3) throw UsageError("-k must be at least 3");
     params.minConfidence = args.number("min-confidence", params.minConfidence);

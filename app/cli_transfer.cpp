@@ -106,6 +106,9 @@ double paramNumber(const std::string& assignment, size_t eq) {
     return value;
 }
 
+
+}  // namespace
+
 /// `--param suggest.NAME=VALUE` of the options: the suggestion's constants, for the sweeps in docs/quality.md.
 SuggestMarkersParams suggestParamsFromOptions(const Args& args) {
     SuggestMarkersParams params;
@@ -128,8 +131,6 @@ SuggestMarkersParams suggestParamsFromOptions(const Args& args) {
     }
     return params;
 }
-
-}  // namespace
 
 /// `--param NAME=VALUE`: the pose fit's constants, for the sweeps in docs/quality.md (`suggest.*`: see
 /// suggestParamsFromOptions).

@@ -21,6 +21,7 @@ private slots:
     void badInputExitsTwo_data();
     void badInputExitsTwo();
     void usageErrorsExit64();
+    void unknownOptionsAreRefused();
     void convertRoundTrips();
 };
 
@@ -89,6 +90,31 @@ void TestCli::usageErrorsExit64() {
     QCOMPARE(cli({"frobnicate"}).code, 64);
     QCOMPARE(cli({"inspect"}).code, 64);
     QCOMPARE(cli({"convert", "a.glb"}).code, 64);
+}
+
+/// An option a command does not take is a usage error before any work, naming the nearest one it takes: a
+/// `--marker` typo once ran the transfer on suggested pairs instead of the user's file, with exit 0.
+void TestCli::unknownOptionsAreRefused() {
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const QString out = dir.filePath("out.glb");
+    const Run typo = cli({"transfer", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--target", RT_SAMPLES_DIR "/m_pants.obj",
+                          "--marker", "pairs.json", "-o", out});
+    QCOMPARE(typo.code, 64);
+    QVERIFY2(typo.err.contains("unknown option --marker for transfer (did you mean --markers?)"), qPrintable(typo.err));
+    QVERIFY(!QFile::exists(out));
+    const Run far = cli({"inspect", RT_SAMPLES_DIR "/m_naked.gltf", "--frobnicate", "1"});
+    QCOMPARE(far.code, 64);
+    QVERIFY2(far.err.contains("unknown option --frobnicate for inspect") && !far.err.contains("did you mean"), qPrintable(far.err));
+    // What the synopses name is taken: `-o` and its long form, flags, and suggest-markers' --param suggest.*.
+    const QString pairs = dir.filePath("pairs.json");
+    const Run suggest = cli({"suggest-markers", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--target", RT_SAMPLES_DIR "/m_pants.obj",
+                             "--param", "suggest.parentCarries=0", "--output", pairs, "--quiet"});
+    QVERIFY2(suggest.code == 0 && QFile::exists(pairs), qPrintable(suggest.err));
+    const Run transferParam = cli({"suggest-markers", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--target",
+                                   RT_SAMPLES_DIR "/m_pants.obj", "--param", "prefit.deadZone=3", "-o", pairs});
+    QCOMPARE(transferParam.code, 64);
+    QVERIFY2(transferParam.err.contains("takes only --param suggest.NAME=VALUE"), qPrintable(transferParam.err));
 }
 
 void TestCli::convertRoundTrips() {
