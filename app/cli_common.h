@@ -33,11 +33,12 @@ public:
     double number(const std::string& name, double fallback) const;
     int integer(const std::string& name, int fallback) const;
     const std::vector<std::string>& positional() const { return m_positional; }
-    /// The option names given (without dashes), each once.
+    /// The option names given (without dashes; `--output` as `o`), each once, in the order first given.
     std::vector<std::string> names() const;
 
 private:
     std::map<std::string, std::vector<std::string>> m_options;
+    std::vector<std::string> m_order;  ///< the option names, in the order first given
     std::vector<std::string> m_positional;
 };
 

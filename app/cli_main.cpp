@@ -72,6 +72,8 @@ Args::Args(std::vector<std::string> argv, std::vector<std::string> flags) {
                 if (i + 1 >= argv.size()) throw UsageError("option --" + name + " needs a value");
                 val = argv[++i];
             }
+            if (name == "output") name = "o";  // the long form of -o, for every command that has it
+            if (!m_options.count(name)) m_order.push_back(name);
             m_options[name].push_back(val);
         } else {
             m_positional.push_back(a);
@@ -79,11 +81,7 @@ Args::Args(std::vector<std::string> argv, std::vector<std::string> flags) {
     }
 }
 
-std::vector<std::string> Args::names() const {
-    std::vector<std::string> out;
-    for (const auto& [name, _] : m_options) out.push_back(name);
-    return out;
-}
+std::vector<std::string> Args::names() const { return m_order; }
 
 std::vector<std::string> knownOptions(const Command& command) {
     std::vector<std::string> out;
@@ -131,9 +129,10 @@ void rejectUnknownOptions(const Command& command, const Args& args) {
         size_t best = std::string::npos;
         for (const std::string& k : known)
             if (const size_t d = editDistance(name, k); d < best) best = d, nearest = k;
-        std::string text = "unknown option " + std::string(name.size() > 1 ? "--" : "-") + name + " for " + command.name;
+        const auto spelled = [](const std::string& n) { return (n.size() == 1 ? "-" : "--") + n; };
+        std::string text = "unknown option " + spelled(name) + " for " + command.name;
         if (!nearest.empty() && best <= std::max<size_t>(2, name.size() / 3))
-            text += " (did you mean " + std::string(nearest.size() > 1 ? "--" : "-") + nearest + "?)";
+            text += " (did you mean " + spelled(nearest) + "?)";
         throw UsageError(text);
     }
 }

@@ -13,7 +13,7 @@ void printLoadWarnings(const std::string& file, const Character& ch);  // cli_ma
 
 int runSuggestMarkers(const Args& args) {
     const std::string source = args.value("source"), target = args.value("target");
-    std::string output = args.value("o", args.value("output"));
+    std::string output = args.value("o");  // or --output (Args)
     if (source.empty() || target.empty() || output.empty())
         throw UsageError("suggest-markers needs --source S --target T -o M.json");
     for (const std::string& assignment : args.values("param"))

@@ -106,7 +106,6 @@ double paramNumber(const std::string& assignment, size_t eq) {
     return value;
 }
 
-
 }  // namespace
 
 /// `--param suggest.NAME=VALUE` of the options: the suggestion's constants, for the sweeps in docs/quality.md.
@@ -206,8 +205,7 @@ std::vector<TransferJob> transferJobs(const Args& args) {
     const std::string source = args.value("source");
     std::vector<TransferJob> jobs;
     const auto targets = args.values("target"), markers = args.values("markers");
-    auto outputs = args.values("o");
-    for (const auto& o : args.values("output")) outputs.push_back(o);
+    const auto outputs = args.values("o");  // --output too (Args)
     // No --markers at all: each target gets suggested pairs (issue 18), written beside its output.
     const bool suggest = markers.empty() && !targets.empty();
     const SuggestMarkersParams suggestParams = suggestParamsFromOptions(args);

@@ -81,9 +81,8 @@ int meshOfFace(const SourceCopies& c, const TriMesh& mesh, int f) {
 
 /// `mesh`'s weights restricted to the joints that weigh on `piece` (renormalised). A vertex with none of them
 /// (a piece cut above the source's seam: its top band matched on the other piece) takes its neighbours' weights
-/// from the vertices that kept some, edge by edge inwards (fillFromOutside); one no such vertex reaches keeps
-/// its weights. Returns the number of vertices changed.
-int keepJointsOf(const Mesh& piece, Mesh& mesh, int maxInfluences) {
+/// from the vertices that kept some (fillAcrossCopies; `weldedOf` as there). Returns the number of vertices changed.
+int keepJointsOf(const Mesh& piece, Mesh& mesh, const std::vector<int>& weldedOf, int maxInfluences) {
     std::set<int> joints;
     for (const auto& list : piece.skin.weights)
         for (const Influence& inf : list)
@@ -107,20 +106,47 @@ int keepJointsOf(const Mesh& piece, Mesh& mesh, int maxInfluences) {
         ++changed;
     }
     if (std::find(none.begin(), none.end(), 1) == none.end()) return changed;
-    const VertexWeights before = mesh.skin.weights;
-    fillFromOutside(mesh.skin.weights, vertexAdjacency(TriMesh{mesh.V, mesh.F}), none);
-    for (size_t v = 0; v < none.size(); ++v) {
-        if (!none[v] || weightDistance(before[v], mesh.skin.weights[v]) <= 0) continue;
-        Skin one;
-        one.weights = {mesh.skin.weights[v]};
-        one.limitInfluences(maxInfluences);
-        mesh.skin.weights[v] = one.weights[0];
-        ++changed;
-    }
-    return changed;
+    return changed + fillAcrossCopies(mesh, weldedOf, none, maxInfluences);
 }
 
 }  // namespace
+
+int fillAcrossCopies(Mesh& mesh, const std::vector<int>& weldedOf, const std::vector<char>& none, int maxInfluences) {
+    const int n = mesh.vertexCount();
+    std::vector<int> rep(n);
+    std::map<int, int> first;
+    for (int v = 0; v < n; ++v) rep[v] = weldedOf[v] < 0 ? v : first.emplace(weldedOf[v], v).first->second;
+    std::vector<std::vector<int>> neighbours(n);
+    for (int f = 0; f < mesh.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int a = rep[mesh.F(f, k)], b = rep[mesh.F(f, (k + 1) % 3)];
+            if (a == b) continue;
+            neighbours[a].push_back(b);
+            neighbours[b].push_back(a);
+        }
+    for (auto& list : neighbours) {
+        std::sort(list.begin(), list.end());
+        list.erase(std::unique(list.begin(), list.end()), list.end());
+    }
+    std::vector<char> unsettled(n, 0);
+    for (int v = 0; v < n; ++v)
+        if (none[v]) unsettled[rep[v]] = 1;
+    const VertexWeights before = mesh.skin.weights;
+    VertexWeights W = before;
+    fillFromOutside(W, neighbours, unsettled);
+    int filled = 0;
+    for (int v = 0; v < n; ++v) {
+        const int r = rep[v];
+        // Not reached (unchanged), or reached only from vertices with no weights at all: v keeps its own.
+        if (!unsettled[r] || W[r].empty() || weightDistance(W[r], before[r]) <= 0) continue;
+        Skin one;
+        one.weights = {W[r]};
+        one.limitInfluences(maxInfluences);
+        mesh.skin.weights[v] = one.weights[0];
+        ++filled;
+    }
+    return filled;
+}
 
 int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, const Character& source,
                        const WeldedSurface& sourceSurface, const CorrespondenceResult& corr,
@@ -184,7 +210,11 @@ int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, co
         // A target mesh that is a piece of its own (nearly all its matches on one source mesh) moves with that
         // source mesh's joints only: a match across the seam (the pieces of two characters are cut at other
         // places) does not bring in the other piece's joints.
-        if (best >= kOwnMeshShare * total) changed += keepJointsOf(source.meshes[own], mesh, maxInfluences);
+        if (best >= kOwnMeshShare * total) {
+            std::vector<int> weldedOf(mesh.vertexCount());
+            for (int v = 0; v < mesh.vertexCount(); ++v) weldedOf[v] = targetSurface.welded(static_cast<int>(mt), v);
+            changed += keepJointsOf(source.meshes[own], mesh, weldedOf, maxInfluences);
+        }
     }
     return changed;
 }

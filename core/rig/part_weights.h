@@ -17,6 +17,13 @@ namespace rt {
 /// at the hips have 97-100 % on their counterparts.
 constexpr double kOwnMeshShare = 0.9;
 
+/// The vertices of `mesh` marked in `none` take their neighbours' weights, edge by edge inwards from the others
+/// (fillFromOutside, weight_touchup.h), over the welded surface (`weldedOf`: per vertex of `mesh` its welded
+/// vertex, or -1): the copies of one position, split in the mesh by a UV or normal seam, are one vertex with the
+/// neighbours of all, and all take what it takes, limited to `maxInfluences`. A vertex the others do not reach,
+/// or reaches only from vertices without weights, keeps its weights. Returns how many took weights.
+int fillAcrossCopies(Mesh& mesh, const std::vector<int>& weldedOf, const std::vector<char>& none, int maxInfluences);
+
 /// `target` (rigged already: its weights from the welded target surface) is changed where a trusted target
 /// vertex (`reliability` > 0, per welded target vertex) is matched (`corr`, onto the welded source surface)
 /// to a face with a corner whose source copies differ in weight between meshes: each original copy of it in
@@ -24,7 +31,9 @@ constexpr double kOwnMeshShare = 0.9;
 /// matches lie on; a corner with no copy there keeps its welded weights), limited to `maxInfluences`.
 /// Then a target mesh whose matches lie on s(m) for at least kOwnMeshShare of them (a piece of its own, as the
 /// source's pieces are) keeps only the joints that weigh on s(m), renormalised: a piece cut elsewhere than the
-/// source's does not take the neighbouring piece's joints where its matches cross the seam.
+/// source's does not take the neighbouring piece's joints where its matches cross the seam; a vertex left with none
+/// of them (the piece cut above the source's seam) takes its own piece's neighbours' weights, from those that kept
+/// some inwards, the copies of one position alike.
 /// Nothing changes when no source seam has differing copies. Returns the number of vertices changed.
 int readOwnPartWeights(Character& target, const WeldedSurface& targetSurface, const Character& source,
                        const WeldedSurface& sourceSurface, const CorrespondenceResult& corr,

@@ -111,6 +111,9 @@ void TestCli::unknownOptionsAreRefused() {
     const Run suggest = cli({"suggest-markers", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--target", RT_SAMPLES_DIR "/m_pants.obj",
                              "--param", "suggest.parentCarries=0", "--output", pairs, "--quiet"});
     QVERIFY2(suggest.code == 0 && QFile::exists(pairs), qPrintable(suggest.err));
+    const QString heads = dir.filePath("heads.json");
+    const Run candidates = cli({"candidates", RT_SAMPLES_DIR "/m_pants.obj", "-k", "5", "--output", heads});
+    QVERIFY2(candidates.code == 0 && QFile::exists(heads), qPrintable(candidates.err));
     const Run transferParam = cli({"suggest-markers", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--target",
                                    RT_SAMPLES_DIR "/m_pants.obj", "--param", "prefit.deadZone=3", "-o", pairs});
     QCOMPARE(transferParam.code, 64);

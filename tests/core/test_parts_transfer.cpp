@@ -11,6 +11,7 @@
 #include "core/evaluation/rig_evaluation.h"
 #include "core/evaluation/target_maker.h"
 #include "core/mesh/skinning.h"
+#include "core/rig/part_weights.h"
 #include "tests/support/shapes.h"
 
 using namespace rt;
@@ -144,6 +145,7 @@ private slots:
     void partsRigOntoItselfReposed_data();
     void partsRigOntoItselfReposed();
     void piecesOfAnotherBodyKeepTheirJoints();
+    void fillCrossesUvSeams();
 };
 
 void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
@@ -593,6 +595,51 @@ void TestPartsTransfer::piecesOfAnotherBodyKeepTheirJoints() {
           e.deformMax, e.weightL1);
     QVERIFY2(e.deformMax <= 5.5, qPrintable(QString("deformation max %1 %").arg(e.deformMax)));
     QVERIFY2(e.deformMean <= 0.14, qPrintable(QString("deformation mean %1 %").arg(e.deformMean)));
+}
+
+/// The fill of a piece's vertices left without its joints runs over the welded surface: a strip 3 quads wide
+/// whose inner column x = 2 is split in the mesh (a UV seam: the left quads use one copy, the right ones the
+/// other). Columns x = 0 (joint 0) and x = 3 (joint 1) keep their weights; x = 1 and both copies at x = 2 are
+/// filled, each from its nearest kept column. Filled per mesh vertex, the left copy at x = 2 saw only the left
+/// side and took joint 0 from x = 1, its twin joint 1 (the skin tears open at the seam).
+void TestPartsTransfer::fillCrossesUvSeams() {
+    Mesh m;
+    const int rows = 3;
+    // Vertex ids: column c (0..3) row r at 3c + r; the right-hand copy of column 2 at 12 + r.
+    m.V.resize(15, 3);
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < rows; ++r) m.V.row(3 * c + r) << c, r, 0;
+    for (int r = 0; r < rows; ++r) m.V.row(12 + r) << 2, r, 0;
+    const auto id = [](int c, int r, bool right) { return c == 2 && right ? 12 + r : 3 * c + r; };
+    std::vector<Eigen::Vector3i> faces;
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r + 1 < rows; ++r) {
+            const bool right = c == 2;  // the quads right of the seam use its right-hand copy
+            const int a = id(c, r, right), b = id(c + 1, r, false), d = id(c, r + 1, right), e = id(c + 1, r + 1, false);
+            faces.emplace_back(a, b, e);
+            faces.emplace_back(a, e, d);
+        }
+    m.F.resize(static_cast<int>(faces.size()), 3);
+    for (size_t f = 0; f < faces.size(); ++f) m.F.row(static_cast<int>(f)) = faces[f].transpose();
+    m.skin.weights.assign(15, {{5, 1.0}});  // a joint of the other piece everywhere
+    std::vector<int> weldedOf(15);
+    std::vector<char> none(15, 1);
+    for (int v = 0; v < 15; ++v) weldedOf[v] = v < 12 ? v : 6 + (v - 12);
+    for (int r = 0; r < rows; ++r) {
+        m.skin.weights[id(0, r, false)] = {{0, 1.0}};
+        m.skin.weights[id(3, r, false)] = {{1, 1.0}};
+        none[id(0, r, false)] = none[id(3, r, false)] = 0;
+    }
+    QCOMPARE(fillAcrossCopies(m, weldedOf, none, 4), 9);
+    for (int r = 0; r < rows; ++r) {
+        const auto& left = m.skin.weights[id(2, r, false)];
+        const auto& right = m.skin.weights[id(2, r, true)];
+        QVERIFY2(weightL1(left, right, 6) < 1e-12, qPrintable(QString("row %1: the copies differ by %2").arg(r).arg(weightL1(left, right, 6))));
+        QCOMPARE(weightOf(left, 1), 1.0);  // from the nearest kept column, x = 3, across the seam
+        QCOMPARE(weightOf(m.skin.weights[id(1, r, false)], 0), 1.0);  // from x = 0
+        QCOMPARE(weightOf(left, 5), 0.0);
+        QCOMPARE(weightOf(m.skin.weights[id(1, r, false)], 5), 0.0);
+    }
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)
