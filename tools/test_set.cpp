@@ -162,6 +162,14 @@ public:
                   markers(source, target), how);
     }
 
+    /// Clothes over a body (point 4's layered characters): the sample `layer` (an outfit with its artist's rig)
+    /// added over the sample `base` as a second mesh, both artists' weights the reference; the committed
+    /// SOURCE_to_LAYER markers (the outfit's surface is what a user clicks), snapped by position.
+    void layered(const std::string& source, const std::string& base, const std::string& layer, const std::string& how) {
+        generated("multi-part", source, layer + "_over_" + base, layerCharacters(sample(base), sample(layer)),
+                  markers(source, layer), how);
+    }
+
     /// A character of touching parts onto its own OBJ (point 5 with point 4): the sample split as split()
     /// with own-side weights (so the seam's copies differ) is the source and the reference; the committed
     /// NAME_to_NAME markers, both sides snapped onto the split character by position.
@@ -451,6 +459,9 @@ std::vector<SetCase> writeTestSet(const std::string& samplesDir, const std::stri
     w.partsOnto("horse_celtic", "horse_tessalian", {"neck"},
                 "horse_celtic_parts_rig (split at the neck, own-side weights) onto horse_tessalian split alike; "
                 "committed markers");
+    w.layered("m_naked", "m_naked", "m_pants",
+              "m_pants (its artist's rig) over m_naked as a second mesh: clothes over a body, their torsos coincide; "
+              "committed m_naked_to_m_pants markers");
     w.partsSelf("m_naked", {"thigh_L", "thigh_R"},
                 "m_naked_parts (legs their own meshes, each part weighted by its own side's joints) onto its own OBJ");
     w.partsSelf("horse_celtic", {"neck"},

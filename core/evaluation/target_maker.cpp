@@ -213,6 +213,29 @@ Character splitCharacter(const Character& character, const std::vector<std::stri
     return out;
 }
 
+Character layerCharacters(const Character& base, const Character& layer) {
+    if (base.skeleton.isEmpty() || layer.skeleton.isEmpty())
+        throw InputError("<layer>", "both characters must be rigged to be layered");
+    std::vector<int> jointOf(layer.skeleton.jointCount(), -1);
+    for (int j = 0; j < layer.skeleton.jointCount(); ++j) jointOf[j] = base.skeleton.find(layer.skeleton.joints[j].name);
+    Character out = base;
+    const int materialOffset = static_cast<int>(out.materials.size());
+    out.materials.insert(out.materials.end(), layer.materials.begin(), layer.materials.end());
+    for (Mesh m : layer.meshes) {
+        if (m.material >= 0) m.material += materialOffset;
+        for (auto& list : m.skin.weights)
+            for (Influence& inf : list) {
+                const int j = inf.joint >= 0 && inf.joint < static_cast<int>(jointOf.size()) ? jointOf[inf.joint] : -1;
+                if (j < 0 && inf.weight > 0)
+                    throw InputError("<layer>", "the layer's joint '" + layer.skeleton.joints[inf.joint].name + "' is not in the base");
+                inf.joint = std::max(j, 0);
+            }
+        m.name = "layer_" + m.name;
+        out.meshes.push_back(std::move(m));
+    }
+    return out;
+}
+
 std::vector<JointTurn> tPoseTurns(const Character& biped) {
     const Skeleton& sk = biped.skeleton;
     const auto position = [&](const std::string& name) -> Eigen::Vector3d {
