@@ -11,6 +11,7 @@
 #include "core/evaluation/rig_evaluation.h"
 #include "core/evaluation/target_maker.h"
 #include "core/mesh/skinning.h"
+#include "core/error.h"
 #include "core/rig/part_weights.h"
 #include "tests/support/shapes.h"
 
@@ -146,6 +147,7 @@ private slots:
     void partsRigOntoItselfReposed();
     void piecesOfAnotherBodyKeepTheirJoints();
     void fillCrossesUvSeams();
+    void layeredOutfitKeepsItsArtistsWeights();
 };
 
 void TestPartsTransfer::sampleSplitAtTheWaistTransfersLikeTheWhole_data() {
@@ -640,6 +642,29 @@ void TestPartsTransfer::fillCrossesUvSeams() {
         QCOMPARE(weightOf(left, 5), 0.0);
         QCOMPARE(weightOf(m.skin.weights[id(1, r, false)], 5), 0.0);
     }
+}
+
+/// The set's clothes over a body (layerCharacters): the outfit's meshes join the body's, each weight on the body
+/// rig's joint of the same name, the outfit's materials after the body's; a layer weighted to a joint the body
+/// lacks is refused.
+void TestPartsTransfer::layeredOutfitKeepsItsArtistsWeights() {
+    const Character body = loadCharacter(kSamples + "/m_naked.gltf"), pants = loadCharacter(kSamples + "/m_pants.gltf");
+    const Character layered = layerCharacters(body, pants);
+    QCOMPARE(layered.meshes.size(), body.meshes.size() + pants.meshes.size());
+    QCOMPARE(layered.materials.size(), body.materials.size() + pants.materials.size());
+    const Mesh& layer = layered.meshes.back();
+    QCOMPARE(layer.vertexCount(), pants.meshes.back().vertexCount());
+    QCOMPARE(layer.material, pants.meshes.back().material + static_cast<int>(body.materials.size()));
+    for (int v = 0; v < layer.vertexCount(); ++v)
+        for (size_t k = 0; k < layer.skin.weights[v].size(); ++k) {
+            const Influence& a = layer.skin.weights[v][k];
+            const Influence& b = pants.meshes.back().skin.weights[v][k];
+            QCOMPARE(a.weight, b.weight);
+            QCOMPARE(layered.skeleton.joints[a.joint].name, pants.skeleton.joints[b.joint].name);
+        }
+    Character stray = pants;
+    stray.skeleton.joints[stray.meshes.back().skin.weights[0].front().joint].name = "not_in_the_body";
+    QVERIFY_THROWS_EXCEPTION(InputError, layerCharacters(body, stray));
 }
 
 QTEST_GUILESS_MAIN(TestPartsTransfer)
