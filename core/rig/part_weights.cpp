@@ -116,18 +116,10 @@ int fillAcrossCopies(Mesh& mesh, const std::vector<int>& weldedOf, const std::ve
     std::vector<int> rep(n);
     std::map<int, int> first;
     for (int v = 0; v < n; ++v) rep[v] = weldedOf[v] < 0 ? v : first.emplace(weldedOf[v], v).first->second;
-    std::vector<std::vector<int>> neighbours(n);
-    for (int f = 0; f < mesh.faceCount(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const int a = rep[mesh.F(f, k)], b = rep[mesh.F(f, (k + 1) % 3)];
-            if (a == b) continue;
-            neighbours[a].push_back(b);
-            neighbours[b].push_back(a);
-        }
-    for (auto& list : neighbours) {
-        std::sort(list.begin(), list.end());
-        list.erase(std::unique(list.begin(), list.end()), list.end());
-    }
+    TriMesh welded{mesh.V, mesh.F};  // each face on the first copy of each corner
+    for (int f = 0; f < welded.faceCount(); ++f)
+        for (int k = 0; k < 3; ++k) welded.F(f, k) = rep[welded.F(f, k)];
+    const std::vector<std::vector<int>> neighbours = vertexAdjacency(welded);
     std::vector<char> unsettled(n, 0);
     for (int v = 0; v < n; ++v)
         if (none[v]) unsettled[rep[v]] = 1;
