@@ -234,6 +234,11 @@ int main(int argc, char** argv) {
     }
     for (const auto& cmd : rt::cli::commands()) {
         if (args[0] != cmd.name) continue;
+        // COMMAND --help (or -h) anywhere: its synopsis, exit 0, nothing run.
+        if (std::any_of(args.begin() + 1, args.end(), [](const std::string& a) { return a == "--help" || a == "-h"; })) {
+            std::cout << "usage: rigtransfer-cli " << cmd.synopsis << "\n";
+            return 0;
+        }
         try {
             const rt::cli::Args parsed(std::vector<std::string>(args.begin() + 1, args.end()), cmd.flags);
             rt::cli::rejectUnknownOptions(cmd, parsed);

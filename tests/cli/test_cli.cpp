@@ -111,6 +111,11 @@ void TestCli::unknownOptionsAreRefused() {
     const Run suggest = cli({"suggest-markers", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--target", RT_SAMPLES_DIR "/m_pants.obj",
                              "--param", "suggest.parentCarries=0", "--output", pairs, "--quiet"});
     QVERIFY2(suggest.code == 0 && QFile::exists(pairs), qPrintable(suggest.err));
+    // COMMAND --help: its synopsis, exit 0, nothing run.
+    const Run help = cli({"transfer", "--source", RT_SAMPLES_DIR "/m_naked.gltf", "--help", "-o", out});
+    QCOMPARE(help.code, 0);
+    QVERIFY2(help.out.startsWith("usage: rigtransfer-cli transfer --source S --target T"), qPrintable(help.out));
+    QVERIFY(!QFile::exists(out));
     const QString heads = dir.filePath("heads.json");
     const Run candidates = cli({"candidates", RT_SAMPLES_DIR "/m_pants.obj", "-k", "5", "--output", heads});
     QVERIFY2(candidates.code == 0 && QFile::exists(heads), qPrintable(candidates.err));
