@@ -49,7 +49,7 @@ struct Command {
     std::vector<std::string> flags;  ///< options that take no value
 };
 
-/// The options `command` takes: every `--name` and `-x` of its synopsis, and `--output` where it has `-o`.
+/// The options `command` takes: every `--name` and `-x` of its synopsis (Args reads `--output` as `-o`).
 std::vector<std::string> knownOptions(const Command& command);
 
 /// A usage error for the first option in `args` that `command` does not take (a typo such as `--marker` would

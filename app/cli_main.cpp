@@ -95,7 +95,6 @@ std::vector<std::string> knownOptions(const Command& command) {
         if (j > from) out.push_back(text.substr(from, j - from));
         i = j;
     }
-    if (std::find(out.begin(), out.end(), "o") != out.end()) out.push_back("output");
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;

@@ -214,10 +214,11 @@ Character splitCharacter(const Character& character, const std::vector<std::stri
 }
 
 Character layerCharacters(const Character& base, const Character& layer) {
-    if (base.skeleton.isEmpty() || layer.skeleton.isEmpty())
-        throw InputError("<layer>", "both characters must be rigged to be layered");
-    std::vector<int> jointOf(layer.skeleton.jointCount(), -1);
-    for (int j = 0; j < layer.skeleton.jointCount(); ++j) jointOf[j] = base.skeleton.find(layer.skeleton.joints[j].name);
+    const std::string file = layer.sourcePath.empty() ? "<layer>" : layer.sourcePath;
+    if (base.skeleton.isEmpty() || layer.skeleton.isEmpty()) throw InputError(file, "both characters must be rigged to be layered");
+    const int J = layer.skeleton.jointCount();
+    std::vector<int> jointOf(J, -1);
+    for (int j = 0; j < J; ++j) jointOf[j] = base.skeleton.find(layer.skeleton.joints[j].name);
     Character out = base;
     const int materialOffset = static_cast<int>(out.materials.size());
     out.materials.insert(out.materials.end(), layer.materials.begin(), layer.materials.end());
@@ -225,9 +226,11 @@ Character layerCharacters(const Character& base, const Character& layer) {
         if (m.material >= 0) m.material += materialOffset;
         for (auto& list : m.skin.weights)
             for (Influence& inf : list) {
-                const int j = inf.joint >= 0 && inf.joint < static_cast<int>(jointOf.size()) ? jointOf[inf.joint] : -1;
+                const bool known = inf.joint >= 0 && inf.joint < J;
+                const int j = known ? jointOf[inf.joint] : -1;
                 if (j < 0 && inf.weight > 0)
-                    throw InputError("<layer>", "the layer's joint '" + layer.skeleton.joints[inf.joint].name + "' is not in the base");
+                    throw InputError(file, known ? "the layer's joint '" + layer.skeleton.joints[inf.joint].name + "' is not in the base"
+                                                 : "a weight names joint " + std::to_string(inf.joint) + ", beyond the layer's skeleton");
                 inf.joint = std::max(j, 0);
             }
         m.name = "layer_" + m.name;

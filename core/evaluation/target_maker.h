@@ -65,7 +65,7 @@ Character symmetrisedRig(const Character& character, int* mirrored = nullptr);
 /// `base` with the meshes of `layer` added over it (clothes over a body, armour over clothes): the layer's
 /// weights go to `base`'s joints of the same names; its clips and skeleton are not kept. Both must be rigged
 /// and every joint the layer's weights use must be in `base` by name.
-/// \throws InputError otherwise.
+/// \throws InputError otherwise, naming the layer's file.
 Character layerCharacters(const Character& base, const Character& layer);
 
 /// The turns that bring a Biped's upper arms and forearms level (T-pose), measured on `biped`'s own rest
